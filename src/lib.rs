@@ -1,0 +1,4 @@
+//! cablescope: shape and tension estimation for cable-driven continuum robots from passive
+//! sensing-cable displacements (Rone and Ben-Tzvi), with a bench terminal app.
+
+pub mod model;

@@ -1,0 +1,13 @@
+//! The static model: robot profiles, kinematics of the disk chain, cable displacements and
+//! the equilibrium solver. Pure numerics; the only I/O is reading a profile.
+
+pub mod equilibrium;
+pub mod kinematics;
+pub mod profile;
+pub mod robot;
+
+pub use equilibrium::{
+    Equilibrium, Evaluation, SolveError, SolverOptions, evaluate, solve_equilibrium,
+};
+pub use profile::{Profile, ProfileError};
+pub use robot::Robot;

@@ -1,0 +1,92 @@
+//! The robot in the SI units the numerics use, built from a checked [`Profile`].
+
+use super::profile::Profile;
+use nalgebra::Vector3;
+
+/// One cable's geometry: its hole vector `h` in every disk frame and its end disk `tau`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableGeometry {
+    /// `h_j = r_j (cos kappa_j, sin kappa_j, 0)` [m].
+    pub h: Vector3<f64>,
+    /// The disk the cable is tied off at (1-based).
+    pub tau: usize,
+}
+
+impl CableGeometry {
+    fn new(radius_mm: f64, angle_deg: f64, tau: usize) -> Self {
+        let (s, c) = angle_deg.to_radians().sin_cos();
+        CableGeometry {
+            h: Vector3::new(c, s, 0.0) * (radius_mm * 1e-3),
+            tau,
+        }
+    }
+}
+
+/// The numerical model of one robot (MODEL.md, "Geometry").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    pub name: String,
+    /// Number of disks `n`; the coordinates are `3 n`.
+    pub n: usize,
+    /// Disk spacing `L0` [m].
+    pub l0: f64,
+    /// Bending stiffness term `E I_xx L0` [N m^3]: `dU/dbeta = k_bend beta`.
+    pub k_bend: f64,
+    /// Torsion stiffness term `G J_zz / L0` [N m]: `dU/deps = k_twist eps`.
+    pub k_twist: f64,
+    /// Mass of each disk [kg].
+    pub mass: f64,
+    /// Gravity in the base frame [m/s^2].
+    pub gravity: Vector3<f64>,
+    /// Capstan friction coefficient `mu`.
+    pub mu: f64,
+    pub actuating: Vec<CableGeometry>,
+    pub sensing: Vec<CableGeometry>,
+    /// Actuating cable indices (0-based) grouped by end disk, proximal segment first.
+    pub segments: Vec<Vec<usize>>,
+}
+
+impl Robot {
+    /// Builds the model from a profile that has passed [`Profile::validate`].
+    pub fn from_profile(p: &Profile) -> Robot {
+        let l0 = p.disks.spacing_mm * 1e-3;
+        let actuating: Vec<CableGeometry> = p
+            .actuating
+            .iter()
+            .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
+            .collect();
+        let mut ends: Vec<usize> = actuating.iter().map(|c| c.tau).collect();
+        ends.sort_unstable();
+        ends.dedup();
+        let segments = ends
+            .iter()
+            .map(|&tau| {
+                (0..actuating.len())
+                    .filter(|&j| actuating[j].tau == tau)
+                    .collect()
+            })
+            .collect();
+        Robot {
+            name: p.name.clone(),
+            n: p.disks.count,
+            l0,
+            k_bend: p.core.youngs_modulus_pa * p.core.second_moment_m4 * l0,
+            k_twist: p.core.shear_modulus_pa * p.core.polar_moment_m4 / l0,
+            mass: p.disks.mass_kg,
+            gravity: Vector3::from(p.environment.gravity_mps2),
+            mu: p.environment.friction_coefficient,
+            actuating,
+            sensing: p
+                .sensing
+                .iter()
+                .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
+                .collect(),
+            segments,
+        }
+    }
+
+    /// Number of generalized coordinates, `3 n`.
+    pub fn dof(&self) -> usize {
+        3 * self.n
+    }
+}
