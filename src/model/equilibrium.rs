@@ -12,7 +12,7 @@
 //! changes length with `q_m`, so the cable term needs the local length gradient alone; the
 //! capstan tensions `t_{j,m}` depend on the turning angles at holes `0..m-1`.
 
-use super::kinematics::{Frames, PieceJet, SubsegmentJet, VecJet};
+use super::kinematics::{Frames, PieceJet, PieceNeeds, SubsegmentJet, VecJet};
 use super::robot::Robot;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -42,6 +42,14 @@ impl SolveError {
 /// Everything the model gives at one configuration `q` under tensions `T`.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
+    /// The tensions `T` that `residual` and `jacobian` are for [N].
+    pub tensions: Vec<f64>,
+    /// The tension-free part of `Q` (core and gravity).
+    pub residual_base: DVector<f64>,
+    /// The tension-free part of `dQ/dq`.
+    pub jacobian_base: DMatrix<f64>,
+    /// `d2Q/(dq dT_j)`: `dQ/dq = jacobian_base + sum_j T_j jacobian_per_tension[j]`.
+    pub jacobian_per_tension: Vec<DMatrix<f64>>,
     /// `Q(q, T)`, length `3 n`.
     pub residual: DVector<f64>,
     /// `dQ/dq`, `3n x 3n` (exact, including the friction angles).
@@ -85,19 +93,28 @@ fn turn_angle(a: &VecJet, b: &VecJet) -> (f64, Vector3<f64>, Vector3<f64>) {
 pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
     let n = robot.n;
     let dof = 3 * n;
-    let holes: Vec<Vector3<f64>> = robot
-        .actuating
-        .iter()
-        .chain(robot.sensing.iter())
-        .map(|c| c.h)
-        .collect();
     let n_act = robot.actuating.len();
     let n_sens = robot.sensing.len();
 
     // Local subsegment jets; pieces[m][c] is piece m+1 of cable c (actuating first).
     let mut jets = Vec::with_capacity(n);
     let mut pieces: Vec<Vec<PieceJet>> = Vec::with_capacity(n);
+    let mut holes = Vec::with_capacity(n_act + n_sens);
     for m in 0..n {
+        holes.clear();
+        let reach = |tau: usize, needs| if tau > m { needs } else { PieceNeeds::Nothing };
+        holes.extend(
+            robot
+                .actuating
+                .iter()
+                .map(|c| (c.h, reach(c.tau, PieceNeeds::Full))),
+        );
+        holes.extend(
+            robot
+                .sensing
+                .iter()
+                .map(|c| (c.h, reach(c.tau, PieceNeeds::Gradient))),
+        );
         let mut ps = Vec::with_capacity(holes.len());
         jets.push(SubsegmentJet::new(
             [q[3 * m], q[3 * m + 1], q[3 * m + 2]],
@@ -135,27 +152,35 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
     let mut jacobian = DMatrix::zeros(dof, dof);
     let stiffness = [robot.k_bend, robot.k_bend, robot.k_twist];
 
-    // Elastic core and gravity.
+    // Elastic core and gravity. The gravity Hessian g . d2(sum m_i p_i)/dq_k dq_l is, for
+    // coordinate l upstream of k, omega_l . upstream[k]; downstream, (g x omega_k) . moved[l],
+    // where moved[l] is how the first moment of the disks beyond l moves.
+    let upstream: Vec<Vector3<f64>> = (0..dof)
+        .map(|k| {
+            let (mm, cm) = (mass_beyond[k / 3], moment_beyond[k / 3]);
+            omega[k].cross(&cm.cross(&g)) + cm.cross(&g.cross(&omega[k])) + v[k].cross(&g) * mm
+        })
+        .collect();
+    let moved: Vec<Vector3<f64>> = (0..dof)
+        .map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3])
+        .collect();
     for k in 0..dof {
         let m = k / 3;
         let (mm, cm) = (mass_beyond[m], moment_beyond[m]);
         residual[k] = -stiffness[k % 3] * q[k] + g.dot(&(omega[k].cross(&cm) + v[k] * mm));
         jacobian[(k, k)] -= stiffness[k % 3];
-        for l in 0..dof {
-            let rr = l / 3;
-            let d = if rr < m {
-                omega[l].cross(&omega[k]).cross(&cm)
-                    + omega[k].cross(&omega[l].cross(&cm))
-                    + omega[l].cross(&v[k]) * mm
-            } else if rr == m {
-                let (a, b) = (k % 3, l % 3);
-                let dw = r[m] * jets[m].domega[a][b];
-                let dv = r[m] * jets[m].dv[a][b] - dw.cross(&p[m]);
-                dw.cross(&cm) + dv * mm + omega[k].cross(&(omega[l].cross(&cm) + v[l] * mm))
-            } else {
-                omega[k].cross(&(omega[l].cross(&moment_beyond[rr]) + v[l] * mass_beyond[rr]))
-            };
-            jacobian[(k, l)] += g.dot(&d);
+        let g_omega = g.cross(&omega[k]);
+        for l in 0..3 * m {
+            jacobian[(k, l)] += omega[l].dot(&upstream[k]);
+        }
+        for b in 0..3 {
+            let l = 3 * m + b;
+            let dw = r[m] * jets[m].domega[k % 3][b];
+            let dv = r[m] * jets[m].dv[k % 3][b] - dw.cross(&p[m]);
+            jacobian[(k, l)] += g.dot(&(dw.cross(&cm) + dv * mm)) + g_omega.dot(&moved[l]);
+        }
+        for l in 3 * (m + 1)..dof {
+            jacobian[(k, l)] += g_omega.dot(&moved[l]);
         }
     }
 
@@ -167,6 +192,7 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
         grad: Matrix3::zeros(),
     };
     let mut d_angle = DVector::zeros(dof);
+    let mut jacobian_per_tension = vec![DMatrix::zeros(dof, dof); n_act];
     for (j, cable) in robot.actuating.iter().enumerate() {
         let mut angle_sum = 0.0;
         d_angle.fill(0.0);
@@ -187,19 +213,19 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
                 }
                 d_angle[3 * m + b] += g_cur[b];
             }
+            // Piece tension per unit applied tension: Q and dQ/dq are linear in T.
             let e = (-robot.mu * angle_sum).exp();
-            let t = tensions[j] * e;
+            let unit = &mut jacobian_per_tension[j];
             for a in 0..3 {
                 let k = 3 * m + a;
-                residual[k] -= t * piece.grad[a];
                 d_residual_d_tension[(k, j)] = -e * piece.grad[a];
                 for b in 0..3 {
-                    jacobian[(k, 3 * m + b)] -= t * piece.hess[(a, b)];
+                    unit[(k, 3 * m + b)] -= e * piece.hess[(a, b)];
                 }
-                let scale = robot.mu * t * piece.grad[a];
+                let scale = robot.mu * e * piece.grad[a];
                 if scale != 0.0 {
                     for l in 0..3 * (m + 1) {
-                        jacobian[(k, l)] += scale * d_angle[l];
+                        unit[(k, l)] += scale * d_angle[l];
                     }
                 }
             }
@@ -222,14 +248,36 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
         sensing[j] = cable.tau as f64 * robot.l0 - path;
     }
 
-    Evaluation {
-        residual,
-        jacobian,
+    let mut eval = Evaluation {
+        tensions: tensions.to_vec(),
+        residual: residual.clone(),
+        jacobian: jacobian.clone(),
+        residual_base: residual,
+        jacobian_base: jacobian,
+        jacobian_per_tension,
         d_residual_d_tension,
         sensing,
         d_sensing_dq,
         actuation,
         frames: Frames { p, r },
+    };
+    eval.set_tensions(tensions);
+    eval
+}
+
+impl Evaluation {
+    /// Re-evaluates `Q` and `dQ/dq` at the same `q` under other tensions, exactly and without
+    /// recomputing the kinematics (both are affine in `T`).
+    pub fn set_tensions(&mut self, tensions: &[f64]) {
+        self.tensions = tensions.to_vec();
+        self.residual =
+            &self.residual_base + &self.d_residual_d_tension * DVector::from_column_slice(tensions);
+        self.jacobian.copy_from(&self.jacobian_base);
+        for (t, unit) in tensions.iter().zip(&self.jacobian_per_tension) {
+            if *t != 0.0 {
+                self.jacobian += unit * *t;
+            }
+        }
     }
 }
 
@@ -245,6 +293,8 @@ pub struct SolverOptions {
     /// Continuation stages tried at most when a direct solve fails (tension split into
     /// 2, 4, 8, ... steps from the start).
     pub max_continuation: usize,
+    /// Newton iterations at most over all stages: bounds the time of a hopeless solve.
+    pub max_total_iterations: usize,
 }
 
 impl Default for SolverOptions {
@@ -254,6 +304,7 @@ impl Default for SolverOptions {
             max_iterations: 50,
             max_halvings: 30,
             max_continuation: 5,
+            max_total_iterations: 200,
         }
     }
 }
@@ -300,22 +351,24 @@ fn check_tensions(robot: &Robot, tensions: &[f64]) -> Result<(), SolveError> {
     }
 }
 
-/// Damped Newton from `q` at fixed tensions. Returns the solution or the residual reached.
+/// Damped Newton at fixed tensions from `q`, whose evaluation (under any tensions) is `eval`.
+/// Returns the solution or the residual reached.
 fn newton(
     robot: &Robot,
     tensions: &[f64],
     mut q: DVector<f64>,
+    mut eval: Evaluation,
     opts: &SolverOptions,
     iterations: &mut usize,
 ) -> Result<(DVector<f64>, Evaluation, f64), f64> {
-    let mut eval = evaluate(robot, q.as_slice(), tensions);
+    eval.set_tensions(tensions);
     let mut res = max_abs(&eval.residual);
     for _ in 0..opts.max_iterations {
-        if res.is_nan() {
-            return Err(res);
-        }
         if res <= opts.residual_tol {
             return Ok((q, eval, res));
+        }
+        if res.is_nan() || *iterations >= opts.max_total_iterations {
+            return Err(res);
         }
         *iterations += 1;
         let Some(step) = eval.jacobian.clone().lu().solve(&(-&eval.residual)) else {
@@ -356,33 +409,41 @@ fn newton(
 }
 
 /// Solves `Q(q, T) = 0` by damped Newton with the exact Jacobian, starting from `start`
-/// (a previous solution, with its tensions) or from `q = 0`.
+/// (a previous solution: a warm start, or the zero-tension equilibrium of
+/// [`rest_equilibrium`]) or, without one, from the straight robot `q = 0`.
 ///
 /// When the direct solve fails, the tension is raised from the start's in 2, 4, 8, ...
 /// stages, each solved from the last. Never panics; bad input and failure are errors.
 pub fn solve_equilibrium(
     robot: &Robot,
     tensions: &[f64],
-    start: Option<(&DVector<f64>, &[f64])>,
+    start: Option<&Equilibrium>,
     opts: &SolverOptions,
 ) -> Result<Equilibrium, SolveError> {
     check_tensions(robot, tensions)?;
-    let zero_t = vec![0.0; tensions.len()];
-    let (q0, t0) = match start {
-        Some((q, t)) => {
-            if q.len() != robot.dof() || q.iter().any(|x| !x.is_finite()) {
+    let (q0, t0, eval0) = match start {
+        Some(eq) => {
+            if eq.q.len() != robot.dof()
+                || eq.q.iter().any(|x| !x.is_finite())
+                || eq.eval.residual.len() != robot.dof()
+            {
                 return Err(SolveError::BadStart);
             }
-            check_tensions(robot, t).map_err(|_| SolveError::BadStart)?;
-            (q.clone(), t.to_vec())
+            check_tensions(robot, &eq.tensions).map_err(|_| SolveError::BadStart)?;
+            (eq.q.clone(), eq.tensions.clone(), eq.eval.clone())
         }
-        None => (DVector::zeros(robot.dof()), zero_t),
+        None => {
+            let q = DVector::zeros(robot.dof());
+            let t = vec![0.0; tensions.len()];
+            let eval = evaluate(robot, q.as_slice(), &t);
+            (q, t, eval)
+        }
     };
     let mut iterations = 0;
     let mut best = f64::INFINITY;
     for stage in 0..=opts.max_continuation {
         let steps = 1usize << stage;
-        let mut q = q0.clone();
+        let (mut q, mut eval) = (q0.clone(), eval0.clone());
         let mut outcome = None;
         for s in 1..=steps {
             let f = s as f64 / steps as f64;
@@ -391,12 +452,13 @@ pub fn solve_equilibrium(
                 .zip(tensions)
                 .map(|(a, b)| a + (b - a) * f)
                 .collect();
-            match newton(robot, &t, q, opts, &mut iterations) {
-                Ok((qs, eval, res)) => {
-                    q = qs.clone();
+            match newton(robot, &t, q, eval, opts, &mut iterations) {
+                Ok((qs, es, res)) => {
                     if s == steps {
-                        outcome = Some((qs, eval, res));
+                        outcome = Some((qs, es, res));
+                        break;
                     }
+                    (q, eval) = (qs, es);
                 }
                 Err(res) => {
                     best = best.min(if res.is_nan() { f64::INFINITY } else { res });
@@ -418,4 +480,9 @@ pub fn solve_equilibrium(
         iterations,
         residual: best,
     })
+}
+
+/// The zero-tension equilibrium (the robot hanging under gravity), solved from `q = 0`.
+pub fn rest_equilibrium(robot: &Robot, opts: &SolverOptions) -> Result<Equilibrium, SolveError> {
+    solve_equilibrium(robot, &vec![0.0; robot.actuating.len()], None, opts)
 }

@@ -5,10 +5,12 @@
 //! second-order dual numbers, giving values, gradients and Hessians in closed form without
 //! finite differences; [`Frames`] chains the subsegments into world frames.
 
-use nalgebra::{Matrix3, RealField, U1, U3, Vector3, convert};
-use num_dual::Dual2SVec64;
+use nalgebra::{Const, Matrix3, RealField, U1, U2, Vector3};
+use num_dual::{Derivative, Dual2SVec64};
+use std::ops::{Add, Mul};
 
-type D2 = Dual2SVec64<3>;
+/// Second-order dual number over the two curvatures `(beta, gamma)`.
+type D2 = Dual2SVec64<2>;
 
 /// Taylor coefficients of `sin(t)/t` and `(1 - cos t)/t^2` in powers of `x = t^2`.
 const SINC_SERIES: [f64; 10] = [
@@ -36,19 +38,61 @@ const COSC_SERIES: [f64; 10] = [
     -1.0 / 2432902008176640000.0,
 ];
 
-fn horner<D: RealField + Copy>(coeffs: &[f64], x: D) -> D {
-    coeffs
-        .iter()
-        .rev()
-        .fold(D::zero(), |acc, &c| acc * x + convert::<f64, D>(c))
+/// The scalars the kinematics run on: `f64`, and dual numbers for exact derivatives.
+pub trait Scalar: RealField + Copy + Mul<f64, Output = Self> + Add<f64, Output = Self> {
+    /// `(sin t / t, (1 - cos t) / t^2)` of `x = t^2`; see [`sinc_terms`].
+    fn sinc_terms(self) -> (Self, Self) {
+        sinc_terms_generic(self)
+    }
+}
+impl Scalar for f64 {}
+impl<const N: usize> Scalar for Dual2SVec64<N> {
+    /// Below `x = 1` the series and its first two derivatives are summed in `f64` and
+    /// applied by the chain rule: much cheaper than the series on dual numbers.
+    fn sinc_terms(self) -> (Self, Self) {
+        if self.re >= 1.0 {
+            return sinc_terms_generic(self);
+        }
+        let g = self.v1.unwrap_generic(U1, Const::<N>);
+        let h = self.v2.unwrap_generic(Const::<N>, Const::<N>);
+        let gg = g.transpose() * g;
+        let lift = |coeffs: &[f64]| {
+            let (f0, f1, f2) = series_with_derivatives(coeffs, self.re);
+            Dual2SVec64::<N>::new(
+                f0,
+                Derivative::some(g * f1),
+                Derivative::some(h * f1 + gg * f2),
+            )
+        };
+        (lift(&SINC_SERIES), lift(&COSC_SERIES))
+    }
+}
+
+/// `f(x) = sum c_k x^k` with `f'` and `f''`, by Horner's rule.
+fn series_with_derivatives(coeffs: &[f64], x: f64) -> (f64, f64, f64) {
+    let (mut f0, mut f1, mut f2) = (0.0, 0.0, 0.0);
+    for &c in coeffs.iter().rev() {
+        f2 = f2 * x + 2.0 * f1;
+        f1 = f1 * x + f0;
+        f0 = f0 * x + c;
+    }
+    (f0, f1, f2)
+}
+
+fn horner<D: Scalar>(coeffs: &[f64], x: D) -> D {
+    coeffs.iter().rev().fold(D::zero(), |acc, &c| acc * x + c)
 }
 
 /// `(sin t / t, (1 - cos t) / t^2)` as functions of `x = t^2`, smooth through `x = 0`.
 ///
 /// Below `x = 1` the series is used (its tail is under 1e-17, and it has no cancellation in
 /// the derivatives); above, the closed forms.
-pub fn sinc_terms<D: RealField + Copy>(x: D) -> (D, D) {
-    if x < convert(1.0) {
+pub fn sinc_terms<D: Scalar>(x: D) -> (D, D) {
+    x.sinc_terms()
+}
+
+fn sinc_terms_generic<D: Scalar>(x: D) -> (D, D) {
+    if x < D::one() {
         (horner(&SINC_SERIES, x), horner(&COSC_SERIES, x))
     } else {
         let t = x.sqrt();
@@ -56,36 +100,64 @@ pub fn sinc_terms<D: RealField + Copy>(x: D) -> (D, D) {
     }
 }
 
+/// Position `p_lcl` and bending rotation `R_bend` of disk `i` in the frame of disk `i-1`.
+///
+/// Written out entry by entry (`R_bend = I + s0 [w]x + c1 [w]x^2` with `w = L0 (-gamma, beta, 0)`)
+/// so that it stays cheap when evaluated on dual numbers.
+pub fn bend_frame<D: Scalar>(beta: D, gamma: D, l0: f64) -> (Vector3<D>, Matrix3<D>) {
+    let wx = gamma * (-l0);
+    let wy = beta * l0;
+    let x = wx * wx + wy * wy;
+    let (s0, c1) = x.sinc_terms();
+    let p = Vector3::new(wy * c1 * l0, -(wx * c1 * l0), s0 * l0);
+    let one = D::one();
+    let cxy = c1 * wx * wy;
+    #[rustfmt::skip]
+    let r = Matrix3::new(
+        one - c1 * wy * wy, cxy,                s0 * wy,
+        cxy,                one - c1 * wx * wx, -(s0 * wx),
+        -(s0 * wy),         s0 * wx,            one - c1 * x,
+    );
+    (p, r)
+}
+
+/// `Rz(eps)` and its first and second derivatives.
+fn twist_rotation(eps: f64) -> [Matrix3<f64>; 3] {
+    let (s, c) = eps.sin_cos();
+    [
+        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+        Matrix3::new(-s, -c, 0.0, c, -s, 0.0, 0.0, 0.0, 0.0),
+        Matrix3::new(-c, s, 0.0, -s, -c, 0.0, 0.0, 0.0, 0.0),
+    ]
+}
+
 /// Position `p_lcl` and rotation `R_lcl = R_bend Rz(eps)` of disk `i` in the frame of disk `i-1`.
-pub fn local_frame<D: RealField + Copy>(
-    beta: D,
-    gamma: D,
-    eps: D,
-    l0: f64,
-) -> (Vector3<D>, Matrix3<D>) {
-    let l: D = convert(l0);
-    let x = (beta * beta + gamma * gamma) * l * l;
-    let (s0, c1) = sinc_terms(x);
-    let p = Vector3::new(beta * l * l * c1, gamma * l * l * c1, l * s0);
-    let w = Vector3::new(-gamma * l, beta * l, D::zero());
-    let wx = w.cross_matrix();
-    let r_bend = Matrix3::identity() + wx * s0 + wx * wx * c1;
-    let (se, ce) = eps.sin_cos();
-    let z = D::zero();
-    let rz = Matrix3::new(ce, -se, z, se, ce, z, z, z, D::one());
-    (p, r_bend * rz)
+pub fn local_frame(beta: f64, gamma: f64, eps: f64, l0: f64) -> (Vector3<f64>, Matrix3<f64>) {
+    let (p, r_bend) = bend_frame(beta, gamma, l0);
+    (p, r_bend * twist_rotation(eps)[0])
 }
 
 /// A value with its gradient with respect to the subsegment's `(beta, gamma, eps)`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct VecJet {
     pub value: Vector3<f64>,
     /// Column `a` is the derivative with respect to local coordinate `a`.
     pub grad: Matrix3<f64>,
 }
 
+/// How much of a cable piece a caller needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PieceNeeds {
+    /// The cable does not reach this subsegment.
+    Nothing,
+    /// Length and its gradient (sensing cables).
+    Gradient,
+    /// Also the Hessian and the direction jets (actuating cables).
+    Full,
+}
+
 /// One cable piece inside a subsegment, in the frame of the subsegment's proximal disk.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct PieceJet {
     /// Length `l` [m].
     pub len: f64,
@@ -114,23 +186,26 @@ pub struct SubsegmentJet {
     pub dv: [[Vector3<f64>; 3]; 3],
 }
 
+/// Gradient over `(beta, gamma, eps)` of a value that does not depend on `eps`.
 fn grad_of(x: &D2) -> Vector3<f64> {
-    x.v1.unwrap_generic(U1, U3).transpose()
+    let g = x.v1.unwrap_generic(U1, U2);
+    Vector3::new(g[0], g[1], 0.0)
 }
 
+/// Hessian over `(beta, gamma, eps)` of a value that does not depend on `eps`.
 fn hess_of(x: &D2) -> Matrix3<f64> {
-    x.v2.unwrap_generic(U3, U3)
-}
-
-fn vec_jet(v: &Vector3<D2>) -> VecJet {
-    let mut grad = Matrix3::zeros();
-    for i in 0..3 {
-        grad.set_row(i, &grad_of(&v[i]).transpose());
-    }
-    VecJet {
-        value: v.map(|x| x.re),
-        grad,
-    }
+    let h = x.v2.unwrap_generic(U2, U2);
+    Matrix3::new(
+        h[(0, 0)],
+        h[(0, 1)],
+        0.0,
+        h[(1, 0)],
+        h[(1, 1)],
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    )
 }
 
 /// Axial vector of the skew-symmetric part of `s`.
@@ -145,42 +220,96 @@ fn vee(s: &Matrix3<f64>) -> Vector3<f64> {
 impl SubsegmentJet {
     /// Evaluates subsegment `(beta, gamma, eps)` and the pieces of the cables with hole
     /// vectors `holes`, appending them to `pieces` in the same order.
-    pub fn new(q: [f64; 3], l0: f64, holes: &[Vector3<f64>], pieces: &mut Vec<PieceJet>) -> Self {
-        let vars = [
+    ///
+    /// The transform is evaluated once on second-order dual numbers; the pieces are then
+    /// differentiated by the chain rule in plain `f64`.
+    pub fn new(
+        q: [f64; 3],
+        l0: f64,
+        holes: &[(Vector3<f64>, PieceNeeds)],
+        pieces: &mut Vec<PieceJet>,
+    ) -> Self {
+        // R = R_bend(beta, gamma) Rz(eps): the bend on dual numbers, the twist by hand.
+        let (p, rb) = bend_frame(
             D2::from_re(q[0]).derivative(0),
             D2::from_re(q[1]).derivative(1),
-            D2::from_re(q[2]).derivative(2),
-        ];
-        let (p, r) = local_frame(vars[0], vars[1], vars[2], l0);
+            l0,
+        );
+        let [rz, rz1, rz2] = twist_rotation(q[2]);
+        let pv = p.map(|x| x.re);
+        let rbv = rb.map(|x| x.re);
+        let rv = rbv * rz;
+        let p_grad = p.map(|x| grad_of(&x));
+        let p_hess = p.map(|x| hess_of(&x));
+        let rb_grad = rb.map(|x| grad_of(&x));
+        let rb_hess = rb.map(|x| hess_of(&x));
+        let dp: [Vector3<f64>; 3] = std::array::from_fn(|a| p_grad.map(|g| g[a]));
+        let drb: [Matrix3<f64>; 2] = std::array::from_fn(|a| rb_grad.map(|g| g[a]));
+        let dr: [Matrix3<f64>; 3] = [drb[0] * rz, drb[1] * rz, rbv * rz1];
+        let ddp: [[Vector3<f64>; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|b| p_hess.map(|h| h[(a, b)])));
+        let ddr: [[Matrix3<f64>; 3]; 3] = std::array::from_fn(|a| {
+            std::array::from_fn(|b| match (a, b) {
+                (2, 2) => rbv * rz2,
+                (2, c) | (c, 2) => drb[c] * rz1,
+                _ => rb_hess.map(|h| h[(a, b)]) * rz,
+            })
+        });
 
-        for h in holes {
-            let hd = h.map(D2::from_re);
-            let d = p + r * hd - hd;
+        for (h, needs) in holes {
+            if *needs == PieceNeeds::Nothing {
+                pieces.push(PieceJet::default());
+                continue;
+            }
+            // Chord d = p + R h - h and its derivatives.
+            let d = pv + rv * h - h;
+            let d1: [Vector3<f64>; 3] = std::array::from_fn(|a| dp[a] + dr[a] * h);
             let len = d.norm();
             let dir = d / len;
-            let dir_distal = r.transpose() * dir;
+            let grad = Vector3::from_fn(|a, _| dir.dot(&d1[a]));
+            if *needs == PieceNeeds::Gradient {
+                pieces.push(PieceJet {
+                    len,
+                    grad,
+                    ..PieceJet::default()
+                });
+                continue;
+            }
+            let mut hess = Matrix3::zeros();
+            for a in 0..3 {
+                for b in a..3 {
+                    let d2 = ddp[a][b] + ddr[a][b] * h;
+                    let hab = (d1[a].dot(&d1[b]) + d.dot(&d2) - grad[a] * grad[b]) / len;
+                    hess[(a, b)] = hab;
+                    hess[(b, a)] = hab;
+                }
+            }
+            let ddir: [Vector3<f64>; 3] = std::array::from_fn(|a| (d1[a] - dir * grad[a]) / len);
+            let distal = rv.transpose() * dir;
+            let ddistal: [Vector3<f64>; 3] =
+                std::array::from_fn(|a| dr[a].transpose() * dir + rv.transpose() * ddir[a]);
             pieces.push(PieceJet {
-                len: len.re,
-                grad: grad_of(&len),
-                hess: hess_of(&len),
-                dir: vec_jet(&dir),
-                dir_distal: vec_jet(&dir_distal),
+                len,
+                grad,
+                hess,
+                dir: VecJet {
+                    value: dir,
+                    grad: Matrix3::from_columns(&ddir),
+                },
+                dir_distal: VecJet {
+                    value: distal,
+                    grad: Matrix3::from_columns(&ddistal),
+                },
             });
         }
 
-        let pv = p.map(|x| x.re);
-        let rv = r.map(|x| x.re);
-        let dp: [Vector3<f64>; 3] = std::array::from_fn(|a| p.map(|x| grad_of(&x)[a]));
-        let dr: [Matrix3<f64>; 3] = std::array::from_fn(|a| r.map(|x| grad_of(&x)[a]));
-        let ddp = |a: usize, b: usize| p.map(|x| hess_of(&x)[(a, b)]);
-        let ddr = |a: usize, b: usize| r.map(|x| hess_of(&x)[(a, b)]);
         let omega: [Vector3<f64>; 3] = std::array::from_fn(|a| vee(&(dr[a] * rv.transpose())));
         let v: [Vector3<f64>; 3] = std::array::from_fn(|a| dp[a] - omega[a].cross(&pv));
         let domega: [[Vector3<f64>; 3]; 3] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| vee(&(ddr(a, b) * rv.transpose() + dr[a] * dr[b].transpose())))
+            std::array::from_fn(|b| vee(&(ddr[a][b] * rv.transpose() + dr[a] * dr[b].transpose())))
         });
         let dv: [[Vector3<f64>; 3]; 3] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| ddp(a, b) - domega[a][b].cross(&pv) - omega[a].cross(&dp[b]))
+            std::array::from_fn(|b| ddp[a][b] - domega[a][b].cross(&pv) - omega[a].cross(&dp[b]))
         });
         SubsegmentJet {
             p: pv,

@@ -7,7 +7,8 @@ pub mod profile;
 pub mod robot;
 
 pub use equilibrium::{
-    Equilibrium, Evaluation, SolveError, SolverOptions, evaluate, solve_equilibrium,
+    Equilibrium, Evaluation, SolveError, SolverOptions, evaluate, rest_equilibrium,
+    solve_equilibrium,
 };
 pub use profile::{Profile, ProfileError};
 pub use robot::Robot;
