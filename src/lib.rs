@@ -2,3 +2,4 @@
 //! sensing-cable displacements (Rone and Ben-Tzvi), with a bench terminal app.
 
 pub mod model;
+pub mod report;

@@ -174,11 +174,22 @@ fn wrong_type_for_spacing_mm() {
 /// expected f64` because `parse_message` keeps only `toml::de::Error::message()`, and for
 /// serde type errors that text does not contain the key (the span covers the value only).
 #[test]
-#[ignore = "profile.rs bug: a wrong-type parse error does not name the key"]
 fn wrong_type_message_names_the_key() {
     let text = edit("spacing_mm = 30.0", "spacing_mm = \"thirty\"");
     let msg = reject(&text).to_string();
-    assert!(msg.contains("spacing_mm"), "key not named: {msg}");
+    assert!(
+        msg.contains("line 8: disks.spacing_mm: "),
+        "key not named: {msg}"
+    );
+    let text = edit(
+        "radius_mm = 12.5\nangle_deg = 120.0",
+        "radius_mm = \"big\"\nangle_deg = 120.0",
+    );
+    let msg = reject(&text).to_string();
+    assert!(
+        msg.contains("actuating[2].radius_mm: "),
+        "key not named: {msg}"
+    );
 }
 
 #[test]

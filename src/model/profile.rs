@@ -289,29 +289,61 @@ impl Profile {
             }
         }
         for (i, c) in self.sensing.iter().enumerate() {
-            if let Some(k) = c.counts_per_mm {
-                if !k.is_finite() || k == 0.0 {
-                    return bad(
-                        format!("sensing[{}].counts_per_mm", i + 1),
-                        format!("must be a finite non-zero number (got {k})"),
-                    );
-                }
+            if let Some(k) = c.counts_per_mm
+                && (!k.is_finite() || k == 0.0)
+            {
+                return bad(
+                    format!("sensing[{}].counts_per_mm", i + 1),
+                    format!("must be a finite non-zero number (got {k})"),
+                );
             }
         }
         Ok(())
     }
 }
 
-/// The TOML parser's message, with the line number made explicit.
+/// The TOML parser's message, with the line number and, where the error points into a
+/// `key = value` line, the full key (`disks.spacing_mm`, `actuating[2].radius_mm`).
 fn parse_message(text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().trim().to_string();
-    match e.span() {
-        Some(span) => {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            format!("line {line}: {msg}")
+    let Some(span) = e.span() else {
+        return msg;
+    };
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    let this_line = text.lines().nth(line - 1).unwrap_or("");
+    match key_of_line(text, line, this_line) {
+        Some(key) if !msg.contains(&format!("`{}`", key.rsplit('.').next().unwrap_or(""))) => {
+            format!("line {line}: {key}: {msg}")
         }
-        None => msg,
+        _ => format!("line {line}: {msg}"),
     }
+}
+
+/// The dotted key assigned on line `line` (1-based), qualified by the table it is in.
+fn key_of_line(text: &str, line: usize, this_line: &str) -> Option<String> {
+    let (name, _) = this_line.split_once('=')?;
+    let name = name.trim();
+    if name.is_empty() || name.starts_with('#') || name.starts_with('[') {
+        return None;
+    }
+    let mut table = String::new();
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    for l in text.lines().take(line - 1) {
+        let l = l.trim();
+        if let Some(inner) = l.strip_prefix("[[").and_then(|r| r.split_once("]]")) {
+            let n = counts.entry(inner.0.trim().to_string()).or_default();
+            *n += 1;
+            table = format!("{}[{n}]", inner.0.trim());
+        } else if let Some(inner) = l.strip_prefix('[').and_then(|r| r.split_once(']')) {
+            table = inner.0.trim().to_string();
+        }
+    }
+    Some(if table.is_empty() {
+        name.to_string()
+    } else {
+        format!("{table}.{name}")
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,127 @@
+//! What the command line prints: results in operator units (mm, degrees, N), as text tables
+//! or as JSON objects.
+
+use crate::model::kinematics::{Frames, disk_angles};
+use crate::model::{Equilibrium, Robot};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// One disk as shown to the operator.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct DiskReport {
+    pub bend_deg: f64,
+    pub plane_deg: f64,
+    pub twist_deg: f64,
+    pub origin_mm: [f64; 3],
+}
+
+/// Per-disk bend, bending plane, twist and origin of configuration `q`.
+pub fn disks(robot: &Robot, q: &[f64], frames: &Frames) -> Vec<DiskReport> {
+    disk_angles(q, robot.l0)
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let p = frames.p[i + 1] * 1e3;
+            DiskReport {
+                bend_deg: a[0].to_degrees(),
+                plane_deg: a[1].to_degrees(),
+                twist_deg: a[2].to_degrees(),
+                origin_mm: [p[0], p[1], p[2]],
+            }
+        })
+        .collect()
+}
+
+/// `q` as `[beta, gamma, eps]` per subsegment.
+pub fn q_triples(q: &[f64]) -> Vec<[f64; 3]> {
+    q.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+/// The result of `cablescope simulate`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulationReport {
+    pub profile: String,
+    pub tensions_n: Vec<f64>,
+    pub sensing_mm: Vec<f64>,
+    pub actuation_mm: Vec<f64>,
+    pub tip_mm: [f64; 3],
+    pub disks: Vec<DiskReport>,
+    pub q: Vec<[f64; 3]>,
+    pub iterations: usize,
+    pub residual: f64,
+}
+
+impl SimulationReport {
+    pub fn new(robot: &Robot, eq: &Equilibrium) -> Self {
+        let tip = eq.eval.frames.tip() * 1e3;
+        SimulationReport {
+            profile: robot.name.clone(),
+            tensions_n: eq.tensions.clone(),
+            sensing_mm: eq.eval.sensing.iter().map(|d| d * 1e3).collect(),
+            actuation_mm: eq.eval.actuation.iter().map(|d| d * 1e3).collect(),
+            tip_mm: [tip[0], tip[1], tip[2]],
+            disks: disks(robot, eq.q.as_slice(), &eq.eval.frames),
+            q: q_triples(eq.q.as_slice()),
+            iterations: eq.iterations,
+            residual: eq.residual,
+        }
+    }
+
+    /// A plain-text table for the terminal.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "profile {}, tensions {} N",
+            self.profile,
+            join(&self.tensions_n, 3)
+        );
+        let _ = writeln!(
+            s,
+            "equilibrium: {} Newton iterations, residual {:.2e}",
+            self.iterations, self.residual
+        );
+        let _ = writeln!(
+            s,
+            "sensing displacement (mm):   {}",
+            join(&self.sensing_mm, 4)
+        );
+        let _ = writeln!(
+            s,
+            "actuation displacement (mm): {}",
+            join(&self.actuation_mm, 4)
+        );
+        let _ = writeln!(s, "tip (mm): {}", join(&self.tip_mm, 3));
+        s.push_str(&disk_table(&self.disks));
+        s
+    }
+}
+
+/// Values joined with spaces at `digits` decimals.
+pub fn join(values: &[f64], digits: usize) -> String {
+    values
+        .iter()
+        .map(|v| format!("{v:.digits$}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The per-disk table shared by `simulate` and `estimate`.
+pub fn disk_table(disks: &[DiskReport]) -> String {
+    let mut s =
+        String::from("disk  bend(deg)  plane(deg)  twist(deg)     x(mm)     y(mm)     z(mm)\n");
+    for (i, d) in disks.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:>4} {:>10.3} {:>11.3} {:>11.4} {:>9.3} {:>9.3} {:>9.3}",
+            i + 1,
+            d.bend_deg,
+            d.plane_deg,
+            d.twist_deg,
+            d.origin_mm[0],
+            d.origin_mm[1],
+            d.origin_mm[2]
+        );
+    }
+    s
+}
