@@ -331,7 +331,7 @@ fn max_abs(v: &DVector<f64>) -> f64 {
     )
 }
 
-fn check_tensions(robot: &Robot, tensions: &[f64]) -> Result<(), SolveError> {
+fn check_tensions(robot: &Robot, tensions: &[f64], signed: bool) -> Result<(), SolveError> {
     if tensions.len() != robot.actuating.len() {
         return Err(SolveError::TensionCount {
             expected: robot.actuating.len(),
@@ -341,7 +341,7 @@ fn check_tensions(robot: &Robot, tensions: &[f64]) -> Result<(), SolveError> {
     match tensions
         .iter()
         .enumerate()
-        .find(|(_, t)| !t.is_finite() || **t < 0.0)
+        .find(|(_, t)| !t.is_finite() || (!signed && **t < 0.0))
     {
         Some((i, &value)) => Err(SolveError::BadTension {
             index: i + 1,
@@ -420,7 +420,28 @@ pub fn solve_equilibrium(
     start: Option<&Equilibrium>,
     opts: &SolverOptions,
 ) -> Result<Equilibrium, SolveError> {
-    check_tensions(robot, tensions)?;
+    check_tensions(robot, tensions, false)?;
+    solve_checked(robot, tensions, start, opts)
+}
+
+/// [`solve_equilibrium`] that also accepts negative tensions (cables that push): the
+/// least-squares fit passes through such points on its way to a non-negative answer.
+pub fn solve_equilibrium_signed(
+    robot: &Robot,
+    tensions: &[f64],
+    start: Option<&Equilibrium>,
+    opts: &SolverOptions,
+) -> Result<Equilibrium, SolveError> {
+    check_tensions(robot, tensions, true)?;
+    solve_checked(robot, tensions, start, opts)
+}
+
+fn solve_checked(
+    robot: &Robot,
+    tensions: &[f64],
+    start: Option<&Equilibrium>,
+    opts: &SolverOptions,
+) -> Result<Equilibrium, SolveError> {
     let (q0, t0, eval0) = match start {
         Some(eq) => {
             if eq.q.len() != robot.dof()
@@ -429,7 +450,7 @@ pub fn solve_equilibrium(
             {
                 return Err(SolveError::BadStart);
             }
-            check_tensions(robot, &eq.tensions).map_err(|_| SolveError::BadStart)?;
+            check_tensions(robot, &eq.tensions, true).map_err(|_| SolveError::BadStart)?;
             (eq.q.clone(), eq.tensions.clone(), eq.eval.clone())
         }
         None => {
@@ -441,10 +462,28 @@ pub fn solve_equilibrium(
     };
     let mut iterations = 0;
     let mut best = f64::INFINITY;
-    for stage in 0..=opts.max_continuation {
+    // Stage 0 is the direct solve; later stages raise the tension in 2, 4, 8, ... steps.
+    let direct = newton(
+        robot,
+        tensions,
+        q0.clone(),
+        eval0.clone(),
+        opts,
+        &mut iterations,
+    );
+    let mut outcome = match direct {
+        Ok(found) => Some(found),
+        Err(res) => {
+            best = best.min(if res.is_nan() { f64::INFINITY } else { res });
+            None
+        }
+    };
+    for stage in 1..=opts.max_continuation {
+        if outcome.is_some() {
+            break;
+        }
         let steps = 1usize << stage;
         let (mut q, mut eval) = (q0.clone(), eval0.clone());
-        let mut outcome = None;
         for s in 1..=steps {
             let f = s as f64 / steps as f64;
             let t: Vec<f64> = t0
@@ -466,20 +505,20 @@ pub fn solve_equilibrium(
                 }
             }
         }
-        if let Some((q, eval, residual)) = outcome {
-            return Ok(Equilibrium {
-                tensions: tensions.to_vec(),
-                q,
-                eval,
-                iterations,
-                residual,
-            });
-        }
     }
-    Err(SolveError::NoConvergence {
-        iterations,
-        residual: best,
-    })
+    match outcome {
+        Some((q, eval, residual)) => Ok(Equilibrium {
+            tensions: tensions.to_vec(),
+            q,
+            eval,
+            iterations,
+            residual,
+        }),
+        None => Err(SolveError::NoConvergence {
+            iterations,
+            residual: best,
+        }),
+    }
 }
 
 /// The zero-tension equilibrium (the robot hanging under gravity), solved from `q = 0`.

@@ -1,0 +1,415 @@
+//! Estimation: from measured sensing-cable displacements to the actuating tensions, the slack
+//! cables, the equilibrium shape and the quality of the fit (MODEL.md, "Estimation").
+//!
+//! One cable per segment is held slack (at zero): equal extra tension on a segment's cables
+//! only compresses the core. Which one is either given or found by trying every choice and
+//! keeping the best fit ([`slack`]). Each choice is a non-negative least-squares fit ([`fit`]).
+
+pub mod fit;
+pub mod slack;
+
+use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
+use crate::report::{DiskReport, disks};
+use fit::{Fit, FitOptions, fit_tensions, sensitivities};
+use std::time::{Duration, Instant};
+
+/// Which cables are slack.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum SlackChoice {
+    /// Try every choice and keep the best fit (warm-started tracking tries the previous
+    /// choice first; see [`slack::needs_full_search`]).
+    #[default]
+    Auto,
+    /// The operator knows: one actuating cable (0-based) per segment, proximal segment first.
+    Fixed(Vec<usize>),
+}
+
+/// How far the result can be trusted.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Quality {
+    /// Fits within the measurement noise.
+    Good,
+    /// A fit was found but it does not explain the displacements well; the reason says why.
+    Poor(String),
+    /// No fit: the reason says why. The numbers of a failed estimate are NaN.
+    Failed(String),
+}
+
+impl Quality {
+    /// `converged`, `poor fit` or `failed`, for the status line and the logs.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Quality::Good => "converged",
+            Quality::Poor(_) => "poor fit",
+            Quality::Failed(_) => "failed",
+        }
+    }
+
+    /// The reason of a poor or failed result.
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            Quality::Good => None,
+            Quality::Poor(r) | Quality::Failed(r) => Some(r),
+        }
+    }
+}
+
+/// Settings of the estimator.
+#[derive(Debug, Clone, Copy)]
+pub struct EstimatorOptions {
+    pub solver: SolverOptions,
+    pub fit: FitOptions,
+    /// Standard deviation of the displacement measurement [mm].
+    pub noise_mm: f64,
+    /// A fit whose RMS is above this is flagged poor [mm].
+    pub poor_rms_mm: f64,
+    /// While tracking, the previous slack choice is kept while the fit RMS stays below this
+    /// factor times the RMS of the last full search (and below `2 noise_mm` in any case).
+    pub track_rms_factor: f64,
+}
+
+impl Default for EstimatorOptions {
+    fn default() -> Self {
+        EstimatorOptions {
+            solver: SolverOptions::default(),
+            fit: FitOptions::default(),
+            noise_mm: 0.05,
+            poor_rms_mm: 0.5,
+            track_rms_factor: 2.0,
+        }
+    }
+}
+
+/// Input the estimator refuses outright (no fit is attempted).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EstimateError {
+    #[error("expected {expected} displacements (one per sensing cable), got {got}")]
+    Count { expected: usize, got: usize },
+    #[error("displacement d{cable} is {value}: displacements must be finite numbers")]
+    NotFinite { cable: usize, value: f64 },
+    #[error(
+        "displacement d{cable} = {value_mm} mm is impossible for this robot (|d| <= {limit_mm} mm)"
+    )]
+    OutOfRange {
+        cable: usize,
+        value_mm: f64,
+        limit_mm: f64,
+    },
+    #[error("slack cables: {0}")]
+    Slack(String),
+    #[error("the zero-tension equilibrium cannot be solved: {0}")]
+    Rest(SolveError),
+}
+
+/// One estimate.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    /// The displacements it was fitted to [mm].
+    pub measured_mm: Vec<f64>,
+    /// Actuating tensions [N], all >= 0 (NaN when failed).
+    pub tensions_n: Vec<f64>,
+    /// The slack cable of each segment (0-based), proximal segment first.
+    pub slack: Vec<usize>,
+    /// Model sensing displacements at the estimate [mm].
+    pub model_mm: Vec<f64>,
+    /// Measured minus model [mm].
+    pub residual_mm: Vec<f64>,
+    /// RMS of `residual_mm`.
+    pub rms_mm: f64,
+    /// Gauss-Newton iterations, all slack choices together.
+    pub iterations: usize,
+    /// Whether a fit was found (a poor fit counts as converged).
+    pub converged: bool,
+    pub quality: Quality,
+    /// Wall time of the estimate.
+    pub elapsed: Duration,
+    /// Whether every slack choice was tried (false when tracking kept the previous one).
+    pub searched: bool,
+    /// RMS of the last full search, carried along while tracking [mm].
+    pub search_rms_mm: f64,
+    /// The equilibrium shape (None when failed).
+    pub equilibrium: Option<Equilibrium>,
+    /// Tip position [mm] (NaN when failed).
+    pub tip_mm: [f64; 3],
+    /// Per-disk angles and origins (empty when failed).
+    pub disks: Vec<DiskReport>,
+}
+
+impl Estimate {
+    /// The slack cables as 1-based cable numbers, for people.
+    pub fn slack_numbers(&self) -> Vec<usize> {
+        self.slack.iter().map(|j| j + 1).collect()
+    }
+}
+
+/// The estimator for one robot: holds the model and its zero-tension equilibrium.
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    robot: Robot,
+    rest: Equilibrium,
+    opts: EstimatorOptions,
+}
+
+impl Estimator {
+    /// Builds the estimator, solving the zero-tension equilibrium once.
+    pub fn new(robot: Robot, opts: EstimatorOptions) -> Result<Estimator, EstimateError> {
+        let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
+        Ok(Estimator { robot, rest, opts })
+    }
+
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    pub fn options(&self) -> &EstimatorOptions {
+        &self.opts
+    }
+
+    /// The zero-tension equilibrium (the robot unloaded, hanging under gravity).
+    pub fn rest(&self) -> &Equilibrium {
+        &self.rest
+    }
+
+    /// Checks measured displacements: count, finiteness, and the geometric limit
+    /// `|d| <= tau L0` (a cable cannot shorten by more than its length in the robot).
+    pub fn check_input(&self, measured_mm: &[f64]) -> Result<(), EstimateError> {
+        let sensing = &self.robot.sensing;
+        if measured_mm.len() != sensing.len() {
+            return Err(EstimateError::Count {
+                expected: sensing.len(),
+                got: measured_mm.len(),
+            });
+        }
+        for (j, (&d, cable)) in measured_mm.iter().zip(sensing).enumerate() {
+            if !d.is_finite() {
+                return Err(EstimateError::NotFinite {
+                    cable: j + 1,
+                    value: d,
+                });
+            }
+            let limit_mm = cable.tau as f64 * self.robot.l0 * 1e3;
+            if d.abs() > limit_mm {
+                return Err(EstimateError::OutOfRange {
+                    cable: j + 1,
+                    value_mm: d,
+                    limit_mm,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Estimates tensions and shape from `measured_mm`, warm-started from `warm` (the previous
+    /// estimate of a stream) when given.
+    pub fn estimate(
+        &self,
+        measured_mm: &[f64],
+        slack: &SlackChoice,
+        warm: Option<&Estimate>,
+    ) -> Result<Estimate, EstimateError> {
+        let started = Instant::now();
+        self.check_input(measured_mm)?;
+        let warm_eq = warm.and_then(|w| w.equilibrium.as_ref().map(|eq| (w, eq)));
+        let start = warm_eq.map_or(&self.rest, |(_, eq)| eq);
+        let mut iterations = 0;
+
+        let choices = match slack {
+            SlackChoice::Fixed(v) => vec![slack::check_fixed(&self.robot, v)?],
+            SlackChoice::Auto => {
+                // Tracking: the previous choice first, from the previous estimate.
+                if let Some((w, eq)) = warm_eq {
+                    if let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq) {
+                        iterations += tracked.iterations;
+                        if !slack::needs_full_search(&tracked, w.search_rms_mm, &self.opts) {
+                            let search_rms = w.search_rms_mm;
+                            return Ok(self.finish(
+                                measured_mm,
+                                Ok((w.slack.clone(), tracked)),
+                                iterations,
+                                started,
+                                false,
+                                Some(search_rms),
+                            ));
+                        }
+                    }
+                }
+                slack::all_choices(&self.robot)
+            }
+        };
+
+        let mut best: Option<(Vec<usize>, Fit)> = None;
+        let mut last_error = None;
+        let fits = parallel_map(&choices, |choice| {
+            self.fit_choice(choice, measured_mm, start)
+        });
+        for (choice, result) in choices.into_iter().zip(fits) {
+            match result.unwrap_or_else(|| Err(fit::FitError::LeastSquares("worker failed".into())))
+            {
+                Ok(fit) => {
+                    iterations += fit.iterations;
+                    if best.as_ref().is_none_or(|(_, b)| fit.rms_mm < b.rms_mm) {
+                        best = Some((choice, fit));
+                    }
+                }
+                Err(e) => last_error = Some(e.to_string()),
+            }
+        }
+        let outcome = best.ok_or_else(|| {
+            format!(
+                "no slack choice gave a fit ({})",
+                last_error.unwrap_or_else(|| "nothing tried".into())
+            )
+        });
+        let searched = matches!(slack, SlackChoice::Auto);
+        Ok(self.finish(measured_mm, outcome, iterations, started, searched, None))
+    }
+
+    /// The fit for one slack choice, from equilibrium `start`.
+    fn fit_choice(
+        &self,
+        slack: &[usize],
+        measured_mm: &[f64],
+        start: &Equilibrium,
+    ) -> Result<Fit, fit::FitError> {
+        let free: Vec<usize> = (0..self.robot.actuating.len())
+            .filter(|j| !slack.contains(j))
+            .collect();
+        let guess = linear_guess(start, &free, measured_mm);
+        fit_tensions(
+            &self.robot,
+            &free,
+            measured_mm,
+            &guess,
+            start,
+            &self.opts.solver,
+            &self.opts.fit,
+        )
+    }
+
+    fn finish(
+        &self,
+        measured_mm: &[f64],
+        outcome: Result<(Vec<usize>, Fit), String>,
+        iterations: usize,
+        started: Instant,
+        searched: bool,
+        search_rms: Option<f64>,
+    ) -> Estimate {
+        let n_act = self.robot.actuating.len();
+        match outcome {
+            Ok((slack, fit)) => {
+                let residual_mm: Vec<f64> = measured_mm
+                    .iter()
+                    .zip(&fit.model_mm)
+                    .map(|(m, d)| m - d)
+                    .collect();
+                let quality = if fit.rms_mm > self.opts.poor_rms_mm {
+                    Quality::Poor(format!(
+                        "fit RMS {:.3} mm is far above the measurement noise ({} mm): the model \
+                         cannot explain these displacements",
+                        fit.rms_mm, self.opts.noise_mm
+                    ))
+                } else {
+                    Quality::Good
+                };
+                let eq = fit.equilibrium;
+                let tip = eq.eval.frames.tip() * 1e3;
+                Estimate {
+                    measured_mm: measured_mm.to_vec(),
+                    tensions_n: fit.tensions,
+                    slack,
+                    model_mm: fit.model_mm,
+                    residual_mm,
+                    rms_mm: fit.rms_mm,
+                    iterations,
+                    converged: true,
+                    quality,
+                    elapsed: started.elapsed(),
+                    searched,
+                    search_rms_mm: search_rms.unwrap_or(fit.rms_mm),
+                    disks: disks(&self.robot, eq.q.as_slice(), &eq.eval.frames),
+                    tip_mm: [tip[0], tip[1], tip[2]],
+                    equilibrium: Some(eq),
+                }
+            }
+            Err(reason) => Estimate {
+                measured_mm: measured_mm.to_vec(),
+                tensions_n: vec![f64::NAN; n_act],
+                slack: Vec::new(),
+                model_mm: vec![f64::NAN; measured_mm.len()],
+                residual_mm: vec![f64::NAN; measured_mm.len()],
+                rms_mm: f64::NAN,
+                iterations,
+                converged: false,
+                quality: Quality::Failed(reason),
+                elapsed: started.elapsed(),
+                searched,
+                search_rms_mm: f64::NAN,
+                equilibrium: None,
+                tip_mm: [f64::NAN; 3],
+                disks: Vec::new(),
+            },
+        }
+    }
+}
+
+/// `f` over `items` on up to as many threads as there are cores, results in order; `None`
+/// where a worker died.
+fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<Option<R>> {
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(items.len());
+    if workers <= 1 {
+        return items.iter().map(|x| Some(f(x))).collect();
+    }
+    let f = &f;
+    let mut out: Vec<(usize, R)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                scope.spawn(move || {
+                    items
+                        .iter()
+                        .enumerate()
+                        .skip(w)
+                        .step_by(workers)
+                        .map(|(i, item)| (i, f(item)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    let mut results: Vec<Option<R>> = items.iter().map(|_| None).collect();
+    for (i, r) in out.drain(..) {
+        results[i] = Some(r);
+    }
+    results
+}
+
+/// Initial free tensions from the linearization at `start`: least squares of
+/// `S_free dT = measured - delta(start)`, added to the start's tensions, clamped at zero.
+fn linear_guess(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> Vec<f64> {
+    let fallback = || free.iter().map(|&j| start.tensions[j].max(0.0)).collect();
+    let Some(s) = sensitivities(start) else {
+        return fallback();
+    };
+    let sf = nalgebra::DMatrix::from_fn(s.nrows(), free.len(), |i, k| s[(i, free[k])]);
+    let rhs = nalgebra::DVector::from_iterator(
+        measured_mm.len(),
+        measured_mm
+            .iter()
+            .zip(start.eval.sensing.iter())
+            .map(|(m, d)| m * 1e-3 - d),
+    );
+    match sf.svd(true, true).solve(&rhs, 1e-12) {
+        Ok(dt) if dt.iter().all(|x| x.is_finite()) => free
+            .iter()
+            .enumerate()
+            .map(|(k, &j)| (start.tensions[j] + dt[k]).max(0.0))
+            .collect(),
+        _ => fallback(),
+    }
+}

@@ -1,0 +1,98 @@
+//! The slack cable of each segment: the choices there are, an operator's fixed choice, and
+//! when tracking must search all choices again.
+//!
+//! The rule for tracking: a stream's next sample is first fitted with the previous slack
+//! choice, from the previous estimate. That fit is kept unless
+//! - a free cable's tension ran into zero (the active set pinned it): the bending direction
+//!   has reached the edge of its sector, where another choice may fit better; or
+//! - its RMS rose above `track_rms_factor` times the RMS of the last full search and above
+//!   twice the measurement noise: the previous choice no longer explains the readings.
+//!
+//! In either case every choice is fitted again and the best is kept, so a wrong sector is
+//! left as soon as the fit shows it.
+
+use super::fit::Fit;
+use super::{EstimateError, EstimatorOptions};
+use crate::model::Robot;
+
+/// Every slack choice: one cable per segment (3 for one segment of 3, 9 for two).
+pub fn all_choices(robot: &Robot) -> Vec<Vec<usize>> {
+    robot.segments.iter().fold(vec![Vec::new()], |acc, seg| {
+        acc.iter()
+            .flat_map(|prefix| {
+                seg.iter().map(move |&j| {
+                    let mut c = prefix.clone();
+                    c.push(j);
+                    c
+                })
+            })
+            .collect()
+    })
+}
+
+/// Checks an operator's choice (0-based cables): exactly one per segment.
+pub fn check_fixed(robot: &Robot, slack: &[usize]) -> Result<Vec<usize>, EstimateError> {
+    let n = robot.actuating.len();
+    if let Some(&j) = slack.iter().find(|&&j| j >= n) {
+        return Err(EstimateError::Slack(format!(
+            "cable {} does not exist (the robot has {n} actuating cables)",
+            j + 1
+        )));
+    }
+    let mut ordered = Vec::with_capacity(robot.segments.len());
+    for (s, seg) in robot.segments.iter().enumerate() {
+        let in_seg: Vec<usize> = slack.iter().copied().filter(|j| seg.contains(j)).collect();
+        if in_seg.len() != 1 {
+            let names: Vec<String> = seg.iter().map(|j| (j + 1).to_string()).collect();
+            return Err(EstimateError::Slack(format!(
+                "give exactly one slack cable for segment {} (cables {})",
+                s + 1,
+                names.join(", ")
+            )));
+        }
+        ordered.push(in_seg[0]);
+    }
+    Ok(ordered)
+}
+
+/// Whether a tracked fit must be replaced by a full search (see the module documentation).
+pub fn needs_full_search(tracked: &Fit, search_rms_mm: f64, opts: &EstimatorOptions) -> bool {
+    let limit = (opts.track_rms_factor * search_rms_mm).max(2.0 * opts.noise_mm);
+    !tracked.pinned.is_empty() || !(tracked.rms_mm <= limit)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Profile;
+
+    fn robot(name: &str) -> Robot {
+        Robot::from_profile(&Profile::builtin(name).unwrap())
+    }
+
+    #[test]
+    fn choices_per_segment() {
+        assert_eq!(
+            all_choices(&robot("single-3")),
+            vec![vec![0], vec![1], vec![2]]
+        );
+        let two = all_choices(&robot("two-6"));
+        assert_eq!(two.len(), 9);
+        assert!(two.contains(&vec![2, 3]));
+        assert!(two.iter().all(|c| c[0] < 3 && c[1] >= 3));
+    }
+
+    #[test]
+    fn fixed_choice_needs_one_cable_per_segment() {
+        let two = robot("two-6");
+        assert_eq!(check_fixed(&two, &[4, 1]).unwrap(), vec![1, 4]);
+        assert!(check_fixed(&two, &[1]).is_err());
+        assert!(check_fixed(&two, &[0, 1, 4]).is_err());
+        assert!(
+            check_fixed(&two, &[7, 1])
+                .unwrap_err()
+                .to_string()
+                .contains("cable 8")
+        );
+    }
+}
