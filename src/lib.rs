@@ -4,3 +4,7 @@
 pub mod model;
 pub mod report;
 pub mod estimate;
+pub mod io;
+pub mod tui;
+pub mod batch;
+pub mod cli;

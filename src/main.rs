@@ -1,7 +1,6 @@
 //! The `cablescope` command: parses the command line and hands over to the library.
 
-use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
-use cablescope::report::SimulationReport;
+use cablescope::cli;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -14,6 +13,12 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Without a subcommand: the bench app's profile, a file or a built-in name.
+    #[arg(long, default_value = "single-3")]
+    profile: String,
+    /// Without a subcommand: where the bench app writes its session logs.
+    #[arg(long, default_value = "logs")]
+    log_dir: std::path::PathBuf,
 }
 
 #[derive(Subcommand)]
@@ -30,6 +35,28 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Estimate tensions and shape from measured sensing-cable displacements: one reading,
+    /// or a CSV file of them.
+    Estimate {
+        /// A profile file, or a built-in name (single-3, single-4, two-6).
+        #[arg(long, default_value = "single-3")]
+        profile: String,
+        /// Measured sensing displacements in mm, comma-separated (one per sensing cable).
+        #[arg(long, allow_hyphen_values = true)]
+        displacements: Option<String>,
+        /// Slack cables, 1-based, one per segment (e.g. 2, or 3,4); automatic when omitted.
+        #[arg(long)]
+        slack: Option<String>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// A CSV file with columns d1..dN (mm) to estimate row by row.
+        #[arg(long)]
+        input: Option<std::path::PathBuf>,
+        /// Where the batch writes its results (CSV).
+        #[arg(long)]
+        output: Option<std::path::PathBuf>,
+    },
 }
 
 /// A one-line error for the user; exit status 2.
@@ -38,38 +65,9 @@ fn fail(msg: impl std::fmt::Display) -> ExitCode {
     ExitCode::from(2)
 }
 
-/// Parses `5,0,0` (commas, optional spaces) into numbers, naming the bad field.
-fn parse_list(text: &str, what: &str) -> Result<Vec<f64>, String> {
-    text.split(',')
-        .enumerate()
-        .map(|(i, f)| {
-            let f = f.trim();
-            f.parse::<f64>()
-                .map_err(|_| format!("{what} {}: '{f}' is not a number", i + 1))
-        })
-        .collect()
-}
-
-fn simulate(profile: &str, tensions: &str, json: bool) -> ExitCode {
-    let (profile, _) = match Profile::resolve(profile) {
-        Ok(p) => p,
-        Err(e) => return fail(e),
-    };
-    let tensions = match parse_list(tensions, "tension") {
-        Ok(t) => t,
-        Err(e) => return fail(e),
-    };
-    let robot = Robot::from_profile(&profile);
-    match solve_equilibrium(&robot, &tensions, None, &SolverOptions::default()) {
-        Ok(eq) => {
-            let report = SimulationReport::new(&robot, &eq);
-            if json {
-                println!("{}", serde_json::to_string(&report).unwrap_or_default());
-            } else {
-                print!("{}", report.to_text());
-            }
-            ExitCode::SUCCESS
-        }
+fn exit(result: Result<(), String>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(e),
     }
 }
@@ -81,11 +79,25 @@ fn main() -> ExitCode {
             profile,
             tensions,
             json,
-        }) => simulate(&profile, &tensions, json),
-        None => {
-            use clap::CommandFactory;
-            let _ = Cli::command().print_help();
-            ExitCode::SUCCESS
-        }
+        }) => exit(cli::simulate(&profile, &tensions, json)),
+        Some(Command::Estimate {
+            profile,
+            displacements,
+            slack,
+            json,
+            input,
+            output,
+        }) => exit(cli::estimate(&cli::EstimateArgs {
+            profile: &profile,
+            displacements: displacements.as_deref(),
+            slack: slack.as_deref(),
+            json,
+            input: input.as_deref(),
+            output: output.as_deref(),
+        })),
+        None => match cablescope::tui::run(&cli.profile, &cli.log_dir) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail(e),
+        },
     }
 }

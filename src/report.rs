@@ -125,3 +125,71 @@ pub fn disk_table(disks: &[DiskReport]) -> String {
     }
     s
 }
+
+/// The result of `cablescope estimate` for one set of displacements.
+#[derive(Debug, Clone, Serialize)]
+pub struct EstimateReport {
+    pub profile: String,
+    pub measured_mm: Vec<f64>,
+    pub tensions_n: Vec<f64>,
+    /// Slack cables, 1-based.
+    pub slack: Vec<usize>,
+    pub model_mm: Vec<f64>,
+    /// Measured minus model.
+    pub residual_mm: Vec<f64>,
+    pub rms_mm: f64,
+    pub converged: bool,
+    /// `converged`, `poor fit` or `failed`.
+    pub status: String,
+    pub reason: Option<String>,
+    pub iterations: usize,
+    pub tip_mm: [f64; 3],
+    pub disks: Vec<DiskReport>,
+    pub solve_us: u128,
+}
+
+impl EstimateReport {
+    pub fn new(robot: &Robot, e: &crate::estimate::Estimate) -> Self {
+        EstimateReport {
+            profile: robot.name.clone(),
+            measured_mm: e.measured_mm.clone(),
+            tensions_n: e.tensions_n.clone(),
+            slack: e.slack_numbers(),
+            model_mm: e.model_mm.clone(),
+            residual_mm: e.residual_mm.clone(),
+            rms_mm: e.rms_mm,
+            converged: e.converged,
+            status: e.quality.label().to_string(),
+            reason: e.quality.reason().map(str::to_string),
+            iterations: e.iterations,
+            tip_mm: e.tip_mm,
+            disks: e.disks.clone(),
+            solve_us: e.elapsed.as_micros(),
+        }
+    }
+
+    /// A plain-text table for the terminal.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "profile {}: {}", self.profile, self.status);
+        if let Some(r) = &self.reason {
+            let _ = writeln!(s, "  {r}");
+        }
+        let _ = writeln!(s, "tensions (N):      {}", join(&self.tensions_n, 4));
+        let slack: Vec<String> = self.slack.iter().map(|c| c.to_string()).collect();
+        let _ = writeln!(s, "slack cables:      {}", slack.join(", "));
+        let _ = writeln!(s, "measured (mm):     {}", join(&self.measured_mm, 4));
+        let _ = writeln!(s, "model (mm):        {}", join(&self.model_mm, 4));
+        let _ = writeln!(s, "residual (mm):     {}", join(&self.residual_mm, 4));
+        let _ = writeln!(
+            s,
+            "rms {:.4} mm, {} Gauss-Newton iterations, {} us",
+            self.rms_mm, self.iterations, self.solve_us
+        );
+        let _ = writeln!(s, "tip (mm): {}", join(&self.tip_mm, 3));
+        if !self.disks.is_empty() {
+            s.push_str(&disk_table(&self.disks));
+        }
+        s
+    }
+}

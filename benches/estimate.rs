@@ -1,0 +1,101 @@
+//! Speed of the estimator (issue targets: single-3 automatic slack <= 3 ms, single-3 tracking
+//! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s).
+
+use cablescope::batch::run_batch;
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn estimator(name: &str) -> Estimator {
+    Estimator::new(
+        Robot::from_profile(&Profile::builtin(name).unwrap()),
+        EstimatorOptions::default(),
+    )
+    .unwrap()
+}
+
+fn sensing_mm(est: &Estimator, t: &[f64]) -> Vec<f64> {
+    let eq =
+        solve_equilibrium(est.robot(), t, Some(est.rest()), &SolverOptions::default()).unwrap();
+    eq.eval.sensing.iter().map(|d| d * 1e3).collect()
+}
+
+fn estimate(c: &mut Criterion) {
+    let single = estimator("single-3");
+    let d = sensing_mm(&single, &[5.0, 0.0, 0.0]);
+    c.bench_function("estimate single-3 auto slack, cold", |b| {
+        b.iter(|| {
+            single
+                .estimate(black_box(&d), &SlackChoice::Auto, None)
+                .unwrap()
+        })
+    });
+    let prev = single
+        .estimate(
+            &sensing_mm(&single, &[4.0, 1.0, 0.0]),
+            &SlackChoice::Auto,
+            None,
+        )
+        .unwrap();
+    let next = sensing_mm(&single, &[4.05, 1.0, 0.0]);
+    c.bench_function("estimate single-3 tracking (+0.05 N)", |b| {
+        b.iter(|| {
+            single
+                .estimate(black_box(&next), &SlackChoice::Auto, Some(&prev))
+                .unwrap()
+        })
+    });
+    let two = estimator("two-6");
+    let d2 = sensing_mm(&two, &[0.0, 2.0, 0.0, 0.0, 0.0, 5.0]);
+    c.bench_function("estimate two-6 auto slack (9 choices), cold", |b| {
+        b.iter(|| {
+            two.estimate(black_box(&d2), &SlackChoice::Auto, None)
+                .unwrap()
+        })
+    });
+}
+
+/// A single-3 trajectory: the bending direction sweeps all sectors at 3 N.
+fn trajectory_csv(est: &Estimator, rows: usize) -> String {
+    let mut s = String::from("t,d1,d2,d3\n");
+    for i in 0..rows {
+        let phi = std::f64::consts::TAU * i as f64 / rows as f64;
+        // Tensions of a moment in direction phi, split onto the two cables of its sector.
+        let t: Vec<f64> = (0..3)
+            .map(|j| {
+                let kappa = std::f64::consts::TAU * j as f64 / 3.0;
+                (3.0 * (phi - kappa).cos()).max(0.0)
+            })
+            .collect();
+        let d = sensing_mm(est, &t);
+        s.push_str(&format!("{},{:.5},{:.5},{:.5}\n", i, d[0], d[1], d[2]));
+    }
+    s
+}
+
+fn batch(c: &mut Criterion) {
+    let single = estimator("single-3");
+    let rows = 10_000;
+    let input = trajectory_csv(&single, rows);
+    let mut group = c.benchmark_group("batch");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(rows as u64));
+    group.bench_function("single-3 10000-row trajectory", |b| {
+        b.iter(|| {
+            let mut out = Vec::with_capacity(input.len() * 4);
+            run_batch(
+                &single,
+                &SlackChoice::Auto,
+                input.as_bytes(),
+                &mut out,
+                |_, _| {},
+            )
+            .unwrap()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, estimate, batch);
+criterion_main!(benches);

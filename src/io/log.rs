@@ -1,0 +1,458 @@
+//! The session log: one CSV row per estimate, on disk before it is shown, beside the exact
+//! profile it was made with; and the export of a session's rows for the lab notebook.
+//!
+//! Columns (README, "The session log"): `timestamp, elapsed_s, source, profile, note,
+//! d1..dN, T1..Tr, applied_T1..applied_Tr, slack, rms_mm, status, tip_x_mm, tip_y_mm,
+//! tip_z_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
+//! finite is written as an empty cell, never as `NaN`.
+
+use crate::estimate::{Estimate, Quality};
+use crate::model::Profile;
+use std::fs::{File, OpenOptions};
+use std::io::{ErrorKind, Write};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use time::macros::format_description;
+use time::{OffsetDateTime, UtcOffset};
+
+/// Why a log or an export could not be written. Every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("{path}: {message}")]
+    File { path: String, message: String },
+    #[error("the row does not fit the log's columns: {0}")]
+    Columns(String),
+    #[error("nothing to export: {0}")]
+    Nothing(String),
+}
+
+impl LogError {
+    fn file(path: &Path, message: impl std::fmt::Display) -> LogError {
+        LogError::File {
+            path: path.display().to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+/// The shape of a log's rows: how many sensing cables, actuating cables and disks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Columns {
+    pub sensing: usize,
+    pub actuating: usize,
+    pub disks: usize,
+}
+
+impl Columns {
+    pub fn for_profile(profile: &Profile) -> Columns {
+        Columns {
+            sensing: profile.sensing.len(),
+            actuating: profile.actuating.len(),
+            disks: profile.disks.count,
+        }
+    }
+
+    /// The header row.
+    pub fn header(&self) -> Vec<String> {
+        let numbered = |prefix: &str, count: usize| -> Vec<String> {
+            (1..=count).map(|i| format!("{prefix}{i}")).collect()
+        };
+        let mut h: Vec<String> = ["timestamp", "elapsed_s", "source", "profile", "note"]
+            .map(String::from)
+            .to_vec();
+        h.extend(numbered("d", self.sensing));
+        h.extend(numbered("T", self.actuating));
+        h.extend(numbered("applied_T", self.actuating));
+        h.extend(
+            ["slack", "rms_mm", "status", "tip_x_mm", "tip_y_mm", "tip_z_mm"].map(String::from),
+        );
+        h.extend(numbered("bend_deg_", self.disks));
+        h.extend(numbered("plane_deg_", self.disks));
+        h.extend(numbered("twist_deg_", self.disks));
+        h.push("solve_us".into());
+        h
+    }
+}
+
+/// What every row carries, whether or not it was estimated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowMeta {
+    /// When the reading was taken (written in UTC).
+    pub timestamp: OffsetDateTime,
+    /// Seconds since the session started.
+    pub elapsed_s: f64,
+    /// Where the reading came from: `keyboard`, or a serial port path.
+    pub source: String,
+    /// The profile's name.
+    pub profile: String,
+    pub note: String,
+    /// The measured sensing-cable displacements [mm], one per sensing cable.
+    pub measured_mm: Vec<f64>,
+    /// The tensions applied in a validation run [N], one per actuating cable (None: not given).
+    pub applied_n: Vec<Option<f64>>,
+}
+
+/// The results of an estimate that found a fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowValues {
+    pub tensions_n: Vec<f64>,
+    /// The slack cables, 1-based.
+    pub slack: Vec<usize>,
+    pub rms_mm: f64,
+    pub tip_mm: [f64; 3],
+    pub bend_deg: Vec<f64>,
+    pub plane_deg: Vec<f64>,
+    pub twist_deg: Vec<f64>,
+}
+
+/// One row of a session log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRow {
+    pub meta: RowMeta,
+    /// `converged`, `poor fit`, `failed: <reason>` or `not estimated: <reason>`.
+    pub status: String,
+    /// None when nothing was fitted: the numeric result cells stay empty.
+    pub values: Option<RowValues>,
+    /// Wall time of the estimate [us] (None when not estimated).
+    pub solve_us: Option<u64>,
+}
+
+impl LogRow {
+    /// The row of an estimate that took `solve` (the wall time the operator waited).
+    pub fn from_estimate(meta: RowMeta, estimate: &Estimate, solve: Duration) -> LogRow {
+        let (status, values) = match &estimate.quality {
+            Quality::Failed(reason) => (format!("failed: {reason}"), None),
+            q => {
+                let per_disk = |f: fn(&crate::report::DiskReport) -> f64| {
+                    estimate.disks.iter().map(f).collect::<Vec<f64>>()
+                };
+                let values = RowValues {
+                    tensions_n: estimate.tensions_n.clone(),
+                    slack: estimate.slack_numbers(),
+                    rms_mm: estimate.rms_mm,
+                    tip_mm: estimate.tip_mm,
+                    bend_deg: per_disk(|d| d.bend_deg),
+                    plane_deg: per_disk(|d| d.plane_deg),
+                    twist_deg: per_disk(|d| d.twist_deg),
+                };
+                (q.label().to_string(), Some(values))
+            }
+        };
+        LogRow {
+            meta,
+            status,
+            values,
+            solve_us: Some(u64::try_from(solve.as_micros()).unwrap_or(u64::MAX)),
+        }
+    }
+
+    /// A reading that was recorded but not estimated (for example while the estimator was
+    /// behind a stream); `reason` says why.
+    pub fn not_estimated(meta: RowMeta, reason: &str) -> LogRow {
+        LogRow {
+            meta,
+            status: format!("not estimated: {reason}"),
+            values: None,
+            solve_us: None,
+        }
+    }
+
+    pub fn has_note(&self) -> bool {
+        !self.meta.note.trim().is_empty()
+    }
+
+    /// The row's cells, checked against `columns`.
+    pub fn record(&self, columns: &Columns) -> Result<Vec<String>, LogError> {
+        let m = &self.meta;
+        let check = |what: &str, got: usize, expected: usize| {
+            if got == expected {
+                Ok(())
+            } else {
+                Err(LogError::Columns(format!(
+                    "{got} {what} for {expected} columns"
+                )))
+            }
+        };
+        check("displacements", m.measured_mm.len(), columns.sensing)?;
+        check("applied tensions", m.applied_n.len(), columns.actuating)?;
+        if let Some(v) = &self.values {
+            check("tensions", v.tensions_n.len(), columns.actuating)?;
+            for (what, list) in [
+                ("bend angles", &v.bend_deg),
+                ("bending planes", &v.plane_deg),
+                ("twists", &v.twist_deg),
+            ] {
+                check(what, list.len(), columns.disks)?;
+            }
+        }
+
+        let mut r = vec![
+            timestamp_rfc3339(m.timestamp),
+            number(m.elapsed_s, 3),
+            m.source.clone(),
+            m.profile.clone(),
+            m.note.clone(),
+        ];
+        r.extend(m.measured_mm.iter().map(|&d| number(d, 6)));
+        let blanks = |n: usize| std::iter::repeat_n(String::new(), n);
+        match &self.values {
+            Some(v) => r.extend(v.tensions_n.iter().map(|&t| number(t, 6))),
+            None => r.extend(blanks(columns.actuating)),
+        }
+        r.extend(
+            m.applied_n
+                .iter()
+                .map(|a| a.map_or_else(String::new, |t| number(t, 6))),
+        );
+        match &self.values {
+            Some(v) => {
+                let slack: Vec<String> = v.slack.iter().map(|s| s.to_string()).collect();
+                r.push(slack.join(";"));
+                r.push(number(v.rms_mm, 6));
+                r.push(self.status.clone());
+                r.extend(v.tip_mm.iter().map(|&x| number(x, 6)));
+                for list in [&v.bend_deg, &v.plane_deg, &v.twist_deg] {
+                    r.extend(list.iter().map(|&a| number(a, 6)));
+                }
+            }
+            None => {
+                r.extend(blanks(2));
+                r.push(self.status.clone());
+                r.extend(blanks(3 + 3 * columns.disks));
+            }
+        }
+        r.push(self.solve_us.map_or_else(String::new, |us| us.to_string()));
+        Ok(r)
+    }
+}
+
+/// `x` at `decimals` decimals; empty when not finite; never `-0.000`.
+fn number(x: f64, decimals: usize) -> String {
+    if !x.is_finite() {
+        return String::new();
+    }
+    let s = format!("{x:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+/// RFC 3339 in UTC with milliseconds: `2025-03-01T14:05:09.250Z`.
+pub fn timestamp_rfc3339(t: OffsetDateTime) -> String {
+    let fmt = format_description!(
+        "[year]-[month]-[day]T[hour]:[minute]:[second].[subsecond digits:3]Z"
+    );
+    t.to_offset(UtcOffset::UTC).format(fmt).unwrap_or_default()
+}
+
+/// `session-YYYYMMDD-HHMMSS` of `t` in UTC: the stem of a session's file names.
+pub fn session_stem(t: OffsetDateTime) -> String {
+    let fmt = format_description!("session-[year][month][day]-[hour][minute][second]");
+    t.to_offset(UtcOffset::UTC).format(fmt).unwrap_or_default()
+}
+
+/// A CSV writer on a new file whose every record is on disk when `write` returns.
+struct DurableCsv {
+    path: PathBuf,
+    writer: csv::Writer<File>,
+}
+
+impl DurableCsv {
+    fn new(path: &Path, file: File) -> DurableCsv {
+        DurableCsv {
+            path: path.to_path_buf(),
+            writer: csv::WriterBuilder::new().flexible(false).from_writer(file),
+        }
+    }
+
+    fn write(&mut self, record: &[String]) -> Result<(), LogError> {
+        let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
+        self.writer.write_record(record).map_err(|e| fail(&e))?;
+        self.writer.flush().map_err(|e| fail(&e))?;
+        self.writer.get_ref().sync_data().map_err(|e| fail(&e))
+    }
+}
+
+/// Opens `path` for writing only if it does not exist yet.
+fn create_new(path: &Path) -> std::io::Result<File> {
+    OpenOptions::new().write(true).create_new(true).open(path)
+}
+
+/// An open session log.
+pub struct SessionLog {
+    csv: DurableCsv,
+    profile_path: PathBuf,
+    columns: Columns,
+    rows: usize,
+}
+
+impl SessionLog {
+    /// Creates `session-YYYYMMDD-HHMMSS.csv` (with `-2`, `-3`, ... when that name is taken)
+    /// and its `.profile.toml` in `dir` (created when missing), and writes the header.
+    pub fn create(
+        dir: &Path,
+        started: OffsetDateTime,
+        profile: &Profile,
+    ) -> Result<SessionLog, LogError> {
+        std::fs::create_dir_all(dir).map_err(|e| LogError::file(dir, e))?;
+        let toml = profile_copy(profile)?;
+        let stem = session_stem(started);
+        for n in 1..=100 {
+            let stem = if n == 1 {
+                stem.clone()
+            } else {
+                format!("{stem}-{n}")
+            };
+            let csv_path = dir.join(format!("{stem}.csv"));
+            let profile_path = dir.join(format!("{stem}.profile.toml"));
+            let file = match create_new(&csv_path) {
+                Ok(f) => f,
+                Err(e) if e.kind() == ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(LogError::file(&csv_path, e)),
+            };
+            let mut profile_file = match create_new(&profile_path) {
+                Ok(f) => f,
+                Err(e) => {
+                    let _ = std::fs::remove_file(&csv_path);
+                    if e.kind() == ErrorKind::AlreadyExists {
+                        continue;
+                    }
+                    return Err(LogError::file(&profile_path, e));
+                }
+            };
+            profile_file
+                .write_all(toml.as_bytes())
+                .and_then(|()| profile_file.sync_data())
+                .map_err(|e| LogError::file(&profile_path, e))?;
+            let columns = Columns::for_profile(profile);
+            let mut csv = DurableCsv::new(&csv_path, file);
+            csv.write(&columns.header())?;
+            return Ok(SessionLog {
+                csv,
+                profile_path,
+                columns,
+                rows: 0,
+            });
+        }
+        Err(LogError::file(
+            &dir.join(format!("{stem}.csv")),
+            "this name and 99 numbered variants are taken",
+        ))
+    }
+
+    /// Writes one row and waits until it is on disk.
+    pub fn append(&mut self, row: &LogRow) -> Result<(), LogError> {
+        let record = row.record(&self.columns)?;
+        self.csv.write(&record)?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.csv.path
+    }
+
+    pub fn profile_path(&self) -> &Path {
+        &self.profile_path
+    }
+
+    pub fn columns(&self) -> Columns {
+        self.columns
+    }
+
+    /// Rows written so far (the header not counted).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+}
+
+/// The profile as TOML, checked to read back as the same profile.
+fn profile_copy(profile: &Profile) -> Result<String, LogError> {
+    let text = profile.to_toml_string();
+    match Profile::from_toml_str(&text, "profile copy") {
+        Ok(back) if back == *profile => Ok(text),
+        _ => Err(LogError::Columns(format!(
+            "profile {} does not survive a round trip through TOML",
+            profile.name
+        ))),
+    }
+}
+
+/// Which rows an export takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExportFilter {
+    #[default]
+    All,
+    /// Only the rows with a note.
+    WithNote,
+}
+
+impl ExportFilter {
+    pub fn label(self) -> &'static str {
+        match self {
+            ExportFilter::All => "all rows",
+            ExportFilter::WithNote => "rows with a note",
+        }
+    }
+
+    pub fn takes(self, row: &LogRow) -> bool {
+        match self {
+            ExportFilter::All => true,
+            ExportFilter::WithNote => row.has_note(),
+        }
+    }
+}
+
+/// Writes the header and the rows `filter` takes to a new file at `path` (an existing file is
+/// never overwritten). Returns the number of rows written.
+pub fn export_rows(
+    path: &Path,
+    columns: &Columns,
+    rows: &[LogRow],
+    filter: ExportFilter,
+) -> Result<usize, LogError> {
+    let records = rows
+        .iter()
+        .filter(|r| filter.takes(r))
+        .map(|r| r.record(columns))
+        .collect::<Result<Vec<_>, _>>()?;
+    if records.is_empty() {
+        return Err(LogError::Nothing(format!(
+            "the session has no {}",
+            filter.label()
+        )));
+    }
+    let file = create_new(path).map_err(|e| match e.kind() {
+        ErrorKind::AlreadyExists => LogError::file(path, "exists already; choose another name"),
+        _ => LogError::file(path, e),
+    })?;
+    let mut csv = DurableCsv::new(path, file);
+    csv.write(&columns.header())?;
+    for r in &records {
+        csv.write(r)?;
+    }
+    Ok(records.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_never_nan_or_negative_zero() {
+        assert_eq!(number(f64::NAN, 6), "");
+        assert_eq!(number(f64::INFINITY, 6), "");
+        assert_eq!(number(-1e-9, 6), "0.000000");
+        assert_eq!(number(-0.0, 3), "0.000");
+        assert_eq!(number(-4.48, 6), "-4.480000");
+        assert_eq!(number(9.17, 6), "9.170000");
+    }
+
+    #[test]
+    fn timestamps_are_rfc3339_utc() {
+        let t = OffsetDateTime::from_unix_timestamp_nanos(1_740_837_909_250_000_000).unwrap();
+        assert_eq!(timestamp_rfc3339(t), "2025-03-01T14:05:09.250Z");
+        assert_eq!(session_stem(t), "session-20250301-140509");
+    }
+}
