@@ -64,7 +64,10 @@ impl Columns {
         h.extend(numbered("T", self.actuating));
         h.extend(numbered("applied_T", self.actuating));
         h.extend(
-            ["slack", "rms_mm", "status", "tip_x_mm", "tip_y_mm", "tip_z_mm"].map(String::from),
+            [
+                "slack", "rms_mm", "status", "tip_x_mm", "tip_y_mm", "tip_z_mm",
+            ]
+            .map(String::from),
         );
         h.extend(numbered("bend_deg_", self.disks));
         h.extend(numbered("plane_deg_", self.disks));
@@ -240,9 +243,8 @@ fn number(x: f64, decimals: usize) -> String {
 
 /// RFC 3339 in UTC with milliseconds: `2025-03-01T14:05:09.250Z`.
 pub fn timestamp_rfc3339(t: OffsetDateTime) -> String {
-    let fmt = format_description!(
-        "[year]-[month]-[day]T[hour]:[minute]:[second].[subsecond digits:3]Z"
-    );
+    let fmt =
+        format_description!("[year]-[month]-[day]T[hour]:[minute]:[second].[subsecond digits:3]Z");
     t.to_offset(UtcOffset::UTC).format(fmt).unwrap_or_default()
 }
 

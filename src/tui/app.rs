@@ -1,0 +1,877 @@
+//! The app's state and what each key does to it; no terminal in here, so it is tested as is.
+
+use super::clock::Clock;
+use super::event::Event;
+use super::export::ExportPrompt;
+use super::fields::{Field, FieldKind, parse_number};
+use super::keys::KeyHint;
+use super::picker::Picker;
+use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
+use crate::io::{Columns, LogRow, RowMeta, SessionLog, export_rows, session_stem};
+use crate::model::profile::BUILTIN_PROFILES;
+use crate::model::{Profile, ProfileError, Robot};
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use time::OffsetDateTime;
+
+/// Where the profile in use came from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ProfileSource {
+    File(PathBuf),
+    BuiltIn(String),
+}
+
+impl ProfileSource {
+    pub fn label(&self) -> String {
+        match self {
+            ProfileSource::File(p) => p.display().to_string(),
+            ProfileSource::BuiltIn(name) => format!("built-in {name}"),
+        }
+    }
+
+    pub fn load(&self) -> Result<Profile, ProfileError> {
+        match self {
+            ProfileSource::File(p) => Profile::from_file(p),
+            ProfileSource::BuiltIn(name) => {
+                Profile::builtin(name).ok_or_else(|| ProfileError::UnknownName(name.clone()))
+            }
+        }
+    }
+}
+
+/// Which plane the side view shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Projection {
+    #[default]
+    XZ,
+    YZ,
+}
+
+impl Projection {
+    pub fn label(self) -> &'static str {
+        match self {
+            Projection::XZ => "x-z",
+            Projection::YZ => "y-z",
+        }
+    }
+}
+
+/// Characters for the drawings: braille dots, or plain ASCII for terminals and captures
+/// without braille.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Glyphs {
+    #[default]
+    Braille,
+    Ascii,
+}
+
+/// The panes that share the right column as tabs when the terminal is too small to show
+/// them all.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pane {
+    #[default]
+    Shape,
+    Disks,
+    History,
+}
+
+impl Pane {
+    pub fn label(self) -> &'static str {
+        match self {
+            Pane::Shape => "Side view",
+            Pane::Disks => "Disks",
+            Pane::History => "History",
+        }
+    }
+}
+
+/// What the keys currently go to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mode {
+    Normal,
+    Help,
+    Profiles(Picker<ProfileSource>),
+    Slack(Picker<SlackChoice>),
+    Export(ExportPrompt),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    Info,
+    Warning,
+    Error,
+}
+
+/// The line above the help bar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Message {
+    pub level: Level,
+    pub text: String,
+}
+
+/// The estimate on screen, with what the operator saw of it.
+#[derive(Debug, Clone)]
+pub struct Shown {
+    pub estimate: Estimate,
+    /// Wall time of the estimate, as the operator waited for it.
+    pub solve: Duration,
+    /// When it was made.
+    pub at: OffsetDateTime,
+    /// Whether its row reached the log.
+    pub logged: bool,
+}
+
+/// Start-up settings.
+#[derive(Debug, Clone)]
+pub struct AppOptions {
+    /// Where session logs go (created when missing).
+    pub log_dir: PathBuf,
+    /// Where `p` looks for profile files.
+    pub profiles_dir: PathBuf,
+    /// The `source` column: where readings come from.
+    pub source: String,
+}
+
+impl Default for AppOptions {
+    fn default() -> Self {
+        AppOptions {
+            log_dir: PathBuf::from("logs"),
+            profiles_dir: PathBuf::from("profiles"),
+            source: "keyboard".to_string(),
+        }
+    }
+}
+
+/// The keys outside the fields (the help bar always shows the last one).
+pub const COMMAND_KEYS: &[KeyHint] = &[
+    KeyHint::new("Enter", "estimate"),
+    KeyHint::new("Tab/i", "fields"),
+    KeyHint::new("p", "profile"),
+    KeyHint::new("a", "slack"),
+    KeyHint::new("v", "x-z/y-z"),
+    KeyHint::new("b", "braille/ASCII"),
+    KeyHint::new("t", "next tab"),
+    KeyHint::new("l", "new log"),
+    KeyHint::new("e", "export"),
+    KeyHint::new("q", "quit"),
+    KeyHint::new("?", "help"),
+];
+
+/// The keys of the help overlay.
+pub const HELP_KEYS: &[KeyHint] = &[KeyHint::new("q", "quit"), KeyHint::new("?/Esc", "close")];
+
+/// The whole state of the bench app.
+pub struct App {
+    profile: Profile,
+    origin: ProfileSource,
+    estimator: Estimator,
+    fields: Vec<Field>,
+    focus: Option<usize>,
+    last_focus: usize,
+    mode: Mode,
+    slack: SlackChoice,
+    pub projection: Projection,
+    pub glyphs: Glyphs,
+    /// The tab shown when panes share the right column.
+    pub view_tab: Pane,
+    /// The terminal's size (columns, rows), for the layout-dependent keys.
+    screen: (u16, u16),
+    options: AppOptions,
+    log: Option<SessionLog>,
+    log_error: Option<String>,
+    rows: Vec<LogRow>,
+    last: Option<Shown>,
+    message: Option<Message>,
+    clock: Box<dyn Clock>,
+    session_start: Duration,
+    quit: bool,
+}
+
+impl App {
+    /// The app on `profile`, focus in the first displacement field, no log file yet.
+    pub fn new(
+        profile: Profile,
+        origin: ProfileSource,
+        options: AppOptions,
+        clock: Box<dyn Clock>,
+    ) -> Result<App, EstimateError> {
+        let estimator = new_estimator(&profile)?;
+        let session_start = clock.monotonic();
+        Ok(App {
+            fields: fields_for(&profile),
+            profile,
+            origin,
+            estimator,
+            focus: Some(0),
+            last_focus: 0,
+            mode: Mode::Normal,
+            slack: SlackChoice::Auto,
+            projection: Projection::default(),
+            glyphs: Glyphs::default(),
+            view_tab: Pane::default(),
+            screen: (super::ui::MIN_WIDTH, super::ui::MIN_HEIGHT),
+            options,
+            log: None,
+            log_error: None,
+            rows: Vec::new(),
+            last: None,
+            message: None,
+            clock,
+            session_start,
+            quit: false,
+        })
+    }
+
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    pub fn profile_source(&self) -> &ProfileSource {
+        &self.origin
+    }
+
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
+
+    pub fn robot(&self) -> &Robot {
+        self.estimator.robot()
+    }
+
+    pub fn fields(&self) -> &[Field] {
+        &self.fields
+    }
+
+    /// The focused field (None: outside the fields).
+    pub fn focus(&self) -> Option<usize> {
+        self.focus
+    }
+
+    pub fn mode(&self) -> &Mode {
+        &self.mode
+    }
+
+    pub fn slack(&self) -> &SlackChoice {
+        &self.slack
+    }
+
+    pub fn source(&self) -> &str {
+        &self.options.source
+    }
+
+    /// The open log file.
+    pub fn log_path(&self) -> Option<&Path> {
+        self.log.as_ref().map(|l| l.path())
+    }
+
+    /// Rows in the open log file.
+    pub fn log_rows(&self) -> usize {
+        self.log.as_ref().map_or(0, |l| l.rows())
+    }
+
+    /// Why the last row could not be written (cleared by the next one that is).
+    pub fn log_error(&self) -> Option<&str> {
+        self.log_error.as_deref()
+    }
+
+    /// The rows of this session (since start, `l` or a profile change), logged or not.
+    pub fn rows(&self) -> &[LogRow] {
+        &self.rows
+    }
+
+    pub fn last(&self) -> Option<&Shown> {
+        self.last.as_ref()
+    }
+
+    pub fn message(&self) -> Option<&Message> {
+        self.message.as_ref()
+    }
+
+    /// The terminal's size as last reported.
+    pub fn screen(&self) -> (u16, u16) {
+        self.screen
+    }
+
+    pub fn should_quit(&self) -> bool {
+        self.quit
+    }
+
+    /// The keys that work now, for the help bar.
+    pub fn active_keys(&self) -> &'static [KeyHint] {
+        match (&self.mode, self.focus) {
+            (Mode::Normal, Some(_)) => super::fields::KEYS,
+            (Mode::Normal, None) => COMMAND_KEYS,
+            (Mode::Help, _) => HELP_KEYS,
+            (Mode::Profiles(_) | Mode::Slack(_), _) => super::picker::KEYS,
+            (Mode::Export(_), _) => super::export::KEYS,
+        }
+    }
+
+    /// Whether the displacement fields no longer hold the values of the estimate shown.
+    pub fn inputs_changed(&self) -> bool {
+        let Some(shown) = &self.last else {
+            return false;
+        };
+        self.fields
+            .iter()
+            .filter_map(|f| match f.kind {
+                FieldKind::Displacement(i) => Some((i, parse_number(&f.text, f.kind))),
+                _ => None,
+            })
+            .any(|(i, v)| match v {
+                Ok(Some(v)) => shown.estimate.measured_mm.get(i) != Some(&v),
+                _ => true,
+            })
+    }
+
+    /// The tension a full bar stands for: the largest of the session, rounded up to 1, 2 or 5
+    /// times a power of ten (at least 1 N).
+    pub fn tension_scale_n(&self) -> f64 {
+        let max = self
+            .rows
+            .iter()
+            .filter_map(|r| r.values.as_ref())
+            .flat_map(|v| v.tensions_n.iter().copied())
+            .filter(|t| t.is_finite())
+            .fold(1.0_f64, f64::max);
+        nice_ceiling(max)
+    }
+
+    fn say(&mut self, level: Level, text: impl Into<String>) {
+        self.message = Some(Message {
+            level,
+            text: text.into(),
+        });
+    }
+
+    /// Reacts to one event.
+    pub fn handle(&mut self, event: Event) {
+        match event {
+            Event::Key(key) => self.on_key(key),
+            Event::Resize(w, h) => self.screen = (w, h),
+            Event::SourceFailed(why) => self.say(Level::Error, why),
+            _ => {}
+        }
+    }
+
+    /// Reacts to one key.
+    pub fn on_key(&mut self, key: KeyEvent) {
+        if key.kind == KeyEventKind::Release {
+            return;
+        }
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        if ctrl && matches!(key.code, KeyCode::Char('c' | 'C')) {
+            self.quit = true;
+            return;
+        }
+        match std::mem::replace(&mut self.mode, Mode::Normal) {
+            Mode::Normal => match self.focus {
+                Some(i) => self.field_key(i, key),
+                None => self.command_key(key),
+            },
+            Mode::Help => match key.code {
+                KeyCode::Esc | KeyCode::Char('?') => {}
+                KeyCode::Char('q') => self.quit = true,
+                _ => self.mode = Mode::Help,
+            },
+            Mode::Profiles(mut picker) => match key.code {
+                KeyCode::Esc => {}
+                KeyCode::Enter => {
+                    if let Some(source) = picker.current().cloned() {
+                        self.switch_profile(source);
+                    }
+                }
+                code => {
+                    move_in_picker(&mut picker, code);
+                    self.mode = Mode::Profiles(picker);
+                }
+            },
+            Mode::Slack(mut picker) => match key.code {
+                KeyCode::Esc => {}
+                KeyCode::Enter => {
+                    if let Some(choice) = picker.current().cloned() {
+                        self.say(Level::Info, format!("slack: {}", slack_label(&choice)));
+                        self.slack = choice;
+                    }
+                }
+                code => {
+                    move_in_picker(&mut picker, code);
+                    self.mode = Mode::Slack(picker);
+                }
+            },
+            Mode::Export(mut prompt) => match key.code {
+                KeyCode::Esc => self.say(Level::Info, "export cancelled"),
+                KeyCode::Enter => {
+                    if !self.export(&prompt) {
+                        self.mode = Mode::Export(prompt);
+                    }
+                }
+                KeyCode::Tab | KeyCode::BackTab => {
+                    prompt.toggle_filter();
+                    self.mode = Mode::Export(prompt);
+                }
+                KeyCode::Backspace => {
+                    prompt.path.pop();
+                    self.mode = Mode::Export(prompt);
+                }
+                KeyCode::Char('u') if ctrl => {
+                    prompt.path.clear();
+                    self.mode = Mode::Export(prompt);
+                }
+                KeyCode::Char(c) if !ctrl && !c.is_control() => {
+                    prompt.path.push(c);
+                    self.mode = Mode::Export(prompt);
+                }
+                _ => self.mode = Mode::Export(prompt),
+            },
+        }
+    }
+
+    fn field_key(&mut self, i: usize, key: KeyEvent) {
+        let plain = !key
+            .modifiers
+            .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT);
+        let n = self.fields.len();
+        match key.code {
+            KeyCode::Char(c) if plain => {
+                let field = &mut self.fields[i];
+                if !field.type_char(c) {
+                    let name = field.kind.name();
+                    if c == '?' {
+                        self.mode = Mode::Help;
+                    } else {
+                        self.say(
+                            Level::Warning,
+                            format!(
+                                "{name} takes digits, '-' and '.'; Esc leaves the fields for \
+                                 the command keys"
+                            ),
+                        );
+                    }
+                }
+            }
+            KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
+                self.fields[i].clear()
+            }
+            KeyCode::Backspace => self.fields[i].backspace(),
+            KeyCode::Tab | KeyCode::Down => self.move_focus((i + 1) % n),
+            KeyCode::BackTab | KeyCode::Up => self.move_focus((i + n - 1) % n),
+            KeyCode::Enter => self.submit(),
+            KeyCode::Esc => {
+                self.leave_field(i);
+                self.focus = None;
+            }
+            _ => {}
+        }
+    }
+
+    fn leave_field(&mut self, i: usize) {
+        if let Some(f) = self.fields.get_mut(i) {
+            f.fresh = false;
+        }
+        self.last_focus = i;
+    }
+
+    fn move_focus(&mut self, to: usize) {
+        if let Some(i) = self.focus {
+            self.leave_field(i);
+        }
+        let to = to.min(self.fields.len().saturating_sub(1));
+        if let Some(f) = self.fields.get_mut(to) {
+            f.fresh = !f.text.is_empty();
+        }
+        self.focus = Some(to);
+    }
+
+    fn command_key(&mut self, key: KeyEvent) {
+        match key.code {
+            KeyCode::Enter => self.submit(),
+            KeyCode::Tab | KeyCode::BackTab | KeyCode::Down | KeyCode::Up | KeyCode::Char('i') => {
+                self.move_focus(self.last_focus)
+            }
+            KeyCode::Char('q') => self.quit = true,
+            KeyCode::Char('?') => self.mode = Mode::Help,
+            KeyCode::Char('p') => self.mode = Mode::Profiles(self.profile_picker()),
+            KeyCode::Char('a') => self.mode = Mode::Slack(self.slack_picker()),
+            KeyCode::Char('v') => {
+                self.projection = match self.projection {
+                    Projection::XZ => Projection::YZ,
+                    Projection::YZ => Projection::XZ,
+                }
+            }
+            KeyCode::Char('b') => {
+                self.glyphs = match self.glyphs {
+                    Glyphs::Braille => Glyphs::Ascii,
+                    Glyphs::Ascii => Glyphs::Braille,
+                }
+            }
+            KeyCode::Char('t') => {
+                let tabs = super::ui::tabs(self, self.screen.0, self.screen.1);
+                match tabs.iter().position(|p| *p == self.view_tab) {
+                    _ if tabs.len() < 2 => self.say(Level::Info, "every pane is on screen"),
+                    Some(k) => self.view_tab = tabs[(k + 1) % tabs.len()],
+                    None => self.view_tab = tabs[0],
+                }
+            }
+            KeyCode::Char('l') => {
+                self.new_session();
+                self.say(
+                    Level::Info,
+                    "new session: the next estimate starts a new log file",
+                );
+            }
+            KeyCode::Char('e') => self.mode = Mode::Export(ExportPrompt::new(self.export_path())),
+            KeyCode::Esc => self.message = None,
+            _ => {}
+        }
+    }
+
+    /// Closes the log and forgets the session's rows; the next estimate opens a new file.
+    fn new_session(&mut self) {
+        self.log = None;
+        self.log_error = None;
+        self.rows.clear();
+        self.session_start = self.clock.monotonic();
+    }
+
+    /// Parses the fields, estimates, logs the row and shows the result (in that order: the row
+    /// is on disk before the screen shows the estimate). An invalid field is marked and nothing
+    /// is estimated.
+    pub fn submit(&mut self) {
+        let n_act = self.profile.actuating.len();
+        let mut measured = vec![f64::NAN; self.profile.sensing.len()];
+        let mut applied = vec![None; n_act];
+        let mut note = String::new();
+        let mut errors = Vec::new();
+        for f in &mut self.fields {
+            let parsed = match f.kind {
+                FieldKind::Note => {
+                    note = f.text.trim().to_string();
+                    continue;
+                }
+                kind => parse_number(&f.text, kind),
+            };
+            match (f.kind, parsed) {
+                (_, Err(e)) => {
+                    f.invalid = true;
+                    errors.push(e);
+                }
+                (FieldKind::Displacement(i), Ok(v)) => measured[i] = v.unwrap_or(f64::NAN),
+                (FieldKind::Applied(j), Ok(v)) => applied[j] = v,
+                (FieldKind::Note, _) => {}
+            }
+        }
+        if let Some(first) = errors.first() {
+            let more = match errors.len() {
+                1 => String::new(),
+                n => format!(" (and {} more)", n - 1),
+            };
+            self.say(Level::Error, format!("{first}{more}; nothing estimated"));
+            return;
+        }
+
+        let at = self.clock.now_utc();
+        let started = self.clock.monotonic();
+        let result = self.estimator.estimate(&measured, &self.slack, None);
+        let solve = self.clock.monotonic().saturating_sub(started);
+        let estimate = match result {
+            Ok(e) => e,
+            Err(e) => {
+                if let EstimateError::OutOfRange { cable, .. }
+                | EstimateError::NotFinite { cable, .. } = &e
+                {
+                    let cable = *cable;
+                    if let Some(f) = self
+                        .fields
+                        .iter_mut()
+                        .find(|f| f.kind == FieldKind::Displacement(cable - 1))
+                    {
+                        f.invalid = true;
+                    }
+                }
+                self.say(Level::Error, format!("{e}; nothing estimated"));
+                return;
+            }
+        };
+
+        let meta = RowMeta {
+            timestamp: at,
+            elapsed_s: started.saturating_sub(self.session_start).as_secs_f64(),
+            source: self.options.source.clone(),
+            profile: self.profile.name.clone(),
+            note,
+            measured_mm: measured,
+            applied_n: applied,
+        };
+        let row = LogRow::from_estimate(meta, &estimate, solve);
+        let logged = self.write_row(&row, at);
+        let message = match (&logged, estimate.quality.reason()) {
+            (Err(e), _) => (Level::Error, format!("NOT LOGGED: {e}")),
+            (Ok(()), Some(reason)) => {
+                let level = if estimate.converged {
+                    Level::Warning
+                } else {
+                    Level::Error
+                };
+                (level, format!("{}: {reason}", estimate.quality.label()))
+            }
+            (Ok(()), None) => (
+                Level::Info,
+                format!(
+                    "estimate {} written to {}",
+                    self.log_rows(),
+                    self.log_file_name().unwrap_or_default()
+                ),
+            ),
+        };
+        self.rows.push(row);
+        self.last = Some(Shown {
+            estimate,
+            solve,
+            at,
+            logged: logged.is_ok(),
+        });
+        self.say(message.0, message.1);
+        for f in &mut self.fields {
+            if f.kind == FieldKind::Note {
+                f.clear();
+            }
+        }
+        if self.focus.is_some() {
+            self.move_focus(0);
+        }
+    }
+
+    /// Appends `row` to the log, opening one first when none is open.
+    fn write_row(&mut self, row: &LogRow, at: OffsetDateTime) -> Result<(), String> {
+        let result = match &mut self.log {
+            Some(log) => log.append(row),
+            None => {
+                SessionLog::create(&self.options.log_dir, at, &self.profile).and_then(|mut log| {
+                    let r = log.append(row);
+                    self.log = Some(log);
+                    r
+                })
+            }
+        };
+        self.log_error = result.as_ref().err().map(|e| e.to_string());
+        result.map_err(|e| e.to_string())
+    }
+
+    /// The open log's file name.
+    pub fn log_file_name(&self) -> Option<String> {
+        self.log_path()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+    }
+
+    /// The export path offered: beside the log, named after the session.
+    fn export_path(&self) -> String {
+        let stem = match self.log_path().and_then(|p| p.file_stem()) {
+            Some(s) => s.to_string_lossy().into_owned(),
+            None => session_stem(self.clock.now_utc()),
+        };
+        self.options
+            .log_dir
+            .join(format!("{stem}-export.csv"))
+            .display()
+            .to_string()
+    }
+
+    /// Writes the export; returns whether the prompt is done.
+    fn export(&mut self, prompt: &ExportPrompt) -> bool {
+        let typed = prompt.path.trim();
+        if typed.is_empty() {
+            self.say(Level::Error, "type a file path for the export");
+            return false;
+        }
+        let path = expand_home(typed);
+        let columns = Columns::for_profile(&self.profile);
+        match export_rows(&path, &columns, &self.rows, prompt.filter) {
+            Ok(n) => {
+                let rows = if n == 1 { "row" } else { "rows" };
+                self.say(
+                    Level::Info,
+                    format!(
+                        "exported {n} {rows} ({}) to {}",
+                        prompt.filter.label(),
+                        path.display()
+                    ),
+                );
+                true
+            }
+            Err(e) => {
+                self.say(Level::Error, e.to_string());
+                false
+            }
+        }
+    }
+
+    fn profile_picker(&self) -> Picker<ProfileSource> {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&self.options.profiles_dir)
+            .map(|dir| {
+                dir.filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| p.extension().is_some_and(|x| x == "toml") && p.is_file())
+                    .collect()
+            })
+            .unwrap_or_default();
+        files.sort();
+        let items: Vec<(String, ProfileSource)> = files
+            .into_iter()
+            .map(ProfileSource::File)
+            .chain(
+                BUILTIN_PROFILES
+                    .iter()
+                    .map(|(name, _)| ProfileSource::BuiltIn(name.to_string())),
+            )
+            .map(|s| (s.label(), s))
+            .collect();
+        let selected = items
+            .iter()
+            .position(|(_, s)| *s == self.origin)
+            .unwrap_or(0);
+        Picker::new("Profile", items, selected)
+    }
+
+    fn slack_picker(&self) -> Picker<SlackChoice> {
+        let mut combos: Vec<Vec<usize>> = vec![Vec::new()];
+        for segment in &self.robot().segments {
+            combos = combos
+                .iter()
+                .flat_map(|c| {
+                    segment.iter().map(move |&j| {
+                        let mut next = c.clone();
+                        next.push(j);
+                        next
+                    })
+                })
+                .collect();
+        }
+        let items: Vec<(String, SlackChoice)> = std::iter::once(SlackChoice::Auto)
+            .chain(combos.into_iter().map(SlackChoice::Fixed))
+            .map(|c| (slack_label(&c), c))
+            .collect();
+        let selected = items
+            .iter()
+            .position(|(_, c)| *c == self.slack)
+            .unwrap_or(0);
+        Picker::new("Slack cables", items, selected)
+    }
+
+    /// Loads another profile; a broken one leaves the current one in use.
+    fn switch_profile(&mut self, source: ProfileSource) {
+        let loaded = source
+            .load()
+            .map_err(|e| e.to_string())
+            .and_then(|p| new_estimator(&p).map(|e| (p, e)).map_err(|e| e.to_string()));
+        match loaded {
+            Ok((profile, estimator)) => {
+                self.fields = fields_for(&profile);
+                self.profile = profile;
+                self.estimator = estimator;
+                self.origin = source;
+                self.slack = SlackChoice::Auto;
+                self.last = None;
+                self.last_focus = 0;
+                self.focus = Some(0);
+                self.new_session();
+                self.say(
+                    Level::Info,
+                    format!(
+                        "profile {} loaded from {}; the next estimate starts a new log file",
+                        self.profile.name,
+                        self.origin.label()
+                    ),
+                );
+            }
+            Err(e) => self.say(
+                Level::Error,
+                format!("{e} (still using {})", self.profile.name),
+            ),
+        }
+    }
+}
+
+fn move_in_picker<T>(picker: &mut Picker<T>, code: KeyCode) {
+    match code {
+        KeyCode::Up | KeyCode::Char('k') | KeyCode::BackTab => picker.up(),
+        KeyCode::Down | KeyCode::Char('j') | KeyCode::Tab => picker.down(),
+        _ => {}
+    }
+}
+
+fn new_estimator(profile: &Profile) -> Result<Estimator, EstimateError> {
+    Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
+}
+
+/// d1..dN, applied T1..Tr, note.
+fn fields_for(profile: &Profile) -> Vec<Field> {
+    (0..profile.sensing.len())
+        .map(FieldKind::Displacement)
+        .chain((0..profile.actuating.len()).map(FieldKind::Applied))
+        .chain(std::iter::once(FieldKind::Note))
+        .map(Field::new)
+        .collect()
+}
+
+/// `automatic`, or the 1-based cable numbers: `cable 2`, `cables 2 and 5`.
+pub fn slack_label(choice: &SlackChoice) -> String {
+    match choice {
+        SlackChoice::Auto => "automatic".to_string(),
+        SlackChoice::Fixed(v) => {
+            let numbers: Vec<String> = v.iter().map(|j| (j + 1).to_string()).collect();
+            match numbers.as_slice() {
+                [one] => format!("cable {one}"),
+                _ => format!("cables {}", numbers.join(" and ")),
+            }
+        }
+    }
+}
+
+/// The smallest of 1, 2, 5 times a power of ten that is at least `x` (x > 0).
+pub fn nice_ceiling(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|v| *v >= x * (1.0 - 1e-12))
+        .unwrap_or(10.0 * p)
+}
+
+/// `~/x` as `$HOME/x`.
+fn expand_home(path: &str) -> PathBuf {
+    match (path.strip_prefix("~/"), std::env::var_os("HOME")) {
+        (Some(rest), Some(home)) => PathBuf::from(home).join(rest),
+        _ => PathBuf::from(path),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_ceilings() {
+        assert_eq!(nice_ceiling(0.3), 0.5);
+        assert_eq!(nice_ceiling(1.0), 1.0);
+        assert_eq!(nice_ceiling(4.2), 5.0);
+        assert_eq!(nice_ceiling(5.0), 5.0);
+        assert_eq!(nice_ceiling(7.5), 10.0);
+        assert_eq!(nice_ceiling(12.0), 20.0);
+        assert_eq!(nice_ceiling(f64::NAN), 1.0);
+    }
+
+    #[test]
+    fn slack_labels_are_one_based() {
+        assert_eq!(slack_label(&SlackChoice::Auto), "automatic");
+        assert_eq!(slack_label(&SlackChoice::Fixed(vec![1])), "cable 2");
+        assert_eq!(
+            slack_label(&SlackChoice::Fixed(vec![1, 4])),
+            "cables 2 and 5"
+        );
+    }
+}

@@ -1,0 +1,34 @@
+//! The export prompt: the CSV path the operator types and which rows to take.
+
+use super::keys::KeyHint;
+use crate::io::ExportFilter;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportPrompt {
+    pub path: String,
+    pub filter: ExportFilter,
+}
+
+impl ExportPrompt {
+    pub fn new(path: String) -> ExportPrompt {
+        ExportPrompt {
+            path,
+            filter: ExportFilter::All,
+        }
+    }
+
+    pub fn toggle_filter(&mut self) {
+        self.filter = match self.filter {
+            ExportFilter::All => ExportFilter::WithNote,
+            ExportFilter::WithNote => ExportFilter::All,
+        };
+    }
+}
+
+pub const KEYS: &[KeyHint] = &[
+    KeyHint::new("type", "path"),
+    KeyHint::new("Tab", "all / with a note"),
+    KeyHint::new("^U", "clear"),
+    KeyHint::new("Enter", "write"),
+    KeyHint::new("Esc", "cancel"),
+];

@@ -1,0 +1,174 @@
+//! The entry fields: one per sensing cable (mm), one per actuating cable for applied tensions
+//! (N, optional), and a note; their editing and parsing.
+
+use super::keys::KeyHint;
+
+/// What a field holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldKind {
+    /// The displacement of sensing cable `i` (0-based) [mm]; required.
+    Displacement(usize),
+    /// The applied tension of actuating cable `j` (0-based) [N]; optional.
+    Applied(usize),
+    /// Free text written to the log.
+    Note,
+}
+
+impl FieldKind {
+    /// `d1`, `T2`, `note`: the name in messages.
+    pub fn name(self) -> String {
+        match self {
+            FieldKind::Displacement(i) => format!("d{}", i + 1),
+            FieldKind::Applied(j) => format!("applied T{}", j + 1),
+            FieldKind::Note => "note".to_string(),
+        }
+    }
+
+    pub fn is_numeric(self) -> bool {
+        !matches!(self, FieldKind::Note)
+    }
+}
+
+/// One field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Field {
+    pub kind: FieldKind,
+    pub text: String,
+    /// Marked by the last Enter as not a valid value (cleared by editing).
+    pub invalid: bool,
+    /// Just arrived at: the first character typed replaces the text.
+    pub fresh: bool,
+}
+
+/// The longest text a field takes.
+pub const MAX_NUMBER_LEN: usize = 16;
+pub const MAX_NOTE_LEN: usize = 200;
+
+impl Field {
+    pub fn new(kind: FieldKind) -> Field {
+        Field {
+            kind,
+            text: String::new(),
+            invalid: false,
+            fresh: false,
+        }
+    }
+
+    /// Types `c`; returns whether the field took it. Number fields take digits, `-` and `.`;
+    /// the note takes any printable character.
+    pub fn type_char(&mut self, c: char) -> bool {
+        let (ok, max) = if self.kind.is_numeric() {
+            (c.is_ascii_digit() || c == '-' || c == '.', MAX_NUMBER_LEN)
+        } else {
+            (!c.is_control(), MAX_NOTE_LEN)
+        };
+        if !ok {
+            return false;
+        }
+        if self.fresh {
+            self.text.clear();
+            self.fresh = false;
+        }
+        if self.text.chars().count() < max {
+            self.text.push(c);
+        }
+        self.invalid = false;
+        true
+    }
+
+    pub fn backspace(&mut self) {
+        self.text.pop();
+        self.fresh = false;
+        self.invalid = false;
+    }
+
+    pub fn clear(&mut self) {
+        self.text.clear();
+        self.fresh = false;
+        self.invalid = false;
+    }
+}
+
+/// Why a field's text is not a valid value.
+pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, String> {
+    let t = text.trim();
+    let name = kind.name();
+    if t.is_empty() {
+        return match kind {
+            FieldKind::Displacement(_) => Err(format!("{name} is empty")),
+            _ => Ok(None),
+        };
+    }
+    let v: f64 = t
+        .parse()
+        .map_err(|_| format!("{name}: '{t}' is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("{name}: '{t}' is not a finite number"));
+    }
+    if matches!(kind, FieldKind::Applied(_)) && v < 0.0 {
+        return Err(format!(
+            "{name}: a cable tension cannot be negative ({t} N)"
+        ));
+    }
+    Ok(Some(v))
+}
+
+/// The keys of the fields, for the help bar and the help overlay (the bar always shows the
+/// last one).
+pub const KEYS: &[KeyHint] = &[
+    KeyHint::new("Enter", "estimate + log"),
+    KeyHint::new("Tab/↓", "next"),
+    KeyHint::new("S-Tab/↑", "previous"),
+    KeyHint::new("Bksp", "delete"),
+    KeyHint::new("^U", "clear"),
+    KeyHint::new("0-9 - .", "type"),
+    KeyHint::new("^C", "quit"),
+    KeyHint::new("Esc", "commands"),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn number_fields_take_only_number_characters() {
+        let mut f = Field::new(FieldKind::Displacement(0));
+        for c in "-4x.4 8q".chars() {
+            f.type_char(c);
+        }
+        assert_eq!(f.text, "-4.48");
+        let mut note = Field::new(FieldKind::Note);
+        for c in "q? 1".chars() {
+            note.type_char(c);
+        }
+        assert_eq!(note.text, "q? 1");
+    }
+
+    #[test]
+    fn a_fresh_field_is_replaced_by_typing_and_kept_by_backspace() {
+        let mut f = Field::new(FieldKind::Displacement(0));
+        f.text = "9.17".into();
+        f.fresh = true;
+        f.type_char('3');
+        assert_eq!(f.text, "3");
+        f.text = "9.17".into();
+        f.fresh = true;
+        f.backspace();
+        assert_eq!(f.text, "9.1");
+    }
+
+    #[test]
+    fn parsing_names_the_field() {
+        let d = FieldKind::Displacement(1);
+        assert_eq!(
+            parse_number("1.2.3", d).unwrap_err(),
+            "d2: '1.2.3' is not a number"
+        );
+        assert_eq!(parse_number("", d).unwrap_err(), "d2 is empty");
+        assert_eq!(parse_number("-", d).unwrap_err(), "d2: '-' is not a number");
+        assert_eq!(parse_number("-4.48", d).unwrap(), Some(-4.48));
+        let a = FieldKind::Applied(0);
+        assert_eq!(parse_number("", a).unwrap(), None);
+        assert!(parse_number("-1", a).unwrap_err().contains("negative"));
+    }
+}

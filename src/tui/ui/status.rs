@@ -1,0 +1,50 @@
+//! The bottom lines: the last message and the help bar of the focused component.
+
+use super::super::app::{App, Level};
+use super::super::keys::KeyHint;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+
+pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
+    let Some(m) = app.message() else {
+        return;
+    };
+    let style = match m.level {
+        Level::Info => Style::new().fg(Color::Gray),
+        Level::Warning => Style::new().fg(Color::Yellow),
+        Level::Error => Style::new().fg(Color::Red).bold(),
+    };
+    let text = Span::styled(format!(" {}", m.text), style);
+    frame.render_widget(Paragraph::new(Line::from(text)), area);
+}
+
+/// As many of the component's keys as fit, in order, and always its last one.
+pub fn draw_help_bar(frame: &mut Frame, area: Rect, app: &App) {
+    let keys = app.active_keys();
+    let width = |k: &KeyHint| k.key.chars().count() + k.action.chars().count() + 3;
+    let Some((last, rest)) = keys.split_last() else {
+        return;
+    };
+    let mut room = usize::from(area.width).saturating_sub(1 + width(last));
+    let mut shown: Vec<&KeyHint> = Vec::new();
+    for k in rest {
+        if width(k) > room {
+            break;
+        }
+        room -= width(k);
+        shown.push(k);
+    }
+    shown.push(last);
+    let mut spans = vec![Span::raw(" ")];
+    for k in shown {
+        spans.push(Span::styled(
+            k.key,
+            Style::new().fg(Color::Black).bg(Color::Gray),
+        ));
+        spans.push(Span::raw(format!(" {}  ", k.action)));
+    }
+    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}

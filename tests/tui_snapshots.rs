@@ -1,0 +1,47 @@
+//! Snapshots of the bench app's screens (ratatui TestBackend + insta), deterministic through a
+//! test clock: the main screen after the single-3 estimate for (9.17, -4.48, -4.34) mm at
+//! 80x24 and 120x40, the help overlay, and the small-terminal message.
+
+mod common;
+
+use cablescope::tui::{App, draw};
+use common::{TempDir, app, fill, press};
+use crossterm::event::KeyCode;
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+fn screen(app: &App, width: u16, height: u16) -> String {
+    let mut terminal = Terminal::new(TestBackend::new(width, height)).unwrap();
+    terminal.draw(|f| draw(f, app)).unwrap();
+    terminal.backend().to_string()
+}
+
+/// single-3 after one estimate of (9.17, -4.48, -4.34) mm.
+fn estimated(dir: &TempDir) -> App {
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    assert!(app.last().is_some(), "{:?}", app.message());
+    app
+}
+
+#[test]
+fn main_screen_80x24_after_the_single_3_estimate() {
+    let dir = TempDir::new("snap80");
+    insta::assert_snapshot!(screen(&estimated(&dir), 80, 24));
+}
+
+#[test]
+fn main_screen_120x40_after_the_single_3_estimate() {
+    let dir = TempDir::new("snap120");
+    insta::assert_snapshot!(screen(&estimated(&dir), 120, 40));
+}
+
+#[test]
+fn help_overlay_80x24() {
+    let dir = TempDir::new("snaphelp");
+    let mut app = estimated(&dir);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('?'));
+    insta::assert_snapshot!(screen(&app, 80, 24));
+}

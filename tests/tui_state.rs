@@ -1,0 +1,517 @@
+//! The bench app's state without a terminal: typing, moving between fields, Enter giving one
+//! estimate and exactly one log row with the right values, invalid fields giving none, the
+//! pickers, new logs, exports and a log that cannot be written.
+
+mod common;
+
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use cablescope::model::{Profile, Robot};
+use cablescope::tui::app::{Level, Mode, Pane};
+use cablescope::tui::fields::FieldKind;
+use cablescope::tui::{AppOptions, Event, draw};
+use common::{TempDir, app, app_with, fill, key, logs_in, press, read_csv, type_text};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+const READING: [f64; 3] = [9.17, -4.48, -4.34];
+
+fn texts(app: &cablescope::tui::App) -> Vec<String> {
+    app.fields().iter().map(|f| f.text.clone()).collect()
+}
+
+fn six(x: f64) -> String {
+    format!("{x:.6}")
+}
+
+#[test]
+fn focus_starts_in_d1_and_tab_arrows_and_esc_move_it() {
+    let dir = TempDir::new("focus");
+    let mut app = app("single-3", dir.path());
+    // d1 d2 d3, applied T1 T2 T3, note
+    assert_eq!(app.fields().len(), 7);
+    assert_eq!(app.focus(), Some(0));
+    assert_eq!(app.fields()[0].kind, FieldKind::Displacement(0));
+
+    type_text(&mut app, "9.1x7");
+    press(&mut app, KeyCode::Tab);
+    type_text(&mut app, "-4.48");
+    press(&mut app, KeyCode::Down);
+    type_text(&mut app, "-4.344");
+    press(&mut app, KeyCode::Backspace);
+    assert_eq!(app.focus(), Some(2));
+    assert_eq!(texts(&app)[..3], ["9.17", "-4.48", "-4.34"]);
+
+    // Back to d1: the first character typed replaces the old value, Backspace edits it.
+    press(&mut app, KeyCode::BackTab);
+    press(&mut app, KeyCode::Up);
+    assert_eq!(app.focus(), Some(0));
+    type_text(&mut app, "8.5");
+    assert_eq!(app.fields()[0].text, "8.5");
+    press(&mut app, KeyCode::Tab);
+    press(&mut app, KeyCode::Backspace);
+    assert_eq!(app.fields()[1].text, "-4.4");
+
+    // Up from the first field wraps to the note, which takes any text.
+    press(&mut app, KeyCode::BackTab);
+    press(&mut app, KeyCode::Up);
+    assert_eq!(app.focus(), Some(6));
+    type_text(&mut app, "q? ok");
+    assert_eq!(app.fields()[6].text, "q? ok");
+    assert!(!app.should_quit());
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(0));
+
+    // Esc leaves the fields; Tab comes back to where it left.
+    press(&mut app, KeyCode::Tab);
+    press(&mut app, KeyCode::Esc);
+    assert_eq!(app.focus(), None);
+    press(&mut app, KeyCode::Char('v'));
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(1));
+    assert_eq!(
+        app.fields()[1].text,
+        "-4.4",
+        "command keys must not type into fields"
+    );
+
+    // Ctrl-C quits from a field.
+    app.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+    assert!(app.should_quit());
+}
+
+#[test]
+fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
+    let dir = TempDir::new("enter");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "-4.48", "-4.34", "5", "", ""]);
+    type_text(&mut app, "T1 = 5 N hung at the tip");
+    press(&mut app, KeyCode::Enter);
+
+    let shown = app.last().expect("an estimate is shown");
+    assert_eq!(shown.estimate.measured_mm, READING);
+    assert!(shown.logged);
+    assert_eq!(
+        app.message().unwrap().level,
+        Level::Info,
+        "{:?}",
+        app.message()
+    );
+    // After Enter: back in d1, the note cleared, the readings kept for the next one.
+    assert_eq!(app.focus(), Some(0));
+    assert_eq!(texts(&app), ["9.17", "-4.48", "-4.34", "5", "", "", ""]);
+
+    // The same estimate as the estimator gives on its own.
+    let profile = Profile::builtin("single-3").unwrap();
+    let direct = Estimator::new(Robot::from_profile(&profile), EstimatorOptions::default())
+        .unwrap()
+        .estimate(&READING, &SlackChoice::Auto, None)
+        .unwrap();
+    // Paper Table II: applied (5, 0, 0) N.
+    assert!(
+        (direct.tensions_n[0] - 5.0).abs() < 0.65,
+        "{:?}",
+        direct.tensions_n
+    );
+    assert_eq!(direct.slack_numbers(), [2]);
+
+    let logs = logs_in(dir.path());
+    assert_eq!(logs.len(), 1, "{logs:?}");
+    assert_eq!(
+        logs[0].file_name().unwrap().to_str().unwrap(),
+        "session-20250301-140509.csv"
+    );
+    assert_eq!(app.log_path(), Some(logs[0].as_path()));
+    let text = std::fs::read_to_string(&logs[0]).unwrap();
+    assert_eq!(
+        text.lines().count(),
+        2,
+        "header and exactly one row:\n{text}"
+    );
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with("timestamp,elapsed_s,source,profile,note,d1,d2,d3,T1,T2,T3,"));
+    assert!(header.ends_with(",twist_deg_7,twist_deg_8,solve_us"));
+
+    let rows = read_csv(&logs[0]);
+    let row = &rows[0];
+    assert_eq!(row["timestamp"], "2025-03-01T14:05:09.001Z");
+    assert_eq!(row["elapsed_s"], "0.002");
+    assert_eq!(row["source"], "keyboard");
+    assert_eq!(row["profile"], "single-3");
+    assert_eq!(row["note"], "T1 = 5 N hung at the tip");
+    assert_eq!(
+        [&row["d1"], &row["d2"], &row["d3"]],
+        ["9.170000", "-4.480000", "-4.340000"]
+    );
+    for j in 0..3 {
+        assert_eq!(
+            row[&format!("T{}", j + 1)],
+            six(direct.tensions_n[j]),
+            "T{}",
+            j + 1
+        );
+    }
+    assert_eq!(row["applied_T1"], "5.000000");
+    assert_eq!(row["applied_T2"], "");
+    assert_eq!(row["applied_T3"], "");
+    assert_eq!(row["slack"], "2");
+    assert_eq!(row["rms_mm"], six(direct.rms_mm));
+    assert_eq!(row["status"], "converged");
+    assert_eq!(row["tip_x_mm"], six(direct.tip_mm[0]));
+    assert_eq!(row["tip_z_mm"], six(direct.tip_mm[2]));
+    for (i, d) in direct.disks.iter().enumerate() {
+        let n = i + 1;
+        assert_eq!(row[&format!("bend_deg_{n}")], six(d.bend_deg), "disk {n}");
+        assert_eq!(row[&format!("plane_deg_{n}")], six(d.plane_deg), "disk {n}");
+        assert_eq!(row[&format!("twist_deg_{n}")], six(d.twist_deg), "disk {n}");
+    }
+    assert_eq!(row["solve_us"], "1500");
+
+    // The exact profile beside it.
+    let copy = dir.path().join("session-20250301-140509.profile.toml");
+    assert_eq!(Profile::from_file(&copy).unwrap(), profile);
+
+    // A second Enter appends a second row to the same file.
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(read_csv(&logs[0]).len(), 2);
+    assert_eq!(app.rows().len(), 2);
+    assert_eq!(logs_in(dir.path()).len(), 1);
+}
+
+#[test]
+fn an_invalid_or_empty_field_is_marked_and_nothing_is_estimated() {
+    let dir = TempDir::new("invalid");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "1.2.3", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    assert!(app.last().is_none());
+    assert!(app.fields()[1].invalid);
+    assert!(!app.fields()[0].invalid && !app.fields()[2].invalid);
+    let m = app.message().unwrap();
+    assert_eq!(m.level, Level::Error);
+    assert_eq!(m.text, "d2: '1.2.3' is not a number; nothing estimated");
+    assert!(
+        logs_in(dir.path()).is_empty(),
+        "no log file without an estimate"
+    );
+
+    // Editing clears the mark; an empty field is refused too.
+    press(&mut app, KeyCode::BackTab);
+    press(&mut app, KeyCode::BackTab);
+    for _ in 0..5 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    assert!(!app.fields()[1].invalid);
+    press(&mut app, KeyCode::Enter);
+    assert!(app.fields()[1].invalid);
+    assert!(app.message().unwrap().text.starts_with("d2 is empty"));
+    // A negative applied tension is invalid as well.
+    type_text(&mut app, "-4.48");
+    press(&mut app, KeyCode::Tab);
+    press(&mut app, KeyCode::Tab);
+    type_text(&mut app, "-1");
+    press(&mut app, KeyCode::Enter);
+    assert!(app.fields()[3].invalid);
+    assert!(app.last().is_none());
+
+    // A displacement the robot cannot make is refused by the estimator and marked.
+    let mut app2 = app_fresh(&dir);
+    fill(&mut app2, &["9.17", "-4.48", "999"]);
+    press(&mut app2, KeyCode::Enter);
+    assert!(app2.last().is_none());
+    assert!(app2.fields()[2].invalid);
+    assert!(
+        app2.message().unwrap().text.contains("impossible"),
+        "{:?}",
+        app2.message()
+    );
+    assert!(logs_in(dir.path()).is_empty());
+}
+
+fn app_fresh(dir: &TempDir) -> cablescope::tui::App {
+    app("single-3", dir.path())
+}
+
+#[test]
+fn applied_tensions_show_the_error_of_the_estimate() {
+    let dir = TempDir::new("applied");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "-4.48", "-4.34", "5", "0", "0"]);
+    press(&mut app, KeyCode::Enter);
+    let t = app.last().unwrap().estimate.tensions_n.clone();
+    let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    terminal.draw(|f| draw(f, &app)).unwrap();
+    let screen = terminal.backend().to_string();
+    let t1_line = screen.lines().find(|l| l.contains(" T1 ")).unwrap();
+    assert!(
+        t1_line.contains(&format!("{:+.3}", t[0] - 5.0)),
+        "{t1_line} for T1 = {}",
+        t[0]
+    );
+    let row = &read_csv(&logs_in(dir.path())[0])[0];
+    assert_eq!(
+        [&row["applied_T1"], &row["applied_T2"], &row["applied_T3"]],
+        ["5.000000", "0.000000", "0.000000"]
+    );
+}
+
+#[test]
+fn fixed_slack_cables_are_used_and_logged() {
+    let dir = TempDir::new("slack");
+    let mut app = app("two-6", dir.path());
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('a'));
+    let Mode::Slack(picker) = app.mode() else {
+        panic!("{:?}", app.mode());
+    };
+    // automatic, then one cable of each segment: 3 x 3.
+    assert_eq!(picker.items.len(), 10);
+    assert_eq!(picker.items[1].0, "cables 1 and 4");
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(*app.slack(), SlackChoice::Fixed(vec![0, 4]));
+
+    // Readings of the two-6 robot with T2 = T6 = 3 N, from the model itself.
+    let profile = Profile::builtin("two-6").unwrap();
+    let robot = Robot::from_profile(&profile);
+    let eq = cablescope::model::solve_equilibrium(
+        &robot,
+        &[0.0, 3.0, 0.0, 0.0, 0.0, 3.0],
+        None,
+        &Default::default(),
+    )
+    .unwrap();
+    let readings: Vec<String> = eq
+        .eval
+        .sensing
+        .iter()
+        .map(|d| format!("{:.4}", d * 1e3))
+        .collect();
+    press(&mut app, KeyCode::Tab);
+    let refs: Vec<&str> = readings.iter().map(String::as_str).collect();
+    fill(&mut app, &refs);
+    press(&mut app, KeyCode::Enter);
+    let e = &app.last().expect("estimated").estimate;
+    assert_eq!(e.slack_numbers(), [1, 5]);
+    let row = &read_csv(&logs_in(dir.path())[0])[0];
+    assert_eq!(row["slack"], "1;5");
+}
+
+#[test]
+fn l_starts_a_new_log_file_and_a_new_session() {
+    let dir = TempDir::new("newlog");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('l'));
+    assert!(app.log_path().is_none());
+    assert!(app.rows().is_empty());
+    press(&mut app, KeyCode::Enter);
+    let logs = logs_in(dir.path());
+    // The same second: the second file gets a suffix rather than overwriting the first.
+    let names: Vec<&str> = logs
+        .iter()
+        .map(|p| p.file_name().unwrap().to_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "session-20250301-140509-2.csv",
+            "session-20250301-140509.csv"
+        ]
+    );
+    for log in &logs {
+        assert_eq!(read_csv(log).len(), 1, "{log:?}");
+    }
+    assert!(
+        dir.path()
+            .join("session-20250301-140509-2.profile.toml")
+            .is_file()
+    );
+}
+
+#[test]
+fn export_writes_all_rows_or_only_those_with_a_note() {
+    let dir = TempDir::new("export");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "-4.48", "-4.34", "", "", ""]);
+    type_text(&mut app, "loaded");
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Esc);
+
+    for (filter_presses, name, rows) in [(0, "all.csv", 2), (1, "noted.csv", 1)] {
+        press(&mut app, KeyCode::Char('e'));
+        assert!(matches!(app.mode(), Mode::Export(_)));
+        app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+        let path = dir.path().join(name);
+        type_text(&mut app, path.to_str().unwrap());
+        for _ in 0..filter_presses {
+            press(&mut app, KeyCode::Tab);
+        }
+        press(&mut app, KeyCode::Enter);
+        assert!(matches!(app.mode(), Mode::Normal), "{:?}", app.message());
+        let exported = read_csv(&path);
+        assert_eq!(exported.len(), rows, "{name}");
+        assert_eq!(exported[0]["note"], "loaded");
+        assert_eq!(exported[0]["d1"], "9.170000");
+    }
+
+    // An existing file is never overwritten: the prompt stays with the error.
+    press(&mut app, KeyCode::Char('e'));
+    app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    type_text(&mut app, dir.path().join("all.csv").to_str().unwrap());
+    press(&mut app, KeyCode::Enter);
+    assert!(matches!(app.mode(), Mode::Export(_)));
+    assert!(app.message().unwrap().text.contains("exists already"));
+    assert_eq!(read_csv(&dir.path().join("all.csv")).len(), 2);
+    press(&mut app, KeyCode::Esc);
+    assert!(matches!(app.mode(), Mode::Normal));
+}
+
+#[test]
+fn a_log_that_cannot_be_written_is_reported_and_the_app_keeps_going() {
+    let dir = TempDir::new("unwritable");
+    // The log directory is a regular file: nothing can be created in it.
+    let blocked = dir.path().join("not-a-dir");
+    std::fs::write(&blocked, "x").unwrap();
+    let mut app = app("single-3", &blocked);
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    let shown = app.last().expect("the estimate is still shown");
+    assert!(!shown.logged);
+    let m = app.message().unwrap();
+    assert_eq!(m.level, Level::Error);
+    assert!(m.text.starts_with("NOT LOGGED: "), "{}", m.text);
+    assert!(m.text.contains("not-a-dir"), "{}", m.text);
+    assert!(app.log_error().is_some());
+    let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    terminal.draw(|f| draw(f, &app)).unwrap();
+    assert!(terminal.backend().to_string().contains("NOT WRITTEN"));
+    // The next Enter tries again, and the rows are kept for an export.
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.rows().len(), 2);
+    assert!(!app.should_quit());
+}
+
+#[test]
+fn a_broken_profile_shows_its_error_and_the_current_one_stays() {
+    let dir = TempDir::new("profiles");
+    let profiles = dir.path().join("profiles");
+    std::fs::create_dir_all(&profiles).unwrap();
+    let good = Profile::builtin("single-4").unwrap().to_toml_string();
+    std::fs::write(
+        profiles.join("a-broken.toml"),
+        good.replace("spacing_mm = 30.0", "spacing_mm = \"thirty\""),
+    )
+    .unwrap();
+    std::fs::write(profiles.join("b-mine.toml"), &good).unwrap();
+    let options = AppOptions {
+        log_dir: dir.path().join("logs"),
+        profiles_dir: profiles.clone(),
+        ..AppOptions::default()
+    };
+    let mut app = app_with("single-3", options);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('p'));
+    let Mode::Profiles(picker) = app.mode() else {
+        panic!("{:?}", app.mode());
+    };
+    let labels: Vec<&str> = picker.labels().collect();
+    assert_eq!(labels.len(), 5, "{labels:?}");
+    assert!(labels[0].ends_with("a-broken.toml"));
+    assert_eq!(
+        &labels[2..],
+        ["built-in single-3", "built-in single-4", "built-in two-6"]
+    );
+    assert_eq!(picker.selected, 2, "the current profile is highlighted");
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.profile().name, "single-3");
+    let m = app.message().unwrap();
+    assert_eq!(m.level, Level::Error);
+    assert!(
+        m.text.contains("a-broken.toml") && m.text.contains("spacing_mm"),
+        "{}",
+        m.text
+    );
+    assert!(m.text.ends_with("(still using single-3)"), "{}", m.text);
+
+    press(&mut app, KeyCode::Char('p'));
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.profile().name, "single-4");
+    // four sensing cables, three actuating ones, the note
+    assert_eq!(app.fields().len(), 4 + 3 + 1);
+    assert_eq!(app.focus(), Some(0));
+}
+
+#[test]
+fn help_opens_and_closes_and_t_cycles_only_the_tabs_on_screen() {
+    let dir = TempDir::new("help");
+    let mut app = app("two-6", dir.path());
+    press(&mut app, KeyCode::Char('?'));
+    assert!(
+        matches!(app.mode(), Mode::Help),
+        "? opens help from a number field"
+    );
+    press(&mut app, KeyCode::Esc);
+    assert!(matches!(app.mode(), Mode::Normal));
+    assert_eq!(app.focus(), Some(0));
+    press(&mut app, KeyCode::Esc);
+
+    app.handle(Event::Resize(80, 24));
+    assert_eq!(
+        cablescope::tui::ui::tabs(&app, 80, 24),
+        [Pane::Shape, Pane::Disks, Pane::History]
+    );
+    for want in [Pane::Disks, Pane::History, Pane::Shape] {
+        press(&mut app, KeyCode::Char('t'));
+        assert_eq!(app.view_tab, want);
+    }
+    app.handle(Event::Resize(160, 50));
+    assert!(cablescope::tui::ui::tabs(&app, 160, 50).is_empty());
+    press(&mut app, KeyCode::Char('t'));
+    assert_eq!(app.message().unwrap().text, "every pane is on screen");
+    press(&mut app, KeyCode::Char('q'));
+    assert!(app.should_quit());
+}
+
+#[test]
+fn drawing_never_panics_at_any_size_or_mode() {
+    let dir = TempDir::new("sizes");
+    let mut app = app("two-6", dir.path());
+    fill(&mut app, &["3", "-1", "-2", "1", "-0.5", "-0.5"]);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Enter);
+    let modes: [&[KeyCode]; 5] = [
+        &[],
+        &[KeyCode::Esc, KeyCode::Char('?')],
+        &[KeyCode::Esc, KeyCode::Esc, KeyCode::Char('p')],
+        &[KeyCode::Esc, KeyCode::Char('a')],
+        &[KeyCode::Esc, KeyCode::Char('e')],
+    ];
+    for keys in modes {
+        for &k in keys {
+            app.on_key(key(k));
+        }
+        for w in (1..=130).step_by(7) {
+            for h in 1..=45 {
+                let mut terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
+                terminal.draw(|f| draw(f, &app)).unwrap();
+                let screen = terminal.backend().to_string();
+                if w < 80 || h < 24 {
+                    assert!(
+                        w < 20 || h < 3 || screen.contains("enlarge the window"),
+                        "{w}x{h}"
+                    );
+                }
+            }
+        }
+    }
+}
