@@ -454,6 +454,12 @@ impl App {
             KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
                 self.fields[i].clear()
             }
+            // Esc and a key typed together arrive as Alt+key: leave the fields, then the key.
+            KeyCode::Char(c) if key.modifiers == KeyModifiers::ALT => {
+                self.leave_field(i);
+                self.focus = None;
+                self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+            }
             KeyCode::Backspace => self.fields[i].backspace(),
             KeyCode::Tab | KeyCode::Down => self.move_focus((i + 1) % n),
             KeyCode::BackTab | KeyCode::Up => self.move_focus((i + n - 1) % n),

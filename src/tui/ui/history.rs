@@ -4,7 +4,7 @@ use super::super::app::{App, Glyphs};
 use super::cables::cable_color;
 use super::title;
 use ratatui::Frame;
-use ratatui::layout::Rect;
+use ratatui::layout::{Constraint, Rect};
 use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Wrap};
@@ -62,7 +62,8 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         .collect();
     let chart = Chart::new(datasets)
         .block(block)
-        .legend_position(Some(LegendPosition::TopLeft))
+        .legend_position(Some(LegendPosition::TopRight))
+        .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(2, 3)))
         .x_axis(
             Axis::default()
                 .title("s")

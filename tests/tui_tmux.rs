@@ -1,0 +1,192 @@
+//! End to end: the real binary in tmux (120x40). Types the single-3 reading, presses Enter,
+//! checks the screen and the CSV row, quits with Esc q. Every wait is bounded; the tmux
+//! server (a private socket) is killed at the end, also when the test fails.
+
+mod common;
+
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use cablescope::model::{Profile, Robot};
+use common::{TempDir, logs_in, read_csv};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// A tmux server of our own, killed when dropped.
+struct Tmux {
+    socket: String,
+    session: String,
+}
+
+impl Tmux {
+    fn run(&self, args: &[&str]) -> Output {
+        Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .output()
+            .expect("tmux runs")
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        let mut args = vec!["send-keys", "-t", &self.session];
+        args.extend(keys);
+        let out = self.run(&args);
+        assert!(out.status.success(), "send-keys {keys:?}: {out:?}");
+    }
+
+    /// Types `text` literally (it may start with '-').
+    fn type_text(&self, text: &str) {
+        self.keys(&["-l", "--", text]);
+    }
+
+    fn screen(&self) -> String {
+        String::from_utf8_lossy(
+            &self
+                .run(&["capture-pane", "-p", "-t", &self.session])
+                .stdout,
+        )
+        .into_owned()
+    }
+
+    /// Polls the screen until it contains `text`; fails with the last screen after `timeout`.
+    fn wait_for(&self, text: &str, timeout: Duration) -> String {
+        let start = Instant::now();
+        loop {
+            let screen = self.screen();
+            if screen.contains(text) {
+                return screen;
+            }
+            assert!(
+                start.elapsed() < timeout,
+                "'{text}' not on screen after {timeout:?}:\n{screen}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
+    fn alive(&self) -> bool {
+        self.run(&["has-session", "-t", &self.session])
+            .status
+            .success()
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.run(&["kill-server"]);
+    }
+}
+
+#[test]
+fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
+    let version = Command::new("tmux").arg("-V").output();
+    assert!(
+        version.is_ok_and(|o| o.status.success()),
+        "this test needs tmux on PATH (apt-get install tmux; .ci/run installs it)"
+    );
+    let dir = TempDir::new("tmux");
+    let logs = dir.path().join("logs");
+    let id = format!("cablescope-e2e-{}", std::process::id());
+    let tmux = Tmux {
+        socket: id.clone(),
+        session: id,
+    };
+    // After the app, the shell reports its exit status and whether the tty is back in
+    // canonical mode (raw mode undone), then waits to be killed.
+    let command = format!(
+        "'{}' --log-dir '{}'; echo \"EXIT=$? $(stty -a | grep -o -- '-*icanon' | head -n 1)\"; \
+         sleep 120",
+        env!("CARGO_BIN_EXE_cablescope"),
+        logs.display()
+    );
+    let out = tmux.run(&[
+        "new-session",
+        "-d",
+        "-s",
+        &tmux.session,
+        "-x",
+        "120",
+        "-y",
+        "40",
+        "-c",
+        dir.path().to_str().unwrap(),
+        &command,
+    ]);
+    assert!(out.status.success(), "tmux new-session: {out:?}");
+
+    let first = tmux.wait_for("Sensing cables (mm)", Duration::from_secs(20));
+    assert!(first.contains("single-3 · built-in"), "{first}");
+    assert!(first.contains("no estimate yet"), "{first}");
+
+    for (k, value) in ["9.17", "-4.48", "-4.34"].iter().enumerate() {
+        tmux.type_text(value);
+        tmux.keys(&[if k < 2 { "Tab" } else { "Enter" }]);
+    }
+    let screen = tmux.wait_for("estimate 1 written to session-", Duration::from_secs(30));
+
+    let direct = Estimator::new(
+        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
+        EstimatorOptions::default(),
+    )
+    .unwrap()
+    .estimate(&[9.17, -4.48, -4.34], &SlackChoice::Auto, None)
+    .unwrap();
+    let line = |prefix: &str| {
+        screen
+            .lines()
+            .find(|l| l.contains(prefix))
+            .unwrap_or_else(|| panic!("no '{prefix}' line:\n{screen}"))
+            .to_string()
+    };
+    assert!(screen.contains("converged"), "{screen}");
+    assert!(
+        line("│ T1 ").contains(&format!("{:.3}", direct.tensions_n[0])),
+        "{screen}"
+    );
+    assert!(line("│ T2 ").contains("slack"), "{screen}");
+    assert!(
+        line("d1 [9.17").contains(&format!("{:.3}", direct.model_mm[0])),
+        "{screen}"
+    );
+    assert!(
+        screen.contains(&format!("tip x {:.1}", direct.tip_mm[0])),
+        "{screen}"
+    );
+
+    let files = logs_in(&logs);
+    assert_eq!(files.len(), 1, "{files:?}");
+    let name = files[0].file_name().unwrap().to_str().unwrap().to_string();
+    assert!(line("log session-").contains(&name), "{screen}");
+    let rows = read_csv(&files[0]);
+    assert_eq!(rows.len(), 1);
+    let row = &rows[0];
+    assert_eq!(
+        [&row["d1"], &row["d2"], &row["d3"]],
+        ["9.170000", "-4.480000", "-4.340000"]
+    );
+    assert_eq!(row["T1"], format!("{:.6}", direct.tensions_n[0]));
+    assert_eq!(row["slack"], "2");
+    assert_eq!(row["status"], "converged");
+    assert_eq!(row["source"], "keyboard");
+    assert!(row["timestamp"].ends_with('Z') && row["timestamp"].contains('T'));
+    assert!(row["solve_us"].parse::<u64>().is_ok_and(|us| us > 0));
+
+    // Esc leaves the fields, q quits with status 0 and the terminal restored.
+    tmux.keys(&["Escape"]);
+    std::thread::sleep(Duration::from_millis(700));
+    tmux.keys(&["q"]);
+    let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
+    assert!(after.contains("EXIT=0 icanon"), "{after}");
+    let alternate = tmux.run(&[
+        "display-message",
+        "-p",
+        "-t",
+        &tmux.session,
+        "#{alternate_on}",
+    ]);
+    assert_eq!(
+        String::from_utf8_lossy(&alternate.stdout).trim(),
+        "0",
+        "alternate screen left"
+    );
+    assert!(tmux.alive());
+}
