@@ -220,7 +220,12 @@ impl Estimator {
                 if let Some((w, eq)) = warm_eq {
                     if let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq) {
                         iterations += tracked.iterations;
-                        if !slack::needs_full_search(&tracked, w.search_rms_mm, &self.opts) {
+                        if !slack::needs_full_search(
+                            &tracked,
+                            measured_mm,
+                            w.search_rms_mm,
+                            &self.opts,
+                        ) {
                             let search_rms = w.search_rms_mm;
                             return Ok(self.finish(
                                 measured_mm,

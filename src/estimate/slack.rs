@@ -3,15 +3,19 @@
 //!
 //! The rule for tracking: a stream's next sample is first fitted with the previous slack
 //! choice, from the previous estimate. That fit is kept unless
-//! - a free cable's tension ran into zero (the active set pinned it): the bending direction
-//!   has reached the edge of its sector, where another choice may fit better; or
-//! - its RMS rose above `track_rms_factor` times the RMS of the last full search and above
-//!   twice the measurement noise: the previous choice no longer explains the readings.
+//! - a cable held at zero (the slack cable, or a free cable the active set pinned at zero)
+//!   would improve the fit if it pulled: to first order, raising its tension from zero lowers
+//!   the sum of squared residuals by `(s_c . r)^2 / (s_c . s_c)` when `s_c . r < 0` (`s_c` the
+//!   cable's sensitivity column, `r` model minus measured). When that gain exceeds
+//!   `4 noise^2` (more than a parameter fitted to pure noise would gain), the bending
+//!   direction has moved into another sector and another choice fits better; or
+//! - the fit's RMS rose above `track_rms_factor` times the RMS of the last full search and
+//!   above twice the measurement noise: the previous choice no longer explains the readings.
 //!
 //! In either case every choice is fitted again and the best is kept, so a wrong sector is
-//! left as soon as the fit shows it.
+//! left as soon as the fit shows it, while a steady stream costs one fit per sample.
 
-use super::fit::Fit;
+use super::fit::{Fit, sensitivities};
 use super::{EstimateError, EstimatorOptions};
 use crate::model::Robot;
 
@@ -56,9 +60,34 @@ pub fn check_fixed(robot: &Robot, slack: &[usize]) -> Result<Vec<usize>, Estimat
 }
 
 /// Whether a tracked fit must be replaced by a full search (see the module documentation).
-pub fn needs_full_search(tracked: &Fit, search_rms_mm: f64, opts: &EstimatorOptions) -> bool {
+pub fn needs_full_search(
+    tracked: &Fit,
+    measured_mm: &[f64],
+    search_rms_mm: f64,
+    opts: &EstimatorOptions,
+) -> bool {
     let limit = (opts.track_rms_factor * search_rms_mm).max(2.0 * opts.noise_mm);
-    !tracked.pinned.is_empty() || !(tracked.rms_mm <= limit)
+    if !(tracked.rms_mm <= limit) {
+        return true;
+    }
+    let Some(s) = sensitivities(&tracked.equilibrium) else {
+        return true;
+    };
+    let r: Vec<f64> = tracked
+        .model_mm
+        .iter()
+        .zip(measured_mm)
+        .map(|(m, d)| m - d)
+        .collect();
+    let threshold = 4.0 * opts.noise_mm * opts.noise_mm;
+    (0..tracked.tensions.len())
+        .filter(|&c| tracked.tensions[c] == 0.0)
+        .any(|c| {
+            let col: Vec<f64> = (0..s.nrows()).map(|i| s[(i, c)] * 1e3).collect();
+            let sr: f64 = col.iter().zip(&r).map(|(a, b)| a * b).sum();
+            let ss: f64 = col.iter().map(|a| a * a).sum();
+            sr < 0.0 && ss > 0.0 && sr * sr / ss > threshold
+        })
 }
 
 #[cfg(test)]
