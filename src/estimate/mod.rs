@@ -217,25 +217,20 @@ impl Estimator {
             SlackChoice::Fixed(v) => vec![slack::check_fixed(&self.robot, v)?],
             SlackChoice::Auto => {
                 // Tracking: the previous choice first, from the previous estimate.
-                if let Some((w, eq)) = warm_eq {
-                    if let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq) {
-                        iterations += tracked.iterations;
-                        if !slack::needs_full_search(
-                            &tracked,
+                if let Some((w, eq)) = warm_eq
+                    && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq)
+                {
+                    iterations += tracked.iterations;
+                    if !slack::needs_full_search(&tracked, measured_mm, w.search_rms_mm, &self.opts)
+                    {
+                        return Ok(self.finish(
                             measured_mm,
-                            w.search_rms_mm,
-                            &self.opts,
-                        ) {
-                            let search_rms = w.search_rms_mm;
-                            return Ok(self.finish(
-                                measured_mm,
-                                Ok((w.slack.clone(), tracked)),
-                                iterations,
-                                started,
-                                false,
-                                Some(search_rms),
-                            ));
-                        }
+                            Ok((w.slack.clone(), tracked)),
+                            iterations,
+                            started,
+                            false,
+                            Some(w.search_rms_mm),
+                        ));
                     }
                 }
                 slack::all_choices(&self.robot)

@@ -67,7 +67,8 @@ pub fn needs_full_search(
     opts: &EstimatorOptions,
 ) -> bool {
     let limit = (opts.track_rms_factor * search_rms_mm).max(2.0 * opts.noise_mm);
-    if !(tracked.rms_mm <= limit) {
+    // A NaN RMS counts as too large.
+    if tracked.rms_mm.is_nan() || tracked.rms_mm > limit {
         return true;
     }
     let Some(s) = sensitivities(&tracked.equilibrium) else {
