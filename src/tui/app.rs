@@ -335,7 +335,7 @@ impl App {
             .flat_map(|v| v.tensions_n.iter().copied())
             .filter(|t| t.is_finite())
             .fold(1.0_f64, f64::max);
-        nice_ceiling(max)
+        super::scale::round_up(max)
     }
 
     fn say(&mut self, level: Level, text: impl Into<String>) {
@@ -733,11 +733,7 @@ impl App {
             )
             .map(|s| (s.label(), s))
             .collect();
-        let selected = items
-            .iter()
-            .position(|(_, s)| *s == self.origin)
-            .unwrap_or(0);
-        Picker::new("Profile", items, selected)
+        Picker::new("Profile", items, &self.origin)
     }
 
     fn slack_picker(&self) -> Picker<SlackChoice> {
@@ -758,11 +754,7 @@ impl App {
             .chain(combos.into_iter().map(SlackChoice::Fixed))
             .map(|c| (slack_label(&c), c))
             .collect();
-        let selected = items
-            .iter()
-            .position(|(_, c)| *c == self.slack)
-            .unwrap_or(0);
-        Picker::new("Slack cables", items, selected)
+        Picker::new("Slack cables", items, &self.slack)
     }
 
     /// Loads another profile; a broken one leaves the current one in use.
@@ -835,19 +827,6 @@ pub fn slack_label(choice: &SlackChoice) -> String {
     }
 }
 
-/// The smallest of 1, 2, 5 times a power of ten that is at least `x` (x > 0).
-pub fn nice_ceiling(x: f64) -> f64 {
-    if !(x.is_finite() && x > 0.0) {
-        return 1.0;
-    }
-    let p = 10f64.powf(x.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * p)
-        .find(|v| *v >= x * (1.0 - 1e-12))
-        .unwrap_or(10.0 * p)
-}
-
 /// `~/x` as `$HOME/x`.
 fn expand_home(path: &str) -> PathBuf {
     match (path.strip_prefix("~/"), std::env::var_os("HOME")) {
@@ -859,17 +838,6 @@ fn expand_home(path: &str) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn nice_ceilings() {
-        assert_eq!(nice_ceiling(0.3), 0.5);
-        assert_eq!(nice_ceiling(1.0), 1.0);
-        assert_eq!(nice_ceiling(4.2), 5.0);
-        assert_eq!(nice_ceiling(5.0), 5.0);
-        assert_eq!(nice_ceiling(7.5), 10.0);
-        assert_eq!(nice_ceiling(12.0), 20.0);
-        assert_eq!(nice_ceiling(f64::NAN), 1.0);
-    }
 
     #[test]
     fn slack_labels_are_one_based() {

@@ -12,6 +12,7 @@ pub mod export;
 pub mod fields;
 pub mod keys;
 pub mod picker;
+pub mod scale;
 pub mod ui;
 
 pub use app::{App, AppOptions, ProfileSource};

@@ -10,16 +10,19 @@ pub struct Picker<T> {
     pub selected: usize,
 }
 
-impl<T> Picker<T> {
-    pub fn new(title: impl Into<String>, items: Vec<(String, T)>, selected: usize) -> Picker<T> {
-        let selected = selected.min(items.len().saturating_sub(1));
+impl<T: PartialEq> Picker<T> {
+    /// The picker with `current` highlighted (the first item when it is not among them).
+    pub fn new(title: impl Into<String>, items: Vec<(String, T)>, current: &T) -> Picker<T> {
+        let selected = items.iter().position(|(_, t)| t == current).unwrap_or(0);
         Picker {
             title: title.into(),
             items,
             selected,
         }
     }
+}
 
+impl<T> Picker<T> {
     pub fn up(&mut self) {
         self.selected = self.selected.saturating_sub(1);
     }

@@ -35,35 +35,29 @@ pub fn draw_sensing(frame: &mut Frame, area: Rect, app: &App) {
     let dim = result_style(app);
     let shown = app.last().map(|s| &s.estimate);
 
-    let mut lines = vec![
-        Line::from(vec![
-            Span::raw(" ".repeat(1 + label_w + 1)),
-            Span::raw(pad_right("measured", field_w)),
-            Span::raw(" "),
-            Span::raw(pad_left("model", MODEL_W)),
-            Span::raw(" "),
-            Span::raw(pad_left("diff", DIFF_W)),
-        ])
-        .fg(Color::DarkGray),
-    ];
+    let mut lines = vec![header_line(
+        label_w,
+        &[
+            pad_right("measured", field_w),
+            pad_left("model", MODEL_W),
+            pad_left("diff", DIFF_W),
+        ],
+    )];
     let mut cursor = None;
     for (i, field) in app.fields().iter().enumerate() {
         let FieldKind::Displacement(k) = field.kind else {
             continue;
         };
         let focused = is_focused(app, i);
-        let mut spans = vec![
-            marker(field, focused),
-            Span::raw(pad_right(&format!("d{}", k + 1), label_w + 1)),
-        ];
-        if focused {
-            cursor = Some(Cursor {
-                line: u16::try_from(lines.len()).unwrap_or(0),
-                column: u16::try_from(spans_width(&spans) + 1 + field.text.len().min(field_w - 2))
-                    .unwrap_or(0),
-            });
-        }
-        spans.push(field_span(field, field_w, focused));
+        let mut spans = row_start(field, focused, &format!("d{}", k + 1), label_w);
+        push_field(
+            &mut spans,
+            field,
+            field_w,
+            focused,
+            lines.len(),
+            &mut cursor,
+        );
         let (model, diff) = match shown {
             Some(e) => (
                 fit_number(e.model_mm.get(k).copied(), MODEL_W, false),
@@ -98,27 +92,21 @@ pub fn draw_actuating(frame: &mut Frame, area: Rect, app: &App) {
     let dim = result_style(app);
     let shown = app.last().map(|s| &s.estimate);
 
-    let mut lines = vec![
-        Line::from(vec![
-            Span::raw(" ".repeat(1 + label_w + 1)),
-            Span::raw(pad_right("estimate", TENSION_W + 1 + bar_w)),
-            Span::raw(" "),
-            Span::raw(pad_right("applied", APPLIED_W)),
-            Span::raw(" "),
-            Span::raw(pad_left("error", ERROR_W)),
-        ])
-        .fg(Color::DarkGray),
-    ];
+    let mut lines = vec![header_line(
+        label_w,
+        &[
+            pad_right("estimate", TENSION_W + 1 + bar_w),
+            pad_right("applied", APPLIED_W),
+            pad_left("error", ERROR_W),
+        ],
+    )];
     let mut cursor = None;
     for (i, field) in app.fields().iter().enumerate() {
         let FieldKind::Applied(j) = field.kind else {
             continue;
         };
         let focused = is_focused(app, i);
-        let mut spans = vec![
-            marker(field, focused),
-            Span::raw(pad_right(&format!("T{}", j + 1), label_w + 1)),
-        ];
+        let mut spans = row_start(field, focused, &format!("T{}", j + 1), label_w);
         let tension = shown.and_then(|e| e.tensions_n.get(j).copied());
         let slack = shown.is_some_and(|e| e.converged && e.slack.contains(&j));
         spans.push(Span::styled(
@@ -135,16 +123,14 @@ pub fn draw_actuating(frame: &mut Frame, area: Rect, app: &App) {
             _ => Span::raw(" ".repeat(bar_w)),
         });
         spans.push(Span::raw(" "));
-        if focused {
-            cursor = Some(Cursor {
-                line: u16::try_from(lines.len()).unwrap_or(0),
-                column: u16::try_from(
-                    spans_width(&spans) + 1 + field.text.len().min(APPLIED_W - 2),
-                )
-                .unwrap_or(0),
-            });
-        }
-        spans.push(field_span(field, APPLIED_W, focused));
+        push_field(
+            &mut spans,
+            field,
+            APPLIED_W,
+            focused,
+            lines.len(),
+            &mut cursor,
+        );
         let applied = super::super::fields::parse_number(&field.text, field.kind)
             .ok()
             .flatten();
@@ -170,17 +156,51 @@ pub fn draw_note(frame: &mut Frame, area: Rect, app: &App) {
         return;
     };
     let focused = is_focused(app, i);
-    let prefix = vec![marker(field, focused), Span::raw("note ")];
-    let width = usize::from(area.width).saturating_sub(spans_width(&prefix) + 1);
-    let shown_len = field.text.chars().count().min(width.saturating_sub(2));
-    let cursor = Cursor {
-        line: 0,
-        column: u16::try_from(spans_width(&prefix) + 1 + shown_len).unwrap_or(0),
-    };
-    let mut spans = prefix;
-    spans.push(field_span(field, width, focused));
+    let mut spans = vec![marker(field, focused), Span::raw("note ")];
+    let width = usize::from(area.width).saturating_sub(spans_width(&spans) + 1);
+    let mut cursor = None;
+    push_field(&mut spans, field, width, focused, 0, &mut cursor);
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
-    place_cursor(frame, area, focused.then_some(cursor));
+    place_cursor(frame, area, cursor);
+}
+
+/// The dim column headings of a table, after the marker and label columns.
+fn header_line(label_w: usize, cells: &[String]) -> Line<'static> {
+    let mut spans = vec![Span::raw(" ".repeat(1 + label_w + 1))];
+    for (k, cell) in cells.iter().enumerate() {
+        if k > 0 {
+            spans.push(Span::raw(" "));
+        }
+        spans.push(Span::raw(cell.clone()));
+    }
+    Line::from(spans).fg(Color::DarkGray)
+}
+
+/// The marker and the label of a field's row.
+fn row_start(field: &Field, focused: bool, label: &str, label_w: usize) -> Vec<Span<'static>> {
+    vec![
+        marker(field, focused),
+        Span::raw(pad_right(label, label_w + 1)),
+    ]
+}
+
+/// Appends the field, noting where the cursor goes when it is focused (on line `line`).
+fn push_field(
+    spans: &mut Vec<Span<'static>>,
+    field: &Field,
+    width: usize,
+    focused: bool,
+    line: usize,
+    cursor: &mut Option<Cursor>,
+) {
+    if focused {
+        let typed = field.text.chars().count().min(width.saturating_sub(2));
+        *cursor = Some(Cursor {
+            line: u16::try_from(line).unwrap_or(0),
+            column: u16::try_from(spans_width(spans) + 1 + typed).unwrap_or(0),
+        });
+    }
+    spans.push(field_span(field, width, focused));
 }
 
 fn is_focused(app: &App, i: usize) -> bool {

@@ -4,10 +4,11 @@ use super::super::app::{App, Glyphs};
 use super::cables::cable_color;
 use super::title;
 use ratatui::Frame;
-use ratatui::layout::{Constraint, Rect};
+use ratatui::layout::Rect;
 use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Wrap};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Wrap};
 
 /// Estimates of the session that have tensions to plot.
 pub fn points(app: &App) -> usize {
@@ -60,10 +61,20 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
                 .data(data)
         })
         .collect();
+    // The key in the title: each cable's name in its line's colour.
+    let mut key: Vec<Span> = (0..cables)
+        .map(|j| {
+            Span::styled(
+                format!(" T{}", j + 1),
+                Style::new().fg(cable_color(j)).bold(),
+            )
+        })
+        .collect();
+    key.push(Span::raw(" "));
+    let block = block.title_top(Line::from(key).right_aligned());
     let chart = Chart::new(datasets)
         .block(block)
-        .legend_position(Some(LegendPosition::TopRight))
-        .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(2, 3)))
+        .legend_position(None)
         .x_axis(
             Axis::default()
                 .title("s")

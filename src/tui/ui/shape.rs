@@ -2,6 +2,7 @@
 //! the base, the tip, a scale in mm and the direction of gravity; braille or plain ASCII.
 
 use super::super::app::{App, Glyphs, Projection};
+use super::super::scale::round_down;
 use super::title;
 use nalgebra::Vector3;
 use ratatui::Frame;
@@ -299,11 +300,7 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, axis: &str, view: &View) {
             let head = (centre.0 + dh * half, centre.1 + dv * half);
             pick(ctx, '|');
             line(ctx, tail, head, Color::LightRed);
-            let mark = if ascii {
-                arrow_ascii(dh, dv)
-            } else {
-                arrow_unicode(dh, dv)
-            };
+            let mark = arrow(dh, dv, ascii);
             let (c, r) = view.cell_of(head);
             let (x, y) = view.label(c, r);
             ctx.print(x, y, mark.red().bold());
@@ -339,44 +336,37 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, axis: &str, view: &View) {
     ctx.print(x, y, format!("{axis}{up_arrow}").dark_gray());
 }
 
-/// A round length for the scale bar: the largest 1, 2 or 5 times a power of ten that is at
-/// most a quarter of the view's width.
+/// A round length for the scale bar: at most a quarter of the view's width.
 fn scale_length(width_mm: f64) -> f64 {
-    let target = width_mm / 4.0;
-    if !(target.is_finite() && target > 0.0) {
-        return 1.0;
-    }
-    let p = 10f64.powf(target.log10().floor());
-    [5.0, 2.0, 1.0]
-        .iter()
-        .map(|m| m * p)
-        .find(|v| *v <= target * (1.0 + 1e-12))
-        .unwrap_or(p)
+    round_down(width_mm / 4.0)
 }
 
-fn arrow_unicode(dh: f64, dv: f64) -> &'static str {
-    if dv.abs() >= dh.abs() {
-        if dv < 0.0 { "↓" } else { "↑" }
-    } else if dh < 0.0 {
-        "←"
+/// The arrow character closest to the direction (`dh`, `dv`).
+fn arrow(dh: f64, dv: f64, ascii: bool) -> &'static str {
+    let [down, up, left, right] = if ascii {
+        ["v", "^", "<", ">"]
     } else {
-        "→"
-    }
-}
-
-fn arrow_ascii(dh: f64, dv: f64) -> &'static str {
-    if dv.abs() >= dh.abs() {
-        if dv < 0.0 { "v" } else { "^" }
-    } else if dh < 0.0 {
-        "<"
-    } else {
-        ">"
+        ["↓", "↑", "←", "→"]
+    };
+    match (dv.abs() >= dh.abs(), dv < 0.0, dh < 0.0) {
+        (true, true, _) => down,
+        (true, false, _) => up,
+        (false, _, true) => left,
+        (false, _, false) => right,
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn arrows_point_the_way() {
+        assert_eq!(arrow(0.0, -1.0, false), "↓");
+        assert_eq!(arrow(0.2, 0.9, true), "^");
+        assert_eq!(arrow(-1.0, 0.1, true), "<");
+        assert_eq!(arrow(1.0, -0.5, false), "→");
+    }
 
     #[test]
     fn scale_bars_are_round() {
