@@ -530,3 +530,24 @@ fn drawing_never_panics_at_any_size_or_mode() {
         }
     }
 }
+
+#[test]
+fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
+    let dir = TempDir::new("poor");
+    let mut app = app("single-3", dir.path());
+    // Every cable shortening by 5 mm: no tensions bend the robot like that.
+    fill(&mut app, &["5", "5", "5"]);
+    press(&mut app, KeyCode::Enter);
+    let e = &app.last().expect("a fit is shown").estimate;
+    assert_eq!(e.quality.label(), "poor fit", "{:?}", e.quality);
+    let m = app.message().unwrap();
+    assert_eq!(m.level, Level::Warning);
+    assert!(m.text.starts_with("poor fit: fit RMS"), "{}", m.text);
+    let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    terminal.draw(|f| draw(f, &app)).unwrap();
+    let screen = terminal.backend().to_string();
+    assert!(screen.lines().nth(1).unwrap().contains("poor fit"), "{screen}");
+    let row = &read_csv(&logs_in(dir.path())[0])[0];
+    assert_eq!(row["status"], "poor fit");
+    assert_eq!(row["rms_mm"], format!("{:.6}", e.rms_mm));
+}

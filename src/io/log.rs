@@ -451,6 +451,91 @@ mod tests {
         assert_eq!(number(9.17, 6), "9.170000");
     }
 
+    fn meta() -> RowMeta {
+        RowMeta {
+            timestamp: OffsetDateTime::from_unix_timestamp(1_740_837_909).unwrap(),
+            elapsed_s: 1.5,
+            source: "keyboard".into(),
+            profile: "single-3".into(),
+            note: String::new(),
+            measured_mm: vec![9.17, -4.48, -4.34],
+            applied_n: vec![Some(5.0), None, None],
+        }
+    }
+
+    const COLUMNS: Columns = Columns {
+        sensing: 3,
+        actuating: 3,
+        disks: 2,
+    };
+
+    #[test]
+    fn rows_without_a_fit_leave_the_result_cells_empty() {
+        let header = COLUMNS.header();
+        let failed = LogRow {
+            meta: meta(),
+            status: "failed: no slack choice gave a fit".into(),
+            values: None,
+            solve_us: Some(812),
+        };
+        let cells = failed.record(&COLUMNS).unwrap();
+        assert_eq!(cells.len(), header.len());
+        let cell = |name: &str| &cells[header.iter().position(|h| h == name).unwrap()];
+        assert_eq!(cell("timestamp"), "2025-03-01T14:05:09.000Z");
+        assert_eq!(cell("d2"), "-4.480000");
+        assert_eq!(cell("applied_T1"), "5.000000");
+        assert_eq!(cell("status"), "failed: no slack choice gave a fit");
+        for name in [
+            "T1",
+            "T3",
+            "slack",
+            "rms_mm",
+            "tip_z_mm",
+            "bend_deg_2",
+            "twist_deg_1",
+        ] {
+            assert_eq!(cell(name), "", "{name}");
+        }
+        assert_eq!(cell("solve_us"), "812");
+
+        let skipped = LogRow::not_estimated(meta(), "estimator behind");
+        let cells = skipped.record(&COLUMNS).unwrap();
+        assert_eq!(cells[header.len() - 1], "");
+        assert!(cells.contains(&"not estimated: estimator behind".to_string()));
+    }
+
+    #[test]
+    fn nan_results_are_empty_cells_and_wrong_lengths_are_refused() {
+        let header = COLUMNS.header();
+        let mut row = LogRow {
+            meta: meta(),
+            status: "converged".into(),
+            values: Some(RowValues {
+                tensions_n: vec![4.973095, 0.0, f64::NAN],
+                slack: vec![2, 5],
+                rms_mm: 0.061042,
+                tip_mm: [113.9, f64::NAN, 198.1],
+                bend_deg: vec![6.9, 7.3],
+                plane_deg: vec![-0.6, -0.5],
+                twist_deg: vec![0.0, 0.0],
+            }),
+            solve_us: Some(2753),
+        };
+        let cells = row.record(&COLUMNS).unwrap();
+        assert!(
+            cells
+                .iter()
+                .all(|c| !c.contains("NaN") && !c.contains("inf"))
+        );
+        let cell = |name: &str| cells[header.iter().position(|h| h == name).unwrap()].clone();
+        assert_eq!(cell("T1"), "4.973095");
+        assert_eq!(cell("T3"), "");
+        assert_eq!(cell("slack"), "2;5");
+        assert_eq!(cell("tip_y_mm"), "");
+        row.meta.measured_mm.pop();
+        assert!(matches!(row.record(&COLUMNS), Err(LogError::Columns(_))));
+    }
+
     #[test]
     fn timestamps_are_rfc3339_utc() {
         let t = OffsetDateTime::from_unix_timestamp_nanos(1_740_837_909_250_000_000).unwrap();
