@@ -8,7 +8,8 @@ use crate::model::{Equilibrium, Robot, SolveError, SolverOptions};
 use argmin::core::{Error as ArgminError, Executor, Jacobian, Operator, State};
 use argmin::solver::gaussnewton::GaussNewton;
 use nalgebra034 as na;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A converged fit for one set of free cables.
 #[derive(Debug, Clone)]
@@ -34,6 +35,9 @@ pub enum FitError {
     Equilibrium(#[from] SolveError),
     #[error("least squares: {0}")]
     LeastSquares(String),
+    /// Stopped early: far worse than another slack choice already is.
+    #[error("{ABANDONED}")]
+    Abandoned,
 }
 
 /// Sensitivities `d delta / dT` [m/N] at an equilibrium, by the implicit function theorem:
@@ -46,17 +50,20 @@ pub fn sensitivities(eq: &Equilibrium) -> Option<nalgebra::DMatrix<f64>> {
 
 /// The least-squares problem argmin sees: parameters are the free tensions.
 struct TensionProblem<'a> {
-    robot: &'a Robot,
+    ctx: &'a FitContext<'a>,
     free: &'a [usize],
-    measured_mm: &'a [f64],
-    opts: &'a SolverOptions,
     /// The most recent equilibrium: the warm start of the next solve, and a cache.
     last: RefCell<Equilibrium>,
+    /// Residual evaluations so far.
+    applied: Cell<usize>,
 }
+
+/// The message a fit abandoned as hopeless stops argmin with.
+const ABANDONED: &str = "abandoned: far worse than another slack choice";
 
 impl TensionProblem<'_> {
     fn tensions(&self, p: &na::DVector<f64>) -> Vec<f64> {
-        let mut t = vec![0.0; self.robot.actuating.len()];
+        let mut t = vec![0.0; self.ctx.robot.actuating.len()];
         for (k, &j) in self.free.iter().enumerate() {
             t[j] = p[k];
         }
@@ -73,7 +80,7 @@ impl TensionProblem<'_> {
         let t = self.tensions(p);
         let mut last = self.last.borrow_mut();
         if last.tensions != t {
-            *last = solve_equilibrium_signed(self.robot, &t, Some(&last), self.opts)
+            *last = solve_equilibrium_signed(self.ctx.robot, &t, Some(&last), self.ctx.solver)
                 .map_err(|e| ArgminError::msg(e.to_string()))?;
         }
         Ok(f(&last))
@@ -86,16 +93,26 @@ impl Operator for TensionProblem<'_> {
 
     /// Model minus measured sensing displacement [mm].
     fn apply(&self, p: &Self::Param) -> Result<Self::Output, ArgminError> {
-        self.at(p, |eq| {
+        let measured = self.ctx.measured_mm;
+        let r = self.at(p, |eq| {
             na::DVector::from_iterator(
-                self.measured_mm.len(),
+                measured.len(),
                 eq.eval
                     .sensing
                     .iter()
-                    .zip(self.measured_mm)
+                    .zip(measured)
                     .map(|(d, m)| d * 1e3 - m),
             )
-        })
+        })?;
+        self.applied.set(self.applied.get() + 1);
+        if let Some(best) = self.ctx.best_rms {
+            let best = f64::from_bits(best.load(Ordering::Relaxed));
+            let rms = r.norm() / (measured.len() as f64).sqrt();
+            if self.applied.get() > 3 && rms > 3.0 * best + 0.1 {
+                return Err(ArgminError::msg(ABANDONED));
+            }
+        }
+        Ok(r)
     }
 }
 
@@ -132,18 +149,34 @@ impl Default for FitOptions {
     }
 }
 
-/// Fits the tensions of cables `free` (all others held at zero) to `measured_mm`, starting
-/// from `start` (an equilibrium, e.g. the previous estimate) and the guess `guess` for the free
-/// tensions.
+/// What every fit of one estimate shares.
+#[derive(Clone, Copy)]
+pub struct FitContext<'a> {
+    pub robot: &'a Robot,
+    pub measured_mm: &'a [f64],
+    pub solver: &'a SolverOptions,
+    pub opts: &'a FitOptions,
+    /// The best RMS any slack choice of this estimate has reached so far [mm, f64 bits]: a fit
+    /// still above `3 best + 0.1 mm` after a few iterations is abandoned as hopeless.
+    pub best_rms: Option<&'a AtomicU64>,
+}
+
+/// Records `rms` in the shared best RMS if it is lower.
+pub fn offer_best(best: &AtomicU64, rms: f64) {
+    let _ = best.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |bits| {
+        (rms < f64::from_bits(bits)).then(|| rms.to_bits())
+    });
+}
+
+/// Fits the tensions of cables `free` (all others held at zero), starting from `start` (an
+/// equilibrium, e.g. the previous estimate) and the guess `guess` for the free tensions.
 pub fn fit_tensions(
-    robot: &Robot,
+    ctx: &FitContext,
     free: &[usize],
-    measured_mm: &[f64],
     guess: &[f64],
     start: &Equilibrium,
-    solver: &SolverOptions,
-    opts: &FitOptions,
 ) -> Result<Fit, FitError> {
+    let robot = ctx.robot;
     let mut free: Vec<usize> = free.to_vec();
     let mut guess: Vec<f64> = guess.iter().map(|t| t.max(0.0)).collect();
     let mut pinned = Vec::new();
@@ -152,10 +185,10 @@ pub fn fit_tensions(
     loop {
         let (tensions, eq, iters) = if free.is_empty() {
             let t = vec![0.0; robot.actuating.len()];
-            let eq = solve_equilibrium_signed(robot, &t, Some(&start), solver)?;
+            let eq = solve_equilibrium_signed(robot, &t, Some(&start), ctx.solver)?;
             (t, eq, 0)
         } else {
-            run_gauss_newton(robot, &free, measured_mm, &guess, &start, solver, opts)?
+            run_gauss_newton(ctx, &free, &guess, &start)?
         };
         iterations += iters;
         // Active set: pin the most negative free tension at zero and fit the rest again.
@@ -178,11 +211,14 @@ pub fn fit_tensions(
                         }
                     })
                     .collect();
-                start = solve_equilibrium_signed(robot, &t, Some(&eq), solver)?;
+                start = solve_equilibrium_signed(robot, &t, Some(&eq), ctx.solver)?;
             }
             None => {
                 let model_mm: Vec<f64> = eq.eval.sensing.iter().map(|d| d * 1e3).collect();
-                let rms_mm = rms(model_mm.iter().zip(measured_mm).map(|(a, b)| b - a));
+                let rms_mm = rms(model_mm.iter().zip(ctx.measured_mm).map(|(a, b)| b - a));
+                if let Some(best) = ctx.best_rms {
+                    offer_best(best, rms_mm);
+                }
                 return Ok(Fit {
                     tensions,
                     equilibrium: eq,
@@ -204,37 +240,29 @@ pub fn rms(values: impl Iterator<Item = f64>) -> f64 {
 
 /// Gauss-Newton with full steps, and again with half steps if full steps fail.
 fn run_gauss_newton(
-    robot: &Robot,
+    ctx: &FitContext,
     free: &[usize],
-    measured_mm: &[f64],
     guess: &[f64],
     start: &Equilibrium,
-    solver: &SolverOptions,
-    opts: &FitOptions,
 ) -> Result<(Vec<f64>, Equilibrium, usize), FitError> {
-    match gauss_newton(robot, free, measured_mm, guess, start, solver, opts, 1.0) {
-        Ok(r) => Ok(r),
-        Err(_) => gauss_newton(robot, free, measured_mm, guess, start, solver, opts, 0.5),
+    match gauss_newton(ctx, free, guess, start, 1.0) {
+        Err(FitError::LeastSquares(_)) => gauss_newton(ctx, free, guess, start, 0.5),
+        other => other,
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn gauss_newton(
-    robot: &Robot,
+    ctx: &FitContext,
     free: &[usize],
-    measured_mm: &[f64],
     guess: &[f64],
     start: &Equilibrium,
-    solver: &SolverOptions,
-    opts: &FitOptions,
     gamma: f64,
 ) -> Result<(Vec<f64>, Equilibrium, usize), FitError> {
     let problem = TensionProblem {
-        robot,
+        ctx,
         free,
-        measured_mm,
-        opts: solver,
         last: RefCell::new(start.clone()),
+        applied: Cell::new(0),
     };
     let ls_error = |e: ArgminError| FitError::LeastSquares(e.to_string());
     // Plain Gauss-Newton steps: every iteration costs one equilibrium solve and the count is
@@ -243,15 +271,19 @@ fn gauss_newton(
     let gn = GaussNewton::new()
         .with_gamma(gamma)
         .map_err(ls_error)?
-        .with_tolerance(opts.tolerance_mm)
+        .with_tolerance(ctx.opts.tolerance_mm)
         .map_err(ls_error)?;
     let init = na::DVector::from_column_slice(guess);
     let result = Executor::new(problem, gn)
-        .configure(|c| c.param(init).max_iters(opts.max_iterations))
+        .configure(|c| c.param(init).max_iters(ctx.opts.max_iterations))
         .ctrlc(false)
         .timer(false)
         .run();
-    let result = result.map_err(ls_error)?;
+    let result = match result {
+        Ok(r) => r,
+        Err(e) if e.to_string().contains(ABANDONED) => return Err(FitError::Abandoned),
+        Err(e) => return Err(ls_error(e)),
+    };
     let iterations = result.state.get_iter() as usize;
     let best = result
         .state

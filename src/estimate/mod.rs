@@ -10,7 +10,8 @@ pub mod slack;
 
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
 use crate::report::{DiskReport, disks};
-use fit::{Fit, FitOptions, fit_tensions, sensitivities};
+use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
+use std::sync::atomic::AtomicU64;
 use std::time::{Duration, Instant};
 
 /// Which cables are slack.
@@ -218,7 +219,7 @@ impl Estimator {
             SlackChoice::Auto => {
                 // Tracking: the previous choice first, from the previous estimate.
                 if let Some((w, eq)) = warm_eq
-                    && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq)
+                    && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq, None)
                 {
                     iterations += tracked.iterations;
                     if !slack::needs_full_search(&tracked, measured_mm, w.search_rms_mm, &self.opts)
@@ -237,10 +238,19 @@ impl Estimator {
             }
         };
 
+        // Most promising choices first (by their linearized fit), so that hopeless ones can be
+        // abandoned early against the best fit found so far.
+        let mut ranked: Vec<(f64, Vec<usize>)> = choices
+            .into_iter()
+            .map(|c| (linear_rms(start, &self.free_cables(&c), measured_mm), c))
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let choices: Vec<Vec<usize>> = ranked.into_iter().map(|(_, c)| c).collect();
+        let best_rms = AtomicU64::new(f64::INFINITY.to_bits());
         let mut best: Option<(Vec<usize>, Fit)> = None;
         let mut last_error = None;
         let fits = parallel_map(&choices, |choice| {
-            self.fit_choice(choice, measured_mm, start)
+            self.fit_choice(choice, measured_mm, start, Some(&best_rms))
         });
         for (choice, result) in choices.into_iter().zip(fits) {
             match result.unwrap_or_else(|| Err(fit::FitError::LeastSquares("worker failed".into())))
@@ -251,6 +261,7 @@ impl Estimator {
                         best = Some((choice, fit));
                     }
                 }
+                Err(fit::FitError::Abandoned) => {}
                 Err(e) => last_error = Some(e.to_string()),
             }
         }
@@ -264,26 +275,31 @@ impl Estimator {
         Ok(self.finish(measured_mm, outcome, iterations, started, searched, None))
     }
 
+    /// The actuating cables that are not slack.
+    fn free_cables(&self, slack: &[usize]) -> Vec<usize> {
+        (0..self.robot.actuating.len())
+            .filter(|j| !slack.contains(j))
+            .collect()
+    }
+
     /// The fit for one slack choice, from equilibrium `start`.
     fn fit_choice(
         &self,
         slack: &[usize],
         measured_mm: &[f64],
         start: &Equilibrium,
+        best_rms: Option<&AtomicU64>,
     ) -> Result<Fit, fit::FitError> {
-        let free: Vec<usize> = (0..self.robot.actuating.len())
-            .filter(|j| !slack.contains(j))
-            .collect();
+        let free = self.free_cables(slack);
         let guess = linear_guess(start, &free, measured_mm);
-        fit_tensions(
-            &self.robot,
-            &free,
+        let ctx = FitContext {
+            robot: &self.robot,
             measured_mm,
-            &guess,
-            start,
-            &self.opts.solver,
-            &self.opts.fit,
-        )
+            solver: &self.opts.solver,
+            opts: &self.opts.fit,
+            best_rms,
+        };
+        fit_tensions(&ctx, &free, &guess, start)
     }
 
     fn finish(
@@ -389,13 +405,13 @@ fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Ve
     results
 }
 
-/// Initial free tensions from the linearization at `start`: least squares of
-/// `S_free dT = measured - delta(start)`, added to the start's tensions, clamped at zero.
-fn linear_guess(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> Vec<f64> {
-    let fallback = || free.iter().map(|&j| start.tensions[j].max(0.0)).collect();
-    let Some(s) = sensitivities(start) else {
-        return fallback();
-    };
+/// The linearized fit at `start` over cables `free`: tension steps and the predicted RMS [mm].
+fn linear_fit(
+    start: &Equilibrium,
+    free: &[usize],
+    measured_mm: &[f64],
+) -> Option<(nalgebra::DVector<f64>, f64)> {
+    let s = sensitivities(start)?;
     let sf = nalgebra::DMatrix::from_fn(s.nrows(), free.len(), |i, k| s[(i, free[k])]);
     let rhs = nalgebra::DVector::from_iterator(
         measured_mm.len(),
@@ -404,12 +420,29 @@ fn linear_guess(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> Vec
             .zip(start.eval.sensing.iter())
             .map(|(m, d)| m * 1e-3 - d),
     );
-    match sf.svd(true, true).solve(&rhs, 1e-12) {
-        Ok(dt) if dt.iter().all(|x| x.is_finite()) => free
+    let dt = sf.clone().svd(true, true).solve(&rhs, 1e-12).ok()?;
+    if !dt.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let misfit = (&sf * &dt - rhs) * 1e3;
+    let rms_mm = misfit.norm() / (measured_mm.len().max(1) as f64).sqrt();
+    Some((dt, rms_mm))
+}
+
+/// The RMS the linearized fit predicts for a slack choice (infinite when it has none).
+fn linear_rms(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> f64 {
+    linear_fit(start, free, measured_mm).map_or(f64::INFINITY, |(_, r)| r)
+}
+
+/// Initial free tensions from the linearization at `start`: least squares of
+/// `S_free dT = measured - delta(start)`, added to the start's tensions, clamped at zero.
+fn linear_guess(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> Vec<f64> {
+    match linear_fit(start, free, measured_mm) {
+        Some((dt, _)) => free
             .iter()
             .enumerate()
             .map(|(k, &j)| (start.tensions[j] + dt[k]).max(0.0))
             .collect(),
-        _ => fallback(),
+        None => free.iter().map(|&j| start.tensions[j].max(0.0)).collect(),
     }
 }
