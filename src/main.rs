@@ -57,6 +57,12 @@ enum Command {
         #[arg(long)]
         output: Option<std::path::PathBuf>,
     },
+    /// Estimate and log a live stream (a serial port, or the demo) with no UI.
+    Stream(cablescope::io::commands::StreamArgs),
+    /// Create a pseudo-terminal that streams the demo readings as a device would.
+    FakeDevice(cablescope::io::commands::FakeDeviceArgs),
+    /// Feed a recorded session log back through the estimator.
+    Replay(cablescope::io::commands::ReplayArgs),
 }
 
 /// A one-line error for the user; exit status 2.
@@ -95,6 +101,9 @@ fn main() -> ExitCode {
             input: input.as_deref(),
             output: output.as_deref(),
         })),
+        Some(Command::Stream(args)) => exit(cablescope::io::commands::stream(&args)),
+        Some(Command::FakeDevice(args)) => exit(cablescope::io::commands::fake_device(&args)),
+        Some(Command::Replay(args)) => exit(cablescope::io::commands::replay(&args)),
         None => match cablescope::tui::run(&cli.profile, &cli.log_dir) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => fail(e),

@@ -1,0 +1,69 @@
+//! The errors log of a session (`session-....errors.log` beside its CSV): one line per bad input
+//! line, with its reception time and its bytes escaped.
+
+use crate::io::log::timestamp_rfc3339;
+use crate::io::protocol::escape_bytes;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use time::OffsetDateTime;
+
+/// An open errors log; every line is flushed when [`ErrorsLog::write`] returns.
+pub struct ErrorsLog {
+    path: PathBuf,
+    file: File,
+    lines: usize,
+}
+
+/// `dir/session-X.csv` -> `dir/session-X.errors.log`.
+pub fn errors_path(csv: &Path) -> PathBuf {
+    let stem = csv
+        .file_stem()
+        .map_or_else(|| "session".into(), |s| s.to_string_lossy().into_owned());
+    csv.with_file_name(format!("{stem}.errors.log"))
+}
+
+impl ErrorsLog {
+    /// Creates the errors log beside the session CSV at `csv` (empty until a bad line comes).
+    pub fn create(csv: &Path) -> std::io::Result<ErrorsLog> {
+        let path = errors_path(csv);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+        Ok(ErrorsLog {
+            path,
+            file,
+            lines: 0,
+        })
+    }
+
+    /// Writes `2025-03-01T14:05:09.250Z line 17: <error>: "<escaped bytes>"`.
+    pub fn write(
+        &mut self,
+        received: OffsetDateTime,
+        line_no: u64,
+        error: &str,
+        bytes: &[u8],
+    ) -> std::io::Result<()> {
+        let line = format!(
+            "{} line {line_no}: {error}: \"{}\"\n",
+            timestamp_rfc3339(received),
+            escape_bytes(bytes)
+        );
+        self.file.write_all(line.as_bytes())?;
+        self.file.flush()?;
+        self.lines += 1;
+        Ok(())
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Lines written so far.
+    pub fn lines(&self) -> usize {
+        self.lines
+    }
+}

@@ -1,0 +1,177 @@
+//! `cablescope fake-device`: a pseudo-terminal that streams the demo readings as a device on a
+//! serial port would, so the serial path can be tried and tested without hardware.
+
+use crate::io::demo::{DemoGenerator, Pacer};
+use crate::io::protocol::Units;
+use crate::model::{Profile, Robot};
+use serialport::SerialPort;
+use std::io::{ErrorKind, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// What `fake-device` was asked to do.
+#[derive(Debug, Clone)]
+pub struct FakeDeviceOptions {
+    pub profile: Profile,
+    pub rate_hz: f64,
+    /// After every N good lines, one bad line.
+    pub garbage_every: Option<u64>,
+    /// A symlink kept pointing at the pty.
+    pub link: Option<PathBuf>,
+    /// Stop after this many good lines (None: until killed).
+    pub lines: Option<u64>,
+    pub seed: u64,
+}
+
+/// The bad lines a garbage line cycles through (for `channels` values per line).
+pub fn garbage_line(k: u64, channels: usize) -> Vec<u8> {
+    let numbers = |n: usize, v: &str| vec![v; n].join(",");
+    match k % 6 {
+        0 => format!("{}\r\n", numbers(channels + 1, "1.5")).into_bytes(),
+        1 => format!("1.2.3,{}\r\n", numbers(channels.saturating_sub(1), "0.5")).into_bytes(),
+        2 => format!("NaN,{}\r\n", numbers(channels.saturating_sub(1), "0.5")).into_bytes(),
+        3 => b"\xff\xfe\x00\x1b[2J binary noise\r\n".to_vec(),
+        4 => {
+            let mut v = vec![b'7'; 5000];
+            v.push(b'\n');
+            v
+        }
+        _ => b"d1=0.1 d99=0.2 t=1\r\n".to_vec(),
+    }
+}
+
+/// One line as a device sends it: `t=12.345 d1=9.170000 d2=...` (counts as whole numbers).
+pub fn format_line(t: f64, values: &[f64], counts: bool) -> String {
+    let mut s = format!("t={t:.3}");
+    for (j, v) in values.iter().enumerate() {
+        if counts {
+            s.push_str(&format!(" d{}={v:.0}", j + 1));
+        } else {
+            s.push_str(&format!(" d{}={v:.6}", j + 1));
+        }
+    }
+    s.push_str("\r\n");
+    s
+}
+
+/// Counts of what [`write_stream`] wrote.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Written {
+    pub good: u64,
+    pub bad: u64,
+}
+
+/// Writes the demo stream to `out` at `rate_hz` until `lines` good lines (or `stop`), in the
+/// device units of `units` (mm, or counts). Waits
+/// while `out` is full (a write timing out is retried), as a device with flow control does.
+pub fn write_stream(
+    out: &mut impl Write,
+    generator: &mut DemoGenerator,
+    units: &Units,
+    rate_hz: f64,
+    garbage_every: Option<u64>,
+    lines: Option<u64>,
+    stop: &AtomicBool,
+) -> std::io::Result<Written> {
+    let profile_units = generator.robot().sensing.len();
+    let mut written = Written::default();
+    let mut pacer = Pacer::new(rate_hz);
+    while lines.is_none_or(|n| written.good < n) && !stop.load(Ordering::Relaxed) {
+        let Some(t) = pacer.tick(None) else { break };
+        let reading = generator.reading(t);
+        let values = units.from_mm(&reading.measured_mm);
+        write_fully(
+            out,
+            format_line(t, &values, units.any_counts()).as_bytes(),
+            stop,
+        )?;
+        written.good += 1;
+        if garbage_every.is_some_and(|n| n > 0 && written.good % n == 0) {
+            write_fully(out, &garbage_line(written.bad, profile_units), stop)?;
+            written.bad += 1;
+        }
+    }
+    out.flush().or_else(ignore_timeout)?;
+    Ok(written)
+}
+
+fn ignore_timeout(e: std::io::Error) -> std::io::Result<()> {
+    if e.kind() == ErrorKind::TimedOut {
+        Ok(())
+    } else {
+        Err(e)
+    }
+}
+
+/// `write_all` that retries while the other side is not reading.
+fn write_fully(out: &mut impl Write, mut bytes: &[u8], stop: &AtomicBool) -> std::io::Result<()> {
+    while !bytes.is_empty() {
+        match out.write(bytes) {
+            Ok(0) => return Err(ErrorKind::WriteZero.into()),
+            Ok(n) => bytes = &bytes[n..],
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::TimedOut | ErrorKind::Interrupted | ErrorKind::WouldBlock
+                ) =>
+            {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(e);
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
+/// Points `link` at `target`, replacing an old link atomically.
+pub fn replace_link(link: &Path, target: &Path) -> std::io::Result<()> {
+    let tmp = link.with_extension("cablescope-tmp");
+    let _ = std::fs::remove_file(&tmp);
+    std::os::unix::fs::symlink(target, &tmp)?;
+    std::fs::rename(&tmp, link)
+}
+
+/// Runs the fake device until `lines` or `stop`; prints the pty's path on stdout first.
+pub fn run_fake_device(opts: &FakeDeviceOptions, stop: &AtomicBool) -> Result<Written, String> {
+    let (mut master, slave) =
+        serialport::TTYPort::pair().map_err(|e| format!("cannot create a pseudo-terminal: {e}"))?;
+    master
+        .set_timeout(Duration::from_millis(100))
+        .map_err(|e| e.to_string())?;
+    let path = slave.name().ok_or("the pseudo-terminal has no path")?;
+    if let Some(link) = &opts.link {
+        replace_link(link, Path::new(&path))
+            .map_err(|e| format!("{}: cannot make the link: {e}", link.display()))?;
+    }
+    println!("{path}");
+    let _ = std::io::stdout().flush();
+    let mut generator = DemoGenerator::new(Robot::from_profile(&opts.profile), opts.seed);
+    let result = write_stream(
+        &mut master,
+        &mut generator,
+        &Units::for_profile(&opts.profile),
+        opts.rate_hz,
+        opts.garbage_every,
+        opts.lines,
+        stop,
+    );
+    if opts.lines.is_some() && !stop.load(Ordering::Relaxed) {
+        // Let the reader take what is buffered before the pty goes away.
+        let _ = master.flush();
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    if let Some(link) = &opts.link {
+        let _ = std::fs::remove_file(link);
+    }
+    drop(slave);
+    result.or_else(|e| {
+        if stop.load(Ordering::Relaxed) {
+            Ok(Written::default())
+        } else {
+            Err(format!("{path}: {e}"))
+        }
+    })
+}

@@ -1,0 +1,384 @@
+//! The line protocol of a live stream (pure, no I/O): framing bytes into lines, parsing a line
+//! into a sample, encoder counts to mm, and taring.
+//!
+//! One sample per line, ending in LF or CRLF. Fields are separated by commas, semicolons, tabs
+//! or spaces (runs of them count as one). A sample is either N plain numbers
+//! (`9.17,-4.48,-4.34`) or `key=value` pairs `d1=.. dN=..` with an optional device time
+//! `t=12.345` [s]. Empty lines, lines starting with `#` and a header line of names
+//! (`d1,d2,d3`) are ignored. Anything else that is not a sample is a [`LineError`].
+
+/// The longest line accepted, without its end of line [bytes].
+pub const MAX_LINE: usize = 4096;
+
+/// How many bytes of a bad line are kept for the errors log.
+pub const KEPT_BYTES: usize = 200;
+
+/// One reading, in the device's units (mm, or counts when the profile says so).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// The device's own time stamp [s], when the line had `t=`.
+    pub device_time: Option<f64>,
+    /// One value per sensing cable, in cable order.
+    pub values: Vec<f64>,
+}
+
+/// Why a line is not a sample.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LineError {
+    #[error("not UTF-8")]
+    NotUtf8,
+    #[error(
+        "over {MAX_LINE} bytes without an end of line ({0} bytes seen, the rest up to the next LF discarded)"
+    )]
+    TooLong(usize),
+    #[error("expected {expected} values, got {got}")]
+    FieldCount { expected: usize, got: usize },
+    #[error("field {field}: '{text}' is not a number")]
+    NotANumber { field: usize, text: String },
+    #[error("field {field}: {text} is not a finite number")]
+    NotFinite { field: usize, text: String },
+    #[error("unknown key '{0}' (expected t or d1..dN)")]
+    UnknownKey(String),
+    #[error("key '{0}' appears twice")]
+    DuplicateKey(String),
+    #[error("mixes key=value pairs and plain numbers")]
+    Mixed,
+}
+
+/// What one line is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Parsed {
+    Sample(Sample),
+    /// A comment, a header of names or an empty line.
+    Ignored,
+}
+
+fn is_separator(c: char) -> bool {
+    matches!(c, ',' | ';' | '\t' | ' ')
+}
+
+/// A name of a header line: a letter, then letters, digits or `_`; not a number like `nan`.
+fn is_name(token: &str) -> bool {
+    let mut chars = token.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && token.parse::<f64>().is_err()
+}
+
+/// Parses a finite number; `field` is 1-based, for the message.
+fn number(text: &str, field: usize) -> Result<f64, LineError> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(LineError::NotFinite {
+            field,
+            text: text.to_string(),
+        }),
+        Err(_) => Err(LineError::NotANumber {
+            field,
+            text: text.chars().take(40).collect(),
+        }),
+    }
+}
+
+/// Parses one line (without its LF; a trailing CR is allowed) of a stream of `channels`
+/// values per sample.
+pub fn parse_line(line: &[u8], channels: usize) -> Result<Parsed, LineError> {
+    let text = std::str::from_utf8(line).map_err(|_| LineError::NotUtf8)?;
+    let text = text.trim_end_matches('\r').trim();
+    if text.is_empty() || text.starts_with('#') {
+        return Ok(Parsed::Ignored);
+    }
+    let tokens: Vec<&str> = text.split(is_separator).filter(|t| !t.is_empty()).collect();
+    let keyed = tokens.iter().filter(|t| t.contains('=')).count();
+    if keyed == 0 {
+        if tokens.iter().all(|t| is_name(t)) {
+            return Ok(Parsed::Ignored);
+        }
+        if tokens.len() != channels {
+            return Err(LineError::FieldCount {
+                expected: channels,
+                got: tokens.len(),
+            });
+        }
+        let values = tokens
+            .iter()
+            .enumerate()
+            .map(|(i, t)| number(t, i + 1))
+            .collect::<Result<Vec<_>, _>>()?;
+        return Ok(Parsed::Sample(Sample {
+            device_time: None,
+            values,
+        }));
+    }
+    if keyed != tokens.len() {
+        return Err(LineError::Mixed);
+    }
+    let mut values: Vec<Option<f64>> = vec![None; channels];
+    let mut device_time = None;
+    for (i, token) in tokens.iter().enumerate() {
+        let (key, value) = token.split_once('=').unwrap_or((token, ""));
+        let key_lc = key.trim().to_ascii_lowercase();
+        let v = number(value.trim(), i + 1)?;
+        let slot = if key_lc == "t" {
+            &mut device_time
+        } else {
+            match key_lc
+                .strip_prefix('d')
+                .and_then(|n| n.parse::<usize>().ok())
+            {
+                Some(n) if (1..=channels).contains(&n) => &mut values[n - 1],
+                _ => return Err(LineError::UnknownKey(key.chars().take(40).collect())),
+            }
+        };
+        if slot.replace(v).is_some() {
+            return Err(LineError::DuplicateKey(key.to_string()));
+        }
+    }
+    let got = values.iter().filter(|v| v.is_some()).count();
+    let values: Option<Vec<f64>> = values.into_iter().collect();
+    match values {
+        Some(values) => Ok(Parsed::Sample(Sample {
+            device_time,
+            values,
+        })),
+        None => Err(LineError::FieldCount {
+            expected: channels,
+            got,
+        }),
+    }
+}
+
+/// What the framer found in the bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Frame {
+    /// A complete line, without its LF.
+    Line(Vec<u8>),
+    /// A line longer than [`MAX_LINE`]: its first [`KEPT_BYTES`] bytes and the bytes seen of it
+    /// when it passed the cap (the rest, up to the next LF, is discarded unseen).
+    TooLong { start: Vec<u8>, length: usize },
+}
+
+/// Splits a byte stream into lines. Holds at most [`MAX_LINE`] bytes whatever it is fed: an
+/// over-long line is reported once, when it passes the cap, and the rest of it (up to the
+/// next LF) is discarded.
+#[derive(Debug, Default)]
+pub struct LineFramer {
+    buf: Vec<u8>,
+    /// Inside an over-long line: bytes discarded so far.
+    discarding: Option<usize>,
+}
+
+impl LineFramer {
+    pub fn new() -> LineFramer {
+        LineFramer::default()
+    }
+
+    /// Feeds bytes; calls `out` for every complete line and every over-long one.
+    pub fn feed(&mut self, mut data: &[u8], mut out: impl FnMut(Frame)) {
+        while !data.is_empty() {
+            let newline = data.iter().position(|&b| b == b'\n');
+            let (chunk, rest, ended) = match newline {
+                Some(i) => (&data[..i], &data[i + 1..], true),
+                None => (data, &data[data.len()..], false),
+            };
+            data = rest;
+            if let Some(n) = &mut self.discarding {
+                *n += chunk.len();
+                if ended {
+                    self.discarding = None;
+                }
+                continue;
+            }
+            if self.buf.len() + chunk.len() > MAX_LINE {
+                let length = self.buf.len() + chunk.len();
+                let mut start = std::mem::take(&mut self.buf);
+                start.extend_from_slice(&chunk[..chunk.len().min(KEPT_BYTES)]);
+                start.truncate(KEPT_BYTES);
+                out(Frame::TooLong { start, length });
+                self.buf = Vec::new();
+                if !ended {
+                    self.discarding = Some(0);
+                }
+                continue;
+            }
+            self.buf.extend_from_slice(chunk);
+            if ended {
+                out(Frame::Line(std::mem::take(&mut self.buf)));
+            }
+        }
+    }
+
+    /// Forgets a partial line (the device went away mid-line: it is never half-used).
+    pub fn reset(&mut self) {
+        self.buf.clear();
+        self.discarding = None;
+    }
+
+    /// Bytes of the partial line held.
+    pub fn pending(&self) -> usize {
+        self.buf.len()
+    }
+}
+
+/// Device units to mm: identity, or division by each cable's `counts_per_mm` (its sign flips
+/// an encoder mounted the other way round).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Units {
+    counts_per_mm: Vec<Option<f64>>,
+}
+
+impl Units {
+    pub fn for_profile(profile: &crate::model::Profile) -> Units {
+        Units {
+            counts_per_mm: profile.sensing.iter().map(|c| c.counts_per_mm).collect(),
+        }
+    }
+
+    /// Every channel in mm.
+    pub fn mm(channels: usize) -> Units {
+        Units {
+            counts_per_mm: vec![None; channels],
+        }
+    }
+
+    pub fn channels(&self) -> usize {
+        self.counts_per_mm.len()
+    }
+
+    /// Whether any channel arrives in counts.
+    pub fn any_counts(&self) -> bool {
+        self.counts_per_mm.iter().any(Option::is_some)
+    }
+
+    /// The values of a sample in mm.
+    pub fn to_mm(&self, values: &[f64]) -> Vec<f64> {
+        values
+            .iter()
+            .zip(&self.counts_per_mm)
+            .map(|(&v, k)| k.map_or(v, |k| v / k))
+            .collect()
+    }
+
+    /// mm to device units (what a device would send), counts rounded to whole numbers.
+    pub fn from_mm(&self, mm: &[f64]) -> Vec<f64> {
+        mm.iter()
+            .zip(&self.counts_per_mm)
+            .map(|(&d, k)| k.map_or(d, |k| (d * k).round()))
+            .collect()
+    }
+}
+
+/// Which zero a tare sets (MODEL.md, "tare").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TareKind {
+    /// The robot hangs unloaded: the reading stands for the model's zero-tension displacement
+    /// `delta(T = 0)`, which is added back.
+    Unloaded,
+    /// The robot is held straight: the reading stands for zero.
+    Straight,
+}
+
+impl TareKind {
+    pub fn label(self) -> &'static str {
+        match self {
+            TareKind::Unloaded => "tare unloaded",
+            TareKind::Straight => "tare straight",
+        }
+    }
+}
+
+/// A tare in force: `d = reading - tared + base`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tare {
+    pub kind: TareKind,
+    /// The reading taken as the zero [mm].
+    pub tared_mm: Vec<f64>,
+    /// What that reading stands for [mm]: `delta(0)` when unloaded, zeros when straight.
+    pub base_mm: Vec<f64>,
+}
+
+impl Tare {
+    /// A tare of `reading_mm`. `rest_mm` is the model's zero-tension sensing displacement
+    /// (`Estimator::rest().eval.sensing`, converted to mm).
+    pub fn new(kind: TareKind, reading_mm: &[f64], rest_mm: &[f64]) -> Tare {
+        let base_mm = match kind {
+            TareKind::Unloaded => rest_mm.to_vec(),
+            TareKind::Straight => vec![0.0; reading_mm.len()],
+        };
+        Tare {
+            kind,
+            tared_mm: reading_mm.to_vec(),
+            base_mm,
+        }
+    }
+
+    pub fn apply(&self, reading_mm: &[f64]) -> Vec<f64> {
+        reading_mm
+            .iter()
+            .zip(&self.tared_mm)
+            .zip(&self.base_mm)
+            .map(|((r, t), b)| r - t + b)
+            .collect()
+    }
+
+    /// One line for the log's note: `tare unloaded: reading 1.2;3.4;5.6 mm = 0.1;...`.
+    pub fn note(&self) -> String {
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.6}"))
+                .collect::<Vec<_>>()
+                .join(";")
+        };
+        format!(
+            "{}: reading {} mm taken as {} mm",
+            self.kind.label(),
+            list(&self.tared_mm),
+            list(&self.base_mm)
+        )
+    }
+}
+
+/// The bytes of a line for a text file: printable ASCII as is, `\` as `\\`, the rest `\xNN`.
+pub fn escape_bytes(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(bytes.len());
+    for &b in bytes {
+        match b {
+            b'\\' => s.push_str("\\\\"),
+            0x20..=0x7e => s.push(b as char),
+            _ => s.push_str(&format!("\\x{b:02x}")),
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(framer: &mut LineFramer, data: &[u8]) -> Vec<Frame> {
+        let mut v = Vec::new();
+        framer.feed(data, |f| v.push(f));
+        v
+    }
+
+    #[test]
+    fn framer_joins_chunks_and_caps_long_lines() {
+        let mut f = LineFramer::new();
+        assert!(lines(&mut f, b"1,2").is_empty());
+        assert_eq!(
+            lines(&mut f, b",3\r\n4"),
+            vec![Frame::Line(b"1,2,3\r".to_vec())]
+        );
+        let long = vec![b'x'; MAX_LINE + 10];
+        let got = lines(&mut f, &long);
+        assert!(matches!(&got[..], [Frame::TooLong { length, .. }] if *length > MAX_LINE));
+        assert!(f.pending() == 0);
+        assert!(lines(&mut f, &long).is_empty(), "reported once");
+        assert_eq!(lines(&mut f, b"xx\n5\n"), vec![Frame::Line(b"5".to_vec())]);
+    }
+
+    #[test]
+    fn escape_keeps_text_readable() {
+        assert_eq!(escape_bytes(b"a,\\\xff\x00"), "a,\\\\\\xff\\x00");
+    }
+}

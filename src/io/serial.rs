@@ -1,0 +1,89 @@
+//! The serial-port source: a reader thread per port that frames lines, reports a disconnect
+//! and reopens the port every second until the device is back.
+
+use crate::io::source::{LineReader, Outlet, SourceEvent, SourceHandle};
+use std::io::{ErrorKind, Read};
+use std::time::Duration;
+
+/// Default baud rate of `--baud`.
+pub const DEFAULT_BAUD: u32 = 115_200;
+
+/// How often a missing device is looked for again.
+pub const RETRY: Duration = Duration::from_secs(1);
+
+/// Starts reading `path` at `baud`, expecting `channels` values per line.
+pub fn spawn_serial(path: &str, baud: u32, channels: usize) -> std::io::Result<SourceHandle> {
+    let owned = path.to_string();
+    SourceHandle::spawn(path, move |outlet| {
+        read_port(&owned, baud, channels, &outlet)
+    })
+}
+
+fn read_port(path: &str, baud: u32, channels: usize, outlet: &Outlet) {
+    let mut reader = LineReader::new(channels);
+    let mut reported_missing = false;
+    while !outlet.stopped() {
+        let port = serialport::new(path, baud)
+            .timeout(Duration::from_millis(100))
+            .open_native();
+        let mut port = match port {
+            Ok(p) => p,
+            Err(e) => {
+                if !reported_missing {
+                    reported_missing = true;
+                    let msg = format!("cannot open {path}: {e}; retrying every second");
+                    if !outlet.send(SourceEvent::Disconnected(msg)) {
+                        return;
+                    }
+                }
+                if !outlet.sleep(RETRY) {
+                    return;
+                }
+                continue;
+            }
+        };
+        if !outlet.send(SourceEvent::Connected(path.to_string())) {
+            return;
+        }
+        let reason = read_until_error(&mut port, &mut reader, outlet);
+        reader.reset();
+        drop(port);
+        match reason {
+            Some(reason) => {
+                let msg = format!("{path}: {reason}; retrying every second");
+                if !outlet.send(SourceEvent::Disconnected(msg)) || !outlet.sleep(RETRY) {
+                    return;
+                }
+                // The next failed open is the same outage: do not report it twice.
+                reported_missing = true;
+            }
+            None => return,
+        }
+    }
+}
+
+/// Reads until the device fails (the reason) or a stop is asked for (None).
+fn read_until_error(
+    port: &mut impl Read,
+    reader: &mut LineReader,
+    outlet: &Outlet,
+) -> Option<String> {
+    let mut buf = [0u8; 4096];
+    while !outlet.stopped() {
+        match port.read(&mut buf) {
+            Ok(0) => return Some("the device closed the line".into()),
+            Ok(n) => {
+                if !reader.feed(&buf[..n], outlet) {
+                    return None;
+                }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::TimedOut | ErrorKind::Interrupted | ErrorKind::WouldBlock
+                ) => {}
+            Err(e) => return Some(format!("disconnected ({e})")),
+        }
+    }
+    None
+}
