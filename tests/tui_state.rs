@@ -546,7 +546,10 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
     terminal.draw(|f| draw(f, &app)).unwrap();
     let screen = terminal.backend().to_string();
-    assert!(screen.lines().nth(1).unwrap().contains("poor fit"), "{screen}");
+    assert!(
+        screen.lines().nth(1).unwrap().contains("poor fit"),
+        "{screen}"
+    );
     let row = &read_csv(&logs_in(dir.path())[0])[0];
     assert_eq!(row["status"], "poor fit");
     assert_eq!(row["rms_mm"], format!("{:.6}", e.rms_mm));
