@@ -2,7 +2,10 @@
 
 use cablescope::estimate::{Estimator, EstimatorOptions, Quality, SlackChoice};
 use cablescope::model::{Profile, Robot};
+use common::floats;
 use serde_json::Value;
+
+mod common;
 
 fn estimator(name: &str) -> Estimator {
     Estimator::new(
@@ -10,14 +13,6 @@ fn estimator(name: &str) -> Estimator {
         EstimatorOptions::default(),
     )
     .unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 #[test]

@@ -2,20 +2,15 @@
 //! `tests/fixtures/reference_cases.json` (copied from shared/fixtures).
 
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use common::floats;
 use serde_json::Value;
+
+mod common;
 
 fn cases() -> Vec<Value> {
     let text = include_str!("fixtures/reference_cases.json");
     let root: Value = serde_json::from_str(text).unwrap();
     root["cases"].as_array().unwrap().clone()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 #[test]
