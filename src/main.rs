@@ -1,6 +1,7 @@
 //! The `cablescope` command: parses the command line and hands over to the library.
 
 use cablescope::cli;
+use cablescope::tui::LiveSpec;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -19,6 +20,19 @@ struct Cli {
     /// Without a subcommand: where the bench app writes its session logs.
     #[arg(long, default_value = "logs")]
     log_dir: std::path::PathBuf,
+    /// Without a subcommand: stream the built-in demo (model displacements of a slow tension
+    /// sweep around all sectors, 0.02 mm noise) into the app.
+    #[arg(long, conflicts_with = "port")]
+    demo: bool,
+    /// Rate of `--demo` [Hz].
+    #[arg(long, default_value_t = cablescope::io::demo::DEFAULT_RATE, requires = "demo")]
+    rate: f64,
+    /// Without a subcommand: stream from this serial port (a device path, or a link to one).
+    #[arg(long)]
+    port: Option<String>,
+    /// Baud rate of `--port`.
+    #[arg(long, default_value_t = cablescope::io::serial::DEFAULT_BAUD, requires = "port")]
+    baud: u32,
 }
 
 #[derive(Subcommand)]
@@ -103,10 +117,26 @@ fn main() -> ExitCode {
         })),
         Some(Command::Stream(args)) => exit(cablescope::io::commands::stream(&args)),
         Some(Command::FakeDevice(args)) => exit(cablescope::io::commands::fake_device(&args)),
+        Some(Command::Replay(args)) if !args.headless => exit(cablescope::tui::run_replay(
+            &args.log,
+            args.profile.as_deref(),
+            args.speed,
+            &cli.log_dir,
+        )),
         Some(Command::Replay(args)) => exit(cablescope::io::commands::replay(&args)),
-        None => match cablescope::tui::run(&cli.profile, &cli.log_dir) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => fail(e),
-        },
+        None => {
+            let live = match (cli.demo, cli.port) {
+                (true, _) if !(cli.rate.is_finite() && cli.rate > 0.0) => {
+                    return fail("--rate must be a positive number of readings a second");
+                }
+                (true, _) => Some(LiveSpec::Demo { rate_hz: cli.rate }),
+                (false, Some(path)) => Some(LiveSpec::Serial {
+                    path,
+                    baud: cli.baud,
+                }),
+                (false, None) => None,
+            };
+            exit(cablescope::tui::run(&cli.profile, &cli.log_dir, live))
+        }
     }
 }

@@ -5,14 +5,19 @@ use super::event::Event;
 use super::export::ExportPrompt;
 use super::fields::{Field, FieldKind, parse_number};
 use super::keys::KeyHint;
+use super::live::{Link, Live, LiveSpec};
 use super::picker::Picker;
+use super::ports::{PortAction, PortPrompt};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
+use crate::io::protocol::TareKind;
+use crate::io::serial::DEFAULT_BAUD;
+use crate::io::source::SourceEvent;
 use crate::io::{Columns, LogRow, RowMeta, SessionLog, export_rows, session_stem};
 use crate::model::profile::BUILTIN_PROFILES;
 use crate::model::{Profile, ProfileError, Robot};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
 /// Where the profile in use came from.
@@ -94,6 +99,10 @@ pub enum Mode {
     Profiles(Picker<ProfileSource>),
     Slack(Picker<SlackChoice>),
     Export(ExportPrompt),
+    /// `s`: choose a serial port and baud rate.
+    Ports(PortPrompt),
+    /// `w`: the last bad lines of the stream.
+    BadLines,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -120,6 +129,8 @@ pub struct Shown {
     pub at: OffsetDateTime,
     /// Whether its row reached the log.
     pub logged: bool,
+    /// Whether it came from the live stream (not from the fields).
+    pub streamed: bool,
 }
 
 /// Start-up settings.
@@ -154,6 +165,9 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("t", "next tab"),
     KeyHint::new("l", "new log"),
     KeyHint::new("e", "export"),
+    KeyHint::new("s", "serial port"),
+    KeyHint::new("z/Z", "tare unloaded/straight"),
+    KeyHint::new("w", "bad lines"),
     KeyHint::new("q", "quit"),
     KeyHint::new("?", "help"),
 ];
@@ -186,6 +200,10 @@ pub struct App {
     clock: Box<dyn Clock>,
     session_start: Duration,
     quit: bool,
+    /// The live stream shown, if one runs.
+    live: Option<Live>,
+    /// A source for the main loop to (re)start.
+    source_request: Option<LiveSpec>,
 }
 
 impl App {
@@ -220,6 +238,8 @@ impl App {
             clock,
             session_start,
             quit: false,
+            live: None,
+            source_request: None,
         })
     }
 
@@ -305,12 +325,14 @@ impl App {
             (Mode::Help, _) => HELP_KEYS,
             (Mode::Profiles(_) | Mode::Slack(_), _) => super::picker::KEYS,
             (Mode::Export(_), _) => super::export::KEYS,
+            (Mode::Ports(_), _) => super::ports::KEYS,
+            (Mode::BadLines, _) => HELP_KEYS,
         }
     }
 
     /// Whether the displacement fields no longer hold the values of the estimate shown.
     pub fn inputs_changed(&self) -> bool {
-        let Some(shown) = &self.last else {
+        let Some(shown) = self.last.as_ref().filter(|s| !s.streamed) else {
             return false;
         };
         self.fields
@@ -351,6 +373,11 @@ impl App {
             Event::Key(key) => self.on_key(key),
             Event::Resize(w, h) => self.screen = (w, h),
             Event::SourceFailed(why) => self.say(Level::Error, why),
+            Event::Source(e) => {
+                if let Some(live) = &mut self.live {
+                    live.push(e);
+                }
+            }
             _ => {}
         }
     }
@@ -424,6 +451,16 @@ impl App {
                     self.mode = Mode::Export(prompt);
                 }
                 _ => self.mode = Mode::Export(prompt),
+            },
+            Mode::Ports(mut prompt) => match prompt.key(key) {
+                PortAction::Stay => self.mode = Mode::Ports(prompt),
+                PortAction::Cancel => self.say(Level::Info, "port unchanged"),
+                PortAction::Connect(spec) => self.start_source(spec),
+            },
+            Mode::BadLines => match key.code {
+                KeyCode::Esc | KeyCode::Char('w' | '?') => {}
+                KeyCode::Char('q') => self.quit = true,
+                _ => self.mode = Mode::BadLines,
             },
         }
     }
@@ -528,6 +565,16 @@ impl App {
                 );
             }
             KeyCode::Char('e') => self.mode = Mode::Export(ExportPrompt::new(self.export_path())),
+            KeyCode::Char('s') => {
+                let (path, baud) = match self.live.as_ref().map(Live::spec) {
+                    Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),
+                    _ => (None, DEFAULT_BAUD),
+                };
+                self.mode = Mode::Ports(PortPrompt::new(path, baud));
+            }
+            KeyCode::Char('z') => self.request_tare(TareKind::Unloaded),
+            KeyCode::Char('Z') => self.request_tare(TareKind::Straight),
+            KeyCode::Char('w') => self.mode = Mode::BadLines,
             KeyCode::Esc => self.message = None,
             _ => {}
         }
@@ -537,6 +584,9 @@ impl App {
     fn new_session(&mut self) {
         self.log = None;
         self.log_error = None;
+        if let Some(live) = &mut self.live {
+            live.new_session();
+        }
         self.rows.clear();
         self.session_start = self.clock.monotonic();
     }
@@ -637,6 +687,7 @@ impl App {
             solve,
             at,
             logged: logged.is_ok(),
+            streamed: false,
         });
         self.say(message.0, message.1);
         for f in &mut self.fields {
@@ -651,18 +702,170 @@ impl App {
 
     /// Appends `row` to the log, opening one first when none is open.
     fn write_row(&mut self, row: &LogRow, at: OffsetDateTime) -> Result<(), String> {
-        let result = match &mut self.log {
-            Some(log) => log.append(row),
-            None => {
-                SessionLog::create(&self.options.log_dir, at, &self.profile).and_then(|mut log| {
-                    let r = log.append(row);
-                    self.log = Some(log);
-                    r
-                })
-            }
-        };
+        let result = self.open_log(at).and_then(|log| log.append(row));
         self.log_error = result.as_ref().err().map(|e| e.to_string());
         result.map_err(|e| e.to_string())
+    }
+
+    /// The open log, created (named after `at`) when none is open.
+    fn open_log(&mut self, at: OffsetDateTime) -> Result<&mut SessionLog, crate::io::LogError> {
+        let log = match self.log.take() {
+            Some(log) => log,
+            None => SessionLog::create(&self.options.log_dir, at, &self.profile)?,
+        };
+        Ok(self.log.insert(log))
+    }
+
+    /// The live stream shown, if any.
+    pub fn live(&self) -> Option<&Live> {
+        self.live.as_ref()
+    }
+
+    /// Streams from `spec` from now on (the main loop starts it); what the previous source
+    /// had queued is logged first. Keys then go to the commands, not the fields.
+    pub fn start_source(&mut self, spec: LiveSpec) {
+        self.process_source(None);
+        match Live::new(spec.clone(), &self.profile, self.clock.now_utc()) {
+            Ok(live) => {
+                self.say(Level::Info, format!("streaming from {}", live.label()));
+                self.live = Some(live);
+                self.source_request = Some(spec);
+                if let Some(i) = self.focus.take() {
+                    self.leave_field(i);
+                }
+            }
+            Err(e) => self.say(Level::Error, e),
+        }
+    }
+
+    /// The source the main loop is to start (taken once).
+    pub fn take_source_request(&mut self) -> Option<LiveSpec> {
+        self.source_request.take()
+    }
+
+    /// Source events waiting to be estimated and logged.
+    pub fn source_pending(&self) -> usize {
+        self.live.as_ref().map_or(0, Live::pending)
+    }
+
+    /// Whether more events can be queued (bounds the queue; the source's channel waits).
+    pub fn source_wants_more(&self) -> bool {
+        self.live.as_ref().is_some_and(Live::wants_more)
+    }
+
+    /// Estimates and logs the queued source events, oldest first, until `until` passes (all
+    /// of them with None). Returns how many were handled.
+    pub fn process_source(&mut self, until: Option<Instant>) -> usize {
+        let mut n = 0;
+        while until.is_none_or(|t| Instant::now() < t) {
+            let Some(event) = self.live.as_mut().and_then(Live::pop) else {
+                break;
+            };
+            self.source_event(event, None);
+            n += 1;
+        }
+        n
+    }
+
+    /// Logs what is still queued as not estimated because of `reason` (quitting): nothing
+    /// received is dropped silently.
+    pub fn finish_source(&mut self, reason: &str) {
+        while let Some(event) = self.live.as_mut().and_then(Live::pop) {
+            self.source_event(event, Some(reason));
+        }
+    }
+
+    fn request_tare(&mut self, kind: TareKind) {
+        match &mut self.live {
+            Some(live) => {
+                live.pipeline.request_tare(kind);
+                self.say(
+                    Level::Info,
+                    format!("{}: the next reading becomes the zero", kind.label()),
+                );
+            }
+            None => self.say(
+                Level::Warning,
+                "taring needs a stream: start cablescope with --demo or --port, or press s",
+            ),
+        }
+    }
+
+    /// One event of the live source: a sample becomes a log row (estimated, or marked not
+    /// estimated when `skip` says why or the estimator is behind), on disk before the screen
+    /// shows it.
+    fn source_event(&mut self, event: SourceEvent, skip: Option<&str>) {
+        let Some(live) = &mut self.live else {
+            return;
+        };
+        match event {
+            SourceEvent::Sample {
+                received,
+                sample,
+                applied_n,
+                ..
+            } => {
+                live.count_sample(received);
+                let behind = live.behind(received, self.clock.now_utc());
+                let skip = skip.or(behind.then_some("the estimator was behind the stream"));
+                let row = live
+                    .pipeline
+                    .row(received, &sample, applied_n.as_deref(), skip);
+                let estimate = live
+                    .pipeline
+                    .last()
+                    .filter(|e| row.values.is_some() && e.measured_mm == row.meta.measured_mm)
+                    .cloned();
+                let tared = live
+                    .pipeline
+                    .tare()
+                    .filter(|_| row.has_note())
+                    .map(|t| t.note());
+                let logged = self.write_row(&row, received);
+                if let Err(e) = &logged {
+                    self.say(Level::Error, format!("NOT LOGGED: {e}"));
+                } else if let Some(note) = tared {
+                    self.say(Level::Info, format!("{note} (in the log)"));
+                }
+                if let Some(estimate) = estimate {
+                    self.last = Some(Shown {
+                        solve: estimate.elapsed,
+                        estimate,
+                        at: received,
+                        logged: logged.is_ok(),
+                        streamed: true,
+                    });
+                }
+                self.rows.push(row);
+            }
+            SourceEvent::BadLine {
+                received,
+                line_no,
+                bytes,
+                error,
+            } => {
+                let csv = self.open_log(received).ok().map(|l| l.path().to_path_buf());
+                if let Some(live) = &mut self.live {
+                    live.bad_line(
+                        csv.as_deref(),
+                        received,
+                        line_no,
+                        &error.to_string(),
+                        &bytes,
+                    );
+                }
+            }
+            SourceEvent::Connected(_) => live.set_link(Link::Connected),
+            SourceEvent::Disconnected(why) => {
+                live.set_link(Link::Disconnected(why.clone()));
+                self.say(Level::Warning, why);
+            }
+            SourceEvent::Ended => {
+                live.set_link(Link::Ended);
+                let label = live.label();
+                self.say(Level::Info, format!("{label}: the source has ended"));
+            }
+        }
     }
 
     /// The open log's file name.
@@ -765,6 +968,8 @@ impl App {
             .and_then(|p| new_estimator(&p).map(|e| (p, e)).map_err(|e| e.to_string()));
         match loaded {
             Ok((profile, estimator)) => {
+                // What the stream queued belongs to the old profile's log.
+                self.process_source(None);
                 self.fields = fields_for(&profile);
                 self.profile = profile;
                 self.estimator = estimator;
@@ -782,6 +987,9 @@ impl App {
                         self.origin.label()
                     ),
                 );
+                if let Some(spec) = self.live.as_ref().map(|l| l.spec().clone()) {
+                    self.start_source(spec);
+                }
             }
             Err(e) => self.say(
                 Level::Error,

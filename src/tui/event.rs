@@ -1,13 +1,14 @@
 //! Everything the app reacts to, merged into one channel: terminal input, resizes and ticks.
-//! Later sources (a serial reader) send into the same channel with variants of their own.
+//! A live stream's events arrive as [`Event::Source`].
 
+use crate::io::source::SourceEvent;
 use crossterm::event::{self as term, KeyEvent, KeyEventKind};
 use std::sync::mpsc::Sender;
 use std::thread;
 use std::time::Duration;
 
 /// One event for the main loop.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum Event {
     /// A key press (or repeat); releases are not sent.
@@ -18,6 +19,8 @@ pub enum Event {
     Tick,
     /// A source failed and stopped; the text says why.
     SourceFailed(String),
+    /// What the live source reported (a sample, a bad line, a link change).
+    Source(SourceEvent),
 }
 
 /// Reads terminal events on a thread until the receiver is gone.

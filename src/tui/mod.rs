@@ -11,15 +11,19 @@ pub mod event;
 pub mod export;
 pub mod fields;
 pub mod keys;
+pub mod live;
 pub mod picker;
+pub mod ports;
 pub mod scale;
 pub mod ui;
 
 pub use app::{App, AppOptions, ProfileSource};
 pub use clock::{Clock, SteppingClock, SystemClock};
 pub use event::Event;
+pub use live::LiveSpec;
 pub use ui::draw;
 
+use crate::io::source::SourceHandle;
 use crate::model::Profile;
 use crossterm::execute;
 use crossterm::terminal::{
@@ -29,21 +33,69 @@ use ratatui::Terminal;
 use ratatui::backend::{Backend, CrosstermBackend};
 use std::io::{IsTerminal, stdout};
 use std::path::Path;
-use std::sync::mpsc::{Receiver, channel};
-use std::time::Duration;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::time::{Duration, Instant};
 
 /// How often the screen is redrawn without input.
 const TICK: Duration = Duration::from_millis(500);
 
+/// The shortest time between two redraws (about 30 a second).
+pub const FRAME: Duration = Duration::from_millis(33);
+
+/// How often a running source's channel is looked at when nothing else happens.
+const SOURCE_POLL: Duration = Duration::from_millis(10);
+
 /// Starts the app on the profile `profile_spec` (a file or a built-in name), logging to
-/// `log_dir`. Returns when the operator quits; the terminal is restored on every exit,
-/// including a panic.
-pub fn run(profile_spec: &str, log_dir: &Path) -> Result<(), String> {
+/// `log_dir`, streaming from `live` when given. Returns when the operator quits; the
+/// terminal is restored on every exit, including a panic.
+pub fn run(profile_spec: &str, log_dir: &Path, live: Option<LiveSpec>) -> Result<(), String> {
     let (profile, path) = Profile::resolve(profile_spec).map_err(|e| e.to_string())?;
     let origin = match path {
         Some(p) => ProfileSource::File(p),
         None => ProfileSource::BuiltIn(profile.name.clone()),
     };
+    run_with(profile, origin, log_dir, live)
+}
+
+/// `cablescope replay LOG` in the app: the log's rows fed back at `speed` times their pace,
+/// with `profile_spec` or the profile copy beside the log.
+pub fn run_replay(
+    log: &Path,
+    profile_spec: Option<&str>,
+    speed: f64,
+    log_dir: &Path,
+) -> Result<(), String> {
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err("--speed must be a positive number".into());
+    }
+    let profile = crate::io::replay::replay_profile(log, profile_spec)?;
+    let origin = match profile_spec {
+        Some(spec) => match Profile::resolve(spec).map_err(|e| e.to_string())? {
+            (_, Some(p)) => ProfileSource::File(p),
+            (p, None) => ProfileSource::BuiltIn(p.name),
+        },
+        None => {
+            let beside = crate::io::replay::profile_beside(log);
+            if beside.is_file() {
+                ProfileSource::File(beside)
+            } else {
+                ProfileSource::BuiltIn(profile.name.clone())
+            }
+        }
+    };
+    let spec = LiveSpec::Replay {
+        log: log.to_path_buf(),
+        speed,
+    };
+    run_with(profile, origin, log_dir, Some(spec))
+}
+
+fn run_with(
+    profile: Profile,
+    origin: ProfileSource,
+    log_dir: &Path,
+    live: Option<LiveSpec>,
+) -> Result<(), String> {
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
         ..AppOptions::default()
@@ -53,6 +105,9 @@ pub fn run(profile_spec: &str, log_dir: &Path) -> Result<(), String> {
     if !stdout().is_terminal() {
         return Err("the bench app needs a terminal (use a subcommand for batch work)".into());
     }
+    if let Some(spec) = live {
+        app.start_source(spec);
+    }
 
     let mut terminal = TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
     let (tx, rx) = channel();
@@ -60,37 +115,119 @@ pub fn run(profile_spec: &str, log_dir: &Path) -> Result<(), String> {
     event::spawn_ticker(tx, TICK);
     let result = run_loop(&mut terminal.terminal, &mut app, &rx);
     drop(terminal);
-    result.map_err(|e| format!("terminal: {e}"))
+    result.map(|_| ()).map_err(|e| format!("terminal: {e}"))
 }
 
-/// Draws, then handles events from `events` until the app quits or the channel closes.
+/// What a run of the loop did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoopStats {
+    /// Screens drawn.
+    pub draws: usize,
+    /// Events handled (terminal, ticks and source events).
+    pub events: usize,
+}
+
+/// Draws, then handles events from `events` (and from the source the app asks for) until the
+/// app quits or the channel closes. Every turn takes all that is pending; keys are handled as
+/// they come, samples are estimated for at most half a frame before the next look at the
+/// keys, and the screen is redrawn at most once per [`FRAME`].
 pub fn run_loop<B: Backend>(
     terminal: &mut Terminal<B>,
     app: &mut App,
     events: &Receiver<Event>,
-) -> Result<(), B::Error> {
+) -> Result<LoopStats, B::Error> {
+    let mut stats = LoopStats::default();
+    let mut source: Option<SourceHandle> = None;
     if let Ok(size) = terminal.size() {
         app.handle(Event::Resize(size.width, size.height));
     }
     terminal.draw(|f| draw(f, app))?;
+    stats.draws += 1;
+    let mut last_draw = Instant::now();
+    let mut dirty = false;
     while !app.should_quit() {
-        let Ok(event) = events.recv() else {
-            break;
+        if let Some(spec) = app.take_source_request() {
+            // The old source (if any) stops when dropped.
+            source = None;
+            match spec.spawn(app.profile()) {
+                Ok(handle) => source = Some(handle),
+                Err(e) => app.handle(Event::SourceFailed(e)),
+            }
+            dirty = true;
+        }
+        let wait = if app.source_pending() > 0 {
+            Duration::ZERO
+        } else if dirty {
+            FRAME.saturating_sub(last_draw.elapsed())
+        } else if source.is_some() {
+            SOURCE_POLL
+        } else {
+            TICK
         };
-        app.handle(event);
-        // Drain what queued up meanwhile (fast typing, a paste) before drawing once.
+        match events.recv_timeout(wait) {
+            Ok(event) => {
+                app.handle(event);
+                stats.events += 1;
+                dirty = true;
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) if source.is_some() => {
+                std::thread::sleep(wait.min(SOURCE_POLL));
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                if app.source_pending() == 0 {
+                    break;
+                }
+            }
+        }
+        // Take what queued up meanwhile (fast typing, a paste, a burst of samples).
         while !app.should_quit() {
             match events.try_recv() {
-                Ok(e) => app.handle(e),
+                Ok(e) => {
+                    app.handle(e);
+                    stats.events += 1;
+                    dirty = true;
+                }
                 Err(_) => break,
+            }
+        }
+        if let Some(handle) = &source {
+            while app.source_wants_more() {
+                match handle.events().try_recv() {
+                    Ok(e) => {
+                        app.handle(Event::Source(e));
+                        stats.events += 1;
+                    }
+                    Err(_) => break,
+                }
             }
         }
         if app.should_quit() {
             break;
         }
-        terminal.draw(|f| draw(f, app))?;
+        if app.source_pending() > 0 {
+            app.process_source(Some(Instant::now() + FRAME / 2));
+            dirty = true;
+        }
+        if dirty && last_draw.elapsed() >= FRAME {
+            terminal.draw(|f| draw(f, app))?;
+            stats.draws += 1;
+            last_draw = Instant::now();
+            dirty = false;
+        }
     }
-    Ok(())
+    // Nothing received is dropped: what is still queued is logged, marked not estimated.
+    if let Some(handle) = source.take() {
+        handle.stop();
+        while app.source_wants_more() {
+            match handle.events().try_recv() {
+                Ok(e) => app.handle(Event::Source(e)),
+                Err(_) => break,
+            }
+        }
+    }
+    app.finish_source("the app was quit before it was estimated");
+    Ok(stats)
 }
 
 /// The terminal in raw mode on the alternate screen; restored when dropped and on a panic.

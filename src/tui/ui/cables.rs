@@ -50,14 +50,28 @@ pub fn draw_sensing(frame: &mut Frame, area: Rect, app: &App) {
         };
         let focused = is_focused(app, i);
         let mut spans = row_start(field, focused, &format!("d{}", k + 1), label_w);
-        push_field(
-            &mut spans,
-            field,
-            field_w,
-            focused,
-            lines.len(),
-            &mut cursor,
-        );
+        // A streamed reading stands where an empty field would be.
+        let streamed = app
+            .last()
+            .filter(|s| s.streamed && !focused && field.text.is_empty())
+            .and_then(|s| s.estimate.measured_mm.get(k).copied());
+        match streamed {
+            Some(v) => spans.push(Span::styled(
+                pad_right(
+                    &format!(" {}", fit_number(Some(v), field_w - 1, false)),
+                    field_w,
+                ),
+                Style::new().fg(Color::Cyan),
+            )),
+            None => push_field(
+                &mut spans,
+                field,
+                field_w,
+                focused,
+                lines.len(),
+                &mut cursor,
+            ),
+        }
         let (model, diff) = match shown {
             Some(e) => (
                 fit_number(e.model_mm.get(k).copied(), MODEL_W, false),

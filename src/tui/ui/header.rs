@@ -1,6 +1,7 @@
 //! The two header lines: profile, source and log file; solver status and last solve.
 
 use super::super::app::{App, ProfileSource, slack_label};
+use super::super::live::{Link, Live};
 use super::labelled;
 use crate::estimate::{Quality, SlackChoice};
 use ratatui::Frame;
@@ -43,13 +44,73 @@ fn source_line(app: &App) -> Line<'static> {
         Span::styled(format!(" · {origin}"), Style::new().fg(Color::DarkGray)),
         Span::raw(SEP),
     ];
-    spans.extend(labelled("source ", Span::raw(app.source().to_string())));
+    match app.live() {
+        Some(live) => spans.extend(live_source(live)),
+        None => spans.extend(labelled("source ", Span::raw(app.source().to_string()))),
+    }
     spans.push(Span::raw(SEP));
     spans.extend(labelled("log ", log));
     Line::from(spans)
 }
 
+/// `source demo · 50/s`, `source /tmp/x · DISCONNECTED, retrying`.
+fn live_source(live: &Live) -> Vec<Span<'static>> {
+    let state = match live.link() {
+        Link::Starting => Span::styled(" · starting", Style::new().fg(Color::Yellow)),
+        Link::Connected => Span::styled(
+            format!(" · {}/s", live.rate_hz()),
+            Style::new().fg(Color::Green),
+        ),
+        Link::Disconnected(_) => Span::styled(
+            " · disconnected, retrying",
+            Style::new().fg(Color::Red).bold(),
+        ),
+        Link::Ended => Span::styled(" · ended", Style::new().fg(Color::Yellow)),
+    };
+    let [label, value] = labelled("source ", Span::raw(live.label()).bold());
+    vec![label, value, state]
+}
+
+/// `rows 1234 · not estimated 0 · bad lines 2`: what became of the stream's samples.
+fn live_counts(live: &Live) -> Vec<Span<'static>> {
+    let warn = |n: u64| {
+        if n > 0 {
+            Style::new().fg(Color::Yellow).bold()
+        } else {
+            Style::new()
+        }
+    };
+    vec![
+        Span::raw(SEP),
+        Span::raw(format!("rows {}", live.rows())),
+        Span::styled(
+            format!(" · not estimated {}", live.not_estimated()),
+            warn(live.not_estimated()),
+        ),
+        Span::styled(
+            format!(" · bad lines {}", live.bad_lines()),
+            warn(live.bad_lines()),
+        ),
+    ]
+}
+
 fn status_line(app: &App) -> Line<'static> {
+    let mut line = estimate_status(app);
+    if let Some(live) = app.live() {
+        // The counts go right after the quality, where a narrow terminal still shows them.
+        let at = line
+            .spans
+            .iter()
+            .position(|s| s.content == SEP)
+            .unwrap_or(line.spans.len());
+        let tail = line.spans.split_off(at);
+        line.spans.extend(live_counts(live));
+        line.spans.extend(tail);
+    }
+    line
+}
+
+fn estimate_status(app: &App) -> Line<'static> {
     let mut spans = vec![Span::raw(" ")];
     let slack = match app.slack() {
         SlackChoice::Auto => "auto".to_string(),

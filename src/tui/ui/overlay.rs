@@ -5,6 +5,7 @@ use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
 use super::super::picker::{self, Picker};
+use super::super::ports::{PortField, PortPrompt};
 use super::title;
 use crate::io::ExportFilter;
 use ratatui::Frame;
@@ -20,6 +21,8 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Profiles(p) => list(frame, area, p),
         Mode::Slack(p) => list(frame, area, p),
         Mode::Export(prompt) => export_prompt(frame, area, prompt),
+        Mode::Ports(prompt) => port_prompt(frame, area, prompt),
+        Mode::BadLines => bad_lines(frame, area, app),
     }
 }
 
@@ -133,4 +136,113 @@ fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
     if inner.contains(pos) {
         frame.set_cursor_position(pos);
     }
+}
+
+/// `s`: the listed ports, the path and the baud rate.
+fn port_prompt(frame: &mut Frame, area: Rect, prompt: &PortPrompt) {
+    let listed = u16::try_from(prompt.ports.len().clamp(1, 8)).unwrap_or(8);
+    let rect = centered(area, 64, listed + 8);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered().title(title("Serial port")).title_bottom(
+        Line::from(" ↑/↓ port  Tab path/baud  Enter connect  Esc cancel ").right_aligned(),
+    );
+    let inner = block.inner(rect);
+    let mut lines: Vec<Line> = Vec::new();
+    if prompt.ports.is_empty() {
+        let why = prompt
+            .list_error
+            .as_deref()
+            .map_or_else(String::new, |e| format!(" ({e})"));
+        lines.push(Line::from(format!("no serial ports found{why}: type a path")).fg(Color::Gray));
+    }
+    let first = prompt
+        .selected
+        .unwrap_or(0)
+        .saturating_sub(usize::from(listed) - 1);
+    for (k, port) in prompt
+        .ports
+        .iter()
+        .enumerate()
+        .skip(first)
+        .take(usize::from(listed))
+    {
+        lines.push(if prompt.selected == Some(k) {
+            Line::from(format!("> {port}"))
+                .fg(Color::Black)
+                .bg(Color::Yellow)
+        } else {
+            Line::from(format!("  {port}"))
+        });
+    }
+    lines.push(Line::from(""));
+    let field = |label: &'static str, text: &str, on: bool| {
+        let style = if on {
+            Style::new().underlined().bold()
+        } else {
+            Style::new()
+        };
+        Line::from(vec![
+            Span::raw(label),
+            Span::styled(text.to_string(), style),
+        ])
+    };
+    lines.push(field(
+        "path  ",
+        &prompt.path,
+        prompt.field == PortField::Path,
+    ));
+    lines.push(field(
+        "baud  ",
+        &prompt.baud,
+        prompt.field == PortField::Baud,
+    ));
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(e.clone()).fg(Color::Red));
+    }
+    let cursor_row = lines.len() - if prompt.error.is_some() { 3 } else { 2 };
+    let (text, row) = match prompt.field {
+        PortField::Path => (&prompt.path, cursor_row),
+        PortField::Baud => (&prompt.baud, cursor_row + 1),
+    };
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
+    let x = inner.x + 6 + u16::try_from(text.chars().count()).unwrap_or(0);
+    let pos = Position::new(x, inner.y + u16::try_from(row).unwrap_or(0));
+    if inner.contains(pos) {
+        frame.set_cursor_position(pos);
+    }
+}
+
+/// `w`: the last bad lines of the stream and where all of them are written.
+fn bad_lines(frame: &mut Frame, area: Rect, app: &App) {
+    let rect = centered(area, 76, 10);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title("Bad lines"))
+        .title_bottom(Line::from(" w or Esc closes ").right_aligned());
+    let mut lines: Vec<Line> = Vec::new();
+    match app.live() {
+        None => lines.push(Line::from(
+            "no stream: start with --demo or --port, or press s",
+        )),
+        Some(live) => {
+            let file = live
+                .errors_log_path()
+                .map_or_else(|| "none yet".to_string(), |p| p.display().to_string());
+            lines.push(
+                Line::from(format!(
+                    "{} bad lines; every one is in {file}",
+                    live.bad_lines()
+                ))
+                .fg(Color::Gray),
+            );
+            if let Some(e) = live.errors_log_error() {
+                lines.push(Line::from(format!("NOT WRITTEN: {e}")).fg(Color::Red));
+            }
+            lines.extend(
+                live.recent_bad()
+                    .map(|b| Line::from(format!("line {}: {}", b.line_no, b.error))),
+            );
+        }
+    }
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
 }

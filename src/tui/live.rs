@@ -1,0 +1,247 @@
+//! A live stream in the app: which source runs, its link state, the samples waiting to be
+//! estimated, the bad lines and the errors log. Built on the public stream library
+//! (`crate::io::source`, `crate::io::headless::Pipeline`); no terminal and no threads here:
+//! the main loop starts the source and hands its events over.
+
+use crate::io::errors_log::ErrorsLog;
+use crate::io::headless::{MAX_LAG, Pipeline, SourceSpec};
+use crate::io::replay::spawn_replay;
+use crate::io::source::{SourceEvent, SourceHandle};
+use crate::model::Profile;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use time::OffsetDateTime;
+
+/// Bad lines kept for the screen (every one goes to the errors log).
+pub const RECENT_BAD_LINES: usize = 5;
+
+/// Events taken off a source's channel ahead of the one being estimated, at most.
+pub const LOOKAHEAD: usize = 4096;
+
+/// What the app streams from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LiveSpec {
+    Demo { rate_hz: f64 },
+    Serial { path: String, baud: u32 },
+    Replay { log: PathBuf, speed: f64 },
+}
+
+impl LiveSpec {
+    /// The `source` column: `demo`, the port path or the replayed file.
+    pub fn label(&self) -> String {
+        match self {
+            LiveSpec::Replay { log, .. } => log.display().to_string(),
+            other => other.stream_spec().map(|s| s.label()).unwrap_or_default(),
+        }
+    }
+
+    fn stream_spec(&self) -> Option<SourceSpec> {
+        match self {
+            LiveSpec::Demo { rate_hz } => Some(SourceSpec::Demo {
+                rate_hz: *rate_hz,
+                seed: 1,
+            }),
+            LiveSpec::Serial { path, baud } => Some(SourceSpec::Serial {
+                path: path.clone(),
+                baud: *baud,
+            }),
+            LiveSpec::Replay { .. } => None,
+        }
+    }
+
+    /// Starts the source for `profile`.
+    pub fn spawn(&self, profile: &Profile) -> Result<SourceHandle, String> {
+        match (self, self.stream_spec()) {
+            (LiveSpec::Replay { log, speed }, _) => {
+                spawn_replay(log, profile.sensing.len(), *speed)
+            }
+            (_, Some(spec)) => spec
+                .spawn(profile)
+                .map_err(|e| format!("cannot start {}: {e}", self.label())),
+            (_, None) => Err(format!("cannot start {}", self.label())),
+        }
+    }
+}
+
+/// The link to the source, as the header shows it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Link {
+    /// Started, nothing heard yet.
+    Starting,
+    Connected,
+    /// The device went away (the serial source retries every second); why.
+    Disconnected(String),
+    /// The source has nothing more (a replay at its end).
+    Ended,
+}
+
+/// A bad line as the screen lists it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadLine {
+    pub line_no: u64,
+    pub error: String,
+}
+
+/// The state of the stream the app is showing.
+pub struct Live {
+    spec: LiveSpec,
+    pub(crate) pipeline: Pipeline,
+    link: Link,
+    queue: VecDeque<SourceEvent>,
+    recent_bad: VecDeque<BadLine>,
+    errors: Option<ErrorsLog>,
+    errors_error: Option<String>,
+    /// Reception times of the samples of the last second, for the rate.
+    recent: VecDeque<OffsetDateTime>,
+}
+
+impl Live {
+    pub fn new(spec: LiveSpec, profile: &Profile, started: OffsetDateTime) -> Result<Live, String> {
+        let mut pipeline = Pipeline::new(profile, &spec.label(), started)?;
+        if matches!(spec, LiveSpec::Replay { .. }) {
+            pipeline.readings_in_mm();
+        }
+        Ok(Live {
+            spec,
+            pipeline,
+            link: Link::Starting,
+            queue: VecDeque::new(),
+            recent_bad: VecDeque::new(),
+            errors: None,
+            errors_error: None,
+            recent: VecDeque::new(),
+        })
+    }
+
+    pub fn spec(&self) -> &LiveSpec {
+        &self.spec
+    }
+
+    pub fn label(&self) -> String {
+        self.spec.label()
+    }
+
+    pub fn link(&self) -> &Link {
+        &self.link
+    }
+
+    pub fn set_link(&mut self, link: Link) {
+        if matches!(link, Link::Disconnected(_)) && !matches!(self.link, Link::Disconnected(_)) {
+            self.pipeline.counts.disconnects += 1;
+        }
+        self.link = link;
+    }
+
+    /// Rows logged from this stream, not estimated ones included.
+    pub fn rows(&self) -> u64 {
+        self.pipeline.counts.rows
+    }
+
+    /// Rows logged as not estimated (the estimator was behind, or the reading was refused).
+    pub fn not_estimated(&self) -> u64 {
+        self.pipeline.counts.not_estimated
+    }
+
+    pub fn bad_lines(&self) -> u64 {
+        self.pipeline.counts.bad_lines
+    }
+
+    /// The last few bad lines, oldest first.
+    pub fn recent_bad(&self) -> impl Iterator<Item = &BadLine> {
+        self.recent_bad.iter()
+    }
+
+    /// Why the errors log could not be written, if it could not.
+    pub fn errors_log_error(&self) -> Option<&str> {
+        self.errors_error.as_deref()
+    }
+
+    pub fn errors_log_path(&self) -> Option<&Path> {
+        self.errors.as_ref().map(|e| e.path())
+    }
+
+    /// Events waiting to be handled.
+    pub fn pending(&self) -> usize {
+        self.queue.len()
+    }
+
+    /// Whether the queue can take more events off the source's channel.
+    pub fn wants_more(&self) -> bool {
+        self.queue.len() < LOOKAHEAD
+    }
+
+    pub fn push(&mut self, event: SourceEvent) {
+        self.queue.push_back(event);
+    }
+
+    pub fn pop(&mut self) -> Option<SourceEvent> {
+        self.queue.pop_front()
+    }
+
+    /// Whether a sample received at `received` is to be logged unestimated: it waited longer
+    /// than [`MAX_LAG`] and newer samples are queued behind it (the rule of the headless
+    /// logger).
+    pub fn behind(&self, received: OffsetDateTime, now: OffsetDateTime) -> bool {
+        now - received > MAX_LAG
+            && self
+                .queue
+                .iter()
+                .any(|e| matches!(e, SourceEvent::Sample { .. }))
+    }
+
+    /// Counts a sample for the rate.
+    pub fn count_sample(&mut self, received: OffsetDateTime) {
+        self.recent.push_back(received);
+        while self
+            .recent
+            .front()
+            .is_some_and(|&t| received - t > time::Duration::SECOND)
+        {
+            self.recent.pop_front();
+        }
+    }
+
+    /// Samples received in the last second of the stream.
+    pub fn rate_hz(&self) -> usize {
+        self.recent.len()
+    }
+
+    /// Records a bad line: counted, listed, and written to the errors log beside `csv`.
+    pub fn bad_line(
+        &mut self,
+        csv: Option<&Path>,
+        received: OffsetDateTime,
+        line_no: u64,
+        error: &str,
+        bytes: &[u8],
+    ) {
+        self.pipeline.counts.bad_lines += 1;
+        self.recent_bad.push_back(BadLine {
+            line_no,
+            error: error.to_string(),
+        });
+        while self.recent_bad.len() > RECENT_BAD_LINES {
+            self.recent_bad.pop_front();
+        }
+        if self.errors.is_none()
+            && let Some(csv) = csv
+        {
+            match ErrorsLog::create(csv) {
+                Ok(log) => self.errors = Some(log),
+                Err(e) => self.errors_error = Some(e.to_string()),
+            }
+        }
+        if let Some(log) = &mut self.errors {
+            self.errors_error = log
+                .write(received, line_no, error, bytes)
+                .err()
+                .map(|e| format!("{}: {e}", log.path().display()));
+        }
+    }
+
+    /// A new session log: the next bad line opens a new errors log beside it.
+    pub fn new_session(&mut self) {
+        self.errors = None;
+        self.errors_error = None;
+    }
+}

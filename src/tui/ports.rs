@@ -1,0 +1,138 @@
+//! The serial-port prompt (`s`): the ports the system lists, a path that can be typed (a pty
+//! from `cablescope fake-device`, a link), and the baud rate.
+
+use super::keys::KeyHint;
+use super::live::LiveSpec;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// Which line of the prompt takes the typing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PortField {
+    Path,
+    Baud,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortPrompt {
+    /// The ports `serialport::available_ports()` found.
+    pub ports: Vec<String>,
+    /// Why the ports could not be listed, if they could not.
+    pub list_error: Option<String>,
+    /// The highlighted port (None: a typed path).
+    pub selected: Option<usize>,
+    pub path: String,
+    pub baud: String,
+    pub field: PortField,
+    /// Why the last Enter was refused.
+    pub error: Option<String>,
+}
+
+/// What a key did to the prompt.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PortAction {
+    Stay,
+    Cancel,
+    Connect(LiveSpec),
+}
+
+impl PortPrompt {
+    /// The prompt with the system's ports, starting at `path` (the port in use) or the first
+    /// port listed.
+    pub fn new(path: Option<&str>, baud: u32) -> PortPrompt {
+        let (ports, list_error) = match serialport::available_ports() {
+            Ok(list) => (list.into_iter().map(|p| p.port_name).collect(), None),
+            Err(e) => (Vec::new(), Some(e.to_string())),
+        };
+        PortPrompt::with_ports(ports, list_error, path, baud)
+    }
+
+    pub fn with_ports(
+        ports: Vec<String>,
+        list_error: Option<String>,
+        path: Option<&str>,
+        baud: u32,
+    ) -> PortPrompt {
+        let path = path
+            .map(str::to_string)
+            .or_else(|| ports.first().cloned())
+            .unwrap_or_default();
+        PortPrompt {
+            selected: ports.iter().position(|p| *p == path),
+            ports,
+            list_error,
+            path,
+            baud: baud.to_string(),
+            field: PortField::Path,
+            error: None,
+        }
+    }
+
+    fn select(&mut self, k: usize) {
+        if let Some(p) = self.ports.get(k) {
+            self.selected = Some(k);
+            self.path = p.clone();
+        }
+    }
+
+    pub fn key(&mut self, key: KeyEvent) -> PortAction {
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        let text = match self.field {
+            PortField::Path => &mut self.path,
+            PortField::Baud => &mut self.baud,
+        };
+        match key.code {
+            KeyCode::Esc => return PortAction::Cancel,
+            KeyCode::Enter => match self.spec() {
+                Ok(spec) => return PortAction::Connect(spec),
+                Err(e) => self.error = Some(e),
+            },
+            KeyCode::Tab | KeyCode::BackTab => {
+                self.field = match self.field {
+                    PortField::Path => PortField::Baud,
+                    PortField::Baud => PortField::Path,
+                }
+            }
+            KeyCode::Up => self.select(self.selected.map_or(0, |k| k.saturating_sub(1))),
+            KeyCode::Down => self.select(self.selected.map_or(0, |k| k + 1)),
+            KeyCode::Backspace => {
+                text.pop();
+                if self.field == PortField::Path {
+                    self.selected = None;
+                }
+            }
+            KeyCode::Char('u') if ctrl => text.clear(),
+            KeyCode::Char(c) if !ctrl && !c.is_control() => {
+                text.push(c);
+                if self.field == PortField::Path {
+                    self.selected = None;
+                }
+            }
+            _ => {}
+        }
+        PortAction::Stay
+    }
+
+    /// The serial source the prompt describes.
+    pub fn spec(&self) -> Result<LiveSpec, String> {
+        let path = self.path.trim();
+        if path.is_empty() {
+            return Err("type the device path (e.g. /dev/ttyUSB0 or a fake-device link)".into());
+        }
+        let baud = match self.baud.trim().parse::<u32>() {
+            Ok(b) if b > 0 => b,
+            _ => return Err(format!("baud rate '{}' is not a whole number", self.baud)),
+        };
+        Ok(LiveSpec::Serial {
+            path: path.to_string(),
+            baud,
+        })
+    }
+}
+
+pub const KEYS: &[KeyHint] = &[
+    KeyHint::new("↑/↓", "ports"),
+    KeyHint::new("type", "path"),
+    KeyHint::new("Tab", "path/baud"),
+    KeyHint::new("Enter", "connect"),
+    KeyHint::new("Esc", "cancel"),
+];
