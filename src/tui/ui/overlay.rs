@@ -69,12 +69,10 @@ fn help(frame: &mut Frame, area: Rect) {
     r.push(Line::from(""));
     r.extend(
         [
-            "Enter writes one row to the session",
-            "log, on disk before it is shown. A",
-            "field marked ! is invalid: nothing",
-            "is estimated. Applied tensions (N)",
-            "are optional; the error shown is",
-            "estimate - applied.",
+            "Enter logs one row, on disk before",
+            "it is shown; ! marks a bad field.",
+            "error = estimate - applied (N).",
+            "A stream logs every sample it gets.",
         ]
         .map(|t| Line::from(t).fg(Color::Gray)),
     );
