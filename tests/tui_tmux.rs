@@ -1,6 +1,7 @@
 //! End to end: the real binary in tmux (120x40). Types the single-3 reading, presses Enter,
-//! checks the screen and the CSV row, quits with Esc q. Every wait is bounded; the tmux
-//! server (a private socket) is killed at the end, also when the test fails.
+//! checks the screen and the CSV row, quits with Esc q; and the demo stream at 80x24 until
+//! estimates arrive. Every wait is bounded; the tmux server (a private socket) is killed at
+//! the end, also when the test fails.
 
 mod common;
 
@@ -17,6 +18,37 @@ struct Tmux {
 }
 
 impl Tmux {
+    /// A detached `width` x `height` session running `command` in `dir` (tmux must be on
+    /// PATH).
+    fn start(tag: &str, dir: &std::path::Path, width: u16, height: u16, command: &str) -> Tmux {
+        let version = Command::new("tmux").arg("-V").output();
+        assert!(
+            version.is_ok_and(|o| o.status.success()),
+            "this test needs tmux on PATH (apt-get install tmux; .ci/run installs it)"
+        );
+        let id = format!("cablescope-{tag}-{}", std::process::id());
+        let tmux = Tmux {
+            socket: id.clone(),
+            session: id,
+        };
+        let (w, h) = (width.to_string(), height.to_string());
+        let out = tmux.run(&[
+            "new-session",
+            "-d",
+            "-s",
+            &tmux.session,
+            "-x",
+            &w,
+            "-y",
+            &h,
+            "-c",
+            dir.to_str().unwrap(),
+            command,
+        ]);
+        assert!(out.status.success(), "tmux new-session: {out:?}");
+        tmux
+    }
+
     fn run(&self, args: &[&str]) -> Output {
         Command::new("tmux")
             .arg("-L")
@@ -78,18 +110,8 @@ impl Drop for Tmux {
 
 #[test]
 fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
-    let version = Command::new("tmux").arg("-V").output();
-    assert!(
-        version.is_ok_and(|o| o.status.success()),
-        "this test needs tmux on PATH (apt-get install tmux; .ci/run installs it)"
-    );
     let dir = TempDir::new("tmux");
     let logs = dir.path().join("logs");
-    let id = format!("cablescope-e2e-{}", std::process::id());
-    let tmux = Tmux {
-        socket: id.clone(),
-        session: id,
-    };
     // After the app, the shell reports its exit status and whether the tty is back in
     // canonical mode (raw mode undone), then waits to be killed.
     let command = format!(
@@ -98,20 +120,7 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         env!("CARGO_BIN_EXE_cablescope"),
         logs.display()
     );
-    let out = tmux.run(&[
-        "new-session",
-        "-d",
-        "-s",
-        &tmux.session,
-        "-x",
-        "120",
-        "-y",
-        "40",
-        "-c",
-        dir.path().to_str().unwrap(),
-        &command,
-    ]);
-    assert!(out.status.success(), "tmux new-session: {out:?}");
+    let tmux = Tmux::start("e2e", dir.path(), 120, 40, &command);
 
     let first = tmux.wait_for("Sensing cables (mm)", Duration::from_secs(20));
     assert!(first.contains("single-3 · built-in"), "{first}");
@@ -188,5 +197,60 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         "0",
         "alternate screen left"
     );
+    assert!(tmux.alive());
+}
+
+#[test]
+fn the_demo_stream_shows_estimates_arriving_and_logs_rows_from_demo() {
+    let dir = TempDir::new("tmux-demo");
+    let logs = dir.path().join("logs");
+    let command = format!(
+        "'{}' --demo --rate 50 --log-dir '{}'; echo \"EXIT=$?\"; sleep 120",
+        env!("CARGO_BIN_EXE_cablescope"),
+        logs.display()
+    );
+    let tmux = Tmux::start("demo", dir.path(), 80, 24, &command);
+
+    let screen = tmux.wait_for("source demo · ", Duration::from_secs(20));
+    assert!(screen.contains("single-3 · built-in"), "{screen}");
+    // Estimates arrive: the row count passes 25 (half a second of the demo) and a fit shows.
+    let start = Instant::now();
+    let rows_on = |screen: &str| -> Option<u64> {
+        let after = screen.split("rows ").nth(1)?;
+        after.split(' ').next()?.parse().ok()
+    };
+    let screen = loop {
+        let screen = tmux.screen();
+        if rows_on(&screen).is_some_and(|n| n >= 25) && screen.contains("converged") {
+            break screen;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no estimates arriving:\n{screen}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(screen.contains("not estimated 0"), "{screen}");
+    assert!(screen.contains("/s"), "the rate shows: {screen}");
+
+    // q answers straight away (the stream starts outside the fields).
+    tmux.keys(&["q"]);
+    let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
+    assert!(after.contains("EXIT=0"), "{after}");
+    let files = logs_in(&logs);
+    assert_eq!(files.len(), 1, "{files:?}");
+    let rows = read_csv(&files[0]);
+    assert!(rows.len() >= 25, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r["source"] == "demo"));
+    let converged = rows.iter().filter(|r| r["status"] == "converged").count();
+    assert!(converged >= 25, "{converged} converged rows");
+    // The demo knows the tensions it applied; the estimates follow them.
+    for r in rows.iter().filter(|r| r["status"] == "converged") {
+        for j in 1..=3 {
+            let est: f64 = r[&format!("T{j}")].parse().unwrap();
+            let applied: f64 = r[&format!("applied_T{j}")].parse().unwrap();
+            assert!((est - applied).abs() < 0.25, "{r:?}");
+        }
+    }
     assert!(tmux.alive());
 }
