@@ -1,6 +1,7 @@
 //! The headless `stream` command: a source thread feeds the estimator (warm-started, slack
-//! found automatically) and every sample becomes a row of the session log; bad lines go to
-//! the errors log; a status line a second on stderr; SIGINT/SIGTERM end it cleanly.
+//! found automatically) and every sample becomes a row of the session log (written in
+//! batches, one disk sync each); bad lines go to the errors log; a status line a second on
+//! stderr; SIGINT/SIGTERM end it cleanly.
 
 use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
 use crate::io::demo::{DemoGenerator, spawn_demo};
@@ -20,6 +21,10 @@ use time::OffsetDateTime;
 
 /// A sample waiting longer than this while newer ones are queued is logged as not estimated.
 pub const MAX_LAG: Duration = Duration::from_millis(250);
+
+/// Rows written with one disk sync, at most, and the longest a batch is gathered.
+const BATCH: usize = 500;
+const BATCH_TIME: Duration = Duration::from_millis(50);
 
 /// Events taken off the channel ahead of the one in hand, at most.
 const LOOKAHEAD: usize = 4096;
@@ -240,6 +245,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             .is_some_and(|s| clock.elapsed().as_secs_f64() >= s)
     };
     let mut ended = false;
+    let mut rows: Vec<LogRow> = Vec::with_capacity(BATCH);
     while !ended
         && !stop.load(Ordering::Relaxed)
         && !limit_reached(pipeline.counts.rows)
@@ -258,7 +264,16 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 Err(_) => break,
             }
         }
-        if let Some(event) = pending.pop_front() {
+        // One batch: what is queued (up to BATCH rows or BATCH_TIME), one disk sync for all.
+        let batch_started = Instant::now();
+        while rows.len() < BATCH
+            && batch_started.elapsed() < BATCH_TIME
+            && !ended
+            && !limit_reached(pipeline.counts.rows)
+        {
+            let Some(event) = pending.pop_front() else {
+                break;
+            };
             let behind = |received: OffsetDateTime| {
                 let lag = OffsetDateTime::now_utc() - received;
                 lag > MAX_LAG
@@ -272,8 +287,10 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 }
                 _ => None,
             };
-            ended = handle(&event, skip, &mut pipeline, &mut log, &mut errors)?;
+            ended = handle(&event, skip, &mut pipeline, &mut rows, &mut errors)?;
         }
+        log.append_all(&rows).map_err(|e| e.to_string())?;
+        rows.clear();
         status.tick(&pipeline, clock.elapsed().as_secs_f64(), &label);
     }
     source.stop();
@@ -285,10 +302,11 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 &event,
                 Some("the logger was stopped"),
                 &mut pipeline,
-                &mut log,
+                &mut rows,
                 &mut errors,
             )?;
         }
+        log.append_all(&rows).map_err(|e| e.to_string())?;
     }
     status.tick(&pipeline, f64::INFINITY, &label);
     Ok(StreamSummary {
@@ -299,12 +317,13 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     })
 }
 
-/// Logs one event; true when the source has ended.
+/// Turns one event into a row for `rows` (or an errors-log line); true when the source has
+/// ended.
 fn handle(
     event: &SourceEvent,
     skip: Option<&str>,
     pipeline: &mut Pipeline,
-    log: &mut SessionLog,
+    rows: &mut Vec<LogRow>,
     errors: &mut ErrorsLog,
 ) -> Result<bool, String> {
     match event {
@@ -314,8 +333,7 @@ fn handle(
             applied_n,
             ..
         } => {
-            let row = pipeline.row(*received, sample, applied_n.as_deref(), skip);
-            log.append(&row).map_err(|e| e.to_string())?;
+            rows.push(pipeline.row(*received, sample, applied_n.as_deref(), skip));
         }
         SourceEvent::BadLine {
             received,

@@ -269,8 +269,16 @@ impl DurableCsv {
     }
 
     fn write(&mut self, record: &[String]) -> Result<(), LogError> {
+        self.write_all(std::slice::from_ref(&record.to_vec()))
+    }
+
+    /// Writes the records and waits once until all are on disk (a live stream's batch: one
+    /// disk sync per batch instead of per row).
+    fn write_all(&mut self, records: &[Vec<String>]) -> Result<(), LogError> {
         let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
-        self.writer.write_record(record).map_err(|e| fail(&e))?;
+        for record in records {
+            self.writer.write_record(record).map_err(|e| fail(&e))?;
+        }
         self.writer.flush().map_err(|e| fail(&e))?;
         self.writer.get_ref().sync_data().map_err(|e| fail(&e))
     }
@@ -348,6 +356,18 @@ impl SessionLog {
         let record = row.record(&self.columns)?;
         self.csv.write(&record)?;
         self.rows += 1;
+        Ok(())
+    }
+
+    /// Writes rows and waits once until all are on disk (for a fast live stream, where a
+    /// disk sync per row would not keep up).
+    pub fn append_all(&mut self, rows: &[LogRow]) -> Result<(), LogError> {
+        let records = rows
+            .iter()
+            .map(|r| r.record(&self.columns))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.csv.write_all(&records)?;
+        self.rows += rows.len();
         Ok(())
     }
 
