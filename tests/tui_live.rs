@@ -194,6 +194,7 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
     let s = screen(&app, 120, 40);
     assert!(s.contains("line 14: expected 3 values, got 2"), "{s}");
     assert!(s.contains("7 bad lines; every one is in"), "{s}");
+    assert!(s.contains(".errors.log"), "{s}");
     press(&mut app, KeyCode::Esc);
     assert_eq!(app.mode(), &Mode::Normal);
 }
@@ -230,6 +231,7 @@ fn a_disconnect_and_the_reconnect_show_in_the_header() {
     let s = screen(&app, 80, 24);
     assert!(!s.contains("disconnected"), "{s}");
     assert!(s.contains("source /tmp/fake-port · 2/s"), "{s}");
+    assert!(s.contains("connected again, streaming"), "{s}");
     assert_eq!(app.live().unwrap().rows(), 2, "the stream resumed");
 }
 
@@ -347,13 +349,10 @@ fn a_burst_of_500_samples_is_drained_with_far_fewer_redraws_and_q_answers_at_onc
         sent_q
     });
     let stats = run_loop(&mut terminal, &mut app, &rx).unwrap();
-    let returned = Instant::now();
     let sent_q = feeder.join().unwrap();
-    assert!(
-        returned.saturating_duration_since(sent_q) < Duration::from_millis(500),
-        "q took {:?}",
-        returned.saturating_duration_since(sent_q)
-    );
+    let answered = stats.stopped.unwrap().saturating_duration_since(sent_q);
+    // At most half a frame of estimating stands between a key and its handling.
+    assert!(answered < Duration::from_millis(200), "q took {answered:?}");
     assert!(app.should_quit());
     let live = app.live().unwrap();
     assert_eq!(live.rows(), 500, "every sample logged");

@@ -131,6 +131,8 @@ pub struct Shown {
     pub logged: bool,
     /// Whether it came from the live stream (not from the fields).
     pub streamed: bool,
+    /// The tensions applied, when known (typed, or sent by the demo) [N].
+    pub applied_n: Vec<Option<f64>>,
 }
 
 /// Start-up settings.
@@ -681,6 +683,7 @@ impl App {
                 ),
             ),
         };
+        let applied_n = row.meta.applied_n.clone();
         self.rows.push(row);
         self.last = Some(Shown {
             estimate,
@@ -688,6 +691,7 @@ impl App {
             at,
             logged: logged.is_ok(),
             streamed: false,
+            applied_n,
         });
         self.say(message.0, message.1);
         for f in &mut self.fields {
@@ -834,6 +838,7 @@ impl App {
                         at: received,
                         logged: logged.is_ok(),
                         streamed: true,
+                        applied_n: row.meta.applied_n.clone(),
                     });
                 }
                 self.rows.push(row);
@@ -855,7 +860,13 @@ impl App {
                     );
                 }
             }
-            SourceEvent::Connected(_) => live.set_link(Link::Connected),
+            SourceEvent::Connected(what) => {
+                let again = matches!(live.link(), Link::Disconnected(_));
+                live.set_link(Link::Connected);
+                if again {
+                    self.say(Level::Info, format!("{what}: connected again, streaming"));
+                }
+            }
             SourceEvent::Disconnected(why) => {
                 live.set_link(Link::Disconnected(why.clone()));
                 self.say(Level::Warning, why);

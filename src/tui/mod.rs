@@ -125,6 +125,8 @@ pub struct LoopStats {
     pub draws: usize,
     /// Events handled (terminal, ticks and source events).
     pub events: usize,
+    /// When the loop stopped handling events (before what was still queued was logged).
+    pub stopped: Option<Instant>,
 }
 
 /// Draws, then handles events from `events` (and from the source the app asks for) until the
@@ -216,6 +218,7 @@ pub fn run_loop<B: Backend>(
             dirty = false;
         }
     }
+    stats.stopped = Some(Instant::now());
     // Nothing received is dropped: what is still queued is logged, marked not estimated.
     if let Some(handle) = source.take() {
         handle.stop();

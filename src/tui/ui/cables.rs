@@ -1,7 +1,7 @@
 //! The entry panel with its results: the sensing cables (field, model, difference), the
 //! actuating cables (estimate with a bar, slack mark, applied-tension field, error), the note.
 
-use super::super::app::{App, Glyphs, Mode};
+use super::super::app::{App, Glyphs, Mode, Shown};
 use super::super::fields::{Field, FieldKind};
 use super::title;
 use ratatui::Frame;
@@ -50,28 +50,15 @@ pub fn draw_sensing(frame: &mut Frame, area: Rect, app: &App) {
         };
         let focused = is_focused(app, i);
         let mut spans = row_start(field, focused, &format!("d{}", k + 1), label_w);
-        // A streamed reading stands where an empty field would be.
-        let streamed = app
-            .last()
-            .filter(|s| s.streamed && !focused && field.text.is_empty())
-            .and_then(|s| s.estimate.measured_mm.get(k).copied());
-        match streamed {
-            Some(v) => spans.push(Span::styled(
-                pad_right(
-                    &format!(" {}", fit_number(Some(v), field_w - 1, false)),
-                    field_w,
-                ),
-                Style::new().fg(Color::Cyan),
-            )),
-            None => push_field(
-                &mut spans,
-                field,
-                field_w,
-                focused,
-                lines.len(),
-                &mut cursor,
-            ),
-        }
+        let streamed = streamed_value(app, field, focused, |s| s.estimate.measured_mm.get(k));
+        push_field_or_streamed(
+            &mut spans,
+            (field, streamed),
+            field_w,
+            focused,
+            lines.len(),
+            &mut cursor,
+        );
         let (model, diff) = match shown {
             Some(e) => (
                 fit_number(e.model_mm.get(k).copied(), MODEL_W, false),
@@ -137,17 +124,22 @@ pub fn draw_actuating(frame: &mut Frame, area: Rect, app: &App) {
             _ => Span::raw(" ".repeat(bar_w)),
         });
         spans.push(Span::raw(" "));
-        push_field(
+        let streamed = streamed_value(app, field, focused, |s| {
+            s.applied_n.get(j).and_then(Option::as_ref)
+        });
+        push_field_or_streamed(
             &mut spans,
-            field,
+            (field, streamed),
             APPLIED_W,
             focused,
             lines.len(),
             &mut cursor,
         );
-        let applied = super::super::fields::parse_number(&field.text, field.kind)
-            .ok()
-            .flatten();
+        let applied = streamed.or_else(|| {
+            super::super::fields::parse_number(&field.text, field.kind)
+                .ok()
+                .flatten()
+        });
         let error = match (tension, applied) {
             (Some(t), Some(a)) if t.is_finite() => fit_number(Some(t - a), ERROR_W, true),
             _ => String::new(),
@@ -215,6 +207,40 @@ fn push_field(
         });
     }
     spans.push(field_span(field, width, focused));
+}
+
+/// The value a streamed estimate has for an empty field that is not being edited.
+fn streamed_value(
+    app: &App,
+    field: &Field,
+    focused: bool,
+    value: impl Fn(&Shown) -> Option<&f64>,
+) -> Option<f64> {
+    app.last()
+        .filter(|s| s.streamed && !focused && field.text.is_empty())
+        .and_then(value)
+        .copied()
+}
+
+/// The field, or in its place the streamed value (no brackets: it is not typed).
+fn push_field_or_streamed(
+    spans: &mut Vec<Span<'static>>,
+    (field, streamed): (&Field, Option<f64>),
+    width: usize,
+    focused: bool,
+    line: usize,
+    cursor: &mut Option<Cursor>,
+) {
+    match streamed {
+        Some(v) => spans.push(Span::styled(
+            pad_right(
+                &format!(" {}", fit_number(Some(v), width.saturating_sub(2), false)),
+                width,
+            ),
+            Style::new().fg(Color::Cyan),
+        )),
+        None => push_field(spans, field, width, focused, line, cursor),
+    }
 }
 
 fn is_focused(app: &App, i: usize) -> bool {

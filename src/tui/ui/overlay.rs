@@ -227,12 +227,10 @@ fn bad_lines(frame: &mut Frame, area: Rect, app: &App) {
                 .errors_log_path()
                 .map_or_else(|| "none yet".to_string(), |p| p.display().to_string());
             lines.push(
-                Line::from(format!(
-                    "{} bad lines; every one is in {file}",
-                    live.bad_lines()
-                ))
-                .fg(Color::Gray),
+                Line::from(format!("{} bad lines; every one is in", live.bad_lines()))
+                    .fg(Color::Gray),
             );
+            lines.push(Line::from(file).fg(Color::Gray));
             if let Some(e) = live.errors_log_error() {
                 lines.push(Line::from(format!("NOT WRITTEN: {e}")).fg(Color::Red));
             }
@@ -242,5 +240,10 @@ fn bad_lines(frame: &mut Frame, area: Rect, app: &App) {
             );
         }
     }
-    frame.render_widget(Paragraph::new(lines).block(block), rect);
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
 }
