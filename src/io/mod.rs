@@ -12,6 +12,6 @@ pub mod serial;
 pub mod source;
 
 pub use log::{
-    Columns, ExportFilter, LogError, LogRow, RowMeta, RowValues, SessionLog, export_rows,
-    session_stem,
+    Columns, ExportFilter, LogError, LogRow, RowMeta, RowValues, SessionLog, export_log_file,
+    export_rows, session_stem,
 };

@@ -12,7 +12,10 @@ use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, Slac
 use crate::io::protocol::TareKind;
 use crate::io::serial::DEFAULT_BAUD;
 use crate::io::source::SourceEvent;
-use crate::io::{Columns, LogRow, RowMeta, SessionLog, export_rows, session_stem};
+use crate::io::{Columns, LogRow, RowMeta, SessionLog, export_log_file, export_rows, session_stem};
+
+/// Rows of a session kept in memory for the history, the bars and the export.
+pub const ROWS_KEPT: usize = 20_000;
 use crate::model::profile::BUILTIN_PROFILES;
 use crate::model::{Profile, ProfileError, Robot};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
@@ -196,7 +199,10 @@ pub struct App {
     options: AppOptions,
     log: Option<SessionLog>,
     log_error: Option<String>,
+    /// The session's most recent rows, at most [`ROWS_KEPT`] (the log file has them all).
     rows: Vec<LogRow>,
+    /// Rows of this session dropped from memory to keep it bounded.
+    rows_dropped: usize,
     last: Option<Shown>,
     message: Option<Message>,
     clock: Box<dyn Clock>,
@@ -235,6 +241,7 @@ impl App {
             log: None,
             log_error: None,
             rows: Vec::new(),
+            rows_dropped: 0,
             last: None,
             message: None,
             clock,
@@ -582,6 +589,17 @@ impl App {
         }
     }
 
+    /// Keeps `row` in memory, dropping the oldest tenth once [`ROWS_KEPT`] are held, so that
+    /// hours of a fast stream keep memory flat (the log file holds every row).
+    fn keep_row(&mut self, row: LogRow) {
+        if self.rows.len() >= ROWS_KEPT {
+            let drop = ROWS_KEPT / 10;
+            self.rows.drain(..drop);
+            self.rows_dropped += drop;
+        }
+        self.rows.push(row);
+    }
+
     /// Closes the log and forgets the session's rows; the next estimate opens a new file.
     fn new_session(&mut self) {
         self.log = None;
@@ -590,6 +608,7 @@ impl App {
             live.new_session();
         }
         self.rows.clear();
+        self.rows_dropped = 0;
         self.session_start = self.clock.monotonic();
     }
 
@@ -684,7 +703,7 @@ impl App {
             ),
         };
         let applied_n = row.meta.applied_n.clone();
-        self.rows.push(row);
+        self.keep_row(row);
         self.last = Some(Shown {
             estimate,
             solve,
@@ -841,7 +860,7 @@ impl App {
                         applied_n: row.meta.applied_n.clone(),
                     });
                 }
-                self.rows.push(row);
+                self.keep_row(row);
             }
             SourceEvent::BadLine {
                 received,
@@ -908,7 +927,14 @@ impl App {
         }
         let path = expand_home(typed);
         let columns = Columns::for_profile(&self.profile);
-        match export_rows(&path, &columns, &self.rows, prompt.filter) {
+        // A session longer than memory is exported from its log file, which has every row.
+        let result = match (&self.log, self.rows_dropped) {
+            (Some(log), dropped) if dropped > 0 => {
+                export_log_file(log.path(), &path, prompt.filter)
+            }
+            _ => export_rows(&path, &columns, &self.rows, prompt.filter),
+        };
+        match result {
             Ok(n) => {
                 let rows = if n == 1 { "row" } else { "rows" };
                 self.say(
