@@ -258,6 +258,19 @@ pub fn session_stem(t: OffsetDateTime) -> String {
 struct DurableCsv {
     path: PathBuf,
     writer: csv::Writer<File>,
+    /// When the file was last synced to disk.
+    synced: std::time::Instant,
+}
+
+/// How long a streamed row may sit in the OS's cache before the disk sync.
+const STREAM_SYNC_INTERVAL: Duration = Duration::from_millis(50);
+
+impl Drop for DurableCsv {
+    fn drop(&mut self) {
+        if self.writer.flush().is_ok() {
+            let _ = self.writer.get_ref().sync_data();
+        }
+    }
 }
 
 impl DurableCsv {
@@ -265,7 +278,22 @@ impl DurableCsv {
         DurableCsv {
             path: path.to_path_buf(),
             writer: csv::WriterBuilder::new().flexible(false).from_writer(file),
+            synced: std::time::Instant::now(),
         }
+    }
+
+    /// Hands the record to the operating system at once (a killed or crashed program loses
+    /// nothing written) and syncs the disk at most every [`STREAM_SYNC_INTERVAL`]: a sync per
+    /// row would not keep up with a kHz stream.
+    fn write_streamed(&mut self, record: &[String]) -> Result<(), LogError> {
+        let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
+        self.writer.write_record(record).map_err(|e| fail(&e))?;
+        self.writer.flush().map_err(|e| fail(&e))?;
+        if self.synced.elapsed() >= STREAM_SYNC_INTERVAL {
+            self.writer.get_ref().sync_data().map_err(|e| fail(&e))?;
+            self.synced = std::time::Instant::now();
+        }
+        Ok(())
     }
 
     fn write(&mut self, record: &[String]) -> Result<(), LogError> {
@@ -280,7 +308,9 @@ impl DurableCsv {
             self.writer.write_record(record).map_err(|e| fail(&e))?;
         }
         self.writer.flush().map_err(|e| fail(&e))?;
-        self.writer.get_ref().sync_data().map_err(|e| fail(&e))
+        self.writer.get_ref().sync_data().map_err(|e| fail(&e))?;
+        self.synced = std::time::Instant::now();
+        Ok(())
     }
 }
 
@@ -355,6 +385,14 @@ impl SessionLog {
     pub fn append(&mut self, row: &LogRow) -> Result<(), LogError> {
         let record = row.record(&self.columns)?;
         self.csv.write(&record)?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Writes a streamed row: in the OS's hands when this returns, on disk within 50 ms.
+    pub fn append_streamed(&mut self, row: &LogRow) -> Result<(), LogError> {
+        let record = row.record(&self.columns)?;
+        self.csv.write_streamed(&record)?;
         self.rows += 1;
         Ok(())
     }

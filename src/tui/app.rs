@@ -725,7 +725,14 @@ impl App {
 
     /// Appends `row` to the log, opening one first when none is open.
     fn write_row(&mut self, row: &LogRow, at: OffsetDateTime) -> Result<(), String> {
-        let result = self.open_log(at).and_then(|log| log.append(row));
+        let streamed = self.live.is_some();
+        let result = self.open_log(at).and_then(|log| {
+            if streamed {
+                log.append_streamed(row)
+            } else {
+                log.append(row)
+            }
+        });
         self.log_error = result.as_ref().err().map(|e| e.to_string());
         result.map_err(|e| e.to_string())
     }
