@@ -146,6 +146,31 @@ fn every_streamed_sample_gives_one_row_with_the_warm_started_estimate() {
 }
 
 #[test]
+fn a_fixed_slack_choice_is_used_for_streamed_samples() {
+    let dir = TempDir::new("live-slack");
+    let mut app = streaming(dir.path(), LiveSpec::Demo { rate_hz: 50.0 });
+    // `a`, then the third entry: automatic, cable 1, cable 2.
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('a'));
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(*app.slack(), SlackChoice::Fixed(vec![1]));
+    // A demo reading with cable 2 driven: the automatic choice would never make it slack, the
+    // operator's fixed choice must.
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 5);
+    let r = demo.reading(10.0);
+    assert!(r.tensions_n[1] > 0.5, "{:?}", r.tensions_n);
+    app.handle(sample(1, &r.measured_mm, None));
+    app.process_source(None);
+    let rows = read_csv(&logs_in(dir.path())[0]);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["slack"], "2");
+    assert_eq!(rows[0]["T2"], "0.000000");
+}
+
+#[test]
 fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
     let dir = TempDir::new("live-bad");
     let mut app = streaming(

@@ -97,6 +97,8 @@ pub struct Pipeline {
     tare_request: Option<TareKind>,
     tare: Option<Tare>,
     warm: Option<Estimate>,
+    /// The slack cables: automatic unless the operator fixed them.
+    slack: SlackChoice,
     pub counts: StreamCounts,
 }
 
@@ -125,8 +127,14 @@ impl Pipeline {
             tare_request: None,
             tare: None,
             warm: None,
+            slack: SlackChoice::Auto,
             counts: StreamCounts::default(),
         })
+    }
+
+    /// Estimates the following samples with these slack cables.
+    pub fn set_slack(&mut self, slack: SlackChoice) {
+        self.slack = slack;
     }
 
     /// The source sends mm already (a replay): no counts conversion.
@@ -192,7 +200,7 @@ impl Pipeline {
         }
         match self
             .estimator
-            .estimate(&meta.measured_mm, &SlackChoice::Auto, self.warm.as_ref())
+            .estimate(&meta.measured_mm, &self.slack, self.warm.as_ref())
         {
             Ok(e) => {
                 let row = LogRow::from_estimate(meta, &e, e.elapsed);

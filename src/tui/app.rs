@@ -428,6 +428,9 @@ impl App {
                 KeyCode::Enter => {
                     if let Some(choice) = picker.current().cloned() {
                         self.say(Level::Info, format!("slack: {}", slack_label(&choice)));
+                        if let Some(live) = &mut self.live {
+                            live.pipeline.set_slack(choice.clone());
+                        }
                         self.slack = choice;
                     }
                 }
@@ -756,7 +759,8 @@ impl App {
     pub fn start_source(&mut self, spec: LiveSpec) {
         self.process_source(None);
         match Live::new(spec.clone(), &self.profile, self.clock.now_utc()) {
-            Ok(live) => {
+            Ok(mut live) => {
+                live.pipeline.set_slack(self.slack.clone());
                 self.say(Level::Info, format!("streaming from {}", live.label()));
                 self.live = Some(live);
                 self.source_request = Some(spec);
