@@ -18,7 +18,7 @@ fn estimator(name: &str) -> Estimator {
 fn sensing_mm(est: &Estimator, t: &[f64]) -> Vec<f64> {
     let eq =
         solve_equilibrium(est.robot(), t, Some(est.rest()), &SolverOptions::default()).unwrap();
-    eq.eval.sensing.iter().map(|d| d * 1e3).collect()
+    eq.eval.sensing_mm()
 }
 
 fn estimate(c: &mut Criterion) {

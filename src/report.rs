@@ -57,7 +57,7 @@ impl SimulationReport {
         SimulationReport {
             profile: robot.name.clone(),
             tensions_n: eq.tensions.clone(),
-            sensing_mm: eq.eval.sensing.iter().map(|d| d * 1e3).collect(),
+            sensing_mm: eq.eval.sensing_mm(),
             actuation_mm: eq.eval.actuation.iter().map(|d| d * 1e3).collect(),
             tip_mm: [tip[0], tip[1], tip[2]],
             disks: disks(robot, eq.q.as_slice(), &eq.eval.frames),

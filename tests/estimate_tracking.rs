@@ -30,7 +30,7 @@ fn a_sweep_through_every_sector_is_tracked_without_locking_in() {
         let t = sweep_tensions(phi);
         let eq = solve_equilibrium(est.robot(), &t, Some(est.rest()), &SolverOptions::default())
             .unwrap();
-        let d: Vec<f64> = eq.eval.sensing.iter().map(|x| x * 1e3).collect();
+        let d = eq.eval.sensing_mm();
         let e = est.estimate(&d, &SlackChoice::Auto, prev.as_ref()).unwrap();
         if e.searched {
             searches += 1;

@@ -82,7 +82,7 @@ fn every_reference_case_agrees() {
 fn model_md_reference_value_single_3() {
     let robot = Robot::from_profile(&Profile::builtin("single-3").unwrap());
     let eq = solve_equilibrium(&robot, &[5.0, 0.0, 0.0], None, &SolverOptions::default()).unwrap();
-    let d: Vec<f64> = eq.eval.sensing.iter().map(|x| x * 1e3).collect();
+    let d = eq.eval.sensing_mm();
     for (got, want) in d.iter().zip([9.3234, -4.3898, -4.3898]) {
         assert!((got - want).abs() < 5e-5, "{d:?}");
     }

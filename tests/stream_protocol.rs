@@ -155,13 +155,7 @@ fn counts_become_mm_with_the_encoders_sign() {
 fn tare_unloaded_adds_back_the_models_zero_tension_displacement() {
     let robot = Robot::from_profile(&Profile::default_builtin());
     let estimator = Estimator::new(robot, EstimatorOptions::default()).unwrap();
-    let rest_mm: Vec<f64> = estimator
-        .rest()
-        .eval
-        .sensing
-        .iter()
-        .map(|d| d * 1e3)
-        .collect();
+    let rest_mm: Vec<f64> = estimator.rest().eval.sensing_mm();
     // MODEL.md: single-3 hanging unloaded reads delta(0) = (-1.0497, 0.5309, 0.5309) mm.
     assert!((rest_mm[0] + 1.0497).abs() < 1e-3 && (rest_mm[1] - 0.5309).abs() < 1e-3);
     let tared = [0.3, 0.1, -0.2];

@@ -278,13 +278,7 @@ fn tare_takes_the_current_reading_as_zero_and_is_logged() {
     app.handle(sample(5, &a, None));
     app.process_source(None);
 
-    let rest: Vec<f64> = single3()
-        .rest()
-        .eval
-        .sensing
-        .iter()
-        .map(|d| d * 1e3)
-        .collect();
+    let rest: Vec<f64> = single3().rest().eval.sensing_mm();
     let rows = read_csv(&logs_in(dir.path())[0]);
     assert_eq!(rows.len(), 5);
     let d = |r: usize, i: usize| rows[r][&format!("d{}", i + 1)].clone();

@@ -214,7 +214,7 @@ pub fn fit_tensions(
                 start = solve_equilibrium_signed(robot, &t, Some(&eq), ctx.solver)?;
             }
             None => {
-                let model_mm: Vec<f64> = eq.eval.sensing.iter().map(|d| d * 1e3).collect();
+                let model_mm = eq.eval.sensing_mm();
                 let rms_mm = rms(model_mm.iter().zip(ctx.measured_mm).map(|(a, b)| b - a));
                 if let Some(best) = ctx.best_rms {
                     offer_best(best, rms_mm);

@@ -115,7 +115,7 @@ impl DemoGenerator {
         let exact: Vec<f64> = self
             .last
             .as_ref()
-            .map(|eq| eq.eval.sensing.iter().map(|d| d * 1e3).collect())
+            .map(|eq| eq.eval.sensing_mm())
             .unwrap_or_else(|| vec![0.0; self.robot.sensing.len()]);
         let measured_mm = exact
             .iter()

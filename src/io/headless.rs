@@ -110,13 +110,7 @@ impl Pipeline {
     ) -> Result<Pipeline, String> {
         let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
             .map_err(|e| e.to_string())?;
-        let rest_mm = estimator
-            .rest()
-            .eval
-            .sensing
-            .iter()
-            .map(|d| d * 1e3)
-            .collect();
+        let rest_mm = estimator.rest().eval.sensing_mm();
         Ok(Pipeline {
             estimator,
             units: Units::for_profile(profile),

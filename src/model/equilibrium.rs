@@ -266,6 +266,11 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
 }
 
 impl Evaluation {
+    /// Sensing cable displacements in mm, as the operator reads them.
+    pub fn sensing_mm(&self) -> Vec<f64> {
+        self.sensing.iter().map(|d| d * 1e3).collect()
+    }
+
     /// Re-evaluates `Q` and `dQ/dq` at the same `q` under other tensions, exactly and without
     /// recomputing the kinematics (both are affine in `T`).
     pub fn set_tensions(&mut self, tensions: &[f64]) {
