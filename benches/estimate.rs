@@ -1,9 +1,9 @@
 //! Speed of the estimator (issue targets: single-3 automatic slack <= 3 ms, single-3 tracking
 //! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s).
 
-use cablescope::batch::run_batch;
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use cablescope::session::run_batch;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 

@@ -2,10 +2,11 @@
 //! error, framing with the 4 KiB cap, counts to mm, taring; never a panic on arbitrary bytes.
 
 use cablescope::estimate::{Estimator, EstimatorOptions};
-use cablescope::io::protocol::{
-    Frame, LineError, LineFramer, MAX_LINE, Parsed, Sample, Tare, TareKind, Units, parse_line,
-};
 use cablescope::model::{Profile, Robot};
+use cablescope::session::{Tare, TareKind, Units};
+use cablescope::stream::protocol::{
+    Frame, LineError, LineFramer, MAX_LINE, Parsed, Sample, parse_line,
+};
 use proptest::prelude::*;
 
 fn sample(line: &str, channels: usize) -> Sample {

@@ -5,10 +5,10 @@
 mod common;
 
 use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::io::demo::DemoGenerator;
-use cablescope::io::fake_device::{format_line, replace_link};
-use cablescope::io::protocol::{Parsed, parse_line};
 use cablescope::model::{Profile, Robot};
+use cablescope::stream::demo::DemoGenerator;
+use cablescope::stream::fake_device::{format_line, replace_link};
+use cablescope::stream::protocol::{Parsed, parse_line};
 use common::TempDir;
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};

@@ -6,11 +6,11 @@
 mod common;
 
 use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::io::demo::DemoGenerator;
-use cablescope::io::errors_log::errors_path;
-use cablescope::io::protocol::{LineError, Sample};
-use cablescope::io::source::SourceEvent;
 use cablescope::model::{Profile, Robot};
+use cablescope::session::errors_log::errors_path;
+use cablescope::stream::demo::DemoGenerator;
+use cablescope::stream::protocol::{LineError, Sample};
+use cablescope::stream::source::SourceEvent;
 use cablescope::tui::app::Mode;
 use cablescope::tui::{App, Event, LiveSpec, draw, run_loop};
 use common::{START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, type_text};

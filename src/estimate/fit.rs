@@ -7,7 +7,7 @@ use crate::model::equilibrium::solve_equilibrium_signed;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions};
 use argmin::core::{Error as ArgminError, Executor, Jacobian, Operator, State};
 use argmin::solver::gaussnewton::GaussNewton;
-use nalgebra034 as na;
+use nalgebra as na;
 use std::cell::{Cell, RefCell};
 use std::sync::atomic::{AtomicU64, Ordering};
 

@@ -8,8 +8,8 @@
 pub mod fit;
 pub mod slack;
 
+use crate::model::{DiskReport, disks};
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
-use crate::report::{DiskReport, disks};
 use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
 use std::sync::atomic::AtomicU64;
 use std::time::{Duration, Instant};

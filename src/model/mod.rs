@@ -1,11 +1,13 @@
 //! The static model: robot profiles, kinematics of the disk chain, cable displacements and
 //! the equilibrium solver. Pure numerics; the only I/O is reading a profile.
 
+pub mod disks;
 pub mod equilibrium;
 pub mod kinematics;
 pub mod profile;
 pub mod robot;
 
+pub use disks::{DiskReport, disks};
 pub use equilibrium::{
     Equilibrium, Evaluation, SolveError, SolverOptions, evaluate, rest_equilibrium,
     solve_equilibrium,

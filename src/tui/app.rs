@@ -9,10 +9,12 @@ use super::live::{Link, Live, LiveSpec};
 use super::picker::Picker;
 use super::ports::{PortAction, PortPrompt};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
-use crate::io::protocol::TareKind;
-use crate::io::serial::DEFAULT_BAUD;
-use crate::io::source::SourceEvent;
-use crate::io::{Columns, LogRow, RowMeta, SessionLog, export_log_file, export_rows, session_stem};
+use crate::session::TareKind;
+use crate::session::{
+    Columns, LogError, LogRow, RowMeta, SessionLog, export_log_file, export_rows, session_stem,
+};
+use crate::stream::SourceEvent;
+use crate::stream::serial::DEFAULT_BAUD;
 
 /// Rows of a session kept in memory for the history, the bars and the export.
 pub const ROWS_KEPT: usize = 20_000;
@@ -741,7 +743,7 @@ impl App {
     }
 
     /// The open log, created (named after `at`) when none is open.
-    fn open_log(&mut self, at: OffsetDateTime) -> Result<&mut SessionLog, crate::io::LogError> {
+    fn open_log(&mut self, at: OffsetDateTime) -> Result<&mut SessionLog, LogError> {
         let log = match self.log.take() {
             Some(log) => log,
             None => SessionLog::create(&self.options.log_dir, at, &self.profile)?,

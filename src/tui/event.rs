@@ -1,7 +1,7 @@
 //! Everything the app reacts to, merged into one channel: terminal input, resizes and ticks.
 //! A live stream's events arrive as [`Event::Source`].
 
-use crate::io::source::SourceEvent;
+use crate::stream::SourceEvent;
 use crossterm::event::{self as term, KeyEvent, KeyEventKind};
 use std::sync::mpsc::Sender;
 use std::thread;

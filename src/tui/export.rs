@@ -1,7 +1,7 @@
 //! The export prompt: the CSV path the operator types and which rows to take.
 
 use super::keys::KeyHint;
-use crate::io::ExportFilter;
+use crate::session::ExportFilter;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportPrompt {

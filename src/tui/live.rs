@@ -1,13 +1,13 @@
 //! A live stream in the app: which source runs, its link state, the samples waiting to be
 //! estimated, the bad lines and the errors log. Built on the public stream library
-//! (`crate::io::source`, `crate::io::headless::Pipeline`); no terminal and no threads here:
+//! (`crate::stream::source`, `crate::session::Pipeline`); no terminal and no threads here:
 //! the main loop starts the source and hands its events over.
 
-use crate::io::errors_log::ErrorsLog;
-use crate::io::headless::{MAX_LAG, Pipeline, SourceSpec};
-use crate::io::replay::spawn_replay;
-use crate::io::source::{SourceEvent, SourceHandle};
 use crate::model::Profile;
+use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
+use crate::stream::SourceSpec;
+use crate::stream::replay::spawn_replay;
+use crate::stream::{SourceEvent, SourceHandle};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use time::OffsetDateTime;

@@ -23,8 +23,8 @@ pub use event::Event;
 pub use live::LiveSpec;
 pub use ui::draw;
 
-use crate::io::source::SourceHandle;
 use crate::model::Profile;
+use crate::stream::SourceHandle;
 use crossterm::execute;
 use crossterm::terminal::{
     EnterAlternateScreen, LeaveAlternateScreen, SetTitle, disable_raw_mode, enable_raw_mode,
@@ -68,14 +68,14 @@ pub fn run_replay(
     if !(speed.is_finite() && speed > 0.0) {
         return Err("--speed must be a positive number".into());
     }
-    let profile = crate::io::replay::replay_profile(log, profile_spec)?;
+    let profile = crate::session::replay_profile(log, profile_spec)?;
     let origin = match profile_spec {
         Some(spec) => match Profile::resolve(spec).map_err(|e| e.to_string())? {
             (_, Some(p)) => ProfileSource::File(p),
             (p, None) => ProfileSource::BuiltIn(p.name),
         },
         None => {
-            let beside = crate::io::replay::profile_beside(log);
+            let beside = crate::session::profile_beside(log);
             if beside.is_file() {
                 ProfileSource::File(beside)
             } else {

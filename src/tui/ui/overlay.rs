@@ -7,7 +7,7 @@ use super::super::keys::KeyHint;
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
 use super::title;
-use crate::io::ExportFilter;
+use crate::session::ExportFilter;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Position, Rect};
 use ratatui::style::{Color, Style, Stylize};

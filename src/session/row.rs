@@ -1,16 +1,12 @@
-//! The session log: one CSV row per estimate, on disk before it is shown, beside the exact
-//! profile it was made with; and the export of a session's rows for the lab notebook.
-//!
-//! Columns (README, "The session log"): `timestamp, elapsed_s, source, profile, note,
+//! One row of the session log: its columns, what a row records, and how its cells are
+//! written. Columns (README, "The session log"): `timestamp, elapsed_s, source, profile, note,
 //! d1..dN, T1..Tr, applied_T1..applied_Tr, slack, rms_mm, status, tip_x_mm, tip_y_mm,
 //! tip_z_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
 //! finite is written as an empty cell, never as `NaN`.
 
 use crate::estimate::{Estimate, Quality};
 use crate::model::Profile;
-use std::fs::{File, OpenOptions};
-use std::io::{ErrorKind, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Duration;
 use time::macros::format_description;
 use time::{OffsetDateTime, UtcOffset};
@@ -27,7 +23,7 @@ pub enum LogError {
 }
 
 impl LogError {
-    fn file(path: &Path, message: impl std::fmt::Display) -> LogError {
+    pub(crate) fn file(path: &Path, message: impl std::fmt::Display) -> LogError {
         LogError::File {
             path: path.display().to_string(),
             message: message.to_string(),
@@ -126,7 +122,7 @@ impl LogRow {
         let (status, values) = match &estimate.quality {
             Quality::Failed(reason) => (format!("failed: {reason}"), None),
             q => {
-                let per_disk = |f: fn(&crate::report::DiskReport) -> f64| {
+                let per_disk = |f: fn(&crate::model::DiskReport) -> f64| {
                     estimate.disks.iter().map(f).collect::<Vec<f64>>()
                 };
                 let values = RowValues {
@@ -254,305 +250,9 @@ pub fn session_stem(t: OffsetDateTime) -> String {
     t.to_offset(UtcOffset::UTC).format(fmt).unwrap_or_default()
 }
 
-/// A CSV writer on a new file whose every record is on disk when `write` returns.
-struct DurableCsv {
-    path: PathBuf,
-    writer: csv::Writer<File>,
-    /// When the file was last synced to disk.
-    synced: std::time::Instant,
-}
-
-/// How long a streamed row may sit in the OS's cache before the disk sync.
-const STREAM_SYNC_INTERVAL: Duration = Duration::from_millis(50);
-
-impl Drop for DurableCsv {
-    fn drop(&mut self) {
-        if self.writer.flush().is_ok() {
-            let _ = self.writer.get_ref().sync_data();
-        }
-    }
-}
-
-impl DurableCsv {
-    fn new(path: &Path, file: File) -> DurableCsv {
-        DurableCsv {
-            path: path.to_path_buf(),
-            writer: csv::WriterBuilder::new().flexible(false).from_writer(file),
-            synced: std::time::Instant::now(),
-        }
-    }
-
-    /// Hands the record to the operating system at once (a killed or crashed program loses
-    /// nothing written) and syncs the disk at most every [`STREAM_SYNC_INTERVAL`]: a sync per
-    /// row would not keep up with a kHz stream.
-    fn write_streamed(&mut self, record: &[String]) -> Result<(), LogError> {
-        let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
-        self.writer.write_record(record).map_err(|e| fail(&e))?;
-        self.writer.flush().map_err(|e| fail(&e))?;
-        if self.synced.elapsed() >= STREAM_SYNC_INTERVAL {
-            self.writer.get_ref().sync_data().map_err(|e| fail(&e))?;
-            self.synced = std::time::Instant::now();
-        }
-        Ok(())
-    }
-
-    fn write(&mut self, record: &[String]) -> Result<(), LogError> {
-        self.write_all(std::slice::from_ref(&record.to_vec()))
-    }
-
-    /// Writes the records and waits once until all are on disk (a live stream's batch: one
-    /// disk sync per batch instead of per row).
-    fn write_all(&mut self, records: &[Vec<String>]) -> Result<(), LogError> {
-        let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
-        for record in records {
-            self.writer.write_record(record).map_err(|e| fail(&e))?;
-        }
-        self.writer.flush().map_err(|e| fail(&e))?;
-        self.writer.get_ref().sync_data().map_err(|e| fail(&e))?;
-        self.synced = std::time::Instant::now();
-        Ok(())
-    }
-}
-
-/// Opens `path` for writing only if it does not exist yet.
-fn create_new(path: &Path) -> std::io::Result<File> {
-    OpenOptions::new().write(true).create_new(true).open(path)
-}
-
-/// An open session log.
-pub struct SessionLog {
-    csv: DurableCsv,
-    profile_path: PathBuf,
-    columns: Columns,
-    rows: usize,
-}
-
-impl SessionLog {
-    /// Creates `session-YYYYMMDD-HHMMSS.csv` (with `-2`, `-3`, ... when that name is taken)
-    /// and its `.profile.toml` in `dir` (created when missing), and writes the header.
-    pub fn create(
-        dir: &Path,
-        started: OffsetDateTime,
-        profile: &Profile,
-    ) -> Result<SessionLog, LogError> {
-        std::fs::create_dir_all(dir).map_err(|e| LogError::file(dir, e))?;
-        let toml = profile_copy(profile)?;
-        let stem = session_stem(started);
-        for n in 1..=100 {
-            let stem = if n == 1 {
-                stem.clone()
-            } else {
-                format!("{stem}-{n}")
-            };
-            let csv_path = dir.join(format!("{stem}.csv"));
-            let profile_path = dir.join(format!("{stem}.profile.toml"));
-            let file = match create_new(&csv_path) {
-                Ok(f) => f,
-                Err(e) if e.kind() == ErrorKind::AlreadyExists => continue,
-                Err(e) => return Err(LogError::file(&csv_path, e)),
-            };
-            let mut profile_file = match create_new(&profile_path) {
-                Ok(f) => f,
-                Err(e) => {
-                    let _ = std::fs::remove_file(&csv_path);
-                    if e.kind() == ErrorKind::AlreadyExists {
-                        continue;
-                    }
-                    return Err(LogError::file(&profile_path, e));
-                }
-            };
-            profile_file
-                .write_all(toml.as_bytes())
-                .and_then(|()| profile_file.sync_data())
-                .map_err(|e| LogError::file(&profile_path, e))?;
-            let columns = Columns::for_profile(profile);
-            let mut csv = DurableCsv::new(&csv_path, file);
-            csv.write(&columns.header())?;
-            return Ok(SessionLog {
-                csv,
-                profile_path,
-                columns,
-                rows: 0,
-            });
-        }
-        Err(LogError::file(
-            &dir.join(format!("{stem}.csv")),
-            "this name and 99 numbered variants are taken",
-        ))
-    }
-
-    /// Writes one row and waits until it is on disk.
-    pub fn append(&mut self, row: &LogRow) -> Result<(), LogError> {
-        let record = row.record(&self.columns)?;
-        self.csv.write(&record)?;
-        self.rows += 1;
-        Ok(())
-    }
-
-    /// Writes a streamed row: in the OS's hands when this returns, on disk within 50 ms.
-    pub fn append_streamed(&mut self, row: &LogRow) -> Result<(), LogError> {
-        let record = row.record(&self.columns)?;
-        self.csv.write_streamed(&record)?;
-        self.rows += 1;
-        Ok(())
-    }
-
-    /// Writes rows and waits once until all are on disk (for a fast live stream, where a
-    /// disk sync per row would not keep up).
-    pub fn append_all(&mut self, rows: &[LogRow]) -> Result<(), LogError> {
-        let records = rows
-            .iter()
-            .map(|r| r.record(&self.columns))
-            .collect::<Result<Vec<_>, _>>()?;
-        self.csv.write_all(&records)?;
-        self.rows += rows.len();
-        Ok(())
-    }
-
-    pub fn path(&self) -> &Path {
-        &self.csv.path
-    }
-
-    pub fn profile_path(&self) -> &Path {
-        &self.profile_path
-    }
-
-    pub fn columns(&self) -> Columns {
-        self.columns
-    }
-
-    /// Rows written so far (the header not counted).
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-}
-
-/// The profile as TOML, checked to read back as the same profile.
-fn profile_copy(profile: &Profile) -> Result<String, LogError> {
-    let text = profile.to_toml_string();
-    match Profile::from_toml_str(&text, "profile copy") {
-        Ok(back) if back == *profile => Ok(text),
-        _ => Err(LogError::Columns(format!(
-            "profile {} does not survive a round trip through TOML",
-            profile.name
-        ))),
-    }
-}
-
-/// Which rows an export takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ExportFilter {
-    #[default]
-    All,
-    /// Only the rows with a note.
-    WithNote,
-}
-
-impl ExportFilter {
-    pub fn label(self) -> &'static str {
-        match self {
-            ExportFilter::All => "all rows",
-            ExportFilter::WithNote => "rows with a note",
-        }
-    }
-
-    pub fn takes(self, row: &LogRow) -> bool {
-        match self {
-            ExportFilter::All => true,
-            ExportFilter::WithNote => row.has_note(),
-        }
-    }
-}
-
-/// Writes the header and the rows `filter` takes to a new file at `path` (an existing file is
-/// never overwritten). Returns the number of rows written.
-pub fn export_rows(
-    path: &Path,
-    columns: &Columns,
-    rows: &[LogRow],
-    filter: ExportFilter,
-) -> Result<usize, LogError> {
-    let records = rows
-        .iter()
-        .filter(|r| filter.takes(r))
-        .map(|r| r.record(columns))
-        .collect::<Result<Vec<_>, _>>()?;
-    write_export(path, &columns.header(), &records, filter)
-}
-
-/// Writes `header` and `records` to a new file at `path` (never over an existing one).
-fn write_export(
-    path: &Path,
-    header: &[String],
-    records: &[Vec<String>],
-    filter: ExportFilter,
-) -> Result<usize, LogError> {
-    if records.is_empty() {
-        return Err(LogError::Nothing(format!(
-            "the session has no {}",
-            filter.label()
-        )));
-    }
-    let file = create_new(path).map_err(|e| match e.kind() {
-        ErrorKind::AlreadyExists => LogError::file(path, "exists already; choose another name"),
-        _ => LogError::file(path, e),
-    })?;
-    let mut csv = DurableCsv::new(path, file);
-    csv.write(header)?;
-    for r in records {
-        csv.write(r)?;
-    }
-    Ok(records.len())
-}
-
-/// Copies a session log file to a new file at `path`, all rows or only those with a note
-/// (for sessions longer than the rows an app keeps in memory).
-pub fn export_log_file(log: &Path, path: &Path, filter: ExportFilter) -> Result<usize, LogError> {
-    let mut reader = csv::Reader::from_path(log).map_err(|e| LogError::file(log, e))?;
-    let header = reader
-        .headers()
-        .map_err(|e| LogError::file(log, e))?
-        .clone();
-    let note = header.iter().position(|h| h == "note");
-    let mut records = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| LogError::file(log, e))?;
-        let has_note = note.is_some_and(|i| !record.get(i).unwrap_or("").trim().is_empty());
-        if filter == ExportFilter::All || has_note {
-            records.push(record.iter().map(str::to_string).collect::<Vec<String>>());
-        }
-    }
-    let header: Vec<String> = header.iter().map(str::to_string).collect();
-    write_export(path, &header, &records, filter)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_log_file_is_exported_whole_or_by_note() {
-        let dir = std::env::temp_dir().join(format!("cablescope-export-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        let log = dir.join("log.csv");
-        std::fs::write(&log, "timestamp,note,d1\nA,,1.0\nB,pulled,2.0\nC, ,3.0\n").unwrap();
-        let all = dir.join("all.csv");
-        assert_eq!(export_log_file(&log, &all, ExportFilter::All).unwrap(), 3);
-        assert_eq!(std::fs::read_to_string(&all).unwrap().lines().count(), 4);
-        let noted = dir.join("noted.csv");
-        assert_eq!(
-            export_log_file(&log, &noted, ExportFilter::WithNote).unwrap(),
-            1
-        );
-        let text = std::fs::read_to_string(&noted).unwrap();
-        assert_eq!(text, "timestamp,note,d1\nB,pulled,2.0\n");
-        assert!(
-            export_log_file(&log, &noted, ExportFilter::All).is_err(),
-            "never overwrites"
-        );
-        let _ = std::fs::remove_dir_all(&dir);
-    }
 
     #[test]
     fn numbers_are_never_nan_or_negative_zero() {

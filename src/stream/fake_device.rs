@@ -1,9 +1,9 @@
 //! `cablescope fake-device`: a pseudo-terminal that streams the demo readings as a device on a
 //! serial port would, so the serial path can be tried and tested without hardware.
 
-use crate::io::demo::{DemoGenerator, Pacer};
-use crate::io::protocol::Units;
+use super::demo::{DemoGenerator, Pacer};
 use crate::model::{Profile, Robot};
+use crate::session::Units;
 use serialport::SerialPort;
 use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};

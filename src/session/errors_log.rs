@@ -1,8 +1,7 @@
 //! The errors log of a session (`session-....errors.log` beside its CSV): one line per bad input
 //! line, with its reception time and its bytes escaped.
 
-use crate::io::log::timestamp_rfc3339;
-use crate::io::protocol::escape_bytes;
+use super::row::timestamp_rfc3339;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -65,5 +64,27 @@ impl ErrorsLog {
     /// Lines written so far.
     pub fn lines(&self) -> usize {
         self.lines
+    }
+}
+/// The bytes of a line for a text file: printable ASCII as is, `\` as `\\`, the rest `\xNN`.
+pub fn escape_bytes(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(bytes.len());
+    for &b in bytes {
+        match b {
+            b'\\' => s.push_str("\\\\"),
+            0x20..=0x7e => s.push(b as char),
+            _ => s.push_str(&format!("\\x{b:02x}")),
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escape_keeps_text_readable() {
+        assert_eq!(escape_bytes(b"a,\\\xff\x00"), "a,\\\\\\xff\\x00");
     }
 }

@@ -1,16 +1,14 @@
-//! The headless `stream` command: a source thread feeds the estimator (warm-started, slack
-//! found automatically) and every sample becomes a row of the session log (written in
-//! batches, one disk sync each); bad lines go to the errors log; a status line a second on
-//! stderr; SIGINT/SIGTERM end it cleanly.
+//! `cablescope stream`: a source thread feeds the estimator (warm-started, slack found
+//! automatically) and every sample becomes a row of the session log (written in batches, one
+//! disk sync each); bad lines go to the errors log; a status line a second on stderr;
+//! SIGINT/SIGTERM end it cleanly.
 
-use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use crate::io::demo::{DemoGenerator, spawn_demo};
-use crate::io::errors_log::ErrorsLog;
-use crate::io::protocol::{Sample, Tare, TareKind, Units};
-use crate::io::serial::spawn_serial;
-use crate::io::source::{SourceEvent, SourceHandle};
-use crate::io::{LogRow, RowMeta, SessionLog};
-use crate::model::{Profile, Robot};
+use super::{profile, stop_on_signals};
+use crate::model::Profile;
+use crate::session::{ErrorsLog, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts, TareKind};
+use crate::stream::demo::DEFAULT_RATE;
+use crate::stream::serial::DEFAULT_BAUD;
+use crate::stream::{SourceEvent, SourceSpec};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -19,8 +17,82 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
-/// A sample waiting longer than this while newer ones are queued is logged as not estimated.
-pub const MAX_LAG: Duration = Duration::from_millis(250);
+/// `cablescope stream`: estimate and log a live stream with no UI.
+#[derive(Debug, Clone, clap::Args)]
+pub struct StreamArgs {
+    /// The serial port (a device path, or a link to one).
+    #[arg(long, required_unless_present = "demo", conflicts_with = "demo")]
+    pub port: Option<String>,
+    /// Baud rate of the port.
+    #[arg(long, default_value_t = DEFAULT_BAUD)]
+    pub baud: u32,
+    /// Stream the built-in demo (model displacements of a tension sweep) instead of a port.
+    #[arg(long)]
+    pub demo: bool,
+    /// Rate of the demo [Hz].
+    #[arg(long, default_value_t = DEFAULT_RATE)]
+    pub rate: f64,
+    /// A profile file, or a built-in name (single-3, single-4, two-6).
+    #[arg(long, default_value = "single-3")]
+    pub profile: String,
+    /// Where the session log is written.
+    #[arg(long, default_value = "logs")]
+    pub log_dir: PathBuf,
+    /// Stop after this many samples.
+    #[arg(long, conflicts_with = "duration")]
+    pub samples: Option<u64>,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Take the first reading as the robot hanging unloaded (it stands for the model's
+    /// zero-tension displacement).
+    #[arg(long, conflicts_with = "tare_straight")]
+    pub tare: bool,
+    /// Take the first reading as the robot held straight (it stands for zero).
+    #[arg(long)]
+    pub tare_straight: bool,
+}
+
+/// `cablescope stream`.
+pub fn run(args: &StreamArgs) -> Result<(), String> {
+    let source = match &args.port {
+        Some(path) => SourceSpec::Serial {
+            path: path.clone(),
+            baud: args.baud,
+        },
+        None => SourceSpec::Demo {
+            rate_hz: args.rate,
+            seed: 1,
+        },
+    };
+    if args.duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
+        return Err("--duration must be a positive number of seconds".into());
+    }
+    let opts = StreamOptions {
+        profile: profile(&args.profile)?,
+        source,
+        log_dir: args.log_dir.clone(),
+        samples: args.samples,
+        duration_s: args.duration,
+        tare: match (args.tare, args.tare_straight) {
+            (true, _) => Some(TareKind::Unloaded),
+            (_, true) => Some(TareKind::Straight),
+            _ => None,
+        },
+        status: true,
+    };
+    let summary = run_stream(&opts, &stop_on_signals()?)?;
+    eprintln!(
+        "cablescope: {} rows ({} not estimated) in {:.1} s to {}; {} bad lines in {}",
+        summary.counts.rows,
+        summary.counts.not_estimated,
+        summary.seconds,
+        summary.csv.display(),
+        summary.counts.bad_lines,
+        summary.errors_log.display()
+    );
+    Ok(())
+}
 
 /// Rows written with one disk sync, at most, and the longest a batch is gathered.
 const BATCH: usize = 500;
@@ -28,35 +100,6 @@ const BATCH_TIME: Duration = Duration::from_millis(50);
 
 /// Events taken off the channel ahead of the one in hand, at most.
 const LOOKAHEAD: usize = 4096;
-
-/// Where the samples come from.
-#[derive(Debug, Clone, PartialEq)]
-pub enum SourceSpec {
-    Serial { path: String, baud: u32 },
-    Demo { rate_hz: f64, seed: u64 },
-}
-
-impl SourceSpec {
-    /// The `source` column of the log.
-    pub fn label(&self) -> String {
-        match self {
-            SourceSpec::Serial { path, .. } => path.clone(),
-            SourceSpec::Demo { .. } => "demo".into(),
-        }
-    }
-
-    /// Starts the source for `profile`.
-    pub fn spawn(&self, profile: &Profile) -> std::io::Result<SourceHandle> {
-        match self {
-            SourceSpec::Serial { path, baud } => spawn_serial(path, *baud, profile.sensing.len()),
-            SourceSpec::Demo { rate_hz, seed } => {
-                let units = Units::for_profile(profile);
-                let generator = DemoGenerator::new(Robot::from_profile(profile), *seed);
-                spawn_demo(generator, *rate_hz, move |mm| units.from_mm(mm))
-            }
-        }
-    }
-}
 
 /// What `cablescope stream` was asked to do.
 #[derive(Debug, Clone)]
@@ -72,143 +115,6 @@ pub struct StreamOptions {
     pub tare: Option<TareKind>,
     /// Print the status line once a second.
     pub status: bool,
-}
-
-/// Running counts of a stream.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct StreamCounts {
-    /// Rows logged (estimated or not).
-    pub rows: u64,
-    /// Rows logged as not estimated (the estimator was behind, or the input was refused).
-    pub not_estimated: u64,
-    pub bad_lines: u64,
-    pub disconnects: u64,
-}
-
-/// Samples to log rows: units, tare, warm-started estimate. Shared by the headless command
-/// and the app.
-pub struct Pipeline {
-    estimator: Estimator,
-    units: Units,
-    profile_name: String,
-    source: String,
-    started: OffsetDateTime,
-    rest_mm: Vec<f64>,
-    tare_request: Option<TareKind>,
-    tare: Option<Tare>,
-    warm: Option<Estimate>,
-    /// The slack cables: automatic unless the operator fixed them.
-    slack: SlackChoice,
-    pub counts: StreamCounts,
-}
-
-impl Pipeline {
-    pub fn new(
-        profile: &Profile,
-        source: &str,
-        started: OffsetDateTime,
-    ) -> Result<Pipeline, String> {
-        let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
-            .map_err(|e| e.to_string())?;
-        let rest_mm = estimator.rest().eval.sensing_mm();
-        Ok(Pipeline {
-            estimator,
-            units: Units::for_profile(profile),
-            profile_name: profile.name.clone(),
-            source: source.to_string(),
-            started,
-            rest_mm,
-            tare_request: None,
-            tare: None,
-            warm: None,
-            slack: SlackChoice::Auto,
-            counts: StreamCounts::default(),
-        })
-    }
-
-    /// Estimates the following samples with these slack cables.
-    pub fn set_slack(&mut self, slack: SlackChoice) {
-        self.slack = slack;
-    }
-
-    /// The source sends mm already (a replay): no counts conversion.
-    pub fn readings_in_mm(&mut self) {
-        self.units = Units::mm(self.units.channels());
-    }
-
-    /// The next sample becomes the zero.
-    pub fn request_tare(&mut self, kind: TareKind) {
-        self.tare_request = Some(kind);
-    }
-
-    pub fn tare(&self) -> Option<&Tare> {
-        self.tare.as_ref()
-    }
-
-    /// The last estimate that found a fit.
-    pub fn last(&self) -> Option<&Estimate> {
-        self.warm.as_ref()
-    }
-
-    pub fn estimator(&self) -> &Estimator {
-        &self.estimator
-    }
-
-    /// The row of one sample: estimated, or, with `skip = Some(reason)`, logged as not
-    /// estimated. A tare asked for is taken on this sample and written in its note.
-    pub fn row(
-        &mut self,
-        received: OffsetDateTime,
-        sample: &Sample,
-        applied_n: Option<&[f64]>,
-        skip: Option<&str>,
-    ) -> LogRow {
-        let reading_mm = self.units.to_mm(&sample.values);
-        let mut note = String::new();
-        if let Some(kind) = self.tare_request.take() {
-            let tare = Tare::new(kind, &reading_mm, &self.rest_mm);
-            note = tare.note();
-            self.tare = Some(tare);
-        }
-        let measured_mm = match &self.tare {
-            Some(t) => t.apply(&reading_mm),
-            None => reading_mm,
-        };
-        let actuating = self.estimator.robot().actuating.len();
-        let meta = RowMeta {
-            timestamp: received,
-            elapsed_s: (received - self.started).as_seconds_f64(),
-            source: self.source.clone(),
-            profile: self.profile_name.clone(),
-            note,
-            applied_n: match applied_n {
-                Some(a) if a.len() == actuating => a.iter().map(|&t| Some(t)).collect(),
-                _ => vec![None; actuating],
-            },
-            measured_mm,
-        };
-        self.counts.rows += 1;
-        if let Some(reason) = skip {
-            self.counts.not_estimated += 1;
-            return LogRow::not_estimated(meta, reason);
-        }
-        match self
-            .estimator
-            .estimate(&meta.measured_mm, &self.slack, self.warm.as_ref())
-        {
-            Ok(e) => {
-                let row = LogRow::from_estimate(meta, &e, e.elapsed);
-                if e.converged {
-                    self.warm = Some(e);
-                }
-                row
-            }
-            Err(err) => {
-                self.counts.not_estimated += 1;
-                LogRow::not_estimated(meta, &format!("refused: {err}"))
-            }
-        }
-    }
 }
 
 /// How a stream ended.

@@ -2,9 +2,9 @@
 //! direction around all sectors (as in the paper's Fig. 3), with Gaussian noise, paced at a
 //! rate; as a source thread and as the generator `fake-device` writes.
 
-use crate::io::protocol::Sample;
-use crate::io::source::{Outlet, SourceEvent, SourceHandle};
+use super::source::{Outlet, SourceEvent, SourceHandle};
 use crate::model::{Equilibrium, Robot, SolverOptions, solve_equilibrium};
+use crate::session::Sample;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 

@@ -1,7 +1,7 @@
 //! The serial-port source: a reader thread per port that frames lines, reports a disconnect
 //! and reopens the port every second until the device is back.
 
-use crate::io::source::{LineReader, Outlet, SourceEvent, SourceHandle};
+use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
 use std::io::{ErrorKind, Read};
 use std::time::Duration;
 

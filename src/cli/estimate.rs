@@ -1,66 +1,11 @@
-//! The batch subcommands behind `src/main.rs`: `simulate` and `estimate`. Each returns a
-//! one-line error for the user; main turns it into exit status 2.
+//! `cablescope estimate`: one reading from the command line, or a batch over a CSV file.
 
-use crate::batch::run_batch;
+use super::report::{EstimateReport, batch_summary_text};
+use super::simulate::load_robot;
+use super::{parse_list, parse_slack};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use crate::model::{Profile, Robot, SolverOptions, solve_equilibrium};
-use crate::report::{EstimateReport, SimulationReport};
+use crate::session::run_batch;
 use std::path::Path;
-
-/// Parses `5,0,0` (commas, optional spaces) into numbers, naming the bad field.
-pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>, String> {
-    text.split(',')
-        .enumerate()
-        .map(|(i, f)| {
-            let f = f.trim();
-            if f.is_empty() {
-                return Err(format!("{what} {} is empty", i + 1));
-            }
-            f.parse::<f64>()
-                .map_err(|_| format!("{what} {}: '{f}' is not a number", i + 1))
-        })
-        .collect()
-}
-
-fn load_robot(spec: &str) -> Result<Robot, String> {
-    let (profile, _) = Profile::resolve(spec).map_err(|e| e.to_string())?;
-    Ok(Robot::from_profile(&profile))
-}
-
-/// `cablescope simulate`.
-pub fn simulate(profile: &str, tensions: &str, json: bool) -> Result<(), String> {
-    let robot = load_robot(profile)?;
-    let tensions = parse_list(tensions, "tension")?;
-    let eq = solve_equilibrium(&robot, &tensions, None, &SolverOptions::default())
-        .map_err(|e| e.to_string())?;
-    let report = SimulationReport::new(&robot, &eq);
-    if json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
-    } else {
-        print!("{}", report.to_text());
-    }
-    Ok(())
-}
-
-/// `--slack 2` or `--slack 3,4` (1-based cable numbers) into a choice.
-pub fn parse_slack(text: Option<&str>) -> Result<SlackChoice, String> {
-    let Some(text) = text else {
-        return Ok(SlackChoice::Auto);
-    };
-    if text.trim().eq_ignore_ascii_case("auto") {
-        return Ok(SlackChoice::Auto);
-    }
-    text.split([',', ';'])
-        .map(|f| match f.trim().parse::<usize>() {
-            Ok(n) if n >= 1 => Ok(n - 1),
-            _ => Err(format!("slack cable '{}' is not a cable number", f.trim())),
-        })
-        .collect::<Result<Vec<_>, _>>()
-        .map(SlackChoice::Fixed)
-}
 
 /// What `cablescope estimate` was asked to do.
 pub struct EstimateArgs<'a> {
@@ -73,7 +18,7 @@ pub struct EstimateArgs<'a> {
 }
 
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
-pub fn estimate(args: &EstimateArgs) -> Result<(), String> {
+pub fn run(args: &EstimateArgs) -> Result<(), String> {
     let robot = load_robot(args.profile)?;
     let slack = parse_slack(args.slack)?;
     let estimator =
@@ -137,6 +82,6 @@ fn batch(
     for (row, reason) in &summary.bad_rows {
         eprintln!("{}: row {row}: {reason}", input.display());
     }
-    print!("{}", summary.to_text());
+    print!("{}", batch_summary_text(&summary));
     Ok(())
 }

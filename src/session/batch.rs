@@ -5,8 +5,8 @@
 //! warm-started along the file. A bad row is reported with its row number and written with
 //! `converged=false` and the reason; the batch goes on.
 
+use super::row::{Columns, LogRow, RowMeta};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
-use crate::io::{Columns, LogRow, RowMeta};
 use std::io::{Read, Write};
 use std::time::Instant;
 use time::OffsetDateTime;
@@ -44,43 +44,6 @@ pub struct BatchSummary {
     pub bad_rows: Vec<(usize, String)>,
     pub applied: Option<AppliedErrors>,
     pub seconds: f64,
-}
-
-impl BatchSummary {
-    /// A few lines for the terminal.
-    pub fn to_text(&self) -> String {
-        let mut s = format!(
-            "{} rows in {:.2} s ({:.0} rows/s): {} converged, {} poor fit, {} failed, {} unreadable\n",
-            self.rows,
-            self.seconds,
-            self.rows as f64 / self.seconds.max(1e-9),
-            self.converged,
-            self.poor,
-            self.failed,
-            self.bad_rows.len()
-        );
-        if let Some(a) = &self.applied {
-            s.push_str(&format!(
-                "tension error against applied_T* over {} rows (N):\n",
-                a.rows
-            ));
-            s.push_str("cable  mean|err|   max|err|   rms\n");
-            for j in 0..a.mean_abs_n.len() {
-                s.push_str(&format!(
-                    "T{:<4} {:>9.4} {:>10.4} {:>8.4}\n",
-                    j + 1,
-                    a.mean_abs_n[j],
-                    a.max_abs_n[j],
-                    a.rms_n[j]
-                ));
-            }
-            s.push_str(&format!(
-                "rows with a driven cable taken as slack: {}\n",
-                a.driven_as_slack
-            ));
-        }
-        s
-    }
 }
 
 /// The result columns a batch writes (a session log's result columns, plus `converged` and

@@ -1,36 +1,11 @@
 //! What the command line prints: results in operator units (mm, degrees, N), as text tables
 //! or as JSON objects.
 
-use crate::model::kinematics::{Frames, disk_angles};
+use crate::model::{DiskReport, disks};
 use crate::model::{Equilibrium, Robot};
+use crate::session::BatchSummary;
 use serde::Serialize;
 use std::fmt::Write;
-
-/// One disk as shown to the operator.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct DiskReport {
-    pub bend_deg: f64,
-    pub plane_deg: f64,
-    pub twist_deg: f64,
-    pub origin_mm: [f64; 3],
-}
-
-/// Per-disk bend, bending plane, twist and origin of configuration `q`.
-pub fn disks(robot: &Robot, q: &[f64], frames: &Frames) -> Vec<DiskReport> {
-    disk_angles(q, robot.l0)
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            let p = frames.p[i + 1] * 1e3;
-            DiskReport {
-                bend_deg: a[0].to_degrees(),
-                plane_deg: a[1].to_degrees(),
-                twist_deg: a[2].to_degrees(),
-                origin_mm: [p[0], p[1], p[2]],
-            }
-        })
-        .collect()
-}
 
 /// `q` as `[beta, gamma, eps]` per subsegment.
 pub fn q_triples(q: &[f64]) -> Vec<[f64; 3]> {
@@ -192,4 +167,38 @@ impl EstimateReport {
         }
         s
     }
+}
+/// A few lines for the terminal after a batch or a headless replay.
+pub fn batch_summary_text(summary: &BatchSummary) -> String {
+    let mut s = format!(
+        "{} rows in {:.2} s ({:.0} rows/s): {} converged, {} poor fit, {} failed, {} unreadable\n",
+        summary.rows,
+        summary.seconds,
+        summary.rows as f64 / summary.seconds.max(1e-9),
+        summary.converged,
+        summary.poor,
+        summary.failed,
+        summary.bad_rows.len()
+    );
+    if let Some(a) = &summary.applied {
+        s.push_str(&format!(
+            "tension error against applied_T* over {} rows (N):\n",
+            a.rows
+        ));
+        s.push_str("cable  mean|err|   max|err|   rms\n");
+        for j in 0..a.mean_abs_n.len() {
+            s.push_str(&format!(
+                "T{:<4} {:>9.4} {:>10.4} {:>8.4}\n",
+                j + 1,
+                a.mean_abs_n[j],
+                a.max_abs_n[j],
+                a.rms_n[j]
+            ));
+        }
+        s.push_str(&format!(
+            "rows with a driven cable taken as slack: {}\n",
+            a.driven_as_slack
+        ));
+    }
+    s
 }

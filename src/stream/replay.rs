@@ -1,65 +1,11 @@
 //! Replay of a recorded session log: re-estimated into a new CSV (`replay --headless`), or
 //! fed back as a live source at a chosen speed (for the app).
 
-use crate::batch::{BatchSummary, run_batch};
-use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use crate::io::protocol::Sample;
-use crate::io::source::{SourceEvent, SourceHandle};
-use crate::model::{Profile, Robot};
-use std::path::{Path, PathBuf};
+use super::source::{SourceEvent, SourceHandle};
+use crate::session::Sample;
+use std::path::Path;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
-
-/// The profile copy a session log has beside it: `X.csv` -> `X.profile.toml`.
-pub fn profile_beside(log: &Path) -> PathBuf {
-    let stem = log
-        .file_stem()
-        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    log.with_file_name(format!("{stem}.profile.toml"))
-}
-
-/// The profile to replay `log` with: `spec` when given, else the copy beside the log, else
-/// the default built-in.
-pub fn replay_profile(log: &Path, spec: Option<&str>) -> Result<Profile, String> {
-    match spec {
-        Some(spec) => Profile::resolve(spec)
-            .map(|(p, _)| p)
-            .map_err(|e| e.to_string()),
-        None => {
-            let beside = profile_beside(log);
-            if beside.is_file() {
-                Profile::from_file(&beside).map_err(|e| e.to_string())
-            } else {
-                Ok(Profile::default_builtin())
-            }
-        }
-    }
-}
-
-/// `replay LOG --headless --output OUT`: re-estimates every row (warm-started along the file)
-/// into a new CSV with the session log's result columns.
-pub fn replay_headless(
-    log: &Path,
-    profile: &Profile,
-    output: &Path,
-) -> Result<BatchSummary, String> {
-    let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
-        .map_err(|e| e.to_string())?;
-    let input = std::fs::File::open(log).map_err(|e| format!("{}: {e}", log.display()))?;
-    let out = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(output)
-        .map_err(|e| format!("{}: {e}", output.display()))?;
-    run_batch(
-        &estimator,
-        &SlackChoice::Auto,
-        std::io::BufReader::new(input),
-        std::io::BufWriter::new(out),
-        |_, _| {},
-    )
-    .map_err(|e| format!("{}: {e}", log.display()))
-}
 
 /// One recorded reading: seconds into the session and the displacements [mm].
 type Recorded = (f64, Vec<f64>);

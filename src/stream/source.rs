@@ -1,7 +1,8 @@
 //! Live sources of samples (serial port, demo, replay) as threads that send [`SourceEvent`]s
 //! over a bounded channel, and the byte-stream reader they share.
 
-use crate::io::protocol::{Frame, LineError, LineFramer, Parsed, Sample, parse_line};
+use super::protocol::{Frame, LineError, LineFramer, Parsed, parse_line};
+use crate::session::Sample;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
@@ -25,7 +26,7 @@ pub enum SourceEvent {
         applied_n: Option<Vec<f64>>,
     },
     /// A line that is not a sample; `bytes` holds at most the first
-    /// [`crate::io::protocol::KEPT_BYTES`] of an over-long line.
+    /// [`super::protocol::KEPT_BYTES`] of an over-long line.
     BadLine {
         received: OffsetDateTime,
         line_no: u64,

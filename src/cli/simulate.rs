@@ -1,0 +1,28 @@
+//! `cablescope simulate`: solve the static model for given tensions and print the result.
+
+use super::parse_list;
+use super::report::SimulationReport;
+use crate::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+
+pub fn load_robot(spec: &str) -> Result<Robot, String> {
+    let (profile, _) = Profile::resolve(spec).map_err(|e| e.to_string())?;
+    Ok(Robot::from_profile(&profile))
+}
+
+/// `cablescope simulate`.
+pub fn run(profile: &str, tensions: &str, json: bool) -> Result<(), String> {
+    let robot = load_robot(profile)?;
+    let tensions = parse_list(tensions, "tension")?;
+    let eq = solve_equilibrium(&robot, &tensions, None, &SolverOptions::default())
+        .map_err(|e| e.to_string())?;
+    let report = SimulationReport::new(&robot, &eq);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(())
+}

@@ -1,0 +1,19 @@
+//! A session: a reading on its way to a log row (units, tare, estimate), the row and its CSV
+//! format, the session log and errors log on disk, exports, and batches over CSV files.
+//! Uses `model` and `estimate`; knows nothing of live sources, the terminal or the command line.
+
+pub mod batch;
+pub mod errors_log;
+pub mod export;
+pub mod log;
+pub mod pipeline;
+pub mod reading;
+pub mod row;
+
+pub use batch::{BatchSummary, run_batch};
+pub use errors_log::{ErrorsLog, escape_bytes};
+pub use export::{ExportFilter, export_log_file, export_rows};
+pub use log::{SessionLog, profile_beside, replay_profile};
+pub use pipeline::{MAX_LAG, Pipeline, StreamCounts};
+pub use reading::{Sample, Tare, TareKind, Units};
+pub use row::{Columns, LogError, LogRow, RowMeta, RowValues, session_stem, timestamp_rfc3339};

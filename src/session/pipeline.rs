@@ -1,0 +1,149 @@
+//! Samples to log rows, shared by the headless stream and the app: device units to mm, the
+//! tare, the warm-started estimate with the operator's slack cables, and the row's metadata.
+
+use super::reading::{Sample, Tare, TareKind, Units};
+use super::row::{LogRow, RowMeta};
+use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
+use crate::model::{Profile, Robot};
+use std::time::Duration;
+use time::OffsetDateTime;
+
+/// A sample waiting longer than this while newer ones are queued is logged as not estimated.
+pub const MAX_LAG: Duration = Duration::from_millis(250);
+
+/// Running counts of a stream.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StreamCounts {
+    /// Rows logged (estimated or not).
+    pub rows: u64,
+    /// Rows logged as not estimated (the estimator was behind, or the input was refused).
+    pub not_estimated: u64,
+    pub bad_lines: u64,
+    pub disconnects: u64,
+}
+
+/// Samples to log rows: units, tare, warm-started estimate. Shared by the headless command
+/// and the app.
+pub struct Pipeline {
+    estimator: Estimator,
+    units: Units,
+    profile_name: String,
+    source: String,
+    started: OffsetDateTime,
+    rest_mm: Vec<f64>,
+    tare_request: Option<TareKind>,
+    tare: Option<Tare>,
+    warm: Option<Estimate>,
+    /// The slack cables: automatic unless the operator fixed them.
+    slack: SlackChoice,
+    pub counts: StreamCounts,
+}
+
+impl Pipeline {
+    pub fn new(
+        profile: &Profile,
+        source: &str,
+        started: OffsetDateTime,
+    ) -> Result<Pipeline, String> {
+        let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
+            .map_err(|e| e.to_string())?;
+        let rest_mm = estimator.rest().eval.sensing_mm();
+        Ok(Pipeline {
+            estimator,
+            units: Units::for_profile(profile),
+            profile_name: profile.name.clone(),
+            source: source.to_string(),
+            started,
+            rest_mm,
+            tare_request: None,
+            tare: None,
+            warm: None,
+            slack: SlackChoice::Auto,
+            counts: StreamCounts::default(),
+        })
+    }
+
+    /// Estimates the following samples with these slack cables.
+    pub fn set_slack(&mut self, slack: SlackChoice) {
+        self.slack = slack;
+    }
+
+    /// The source sends mm already (a replay): no counts conversion.
+    pub fn readings_in_mm(&mut self) {
+        self.units = Units::mm(self.units.channels());
+    }
+
+    /// The next sample becomes the zero.
+    pub fn request_tare(&mut self, kind: TareKind) {
+        self.tare_request = Some(kind);
+    }
+
+    pub fn tare(&self) -> Option<&Tare> {
+        self.tare.as_ref()
+    }
+
+    /// The last estimate that found a fit.
+    pub fn last(&self) -> Option<&Estimate> {
+        self.warm.as_ref()
+    }
+
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
+
+    /// The row of one sample: estimated, or, with `skip = Some(reason)`, logged as not
+    /// estimated. A tare asked for is taken on this sample and written in its note.
+    pub fn row(
+        &mut self,
+        received: OffsetDateTime,
+        sample: &Sample,
+        applied_n: Option<&[f64]>,
+        skip: Option<&str>,
+    ) -> LogRow {
+        let reading_mm = self.units.to_mm(&sample.values);
+        let mut note = String::new();
+        if let Some(kind) = self.tare_request.take() {
+            let tare = Tare::new(kind, &reading_mm, &self.rest_mm);
+            note = tare.note();
+            self.tare = Some(tare);
+        }
+        let measured_mm = match &self.tare {
+            Some(t) => t.apply(&reading_mm),
+            None => reading_mm,
+        };
+        let actuating = self.estimator.robot().actuating.len();
+        let meta = RowMeta {
+            timestamp: received,
+            elapsed_s: (received - self.started).as_seconds_f64(),
+            source: self.source.clone(),
+            profile: self.profile_name.clone(),
+            note,
+            applied_n: match applied_n {
+                Some(a) if a.len() == actuating => a.iter().map(|&t| Some(t)).collect(),
+                _ => vec![None; actuating],
+            },
+            measured_mm,
+        };
+        self.counts.rows += 1;
+        if let Some(reason) = skip {
+            self.counts.not_estimated += 1;
+            return LogRow::not_estimated(meta, reason);
+        }
+        match self
+            .estimator
+            .estimate(&meta.measured_mm, &self.slack, self.warm.as_ref())
+        {
+            Ok(e) => {
+                let row = LogRow::from_estimate(meta, &e, e.elapsed);
+                if e.converged {
+                    self.warm = Some(e);
+                }
+                row
+            }
+            Err(err) => {
+                self.counts.not_estimated += 1;
+                LogRow::not_estimated(meta, &format!("refused: {err}"))
+            }
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! Live sources: the line protocol and its framer, the source thread and its channel, and the
+//! sources themselves (serial port, demo generator, fake device, replay of a log).
+//! Uses `model` and `session` (a sample is a `session::Sample`); knows nothing of the terminal.
+
+pub mod demo;
+pub mod fake_device;
+pub mod protocol;
+pub mod replay;
+pub mod serial;
+pub mod source;
+pub mod spec;
+
+pub use source::{SourceEvent, SourceHandle};
+pub use spec::SourceSpec;
