@@ -97,7 +97,12 @@ fn unexplainable_readings_are_flagged_not_silently_fitted() {
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert_eq!(v["status"], "poor fit");
-    assert!(v["reason"].as_str().unwrap().contains("RMS"));
+    let reason = v["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with("chi2 = ")
+            && reason.contains("for 1 degree of freedom: the readings do not fit this robot"),
+        "{reason}"
+    );
 }
 
 #[test]

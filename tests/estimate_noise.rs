@@ -1,6 +1,7 @@
-//! Estimation under measurement noise: Gaussian noise of 0.05 mm on every displacement, over
-//! a few hundred random single-3 cases with one slack cable. The README states the measured
-//! distribution; the bounds below are those measurements with margin.
+//! Estimation under measurement noise: Gaussian noise of 0.05 mm on every displacement (and
+//! declared as such with the estimator's noise option), over a few hundred random single-3
+//! cases with one slack cable. The README states the measured distribution; the bounds below
+//! are those measurements with margin.
 
 use cablescope::estimate::{Estimator, EstimatorOptions, Quality, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
@@ -27,7 +28,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 #[test]
 fn tension_errors_under_0_05_mm_noise() {
     let robot = Robot::from_profile(&Profile::builtin("single-3").unwrap());
-    let est = Estimator::new(robot.clone(), EstimatorOptions::default()).unwrap();
+    let est = Estimator::new(robot.clone(), EstimatorOptions::with_noise_mm(Some(0.05))).unwrap();
     let mut rng = Rng(0xC0FF_EE12_3456_789A);
     let cases = 300;
     let mut errors = Vec::with_capacity(cases * 3);
@@ -70,7 +71,8 @@ fn tension_errors_under_0_05_mm_noise() {
         "{cases} cases: |T error| mean {mean:.4} N, rms {rms:.4} N, median {p50:.4} N, 95th {p95:.4} N, max {max:.4} N; \
          wrong slack (cable > 0.5 N dropped) {wrong_slack}, poor fits {poor}"
     );
-    assert_eq!(poor, 0, "noise of 0.05 mm is within the poor-fit threshold");
+    // The fit test flags 1 in 1000 rows of honest noise: 0.3 expected here.
+    assert!(poor <= 2, "{poor} poor fits under the declared noise");
     assert!(p50 < 0.02, "median {p50}");
     assert!(p95 < 0.1, "95th percentile {p95}");
     assert!(max < 0.25, "max {max}");

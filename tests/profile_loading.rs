@@ -136,7 +136,7 @@ fn unknown_key_in_an_actuating_entry() {
     let text = edit(ACTUATING_2, &format!("{ACTUATING_2}\nstiffness = 1.0"));
     let msg = assert_parse_error(&text, "stiffness", line_of(&text, "stiffness"));
     // The line is the one inside the second [[actuating]] table.
-    assert_eq!(line_of(&text, "stiffness"), 31, "{msg}");
+    assert_eq!(line_of(&text, "stiffness"), 36, "{msg}");
 }
 
 #[test]

@@ -67,6 +67,10 @@ pub enum Command {
         /// Where the batch writes its results (CSV).
         #[arg(long)]
         output: Option<std::path::PathBuf>,
+        /// Standard deviation of every displacement reading [mm] (default: the profile's
+        /// `noise_mm`, 0.02 mm when it gives none).
+        #[arg(long, allow_hyphen_values = true)]
+        noise_mm: Option<f64>,
     },
     /// Estimate and log a live stream (a serial port, or the demo) with no UI.
     Stream(super::stream::StreamArgs),

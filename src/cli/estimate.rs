@@ -15,14 +15,29 @@ pub struct EstimateArgs<'a> {
     pub json: bool,
     pub input: Option<&'a Path>,
     pub output: Option<&'a Path>,
+    /// `--noise-mm`: the standard deviation of every reading [mm].
+    pub noise_mm: Option<f64>,
+}
+
+/// The estimator options of a command with `--noise-mm` (None: the profile's noise). Refuses
+/// a noise that is not a positive finite number, naming the flag.
+pub fn options_with_noise(noise_mm: Option<f64>) -> Result<EstimatorOptions, String> {
+    if let Some(s) = noise_mm
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(format!(
+            "--noise-mm must be a positive finite number of mm (got {s})"
+        ));
+    }
+    Ok(EstimatorOptions::with_noise_mm(noise_mm))
 }
 
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
 pub fn run(args: &EstimateArgs) -> Result<(), String> {
     let robot = load_robot(args.profile)?;
     let slack = parse_slack(args.slack)?;
-    let estimator =
-        Estimator::new(robot, EstimatorOptions::default()).map_err(|e| e.to_string())?;
+    let options = options_with_noise(args.noise_mm)?;
+    let estimator = Estimator::new(robot, options).map_err(|e| e.to_string())?;
     match (args.displacements, args.input, args.output) {
         (Some(d), None, None) => {
             let measured = parse_list(d, "displacement")?;

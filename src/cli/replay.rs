@@ -24,6 +24,9 @@ pub struct ReplayArgs {
     /// Where `--headless` writes the re-estimated log (a new file).
     #[arg(long)]
     pub output: Option<PathBuf>,
+    /// Standard deviation of every displacement reading [mm] (default: the profile's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub noise_mm: Option<f64>,
 }
 
 /// `cablescope replay`.
@@ -31,7 +34,8 @@ pub fn run(args: &ReplayArgs) -> Result<(), String> {
     let profile = replay_profile(&args.log, args.profile.as_deref())?;
     match (&args.output, args.headless) {
         (Some(output), true) => {
-            let summary = replay_headless(&args.log, &profile, output)?;
+            let options = super::estimate::options_with_noise(args.noise_mm)?;
+            let summary = replay_headless(&args.log, &profile, output, options)?;
             print!("{}", batch_summary_text(&summary));
             Ok(())
         }
@@ -45,9 +49,10 @@ pub fn replay_headless(
     log: &Path,
     profile: &Profile,
     output: &Path,
+    options: EstimatorOptions,
 ) -> Result<BatchSummary, String> {
-    let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
-        .map_err(|e| e.to_string())?;
+    let estimator =
+        Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
     let input = std::fs::File::open(log).map_err(|e| format!("{}: {e}", log.display()))?;
     let out = std::fs::OpenOptions::new()
         .write(true)

@@ -107,19 +107,35 @@ pub struct EstimateReport {
     pub profile: String,
     pub measured_mm: Vec<f64>,
     pub tensions_n: Vec<f64>,
+    /// The 1-sigma of each tension [N]; null for slack and pinned cables.
+    pub tensions_sd_n: Vec<Option<f64>>,
     /// Slack cables, 1-based.
     pub slack: Vec<usize>,
     pub model_mm: Vec<f64>,
     /// Measured minus model.
     pub residual_mm: Vec<f64>,
     pub rms_mm: f64,
+    /// The standard deviation of each reading the fit assumed [mm].
+    pub noise_mm: Vec<f64>,
+    /// The fit test: `chi2 = r^T W r`, `dof = N - |F|`, `p_value = P(chi2_dof > chi2)` (null
+    /// when `dof = 0`).
+    pub chi2: f64,
+    pub dof: usize,
+    pub p_value: Option<f64>,
+    /// Condition number and smallest singular value of `W^(1/2) S`.
+    pub condition: f64,
+    pub min_singular_value: f64,
     pub converged: bool,
     /// `converged`, `poor fit` or `failed`.
     pub status: String,
     pub reason: Option<String>,
     pub iterations: usize,
     pub tip_mm: [f64; 3],
+    /// The 1-sigma of the tip x, y, z [mm].
+    pub tip_sd_mm: [f64; 3],
     pub disks: Vec<DiskReport>,
+    /// The 1-sigma of each disk's bend angle [deg].
+    pub bend_sd_deg: Vec<f64>,
     pub solve_us: u128,
 }
 
@@ -129,16 +145,25 @@ impl EstimateReport {
             profile: robot.name.clone(),
             measured_mm: e.measured_mm.clone(),
             tensions_n: e.tensions_n.clone(),
+            tensions_sd_n: e.tensions_sd_n.clone(),
             slack: e.slack_numbers(),
             model_mm: e.model_mm.clone(),
             residual_mm: e.residual_mm.clone(),
             rms_mm: e.rms_mm,
+            noise_mm: e.sigma_mm.clone(),
+            chi2: e.chi2,
+            dof: e.dof,
+            p_value: e.p_value,
+            condition: e.condition,
+            min_singular_value: e.min_singular_value,
             converged: e.converged,
             status: e.quality.label().to_string(),
-            reason: e.quality.reason().map(str::to_string),
+            reason: e.reason().map(str::to_string),
             iterations: e.iterations,
             tip_mm: e.tip_mm,
+            tip_sd_mm: e.tip_sd_mm,
             disks: e.disks.clone(),
+            bend_sd_deg: e.bend_sd_deg.clone(),
             solve_us: e.elapsed.as_micros(),
         }
     }
@@ -150,7 +175,11 @@ impl EstimateReport {
         if let Some(r) = &self.reason {
             let _ = writeln!(s, "  {r}");
         }
-        let _ = writeln!(s, "tensions (N):      {}", join(&self.tensions_n, 4));
+        let _ = writeln!(
+            s,
+            "tensions (N):      {}",
+            with_sd(&self.tensions_n, &self.tensions_sd_n, 3)
+        );
         let slack: Vec<String> = self.slack.iter().map(|c| c.to_string()).collect();
         let _ = writeln!(s, "slack cables:      {}", slack.join(", "));
         let _ = writeln!(s, "measured (mm):     {}", join(&self.measured_mm, 4));
@@ -161,12 +190,40 @@ impl EstimateReport {
             "rms {:.4} mm, {} Gauss-Newton iterations, {} us",
             self.rms_mm, self.iterations, self.solve_us
         );
-        let _ = writeln!(s, "tip (mm): {}", join(&self.tip_mm, 3));
+        let _ = writeln!(
+            s,
+            "fit test: chi2 {:.2} for {} dof, p {}; condition {:.1}, smallest singular value \
+             {:.3} /N",
+            self.chi2,
+            self.dof,
+            self.p_value
+                .map_or_else(|| "none (0 dof)".to_string(), |p| format!("{p:.3e}")),
+            self.condition,
+            self.min_singular_value
+        );
+        let tip_sd: Vec<Option<f64>> = self.tip_sd_mm.iter().map(|&x| Some(x)).collect();
+        let _ = writeln!(s, "tip (mm): {}", with_sd(&self.tip_mm, &tip_sd, 3));
         if !self.disks.is_empty() {
             s.push_str(&disk_table(&self.disks));
+            let bend: Vec<String> = self.bend_sd_deg.iter().map(|b| format!("{b:.3}")).collect();
+            let _ = writeln!(s, "bend sd (deg): {}", bend.join(" "));
         }
         s
     }
+}
+
+/// `4.973 +- 0.031` per value (just the value where it has no sd), separated by two spaces.
+pub fn with_sd(values: &[f64], sd: &[Option<f64>], digits: usize) -> String {
+    values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match sd.get(i).copied().flatten() {
+            Some(s) if s.is_finite() => format!("{v:.digits$} +- {s:.digits$}"),
+            Some(s) if s.is_infinite() => format!("{v:.digits$} +- inf"),
+            _ => format!("{v:.digits$}"),
+        })
+        .collect::<Vec<_>>()
+        .join("  ")
 }
 /// A few lines for the terminal after a batch or a headless replay.
 pub fn batch_summary_text(summary: &BatchSummary) -> String {

@@ -51,6 +51,9 @@ pub struct StreamArgs {
     /// Take the first reading as the robot held straight (it stands for zero).
     #[arg(long)]
     pub tare_straight: bool,
+    /// Standard deviation of every displacement reading [mm] (default: the profile's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub noise_mm: Option<f64>,
 }
 
 /// `cablescope stream`.
@@ -80,6 +83,7 @@ pub fn run(args: &StreamArgs) -> Result<(), String> {
             _ => None,
         },
         status: true,
+        estimator: super::estimate::options_with_noise(args.noise_mm)?,
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
     eprintln!(
@@ -115,6 +119,8 @@ pub struct StreamOptions {
     pub tare: Option<TareKind>,
     /// Print the status line once a second.
     pub status: bool,
+    /// The estimator's settings (the noise of `--noise-mm`).
+    pub estimator: crate::estimate::EstimatorOptions,
 }
 
 /// How a stream ended.
@@ -132,7 +138,8 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     let started = OffsetDateTime::now_utc();
     let clock = Instant::now();
     let label = opts.source.label();
-    let mut pipeline = Pipeline::new(&opts.profile, &label, started)?;
+    let mut pipeline =
+        Pipeline::with_options(&opts.profile, &label, started, opts.estimator.clone())?;
     if let Some(kind) = opts.tare {
         pipeline.request_tare(kind);
     }

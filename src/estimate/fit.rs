@@ -26,6 +26,8 @@ pub struct Fit {
     pub iterations: usize,
     /// Free cables whose tension the active set had to pin at zero.
     pub pinned: Vec<usize>,
+    /// The cables left free at the end: neither slack nor pinned.
+    pub free: Vec<usize>,
 }
 
 /// Why a fit failed.
@@ -226,6 +228,7 @@ pub fn fit_tensions(
                     rms_mm,
                     iterations,
                     pinned,
+                    free,
                 });
             }
         }

@@ -7,18 +7,20 @@
 
 pub mod fit;
 pub mod slack;
+pub mod uncertainty;
 
 use crate::model::{DiskReport, disks};
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
 use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
 use std::sync::atomic::AtomicU64;
 use std::time::{Duration, Instant};
+use uncertainty::{Analysis, FitTest, fit_test};
 
 /// Which cables are slack.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum SlackChoice {
     /// Try every choice and keep the best fit (warm-started tracking tries the previous
-    /// choice first; see [`slack::needs_full_search`]).
+    /// choice first and searches again only when [`slack::keeps_tracking`] says so).
     #[default]
     Auto,
     /// The operator knows: one actuating cable (0-based) per segment, proximal segment first.
@@ -28,7 +30,8 @@ pub enum SlackChoice {
 /// How far the result can be trusted.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Quality {
-    /// Fits within the measurement noise.
+    /// Fits within the measurement noise (or, with no degree of freedom left, could not be
+    /// tested: [`Estimate::reason`] says so).
     Good,
     /// A fit was found but it does not explain the displacements well; the reason says why.
     Poor(String),
@@ -55,31 +58,43 @@ impl Quality {
     }
 }
 
+/// The standard deviation `sigma_j` of each sensing channel's reading (MODEL.md, "Measurement
+/// noise"): `W = diag(1 / sigma_j^2)` weighs the fit, and the fit test and every uncertainty
+/// are in units of it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Noise {
+    /// The profile's: each cable's `noise_mm`, else `[measurement] noise_mm` (0.02 mm).
+    #[default]
+    Profile,
+    /// One value for every channel (`--noise-mm`) [mm].
+    Uniform(f64),
+    /// One value per sensing channel, in cable order [mm].
+    PerChannel(Vec<f64>),
+}
+
 /// Settings of the estimator.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Default)]
 pub struct EstimatorOptions {
     pub solver: SolverOptions,
     pub fit: FitOptions,
-    /// Standard deviation of the displacement measurement [mm].
-    pub noise_mm: f64,
-    /// A fit whose RMS is above this is flagged poor [mm].
-    pub poor_rms_mm: f64,
-    /// While tracking, the previous slack choice is kept while the fit RMS stays below this
-    /// factor times the RMS of the last full search (and below `2 noise_mm` in any case).
-    pub track_rms_factor: f64,
+    /// The noise of the readings.
+    pub noise: Noise,
 }
 
-impl Default for EstimatorOptions {
-    fn default() -> Self {
+impl EstimatorOptions {
+    /// The default options with the noise of every channel set to `noise_mm` when given
+    /// (`--noise-mm`), else the profile's.
+    pub fn with_noise_mm(noise_mm: Option<f64>) -> EstimatorOptions {
         EstimatorOptions {
-            solver: SolverOptions::default(),
-            fit: FitOptions::default(),
-            noise_mm: 0.05,
-            poor_rms_mm: 0.5,
-            track_rms_factor: 2.0,
+            noise: noise_mm.map_or(Noise::Profile, Noise::Uniform),
+            ..EstimatorOptions::default()
         }
     }
 }
+
+/// The largest gain in `chi2` that a cable held at zero may promise while tracking keeps the
+/// previous slack choice: the 0.999 quantile of chi-square with one degree of freedom.
+pub const TRACKING_GAIN_LIMIT: f64 = 10.828;
 
 /// Input the estimator refuses outright (no fit is attempted).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -100,6 +115,8 @@ pub enum EstimateError {
     Slack(String),
     #[error("the zero-tension equilibrium cannot be solved: {0}")]
     Rest(SolveError),
+    #[error("noise: {0}")]
+    Noise(String),
 }
 
 /// One estimate.
@@ -117,6 +134,28 @@ pub struct Estimate {
     pub residual_mm: Vec<f64>,
     /// RMS of `residual_mm`.
     pub rms_mm: f64,
+    /// The standard deviation of each reading the fit weighed it with [mm].
+    pub sigma_mm: Vec<f64>,
+    /// The 1-sigma of each actuating tension [N]: None for a slack cable, a cable pinned at
+    /// zero, and every cable of a failed estimate.
+    pub tensions_sd_n: Vec<Option<f64>>,
+    /// The 1-sigma of the tip position x, y, z [mm] (NaN when failed).
+    pub tip_sd_mm: [f64; 3],
+    /// The 1-sigma of each disk's bend angle [deg] (empty when failed).
+    pub bend_sd_deg: Vec<f64>,
+    /// `chi2 = r^T W r`, the residuals weighed by their noise (NaN when failed).
+    pub chi2: f64,
+    /// Degrees of freedom of the fit test: readings minus free tensions.
+    pub dof: usize,
+    /// `P(chi2_dof > chi2)`: None when `dof = 0` (no test possible) or failed.
+    pub p_value: Option<f64>,
+    /// Condition number of `W^(1/2) S` over the free cables (NaN when failed).
+    pub condition: f64,
+    /// Smallest singular value of `W^(1/2) S` [1/N]: how many sigma of the readings the
+    /// worst-seen combination of one newton moves (NaN when failed).
+    pub min_singular_value: f64,
+    /// Why a result is poor or failed, or that no fit test was possible (`dof = 0`).
+    pub reason: Option<String>,
     /// Gauss-Newton iterations, all slack choices together.
     pub iterations: usize,
     /// Whether a fit was found (a poor fit counts as converged).
@@ -126,8 +165,6 @@ pub struct Estimate {
     pub elapsed: Duration,
     /// Whether every slack choice was tried (false when tracking kept the previous one).
     pub searched: bool,
-    /// RMS of the last full search, carried along while tracking [mm].
-    pub search_rms_mm: f64,
     /// The equilibrium shape (None when failed).
     pub equilibrium: Option<Equilibrium>,
     /// Tip position [mm] (NaN when failed).
@@ -141,6 +178,11 @@ impl Estimate {
     pub fn slack_numbers(&self) -> Vec<usize> {
         self.slack.iter().map(|j| j + 1).collect()
     }
+
+    /// Why a result is poor or failed, or that no fit test was possible.
+    pub fn reason(&self) -> Option<&str> {
+        self.reason.as_deref()
+    }
 }
 
 /// The estimator for one robot: holds the model and its zero-tension equilibrium.
@@ -149,13 +191,54 @@ pub struct Estimator {
     robot: Robot,
     rest: Equilibrium,
     opts: EstimatorOptions,
+    /// The standard deviation of each sensing channel [mm].
+    sigma_mm: Vec<f64>,
 }
 
 impl Estimator {
-    /// Builds the estimator, solving the zero-tension equilibrium once.
+    /// Builds the estimator, solving the zero-tension equilibrium once. Refuses a noise that is
+    /// not a positive finite number, or one per channel of the wrong count.
     pub fn new(robot: Robot, opts: EstimatorOptions) -> Result<Estimator, EstimateError> {
+        let n = robot.sensing.len();
+        let sigma_mm = match &opts.noise {
+            Noise::Profile => robot.sensing_sigma_mm().to_vec(),
+            Noise::Uniform(s) => vec![*s; n],
+            Noise::PerChannel(v) if v.len() == n => v.clone(),
+            Noise::PerChannel(v) => {
+                return Err(EstimateError::Noise(format!(
+                    "{} values for {n} sensing cables",
+                    v.len()
+                )));
+            }
+        };
+        if sigma_mm.len() != n {
+            return Err(EstimateError::Noise(format!(
+                "{} values for {n} sensing cables",
+                sigma_mm.len()
+            )));
+        }
+        if let Some((j, s)) = sigma_mm
+            .iter()
+            .enumerate()
+            .find(|(_, s)| !(s.is_finite() && **s > 0.0))
+        {
+            return Err(EstimateError::Noise(format!(
+                "the noise of sensing cable {} must be a positive finite number of mm (got {s})",
+                j + 1
+            )));
+        }
         let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
-        Ok(Estimator { robot, rest, opts })
+        Ok(Estimator {
+            robot,
+            rest,
+            opts,
+            sigma_mm,
+        })
+    }
+
+    /// The standard deviation of each sensing channel's reading that the fit uses [mm].
+    pub fn sigma_mm(&self) -> &[f64] {
+        &self.sigma_mm
     }
 
     pub fn robot(&self) -> &Robot {
@@ -222,7 +305,14 @@ impl Estimator {
                     && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq, None)
                 {
                     iterations += tracked.iterations;
-                    if !slack::needs_full_search(&tracked, measured_mm, w.search_rms_mm, &self.opts)
+                    let analysis = Analysis::new(
+                        &tracked.equilibrium,
+                        &tracked.free,
+                        measured_mm,
+                        &self.sigma_mm,
+                    );
+                    if let Some(analysis) = analysis
+                        && slack::keeps_tracking(&analysis, self.robot.actuating.len())
                     {
                         return Ok(self.finish(
                             measured_mm,
@@ -230,7 +320,7 @@ impl Estimator {
                             iterations,
                             started,
                             false,
-                            Some(w.search_rms_mm),
+                            Some(analysis),
                         ));
                     }
                 }
@@ -242,12 +332,15 @@ impl Estimator {
         // abandoned early against the best fit found so far.
         let mut ranked: Vec<(f64, Vec<usize>)> = choices
             .into_iter()
-            .map(|c| (linear_rms(start, &self.free_cables(&c), measured_mm), c))
+            .map(|c| {
+                let rank = linear_rms(start, &self.free_cables(&c), measured_mm, &self.sigma_mm);
+                (rank, c)
+            })
             .collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
         let choices: Vec<Vec<usize>> = ranked.into_iter().map(|(_, c)| c).collect();
         let best_rms = AtomicU64::new(f64::INFINITY.to_bits());
-        let mut best: Option<(Vec<usize>, Fit)> = None;
+        let mut best: Option<(Vec<usize>, Fit, f64)> = None;
         let mut last_error = None;
         let fits = parallel_map(&choices, |choice| {
             self.fit_choice(choice, measured_mm, start, Some(&best_rms))
@@ -257,15 +350,22 @@ impl Estimator {
             {
                 Ok(fit) => {
                     iterations += fit.iterations;
-                    if best.as_ref().is_none_or(|(_, b)| fit.rms_mm < b.rms_mm) {
-                        best = Some((choice, fit));
+                    // The best fit is the one of least chi2 (the residuals weighed by noise).
+                    let residual: Vec<f64> = measured_mm
+                        .iter()
+                        .zip(&fit.model_mm)
+                        .map(|(m, d)| m - d)
+                        .collect();
+                    let chi2 = uncertainty::chi2(&residual, &self.sigma_mm);
+                    if best.as_ref().is_none_or(|(_, _, b)| chi2 < *b) {
+                        best = Some((choice, fit, chi2));
                     }
                 }
                 Err(fit::FitError::Abandoned) => {}
                 Err(e) => last_error = Some(e.to_string()),
             }
         }
-        let outcome = best.ok_or_else(|| {
+        let outcome = best.map(|(c, f, _)| (c, f)).ok_or_else(|| {
             format!(
                 "no slack choice gave a fit ({})",
                 last_error.unwrap_or_else(|| "nothing tried".into())
@@ -291,7 +391,7 @@ impl Estimator {
         best_rms: Option<&AtomicU64>,
     ) -> Result<Fit, fit::FitError> {
         let free = self.free_cables(slack);
-        let guess = linear_guess(start, &free, measured_mm);
+        let guess = linear_guess(start, &free, measured_mm, &self.sigma_mm);
         let ctx = FitContext {
             robot: &self.robot,
             measured_mm,
@@ -302,6 +402,8 @@ impl Estimator {
         fit_tensions(&ctx, &free, &guess, start)
     }
 
+    /// The estimate of the chosen fit (or the failure), with its uncertainty and fit test from
+    /// `analysis` (the tracking test's, when it has one) or a new analysis of the fit.
     fn finish(
         &self,
         measured_mm: &[f64],
@@ -309,24 +411,28 @@ impl Estimator {
         iterations: usize,
         started: Instant,
         searched: bool,
-        search_rms: Option<f64>,
+        analysis: Option<Analysis>,
     ) -> Estimate {
         let n_act = self.robot.actuating.len();
-        match outcome {
-            Ok((slack, fit)) => {
+        let fitted = outcome.and_then(|(slack, fit)| {
+            analysis
+                .or_else(|| Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm))
+                .map(|a| (slack, fit, a))
+                .ok_or_else(|| "the equilibrium Jacobian at the fit is singular".to_string())
+        });
+        match fitted {
+            Ok((slack, fit, analysis)) => {
                 let residual_mm: Vec<f64> = measured_mm
                     .iter()
                     .zip(&fit.model_mm)
                     .map(|(m, d)| m - d)
                     .collect();
-                let quality = if fit.rms_mm > self.opts.poor_rms_mm {
-                    Quality::Poor(format!(
-                        "fit RMS {:.3} mm is far above the measurement noise ({} mm): the model \
-                         cannot explain these displacements",
-                        fit.rms_mm, self.opts.noise_mm
-                    ))
-                } else {
-                    Quality::Good
+                let chi2 = analysis.chi2();
+                let dof = analysis.dof();
+                let (quality, reason) = match fit_test(chi2, dof) {
+                    FitTest::Pass => (Quality::Good, None),
+                    FitTest::NotPossible(r) => (Quality::Good, Some(r)),
+                    FitTest::Fail(r) => (Quality::Poor(r.clone()), Some(r)),
                 };
                 let eq = fit.equilibrium;
                 let tip = eq.eval.frames.tip() * 1e3;
@@ -337,12 +443,21 @@ impl Estimator {
                     model_mm: fit.model_mm,
                     residual_mm,
                     rms_mm: fit.rms_mm,
+                    sigma_mm: self.sigma_mm.clone(),
+                    tensions_sd_n: analysis.tensions_sd(n_act),
+                    tip_sd_mm: analysis.tip_sd_mm(&self.robot, &eq),
+                    bend_sd_deg: analysis.bend_sd_deg(&self.robot, &eq),
+                    chi2,
+                    dof,
+                    p_value: uncertainty::p_value(chi2, dof),
+                    condition: analysis.condition(),
+                    min_singular_value: analysis.min_singular_value(),
+                    reason,
                     iterations,
                     converged: true,
                     quality,
                     elapsed: started.elapsed(),
                     searched,
-                    search_rms_mm: search_rms.unwrap_or(fit.rms_mm),
                     disks: disks(&self.robot, eq.q.as_slice(), &eq.eval.frames),
                     tip_mm: [tip[0], tip[1], tip[2]],
                     equilibrium: Some(eq),
@@ -355,12 +470,21 @@ impl Estimator {
                 model_mm: vec![f64::NAN; measured_mm.len()],
                 residual_mm: vec![f64::NAN; measured_mm.len()],
                 rms_mm: f64::NAN,
+                sigma_mm: self.sigma_mm.clone(),
+                tensions_sd_n: vec![None; n_act],
+                tip_sd_mm: [f64::NAN; 3],
+                bend_sd_deg: Vec::new(),
+                chi2: f64::NAN,
+                dof: 0,
+                p_value: None,
+                condition: f64::NAN,
+                min_singular_value: f64::NAN,
+                reason: Some(reason.clone()),
                 iterations,
                 converged: false,
                 quality: Quality::Failed(reason),
                 elapsed: started.elapsed(),
                 searched,
-                search_rms_mm: f64::NAN,
                 equilibrium: None,
                 tip_mm: [f64::NAN; 3],
                 disks: Vec::new(),
@@ -405,39 +529,49 @@ fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Ve
     results
 }
 
-/// The linearized fit at `start` over cables `free`: tension steps and the predicted RMS [mm].
+/// The linearized fit at `start` over cables `free`, each reading weighed by `1 / sigma`:
+/// tension steps and the predicted RMS of the residuals in units of their sigma.
 fn linear_fit(
     start: &Equilibrium,
     free: &[usize],
     measured_mm: &[f64],
+    sigma_mm: &[f64],
 ) -> Option<(nalgebra::DVector<f64>, f64)> {
     let s = sensitivities(start)?;
-    let sf = nalgebra::DMatrix::from_fn(s.nrows(), free.len(), |i, k| s[(i, free[k])]);
+    // Rows in units of sigma: displacements [m] times 1e3 / sigma [mm].
+    let w = |i: usize| 1e3 / sigma_mm[i];
+    let sf = nalgebra::DMatrix::from_fn(s.nrows(), free.len(), |i, k| s[(i, free[k])] * w(i));
     let rhs = nalgebra::DVector::from_iterator(
         measured_mm.len(),
         measured_mm
             .iter()
             .zip(start.eval.sensing.iter())
-            .map(|(m, d)| m * 1e-3 - d),
+            .enumerate()
+            .map(|(i, (m, d))| (m * 1e-3 - d) * w(i)),
     );
     let dt = sf.clone().svd(true, true).solve(&rhs, 1e-12).ok()?;
     if !dt.iter().all(|x| x.is_finite()) {
         return None;
     }
-    let misfit = (&sf * &dt - rhs) * 1e3;
-    let rms_mm = misfit.norm() / (measured_mm.len().max(1) as f64).sqrt();
-    Some((dt, rms_mm))
+    let misfit = &sf * &dt - rhs;
+    let rms = misfit.norm() / (measured_mm.len().max(1) as f64).sqrt();
+    Some((dt, rms))
 }
 
-/// The RMS the linearized fit predicts for a slack choice (infinite when it has none).
-fn linear_rms(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> f64 {
-    linear_fit(start, free, measured_mm).map_or(f64::INFINITY, |(_, r)| r)
+/// The weighted RMS the linearized fit predicts for a slack choice (infinite when it has none).
+fn linear_rms(start: &Equilibrium, free: &[usize], measured_mm: &[f64], sigma_mm: &[f64]) -> f64 {
+    linear_fit(start, free, measured_mm, sigma_mm).map_or(f64::INFINITY, |(_, r)| r)
 }
 
-/// Initial free tensions from the linearization at `start`: least squares of
+/// Initial free tensions from the linearization at `start`: weighted least squares of
 /// `S_free dT = measured - delta(start)`, added to the start's tensions, clamped at zero.
-fn linear_guess(start: &Equilibrium, free: &[usize], measured_mm: &[f64]) -> Vec<f64> {
-    match linear_fit(start, free, measured_mm) {
+fn linear_guess(
+    start: &Equilibrium,
+    free: &[usize],
+    measured_mm: &[f64],
+    sigma_mm: &[f64],
+) -> Vec<f64> {
+    match linear_fit(start, free, measured_mm, sigma_mm) {
         Some((dt, _)) => free
             .iter()
             .enumerate()

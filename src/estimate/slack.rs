@@ -1,22 +1,24 @@
 //! The slack cable of each segment: the choices there are, an operator's fixed choice, and
 //! when tracking must search all choices again.
 //!
-//! The rule for tracking: a stream's next sample is first fitted with the previous slack
-//! choice, from the previous estimate. That fit is kept unless
-//! - a cable held at zero (the slack cable, or a free cable the active set pinned at zero)
-//!   would improve the fit if it pulled: to first order, raising its tension from zero lowers
-//!   the sum of squared residuals by `(s_c . r)^2 / (s_c . s_c)` when `s_c . r < 0` (`s_c` the
-//!   cable's sensitivity column, `r` model minus measured). When that gain exceeds
-//!   `4 noise^2` (more than a parameter fitted to pure noise would gain), the bending
-//!   direction has moved into another sector and another choice fits better; or
-//! - the fit's RMS rose above `track_rms_factor` times the RMS of the last full search and
-//!   above twice the measurement noise: the previous choice no longer explains the readings.
+//! The rule for tracking (MODEL.md, "Tracking a stream"): a stream's next sample is first
+//! fitted with the previous slack choice, from the previous estimate. That fit is kept unless
+//! - a cable `c` held at zero (the slack cable, or a free cable the active set pinned at zero)
+//!   would pull: with `s_c` its sensitivity column and `s~_c = s_c - S (S^T W S)^-1 S^T W s_c`
+//!   the part of it the free cables cannot produce, raising `T_c` lowers `chi2` by
+//!   `g_c = (s~_c^T W r)^2 / (s~_c^T W s~_c)` when `s~_c^T W r > 0`. When `max_c g_c` exceeds
+//!   10.83 (the 0.999 quantile of chi-square with one degree of freedom), another choice fits
+//!   better; or
+//! - the fit test fails (`dof >= 1` and `p < 1e-3`): the previous choice no longer explains the
+//!   readings.
 //!
-//! In either case every choice is fitted again and the best is kept, so a wrong sector is
-//! left as soon as the fit shows it, while a steady stream costs one fit per sample.
+//! In either case every choice is fitted again and the best is kept. Without the projection
+//! the gain is overestimated by the share the other cables absorb (on two-6 the distal cable
+//! at the same angle takes about 90 % of a proximal cable's column) and the search comes an
+//! order of magnitude too late.
 
-use super::fit::{Fit, sensitivities};
-use super::{EstimateError, EstimatorOptions};
+use super::uncertainty::{Analysis, FitTest, fit_test};
+use super::{EstimateError, TRACKING_GAIN_LIMIT};
 use crate::model::Robot;
 
 /// Every slack choice: one cable per segment (3 for one segment of 3, 9 for two).
@@ -59,36 +61,17 @@ pub fn check_fixed(robot: &Robot, slack: &[usize]) -> Result<Vec<usize>, Estimat
     Ok(ordered)
 }
 
-/// Whether a tracked fit must be replaced by a full search (see the module documentation).
-pub fn needs_full_search(
-    tracked: &Fit,
-    measured_mm: &[f64],
-    search_rms_mm: f64,
-    opts: &EstimatorOptions,
-) -> bool {
-    let limit = (opts.track_rms_factor * search_rms_mm).max(2.0 * opts.noise_mm);
-    // A NaN RMS counts as too large.
-    if tracked.rms_mm.is_nan() || tracked.rms_mm > limit {
-        return true;
+/// Whether a tracked fit (its `analysis`) may be kept, for a robot with `r` actuating cables:
+/// no cable held at zero promises a gain above [`TRACKING_GAIN_LIMIT`] and the fit test does
+/// not fail (see the module documentation).
+pub fn keeps_tracking(analysis: &Analysis, r: usize) -> bool {
+    if matches!(fit_test(analysis.chi2(), analysis.dof()), FitTest::Fail(_)) {
+        return false;
     }
-    let Some(s) = sensitivities(&tracked.equilibrium) else {
-        return true;
-    };
-    let r: Vec<f64> = tracked
-        .model_mm
-        .iter()
-        .zip(measured_mm)
-        .map(|(m, d)| m - d)
-        .collect();
-    let threshold = 4.0 * opts.noise_mm * opts.noise_mm;
-    (0..tracked.tensions.len())
-        .filter(|&c| tracked.tensions[c] == 0.0)
-        .any(|c| {
-            let col: Vec<f64> = (0..s.nrows()).map(|i| s[(i, c)] * 1e3).collect();
-            let sr: f64 = col.iter().zip(&r).map(|(a, b)| a * b).sum();
-            let ss: f64 = col.iter().map(|a| a * a).sum();
-            sr < 0.0 && ss > 0.0 && sr * sr / ss > threshold
-        })
+    let zero: Vec<usize> = (0..r).filter(|c| !analysis.free.contains(c)).collect();
+    // A NaN gain counts as too large.
+    let gain = analysis.max_gain(&zero);
+    gain.is_finite() && gain <= TRACKING_GAIN_LIMIT
 }
 
 #[cfg(test)]

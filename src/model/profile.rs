@@ -18,6 +18,10 @@ pub struct Profile {
     pub disks: Disks,
     pub core: Core,
     pub environment: Environment,
+    /// How precise the displacement readings are (MODEL.md, "Measurement noise"). Absent: the
+    /// default noise of 0.02 mm on every channel.
+    #[serde(default)]
+    pub measurement: Measurement,
     /// Actuating cables, numbered 1.. in file order.
     pub actuating: Vec<Cable>,
     /// Sensing (passive) cables, numbered 1.. in file order.
@@ -60,6 +64,31 @@ pub struct Environment {
     pub friction_coefficient: f64,
 }
 
+/// The default standard deviation of a displacement reading [mm], when a profile gives none.
+pub const DEFAULT_NOISE_MM: f64 = 0.02;
+
+/// The measurement: the noise of the readings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measurement {
+    /// Standard deviation `sigma` of every sensing channel's reading [mm], unless the cable's
+    /// own `noise_mm` says otherwise.
+    #[serde(default = "default_noise_mm")]
+    pub noise_mm: f64,
+}
+
+fn default_noise_mm() -> f64 {
+    DEFAULT_NOISE_MM
+}
+
+impl Default for Measurement {
+    fn default() -> Self {
+        Measurement {
+            noise_mm: DEFAULT_NOISE_MM,
+        }
+    }
+}
+
 /// An actuating cable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -83,6 +112,9 @@ pub struct SensingCable {
     /// value flips the sign (an encoder mounted the other way round).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counts_per_mm: Option<f64>,
+    /// Standard deviation of this channel's reading [mm]; `[measurement] noise_mm` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_mm: Option<f64>,
 }
 
 /// Why a profile could not be loaded. Every message names the file; checks name the key.
@@ -178,6 +210,15 @@ impl Profile {
         Profile::builtin(spec)
             .map(|p| (p, None))
             .ok_or_else(|| ProfileError::UnknownName(spec.to_string()))
+    }
+
+    /// The standard deviation `sigma_j` of each sensing channel's reading [mm], in cable order:
+    /// the cable's own `noise_mm`, else `[measurement] noise_mm` (0.02 mm when absent).
+    pub fn sensing_sigma_mm(&self) -> Vec<f64> {
+        self.sensing
+            .iter()
+            .map(|c| c.noise_mm.unwrap_or(self.measurement.noise_mm))
+            .collect()
     }
 
     /// The profile as TOML, for writing beside a session log.
@@ -286,6 +327,12 @@ impl Profile {
                     key("end_disk"),
                     format!("must be a disk from 1 to {n} (got {end})"),
                 );
+            }
+        }
+        positive("measurement.noise_mm", self.measurement.noise_mm)?;
+        for (i, c) in self.sensing.iter().enumerate() {
+            if let Some(s) = c.noise_mm {
+                positive(&format!("sensing[{}].noise_mm", i + 1), s)?;
             }
         }
         for (i, c) in self.sensing.iter().enumerate() {

@@ -42,6 +42,9 @@ pub struct Robot {
     pub mu: f64,
     pub actuating: Vec<CableGeometry>,
     pub sensing: Vec<CableGeometry>,
+    /// Standard deviation `sigma_j` of each sensing channel's reading [mm]
+    /// ([`Profile::sensing_sigma_mm`]).
+    pub sensing_sigma_mm: Vec<f64>,
     /// Actuating cable indices (0-based) grouped by end disk, proximal segment first.
     pub segments: Vec<Vec<usize>>,
 }
@@ -81,8 +84,14 @@ impl Robot {
                 .iter()
                 .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
                 .collect(),
+            sensing_sigma_mm: p.sensing_sigma_mm(),
             segments,
         }
+    }
+
+    /// The standard deviation of each sensing channel's reading [mm], from the profile.
+    pub fn sensing_sigma_mm(&self) -> &[f64] {
+        &self.sensing_sigma_mm
     }
 
     /// Number of generalized coordinates, `3 n`.

@@ -50,8 +50,31 @@ pub struct BatchSummary {
 /// `reason`).
 fn result_columns(c: &Columns) -> Vec<String> {
     let mut v: Vec<String> = (1..=c.actuating).map(|j| format!("T{j}")).collect();
-    v.extend(["slack", "rms_mm", "status", "converged", "reason"].map(String::from));
-    v.extend(["tip_x_mm", "tip_y_mm", "tip_z_mm"].map(String::from));
+    v.extend((1..=c.actuating).map(|j| format!("T{j}_sd")));
+    v.extend(
+        [
+            "slack",
+            "rms_mm",
+            "chi2",
+            "dof",
+            "p_value",
+            "status",
+            "converged",
+            "reason",
+        ]
+        .map(String::from),
+    );
+    v.extend(
+        [
+            "tip_x_mm",
+            "tip_y_mm",
+            "tip_z_mm",
+            "tip_x_sd_mm",
+            "tip_y_sd_mm",
+            "tip_z_sd_mm",
+        ]
+        .map(String::from),
+    );
     for prefix in ["bend_deg_", "plane_deg_", "twist_deg_"] {
         v.extend((1..=c.disks).map(|i| format!("{prefix}{i}")));
     }
@@ -188,7 +211,7 @@ pub fn run_batch<R: Read, W: Write>(
                 for name in &produced {
                     let value = match name.as_str() {
                         "converged" => estimate.converged.to_string(),
-                        "reason" => estimate.quality.reason().unwrap_or("").to_string(),
+                        "reason" => estimate.reason().unwrap_or("").to_string(),
                         "status" => estimate.quality.label().to_string(),
                         _ => log_header
                             .iter()

@@ -45,8 +45,18 @@ impl Pipeline {
         source: &str,
         started: OffsetDateTime,
     ) -> Result<Pipeline, String> {
-        let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
-            .map_err(|e| e.to_string())?;
+        Pipeline::with_options(profile, source, started, EstimatorOptions::default())
+    }
+
+    /// The pipeline with estimator settings `options` (for example a `--noise-mm`).
+    pub fn with_options(
+        profile: &Profile,
+        source: &str,
+        started: OffsetDateTime,
+        options: EstimatorOptions,
+    ) -> Result<Pipeline, String> {
+        let estimator =
+            Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
         let rest_mm = estimator.rest().eval.sensing_mm();
         Ok(Pipeline {
             estimator,

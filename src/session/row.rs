@@ -1,8 +1,10 @@
 //! One row of the session log: its columns, what a row records, and how its cells are
 //! written. Columns (README, "The session log"): `timestamp, elapsed_s, source, profile, note,
-//! d1..dN, T1..Tr, applied_T1..applied_Tr, slack, rms_mm, status, tip_x_mm, tip_y_mm,
-//! tip_z_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
-//! finite is written as an empty cell, never as `NaN`.
+//! d1..dN, T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, rms_mm, chi2, dof, p_value,
+//! status, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm, tip_z_sd_mm, bend_deg_1..n,
+//! plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not finite, and a value there is
+//! not (the sd of a slack cable, the p-value with 0 degrees of freedom), is written as an empty
+//! cell, never as `NaN`.
 
 use crate::estimate::{Estimate, Quality};
 use crate::model::Profile;
@@ -58,10 +60,22 @@ impl Columns {
             .to_vec();
         h.extend(numbered("d", self.sensing));
         h.extend(numbered("T", self.actuating));
+        h.extend((1..=self.actuating).map(|i| format!("T{i}_sd")));
         h.extend(numbered("applied_T", self.actuating));
         h.extend(
             [
-                "slack", "rms_mm", "status", "tip_x_mm", "tip_y_mm", "tip_z_mm",
+                "slack",
+                "rms_mm",
+                "chi2",
+                "dof",
+                "p_value",
+                "status",
+                "tip_x_mm",
+                "tip_y_mm",
+                "tip_z_mm",
+                "tip_x_sd_mm",
+                "tip_y_sd_mm",
+                "tip_z_sd_mm",
             ]
             .map(String::from),
         );
@@ -98,7 +112,15 @@ pub struct RowValues {
     /// The slack cables, 1-based.
     pub slack: Vec<usize>,
     pub rms_mm: f64,
+    /// The 1-sigma of each tension [N] (None: slack or pinned at zero).
+    pub tensions_sd_n: Vec<Option<f64>>,
+    /// The fit test: `chi2`, its degrees of freedom and p-value (None when `dof = 0`).
+    pub chi2: f64,
+    pub dof: usize,
+    pub p_value: Option<f64>,
     pub tip_mm: [f64; 3],
+    /// The 1-sigma of the tip x, y, z [mm].
+    pub tip_sd_mm: [f64; 3],
     pub bend_deg: Vec<f64>,
     pub plane_deg: Vec<f64>,
     pub twist_deg: Vec<f64>,
@@ -129,7 +151,12 @@ impl LogRow {
                     tensions_n: estimate.tensions_n.clone(),
                     slack: estimate.slack_numbers(),
                     rms_mm: estimate.rms_mm,
+                    tensions_sd_n: estimate.tensions_sd_n.clone(),
+                    chi2: estimate.chi2,
+                    dof: estimate.dof,
+                    p_value: estimate.p_value,
                     tip_mm: estimate.tip_mm,
+                    tip_sd_mm: estimate.tip_sd_mm,
                     bend_deg: per_disk(|d| d.bend_deg),
                     plane_deg: per_disk(|d| d.plane_deg),
                     twist_deg: per_disk(|d| d.twist_deg),
@@ -176,6 +203,7 @@ impl LogRow {
         check("applied tensions", m.applied_n.len(), columns.actuating)?;
         if let Some(v) = &self.values {
             check("tensions", v.tensions_n.len(), columns.actuating)?;
+            check("tension sds", v.tensions_sd_n.len(), columns.actuating)?;
             for (what, list) in [
                 ("bend angles", &v.bend_deg),
                 ("bending planes", &v.plane_deg),
@@ -195,8 +223,15 @@ impl LogRow {
         r.extend(m.measured_mm.iter().map(|&d| number(d, 6)));
         let blanks = |n: usize| std::iter::repeat_n(String::new(), n);
         match &self.values {
-            Some(v) => r.extend(v.tensions_n.iter().map(|&t| number(t, 6))),
-            None => r.extend(blanks(columns.actuating)),
+            Some(v) => {
+                r.extend(v.tensions_n.iter().map(|&t| number(t, 6)));
+                r.extend(
+                    v.tensions_sd_n
+                        .iter()
+                        .map(|sd| sd.map_or_else(String::new, |s| number(s, 6))),
+                );
+            }
+            None => r.extend(blanks(2 * columns.actuating)),
         }
         r.extend(
             m.applied_n
@@ -208,16 +243,20 @@ impl LogRow {
                 let slack: Vec<String> = v.slack.iter().map(|s| s.to_string()).collect();
                 r.push(slack.join(";"));
                 r.push(number(v.rms_mm, 6));
+                r.push(number(v.chi2, 4));
+                r.push(v.dof.to_string());
+                r.push(v.p_value.map_or_else(String::new, p_value_cell));
                 r.push(self.status.clone());
                 r.extend(v.tip_mm.iter().map(|&x| number(x, 6)));
+                r.extend(v.tip_sd_mm.iter().map(|&x| number(x, 6)));
                 for list in [&v.bend_deg, &v.plane_deg, &v.twist_deg] {
                     r.extend(list.iter().map(|&a| number(a, 6)));
                 }
             }
             None => {
-                r.extend(blanks(2));
+                r.extend(blanks(5));
                 r.push(self.status.clone());
-                r.extend(blanks(3 + 3 * columns.disks));
+                r.extend(blanks(6 + 3 * columns.disks));
             }
         }
         r.push(self.solve_us.map_or_else(String::new, |us| us.to_string()));
@@ -234,6 +273,15 @@ fn number(x: f64, decimals: usize) -> String {
     match s.strip_prefix('-') {
         Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
         _ => s,
+    }
+}
+
+/// A p-value in four significant digits (`3.1416e-2`): it spans many decades.
+fn p_value_cell(p: f64) -> String {
+    if p.is_finite() {
+        format!("{p:.4e}")
+    } else {
+        String::new()
     }
 }
 
@@ -303,6 +351,11 @@ mod tests {
             "T3",
             "slack",
             "rms_mm",
+            "T1_sd",
+            "chi2",
+            "dof",
+            "p_value",
+            "tip_x_sd_mm",
             "tip_z_mm",
             "bend_deg_2",
             "twist_deg_1",
@@ -327,7 +380,12 @@ mod tests {
                 tensions_n: vec![4.973095, 0.0, f64::NAN],
                 slack: vec![2, 5],
                 rms_mm: 0.061042,
+                tensions_sd_n: vec![Some(0.031), None, Some(f64::NAN)],
+                chi2: 2.71234,
+                dof: 1,
+                p_value: Some(0.0762),
                 tip_mm: [113.9, f64::NAN, 198.1],
+                tip_sd_mm: [0.12, 0.5, f64::NAN],
                 bend_deg: vec![6.9, 7.3],
                 plane_deg: vec![-0.6, -0.5],
                 twist_deg: vec![0.0, 0.0],
@@ -345,6 +403,14 @@ mod tests {
         assert_eq!(cell("T3"), "");
         assert_eq!(cell("slack"), "2;5");
         assert_eq!(cell("tip_y_mm"), "");
+        assert_eq!(cell("T1_sd"), "0.031000");
+        assert_eq!(cell("T2_sd"), "");
+        assert_eq!(cell("T3_sd"), "");
+        assert_eq!(cell("chi2"), "2.7123");
+        assert_eq!(cell("dof"), "1");
+        assert_eq!(cell("p_value"), "7.6200e-2");
+        assert_eq!(cell("tip_x_sd_mm"), "0.120000");
+        assert_eq!(cell("tip_z_sd_mm"), "");
         row.meta.measured_mm.pop();
         assert!(matches!(row.record(&COLUMNS), Err(LogError::Columns(_))));
     }
