@@ -1,5 +1,5 @@
 //! Speed of the estimator (issue targets: single-3 automatic slack <= 3 ms, single-3 tracking
-//! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s).
+//! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s), and a two-6 tracking step.
 
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
@@ -51,6 +51,28 @@ fn estimate(c: &mut Criterion) {
     c.bench_function("estimate two-6 auto slack (9 choices), cold", |b| {
         b.iter(|| {
             two.estimate(black_box(&d2), &SlackChoice::Auto, None)
+                .unwrap()
+        })
+    });
+    // A two-6 stream step: both segments bending, two cables pulling in each; the tracked
+    // choice is kept (the projected-gain and fit tests pass) and its uncertainty computed.
+    let prev2 = two
+        .estimate(
+            &sensing_mm(&two, &[2.0, 1.0, 0.0, 0.0, 1.0, 3.0]),
+            &SlackChoice::Auto,
+            None,
+        )
+        .unwrap();
+    let next2 = sensing_mm(&two, &[2.05, 1.0, 0.0, 0.0, 1.0, 3.05]);
+    assert!(
+        !two.estimate(&next2, &SlackChoice::Auto, Some(&prev2))
+            .unwrap()
+            .searched,
+        "the two-6 tracking step must keep the slack choice"
+    );
+    c.bench_function("estimate two-6 tracking (+0.05 N)", |b| {
+        b.iter(|| {
+            two.estimate(black_box(&next2), &SlackChoice::Auto, Some(&prev2))
                 .unwrap()
         })
     });
