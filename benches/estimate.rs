@@ -39,6 +39,13 @@ fn estimate(c: &mut Criterion) {
         )
         .unwrap();
     let next = sensing_mm(&single, &[4.05, 1.0, 0.0]);
+    assert!(
+        !single
+            .estimate(&next, &SlackChoice::Auto, Some(&prev))
+            .unwrap()
+            .searched,
+        "the single-3 tracking step must keep the slack choice"
+    );
     c.bench_function("estimate single-3 tracking (+0.05 N)", |b| {
         b.iter(|| {
             single

@@ -38,8 +38,8 @@ fn a_sweep_through_every_sector_is_tracked_without_locking_in() {
         for (a, b) in e.tensions_n.iter().zip(&t) {
             worst = worst.max((a - b).abs());
         }
-        // Near a sector edge the rule waits until the new cable's pull is distinguishable from
-        // measurement noise (a gain of 4 noise^2 in the squared residuals): about 0.05 N here.
+        // Noise-free readings: a zero cable that would pull promises a chi2 gain above 10.83
+        // (at 0.02 mm noise) long before its tension reaches 0.1 N.
         assert!(
             t[e.slack[0]] < 0.1,
             "step {i}: loaded cable {} taken as slack (T = {t:?})",

@@ -93,23 +93,19 @@ impl Operator for TensionProblem<'_> {
     type Param = na::DVector<f64>;
     type Output = na::DVector<f64>;
 
-    /// Model minus measured sensing displacement [mm].
+    /// Model minus measured sensing displacement, in units of each reading's sigma.
     fn apply(&self, p: &Self::Param) -> Result<Self::Output, ArgminError> {
         let measured = self.ctx.measured_mm;
+        let sigma = self.ctx.sigma_mm;
         let r = self.at(p, |eq| {
-            na::DVector::from_iterator(
-                measured.len(),
-                eq.eval
-                    .sensing
-                    .iter()
-                    .zip(measured)
-                    .map(|(d, m)| d * 1e3 - m),
-            )
+            na::DVector::from_fn(measured.len(), |i, _| {
+                (eq.eval.sensing[i] * 1e3 - measured[i]) / sigma[i]
+            })
         })?;
         self.applied.set(self.applied.get() + 1);
         if let Some(best) = self.ctx.best_rms {
             let best = f64::from_bits(best.load(Ordering::Relaxed));
-            let rms = r.norm() / (measured.len() as f64).sqrt();
+            let rms = rms(r.iter().zip(sigma).map(|(r, s)| r * s));
             if self.applied.get() > 3 && rms > 3.0 * best + 0.1 {
                 return Err(ArgminError::msg(ABANDONED));
             }
@@ -122,13 +118,14 @@ impl Jacobian for TensionProblem<'_> {
     type Param = na::DVector<f64>;
     type Jacobian = na::DMatrix<f64>;
 
-    /// `d delta / dT_free` [mm/N].
+    /// `W^(1/2) d delta / dT_free` [1/N].
     fn jacobian(&self, p: &Self::Param) -> Result<Self::Jacobian, ArgminError> {
         let s = self
             .at(p, sensitivities)?
             .ok_or_else(|| ArgminError::msg("singular equilibrium Jacobian"))?;
+        let sigma = self.ctx.sigma_mm;
         Ok(na::DMatrix::from_fn(s.nrows(), self.free.len(), |i, k| {
-            s[(i, self.free[k])] * 1e3
+            s[(i, self.free[k])] * 1e3 / sigma[i]
         }))
     }
 }
@@ -138,7 +135,8 @@ impl Jacobian for TensionProblem<'_> {
 pub struct FitOptions {
     /// Gauss-Newton iterations at most per active-set round.
     pub max_iterations: u64,
-    /// Stop when the residual norm changes by less than this [mm].
+    /// Stop when the residual norm changes by less than this [mm] (the fit runs on residuals
+    /// in units of sigma: the tolerance is divided by the mean sigma).
     pub tolerance_mm: f64,
 }
 
@@ -156,6 +154,9 @@ impl Default for FitOptions {
 pub struct FitContext<'a> {
     pub robot: &'a Robot,
     pub measured_mm: &'a [f64],
+    /// The standard deviation of each reading [mm]: the fit minimises
+    /// `sum ((measured - model) / sigma)^2`.
+    pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,
     pub opts: &'a FitOptions,
     /// The best RMS any slack choice of this estimate has reached so far [mm, f64 bits]: a fit
@@ -235,6 +236,15 @@ pub fn fit_tensions(
     }
 }
 
+/// The mean of the readings' sigma [mm] (1 with none).
+fn mean_sigma(sigma_mm: &[f64]) -> f64 {
+    if sigma_mm.is_empty() {
+        1.0
+    } else {
+        sigma_mm.iter().sum::<f64>() / sigma_mm.len() as f64
+    }
+}
+
 /// Root mean square of a sequence.
 pub fn rms(values: impl Iterator<Item = f64>) -> f64 {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
@@ -274,7 +284,7 @@ fn gauss_newton(
     let gn = GaussNewton::new()
         .with_gamma(gamma)
         .map_err(ls_error)?
-        .with_tolerance(ctx.opts.tolerance_mm)
+        .with_tolerance(ctx.opts.tolerance_mm / mean_sigma(ctx.sigma_mm))
         .map_err(ls_error)?;
     let init = na::DVector::from_column_slice(guess);
     let result = Executor::new(problem, gn)

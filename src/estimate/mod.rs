@@ -395,6 +395,7 @@ impl Estimator {
         let ctx = FitContext {
             robot: &self.robot,
             measured_mm,
+            sigma_mm: &self.sigma_mm,
             solver: &self.opts.solver,
             opts: &self.opts.fit,
             best_rms,
