@@ -88,9 +88,9 @@ fn check(profile: &str, t_max: f64, seed: u64) {
                 }
             }
         }
-        for axis in 0..3 {
+        for (axis, inside) in tip_inside.iter_mut().enumerate() {
             if (e.tip_mm[axis] - c.tip_mm[axis]).abs() <= 1.96 * e.tip_sd_mm[axis] {
-                tip_inside[axis] += 1;
+                *inside += 1;
             }
         }
     }

@@ -37,7 +37,7 @@ fn an_offset_channel_is_flagged_and_clean_readings_are_not() {
     )
     .unwrap();
     let rows = 360;
-    let clean: Vec<Vec<f64>> = sweep(&est, 3.0, rows, 0.02, &mut Rng(0x0FF5_E7_0025))
+    let clean: Vec<Vec<f64>> = sweep(&est, 3.0, rows, 0.02, &mut Rng(0x000F_F5E7_0025))
         .into_iter()
         .map(|(_, d)| d)
         .collect();

@@ -542,7 +542,7 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     assert_eq!(e.quality.label(), "poor fit", "{:?}", e.quality);
     let m = app.message().unwrap();
     assert_eq!(m.level, Level::Warning);
-    assert!(m.text.starts_with("poor fit: fit RMS"), "{}", m.text);
+    assert!(m.text.starts_with("poor fit: chi2 = "), "{}", m.text);
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
     terminal.draw(|f| draw(f, &app)).unwrap();
     let screen = terminal.backend().to_string();
