@@ -1,5 +1,6 @@
 //! Estimation: from measured sensing-cable displacements to the actuating tensions, the slack
-//! cables, the equilibrium shape and the quality of the fit (MODEL.md, "Estimation").
+//! cables, the equilibrium shape and the quality of the fit (MODEL.md, "Estimation"). Uses
+//! only `model`.
 //!
 //! One cable per segment is held slack (at zero): equal extra tension on a segment's cables
 //! only compresses the core. Which one is either given or found by trying every choice and

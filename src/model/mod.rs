@@ -1,5 +1,6 @@
-//! The static model: robot profiles, kinematics of the disk chain, cable displacements and
-//! the equilibrium solver. Pure numerics; the only I/O is reading a profile.
+//! The static model: robot profiles, kinematics of the disk chain, per-disk poses, cable
+//! displacements and the equilibrium solver. Pure numerics that use no other module of
+//! cablescope; the only I/O is reading a profile.
 
 pub mod disks;
 pub mod equilibrium;
