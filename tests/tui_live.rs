@@ -11,7 +11,7 @@ use cablescope::session::errors_log::errors_path;
 use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::protocol::{LineError, Sample};
 use cablescope::stream::source::SourceEvent;
-use cablescope::tui::app::Mode;
+use cablescope::tui::mode::Mode;
 use cablescope::tui::{App, Event, LiveSpec, draw, run_loop};
 use common::{START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};

@@ -6,8 +6,10 @@ mod common;
 
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot};
-use cablescope::tui::app::{Level, Mode, Pane};
 use cablescope::tui::fields::FieldKind;
+use cablescope::tui::layout::Pane;
+use cablescope::tui::message::Level;
+use cablescope::tui::mode::Mode;
 use cablescope::tui::{AppOptions, Event, draw};
 use common::{TempDir, app, app_with, fill, key, logs_in, press, read_csv, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -88,7 +90,7 @@ fn esc_and_a_command_key_typed_together_run_the_command() {
     type_text(&mut app, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('v'), KeyModifiers::ALT));
     assert_eq!(app.focus(), None);
-    assert_eq!(app.projection, cablescope::tui::app::Projection::YZ);
+    assert_eq!(app.projection, cablescope::tui::view::Projection::YZ);
     assert_eq!(app.fields()[0].text, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('i'), KeyModifiers::NONE));
     app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::ALT));

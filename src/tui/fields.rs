@@ -2,6 +2,7 @@
 //! (N, optional), and a note; their editing and parsing.
 
 use super::keys::KeyHint;
+use crate::model::Profile;
 
 /// What a field holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -125,6 +126,16 @@ pub const KEYS: &[KeyHint] = &[
     KeyHint::new("^C", "quit"),
     KeyHint::new("Esc", "commands"),
 ];
+
+/// d1..dN, applied T1..Tr, note.
+pub fn fields_for(profile: &Profile) -> Vec<Field> {
+    (0..profile.sensing.len())
+        .map(FieldKind::Displacement)
+        .chain((0..profile.actuating.len()).map(FieldKind::Applied))
+        .chain(std::iter::once(FieldKind::Note))
+        .map(Field::new)
+        .collect()
+}
 
 #[cfg(test)]
 mod tests {

@@ -1,9 +1,11 @@
-//! The bench terminal app (ratatui on crossterm): the operator types sensing-cable
-//! displacements, gets tensions and shape, and every estimate goes to the session log.
+//! The bench terminal app (ratatui on crossterm): the operator types or streams sensing-cable
+//! displacements, sees tensions and shape, and every estimate goes to the session log.
+//! It may use every layer below (model, estimate, session, stream); nothing below uses it.
 //!
-//! [`App`] holds the state and handles keys without a terminal; [`draw`] renders it; the
-//! loop in [`run_loop`] is generic over the ratatui backend and fed by one channel of
-//! [`Event`]s. This module is the only part of cablescope that touches the terminal.
+//! [`App`] holds the state and handles keys without a terminal (`app/`, with its small state
+//! types beside it); [`draw`] renders it (`ui/`, reading only); [`layout`] places the panes
+//! for both. The loop in [`run_loop`] is generic over the ratatui backend and fed by one
+//! channel of [`Event`]s. This module is the only part of cablescope that touches the terminal.
 
 pub mod app;
 pub mod clock;
@@ -11,16 +13,22 @@ pub mod event;
 pub mod export;
 pub mod fields;
 pub mod keys;
+pub mod layout;
 pub mod live;
+pub mod message;
+pub mod mode;
 pub mod picker;
 pub mod ports;
+pub mod profiles;
 pub mod scale;
 pub mod ui;
+pub mod view;
 
-pub use app::{App, AppOptions, ProfileSource};
+pub use app::{App, AppOptions};
 pub use clock::{Clock, SteppingClock, SystemClock};
 pub use event::Event;
 pub use live::LiveSpec;
+pub use profiles::ProfileSource;
 pub use ui::draw;
 
 use crate::model::Profile;

@@ -1,9 +1,11 @@
 //! The entry panel with its results: the sensing cables (field, model, difference), the
 //! actuating cables (estimate with a bar, slack mark, applied-tension field, error), the note.
 
-use super::super::app::{App, Glyphs, Mode, Shown};
+use super::super::app::{App, Shown};
 use super::super::fields::{Field, FieldKind};
-use super::title;
+use super::super::mode::Mode;
+use super::super::view::Glyphs;
+use super::widgets::title;
 use ratatui::Frame;
 use ratatui::layout::{Position, Rect};
 use ratatui::style::{Color, Modifier, Style, Stylize};

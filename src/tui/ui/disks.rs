@@ -3,7 +3,7 @@
 
 use super::super::app::App;
 use super::cables::{fit_number, fixed};
-use super::title;
+use super::widgets::title;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
 use ratatui::style::{Color, Style, Stylize};

@@ -1,8 +1,10 @@
 //! The two header lines: profile, source and log file; solver status and last solve.
 
-use super::super::app::{App, ProfileSource, slack_label};
+use super::super::app::App;
 use super::super::live::{Link, Live};
-use super::labelled;
+use super::super::picker::slack_label;
+use super::super::profiles::ProfileSource;
+use super::widgets::labelled;
 use crate::estimate::{Quality, SlackChoice};
 use ratatui::Frame;
 use ratatui::layout::Rect;

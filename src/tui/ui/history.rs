@@ -1,8 +1,9 @@
 //! The history of the estimated tensions over the session (Chart widget).
 
-use super::super::app::{App, Glyphs};
+use super::super::app::App;
+use super::super::view::Glyphs;
 use super::cables::cable_color;
-use super::title;
+use super::widgets::title;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style, Stylize};
@@ -10,14 +11,9 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Wrap};
 
-/// Estimates of the session that have tensions to plot.
-pub fn points(app: &App) -> usize {
-    app.rows().iter().filter(|r| r.values.is_some()).count()
-}
-
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let block = Block::bordered().title(title("Tensions over the session (N)"));
-    if points(app) < 2 {
+    if app.history_points() < 2 {
         let text = "the history appears from the second estimate";
         let text = Paragraph::new(text).wrap(Wrap { trim: true });
         frame.render_widget(text.fg(Color::DarkGray).block(block), area);

@@ -1,12 +1,13 @@
 //! Windows over the main screen: the help, the profile and slack pickers, the export prompt.
 
-use super::super::app::{App, COMMAND_KEYS, Mode};
+use super::super::app::{App, COMMAND_KEYS};
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
+use super::super::mode::Mode;
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
-use super::title;
+use super::widgets::title;
 use crate::session::ExportFilter;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Position, Rect};

@@ -1,9 +1,10 @@
 //! The side view: backbone and disks projected on the x-z or y-z plane (Canvas widget), with
 //! the base, the tip, a scale in mm and the direction of gravity; braille or plain ASCII.
 
-use super::super::app::{App, Glyphs, Projection};
+use super::super::app::App;
 use super::super::scale::round_down;
-use super::title;
+use super::super::view::{Glyphs, Projection};
+use super::widgets::title;
 use nalgebra::Vector3;
 use ratatui::Frame;
 use ratatui::layout::Rect;

@@ -1,7 +1,8 @@
 //! The bottom lines: the last message and the help bar of the focused component.
 
-use super::super::app::{App, Level};
+use super::super::app::App;
 use super::super::keys::KeyHint;
+use super::super::message::Level;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};

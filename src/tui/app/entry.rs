@@ -1,0 +1,203 @@
+//! The entry form: the keys of the fields, moving between them, and Enter (parse, estimate,
+//! log, show).
+
+use super::super::fields::{FieldKind, parse_number};
+use super::super::message::Level;
+use super::super::mode::Mode;
+use super::App;
+use super::Shown;
+use crate::estimate::EstimateError;
+use crate::session::{LogRow, RowMeta};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+impl App {
+    /// Whether the displacement fields no longer hold the values of the estimate shown.
+    pub fn inputs_changed(&self) -> bool {
+        let Some(shown) = self.last.as_ref().filter(|s| !s.streamed) else {
+            return false;
+        };
+        self.fields
+            .iter()
+            .filter_map(|f| match f.kind {
+                FieldKind::Displacement(i) => Some((i, parse_number(&f.text, f.kind))),
+                _ => None,
+            })
+            .any(|(i, v)| match v {
+                Ok(Some(v)) => shown.estimate.measured_mm.get(i) != Some(&v),
+                _ => true,
+            })
+    }
+
+    pub(super) fn field_key(&mut self, i: usize, key: KeyEvent) {
+        let plain = !key
+            .modifiers
+            .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT);
+        let n = self.fields.len();
+        match key.code {
+            KeyCode::Char(c) if plain => {
+                let field = &mut self.fields[i];
+                if !field.type_char(c) {
+                    let name = field.kind.name();
+                    if c == '?' {
+                        self.mode = Mode::Help;
+                    } else {
+                        self.say(
+                            Level::Warning,
+                            format!(
+                                "{name} takes digits, '-' and '.'; Esc leaves the fields for \
+                                 the command keys"
+                            ),
+                        );
+                    }
+                }
+            }
+            KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
+                self.fields[i].clear()
+            }
+            // Esc and a key typed together arrive as Alt+key: leave the fields, then the key.
+            KeyCode::Char(c) if key.modifiers == KeyModifiers::ALT => {
+                self.leave_field(i);
+                self.focus = None;
+                self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+            }
+            KeyCode::Backspace => self.fields[i].backspace(),
+            KeyCode::Tab | KeyCode::Down => self.move_focus((i + 1) % n),
+            KeyCode::BackTab | KeyCode::Up => self.move_focus((i + n - 1) % n),
+            KeyCode::Enter => self.submit(),
+            KeyCode::Esc => {
+                self.leave_field(i);
+                self.focus = None;
+            }
+            _ => {}
+        }
+    }
+
+    pub(super) fn leave_field(&mut self, i: usize) {
+        if let Some(f) = self.fields.get_mut(i) {
+            f.fresh = false;
+        }
+        self.last_focus = i;
+    }
+
+    pub(super) fn move_focus(&mut self, to: usize) {
+        if let Some(i) = self.focus {
+            self.leave_field(i);
+        }
+        let to = to.min(self.fields.len().saturating_sub(1));
+        if let Some(f) = self.fields.get_mut(to) {
+            f.fresh = !f.text.is_empty();
+        }
+        self.focus = Some(to);
+    }
+
+    /// Parses the fields, estimates, logs the row and shows the result (in that order: the row
+    /// is on disk before the screen shows the estimate). An invalid field is marked and nothing
+    /// is estimated.
+    pub fn submit(&mut self) {
+        let n_act = self.profile.actuating.len();
+        let mut measured = vec![f64::NAN; self.profile.sensing.len()];
+        let mut applied = vec![None; n_act];
+        let mut note = String::new();
+        let mut errors = Vec::new();
+        for f in &mut self.fields {
+            let parsed = match f.kind {
+                FieldKind::Note => {
+                    note = f.text.trim().to_string();
+                    continue;
+                }
+                kind => parse_number(&f.text, kind),
+            };
+            match (f.kind, parsed) {
+                (_, Err(e)) => {
+                    f.invalid = true;
+                    errors.push(e);
+                }
+                (FieldKind::Displacement(i), Ok(v)) => measured[i] = v.unwrap_or(f64::NAN),
+                (FieldKind::Applied(j), Ok(v)) => applied[j] = v,
+                (FieldKind::Note, _) => {}
+            }
+        }
+        if let Some(first) = errors.first() {
+            let more = match errors.len() {
+                1 => String::new(),
+                n => format!(" (and {} more)", n - 1),
+            };
+            self.say(Level::Error, format!("{first}{more}; nothing estimated"));
+            return;
+        }
+
+        let at = self.clock.now_utc();
+        let started = self.clock.monotonic();
+        let result = self.estimator.estimate(&measured, &self.slack, None);
+        let solve = self.clock.monotonic().saturating_sub(started);
+        let estimate = match result {
+            Ok(e) => e,
+            Err(e) => {
+                if let EstimateError::OutOfRange { cable, .. }
+                | EstimateError::NotFinite { cable, .. } = &e
+                {
+                    let cable = *cable;
+                    if let Some(f) = self
+                        .fields
+                        .iter_mut()
+                        .find(|f| f.kind == FieldKind::Displacement(cable - 1))
+                    {
+                        f.invalid = true;
+                    }
+                }
+                self.say(Level::Error, format!("{e}; nothing estimated"));
+                return;
+            }
+        };
+
+        let meta = RowMeta {
+            timestamp: at,
+            elapsed_s: started.saturating_sub(self.session_start).as_secs_f64(),
+            source: self.options.source.clone(),
+            profile: self.profile.name.clone(),
+            note,
+            measured_mm: measured,
+            applied_n: applied,
+        };
+        let row = LogRow::from_estimate(meta, &estimate, solve);
+        let logged = self.write_row(&row, at);
+        let message = match (&logged, estimate.quality.reason()) {
+            (Err(e), _) => (Level::Error, format!("NOT LOGGED: {e}")),
+            (Ok(()), Some(reason)) => {
+                let level = if estimate.converged {
+                    Level::Warning
+                } else {
+                    Level::Error
+                };
+                (level, format!("{}: {reason}", estimate.quality.label()))
+            }
+            (Ok(()), None) => (
+                Level::Info,
+                format!(
+                    "estimate {} written to {}",
+                    self.log_rows(),
+                    self.log_file_name().unwrap_or_default()
+                ),
+            ),
+        };
+        let applied_n = row.meta.applied_n.clone();
+        self.keep_row(row);
+        self.last = Some(Shown {
+            estimate,
+            solve,
+            at,
+            logged: logged.is_ok(),
+            streamed: false,
+            applied_n,
+        });
+        self.say(message.0, message.1);
+        for f in &mut self.fields {
+            if f.kind == FieldKind::Note {
+                f.clear();
+            }
+        }
+        if self.focus.is_some() {
+            self.move_focus(0);
+        }
+    }
+}

@@ -1,0 +1,172 @@
+//! The live source on the app: starting one, taking its events, estimating and logging each
+//! sample (on disk before the screen shows it), link changes, bad lines and taring.
+
+use super::super::live::{Link, Live, LiveSpec};
+use super::super::message::Level;
+use super::App;
+use super::Shown;
+use crate::session::TareKind;
+use crate::stream::SourceEvent;
+use std::time::Instant;
+
+impl App {
+    /// The live stream shown, if any.
+    pub fn live(&self) -> Option<&Live> {
+        self.live.as_ref()
+    }
+
+    /// Streams from `spec` from now on (the main loop starts it); what the previous source
+    /// had queued is logged first. Keys then go to the commands, not the fields.
+    pub fn start_source(&mut self, spec: LiveSpec) {
+        self.process_source(None);
+        match Live::new(spec.clone(), &self.profile, self.clock.now_utc()) {
+            Ok(mut live) => {
+                live.pipeline.set_slack(self.slack.clone());
+                self.say(Level::Info, format!("streaming from {}", live.label()));
+                self.live = Some(live);
+                self.source_request = Some(spec);
+                if let Some(i) = self.focus.take() {
+                    self.leave_field(i);
+                }
+            }
+            Err(e) => self.say(Level::Error, e),
+        }
+    }
+
+    /// The source the main loop is to start (taken once).
+    pub fn take_source_request(&mut self) -> Option<LiveSpec> {
+        self.source_request.take()
+    }
+
+    /// Source events waiting to be estimated and logged.
+    pub fn source_pending(&self) -> usize {
+        self.live.as_ref().map_or(0, Live::pending)
+    }
+
+    /// Whether more events can be queued (bounds the queue; the source's channel waits).
+    pub fn source_wants_more(&self) -> bool {
+        self.live.as_ref().is_some_and(Live::wants_more)
+    }
+
+    /// Estimates and logs the queued source events, oldest first, until `until` passes (all
+    /// of them with None). Returns how many were handled.
+    pub fn process_source(&mut self, until: Option<Instant>) -> usize {
+        let mut n = 0;
+        while until.is_none_or(|t| Instant::now() < t) {
+            let Some(event) = self.live.as_mut().and_then(Live::pop) else {
+                break;
+            };
+            self.source_event(event, None);
+            n += 1;
+        }
+        n
+    }
+
+    /// Logs what is still queued as not estimated because of `reason` (quitting): nothing
+    /// received is dropped silently.
+    pub fn finish_source(&mut self, reason: &str) {
+        while let Some(event) = self.live.as_mut().and_then(Live::pop) {
+            self.source_event(event, Some(reason));
+        }
+    }
+
+    pub(super) fn request_tare(&mut self, kind: TareKind) {
+        match &mut self.live {
+            Some(live) => {
+                live.pipeline.request_tare(kind);
+                self.say(
+                    Level::Info,
+                    format!("{}: the next reading becomes the zero", kind.label()),
+                );
+            }
+            None => self.say(
+                Level::Warning,
+                "taring needs a stream: start cablescope with --demo or --port, or press s",
+            ),
+        }
+    }
+
+    /// One event of the live source: a sample becomes a log row (estimated, or marked not
+    /// estimated when `skip` says why or the estimator is behind), on disk before the screen
+    /// shows it.
+    fn source_event(&mut self, event: SourceEvent, skip: Option<&str>) {
+        let Some(live) = &mut self.live else {
+            return;
+        };
+        match event {
+            SourceEvent::Sample {
+                received,
+                sample,
+                applied_n,
+                ..
+            } => {
+                live.count_sample(received);
+                let behind = live.behind(received, self.clock.now_utc());
+                let skip = skip.or(behind.then_some("the estimator was behind the stream"));
+                let row = live
+                    .pipeline
+                    .row(received, &sample, applied_n.as_deref(), skip);
+                let estimate = live
+                    .pipeline
+                    .last()
+                    .filter(|e| row.values.is_some() && e.measured_mm == row.meta.measured_mm)
+                    .cloned();
+                let tared = live
+                    .pipeline
+                    .tare()
+                    .filter(|_| row.has_note())
+                    .map(|t| t.note());
+                let logged = self.write_row(&row, received);
+                if let Err(e) = &logged {
+                    self.say(Level::Error, format!("NOT LOGGED: {e}"));
+                } else if let Some(note) = tared {
+                    self.say(Level::Info, format!("{note} (in the log)"));
+                }
+                if let Some(estimate) = estimate {
+                    self.last = Some(Shown {
+                        solve: estimate.elapsed,
+                        estimate,
+                        at: received,
+                        logged: logged.is_ok(),
+                        streamed: true,
+                        applied_n: row.meta.applied_n.clone(),
+                    });
+                }
+                self.keep_row(row);
+            }
+            SourceEvent::BadLine {
+                received,
+                line_no,
+                bytes,
+                error,
+            } => {
+                let csv = self.open_log(received).ok().map(|l| l.path().to_path_buf());
+                if let Some(live) = &mut self.live {
+                    live.bad_line(
+                        csv.as_deref(),
+                        received,
+                        line_no,
+                        &error.to_string(),
+                        &bytes,
+                    );
+                }
+            }
+            SourceEvent::Connected(what) => {
+                let again = matches!(live.link(), Link::Disconnected(_));
+                live.set_link(Link::Connected);
+                if again {
+                    self.say(Level::Info, format!("{what}: connected again, streaming"));
+                }
+            }
+            SourceEvent::Disconnected(why) => {
+                live.set_link(Link::Disconnected(why.clone()));
+                self.say(Level::Warning, why);
+            }
+            SourceEvent::Ended => {
+                live.set_link(Link::Ended);
+                let label = live.label();
+                self.say(Level::Info, format!("{label}: the source has ended"));
+            }
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! The overlays' keys: help, the profile and slack pickers, the export prompt, the port
+//! prompt and the bad-lines list.
+
+use super::super::message::Level;
+use super::super::mode::Mode;
+use super::super::picker::{Picker, slack_label};
+use super::super::ports::PortAction;
+use super::App;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+impl App {
+    /// A key for the overlay `mode` (taken out of the app; put back to stay open).
+    pub(super) fn prompt_key(&mut self, mode: Mode, key: KeyEvent) {
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        match mode {
+            Mode::Normal => self.mode = Mode::Normal,
+            Mode::Help => match key.code {
+                KeyCode::Esc | KeyCode::Char('?') => {}
+                KeyCode::Char('q') => self.quit = true,
+                _ => self.mode = Mode::Help,
+            },
+            Mode::Profiles(mut picker) => match key.code {
+                KeyCode::Esc => {}
+                KeyCode::Enter => {
+                    if let Some(source) = picker.current().cloned() {
+                        self.switch_profile(source);
+                    }
+                }
+                code => {
+                    move_in_picker(&mut picker, code);
+                    self.mode = Mode::Profiles(picker);
+                }
+            },
+            Mode::Slack(mut picker) => match key.code {
+                KeyCode::Esc => {}
+                KeyCode::Enter => {
+                    if let Some(choice) = picker.current().cloned() {
+                        self.say(Level::Info, format!("slack: {}", slack_label(&choice)));
+                        if let Some(live) = &mut self.live {
+                            live.pipeline.set_slack(choice.clone());
+                        }
+                        self.slack = choice;
+                    }
+                }
+                code => {
+                    move_in_picker(&mut picker, code);
+                    self.mode = Mode::Slack(picker);
+                }
+            },
+            Mode::Export(mut prompt) => match key.code {
+                KeyCode::Esc => self.say(Level::Info, "export cancelled"),
+                KeyCode::Enter => {
+                    if !self.export(&prompt) {
+                        self.mode = Mode::Export(prompt);
+                    }
+                }
+                KeyCode::Tab | KeyCode::BackTab => {
+                    prompt.toggle_filter();
+                    self.mode = Mode::Export(prompt);
+                }
+                KeyCode::Backspace => {
+                    prompt.path.pop();
+                    self.mode = Mode::Export(prompt);
+                }
+                KeyCode::Char('u') if ctrl => {
+                    prompt.path.clear();
+                    self.mode = Mode::Export(prompt);
+                }
+                KeyCode::Char(c) if !ctrl && !c.is_control() => {
+                    prompt.path.push(c);
+                    self.mode = Mode::Export(prompt);
+                }
+                _ => self.mode = Mode::Export(prompt),
+            },
+            Mode::Ports(mut prompt) => match prompt.key(key) {
+                PortAction::Stay => self.mode = Mode::Ports(prompt),
+                PortAction::Cancel => self.say(Level::Info, "port unchanged"),
+                PortAction::Connect(spec) => self.start_source(spec),
+            },
+            Mode::BadLines => match key.code {
+                KeyCode::Esc | KeyCode::Char('w' | '?') => {}
+                KeyCode::Char('q') => self.quit = true,
+                _ => self.mode = Mode::BadLines,
+            },
+        }
+    }
+}
+
+fn move_in_picker<T>(picker: &mut Picker<T>, code: KeyCode) {
+    match code {
+        KeyCode::Up | KeyCode::Char('k') | KeyCode::BackTab => picker.up(),
+        KeyCode::Down | KeyCode::Char('j') | KeyCode::Tab => picker.down(),
+        _ => {}
+    }
+}

@@ -1,0 +1,164 @@
+//! The session's actions: writing rows to the log (opening it when the first comes), the
+//! rows kept in memory, a new session, the export and switching profiles.
+
+use super::super::export::ExportPrompt;
+use super::super::fields::fields_for;
+use super::super::message::Level;
+use super::super::profiles::ProfileSource;
+use super::{App, ROWS_KEPT, new_estimator};
+use crate::estimate::SlackChoice;
+use crate::session::{
+    Columns, LogError, LogRow, SessionLog, export_log_file, export_rows, session_stem,
+};
+use std::path::PathBuf;
+use time::OffsetDateTime;
+
+impl App {
+    /// Keeps `row` in memory, dropping the oldest tenth once [`ROWS_KEPT`] are held, so that
+    /// hours of a fast stream keep memory flat (the log file holds every row).
+    pub(super) fn keep_row(&mut self, row: LogRow) {
+        if self.rows.len() >= ROWS_KEPT {
+            let drop = ROWS_KEPT / 10;
+            self.rows.drain(..drop);
+            self.rows_dropped += drop;
+        }
+        self.rows.push(row);
+    }
+
+    /// Closes the log and forgets the session's rows; the next estimate opens a new file.
+    pub(super) fn new_session(&mut self) {
+        self.log = None;
+        self.log_error = None;
+        if let Some(live) = &mut self.live {
+            live.new_session();
+        }
+        self.rows.clear();
+        self.rows_dropped = 0;
+        self.session_start = self.clock.monotonic();
+    }
+
+    /// Appends `row` to the log, opening one first when none is open.
+    pub(super) fn write_row(&mut self, row: &LogRow, at: OffsetDateTime) -> Result<(), String> {
+        let streamed = self.live.is_some();
+        let result = self.open_log(at).and_then(|log| {
+            if streamed {
+                log.append_streamed(row)
+            } else {
+                log.append(row)
+            }
+        });
+        self.log_error = result.as_ref().err().map(|e| e.to_string());
+        result.map_err(|e| e.to_string())
+    }
+
+    /// The open log, created (named after `at`) when none is open.
+    pub(super) fn open_log(&mut self, at: OffsetDateTime) -> Result<&mut SessionLog, LogError> {
+        let log = match self.log.take() {
+            Some(log) => log,
+            None => SessionLog::create(&self.options.log_dir, at, &self.profile)?,
+        };
+        Ok(self.log.insert(log))
+    }
+
+    /// The open log's file name.
+    pub fn log_file_name(&self) -> Option<String> {
+        self.log_path()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+    }
+
+    /// The export path offered: beside the log, named after the session.
+    pub(super) fn export_path(&self) -> String {
+        let stem = match self.log_path().and_then(|p| p.file_stem()) {
+            Some(s) => s.to_string_lossy().into_owned(),
+            None => session_stem(self.clock.now_utc()),
+        };
+        self.options
+            .log_dir
+            .join(format!("{stem}-export.csv"))
+            .display()
+            .to_string()
+    }
+
+    /// Writes the export; returns whether the prompt is done.
+    pub(super) fn export(&mut self, prompt: &ExportPrompt) -> bool {
+        let typed = prompt.path.trim();
+        if typed.is_empty() {
+            self.say(Level::Error, "type a file path for the export");
+            return false;
+        }
+        let path = expand_home(typed);
+        let columns = Columns::for_profile(&self.profile);
+        // A session longer than memory is exported from its log file, which has every row.
+        let result = match (&self.log, self.rows_dropped) {
+            (Some(log), dropped) if dropped > 0 => {
+                export_log_file(log.path(), &path, prompt.filter)
+            }
+            _ => export_rows(&path, &columns, &self.rows, prompt.filter),
+        };
+        match result {
+            Ok(n) => {
+                let rows = if n == 1 { "row" } else { "rows" };
+                self.say(
+                    Level::Info,
+                    format!(
+                        "exported {n} {rows} ({}) to {}",
+                        prompt.filter.label(),
+                        path.display()
+                    ),
+                );
+                true
+            }
+            Err(e) => {
+                self.say(Level::Error, e.to_string());
+                false
+            }
+        }
+    }
+
+    /// Loads another profile; a broken one leaves the current one in use.
+    pub(super) fn switch_profile(&mut self, source: ProfileSource) {
+        let loaded = source
+            .load()
+            .map_err(|e| e.to_string())
+            .and_then(|p| new_estimator(&p).map(|e| (p, e)).map_err(|e| e.to_string()));
+        match loaded {
+            Ok((profile, estimator)) => {
+                // What the stream queued belongs to the old profile's log.
+                self.process_source(None);
+                self.fields = fields_for(&profile);
+                self.profile = profile;
+                self.estimator = estimator;
+                self.origin = source;
+                self.slack = SlackChoice::Auto;
+                self.last = None;
+                self.last_focus = 0;
+                self.focus = Some(0);
+                self.new_session();
+                self.say(
+                    Level::Info,
+                    format!(
+                        "profile {} loaded from {}; the next estimate starts a new log file",
+                        self.profile.name,
+                        self.origin.label()
+                    ),
+                );
+                if let Some(spec) = self.live.as_ref().map(|l| l.spec().clone()) {
+                    self.start_source(spec);
+                }
+            }
+            Err(e) => self.say(
+                Level::Error,
+                format!("{e} (still using {})", self.profile.name),
+            ),
+        }
+    }
+}
+
+/// `~/x` as `$HOME/x`.
+fn expand_home(path: &str) -> PathBuf {
+    match (path.strip_prefix("~/"), std::env::var_os("HOME")) {
+        (Some(rest), Some(home)) => PathBuf::from(home).join(rest),
+        _ => PathBuf::from(path),
+    }
+}

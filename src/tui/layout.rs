@@ -1,0 +1,162 @@
+//! Where each pane goes for a terminal size: the sizes the app and the drawing share. It
+//! knows the counts of the profile's cables and disks, not the app, so both can use it.
+
+use ratatui::layout::{Constraint, Layout, Rect};
+
+/// The smallest terminal the app draws in; below it, it asks for a larger window.
+pub const MIN_WIDTH: u16 = 80;
+pub const MIN_HEIGHT: u16 = 24;
+
+/// Rows above and below the body: the two header lines, the message and the help bar.
+const CHROME_ROWS: u16 = 4;
+/// The least heights of the side view and the history chart in the right column, and of the
+/// history in the left column's spare rows.
+const SHAPE_MIN_ROWS: u16 = 12;
+const HISTORY_MIN_ROWS: u16 = 8;
+const HISTORY_LEFT_MIN_ROWS: u16 = 7;
+
+/// The panes that share the right column as tabs when the terminal is too small to show
+/// them all.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Pane {
+    #[default]
+    Shape,
+    Disks,
+    History,
+}
+
+impl Pane {
+    pub fn label(self) -> &'static str {
+        match self {
+            Pane::Shape => "Side view",
+            Pane::Disks => "Disks",
+            Pane::History => "History",
+        }
+    }
+}
+
+/// What the layout depends on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contents {
+    pub sensing: usize,
+    pub actuating: usize,
+    pub disks: usize,
+    /// Estimates there are to chart.
+    pub history_points: usize,
+    /// The tab shown when panes share the right column.
+    pub view_tab: Pane,
+}
+
+/// Where each pane goes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub sensing: Rect,
+    pub actuating: Rect,
+    pub note: Rect,
+    pub panes: Vec<(Pane, Rect)>,
+    /// The tab bar, and the panes that share the area below it (`t` switches).
+    pub tabs: Option<(Rect, Vec<Pane>)>,
+}
+
+/// The size the app needs: 80x24, or taller for robots with many cables.
+pub fn min_size(c: &Contents) -> (u16, u16) {
+    (MIN_WIDTH, MIN_HEIGHT.max(CHROME_ROWS + entry_rows(c)))
+}
+
+/// Rows of the left column's entry part: two tables and the note line.
+fn entry_rows(c: &Contents) -> u16 {
+    table_rows(c.sensing) + table_rows(c.actuating) + 1
+}
+
+/// A bordered table with a header row and `n` rows.
+fn table_rows(n: usize) -> u16 {
+    u16::try_from(n).unwrap_or(u16::MAX).saturating_add(3)
+}
+
+/// The screen's parts: the header, the body, the message line and the help bar.
+pub fn chrome(area: Rect) -> [Rect; 4] {
+    Layout::vertical([
+        Constraint::Length(2),
+        Constraint::Fill(1),
+        Constraint::Length(1),
+        Constraint::Length(1),
+    ])
+    .areas(area)
+}
+
+/// The panes that share the right column as tabs on a `width` x `height` terminal (empty when
+/// every pane has a place of its own).
+pub fn tabs(c: &Contents, width: u16, height: u16) -> Vec<Pane> {
+    let [_, body, _, _] = chrome(Rect::new(0, 0, width, height));
+    plan(body, c).tabs.map(|(_, t)| t).unwrap_or_default()
+}
+
+/// Left: the cable tables and the note, then the disks and the history while they fit.
+/// Right: the side view with whatever did not fit on the left, stacked when there is room,
+/// else as tabs.
+pub fn plan(body: Rect, c: &Contents) -> Plan {
+    let left_w = (body.width * 2 / 5).clamp(37, 56);
+    let [left, right] =
+        Layout::horizontal([Constraint::Length(left_w), Constraint::Fill(1)]).areas(body);
+    let [sensing, actuating, note, mut spare] = Layout::vertical([
+        Constraint::Length(table_rows(c.sensing)),
+        Constraint::Length(table_rows(c.actuating)),
+        Constraint::Length(1),
+        Constraint::Fill(1),
+    ])
+    .areas(left);
+
+    let hd = table_rows(c.disks);
+    let mut panes = Vec::new();
+    let mut right_panes = vec![Pane::Shape];
+    if spare.height >= hd {
+        let [d, rest] =
+            Layout::vertical([Constraint::Length(hd), Constraint::Fill(1)]).areas(spare);
+        panes.push((Pane::Disks, d));
+        spare = rest;
+    } else {
+        right_panes.push(Pane::Disks);
+    }
+    if spare.height >= HISTORY_LEFT_MIN_ROWS {
+        panes.push((Pane::History, spare));
+    } else {
+        right_panes.push(Pane::History);
+    }
+
+    let need = |pane: &Pane| match pane {
+        Pane::Shape => SHAPE_MIN_ROWS,
+        Pane::Disks => hd,
+        Pane::History => HISTORY_MIN_ROWS,
+    };
+    let mut tabs = None;
+    if right_panes.iter().map(need).sum::<u16>() <= right.height {
+        // Until there is a history to chart, the side view takes its place.
+        if c.history_points < 2 {
+            right_panes.retain(|p| *p != Pane::History);
+        }
+        let constraints = right_panes.iter().map(|pane| match pane {
+            Pane::Shape => Constraint::Fill(1),
+            Pane::Disks => Constraint::Length(hd),
+            Pane::History => Constraint::Percentage(38),
+        });
+        let areas = Layout::vertical(constraints).split(right);
+        panes.extend(right_panes.iter().copied().zip(areas.iter().copied()));
+    } else {
+        let [bar, rest] =
+            Layout::vertical([Constraint::Length(1), Constraint::Fill(1)]).areas(right);
+        let active = if right_panes.contains(&c.view_tab) {
+            c.view_tab
+        } else {
+            right_panes[0]
+        };
+        panes.push((active, rest));
+        tabs = Some((bar, right_panes));
+    }
+    Plan {
+        sensing,
+        actuating,
+        note,
+        panes,
+        tabs,
+    }
+}

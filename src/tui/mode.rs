@@ -1,0 +1,21 @@
+//! What the keys currently go to: the fields or commands, or one of the overlays.
+
+use super::export::ExportPrompt;
+use super::picker::Picker;
+use super::ports::PortPrompt;
+use super::profiles::ProfileSource;
+use crate::estimate::SlackChoice;
+
+/// What the keys currently go to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mode {
+    Normal,
+    Help,
+    Profiles(Picker<ProfileSource>),
+    Slack(Picker<SlackChoice>),
+    Export(ExportPrompt),
+    /// `s`: choose a serial port and baud rate.
+    Ports(PortPrompt),
+    /// `w`: the last bad lines of the stream.
+    BadLines,
+}
