@@ -1,6 +1,7 @@
 //! Speed of the estimator (issue targets: single-3 automatic slack <= 3 ms, single-3 tracking
 //! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s), and a two-6 tracking step.
 
+use cablescope::estimate::uncertainty::{Analysis, p_value};
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 use cablescope::session::run_batch;
@@ -51,6 +52,25 @@ fn estimate(c: &mut Criterion) {
             single
                 .estimate(black_box(&next), &SlackChoice::Auto, Some(&prev))
                 .unwrap()
+        })
+    });
+    // What the uncertainty and the tracking test add to an estimate: the linearization (one LU
+    // of the equilibrium Jacobian, the SVD of W^(1/2) S), the tip and bend sd, the p-value.
+    let eq = prev.equilibrium.clone().unwrap();
+    let free: Vec<usize> = (0..3)
+        .filter(|&j| prev.tensions_sd_n[j].is_some())
+        .collect();
+    c.bench_function("single-3 uncertainty of one estimate", |b| {
+        b.iter(|| {
+            let a =
+                Analysis::new(black_box(&eq), &free, &prev.measured_mm, single.sigma_mm()).unwrap();
+            (
+                a.tensions_sd(3),
+                a.tip_sd_mm(single.robot(), &eq),
+                a.bend_sd_deg(single.robot(), &eq),
+                p_value(a.chi2(), a.dof()),
+                a.max_gain(&[2]),
+            )
         })
     });
     let two = estimator("two-6");
