@@ -157,6 +157,9 @@ pub struct Estimate {
     pub min_singular_value: f64,
     /// Why a result is poor or failed, or that no fit test was possible (`dof = 0`).
     pub reason: Option<String>,
+    /// `d delta / dT` at the equilibrium [m/N] (None when failed): the linearization the next
+    /// sample of a stream starts from.
+    pub sensitivities: Option<nalgebra::DMatrix<f64>>,
     /// Gauss-Newton iterations, all slack choices together.
     pub iterations: usize,
     /// Whether a fit was found (a poor fit counts as converged).
@@ -191,6 +194,8 @@ impl Estimate {
 pub struct Estimator {
     robot: Robot,
     rest: Equilibrium,
+    /// `d delta / dT` at `rest` [m/N], the linearization a cold estimate starts from.
+    rest_sensitivities: Option<nalgebra::DMatrix<f64>>,
     opts: EstimatorOptions,
     /// The standard deviation of each sensing channel [mm].
     sigma_mm: Vec<f64>,
@@ -229,9 +234,11 @@ impl Estimator {
             )));
         }
         let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
+        let rest_sensitivities = sensitivities(&rest);
         Ok(Estimator {
             robot,
             rest,
+            rest_sensitivities,
             opts,
             sigma_mm,
         })
@@ -296,14 +303,22 @@ impl Estimator {
         self.check_input(measured_mm)?;
         let warm_eq = warm.and_then(|w| w.equilibrium.as_ref().map(|eq| (w, eq)));
         let start = warm_eq.map_or(&self.rest, |(_, eq)| eq);
+        // The linearization at the start: the previous estimate's, computed for its
+        // uncertainty, or the zero-tension state's.
+        let lin = Start {
+            eq: start,
+            s: warm_eq.map_or(self.rest_sensitivities.as_ref(), |(w, _)| {
+                w.sensitivities.as_ref()
+            }),
+        };
         let mut iterations = 0;
 
         let choices = match slack {
             SlackChoice::Fixed(v) => vec![slack::check_fixed(&self.robot, v)?],
             SlackChoice::Auto => {
                 // Tracking: the previous choice first, from the previous estimate.
-                if let Some((w, eq)) = warm_eq
-                    && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, eq, None)
+                if let Some((w, _)) = warm_eq
+                    && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, &lin, None)
                 {
                     iterations += tracked.iterations;
                     let analysis = Analysis::new(
@@ -334,7 +349,7 @@ impl Estimator {
         let mut ranked: Vec<(f64, Vec<usize>)> = choices
             .into_iter()
             .map(|c| {
-                let rank = linear_rms(start, &self.free_cables(&c), measured_mm, &self.sigma_mm);
+                let rank = linear_rms(&lin, &self.free_cables(&c), measured_mm, &self.sigma_mm);
                 (rank, c)
             })
             .collect();
@@ -344,7 +359,7 @@ impl Estimator {
         let mut best: Option<(Vec<usize>, Fit, f64)> = None;
         let mut last_error = None;
         let fits = parallel_map(&choices, |choice| {
-            self.fit_choice(choice, measured_mm, start, Some(&best_rms))
+            self.fit_choice(choice, measured_mm, &lin, Some(&best_rms))
         });
         for (choice, result) in choices.into_iter().zip(fits) {
             match result.unwrap_or_else(|| Err(fit::FitError::LeastSquares("worker failed".into())))
@@ -388,11 +403,12 @@ impl Estimator {
         &self,
         slack: &[usize],
         measured_mm: &[f64],
-        start: &Equilibrium,
+        start: &Start,
         best_rms: Option<&AtomicU64>,
     ) -> Result<Fit, fit::FitError> {
         let free = self.free_cables(slack);
         let guess = linear_guess(start, &free, measured_mm, &self.sigma_mm);
+        let start = start.eq;
         let ctx = FitContext {
             robot: &self.robot,
             measured_mm,
@@ -455,6 +471,7 @@ impl Estimator {
                     condition: analysis.condition(),
                     min_singular_value: analysis.min_singular_value(),
                     reason,
+                    sensitivities: Some(analysis.sensitivities.clone()),
                     iterations,
                     converged: true,
                     quality,
@@ -482,6 +499,7 @@ impl Estimator {
                 condition: f64::NAN,
                 min_singular_value: f64::NAN,
                 reason: Some(reason.clone()),
+                sensitivities: None,
                 iterations,
                 converged: false,
                 quality: Quality::Failed(reason),
@@ -534,12 +552,20 @@ fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Ve
 /// The linearized fit at `start` over cables `free`, each reading weighed by `1 / sigma`:
 /// tension steps and the predicted RMS of the residuals in units of their sigma.
 fn linear_fit(
-    start: &Equilibrium,
+    start: &Start,
     free: &[usize],
     measured_mm: &[f64],
     sigma_mm: &[f64],
 ) -> Option<(nalgebra::DVector<f64>, f64)> {
-    let s = sensitivities(start)?;
+    let computed;
+    let s = match start.s {
+        Some(s) => s,
+        None => {
+            computed = sensitivities(start.eq)?;
+            &computed
+        }
+    };
+    let start = start.eq;
     // Rows in units of sigma: displacements [m] times 1e3 / sigma [mm].
     let w = |i: usize| 1e3 / sigma_mm[i];
     let sf = nalgebra::DMatrix::from_fn(s.nrows(), free.len(), |i, k| s[(i, free[k])] * w(i));
@@ -560,25 +586,30 @@ fn linear_fit(
     Some((dt, rms))
 }
 
+/// Where the fits of one estimate start: an equilibrium and, when known, its sensitivities
+/// `d delta / dT` [m/N] (None: computed when needed).
+struct Start<'a> {
+    eq: &'a Equilibrium,
+    s: Option<&'a nalgebra::DMatrix<f64>>,
+}
+
 /// The weighted RMS the linearized fit predicts for a slack choice (infinite when it has none).
-fn linear_rms(start: &Equilibrium, free: &[usize], measured_mm: &[f64], sigma_mm: &[f64]) -> f64 {
+fn linear_rms(start: &Start, free: &[usize], measured_mm: &[f64], sigma_mm: &[f64]) -> f64 {
     linear_fit(start, free, measured_mm, sigma_mm).map_or(f64::INFINITY, |(_, r)| r)
 }
 
 /// Initial free tensions from the linearization at `start`: weighted least squares of
 /// `S_free dT = measured - delta(start)`, added to the start's tensions, clamped at zero.
-fn linear_guess(
-    start: &Equilibrium,
-    free: &[usize],
-    measured_mm: &[f64],
-    sigma_mm: &[f64],
-) -> Vec<f64> {
+fn linear_guess(start: &Start, free: &[usize], measured_mm: &[f64], sigma_mm: &[f64]) -> Vec<f64> {
     match linear_fit(start, free, measured_mm, sigma_mm) {
         Some((dt, _)) => free
             .iter()
             .enumerate()
-            .map(|(k, &j)| (start.tensions[j] + dt[k]).max(0.0))
+            .map(|(k, &j)| (start.eq.tensions[j] + dt[k]).max(0.0))
             .collect(),
-        None => free.iter().map(|&j| start.tensions[j].max(0.0)).collect(),
+        None => free
+            .iter()
+            .map(|&j| start.eq.tensions[j].max(0.0))
+            .collect(),
     }
 }

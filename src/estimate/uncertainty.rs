@@ -74,6 +74,8 @@ pub struct Analysis {
     pub free: Vec<usize>,
     /// `dq/dT` for every actuating cable (`3n x r`) [1/(m N), rad/N].
     pub dq_dt: DMatrix<f64>,
+    /// `d delta / dT` for every actuating cable (`N x r`) [m/N].
+    pub sensitivities: DMatrix<f64>,
     /// `W^(1/2) d delta / dT` for every actuating cable (`N x r`) [1/N].
     pub weighted_s: DMatrix<f64>,
     /// `W^(1/2) r`, the residuals (measured minus model) in units of their sigma.
@@ -134,6 +136,7 @@ impl Analysis {
         Some(Analysis {
             free: free.to_vec(),
             dq_dt,
+            sensitivities: s,
             weighted_s,
             weighted_r,
             u,
