@@ -7,6 +7,7 @@
 pub mod cli;
 pub mod estimate;
 pub mod model;
+pub mod plot;
 pub mod session;
 pub mod stream;
 pub mod tui;

@@ -1,7 +1,7 @@
 //! The `cablescope` command: parses the command line and hands over to the library.
 
 use cablescope::cli::args::{Cli, Command};
-use cablescope::cli::{app, estimate, fake_device, replay, simulate, stream};
+use cablescope::cli::{app, estimate, fake_device, plot, replay, simulate, stream};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -34,6 +34,7 @@ fn main() -> ExitCode {
             app::replay(&args.log, args.profile.as_deref(), args.speed, &cli.log_dir)
         }
         Some(Command::Replay(args)) => replay::run(args),
+        Some(Command::Plot(args)) => plot::run(args),
         None => app::run(&cli),
     };
     match result {

@@ -74,4 +74,7 @@ pub enum Command {
     FakeDevice(super::fake_device::FakeDeviceArgs),
     /// Feed a recorded session log back through the estimator.
     Replay(super::replay::ReplayArgs),
+    /// Figures of session logs: tensions, estimated against applied, fit quality, tip path,
+    /// displacements, and a one-page A4 summary (SVG, or PNG).
+    Plot(super::plot::PlotArgs),
 }

@@ -1,0 +1,274 @@
+//! Fewer points for drawing, with the same picture: a million rows become a few thousand
+//! drawn points. Only the drawing is decimated; every statistic uses all rows (`stats`).
+
+/// The x extent of one bucket: `buckets` of them across `range`.
+fn bucket_of(x: f64, (lo, hi): (f64, f64), buckets: usize) -> usize {
+    let span = hi - lo;
+    if span <= 0.0 || !span.is_finite() {
+        return 0;
+    }
+    (((x - lo) / span * buckets as f64).floor().max(0.0) as usize).min(buckets - 1)
+}
+
+/// A line through `(x[i], y[i])` as drawn at `buckets` columns across `range`: per column the
+/// first, lowest, highest and last point in row order (so steps and spikes survive). Rows with
+/// a non-finite value are skipped; the line breaks where such rows span more than a column.
+pub fn line(x: &[f64], y: &[f64], range: (f64, f64), buckets: usize) -> Vec<Vec<(f64, f64)>> {
+    let buckets = buckets.max(1);
+    let width = (range.1 - range.0) / buckets as f64;
+    let mut segments: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    // The open column: (bucket, first, min, max, last) as (index, point).
+    let mut open: Option<(usize, [(usize, (f64, f64)); 4])> = None;
+    let mut last_valid_x = f64::NAN;
+    let mut gap = false;
+    let flush = |open: &mut Option<(usize, [(usize, (f64, f64)); 4])>,
+                 out: &mut Vec<(f64, f64)>| {
+        if let Some((_, mut pts)) = open.take() {
+            pts.sort_by_key(|p| p.0);
+            let mut prev = usize::MAX;
+            for (i, p) in pts {
+                if i != prev {
+                    out.push(p);
+                    prev = i;
+                }
+            }
+        }
+    };
+    for (i, (&xi, &yi)) in x.iter().zip(y).enumerate() {
+        if !xi.is_finite() {
+            continue;
+        }
+        if !yi.is_finite() {
+            gap = true;
+            continue;
+        }
+        if gap && (xi - last_valid_x).abs() > width {
+            flush(&mut open, &mut current);
+            if !current.is_empty() {
+                segments.push(std::mem::take(&mut current));
+            }
+        }
+        gap = false;
+        last_valid_x = xi;
+        let b = bucket_of(xi, range, buckets);
+        let p = (i, (xi, yi));
+        match &mut open {
+            Some((ob, pts)) if *ob == b => {
+                if yi < pts[1].1.1 {
+                    pts[1] = p;
+                }
+                if yi > pts[2].1.1 {
+                    pts[2] = p;
+                }
+                pts[3] = p;
+            }
+            _ => {
+                flush(&mut open, &mut current);
+                open = Some((b, [p; 4]));
+            }
+        }
+    }
+    flush(&mut open, &mut current);
+    if !current.is_empty() {
+        segments.push(current);
+    }
+    segments
+}
+
+/// The band between `lo[i]` and `hi[i]` at `buckets` columns: per column the lowest `lo` and
+/// the highest `hi`, at the column's first and last x. One polygon outline per unbroken run.
+pub fn band(
+    x: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    range: (f64, f64),
+    buckets: usize,
+) -> Vec<Vec<(f64, f64)>> {
+    let buckets = buckets.max(1);
+    let width = (range.1 - range.0) / buckets as f64;
+    let mut runs: Vec<Vec<(f64, f64, f64, f64)>> = vec![Vec::new()];
+    let mut last_valid_x = f64::NAN;
+    let mut gap = false;
+    let mut open: Option<(usize, f64, f64, f64, f64)> = None;
+    for i in 0..x.len() {
+        let (xi, l, h) = (x[i], lo[i], hi[i]);
+        if !xi.is_finite() {
+            continue;
+        }
+        if !l.is_finite() || !h.is_finite() {
+            gap = true;
+            continue;
+        }
+        let b = bucket_of(xi, range, buckets);
+        let breaks = gap && (xi - last_valid_x).abs() > width;
+        gap = false;
+        last_valid_x = xi;
+        match &mut open {
+            Some((ob, _, x1, mn, mx)) if *ob == b && !breaks => {
+                *x1 = xi;
+                *mn = mn.min(l);
+                *mx = mx.max(h);
+            }
+            _ => {
+                if let Some((_, x0, x1, mn, mx)) = open.take() {
+                    runs.last_mut().map(|r| r.push((x0, x1, mn, mx)));
+                }
+                if breaks {
+                    runs.push(Vec::new());
+                }
+                open = Some((b, xi, xi, l, h));
+            }
+        }
+    }
+    if let Some((_, x0, x1, mn, mx)) = open {
+        runs.last_mut().map(|r| r.push((x0, x1, mn, mx)));
+    }
+    runs.into_iter()
+        .filter(|r| !r.is_empty())
+        .map(|r| {
+            let mut outline: Vec<(f64, f64)> = Vec::with_capacity(4 * r.len());
+            for &(x0, x1, _, mx) in &r {
+                outline.push((x0, mx));
+                if x1 != x0 {
+                    outline.push((x1, mx));
+                }
+            }
+            for &(x0, x1, mn, _) in r.iter().rev() {
+                if x1 != x0 {
+                    outline.push((x1, mn));
+                }
+                outline.push((x0, mn));
+            }
+            outline
+        })
+        .collect()
+}
+
+/// The points of a scatter that land on distinct cells of a `cells` x `cells` grid over the
+/// ranges (a point on a cell already drawn adds nothing to the picture).
+pub fn scatter(
+    x: &[f64],
+    y: &[f64],
+    xr: (f64, f64),
+    yr: (f64, f64),
+    cells: usize,
+) -> Vec<(f64, f64)> {
+    let cells = cells.max(1);
+    let mut seen = vec![false; cells * cells];
+    let mut out = Vec::new();
+    for (&xi, &yi) in x.iter().zip(y) {
+        if !xi.is_finite() || !yi.is_finite() {
+            continue;
+        }
+        let k = bucket_of(xi, xr, cells) * cells + bucket_of(yi, yr, cells);
+        if !seen[k] {
+            seen[k] = true;
+            out.push((xi, yi));
+        }
+    }
+    out
+}
+
+/// The rows of a path to draw: each at least `step` from the one kept before it (in the plane
+/// of `a`, `b`), and always the first and last finite point.
+pub fn path(a: &[f64], b: &[f64], step: f64) -> Vec<usize> {
+    let mut kept: Vec<usize> = Vec::new();
+    let mut last_finite = None;
+    for (i, (&p, &q)) in a.iter().zip(b).enumerate() {
+        if !p.is_finite() || !q.is_finite() {
+            continue;
+        }
+        last_finite = Some(i);
+        match kept.last() {
+            Some(&k) if (p - a[k]).hypot(q - b[k]) < step => {}
+            _ => kept.push(i),
+        }
+    }
+    if let Some(l) = last_finite {
+        if kept.last() != Some(&l) {
+            kept.push(l);
+        }
+    }
+    kept
+}
+
+/// One x per column where any row is flagged (for tick marks along an axis).
+pub fn marks(
+    x: &[f64],
+    flagged: impl Fn(usize) -> bool,
+    range: (f64, f64),
+    buckets: usize,
+) -> Vec<f64> {
+    let buckets = buckets.max(1);
+    let mut seen = vec![false; buckets];
+    let mut out = Vec::new();
+    for (i, &xi) in x.iter().enumerate() {
+        if xi.is_finite() && flagged(i) {
+            let b = bucket_of(xi, range, buckets);
+            if !seen[b] {
+                seen[b] = true;
+                out.push(xi);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_keeps_steps_and_spikes_in_few_points() {
+        let n = 100_000;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 / n as f64 * 10.0).collect();
+        let mut y: Vec<f64> = x.iter().map(|&t| if t < 5.0 { 1.0 } else { 3.0 }).collect();
+        y[12_345] = 9.0;
+        let segs = line(&x, &y, (0.0, 10.0), 500);
+        assert_eq!(segs.len(), 1);
+        let pts = &segs[0];
+        assert!(pts.len() <= 4 * 500, "{}", pts.len());
+        assert!(pts.iter().any(|p| p.1 == 9.0), "the spike is kept");
+        // The step: the last point at 1 and the first at 3 are one row apart.
+        let k = pts.iter().position(|p| p.1 == 3.0).unwrap();
+        assert!((pts[k].0 - 5.0).abs() < 1e-3 && (pts[k - 1].0 - 5.0).abs() < 1e-3);
+        assert_eq!(pts.first().unwrap().0, 0.0);
+        assert_eq!(pts.last().unwrap().0, x[n - 1]);
+    }
+
+    #[test]
+    fn a_line_breaks_at_wide_gaps_only() {
+        let x: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        let mut y = vec![1.0; 100];
+        y[10] = f64::NAN; // narrower than a column: joined
+        for v in &mut y[40..60] {
+            *v = f64::NAN; // wider: a break
+        }
+        let segs = line(&x, &y, (0.0, 99.0), 50);
+        assert_eq!(segs.len(), 2);
+    }
+
+    #[test]
+    fn scatter_keeps_one_point_per_cell_and_path_keeps_the_ends() {
+        let x = vec![0.0, 0.001, 0.5, 1.0];
+        let y = vec![0.0, 0.001, 0.5, 1.0];
+        assert_eq!(scatter(&x, &y, (0.0, 1.0), (0.0, 1.0), 10).len(), 3);
+        let a: Vec<f64> = (0..1000).map(|i| i as f64 * 1e-4).collect();
+        let kept = path(&a, &a, 0.01);
+        assert_eq!(kept.first(), Some(&0));
+        assert_eq!(kept.last(), Some(&999));
+        assert!(kept.len() < 20);
+    }
+
+    #[test]
+    fn a_band_outlines_the_lowest_and_highest_per_column() {
+        let x = vec![0.0, 1.0, 2.0, 3.0];
+        let lo = vec![0.0, -1.0, 0.0, 0.0];
+        let hi = vec![1.0, 1.0, 2.0, 1.0];
+        let outline = &band(&x, &lo, &hi, (0.0, 4.0), 2)[0];
+        let top = outline.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let bottom = outline.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert_eq!((bottom, top), (-1.0, 2.0));
+    }
+}

@@ -1,0 +1,150 @@
+//! The pages: one panel on its own (`X.tensions.svg`, ...) or the one-page A4 summary
+//! (`X.session.svg`) with a title and all five panels.
+
+use super::PlotError;
+use super::canvas::SvgCanvas;
+use super::figure::Figure;
+use super::panels::{self, Area, drawing};
+use super::style::{self, INK, MM_PER_UNIT};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+/// One of the five panels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Panel {
+    Tensions,
+    Applied,
+    Fit,
+    Tip,
+    Displacements,
+}
+
+impl Panel {
+    pub const ALL: [Panel; 5] = [
+        Panel::Tensions,
+        Panel::Applied,
+        Panel::Fit,
+        Panel::Tip,
+        Panel::Displacements,
+    ];
+
+    /// The name in file names and in the SVG (`X.tensions.svg`, `class="panel"
+    /// data-name="tensions"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Panel::Tensions => "tensions",
+            Panel::Applied => "applied",
+            Panel::Fit => "fit",
+            Panel::Tip => "tip",
+            Panel::Displacements => "displacements",
+        }
+    }
+
+    fn draw(self, area: &Area, doc: &super::canvas::SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+        doc.open(&[("class", "panel"), ("data-name", self.name())]);
+        match self {
+            Panel::Tensions => panels::tensions::draw(area, doc, fig),
+            Panel::Applied => panels::applied::draw(area, doc, fig),
+            Panel::Fit => panels::fit::draw(area, doc, fig),
+            Panel::Tip => panels::tip::draw(area, doc, fig),
+            Panel::Displacements => panels::displacements::draw(area, doc, fig),
+        }?;
+        doc.close();
+        Ok(())
+    }
+}
+
+/// A panel page's size [units] (178 x 102 mm at 300 per inch).
+pub const PANEL_SIZE: (u32, u32) = (2100, 1200);
+
+/// The summary's size [units]: A4 portrait at 300 per inch.
+pub const A4_SIZE: (u32, u32) = (2480, 3508);
+
+fn canvas(size: (u32, u32)) -> (SvgCanvas, super::canvas::SvgDoc) {
+    style::register_font();
+    SvgCanvas::new(
+        size,
+        size.0 as f64 * MM_PER_UNIT,
+        size.1 as f64 * MM_PER_UNIT,
+        style::LINE_PER_EM,
+    )
+}
+
+/// One panel on a page of its own, as SVG.
+pub fn panel_svg(fig: &Figure, panel: Panel) -> Result<String, PlotError> {
+    let (canvas, doc) = canvas(PANEL_SIZE);
+    {
+        let root = canvas.into_drawing_area();
+        root.fill(&WHITE).map_err(drawing)?;
+        let area = root.margin(30, 30, 30, 30);
+        panel.draw(&area, &doc, fig)?;
+    }
+    Ok(doc.finish())
+}
+
+/// The title lines of the summary.
+pub fn title_lines(fig: &Figure) -> (String, String) {
+    let rows = fig.data.rows();
+    let unit = fig.data.time_axis().unit();
+    let span = match super::stats::finite_range(fig.data.t.iter().copied()) {
+        Some((a, b)) => format!(
+            "{}–{}{unit} ({}{unit})",
+            panels::tick_label((a * 100.0).round() / 100.0),
+            panels::tick_label((b * 100.0).round() / 100.0),
+            panels::tick_label(((b - a) * 100.0).round() / 100.0)
+        ),
+        None => "no times".to_string(),
+    };
+    let of_total = if rows == fig.total_rows {
+        String::new()
+    } else {
+        format!(" of {}", fig.total_rows)
+    };
+    (
+        format!("{} · profile {}", fig.log_name, fig.profile.name),
+        format!("{rows} rows{of_total} · {span} · {}", fig.counts().text()),
+    )
+}
+
+/// The one-page summary: title, then the tensions, the estimated-against-applied and fit
+/// quality side by side, the tip path and the displacements, laid out for A4 portrait.
+pub fn summary_svg(fig: &Figure) -> Result<String, PlotError> {
+    let (canvas, doc) = canvas(A4_SIZE);
+    {
+        let root = canvas.into_drawing_area();
+        root.fill(&WHITE).map_err(drawing)?;
+        // 12 mm margins all round.
+        let page = root.margin(140, 140, 140, 140);
+        let (title, rest) = page.split_vertically(200);
+        doc.open(&[("class", "title")]);
+        let (line1, line2) = title_lines(fig);
+        title
+            .draw(&Text::new(
+                line1,
+                (0, 10),
+                style::text(style::TITLE_PT, INK).pos(Pos::new(HPos::Left, VPos::Top)),
+            ))
+            .map_err(drawing)?;
+        title
+            .draw(&Text::new(
+                line2,
+                (0, 100),
+                style::text(style::LABEL_PT + 0.5, INK).pos(Pos::new(HPos::Left, VPos::Top)),
+            ))
+            .map_err(drawing)?;
+        doc.close();
+        let (_, h) = rest.dim_in_pixel();
+        let rows = rest.split_by_breakpoints::<u32, u32, _, _>(
+            [] as [u32; 0],
+            [h * 26 / 100, h * 52 / 100, h * 76 / 100],
+        );
+        Panel::Tensions.draw(&rows[0], &doc, fig)?;
+        let (w, _) = rows[1].dim_in_pixel();
+        let (left, right) = rows[1].split_horizontally(w * 56 / 100);
+        Panel::Applied.draw(&left, &doc, fig)?;
+        Panel::Fit.draw(&right, &doc, fig)?;
+        Panel::Tip.draw(&rows[2], &doc, fig)?;
+        Panel::Displacements.draw(&rows[3], &doc, fig)?;
+    }
+    Ok(doc.finish())
+}

@@ -1,0 +1,292 @@
+//! The five panels, each drawn into a drawing area of any size, and what they share: the
+//! axes (labels with units, readable ticks), the legend column and the "no estimates" note.
+
+pub mod applied;
+pub mod displacements;
+pub mod fit;
+pub mod tensions;
+pub mod tip;
+
+use super::PlotError;
+use super::canvas::{Never, SvgCanvas, SvgDoc};
+use super::style::{self, INK, LIGHT_GREY};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+pub type Area = DrawingArea<SvgCanvas, Shift>;
+pub type Chart<'a> = ChartContext<'a, SvgCanvas, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A drawing error as the user's message (the SVG canvas itself cannot fail).
+pub fn drawing(e: DrawingAreaErrorKind<Never>) -> PlotError {
+    PlotError::new(format!("drawing the figure: {e}"))
+}
+
+/// A tick label: the value with no more digits than it has (no `1.0000001`, no `-0`).
+pub fn tick_label(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    match s {
+        "-0" | "" => "0".to_string(),
+        s => s.to_string(),
+    }
+}
+
+/// `range` widened by `pad` of its span on both sides; a single value gets a span of its own.
+pub fn padded(range: Option<(f64, f64)>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = range.unwrap_or((0.0, 1.0));
+    let span = hi - lo;
+    if span <= 0.0 || !span.is_finite() {
+        let half = if lo.abs() > 1e-9 { lo.abs() * 0.1 } else { 1.0 };
+        return (lo - half, lo + half);
+    }
+    (lo - pad * span, hi + pad * span)
+}
+
+/// How a panel's axes look.
+pub struct Axes<'s> {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+    pub x_desc: &'s str,
+    pub y_desc: &'s str,
+    /// Space under the plot for ticks and the x title [units].
+    pub x_label_area: u32,
+    /// Space left of the plot for ticks and the y title [units].
+    pub y_label_area: u32,
+    pub caption: &'s str,
+}
+
+impl Axes<'_> {
+    pub fn new<'s>(caption: &'s str, x_desc: &'s str, y_desc: &'s str) -> Axes<'s> {
+        Axes {
+            x: (0.0, 1.0),
+            y: (0.0, 1.0),
+            x_desc,
+            y_desc,
+            x_label_area: 130,
+            y_label_area: 200,
+            caption,
+        }
+    }
+}
+
+/// The margins around every chart: top, right, bottom, left [units].
+pub const MARGIN: (u32, u32, u32, u32) = (20, 30, 10, 10);
+
+/// Builds the chart of `axes` on `area` and draws its frame, ticks and axis titles (inside a
+/// group `class="axes"`).
+pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>, PlotError> {
+    doc.open(&[("class", "axes")]);
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_top(MARGIN.0)
+        .margin_right(MARGIN.1)
+        .margin_bottom(MARGIN.2)
+        .margin_left(MARGIN.3)
+        .x_label_area_size(axes.x_label_area)
+        .y_label_area_size(axes.y_label_area);
+    if !axes.caption.is_empty() {
+        builder.caption(axes.caption, style::text(style::CAPTION_PT, INK));
+    }
+    let mut chart = builder
+        .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
+        .map_err(drawing)?;
+    let formatter = |v: &f64| tick_label(*v);
+    chart
+        .configure_mesh()
+        .x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .x_labels(7)
+        .y_labels(6)
+        .x_label_formatter(&formatter)
+        .y_label_formatter(&formatter)
+        .label_style(style::text(style::TICK_PT, INK))
+        .axis_desc_style(style::text(style::LABEL_PT, INK))
+        .bold_line_style(LIGHT_GREY.stroke_width(style::THIN))
+        .light_line_style(TRANSPARENT)
+        .axis_style(INK.stroke_width(style::THIN))
+        .set_all_tick_mark_size(12)
+        .draw()
+        .map_err(drawing)?;
+    doc.close();
+    Ok(chart)
+}
+
+/// Opens the group of a plot with its data-to-drawing mapping: `data-x="x0 x1"` are the data
+/// values at the pixels `data-px="p0 p1"` (and the same for y).
+pub fn open_plot(doc: &SvgDoc, chart: &Chart, name: &str) {
+    let (x0, x1) = (chart.x_range().start, chart.x_range().end);
+    let (y0, y1) = (chart.y_range().start, chart.y_range().end);
+    let (px0, py0) = chart.backend_coord(&(x0, y0));
+    let (px1, py1) = chart.backend_coord(&(x1, y1));
+    doc.open(&[
+        ("class", "plot"),
+        ("data-name", name),
+        ("data-x", &format!("{x0} {x1}")),
+        ("data-px", &format!("{px0} {px1}")),
+        ("data-y", &format!("{y0} {y1}")),
+        ("data-py", &format!("{py0} {py1}")),
+    ]);
+}
+
+/// "no estimates in this range" (or another reason) in the middle of the plot.
+pub fn no_data(chart: &Chart, doc: &SvgDoc, message: &str) -> Result<(), PlotError> {
+    doc.open(&[("class", "no-data")]);
+    let (x, y) = (chart.x_range(), chart.y_range());
+    let centre = ((x.start + x.end) / 2.0, (y.start + y.end) / 2.0);
+    chart
+        .plotting_area()
+        .draw(&Text::new(
+            message.to_string(),
+            centre,
+            style::text(style::CAPTION_PT, style::GREY).pos(Pos::new(HPos::Center, VPos::Center)),
+        ))
+        .map_err(drawing)?;
+    doc.close();
+    Ok(())
+}
+
+/// What a legend entry shows before its text.
+#[derive(Debug, Clone, Copy)]
+pub enum Swatch {
+    Line(RGBColor),
+    Dashed(RGBColor),
+    Band(RGBColor),
+    Dot(RGBColor),
+    Tick(RGBColor),
+    /// A colour ramp from start to end of the session.
+    Ramp,
+    /// The rest shape's tip marker.
+    Cross,
+    None,
+}
+
+/// One legend entry: a swatch and one or more lines of text.
+pub struct Entry {
+    pub swatch: Swatch,
+    pub lines: Vec<String>,
+}
+
+impl Entry {
+    pub fn new(swatch: Swatch, text: impl Into<String>) -> Entry {
+        Entry {
+            swatch,
+            lines: vec![text.into()],
+        }
+    }
+}
+
+/// Draws a legend as a column of entries from the top of `area` (group `class="legend"`).
+pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotError> {
+    doc.open(&[("class", "legend")]);
+    let line_h = (style::LABEL_PT * 300.0 / 72.0 * 1.35) as i32;
+    let swatch_w = 70;
+    let mut y = 90;
+    let text_style = style::text(style::LABEL_PT, INK).pos(Pos::new(HPos::Left, VPos::Center));
+    for e in entries {
+        let cy = y + line_h / 2;
+        match e.swatch {
+            Swatch::Line(c) => area
+                .draw(&PathElement::new(
+                    vec![(0, cy), (swatch_w, cy)],
+                    c.stroke_width(style::LINE + 2),
+                ))
+                .map_err(drawing)?,
+            Swatch::Dashed(c) => {
+                doc.open(&[("stroke-dasharray", "14 9")]);
+                area.draw(&PathElement::new(
+                    vec![(0, cy), (swatch_w, cy)],
+                    c.stroke_width(style::LINE),
+                ))
+                .map_err(drawing)?;
+                doc.close();
+            }
+            Swatch::Band(c) => area
+                .draw(&Rectangle::new(
+                    [(0, cy - 14), (swatch_w, cy + 14)],
+                    c.mix(0.25).filled(),
+                ))
+                .map_err(drawing)?,
+            Swatch::Dot(c) => area
+                .draw(&Circle::new((swatch_w / 2, cy), 9, c.filled()))
+                .map_err(drawing)?,
+            Swatch::Tick(c) => area
+                .draw(&PathElement::new(
+                    vec![(swatch_w / 2, cy - 16), (swatch_w / 2, cy + 16)],
+                    c.stroke_width(style::LINE),
+                ))
+                .map_err(drawing)?,
+            Swatch::Ramp => {
+                let steps = 14;
+                for k in 0..steps {
+                    let x0 = swatch_w * k / steps;
+                    let x1 = swatch_w * (k + 1) / steps;
+                    area.draw(&Rectangle::new(
+                        [(x0, cy - 14), (x1, cy + 14)],
+                        style::time_color(k as f64 / (steps - 1) as f64).filled(),
+                    ))
+                    .map_err(drawing)?;
+                }
+            }
+            Swatch::Cross => cross(area, (swatch_w / 2, cy), 16)?,
+            Swatch::None => {}
+        }
+        for (k, line) in e.lines.iter().enumerate() {
+            area.draw(&Text::new(
+                line.clone(),
+                (swatch_w + 20, cy + k as i32 * line_h),
+                text_style.clone(),
+            ))
+            .map_err(drawing)?;
+        }
+        y += line_h * e.lines.len() as i32 + line_h / 3;
+    }
+    doc.close();
+    Ok(())
+}
+
+/// A black `+` of half-width `r` at `c` (drawing units of `area`).
+pub fn cross(area: &Area, c: (i32, i32), r: i32) -> Result<(), PlotError> {
+    let s = BLACK.stroke_width(style::LINE);
+    area.draw(&PathElement::new(vec![(c.0 - r, c.1), (c.0 + r, c.1)], s))
+        .map_err(drawing)?;
+    area.draw(&PathElement::new(vec![(c.0, c.1 - r), (c.0, c.1 + r)], s))
+        .map_err(drawing)
+}
+
+/// The panel and its legend column: the legend takes `legend_w` units at the right.
+pub fn with_legend(area: &Area, legend_w: u32) -> (Area, Area) {
+    let (w, _) = area.dim_in_pixel();
+    let legend_w = legend_w.min(w / 2);
+    area.split_horizontally(w - legend_w)
+}
+
+/// Columns to decimate a line to: two per drawing unit of the plot's width is more than any
+/// print shows.
+pub fn columns(chart: &Chart) -> usize {
+    let (xr, _) = chart.plotting_area().get_pixel_range();
+    ((xr.end - xr.start).max(1) as usize).min(4000)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_have_no_float_noise() {
+        assert_eq!(tick_label(0.30000000000000004), "0.3");
+        assert_eq!(tick_label(2.0), "2");
+        assert_eq!(tick_label(-0.0), "0");
+        assert_eq!(tick_label(-1e-12), "0");
+        assert_eq!(tick_label(226.5), "226.5");
+    }
+
+    #[test]
+    fn padding_gives_a_single_value_a_span() {
+        assert_eq!(padded(Some((0.0, 10.0)), 0.05), (-0.5, 10.5));
+        assert_eq!(padded(Some((2.0, 2.0)), 0.05), (1.8, 2.2));
+        assert_eq!(padded(Some((0.0, 0.0)), 0.05), (-1.0, 1.0));
+        assert_eq!(padded(None, 0.0), (0.0, 1.0));
+    }
+}

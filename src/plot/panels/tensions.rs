@@ -1,0 +1,229 @@
+//! Panel 1, tensions over time: one line per cable in the app's colour, the 1-sigma band where
+//! the log has `T*_sd`, the applied tensions as dashed steps, notes as labelled vertical
+//! markers and poor-fit and failed rows as ticks along the bottom.
+
+use super::{Area, Axes, Entry, Swatch, chart, columns, drawing, legend, no_data, open_plot};
+use crate::plot::PlotError;
+use crate::plot::canvas::SvgDoc;
+use crate::plot::data::Status;
+use crate::plot::decimate;
+use crate::plot::figure::Figure;
+use crate::plot::stats::finite_range;
+use crate::plot::style::{self, FAILED, NOTE, POOR, cable_color};
+use plotters::prelude::*;
+use plotters::style::FontTransform;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+/// Width of the legend column [units].
+pub const LEGEND_W: u32 = 400;
+
+/// The applied tensions of one cable as the corners of steps: each change is a vertical jump
+/// at the row where the new value first appears.
+pub fn steps(t: &[f64], applied: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let mut xs = Vec::with_capacity(t.len());
+    let mut ys = Vec::with_capacity(t.len());
+    let mut prev = f64::NAN;
+    for (&x, &a) in t.iter().zip(applied) {
+        if a.is_finite() && prev.is_finite() && a != prev {
+            xs.push(x);
+            ys.push(prev);
+        }
+        xs.push(x);
+        ys.push(a);
+        prev = a;
+    }
+    (xs, ys)
+}
+
+pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+    let data = fig.data;
+    let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);
+    let estimates: Vec<(usize, Vec<f64>)> =
+        fig.cables.iter().map(|&j| (j, fig.estimates(j))).collect();
+    let sd = |j: usize| data.tension_sd.as_ref().map(|s| &s[j]);
+    let applied = |j: usize| data.applied.as_ref().map(|a| &a[j]);
+    let mut values: Vec<f64> = vec![0.0];
+    for (j, est) in &estimates {
+        if let Some((lo, hi)) = finite_range(est.iter().copied()) {
+            values.extend([lo, hi]);
+        }
+        if let Some(s) = sd(*j) {
+            let band = est.iter().zip(s.iter());
+            if let Some((lo, hi)) = finite_range(band.clone().map(|(t, s)| t - s)) {
+                values.push(lo);
+                values.push(finite_range(band.map(|(t, s)| t + s)).map_or(hi, |r| r.1));
+            }
+        }
+        if let Some(r) = applied(*j).and_then(|a| finite_range(a.iter().copied())) {
+            values.extend([r.0, r.1]);
+        }
+    }
+    let mut axes = Axes::new("Tensions", fig.time_label(), "tension [N]");
+    axes.x = fig.x_range();
+    axes.y = super::padded(finite_range(values), 0.06);
+    let chart = chart(&plot_area, doc, &axes)?;
+    open_plot(doc, &chart, "tensions");
+    let cols = columns(&chart);
+    let mut entries: Vec<Entry> = Vec::new();
+    let mut any_sd = false;
+    let mut any_applied = false;
+    // The estimates first, then the applied tensions dashed on top (they often coincide).
+    if !data.has_estimates() {
+        no_data(&chart, doc, "no estimates in this range")?;
+    }
+    for (j, est) in &estimates {
+        let (j, c) = (*j, cable_color(*j));
+        let name = format!("T{}", j + 1);
+        if let Some(s) = sd(j).filter(|_| data.has_estimates()) {
+            let lo: Vec<f64> = est.iter().zip(s).map(|(t, s)| t - s).collect();
+            let hi: Vec<f64> = est.iter().zip(s).map(|(t, s)| t + s).collect();
+            let outlines = decimate::band(&data.t, &lo, &hi, axes.x, cols / 2);
+            if !outlines.is_empty() {
+                any_sd = true;
+                doc.open(&[("class", "band"), ("data-name", &name)]);
+                for outline in outlines {
+                    chart
+                        .plotting_area()
+                        .draw(&Polygon::new(outline, c.mix(0.18).filled()))
+                        .map_err(drawing)?;
+                }
+                doc.close();
+            }
+        }
+        if data.has_estimates() {
+            doc.open(&[("class", "series"), ("data-name", &name)]);
+            for seg in decimate::line(&data.t, est, axes.x, cols) {
+                chart
+                    .plotting_area()
+                    .draw(&PathElement::new(seg, c.stroke_width(style::LINE)))
+                    .map_err(drawing)?;
+            }
+            doc.close();
+        }
+        if let Some(a) = applied(j).filter(|a| a.iter().any(|v| v.is_finite())) {
+            any_applied = true;
+            let (xs, ys) = steps(&data.t, a);
+            let name = format!("applied_T{}", j + 1);
+            doc.open(&[
+                ("class", "series applied"),
+                ("data-name", &name),
+                ("stroke-dasharray", "18 11"),
+            ]);
+            for seg in decimate::line(&xs, &ys, axes.x, cols) {
+                chart
+                    .plotting_area()
+                    .draw(&PathElement::new(
+                        seg,
+                        style::darker(c).stroke_width(style::LINE - 1),
+                    ))
+                    .map_err(drawing)?;
+            }
+            doc.close();
+        }
+        entries.push(Entry::new(Swatch::Line(c), format!("T{} estimated", j + 1)));
+    }
+    if any_applied {
+        entries.push(Entry::new(Swatch::Dashed(style::INK), "applied"));
+    }
+    if any_sd {
+        entries.push(Entry::new(Swatch::Band(style::INK), "±1σ"));
+    }
+    for (status, color, class, label) in [
+        (Status::Poor, POOR, "poor-fit", "poor fit"),
+        (Status::Failed, FAILED, "failed", "failed"),
+    ] {
+        let xs = decimate::marks(&data.t, |i| data.status[i] == status, axes.x, cols / 3);
+        if xs.is_empty() {
+            continue;
+        }
+        let (y0, y1) = axes.y;
+        let top = y0 + (y1 - y0) * 0.035;
+        doc.open(&[("class", class)]);
+        for x in xs {
+            chart
+                .plotting_area()
+                .draw(&PathElement::new(
+                    vec![(x, y0), (x, top)],
+                    color.stroke_width(style::LINE),
+                ))
+                .map_err(drawing)?;
+        }
+        doc.close();
+        entries.push(Entry::new(Swatch::Tick(color), label));
+    }
+    if !data.notes.is_empty() {
+        notes(&chart, doc, fig, axes.y)?;
+        entries.push(Entry::new(Swatch::Line(NOTE), "note"));
+    }
+    doc.close();
+    legend(&legend_area, doc, &entries)
+}
+
+/// Notes as vertical lines across the plot, each labelled at the top unless the label would
+/// touch the one before it (the line and its tooltip stay).
+fn notes(
+    chart: &super::Chart,
+    doc: &SvgDoc,
+    fig: &Figure,
+    (y0, y1): (f64, f64),
+) -> Result<(), PlotError> {
+    let label_gap = (style::LABEL_PT * 300.0 / 72.0 * 1.3) as i32;
+    let (_, py) = chart.plotting_area().get_pixel_range();
+    let max_chars = ((py.end - py.start) as f64 * 0.6 / (style::LABEL_PT * 300.0 / 72.0 * 0.55))
+        .max(4.0) as usize;
+    let mut last_label_px = i32::MIN;
+    let label_style = style::text(style::LABEL_PT, NOTE)
+        .pos(Pos::new(HPos::Right, VPos::Top))
+        .transform(FontTransform::Rotate270);
+    for (row, text) in &fig.data.notes {
+        let x = fig.data.t[*row];
+        if !x.is_finite() {
+            continue;
+        }
+        doc.open(&[
+            ("class", "note"),
+            ("data-row", &(row + 1).to_string()),
+            ("data-t", &x.to_string()),
+        ]);
+        doc.title(text);
+        chart
+            .plotting_area()
+            .draw(&PathElement::new(
+                vec![(x, y0), (x, y1)],
+                NOTE.stroke_width(style::THIN),
+            ))
+            .map_err(drawing)?;
+        let px = chart.backend_coord(&(x, y1)).0;
+        if px - last_label_px >= label_gap {
+            let label = if text.chars().count() > max_chars {
+                let cut: String = text.chars().take(max_chars.saturating_sub(1)).collect();
+                format!("{cut}…")
+            } else {
+                text.clone()
+            };
+            let y_top = y1 - (y1 - y0) * 0.015;
+            chart
+                .plotting_area()
+                .draw(&Text::new(label, (x, y_top), label_style.clone()))
+                .map_err(drawing)?;
+            last_label_px = px;
+        }
+        doc.close();
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn applied_tensions_become_steps_at_the_row_that_changes() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let a = [1.0, 1.0, 3.0, f64::NAN];
+        let (xs, ys) = steps(&t, &a);
+        assert_eq!(xs, vec![0.0, 1.0, 2.0, 2.0, 3.0]);
+        assert_eq!(&ys[..4], &[1.0, 1.0, 1.0, 3.0]);
+        assert!(ys[4].is_nan());
+    }
+}

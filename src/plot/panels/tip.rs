@@ -1,0 +1,160 @@
+//! Panel 4, the tip path: the x-z, y-z and x-y projections [mm] with equal axes (a millimetre
+//! is as long across as up), coloured by time, with the rest shape's tip marked.
+
+use super::{Area, Axes, Entry, Swatch, chart, cross, drawing, legend, no_data, open_plot};
+use crate::plot::PlotError;
+use crate::plot::canvas::SvgDoc;
+use crate::plot::decimate;
+use crate::plot::figure::Figure;
+use crate::plot::stats::finite_range;
+use crate::plot::style::{self, time_color};
+use plotters::prelude::*;
+
+/// Width of the legend column [units].
+pub const LEGEND_W: u32 = 400;
+
+/// Colour steps along the path (each a polyline of its own).
+const COLOR_STEPS: usize = 48;
+
+/// Ranges around `a` and `b` widened so that one data unit is as long on both axes of a plot
+/// `w` x `h` drawing units.
+pub fn equal_ranges(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> ((f64, f64), (f64, f64)) {
+    let per_unit = ((a.1 - a.0) / w).max((b.1 - b.0) / h);
+    let around = |r: (f64, f64), len: f64| {
+        let c = (r.0 + r.1) / 2.0;
+        (c - per_unit * len / 2.0, c + per_unit * len / 2.0)
+    };
+    (around(a, w), around(b, h))
+}
+
+pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+    let data = fig.data;
+    let area = area
+        .titled("Tip path", style::text(style::CAPTION_PT, style::INK))
+        .map_err(drawing)?;
+    let (plots, legend_area) = super::with_legend(&area, LEGEND_W);
+    let columns = plots.split_evenly((1, 3));
+    let nan = vec![f64::NAN; data.rows()];
+    let tip: [Vec<f64>; 3] = match &data.tip {
+        Some(tip) => std::array::from_fn(|k| {
+            tip[k]
+                .iter()
+                .zip(&data.status)
+                .map(|(&v, s)| if s.has_fit() { v } else { f64::NAN })
+                .collect()
+        }),
+        None => [nan.clone(), nan.clone(), nan],
+    };
+    let any = tip[0].iter().any(|v| v.is_finite());
+    let (t0, t1) = fig.x_range();
+    let names = ["x", "y", "z"];
+    for (col, (a, b)) in columns.iter().zip([(0, 2), (1, 2), (0, 1)]) {
+        let range = |k: usize| {
+            let rest = fig.rest_tip_mm.map(|r| r[k]);
+            super::padded(finite_range(tip[k].iter().copied().chain(rest)), 0.08)
+        };
+        let (cw, ch) = col.dim_in_pixel();
+        let x_desc = format!("{} [mm]", names[a]);
+        let y_desc = format!("{} [mm]", names[b]);
+        let mut axes = Axes::new("", &x_desc, &y_desc);
+        axes.y_label_area = 190;
+        let (m_top, m_right, m_bottom, m_left) = super::MARGIN;
+        let pw = cw
+            .saturating_sub(m_left + m_right + axes.y_label_area)
+            .max(1) as f64;
+        let ph = ch
+            .saturating_sub(m_top + m_bottom + axes.x_label_area)
+            .max(1) as f64;
+        (axes.x, axes.y) = equal_ranges(range(a), range(b), pw, ph);
+        let chart = chart(col, doc, &axes)?;
+        let name = format!("{}-{}", names[a], names[b]);
+        open_plot(doc, &chart, &name);
+        if !any {
+            no_data(&chart, doc, "no estimates in this range")?;
+        } else {
+            let step = (axes.x.1 - axes.x.0) / pw * 3.0;
+            let kept = decimate::path(&tip[a], &tip[b], step);
+            doc.open(&[
+                ("class", "series path"),
+                ("data-name", &format!("tip {name}")),
+            ]);
+            let bin = |i: usize| {
+                let f = if t1 > t0 {
+                    (data.t[i] - t0) / (t1 - t0)
+                } else {
+                    0.0
+                };
+                ((f * COLOR_STEPS as f64) as usize).min(COLOR_STEPS - 1)
+            };
+            let mut k = 0;
+            while k + 1 < kept.len() {
+                let b0 = bin(kept[k]);
+                let mut end = k + 1;
+                while end + 1 < kept.len() && bin(kept[end]) == b0 {
+                    end += 1;
+                }
+                let pts: Vec<(f64, f64)> = kept[k..=end]
+                    .iter()
+                    .map(|&i| (tip[a][i], tip[b][i]))
+                    .collect();
+                let c = time_color((b0 as f64 + 0.5) / COLOR_STEPS as f64);
+                chart
+                    .plotting_area()
+                    .draw(&PathElement::new(pts, c.stroke_width(style::LINE)))
+                    .map_err(drawing)?;
+                k = end;
+            }
+            if kept.len() == 1 {
+                let i = kept[0];
+                chart
+                    .plotting_area()
+                    .draw(&Circle::new(
+                        (tip[a][i], tip[b][i]),
+                        8,
+                        time_color(0.0).filled(),
+                    ))
+                    .map_err(drawing)?;
+            }
+            doc.close();
+        }
+        if let Some(rest) = fig.rest_tip_mm {
+            doc.open(&[("class", "rest-tip")]);
+            let c = chart.backend_coord(&(rest[a], rest[b]));
+            let base = col.get_base_pixel();
+            cross(col, (c.0 - base.0, c.1 - base.1), 18)?;
+            doc.close();
+        }
+        doc.close();
+    }
+    let unit = fig.data.time_axis().unit();
+    let mut entries = vec![Entry {
+        swatch: Swatch::Ramp,
+        lines: vec![
+            "time".to_string(),
+            format!(
+                "{} → {}{unit}",
+                super::tick_label((t0 * 100.0).round() / 100.0),
+                super::tick_label((t1 * 100.0).round() / 100.0)
+            ),
+        ],
+    }];
+    if fig.rest_tip_mm.is_some() {
+        entries.push(Entry::new(Swatch::Cross, "rest shape's tip"));
+    }
+    legend(&legend_area, doc, &entries)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equal_ranges_give_both_axes_one_scale() {
+        let (a, b) = equal_ranges((0.0, 10.0), (100.0, 101.0), 500.0, 400.0);
+        let sa = (a.1 - a.0) / 500.0;
+        let sb = (b.1 - b.0) / 400.0;
+        assert!((sa - sb).abs() < 1e-12);
+        assert!(a.0 <= 0.0 && a.1 >= 10.0 && b.0 <= 100.0 && b.1 >= 101.0);
+        assert!((b.0 + b.1) / 2.0 - 100.5 < 1e-12);
+    }
+}
