@@ -60,19 +60,16 @@ pub const PANEL_SIZE: (u32, u32) = (2100, 1200);
 /// The summary's size [units]: A4 portrait at 300 per inch.
 pub const A4_SIZE: (u32, u32) = (2480, 3508);
 
-fn canvas(size: (u32, u32)) -> (SvgCanvas, super::canvas::SvgDoc) {
+/// A canvas of `size` units shown `mm` wide and high (the units' own size when None).
+fn canvas(size: (u32, u32), mm: Option<(f64, f64)>) -> (SvgCanvas, super::canvas::SvgDoc) {
     style::register_font();
-    SvgCanvas::new(
-        size,
-        size.0 as f64 * MM_PER_UNIT,
-        size.1 as f64 * MM_PER_UNIT,
-        style::LINE_PER_EM,
-    )
+    let (w, h) = mm.unwrap_or((size.0 as f64 * MM_PER_UNIT, size.1 as f64 * MM_PER_UNIT));
+    SvgCanvas::new(size, w, h, style::LINE_PER_EM)
 }
 
 /// One panel on a page of its own, as SVG.
 pub fn panel_svg(fig: &Figure, panel: Panel) -> Result<String, PlotError> {
-    let (canvas, doc) = canvas(PANEL_SIZE);
+    let (canvas, doc) = canvas(PANEL_SIZE, None);
     {
         let root = canvas.into_drawing_area();
         root.fill(&WHITE).map_err(drawing)?;
@@ -109,7 +106,7 @@ pub fn title_lines(fig: &Figure) -> (String, String) {
 /// The one-page summary: title, then the tensions, the estimated-against-applied and fit
 /// quality side by side, the tip path and the displacements, laid out for A4 portrait.
 pub fn summary_svg(fig: &Figure) -> Result<String, PlotError> {
-    let (canvas, doc) = canvas(A4_SIZE);
+    let (canvas, doc) = canvas(A4_SIZE, Some((210.0, 297.0)));
     {
         let root = canvas.into_drawing_area();
         root.fill(&WHITE).map_err(drawing)?;

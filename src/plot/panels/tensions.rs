@@ -171,7 +171,7 @@ fn notes(
     let (_, py) = chart.plotting_area().get_pixel_range();
     let max_chars = ((py.end - py.start) as f64 * 0.6 / (style::LABEL_PT * 300.0 / 72.0 * 0.55))
         .max(4.0) as usize;
-    let mut last_label_px = i32::MIN;
+    let mut last_label_px: Option<i32> = None;
     let label_style = style::text(style::LABEL_PT, NOTE)
         .pos(Pos::new(HPos::Right, VPos::Top))
         .transform(FontTransform::Rotate270);
@@ -194,7 +194,7 @@ fn notes(
             ))
             .map_err(drawing)?;
         let px = chart.backend_coord(&(x, y1)).0;
-        if px - last_label_px >= label_gap {
+        if last_label_px.is_none_or(|last| (px - last).abs() >= label_gap) {
             let label = if text.chars().count() > max_chars {
                 let cut: String = text.chars().take(max_chars.saturating_sub(1)).collect();
                 format!("{cut}…")
@@ -206,7 +206,7 @@ fn notes(
                 .plotting_area()
                 .draw(&Text::new(label, (x, y_top), label_style.clone()))
                 .map_err(drawing)?;
-            last_label_px = px;
+            last_label_px = Some(px);
         }
         doc.close();
     }
