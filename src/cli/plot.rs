@@ -96,10 +96,10 @@ fn target(args: &PlotArgs, log: &Path, format: Format) -> Result<Target, String>
 
 /// `cablescope plot`.
 pub fn run(args: &PlotArgs) -> Result<(), String> {
-    if let (Some(f), Some(t)) = (args.from, args.to) {
-        if f > t {
-            return Err(format!("--from {f} is after --to {t}"));
-        }
+    if let (Some(f), Some(t)) = (args.from, args.to)
+        && f > t
+    {
+        return Err(format!("--from {f} is after --to {t}"));
     }
     let format = match args.format {
         Some(FormatArg::Png) => Format::Png,

@@ -334,7 +334,7 @@ pub fn read_csv<R: Read>(
             continue;
         }
         push_row(&mut data, &layout, &record, &header, line, name, profile)?;
-        if data.rows() % 16384 == 0 {
+        if data.rows().is_multiple_of(16384) {
             progress(reader.position().byte(), data.rows());
         }
     }

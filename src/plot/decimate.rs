@@ -10,6 +10,10 @@ fn bucket_of(x: f64, (lo, hi): (f64, f64), buckets: usize) -> usize {
     (((x - lo) / span * buckets as f64).floor().max(0.0) as usize).min(buckets - 1)
 }
 
+/// A column being decimated: its bucket and its first, lowest, highest and last point as
+/// (row index, point).
+type Column = (usize, [(usize, (f64, f64)); 4]);
+
 /// A line through `(x[i], y[i])` as drawn at `buckets` columns across `range`: per column the
 /// first, lowest, highest and last point in row order (so steps and spikes survive). Rows with
 /// a non-finite value are skipped; the line breaks where such rows span more than a column.
@@ -19,11 +23,10 @@ pub fn line(x: &[f64], y: &[f64], range: (f64, f64), buckets: usize) -> Vec<Vec<
     let mut segments: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
     // The open column: (bucket, first, min, max, last) as (index, point).
-    let mut open: Option<(usize, [(usize, (f64, f64)); 4])> = None;
+    let mut open: Option<Column> = None;
     let mut last_valid_x = f64::NAN;
     let mut gap = false;
-    let flush = |open: &mut Option<(usize, [(usize, (f64, f64)); 4])>,
-                 out: &mut Vec<(f64, f64)>| {
+    let flush = |open: &mut Option<Column>, out: &mut Vec<(f64, f64)>| {
         if let Some((_, mut pts)) = open.take() {
             pts.sort_by_key(|p| p.0);
             let mut prev = usize::MAX;
@@ -111,8 +114,10 @@ pub fn band(
                 *mx = mx.max(h);
             }
             _ => {
-                if let Some((_, x0, x1, mn, mx)) = open.take() {
-                    runs.last_mut().map(|r| r.push((x0, x1, mn, mx)));
+                if let Some((_, x0, x1, mn, mx)) = open.take()
+                    && let Some(r) = runs.last_mut()
+                {
+                    r.push((x0, x1, mn, mx));
                 }
                 if breaks {
                     runs.push(Vec::new());
@@ -121,8 +126,10 @@ pub fn band(
             }
         }
     }
-    if let Some((_, x0, x1, mn, mx)) = open {
-        runs.last_mut().map(|r| r.push((x0, x1, mn, mx)));
+    if let Some((_, x0, x1, mn, mx)) = open
+        && let Some(r) = runs.last_mut()
+    {
+        r.push((x0, x1, mn, mx));
     }
     runs.into_iter()
         .filter(|r| !r.is_empty())
@@ -185,10 +192,10 @@ pub fn path(a: &[f64], b: &[f64], step: f64) -> Vec<usize> {
             _ => kept.push(i),
         }
     }
-    if let Some(l) = last_finite {
-        if kept.last() != Some(&l) {
-            kept.push(l);
-        }
+    if let Some(l) = last_finite
+        && kept.last() != Some(&l)
+    {
+        kept.push(l);
     }
     kept
 }

@@ -179,13 +179,13 @@ pub fn plot(
             .map(|p| (p, figure_path(dir, &log.path, p, options.format)))
             .collect(),
     };
-    if !options.force {
-        if let Some((_, p)) = jobs.iter().find(|(_, p)| p.exists()) {
-            return Err(PlotError::new(format!(
-                "{} exists (add --force to replace it)",
-                p.display()
-            )));
-        }
+    if !options.force
+        && let Some((_, p)) = jobs.iter().find(|(_, p)| p.exists())
+    {
+        return Err(PlotError::new(format!(
+            "{} exists (add --force to replace it)",
+            p.display()
+        )));
     }
     let format = match target {
         Target::Summary(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) => {

@@ -40,7 +40,9 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let mut entries = Vec::new();
 
     let upper = finite_range(rms.iter().copied().chain([fig.noise_mm])).map_or(1.0, |r| r.1);
-    let mut axes = Axes::new("Fit quality", fig.time_label(), "RMS residual [mm]");
+    // With chi2/dof below, the time axis is titled once, under it.
+    let x_desc = if chi2.is_some() { "" } else { fig.time_label() };
+    let mut axes = Axes::new("Fit quality", x_desc, "RMS residual [mm]");
     axes.x = fig.x_range();
     axes.y = (0.0, upper * 1.08);
     let rms_chart = chart(&rms_area, doc, &axes)?;

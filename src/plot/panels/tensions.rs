@@ -202,10 +202,21 @@ fn notes(
                 text.clone()
             };
             let y_top = y1 - (y1 - y0) * 0.015;
+            // Just right of the line, with a white halo where it crosses a series.
+            let (px_range, _) = chart.plotting_area().get_pixel_range();
+            let (x_lo, x_hi) = (chart.x_range().start, chart.x_range().end);
+            let gap = 8.0 * (x_hi - x_lo) / (px_range.end - px_range.start).max(1) as f64;
+            doc.open(&[
+                ("class", "note-label"),
+                ("paint-order", "stroke"),
+                ("stroke", "#ffffff"),
+                ("stroke-width", "8"),
+            ]);
             chart
                 .plotting_area()
-                .draw(&Text::new(label, (x, y_top), label_style.clone()))
+                .draw(&Text::new(label, (x + gap, y_top), label_style.clone()))
                 .map_err(drawing)?;
+            doc.close();
             last_label_px = Some(px);
         }
         doc.close();
