@@ -252,7 +252,7 @@ mod tests {
         for v in &mut y[40..60] {
             *v = f64::NAN; // wider: a break
         }
-        let segs = line(&x, &y, (0.0, 99.0), 50);
+        let segs = line(&x, &y, (0.0, 99.0), 25);
         assert_eq!(segs.len(), 2);
     }
 
