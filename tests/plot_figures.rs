@@ -327,3 +327,34 @@ fn the_apps_summary_is_written_next_to_the_log_and_replaced_only_when_asked() {
     );
     assert_eq!(dir.files(), ["s.csv", "s.profile.toml", "s.session.svg"]);
 }
+
+#[test]
+fn the_fit_panel_shows_the_noise_the_profile_declares() {
+    let dir = TempDir::new("plot-noise");
+    let log = write_log(dir.path(), "n.csv", &log_text(&sweep(40, 0.1), ALL));
+    let beside = cablescope::session::profile_beside(&log);
+    let mut profile = cablescope::model::Profile::builtin("single-3").unwrap();
+    profile.measurement.noise_mm = 0.05;
+    std::fs::write(&beside, profile.to_toml_string()).unwrap();
+    let (code, _, err) = run_cli(&["plot", log.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = read(&dir.path().join("n.fit.svg"));
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let fit = panel(&doc, "fit");
+    let reference = groups(fit, "noise")[0];
+    assert_eq!(reference.attribute("data-value"), Some("0.05"));
+    // The line is drawn at 0.05 mm on the RMS axis.
+    let plot = groups(fit, "plot")[0];
+    let nums = |name: &str| -> Vec<f64> {
+        plot.attribute(name)
+            .unwrap()
+            .split(' ')
+            .map(|s| s.parse().unwrap())
+            .collect()
+    };
+    let (y, py) = (nums("data-y"), nums("data-py"));
+    let expected = py[0] + (0.05 - y[0]) / (y[1] - y[0]) * (py[1] - py[0]);
+    let drawn = polyline_points(reference)[0].1;
+    assert!((drawn - expected).abs() <= 1.0, "{drawn} vs {expected}");
+    assert!(texts(fit).iter().any(|t| t == "noise 0.05 mm"));
+}
