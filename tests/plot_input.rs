@@ -239,3 +239,60 @@ fn a_batch_output_without_times_is_plotted_against_the_row_number() {
     let applied = std::fs::read_to_string(dir.path().join("out.applied.svg")).unwrap();
     assert!(applied.contains("no applied tensions in this log"));
 }
+
+#[test]
+fn several_logs_each_get_their_figures_and_one_file_takes_only_one_log() {
+    let dir = TempDir::new("plot-several");
+    let rows: Vec<Row> = (0..10).map(|i| Row::at(i as f64)).collect();
+    let a = write_log(dir.path(), "a.csv", &log_text(&rows, ALL));
+    let b = write_log(dir.path(), "b.csv", &log_text(&rows, OLD));
+    let figs = dir.path().join("figs");
+    let (code, out, err) = run_cli(&[
+        "plot",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--output",
+        figs.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 12, "{out}");
+    for stem in ["a", "b"] {
+        for what in [
+            "session",
+            "tensions",
+            "applied",
+            "fit",
+            "tip",
+            "displacements",
+        ] {
+            assert!(
+                figs.join(format!("{stem}.{what}.svg")).is_file(),
+                "{stem}.{what}"
+            );
+        }
+    }
+    let one = dir.path().join("one.svg");
+    let err = refused(
+        &dir,
+        &[
+            "plot",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--output",
+            one.to_str().unwrap(),
+        ],
+    );
+    assert!(err.contains("give a folder to plot 2 logs"), "{err}");
+    let err = refused(
+        &dir,
+        &[
+            "plot",
+            a.to_str().unwrap(),
+            "--output",
+            one.to_str().unwrap(),
+            "--format",
+            "png",
+        ],
+    );
+    assert!(err.contains("disagree"), "{err}");
+}

@@ -33,6 +33,23 @@ pub fn tick_label(v: f64) -> String {
     }
 }
 
+/// The characters of the longest tick label likely on an axis over `range`.
+fn label_chars((lo, hi): (f64, f64)) -> usize {
+    let span = hi - lo;
+    if span <= 0.0 || !span.is_finite() {
+        return 4;
+    }
+    let raw = span / 6.0;
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * magnitude);
+    let at = |v: f64| tick_label((v / step).round() * step).chars().count();
+    at(lo).max(at(hi)).max(at(lo + step)).max(at(hi - step))
+}
+
 /// `range` widened by `pad` of its span on both sides; a single value gets a span of its own.
 pub fn padded(range: Option<(f64, f64)>, pad: f64) -> (f64, f64) {
     let (lo, hi) = range.unwrap_or((0.0, 1.0));
@@ -93,12 +110,19 @@ pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>,
         .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
         .map_err(drawing)?;
     let formatter = |v: &f64| tick_label(*v);
+    // As many ticks as leave room between their labels: across, the widest label and a gap;
+    // up, two lines' height.
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let char_w = style::TICK_PT * style::UNITS_PER_INCH / 72.0 * 0.55;
+    let label_w = label_chars(axes.x) as f64 * char_w + 14.0;
+    let x_ticks = (((px.end - px.start) as f64 / label_w) as usize).clamp(2, 10);
+    let y_ticks = (((py.end - py.start) / 110).clamp(3, 8)) as usize;
     chart
         .configure_mesh()
         .x_desc(axes.x_desc)
         .y_desc(axes.y_desc)
-        .x_labels(7)
-        .y_labels(6)
+        .x_labels(x_ticks)
+        .y_labels(y_ticks)
         .x_label_formatter(&formatter)
         .y_label_formatter(&formatter)
         .label_style(style::text(style::TICK_PT, INK))
@@ -280,6 +304,13 @@ mod tests {
         assert_eq!(tick_label(-0.0), "0");
         assert_eq!(tick_label(-1e-12), "0");
         assert_eq!(tick_label(226.5), "226.5");
+    }
+
+    #[test]
+    fn tick_labels_are_measured_at_the_axis_resolution() {
+        assert_eq!(label_chars((-25.0, 70.0)), 3);
+        assert_eq!(label_chars((0.0, 0.06)), 4);
+        assert_eq!(label_chars((0.0, 1000.0)), 4);
     }
 
     #[test]
