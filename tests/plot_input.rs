@@ -296,3 +296,30 @@ fn several_logs_each_get_their_figures_and_one_file_takes_only_one_log() {
     );
     assert!(err.contains("disagree"), "{err}");
 }
+
+#[test]
+fn columns_are_found_by_name_in_any_order() {
+    let dir = TempDir::new("plot-order");
+    let rows: Vec<Row> = (0..30).map(|i| Row::at(i as f64 * 0.1)).collect();
+    let text = log_text(&rows, ALL);
+    let a = write_log(dir.path(), "a.csv", &text);
+    // The same log with its columns in reverse order.
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let rev = |r: &csv::StringRecord| r.iter().rev().map(String::from).collect::<Vec<_>>();
+    w.write_record(rev(reader.headers().unwrap())).unwrap();
+    for r in reader.records() {
+        w.write_record(rev(&r.unwrap())).unwrap();
+    }
+    let reversed = String::from_utf8(w.into_inner().unwrap()).unwrap();
+    let b = write_log(dir.path(), "b.csv", &reversed);
+    for log in [&a, &b] {
+        let (code, _, err) = run_cli(&["plot", log.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+    }
+    for what in ["tensions", "applied", "fit", "tip", "displacements"] {
+        let fa = std::fs::read_to_string(dir.path().join(format!("a.{what}.svg"))).unwrap();
+        let fb = std::fs::read_to_string(dir.path().join(format!("b.{what}.svg"))).unwrap();
+        assert_eq!(fa, fb, "{what}");
+    }
+}
