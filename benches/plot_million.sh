@@ -45,6 +45,6 @@ printf 'log: %d rows, %s\n' "$rows" "$(du -h "$log" | cut -f1)"
 
 out=$work/figs
 mkdir -p "$out"
-/usr/bin/time -f "svg (6 figures): %e s wall, %U s user, max RSS %M KiB" "$bin" plot "$log" --profile single-3 --output "$out" >/dev/null
-/usr/bin/time -f "png (summary):   %e s wall, %U s user, max RSS %M KiB" "$bin" plot "$log" --profile single-3 --output "$out/big.png" >/dev/null
+/usr/bin/time -f "svg (6 figures): %e s wall, %U s user + %S s sys, max RSS %M KiB" "$bin" plot "$log" --profile single-3 --output "$out" >/dev/null
+/usr/bin/time -f "png (summary):   %e s wall, %U s user + %S s sys, max RSS %M KiB" "$bin" plot "$log" --profile single-3 --output "$out/big.png" >/dev/null
 ls -l "$out" | awk 'NR > 1 { printf "  %-28s %8d bytes\n", $9, $5 }'
