@@ -146,5 +146,11 @@ fn batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, estimate, batch);
+// No HTML plots: criterion 0.8's PDF plot of the two-6 tracking samples fails to lay out its
+// axes (a plotters drawing error) and would stop the run before the later benchmarks.
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = estimate, batch
+}
 criterion_main!(benches);
