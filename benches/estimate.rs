@@ -3,7 +3,7 @@
 
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
-use cablescope::session::run_batch;
+use cablescope::session::{Units, run_batch};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -86,6 +86,7 @@ fn batch(c: &mut Criterion) {
             let mut out = Vec::with_capacity(input.len() * 4);
             run_batch(
                 &single,
+                &Units::mm(3),
                 &SlackChoice::Auto,
                 input.as_bytes(),
                 &mut out,

@@ -4,7 +4,7 @@ use super::report::{EstimateReport, batch_summary_text};
 use super::simulate::load_robot;
 use super::{parse_list, parse_slack};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use crate::session::run_batch;
+use crate::session::{Units, run_batch};
 use std::path::Path;
 
 /// What `cablescope estimate` was asked to do.
@@ -20,12 +20,13 @@ pub struct EstimateArgs<'a> {
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
 pub fn run(args: &EstimateArgs) -> Result<(), String> {
     let robot = load_robot(args.profile)?;
+    let units = Units::for_profile(&super::profile(args.profile)?);
     let slack = parse_slack(args.slack)?;
     let estimator =
         Estimator::new(robot, EstimatorOptions::default()).map_err(|e| e.to_string())?;
     match (args.displacements, args.input, args.output) {
         (Some(d), None, None) => {
-            let measured = parse_list(d, "displacement")?;
+            let measured = units.correct(&parse_list(d, "displacement")?);
             let e = estimator
                 .estimate(&measured, &slack, None)
                 .map_err(|e| e.to_string())?;
@@ -43,7 +44,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
                 _ => Ok(()),
             }
         }
-        (None, Some(input), Some(output)) => batch(&estimator, &slack, input, output),
+        (None, Some(input), Some(output)) => batch(&estimator, &units, &slack, input, output),
         (None, Some(_), None) => Err("--input needs --output".into()),
         (None, None, _) => Err("give --displacements, or --input and --output".into()),
         (Some(_), _, _) => Err("give either --displacements or --input, not both".into()),
@@ -52,6 +53,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
 
 fn batch(
     estimator: &Estimator,
+    units: &Units,
     slack: &SlackChoice,
     input: &Path,
     output: &Path,
@@ -69,6 +71,7 @@ fn batch(
     );
     let summary = run_batch(
         estimator,
+        units,
         slack,
         std::io::BufReader::new(reader),
         std::io::BufWriter::new(writer),

@@ -4,7 +4,7 @@
 use super::report::batch_summary_text;
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
-use crate::session::{BatchSummary, replay_profile, run_batch};
+use crate::session::{BatchSummary, Units, replay_profile, run_batch};
 use std::path::{Path, PathBuf};
 
 /// `cablescope replay`: feed a recorded session log back through the estimator.
@@ -56,6 +56,7 @@ pub fn replay_headless(
         .map_err(|e| format!("{}: {e}", output.display()))?;
     run_batch(
         &estimator,
+        &Units::for_profile(profile),
         &SlackChoice::Auto,
         std::io::BufReader::new(input),
         std::io::BufWriter::new(out),

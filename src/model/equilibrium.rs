@@ -214,7 +214,8 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
                 d_angle[3 * m + b] += g_cur[b];
             }
             // Piece tension per unit applied tension: Q and dQ/dq are linear in T.
-            let e = (-robot.mu * angle_sum).exp();
+            let mu = robot.friction[j];
+            let e = (-mu * angle_sum).exp();
             let unit = &mut jacobian_per_tension[j];
             for a in 0..3 {
                 let k = 3 * m + a;
@@ -222,7 +223,7 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
                 for b in 0..3 {
                     unit[(k, 3 * m + b)] -= e * piece.hess[(a, b)];
                 }
-                let scale = robot.mu * e * piece.grad[a];
+                let scale = mu * e * piece.grad[a];
                 if scale != 0.0 {
                     for l in 0..3 * (m + 1) {
                         unit[(k, l)] += scale * d_angle[l];

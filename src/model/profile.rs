@@ -70,6 +70,18 @@ pub struct Cable {
     pub angle_deg: f64,
     /// The disk the cable is tied off at, `tau` (1..=count).
     pub end_disk: usize,
+    /// This cable's capstan friction coefficient, when it differs from the environment's
+    /// (a calibration with `mu-per-segment` writes one per cable of each segment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_coefficient: Option<f64>,
+}
+
+impl Cable {
+    /// The friction coefficient at this cable's holes: its own, or the environment's.
+    pub fn friction(&self, environment: &Environment) -> f64 {
+        self.friction_coefficient
+            .unwrap_or(environment.friction_coefficient)
+    }
 }
 
 /// A sensing cable: like an actuating one, plus the optional encoder scale of its reading.
@@ -83,6 +95,25 @@ pub struct SensingCable {
     /// value flips the sign (an encoder mounted the other way round).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counts_per_mm: Option<f64>,
+    /// Gain `a` of the reading (MODEL.md, "Calibration"): a reading `m` in mm is corrected to
+    /// `(m - offset_mm) / gain` before any tare. Default 1.
+    #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
+    pub gain: f64,
+    /// Offset `o` of the reading [mm]. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub offset_mm: f64,
+}
+
+fn unit_gain() -> f64 {
+    1.0
+}
+
+fn is_unit_gain(g: &f64) -> bool {
+    *g == 1.0
+}
+
+fn is_zero(o: &f64) -> bool {
+    *o == 0.0
 }
 
 /// Why a profile could not be loaded. Every message names the file; checks name the key.
@@ -295,6 +326,24 @@ impl Profile {
                 return bad(
                     format!("sensing[{}].counts_per_mm", i + 1),
                     format!("must be a finite non-zero number (got {k})"),
+                );
+            }
+            let key = |field: &str| format!("sensing[{}].{field}", i + 1);
+            positive(&key("gain"), c.gain)?;
+            if !c.offset_mm.is_finite() {
+                return bad(
+                    key("offset_mm"),
+                    format!("must be a finite number (got {})", c.offset_mm),
+                );
+            }
+        }
+        for (i, c) in self.actuating.iter().enumerate() {
+            if let Some(mu) = c.friction_coefficient
+                && (!mu.is_finite() || !(0.0..=5.0).contains(&mu))
+            {
+                return bad(
+                    format!("actuating[{}].friction_coefficient", i + 1),
+                    format!("must be between 0 and 5 (got {mu})"),
                 );
             }
         }

@@ -38,8 +38,11 @@ pub struct Robot {
     pub mass: f64,
     /// Gravity in the base frame [m/s^2].
     pub gravity: Vector3<f64>,
-    /// Capstan friction coefficient `mu`.
+    /// Capstan friction coefficient `mu` of the environment.
     pub mu: f64,
+    /// Friction coefficient at the holes of each actuating cable (the environment's `mu`
+    /// unless the cable has its own).
+    pub friction: Vec<f64>,
     pub actuating: Vec<CableGeometry>,
     pub sensing: Vec<CableGeometry>,
     /// Actuating cable indices (0-based) grouped by end disk, proximal segment first.
@@ -75,6 +78,11 @@ impl Robot {
             mass: p.disks.mass_kg,
             gravity: Vector3::from(p.environment.gravity_mps2),
             mu: p.environment.friction_coefficient,
+            friction: p
+                .actuating
+                .iter()
+                .map(|c| c.friction(&p.environment))
+                .collect(),
             actuating,
             sensing: p
                 .sensing

@@ -5,6 +5,7 @@
 //! warm-started along the file. A bad row is reported with its row number and written with
 //! `converged=false` and the reason; the batch goes on.
 
+use super::reading::Units;
 use super::row::{Columns, LogRow, RowMeta};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
 use std::io::{Read, Write};
@@ -73,9 +74,12 @@ fn cell(record: &csv::StringRecord, idx: usize, name: &str) -> Result<f64, Strin
         .map_err(|_| format!("{name} = '{text}' is not a number"))
 }
 
-/// Runs the batch. `progress(done, total)` is called after every row.
+/// Runs the batch. The `d1..dN` cells are readings in mm as recorded; `units` corrects them
+/// for the profile's gains and offsets before the estimate (the output keeps them as read).
+/// `progress(done, total)` is called after every row.
 pub fn run_batch<R: Read, W: Write>(
     estimator: &Estimator,
+    units: &Units,
     slack: &SlackChoice,
     input: R,
     output: W,
@@ -162,7 +166,7 @@ pub fn run_batch<R: Read, W: Write>(
         let outcome = measured.and_then(|m| {
             let t0 = Instant::now();
             estimator
-                .estimate(&m, slack, warm.as_ref())
+                .estimate(&units.correct(&m), slack, warm.as_ref())
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });

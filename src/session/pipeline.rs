@@ -34,6 +34,8 @@ pub struct Pipeline {
     tare_request: Option<TareKind>,
     tare: Option<Tare>,
     warm: Option<Estimate>,
+    /// Whether the last row returned was estimated (its estimate is `warm`).
+    last_estimated: bool,
     /// The slack cables: automatic unless the operator fixed them.
     slack: SlackChoice,
     pub counts: StreamCounts,
@@ -58,6 +60,7 @@ impl Pipeline {
             tare_request: None,
             tare: None,
             warm: None,
+            last_estimated: false,
             slack: SlackChoice::Auto,
             counts: StreamCounts::default(),
         })
@@ -68,9 +71,10 @@ impl Pipeline {
         self.slack = slack;
     }
 
-    /// The source sends mm already (a replay): no counts conversion.
+    /// The source sends mm already (a replay): no counts conversion, the gain and offset
+    /// correction still applies (the log holds the readings as received).
     pub fn readings_in_mm(&mut self) {
-        self.units = Units::mm(self.units.channels());
+        self.units = self.units.without_counts();
     }
 
     /// The next sample becomes the zero.
@@ -87,6 +91,11 @@ impl Pipeline {
         self.warm.as_ref()
     }
 
+    /// The estimate of the row [`Pipeline::row`] returned last, when that row has one.
+    pub fn estimate_of_last_row(&self) -> Option<&Estimate> {
+        self.warm.as_ref().filter(|_| self.last_estimated)
+    }
+
     pub fn estimator(&self) -> &Estimator {
         &self.estimator
     }
@@ -100,16 +109,26 @@ impl Pipeline {
         applied_n: Option<&[f64]>,
         skip: Option<&str>,
     ) -> LogRow {
+        // As received in mm, corrected for gain and offset, then tared (MODEL.md).
         let reading_mm = self.units.to_mm(&sample.values);
+        let corrected_mm = self.units.correct(&reading_mm);
         let mut note = String::new();
         if let Some(kind) = self.tare_request.take() {
-            let tare = Tare::new(kind, &reading_mm, &self.rest_mm);
+            let tare = Tare::new(kind, &corrected_mm, &self.rest_mm);
             note = tare.note();
             self.tare = Some(tare);
         }
-        let measured_mm = match &self.tare {
-            Some(t) => t.apply(&reading_mm),
-            None => reading_mm,
+        self.last_estimated = false;
+        // The estimator sees the tared, corrected displacement; the log keeps the reading as
+        // received (tared readings as the reading that corrects to the tared value, so that a
+        // replay through the same profile sees what the estimator saw).
+        let (input_mm, logged_mm) = match &self.tare {
+            Some(t) => {
+                let tared = t.apply(&corrected_mm);
+                let logged = self.units.uncorrect(&tared);
+                (tared, logged)
+            }
+            None => (corrected_mm, reading_mm),
         };
         let actuating = self.estimator.robot().actuating.len();
         let meta = RowMeta {
@@ -122,7 +141,7 @@ impl Pipeline {
                 Some(a) if a.len() == actuating => a.iter().map(|&t| Some(t)).collect(),
                 _ => vec![None; actuating],
             },
-            measured_mm,
+            measured_mm: logged_mm,
         };
         self.counts.rows += 1;
         if let Some(reason) = skip {
@@ -131,12 +150,13 @@ impl Pipeline {
         }
         match self
             .estimator
-            .estimate(&meta.measured_mm, &self.slack, self.warm.as_ref())
+            .estimate(&input_mm, &self.slack, self.warm.as_ref())
         {
             Ok(e) => {
                 let row = LogRow::from_estimate(meta, &e, e.elapsed);
                 if e.converged {
                     self.warm = Some(e);
+                    self.last_estimated = row.values.is_some();
                 }
                 row
             }

@@ -12,25 +12,40 @@ pub struct Sample {
     pub values: Vec<f64>,
 }
 
-/// Why a line is not a sample.
-/// Device units to mm: identity, or division by each cable's `counts_per_mm` (its sign flips
-/// an encoder mounted the other way round).
+/// From device units to the displacement the estimator sees (MODEL.md, "Calibration"): the
+/// counts-to-mm conversion (identity, or division by each cable's `counts_per_mm`, whose sign
+/// flips an encoder mounted the other way round), then the reading correction
+/// `(m - offset_mm) / gain`. A tare comes after both.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Units {
     counts_per_mm: Vec<Option<f64>>,
+    gain: Vec<f64>,
+    offset_mm: Vec<f64>,
 }
 
 impl Units {
     pub fn for_profile(profile: &Profile) -> Units {
         Units {
             counts_per_mm: profile.sensing.iter().map(|c| c.counts_per_mm).collect(),
+            gain: profile.sensing.iter().map(|c| c.gain).collect(),
+            offset_mm: profile.sensing.iter().map(|c| c.offset_mm).collect(),
         }
     }
 
-    /// Every channel in mm.
+    /// Every channel in mm, gain 1, offset 0: no conversion at all.
     pub fn mm(channels: usize) -> Units {
         Units {
             counts_per_mm: vec![None; channels],
+            gain: vec![1.0; channels],
+            offset_mm: vec![0.0; channels],
+        }
+    }
+
+    /// The same correction for readings that arrive in mm already (a replayed log).
+    pub fn without_counts(&self) -> Units {
+        Units {
+            counts_per_mm: vec![None; self.channels()],
+            ..self.clone()
         }
     }
 
@@ -43,7 +58,12 @@ impl Units {
         self.counts_per_mm.iter().any(Option::is_some)
     }
 
-    /// The values of a sample in mm.
+    /// Whether any channel has a gain other than 1 or an offset other than 0.
+    pub fn corrects(&self) -> bool {
+        self.gain.iter().any(|&a| a != 1.0) || self.offset_mm.iter().any(|&o| o != 0.0)
+    }
+
+    /// The values of a sample in mm, as received (counts converted, not corrected).
     pub fn to_mm(&self, values: &[f64]) -> Vec<f64> {
         values
             .iter()
@@ -52,9 +72,40 @@ impl Units {
             .collect()
     }
 
-    /// mm to device units (what a device would send), counts rounded to whole numbers.
+    /// Readings in mm corrected for gain and offset: `(m - o) / a`.
+    pub fn correct(&self, reading_mm: &[f64]) -> Vec<f64> {
+        reading_mm
+            .iter()
+            .take(self.channels())
+            .enumerate()
+            .map(|(j, &m)| self.correct_channel(j, m))
+            .collect()
+    }
+
+    /// One channel's reading in mm corrected (channel `j`, 0-based).
+    pub fn correct_channel(&self, j: usize, reading_mm: f64) -> f64 {
+        (reading_mm - self.offset_mm[j]) / self.gain[j]
+    }
+
+    /// The reading in mm that corrects to `displacement_mm`: `a d + o`.
+    pub fn uncorrect(&self, displacement_mm: &[f64]) -> Vec<f64> {
+        displacement_mm
+            .iter()
+            .zip(self.gain.iter().zip(&self.offset_mm))
+            .map(|(&d, (&a, &o))| a * d + o)
+            .collect()
+    }
+
+    /// The displacements of a sample: counts to mm, then corrected.
+    pub fn displacements(&self, values: &[f64]) -> Vec<f64> {
+        self.correct(&self.to_mm(values))
+    }
+
+    /// Displacements [mm] to device units (what a device with this gain and offset would
+    /// send), counts rounded to whole numbers.
     pub fn from_mm(&self, mm: &[f64]) -> Vec<f64> {
-        mm.iter()
+        self.uncorrect(mm)
+            .iter()
             .zip(&self.counts_per_mm)
             .map(|(&d, k)| k.map_or(d, |k| (d * k).round()))
             .collect()
@@ -128,5 +179,35 @@ impl Tare {
             list(&self.tared_mm),
             list(&self.base_mm)
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn profile_with(gain: f64, offset_mm: f64, counts: Option<f64>) -> Profile {
+        let mut p = Profile::default_builtin();
+        p.sensing[1].gain = gain;
+        p.sensing[1].offset_mm = offset_mm;
+        p.sensing[1].counts_per_mm = counts;
+        p
+    }
+
+    #[test]
+    fn correction_follows_counts_and_inverts() {
+        let u = Units::for_profile(&profile_with(1.25, 0.5, Some(-400.0)));
+        assert!(u.corrects());
+        // -400 counts/mm: 1000 counts is -2.5 mm as received, corrected (-2.5 - 0.5) / 1.25.
+        let d = u.displacements(&[1.0, 1000.0, 2.0]);
+        assert_eq!(d, vec![1.0, -2.4, 2.0]);
+        assert_eq!(u.to_mm(&[1.0, 1000.0, 2.0]), vec![1.0, -2.5, 2.0]);
+        assert_eq!(u.from_mm(&d), vec![1.0, 1000.0, 2.0]);
+        let replayed = u.without_counts();
+        assert_eq!(
+            replayed.displacements(&[0.0, -2.5, 0.0]),
+            vec![0.0, -2.4, 0.0]
+        );
+        assert!(!Units::for_profile(&Profile::default_builtin()).corrects());
     }
 }

@@ -9,10 +9,10 @@ use super::live::{Link, Live, LiveSpec};
 use super::picker::Picker;
 use super::ports::{PortAction, PortPrompt};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
-use crate::session::TareKind;
 use crate::session::{
     Columns, LogError, LogRow, RowMeta, SessionLog, export_log_file, export_rows, session_stem,
 };
+use crate::session::{TareKind, Units};
 use crate::stream::SourceEvent;
 use crate::stream::serial::DEFAULT_BAUD;
 
@@ -346,6 +346,7 @@ impl App {
         let Some(shown) = self.last.as_ref().filter(|s| !s.streamed) else {
             return false;
         };
+        let units = Units::for_profile(&self.profile);
         self.fields
             .iter()
             .filter_map(|f| match f.kind {
@@ -353,7 +354,9 @@ impl App {
                 _ => None,
             })
             .any(|(i, v)| match v {
-                Ok(Some(v)) => shown.estimate.measured_mm.get(i) != Some(&v),
+                Ok(Some(v)) => {
+                    shown.estimate.measured_mm.get(i) != Some(&units.correct_channel(i, v))
+                }
                 _ => true,
             })
     }
@@ -655,7 +658,10 @@ impl App {
 
         let at = self.clock.now_utc();
         let started = self.clock.monotonic();
-        let result = self.estimator.estimate(&measured, &self.slack, None);
+        // The estimator sees the readings corrected for the profile's gains and offsets; the
+        // log keeps them as typed.
+        let corrected = Units::for_profile(&self.profile).correct(&measured);
+        let result = self.estimator.estimate(&corrected, &self.slack, None);
         let solve = self.clock.monotonic().saturating_sub(started);
         let estimate = match result {
             Ok(e) => e,
@@ -847,11 +853,7 @@ impl App {
                 let row = live
                     .pipeline
                     .row(received, &sample, applied_n.as_deref(), skip);
-                let estimate = live
-                    .pipeline
-                    .last()
-                    .filter(|e| row.values.is_some() && e.measured_mm == row.meta.measured_mm)
-                    .cloned();
+                let estimate = live.pipeline.estimate_of_last_row().cloned();
                 let tared = live
                     .pipeline
                     .tare()
