@@ -5,6 +5,7 @@
 //! only compresses the core. Which one is either given or found by trying every choice and
 //! keeping the best fit ([`slack`]). Each choice is a non-negative least-squares fit ([`fit`]).
 
+pub mod calibrate;
 pub mod fit;
 pub mod slack;
 

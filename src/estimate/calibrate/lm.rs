@@ -1,0 +1,311 @@
+//! The least-squares fit of `theta` to rows with known tensions: Levenberg-Marquardt on
+//!
+//! ```text
+//! r_ij = (m_ij - a_j delta_j(q(T_i; theta)) - o_j) / sigma_j
+//! ```
+//!
+//! with `d delta / d theta` by the implicit function theorem: `dq/dtheta = -(dQ/dq)^-1
+//! dQ/dtheta`, `dQ/dtheta` by central differences in `theta` at the solved `q`. Every row's
+//! equilibrium is warm-started from its solution at the previous `theta`.
+
+use super::params::{Param, ParamSet};
+use crate::model::equilibrium::evaluate;
+use crate::model::{Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
+use nalgebra::{DMatrix, DVector};
+
+/// Central-difference step of a physical parameter (internal units).
+const STEP: f64 = 1e-6;
+
+/// One row of a run with known tensions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRow {
+    /// The sensing readings as received, in mm (counts already converted, not corrected).
+    pub readings_mm: Vec<f64>,
+    /// The tensions applied [N], one per actuating cable.
+    pub applied_n: Vec<f64>,
+    /// Where the row came from, for messages: `runs.csv row 12`.
+    pub origin: String,
+}
+
+/// Why the fit stopped without a result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LmError {
+    /// A row's equilibrium cannot be solved at the start values.
+    Row { origin: String, reason: String },
+    /// No convergence within the iteration limit.
+    NoConvergence { iterations: usize, chi2: f64 },
+}
+
+/// The problem: a base profile, the parameters, the rows and the channel sigmas [mm].
+pub struct Problem<'a> {
+    pub base: &'a Profile,
+    pub set: &'a ParamSet,
+    pub rows: Vec<&'a RunRow>,
+    pub sigma_mm: &'a [f64],
+    pub solver: SolverOptions,
+}
+
+/// The fit's result.
+#[derive(Debug, Clone)]
+pub struct LmOutcome {
+    /// Internal values of every parameter.
+    pub values: Vec<f64>,
+    /// Every row's equilibrium at `values`.
+    pub equilibria: Vec<Equilibrium>,
+    /// `sum r^2` at `values`.
+    pub chi2: f64,
+    pub iterations: usize,
+    /// `Jz^T Jz` at `values`, in the free coordinates of `basis`.
+    pub normal: DMatrix<f64>,
+    pub basis: DMatrix<f64>,
+}
+
+impl Problem<'_> {
+    fn robot(&self, values: &[f64]) -> Robot {
+        Robot::from_profile(&self.set.apply(self.base, values))
+    }
+
+    /// Solves every row at `values`, warm-started from `warm` (same rows) when given.
+    pub fn solve(
+        &self,
+        values: &[f64],
+        warm: Option<&[Equilibrium]>,
+    ) -> Result<Vec<Equilibrium>, LmError> {
+        let robot = self.robot(values);
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                // A warm start's evaluation belongs to the robot it was solved for: evaluate
+                // its q again with this one (Newton starts from the start's residual).
+                let start = warm.map(|w| {
+                    let eval = evaluate(&robot, w[i].q.as_slice(), &w[i].tensions);
+                    Equilibrium {
+                        tensions: w[i].tensions.clone(),
+                        q: w[i].q.clone(),
+                        residual: f64::NAN,
+                        iterations: 0,
+                        eval,
+                    }
+                });
+                let start = start.as_ref();
+                solve_equilibrium(&robot, &row.applied_n, start, &self.solver)
+                    .or_else(|e| match start {
+                        // A warm start far from the answer: try from the straight robot.
+                        Some(_) => solve_equilibrium(&robot, &row.applied_n, None, &self.solver),
+                        None => Err(e),
+                    })
+                    .map_err(|e| LmError::Row {
+                        origin: row.origin.clone(),
+                        reason: e.to_string(),
+                    })
+            })
+            .collect()
+    }
+
+    /// Model readings `a_j delta_j + o_j` [mm] of every row, row-major.
+    pub fn model_readings(&self, values: &[f64], eqs: &[Equilibrium]) -> Vec<Vec<f64>> {
+        let n = self.sigma_mm.len();
+        eqs.iter()
+            .map(|eq| {
+                (0..n)
+                    .map(|j| {
+                        let a = values[self.set.gain_index(j)].exp();
+                        let o = values[self.set.offset_index(j)];
+                        a * eq.eval.sensing[j] * 1e3 + o
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Weighted residuals `(m - model) / sigma`, row-major.
+    pub fn residuals(&self, values: &[f64], eqs: &[Equilibrium]) -> DVector<f64> {
+        let n = self.sigma_mm.len();
+        let model = self.model_readings(values, eqs);
+        DVector::from_iterator(
+            self.rows.len() * n,
+            self.rows.iter().zip(&model).flat_map(|(row, m)| {
+                (0..n).map(move |j| (row.readings_mm[j] - m[j]) / self.sigma_mm[j])
+            }),
+        )
+    }
+
+    /// `d r / d values` (rows*N x P), zero in the columns of parameters not fitted.
+    pub fn jacobian(&self, values: &[f64], eqs: &[Equilibrium]) -> DMatrix<f64> {
+        let n = self.sigma_mm.len();
+        let p = values.len();
+        let physical = self.set.physical_indices();
+        // The robots at values -/+ STEP in each physical parameter.
+        let shifted: Vec<(Robot, Robot)> = physical
+            .iter()
+            .map(|&k| {
+                let mut lo = values.to_vec();
+                let mut hi = values.to_vec();
+                lo[k] -= STEP;
+                hi[k] += STEP;
+                (self.robot(&lo), self.robot(&hi))
+            })
+            .collect();
+        let mut jac = DMatrix::zeros(self.rows.len() * n, p);
+        for (i, (row, eq)) in self.rows.iter().zip(eqs).enumerate() {
+            // d delta / d theta_physical [mm per unit], by the implicit function theorem.
+            let ddelta = if physical.is_empty() {
+                None
+            } else {
+                let dof = eq.q.len();
+                let mut dq_dtheta = DMatrix::zeros(dof, physical.len());
+                for (c, (lo, hi)) in shifted.iter().enumerate() {
+                    let q_lo = evaluate(lo, eq.q.as_slice(), &row.applied_n).residual;
+                    let q_hi = evaluate(hi, eq.q.as_slice(), &row.applied_n).residual;
+                    dq_dtheta.set_column(c, &((q_hi - q_lo) / (2.0 * STEP)));
+                }
+                eq.eval
+                    .jacobian
+                    .clone()
+                    .lu()
+                    .solve(&(-dq_dtheta))
+                    .map(|dq| &eq.eval.d_sensing_dq * dq * 1e3)
+            };
+            for j in 0..n {
+                let r = i * n + j;
+                let s = self.sigma_mm[j];
+                let a = values[self.set.gain_index(j)].exp();
+                if let Some(d) = &ddelta {
+                    for (c, &k) in physical.iter().enumerate() {
+                        jac[(r, k)] = -a * d[(j, c)] / s;
+                    }
+                }
+                let g = self.set.gain_index(j);
+                if self.set.fitted[g] {
+                    jac[(r, g)] = -a * eq.eval.sensing[j] * 1e3 / s;
+                }
+                let o = self.set.offset_index(j);
+                if self.set.fitted[o] {
+                    jac[(r, o)] = -1.0 / s;
+                }
+            }
+        }
+        jac
+    }
+
+    /// Keeps a trial point inside the parameters' bounds.
+    fn clamp(&self, values: &mut [f64]) {
+        for (k, param) in self.set.params.iter().enumerate() {
+            if matches!(param, Param::Gain(_)) {
+                continue;
+            }
+            let (lo, hi) = param.bounds();
+            values[k] = values[k].clamp(lo, hi);
+        }
+    }
+
+    /// Levenberg-Marquardt from `start` (internal values), warm-started from `warm`.
+    pub fn fit(
+        &self,
+        start: &[f64],
+        warm: Option<&[Equilibrium]>,
+        max_iterations: usize,
+    ) -> Result<LmOutcome, LmError> {
+        let basis = self.set.basis();
+        let mut values = start.to_vec();
+        let mut eqs = self.solve(&values, warm)?;
+        let mut r = self.residuals(&values, &eqs);
+        let mut chi2 = r.norm_squared();
+        let mut lambda = 1e-3;
+        let mut iterations = 0;
+        loop {
+            let jz = self.jacobian(&values, &eqs) * &basis;
+            let normal = jz.transpose() * &jz;
+            let gradient = jz.transpose() * &r;
+            if basis.ncols() == 0 || predicted_decrease(&normal, &gradient) <= 1e-9 * (1.0 + chi2) {
+                return Ok(LmOutcome {
+                    values,
+                    equilibria: eqs,
+                    chi2,
+                    iterations,
+                    normal,
+                    basis,
+                });
+            }
+            if iterations >= max_iterations {
+                return Err(LmError::NoConvergence { iterations, chi2 });
+            }
+            iterations += 1;
+            let diag_floor = normal.diagonal().max() * 1e-12 + f64::MIN_POSITIVE;
+            let mut accepted = false;
+            while lambda < 1e12 {
+                let mut damped = normal.clone();
+                for k in 0..damped.nrows() {
+                    damped[(k, k)] += lambda * normal[(k, k)].max(diag_floor);
+                }
+                let Some(dz) = damped.cholesky().map(|c| c.solve(&(-&gradient))) else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let mut trial = values.clone();
+                let dx = &basis * dz;
+                for (t, d) in trial.iter_mut().zip(dx.iter()) {
+                    *t += d;
+                }
+                self.clamp(&mut trial);
+                let outcome = self.solve(&trial, Some(&eqs)).ok().and_then(|te| {
+                    let tr = self.residuals(&trial, &te);
+                    let c = tr.norm_squared();
+                    c.is_finite().then_some((te, tr, c))
+                });
+                match outcome {
+                    Some((te, tr, c)) if c < chi2 => {
+                        (values, eqs, r, chi2) = (trial, te, tr, c);
+                        lambda = (lambda / 3.0).max(1e-9);
+                        accepted = true;
+                        break;
+                    }
+                    _ => lambda *= 4.0,
+                }
+            }
+            if !accepted {
+                // No step lowers chi2 any more: the rounding floor, if the gradient is small.
+                let jz = self.jacobian(&values, &eqs) * &basis;
+                let normal = jz.transpose() * &jz;
+                let gradient = jz.transpose() * &r;
+                if predicted_decrease(&normal, &gradient) <= 1e-6 * (1.0 + chi2) {
+                    return Ok(LmOutcome {
+                        values,
+                        equilibria: eqs,
+                        chi2,
+                        iterations,
+                        normal,
+                        basis,
+                    });
+                }
+                return Err(LmError::NoConvergence { iterations, chi2 });
+            }
+        }
+    }
+}
+
+/// The chi2 decrease a full Gauss-Newton step predicts: `g^T A^+ g`.
+fn predicted_decrease(normal: &DMatrix<f64>, gradient: &DVector<f64>) -> f64 {
+    let inv = pseudo_inverse(normal, 0.0);
+    (gradient.transpose() * inv * gradient)[(0, 0)].max(0.0)
+}
+
+/// The inverse of a symmetric positive semi-definite matrix; directions it does not determine
+/// (eigenvalue below 1e-13 of the largest) get `null_value` (0: the pseudo-inverse; 1e30: a
+/// covariance that says "unknown").
+pub fn pseudo_inverse(a: &DMatrix<f64>, null_value: f64) -> DMatrix<f64> {
+    if a.nrows() == 0 {
+        return a.clone();
+    }
+    let eig = a.clone().symmetric_eigen();
+    let top = eig.eigenvalues.iter().cloned().fold(0.0, f64::max);
+    let inv_values = eig.eigenvalues.map(|l| {
+        if top > 0.0 && l > 1e-13 * top {
+            1.0 / l
+        } else {
+            null_value
+        }
+    });
+    &eig.eigenvectors * DMatrix::from_diagonal(&inv_values) * eig.eigenvectors.transpose()
+}

@@ -1,0 +1,371 @@
+//! Calibration from runs with known tensions (MODEL.md, "Calibration from runs with known
+//! tensions"): fit friction, stiffness, gravity roll and the reading gains and offsets to rows
+//! whose applied tensions are known, say which parameters the rows do not determine and what
+//! run would, and judge the result on rows the fit did not see (k-fold cross-validation of the
+//! estimator's tension errors, uncalibrated against calibrated).
+//!
+//! [`calibrate`] works on rows in memory (the app's session rows, or rows read from CSV files
+//! by the command line); nothing here reads files.
+
+pub mod advice;
+pub mod lm;
+pub mod params;
+pub mod validate;
+
+pub use lm::RunRow;
+pub use params::{FitItem, Param, ParamSet};
+pub use validate::{CableErrors, CrossValidation, TensionErrors};
+
+use crate::model::{Profile, SolverOptions};
+use lm::{LmError, Problem, pseudo_inverse};
+use serde::Serialize;
+
+/// The standard deviation of each sensing channel [mm] (MODEL.md, "Measurement noise").
+pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
+    vec![DEFAULT_NOISE_MM; profile.sensing.len()]
+}
+
+/// `[measurement] noise_mm` when a profile does not give one.
+pub const DEFAULT_NOISE_MM: f64 = 0.02;
+
+/// Settings of a calibration.
+#[derive(Debug, Clone)]
+pub struct CalibrateOptions {
+    /// What to fit.
+    pub fit: Vec<FitItem>,
+    /// Folds of the cross-validation: `None` for 5, or leave-one-out under 10 rows.
+    pub folds: Option<usize>,
+    /// Sigma of each channel [mm]; `None`: the profile's ([`channel_noise_mm`]).
+    pub sigma_mm: Option<Vec<f64>>,
+    /// Levenberg-Marquardt iterations at most, per fit.
+    pub max_iterations: usize,
+    pub solver: SolverOptions,
+}
+
+impl Default for CalibrateOptions {
+    fn default() -> Self {
+        CalibrateOptions {
+            fit: vec![FitItem::Mu, FitItem::Stiffness, FitItem::Offsets],
+            folds: None,
+            sigma_mm: None,
+            max_iterations: 100,
+            solver: SolverOptions::default(),
+        }
+    }
+}
+
+/// Why there is no calibration. Each message is one line for the user.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrateError {
+    #[error(
+        "nothing to fit: give --fit with any of mu, mu-per-segment, stiffness, gravity-roll, offsets, gains"
+    )]
+    NothingToFit,
+    #[error(
+        "{rows} rows with known tensions cannot determine {params} parameters: record more than {params} rows (30 or more is better), or fit fewer parameters"
+    )]
+    TooFewRows { rows: usize, params: usize },
+    #[error("{origin}: {got} {what}, but the profile has {expected}")]
+    CableCount {
+        origin: String,
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+    #[error("{origin}: {message}")]
+    BadRow { origin: String, message: String },
+    #[error("{origin}: the model cannot be solved at the applied tensions: {reason}")]
+    Row { origin: String, reason: String },
+    #[error(
+        "the fit did not converge after {iterations} iterations (chi2 {chi2:.4e}): nothing written; check that the applied tensions belong to the readings, or fit fewer parameters"
+    )]
+    NoConvergence { iterations: usize, chi2: f64 },
+    #[error("sigma: {0}")]
+    Sigma(String),
+}
+
+impl From<LmError> for CalibrateError {
+    fn from(e: LmError) -> Self {
+        match e {
+            LmError::Row { origin, reason } => CalibrateError::Row { origin, reason },
+            LmError::NoConvergence { iterations, chi2 } => {
+                CalibrateError::NoConvergence { iterations, chi2 }
+            }
+        }
+    }
+}
+
+/// One fitted parameter, in the unit people read (gains as factors, roll in degrees).
+#[derive(Debug, Clone, Serialize)]
+pub struct ParameterReport {
+    /// `mu`, `mu_segment_1`, `stiffness_scale`, `gravity_roll_deg`, `gain_2`, `offset_mm_3`.
+    pub key: String,
+    pub name: String,
+    pub before: f64,
+    pub after: f64,
+    /// 1-sigma of `after` ((J^T W J)^-1); very large when the data does not determine it.
+    pub sd: f64,
+    /// False when the sd is above the limit (10 % of the value, 0.01 mm for an offset, 1
+    /// degree for the roll) or the parameter is correlated above 0.99 with another.
+    pub determined: bool,
+}
+
+/// How well a model explains the rows.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitQuality {
+    pub chi2: f64,
+    pub dof: usize,
+    pub chi2_per_dof: f64,
+    /// RMS of reading minus model, per sensing channel [mm].
+    pub rms_mm: Vec<f64>,
+}
+
+/// A pair of fitted parameters correlated above 0.9.
+#[derive(Debug, Clone, Serialize)]
+pub struct Correlation {
+    pub a: String,
+    pub b: String,
+    pub r: f64,
+}
+
+/// A parameter (or pair) the rows do not determine, and what would.
+#[derive(Debug, Clone, Serialize)]
+pub struct Warning {
+    /// The keys of the parameters concerned.
+    pub parameters: Vec<String>,
+    pub message: String,
+}
+
+/// The result of [`calibrate`].
+#[derive(Debug, Clone, Serialize)]
+pub struct Calibration {
+    /// The input profile with the fitted values.
+    #[serde(skip)]
+    pub profile: Profile,
+    pub profile_name: String,
+    /// Rows fitted.
+    pub rows: usize,
+    pub fit: Vec<FitItem>,
+    pub sigma_mm: Vec<f64>,
+    pub parameters: Vec<ParameterReport>,
+    pub correlations: Vec<Correlation>,
+    pub warnings: Vec<Warning>,
+    /// Remarks that are not warnings (why the gains are relative).
+    pub notes: Vec<String>,
+    pub before: FitQuality,
+    pub after: FitQuality,
+    pub iterations: usize,
+    /// None when the rows are too few to leave any out.
+    pub cross_validation: Option<CrossValidation>,
+}
+
+/// Checks the rows against the profile: counts and finite numbers.
+fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> {
+    for row in rows {
+        if row.readings_mm.len() != profile.sensing.len() {
+            return Err(CalibrateError::CableCount {
+                origin: row.origin.clone(),
+                what: "readings",
+                got: row.readings_mm.len(),
+                expected: profile.sensing.len(),
+            });
+        }
+        if row.applied_n.len() != profile.actuating.len() {
+            return Err(CalibrateError::CableCount {
+                origin: row.origin.clone(),
+                what: "applied tensions",
+                got: row.applied_n.len(),
+                expected: profile.actuating.len(),
+            });
+        }
+        if let Some(v) = row.readings_mm.iter().find(|v| !v.is_finite()) {
+            return Err(CalibrateError::BadRow {
+                origin: row.origin.clone(),
+                message: format!("reading {v} is not a finite number"),
+            });
+        }
+        if let Some(t) = row.applied_n.iter().find(|t| !t.is_finite() || **t < 0.0) {
+            return Err(CalibrateError::BadRow {
+                origin: row.origin.clone(),
+                message: format!("applied tension {t} must be a finite number >= 0"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The fit quality of `values` on the problem's rows, `free` parameters fitted.
+fn quality(problem: &Problem, values: &[f64], chi2: f64, free: usize) -> FitQuality {
+    let n = problem.sigma_mm.len();
+    let eqs = problem.solve(values, None).ok();
+    let rms_mm = match eqs {
+        Some(eqs) => {
+            let model = problem.model_readings(values, &eqs);
+            (0..n)
+                .map(|j| {
+                    let ss: f64 = problem
+                        .rows
+                        .iter()
+                        .zip(&model)
+                        .map(|(r, m)| (r.readings_mm[j] - m[j]).powi(2))
+                        .sum();
+                    (ss / problem.rows.len() as f64).sqrt()
+                })
+                .collect()
+        }
+        None => vec![f64::NAN; n],
+    };
+    let dof = (problem.rows.len() * n).saturating_sub(free);
+    FitQuality {
+        chi2,
+        dof,
+        chi2_per_dof: if dof > 0 { chi2 / dof as f64 } else { f64::NAN },
+        rms_mm,
+    }
+}
+
+/// Fits the profile's parameters named in `options.fit` to `rows` (readings as received, in
+/// mm, with their applied tensions), reports them with their 1-sigma and warnings, and
+/// cross-validates the estimator on rows left out of the fit. `progress(done, total)` is
+/// called after each fit (the full one, then one per fold).
+pub fn calibrate(
+    profile: &Profile,
+    rows: &[RunRow],
+    options: &CalibrateOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Calibration, CalibrateError> {
+    if options.fit.is_empty() {
+        return Err(CalibrateError::NothingToFit);
+    }
+    check_rows(profile, rows)?;
+    let sigma_mm = options
+        .sigma_mm
+        .clone()
+        .unwrap_or_else(|| channel_noise_mm(profile));
+    if sigma_mm.len() != profile.sensing.len() || sigma_mm.iter().any(|s| !(*s > 0.0)) {
+        return Err(CalibrateError::Sigma(format!(
+            "need one positive sigma per sensing cable ({}), got {sigma_mm:?}",
+            profile.sensing.len()
+        )));
+    }
+    let set = ParamSet::new(profile, &options.fit);
+    let free = set.basis().ncols();
+    if rows.len() <= free {
+        return Err(CalibrateError::TooFewRows {
+            rows: rows.len(),
+            params: free,
+        });
+    }
+    let folds = validate::fold_count(rows.len(), options.folds);
+    let total = 1 + folds.unwrap_or(0);
+
+    let problem = Problem {
+        base: profile,
+        set: &set,
+        rows: rows.iter().collect(),
+        sigma_mm: &sigma_mm,
+        solver: options.solver,
+    };
+    // Before: the input profile exactly as it is.
+    let untouched = ParamSet::new(profile, &[]);
+    let before_problem = Problem {
+        base: profile,
+        set: &untouched,
+        rows: rows.iter().collect(),
+        sigma_mm: &sigma_mm,
+        solver: options.solver,
+    };
+    let before_eqs = before_problem.solve(&untouched.values, None)?;
+    let before_chi2 = before_problem
+        .residuals(&untouched.values, &before_eqs)
+        .norm_squared();
+    let before = quality(&before_problem, &untouched.values, before_chi2, 0);
+
+    let outcome = problem.fit(&set.values, None, options.max_iterations)?;
+    progress(1, total);
+    let after = quality(&problem, &outcome.values, outcome.chi2, free);
+
+    // Covariance of every parameter: B (Jz^T Jz)^-1 B^T.
+    let cz = pseudo_inverse(&outcome.normal, 1e30);
+    let cov = &outcome.basis * cz * outcome.basis.transpose();
+    let fitted = set.fitted_indices();
+    let sd = |k: usize| cov[(k, k)].max(0.0).sqrt();
+    let corr = |k: usize, l: usize| {
+        let d = sd(k) * sd(l);
+        if d > 0.0 { cov[(k, l)] / d } else { 0.0 }
+    };
+    let mut correlations = Vec::new();
+    let mut correlated = vec![false; set.params.len()];
+    for (a, &k) in fitted.iter().enumerate() {
+        for &l in &fitted[a + 1..] {
+            let r = corr(k, l);
+            if r.abs() > 0.9 {
+                correlations.push(Correlation {
+                    a: set.params[k].key(),
+                    b: set.params[l].key(),
+                    r,
+                });
+            }
+            if r.abs() > 0.99 {
+                correlated[k] = true;
+                correlated[l] = true;
+            }
+        }
+    }
+    let parameters: Vec<ParameterReport> = fitted
+        .iter()
+        .map(|&k| {
+            let param = set.params[k];
+            let x = outcome.values[k];
+            ParameterReport {
+                key: param.key(),
+                name: param.label(),
+                before: param.shown(match param {
+                    Param::Gain(j) => profile.sensing[j].gain.ln(),
+                    _ => set.values[k],
+                }),
+                after: param.shown(x),
+                sd: param.shown_sd(x, sd(k)),
+                determined: !param.undetermined(x, sd(k)) && !correlated[k],
+            }
+        })
+        .collect();
+    let warnings = advice::warnings(&problem, &outcome, &cov, rows);
+    let mut notes = Vec::new();
+    if set.relative_gains {
+        notes.push(
+            "the gains are relative (their geometric mean is held at 1): a gain common to all \
+             cables scales every displacement as the stiffness does, so the two cannot be told \
+             apart and the stiffness takes the common part"
+                .to_string(),
+        );
+    }
+    let calibrated = set.apply(profile, &outcome.values);
+
+    let cross_validation = match folds {
+        Some(k) => Some(validate::cross_validate(
+            &problem,
+            &outcome,
+            k,
+            options.max_iterations,
+            &mut |done| progress(1 + done, total),
+        )),
+        None => None,
+    };
+
+    Ok(Calibration {
+        profile: calibrated,
+        profile_name: profile.name.clone(),
+        rows: rows.len(),
+        fit: options.fit.clone(),
+        sigma_mm,
+        parameters,
+        correlations,
+        warnings,
+        notes,
+        before,
+        after,
+        iterations: outcome.iterations,
+        cross_validation,
+    })
+}
