@@ -18,6 +18,10 @@ pub struct Profile {
     pub disks: Disks,
     pub core: Core,
     pub environment: Environment,
+    /// How precise the displacement readings are (MODEL.md, "Measurement noise"). Absent: the
+    /// default noise of 0.02 mm on every channel.
+    #[serde(default)]
+    pub measurement: Measurement,
     /// Actuating cables, numbered 1.. in file order.
     pub actuating: Vec<Cable>,
     /// Sensing (passive) cables, numbered 1.. in file order.
@@ -58,6 +62,31 @@ pub struct Environment {
     pub gravity_mps2: [f64; 3],
     /// Capstan friction coefficient `mu` at every hole.
     pub friction_coefficient: f64,
+}
+
+/// The default standard deviation of a displacement reading [mm], when a profile gives none.
+pub const DEFAULT_NOISE_MM: f64 = 0.02;
+
+/// The measurement: the noise of the readings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measurement {
+    /// Standard deviation `sigma` of every sensing channel's reading [mm], unless the cable's
+    /// own `noise_mm` says otherwise.
+    #[serde(default = "default_noise_mm")]
+    pub noise_mm: f64,
+}
+
+fn default_noise_mm() -> f64 {
+    DEFAULT_NOISE_MM
+}
+
+impl Default for Measurement {
+    fn default() -> Self {
+        Measurement {
+            noise_mm: DEFAULT_NOISE_MM,
+        }
+    }
 }
 
 /// An actuating cable.
@@ -102,6 +131,9 @@ pub struct SensingCable {
     /// Offset `o` of the reading [mm]. Default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub offset_mm: f64,
+    /// Standard deviation of this channel's reading [mm]; `[measurement] noise_mm` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_mm: Option<f64>,
 }
 
 fn unit_gain() -> f64 {
@@ -211,6 +243,15 @@ impl Profile {
             .ok_or_else(|| ProfileError::UnknownName(spec.to_string()))
     }
 
+    /// The standard deviation `sigma_j` of each sensing channel's reading [mm], in cable order:
+    /// the cable's own `noise_mm`, else `[measurement] noise_mm` (0.02 mm when absent).
+    pub fn sensing_sigma_mm(&self) -> Vec<f64> {
+        self.sensing
+            .iter()
+            .map(|c| c.noise_mm.unwrap_or(self.measurement.noise_mm))
+            .collect()
+    }
+
     /// The profile as TOML, for writing beside a session log.
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).unwrap_or_default()
@@ -317,6 +358,12 @@ impl Profile {
                     key("end_disk"),
                     format!("must be a disk from 1 to {n} (got {end})"),
                 );
+            }
+        }
+        positive("measurement.noise_mm", self.measurement.noise_mm)?;
+        for (i, c) in self.sensing.iter().enumerate() {
+            if let Some(s) = c.noise_mm {
+                positive(&format!("sensing[{}].noise_mm", i + 1), s)?;
             }
         }
         for (i, c) in self.sensing.iter().enumerate() {

@@ -20,13 +20,11 @@ use crate::model::{Profile, SolverOptions};
 use lm::{LmError, Problem, pseudo_inverse};
 use serde::Serialize;
 
-/// The standard deviation of each sensing channel [mm] (MODEL.md, "Measurement noise").
+/// The standard deviation of each sensing channel [mm] (MODEL.md, "Measurement noise"): the
+/// profile's `[measurement] noise_mm`, or a cable's own `noise_mm`.
 pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
-    vec![DEFAULT_NOISE_MM; profile.sensing.len()]
+    profile.sensing_sigma_mm()
 }
-
-/// `[measurement] noise_mm` when a profile does not give one.
-pub const DEFAULT_NOISE_MM: f64 = 0.02;
 
 /// Settings of a calibration.
 #[derive(Debug, Clone)]
