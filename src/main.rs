@@ -1,7 +1,7 @@
 //! The `cablescope` command: parses the command line and hands over to the library.
 
 use cablescope::cli::args::{Cli, Command};
-use cablescope::cli::{app, estimate, fake_device, replay, simulate, stream};
+use cablescope::cli::{app, calibrate, estimate, fake_device, replay, simulate, stream};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -36,6 +36,7 @@ fn main() -> ExitCode {
             app::replay(&args.log, args.profile.as_deref(), args.speed, &cli.log_dir)
         }
         Some(Command::Replay(args)) => replay::run(args),
+        Some(Command::Calibrate(args)) => calibrate::run(args),
         None => app::run(&cli),
     };
     match result {

@@ -78,4 +78,7 @@ pub enum Command {
     FakeDevice(super::fake_device::FakeDeviceArgs),
     /// Feed a recorded session log back through the estimator.
     Replay(super::replay::ReplayArgs),
+    /// Fit the profile (friction, stiffness, gravity roll, reading gains and offsets) to runs
+    /// with known tensions, cross-validate it, and write the calibrated profile.
+    Calibrate(super::calibrate::CalibrateArgs),
 }

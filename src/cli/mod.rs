@@ -4,6 +4,7 @@
 
 pub mod app;
 pub mod args;
+pub mod calibrate;
 pub mod estimate;
 pub mod fake_device;
 pub mod replay;

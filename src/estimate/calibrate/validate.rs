@@ -3,7 +3,7 @@
 //! rows left out. The errors against the applied tensions are what a calibration is judged by.
 
 use super::lm::{LmOutcome, Problem};
-use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use crate::estimate::{Estimator, EstimatorOptions, Noise, SlackChoice};
 use crate::model::{Profile, Robot};
 use serde::Serialize;
 
@@ -147,8 +147,13 @@ pub fn estimate_tensions(
         .map(|e| e.tensions_n)
 }
 
-fn estimator_for(profile: &Profile) -> Option<Estimator> {
-    Estimator::new(Robot::from_profile(profile), EstimatorOptions::default()).ok()
+/// The estimator a lab would run with `profile`, its channels weighed by `sigma_mm`.
+fn estimator_for(profile: &Profile, sigma_mm: &[f64]) -> Option<Estimator> {
+    let opts = EstimatorOptions {
+        noise: Noise::PerChannel(sigma_mm.to_vec()),
+        ..EstimatorOptions::default()
+    };
+    Estimator::new(Robot::from_profile(profile), opts).ok()
 }
 
 /// k-fold cross-validation of the fit `full` of `problem` (row `i` is in fold `i % k`). Each
@@ -162,7 +167,7 @@ pub fn cross_validate(
     progress: &mut dyn FnMut(usize),
 ) -> CrossValidation {
     let rows = &problem.rows;
-    let uncalibrated = estimator_for(problem.base);
+    let uncalibrated = estimator_for(problem.base, problem.sigma_mm);
     let free = full.basis.ncols();
     let mut held: Vec<(usize, HeldOutRow)> = Vec::new();
     let mut failed_folds = 0;
@@ -188,7 +193,9 @@ pub fn cross_validate(
         if calibrated.is_none() {
             failed_folds += 1;
         }
-        let cal_estimator = calibrated.as_ref().and_then(estimator_for);
+        let cal_estimator = calibrated
+            .as_ref()
+            .and_then(|p| estimator_for(p, problem.sigma_mm));
         for &i in &test {
             let row = rows[i];
             held.push((

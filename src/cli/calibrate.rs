@@ -1,0 +1,581 @@
+//! `cablescope calibrate`: fit a profile to runs with known tensions (CSV files with `d1..dN`
+//! and `applied_T1..Tr`), print the before/after table (or JSON), and write the calibrated
+//! profile: the input profile's TOML with the fitted values replaced and a comment block on
+//! top, written under a temporary name and renamed into place.
+
+use crate::estimate::calibrate::{
+    CalibrateOptions, Calibration, FitItem, RunRow, TensionErrors, calibrate,
+};
+use crate::model::Profile;
+use crate::model::profile::BUILTIN_PROFILES;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// `cablescope calibrate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CalibrateArgs {
+    /// The profile to calibrate: a file or a built-in name (single-3, single-4, two-6).
+    #[arg(long)]
+    pub profile: String,
+    /// CSV files with d1..dN (mm, as received) and applied_T1..Tr (N): session logs, exports,
+    /// batch files.
+    #[arg(long, num_args = 1.., required = true)]
+    pub input: Vec<PathBuf>,
+    /// What to fit, comma-separated: mu, mu-per-segment, stiffness, gravity-roll, offsets,
+    /// gains.
+    #[arg(long, default_value = "mu,stiffness,offsets")]
+    pub fit: String,
+    /// Folds of the cross-validation (default 5; leave-one-out under 10 rows).
+    #[arg(long)]
+    pub folds: Option<usize>,
+    /// Where to write the calibrated profile (TOML).
+    #[arg(long)]
+    pub output: PathBuf,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// One sigma for every channel [mm] instead of the profile's noise_mm.
+    #[arg(long)]
+    pub noise_mm: Option<f64>,
+}
+
+/// What was read from the input files.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct RunsRead {
+    pub files: Vec<String>,
+    /// Rows with every reading and every applied tension.
+    pub rows: usize,
+    /// Rows skipped because an applied tension was empty.
+    pub without_applied: usize,
+    /// Rows skipped because a reading was empty.
+    pub without_readings: usize,
+    /// Rows skipped because a cell was not a number (or the CSV line was unreadable).
+    pub non_numeric: usize,
+}
+
+/// The numbered columns `prefix1..prefixK` of a header: their positions, in number order.
+fn numbered(header: &csv::StringRecord, prefix: &str) -> Result<Vec<usize>, usize> {
+    let mut found: Vec<(usize, usize)> = header
+        .iter()
+        .enumerate()
+        .filter_map(|(i, h)| {
+            h.trim()
+                .strip_prefix(prefix)
+                .and_then(|n| n.parse::<usize>().ok())
+                .filter(|&n| n >= 1)
+                .map(|n| (n, i))
+        })
+        .collect();
+    found.sort_unstable();
+    for (k, (n, _)) in found.iter().enumerate() {
+        if *n != k + 1 {
+            return Err(k + 1);
+        }
+    }
+    Ok(found.into_iter().map(|(_, i)| i).collect())
+}
+
+/// Reads the rows with known tensions of one CSV text. `name` names the file in messages.
+pub fn read_runs(
+    name: &str,
+    text: &str,
+    profile: &Profile,
+    read: &mut RunsRead,
+) -> Result<Vec<RunRow>, String> {
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header = reader
+        .headers()
+        .map_err(|e| format!("{name}: {e}"))?
+        .clone();
+    let (n, r) = (profile.sensing.len(), profile.actuating.len());
+    let d = numbered(&header, "d").map_err(|k| format!("{name}: the header has no column d{k}"))?;
+    let t = numbered(&header, "applied_T")
+        .map_err(|k| format!("{name}: the header has no column applied_T{k}"))?;
+    if t.is_empty() {
+        return Err(format!(
+            "{name}: no applied_T1..applied_T{r} columns: calibration needs rows with known \
+             tensions"
+        ));
+    }
+    if d.len() != n {
+        return Err(format!(
+            "{name}: {} reading columns (d1..d{}), but the profile {} has {n} sensing cables",
+            d.len(),
+            d.len(),
+            profile.name
+        ));
+    }
+    if t.len() != r {
+        return Err(format!(
+            "{name}: {} applied tension columns, but the profile {} has {r} actuating cables",
+            t.len(),
+            profile.name
+        ));
+    }
+    read.files.push(name.to_string());
+    let mut rows = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let Ok(record) = record else {
+            read.non_numeric += 1;
+            continue;
+        };
+        let cells = |idx: &[usize]| -> Vec<Option<Result<f64, ()>>> {
+            idx.iter()
+                .map(|&k| {
+                    let c = record.get(k).unwrap_or("").trim();
+                    (!c.is_empty()).then(|| c.parse::<f64>().map_err(|_| ()))
+                })
+                .collect()
+        };
+        let (dc, tc) = (cells(&d), cells(&t));
+        if dc.iter().chain(&tc).any(|c| matches!(c, Some(Err(())))) {
+            read.non_numeric += 1;
+            continue;
+        }
+        if tc.iter().any(Option::is_none) {
+            read.without_applied += 1;
+            continue;
+        }
+        if dc.iter().any(Option::is_none) {
+            read.without_readings += 1;
+            continue;
+        }
+        let value = |c: &Option<Result<f64, ()>>| c.clone().and_then(Result::ok).unwrap_or(0.0);
+        rows.push(RunRow {
+            readings_mm: dc.iter().map(value).collect(),
+            applied_n: tc.iter().map(value).collect(),
+            origin: format!("{name} row {}", i + 1),
+        });
+    }
+    read.rows += rows.len();
+    Ok(rows)
+}
+
+/// The profile and its TOML text (a file's, or the built-in's).
+fn profile_and_text(spec: &str) -> Result<(Profile, String, String), String> {
+    let (profile, path) = Profile::resolve(spec).map_err(|e| e.to_string())?;
+    match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Ok((profile, text, p.display().to_string()))
+        }
+        None => {
+            let text = BUILTIN_PROFILES
+                .iter()
+                .find(|(n, _)| *n == spec)
+                .map(|(_, t)| t.to_string())
+                .unwrap_or_else(|| profile.to_toml_string());
+            Ok((profile, text, format!("built-in {spec}")))
+        }
+    }
+}
+
+/// A number rounded to 7 significant digits (what the profile file shows).
+fn round7(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let digits = 6 - x.abs().log10().floor() as i32;
+    let scale = 10f64.powi(digits);
+    if scale.is_finite() && scale > 0.0 {
+        (x * scale).round() / scale
+    } else {
+        x
+    }
+}
+
+/// Sets `key` of `table` to `value`, keeping the old value's comments and spacing.
+fn set_value(table: &mut toml_edit::Table, key: &str, value: toml_edit::Value) {
+    match table.get_mut(key).and_then(|i| i.as_value_mut()) {
+        Some(old) => {
+            let decor = old.decor().clone();
+            *old = value;
+            *old.decor_mut() = decor;
+        }
+        None => {
+            table.insert(key, toml_edit::Item::Value(value));
+        }
+    }
+}
+
+fn table<'a>(
+    doc: &'a mut toml_edit::DocumentMut,
+    key: &str,
+) -> Result<&'a mut toml_edit::Table, String> {
+    doc.get_mut(key)
+        .and_then(|i| i.as_table_mut())
+        .ok_or_else(|| format!("the profile's TOML has no [{key}] table"))
+}
+
+fn tables<'a>(
+    doc: &'a mut toml_edit::DocumentMut,
+    key: &str,
+) -> Result<&'a mut toml_edit::ArrayOfTables, String> {
+    doc.get_mut(key)
+        .and_then(|i| i.as_array_of_tables_mut())
+        .ok_or_else(|| format!("the profile's TOML has no [[{key}]] tables"))
+}
+
+/// The input TOML with the values of `after` where they differ from `before`.
+fn edited_toml(text: &str, before: &Profile, after: &Profile) -> Result<String, String> {
+    let mut doc: toml_edit::DocumentMut = text
+        .parse()
+        .map_err(|e| format!("the profile's TOML: {e}"))?;
+    let f = |x: f64| toml_edit::Value::from(round7(x));
+    {
+        let core = table(&mut doc, "core")?;
+        if after.core.youngs_modulus_pa != before.core.youngs_modulus_pa {
+            set_value(core, "youngs_modulus_pa", f(after.core.youngs_modulus_pa));
+            set_value(core, "shear_modulus_pa", f(after.core.shear_modulus_pa));
+        }
+    }
+    {
+        let env = table(&mut doc, "environment")?;
+        if after.environment.friction_coefficient != before.environment.friction_coefficient {
+            set_value(
+                env,
+                "friction_coefficient",
+                f(after.environment.friction_coefficient),
+            );
+        }
+        if after.environment.gravity_mps2 != before.environment.gravity_mps2 {
+            let g: toml_edit::Array = after
+                .environment
+                .gravity_mps2
+                .iter()
+                .map(|&x| round7(x))
+                .collect();
+            set_value(env, "gravity_mps2", toml_edit::Value::Array(g));
+        }
+    }
+    {
+        let act = tables(&mut doc, "actuating")?;
+        for (k, (b, a)) in before.actuating.iter().zip(&after.actuating).enumerate() {
+            if a.friction_coefficient == b.friction_coefficient {
+                continue;
+            }
+            let t = act
+                .get_mut(k)
+                .ok_or("the profile's TOML lacks an [[actuating]] table")?;
+            match a.friction_coefficient {
+                Some(mu) => set_value(t, "friction_coefficient", f(mu)),
+                None => {
+                    t.remove("friction_coefficient");
+                }
+            }
+        }
+    }
+    {
+        let sens = tables(&mut doc, "sensing")?;
+        for (k, (b, a)) in before.sensing.iter().zip(&after.sensing).enumerate() {
+            let t = sens
+                .get_mut(k)
+                .ok_or("the profile's TOML lacks a [[sensing]] table")?;
+            if a.gain != b.gain {
+                set_value(t, "gain", f(a.gain));
+            }
+            if a.offset_mm != b.offset_mm {
+                set_value(t, "offset_mm", f(a.offset_mm));
+            }
+        }
+    }
+    Ok(doc.to_string())
+}
+
+fn list(v: &[f64], digits: usize) -> String {
+    v.iter()
+        .map(|x| format!("{x:.digits$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The comment block on top of the written profile.
+fn comment_block(c: &Calibration, read: &RunsRead, source: &str, date: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Calibrated by cablescope calibrate on {date} from {source}"
+    );
+    let _ = writeln!(
+        s,
+        "# runs: {} ({} rows with known tensions)",
+        read.files.join(", "),
+        c.rows
+    );
+    let fit: Vec<&str> = c.fit.iter().map(|f| f.name()).collect();
+    let _ = writeln!(
+        s,
+        "# fit: {}; sigma {} mm",
+        fit.join(", "),
+        list(&c.sigma_mm, 3)
+    );
+    for p in &c.parameters {
+        let _ = writeln!(
+            s,
+            "#   {:<20} {:>12.6} -> {:>12.6} +- {:.6}{}",
+            p.key,
+            p.before,
+            p.after,
+            p.sd,
+            if p.determined {
+                ""
+            } else {
+                "  (not determined)"
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "# RMS per channel (mm): before {}; after {}",
+        list(&c.before.rms_mm, 4),
+        list(&c.after.rms_mm, 4)
+    );
+    let _ = writeln!(
+        s,
+        "# chi2/dof: before {:.3}, after {:.3}",
+        c.before.chi2_per_dof, c.after.chi2_per_dof
+    );
+    if let Some(cv) = &c.cross_validation {
+        let _ = writeln!(
+            s,
+            "# {}-fold tension error p95 (N): uncalibrated {:.4}, calibrated {:.4}",
+            cv.folds, cv.uncalibrated.p95_n, cv.calibrated.p95_n
+        );
+    }
+    s.push('\n');
+    s
+}
+
+/// The report as a person reads it.
+pub fn report_text(c: &Calibration, read: &RunsRead) -> String {
+    let mut s = String::new();
+    let fit: Vec<&str> = c.fit.iter().map(|f| f.name()).collect();
+    let _ = writeln!(
+        s,
+        "calibrated {} on {} rows with known tensions (fit: {}; sigma {} mm)",
+        c.profile_name,
+        c.rows,
+        fit.join(", "),
+        list(&c.sigma_mm, 3)
+    );
+    let skipped = read.without_applied + read.without_readings + read.non_numeric;
+    if skipped > 0 {
+        let _ = writeln!(
+            s,
+            "skipped {skipped} rows: {} without every applied tension, {} without every reading, \
+             {} with a cell that is not a number",
+            read.without_applied, read.without_readings, read.non_numeric
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n{:<22} {:>12} {:>12} {:>10}",
+        "parameter", "before", "after", "sd"
+    );
+    for p in &c.parameters {
+        let _ = writeln!(
+            s,
+            "{:<22} {:>12.5} {:>12.5} {:>10.5}{}",
+            p.key,
+            p.before,
+            p.after,
+            p.sd,
+            if p.determined { "" } else { "  not determined" }
+        );
+    }
+    for r in &c.correlations {
+        let _ = writeln!(s, "correlation {} / {}: {:.3}", r.a, r.b, r.r);
+    }
+    let _ = writeln!(s, "\n{:<22} {:>12} {:>12}", "fit", "before", "after");
+    let _ = writeln!(
+        s,
+        "{:<22} {:>12.3} {:>12.3}",
+        "chi2 / dof", c.before.chi2_per_dof, c.after.chi2_per_dof
+    );
+    for (j, (b, a)) in c.before.rms_mm.iter().zip(&c.after.rms_mm).enumerate() {
+        let _ = writeln!(
+            s,
+            "{:<22} {b:>12.4} {a:>12.4}",
+            format!("RMS d{} (mm)", j + 1)
+        );
+    }
+    if let Some(cv) = &c.cross_validation {
+        let _ = writeln!(
+            s,
+            "\ntension error on rows left out of the fit ({} folds, {} rows) [N]",
+            cv.folds,
+            cv.rows.len()
+        );
+        let _ = writeln!(s, "{:<22} {:>12} {:>12}", "", "uncalibrated", "calibrated");
+        let row = |s: &mut String, name: &str, u: f64, k: f64| {
+            let _ = writeln!(s, "{name:<22} {u:>12.4} {k:>12.4}");
+        };
+        let (u, k): (&TensionErrors, &TensionErrors) = (&cv.uncalibrated, &cv.calibrated);
+        row(&mut s, "mean", u.mean_n, k.mean_n);
+        row(&mut s, "95th percentile", u.p95_n, k.p95_n);
+        row(&mut s, "largest", u.max_n, k.max_n);
+        for (j, (a, b)) in u.per_cable.iter().zip(&k.per_cable).enumerate() {
+            row(&mut s, &format!("T{} mean", j + 1), a.mean_n, b.mean_n);
+            row(
+                &mut s,
+                &format!("T{} 95th percentile", j + 1),
+                a.p95_n,
+                b.p95_n,
+            );
+        }
+        row(
+            &mut s,
+            "relative mean (%)",
+            u.relative_mean_pct,
+            k.relative_mean_pct,
+        );
+        if u.failed + k.failed > 0 || cv.failed_folds > 0 {
+            let _ = writeln!(
+                s,
+                "not estimated: {} uncalibrated, {} calibrated; folds that did not converge: {}",
+                u.failed, k.failed, cv.failed_folds
+            );
+        }
+    } else {
+        let _ = writeln!(s, "\nno cross-validation: too few rows to leave any out");
+    }
+    for n in &c.notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    for w in &c.warnings {
+        let _ = writeln!(s, "warning: {}", w.message);
+    }
+    s
+}
+
+#[derive(Serialize)]
+struct JsonReport<'a> {
+    #[serde(flatten)]
+    calibration: &'a Calibration,
+    input: &'a RunsRead,
+    output: String,
+}
+
+/// Writes `text` to `path` under a temporary name in the same folder, then renames it into
+/// place: a reader never sees half a profile.
+fn write_atomically(path: &Path, text: &str, force: bool) -> Result<(), String> {
+    use std::io::Write;
+    if path.exists() && !force {
+        return Err(format!(
+            "{}: exists; give --force to overwrite it",
+            path.display()
+        ));
+    }
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "profile".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("{}: {e}", path.display())
+    })
+}
+
+/// `cablescope calibrate`.
+pub fn run(args: &CalibrateArgs) -> Result<(), String> {
+    let fit = FitItem::parse_list(&args.fit)?;
+    if matches!(args.folds, Some(k) if k < 2) {
+        return Err("--folds must be at least 2".into());
+    }
+    if let Some(s) = args.noise_mm
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(format!(
+            "--noise-mm must be a positive number of mm (got {s})"
+        ));
+    }
+    if args.output.exists() && !args.force {
+        return Err(format!(
+            "{}: exists; give --force to overwrite it",
+            args.output.display()
+        ));
+    }
+    let (profile, text, source) = profile_and_text(&args.profile)?;
+    let mut read = RunsRead::default();
+    let mut rows = Vec::new();
+    for path in &args.input {
+        let name = path.display().to_string();
+        let content = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+        rows.extend(read_runs(&name, &content, &profile, &mut read)?);
+    }
+    if rows.is_empty() {
+        return Err(format!(
+            "no row has every reading and every applied tension ({} without applied tensions, \
+             {} without readings, {} not numeric)",
+            read.without_applied, read.without_readings, read.non_numeric
+        ));
+    }
+    let options = CalibrateOptions {
+        fit,
+        folds: args.folds,
+        sigma_mm: args.noise_mm.map(|s| vec![s; profile.sensing.len()]),
+        ..CalibrateOptions::default()
+    };
+    let bar = indicatif::ProgressBar::with_draw_target(
+        None,
+        indicatif::ProgressDrawTarget::stderr_with_hz(10),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} fits {elapsed} eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let result = calibrate(&profile, &rows, &options, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    let mut c = result.map_err(|e| e.to_string())?;
+
+    let date = time::OffsetDateTime::now_utc()
+        .format(time::macros::format_description!(
+            "[year]-[month]-[day] [hour]:[minute] UTC"
+        ))
+        .unwrap_or_default();
+    let edited = edited_toml(&text, &profile, &c.profile)?;
+    let out_text = format!("{}{}", comment_block(&c, &read, &source, &date), edited);
+    let written = Profile::from_toml_str(&out_text, &args.output.display().to_string())
+        .map_err(|e| format!("the calibrated profile does not load, nothing written: {e}"))?;
+    c.profile = written;
+    write_atomically(&args.output, &out_text, args.force)?;
+    if args.json {
+        let report = JsonReport {
+            calibration: &c,
+            input: &read,
+            output: args.output.display().to_string(),
+        };
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", report_text(&c, &read));
+        println!("wrote {}", args.output.display());
+    }
+    Ok(())
+}
