@@ -41,6 +41,9 @@ pub struct CalibrateArgs {
     /// One sigma for every channel [mm] instead of the profile's noise_mm.
     #[arg(long)]
     pub noise_mm: Option<f64>,
+    /// Levenberg-Marquardt iterations at most, per fit.
+    #[arg(long, default_value_t = 100)]
+    pub max_iterations: usize,
 }
 
 /// What was read from the input files.
@@ -535,6 +538,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
         fit,
         folds: args.folds,
         sigma_mm: args.noise_mm.map(|s| vec![s; profile.sensing.len()]),
+        max_iterations: args.max_iterations,
         ..CalibrateOptions::default()
     };
     let bar = indicatif::ProgressBar::with_draw_target(

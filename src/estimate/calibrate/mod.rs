@@ -328,7 +328,24 @@ pub fn calibrate(
             }
         })
         .collect();
-    let warnings = advice::warnings(&problem, &outcome, &cov, rows);
+    let mut warnings = advice::warnings(&problem, &outcome, &cov, rows);
+    if after.chi2_per_dof > 10.0 {
+        warnings.push(Warning {
+            parameters: Vec::new(),
+            message: format!(
+                "the calibrated model still does not explain the rows (chi2/dof {:.1}, RMS {} \
+                 mm): check that the applied tensions belong to the readings and that sigma is \
+                 right, or fit more parameters",
+                after.chi2_per_dof,
+                after
+                    .rms_mm
+                    .iter()
+                    .map(|r| format!("{r:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        });
+    }
     let mut notes = Vec::new();
     if set.relative_gains {
         notes.push(
