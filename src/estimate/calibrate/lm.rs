@@ -200,6 +200,47 @@ impl Problem<'_> {
         }
     }
 
+    /// The normal equations with the coordinates that sit on a bound and are pushed beyond it
+    /// taken out (their row and column zeroed, a unit diagonal): they stay where they are.
+    fn at_bounds(
+        &self,
+        values: &[f64],
+        basis: &DMatrix<f64>,
+        normal: &DMatrix<f64>,
+        gradient: &DVector<f64>,
+    ) -> (DMatrix<f64>, DVector<f64>) {
+        let (mut a, mut g) = (normal.clone(), gradient.clone());
+        for c in 0..basis.ncols() {
+            let col = basis.column(c);
+            let Some(k) = (0..col.len()).find(|&k| col[k] == 1.0) else {
+                continue;
+            };
+            let (lo, hi) = self.set.params[k].bounds();
+            // The descent direction of coordinate c is -g[c].
+            let pushed_out = (values[k] <= lo && g[c] > 0.0) || (values[k] >= hi && g[c] < 0.0);
+            if pushed_out && !matches!(self.set.params[k], Param::Gain(_)) {
+                a.row_mut(c).fill(0.0);
+                a.column_mut(c).fill(0.0);
+                a[(c, c)] = 1.0;
+                g[c] = 0.0;
+            }
+        }
+        (a, g)
+    }
+
+    /// Which fitted parameters sit on one of their bounds at `values`.
+    pub fn on_bounds(&self, values: &[f64]) -> Vec<usize> {
+        self.set
+            .fitted_indices()
+            .into_iter()
+            .filter(|&k| {
+                let (lo, hi) = self.set.params[k].bounds();
+                !matches!(self.set.params[k], Param::Gain(_))
+                    && (values[k] <= lo || values[k] >= hi)
+            })
+            .collect()
+    }
+
     /// Levenberg-Marquardt from `start` (internal values), warm-started from `warm`.
     pub fn fit(
         &self,
@@ -218,7 +259,10 @@ impl Problem<'_> {
             let jz = self.jacobian(&values, &eqs) * &basis;
             let normal = jz.transpose() * &jz;
             let gradient = jz.transpose() * &r;
-            if basis.ncols() == 0 || predicted_decrease(&normal, &gradient) <= 1e-9 * (1.0 + chi2) {
+            let (free_normal, free_gradient) = self.at_bounds(&values, &basis, &normal, &gradient);
+            if basis.ncols() == 0
+                || predicted_decrease(&free_normal, &free_gradient) <= 1e-9 * (1.0 + chi2)
+            {
                 return Ok(LmOutcome {
                     values,
                     equilibria: eqs,
@@ -232,14 +276,14 @@ impl Problem<'_> {
                 return Err(LmError::NoConvergence { iterations, chi2 });
             }
             iterations += 1;
-            let diag_floor = normal.diagonal().max() * 1e-12 + f64::MIN_POSITIVE;
+            let diag_floor = free_normal.diagonal().max() * 1e-12 + f64::MIN_POSITIVE;
             let mut accepted = false;
             while lambda < 1e12 {
-                let mut damped = normal.clone();
+                let mut damped = free_normal.clone();
                 for k in 0..damped.nrows() {
-                    damped[(k, k)] += lambda * normal[(k, k)].max(diag_floor);
+                    damped[(k, k)] += lambda * free_normal[(k, k)].max(diag_floor);
                 }
-                let Some(dz) = damped.cholesky().map(|c| c.solve(&(-&gradient))) else {
+                let Some(dz) = damped.cholesky().map(|c| c.solve(&(-&free_gradient))) else {
                     lambda *= 10.0;
                     continue;
                 };
@@ -269,7 +313,8 @@ impl Problem<'_> {
                 let jz = self.jacobian(&values, &eqs) * &basis;
                 let normal = jz.transpose() * &jz;
                 let gradient = jz.transpose() * &r;
-                if predicted_decrease(&normal, &gradient) <= 1e-6 * (1.0 + chi2) {
+                let (fnorm, fgrad) = self.at_bounds(&values, &basis, &normal, &gradient);
+                if predicted_decrease(&fnorm, &fgrad) <= 1e-6 * (1.0 + chi2) {
                     return Ok(LmOutcome {
                         values,
                         equilibria: eqs,

@@ -329,6 +329,18 @@ pub fn calibrate(
         })
         .collect();
     let mut warnings = advice::warnings(&problem, &outcome, &cov, rows);
+    for k in problem.on_bounds(&outcome.values) {
+        let param = set.params[k];
+        warnings.push(Warning {
+            parameters: vec![param.key()],
+            message: format!(
+                "{} ended on its bound ({}): the rows pull it further than it can go, so the \
+                 model misses something else (check the applied tensions and the geometry)",
+                param.label(),
+                param.shown(outcome.values[k])
+            ),
+        });
+    }
     if after.chi2_per_dof > 10.0 {
         warnings.push(Warning {
             parameters: Vec::new(),

@@ -182,7 +182,7 @@ pub fn cross_validate(
             solver: problem.solver,
         };
         let warm: Vec<_> = train.iter().map(|&i| full.equilibria[i].clone()).collect();
-        let calibrated = (train.len() > free)
+        let calibrated = (train.len() >= free)
             .then(|| {
                 fold_problem
                     .fit(&full.values, Some(&warm), max_iterations)
