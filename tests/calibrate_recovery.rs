@@ -52,6 +52,7 @@ fn parameter(report: &Value, key: &str) -> (f64, f64) {
         .find(|p| p["key"] == key)
         .unwrap_or_else(|| panic!("no parameter {key} in {report}"));
     assert_eq!(p["determined"], true, "{p}");
+    eprintln!("{key} = {} +- {}", p["after"], p["sd"]);
     (p["after"].as_f64().unwrap(), p["sd"].as_f64().unwrap())
 }
 
@@ -159,8 +160,11 @@ fn two_6_mu_per_segment_stiffness_offsets() {
     for s in 1..=2 {
         let (mu, _) = parameter(&report, &format!("mu_segment_{s}"));
         assert!((mu - 0.22).abs() < 0.015, "mu of segment {s}: {mu}");
+        // Written as each cable's own friction coefficient (cables 1-3 and 4-6).
+        for c in &calibrated.actuating[3 * (s - 1)..3 * s] {
+            assert!((c.friction_coefficient.unwrap() - mu).abs() < 1e-6, "{c:?}");
+        }
     }
-    assert_eq!(calibrated.actuating[0].friction_coefficient.is_some(), true);
     let (k, _) = parameter(&report, "stiffness_scale");
     assert!((k / 0.85 - 1.0).abs() < 0.02, "stiffness scale {k}");
     for (j, want) in offsets.iter().enumerate() {

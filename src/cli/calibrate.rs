@@ -150,7 +150,7 @@ pub fn read_runs(
             read.without_readings += 1;
             continue;
         }
-        let value = |c: &Option<Result<f64, ()>>| c.clone().and_then(Result::ok).unwrap_or(0.0);
+        let value = |c: &Option<Result<f64, ()>>| (*c).and_then(Result::ok).unwrap_or(0.0);
         rows.push(RunRow {
             readings_mm: dc.iter().map(value).collect(),
             applied_n: tc.iter().map(value).collect(),

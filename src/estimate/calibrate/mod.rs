@@ -240,7 +240,9 @@ pub fn calibrate(
         .sigma_mm
         .clone()
         .unwrap_or_else(|| channel_noise_mm(profile));
-    if sigma_mm.len() != profile.sensing.len() || sigma_mm.iter().any(|s| !(*s > 0.0)) {
+    if sigma_mm.len() != profile.sensing.len()
+        || sigma_mm.iter().any(|s| !s.is_finite() || *s <= 0.0)
+    {
         return Err(CalibrateError::Sigma(format!(
             "need one positive sigma per sensing cable ({}), got {sigma_mm:?}",
             profile.sensing.len()
@@ -369,16 +371,11 @@ pub fn calibrate(
     }
     let calibrated = set.apply(profile, &outcome.values);
 
-    let cross_validation = match folds {
-        Some(k) => Some(validate::cross_validate(
-            &problem,
-            &outcome,
-            k,
-            options.max_iterations,
-            &mut |done| progress(1 + done, total),
-        )),
-        None => None,
-    };
+    let cross_validation = folds.map(|k| {
+        validate::cross_validate(&problem, &outcome, k, options.max_iterations, &mut |done| {
+            progress(1 + done, total)
+        })
+    });
 
     Ok(Calibration {
         profile: calibrated,
