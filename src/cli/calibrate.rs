@@ -194,6 +194,22 @@ fn round7(x: f64) -> f64 {
     }
 }
 
+/// A TOML float of `x` to 7 significant digits, in exponent form when large or small
+/// (`1.786269e11`, as the profiles write moduli).
+fn toml_number(x: f64) -> toml_edit::Value {
+    let r = round7(x);
+    let mut text = if r != 0.0 && (r.abs() >= 1e6 || r.abs() < 1e-4) {
+        format!("{r:e}")
+    } else {
+        format!("{r}")
+    };
+    if !text.contains(['.', 'e', 'i', 'n']) {
+        text.push_str(".0");
+    }
+    text.parse::<toml_edit::Value>()
+        .unwrap_or_else(|_| toml_edit::Value::from(r))
+}
+
 /// Sets `key` of `table` to `value`, keeping the old value's comments and spacing.
 fn set_value(table: &mut toml_edit::Table, key: &str, value: toml_edit::Value) {
     match table.get_mut(key).and_then(|i| i.as_value_mut()) {
@@ -231,7 +247,7 @@ fn edited_toml(text: &str, before: &Profile, after: &Profile) -> Result<String, 
     let mut doc: toml_edit::DocumentMut = text
         .parse()
         .map_err(|e| format!("the profile's TOML: {e}"))?;
-    let f = |x: f64| toml_edit::Value::from(round7(x));
+    let f = toml_number;
     {
         let core = table(&mut doc, "core")?;
         if after.core.youngs_modulus_pa != before.core.youngs_modulus_pa {
