@@ -6,8 +6,10 @@ mod common;
 
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot};
-use cablescope::tui::app::{Level, Mode, Pane};
 use cablescope::tui::fields::FieldKind;
+use cablescope::tui::layout::Pane;
+use cablescope::tui::message::Level;
+use cablescope::tui::mode::Mode;
 use cablescope::tui::{AppOptions, Event, draw};
 use common::{TempDir, app, app_with, fill, key, logs_in, press, read_csv, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -88,7 +90,7 @@ fn esc_and_a_command_key_typed_together_run_the_command() {
     type_text(&mut app, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('v'), KeyModifiers::ALT));
     assert_eq!(app.focus(), None);
-    assert_eq!(app.projection, cablescope::tui::app::Projection::YZ);
+    assert_eq!(app.projection, cablescope::tui::view::Projection::YZ);
     assert_eq!(app.fields()[0].text, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('i'), KeyModifiers::NONE));
     app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::ALT));
@@ -542,7 +544,7 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     assert_eq!(e.quality.label(), "poor fit", "{:?}", e.quality);
     let m = app.message().unwrap();
     assert_eq!(m.level, Level::Warning);
-    assert!(m.text.starts_with("poor fit: fit RMS"), "{}", m.text);
+    assert!(m.text.starts_with("poor fit: chi2 = "), "{}", m.text);
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
     terminal.draw(|f| draw(f, &app)).unwrap();
     let screen = terminal.backend().to_string();
