@@ -7,7 +7,7 @@ use super::super::mode::Mode;
 use super::App;
 use super::Shown;
 use crate::estimate::EstimateError;
-use crate::session::{LogRow, RowMeta};
+use crate::session::{LogRow, RowMeta, Units};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 impl App {
@@ -16,6 +16,7 @@ impl App {
         let Some(shown) = self.last.as_ref().filter(|s| !s.streamed) else {
             return false;
         };
+        let units = Units::for_profile(&self.profile);
         self.fields
             .iter()
             .filter_map(|f| match f.kind {
@@ -23,7 +24,9 @@ impl App {
                 _ => None,
             })
             .any(|(i, v)| match v {
-                Ok(Some(v)) => shown.estimate.measured_mm.get(i) != Some(&v),
+                Ok(Some(v)) => {
+                    shown.estimate.measured_mm.get(i) != Some(&units.correct_channel(i, v))
+                }
                 _ => true,
             })
     }
@@ -128,7 +131,10 @@ impl App {
 
         let at = self.clock.now_utc();
         let started = self.clock.monotonic();
-        let result = self.estimator.estimate(&measured, &self.slack, None);
+        // The estimator sees the readings corrected for the profile's gains and offsets; the
+        // log keeps them as typed.
+        let corrected = Units::for_profile(&self.profile).correct(&measured);
+        let result = self.estimator.estimate(&corrected, &self.slack, None);
         let solve = self.clock.monotonic().saturating_sub(started);
         let estimate = match result {
             Ok(e) => e,

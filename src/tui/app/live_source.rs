@@ -106,11 +106,7 @@ impl App {
                 let row = live
                     .pipeline
                     .row(received, &sample, applied_n.as_deref(), skip);
-                let estimate = live
-                    .pipeline
-                    .last()
-                    .filter(|e| row.values.is_some() && e.measured_mm == row.meta.measured_mm)
-                    .cloned();
+                let estimate = live.pipeline.estimate_of_last_row().cloned();
                 let tared = live
                     .pipeline
                     .tare()
