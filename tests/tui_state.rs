@@ -108,11 +108,14 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     let shown = app.last().expect("an estimate is shown");
     assert_eq!(shown.estimate.measured_mm, READING);
     assert!(shown.logged);
-    assert_eq!(
-        app.message().unwrap().level,
-        Level::Info,
-        "{:?}",
-        app.message()
+    // The paper's reading departs from the model by 0.06 mm RMS: at the profile's 0.02 mm noise
+    // the fit test flags it (issue 10).
+    let m = app.message().unwrap();
+    assert_eq!(m.level, Level::Warning, "{m:?}");
+    assert!(
+        m.text
+            .starts_with("poor fit: chi2 = 27.9 for 1 degree of freedom"),
+        "{m:?}"
     );
     // After Enter: back in d1, the note cleared, the readings kept for the next one.
     assert_eq!(app.focus(), Some(0));
@@ -173,7 +176,7 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     assert_eq!(row["applied_T3"], "");
     assert_eq!(row["slack"], "2");
     assert_eq!(row["rms_mm"], six(direct.rms_mm));
-    assert_eq!(row["status"], "converged");
+    assert_eq!(row["status"], "poor fit");
     assert_eq!(row["tip_x_mm"], six(direct.tip_mm[0]));
     assert_eq!(row["tip_z_mm"], six(direct.tip_mm[2]));
     for (i, d) in direct.disks.iter().enumerate() {
