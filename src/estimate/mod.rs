@@ -359,12 +359,12 @@ impl Estimator {
         let best_rms = AtomicU64::new(f64::INFINITY.to_bits());
         let mut best: Option<(Vec<usize>, Fit, f64)> = None;
         let mut last_error = None;
-        let fits = parallel_map(&choices, |choice| {
-            self.fit_choice(choice, measured_mm, &lin, Some(&best_rms))
-        });
-        for (choice, result) in choices.into_iter().zip(fits) {
-            match result.unwrap_or_else(|| Err(fit::FitError::LeastSquares("worker failed".into())))
-            {
+        // In sequence, most promising first: each fit sees the best RMS of those before it
+        // and a hopeless one stops early. (Threads spawned per search cost 30-166 us each and
+        // on this shared 2-core machine the parallel search was no faster: issue 13.)
+        for choice in choices {
+            let result = self.fit_choice(&choice, measured_mm, &lin, Some(&best_rms));
+            match result {
                 Ok(fit) => {
                     iterations += fit.iterations;
                     // The best fit is the one of least chi2 (the residuals weighed by noise).
@@ -512,42 +512,6 @@ impl Estimator {
             },
         }
     }
-}
-
-/// `f` over `items` on up to as many threads as there are cores, results in order; `None`
-/// where a worker died.
-fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<Option<R>> {
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(items.len());
-    if workers <= 1 {
-        return items.iter().map(|x| Some(f(x))).collect();
-    }
-    let f = &f;
-    let mut out: Vec<(usize, R)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|w| {
-                scope.spawn(move || {
-                    items
-                        .iter()
-                        .enumerate()
-                        .skip(w)
-                        .step_by(workers)
-                        .map(|(i, item)| (i, f(item)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    });
-    let mut results: Vec<Option<R>> = items.iter().map(|_| None).collect();
-    for (i, r) in out.drain(..) {
-        results[i] = Some(r);
-    }
-    results
 }
 
 /// The linearized fit at `start` over cables `free`, each reading weighed by `1 / sigma`:
