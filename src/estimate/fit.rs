@@ -106,7 +106,9 @@ impl Operator for TensionProblem<'_> {
         if let Some(best) = self.ctx.best_rms {
             let best = f64::from_bits(best.load(Ordering::Relaxed));
             let rms = rms(r.iter().zip(sigma).map(|(r, s)| r * s));
-            if self.applied.get() > 3 && rms > 3.0 * best + 0.1 {
+            // From the residual after the first Gauss-Newton step on (the first is at the
+            // linearized guess): a hopeless choice costs two model evaluations, not five.
+            if self.applied.get() > 1 && rms > 3.0 * best + 0.1 {
                 return Err(ArgminError::msg(ABANDONED));
             }
         }
@@ -160,7 +162,7 @@ pub struct FitContext<'a> {
     pub solver: &'a SolverOptions,
     pub opts: &'a FitOptions,
     /// The best RMS any slack choice of this estimate has reached so far [mm, f64 bits]: a fit
-    /// still above `3 best + 0.1 mm` after a few iterations is abandoned as hopeless.
+    /// still above `3 best + 0.1 mm` after its first Gauss-Newton step is abandoned as hopeless.
     pub best_rms: Option<&'a AtomicU64>,
 }
 
