@@ -1,4 +1,6 @@
-//! The `cablescope` command: parses the command line and hands over to the library.
+//! The `cablescope` command: parses the command line and hands over to the library. Every
+//! refusal, clap's included, is one `cablescope: ...` line on stderr and exit status 2;
+//! `--help` and `--version` print and exit 0.
 
 use cablescope::cli::args::{Cli, Command};
 use cablescope::cli::{app, estimate, fake_device, replay, simulate, stream};
@@ -6,41 +8,66 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
+    let g = &cli.globals;
     let result = match &cli.command {
-        Some(Command::Simulate {
-            profile,
-            tensions,
-            json,
-        }) => simulate::run(profile, tensions, *json),
+        Some(Command::Simulate { tensions, json }) => simulate::run(g, tensions, *json),
         Some(Command::Estimate {
-            profile,
             displacements,
             slack,
             json,
             input,
             output,
+            force,
         }) => estimate::run(&estimate::EstimateArgs {
-            profile,
+            profile: g.profile.as_deref(),
+            globals: g,
             displacements: displacements.as_deref(),
             slack: slack.as_deref(),
             json: *json,
             input: input.as_deref(),
             output: output.as_deref(),
+            force: *force,
         }),
-        Some(Command::Stream(args)) => stream::run(args),
-        Some(Command::FakeDevice(args)) => fake_device::run(args),
-        Some(Command::Replay(args)) if !args.headless => {
-            app::replay(&args.log, args.profile.as_deref(), args.speed, &cli.log_dir)
-        }
-        Some(Command::Replay(args)) => replay::run(args),
-        None => app::run(&cli),
+        Some(Command::Stream(args)) => stream::run(g, args),
+        Some(Command::FakeDevice(args)) => fake_device::run(g, args),
+        Some(Command::Replay(args)) if !args.headless => app::replay(g, args),
+        Some(Command::Replay(args)) => replay::run(g, args),
+        None => app::run(g),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cablescope: {e}");
+            eprintln!("cablescope: {}", one_line(&e));
             ExitCode::from(2)
         }
     }
+}
+
+/// A message on one line.
+fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// `--help`/`--version` printed with exit 0; any other clap error as one line, exit 2.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    let rendered = e.render().to_string();
+    // The first paragraph is the error; the tips and usage after it are left out.
+    let first = rendered.split("\n\n").next().unwrap_or("");
+    let message = one_line(first.trim_start_matches("error:"));
+    let message = if message.is_empty() {
+        "the command line is not understood".to_string()
+    } else {
+        message
+    };
+    eprintln!("cablescope: {message} (see cablescope --help)");
+    ExitCode::from(2)
 }

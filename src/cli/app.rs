@@ -1,27 +1,46 @@
 //! `cablescope` with no subcommand, and `replay` without `--headless`: the bench app, started
 //! on a live source when one is asked for.
 
-use super::args::Cli;
+use super::args::Globals;
+use super::replay::ReplayArgs;
+use crate::stream::demo::DEFAULT_RATE;
+use crate::stream::serial::DEFAULT_BAUD;
 use crate::tui::LiveSpec;
-use std::path::Path;
 
 /// The bench app with the global options' profile, log folder and source.
-pub fn run(cli: &Cli) -> Result<(), String> {
-    let live = match (cli.demo, &cli.port) {
-        (true, _) if !(cli.rate.is_finite() && cli.rate > 0.0) => {
-            return Err("--rate must be a positive number of readings a second".into());
-        }
-        (true, _) => Some(LiveSpec::Demo { rate_hz: cli.rate }),
+pub fn run(g: &Globals) -> Result<(), String> {
+    if g.demo && g.port.is_some() {
+        return Err("give either --demo or --port, not both".into());
+    }
+    if g.rate.is_some() && !g.demo {
+        return Err("--rate is the rate of --demo: add --demo".into());
+    }
+    if g.baud.is_some() && g.port.is_none() {
+        return Err("--baud is the baud rate of --port: add --port".into());
+    }
+    let live = match (g.demo, &g.port) {
+        (true, _) => Some(LiveSpec::Demo {
+            rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
+        }),
         (false, Some(path)) => Some(LiveSpec::Serial {
             path: path.clone(),
-            baud: cli.baud,
+            baud: g.baud.unwrap_or(DEFAULT_BAUD),
         }),
         (false, None) => None,
     };
-    crate::tui::run(&cli.profile, &cli.log_dir, live)
+    crate::tui::run(g.profile_or_default(), &g.log_dir_or_default(), live)
 }
 
-/// A recorded session log replayed into the app at `speed`.
-pub fn replay(log: &Path, profile: Option<&str>, speed: f64, log_dir: &Path) -> Result<(), String> {
-    crate::tui::run_replay(log, profile, speed, log_dir)
+/// A recorded session log replayed into the app at its `--speed`.
+pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
+    g.refuse(&["--demo", "--rate", "--port", "--baud"], "replay")?;
+    if args.output.is_some() {
+        return Err("--output is for replay --headless: add --headless".into());
+    }
+    crate::tui::run_replay(
+        &args.log,
+        g.profile.as_deref(),
+        args.speed,
+        &g.log_dir_or_default(),
+    )
 }

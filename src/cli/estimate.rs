@@ -1,30 +1,40 @@
 //! `cablescope estimate`: one reading from the command line, or a batch over a CSV file.
 
+use super::args::Globals;
 use super::report::{EstimateReport, batch_summary_text};
-use super::simulate::load_robot;
 use super::{parse_list, parse_slack};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use crate::session::run_batch;
+use crate::model::{Profile, Robot};
+use crate::session::{AtomicOutput, BatchSummary, replay_profile, run_batch, write_profile_beside};
 use std::path::Path;
 
 /// What `cablescope estimate` was asked to do.
 pub struct EstimateArgs<'a> {
-    pub profile: &'a str,
+    /// `--profile`, when given.
+    pub profile: Option<&'a str>,
+    pub globals: &'a Globals,
     pub displacements: Option<&'a str>,
     pub slack: Option<&'a str>,
     pub json: bool,
     pub input: Option<&'a Path>,
     pub output: Option<&'a Path>,
+    /// Replace an existing output file.
+    pub force: bool,
 }
 
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
 pub fn run(args: &EstimateArgs) -> Result<(), String> {
-    let robot = load_robot(args.profile)?;
+    args.globals.refuse(
+        &["--log-dir", "--demo", "--rate", "--port", "--baud"],
+        "estimate",
+    )?;
     let slack = parse_slack(args.slack)?;
-    let estimator =
-        Estimator::new(robot, EstimatorOptions::default()).map_err(|e| e.to_string())?;
     match (args.displacements, args.input, args.output) {
         (Some(d), None, None) => {
+            let profile = super::profile(args.profile.unwrap_or("single-3"))?;
+            let estimator =
+                Estimator::new(Robot::from_profile(&profile), EstimatorOptions::default())
+                    .map_err(|e| e.to_string())?;
             let measured = parse_list(d, "displacement")?;
             let e = estimator
                 .estimate(&measured, &slack, None)
@@ -43,45 +53,88 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
                 _ => Ok(()),
             }
         }
-        (None, Some(input), Some(output)) => batch(&estimator, &slack, input, output),
+        (None, Some(input), Some(output)) => {
+            if args.json {
+                return Err("--json is for one estimate (--displacements), not a batch".into());
+            }
+            let profile = replay_profile(input, args.profile)?;
+            let summary = batch_to_file(&profile, &slack, input, output, args.force, true)?;
+            for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
+                eprintln!("{}: line {line}: {reason}", input.display());
+            }
+            print!("{}", batch_summary_text(&summary));
+            Ok(())
+        }
         (None, Some(_), None) => Err("--input needs --output".into()),
-        (None, None, _) => Err("give --displacements, or --input and --output".into()),
+        (None, None, Some(_)) => Err("--output needs --input".into()),
+        (None, None, None) => Err("give --displacements, or --input and --output".into()),
         (Some(_), _, _) => Err("give either --displacements or --input, not both".into()),
     }
 }
 
-fn batch(
-    estimator: &Estimator,
+/// Re-estimates the CSV file `input` into `output` (written whole, then renamed into place;
+/// never over an input; over an existing file only with `force`), with the profile copy
+/// beside it. A progress bar on stderr when `bar`.
+pub fn batch_to_file(
+    profile: &Profile,
     slack: &SlackChoice,
     input: &Path,
     output: &Path,
-) -> Result<(), String> {
-    let file_err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    let reader = std::fs::File::open(input).map_err(|e| file_err(input, e))?;
-    let writer = std::fs::File::create(output).map_err(|e| file_err(output, e))?;
-    let bar = indicatif::ProgressBar::with_draw_target(
+    force: bool,
+    bar: bool,
+) -> Result<BatchSummary, String> {
+    let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
+        .map_err(|e| e.to_string())?;
+    let reader = std::fs::File::open(input).map_err(|e| format!("{}: {e}", input.display()))?;
+    let beside = crate::session::profile_beside(output);
+    let inputs = [input, &crate::session::profile_beside(input)];
+    if std::fs::metadata(&beside).is_ok_and(|m| {
+        inputs
+            .iter()
+            .any(|i| std::fs::metadata(i).is_ok_and(|n| same_file(&m, &n)))
+    }) {
+        return Err(format!(
+            "{}: the output's profile copy would be {}, an input; choose another output file",
+            output.display(),
+            beside.display()
+        ));
+    }
+    let mut out = AtomicOutput::create(output, &inputs, force).map_err(|e| e.to_string())?;
+    let progress = indicatif::ProgressBar::with_draw_target(
         None,
-        indicatif::ProgressDrawTarget::stderr_with_hz(10),
+        if bar {
+            indicatif::ProgressDrawTarget::stderr_with_hz(10)
+        } else {
+            indicatif::ProgressDrawTarget::hidden()
+        },
     );
-    bar.set_style(
+    progress.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows {per_sec} eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let summary = run_batch(
-        estimator,
+        &estimator,
         slack,
         std::io::BufReader::new(reader),
-        std::io::BufWriter::new(writer),
+        &mut out,
         |done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
+            progress.set_length(total as u64);
+            progress.set_position(done as u64);
         },
     )
-    .map_err(|e| format!("{}: {e}", input.display()))?;
-    bar.finish_and_clear();
-    for (row, reason) in &summary.bad_rows {
-        eprintln!("{}: row {row}: {reason}", input.display());
+    .map_err(|e| match e {
+        crate::session::batch::BatchError::Output(m) => format!("{}: {m}", output.display()),
+        crate::session::batch::BatchError::Input(m) => format!("{}: {m}", input.display()),
+    })?;
+    progress.finish_and_clear();
+    if out.is_regular_file() {
+        write_profile_beside(output, profile, force).map_err(|e| e.to_string())?;
     }
-    print!("{}", batch_summary_text(&summary));
-    Ok(())
+    out.commit().map_err(|e| e.to_string())?;
+    Ok(summary)
+}
+
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a.dev() == b.dev() && a.ino() == b.ino()
 }

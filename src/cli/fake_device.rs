@@ -1,41 +1,38 @@
 //! `cablescope fake-device`: a pseudo-terminal streaming the demo readings as a device would.
 
+use super::args::Globals;
 use super::{profile, stop_on_signals};
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::fake_device::{FakeDeviceOptions, run_fake_device};
 use std::path::PathBuf;
 
-/// `cablescope fake-device`: a pseudo-terminal streaming the demo as a device would.
+/// `cablescope fake-device`: a pseudo-terminal streaming the demo as a device would (its
+/// `--profile` and `--rate`, lines a second, are global options).
 #[derive(Debug, Clone, clap::Args)]
 pub struct FakeDeviceArgs {
-    /// A profile file, or a built-in name.
-    #[arg(long, default_value = "single-3")]
-    pub profile: String,
-    /// Lines a second.
-    #[arg(long, default_value_t = DEFAULT_RATE)]
-    pub rate: f64,
     /// After every N good lines, write one bad line.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub garbage_every: Option<u64>,
-    /// Keep a symlink here pointing at the pseudo-terminal.
+    /// Keep a symlink here pointing at the pseudo-terminal (never replacing a file that is
+    /// not such a link).
     #[arg(long)]
     pub link: Option<PathBuf>,
     /// Stop after this many good lines (default: run until killed).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub lines: Option<u64>,
     /// Seed of the noise.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
 }
 
 /// `cablescope fake-device`.
-pub fn run(args: &FakeDeviceArgs) -> Result<(), String> {
-    if !(args.rate.is_finite() && args.rate > 0.0) {
-        return Err("--rate must be a positive number of lines a second".into());
-    }
+pub fn run(g: &Globals, args: &FakeDeviceArgs) -> Result<(), String> {
+    g.refuse(&["--log-dir", "--demo", "--port", "--baud"], "fake-device")?;
+    let rate_hz = g.rate.unwrap_or(DEFAULT_RATE);
+    crate::stream::spec::check_rate(rate_hz)?;
     let opts = FakeDeviceOptions {
-        profile: profile(&args.profile)?,
-        rate_hz: args.rate,
+        profile: profile(g.profile_or_default())?,
+        rate_hz,
         garbage_every: args.garbage_every,
         link: args.link.clone(),
         lines: args.lines,

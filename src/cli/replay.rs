@@ -1,10 +1,12 @@
 //! `cablescope replay --headless`: a recorded session log re-estimated into a new CSV (the
 //! app's replay is in `tui`).
 
+use super::args::{Globals, parse_positive};
+use super::estimate::batch_to_file;
 use super::report::batch_summary_text;
-use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use crate::model::{Profile, Robot};
-use crate::session::{BatchSummary, replay_profile, run_batch};
+use crate::estimate::SlackChoice;
+use crate::model::Profile;
+use crate::session::{BatchSummary, replay_profile};
 use std::path::{Path, PathBuf};
 
 /// `cablescope replay`: feed a recorded session log back through the estimator.
@@ -12,54 +14,47 @@ use std::path::{Path, PathBuf};
 pub struct ReplayArgs {
     /// The session log (CSV).
     pub log: PathBuf,
-    /// A profile file or built-in name (default: the profile copy beside the log).
-    #[arg(long)]
-    pub profile: Option<String>,
     /// Replay speed in the app (2 = twice as fast as recorded).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = parse_positive)]
     pub speed: f64,
     /// Write the re-estimated log instead of showing it in the app.
     #[arg(long, requires = "output")]
     pub headless: bool,
-    /// Where `--headless` writes the re-estimated log (a new file).
+    /// Where `--headless` writes the re-estimated log (with the profile copy beside it).
     #[arg(long)]
     pub output: Option<PathBuf>,
+    /// Replace an existing --output file.
+    #[arg(long, requires = "output")]
+    pub force: bool,
 }
 
-/// `cablescope replay`.
-pub fn run(args: &ReplayArgs) -> Result<(), String> {
-    let profile = replay_profile(&args.log, args.profile.as_deref())?;
-    match (&args.output, args.headless) {
-        (Some(output), true) => {
-            let summary = replay_headless(&args.log, &profile, output)?;
+/// `cablescope replay --headless`.
+pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
+    globals.refuse(
+        &["--log-dir", "--demo", "--rate", "--port", "--baud"],
+        "replay --headless",
+    )?;
+    let profile = replay_profile(&args.log, globals.profile.as_deref())?;
+    match &args.output {
+        Some(output) => {
+            let summary = replay_headless(&args.log, &profile, output, args.force)?;
+            for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
+                eprintln!("{}: line {line}: {reason}", args.log.display());
+            }
             print!("{}", batch_summary_text(&summary));
             Ok(())
         }
-        _ => Err("replay in the app is not available yet: use --headless --output OUT.csv".into()),
+        None => Err("replay --headless needs --output OUT.csv".into()),
     }
 }
 
 /// `replay LOG --headless --output OUT`: re-estimates every row (warm-started along the file)
-/// into a new CSV with the session log's result columns.
+/// into a new CSV in the session log's columns, with the profile copy beside it.
 pub fn replay_headless(
     log: &Path,
     profile: &Profile,
     output: &Path,
+    force: bool,
 ) -> Result<BatchSummary, String> {
-    let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
-        .map_err(|e| e.to_string())?;
-    let input = std::fs::File::open(log).map_err(|e| format!("{}: {e}", log.display()))?;
-    let out = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(output)
-        .map_err(|e| format!("{}: {e}", output.display()))?;
-    run_batch(
-        &estimator,
-        &SlackChoice::Auto,
-        std::io::BufReader::new(input),
-        std::io::BufWriter::new(out),
-        |_, _| {},
-    )
-    .map_err(|e| format!("{}: {e}", log.display()))
+    batch_to_file(profile, &SlackChoice::Auto, log, output, force, false)
 }

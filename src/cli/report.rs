@@ -73,10 +73,18 @@ impl SimulationReport {
 }
 
 /// Values joined with spaces at `digits` decimals.
+/// Numbers at `digits` decimals; `-` for a number that is not one (a failed fit's), never
+/// `NaN`.
 pub fn join(values: &[f64], digits: usize) -> String {
     values
         .iter()
-        .map(|v| format!("{v:.digits$}"))
+        .map(|v| {
+            if v.is_finite() {
+                format!("{v:.digits$}")
+            } else {
+                "-".to_string()
+            }
+        })
         .collect::<Vec<_>>()
         .join(" ")
 }
@@ -158,8 +166,10 @@ impl EstimateReport {
         let _ = writeln!(s, "residual (mm):     {}", join(&self.residual_mm, 4));
         let _ = writeln!(
             s,
-            "rms {:.4} mm, {} Gauss-Newton iterations, {} us",
-            self.rms_mm, self.iterations, self.solve_us
+            "rms {} mm, {} Gauss-Newton iterations, {} us",
+            join(&[self.rms_mm], 4),
+            self.iterations,
+            self.solve_us
         );
         let _ = writeln!(s, "tip (mm): {}", join(&self.tip_mm, 3));
         if !self.disks.is_empty() {

@@ -1,5 +1,6 @@
 //! `cablescope simulate`: solve the static model for given tensions and print the result.
 
+use super::args::Globals;
 use super::parse_list;
 use super::report::SimulationReport;
 use crate::model::{Profile, Robot, SolverOptions, solve_equilibrium};
@@ -10,8 +11,12 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
 }
 
 /// `cablescope simulate`.
-pub fn run(profile: &str, tensions: &str, json: bool) -> Result<(), String> {
-    let robot = load_robot(profile)?;
+pub fn run(globals: &Globals, tensions: &str, json: bool) -> Result<(), String> {
+    globals.refuse(
+        &["--log-dir", "--demo", "--rate", "--port", "--baud"],
+        "simulate",
+    )?;
+    let robot = load_robot(globals.profile_or_default())?;
     let tensions = parse_list(tensions, "tension")?;
     let eq = solve_equilibrium(&robot, &tensions, None, &SolverOptions::default())
         .map_err(|e| e.to_string())?;

@@ -3,6 +3,7 @@
 //! disk sync each); bad lines go to the errors log; a status line a second on stderr;
 //! SIGINT/SIGTERM end it cleanly.
 
+use super::args::Globals;
 use super::{profile, stop_on_signals};
 use crate::model::Profile;
 use crate::session::{ErrorsLog, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts, TareKind};
@@ -17,32 +18,15 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
-/// `cablescope stream`: estimate and log a live stream with no UI.
+/// `cablescope stream`: estimate and log a live stream with no UI. The source (`--port` or
+/// `--demo`, with `--baud` or `--rate`), `--profile` and `--log-dir` are global options.
 #[derive(Debug, Clone, clap::Args)]
 pub struct StreamArgs {
-    /// The serial port (a device path, or a link to one).
-    #[arg(long, required_unless_present = "demo", conflicts_with = "demo")]
-    pub port: Option<String>,
-    /// Baud rate of the port.
-    #[arg(long, default_value_t = DEFAULT_BAUD)]
-    pub baud: u32,
-    /// Stream the built-in demo (model displacements of a tension sweep) instead of a port.
-    #[arg(long)]
-    pub demo: bool,
-    /// Rate of the demo [Hz].
-    #[arg(long, default_value_t = DEFAULT_RATE)]
-    pub rate: f64,
-    /// A profile file, or a built-in name (single-3, single-4, two-6).
-    #[arg(long, default_value = "single-3")]
-    pub profile: String,
-    /// Where the session log is written.
-    #[arg(long, default_value = "logs")]
-    pub log_dir: PathBuf,
     /// Stop after this many samples.
-    #[arg(long, conflicts_with = "duration")]
+    #[arg(long, conflicts_with = "duration", allow_negative_numbers = true)]
     pub samples: Option<u64>,
     /// Stop after this many seconds.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::parse_positive)]
     pub duration: Option<f64>,
     /// Take the first reading as the robot hanging unloaded (it stands for the model's
     /// zero-tension displacement).
@@ -54,24 +38,37 @@ pub struct StreamArgs {
 }
 
 /// `cablescope stream`.
-pub fn run(args: &StreamArgs) -> Result<(), String> {
-    let source = match &args.port {
-        Some(path) => SourceSpec::Serial {
-            path: path.clone(),
-            baud: args.baud,
-        },
-        None => SourceSpec::Demo {
-            rate_hz: args.rate,
-            seed: 1,
-        },
+pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
+    let source = match (&g.port, g.demo) {
+        (Some(_), true) => return Err("give either --port or --demo, not both".into()),
+        (None, false) => return Err("give the source: --port PATH or --demo".into()),
+        (Some(path), false) => {
+            if g.rate.is_some() {
+                return Err("--rate is the rate of --demo; a port streams at its own rate".into());
+            }
+            SourceSpec::Serial {
+                path: path.clone(),
+                baud: g.baud.unwrap_or(DEFAULT_BAUD),
+            }
+        }
+        (None, true) => {
+            if g.baud.is_some() {
+                return Err("--baud is the baud rate of --port, not of --demo".into());
+            }
+            SourceSpec::Demo {
+                rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
+                seed: 1,
+            }
+        }
     };
+    source.check()?;
     if args.duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         return Err("--duration must be a positive number of seconds".into());
     }
     let opts = StreamOptions {
-        profile: profile(&args.profile)?,
+        profile: profile(g.profile_or_default())?,
         source,
-        log_dir: args.log_dir.clone(),
+        log_dir: g.log_dir_or_default(),
         samples: args.samples,
         duration_s: args.duration,
         tare: match (args.tare, args.tare_straight) {
@@ -83,9 +80,10 @@ pub fn run(args: &StreamArgs) -> Result<(), String> {
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
     eprintln!(
-        "cablescope: {} rows ({} not estimated) in {:.1} s to {}; {} bad lines in {}",
+        "cablescope: {} rows ({} not estimated in time, {} refused) in {:.1} s to {}; {} bad lines in {}",
         summary.counts.rows,
         summary.counts.not_estimated,
+        summary.counts.refused,
         summary.seconds,
         summary.csv.display(),
         summary.counts.bad_lines,
@@ -305,7 +303,7 @@ impl StatusLine {
             },
         );
         eprintln!(
-            "{label}: {} samples{}, {} bad lines, {} not estimated, T = {tensions} N",
+            "{label}: {} samples{}, {} bad lines, {} not estimated, {} refused, T = {tensions} N",
             c.rows,
             if final_line {
                 " (end)".to_string()
@@ -314,6 +312,7 @@ impl StatusLine {
             },
             c.bad_lines,
             c.not_estimated,
+            c.refused,
         );
         if !final_line {
             self.last_rows = c.rows;

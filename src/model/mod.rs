@@ -12,5 +12,5 @@ pub use equilibrium::{
     Equilibrium, Evaluation, SolveError, SolverOptions, evaluate, rest_equilibrium,
     solve_equilibrium,
 };
-pub use profile::{Profile, ProfileError};
+pub use profile::{BUILTIN_PROFILES, MAX_DISKS, Profile, ProfileError};
 pub use robot::Robot;

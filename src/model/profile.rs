@@ -22,6 +22,9 @@ pub struct Profile {
     pub actuating: Vec<Cable>,
     /// Sensing (passive) cables, numbered 1.. in file order.
     pub sensing: Vec<SensingCable>,
+    /// The text it was read from, if it was.
+    #[serde(skip)]
+    source_text: SourceText,
 }
 
 /// The disks threaded on the core.
@@ -114,6 +117,46 @@ impl ProfileError {
     }
 }
 
+/// The most disks a profile may have. Measured (README, "Profiles"): an estimate of the
+/// model's own displacements takes 0.03 s at 8 disks, 0.16-0.22 s at 64, 0.52 s at 100 and
+/// 0.85 s at 160 (single-3 without gravity, one core of a shared machine), and two segments
+/// try three times the slack choices; 64 keeps every estimate well under a second.
+pub const MAX_DISKS: usize = 64;
+
+/// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
+/// numerics are not tried): `(key, low, high)`.
+const BOUNDS: [(&str, f64, f64); 9] = [
+    ("disks.spacing_mm", 0.1, 1000.0),
+    ("disks.mass_kg", 0.0, 10.0),
+    ("core.youngs_modulus_pa", 1e3, 1e13),
+    ("core.shear_modulus_pa", 1e3, 1e13),
+    ("core.second_moment_m4", 1e-24, 1e-3),
+    ("core.polar_moment_m4", 1e-24, 1e-3),
+    ("environment.gravity_mps2", -100.0, 100.0),
+    ("radius_mm", 0.01, 500.0),
+    ("angle_deg", -3600.0, 3600.0),
+];
+
+/// The bounds of `key` in [`BOUNDS`] (cable keys by their last part).
+fn bounds(key: &str) -> (f64, f64) {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    BOUNDS
+        .iter()
+        .find(|(k, _, _)| *k == key || *k == last)
+        .map_or((f64::MIN, f64::MAX), |&(_, lo, hi)| (lo, hi))
+}
+
+/// The text a profile was read from: kept for the profile copy beside logs, which is the
+/// file's bytes as read. Not part of the profile's value (profiles compare equal without it).
+#[derive(Debug, Clone, Default)]
+pub struct SourceText(Option<std::sync::Arc<str>>);
+
+impl PartialEq for SourceText {
+    fn eq(&self, _: &SourceText) -> bool {
+        true
+    }
+}
+
 /// The profiles shipped inside the binary: `(name, TOML text)`.
 pub const BUILTIN_PROFILES: [(&str, &str); 3] = [
     ("single-3", include_str!("../../profiles/single-3.toml")),
@@ -124,12 +167,37 @@ pub const BUILTIN_PROFILES: [(&str, &str); 3] = [
 impl Profile {
     /// Parses and checks a profile. `origin` names the file in messages.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Profile, ProfileError> {
-        let profile: Profile = toml::from_str(text).map_err(|e| ProfileError::Parse {
+        let mut profile: Profile = toml::from_str(text).map_err(|e| ProfileError::Parse {
             path: origin.to_string(),
             message: parse_message(text, &e),
         })?;
         profile.validate(origin)?;
+        profile.check_solvable(origin)?;
+        profile.source_text = SourceText(Some(text.into()));
         Ok(profile)
+    }
+
+    /// The text the profile was read from (a file's bytes, or a built-in's), if it was.
+    pub fn source_text(&self) -> Option<&str> {
+        self.source_text.0.as_deref()
+    }
+
+    /// Refuses a robot whose unloaded shape does not solve: a core too soft (or disks too
+    /// heavy, or too many) to carry their own weight, found by the zero-tension solve.
+    pub fn check_solvable(&self, origin: &str) -> Result<(), ProfileError> {
+        let robot = crate::model::Robot::from_profile(self);
+        let opts = crate::model::SolverOptions::default();
+        crate::model::rest_equilibrium(&robot, &opts)
+            .map(|_| ())
+            .map_err(|e| ProfileError::Invalid {
+                path: origin.to_string(),
+                key: "core".into(),
+                message: format!(
+                    "the robot cannot hold its own shape unloaded (the core is too soft for \
+                     the weight and length of {} disks of {} kg at {} mm): {e}",
+                    self.disks.count, self.disks.mass_kg, self.disks.spacing_mm
+                ),
+            })
     }
 
     /// Reads and checks a profile file.
@@ -213,12 +281,23 @@ impl Profile {
         if n == 0 {
             return bad("disks.count".into(), "must be at least 1".into());
         }
-        if n > 200 {
+        if n > MAX_DISKS {
             return bad(
                 "disks.count".into(),
-                format!("must be at most 200 (got {n})"),
+                format!("must be at most {MAX_DISKS}, what the solver handles (got {n})"),
             );
         }
+        let within = |key: &str, v: f64| -> Result<(), ProfileError> {
+            let (lo, hi) = bounds(key);
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                bad(
+                    key.to_string(),
+                    format!("must be from {lo:e} to {hi:e} (got {v})"),
+                )
+            }
+        };
         positive("disks.spacing_mm", self.disks.spacing_mm)?;
         let m = self.disks.mass_kg;
         if !m.is_finite() || m < 0.0 {
@@ -231,6 +310,15 @@ impl Profile {
         positive("core.shear_modulus_pa", self.core.shear_modulus_pa)?;
         positive("core.second_moment_m4", self.core.second_moment_m4)?;
         positive("core.polar_moment_m4", self.core.polar_moment_m4)?;
+        within("disks.spacing_mm", self.disks.spacing_mm)?;
+        within("disks.mass_kg", self.disks.mass_kg)?;
+        within("core.youngs_modulus_pa", self.core.youngs_modulus_pa)?;
+        within("core.shear_modulus_pa", self.core.shear_modulus_pa)?;
+        within("core.second_moment_m4", self.core.second_moment_m4)?;
+        within("core.polar_moment_m4", self.core.polar_moment_m4)?;
+        for g in self.environment.gravity_mps2 {
+            within("environment.gravity_mps2", g)?;
+        }
         if let Some(g) = self
             .environment
             .gravity_mps2
@@ -275,12 +363,14 @@ impl Profile {
         for (i, (kind, radius, angle, end)) in cables {
             let key = |field: &str| format!("{kind}[{}].{field}", i + 1);
             positive(&key("radius_mm"), radius)?;
+            within(&key("radius_mm"), radius)?;
             if !angle.is_finite() {
                 return bad(
                     key("angle_deg"),
                     format!("must be a finite number (got {angle})"),
                 );
             }
+            within(&key("angle_deg"), angle)?;
             if end == 0 || end > n {
                 return bad(
                     key("end_disk"),
@@ -290,11 +380,64 @@ impl Profile {
         }
         for (i, c) in self.sensing.iter().enumerate() {
             if let Some(k) = c.counts_per_mm
-                && (!k.is_finite() || k == 0.0)
+                && (!k.is_finite() || !(1e-6..=1e9).contains(&k.abs()))
             {
                 return bad(
                     format!("sensing[{}].counts_per_mm", i + 1),
-                    format!("must be a finite non-zero number (got {k})"),
+                    format!(
+                        "must be a number of counts from 1e-6 to 1e9, or the same negative (got {k})"
+                    ),
+                );
+            }
+        }
+        // Every segment (the actuating cables ending at one disk) needs two cables at least:
+        // the estimator takes one of each segment as slack.
+        let mut ends: Vec<usize> = self.actuating.iter().map(|c| c.end_disk).collect();
+        ends.sort_unstable();
+        ends.dedup();
+        for end in ends {
+            let members: Vec<usize> = (0..self.actuating.len())
+                .filter(|&j| self.actuating[j].end_disk == end)
+                .collect();
+            if members.len() < 2 {
+                return bad(
+                    format!("actuating[{}].end_disk", members[0] + 1),
+                    format!(
+                        "the segment ending at disk {end} has one actuating cable; a segment \
+                         needs two at least (one of them is taken as slack)"
+                    ),
+                );
+            }
+        }
+        // No two cables in one hole: every cable passes through disk 1.
+        let holes: Vec<(String, f64, f64)> = self
+            .actuating
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (format!("actuating[{}]", i + 1), c.radius_mm, c.angle_deg))
+            .chain(
+                self.sensing
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (format!("sensing[{}]", i + 1), c.radius_mm, c.angle_deg)),
+            )
+            .collect();
+        let at = |r: f64, a: f64| {
+            let a = a.to_radians();
+            (r * a.cos(), r * a.sin())
+        };
+        for (k, (name, r, a)) in holes.iter().enumerate() {
+            let (x, y) = at(*r, *a);
+            if let Some((other, ..)) = holes[..k].iter().find(|(_, r2, a2)| {
+                let (x2, y2) = at(*r2, *a2);
+                (x - x2).hypot(y - y2) < 0.05
+            }) {
+                return bad(
+                    name.clone(),
+                    format!(
+                        "is in the same hole as {other} (radius {r} mm, angle {a} deg): a \
+                         duplicated cable, or two cables in one hole"
+                    ),
                 );
             }
         }

@@ -1,13 +1,22 @@
-//! Batch re-estimation of a CSV file (`cablescope estimate --input in.csv --output out.csv`).
+//! Batch re-estimation of a CSV file (`cablescope estimate --input in.csv --output out.csv`,
+//! and `replay --headless`).
 //!
-//! The input needs a header with `d1..dN` (mm); every other column is copied through. A session
-//! log of the app is a valid input: its result columns are replaced by the new ones. Rows are
-//! warm-started along the file. A bad row is reported with its row number and written with
-//! `converged=false` and the reason; the batch goes on.
+//! The input needs a header with `d1..dN` (mm). The output has the session log's one column
+//! order (`Columns::header`), then any other input columns in their input order. What the
+//! input said of a reading is kept (timestamp, elapsed_s, device_t_s, source, note, d*,
+//! applied_T*); the result columns are the new estimate's; `profile` is the profile used. A
+//! file of another robot is refused as a whole: its `profile` cells and its number of `d` and
+//! `T` columns must be the profile's. Rows are warm-started along the file.
+//!
+//! Parsing goes line by line, so a broken row never takes later ones with it: a line with an
+//! unbalanced quote is reported (with its file line number) and the next line is read as the
+//! next row; a cell that is not UTF-8 text is reported as such (copied with U+FFFD; a `d` cell
+//! that is not text makes its row refused). Every message names the file line.
 
-use super::row::{Columns, LogRow, RowMeta};
+use super::row::{Columns, LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
-use std::io::{Read, Write};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::Path;
 use std::time::Instant;
 use time::OffsetDateTime;
 
@@ -40,40 +49,143 @@ pub struct BatchSummary {
     pub poor: usize,
     /// Rows the estimator could not fit.
     pub failed: usize,
-    /// Rows that could not be read or were refused as input: (row number, 1-based, reason).
+    /// Rows that could not be read or were refused as input: (file line number, reason).
     pub bad_rows: Vec<(usize, String)>,
+    /// Rows that were estimated but had a cell to report (not UTF-8 text): (line, what).
+    pub notes: Vec<(usize, String)>,
     pub applied: Option<AppliedErrors>,
     pub seconds: f64,
 }
 
-/// The result columns a batch writes (a session log's result columns, plus `converged` and
-/// `reason`).
-fn result_columns(c: &Columns) -> Vec<String> {
-    let mut v: Vec<String> = (1..=c.actuating).map(|j| format!("T{j}")).collect();
-    v.extend(["slack", "rms_mm", "status", "converged", "reason"].map(String::from));
-    v.extend(["tip_x_mm", "tip_y_mm", "tip_z_mm"].map(String::from));
-    for prefix in ["bend_deg_", "plane_deg_", "twist_deg_"] {
-        v.extend((1..=c.disks).map(|i| format!("{prefix}{i}")));
+/// Columns a batch copies from its input: what the input said of each reading.
+fn copied_from_input(name: &str) -> bool {
+    matches!(
+        name,
+        "timestamp" | "elapsed_s" | "device_t_s" | "source" | "note"
+    ) || numbered(name, "d").is_some()
+        || numbered(name, "applied_T").is_some()
+}
+
+/// `d12` with prefix `d` -> Some(12).
+fn numbered(name: &str, prefix: &str) -> Option<usize> {
+    let rest = name.strip_prefix(prefix)?;
+    if rest.is_empty() || !rest.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
     }
-    v.push("solve_us".into());
-    v
+    rest.parse().ok()
 }
 
-fn column_index(header: &csv::StringRecord, name: &str) -> Option<usize> {
-    header.iter().position(|h| h.trim() == name)
+/// The count of columns `prefix1..` a header has (by name).
+fn count_numbered(header: &[String], prefix: &str) -> usize {
+    header
+        .iter()
+        .filter(|h| numbered(h, prefix).is_some())
+        .count()
 }
 
-/// Parses a cell as a number, naming the column in the error.
-fn cell(record: &csv::StringRecord, idx: usize, name: &str) -> Result<f64, String> {
-    let text = record.get(idx).unwrap_or("").trim();
-    if text.is_empty() {
-        return Err(format!("{name} is empty"));
+/// Whether a line's quotes are balanced (CSV quotes come in pairs, `""` included).
+fn quotes_balanced(line: &[u8]) -> bool {
+    line.iter().filter(|&&b| b == b'"').count() % 2 == 0
+}
+
+/// The cells of one CSV line (quotes balanced), trimmed, as bytes.
+fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(line);
+    let mut record = csv::ByteRecord::new();
+    match reader.read_byte_record(&mut record) {
+        Ok(true) => record.iter().map(<[u8]>::to_vec).collect(),
+        _ => Vec::new(),
     }
-    text.parse::<f64>()
-        .map_err(|_| format!("{name} = '{text}' is not a number"))
 }
 
-/// Runs the batch. `progress(done, total)` is called after every row.
+/// The lines of a CSV input, numbered from 1, without their line ends.
+fn read_lines<R: Read>(input: R) -> Result<Vec<(usize, Vec<u8>)>, String> {
+    let mut reader = BufReader::new(input);
+    let mut lines = Vec::new();
+    let mut n = 0;
+    loop {
+        let mut line = Vec::new();
+        let got = reader
+            .read_until(b'\n', &mut line)
+            .map_err(|e| e.to_string())?;
+        if got == 0 {
+            return Ok(lines);
+        }
+        n += 1;
+        while line.last().is_some_and(|&b| b == b'\n' || b == b'\r') {
+            line.pop();
+        }
+        lines.push((n, line));
+    }
+}
+
+/// The header of a CSV input: its names (errors name line 1).
+fn header_of(line: &[u8]) -> Result<Vec<String>, String> {
+    if !quotes_balanced(line) {
+        return Err("line 1 (the header): unbalanced quote".into());
+    }
+    split_line(line)
+        .into_iter()
+        .enumerate()
+        .map(|(i, cell)| {
+            String::from_utf8(cell)
+                .map_err(|_| format!("line 1 (the header): column {} is not UTF-8 text", i + 1))
+        })
+        .collect()
+}
+
+/// The `profile` a CSV file's rows name (the first non-empty cell), if it has that column.
+pub fn profile_named_in(path: &Path) -> Option<String> {
+    let file = std::fs::File::open(path).ok()?;
+    let mut lines = BufReader::new(file).split(b'\n');
+    let header = header_of(&lines.next()?.ok()?).ok()?;
+    let col = header.iter().position(|h| h == "profile")?;
+    for line in lines.take(1000) {
+        let line = line.ok()?;
+        if !quotes_balanced(&line) {
+            continue;
+        }
+        let cells = split_line(&line);
+        if let Some(name) = cells.get(col).and_then(|c| std::str::from_utf8(c).ok())
+            && !name.trim().is_empty()
+        {
+            return Some(name.trim().to_string());
+        }
+    }
+    None
+}
+
+/// Refuses a file whose robot is not the profile's: its `d`/`T` column counts or its rows'
+/// `profile` name.
+fn check_robot(
+    header: &[String],
+    file_profile: Option<&str>,
+    profile: &str,
+    columns: &Columns,
+) -> Result<(), String> {
+    let (d, t) = (count_numbered(header, "d"), count_numbered(header, "T"));
+    let counts_differ = d != columns.sensing || (t != 0 && t != columns.actuating);
+    let name_differs = file_profile.is_some_and(|p| p != profile);
+    if !counts_differ && !name_differs {
+        return Ok(());
+    }
+    let robot = match file_profile {
+        Some(p) => format!("profile {p}, "),
+        None => String::new(),
+    };
+    Err(format!(
+        "the file is of another robot ({robot}{d} d columns, {t} T columns) than the profile \
+         {profile} ({} sensing, {} actuating cables): give the file's profile with --profile",
+        columns.sensing, columns.actuating
+    ))
+}
+
+/// Runs the batch. `progress(done, total)` is called after every row. Nothing is written to
+/// `output` when the input is refused as a whole.
 pub fn run_batch<R: Read, W: Write>(
     estimator: &Estimator,
     slack: &SlackChoice,
@@ -88,76 +200,167 @@ pub fn run_batch<R: Read, W: Write>(
         actuating: robot.actuating.len(),
         disks: robot.n,
     };
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(input);
-    let header = reader
-        .headers()
-        .map_err(|e| BatchError::Input(e.to_string()))?
-        .clone();
+    let lines = read_lines(input).map_err(BatchError::Input)?;
+    let Some((_, first)) = lines.first() else {
+        return Err(BatchError::Input("the file is empty (no header)".into()));
+    };
+    let header = header_of(first).map_err(BatchError::Input)?;
+    let index = |name: &str| header.iter().position(|h| h == name);
+    let profile_col = index("profile");
+    // The rows' robot, from the first row that names one.
+    let file_profile = profile_col.and_then(|col| {
+        lines[1..].iter().find_map(|(_, l)| {
+            if !quotes_balanced(l) {
+                return None;
+            }
+            let cells = split_line(l);
+            let name = std::str::from_utf8(cells.get(col)?)
+                .ok()?
+                .trim()
+                .to_string();
+            (!name.is_empty()).then_some(name)
+        })
+    });
     let d_idx: Vec<usize> = (1..=columns.sensing)
         .map(|j| {
-            column_index(&header, &format!("d{j}")).ok_or_else(|| {
+            index(&format!("d{j}")).ok_or_else(|| {
                 BatchError::Input(format!(
-                    "the header has no column d{j} (the profile has {} sensing cables)",
-                    columns.sensing
+                    "the header has no column d{j} (the profile {} has {} sensing cables)",
+                    robot.name, columns.sensing
                 ))
             })
         })
         .collect::<Result<_, _>>()?;
-    let applied_idx: Option<Vec<usize>> = (1..=columns.actuating)
-        .map(|j| column_index(&header, &format!("applied_T{j}")))
+    check_robot(&header, file_profile.as_deref(), &robot.name, &columns)
+        .map_err(BatchError::Input)?;
+    let applied_idx: Vec<Option<usize>> = (1..=columns.actuating)
+        .map(|j| index(&format!("applied_T{j}")))
         .collect();
 
-    let produced = result_columns(&columns);
     let log_header = columns.header();
-    let kept: Vec<usize> = (0..header.len())
-        .filter(|&i| !produced.iter().any(|p| p == header[i].trim()))
+    let mut out_header = log_header.clone();
+    out_header.extend(
+        header
+            .iter()
+            .filter(|h| !h.is_empty() && !log_header.contains(h))
+            .cloned(),
+    );
+    // Where each output column comes from: the input (Some(Some(index))), nowhere (an input
+    // column the input does not have: Some(None)), or the new estimate (None).
+    let source: Vec<Option<Option<usize>>> = out_header
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            if k >= log_header.len() || copied_from_input(name) {
+                Some(index(name))
+            } else {
+                None
+            }
+        })
         .collect();
-    let mut writer = csv::Writer::from_writer(output);
-    let out_err = |e: csv::Error| BatchError::Output(e.to_string());
-    let mut out_header: Vec<String> = kept.iter().map(|&i| header[i].to_string()).collect();
-    out_header.extend(produced.iter().cloned());
-    writer.write_record(&out_header).map_err(out_err)?;
+    let mut writer = output;
+    let out_err = |e: std::io::Error| BatchError::Output(e.to_string());
+    let line_of = |cells: &[String]| {
+        super::log::csv_line(cells).map_err(|e| BatchError::Output(e.to_string()))
+    };
+    writer.write_all(&line_of(&out_header)?).map_err(out_err)?;
 
-    let records: Vec<Result<csv::StringRecord, csv::Error>> = reader.records().collect();
-    let total = records.len();
+    let data: Vec<&(usize, Vec<u8>)> = lines[1..]
+        .iter()
+        .filter(|(_, l)| !l.iter().all(u8::is_ascii_whitespace))
+        .collect();
+    let total = data.len();
     let mut summary = BatchSummary {
         rows: total,
         converged: 0,
         poor: 0,
         failed: 0,
         bad_rows: Vec::new(),
+        notes: Vec::new(),
         applied: None,
         seconds: 0.0,
     };
     let mut errs = ErrorAccumulator::new(columns.actuating);
     let mut warm: Option<Estimate> = None;
-    for (i, record) in records.into_iter().enumerate() {
-        let row_no = i + 1;
-        let record = record.unwrap_or_else(|e| {
-            summary
-                .bad_rows
-                .push((row_no, format!("unreadable CSV: {e}")));
-            csv::StringRecord::new()
-        });
-        let mut out: Vec<String> = kept
-            .iter()
-            .map(|&k| record.get(k).unwrap_or("").to_string())
-            .collect();
-        let measured: Result<Vec<f64>, String> = d_idx
-            .iter()
-            .enumerate()
-            .map(|(j, &k)| cell(&record, k, &format!("d{}", j + 1)))
-            .collect();
-        let applied: Vec<Option<f64>> = match &applied_idx {
-            Some(idx) => idx
+    let slack_mode = SlackMode::of(slack);
+    for (done, (line_no, line)) in data.into_iter().enumerate() {
+        let line_no = *line_no;
+        let balanced = quotes_balanced(line);
+        let raw = if balanced {
+            split_line(line)
+        } else {
+            Vec::new()
+        };
+        let mut cells: Vec<String> = Vec::with_capacity(raw.len());
+        let mut not_text: Vec<usize> = Vec::new();
+        for (i, c) in raw.into_iter().enumerate() {
+            match String::from_utf8(c) {
+                Ok(t) => cells.push(t),
+                Err(e) => {
+                    not_text.push(i);
+                    cells.push(String::from_utf8_lossy(e.as_bytes()).into_owned());
+                }
+            }
+        }
+        let cell_name = |i: usize| {
+            header
+                .get(i)
+                .map_or_else(|| format!("column {}", i + 1), Clone::clone)
+        };
+        let number = |i: usize, name: &str| -> Result<f64, String> {
+            if not_text.contains(&i) {
+                return Err(format!("{name} is not UTF-8 text"));
+            }
+            let text = cells.get(i).map_or("", |c| c.trim());
+            if text.is_empty() {
+                return Err(format!("{name} is empty"));
+            }
+            text.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("{name} = '{text}' is not a number"))
+        };
+        let row_profile = profile_col
+            .and_then(|c| cells.get(c))
+            .map(|p| p.trim())
+            .filter(|p| !p.is_empty());
+        let measured: Result<Vec<f64>, String> = if !balanced {
+            Err(
+                "unbalanced quote: the row is skipped and the next line read as the next row"
+                    .to_string(),
+            )
+        } else if let Some(p) = row_profile.filter(|p| *p != robot.name) {
+            Err(format!("a row of profile {p}, not {}", robot.name))
+        } else {
+            d_idx
                 .iter()
                 .enumerate()
-                .map(|(j, &k)| cell(&record, k, &format!("applied_T{}", j + 1)).ok())
-                .collect(),
-            None => vec![None; columns.actuating],
+                .map(|(j, &k)| number(k, &format!("d{}", j + 1)))
+                .collect()
+        };
+        for &i in &not_text {
+            if !d_idx.contains(&i) {
+                summary.notes.push((
+                    line_no,
+                    format!("{} is not UTF-8 text (copied with U+FFFD)", cell_name(i)),
+                ));
+            }
+        }
+        let applied: Vec<Option<f64>> = applied_idx
+            .iter()
+            .enumerate()
+            .map(|(j, k)| k.and_then(|k| number(k, &format!("applied_T{}", j + 1)).ok()))
+            .collect();
+        let meta = |measured_mm: Vec<f64>| RowMeta {
+            timestamp: OffsetDateTime::UNIX_EPOCH,
+            elapsed_s: 0.0,
+            device_t_s: None,
+            slack_mode,
+            source: String::new(),
+            profile: robot.name.clone(),
+            note: String::new(),
+            measured_mm,
+            applied_n: applied.clone(),
         };
         let outcome = measured.and_then(|m| {
             let t0 = Instant::now();
@@ -166,63 +369,44 @@ pub fn run_batch<R: Read, W: Write>(
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });
-        match outcome {
+        let row = match outcome {
             Ok((measured_mm, estimate, solve)) => {
                 match &estimate.quality {
                     Quality::Good => summary.converged += 1,
                     Quality::Poor(_) => summary.poor += 1,
                     Quality::Failed(_) => summary.failed += 1,
                 }
-                let meta = RowMeta {
-                    timestamp: OffsetDateTime::UNIX_EPOCH,
-                    elapsed_s: 0.0,
-                    source: String::new(),
-                    profile: robot.name.clone(),
-                    note: String::new(),
-                    measured_mm,
-                    applied_n: vec![None; columns.actuating],
-                };
-                let cells = LogRow::from_estimate(meta, &estimate, solve)
-                    .record(&columns)
-                    .map_err(|e| BatchError::Output(e.to_string()))?;
-                for name in &produced {
-                    let value = match name.as_str() {
-                        "converged" => estimate.converged.to_string(),
-                        "reason" => estimate.quality.reason().unwrap_or("").to_string(),
-                        "status" => estimate.quality.label().to_string(),
-                        _ => log_header
-                            .iter()
-                            .position(|h| h == name)
-                            .map(|k| cells[k].clone())
-                            .unwrap_or_default(),
-                    };
-                    out.push(value);
-                }
+                let row = LogRow::from_estimate(meta(measured_mm), &estimate, solve);
                 if estimate.converged {
                     errs.add(&estimate, &applied);
                     warm = Some(estimate);
                 }
+                row
             }
             Err(reason) => {
-                if !summary.bad_rows.iter().any(|(r, _)| *r == row_no) {
-                    summary.bad_rows.push((row_no, reason.clone()));
-                }
-                for name in &produced {
-                    out.push(match name.as_str() {
-                        "status" => "failed".to_string(),
-                        "converged" => "false".to_string(),
-                        "reason" => format!("row {row_no}: {reason}"),
-                        _ => String::new(),
-                    });
-                }
+                summary.bad_rows.push((line_no, reason.clone()));
+                LogRow::refused(
+                    meta(vec![f64::NAN; columns.sensing]),
+                    &format!("line {line_no}: {reason}"),
+                )
             }
-        }
-        writer.write_record(&out).map_err(out_err)?;
-        progress(row_no, total);
+        };
+        let produced = row
+            .record(&columns)
+            .map_err(|e| BatchError::Output(e.to_string()))?;
+        let out: Vec<String> = source
+            .iter()
+            .enumerate()
+            .map(|(k, from)| match from {
+                Some(Some(i)) => cells.get(*i).cloned().unwrap_or_default(),
+                Some(None) => String::new(),
+                None => produced.get(k).cloned().unwrap_or_default(),
+            })
+            .collect();
+        writer.write_all(&line_of(&out)?).map_err(out_err)?;
+        progress(done + 1, total);
     }
-    writer
-        .flush()
-        .map_err(|e| BatchError::Output(e.to_string()))?;
+    writer.flush().map_err(out_err)?;
     summary.applied = errs.finish();
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)

@@ -3,14 +3,16 @@
 
 use super::row::timestamp_rfc3339;
 use std::fs::File;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use time::OffsetDateTime;
 
-/// An open errors log; every line is flushed when [`ErrorsLog::write`] returns.
+/// An open errors log; every line is in the OS's hands when [`ErrorsLog::write`] returns,
+/// whole: a write that fails part way is cut off again (the log ends with whole lines).
 pub struct ErrorsLog {
     path: PathBuf,
     file: File,
+    /// Bytes of whole lines written.
+    len: u64,
     lines: usize,
 }
 
@@ -34,6 +36,7 @@ impl ErrorsLog {
         Ok(ErrorsLog {
             path,
             file,
+            len: 0,
             lines: 0,
         })
     }
@@ -51,8 +54,12 @@ impl ErrorsLog {
             timestamp_rfc3339(received),
             escape_bytes(bytes)
         );
-        self.file.write_all(line.as_bytes())?;
-        self.file.flush()?;
+        use std::os::unix::fs::FileExt;
+        if let Err(e) = self.file.write_all_at(line.as_bytes(), self.len) {
+            let _ = self.file.set_len(self.len);
+            return Err(e);
+        }
+        self.len += line.len() as u64;
         self.lines += 1;
         Ok(())
     }

@@ -1,9 +1,11 @@
 //! The export of a session's rows for the lab notebook: all rows or those with a note, from
-//! memory or from the log file, to a new file.
+//! memory or from the log file, to a new file (written whole, then renamed into place), with
+//! the profile copy beside it (`X.csv` -> `X.profile.toml`) so its robot is known.
 
-use super::log::{DurableCsv, create_new};
+use super::log::{profile_beside, profile_copy};
+use super::output::{AtomicOutput, write_file_atomically};
 use super::row::{Columns, LogError, LogRow};
-use std::io::ErrorKind;
+use crate::model::Profile;
 use std::path::Path;
 
 /// Which rows an export takes.
@@ -32,27 +34,38 @@ impl ExportFilter {
 }
 
 /// Writes the header and the rows `filter` takes to a new file at `path` (an existing file is
-/// never overwritten). Returns the number of rows written.
+/// never overwritten), and `profile`'s copy beside it. Returns the number of rows written.
 pub fn export_rows(
     path: &Path,
     columns: &Columns,
     rows: &[LogRow],
     filter: ExportFilter,
+    profile: &Profile,
 ) -> Result<usize, LogError> {
     let records = rows
         .iter()
         .filter(|r| filter.takes(r))
         .map(|r| r.record(columns))
         .collect::<Result<Vec<_>, _>>()?;
-    write_export(path, &columns.header(), &records, filter)
+    write_export(
+        path,
+        &columns.header(),
+        &records,
+        filter,
+        &profile_copy(profile)?,
+        &[],
+    )
 }
 
-/// Writes `header` and `records` to a new file at `path` (never over an existing one).
+/// Writes `header` and `records` to a new file at `path` (never over an existing one, nor
+/// over an input), with the profile copy `copy` beside it.
 fn write_export(
     path: &Path,
     header: &[String],
     records: &[Vec<String>],
     filter: ExportFilter,
+    copy: &[u8],
+    inputs: &[&Path],
 ) -> Result<usize, LogError> {
     if records.is_empty() {
         return Err(LogError::Nothing(format!(
@@ -60,21 +73,40 @@ fn write_export(
             filter.label()
         )));
     }
-    let file = create_new(path).map_err(|e| match e.kind() {
-        ErrorKind::AlreadyExists => LogError::file(path, "exists already; choose another name"),
-        _ => LogError::file(path, e),
-    })?;
-    let mut csv = DurableCsv::new(path, file);
-    csv.write(header)?;
+    let refuse_existing = |e: LogError, p: &Path| {
+        if std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file()) && inputs.iter().all(|i| *i != p)
+        {
+            LogError::file(p, "exists already; choose another name")
+        } else {
+            e
+        }
+    };
+    let copy_path = profile_beside(path);
+    let mut out =
+        AtomicOutput::create(path, inputs, false).map_err(|e| refuse_existing(e, path))?;
+    if std::fs::symlink_metadata(&copy_path).is_ok() {
+        return Err(LogError::file(
+            &copy_path,
+            "exists already; choose another name",
+        ));
+    }
+    out.write_record(header)?;
     for r in records {
-        csv.write(r)?;
+        out.write_record(r)?;
+    }
+    write_file_atomically(&copy_path, copy, inputs, false)?;
+    if let Err(e) = out.commit() {
+        let _ = std::fs::remove_file(&copy_path);
+        return Err(e);
     }
     Ok(records.len())
 }
 
 /// Copies a session log file to a new file at `path`, all rows or only those with a note
-/// (for sessions longer than the rows an app keeps in memory).
+/// (for sessions longer than the rows an app keeps in memory), with the log's profile copy.
 pub fn export_log_file(log: &Path, path: &Path, filter: ExportFilter) -> Result<usize, LogError> {
+    let beside = profile_beside(log);
+    let copy = std::fs::read(&beside).map_err(|e| LogError::file(&beside, e))?;
     let mut reader = csv::Reader::from_path(log).map_err(|e| LogError::file(log, e))?;
     let header = reader
         .headers()
@@ -90,7 +122,7 @@ pub fn export_log_file(log: &Path, path: &Path, filter: ExportFilter) -> Result<
         }
     }
     let header: Vec<String> = header.iter().map(str::to_string).collect();
-    write_export(path, &header, &records, filter)
+    write_export(path, &header, &records, filter, &copy, &[log, &beside])
 }
 
 #[cfg(test)]
@@ -104,6 +136,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let log = dir.join("log.csv");
         std::fs::write(&log, "timestamp,note,d1\nA,,1.0\nB,pulled,2.0\nC, ,3.0\n").unwrap();
+        std::fs::write(dir.join("log.profile.toml"), "# the robot\n").unwrap();
         let all = dir.join("all.csv");
         assert_eq!(export_log_file(&log, &all, ExportFilter::All).unwrap(), 3);
         assert_eq!(std::fs::read_to_string(&all).unwrap().lines().count(), 4);
@@ -118,6 +151,15 @@ mod tests {
             export_log_file(&log, &noted, ExportFilter::All).is_err(),
             "never overwrites"
         );
+        assert_eq!(
+            std::fs::read_to_string(dir.join("noted.profile.toml")).unwrap(),
+            "# the robot\n"
+        );
+        assert!(
+            export_log_file(&log, &log, ExportFilter::All).is_err(),
+            "nor its input"
+        );
+        assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 4);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -9,10 +9,30 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 use time::OffsetDateTime;
 
-/// A CSV writer on a new file whose every record is on disk when `write` returns.
+/// One CSV record as the bytes of one line (with its newline).
+pub(crate) fn csv_line<I, T>(cells: I) -> Result<Vec<u8>, csv::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: AsRef<[u8]>,
+{
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(256));
+    w.write_record(cells)?;
+    w.into_inner()
+        .map_err(|e| csv::Error::from(std::io::Error::other(e.to_string())))
+}
+
+/// A growing CSV file that only ever holds whole rows: every row (or batch of rows) is
+/// handed to the OS in one write at the end of what is known to be written; a write that
+/// fails part way (a full disk) is cut off again, so the file ends with the last whole row
+/// and the next write goes on from there (never a fragment, never a row twice). The file is
+/// checked to still be there at every disk sync: a log whose folder vanished is an error.
 pub(crate) struct DurableCsv {
     path: PathBuf,
-    writer: csv::Writer<File>,
+    file: File,
+    /// Bytes of whole rows written.
+    len: u64,
+    /// (device, inode) of the file, to notice it removed or replaced.
+    identity: (u64, u64),
     /// When the file was last synced to disk.
     synced: std::time::Instant,
 }
@@ -22,31 +42,76 @@ const STREAM_SYNC_INTERVAL: Duration = Duration::from_millis(50);
 
 impl Drop for DurableCsv {
     fn drop(&mut self) {
-        if self.writer.flush().is_ok() {
-            let _ = self.writer.get_ref().sync_data();
-        }
+        let _ = self.file.sync_data();
     }
 }
 
 impl DurableCsv {
     pub(crate) fn new(path: &Path, file: File) -> DurableCsv {
+        use std::os::unix::fs::MetadataExt;
+        let (identity, len) = file
+            .metadata()
+            .map_or(((0, 0), 0), |m| ((m.dev(), m.ino()), m.len()));
         DurableCsv {
             path: path.to_path_buf(),
-            writer: csv::WriterBuilder::new().flexible(false).from_writer(file),
+            file,
+            len,
+            identity,
             synced: std::time::Instant::now(),
         }
+    }
+
+    fn fail(&self, e: impl std::fmt::Display) -> LogError {
+        LogError::file(&self.path, e)
+    }
+
+    /// An error when the file is no longer at its path (its folder removed, or replaced).
+    fn check_present(&self) -> Result<(), LogError> {
+        use std::os::unix::fs::MetadataExt;
+        match std::fs::metadata(&self.path) {
+            Ok(m) if (m.dev(), m.ino()) == self.identity => Ok(()),
+            Ok(_) => Err(self.fail("was replaced by another file; the log cannot go on")),
+            Err(e) if e.kind() == ErrorKind::NotFound => {
+                Err(self.fail("is gone (the file or its folder was removed); the log cannot go on"))
+            }
+            Err(e) => Err(self.fail(e)),
+        }
+    }
+
+    /// Appends whole rows in one write; on failure the file is cut back to its last whole row.
+    fn append_bytes(&mut self, bytes: &[u8]) -> Result<(), LogError> {
+        use std::os::unix::fs::FileExt;
+        if let Err(e) = self.file.write_all_at(bytes, self.len) {
+            let _ = self.file.set_len(self.len);
+            return Err(self.fail(e));
+        }
+        self.len += bytes.len() as u64;
+        Ok(())
+    }
+
+    fn sync(&mut self) -> Result<(), LogError> {
+        self.check_present()?;
+        self.file.sync_data().map_err(|e| self.fail(e))?;
+        self.synced = std::time::Instant::now();
+        Ok(())
+    }
+
+    fn encode(&self, records: &[Vec<String>]) -> Result<Vec<u8>, LogError> {
+        let mut bytes = Vec::new();
+        for r in records {
+            bytes.extend(csv_line(r).map_err(|e| self.fail(e))?);
+        }
+        Ok(bytes)
     }
 
     /// Hands the record to the operating system at once (a killed or crashed program loses
     /// nothing written) and syncs the disk at most every [`STREAM_SYNC_INTERVAL`]: a sync per
     /// row would not keep up with a kHz stream.
     fn write_streamed(&mut self, record: &[String]) -> Result<(), LogError> {
-        let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
-        self.writer.write_record(record).map_err(|e| fail(&e))?;
-        self.writer.flush().map_err(|e| fail(&e))?;
+        let bytes = csv_line(record).map_err(|e| self.fail(e))?;
+        self.append_bytes(&bytes)?;
         if self.synced.elapsed() >= STREAM_SYNC_INTERVAL {
-            self.writer.get_ref().sync_data().map_err(|e| fail(&e))?;
-            self.synced = std::time::Instant::now();
+            self.sync()?;
         }
         Ok(())
     }
@@ -58,14 +123,12 @@ impl DurableCsv {
     /// Writes the records and waits once until all are on disk (a live stream's batch: one
     /// disk sync per batch instead of per row).
     fn write_all(&mut self, records: &[Vec<String>]) -> Result<(), LogError> {
-        let fail = |e: &dyn std::fmt::Display| LogError::file(&self.path, e);
-        for record in records {
-            self.writer.write_record(record).map_err(|e| fail(&e))?;
+        if records.is_empty() {
+            return self.check_present();
         }
-        self.writer.flush().map_err(|e| fail(&e))?;
-        self.writer.get_ref().sync_data().map_err(|e| fail(&e))?;
-        self.synced = std::time::Instant::now();
-        Ok(())
+        let bytes = self.encode(records)?;
+        self.append_bytes(&bytes)?;
+        self.sync()
     }
 }
 
@@ -101,6 +164,12 @@ impl SessionLog {
             };
             let csv_path = dir.join(format!("{stem}.csv"));
             let profile_path = dir.join(format!("{stem}.profile.toml"));
+            // The session's three names must all be free (an old errors log too).
+            if std::fs::symlink_metadata(super::errors_log::errors_path(&csv_path)).is_ok()
+                || std::fs::symlink_metadata(&profile_path).is_ok()
+            {
+                continue;
+            }
             let file = match create_new(&csv_path) {
                 Ok(f) => f,
                 Err(e) if e.kind() == ErrorKind::AlreadyExists => continue,
@@ -116,13 +185,23 @@ impl SessionLog {
                     return Err(LogError::file(&profile_path, e));
                 }
             };
-            profile_file
-                .write_all(toml.as_bytes())
+            if let Err(e) = profile_file
+                .write_all(&toml)
                 .and_then(|()| profile_file.sync_data())
-                .map_err(|e| LogError::file(&profile_path, e))?;
+            {
+                drop(profile_file);
+                let _ = std::fs::remove_file(&csv_path);
+                let _ = std::fs::remove_file(&profile_path);
+                return Err(LogError::file(&profile_path, e));
+            }
             let columns = Columns::for_profile(profile);
             let mut csv = DurableCsv::new(&csv_path, file);
-            csv.write(&columns.header())?;
+            if let Err(e) = csv.write(&columns.header()) {
+                drop(csv);
+                let _ = std::fs::remove_file(&csv_path);
+                let _ = std::fs::remove_file(&profile_path);
+                return Err(e);
+            }
             return Ok(SessionLog {
                 csv,
                 profile_path,
@@ -182,16 +261,38 @@ impl SessionLog {
     }
 }
 
-/// The profile as TOML, checked to read back as the same profile.
-fn profile_copy(profile: &Profile) -> Result<String, LogError> {
+/// The bytes of the profile copy beside a log or an output: the profile file's bytes as
+/// read (comments and number spellings kept), or, for a profile not read from text, its TOML;
+/// either way checked to read back as the same profile.
+pub fn profile_copy(profile: &Profile) -> Result<Vec<u8>, LogError> {
+    if let Some(text) = profile.source_text()
+        && Profile::from_toml_str(text, "profile copy").is_ok_and(|back| back == *profile)
+    {
+        return Ok(text.as_bytes().to_vec());
+    }
     let text = profile.to_toml_string();
     match Profile::from_toml_str(&text, "profile copy") {
-        Ok(back) if back == *profile => Ok(text),
+        Ok(back) if back == *profile => Ok(text.into_bytes()),
         _ => Err(LogError::Columns(format!(
             "profile {} does not survive a round trip through TOML",
             profile.name
         ))),
     }
+}
+
+/// Writes the profile copy beside the output CSV `output` (`X.csv` -> `X.profile.toml`),
+/// atomically, replacing an older copy only with `force`.
+pub fn write_profile_beside(
+    output: &Path,
+    profile: &Profile,
+    force: bool,
+) -> Result<PathBuf, LogError> {
+    let bytes = profile_copy(profile)?;
+    let target = profile_beside(output);
+    if !force && std::fs::read(&target).is_ok_and(|old| old == bytes) {
+        return Ok(target);
+    }
+    super::output::write_file_atomically(&target, &bytes, &[], force)
 }
 
 /// The profile copy a session log has beside it: `X.csv` -> `X.profile.toml`.
@@ -202,8 +303,8 @@ pub fn profile_beside(log: &Path) -> PathBuf {
     log.with_file_name(format!("{stem}.profile.toml"))
 }
 
-/// The profile to replay `log` with: `spec` when given, else the copy beside the log, else
-/// the default built-in.
+/// The profile to re-process `log` with: `spec` when given, else the copy beside the log.
+/// With neither, refused, saying which `--profile` to add (the log's `profile` column).
 pub fn replay_profile(log: &Path, spec: Option<&str>) -> Result<Profile, String> {
     match spec {
         Some(spec) => Profile::resolve(spec)
@@ -212,10 +313,19 @@ pub fn replay_profile(log: &Path, spec: Option<&str>) -> Result<Profile, String>
         None => {
             let beside = profile_beside(log);
             if beside.is_file() {
-                Profile::from_file(&beside).map_err(|e| e.to_string())
-            } else {
-                Ok(Profile::default_builtin())
+                return Profile::from_file(&beside).map_err(|e| e.to_string());
             }
+            let named = super::batch::profile_named_in(log);
+            let hint = match named.as_deref() {
+                Some(name) if Profile::builtin(name).is_some() => format!("--profile {name}"),
+                Some(name) => format!("--profile FILE.toml (the profile file of '{name}')"),
+                None => "--profile NAME or --profile FILE.toml".to_string(),
+            };
+            Err(format!(
+                "{}: which robot is unknown: no profile copy {} beside it; add {hint}",
+                log.display(),
+                beside.display()
+            ))
         }
     }
 }

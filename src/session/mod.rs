@@ -6,6 +6,7 @@ pub mod batch;
 pub mod errors_log;
 pub mod export;
 pub mod log;
+pub mod output;
 pub mod pipeline;
 pub mod reading;
 pub mod row;
@@ -13,7 +14,10 @@ pub mod row;
 pub use batch::{BatchSummary, run_batch};
 pub use errors_log::{ErrorsLog, escape_bytes};
 pub use export::{ExportFilter, export_log_file, export_rows};
-pub use log::{SessionLog, profile_beside, replay_profile};
+pub use log::{SessionLog, profile_beside, profile_copy, replay_profile, write_profile_beside};
+pub use output::{AtomicOutput, write_file_atomically};
 pub use pipeline::{MAX_LAG, Pipeline, StreamCounts};
 pub use reading::{Sample, Tare, TareKind, Units};
-pub use row::{Columns, LogError, LogRow, RowMeta, RowValues, session_stem, timestamp_rfc3339};
+pub use row::{
+    Columns, LogError, LogRow, RowMeta, RowValues, SlackMode, session_stem, timestamp_rfc3339,
+};

@@ -2,7 +2,7 @@
 //! tare, the warm-started estimate with the operator's slack cables, and the row's metadata.
 
 use super::reading::{Sample, Tare, TareKind, Units};
-use super::row::{LogRow, RowMeta};
+use super::row::{LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
 use std::time::Duration;
@@ -16,8 +16,11 @@ pub const MAX_LAG: Duration = Duration::from_millis(250);
 pub struct StreamCounts {
     /// Rows logged (estimated or not).
     pub rows: u64,
-    /// Rows logged as not estimated (the estimator was behind, or the input was refused).
+    /// Rows logged as not estimated because the estimator was behind (or the logger stopped).
     pub not_estimated: u64,
+    /// Rows of readings the estimator refused (a reading the robot cannot make, counted apart
+    /// from those not estimated in time).
+    pub refused: u64,
     pub bad_lines: u64,
     pub disconnects: u64,
 }
@@ -115,6 +118,8 @@ impl Pipeline {
         let meta = RowMeta {
             timestamp: received,
             elapsed_s: (received - self.started).as_seconds_f64(),
+            device_t_s: sample.device_time.filter(|t| t.is_finite()),
+            slack_mode: SlackMode::of(&self.slack),
             source: self.source.clone(),
             profile: self.profile_name.clone(),
             note,
@@ -141,8 +146,8 @@ impl Pipeline {
                 row
             }
             Err(err) => {
-                self.counts.not_estimated += 1;
-                LogRow::not_estimated(meta, &format!("refused: {err}"))
+                self.counts.refused += 1;
+                LogRow::refused(meta, &err.to_string())
             }
         }
     }

@@ -1,10 +1,14 @@
 //! One row of the session log: its columns, what a row records, and how its cells are
-//! written. Columns (README, "The session log"): `timestamp, elapsed_s, source, profile, note,
-//! d1..dN, T1..Tr, applied_T1..applied_Tr, slack, rms_mm, status, tip_x_mm, tip_y_mm,
-//! tip_z_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
-//! finite is written as an empty cell, never as `NaN`.
+//! written. The one column order of the session log, exports, batch and replay outputs
+//! (README, "The session log"): `timestamp, elapsed_s, device_t_s, source, profile, note,
+//! d1..dN, T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, rms_mm, chi2, dof,
+//! p_value, status, reason, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm,
+//! tip_z_sd_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us` (the uncertainty
+//! columns `*_sd`, `chi2`, `dof`, `p_value` are the estimator's, added at these places).
+//! A number that is not finite is written as an empty cell, never as `NaN`. Readers find
+//! columns by name.
 
-use crate::estimate::{Estimate, Quality};
+use crate::estimate::{Estimate, Quality, SlackChoice};
 use crate::model::Profile;
 use std::path::Path;
 use std::time::Duration;
@@ -48,23 +52,29 @@ impl Columns {
         }
     }
 
-    /// The header row.
+    /// The header row, in the one column order (module documentation).
     pub fn header(&self) -> Vec<String> {
         let numbered = |prefix: &str, count: usize| -> Vec<String> {
             (1..=count).map(|i| format!("{prefix}{i}")).collect()
         };
-        let mut h: Vec<String> = ["timestamp", "elapsed_s", "source", "profile", "note"]
-            .map(String::from)
-            .to_vec();
+        let mut h: Vec<String> = [
+            "timestamp",
+            "elapsed_s",
+            "device_t_s",
+            "source",
+            "profile",
+            "note",
+        ]
+        .map(String::from)
+        .to_vec();
         h.extend(numbered("d", self.sensing));
         h.extend(numbered("T", self.actuating));
+        // (T1_sd..Tr_sd here)
         h.extend(numbered("applied_T", self.actuating));
-        h.extend(
-            [
-                "slack", "rms_mm", "status", "tip_x_mm", "tip_y_mm", "tip_z_mm",
-            ]
-            .map(String::from),
-        );
+        h.extend(["slack", "slack_mode", "rms_mm"].map(String::from));
+        // (chi2, dof, p_value here)
+        h.extend(["status", "reason", "tip_x_mm", "tip_y_mm", "tip_z_mm"].map(String::from));
+        // (tip_x_sd_mm, tip_y_sd_mm, tip_z_sd_mm here)
         h.extend(numbered("bend_deg_", self.disks));
         h.extend(numbered("plane_deg_", self.disks));
         h.extend(numbered("twist_deg_", self.disks));
@@ -73,13 +83,42 @@ impl Columns {
     }
 }
 
+/// Whether the slack cables were chosen by the estimator or fixed by the operator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlackMode {
+    #[default]
+    Auto,
+    Fixed,
+}
+
+impl SlackMode {
+    pub fn of(choice: &SlackChoice) -> SlackMode {
+        match choice {
+            SlackChoice::Auto => SlackMode::Auto,
+            SlackChoice::Fixed(_) => SlackMode::Fixed,
+        }
+    }
+
+    /// `auto` or `fixed`, the `slack_mode` cell.
+    pub fn label(self) -> &'static str {
+        match self {
+            SlackMode::Auto => "auto",
+            SlackMode::Fixed => "fixed",
+        }
+    }
+}
+
 /// What every row carries, whether or not it was estimated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowMeta {
-    /// When the reading was taken (written in UTC).
+    /// When the reading was received (written in UTC).
     pub timestamp: OffsetDateTime,
     /// Seconds since the session started.
     pub elapsed_s: f64,
+    /// The device's own time of the reading (the protocol's `t`) [s], when it sent one.
+    pub device_t_s: Option<f64>,
+    /// How the slack cables of this row's estimate were chosen.
+    pub slack_mode: SlackMode,
     /// Where the reading came from: `keyboard`, or a serial port path.
     pub source: String,
     /// The profile's name.
@@ -108,8 +147,11 @@ pub struct RowValues {
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogRow {
     pub meta: RowMeta,
-    /// `converged`, `poor fit`, `failed: <reason>` or `not estimated: <reason>`.
+    /// `converged`, `poor fit`, `failed`, `refused` (the reading cannot be estimated) or
+    /// `not estimated` (the estimator was behind, or the logger stopped).
     pub status: String,
+    /// Why a row is not `converged` (empty when it is).
+    pub reason: String,
     /// None when nothing was fitted: the numeric result cells stay empty.
     pub values: Option<RowValues>,
     /// Wall time of the estimate [us] (None when not estimated).
@@ -120,7 +162,7 @@ impl LogRow {
     /// The row of an estimate that took `solve` (the wall time the operator waited).
     pub fn from_estimate(meta: RowMeta, estimate: &Estimate, solve: Duration) -> LogRow {
         let (status, values) = match &estimate.quality {
-            Quality::Failed(reason) => (format!("failed: {reason}"), None),
+            Quality::Failed(_) => ("failed".to_string(), None),
             q => {
                 let per_disk = |f: fn(&crate::model::DiskReport) -> f64| {
                     estimate.disks.iter().map(f).collect::<Vec<f64>>()
@@ -140,6 +182,7 @@ impl LogRow {
         LogRow {
             meta,
             status,
+            reason: estimate.quality.reason().unwrap_or("").to_string(),
             values,
             solve_us: Some(u64::try_from(solve.as_micros()).unwrap_or(u64::MAX)),
         }
@@ -150,7 +193,19 @@ impl LogRow {
     pub fn not_estimated(meta: RowMeta, reason: &str) -> LogRow {
         LogRow {
             meta,
-            status: format!("not estimated: {reason}"),
+            status: "not estimated".into(),
+            reason: reason.to_string(),
+            values: None,
+            solve_us: None,
+        }
+    }
+
+    /// A reading the estimator refused (it cannot be estimated at all); `reason` says why.
+    pub fn refused(meta: RowMeta, reason: &str) -> LogRow {
+        LogRow {
+            meta,
+            status: "refused".into(),
+            reason: reason.to_string(),
             values: None,
             solve_us: None,
         }
@@ -188,9 +243,10 @@ impl LogRow {
         let mut r = vec![
             timestamp_rfc3339(m.timestamp),
             number(m.elapsed_s, 3),
+            m.device_t_s.map_or_else(String::new, |t| number(t, 6)),
             m.source.clone(),
             m.profile.clone(),
-            m.note.clone(),
+            one_line(&m.note),
         ];
         r.extend(m.measured_mm.iter().map(|&d| number(d, 6)));
         let blanks = |n: usize| std::iter::repeat_n(String::new(), n);
@@ -203,25 +259,33 @@ impl LogRow {
                 .iter()
                 .map(|a| a.map_or_else(String::new, |t| number(t, 6))),
         );
+        let mode = m.slack_mode.label().to_string();
+        let (status, reason) = (self.status.clone(), one_line(&self.reason));
         match &self.values {
             Some(v) => {
                 let slack: Vec<String> = v.slack.iter().map(|s| s.to_string()).collect();
-                r.push(slack.join(";"));
-                r.push(number(v.rms_mm, 6));
-                r.push(self.status.clone());
+                r.extend([slack.join(";"), mode, number(v.rms_mm, 6), status, reason]);
                 r.extend(v.tip_mm.iter().map(|&x| number(x, 6)));
                 for list in [&v.bend_deg, &v.plane_deg, &v.twist_deg] {
                     r.extend(list.iter().map(|&a| number(a, 6)));
                 }
             }
             None => {
-                r.extend(blanks(2));
-                r.push(self.status.clone());
+                r.extend([String::new(), mode, String::new(), status, reason]);
                 r.extend(blanks(3 + 3 * columns.disks));
             }
         }
         r.push(self.solve_us.map_or_else(String::new, |us| us.to_string()));
         Ok(r)
+    }
+}
+
+/// A cell on one line: line breaks become spaces (a row is always one line of the file).
+fn one_line(text: &str) -> String {
+    if text.contains(['\n', '\r']) {
+        text.replace(['\n', '\r'], " ")
+    } else {
+        text.to_string()
     }
 }
 
@@ -268,6 +332,8 @@ mod tests {
         RowMeta {
             timestamp: OffsetDateTime::from_unix_timestamp(1_740_837_909).unwrap(),
             elapsed_s: 1.5,
+            device_t_s: None,
+            slack_mode: SlackMode::Auto,
             source: "keyboard".into(),
             profile: "single-3".into(),
             note: String::new(),
@@ -287,7 +353,8 @@ mod tests {
         let header = COLUMNS.header();
         let failed = LogRow {
             meta: meta(),
-            status: "failed: no slack choice gave a fit".into(),
+            status: "failed".into(),
+            reason: "no slack choice gave a fit".into(),
             values: None,
             solve_us: Some(812),
         };
@@ -297,7 +364,10 @@ mod tests {
         assert_eq!(cell("timestamp"), "2025-03-01T14:05:09.000Z");
         assert_eq!(cell("d2"), "-4.480000");
         assert_eq!(cell("applied_T1"), "5.000000");
-        assert_eq!(cell("status"), "failed: no slack choice gave a fit");
+        assert_eq!(cell("status"), "failed");
+        assert_eq!(cell("reason"), "no slack choice gave a fit");
+        assert_eq!(cell("slack_mode"), "auto");
+        assert_eq!(cell("device_t_s"), "");
         for name in [
             "T1",
             "T3",
@@ -314,7 +384,8 @@ mod tests {
         let skipped = LogRow::not_estimated(meta(), "estimator behind");
         let cells = skipped.record(&COLUMNS).unwrap();
         assert_eq!(cells[header.len() - 1], "");
-        assert!(cells.contains(&"not estimated: estimator behind".to_string()));
+        assert!(cells.contains(&"not estimated".to_string()));
+        assert!(cells.contains(&"estimator behind".to_string()));
     }
 
     #[test]
@@ -323,6 +394,7 @@ mod tests {
         let mut row = LogRow {
             meta: meta(),
             status: "converged".into(),
+            reason: String::new(),
             values: Some(RowValues {
                 tensions_n: vec![4.973095, 0.0, f64::NAN],
                 slack: vec![2, 5],

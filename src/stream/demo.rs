@@ -138,9 +138,12 @@ pub struct Pacer {
 }
 
 impl Pacer {
+    /// A rate outside [`super::spec::RATE_RANGE_HZ`] (the command line refuses those) is
+    /// held at its bound here, so a tick's time always exists.
     pub fn new(rate_hz: f64) -> Pacer {
-        let rate = if rate_hz.is_finite() && rate_hz > 0.0 {
-            rate_hz
+        let (lo, hi) = super::spec::RATE_RANGE_HZ;
+        let rate = if rate_hz.is_finite() {
+            rate_hz.clamp(lo, hi)
         } else {
             DEFAULT_RATE
         };
@@ -154,7 +157,8 @@ impl Pacer {
     /// Waits for the next tick; returns its time since the start [s], or None when a stop
     /// of `outlet` came while waiting.
     pub fn tick(&mut self, outlet: Option<&Outlet>) -> Option<f64> {
-        let due = Duration::from_secs_f64(self.ticks as f64 / self.rate);
+        let due = Duration::try_from_secs_f64(self.ticks as f64 / self.rate)
+            .unwrap_or(Duration::from_secs(u32::MAX.into()));
         self.ticks += 1;
         let wait = (self.start + due).saturating_duration_since(Instant::now());
         if !wait.is_zero() {

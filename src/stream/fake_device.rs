@@ -126,12 +126,47 @@ fn write_fully(out: &mut impl Write, mut bytes: &[u8], stop: &AtomicBool) -> std
     Ok(())
 }
 
-/// Points `link` at `target`, replacing an old link atomically.
+/// Whether `link` is a fake device's link: a symbolic link into `/dev/pts/` (the pty of an
+/// earlier run, which may be gone).
+pub fn is_fake_device_link(link: &Path) -> bool {
+    std::fs::symlink_metadata(link).is_ok_and(|m| m.file_type().is_symlink())
+        && std::fs::read_link(link).is_ok_and(|t| t.starts_with("/dev/pts/"))
+}
+
+/// Points `link` at `target`: a new link, or one replacing atomically the fake device's own
+/// earlier link. Anything else at `link` (a file, a folder, another link) is never touched.
 pub fn replace_link(link: &Path, target: &Path) -> std::io::Result<()> {
-    let tmp = link.with_extension("cablescope-tmp");
+    let exists = std::fs::symlink_metadata(link).is_ok();
+    if exists && !is_fake_device_link(link) {
+        return Err(std::io::Error::new(
+            ErrorKind::AlreadyExists,
+            "exists and is not a fake device's link; choose another name",
+        ));
+    }
+    if !exists {
+        // A new name: created only if still free.
+        return std::os::unix::fs::symlink(target, link);
+    }
+    let name = link
+        .file_name()
+        .map_or_else(|| "link".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = link.with_file_name(format!(".{name}.{}.cablescope-link", std::process::id()));
+    if std::fs::symlink_metadata(&tmp).is_ok() && !is_fake_device_link(&tmp) {
+        return Err(std::io::Error::new(
+            ErrorKind::AlreadyExists,
+            format!("{} exists; choose another name", tmp.display()),
+        ));
+    }
     let _ = std::fs::remove_file(&tmp);
     std::os::unix::fs::symlink(target, &tmp)?;
     std::fs::rename(&tmp, link)
+}
+
+/// Removes `link` if it still points at `target` (the link this run made).
+fn remove_own_link(link: &Path, target: &Path) {
+    if std::fs::read_link(link).is_ok_and(|t| t == target) {
+        let _ = std::fs::remove_file(link);
+    }
 }
 
 /// Runs the fake device until `lines` or `stop`; prints the pty's path on stdout first.
@@ -164,7 +199,7 @@ pub fn run_fake_device(opts: &FakeDeviceOptions, stop: &AtomicBool) -> Result<Wr
         std::thread::sleep(Duration::from_millis(500));
     }
     if let Some(link) = &opts.link {
-        let _ = std::fs::remove_file(link);
+        remove_own_link(link, Path::new(&path));
     }
     drop(slave);
     result.or_else(|e| {

@@ -6,6 +6,34 @@ use super::source::SourceHandle;
 use crate::model::{Profile, Robot};
 use crate::session::Units;
 
+/// The rates a demo or a fake device may run at [Hz]: below, a reading would take hours;
+/// above, more than the estimator and the log keep up with (README, "Live streams").
+pub const RATE_RANGE_HZ: (f64, f64) = (0.01, 10_000.0);
+/// The baud rates a serial port may be opened with.
+pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
+
+/// An error naming `--rate` unless `rate_hz` is within [`RATE_RANGE_HZ`].
+pub fn check_rate(rate_hz: f64) -> Result<(), String> {
+    let (lo, hi) = RATE_RANGE_HZ;
+    if rate_hz.is_finite() && (lo..=hi).contains(&rate_hz) {
+        Ok(())
+    } else {
+        Err(format!(
+            "--rate must be a number of Hz from {lo} to {hi} (got {rate_hz})"
+        ))
+    }
+}
+
+/// An error naming `--baud` unless `baud` is within [`BAUD_RANGE`].
+pub fn check_baud(baud: u32) -> Result<(), String> {
+    let (lo, hi) = BAUD_RANGE;
+    if (lo..=hi).contains(&baud) {
+        Ok(())
+    } else {
+        Err(format!("--baud must be from {lo} to {hi} (got {baud})"))
+    }
+}
+
 /// Where the samples come from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SourceSpec {
@@ -22,8 +50,17 @@ impl SourceSpec {
         }
     }
 
+    /// Refuses a rate or baud outside the sane bounds.
+    pub fn check(&self) -> Result<(), String> {
+        match self {
+            SourceSpec::Serial { baud, .. } => check_baud(*baud),
+            SourceSpec::Demo { rate_hz, .. } => check_rate(*rate_hz),
+        }
+    }
+
     /// Starts the source for `profile`.
     pub fn spawn(&self, profile: &Profile) -> std::io::Result<SourceHandle> {
+        self.check().map_err(std::io::Error::other)?;
         match self {
             SourceSpec::Serial { path, baud } => spawn_serial(path, *baud, profile.sensing.len()),
             SourceSpec::Demo { rate_hz, seed } => {

@@ -680,6 +680,8 @@ impl App {
         let meta = RowMeta {
             timestamp: at,
             elapsed_s: started.saturating_sub(self.session_start).as_secs_f64(),
+            device_t_s: None,
+            slack_mode: crate::session::SlackMode::of(&self.slack),
             source: self.options.source.clone(),
             profile: self.profile.name.clone(),
             note,
@@ -945,7 +947,7 @@ impl App {
             (Some(log), dropped) if dropped > 0 => {
                 export_log_file(log.path(), &path, prompt.filter)
             }
-            _ => export_rows(&path, &columns, &self.rows, prompt.filter),
+            _ => export_rows(&path, &columns, &self.rows, prompt.filter, &self.profile),
         };
         match result {
             Ok(n) => {

@@ -1,0 +1,241 @@
+//! Output files that are never half-written and never destroy another file.
+//!
+//! [`AtomicOutput`] is the one way an output file (a batch's, a replay's, an export, a plot,
+//! a calibration) is written: the bytes go to a temporary file in the same folder, which is
+//! renamed into place by [`AtomicOutput::commit`] once complete. Dropped without a commit (an
+//! error on the way), the temporary file is removed and the target is untouched; killed, the
+//! target is untouched (a `.NAME.PID.cablescope-tmp` may remain). An existing target is
+//! refused unless `force`; a target that is one of the inputs (the same file, also through
+//! another name or link) is always refused. A target that is not a regular file (a device
+//! such as `/dev/null`, a pipe) is written directly. Every error names the target.
+
+use super::row::LogError;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::os::unix::fs::MetadataExt;
+use std::path::{Path, PathBuf};
+
+/// An output file being written; see the module documentation.
+pub struct AtomicOutput {
+    target: PathBuf,
+    /// The temporary file (None: writing straight into a device or pipe).
+    temp: Option<PathBuf>,
+    writer: Option<BufWriter<File>>,
+    force: bool,
+}
+
+/// Whether two metadata are of the same file.
+fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
+    a.dev() == b.dev() && a.ino() == b.ino()
+}
+
+impl AtomicOutput {
+    /// Checks `target` against `inputs` and `force` and opens its temporary file.
+    pub fn create(target: &Path, inputs: &[&Path], force: bool) -> Result<AtomicOutput, LogError> {
+        let fail = |m: &dyn std::fmt::Display| LogError::file(target, m);
+        if target.as_os_str().is_empty() {
+            return Err(LogError::File {
+                path: "''".into(),
+                message: "the output file name is empty".into(),
+            });
+        }
+        if let Ok(meta) = std::fs::metadata(target) {
+            for input in inputs {
+                if std::fs::metadata(input).is_ok_and(|m| same_file(&m, &meta)) {
+                    return Err(fail(&format_args!(
+                        "is the input {}; choose another output file",
+                        input.display()
+                    )));
+                }
+            }
+            if meta.is_dir() {
+                return Err(fail(&"is a folder"));
+            }
+            if !meta.is_file() {
+                // A device or a pipe: nothing to replace; written as it is.
+                let file = OpenOptions::new()
+                    .write(true)
+                    .open(target)
+                    .map_err(|e| fail(&e))?;
+                return Ok(AtomicOutput {
+                    target: target.to_path_buf(),
+                    temp: None,
+                    writer: Some(BufWriter::new(file)),
+                    force,
+                });
+            }
+            if !force {
+                return Err(fail(&"exists already; add --force to replace it"));
+            }
+        } else if std::fs::symlink_metadata(target).is_ok() {
+            return Err(fail(
+                &"is a link to nothing; remove it or choose another name",
+            ));
+        }
+        let name = target
+            .file_name()
+            .ok_or_else(|| fail(&"is not a file name"))?
+            .to_string_lossy()
+            .into_owned();
+        let folder = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !folder.is_dir() {
+            return Err(fail(&format_args!(
+                "the folder {} does not exist",
+                folder.display()
+            )));
+        }
+        let temp = folder.join(format!(".{name}.{}.cablescope-tmp", std::process::id()));
+        let file = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&temp)
+            .map_err(|e| fail(&format_args!("cannot write in its folder: {e}")))?;
+        Ok(AtomicOutput {
+            target: target.to_path_buf(),
+            temp: Some(temp),
+            writer: Some(BufWriter::new(file)),
+            force,
+        })
+    }
+
+    /// Whether the target is (or becomes) a regular file, renamed into place on commit
+    /// (false for a device or a pipe, written directly).
+    pub fn is_regular_file(&self) -> bool {
+        self.temp.is_some()
+    }
+
+    /// Where the file goes.
+    pub fn path(&self) -> &Path {
+        &self.target
+    }
+
+    /// Writes bytes (buffered); an error names the target.
+    pub fn write_bytes(&mut self, bytes: &[u8]) -> Result<(), LogError> {
+        let target = self.target.clone();
+        self.writer
+            .as_mut()
+            .ok_or_else(|| LogError::file(&target, "already finished"))?
+            .write_all(bytes)
+            .map_err(|e| LogError::file(&target, e))
+    }
+
+    /// Writes one CSV record.
+    pub fn write_record<I, T>(&mut self, cells: I) -> Result<(), LogError>
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        let bytes = super::log::csv_line(cells).map_err(|e| LogError::file(&self.target, e))?;
+        self.write_bytes(&bytes)
+    }
+
+    /// Flushes, syncs and renames the file into place: from now on `path` holds all of it.
+    pub fn commit(mut self) -> Result<PathBuf, LogError> {
+        let target = self.target.clone();
+        let fail = |e: &dyn std::fmt::Display| LogError::file(&target, e);
+        let writer = self
+            .writer
+            .take()
+            .ok_or_else(|| fail(&"already finished"))?;
+        let file = writer.into_inner().map_err(|e| fail(&e.error()))?;
+        let Some(temp) = self.temp.clone() else {
+            return Ok(target);
+        };
+        file.sync_all().map_err(|e| fail(&e))?;
+        drop(file);
+        if !self.force && std::fs::symlink_metadata(&target).is_ok() {
+            return Err(fail(
+                &"appeared while it was written; add --force to replace it",
+            ));
+        }
+        std::fs::rename(&temp, &target).map_err(|e| fail(&e))?;
+        self.temp = None;
+        if let Some(folder) = target.parent().filter(|p| !p.as_os_str().is_empty())
+            && let Ok(dir) = File::open(folder)
+        {
+            let _ = dir.sync_all();
+        }
+        Ok(target)
+    }
+}
+
+impl Write for AtomicOutput {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.writer.as_mut() {
+            Some(w) => w.write(buf),
+            None => Err(std::io::ErrorKind::BrokenPipe.into()),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self.writer.as_mut() {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for AtomicOutput {
+    fn drop(&mut self) {
+        if let Some(temp) = self.temp.take() {
+            self.writer = None;
+            let _ = std::fs::remove_file(temp);
+        }
+    }
+}
+
+/// Writes `bytes` as a whole new file at `target` (see [`AtomicOutput`]): the profile copy
+/// beside an output, for example.
+pub fn write_file_atomically(
+    target: &Path,
+    bytes: &[u8],
+    inputs: &[&Path],
+    force: bool,
+) -> Result<PathBuf, LogError> {
+    let mut out = AtomicOutput::create(target, inputs, force)?;
+    out.write_bytes(bytes)?;
+    out.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("cablescope-out-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn the_target_appears_whole_on_commit_and_not_at_all_on_drop() {
+        let d = dir("commit");
+        let target = d.join("o.csv");
+        let mut out = AtomicOutput::create(&target, &[], false).unwrap();
+        out.write_record(["a", "b,c"]).unwrap();
+        assert!(!target.exists(), "nothing before the commit");
+        out.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "a,\"b,c\"\n");
+        let err = AtomicOutput::create(&target, &[], false).err().unwrap();
+        assert!(err.to_string().contains("--force"), "{err}");
+        let mut out = AtomicOutput::create(&target, &[], true).unwrap();
+        out.write_bytes(b"half").unwrap();
+        drop(out);
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "a,\"b,c\"\n");
+        assert_eq!(
+            std::fs::read_dir(&d).unwrap().count(),
+            1,
+            "no temporary file left"
+        );
+        let err = AtomicOutput::create(&target, &[&target], true)
+            .err()
+            .unwrap();
+        assert!(err.to_string().contains("input"), "{err}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
