@@ -116,13 +116,16 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
     .unwrap();
     let (code, out, err) = run(&[
         "estimate",
+        "--profile",
+        "single-3",
         "--input",
         input.to_str().unwrap(),
         "--output",
         output.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("row 3") && err.contains("1.2.3"), "{err}");
+    // File line 4 (the header is line 1).
+    assert!(err.contains("line 4") && err.contains("1.2.3"), "{err}");
     assert!(out.contains("tension error against applied_T*"), "{out}");
     assert!(
         out.contains("rows with a driven cable taken as slack: 0"),
@@ -146,7 +149,7 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
         "T3",
         "slack",
         "rms_mm",
-        "converged",
+        "status",
         "reason",
         "tip_x_mm",
         "bend_deg_8",
@@ -160,9 +163,9 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
     assert_eq!(&rows[0][col("note")], "first");
     let t1: f64 = rows[0][col("T1")].parse().unwrap();
     assert!((t1 - 4.973).abs() < 0.01, "{t1}");
-    assert_eq!(&rows[0][col("converged")], "true");
-    assert_eq!(&rows[2][col("converged")], "false");
-    assert!(rows[2][col("reason")].contains("row 3"));
+    assert_eq!(&rows[0][col("status")], "converged");
+    assert_eq!(&rows[2][col("status")], "refused");
+    assert!(rows[2][col("reason")].contains("line 4"));
     assert_eq!(&rows[2][col("T1")], "");
     assert_eq!(&rows[3][col("slack")], "2");
 }
@@ -177,6 +180,8 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
     assert_eq!(
         run(&[
             "estimate",
+            "--profile",
+            "single-3",
             "--input",
             first.to_str().unwrap(),
             "--output",
@@ -188,6 +193,8 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
     assert_eq!(
         run(&[
             "estimate",
+            "--profile",
+            "single-3",
             "--input",
             second.to_str().unwrap(),
             "--output",
@@ -204,11 +211,18 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
     assert_eq!(hc.split(',').filter(|h| *h == "T1").count(), 1);
     // Same tensions both times (solve_us may differ).
     let t = |s: &str| {
+        let k = s
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|h| h == "T1")
+            .unwrap();
         s.lines()
             .nth(1)
             .unwrap()
             .split(',')
-            .nth(3)
+            .nth(k)
             .unwrap()
             .to_string()
     };
@@ -222,6 +236,8 @@ fn batch_without_d_columns_is_refused() {
     std::fs::write(&input, "a,b\n1,2\n").unwrap();
     let (code, _, err) = run(&[
         "estimate",
+        "--profile",
+        "single-3",
         "--input",
         input.to_str().unwrap(),
         "--output",

@@ -144,7 +144,9 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
         "header and exactly one row:\n{text}"
     );
     let header = text.lines().next().unwrap();
-    assert!(header.starts_with("timestamp,elapsed_s,source,profile,note,d1,d2,d3,T1,T2,T3,"));
+    assert!(
+        header.starts_with("timestamp,elapsed_s,device_t_s,source,profile,note,d1,d2,d3,T1,T2,T3,")
+    );
     assert!(header.ends_with(",twist_deg_7,twist_deg_8,solve_us"));
 
     let rows = read_csv(&logs[0]);

@@ -289,7 +289,12 @@ impl Profile {
         }
         let within = |key: &str, v: f64| -> Result<(), ProfileError> {
             let (lo, hi) = bounds(key);
-            if v.is_finite() && (lo..=hi).contains(&v) {
+            if !v.is_finite() {
+                bad(
+                    key.to_string(),
+                    format!("must be a finite number (got {v})"),
+                )
+            } else if (lo..=hi).contains(&v) {
                 Ok(())
             } else {
                 bad(
@@ -385,7 +390,7 @@ impl Profile {
                 return bad(
                     format!("sensing[{}].counts_per_mm", i + 1),
                     format!(
-                        "must be a number of counts from 1e-6 to 1e9, or the same negative (got {k})"
+                        "must be a finite non-zero number, |counts_per_mm| from 1e-6 to 1e9 (got {k})"
                     ),
                 );
             }
