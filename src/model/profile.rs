@@ -3,6 +3,8 @@
 //! A profile is in the units a lab user measures (mm, degrees, Pa, kg); [`crate::model::Robot`]
 //! turns it into the SI form the numerics use.
 
+use super::equilibrium::{SolverOptions, rest_equilibrium};
+use super::robot::{CableGeometry, Robot};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -185,9 +187,8 @@ impl Profile {
     /// Refuses a robot whose unloaded shape does not solve: a core too soft (or disks too
     /// heavy, or too many) to carry their own weight, found by the zero-tension solve.
     pub fn check_solvable(&self, origin: &str) -> Result<(), ProfileError> {
-        let robot = crate::model::Robot::from_profile(self);
-        let opts = crate::model::SolverOptions::default();
-        crate::model::rest_equilibrium(&robot, &opts)
+        let robot = Robot::from_profile(self);
+        rest_equilibrium(&robot, &SolverOptions::default())
             .map(|_| ())
             .map_err(|e| ProfileError::Invalid {
                 path: origin.to_string(),
@@ -447,6 +448,46 @@ impl Profile {
             }
         }
         Ok(())
+    }
+}
+
+impl Robot {
+    /// Builds the model from a profile that has passed [`Profile::validate`].
+    pub fn from_profile(p: &Profile) -> Robot {
+        let l0 = p.disks.spacing_mm * 1e-3;
+        let actuating: Vec<CableGeometry> = p
+            .actuating
+            .iter()
+            .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
+            .collect();
+        let mut ends: Vec<usize> = actuating.iter().map(|c| c.tau).collect();
+        ends.sort_unstable();
+        ends.dedup();
+        let segments = ends
+            .iter()
+            .map(|&tau| {
+                (0..actuating.len())
+                    .filter(|&j| actuating[j].tau == tau)
+                    .collect()
+            })
+            .collect();
+        Robot {
+            name: p.name.clone(),
+            n: p.disks.count,
+            l0,
+            k_bend: p.core.youngs_modulus_pa * p.core.second_moment_m4 * l0,
+            k_twist: p.core.shear_modulus_pa * p.core.polar_moment_m4 / l0,
+            mass: p.disks.mass_kg,
+            gravity: nalgebra::Vector3::from(p.environment.gravity_mps2),
+            mu: p.environment.friction_coefficient,
+            actuating,
+            sensing: p
+                .sensing
+                .iter()
+                .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
+                .collect(),
+            segments,
+        }
     }
 }
 
