@@ -272,3 +272,49 @@ fn a_failed_fit_prints_no_nan() {
         "{text}"
     );
 }
+
+#[test]
+fn refused_readings_are_counted_apart_from_those_not_estimated_in_time() {
+    use cablescope::session::{Pipeline, Sample};
+    let profile = Profile::default_builtin();
+    let start = time::OffsetDateTime::from_unix_timestamp(1_740_837_909).unwrap();
+    let mut pipeline = Pipeline::new(&profile, "demo", start).unwrap();
+    let at = |ms: i64| start + time::Duration::milliseconds(ms);
+    let good = Sample {
+        device_time: Some(0.25),
+        values: vec![9.17, -4.48, -4.34],
+    };
+    // 500 mm: no robot of this geometry can make it (|d| <= 240 mm).
+    let impossible = Sample {
+        device_time: None,
+        values: vec![500.0, 0.0, 0.0],
+    };
+    let a = pipeline.row(at(10), &good, None, None);
+    let b = pipeline.row(at(20), &impossible, None, None);
+    let c = pipeline.row(
+        at(30),
+        &good,
+        None,
+        Some("the estimator was behind the stream"),
+    );
+    assert_eq!(a.status, "converged");
+    assert_eq!(a.meta.device_t_s, Some(0.25));
+    assert_eq!(b.status, "refused");
+    assert!(b.reason.contains("500"), "{}", b.reason);
+    assert_eq!(b.meta.device_t_s, None);
+    assert_eq!(c.status, "not estimated");
+    assert_eq!(c.reason, "the estimator was behind the stream");
+    let counts = &pipeline.counts;
+    assert_eq!(
+        (counts.rows, counts.refused, counts.not_estimated),
+        (3, 1, 1)
+    );
+    let cells = b
+        .record(&cablescope::session::Columns::for_profile(&profile))
+        .unwrap();
+    let header = cablescope::session::Columns::for_profile(&profile).header();
+    let cell = |n: &str| cells[header.iter().position(|h| h == n).unwrap()].clone();
+    assert_eq!(cell("status"), "refused");
+    assert_eq!(cell("device_t_s"), "");
+    assert_eq!(cell("slack_mode"), "auto");
+}

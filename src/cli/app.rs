@@ -1,7 +1,7 @@
 //! `cablescope` with no subcommand, and `replay` without `--headless`: the bench app, started
 //! on a live source when one is asked for.
 
-use super::args::Globals;
+use super::globals::Globals;
 use super::replay::ReplayArgs;
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;

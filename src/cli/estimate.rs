@@ -1,6 +1,6 @@
 //! `cablescope estimate`: one reading from the command line, or a batch over a CSV file.
 
-use super::args::Globals;
+use super::globals::Globals;
 use super::report::{EstimateReport, batch_summary_text};
 use super::{parse_list, parse_slack};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};

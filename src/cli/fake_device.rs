@@ -1,6 +1,6 @@
 //! `cablescope fake-device`: a pseudo-terminal streaming the demo readings as a device would.
 
-use super::args::Globals;
+use super::globals::Globals;
 use super::{profile, stop_on_signals};
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::fake_device::{FakeDeviceOptions, run_fake_device};

@@ -6,6 +6,7 @@ pub mod app;
 pub mod args;
 pub mod estimate;
 pub mod fake_device;
+pub mod globals;
 pub mod replay;
 pub mod report;
 pub mod simulate;

@@ -1,8 +1,8 @@
 //! `cablescope replay --headless`: a recorded session log re-estimated into a new CSV (the
 //! app's replay is in `tui`).
 
-use super::args::{Globals, parse_positive};
 use super::estimate::batch_to_file;
+use super::globals::{Globals, parse_positive};
 use super::report::batch_summary_text;
 use crate::estimate::SlackChoice;
 use crate::model::Profile;

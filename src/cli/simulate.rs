@@ -1,6 +1,6 @@
 //! `cablescope simulate`: solve the static model for given tensions and print the result.
 
-use super::args::Globals;
+use super::globals::Globals;
 use super::parse_list;
 use super::report::SimulationReport;
 use crate::model::{Profile, Robot, SolverOptions, solve_equilibrium};

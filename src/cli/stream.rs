@@ -3,7 +3,7 @@
 //! disk sync each); bad lines go to the errors log; a status line a second on stderr;
 //! SIGINT/SIGTERM end it cleanly.
 
-use super::args::Globals;
+use super::globals::Globals;
 use super::{profile, stop_on_signals};
 use crate::model::Profile;
 use crate::session::{ErrorsLog, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts, TareKind};
@@ -26,7 +26,7 @@ pub struct StreamArgs {
     #[arg(long, conflicts_with = "duration", allow_negative_numbers = true)]
     pub samples: Option<u64>,
     /// Stop after this many seconds.
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::parse_positive)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::globals::parse_positive)]
     pub duration: Option<f64>,
     /// Take the first reading as the robot hanging unloaded (it stands for the model's
     /// zero-tension displacement).

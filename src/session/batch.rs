@@ -261,7 +261,7 @@ pub fn run_batch<R: Read, W: Write>(
     let mut writer = output;
     let out_err = |e: std::io::Error| BatchError::Output(e.to_string());
     let line_of = |cells: &[String]| {
-        super::log::csv_line(cells).map_err(|e| BatchError::Output(e.to_string()))
+        super::row::csv_line(cells).map_err(|e| BatchError::Output(e.to_string()))
     };
     writer.write_all(&line_of(&out_header)?).map_err(out_err)?;
 

@@ -1,25 +1,13 @@
 //! The session log: one CSV row per estimate, on disk before it is shown, beside the exact
 //! profile it was made with.
 
-use super::row::{Columns, LogError, LogRow, session_stem};
+use super::row::{Columns, LogError, LogRow, csv_line, session_stem};
 use crate::model::Profile;
 use std::fs::{File, OpenOptions};
 use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 use time::OffsetDateTime;
-
-/// One CSV record as the bytes of one line (with its newline).
-pub(crate) fn csv_line<I, T>(cells: I) -> Result<Vec<u8>, csv::Error>
-where
-    I: IntoIterator<Item = T>,
-    T: AsRef<[u8]>,
-{
-    let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(256));
-    w.write_record(cells)?;
-    w.into_inner()
-        .map_err(|e| csv::Error::from(std::io::Error::other(e.to_string())))
-}
 
 /// A growing CSV file that only ever holds whole rows: every row (or batch of rows) is
 /// handed to the OS in one write at the end of what is known to be written; a write that

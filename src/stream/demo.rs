@@ -8,6 +8,10 @@ use crate::session::Sample;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
+/// The rates a demo or a fake device may run at [Hz]: below, a reading would take hours;
+/// above, more than the estimator and the log keep up with (README, "Live streams").
+pub const RATE_RANGE_HZ: (f64, f64) = (0.01, 10_000.0);
+
 /// Default `--rate` [Hz].
 pub const DEFAULT_RATE: f64 = 50.0;
 /// Standard deviation of the noise added to every displacement [mm].
@@ -138,10 +142,10 @@ pub struct Pacer {
 }
 
 impl Pacer {
-    /// A rate outside [`super::spec::RATE_RANGE_HZ`] (the command line refuses those) is
+    /// A rate outside [`RATE_RANGE_HZ`] (the command line refuses those) is
     /// held at its bound here, so a tick's time always exists.
     pub fn new(rate_hz: f64) -> Pacer {
-        let (lo, hi) = super::spec::RATE_RANGE_HZ;
+        let (lo, hi) = RATE_RANGE_HZ;
         let rate = if rate_hz.is_finite() {
             rate_hz.clamp(lo, hi)
         } else {

@@ -7,6 +7,8 @@ use std::time::Duration;
 
 /// Default baud rate of `--baud`.
 pub const DEFAULT_BAUD: u32 = 115_200;
+/// The baud rates a serial port may be opened with.
+pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
 
 /// How often a missing device is looked for again.
 pub const RETRY: Duration = Duration::from_secs(1);

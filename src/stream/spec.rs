@@ -6,11 +6,8 @@ use super::source::SourceHandle;
 use crate::model::{Profile, Robot};
 use crate::session::Units;
 
-/// The rates a demo or a fake device may run at [Hz]: below, a reading would take hours;
-/// above, more than the estimator and the log keep up with (README, "Live streams").
-pub const RATE_RANGE_HZ: (f64, f64) = (0.01, 10_000.0);
-/// The baud rates a serial port may be opened with.
-pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
+pub use super::demo::RATE_RANGE_HZ;
+pub use super::serial::BAUD_RANGE;
 
 /// An error naming `--rate` unless `rate_hz` is within [`RATE_RANGE_HZ`].
 pub fn check_rate(rate_hz: f64) -> Result<(), String> {
