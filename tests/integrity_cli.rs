@@ -229,7 +229,7 @@ fn run_bounded(dir: &std::path::Path, args: &[String]) -> (Option<i32>, String) 
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 120, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn every_command_line_exits_0_or_2_with_one_line_on_error(

@@ -125,6 +125,21 @@ fn a_batch_killed_20_times_never_leaves_a_torn_or_destroyed_output() {
             assert!(extra == input || extra == out, "{}", extra.display());
         }
     }
+    // The next whole run clears the temporary files the killed runs left.
+    let status = Command::new(env!("CARGO_BIN_EXE_cablescope"))
+        .args(args(true))
+        .stderr(Stdio::null())
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(whole_rows(&out), 300);
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".cablescope-tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }
 
 #[test]

@@ -235,6 +235,13 @@ impl SessionLog {
         &self.csv.path
     }
 
+    /// An error (naming the file) when the log file is no longer where it was: its folder
+    /// removed, or the file replaced. Every disk sync checks this; the app may ask between
+    /// rows, to say `NOT WRITTEN` before the next row fails.
+    pub fn check_present(&self) -> Result<(), LogError> {
+        self.csv.check_present()
+    }
+
     pub fn profile_path(&self) -> &Path {
         &self.profile_path
     }

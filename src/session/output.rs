@@ -87,6 +87,7 @@ impl AtomicOutput {
                 folder.display()
             )));
         }
+        remove_stale_temps(&folder, &name);
         let temp = folder.join(format!(".{name}.{}.cablescope-tmp", std::process::id()));
         let file = OpenOptions::new()
             .write(true)
@@ -184,6 +185,29 @@ impl Drop for AtomicOutput {
         if let Some(temp) = self.temp.take() {
             self.writer = None;
             let _ = std::fs::remove_file(temp);
+        }
+    }
+}
+
+/// Removes the temporary files of `name` left in `folder` by runs that were killed (their
+/// process is gone): `.NAME.PID.cablescope-tmp` with no `/proc/PID`.
+fn remove_stale_temps(folder: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    let prefix = format!(".{name}.");
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(pid) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|f| f.strip_suffix(".cablescope-tmp"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_file(entry.path());
         }
     }
 }
