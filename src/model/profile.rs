@@ -150,8 +150,17 @@ fn bounds(key: &str) -> (f64, f64) {
 
 /// The text a profile was read from: kept for the profile copy beside logs, which is the
 /// file's bytes as read. Not part of the profile's value (profiles compare equal without it).
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct SourceText(Option<std::sync::Arc<str>>);
+
+impl std::fmt::Debug for SourceText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.0 {
+            Some(t) => write!(f, "SourceText({} bytes)", t.len()),
+            None => write!(f, "SourceText(none)"),
+        }
+    }
+}
 
 impl PartialEq for SourceText {
     fn eq(&self, _: &SourceText) -> bool {

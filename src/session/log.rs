@@ -84,14 +84,6 @@ impl DurableCsv {
         Ok(())
     }
 
-    fn encode(&self, records: &[Vec<String>]) -> Result<Vec<u8>, LogError> {
-        let mut bytes = Vec::new();
-        for r in records {
-            bytes.extend(csv_line(r).map_err(|e| self.fail(e))?);
-        }
-        Ok(bytes)
-    }
-
     /// Hands the record to the operating system at once (a killed or crashed program loses
     /// nothing written) and syncs the disk at most every [`STREAM_SYNC_INTERVAL`]: a sync per
     /// row would not keep up with a kHz stream.
@@ -109,13 +101,16 @@ impl DurableCsv {
     }
 
     /// Writes the records and waits once until all are on disk (a live stream's batch: one
-    /// disk sync per batch instead of per row).
+    /// disk sync per batch instead of per row). Each row is its own write of a few hundred
+    /// bytes, so even a kill in the middle of a batch cuts between rows, not inside one.
     fn write_all(&mut self, records: &[Vec<String>]) -> Result<(), LogError> {
+        for r in records {
+            let bytes = csv_line(r).map_err(|e| self.fail(e))?;
+            self.append_bytes(&bytes)?;
+        }
         if records.is_empty() {
             return self.check_present();
         }
-        let bytes = self.encode(records)?;
-        self.append_bytes(&bytes)?;
         self.sync()
     }
 }
