@@ -3,7 +3,7 @@
 //! `--help` and `--version` print and exit 0.
 
 use cablescope::cli::args::{Cli, Command};
-use cablescope::cli::{app, estimate, fake_device, replay, simulate, stream};
+use cablescope::cli::{app, estimate, fake_device, plot, replay, simulate, stream};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -22,6 +22,7 @@ fn main() -> ExitCode {
             input,
             output,
             force,
+            noise_mm,
         }) => estimate::run(&estimate::EstimateArgs {
             profile: g.profile.as_deref(),
             globals: g,
@@ -29,6 +30,7 @@ fn main() -> ExitCode {
             slack: slack.as_deref(),
             json: *json,
             input: input.as_deref(),
+            noise_mm: *noise_mm,
             output: output.as_deref(),
             force: *force,
         }),
@@ -36,6 +38,12 @@ fn main() -> ExitCode {
         Some(Command::FakeDevice(args)) => fake_device::run(g, args),
         Some(Command::Replay(args)) if !args.headless => app::replay(g, args),
         Some(Command::Replay(args)) => replay::run(g, args),
+        Some(Command::Plot(args)) => g
+            .refuse(
+                &["--log-dir", "--demo", "--rate", "--port", "--baud"],
+                "plot",
+            )
+            .and_then(|()| plot::run(args)),
         None => app::run(g),
     };
     match result {

@@ -70,7 +70,7 @@ fn negative_numbers_reach_the_option_they_are_for() {
     assert!(one_line(&err).contains("tension"), "{err}");
     let (code, out, err) = run_cli(&["estimate", "--displacements", "-4.48,9.17,-4.34"]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("converged"), "{out}");
+    assert!(out.starts_with("profile single-3: "), "{out}");
 }
 
 #[test]

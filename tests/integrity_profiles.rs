@@ -321,7 +321,7 @@ fn apply(table: &mut toml::Table, m: &Mutation) {
 }
 
 /// Every key a profile has, for "the message names a key".
-const KEYS: [&str; 20] = [
+const KEYS: [&str; 22] = [
     "name",
     "description",
     "disks",
@@ -342,6 +342,8 @@ const KEYS: [&str; 20] = [
     "angle_deg",
     "end_disk",
     "counts_per_mm",
+    "measurement",
+    "noise_mm",
 ];
 
 proptest! {

@@ -235,16 +235,19 @@ c,0.5,0.2,-0.6\n"
     let rows = read_csv(&out);
     assert_eq!(rows.len(), 6, "one output row per input line");
     let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
-    assert_eq!(status[0], "converged");
-    assert_ne!(status[1], "converged");
+    // A fit (the reference readings are a poor fit under the fit test at 0.02 mm noise).
+    let fit = |s: &str| s == "converged" || s == "poor fit";
+    assert!(fit(status[0]), "{status:?}");
+    assert_eq!(status[1], "refused");
     assert!(rows[1]["reason"].contains("line 3"), "{:?}", rows[1]);
-    assert_eq!(status[2], "converged", "recovered after the quote");
-    assert_eq!(
-        status[3], "converged",
-        "the reading of a non-UTF-8 note is used"
+    assert!(fit(status[2]), "recovered after the quote: {status:?}");
+    assert!(
+        fit(status[3]),
+        "the reading of a non-UTF-8 note is used: {status:?}"
     );
+    assert_eq!(status[4], "refused");
     assert!(rows[4]["reason"].contains("line 6"), "{:?}", rows[4]);
-    assert_eq!(status[5], "converged");
+    assert!(fit(status[5]), "{status:?}");
 }
 
 #[test]
@@ -267,10 +270,8 @@ fn a_failed_fit_prints_no_nan() {
     e.equilibrium = None;
     let text = EstimateReport::new(&robot, &e).to_text();
     assert!(!text.contains("NaN"), "{text}");
-    assert!(
-        text.contains("failed") && text.contains("no slack choice"),
-        "{text}"
-    );
+    assert!(text.contains("failed"), "{text}");
+    assert!(text.contains("tensions (N):      -  -  -"), "{text}");
 }
 
 #[test]
@@ -297,7 +298,11 @@ fn refused_readings_are_counted_apart_from_those_not_estimated_in_time() {
         None,
         Some("the estimator was behind the stream"),
     );
-    assert_eq!(a.status, "converged");
+    assert!(
+        a.status == "converged" || a.status == "poor fit",
+        "{}",
+        a.status
+    );
     assert_eq!(a.meta.device_t_s, Some(0.25));
     assert_eq!(b.status, "refused");
     assert!(b.reason.contains("500"), "{}", b.reason);

@@ -20,6 +20,21 @@ pub struct EstimateArgs<'a> {
     pub output: Option<&'a Path>,
     /// Replace an existing output file.
     pub force: bool,
+    /// `--noise-mm`: the standard deviation of every reading [mm].
+    pub noise_mm: Option<f64>,
+}
+
+/// The estimator options of a command with `--noise-mm` (None: the profile's noise). Refuses
+/// a noise that is not a positive finite number, naming the flag.
+pub fn options_with_noise(noise_mm: Option<f64>) -> Result<EstimatorOptions, String> {
+    if let Some(s) = noise_mm
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(format!(
+            "--noise-mm must be a positive finite number of mm (got {s})"
+        ));
+    }
+    Ok(EstimatorOptions::with_noise_mm(noise_mm))
 }
 
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
@@ -29,12 +44,12 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
         "estimate",
     )?;
     let slack = parse_slack(args.slack)?;
+    let options = options_with_noise(args.noise_mm)?;
     match (args.displacements, args.input, args.output) {
         (Some(d), None, None) => {
             let profile = super::profile(args.profile.unwrap_or("single-3"))?;
-            let estimator =
-                Estimator::new(Robot::from_profile(&profile), EstimatorOptions::default())
-                    .map_err(|e| e.to_string())?;
+            let estimator = Estimator::new(Robot::from_profile(&profile), options)
+                .map_err(|e| e.to_string())?;
             let measured = parse_list(d, "displacement")?;
             let e = estimator
                 .estimate(&measured, &slack, None)
@@ -58,7 +73,8 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
                 return Err("--json is for one estimate (--displacements), not a batch".into());
             }
             let profile = replay_profile(input, args.profile)?;
-            let summary = batch_to_file(&profile, &slack, input, output, args.force, true)?;
+            let summary =
+                batch_to_file(&profile, &slack, input, output, args.force, true, options)?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 eprintln!("{}: line {line}: {reason}", input.display());
             }
@@ -82,9 +98,10 @@ pub fn batch_to_file(
     output: &Path,
     force: bool,
     bar: bool,
+    options: EstimatorOptions,
 ) -> Result<BatchSummary, String> {
-    let estimator = Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
-        .map_err(|e| e.to_string())?;
+    let estimator =
+        Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
     let reader = std::fs::File::open(input).map_err(|e| format!("{}: {e}", input.display()))?;
     let beside = crate::session::profile_beside(output);
     let inputs = [input, &crate::session::profile_beside(input)];

@@ -7,6 +7,7 @@ pub mod args;
 pub mod estimate;
 pub mod fake_device;
 pub mod globals;
+pub mod plot;
 pub mod replay;
 pub mod report;
 pub mod simulate;

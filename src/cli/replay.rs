@@ -4,7 +4,7 @@
 use super::estimate::batch_to_file;
 use super::globals::{Globals, parse_positive};
 use super::report::batch_summary_text;
-use crate::estimate::SlackChoice;
+use crate::estimate::{EstimatorOptions, SlackChoice};
 use crate::model::Profile;
 use crate::session::{BatchSummary, replay_profile};
 use std::path::{Path, PathBuf};
@@ -26,6 +26,9 @@ pub struct ReplayArgs {
     /// Replace an existing --output file.
     #[arg(long, requires = "output")]
     pub force: bool,
+    /// Standard deviation of every displacement reading [mm] (default: the profile's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub noise_mm: Option<f64>,
 }
 
 /// `cablescope replay --headless`.
@@ -37,7 +40,8 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
     let profile = replay_profile(&args.log, globals.profile.as_deref())?;
     match &args.output {
         Some(output) => {
-            let summary = replay_headless(&args.log, &profile, output, args.force)?;
+            let options = super::estimate::options_with_noise(args.noise_mm)?;
+            let summary = replay_headless(&args.log, &profile, output, args.force, options)?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 eprintln!("{}: line {line}: {reason}", args.log.display());
             }
@@ -55,6 +59,15 @@ pub fn replay_headless(
     profile: &Profile,
     output: &Path,
     force: bool,
+    options: EstimatorOptions,
 ) -> Result<BatchSummary, String> {
-    batch_to_file(profile, &SlackChoice::Auto, log, output, force, false)
+    batch_to_file(
+        profile,
+        &SlackChoice::Auto,
+        log,
+        output,
+        force,
+        false,
+        options,
+    )
 }

@@ -20,6 +20,10 @@ pub struct Profile {
     pub disks: Disks,
     pub core: Core,
     pub environment: Environment,
+    /// How precise the displacement readings are (MODEL.md, "Measurement noise"). Absent: the
+    /// default noise of 0.02 mm on every channel.
+    #[serde(default)]
+    pub measurement: Measurement,
     /// Actuating cables, numbered 1.. in file order.
     pub actuating: Vec<Cable>,
     /// Sensing (passive) cables, numbered 1.. in file order.
@@ -65,6 +69,31 @@ pub struct Environment {
     pub friction_coefficient: f64,
 }
 
+/// The default standard deviation of a displacement reading [mm], when a profile gives none.
+pub const DEFAULT_NOISE_MM: f64 = 0.02;
+
+/// The measurement: the noise of the readings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measurement {
+    /// Standard deviation `sigma` of every sensing channel's reading [mm], unless the cable's
+    /// own `noise_mm` says otherwise.
+    #[serde(default = "default_noise_mm")]
+    pub noise_mm: f64,
+}
+
+fn default_noise_mm() -> f64 {
+    DEFAULT_NOISE_MM
+}
+
+impl Default for Measurement {
+    fn default() -> Self {
+        Measurement {
+            noise_mm: DEFAULT_NOISE_MM,
+        }
+    }
+}
+
 /// An actuating cable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -88,6 +117,9 @@ pub struct SensingCable {
     /// value flips the sign (an encoder mounted the other way round).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counts_per_mm: Option<f64>,
+    /// Standard deviation of this channel's reading [mm]; `[measurement] noise_mm` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_mm: Option<f64>,
 }
 
 /// Why a profile could not be loaded. Every message names the file; checks name the key.
@@ -127,7 +159,8 @@ pub const MAX_DISKS: usize = 64;
 
 /// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
 /// numerics are not tried): `(key, low, high)`.
-const BOUNDS: [(&str, f64, f64); 9] = [
+const BOUNDS: [(&str, f64, f64); 10] = [
+    ("noise_mm", 1e-4, 10.0),
     ("disks.spacing_mm", 0.1, 1000.0),
     ("disks.mass_kg", 0.0, 10.0),
     ("core.youngs_modulus_pa", 1e3, 1e13),
@@ -147,6 +180,10 @@ fn bounds(key: &str) -> (f64, f64) {
         .find(|(k, _, _)| *k == key || *k == last)
         .map_or((f64::MIN, f64::MAX), |&(_, lo, hi)| (lo, hi))
 }
+
+/// The closest two cable holes may be, centre to centre [mm]: closer, they are one hole (a
+/// duplicated cable) or overlap, and the estimator cannot tell their tensions apart.
+const MIN_HOLE_SPACING_MM: f64 = 1.0;
 
 /// The text a profile was read from: kept for the profile copy beside logs, which is the
 /// file's bytes as read. Not part of the profile's value (profiles compare equal without it).
@@ -256,6 +293,15 @@ impl Profile {
         Profile::builtin(spec)
             .map(|p| (p, None))
             .ok_or_else(|| ProfileError::UnknownName(spec.to_string()))
+    }
+
+    /// The standard deviation `sigma_j` of each sensing channel's reading [mm], in cable order:
+    /// the cable's own `noise_mm`, else `[measurement] noise_mm` (0.02 mm when absent).
+    pub fn sensing_sigma_mm(&self) -> Vec<f64> {
+        self.sensing
+            .iter()
+            .map(|c| c.noise_mm.unwrap_or(self.measurement.noise_mm))
+            .collect()
     }
 
     /// The profile as TOML, for writing beside a session log.
@@ -393,6 +439,14 @@ impl Profile {
                 );
             }
         }
+        positive("measurement.noise_mm", self.measurement.noise_mm)?;
+        within("measurement.noise_mm", self.measurement.noise_mm)?;
+        for (i, c) in self.sensing.iter().enumerate() {
+            if let Some(s) = c.noise_mm {
+                positive(&format!("sensing[{}].noise_mm", i + 1), s)?;
+                within(&format!("sensing[{}].noise_mm", i + 1), s)?;
+            }
+        }
         for (i, c) in self.sensing.iter().enumerate() {
             if let Some(k) = c.counts_per_mm
                 && (!k.is_finite() || !(1e-6..=1e9).contains(&k.abs()))
@@ -445,13 +499,14 @@ impl Profile {
             let (x, y) = at(*r, *a);
             if let Some((other, ..)) = holes[..k].iter().find(|(_, r2, a2)| {
                 let (x2, y2) = at(*r2, *a2);
-                (x - x2).hypot(y - y2) < 0.05
+                (x - x2).hypot(y - y2) < MIN_HOLE_SPACING_MM
             }) {
                 return bad(
                     name.clone(),
                     format!(
-                        "is in the same hole as {other} (radius {r} mm, angle {a} deg): a \
-                         duplicated cable, or two cables in one hole"
+                        "is in the same hole as {other} or closer than {MIN_HOLE_SPACING_MM} mm to \
+                         it (radius {r} mm, angle {a} deg): a duplicated cable, or two cables \
+                         in one hole"
                     ),
                 );
             }
@@ -495,6 +550,7 @@ impl Robot {
                 .iter()
                 .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
                 .collect(),
+            sensing_sigma_mm: p.sensing_sigma_mm(),
             segments,
         }
     }
