@@ -3,7 +3,7 @@
 //! `--help` and `--version` print and exit 0.
 
 use cablescope::cli::args::{Cli, Command};
-use cablescope::cli::{app, estimate, fake_device, plot, replay, simulate, stream};
+use cablescope::cli::{app, calibrate, estimate, fake_device, plot, replay, simulate, stream};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -38,6 +38,12 @@ fn main() -> ExitCode {
         Some(Command::FakeDevice(args)) => fake_device::run(g, args),
         Some(Command::Replay(args)) if !args.headless => app::replay(g, args),
         Some(Command::Replay(args)) => replay::run(g, args),
+        Some(Command::Calibrate(args)) => g
+            .refuse(
+                &["--log-dir", "--demo", "--rate", "--port", "--baud"],
+                "calibrate",
+            )
+            .and_then(|()| calibrate::run(args)),
         Some(Command::Plot(args)) => g
             .refuse(
                 &["--log-dir", "--demo", "--rate", "--port", "--baud"],

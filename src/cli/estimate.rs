@@ -5,7 +5,9 @@ use super::report::{EstimateReport, batch_summary_text};
 use super::{parse_list, parse_slack};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
-use crate::session::{AtomicOutput, BatchSummary, replay_profile, run_batch, write_profile_beside};
+use crate::session::{
+    AtomicOutput, BatchSummary, Units, replay_profile, run_batch, write_profile_beside,
+};
 use std::path::Path;
 
 /// What `cablescope estimate` was asked to do.
@@ -50,7 +52,8 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             let profile = super::profile(args.profile.unwrap_or("single-3"))?;
             let estimator = Estimator::new(Robot::from_profile(&profile), options)
                 .map_err(|e| e.to_string())?;
-            let measured = parse_list(d, "displacement")?;
+            let units = Units::for_profile(&profile);
+            let measured = units.correct(&parse_list(d, "displacement")?);
             let e = estimator
                 .estimate(&measured, &slack, None)
                 .map_err(|e| e.to_string())?;
@@ -131,6 +134,7 @@ pub fn batch_to_file(
     );
     let summary = run_batch(
         &estimator,
+        &Units::for_profile(profile),
         slack,
         std::io::BufReader::new(reader),
         &mut out,

@@ -13,6 +13,7 @@
 //! next row; a cell that is not UTF-8 text is reported as such (copied with U+FFFD; a `d` cell
 //! that is not text makes its row refused). Every message names the file line.
 
+use super::reading::Units;
 use super::row::{Columns, LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
 use std::io::{BufRead, BufReader, Read, Write};
@@ -184,10 +185,13 @@ fn check_robot(
     ))
 }
 
-/// Runs the batch. `progress(done, total)` is called after every row. Nothing is written to
-/// `output` when the input is refused as a whole.
+/// Runs the batch. The `d1..dN` cells are readings in mm as recorded; `units` corrects them
+/// for the profile's gains and offsets before the estimate (the output keeps them as read).
+/// `progress(done, total)` is called after every row. Nothing is written to `output` when the
+/// input is refused as a whole.
 pub fn run_batch<R: Read, W: Write>(
     estimator: &Estimator,
+    units: &Units,
     slack: &SlackChoice,
     input: R,
     output: W,
@@ -365,7 +369,7 @@ pub fn run_batch<R: Read, W: Write>(
         let outcome = measured.and_then(|m| {
             let t0 = Instant::now();
             estimator
-                .estimate(&m, slack, warm.as_ref())
+                .estimate(&units.correct(&m), slack, warm.as_ref())
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });
