@@ -7,6 +7,9 @@ use common::run_cli as run;
 
 fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cablescope-{tag}-{}", std::process::id()));
+    // Fresh: a folder left by an earlier run with the same process id holds outputs that a
+    // batch refuses to replace.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

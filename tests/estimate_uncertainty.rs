@@ -195,6 +195,7 @@ fn json_text_and_batch_carry_the_uncertainty() {
     // A batch over a file in the old log format (no sd, chi2 or p-value columns) loads and
     // gets them.
     let dir = std::env::temp_dir().join(format!("cablescope-sdbatch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let input = dir.join("old.csv");
     std::fs::write(
