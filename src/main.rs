@@ -43,7 +43,13 @@ fn main() -> ExitCode {
                 &["--log-dir", "--demo", "--rate", "--port", "--baud"],
                 "calibrate",
             )
-            .and_then(|()| calibrate::run(args)),
+            .and_then(|()| {
+                if args.profile.trim().is_empty() {
+                    Err("calibrate needs --profile (the profile to calibrate)".to_string())
+                } else {
+                    calibrate::run(args)
+                }
+            }),
         Some(Command::Plot(args)) => g
             .refuse(
                 &["--log-dir", "--demo", "--rate", "--port", "--baud"],

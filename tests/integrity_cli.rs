@@ -164,7 +164,7 @@ fn value() -> impl Strategy<Value = String> {
     ]
 }
 
-const OPTIONS: [&str; 24] = [
+const OPTIONS: [&str; 28] = [
     "--profile",
     "--log-dir",
     "--rate",
@@ -189,6 +189,10 @@ const OPTIONS: [&str; 24] = [
     "--headless",
     "--tare",
     "--bogus",
+    "--fit",
+    "--folds",
+    "--format",
+    "--cables",
 ];
 
 /// One option with or without a value, or a stray word.
@@ -235,7 +239,7 @@ proptest! {
     fn every_command_line_exits_0_or_2_with_one_line_on_error(
         sub in prop::sample::select(vec![
             "simulate", "simulate", "estimate", "estimate", "estimate", "stream", "fake-device",
-            "replay", "replay", "", "help",
+            "replay", "replay", "plot", "calibrate", "", "help",
         ]),
         words in prop::collection::vec(word(), 0..5),
     ) {
