@@ -84,13 +84,13 @@ fn focus_starts_in_d1_and_tab_arrows_and_esc_move_it() {
 
 #[test]
 fn esc_and_a_command_key_typed_together_run_the_command() {
-    // A fast Esc then `v` reaches the app as Alt+v.
+    // A fast Esc then `v` reaches the app as Alt+v (auto -> x-z).
     let dir = TempDir::new("alt");
     let mut app = app("single-3", dir.path());
     type_text(&mut app, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('v'), KeyModifiers::ALT));
     assert_eq!(app.focus(), None);
-    assert_eq!(app.projection, cablescope::tui::view::Projection::YZ);
+    assert_eq!(app.projection, cablescope::tui::view::Projection::XZ);
     assert_eq!(app.fields()[0].text, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('i'), KeyModifiers::NONE));
     app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::ALT));

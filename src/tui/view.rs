@@ -1,26 +1,34 @@
 //! How the drawings are made: the side view's plane and the characters used.
 
-/// Which plane the side view shows.
+/// Which plane the side view shows (`v` cycles them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Projection {
+    /// The plane of the tip's bend: through the base axis and the tip.
     #[default]
+    Auto,
     XZ,
     YZ,
+    /// Looking down the base axis at the base (x-y).
+    Top,
 }
 
 impl Projection {
     pub fn label(self) -> &'static str {
         match self {
+            Projection::Auto => "auto",
             Projection::XZ => "x-z",
             Projection::YZ => "y-z",
+            Projection::Top => "top",
         }
     }
 
-    /// The next one of `v`.
+    /// The next one of `v`: auto, x-z, y-z, top.
     pub fn next(self) -> Projection {
         match self {
+            Projection::Auto => Projection::XZ,
             Projection::XZ => Projection::YZ,
-            Projection::YZ => Projection::XZ,
+            Projection::YZ => Projection::Top,
+            Projection::Top => Projection::Auto,
         }
     }
 }

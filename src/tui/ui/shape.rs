@@ -1,33 +1,108 @@
-//! The side view: backbone and disks projected on the x-z or y-z plane (Canvas widget), with
-//! the base, the tip, a scale in mm and the direction of gravity; braille or plain ASCII.
+//! The side view: backbone and disks projected on a plane (Canvas widget). By default the
+//! plane of the tip's bend (through the base axis and the tip), else x-z, y-z or the top view
+//! (`v`). The backbone is a heavy line, each disk a tick in its own cells, segment ends and
+//! the tip marked, the rest shape thin, with a legend, a scale in mm, the direction of gravity
+//! and where cable 1 is; legible in braille and in plain ASCII, with or without colour.
 
 use super::super::app::App;
 use super::super::scale::round_down;
 use super::super::view::{Glyphs, Projection};
 use super::widgets::title;
+use crate::model::kinematics::Frames;
 use nalgebra::Vector3;
 use ratatui::Frame;
+use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
-use ratatui::style::{Color, Stylize};
+use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::Block;
-use ratatui::widgets::canvas::{Canvas, Context, Line as Segment};
+use ratatui::widgets::canvas::{Canvas, Circle, Context, Line as Segment};
 
-/// A point of the view: (horizontal = z, vertical = x or y), mm.
+/// A point of the view: (horizontal, vertical), mm.
 type P2 = (f64, f64);
+
+/// The plane drawn: unit vectors of the base frame along the view's horizontal and vertical,
+/// and toward the viewer (horizontal x vertical).
+struct Plane {
+    h: Vector3<f64>,
+    v: Vector3<f64>,
+    toward: Vector3<f64>,
+    /// The title's name of the view: `bend plane 12 deg`, `x-z`, `top (x-y)`.
+    name: String,
+    h_axis: &'static str,
+    v_axis: &'static str,
+}
+
+impl Plane {
+    /// The plane `projection` picks for a robot whose tip is at `tip` [m].
+    fn new(projection: Projection, tip: &Vector3<f64>) -> Plane {
+        let side = |v: Vector3<f64>, name: String, v_axis| Plane {
+            h: Vector3::z(),
+            toward: Vector3::z().cross(&v),
+            v,
+            name,
+            h_axis: "z",
+            v_axis,
+        };
+        match projection {
+            Projection::Auto => {
+                let deg = bend_plane_deg(tip);
+                let (s, c) = deg.to_radians().sin_cos();
+                side(
+                    Vector3::new(c, s, 0.0),
+                    format!("bend plane {deg:.0} deg"),
+                    "bend",
+                )
+            }
+            Projection::XZ => side(Vector3::x(), "x-z".into(), "x"),
+            Projection::YZ => side(Vector3::y(), "y-z".into(), "y"),
+            Projection::Top => Plane {
+                h: Vector3::x(),
+                v: Vector3::y(),
+                toward: Vector3::z(),
+                name: "top (x-y)".into(),
+                h_axis: "x",
+                v_axis: "y",
+            },
+        }
+    }
+
+    /// The view coordinates of a base-frame point [m] in mm.
+    fn project(&self, p: &Vector3<f64>) -> P2 {
+        (p.dot(&self.h) * 1e3, p.dot(&self.v) * 1e3)
+    }
+
+    fn is_top(&self) -> bool {
+        self.toward.z.abs() > 0.5
+    }
+}
+
+/// The angle of the plane through the base axis and `tip` about the base axis, from x toward
+/// y [deg] (0 for a tip on the axis).
+pub fn bend_plane_deg(tip: &Vector3<f64>) -> f64 {
+    if tip.x.hypot(tip.y) < 1e-4 {
+        0.0
+    } else {
+        tip.y.atan2(tip.x).to_degrees()
+    }
+}
 
 /// What the view draws, in view coordinates.
 struct Scene {
+    plane: Plane,
     backbone: Vec<P2>,
-    disks: Vec<(P2, P2)>,
+    /// Each disk: its centre and its half-width across the view (None: seen face on).
+    disks: Vec<(P2, Option<P2>)>,
+    /// The disks (1-based) where a segment ends, the tip's last.
+    segment_ends: Vec<usize>,
     rest: Vec<P2>,
-    /// The base plate's ends.
-    base: (P2, P2),
+    /// The base plate's ends (a side view) or its radius (the top view) [mm].
+    base_half_mm: f64,
     radius_mm: f64,
-    /// Gravity in the view plane (unit, or None when it points mostly out of the view) and
-    /// the sign of its component toward the viewer.
     gravity: Gravity,
+    /// Where cable 1 is, in words.
+    cable_1: Option<String>,
 }
 
 enum Gravity {
@@ -37,95 +112,117 @@ enum Gravity {
     AwayFromViewer,
 }
 
-impl Projection {
-    /// The view coordinates of a base-frame point [m] in mm.
-    fn project(self, p: &Vector3<f64>) -> P2 {
-        match self {
-            Projection::XZ => (p.z * 1e3, p.x * 1e3),
-            Projection::YZ => (p.z * 1e3, p.y * 1e3),
-        }
-    }
-
-    /// The unit vector toward the viewer: horizontal x vertical.
-    fn toward_viewer(self) -> Vector3<f64> {
-        match self {
-            Projection::XZ => Vector3::y(),
-            Projection::YZ => -Vector3::x(),
-        }
-    }
-
-    fn vertical_axis(self) -> &'static str {
-        match self {
-            Projection::XZ => "x",
-            Projection::YZ => "y",
-        }
-    }
-}
-
 fn scene(app: &App) -> (Scene, bool) {
     let rest = &app.estimator().rest().eval.frames;
     let current = app
         .last()
         .and_then(|s| s.estimate.equilibrium.as_ref())
         .map(|eq| &eq.eval.frames);
-    let frames = current.unwrap_or(rest);
-    let proj = app.projection;
+    let frames: &Frames = current.unwrap_or(rest);
     let robot = app.robot();
+    let tip = frames.p.last().copied().unwrap_or_else(Vector3::zeros);
+    let plane = Plane::new(app.projection, &tip);
     let radius_mm = robot
         .actuating
         .iter()
         .chain(&robot.sensing)
         .map(|c| c.h.norm() * 1e3)
         .fold(1.0, f64::max);
-    let toward = proj.toward_viewer();
     let disks = frames
         .p
         .iter()
         .zip(&frames.r)
         .skip(1)
-        .filter_map(|(p, r)| {
-            let normal = r * Vector3::z();
-            let across = normal.cross(&toward);
+        .map(|(p, r)| {
+            let across = (r * Vector3::z()).cross(&plane.toward);
             let len = across.norm();
-            (len > 1e-6).then(|| {
-                let half = across * (radius_mm * 1e-3 / len);
-                (proj.project(&(p - half)), proj.project(&(p + half)))
-            })
+            let centre = plane.project(p);
+            let half = (len > 0.3).then(|| {
+                let (h, v) = plane.project(&(across * (radius_mm * 1e-3 / len)));
+                (h, v)
+            });
+            (centre, half)
         })
         .collect();
+    let mut segment_ends: Vec<usize> = robot
+        .segments
+        .iter()
+        .filter_map(|s| s.first().map(|&j| robot.actuating[j].tau))
+        .collect();
+    segment_ends.sort_unstable();
+    segment_ends.dedup();
     let g = robot.gravity;
     let gravity = if g.norm() < 1e-12 {
         Gravity::None
     } else {
-        let (h, v) = proj.project(&g);
+        let (h, v) = plane.project(&g);
         let in_view = (h * h + v * v).sqrt() * 1e-3;
         if in_view >= 0.3 * g.norm() {
             Gravity::InView((h / in_view * 1e-3, v / in_view * 1e-3))
-        } else if g.dot(&toward) > 0.0 {
+        } else if g.dot(&plane.toward) > 0.0 {
             Gravity::TowardViewer
         } else {
             Gravity::AwayFromViewer
         }
     };
-    let base_half = 1.6 * radius_mm;
+    let cable_1 = robot.actuating.first().map(|c| {
+        let deg = c.h.y.atan2(c.h.x).to_degrees();
+        let u = c.h / c.h.norm().max(1e-12);
+        let place = side_words(u.dot(&plane.h), u.dot(&plane.v), u.dot(&plane.toward));
+        format!("cable 1 ({deg:.0} deg) {place}")
+    });
     let scene = Scene {
-        backbone: frames.p.iter().map(|p| proj.project(p)).collect(),
+        backbone: frames.p.iter().map(|p| plane.project(p)).collect(),
         disks,
+        segment_ends,
         rest: if current.is_some() {
-            rest.p.iter().map(|p| proj.project(p)).collect()
+            rest.p.iter().map(|p| plane.project(p)).collect()
         } else {
             Vec::new()
         },
-        base: ((0.0, -base_half), (0.0, base_half)),
+        base_half_mm: 1.6 * radius_mm,
         radius_mm,
         gravity,
+        cable_1,
+        plane,
     };
     (scene, current.is_some())
 }
 
-/// Cells kept free around the drawing: left (the base's label), right (gravity), bottom
-/// (the scale bar), top (the axis label).
-const MARGIN: (f64, f64, f64, f64) = (6.0, 9.0, 2.0, 1.0);
+/// Where a unit direction with components `h` (right), `v` (up) and `n` (toward the viewer)
+/// points, in words: `up`, `down-left`, `toward you`, `up, away from you`.
+fn side_words(h: f64, v: f64, n: f64) -> String {
+    const SOME: f64 = 0.38;
+    let vertical = [(v > SOME, "up"), (v < -SOME, "down")];
+    let horizontal = [(h > SOME, "right"), (h < -SOME, "left")];
+    let in_view: Vec<&str> = vertical
+        .iter()
+        .chain(&horizontal)
+        .filter(|(on, _)| *on)
+        .map(|(_, w)| *w)
+        .collect();
+    let depth = if n > SOME {
+        Some("toward you")
+    } else if n < -SOME {
+        Some("away from you")
+    } else {
+        None
+    };
+    let mut words = in_view.join("-");
+    if let Some(d) = depth {
+        if !words.is_empty() {
+            words.push_str(", ");
+        }
+        words.push_str(d);
+    }
+    words
+}
+
+/// Cells kept free around the drawing: left (the base's label), right (the gravity arrow,
+/// when gravity is in the view's plane), bottom (the scale bar), top (the axis label, the
+/// legend and where cable 1 is).
+const MARGIN: (f64, f64, f64, f64) = (6.0, 9.0, 2.0, 2.0);
+const MARGIN_RIGHT_NO_ARROW: f64 = 2.0;
 
 /// The view's scale: canvas bounds that hold every point inside the margins, at one scale in
 /// both directions (a cell is about twice as tall as it is wide).
@@ -140,14 +237,26 @@ struct View {
 
 impl View {
     fn fit(scene: &Scene, cols: u16, rows: u16) -> View {
-        let pts = scene
+        let b = scene.base_half_mm;
+        let base = if scene.plane.is_top() {
+            [(-b, -b), (b, b)]
+        } else {
+            [(0.0, -b), (0.0, b)]
+        };
+        let disk_ends = scene.disks.iter().flat_map(|&(c, half)| {
+            let (dh, dv) = half.unwrap_or((0.0, 0.0));
+            [(c.0 - dh, c.1 - dv), (c.0 + dh, c.1 + dv)]
+        });
+        let pts: Vec<P2> = scene
             .backbone
             .iter()
             .chain(&scene.rest)
-            .chain(scene.disks.iter().flat_map(|(a, b)| [a, b]))
-            .chain([&scene.base.0, &scene.base.1]);
+            .copied()
+            .chain(disk_ends)
+            .chain(base)
+            .collect();
         let (mut h0, mut h1, mut v0, mut v1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(h, v) in pts.filter(|(h, v)| h.is_finite() && v.is_finite()) {
+        for &(h, v) in pts.iter().filter(|(h, v)| h.is_finite() && v.is_finite()) {
             h0 = h0.min(h);
             h1 = h1.max(h);
             v0 = v0.min(v);
@@ -157,7 +266,10 @@ impl View {
             (h0, h1, v0, v1) = (-1.0, 1.0, -1.0, 1.0);
         }
         let (cols, rows) = (f64::from(cols.max(1)), f64::from(rows.max(1)));
-        let (ml, mr, mb, mt) = MARGIN;
+        let (ml, mut mr, mb, mt) = MARGIN;
+        if !matches!(scene.gravity, Gravity::InView(_)) {
+            mr = MARGIN_RIGHT_NO_ARROW;
+        }
         let free_cols = (cols - ml - mr).max(1.0);
         let free_rows = (rows - mb - mt).max(1.0);
         let per_col = ((h1 - h0) / free_cols)
@@ -184,26 +296,56 @@ impl View {
         )
     }
 
-    /// Where to print a label so that it starts in cell (`col`, `row` from the bottom): the
-    /// canvas places labels on a grid of `cols - 1` by `rows - 1` steps, and drops those
-    /// outside its bounds.
-    fn label(&self, col: f64, row: f64) -> P2 {
-        let step_x = (self.x[1] - self.x[0]) / (self.cols - 1.0).max(1.0);
-        let step_y = (self.y[1] - self.y[0]) / (self.rows - 1.0).max(1.0);
-        let col = col.clamp(0.0, self.cols - 1.0);
-        let from_top = (self.rows - 1.0 - row).clamp(0.0, self.rows - 1.0);
-        (
-            (self.x[0] + (col + 0.5) * step_x).min(self.x[1]),
-            (self.y[1] - (from_top + 0.5) * step_y).max(self.y[0]),
-        )
-    }
-
-    /// The cell holding a canvas point.
+    /// The cell holding a canvas point: (column from the left, row from the bottom).
     fn cell_of(&self, p: P2) -> (f64, f64) {
         (
             ((p.0 - self.x[0]) / self.per_col).floor(),
             ((p.1 - self.y[0]) / (2.0 * self.per_col)).floor(),
         )
+    }
+}
+
+/// The characters of a style of drawing.
+struct Ink {
+    ascii: bool,
+}
+
+impl Ink {
+    fn disk(&self, half: Option<P2>) -> char {
+        let Some((dh, dv)) = half else {
+            return 'o';
+        };
+        // The disk's direction across the view, folded to 0..180 deg.
+        let deg = dv.atan2(dh).to_degrees().rem_euclid(180.0);
+        let k = ((deg + 22.5) / 45.0).floor() as usize % 4;
+        let set = if self.ascii {
+            ['-', '/', '|', '\\']
+        } else {
+            ['─', '╱', '│', '╲']
+        };
+        set[k]
+    }
+
+    fn segment_end(&self) -> char {
+        if self.ascii { '+' } else { '┼' }
+    }
+
+    fn tip(&self) -> char {
+        if self.ascii { '@' } else { '●' }
+    }
+
+    fn legend(&self, segments: bool) -> String {
+        let (shape, rest, disk) = if self.ascii {
+            ("#", ".", "|")
+        } else {
+            ("⣿", "⠒", "│")
+        };
+        let end = if segments {
+            format!(" {} seg end", self.segment_end())
+        } else {
+            String::new()
+        };
+        format!("{shape} now {rest} rest {disk} disk{end}")
     }
 }
 
@@ -213,35 +355,63 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Glyphs::Braille => "braille",
         Glyphs::Ascii => "ASCII",
     };
-    let mut block = Block::bordered().title(title(&format!(
-        "Side view {} (v) · {glyphs_label} (b)",
-        app.projection.label()
-    )));
+    let room = usize::from(area.width).saturating_sub(4);
+    let long = format!("Side view {} (v) · {glyphs_label} (b)", scene.plane.name);
+    let heading = if long.chars().count() <= room {
+        long
+    } else {
+        format!("{} (v)", scene.plane.name)
+    };
+    let mut block = Block::bordered().title(title(&heading));
     block = match app.last().map(|s| &s.estimate).filter(|_| estimated) {
-        Some(e) => block.title_bottom(Line::from(format!(
-            " tip x {:.1} y {:.1} z {:.1} mm ",
-            e.tip_mm[0], e.tip_mm[1], e.tip_mm[2]
-        ))),
+        Some(e) => {
+            let tip = format!(
+                " tip x {:.1} y {:.1} z {:.1} mm ",
+                e.tip_mm[0], e.tip_mm[1], e.tip_mm[2]
+            );
+            let bend = total_bend_deg(app)
+                .map(|b| format!("· bend {b:.0} deg "))
+                .unwrap_or_default();
+            let text = if tip.chars().count() + bend.chars().count() <= room {
+                tip + &bend
+            } else {
+                tip
+            };
+            block.title_bottom(Line::from(text))
+        }
         None => block.title_bottom(Line::from(" rest shape: no estimate yet ").fg(Color::DarkGray)),
     };
     let inner = block.inner(area);
     let view = View::fit(&scene, inner.width, inner.height);
-    let ascii = app.glyphs == Glyphs::Ascii;
-    let axis = app.projection.vertical_axis();
+    let ink = Ink {
+        ascii: app.glyphs == Glyphs::Ascii,
+    };
     let canvas = Canvas::default()
         .block(block)
-        .marker(if ascii {
+        .marker(if ink.ascii {
             Marker::Custom('.')
         } else {
             Marker::Braille
         })
         .x_bounds(view.x)
         .y_bounds(view.y)
-        .paint(|ctx| paint(ctx, &scene, ascii, axis, &view));
+        .paint(|ctx| paint(ctx, &scene, ink.ascii, &view));
     frame.render_widget(canvas, area);
+    if inner.width > 0 && inner.height > 0 {
+        mark(frame.buffer_mut(), inner, &scene, &view, &ink);
+    }
 }
 
-fn paint(ctx: &mut Context, s: &Scene, ascii: bool, axis: &str, view: &View) {
+/// The angle between the base axis and the tip disk's axis [deg].
+fn total_bend_deg(app: &App) -> Option<f64> {
+    let eq = app.last()?.estimate.equilibrium.as_ref()?;
+    let r = eq.eval.frames.r.last()?;
+    let axis = r * Vector3::z();
+    Some(axis.z.clamp(-1.0, 1.0).acos().to_degrees())
+}
+
+/// The lines: the rest shape thin, the base, the backbone heavy, the scale bar, gravity.
+fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View) {
     let pick = |ctx: &mut Context, c: char| {
         if ascii {
             ctx.marker(Marker::Custom(c));
@@ -251,90 +421,276 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, axis: &str, view: &View) {
         ctx.draw(&Segment::new(a.0, a.1, b.0, b.1, color));
     };
 
-    if !ascii {
-        for pair in s.rest.windows(2) {
-            line(ctx, pair[0], pair[1], Color::DarkGray);
+    pick(ctx, '.');
+    for pair in s.rest.windows(2) {
+        line(ctx, pair[0], pair[1], Color::DarkGray);
+    }
+    ctx.layer();
+    // The base plate and the wall behind it (a side view), or the base disc (the top view).
+    let b = s.base_half_mm;
+    if s.plane.is_top() {
+        pick(ctx, '*');
+        ctx.draw(&Circle {
+            x: 0.0,
+            y: 0.0,
+            radius: b,
+            color: Color::Gray,
+        });
+    } else {
+        pick(ctx, '/');
+        let steps = 5;
+        let hatch = 0.5 * s.radius_mm;
+        for k in 0..=steps {
+            let v = -b + 2.0 * b * f64::from(k) / f64::from(steps);
+            line(ctx, (0.0, v), (-hatch, v - hatch), Color::Gray);
+        }
+        pick(ctx, '|');
+        line(ctx, (0.0, -b), (0.0, b), Color::White);
+    }
+    ctx.layer();
+    // The backbone: in braille, five strokes a dot apart make it three dots thick.
+    pick(ctx, '#');
+    let dot = view.per_col / 2.0;
+    let offsets: &[P2] = if ascii {
+        &[(0.0, 0.0)]
+    } else {
+        &[(0.0, 0.0), (dot, 0.0), (-dot, 0.0), (0.0, dot), (0.0, -dot)]
+    };
+    for &(dh, dv) in offsets {
+        for pair in s.backbone.windows(2) {
+            let a = (pair[0].0 + dh, pair[0].1 + dv);
+            let b = (pair[1].0 + dh, pair[1].1 + dv);
+            line(ctx, a, b, Color::White);
         }
     }
-    // The base plate and the wall behind it.
-    pick(ctx, '/');
-    let (b0, b1) = s.base;
-    let steps = 5;
-    let hatch = 0.5 * s.radius_mm;
-    for k in 0..=steps {
-        let v = b0.1 + (b1.1 - b0.1) * f64::from(k) / f64::from(steps);
-        line(ctx, (0.0, v), (-hatch, v - hatch), Color::Gray);
-    }
-    pick(ctx, '#');
-    line(ctx, b0, b1, Color::White);
-    // The backbone, then the disks on top.
-    pick(ctx, '.');
-    for pair in s.backbone.windows(2) {
-        line(ctx, pair[0], pair[1], Color::White);
-    }
-    pick(ctx, 'o');
-    for (k, &(a, b)) in s.disks.iter().enumerate() {
-        let color = if k + 1 == s.disks.len() {
-            Color::Yellow
-        } else {
-            Color::Cyan
-        };
-        line(ctx, a, b, color);
-    }
+    ctx.layer();
 
-    // The scale bar along the bottom row, its length after it.
+    // The scale bar along the bottom row.
     let len = scale_length(view.cols * view.per_col);
     let start = view.cell(1.0, 0.0);
     pick(ctx, '=');
     line(ctx, start, (start.0 + len, start.1), Color::White);
-    let after = 1.0 + (len / view.per_col).ceil() + 2.0;
-    let (x, y) = view.label(after, 0.0);
-    ctx.print(x, y, format!("{len} mm"));
 
     // Gravity in the right margin, near the top.
-    let (cols, rows) = (view.cols, view.rows);
+    if let Gravity::InView((dh, dv)) = s.gravity {
+        let half = 2.0 * view.per_col;
+        let centre = view.cell(view.cols - 4.0, (view.rows - 5.0).max(1.0));
+        pick(ctx, '|');
+        line(
+            ctx,
+            (centre.0 - dh * half, centre.1 - dv * half),
+            (centre.0 + dh * half, centre.1 + dv * half),
+            Color::LightRed,
+        );
+    }
+}
+
+/// The marks and labels, written over the drawn lines cell by cell: disk ticks, segment ends,
+/// the tip, then the labels in cells the drawing leaves free.
+fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
+    let cols = i32::from(inner.width);
+    let rows = i32::from(inner.height);
+    // A cell (column from the left, row from the bottom) on the screen, if inside.
+    let at = |(c, r): (f64, f64)| -> Option<(u16, u16)> {
+        let (c, r) = (c as i32, r as i32);
+        ((0..cols).contains(&c) && (0..rows).contains(&r))
+            .then(|| (inner.x + c as u16, inner.y + inner.height - 1 - r as u16))
+    };
+    let put = |buf: &mut Buffer, cell: Option<(u16, u16)>, ch: char, style: Style| {
+        if let Some((x, y)) = cell {
+            buf[(x, y)].set_char(ch).set_style(style);
+        }
+    };
+
+    // Disks: a tick along each disk, in every cell it crosses beside the backbone.
+    let mut backbone = std::collections::HashSet::new();
+    for pair in s.backbone.windows(2) {
+        for i in 0..=16 {
+            let f = f64::from(i) / 16.0;
+            let p = (
+                pair[0].0 + f * (pair[1].0 - pair[0].0),
+                pair[0].1 + f * (pair[1].1 - pair[0].1),
+            );
+            let (c, r) = view.cell_of(p);
+            backbone.insert((c as i32, r as i32));
+        }
+    }
+    let n = s.disks.len();
+    for (k, &(centre, half)) in s.disks.iter().enumerate() {
+        let disk = k + 1;
+        let is_end = s.segment_ends.contains(&disk);
+        let centre_mark = if disk == n {
+            Some(ink.tip())
+        } else if is_end {
+            Some(ink.segment_end())
+        } else {
+            None
+        };
+        let tick = ink.disk(half);
+        if let Some((dh, dv)) = half {
+            let steps = 8;
+            for i in -steps..=steps {
+                let f = f64::from(i) / f64::from(steps);
+                let (c, r) = view.cell_of((centre.0 + f * dh, centre.1 + f * dv));
+                if !backbone.contains(&(c as i32, r as i32)) {
+                    put(buf, at((c, r)), tick, Style::new().fg(Color::Cyan));
+                }
+            }
+        }
+        if let Some(ch) = centre_mark {
+            let style = Style::new().fg(Color::Yellow).bold();
+            put(buf, at(view.cell_of(centre)), ch, style);
+        }
+    }
+
+    let free = |buf: &Buffer, c: i32, r: i32, len: i32| -> bool {
+        (c - 1..=c + len).all(|cc| match at((f64::from(cc), f64::from(r))) {
+            Some((x, y)) => {
+                let sym = buf[(x, y)].symbol();
+                sym == " " || sym == "\u{2800}"
+            }
+            None => cc == c - 1 || cc == c + len,
+        }) && (0..len).all(|i| at((f64::from(c + i), f64::from(r))).is_some())
+    };
+    let write = |buf: &mut Buffer, c: i32, r: i32, text: &str, style: Style| {
+        for (i, ch) in text.chars().enumerate() {
+            put(buf, at((f64::from(c) + i as f64, f64::from(r))), ch, style);
+        }
+    };
+    // A label near cell (c, r), in the first place around it that is free.
+    let near = |buf: &mut Buffer, (c, r): (i32, i32), text: &str, style: Style| {
+        let len = text.chars().count() as i32;
+        let places = [
+            (c + 2, r),
+            (c + 2, r + 1),
+            (c + 2, r - 1),
+            (c - 1 - len, r),
+            (c - len / 2, r + 1),
+            (c - len / 2, r - 1),
+            (c + 3, r + 2),
+            (c - 1 - len, r + 1),
+            (c - 1 - len, r - 1),
+            (c - len / 2, r + 2),
+            (c - len / 2, r - 2),
+        ];
+        if let Some(&(x, y)) = places.iter().find(|&&(x, y)| free(buf, x, y, len)) {
+            write(buf, x, y, text, style);
+        }
+    };
+    let cell = |p: P2| {
+        let (c, r) = view.cell_of(p);
+        (c as i32, r as i32)
+    };
+
+    // The top rows: the axis, the legend, where cable 1 is.
+    let (right_arrow, up_arrow) = if ink.ascii {
+        ("->", "^")
+    } else {
+        ("→", "↑")
+    };
+    let dim = Style::new().fg(Color::DarkGray);
+    let v_label = format!("{}{up_arrow}", s.plane.v_axis);
+    write(buf, 0, rows - 1, &v_label, dim);
+    let legend = ink.legend(s.segment_ends.len() > 1);
+    let legend_at = (cols - legend.chars().count() as i32).max(v_label.chars().count() as i32 + 1);
+    if legend_at + legend.chars().count() as i32 <= cols {
+        write(
+            buf,
+            legend_at,
+            rows - 1,
+            &legend,
+            Style::new().fg(Color::Gray),
+        );
+    }
+    if let Some(text) = &s.cable_1
+        && rows > 3
+    {
+        write(buf, 0, rows - 2, text, Style::new().fg(Color::Gray));
+    }
+
+    // The bottom row: the scale's length and the horizontal axis.
+    let len = scale_length(view.cols * view.per_col);
+    let after = 1 + (len / view.per_col).ceil() as i32 + 2;
+    write(buf, after, 0, &format!("{len} mm"), Style::new());
+    let h_label = format!("{}{right_arrow}", s.plane.h_axis);
+    write(
+        buf,
+        cols - 1 - h_label.chars().count() as i32,
+        0,
+        &h_label,
+        dim,
+    );
+
+    // Gravity.
+    let g_row = (rows - 5).max(1);
     match s.gravity {
         Gravity::InView((dh, dv)) => {
             let half = 2.0 * view.per_col;
-            let centre = view.cell(cols - 4.0, (rows - 4.0).max(1.0));
-            let tail = (centre.0 - dh * half, centre.1 - dv * half);
-            let head = (centre.0 + dh * half, centre.1 + dv * half);
-            pick(ctx, '|');
-            line(ctx, tail, head, Color::LightRed);
-            let mark = arrow(dh, dv, ascii);
-            let (c, r) = view.cell_of(head);
-            let (x, y) = view.label(c, r);
-            ctx.print(x, y, mark.red().bold());
-            let (x, y) = view.label(cols - 7.0, (rows - 4.0).max(1.0));
-            ctx.print(x, y, "g".red().bold());
+            let centre = view.cell(view.cols - 4.0, f64::from(g_row));
+            let head = cell((centre.0 + dh * half, centre.1 + dv * half));
+            let mark = arrow(dh, dv, ink.ascii);
+            write(
+                buf,
+                head.0,
+                head.1,
+                mark,
+                Style::new().fg(Color::Red).bold(),
+            );
+            write(
+                buf,
+                cols - 7,
+                g_row,
+                "g",
+                Style::new().fg(Color::Red).bold(),
+            );
         }
         Gravity::TowardViewer | Gravity::AwayFromViewer => {
-            let text = match (&s.gravity, ascii) {
+            let text = match (&s.gravity, ink.ascii) {
                 (Gravity::TowardViewer, true) => "g: toward you",
                 (Gravity::TowardViewer, false) => "g ⊙ toward you",
                 (_, true) => "g: away from you",
                 (_, false) => "g ⊗ away from you",
             };
-            let (x, y) = view.label(cols - 1.0 - text.chars().count() as f64, rows - 1.0);
-            ctx.print(x, y, text.red());
+            write(
+                buf,
+                cols - text.chars().count() as i32,
+                rows - 3,
+                text,
+                Style::new().fg(Color::Red),
+            );
         }
         Gravity::None => {}
     }
 
-    // Labels: base, tip, axes.
-    let (base_col, base_row) = view.cell_of(((b0.0 + b1.0) / 2.0, (b0.1 + b1.1) / 2.0));
-    let (x, y) = view.label((base_col - 6.0).max(0.0), base_row);
-    ctx.print(x, y, "base".gray());
-    if let Some(&tip) = s.backbone.last().filter(|_| s.backbone.len() > 1) {
-        let (c, r) = view.cell_of(tip);
-        let (x, y) = view.label(c + 2.0, r);
-        ctx.print(x, y, "tip".yellow());
+    // The base, the segment ends and the tip.
+    let b = s.base_half_mm;
+    let base = if s.plane.is_top() {
+        cell((-b, 0.0))
+    } else {
+        cell((0.0, 0.0))
+    };
+    let base_label = (base.0 - 6).max(0);
+    write(
+        buf,
+        base_label,
+        base.1,
+        "base",
+        Style::new().fg(Color::Gray),
+    );
+    if s.disks.len() > 1 {
+        for (k, &end) in s.segment_ends.iter().enumerate() {
+            if end == s.disks.len() {
+                continue;
+            }
+            if let Some(&(centre, _)) = s.disks.get(end - 1) {
+                let style = Style::new().fg(Color::Yellow);
+                near(buf, cell(centre), &format!("seg {}", k + 1), style);
+            }
+        }
     }
-    let (right_arrow, up_arrow) = if ascii { ("->", "^") } else { ("→", "↑") };
-    let (x, y) = view.label(cols - 4.0, 0.0);
-    ctx.print(x, y, format!("z{right_arrow}").dark_gray());
-    let (x, y) = view.label(0.0, rows - 1.0);
-    ctx.print(x, y, format!("{axis}{up_arrow}").dark_gray());
+    if let Some(&tip) = s.backbone.last().filter(|_| s.backbone.len() > 1) {
+        near(buf, cell(tip), "tip", Style::new().fg(Color::Yellow).bold());
+    }
 }
 
 /// A round length for the scale bar: at most a quarter of the view's width.
@@ -375,5 +731,35 @@ mod tests {
         assert_eq!(scale_length(300.0), 50.0);
         assert_eq!(scale_length(90.0), 20.0);
         assert_eq!(scale_length(3.0), 0.5);
+    }
+
+    #[test]
+    fn the_bend_plane_goes_through_the_tip() {
+        assert_eq!(bend_plane_deg(&Vector3::new(0.0, 0.0, 0.2)), 0.0);
+        assert!((bend_plane_deg(&Vector3::new(0.05, 0.05, 0.2)) - 45.0).abs() < 1e-9);
+        assert!((bend_plane_deg(&Vector3::new(0.0, -0.08, 0.1)) + 90.0).abs() < 1e-9);
+        // The auto plane holds the tip: no component toward the viewer.
+        let tip = Vector3::new(0.114, -0.0011, 0.198);
+        let plane = Plane::new(Projection::Auto, &tip);
+        assert!(tip.dot(&plane.toward).abs() < 1e-12);
+        assert!(plane.project(&tip).1 > 114.0);
+    }
+
+    #[test]
+    fn directions_are_told_in_words() {
+        assert_eq!(side_words(0.0, 1.0, 0.0), "up");
+        assert_eq!(side_words(0.0, 0.0, -1.0), "away from you");
+        assert_eq!(side_words(-0.7, 0.7, 0.0), "up-left");
+        assert_eq!(side_words(0.0, -0.7, 0.7), "down, toward you");
+    }
+
+    #[test]
+    fn disk_ticks_follow_the_disk() {
+        let ink = Ink { ascii: true };
+        assert_eq!(ink.disk(Some((0.0, 5.0))), '|');
+        assert_eq!(ink.disk(Some((5.0, 0.1))), '-');
+        assert_eq!(ink.disk(Some((3.0, 3.0))), '/');
+        assert_eq!(ink.disk(Some((-3.0, 3.0))), '\\');
+        assert_eq!(ink.disk(None), 'o');
     }
 }
