@@ -128,3 +128,184 @@ fn the_two_6_demo_in_the_automatic_view_shows_the_bend() {
         );
     }
 }
+
+/// The numbers of a screen line: (text, whether the character after it ends it cleanly).
+fn numbers(line: &str) -> Vec<(String, bool)> {
+    let chars: Vec<char> = line.chars().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let starts_signed = chars[i] == '-'
+            && chars.get(i + 1).is_some_and(|c| c.is_ascii_digit())
+            && (i == 0 || !chars[i - 1].is_alphanumeric());
+        let starts = chars[i].is_ascii_digit() && (i == 0 || !chars[i - 1].is_alphabetic());
+        if !(starts || starts_signed) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        i += 1;
+        while i < chars.len()
+            && (chars[i].is_ascii_digit()
+                || (chars[i] == '.' && chars.get(i + 1).is_some_and(|c| c.is_ascii_digit())))
+        {
+            i += 1;
+        }
+        let text: String = chars[start..i].iter().collect();
+        let next = chars.get(i).copied();
+        let after = chars.get(i + 1).copied();
+        // A number that ends in its dot, or runs into a letter, was cut (a dot and letters
+        // after it are a file name's ending). One cut at a border is caught by its value.
+        let ends_in_dot = next == Some('.') && !after.is_some_and(char::is_alphabetic);
+        let clean = !ends_in_dot && !next.is_some_and(char::is_alphanumeric);
+        out.push((text, clean));
+    }
+    out
+}
+
+/// Every value the estimate on screen can show.
+fn known_values(app: &App) -> Vec<f64> {
+    let e = &app.last().unwrap().estimate;
+    let mut v: Vec<f64> = Vec::new();
+    v.extend(&e.measured_mm);
+    v.extend(&e.model_mm);
+    v.extend(&e.residual_mm);
+    v.extend(e.residual_mm.iter().map(|r| -r));
+    v.extend(&e.tensions_n);
+    v.extend(e.tip_mm);
+    v.push(e.rms_mm);
+    // Scale bars and chart ticks: 1, 2 or 5 times a power of ten.
+    for k in -2..4 {
+        v.extend([1.0, 2.0, 2.5, 5.0].map(|m| m * 10f64.powi(k)));
+    }
+    let tip = e.tip_mm;
+    v.push(tip[1].atan2(tip[0]).to_degrees());
+    if let Some(eq) = &e.equilibrium {
+        let r = eq.eval.frames.r.last().unwrap();
+        v.push((r * nalgebra::Vector3::z()).z.acos().to_degrees());
+    }
+    for d in &e.disks {
+        v.extend([d.bend_deg, d.plane_deg, d.twist_deg]);
+        v.extend(d.origin_mm);
+    }
+    v
+}
+
+fn decimals(text: &str) -> i32 {
+    text.split_once('.').map_or(0, |(_, d)| d.len() as i32)
+}
+
+/// Every number on the screen of `app` at `w` x `h` is whole: a chrome number of the widest
+/// screen, or a value of the estimate rounded to the decimals shown (never truncated).
+fn assert_no_cut_numbers(app: &App, w: u16, h: u16, chrome: &[String]) {
+    let lines = plain(&render(app, w, h));
+    let known = known_values(app);
+    for (y, line) in lines.iter().enumerate() {
+        for (text, clean) in numbers(line) {
+            let screen = lines.join("\n");
+            assert!(clean, "{w}x{h} row {y}: '{text}' is cut\n{screen}");
+            if chrome.contains(&text) {
+                continue;
+            }
+            let value: f64 = text.parse().unwrap_or(f64::NAN);
+            let half = 0.5 * 10f64.powi(-decimals(&text)) + 1e-9;
+            assert!(
+                known.iter().any(|k| (k - value).abs() <= half),
+                "{w}x{h} row {y}: '{text}' is no value on screen rounded\n{screen}"
+            );
+        }
+    }
+    for word in ["measured", "estimate", "applied", "plane", "twist", "bend"] {
+        for cut in 3..word.len() {
+            let part = &word[..cut];
+            let cut_off = lines.iter().any(|l| {
+                l.match_indices(part).any(|(x, _)| {
+                    let after = l[x + part.len()..].chars().next();
+                    let before = l[..x].chars().next_back();
+                    !before.is_some_and(char::is_alphabetic)
+                        && !l[x..].starts_with(word)
+                        && !after.is_some_and(char::is_alphabetic)
+                })
+            });
+            assert!(
+                !cut_off,
+                "{w}x{h}: '{part}' is '{word}' cut\n{}",
+                lines.join("\n")
+            );
+        }
+    }
+}
+
+#[test]
+fn no_number_is_cut_at_any_width_from_80_to_240() {
+    let dir = TempDir::new("views-walk");
+    for app in [readme_reading(&dir), two_6_demo(&dir)] {
+        for h in [24u16, 30, 40] {
+            let h = h.max(cablescope::tui::ui::min_size(&app).1);
+            // Chrome numbers (times, file names, scales) as the widest screen shows them.
+            let chrome: Vec<String> = plain(&render(&app, 240, h))
+                .iter()
+                .flat_map(|l| numbers(l).into_iter().map(|(t, _)| t))
+                .collect();
+            for w in 80..=240 {
+                assert_no_cut_numbers(&app, w, h, &chrome);
+            }
+        }
+    }
+}
+
+/// The colours of a screen, one letter a cell (`.` the terminal's own): what a snapshot of
+/// the text alone cannot show.
+fn colours(buf: &Buffer) -> String {
+    use ratatui::style::{Color, Modifier};
+    let a = buf.area;
+    let mut out = String::new();
+    for y in 0..a.height {
+        for x in 0..a.width {
+            let cell = &buf[(x, y)];
+            let c = match cell.fg {
+                Color::Reset => '.',
+                Color::Black => 'k',
+                Color::Red | Color::LightRed => 'r',
+                Color::Green | Color::LightGreen => 'g',
+                Color::Yellow | Color::LightYellow => 'y',
+                Color::Blue | Color::LightBlue => 'b',
+                Color::Magenta | Color::LightMagenta => 'm',
+                Color::Cyan | Color::LightCyan => 'c',
+                Color::Gray => 'a',
+                Color::DarkGray => 'd',
+                Color::White => 'w',
+                _ => '?',
+            };
+            let bold = cell.modifier.contains(Modifier::BOLD);
+            out.push(if bold { c.to_ascii_uppercase() } else { c });
+        }
+        out.push('\n');
+    }
+    out
+}
+
+const SIZES: [(u16, u16); 7] = [
+    (80, 24),
+    (93, 30),
+    (100, 30),
+    (107, 30),
+    (120, 40),
+    (160, 48),
+    (220, 60),
+];
+
+#[test]
+fn snapshots_of_the_readme_reading_and_the_two_6_demo_at_every_size() {
+    let dir = TempDir::new("views-snap");
+    for (name, app) in [
+        ("single_3", readme_reading(&dir)),
+        ("two_6", two_6_demo(&dir)),
+    ] {
+        for (w, h) in SIZES {
+            let buf = render(&app, w, h);
+            insta::assert_snapshot!(format!("{name}_{w}x{h}"), plain(&buf).join("\n"));
+            insta::assert_snapshot!(format!("{name}_{w}x{h}_colour"), colours(&buf));
+        }
+    }
+}

@@ -10,8 +10,47 @@ use ratatui::style::{Color, Style, Stylize};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph, Row, Table};
 
-/// Column widths after the disk number: bend, plane, twist, x, y, z.
-const WIDTHS: [u16; 6] = [5, 6, 5, 6, 6, 6];
+/// The columns after the disk number: header, width, decimals; and the order in which they
+/// are left out when the pane is too narrow for all (a column is dropped whole, never cut).
+const COLUMNS: [(&str, usize, usize); 6] = [
+    ("bend", 5, 1),
+    ("plane", 6, 1),
+    ("twist", 5, 2),
+    ("x", 6, 1),
+    ("y", 6, 1),
+    ("z", 6, 1),
+];
+const DROP_ORDER: [&str; 5] = ["twist", "y", "x", "z", "plane"];
+
+/// The columns that fit `width` cells beside a disk number `number_w` wide.
+fn columns(width: usize, number_w: usize) -> Vec<usize> {
+    let mut shown: Vec<usize> = (0..COLUMNS.len()).collect();
+    let need = |shown: &[usize]| number_w + shown.iter().map(|&k| 1 + COLUMNS[k].1).sum::<usize>();
+    for name in DROP_ORDER {
+        if need(&shown) <= width {
+            break;
+        }
+        shown.retain(|&k| COLUMNS[k].0 != name);
+    }
+    shown
+}
+
+/// ` tip x 113.967 y -1.093 z 198.138 mm `, with fewer decimals when `room` is short.
+fn tip_title(tip: [f64; 3], room: usize) -> String {
+    let text = |d: usize| {
+        format!(
+            " tip x {} y {} z {} mm ",
+            fixed(tip[0], d, false),
+            fixed(tip[1], d, false),
+            fixed(tip[2], d, false)
+        )
+    };
+    (0..=3)
+        .rev()
+        .map(text)
+        .find(|t| t.chars().count() <= room)
+        .unwrap_or_default()
+}
 
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let mut block = Block::bordered().title(title("Disks (deg, mm)"));
@@ -27,38 +66,37 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         frame.render_widget(Paragraph::new(text).fg(Color::DarkGray).block(block), area);
         return;
     };
-    let tip = e.tip_mm;
-    block = block.title_bottom(Line::from(format!(
-        " tip x {} y {} z {} mm ",
-        fit_number(Some(tip[0]), 8, false),
-        fit_number(Some(tip[1]), 8, false),
-        fit_number(Some(tip[2]), 8, false)
-    )));
-    let cell = |x: f64, w: u16, decimals: usize| -> String {
+    let inner_w = usize::from(area.width.saturating_sub(2));
+    block = block.title_bottom(Line::from(tip_title(e.tip_mm, inner_w)));
+    let cell = |x: f64, w: usize, decimals: usize| -> String {
         let s = fixed(x, decimals, false);
-        if s.len() <= usize::from(w) {
-            format!("{s:>w$}", w = usize::from(w))
+        if s.len() <= w {
+            format!("{s:>w$}")
         } else {
-            fit_number(Some(x), usize::from(w), false)
+            fit_number(Some(x), w, false)
         }
     };
     let number_w = e.disks.len().to_string().len();
+    let shown = columns(inner_w, number_w);
     let mut widths = vec![u16::try_from(number_w).unwrap_or(2)];
-    widths.extend(WIDTHS);
+    widths.extend(shown.iter().map(|&k| COLUMNS[k].1 as u16));
     let rows = e.disks.iter().enumerate().map(|(i, d)| {
-        Row::new([
-            format!("{:>number_w$}", i + 1),
-            cell(d.bend_deg, WIDTHS[0], 1),
-            cell(d.plane_deg, WIDTHS[1], 1),
-            cell(d.twist_deg, WIDTHS[2], 2),
-            cell(d.origin_mm[0], WIDTHS[3], 1),
-            cell(d.origin_mm[1], WIDTHS[4], 1),
-            cell(d.origin_mm[2], WIDTHS[5], 1),
-        ])
+        let values = [
+            d.bend_deg,
+            d.plane_deg,
+            d.twist_deg,
+            d.origin_mm[0],
+            d.origin_mm[1],
+            d.origin_mm[2],
+        ];
+        let cells = shown
+            .iter()
+            .map(|&k| cell(values[k], COLUMNS[k].1, COLUMNS[k].2));
+        Row::new(std::iter::once(format!("{:>number_w$}", i + 1)).chain(cells))
     });
     let header = Row::new(
-        ["#", "bend", "plane", "twist", "x", "y", "z"]
-            .iter()
+        std::iter::once("#")
+            .chain(shown.iter().map(|&k| COLUMNS[k].0))
             .zip(&widths)
             .map(|(h, &w)| format!("{h:>w$}", w = usize::from(w))),
     )
@@ -68,4 +106,26 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         .column_spacing(1)
         .block(block);
     frame.render_widget(table, area);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_are_dropped_whole_in_order() {
+        assert_eq!(columns(41, 1).len(), 6);
+        let names = |w| -> Vec<&str> { columns(w, 1).iter().map(|&k| COLUMNS[k].0).collect() };
+        assert_eq!(names(35), ["bend", "plane", "x", "y", "z"]);
+        assert_eq!(names(30), ["bend", "plane", "x", "z"]);
+        assert_eq!(names(10), ["bend"]);
+    }
+
+    #[test]
+    fn the_tip_title_loses_decimals_before_it_is_cut() {
+        let tip = [113.967, -1.093, 198.138];
+        assert_eq!(tip_title(tip, 60), " tip x 113.967 y -1.093 z 198.138 mm ");
+        assert_eq!(tip_title(tip, 35), " tip x 113.97 y -1.09 z 198.14 mm ");
+        assert_eq!(tip_title(tip, 33), " tip x 114.0 y -1.1 z 198.1 mm ");
+    }
 }

@@ -651,13 +651,9 @@ fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
                 (_, true) => "g: away from you",
                 (_, false) => "g ⊗ away from you",
             };
-            write(
-                buf,
-                cols - text.chars().count() as i32,
-                rows - 3,
-                text,
-                Style::new().fg(Color::Red),
-            );
+            // On the bottom row, before the horizontal axis's label.
+            let x = cols - 2 - h_label.chars().count() as i32 - text.chars().count() as i32;
+            write(buf, x, 0, text, Style::new().fg(Color::Red));
         }
         Gravity::None => {}
     }
