@@ -549,7 +549,7 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     terminal.draw(|f| draw(f, &app)).unwrap();
     let screen = terminal.backend().to_string();
     assert!(
-        screen.lines().nth(1).unwrap().contains("poor fit"),
+        screen.lines().take(2).any(|l| l.contains("poor fit")),
         "{screen}"
     );
     let row = &read_csv(&logs_in(dir.path())[0])[0];

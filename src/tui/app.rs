@@ -9,12 +9,11 @@ mod session_actions;
 
 use super::clock::Clock;
 use super::event::Event;
-use super::export::ExportPrompt;
 use super::fields::{Field, fields_for};
 use super::keys::KeyHint;
 use super::layout::{self, Contents, Pane};
 use super::live::{Live, LiveSpec};
-use super::message::{Level, Message};
+use super::message::{Level, Message, MessageLog};
 use super::mode::Mode;
 use super::picker::slack_picker;
 use super::ports::PortPrompt;
@@ -22,7 +21,7 @@ use super::profiles::{ProfileSource, profile_picker};
 use super::view::{Glyphs, Projection};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
-use crate::session::{LogRow, SessionLog, TareKind};
+use crate::session::{ExportFilter, LogRow, SessionLog, TareKind};
 use crate::stream::serial::DEFAULT_BAUD;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::{Path, PathBuf};
@@ -83,8 +82,24 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("s", "serial port"),
     KeyHint::new("z/Z", "tare unloaded/straight"),
     KeyHint::new("w", "bad lines"),
+    KeyHint::new("space", "pause display"),
+    KeyHint::new("x", "stop stream"),
+    KeyHint::new("m", "messages"),
     KeyHint::new("q", "quit"),
     KeyHint::new("?", "help"),
+];
+
+/// The keys of the message log.
+pub const MESSAGE_KEYS: &[KeyHint] = &[
+    KeyHint::new("↑/↓", "scroll"),
+    KeyHint::new("m/Esc", "close"),
+];
+
+/// The keys of the question before quitting with rows that reached no file.
+pub const QUIT_KEYS: &[KeyHint] = &[
+    KeyHint::new("y", "quit, losing them"),
+    KeyHint::new("e", "export first"),
+    KeyHint::new("Esc", "stay"),
 ];
 
 /// The keys of the help overlay.
@@ -115,6 +130,7 @@ pub struct App {
     rows_dropped: usize,
     last: Option<Shown>,
     message: Option<Message>,
+    messages: MessageLog,
     clock: Box<dyn Clock>,
     session_start: Duration,
     quit: bool,
@@ -122,6 +138,16 @@ pub struct App {
     live: Option<Live>,
     /// A source for the main loop to (re)start.
     source_request: Option<LiveSpec>,
+    /// `x`: the main loop is to stop the source (then calls [`App::stop_source`]).
+    stop_request: bool,
+    /// `space`: the panes keep the estimate they show while rows go on being logged.
+    paused: bool,
+    /// The newest streamed estimate while paused, shown on resuming.
+    held: Option<Shown>,
+    /// A note typed while streaming, for the next streamed row.
+    pending_note: Option<String>,
+    /// The rows the last export took (the next prompt starts with them).
+    export_filter: ExportFilter,
 }
 
 impl App {
@@ -154,11 +180,17 @@ impl App {
             rows_dropped: 0,
             last: None,
             message: None,
+            messages: MessageLog::default(),
             clock,
             session_start,
             quit: false,
             live: None,
             source_request: None,
+            stop_request: false,
+            paused: false,
+            held: None,
+            pending_note: None,
+            export_filter: ExportFilter::All,
         })
     }
 
@@ -246,6 +278,8 @@ impl App {
             (Mode::Export(_), _) => super::export::KEYS,
             (Mode::Ports(_), _) => super::ports::KEYS,
             (Mode::BadLines, _) => HELP_KEYS,
+            (Mode::Messages(_), _) => MESSAGE_KEYS,
+            (Mode::ConfirmQuit, _) => QUIT_KEYS,
         }
     }
 
@@ -257,7 +291,30 @@ impl App {
             disks: self.profile.disks.count,
             history_points: self.history_points(),
             view_tab: self.view_tab,
+            message_chars: self
+                .message_lines()
+                .map(|m| m.map_or(0, |(_, t)| t.chars().count())),
         }
+    }
+
+    /// The message lines: why the estimate on screen is poor or failed (while the last
+    /// message does not say it already), and the last message.
+    pub fn message_lines(&self) -> [Option<(Level, String)>; 2] {
+        let reason = self.last.as_ref().and_then(|s| {
+            let reason = s.estimate.quality.reason()?;
+            let said = self
+                .message
+                .as_ref()
+                .is_some_and(|m| m.text.contains(reason));
+            let level = if s.estimate.converged {
+                Level::Warning
+            } else {
+                Level::Error
+            };
+            (!said).then(|| (level, format!("{}: {reason}", s.estimate.quality.label())))
+        });
+        let message = self.message.as_ref().map(|m| (m.level, m.text.clone()));
+        [reason, message]
     }
 
     /// Estimates of the session that have tensions to chart.
@@ -279,10 +336,27 @@ impl App {
     }
 
     fn say(&mut self, level: Level, text: impl Into<String>) {
-        self.message = Some(Message {
+        let message = Message {
             level,
             text: text.into(),
-        });
+        };
+        self.messages.push(self.clock.now_utc(), message.clone());
+        self.message = Some(message);
+    }
+
+    /// The last messages with their times (`m`).
+    pub fn messages(&self) -> &MessageLog {
+        &self.messages
+    }
+
+    /// Whether the panes are paused on a stream (`space`).
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// The note waiting for the next streamed row.
+    pub fn pending_note(&self) -> Option<&str> {
+        self.pending_note.as_deref()
     }
 
     /// Reacts to one event.
@@ -325,8 +399,11 @@ impl App {
             KeyCode::Tab | KeyCode::BackTab | KeyCode::Down | KeyCode::Up | KeyCode::Char('i') => {
                 self.move_focus(self.last_focus)
             }
-            KeyCode::Char('q') => self.quit = true,
+            KeyCode::Char('q') => self.ask_to_quit(),
             KeyCode::Char('?') => self.mode = Mode::Help,
+            KeyCode::Char('m') => self.mode = Mode::Messages(0),
+            KeyCode::Char(' ') => self.toggle_pause(),
+            KeyCode::Char('x') => self.request_stop(),
             KeyCode::Char('p') => {
                 self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
             }
@@ -348,7 +425,7 @@ impl App {
                     "new session: the next estimate starts a new log file",
                 );
             }
-            KeyCode::Char('e') => self.mode = Mode::Export(ExportPrompt::new(self.export_path())),
+            KeyCode::Char('e') => self.open_export(),
             KeyCode::Char('s') => {
                 let (path, baud) = match self.live.as_ref().map(Live::spec) {
                     Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),

@@ -7,13 +7,16 @@ use crate::session::ExportFilter;
 pub struct ExportPrompt {
     pub path: String,
     pub filter: ExportFilter,
+    /// Why the last Enter wrote nothing, shown inside the dialog.
+    pub error: Option<String>,
 }
 
 impl ExportPrompt {
-    pub fn new(path: String) -> ExportPrompt {
+    pub fn new(path: String, filter: ExportFilter) -> ExportPrompt {
         ExportPrompt {
             path,
-            filter: ExportFilter::All,
+            filter,
+            error: None,
         }
     }
 

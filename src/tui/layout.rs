@@ -9,6 +9,8 @@ pub const MIN_HEIGHT: u16 = 24;
 
 /// Rows above and below the body: the two header lines, the message and the help bar.
 const CHROME_ROWS: u16 = 4;
+/// The most rows the messages take.
+const MESSAGE_MAX_ROWS: u16 = 4;
 /// The least heights of the side view and the history chart in the right column, and of the
 /// history in the left column's spare rows.
 const SHAPE_MIN_ROWS: u16 = 12;
@@ -45,6 +47,9 @@ pub struct Contents {
     pub history_points: usize,
     /// The tab shown when panes share the right column.
     pub view_tab: Pane,
+    /// The lengths of the message lines (the fit's reason, the last message), 0 for none:
+    /// they are wrapped, never cut, while the entry part keeps its rows.
+    pub message_chars: [usize; 2],
 }
 
 /// Where each pane goes.
@@ -73,21 +78,39 @@ fn table_rows(n: usize) -> u16 {
     u16::try_from(n).unwrap_or(u16::MAX).saturating_add(3)
 }
 
-/// The screen's parts: the header, the body, the message line and the help bar.
-pub fn chrome(area: Rect) -> [Rect; 4] {
+/// The screen's parts: the header, the body, the message lines and the help bar.
+pub fn chrome(area: Rect, c: &Contents) -> [Rect; 4] {
     Layout::vertical([
         Constraint::Length(2),
         Constraint::Fill(1),
-        Constraint::Length(1),
+        Constraint::Length(message_rows(area, c)),
         Constraint::Length(1),
     ])
     .areas(area)
 }
 
+/// Rows for the messages wrapped at the area's width: at least one, at most what leaves the
+/// entry part its rows.
+pub fn message_rows(area: Rect, c: &Contents) -> u16 {
+    let width = usize::from(area.width.saturating_sub(1)).max(1);
+    let needed: usize = c
+        .message_chars
+        .iter()
+        .filter(|&&n| n > 0)
+        .map(|&n| (n + 1).div_ceil(width))
+        .sum();
+    let spare = area.height.saturating_sub(CHROME_ROWS - 1 + entry_rows(c));
+    u16::try_from(needed)
+        .unwrap_or(u16::MAX)
+        .min(MESSAGE_MAX_ROWS)
+        .min(spare)
+        .max(1)
+}
+
 /// The panes that share the right column as tabs on a `width` x `height` terminal (empty when
 /// every pane has a place of its own).
 pub fn tabs(c: &Contents, width: u16, height: u16) -> Vec<Pane> {
-    let [_, body, _, _] = chrome(Rect::new(0, 0, width, height));
+    let [_, body, _, _] = chrome(Rect::new(0, 0, width, height), c);
     plan(body, c).tabs.map(|(_, t)| t).unwrap_or_default()
 }
 

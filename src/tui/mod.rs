@@ -165,6 +165,20 @@ pub fn run_loop<B: Backend>(
             }
             dirty = true;
         }
+        if app.take_stop_request() {
+            // What the source still had is handed over, then estimated and logged.
+            if let Some(handle) = source.take() {
+                handle.stop();
+                while app.source_wants_more() {
+                    match handle.events().try_recv() {
+                        Ok(e) => app.handle(Event::Source(e)),
+                        Err(_) => break,
+                    }
+                }
+            }
+            app.stop_source();
+            dirty = true;
+        }
         let wait = if app.source_pending() > 0 {
             Duration::ZERO
         } else if dirty {

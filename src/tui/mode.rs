@@ -18,4 +18,8 @@ pub enum Mode {
     Ports(PortPrompt),
     /// `w`: the last bad lines of the stream.
     BadLines,
+    /// `m`: the message log, scrolled up by this many messages.
+    Messages(usize),
+    /// `q` with rows that reached no file: quit anyway, export first, or stay.
+    ConfirmQuit,
 }

@@ -25,6 +25,8 @@ pub struct PortPrompt {
     pub field: PortField,
     /// Why the last Enter was refused.
     pub error: Option<String>,
+    /// The path is the pre-filled one: the first character typed replaces it.
+    pub fresh: bool,
 }
 
 /// What a key did to the prompt.
@@ -57,6 +59,7 @@ impl PortPrompt {
             .or_else(|| ports.first().cloned())
             .unwrap_or_default();
         PortPrompt {
+            fresh: false,
             selected: ports.iter().position(|p| *p == path),
             ports,
             list_error,
@@ -65,17 +68,31 @@ impl PortPrompt {
             field: PortField::Path,
             error: None,
         }
+        .with_fresh_path()
+    }
+
+    fn with_fresh_path(mut self) -> PortPrompt {
+        self.fresh = !self.path.is_empty();
+        self
     }
 
     fn select(&mut self, k: usize) {
         if let Some(p) = self.ports.get(k) {
             self.selected = Some(k);
             self.path = p.clone();
+            self.fresh = true;
         }
     }
 
     pub fn key(&mut self, key: KeyEvent) -> PortAction {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        let typing = matches!(key.code, KeyCode::Char(c) if !ctrl && !c.is_control());
+        if self.fresh && self.field == PortField::Path && typing {
+            self.path.clear();
+        }
+        if !matches!(key.code, KeyCode::Enter | KeyCode::Esc) {
+            self.fresh = false;
+        }
         let text = match self.field {
             PortField::Path => &mut self.path,
             PortField::Baud => &mut self.baud,

@@ -94,6 +94,10 @@ impl App {
     /// is on disk before the screen shows the estimate). An invalid field is marked and nothing
     /// is estimated.
     pub fn submit(&mut self) {
+        if self.live.is_some() {
+            self.mark_next_row();
+            return;
+        }
         let n_act = self.profile.actuating.len();
         let mut measured = vec![f64::NAN; self.profile.sensing.len()];
         let mut applied = vec![None; n_act];
@@ -198,6 +202,40 @@ impl App {
         }
         if self.focus.is_some() {
             self.move_focus(0);
+        }
+    }
+
+    /// Enter while streaming: the note marks the next streamed row; the typed fields are not
+    /// estimated (the stream's readings are).
+    fn mark_next_row(&mut self) {
+        let note = self
+            .fields
+            .iter_mut()
+            .find(|f| f.kind == FieldKind::Note)
+            .map(|f| {
+                let text = f.text.trim().to_string();
+                f.clear();
+                text
+            })
+            .unwrap_or_default();
+        if note.is_empty() {
+            self.say(
+                Level::Info,
+                "streaming: the rows come from the stream; type a note and Enter to mark the next one",
+            );
+        } else {
+            self.say(
+                Level::Info,
+                format!("note '{note}' goes on the next streamed row"),
+            );
+            self.pending_note = Some(note);
+        }
+    }
+
+    /// Puts `note` back into the note field.
+    pub(super) fn restore_note(&mut self, note: String) {
+        if let Some(f) = self.fields.iter_mut().find(|f| f.kind == FieldKind::Note) {
+            f.text = note;
         }
     }
 }

@@ -33,6 +33,75 @@ impl App {
         }
     }
 
+    /// `space`: pauses the panes on the estimate they show (rows go on being logged), or
+    /// resumes them on the newest.
+    pub(super) fn toggle_pause(&mut self) {
+        let Some(live) = &self.live else {
+            self.say(Level::Info, "nothing to pause: no stream runs");
+            return;
+        };
+        let label = live.label();
+        self.paused = !self.paused;
+        if self.paused {
+            self.say(
+                Level::Info,
+                format!("paused: {label} goes on being logged; space resumes"),
+            );
+        } else {
+            if let Some(shown) = self.held.take() {
+                self.last = Some(shown);
+            }
+            self.say(Level::Info, format!("resumed: showing {label}"));
+        }
+    }
+
+    /// `x`: asks the main loop to stop the stream.
+    pub(super) fn request_stop(&mut self) {
+        if self.live.is_some() {
+            self.stop_request = true;
+        } else {
+            self.say(Level::Info, "no stream to stop");
+        }
+    }
+
+    /// Whether the main loop is to stop the source (taken once); it then hands over what the
+    /// source still had and calls [`App::stop_source`].
+    pub fn take_stop_request(&mut self) -> bool {
+        std::mem::take(&mut self.stop_request)
+    }
+
+    /// Ends the stream: what it queued is estimated and logged, then the keys go back to the
+    /// fields for keyboard entry (the session log goes on).
+    pub fn stop_source(&mut self) {
+        self.process_source(None);
+        let Some(live) = self.live.take() else {
+            return;
+        };
+        if let Some(shown) = self.held.take() {
+            self.last = Some(shown);
+        }
+        self.paused = false;
+        if let Some(note) = self.pending_note.take() {
+            self.say(
+                Level::Warning,
+                format!(
+                    "the stream stopped before note '{note}' found a row; it is in the note field"
+                ),
+            );
+            self.restore_note(note);
+        } else {
+            self.say(
+                Level::Info,
+                format!(
+                    "{} stopped after {} rows; keyboard entry",
+                    live.label(),
+                    live.rows()
+                ),
+            );
+        }
+        self.move_focus(self.last_focus);
+    }
+
     /// The source the main loop is to start (taken once).
     pub fn take_source_request(&mut self) -> Option<LiveSpec> {
         self.source_request.take()
@@ -103,9 +172,16 @@ impl App {
                 live.count_sample(received);
                 let behind = live.behind(received, self.clock.now_utc());
                 let skip = skip.or(behind.then_some("the estimator was behind the stream"));
-                let row = live
+                let mut row = live
                     .pipeline
                     .row(received, &sample, applied_n.as_deref(), skip);
+                let marked = self.pending_note.take();
+                if let Some(note) = &marked {
+                    row.meta.note = match row.meta.note.as_str() {
+                        "" => note.clone(),
+                        tare => format!("{tare}; {note}"),
+                    };
+                }
                 let estimate = live
                     .pipeline
                     .last()
@@ -114,16 +190,24 @@ impl App {
                 let tared = live
                     .pipeline
                     .tare()
-                    .filter(|_| row.has_note())
+                    .filter(|_| row.has_note() && marked.is_none())
                     .map(|t| t.note());
                 let logged = self.write_row(&row, received);
                 if let Err(e) = &logged {
                     self.say(Level::Error, format!("NOT LOGGED: {e}"));
+                } else if let Some(note) = &marked {
+                    let n = self.log_rows();
+                    self.say(Level::Info, format!("note '{note}' logged on row {n}"));
                 } else if let Some(note) = tared {
                     self.say(Level::Info, format!("{note} (in the log)"));
                 }
                 if let Some(estimate) = estimate {
-                    self.last = Some(Shown {
+                    let shown = if self.paused {
+                        &mut self.held
+                    } else {
+                        &mut self.last
+                    };
+                    *shown = Some(Shown {
                         solve: estimate.elapsed,
                         estimate,
                         at: received,

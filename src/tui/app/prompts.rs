@@ -1,5 +1,5 @@
 //! The overlays' keys: help, the profile and slack pickers, the export prompt, the port
-//! prompt and the bad-lines list.
+//! prompt, the bad-lines list, the message log and the question before quitting.
 
 use super::super::message::Level;
 use super::super::mode::Mode;
@@ -12,11 +12,19 @@ impl App {
     /// A key for the overlay `mode` (taken out of the app; put back to stay open).
     pub(super) fn prompt_key(&mut self, mode: Mode, key: KeyEvent) {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        // Esc and a key typed fast arrive as Alt+key: close the prompt, then the key.
+        if let (KeyCode::Char(c), true) = (key.code, key.modifiers == KeyModifiers::ALT)
+            && matches!(mode, Mode::Export(_) | Mode::Ports(_))
+        {
+            self.say(Level::Info, "closed");
+            self.on_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+            return;
+        }
         match mode {
             Mode::Normal => self.mode = Mode::Normal,
             Mode::Help => match key.code {
                 KeyCode::Esc | KeyCode::Char('?') => {}
-                KeyCode::Char('q') => self.quit = true,
+                KeyCode::Char('q') => self.ask_to_quit(),
                 _ => self.mode = Mode::Help,
             },
             Mode::Profiles(mut picker) => match key.code {
@@ -50,7 +58,8 @@ impl App {
             Mode::Export(mut prompt) => match key.code {
                 KeyCode::Esc => self.say(Level::Info, "export cancelled"),
                 KeyCode::Enter => {
-                    if !self.export(&prompt) {
+                    if let Err(e) = self.export(&prompt) {
+                        prompt.error = Some(e);
                         self.mode = Mode::Export(prompt);
                     }
                 }
@@ -79,8 +88,24 @@ impl App {
             },
             Mode::BadLines => match key.code {
                 KeyCode::Esc | KeyCode::Char('w' | '?') => {}
-                KeyCode::Char('q') => self.quit = true,
+                KeyCode::Char('q') => self.ask_to_quit(),
                 _ => self.mode = Mode::BadLines,
+            },
+            Mode::Messages(up) => match key.code {
+                KeyCode::Esc | KeyCode::Char('m' | 'q') => {}
+                KeyCode::Up | KeyCode::Char('k') => {
+                    self.mode = Mode::Messages((up + 1).min(self.messages.len().saturating_sub(1)))
+                }
+                KeyCode::Down | KeyCode::Char('j') => {
+                    self.mode = Mode::Messages(up.saturating_sub(1))
+                }
+                _ => self.mode = Mode::Messages(up),
+            },
+            Mode::ConfirmQuit => match key.code {
+                KeyCode::Char('y' | 'q') => self.quit = true,
+                KeyCode::Char('e') => self.open_export(),
+                KeyCode::Esc | KeyCode::Char('n') => self.say(Level::Info, "not quitting"),
+                _ => self.mode = Mode::ConfirmQuit,
             },
         }
     }

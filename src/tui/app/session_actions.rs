@@ -4,13 +4,14 @@
 use super::super::export::ExportPrompt;
 use super::super::fields::fields_for;
 use super::super::message::Level;
+use super::super::mode::Mode;
 use super::super::profiles::ProfileSource;
 use super::{App, ROWS_KEPT, new_estimator};
 use crate::estimate::SlackChoice;
 use crate::session::{
     Columns, LogError, LogRow, SessionLog, export_log_file, export_rows, session_stem,
 };
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use time::OffsetDateTime;
 
 impl App {
@@ -73,19 +74,31 @@ impl App {
             Some(s) => s.to_string_lossy().into_owned(),
             None => session_stem(self.clock.now_utc()),
         };
-        self.options
-            .log_dir
-            .join(format!("{stem}-export.csv"))
+        free_export_path(&self.options.log_dir, &stem)
             .display()
             .to_string()
     }
 
-    /// Writes the export; returns whether the prompt is done.
-    pub(super) fn export(&mut self, prompt: &ExportPrompt) -> bool {
+    /// `e`: the export prompt at a free default name, with the filter used last.
+    pub(super) fn open_export(&mut self) {
+        self.mode = Mode::Export(ExportPrompt::new(self.export_path(), self.export_filter));
+    }
+
+    /// `q`: quits, or first asks when rows of the session reached no file.
+    pub(super) fn ask_to_quit(&mut self) {
+        if self.log_error.is_some() && !self.rows.is_empty() {
+            self.mode = Mode::ConfirmQuit;
+        } else {
+            self.quit = true;
+        }
+    }
+
+    /// Writes the export; why not, for the dialog to show.
+    pub(super) fn export(&mut self, prompt: &ExportPrompt) -> Result<(), String> {
+        self.export_filter = prompt.filter;
         let typed = prompt.path.trim();
         if typed.is_empty() {
-            self.say(Level::Error, "type a file path for the export");
-            return false;
+            return Err("type a file path for the export".into());
         }
         let path = expand_home(typed);
         let columns = Columns::for_profile(&self.profile);
@@ -107,11 +120,11 @@ impl App {
                         path.display()
                     ),
                 );
-                true
+                Ok(())
             }
             Err(e) => {
                 self.say(Level::Error, e.to_string());
-                false
+                Err(e.to_string())
             }
         }
     }
@@ -161,4 +174,17 @@ fn expand_home(path: &str) -> PathBuf {
         (Some(rest), Some(home)) => PathBuf::from(home).join(rest),
         _ => PathBuf::from(path),
     }
+}
+
+/// `dir/stem-export.csv`, or the first of `-export-2.csv`, `-export-3.csv`, ... that does not
+/// exist yet.
+fn free_export_path(dir: &Path, stem: &str) -> PathBuf {
+    let first = dir.join(format!("{stem}-export.csv"));
+    if !first.exists() {
+        return first;
+    }
+    (2..)
+        .map(|k| dir.join(format!("{stem}-export-{k}.csv")))
+        .find(|p| !p.exists())
+        .unwrap_or(first)
 }

@@ -1,4 +1,7 @@
-//! The two header lines: profile, source and log file; solver status and last solve.
+//! The two header lines, what matters first: the link state and rate, the fit in its colour,
+//! the log file, the profile; then the stream's counts, the tare, the last solve and the
+//! slack cables. A part that does not fit is shortened (paths from the left), then left out,
+//! least important first: nothing is cut. The fit's reason is in the message lines.
 
 use super::super::app::App;
 use super::super::live::{Link, Live};
@@ -18,47 +21,161 @@ use time::macros::format_description;
 const SEP: &str = " │ ";
 
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
-    let lines = vec![source_line(app), status_line(app)];
+    let width = usize::from(area.width);
+    let lines = vec![fit(width, first_line(app)), fit(width, second_line(app))];
     frame.render_widget(Paragraph::new(lines), area);
 }
 
-fn source_line(app: &App) -> Line<'static> {
+/// A part of a header line: its texts from the fullest to the shortest, and how much it
+/// matters (0 first): what does not fit is shortened, then left out, least important first.
+struct Part {
+    priority: u8,
+    forms: Vec<Vec<Span<'static>>>,
+}
+
+impl Part {
+    fn new(priority: u8, forms: Vec<Vec<Span<'static>>>) -> Part {
+        Part { priority, forms }
+    }
+}
+
+fn spans_width(spans: &[Span]) -> usize {
+    spans.iter().map(Span::width).sum()
+}
+
+/// The parts in their order, each in the fullest form the width allows; a part is never cut.
+fn fit(width: usize, parts: Vec<Part>) -> Line<'static> {
+    let mut chosen: Vec<Option<usize>> = parts.iter().map(|_| Some(0)).collect();
+    let total = |chosen: &[Option<usize>]| {
+        let shown: Vec<usize> = chosen
+            .iter()
+            .zip(&parts)
+            .filter_map(|(c, p)| c.map(|k| spans_width(&p.forms[k])))
+            .collect();
+        1 + shown.iter().sum::<usize>() + SEP.chars().count() * shown.len().saturating_sub(1)
+    };
+    let mut order: Vec<usize> = (0..parts.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(parts[i].priority));
+    'shrink: for &i in &order {
+        while total(&chosen) > width {
+            chosen[i] = match chosen[i] {
+                Some(k) if k + 1 < parts[i].forms.len() => Some(k + 1),
+                _ => None,
+            };
+            if chosen[i].is_none() {
+                continue 'shrink;
+            }
+        }
+        break;
+    }
+    let mut spans = vec![Span::raw(" ")];
+    for (c, part) in chosen.iter().zip(parts) {
+        if let Some(k) = c {
+            if spans.len() > 1 {
+                spans.push(Span::raw(SEP));
+            }
+            spans.extend(part.forms.into_iter().nth(*k).unwrap_or_default());
+        }
+    }
+    Line::from(spans)
+}
+
+/// `text` in at most `max` characters, shortened from the left: `...A50285BI-if00-port0`.
+pub fn shorten_left(text: &str, max: usize) -> String {
+    let n = text.chars().count();
+    if n <= max {
+        return text.to_string();
+    }
+    let keep = max.saturating_sub(3);
+    let tail: String = text.chars().skip(n - keep).collect();
+    format!("...{tail}")
+}
+
+/// The forms of a long name: whole, then shortened from the left to 40, 24 and 16 characters.
+fn name_forms(text: &str) -> Vec<String> {
+    let mut forms = vec![text.to_string()];
+    for max in [40, 24, 16] {
+        let short = shorten_left(text, max);
+        if short.chars().count() < forms.last().map_or(usize::MAX, |f| f.chars().count()) {
+            forms.push(short);
+        }
+    }
+    forms
+}
+
+/// Link state and rate, the fit, the log file, the profile.
+fn first_line(app: &App) -> Vec<Part> {
+    let mut parts = Vec::new();
+    if let Some(live) = app.live() {
+        parts.push(live_source(live, app.paused()));
+    }
+    parts.push(fit_status(app));
+    let log = match (app.log_error(), app.log_path()) {
+        (Some(_), _) => vec![vec![Span::styled(
+            "log NOT WRITTEN (see below)",
+            Style::new().fg(Color::Red).bold(),
+        )]],
+        (None, Some(path)) => {
+            let name = path.file_name().map_or_else(
+                || path.display().to_string(),
+                |n| n.to_string_lossy().into(),
+            );
+            name_forms(&name)
+                .into_iter()
+                .map(|n| labelled("log ", Span::raw(n)).to_vec())
+                .collect()
+        }
+        (None, None) => vec![
+            labelled(
+                "log ",
+                Span::styled(
+                    "none yet (first estimate)",
+                    Style::new().fg(Color::DarkGray),
+                ),
+            )
+            .to_vec(),
+            labelled(
+                "log ",
+                Span::styled("none yet", Style::new().fg(Color::DarkGray)),
+            )
+            .to_vec(),
+        ],
+    };
+    parts.push(Part::new(2, log));
     let origin = match app.profile_source() {
         ProfileSource::BuiltIn(_) => "built-in".to_string(),
         ProfileSource::File(p) => p
             .file_name()
             .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
     };
-    let log = match (app.log_error(), app.log_file_name()) {
-        (Some(_), _) => Span::styled(
-            "NOT WRITTEN (see below)",
-            Style::new().fg(Color::Red).bold(),
-        ),
-        (None, Some(name)) => Span::raw(name),
-        (None, None) => Span::styled(
-            "none yet (first estimate)",
-            Style::new().fg(Color::DarkGray),
-        ),
-    };
-    let mut spans = vec![
-        Span::raw(" "),
-        Span::raw(app.profile().name.clone()).bold(),
-        Span::styled(format!(" · {origin}"), Style::new().fg(Color::DarkGray)),
-        Span::raw(SEP),
-    ];
-    match app.live() {
-        Some(live) => spans.extend(live_source(live)),
-        None => spans.extend(labelled("source ", Span::raw(app.source().to_string()))),
+    let name = app.profile().name.clone();
+    parts.push(Part::new(
+        3,
+        vec![
+            vec![
+                Span::raw(name.clone()).bold(),
+                Span::styled(format!(" · {origin}"), Style::new().fg(Color::DarkGray)),
+            ],
+            vec![Span::raw(name).bold()],
+        ],
+    ));
+    if app.live().is_none() {
+        parts.push(Part::new(
+            4,
+            vec![labelled("source ", Span::raw(app.source().to_string())).to_vec()],
+        ));
     }
-    spans.push(Span::raw(SEP));
-    spans.extend(labelled("log ", log));
-    Line::from(spans)
+    parts
 }
 
-/// `source demo · 50/s`, `source /tmp/x · DISCONNECTED, retrying`.
-fn live_source(live: &Live) -> Vec<Span<'static>> {
+/// `source demo · 50/s`, `source ...-if00-port0 · disconnected, retrying`, `· paused`.
+fn live_source(live: &Live, paused: bool) -> Part {
     let state = match live.link() {
         Link::Starting => Span::styled(" · starting", Style::new().fg(Color::Yellow)),
+        Link::Connected if paused => Span::styled(
+            format!(" · {}/s · paused", live.rate_hz()),
+            Style::new().fg(Color::Yellow).bold(),
+        ),
         Link::Connected => Span::styled(
             format!(" · {}/s", live.rate_hz()),
             Style::new().fg(Color::Green),
@@ -69,12 +186,55 @@ fn live_source(live: &Live) -> Vec<Span<'static>> {
         ),
         Link::Ended => Span::styled(" · ended", Style::new().fg(Color::Yellow)),
     };
-    let [label, value] = labelled("source ", Span::raw(live.label()).bold());
-    vec![label, value, state]
+    let forms = name_forms(&live.label())
+        .into_iter()
+        .map(|label| {
+            let [l, v] = labelled("source ", Span::raw(label).bold());
+            vec![l, v, state.clone()]
+        })
+        .collect();
+    Part::new(0, forms)
+}
+
+/// The fit of the estimate on screen in its colour, with the RMS.
+fn fit_status(app: &App) -> Part {
+    let Some(shown) = app.last() else {
+        return Part::new(
+            1,
+            vec![vec![Span::styled(
+                "no estimate yet",
+                Style::new().fg(Color::DarkGray),
+            )]],
+        );
+    };
+    let e = &shown.estimate;
+    let label = Span::styled(
+        e.quality.label(),
+        Style::new().fg(quality_color(&e.quality)).bold(),
+    );
+    let changed = app
+        .inputs_changed()
+        .then(|| Span::styled(" (fields changed since)", Style::new().fg(Color::Yellow)));
+    let mut full = vec![label.clone()];
+    if e.rms_mm.is_finite() {
+        full.push(Span::raw(format!(" · rms {:.4} mm", e.rms_mm)));
+    }
+    full.extend(changed.clone());
+    let mut short = vec![label];
+    short.extend(changed);
+    Part::new(1, vec![full, short])
+}
+
+fn quality_color(q: &Quality) -> Color {
+    match q {
+        Quality::Good => Color::Green,
+        Quality::Poor(_) => Color::Yellow,
+        Quality::Failed(_) => Color::Red,
+    }
 }
 
 /// `rows 1234 · not estimated 0 · bad lines 2`: what became of the stream's samples.
-fn live_counts(live: &Live) -> Vec<Span<'static>> {
+fn live_counts(live: &Live) -> Part {
     let warn = |n: u64| {
         if n > 0 {
             Style::new().fg(Color::Yellow).bold()
@@ -82,8 +242,7 @@ fn live_counts(live: &Live) -> Vec<Span<'static>> {
             Style::new()
         }
     };
-    vec![
-        Span::raw(SEP),
+    let full = vec![
         Span::raw(format!("rows {}", live.rows())),
         Span::styled(
             format!(" · not estimated {}", live.not_estimated()),
@@ -93,70 +252,50 @@ fn live_counts(live: &Live) -> Vec<Span<'static>> {
             format!(" · bad lines {}", live.bad_lines()),
             warn(live.bad_lines()),
         ),
-    ]
+    ];
+    Part::new(0, vec![full])
 }
 
-fn status_line(app: &App) -> Line<'static> {
-    let mut line = estimate_status(app);
+/// The stream's counts, the tare, when the estimate was solved, the slack cables.
+fn second_line(app: &App) -> Vec<Part> {
+    let mut parts = Vec::new();
     if let Some(live) = app.live() {
-        // The counts go right after the quality, where a narrow terminal still shows them.
-        let at = line
-            .spans
-            .iter()
-            .position(|s| s.content == SEP)
-            .unwrap_or(line.spans.len());
-        let tail = line.spans.split_off(at);
-        line.spans.extend(live_counts(live));
-        line.spans.extend(tail);
+        parts.push(live_counts(live));
+        if live.pipeline.tare().is_some() {
+            parts.push(Part::new(
+                1,
+                vec![vec![Span::styled("tared", Style::new().fg(Color::Cyan))]],
+            ));
+        }
     }
-    line
-}
-
-fn estimate_status(app: &App) -> Line<'static> {
-    let mut spans = vec![Span::raw(" ")];
     let slack = match app.slack() {
         SlackChoice::Auto => "auto".to_string(),
         fixed => slack_label(fixed),
     };
     let Some(shown) = app.last() else {
-        spans.push(Span::styled(
-            "no estimate yet",
-            Style::new().fg(Color::DarkGray),
+        parts.push(Part::new(
+            3,
+            vec![labelled("slack ", Span::raw(slack)).to_vec()],
         ));
-        spans.push(Span::raw(SEP));
-        spans.extend(labelled("slack ", Span::raw(slack)));
-        return Line::from(spans);
+        return parts;
     };
     let e = &shown.estimate;
-    let color = match e.quality {
-        Quality::Good => Color::Green,
-        Quality::Poor(_) => Color::Yellow,
-        Quality::Failed(_) => Color::Red,
-    };
-    spans.push(Span::styled(
-        e.quality.label(),
-        Style::new().fg(color).bold(),
-    ));
-    if e.rms_mm.is_finite() {
-        spans.push(Span::raw(format!(" · rms {:.4} mm", e.rms_mm)));
-    }
-    if app.inputs_changed() {
-        spans.push(Span::styled(
-            " (fields changed since)",
-            Style::new().fg(Color::Yellow),
-        ));
-    }
-    spans.push(Span::raw(SEP));
     let at = shown
         .at
         .to_offset(UtcOffset::UTC)
         .format(format_description!("[hour]:[minute]:[second]"))
         .unwrap_or_default();
-    spans.extend(labelled(
-        "solved ",
-        Span::raw(format!("{at} UTC in {}", duration_text(shown.solve))),
+    parts.push(Part::new(
+        2,
+        vec![
+            labelled(
+                "solved ",
+                Span::raw(format!("{at} UTC in {}", duration_text(shown.solve))),
+            )
+            .to_vec(),
+            labelled("solved ", Span::raw(format!("{at} UTC"))).to_vec(),
+        ],
     ));
-    spans.push(Span::raw(SEP));
     let slack_now = e
         .slack_numbers()
         .iter()
@@ -168,15 +307,14 @@ fn estimate_status(app: &App) -> Line<'static> {
     } else {
         slack_now
     };
-    spans.extend(labelled(
-        "slack ",
-        Span::raw(format!("{slack_now} ({slack})")),
+    parts.push(Part::new(
+        1,
+        vec![
+            labelled("slack ", Span::raw(format!("{slack_now} ({slack})"))).to_vec(),
+            labelled("slack ", Span::raw(slack_now)).to_vec(),
+        ],
     ));
-    if let Some(reason) = e.quality.reason() {
-        spans.push(Span::raw(SEP));
-        spans.push(Span::styled(reason.to_string(), Style::new().fg(color)));
-    }
-    Line::from(spans)
+    parts
 }
 
 /// `850 us`, `12.3 ms`, `1.25 s`.
@@ -194,6 +332,44 @@ pub fn duration_text(d: Duration) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_paths_are_shortened_from_the_left() {
+        let port = "/dev/serial/by-id/usb-FTDI_FT232R_USB_UART_A50285BI-if00-port0";
+        assert_eq!(shorten_left(port, 22), "...A50285BI-if00-port0");
+        assert_eq!(shorten_left("demo", 24), "demo");
+    }
+
+    #[test]
+    fn parts_are_shortened_then_left_out_least_important_first() {
+        let part = |p, forms: &[&str]| {
+            Part::new(
+                p,
+                forms
+                    .iter()
+                    .map(|f| vec![Span::raw(f.to_string())])
+                    .collect(),
+            )
+        };
+        let text = |w| {
+            let line = fit(
+                w,
+                vec![
+                    part(0, &["aaaa"]),
+                    part(2, &["cccccc", "cc"]),
+                    part(1, &["bbbb"]),
+                ],
+            );
+            line.spans
+                .iter()
+                .map(|s| s.content.to_string())
+                .collect::<String>()
+        };
+        assert_eq!(text(40), " aaaa │ cccccc │ bbbb");
+        assert_eq!(text(18), " aaaa │ cc │ bbbb");
+        assert_eq!(text(12), " aaaa │ bbbb");
+        assert_eq!(text(6), " aaaa");
+    }
 
     #[test]
     fn durations_read_naturally() {

@@ -38,9 +38,10 @@ pub fn draw(frame: &mut Frame, app: &App) {
         too_small(frame, area, (min_w, min_h));
         return;
     }
-    let [header_area, body, message_area, help_area] = layout::chrome(area);
+    let contents = app.layout_contents();
+    let [header_area, body, message_area, help_area] = layout::chrome(area, &contents);
     header::draw(frame, header_area, app);
-    let plan = layout::plan(body, &app.layout_contents());
+    let plan = layout::plan(body, &contents);
     cables::draw_sensing(frame, plan.sensing, app);
     cables::draw_actuating(frame, plan.actuating, app);
     cables::draw_note(frame, plan.note, app);

@@ -4,6 +4,7 @@ use super::super::app::{App, COMMAND_KEYS};
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
+use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
@@ -24,7 +25,106 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Export(prompt) => export_prompt(frame, area, prompt),
         Mode::Ports(prompt) => port_prompt(frame, area, prompt),
         Mode::BadLines => bad_lines(frame, area, app),
+        Mode::Messages(up) => messages(frame, area, app, *up),
+        Mode::ConfirmQuit => confirm_quit(frame, area, app),
     }
+}
+
+/// `m`: the last messages with their times, the newest at the bottom, wrapped.
+fn messages(frame: &mut Frame, area: Rect, app: &App, up: usize) {
+    let rect = centered(
+        area,
+        area.width.saturating_sub(4).max(60),
+        area.height.saturating_sub(2),
+    );
+    frame.render_widget(Clear, rect);
+    let log = app.messages();
+    let block = Block::bordered()
+        .title(title(&format!(
+            "Messages ({} of the last {MESSAGES_KEPT})",
+            log.len()
+        )))
+        .title_bottom(Line::from(" ↑/↓ scroll  m or Esc closes ").right_aligned());
+    let inner = block.inner(rect);
+    let width = usize::from(inner.width).max(1);
+    // The newest `up` messages are scrolled off the bottom; the others fill from the bottom.
+    let mut lines: Vec<Line> = Vec::new();
+    for (at, m) in log.iter().rev().skip(up) {
+        let time = at
+            .to_offset(time::UtcOffset::UTC)
+            .format(time::macros::format_description!(
+                "[hour]:[minute]:[second]"
+            ))
+            .unwrap_or_default();
+        let style = match m.level {
+            Level::Info => Style::new(),
+            Level::Warning => Style::new().fg(Color::Yellow),
+            Level::Error => Style::new().fg(Color::Red).bold(),
+        };
+        let text = format!("{time}  {}", m.text);
+        let mut rows: Vec<Line> = wrap(&text, width)
+            .into_iter()
+            .map(|r| Line::from(Span::styled(r, style)))
+            .collect();
+        rows.reverse();
+        lines.extend(rows);
+        if lines.len() >= usize::from(inner.height) {
+            break;
+        }
+    }
+    lines.truncate(usize::from(inner.height));
+    lines.reverse();
+    if lines.is_empty() {
+        lines.push(Line::from("no messages yet").fg(Color::DarkGray));
+    }
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces where one is near.
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let needed = line.chars().count() + usize::from(!line.is_empty()) + word.chars().count();
+        if needed > width && !line.is_empty() {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+        while line.chars().count() > width {
+            let head: String = line.chars().take(width).collect();
+            line = line.chars().skip(width).collect();
+            lines.push(head);
+        }
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// `q` with rows that reached no file.
+fn confirm_quit(frame: &mut Frame, area: Rect, app: &App) {
+    let rect = centered(area, 64, 7);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered().title(title("Quit?"));
+    let lines = vec![
+        Line::from(format!(
+            "{} rows of this session are in memory only: the log was not written.",
+            app.rows().len()
+        ))
+        .fg(Color::Yellow),
+        Line::from(""),
+        Line::from("y quits and loses them · e exports them first · Esc stays"),
+    ];
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: true })
+            .block(block),
+        rect,
+    );
 }
 
 /// A `width` x `height` rectangle in the middle of `area`, never larger than it.
@@ -102,7 +202,7 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
 }
 
 fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
-    let rect = centered(area, 76, 7);
+    let rect = centered(area, 76, 9);
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
         .title(title("Export the session to CSV"))
@@ -129,7 +229,17 @@ fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
             choice(ExportFilter::WithNote)
         )),
     ];
-    frame.render_widget(Paragraph::new(lines).block(block), rect);
+    let mut lines = lines;
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(""));
+        lines.push(Line::from(e.clone()).fg(Color::Red).bold());
+    }
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
     let x = inner.x + 6 + u16::try_from(visible.chars().count()).unwrap_or(0);
     let pos = Position::new(x, inner.y + 2);
     if inner.contains(pos) {

@@ -46,6 +46,9 @@ impl Plane {
             v_axis,
         };
         match projection {
+            Projection::Auto if tip.x.hypot(tip.y) < STRAIGHT_M => {
+                side(Vector3::x(), "straight: x-z".into(), "x")
+            }
             Projection::Auto => {
                 let deg = bend_plane_deg(tip);
                 let (s, c) = deg.to_radians().sin_cos();
@@ -77,6 +80,9 @@ impl Plane {
         self.toward.z.abs() > 0.5
     }
 }
+
+/// A tip closer to the base axis than this [m] has no bend plane to speak of.
+const STRAIGHT_M: f64 = 2e-3;
 
 /// The angle of the plane through the base axis and `tip` about the base axis, from x toward
 /// y [deg] (0 for a tip on the axis).

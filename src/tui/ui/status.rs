@@ -1,4 +1,5 @@
-//! The bottom lines: the last message and the help bar of the focused component.
+//! The bottom lines: the fit's reason and the last message, wrapped, and the help bar of the
+//! focused component.
 
 use super::super::app::App;
 use super::super::keys::KeyHint;
@@ -7,19 +8,23 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::Paragraph;
+use ratatui::widgets::{Paragraph, Wrap};
 
 pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
-    let Some(m) = app.message() else {
-        return;
-    };
-    let style = match m.level {
-        Level::Info => Style::new().fg(Color::Gray),
-        Level::Warning => Style::new().fg(Color::Yellow),
-        Level::Error => Style::new().fg(Color::Red).bold(),
-    };
-    let text = Span::styled(format!(" {}", m.text), style);
-    frame.render_widget(Paragraph::new(Line::from(text)), area);
+    let lines: Vec<Line> = app
+        .message_lines()
+        .into_iter()
+        .flatten()
+        .map(|(level, text)| {
+            let style = match level {
+                Level::Info => Style::new().fg(Color::Gray),
+                Level::Warning => Style::new().fg(Color::Yellow),
+                Level::Error => Style::new().fg(Color::Red).bold(),
+            };
+            Line::from(Span::styled(format!(" {text}"), style))
+        })
+        .collect();
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), area);
 }
 
 /// As many of the component's keys as fit, in order, and always its last one.
