@@ -1,6 +1,7 @@
 //! End to end: the real binary in tmux (120x40). Types the single-3 reading, presses Enter,
-//! checks the screen and the CSV row, quits with Esc q; and the demo stream at 80x24 until
-//! estimates arrive. Every wait is bounded; the tmux server (a private socket) is killed at
+//! checks the screen and the CSV row, quits with Esc q; the demo stream at 80x24 until
+//! estimates arrive; and stream control: space pauses the panes while the log grows, a note
+//! lands on exactly one streamed row, x stops the stream. Every wait is bounded; the tmux server (a private socket) is killed at
 //! the end, also when the test fails.
 
 mod common;
@@ -212,7 +213,11 @@ fn the_demo_stream_shows_estimates_arriving_and_logs_rows_from_demo() {
     let tmux = Tmux::start("demo", dir.path(), 80, 24, &command);
 
     let screen = tmux.wait_for("source demo · ", Duration::from_secs(20));
-    assert!(screen.contains("single-3 · built-in"), "{screen}");
+    // Link state first; the profile is the first thing left out of a narrow header.
+    assert!(
+        screen.lines().next().unwrap().contains("source demo · "),
+        "{screen}"
+    );
     // Estimates arrive: the row count passes 25 (half a second of the demo) and a fit shows.
     let start = Instant::now();
     let rows_on = |screen: &str| -> Option<u64> {
@@ -253,4 +258,101 @@ fn the_demo_stream_shows_estimates_arriving_and_logs_rows_from_demo() {
         }
     }
     assert!(tmux.alive());
+}
+
+/// Data rows in the CSV file at `path` (0 while it does not exist).
+fn csv_rows(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path)
+        .map(|t| t.lines().count().saturating_sub(1))
+        .unwrap_or(0)
+}
+
+#[test]
+fn the_demo_stream_pauses_takes_a_note_on_one_row_and_stops_with_x() {
+    let dir = TempDir::new("tmux-control");
+    let logs = dir.path().join("logs");
+    let command = format!(
+        "'{}' --demo --rate 50 --log-dir '{}'; echo \"EXIT=$?\"; sleep 120",
+        env!("CARGO_BIN_EXE_cablescope"),
+        logs.display()
+    );
+    let tmux = Tmux::start("control", dir.path(), 80, 24, &command);
+    tmux.wait_for("converged", Duration::from_secs(30));
+    let log = {
+        let start = Instant::now();
+        loop {
+            if let Some(f) = logs_in(&logs).into_iter().next() {
+                break f;
+            }
+            assert!(start.elapsed() < Duration::from_secs(10), "no log file");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    };
+
+    // Paused: the header says so, the panes keep their numbers, the log keeps growing.
+    tmux.keys(&["Space"]);
+    let screen = tmux.wait_for("paused", Duration::from_secs(10));
+    let t1 = |screen: &str| {
+        screen
+            .lines()
+            .find(|l| l.contains("│ T1 "))
+            .map(str::to_string)
+    };
+    let shown = t1(&screen);
+    let rows_then = csv_rows(&log);
+    std::thread::sleep(Duration::from_millis(1500));
+    let screen = tmux.screen();
+    assert!(screen.contains("paused"), "{screen}");
+    assert_eq!(t1(&screen), shown, "the panes are paused:\n{screen}");
+    let rows_now = csv_rows(&log);
+    assert!(
+        rows_now >= rows_then + 25,
+        "the log grows while paused: {rows_then} -> {rows_now}"
+    );
+    tmux.keys(&["Space"]);
+    let start = Instant::now();
+    while tmux
+        .screen()
+        .lines()
+        .next()
+        .unwrap_or("")
+        .contains("paused")
+    {
+        assert!(start.elapsed() < Duration::from_secs(10), "still paused");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+
+    // A note typed while streaming: into the fields, up to the note, Enter.
+    tmux.keys(&["i"]);
+    tmux.keys(&["Up"]);
+    tmux.type_text("mark-A");
+    tmux.keys(&["Enter"]);
+    tmux.wait_for("logged on row", Duration::from_secs(10));
+
+    // x stops the stream: back to keyboard entry, the stream's rows stay in the log.
+    tmux.keys(&["Escape"]);
+    std::thread::sleep(Duration::from_millis(300));
+    tmux.keys(&["x"]);
+    let screen = tmux.wait_for("keyboard entry", Duration::from_secs(10));
+    assert!(!screen.contains("source demo · "), "{screen}");
+    let stopped = csv_rows(&log);
+    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(csv_rows(&log), stopped, "no rows after the stop");
+
+    tmux.keys(&["Escape"]);
+    std::thread::sleep(Duration::from_millis(300));
+    tmux.keys(&["q"]);
+    let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
+    assert!(after.contains("EXIT=0"), "{after}");
+    let rows = read_csv(&log);
+    let marked: Vec<usize> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r["note"].contains("mark-A"))
+        .map(|(k, _)| k)
+        .collect();
+    assert_eq!(marked.len(), 1, "exactly one row has the note");
+    assert_eq!(rows[marked[0]]["note"], "mark-A");
+    assert_eq!(rows[marked[0]]["source"], "demo", "a streamed row");
+    assert!(rows.iter().all(|r| r["source"] == "demo"));
 }
