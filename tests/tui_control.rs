@@ -270,3 +270,67 @@ fn m_lists_the_messages_with_their_times() {
     }
     assert_eq!(app.messages().len(), 200);
 }
+
+#[test]
+fn r_lists_the_rows_newest_first_and_enter_shows_an_old_one() {
+    let dir = TempDir::new("ctl-results");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &["9.17", "-4.48", "-4.34", "", "", "", "first"]);
+    press(&mut app, KeyCode::Enter);
+    fill(&mut app, &["2", "1", "-3"]);
+    press(&mut app, KeyCode::Enter);
+    let logged = read_csv(&logs_in(dir.path())[0]);
+    assert_eq!(logged.len(), 2);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('r'));
+    assert_eq!(app.mode(), &Mode::Results(0));
+    let s = screen(&app, 100, 30);
+    let newest = s
+        .lines()
+        .position(|l| l.contains("     2  14:05:09"))
+        .expect(&s);
+    let oldest = s
+        .lines()
+        .position(|l| l.contains("     1  14:05:09"))
+        .expect(&s);
+    assert!(newest < oldest, "newest first:\n{s}");
+    assert!(s.contains("first"), "the note is listed:\n{s}");
+    // Down to the first row, Enter: it is in every pane, marked as old.
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.mode(), &Mode::Normal);
+    let shown = app.last().unwrap();
+    assert_eq!(shown.old_row, Some(1));
+    for j in 0..3 {
+        let t = format!("{:.6}", shown.estimate.tensions_n[j]);
+        assert_eq!(t, logged[0][&format!("T{}", j + 1)], "the logged estimate");
+    }
+    assert!(!app.inputs_changed(), "an old row is not stale input");
+    let s = screen(&app, 100, 30);
+    assert!(s.lines().next().unwrap().contains("row 1 (old)"), "{s}");
+    assert!(
+        s.contains(&format!("T1  {:.3}", shown.estimate.tensions_n[0])),
+        "{s}"
+    );
+}
+
+#[test]
+fn the_help_bar_offers_only_keys_that_do_something() {
+    let dir = TempDir::new("ctl-bar");
+    let mut app = app("single-3", dir.path());
+    press(&mut app, KeyCode::Esc);
+    app.handle(Event::Resize(160, 48));
+    let keys: Vec<&str> = app.active_keys().iter().map(|k| k.key).collect();
+    assert!(!keys.contains(&"t"), "no tabs at 160x48: {keys:?}");
+    assert!(
+        !keys.contains(&"x") && !keys.contains(&"space"),
+        "no stream: {keys:?}"
+    );
+    app.handle(Event::Resize(80, 24));
+    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
+    let keys: Vec<&str> = app.active_keys().iter().map(|k| k.key).collect();
+    assert!(
+        keys.contains(&"t") && keys.contains(&"x") && keys.contains(&"space"),
+        "{keys:?}"
+    );
+}

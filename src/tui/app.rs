@@ -5,6 +5,7 @@
 mod entry;
 mod live_source;
 mod prompts;
+mod results;
 mod session_actions;
 
 use super::clock::Clock;
@@ -45,6 +46,8 @@ pub struct Shown {
     pub streamed: bool,
     /// The tensions applied, when known (typed, or sent by the demo) [N].
     pub applied_n: Vec<Option<f64>>,
+    /// An old row of the session brought back by the results list (`r`): its number.
+    pub old_row: Option<usize>,
 }
 
 /// Start-up settings.
@@ -85,8 +88,16 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("space", "pause display"),
     KeyHint::new("x", "stop stream"),
     KeyHint::new("m", "messages"),
+    KeyHint::new("r", "results"),
     KeyHint::new("q", "quit"),
     KeyHint::new("?", "help"),
+];
+
+/// The keys of the results list.
+pub const RESULT_KEYS: &[KeyHint] = &[
+    KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
+    KeyHint::new("Enter", "show in the panes"),
+    KeyHint::new("r/Esc", "close"),
 ];
 
 /// The keys of the message log.
@@ -269,8 +280,8 @@ impl App {
     }
 
     /// The keys that work now, for the help bar.
-    pub fn active_keys(&self) -> &'static [KeyHint] {
-        match (&self.mode, self.focus) {
+    pub fn active_keys(&self) -> Vec<KeyHint> {
+        let keys = match (&self.mode, self.focus) {
             (Mode::Normal, Some(_)) => super::fields::KEYS,
             (Mode::Normal, None) => COMMAND_KEYS,
             (Mode::Help, _) => HELP_KEYS,
@@ -280,7 +291,20 @@ impl App {
             (Mode::BadLines, _) => HELP_KEYS,
             (Mode::Messages(_), _) => MESSAGE_KEYS,
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
-        }
+            (Mode::Results(_), _) => RESULT_KEYS,
+        };
+        // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
+        let (w, h) = self.screen;
+        let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
+        let streaming = self.live.is_some();
+        keys.iter()
+            .filter(|k| match k.key {
+                "t" => tabs,
+                "space" | "x" | "z/Z" | "w" => streaming,
+                _ => true,
+            })
+            .copied()
+            .collect()
     }
 
     /// What the layout of the panes depends on.
@@ -402,6 +426,7 @@ impl App {
             KeyCode::Char('q') => self.ask_to_quit(),
             KeyCode::Char('?') => self.mode = Mode::Help,
             KeyCode::Char('m') => self.mode = Mode::Messages(0),
+            KeyCode::Char('r') => self.mode = Mode::Results(0),
             KeyCode::Char(' ') => self.toggle_pause(),
             KeyCode::Char('x') => self.request_stop(),
             KeyCode::Char('p') => {

@@ -22,4 +22,6 @@ pub enum Mode {
     Messages(usize),
     /// `q` with rows that reached no file: quit anyway, export first, or stay.
     ConfirmQuit,
+    /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
+    Results(usize),
 }

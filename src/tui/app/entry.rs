@@ -13,7 +13,11 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 impl App {
     /// Whether the displacement fields no longer hold the values of the estimate shown.
     pub fn inputs_changed(&self) -> bool {
-        let Some(shown) = self.last.as_ref().filter(|s| !s.streamed) else {
+        let Some(shown) = self
+            .last
+            .as_ref()
+            .filter(|s| !s.streamed && s.old_row.is_none())
+        else {
             return false;
         };
         self.fields
@@ -193,6 +197,7 @@ impl App {
             logged: logged.is_ok(),
             streamed: false,
             applied_n,
+            old_row: None,
         });
         self.say(message.0, message.1);
         for f in &mut self.fields {

@@ -214,6 +214,7 @@ impl App {
                         logged: logged.is_ok(),
                         streamed: true,
                         applied_n: row.meta.applied_n.clone(),
+                        old_row: None,
                     });
                 }
                 self.keep_row(row);

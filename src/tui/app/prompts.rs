@@ -101,6 +101,22 @@ impl App {
                 }
                 _ => self.mode = Mode::Messages(up),
             },
+            Mode::Results(k) => {
+                let last = self.rows.len().saturating_sub(1);
+                match key.code {
+                    KeyCode::Esc | KeyCode::Char('r' | 'q') => {}
+                    KeyCode::Enter => self.show_old_row(k),
+                    KeyCode::Up | KeyCode::Char('k') => {
+                        self.mode = Mode::Results(k.saturating_sub(1))
+                    }
+                    KeyCode::Down | KeyCode::Char('j') => {
+                        self.mode = Mode::Results((k + 1).min(last))
+                    }
+                    KeyCode::PageUp => self.mode = Mode::Results(k.saturating_sub(10)),
+                    KeyCode::PageDown => self.mode = Mode::Results((k + 10).min(last)),
+                    _ => self.mode = Mode::Results(k),
+                }
+            }
             Mode::ConfirmQuit => match key.code {
                 KeyCode::Char('y' | 'q') => self.quit = true,
                 KeyCode::Char('e') => self.open_export(),

@@ -215,12 +215,18 @@ fn fit_status(app: &App) -> Part {
     let changed = app
         .inputs_changed()
         .then(|| Span::styled(" (fields changed since)", Style::new().fg(Color::Yellow)));
-    let mut full = vec![label.clone()];
+    let old = shown.old_row.map(|n| {
+        Span::styled(
+            format!("row {n} (old) · "),
+            Style::new().fg(Color::Cyan).bold(),
+        )
+    });
+    let mut full: Vec<Span> = old.iter().cloned().chain([label.clone()]).collect();
     if e.rms_mm.is_finite() {
         full.push(Span::raw(format!(" · rms {:.4} mm", e.rms_mm)));
     }
     full.extend(changed.clone());
-    let mut short = vec![label];
+    let mut short: Vec<Span> = old.into_iter().chain([label]).collect();
     short.extend(changed);
     Part::new(1, vec![full, short])
 }

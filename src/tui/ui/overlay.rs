@@ -27,7 +27,78 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::BadLines => bad_lines(frame, area, app),
         Mode::Messages(up) => messages(frame, area, app, *up),
         Mode::ConfirmQuit => confirm_quit(frame, area, app),
+        Mode::Results(k) => results(frame, area, app, *k),
     }
+}
+
+/// `r`: the session's rows, newest first, the highlighted one kept in view.
+fn results(frame: &mut Frame, area: Rect, app: &App, selected: usize) {
+    let rect = centered(
+        area,
+        area.width.saturating_sub(4).max(60),
+        area.height.saturating_sub(2),
+    );
+    frame.render_widget(Clear, rect);
+    let rows = app.rows();
+    let block = Block::bordered()
+        .title(title(&format!(
+            "Results ({} rows, newest first)",
+            rows.len()
+        )))
+        .title_bottom(Line::from(" Enter shows it  r or Esc closes ").right_aligned());
+    let items: Vec<ListItem> = rows
+        .iter()
+        .rev()
+        .enumerate()
+        .map(|(k, r)| {
+            let number = app.row_number(k).unwrap_or(0);
+            let time = r
+                .meta
+                .timestamp
+                .to_offset(time::UtcOffset::UTC)
+                .format(time::macros::format_description!(
+                    "[hour]:[minute]:[second]"
+                ))
+                .unwrap_or_default();
+            let tensions = r.values.as_ref().map_or_else(
+                || "-".to_string(),
+                |v| {
+                    v.tensions_n
+                        .iter()
+                        .map(|t| format!("{t:.3}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                },
+            );
+            let style = match r.status.as_str() {
+                "converged" => Style::new(),
+                "poor fit" => Style::new().fg(Color::Yellow),
+                _ => Style::new().fg(Color::Red),
+            };
+            let mut spans = vec![
+                Span::raw(format!("{number:>6}  {time}  ")),
+                Span::styled(format!("{:<10} ", r.status), style),
+                Span::raw(format!("T {tensions}")),
+            ];
+            if !r.meta.note.is_empty() {
+                spans.push(Span::styled(
+                    format!("  {}", r.meta.note),
+                    Style::new().fg(Color::Cyan),
+                ));
+            }
+            ListItem::new(Line::from(spans))
+        })
+        .collect();
+    if items.is_empty() {
+        let text = Paragraph::new("no rows in this session yet").fg(Color::DarkGray);
+        frame.render_widget(text.block(block), rect);
+        return;
+    }
+    let widget = List::new(items)
+        .block(block)
+        .highlight_style(Style::new().bold().reversed());
+    let mut state = ListState::default().with_selected(Some(selected));
+    frame.render_stateful_widget(widget, rect, &mut state);
 }
 
 /// `m`: the last messages with their times, the newest at the bottom, wrapped.
@@ -151,7 +222,8 @@ fn key_lines(heading: &'static str, keys: &'static [KeyHint]) -> Vec<Line<'stati
 }
 
 fn help(frame: &mut Frame, area: Rect) {
-    let rect = centered(area, 78, 22);
+    // The notes below the keys show where they fit whole (not at 80x24).
+    let rect = centered(area, 78, area.height.saturating_sub(2).min(29));
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
         .title(title("Help"))
@@ -167,16 +239,20 @@ fn help(frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(l), left);
 
     let mut r = key_lines("Outside the fields", COMMAND_KEYS);
-    r.push(Line::from(""));
-    r.extend(
-        [
-            "Enter logs one row, on disk before",
-            "it is shown; ! marks a bad field.",
-            "error = estimate - applied (N).",
-            "A stream logs every sample it gets.",
-        ]
-        .map(|t| Line::from(t).fg(Color::Gray)),
-    );
+    let notes: Vec<Line> = [
+        "Enter logs one row, on disk before",
+        "it is shown; ! marks a bad field.",
+        "error = estimate - applied (N).",
+        "A stream logs every sample it gets;",
+        "a note typed while streaming marks",
+        "the next streamed row.",
+    ]
+    .map(|t| Line::from(t).fg(Color::Gray))
+    .into();
+    if r.len() + 1 + notes.len() <= usize::from(right.height) {
+        r.push(Line::from(""));
+        r.extend(notes);
+    }
     frame.render_widget(Paragraph::new(r), right);
 }
 

@@ -369,6 +369,9 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         format!("{} (v)", scene.plane.name)
     };
     let mut block = Block::bordered().title(title(&heading));
+    if app.inputs_changed() && room >= heading.chars().count() + 18 {
+        block = block.title(Line::from(" fields changed ").fg(Color::Yellow));
+    }
     block = match app.last().map(|s| &s.estimate).filter(|_| estimated) {
         Some(e) => {
             let tip = format!(
@@ -385,7 +388,13 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
             };
             block.title_bottom(Line::from(text))
         }
-        None => block.title_bottom(Line::from(" rest shape: no estimate yet ").fg(Color::DarkGray)),
+        None => {
+            let text = match app.last() {
+                Some(_) => " rest shape: the last estimate failed ",
+                None => " rest shape: no estimate yet ",
+            };
+            block.title_bottom(Line::from(text).fg(Color::DarkGray))
+        }
     };
     let inner = block.inner(area);
     let view = View::fit(&scene, inner.width, inner.height);
@@ -401,7 +410,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         })
         .x_bounds(view.x)
         .y_bounds(view.y)
-        .paint(|ctx| paint(ctx, &scene, ink.ascii, &view));
+        .paint(|ctx| paint(ctx, &scene, ink.ascii, &view, app.inputs_changed()));
     frame.render_widget(canvas, area);
     if inner.width > 0 && inner.height > 0 {
         mark(frame.buffer_mut(), inner, &scene, &view, &ink);
@@ -417,7 +426,7 @@ fn total_bend_deg(app: &App) -> Option<f64> {
 }
 
 /// The lines: the rest shape thin, the base, the backbone heavy, the scale bar, gravity.
-fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View) {
+fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View, stale: bool) {
     let pick = |ctx: &mut Context, c: char| {
         if ascii {
             ctx.marker(Marker::Custom(c));
@@ -462,11 +471,13 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View) {
     } else {
         &[(0.0, 0.0), (dot, 0.0), (-dot, 0.0), (0.0, dot), (0.0, -dot)]
     };
+    // Dimmed, like the tables, once the fields no longer hold the estimate's values.
+    let shape_color = if stale { Color::DarkGray } else { Color::White };
     for &(dh, dv) in offsets {
         for pair in s.backbone.windows(2) {
             let a = (pair[0].0 + dh, pair[0].1 + dv);
             let b = (pair[1].0 + dh, pair[1].1 + dv);
-            line(ctx, a, b, Color::White);
+            line(ctx, a, b, shape_color);
         }
     }
     ctx.layer();

@@ -30,6 +30,7 @@ pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
 /// As many of the component's keys as fit, in order, and always its last one.
 pub fn draw_help_bar(frame: &mut Frame, area: Rect, app: &App) {
     let keys = app.active_keys();
+    let keys = keys.as_slice();
     let width = |k: &KeyHint| k.key.chars().count() + k.action.chars().count() + 3;
     let Some((last, rest)) = keys.split_last() else {
         return;
