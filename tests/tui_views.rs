@@ -309,3 +309,60 @@ fn snapshots_of_the_readme_reading_and_the_two_6_demo_at_every_size() {
         }
     }
 }
+
+/// single-3 after 24 demo samples 2.5 s apart (a quarter of the sweep), streamed.
+fn demo_session(dir: &TempDir) -> App {
+    use cablescope::stream::protocol::Sample;
+    use cablescope::stream::source::SourceEvent;
+    use cablescope::tui::{Event, LiveSpec};
+    let mut app = app("single-3", dir.path());
+    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
+    assert!(app.take_source_request().is_some());
+    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 3);
+    for k in 0..24u64 {
+        let r = demo.reading(2.5 * k as f64);
+        let received = time::OffsetDateTime::from_unix_timestamp(common::START_UNIX_S).unwrap()
+            + time::Duration::milliseconds(2500 * k as i64);
+        app.handle(Event::Source(SourceEvent::Sample {
+            received,
+            line_no: k + 1,
+            sample: Sample {
+                device_time: None,
+                values: r.measured_mm.clone(),
+            },
+            applied_n: Some(r.tensions_n.clone()),
+        }));
+    }
+    app.process_source(None);
+    app
+}
+
+#[test]
+fn the_history_chart_has_ticks_and_its_key_inside_the_plot() {
+    let dir = TempDir::new("views-history");
+    let app = demo_session(&dir);
+    for (w, h) in [(120u16, 40u16), (160, 48)] {
+        let lines = plain(&render(&app, w, h));
+        let text = lines.join("\n");
+        let title = lines
+            .iter()
+            .find(|l| l.contains("Tensions over the session (N)"))
+            .expect(&text);
+        assert!(
+            !title.contains("T1"),
+            "the key is not in the title: {title}"
+        );
+        assert!(
+            text.contains(" s│") || text.contains(" s "),
+            "the unit in the last tick:\n{text}"
+        );
+        // The y axis is marked at 0, a quarter, half, three quarters and full scale.
+        let scale = app.tension_scale_n();
+        for tick in [scale / 4.0, scale / 2.0, 3.0 * scale / 4.0] {
+            assert!(text.contains(&format!("{tick}")), "tick {tick}:\n{text}");
+        }
+        insta::assert_snapshot!(format!("history_{w}x{h}"), text);
+    }
+}

@@ -5,11 +5,11 @@ use super::super::view::Glyphs;
 use super::cables::cable_color;
 use super::widgets::title;
 use ratatui::Frame;
+use ratatui::layout::Constraint;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
-use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Wrap};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Wrap};
 
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let block = Block::bordered().title(title("Tensions over the session (N)"));
@@ -57,26 +57,18 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
                 .data(data)
         })
         .collect();
-    // The key in the title: each cable's name in its line's colour.
-    let mut key: Vec<Span> = (0..cables)
-        .map(|j| {
-            Span::styled(
-                format!(" T{}", j + 1),
-                Style::new().fg(cable_color(j)).bold(),
-            )
-        })
-        .collect();
-    key.push(Span::raw(" "));
-    let block = block.title_top(Line::from(key).right_aligned());
+    // The key inside the plot area (top left, where the bars start low), not in the title.
+    let mid = (t0 + t1) / 2.0;
     let chart = Chart::new(datasets)
         .block(block)
-        .legend_position(None)
+        .legend_position(Some(LegendPosition::TopLeft))
+        .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(3, 4)))
         .x_axis(
+            // The unit in the last tick: an axis title would be drawn over the data.
             Axis::default()
-                .title("s")
                 .style(Style::new().fg(Color::DarkGray))
                 .bounds([t0, t1])
-                .labels([format!("{t0:.0}"), format!("{t1:.0}")]),
+                .labels([whole(t0), whole(mid), format!("{} s", whole(t1))]),
         )
         .y_axis(
             Axis::default()
@@ -84,9 +76,16 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
                 .bounds([0.0, scale])
                 .labels([
                     "0".to_string(),
+                    format!("{}", scale / 4.0),
                     format!("{}", scale / 2.0),
+                    format!("{}", 3.0 * scale / 4.0),
                     format!("{scale}"),
                 ]),
         );
     frame.render_widget(chart.white(), area);
+}
+
+/// `x` rounded to a whole number, `0` rather than `-0`.
+fn whole(x: f64) -> String {
+    format!("{:.0}", x.round() + 0.0)
 }

@@ -50,7 +50,7 @@ impl Plane {
                 side(Vector3::x(), "straight: x-z".into(), "x")
             }
             Projection::Auto => {
-                let deg = bend_plane_deg(tip);
+                let deg = bend_plane_deg(tip).round() + 0.0;
                 let (s, c) = deg.to_radians().sin_cos();
                 side(
                     Vector3::new(c, s, 0.0),
@@ -374,9 +374,12 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     }
     block = match app.last().map(|s| &s.estimate).filter(|_| estimated) {
         Some(e) => {
+            let one = |x: f64| format!("{:.1}", (x * 10.0).round() / 10.0 + 0.0);
             let tip = format!(
-                " tip x {:.1} y {:.1} z {:.1} mm ",
-                e.tip_mm[0], e.tip_mm[1], e.tip_mm[2]
+                " tip x {} y {} z {} mm ",
+                one(e.tip_mm[0]),
+                one(e.tip_mm[1]),
+                one(e.tip_mm[2])
             );
             let bend = total_bend_deg(app)
                 .map(|b| format!("· bend {b:.0} deg "))
