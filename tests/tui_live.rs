@@ -334,6 +334,12 @@ fn the_port_prompt_takes_a_typed_path_and_baud() {
     assert!(prompt.error.as_deref().unwrap().contains("96x00"));
     app.on_key(ctrl_u);
     type_text(&mut app, "9600");
+    // A path that does not exist is taken on a second Enter (a link that will appear).
+    press(&mut app, KeyCode::Enter);
+    let Mode::Ports(prompt) = app.mode() else {
+        panic!("a missing path keeps the prompt open");
+    };
+    assert!(prompt.error.as_deref().unwrap().contains("does not exist"));
     press(&mut app, KeyCode::Enter);
     assert_eq!(app.mode(), &Mode::Normal);
     assert_eq!(

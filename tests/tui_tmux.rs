@@ -356,3 +356,73 @@ fn the_demo_stream_pauses_takes_a_note_on_one_row_and_stops_with_x() {
     assert_eq!(rows[marked[0]]["source"], "demo", "a streamed row");
     assert!(rows.iter().all(|r| r["source"] == "demo"));
 }
+
+#[test]
+fn the_port_prompt_connects_to_a_fake_device_link_typed_over_the_prefill() {
+    let dir = TempDir::new("tmux-port");
+    let logs = dir.path().join("logs");
+    let link = dir.path().join("fake-link");
+    let mut device = Command::new(env!("CARGO_BIN_EXE_cablescope"))
+        .args(["fake-device", "--rate", "50", "--link"])
+        .arg(&link)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("fake-device starts");
+    struct Kill<'a>(&'a mut std::process::Child);
+    impl Drop for Kill<'_> {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let _device = Kill(&mut device);
+    let start = Instant::now();
+    while !link.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "no link from fake-device"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let command = format!(
+        "'{}' --log-dir '{}'; echo \"EXIT=$?\"; sleep 120",
+        env!("CARGO_BIN_EXE_cablescope"),
+        logs.display()
+    );
+    let tmux = Tmux::start("port", dir.path(), 100, 30, &command);
+    tmux.wait_for("no estimate yet", Duration::from_secs(20));
+    tmux.keys(&["Escape"]);
+    std::thread::sleep(Duration::from_millis(300));
+    tmux.keys(&["s"]);
+    tmux.wait_for("baud", Duration::from_secs(10));
+    // The first key replaces whatever path was pre-filled.
+    tmux.type_text(link.to_str().unwrap());
+    tmux.keys(&["Enter"]);
+    let name = link.file_name().unwrap().to_str().unwrap();
+    let screen = tmux.wait_for("rows ", Duration::from_secs(20));
+    assert!(screen.contains(name), "{screen}");
+    let start = Instant::now();
+    loop {
+        let files = logs_in(&logs);
+        if let Some(f) = files.first()
+            && read_csv(f).len() >= 10
+        {
+            let rows = read_csv(f);
+            assert!(
+                rows.iter().all(|r| r["source"] == link.to_str().unwrap()),
+                "{:?}",
+                rows[0]
+            );
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "no rows from the device"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    tmux.keys(&["q"]);
+    let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
+    assert!(after.contains("EXIT=0"), "{after}");
+}

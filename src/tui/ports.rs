@@ -1,5 +1,6 @@
-//! The serial-port prompt (`s`): the ports the system lists, a path that can be typed (a pty
-//! from `cablescope fake-device`, a link), and the baud rate.
+//! The serial-port prompt (`s`): the ports the system lists and the `/dev/serial/by-id/`
+//! links, a path that can be typed (a pty from `cablescope fake-device`, a link; one that does
+//! not exist is taken only on a second Enter), and the baud rate.
 
 use super::keys::KeyHint;
 use super::live::LiveSpec;
@@ -27,6 +28,8 @@ pub struct PortPrompt {
     pub error: Option<String>,
     /// The path is the pre-filled one: the first character typed replaces it.
     pub fresh: bool,
+    /// A path that does not exist yet, confirmed by a second Enter (a link that will appear).
+    pub confirmed_missing: Option<String>,
 }
 
 /// What a key did to the prompt.
@@ -41,11 +44,16 @@ impl PortPrompt {
     /// The prompt with the system's ports, starting at `path` (the port in use) or the first
     /// port listed.
     pub fn new(path: Option<&str>, baud: u32) -> PortPrompt {
-        let (ports, list_error) = match serialport::available_ports() {
-            Ok(list) => (list.into_iter().map(|p| p.port_name).collect(), None),
-            Err(e) => (Vec::new(), Some(e.to_string())),
-        };
+        let (ports, list_error) = system_ports();
         PortPrompt::with_ports(ports, list_error, path, baud)
+    }
+
+    /// Ctrl-R: lists the system's ports again (a device plugged in since), keeping the path.
+    pub fn rescan(&mut self) {
+        let (ports, list_error) = system_ports();
+        self.selected = ports.iter().position(|p| *p == self.path);
+        self.ports = ports;
+        self.list_error = list_error;
     }
 
     pub fn with_ports(
@@ -60,6 +68,7 @@ impl PortPrompt {
             .unwrap_or_default();
         PortPrompt {
             fresh: false,
+            confirmed_missing: None,
             selected: ports.iter().position(|p| *p == path),
             ports,
             list_error,
@@ -101,8 +110,17 @@ impl PortPrompt {
             KeyCode::Esc => return PortAction::Cancel,
             KeyCode::Enter => match self.spec() {
                 Ok(spec) => return PortAction::Connect(spec),
-                Err(e) => self.error = Some(e),
+                Err(e) => {
+                    if e.ends_with("to wait for it to appear") {
+                        self.confirmed_missing = Some(self.path.trim().to_string());
+                    }
+                    self.error = Some(e);
+                }
             },
+            KeyCode::Char('r') if ctrl => {
+                self.rescan();
+                return PortAction::Stay;
+            }
             KeyCode::Tab | KeyCode::BackTab => {
                 self.field = match self.field {
                     PortField::Path => PortField::Baud,
@@ -139,6 +157,11 @@ impl PortPrompt {
             Ok(b) if b > 0 => b,
             _ => return Err(format!("baud rate '{}' is not a whole number", self.baud)),
         };
+        if !std::path::Path::new(path).exists() && self.confirmed_missing.as_deref() != Some(path) {
+            return Err(format!(
+                "{path} does not exist; Enter again to wait for it to appear"
+            ));
+        }
         Ok(LiveSpec::Serial {
             path: path.to_string(),
             baud,
@@ -146,7 +169,27 @@ impl PortPrompt {
     }
 }
 
+/// The ports `serialport` lists, then the `/dev/serial/by-id/` links (the names that stay
+/// the same when a device is plugged in again), sorted, each once.
+fn system_ports() -> (Vec<String>, Option<String>) {
+    let (mut ports, error): (Vec<String>, _) = match serialport::available_ports() {
+        Ok(list) => (list.into_iter().map(|p| p.port_name).collect(), None),
+        Err(e) => (Vec::new(), Some(e.to_string())),
+    };
+    if let Ok(dir) = std::fs::read_dir("/dev/serial/by-id") {
+        let mut links: Vec<String> = dir
+            .filter_map(|e| e.ok().map(|e| e.path().display().to_string()))
+            .collect();
+        links.sort();
+        ports.extend(links);
+    }
+    let mut seen = std::collections::HashSet::new();
+    ports.retain(|p| seen.insert(p.clone()));
+    (ports, error)
+}
+
 pub const KEYS: &[KeyHint] = &[
+    KeyHint::new("^R", "rescan"),
     KeyHint::new("↑/↓", "ports"),
     KeyHint::new("type", "path"),
     KeyHint::new("Tab", "path/baud"),
