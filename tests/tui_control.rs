@@ -334,3 +334,28 @@ fn the_help_bar_offers_only_keys_that_do_something() {
         "{keys:?}"
     );
 }
+
+#[test]
+fn a_device_for_the_wrong_profile_turns_the_header_red_and_says_why() {
+    use cablescope::stream::protocol::LineError;
+    let dir = TempDir::new("ctl-wrong");
+    let mut app = app("two-6", dir.path());
+    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
+    assert!(app.take_source_request().is_some());
+    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
+    for k in 1..=20u64 {
+        app.handle(Event::Source(SourceEvent::BadLine {
+            received: OffsetDateTime::from_unix_timestamp(START_UNIX_S).unwrap(),
+            line_no: k,
+            bytes: b"1.0,2.0,3.0".to_vec(),
+            error: LineError::FieldCount {
+                expected: 6,
+                got: 3,
+            },
+        }));
+    }
+    app.process_source(None);
+    let s = screen(&app, 80, 24);
+    let first = s.lines().next().unwrap();
+    assert!(first.contains("lines have 3 values; two-6 needs 6"), "{s}");
+}

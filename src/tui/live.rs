@@ -15,6 +15,9 @@ use time::OffsetDateTime;
 /// Bad lines kept for the screen (every one goes to the errors log).
 pub const RECENT_BAD_LINES: usize = 5;
 
+/// The lines the header judges the stream by: when most of the last ones are bad, it says why.
+pub const JUDGED_LINES: usize = 50;
+
 /// Events taken off a source's channel ahead of the one being estimated, at most.
 pub const LOOKAHEAD: usize = 4096;
 
@@ -93,6 +96,10 @@ pub struct Live {
     errors_error: Option<String>,
     /// Reception times of the samples of the last second, for the rate.
     recent: VecDeque<OffsetDateTime>,
+    /// Whether each of the last [`JUDGED_LINES`] lines was good.
+    judged: VecDeque<bool>,
+    /// What the last bad line had wrong, in words for the header.
+    last_wrong: Option<String>,
 }
 
 impl Live {
@@ -110,6 +117,8 @@ impl Live {
             errors: None,
             errors_error: None,
             recent: VecDeque::new(),
+            judged: VecDeque::new(),
+            last_wrong: None,
         })
     }
 
@@ -189,8 +198,31 @@ impl Live {
                 .any(|e| matches!(e, SourceEvent::Sample { .. }))
     }
 
+    fn judge(&mut self, good: bool) {
+        if self.judged.len() == JUDGED_LINES {
+            self.judged.pop_front();
+        }
+        self.judged.push_back(good);
+    }
+
+    /// Why the stream is not usable, when most of the last [`JUDGED_LINES`] lines were bad
+    /// (at least 10 seen): `every line has 3 values; two-6 needs 6`.
+    pub fn mostly_bad(&self) -> Option<&str> {
+        let bad = self.judged.iter().filter(|g| !**g).count();
+        (self.judged.len() >= 10 && 2 * bad > self.judged.len())
+            .then_some(self.last_wrong.as_deref())
+            .flatten()
+    }
+
+    /// Notes what a bad line had wrong (`wrong`, in words) for the header.
+    pub fn judge_bad(&mut self, wrong: String) {
+        self.judge(false);
+        self.last_wrong = Some(wrong);
+    }
+
     /// Counts a sample for the rate.
     pub fn count_sample(&mut self, received: OffsetDateTime) {
+        self.judge(true);
         self.recent.push_back(received);
         while self
             .recent

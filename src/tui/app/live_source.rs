@@ -7,6 +7,7 @@ use super::App;
 use super::Shown;
 use crate::session::TareKind;
 use crate::stream::SourceEvent;
+use crate::stream::protocol::LineError;
 use std::time::Instant;
 
 impl App {
@@ -226,7 +227,15 @@ impl App {
                 error,
             } => {
                 let csv = self.open_log(received).ok().map(|l| l.path().to_path_buf());
+                let wrong = match &error {
+                    LineError::FieldCount { expected, got } => format!(
+                        "lines have {got} values; {} needs {expected}",
+                        self.profile.name
+                    ),
+                    other => format!("bad lines: {other}"),
+                };
                 if let Some(live) = &mut self.live {
+                    live.judge_bad(wrong);
                     live.bad_line(
                         csv.as_deref(),
                         received,

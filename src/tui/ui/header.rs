@@ -186,6 +186,10 @@ fn live_source(live: &Live, paused: bool) -> Part {
         ),
         Link::Ended => Span::styled(" · ended", Style::new().fg(Color::Yellow)),
     };
+    let state = match live.mostly_bad() {
+        Some(why) => Span::styled(format!(" · {why}"), Style::new().fg(Color::Red).bold()),
+        None => state,
+    };
     let forms = name_forms(&live.label())
         .into_iter()
         .map(|label| {
