@@ -258,8 +258,11 @@ fn m_lists_the_messages_with_their_times() {
     assert_eq!(app.mode(), &Mode::Messages(0));
     assert_eq!(app.messages().len(), 4);
     let s = screen(&app, 100, 30);
+    let (_, first) = app.messages().iter().next().unwrap();
+    let start: String = first.text.chars().take(30).collect();
+    assert!(s.contains(&format!("14:05:09  {start}")), "{s}");
     assert!(
-        s.contains("14:05:09  estimate 1 written to session-"),
+        s.contains("14:05:09  new session: the next estimate"),
         "{s}"
     );
     press(&mut app, KeyCode::Char('m'));

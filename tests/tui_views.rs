@@ -363,6 +363,7 @@ fn the_history_chart_has_ticks_and_its_key_inside_the_plot() {
         for tick in [scale / 4.0, scale / 2.0, 3.0 * scale / 4.0] {
             assert!(text.contains(&format!("{tick}")), "tick {tick}:\n{text}");
         }
-        insta::assert_snapshot!(format!("history_{w}x{h}"), text);
+        // The header's solve time is the wall time of a streamed estimate: left out.
+        insta::assert_snapshot!(format!("history_{w}x{h}"), lines[2..].join("\n"));
     }
 }
