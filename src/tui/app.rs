@@ -1,7 +1,9 @@
 //! The app's state and what each key does to it; no terminal in here, so it is tested as is.
-//! The concerns live in the files below `app/`: the entry form, the live source, the
-//! overlays' prompts and pickers, and the session's actions (log, export, profiles).
+//! The concerns live in the files below `app/`: the entry form, the command keys, the live
+//! source, the overlays' prompts and pickers, the results list, and the session's actions
+//! (log, export, profiles).
 
+mod commands;
 mod entry;
 mod live_source;
 mod prompts;
@@ -9,21 +11,19 @@ mod results;
 mod session_actions;
 
 use super::clock::Clock;
+use super::commands::{COMMAND_KEYS, HELP_KEYS, MESSAGE_KEYS};
 use super::event::Event;
 use super::fields::{Field, fields_for};
 use super::keys::KeyHint;
 use super::layout::{self, Contents, Pane};
 use super::live::{Live, LiveSpec};
 use super::message::{Level, Message, MessageLog};
-use super::mode::Mode;
-use super::picker::slack_picker;
-use super::ports::PortPrompt;
-use super::profiles::{ProfileSource, profile_picker};
+use super::mode::{Mode, QUIT_KEYS, RESULT_KEYS};
+use super::profiles::ProfileSource;
 use super::view::{Glyphs, Projection};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
-use crate::session::{ExportFilter, LogRow, SessionLog, TareKind};
-use crate::stream::serial::DEFAULT_BAUD;
+use crate::session::{ExportFilter, LogRow, SessionLog};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -70,51 +70,6 @@ impl Default for AppOptions {
         }
     }
 }
-
-/// The keys outside the fields (the help bar always shows the last one).
-pub const COMMAND_KEYS: &[KeyHint] = &[
-    KeyHint::new("Enter", "estimate"),
-    KeyHint::new("Tab/i", "fields"),
-    KeyHint::new("p", "profile"),
-    KeyHint::new("a", "slack"),
-    KeyHint::new("v", "view auto/x-z/y-z/top"),
-    KeyHint::new("b", "braille/ASCII"),
-    KeyHint::new("t", "next tab"),
-    KeyHint::new("l", "new log"),
-    KeyHint::new("e", "export"),
-    KeyHint::new("s", "serial port"),
-    KeyHint::new("z/Z", "tare unloaded/straight"),
-    KeyHint::new("w", "bad lines"),
-    KeyHint::new("space", "pause display"),
-    KeyHint::new("x", "stop stream"),
-    KeyHint::new("m", "messages"),
-    KeyHint::new("r", "results"),
-    KeyHint::new("q", "quit"),
-    KeyHint::new("?", "help"),
-];
-
-/// The keys of the results list.
-pub const RESULT_KEYS: &[KeyHint] = &[
-    KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
-    KeyHint::new("Enter", "show in the panes"),
-    KeyHint::new("r/Esc", "close"),
-];
-
-/// The keys of the message log.
-pub const MESSAGE_KEYS: &[KeyHint] = &[
-    KeyHint::new("↑/↓", "scroll"),
-    KeyHint::new("m/Esc", "close"),
-];
-
-/// The keys of the question before quitting with rows that reached no file.
-pub const QUIT_KEYS: &[KeyHint] = &[
-    KeyHint::new("y", "quit, losing them"),
-    KeyHint::new("e", "export first"),
-    KeyHint::new("Esc", "stay"),
-];
-
-/// The keys of the help overlay.
-pub const HELP_KEYS: &[KeyHint] = &[KeyHint::new("q", "quit"), KeyHint::new("?/Esc", "close")];
 
 /// The whole state of the bench app.
 pub struct App {
@@ -414,55 +369,6 @@ impl App {
                 None => self.command_key(key),
             },
             mode => self.prompt_key(mode, key),
-        }
-    }
-
-    fn command_key(&mut self, key: KeyEvent) {
-        match key.code {
-            KeyCode::Enter => self.submit(),
-            KeyCode::Tab | KeyCode::BackTab | KeyCode::Down | KeyCode::Up | KeyCode::Char('i') => {
-                self.move_focus(self.last_focus)
-            }
-            KeyCode::Char('q') => self.ask_to_quit(),
-            KeyCode::Char('?') => self.mode = Mode::Help,
-            KeyCode::Char('m') => self.mode = Mode::Messages(0),
-            KeyCode::Char('r') => self.mode = Mode::Results(0),
-            KeyCode::Char(' ') => self.toggle_pause(),
-            KeyCode::Char('x') => self.request_stop(),
-            KeyCode::Char('p') => {
-                self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
-            }
-            KeyCode::Char('a') => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
-            KeyCode::Char('v') => self.projection = self.projection.next(),
-            KeyCode::Char('b') => self.glyphs = self.glyphs.toggled(),
-            KeyCode::Char('t') => {
-                let tabs = layout::tabs(&self.layout_contents(), self.screen.0, self.screen.1);
-                match tabs.iter().position(|p| *p == self.view_tab) {
-                    _ if tabs.len() < 2 => self.say(Level::Info, "every pane is on screen"),
-                    Some(k) => self.view_tab = tabs[(k + 1) % tabs.len()],
-                    None => self.view_tab = tabs[0],
-                }
-            }
-            KeyCode::Char('l') => {
-                self.new_session();
-                self.say(
-                    Level::Info,
-                    "new session: the next estimate starts a new log file",
-                );
-            }
-            KeyCode::Char('e') => self.open_export(),
-            KeyCode::Char('s') => {
-                let (path, baud) = match self.live.as_ref().map(Live::spec) {
-                    Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),
-                    _ => (None, DEFAULT_BAUD),
-                };
-                self.mode = Mode::Ports(PortPrompt::new(path, baud));
-            }
-            KeyCode::Char('z') => self.request_tare(TareKind::Unloaded),
-            KeyCode::Char('Z') => self.request_tare(TareKind::Straight),
-            KeyCode::Char('w') => self.mode = Mode::BadLines,
-            KeyCode::Esc => self.message = None,
-            _ => {}
         }
     }
 }

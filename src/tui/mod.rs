@@ -9,6 +9,7 @@
 
 pub mod app;
 pub mod clock;
+pub mod commands;
 pub mod event;
 pub mod export;
 pub mod fields;
@@ -168,13 +169,7 @@ pub fn run_loop<B: Backend>(
         if app.take_stop_request() {
             // What the source still had is handed over, then estimated and logged.
             if let Some(handle) = source.take() {
-                handle.stop();
-                while app.source_wants_more() {
-                    match handle.events().try_recv() {
-                        Ok(e) => app.handle(Event::Source(e)),
-                        Err(_) => break,
-                    }
-                }
+                hand_over(handle, app);
             }
             app.stop_source();
             dirty = true;
@@ -243,16 +238,21 @@ pub fn run_loop<B: Backend>(
     stats.stopped = Some(Instant::now());
     // Nothing received is dropped: what is still queued is logged, marked not estimated.
     if let Some(handle) = source.take() {
-        handle.stop();
-        while app.source_wants_more() {
-            match handle.events().try_recv() {
-                Ok(e) => app.handle(Event::Source(e)),
-                Err(_) => break,
-            }
-        }
+        hand_over(handle, app);
     }
     app.finish_source("the app was quit before it was estimated");
     Ok(stats)
+}
+
+/// Stops the source and hands the app what it had sent and the app has not taken yet.
+fn hand_over(handle: SourceHandle, app: &mut App) {
+    handle.stop();
+    while app.source_wants_more() {
+        match handle.events().try_recv() {
+            Ok(e) => app.handle(Event::Source(e)),
+            Err(_) => break,
+        }
+    }
 }
 
 /// The terminal in raw mode on the alternate screen; restored when dropped and on a panic.

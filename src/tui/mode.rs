@@ -1,6 +1,7 @@
 //! What the keys currently go to: the fields or commands, or one of the overlays.
 
 use super::export::ExportPrompt;
+use super::keys::KeyHint;
 use super::picker::Picker;
 use super::ports::PortPrompt;
 use super::profiles::ProfileSource;
@@ -25,3 +26,17 @@ pub enum Mode {
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
     Results(usize),
 }
+
+/// The keys of the results list.
+pub const RESULT_KEYS: &[KeyHint] = &[
+    KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
+    KeyHint::new("Enter", "show in the panes"),
+    KeyHint::new("r/Esc", "close"),
+];
+
+/// The keys of the question before quitting with rows that reached no file.
+pub const QUIT_KEYS: &[KeyHint] = &[
+    KeyHint::new("y", "quit, losing them"),
+    KeyHint::new("e", "export first"),
+    KeyHint::new("Esc", "stay"),
+];

@@ -1,6 +1,7 @@
 //! Windows over the main screen: the help, the profile and slack pickers, the export prompt.
 
-use super::super::app::{App, COMMAND_KEYS};
+use super::super::app::App;
+use super::super::commands::COMMAND_KEYS;
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
@@ -31,21 +32,27 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     }
 }
 
+/// A cleared window over most of `area`, and its block with `heading` and the closing keys.
+fn large_window(
+    frame: &mut Frame,
+    area: Rect,
+    heading: &str,
+    keys: &'static str,
+) -> (Rect, Block<'static>) {
+    let width = area.width.saturating_sub(4).max(60);
+    let rect = centered(area, width, area.height.saturating_sub(2));
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title(heading))
+        .title_bottom(Line::from(keys).right_aligned());
+    (rect, block)
+}
+
 /// `r`: the session's rows, newest first, the highlighted one kept in view.
 fn results(frame: &mut Frame, area: Rect, app: &App, selected: usize) {
-    let rect = centered(
-        area,
-        area.width.saturating_sub(4).max(60),
-        area.height.saturating_sub(2),
-    );
-    frame.render_widget(Clear, rect);
     let rows = app.rows();
-    let block = Block::bordered()
-        .title(title(&format!(
-            "Results ({} rows, newest first)",
-            rows.len()
-        )))
-        .title_bottom(Line::from(" Enter shows it  r or Esc closes ").right_aligned());
+    let heading = format!("Results ({} rows, newest first)", rows.len());
+    let (rect, block) = large_window(frame, area, &heading, " Enter shows it  r or Esc closes ");
     let items: Vec<ListItem> = rows
         .iter()
         .rev()
@@ -103,19 +110,9 @@ fn results(frame: &mut Frame, area: Rect, app: &App, selected: usize) {
 
 /// `m`: the last messages with their times, the newest at the bottom, wrapped.
 fn messages(frame: &mut Frame, area: Rect, app: &App, up: usize) {
-    let rect = centered(
-        area,
-        area.width.saturating_sub(4).max(60),
-        area.height.saturating_sub(2),
-    );
-    frame.render_widget(Clear, rect);
     let log = app.messages();
-    let block = Block::bordered()
-        .title(title(&format!(
-            "Messages ({} of the last {MESSAGES_KEPT})",
-            log.len()
-        )))
-        .title_bottom(Line::from(" ↑/↓ scroll  m or Esc closes ").right_aligned());
+    let heading = format!("Messages ({} of the last {MESSAGES_KEPT})", log.len());
+    let (rect, block) = large_window(frame, area, &heading, " ↑/↓ scroll  m or Esc closes ");
     let inner = block.inner(rect);
     let width = usize::from(inner.width).max(1);
     // The newest `up` messages are scrolled off the bottom; the others fill from the bottom.
