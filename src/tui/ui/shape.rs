@@ -754,11 +754,16 @@ mod tests {
         assert_eq!(bend_plane_deg(&Vector3::new(0.0, 0.0, 0.2)), 0.0);
         assert!((bend_plane_deg(&Vector3::new(0.05, 0.05, 0.2)) - 45.0).abs() < 1e-9);
         assert!((bend_plane_deg(&Vector3::new(0.0, -0.08, 0.1)) + 90.0).abs() < 1e-9);
-        // The auto plane holds the tip: no component toward the viewer.
+        // The auto plane holds the tip, to the whole degree it is rounded to.
         let tip = Vector3::new(0.114, -0.0011, 0.198);
         let plane = Plane::new(Projection::Auto, &tip);
-        assert!(tip.dot(&plane.toward).abs() < 1e-12);
-        assert!(plane.project(&tip).1 > 114.0);
+        let lateral = tip.x.hypot(tip.y);
+        assert!(tip.dot(&plane.toward).abs() < lateral * 0.5f64.to_radians().sin());
+        assert!(plane.project(&tip).1 > 113.9);
+        assert_eq!(plane.name, "bend plane -1 deg");
+        // A tip on the axis has no bend plane: x-z, said so.
+        let straight = Plane::new(Projection::Auto, &Vector3::new(0.001, 0.0, 0.2));
+        assert_eq!(straight.name, "straight: x-z");
     }
 
     #[test]
