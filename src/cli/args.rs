@@ -78,6 +78,9 @@ pub enum Command {
     FakeDevice(super::fake_device::FakeDeviceArgs),
     /// Feed a recorded session log back through the estimator.
     Replay(super::replay::ReplayArgs),
+    /// Fit the profile (friction, stiffness, gravity roll, reading gains and offsets) to runs
+    /// with known tensions, cross-validate it, and write the calibrated profile.
+    Calibrate(super::calibrate::CalibrateArgs),
     /// Figures of session logs: tensions, estimated against applied, fit quality, tip path,
     /// displacements, and a one-page A4 summary (SVG, or PNG).
     Plot(super::plot::PlotArgs),

@@ -238,10 +238,7 @@ pub fn write_summary(
             };
             LoadedLog {
                 data: read_log(log, profile, &mut |_, _| {})?,
-                profile: LogProfile {
-                    profile: profile.clone(),
-                    noise_mm: source::noise_mm(&profile.to_toml_string()),
-                },
+                profile: LogProfile::new(profile.clone()),
                 path: log.to_path_buf(),
             }
         }

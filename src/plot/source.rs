@@ -3,30 +3,25 @@
 
 use super::PlotError;
 use crate::model::Profile;
-use crate::model::profile::BUILTIN_PROFILES;
 use crate::session::profile_beside;
 use std::path::Path;
 
-/// The noise assumed when a profile declares none [mm].
-pub const DEFAULT_NOISE_MM: f64 = 0.02;
+pub use crate::model::profile::DEFAULT_NOISE_MM;
 
-/// A profile and where it came from.
+/// A profile and the noise its fit-quality reference line shows.
 pub struct LogProfile {
     pub profile: Profile,
-    /// The declared measurement noise, `[measurement] noise_mm` [mm].
+    /// The declared measurement noise, `[measurement] noise_mm` [mm] (0.02 when absent).
     pub noise_mm: f64,
 }
 
-/// `[measurement] noise_mm` of a profile's TOML text, or the default.
-pub fn noise_mm(toml_text: &str) -> f64 {
-    let value: Option<toml::Value> = toml::from_str(toml_text).ok();
-    value
-        .as_ref()
-        .and_then(|v| v.get("measurement"))
-        .and_then(|m| m.get("noise_mm"))
-        .and_then(|n| n.as_float().or_else(|| n.as_integer().map(|i| i as f64)))
-        .filter(|n| n.is_finite() && *n > 0.0)
-        .unwrap_or(DEFAULT_NOISE_MM)
+impl LogProfile {
+    pub fn new(profile: Profile) -> LogProfile {
+        LogProfile {
+            noise_mm: profile.measurement.noise_mm,
+            profile,
+        }
+    }
 }
 
 /// The profile named in the log's first row (for the message when none is found).
@@ -49,14 +44,8 @@ fn named_in_log(log: &Path) -> Option<String> {
 pub fn profile_for(log: &Path, spec: Option<&str>) -> Result<LogProfile, PlotError> {
     let beside = profile_beside(log);
     if beside.is_file() {
-        let text = std::fs::read_to_string(&beside)
-            .map_err(|e| PlotError::new(format!("{}: {e}", beside.display())))?;
-        let profile = Profile::from_toml_str(&text, &beside.display().to_string())
-            .map_err(|e| PlotError::new(e.to_string()))?;
-        return Ok(LogProfile {
-            noise_mm: noise_mm(&text),
-            profile,
-        });
+        let profile = Profile::from_file(&beside).map_err(|e| PlotError::new(e.to_string()))?;
+        return Ok(LogProfile::new(profile));
     }
     let Some(spec) = spec else {
         let hint = match named_in_log(log) {
@@ -69,36 +58,6 @@ pub fn profile_for(log: &Path, spec: Option<&str>) -> Result<LogProfile, PlotErr
             beside.display()
         )));
     };
-    let (profile, path) = Profile::resolve(spec).map_err(|e| PlotError::new(e.to_string()))?;
-    let text = match path {
-        Some(p) => std::fs::read_to_string(&p).unwrap_or_default(),
-        None => BUILTIN_PROFILES
-            .iter()
-            .find(|(n, _)| *n == spec)
-            .map(|(_, t)| t.to_string())
-            .unwrap_or_default(),
-    };
-    Ok(LogProfile {
-        noise_mm: noise_mm(&text),
-        profile,
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_declared_noise_is_read_when_present() {
-        assert_eq!(
-            noise_mm("name = 'x'\n[measurement]\nnoise_mm = 0.05\n"),
-            0.05
-        );
-        assert_eq!(noise_mm("name = 'x'\n"), DEFAULT_NOISE_MM);
-        assert_eq!(
-            noise_mm("[measurement]\nnoise_mm = -1.0\n"),
-            DEFAULT_NOISE_MM
-        );
-        assert_eq!(noise_mm("not toml ["), DEFAULT_NOISE_MM);
-    }
+    let (profile, _) = Profile::resolve(spec).map_err(|e| PlotError::new(e.to_string()))?;
+    Ok(LogProfile::new(profile))
 }

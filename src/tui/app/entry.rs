@@ -7,7 +7,7 @@ use super::super::mode::Mode;
 use super::App;
 use super::Shown;
 use crate::estimate::EstimateError;
-use crate::session::{LogRow, RowMeta};
+use crate::session::{LogRow, RowMeta, Units};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 impl App {
@@ -20,6 +20,7 @@ impl App {
         else {
             return false;
         };
+        let units = Units::for_profile(&self.profile);
         self.fields
             .iter()
             .filter_map(|f| match f.kind {
@@ -27,7 +28,9 @@ impl App {
                 _ => None,
             })
             .any(|(i, v)| match v {
-                Ok(Some(v)) => shown.estimate.measured_mm.get(i) != Some(&v),
+                Ok(Some(v)) => {
+                    shown.estimate.measured_mm.get(i) != Some(&units.correct_channel(i, v))
+                }
                 _ => true,
             })
     }
@@ -136,7 +139,10 @@ impl App {
 
         let at = self.clock.now_utc();
         let started = self.clock.monotonic();
-        let result = self.estimator.estimate(&measured, &self.slack, None);
+        // The estimator sees the readings corrected for the profile's gains and offsets; the
+        // log keeps them as typed.
+        let corrected = Units::for_profile(&self.profile).correct(&measured);
+        let result = self.estimator.estimate(&corrected, &self.slack, None);
         let solve = self.clock.monotonic().saturating_sub(started);
         let estimate = match result {
             Ok(e) => e,

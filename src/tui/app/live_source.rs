@@ -183,11 +183,7 @@ impl App {
                         tare => format!("{tare}; {note}"),
                     };
                 }
-                let estimate = live
-                    .pipeline
-                    .last()
-                    .filter(|e| row.values.is_some() && e.measured_mm == row.meta.measured_mm)
-                    .cloned();
+                let estimate = live.pipeline.estimate_of_last_row().cloned();
                 let tared = live
                     .pipeline
                     .tare()
