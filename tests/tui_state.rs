@@ -108,12 +108,15 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     let shown = app.last().expect("an estimate is shown");
     assert_eq!(shown.estimate.measured_mm, READING);
     assert!(shown.logged);
-    assert_eq!(
+    // Written, not refused (the README reading is a poor fit by the chi-square test, so the
+    // message may be its warning).
+    assert_ne!(
         app.message().unwrap().level,
-        Level::Info,
+        Level::Error,
         "{:?}",
         app.message()
     );
+    assert_eq!(app.log_rows(), 1);
     // After Enter: back in d1, the note cleared, the readings kept for the next one.
     assert_eq!(app.focus(), Some(0));
     assert_eq!(texts(&app), ["9.17", "-4.48", "-4.34", "5", "", "", ""]);
@@ -173,7 +176,7 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     assert_eq!(row["applied_T3"], "");
     assert_eq!(row["slack"], "2");
     assert_eq!(row["rms_mm"], six(direct.rms_mm));
-    assert_eq!(row["status"], "converged");
+    assert_eq!(row["status"], direct.quality.label());
     assert_eq!(row["tip_x_mm"], six(direct.tip_mm[0]));
     assert_eq!(row["tip_z_mm"], six(direct.tip_mm[2]));
     for (i, d) in direct.disks.iter().enumerate() {

@@ -131,7 +131,9 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         tmux.type_text(value);
         tmux.keys(&[if k < 2 { "Tab" } else { "Enter" }]);
     }
-    let screen = tmux.wait_for("estimate 1 written to session-", Duration::from_secs(30));
+    // The header names the log once the row is written (the message line may be the fit's
+    // reason: the README reading is a poor fit by the chi-square test).
+    let screen = tmux.wait_for("log session-", Duration::from_secs(30));
 
     let direct = Estimator::new(
         Robot::from_profile(&Profile::builtin("single-3").unwrap()),
@@ -147,7 +149,7 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
             .unwrap_or_else(|| panic!("no '{prefix}' line:\n{screen}"))
             .to_string()
     };
-    assert!(screen.contains("converged"), "{screen}");
+    assert!(screen.contains(direct.quality.label()), "{screen}");
     assert!(
         line("│ T1 ").contains(&format!("{:.3}", direct.tensions_n[0])),
         "{screen}"
@@ -175,7 +177,7 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
     );
     assert_eq!(row["T1"], format!("{:.6}", direct.tensions_n[0]));
     assert_eq!(row["slack"], "2");
-    assert_eq!(row["status"], "converged");
+    assert_eq!(row["status"], direct.quality.label());
     assert_eq!(row["source"], "keyboard");
     assert!(row["timestamp"].ends_with('Z') && row["timestamp"].contains('T'));
     assert!(row["solve_us"].parse::<u64>().is_ok_and(|us| us > 0));
