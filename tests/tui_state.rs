@@ -84,13 +84,13 @@ fn focus_starts_in_d1_and_tab_arrows_and_esc_move_it() {
 
 #[test]
 fn esc_and_a_command_key_typed_together_run_the_command() {
-    // A fast Esc then `v` reaches the app as Alt+v.
+    // A fast Esc then `v` reaches the app as Alt+v (auto -> x-z).
     let dir = TempDir::new("alt");
     let mut app = app("single-3", dir.path());
     type_text(&mut app, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('v'), KeyModifiers::ALT));
     assert_eq!(app.focus(), None);
-    assert_eq!(app.projection, cablescope::tui::view::Projection::YZ);
+    assert_eq!(app.projection, cablescope::tui::view::Projection::XZ);
     assert_eq!(app.fields()[0].text, "1");
     app.on_key(KeyEvent::new(KeyCode::Char('i'), KeyModifiers::NONE));
     app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::ALT));
@@ -117,6 +117,7 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
             .starts_with("poor fit: chi2 = 27.9 for 1 degree of freedom"),
         "{m:?}"
     );
+    assert_eq!(app.log_rows(), 1);
     // After Enter: back in d1, the note cleared, the readings kept for the next one.
     assert_eq!(app.focus(), Some(0));
     assert_eq!(texts(&app), ["9.17", "-4.48", "-4.34", "5", "", "", ""]);
@@ -554,7 +555,7 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     terminal.draw(|f| draw(f, &app)).unwrap();
     let screen = terminal.backend().to_string();
     assert!(
-        screen.lines().nth(1).unwrap().contains("poor fit"),
+        screen.lines().take(2).any(|l| l.contains("poor fit")),
         "{screen}"
     );
     let row = &read_csv(&logs_in(dir.path())[0])[0];

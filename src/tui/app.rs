@@ -1,29 +1,29 @@
 //! The app's state and what each key does to it; no terminal in here, so it is tested as is.
-//! The concerns live in the files below `app/`: the entry form, the live source, the
-//! overlays' prompts and pickers, and the session's actions (log, export, profiles).
+//! The concerns live in the files below `app/`: the entry form, the command keys, the live
+//! source, the overlays' prompts and pickers, the results list, and the session's actions
+//! (log, export, profiles).
 
+mod commands;
 mod entry;
 mod live_source;
 mod prompts;
+mod results;
 mod session_actions;
 
 use super::clock::Clock;
+use super::commands::{COMMAND_KEYS, HELP_KEYS, MESSAGE_KEYS};
 use super::event::Event;
-use super::export::ExportPrompt;
 use super::fields::{Field, fields_for};
 use super::keys::KeyHint;
 use super::layout::{self, Contents, Pane};
 use super::live::{Live, LiveSpec};
-use super::message::{Level, Message};
-use super::mode::Mode;
-use super::picker::slack_picker;
-use super::ports::PortPrompt;
-use super::profiles::{ProfileSource, profile_picker};
+use super::message::{Level, Message, MessageLog};
+use super::mode::{Mode, QUIT_KEYS, RESULT_KEYS};
+use super::profiles::ProfileSource;
 use super::view::{Glyphs, Projection};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
-use crate::session::{LogRow, SessionLog, TareKind};
-use crate::stream::serial::DEFAULT_BAUD;
+use crate::session::{ExportFilter, LogRow, SessionLog};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -46,6 +46,8 @@ pub struct Shown {
     pub streamed: bool,
     /// The tensions applied, when known (typed, or sent by the demo) [N].
     pub applied_n: Vec<Option<f64>>,
+    /// An old row of the session brought back by the results list (`r`): its number.
+    pub old_row: Option<usize>,
 }
 
 /// Start-up settings.
@@ -68,27 +70,6 @@ impl Default for AppOptions {
         }
     }
 }
-
-/// The keys outside the fields (the help bar always shows the last one).
-pub const COMMAND_KEYS: &[KeyHint] = &[
-    KeyHint::new("Enter", "estimate"),
-    KeyHint::new("Tab/i", "fields"),
-    KeyHint::new("p", "profile"),
-    KeyHint::new("a", "slack"),
-    KeyHint::new("v", "x-z/y-z"),
-    KeyHint::new("b", "braille/ASCII"),
-    KeyHint::new("t", "next tab"),
-    KeyHint::new("l", "new log"),
-    KeyHint::new("e", "export"),
-    KeyHint::new("s", "serial port"),
-    KeyHint::new("z/Z", "tare unloaded/straight"),
-    KeyHint::new("w", "bad lines"),
-    KeyHint::new("q", "quit"),
-    KeyHint::new("?", "help"),
-];
-
-/// The keys of the help overlay.
-pub const HELP_KEYS: &[KeyHint] = &[KeyHint::new("q", "quit"), KeyHint::new("?/Esc", "close")];
 
 /// The whole state of the bench app.
 pub struct App {
@@ -115,6 +96,7 @@ pub struct App {
     rows_dropped: usize,
     last: Option<Shown>,
     message: Option<Message>,
+    messages: MessageLog,
     clock: Box<dyn Clock>,
     session_start: Duration,
     quit: bool,
@@ -122,6 +104,16 @@ pub struct App {
     live: Option<Live>,
     /// A source for the main loop to (re)start.
     source_request: Option<LiveSpec>,
+    /// `x`: the main loop is to stop the source (then calls [`App::stop_source`]).
+    stop_request: bool,
+    /// `space`: the panes keep the estimate they show while rows go on being logged.
+    paused: bool,
+    /// The newest streamed estimate while paused, shown on resuming.
+    held: Option<Shown>,
+    /// A note typed while streaming, for the next streamed row.
+    pending_note: Option<String>,
+    /// The rows the last export took (the next prompt starts with them).
+    export_filter: ExportFilter,
 }
 
 impl App {
@@ -154,11 +146,17 @@ impl App {
             rows_dropped: 0,
             last: None,
             message: None,
+            messages: MessageLog::default(),
             clock,
             session_start,
             quit: false,
             live: None,
             source_request: None,
+            stop_request: false,
+            paused: false,
+            held: None,
+            pending_note: None,
+            export_filter: ExportFilter::All,
         })
     }
 
@@ -237,8 +235,8 @@ impl App {
     }
 
     /// The keys that work now, for the help bar.
-    pub fn active_keys(&self) -> &'static [KeyHint] {
-        match (&self.mode, self.focus) {
+    pub fn active_keys(&self) -> Vec<KeyHint> {
+        let keys = match (&self.mode, self.focus) {
             (Mode::Normal, Some(_)) => super::fields::KEYS,
             (Mode::Normal, None) => COMMAND_KEYS,
             (Mode::Help, _) => HELP_KEYS,
@@ -246,7 +244,22 @@ impl App {
             (Mode::Export(_), _) => super::export::KEYS,
             (Mode::Ports(_), _) => super::ports::KEYS,
             (Mode::BadLines, _) => HELP_KEYS,
-        }
+            (Mode::Messages(_), _) => MESSAGE_KEYS,
+            (Mode::ConfirmQuit, _) => QUIT_KEYS,
+            (Mode::Results(_), _) => RESULT_KEYS,
+        };
+        // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
+        let (w, h) = self.screen;
+        let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
+        let streaming = self.live.is_some();
+        keys.iter()
+            .filter(|k| match k.key {
+                "t" => tabs,
+                "space" | "x" | "z/Z" | "w" => streaming,
+                _ => true,
+            })
+            .copied()
+            .collect()
     }
 
     /// What the layout of the panes depends on.
@@ -257,7 +270,30 @@ impl App {
             disks: self.profile.disks.count,
             history_points: self.history_points(),
             view_tab: self.view_tab,
+            message_chars: self
+                .message_lines()
+                .map(|m| m.map_or(0, |(_, t)| t.chars().count())),
         }
+    }
+
+    /// The message lines: why the estimate on screen is poor or failed (while the last
+    /// message does not say it already), and the last message.
+    pub fn message_lines(&self) -> [Option<(Level, String)>; 2] {
+        let reason = self.last.as_ref().and_then(|s| {
+            let reason = s.estimate.quality.reason()?;
+            let said = self
+                .message
+                .as_ref()
+                .is_some_and(|m| m.text.contains(reason));
+            let level = if s.estimate.converged {
+                Level::Warning
+            } else {
+                Level::Error
+            };
+            (!said).then(|| (level, format!("{}: {reason}", s.estimate.quality.label())))
+        });
+        let message = self.message.as_ref().map(|m| (m.level, m.text.clone()));
+        [reason, message]
     }
 
     /// Estimates of the session that have tensions to chart.
@@ -279,10 +315,27 @@ impl App {
     }
 
     fn say(&mut self, level: Level, text: impl Into<String>) {
-        self.message = Some(Message {
+        let message = Message {
             level,
             text: text.into(),
-        });
+        };
+        self.messages.push(self.clock.now_utc(), message.clone());
+        self.message = Some(message);
+    }
+
+    /// The last messages with their times (`m`).
+    pub fn messages(&self) -> &MessageLog {
+        &self.messages
+    }
+
+    /// Whether the panes are paused on a stream (`space`).
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// The note waiting for the next streamed row.
+    pub fn pending_note(&self) -> Option<&str> {
+        self.pending_note.as_deref()
     }
 
     /// Reacts to one event.
@@ -316,51 +369,6 @@ impl App {
                 None => self.command_key(key),
             },
             mode => self.prompt_key(mode, key),
-        }
-    }
-
-    fn command_key(&mut self, key: KeyEvent) {
-        match key.code {
-            KeyCode::Enter => self.submit(),
-            KeyCode::Tab | KeyCode::BackTab | KeyCode::Down | KeyCode::Up | KeyCode::Char('i') => {
-                self.move_focus(self.last_focus)
-            }
-            KeyCode::Char('q') => self.quit = true,
-            KeyCode::Char('?') => self.mode = Mode::Help,
-            KeyCode::Char('p') => {
-                self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
-            }
-            KeyCode::Char('a') => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
-            KeyCode::Char('v') => self.projection = self.projection.next(),
-            KeyCode::Char('b') => self.glyphs = self.glyphs.toggled(),
-            KeyCode::Char('t') => {
-                let tabs = layout::tabs(&self.layout_contents(), self.screen.0, self.screen.1);
-                match tabs.iter().position(|p| *p == self.view_tab) {
-                    _ if tabs.len() < 2 => self.say(Level::Info, "every pane is on screen"),
-                    Some(k) => self.view_tab = tabs[(k + 1) % tabs.len()],
-                    None => self.view_tab = tabs[0],
-                }
-            }
-            KeyCode::Char('l') => {
-                self.new_session();
-                self.say(
-                    Level::Info,
-                    "new session: the next estimate starts a new log file",
-                );
-            }
-            KeyCode::Char('e') => self.mode = Mode::Export(ExportPrompt::new(self.export_path())),
-            KeyCode::Char('s') => {
-                let (path, baud) = match self.live.as_ref().map(Live::spec) {
-                    Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),
-                    _ => (None, DEFAULT_BAUD),
-                };
-                self.mode = Mode::Ports(PortPrompt::new(path, baud));
-            }
-            KeyCode::Char('z') => self.request_tare(TareKind::Unloaded),
-            KeyCode::Char('Z') => self.request_tare(TareKind::Straight),
-            KeyCode::Char('w') => self.mode = Mode::BadLines,
-            KeyCode::Esc => self.message = None,
-            _ => {}
         }
     }
 }

@@ -1,6 +1,7 @@
 //! What the keys currently go to: the fields or commands, or one of the overlays.
 
 use super::export::ExportPrompt;
+use super::keys::KeyHint;
 use super::picker::Picker;
 use super::ports::PortPrompt;
 use super::profiles::ProfileSource;
@@ -18,4 +19,24 @@ pub enum Mode {
     Ports(PortPrompt),
     /// `w`: the last bad lines of the stream.
     BadLines,
+    /// `m`: the message log, scrolled up by this many messages.
+    Messages(usize),
+    /// `q` with rows that reached no file: quit anyway, export first, or stay.
+    ConfirmQuit,
+    /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
+    Results(usize),
 }
+
+/// The keys of the results list.
+pub const RESULT_KEYS: &[KeyHint] = &[
+    KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
+    KeyHint::new("Enter", "show in the panes"),
+    KeyHint::new("r/Esc", "close"),
+];
+
+/// The keys of the question before quitting with rows that reached no file.
+pub const QUIT_KEYS: &[KeyHint] = &[
+    KeyHint::new("y", "quit, losing them"),
+    KeyHint::new("e", "export first"),
+    KeyHint::new("Esc", "stay"),
+];
