@@ -13,7 +13,11 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 impl App {
     /// Whether the displacement fields no longer hold the values of the estimate shown.
     pub fn inputs_changed(&self) -> bool {
-        let Some(shown) = self.last.as_ref().filter(|s| !s.streamed) else {
+        let Some(shown) = self
+            .last
+            .as_ref()
+            .filter(|s| !s.streamed && s.old_row.is_none())
+        else {
             return false;
         };
         let units = Units::for_profile(&self.profile);
@@ -97,6 +101,10 @@ impl App {
     /// is on disk before the screen shows the estimate). An invalid field is marked and nothing
     /// is estimated.
     pub fn submit(&mut self) {
+        if self.live.is_some() {
+            self.mark_next_row();
+            return;
+        }
         let n_act = self.profile.actuating.len();
         let mut measured = vec![f64::NAN; self.profile.sensing.len()];
         let mut applied = vec![None; n_act];
@@ -159,6 +167,8 @@ impl App {
         let meta = RowMeta {
             timestamp: at,
             elapsed_s: started.saturating_sub(self.session_start).as_secs_f64(),
+            device_t_s: None,
+            slack_mode: crate::session::SlackMode::of(&self.slack),
             source: self.options.source.clone(),
             profile: self.profile.name.clone(),
             note,
@@ -195,6 +205,7 @@ impl App {
             logged: logged.is_ok(),
             streamed: false,
             applied_n,
+            old_row: None,
         });
         self.say(message.0, message.1);
         for f in &mut self.fields {
@@ -204,6 +215,40 @@ impl App {
         }
         if self.focus.is_some() {
             self.move_focus(0);
+        }
+    }
+
+    /// Enter while streaming: the note marks the next streamed row; the typed fields are not
+    /// estimated (the stream's readings are).
+    fn mark_next_row(&mut self) {
+        let note = self
+            .fields
+            .iter_mut()
+            .find(|f| f.kind == FieldKind::Note)
+            .map(|f| {
+                let text = f.text.trim().to_string();
+                f.clear();
+                text
+            })
+            .unwrap_or_default();
+        if note.is_empty() {
+            self.say(
+                Level::Info,
+                "streaming: the rows come from the stream; type a note and Enter to mark the next one",
+            );
+        } else {
+            self.say(
+                Level::Info,
+                format!("note '{note}' goes on the next streamed row"),
+            );
+            self.pending_note = Some(note);
+        }
+    }
+
+    /// Puts `note` back into the note field.
+    pub(super) fn restore_note(&mut self, note: String) {
+        if let Some(f) = self.fields.iter_mut().find(|f| f.kind == FieldKind::Note) {
+            f.text = note;
         }
     }
 }

@@ -1,9 +1,11 @@
 //! Windows over the main screen: the help, the profile and slack pickers, the export prompt.
 
-use super::super::app::{App, COMMAND_KEYS};
+use super::super::app::App;
+use super::super::commands::COMMAND_KEYS;
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
+use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
@@ -24,7 +26,173 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Export(prompt) => export_prompt(frame, area, prompt),
         Mode::Ports(prompt) => port_prompt(frame, area, prompt),
         Mode::BadLines => bad_lines(frame, area, app),
+        Mode::Messages(up) => messages(frame, area, app, *up),
+        Mode::ConfirmQuit => confirm_quit(frame, area, app),
+        Mode::Results(k) => results(frame, area, app, *k),
     }
+}
+
+/// A cleared window over most of `area`, and its block with `heading` and the closing keys.
+fn large_window(
+    frame: &mut Frame,
+    area: Rect,
+    heading: &str,
+    keys: &'static str,
+) -> (Rect, Block<'static>) {
+    let width = area.width.saturating_sub(4).max(60);
+    let rect = centered(area, width, area.height.saturating_sub(2));
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title(heading))
+        .title_bottom(Line::from(keys).right_aligned());
+    (rect, block)
+}
+
+/// `r`: the session's rows, newest first, the highlighted one kept in view.
+fn results(frame: &mut Frame, area: Rect, app: &App, selected: usize) {
+    let rows = app.rows();
+    let heading = format!("Results ({} rows, newest first)", rows.len());
+    let (rect, block) = large_window(frame, area, &heading, " Enter shows it  r or Esc closes ");
+    let items: Vec<ListItem> = rows
+        .iter()
+        .rev()
+        .enumerate()
+        .map(|(k, r)| {
+            let number = app.row_number(k).unwrap_or(0);
+            let time = r
+                .meta
+                .timestamp
+                .to_offset(time::UtcOffset::UTC)
+                .format(time::macros::format_description!(
+                    "[hour]:[minute]:[second]"
+                ))
+                .unwrap_or_default();
+            let tensions = r.values.as_ref().map_or_else(
+                || "-".to_string(),
+                |v| {
+                    v.tensions_n
+                        .iter()
+                        .map(|t| format!("{t:.3}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                },
+            );
+            let style = match r.status.as_str() {
+                "converged" => Style::new(),
+                "poor fit" => Style::new().fg(Color::Yellow),
+                _ => Style::new().fg(Color::Red),
+            };
+            let mut spans = vec![
+                Span::raw(format!("{number:>6}  {time}  ")),
+                Span::styled(format!("{:<10} ", r.status), style),
+                Span::raw(format!("T {tensions}")),
+            ];
+            if !r.meta.note.is_empty() {
+                spans.push(Span::styled(
+                    format!("  {}", r.meta.note),
+                    Style::new().fg(Color::Cyan),
+                ));
+            }
+            ListItem::new(Line::from(spans))
+        })
+        .collect();
+    if items.is_empty() {
+        let text = Paragraph::new("no rows in this session yet").fg(Color::DarkGray);
+        frame.render_widget(text.block(block), rect);
+        return;
+    }
+    let widget = List::new(items)
+        .block(block)
+        .highlight_style(Style::new().bold().reversed());
+    let mut state = ListState::default().with_selected(Some(selected));
+    frame.render_stateful_widget(widget, rect, &mut state);
+}
+
+/// `m`: the last messages with their times, the newest at the bottom, wrapped.
+fn messages(frame: &mut Frame, area: Rect, app: &App, up: usize) {
+    let log = app.messages();
+    let heading = format!("Messages ({} of the last {MESSAGES_KEPT})", log.len());
+    let (rect, block) = large_window(frame, area, &heading, " ↑/↓ scroll  m or Esc closes ");
+    let inner = block.inner(rect);
+    let width = usize::from(inner.width).max(1);
+    // The newest `up` messages are scrolled off the bottom; the others fill from the bottom.
+    let mut lines: Vec<Line> = Vec::new();
+    for (at, m) in log.iter().rev().skip(up) {
+        let time = at
+            .to_offset(time::UtcOffset::UTC)
+            .format(time::macros::format_description!(
+                "[hour]:[minute]:[second]"
+            ))
+            .unwrap_or_default();
+        let style = match m.level {
+            Level::Info => Style::new(),
+            Level::Warning => Style::new().fg(Color::Yellow),
+            Level::Error => Style::new().fg(Color::Red).bold(),
+        };
+        let text = format!("{time}  {}", m.text);
+        let mut rows: Vec<Line> = wrap(&text, width)
+            .into_iter()
+            .map(|r| Line::from(Span::styled(r, style)))
+            .collect();
+        rows.reverse();
+        lines.extend(rows);
+        if lines.len() >= usize::from(inner.height) {
+            break;
+        }
+    }
+    lines.truncate(usize::from(inner.height));
+    lines.reverse();
+    if lines.is_empty() {
+        lines.push(Line::from("no messages yet").fg(Color::DarkGray));
+    }
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces where one is near.
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let needed = line.chars().count() + usize::from(!line.is_empty()) + word.chars().count();
+        if needed > width && !line.is_empty() {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+        while line.chars().count() > width {
+            let head: String = line.chars().take(width).collect();
+            line = line.chars().skip(width).collect();
+            lines.push(head);
+        }
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// `q` with rows that reached no file.
+fn confirm_quit(frame: &mut Frame, area: Rect, app: &App) {
+    let rect = centered(area, 64, 7);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered().title(title("Quit?"));
+    let lines = vec![
+        Line::from(format!(
+            "{} rows of this session are in memory only: the log was not written.",
+            app.rows().len()
+        ))
+        .fg(Color::Yellow),
+        Line::from(""),
+        Line::from("y quits and loses them · e exports them first · Esc stays"),
+    ];
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: true })
+            .block(block),
+        rect,
+    );
 }
 
 /// A `width` x `height` rectangle in the middle of `area`, never larger than it.
@@ -51,7 +219,8 @@ fn key_lines(heading: &'static str, keys: &'static [KeyHint]) -> Vec<Line<'stati
 }
 
 fn help(frame: &mut Frame, area: Rect) {
-    let rect = centered(area, 78, 22);
+    // The notes below the keys show where they fit whole (not at 80x24).
+    let rect = centered(area, 78, area.height.saturating_sub(2).min(29));
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
         .title(title("Help"))
@@ -67,16 +236,20 @@ fn help(frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(l), left);
 
     let mut r = key_lines("Outside the fields", COMMAND_KEYS);
-    r.push(Line::from(""));
-    r.extend(
-        [
-            "Enter logs one row, on disk before",
-            "it is shown; ! marks a bad field.",
-            "error = estimate - applied (N).",
-            "A stream logs every sample it gets.",
-        ]
-        .map(|t| Line::from(t).fg(Color::Gray)),
-    );
+    let notes: Vec<Line> = [
+        "Enter logs one row, on disk before",
+        "it is shown; ! marks a bad field.",
+        "error = estimate - applied (N).",
+        "A stream logs every sample it gets;",
+        "a note typed while streaming marks",
+        "the next streamed row.",
+    ]
+    .map(|t| Line::from(t).fg(Color::Gray))
+    .into();
+    if r.len() + 1 + notes.len() <= usize::from(right.height) {
+        r.push(Line::from(""));
+        r.extend(notes);
+    }
     frame.render_widget(Paragraph::new(r), right);
 }
 
@@ -102,7 +275,7 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
 }
 
 fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
-    let rect = centered(area, 76, 7);
+    let rect = centered(area, 76, 9);
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
         .title(title("Export the session to CSV"))
@@ -129,7 +302,17 @@ fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
             choice(ExportFilter::WithNote)
         )),
     ];
-    frame.render_widget(Paragraph::new(lines).block(block), rect);
+    let mut lines = lines;
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(""));
+        lines.push(Line::from(e.clone()).fg(Color::Red).bold());
+    }
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
     let x = inner.x + 6 + u16::try_from(visible.chars().count()).unwrap_or(0);
     let pos = Position::new(x, inner.y + 2);
     if inner.contains(pos) {
