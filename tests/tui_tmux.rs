@@ -154,6 +154,13 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         line("│ T1 ").contains(&format!("{:.3}", direct.tensions_n[0])),
         "{screen}"
     );
+    // Each free tension with its 1-sigma, the chi-square test in the header.
+    let sd = direct.tensions_sd_n[0].unwrap();
+    assert!(line("│ T1 ").contains(&format!("+- {sd:.3}")), "{screen}");
+    assert!(
+        screen.contains(&format!("chi2 {:.1} / {} dof", direct.chi2, direct.dof)),
+        "{screen}"
+    );
     assert!(line("│ T2 ").contains("slack"), "{screen}");
     assert!(
         line("d1 [9.17").contains(&format!("{:.3}", direct.model_mm[0])),

@@ -172,6 +172,10 @@ fn known_values(app: &App) -> Vec<f64> {
     v.extend(&e.residual_mm);
     v.extend(e.residual_mm.iter().map(|r| -r));
     v.extend(&e.tensions_n);
+    v.extend(e.tensions_sd_n.iter().flatten());
+    v.extend(e.tip_sd_mm);
+    v.push(e.chi2);
+    v.push(e.dof as f64);
     v.extend(e.tip_mm);
     v.push(e.rms_mm);
     // Scale bars and chart ticks: 1, 2 or 5 times a power of ten.

@@ -118,7 +118,7 @@ pub fn tabs(c: &Contents, width: u16, height: u16) -> Vec<Pane> {
 /// Right: the side view with whatever did not fit on the left, stacked when there is room,
 /// else as tabs.
 pub fn plan(body: Rect, c: &Contents) -> Plan {
-    let left_w = (body.width * 2 / 5).clamp(37, 56);
+    let left_w = (body.width * 2 / 5).clamp(38, 56);
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_w), Constraint::Fill(1)]).areas(body);
     let [sensing, actuating, note, mut spare] = Layout::vertical([

@@ -18,6 +18,10 @@ const DIFF_W: usize = 7;
 const TENSION_W: usize = 6;
 const APPLIED_W: usize = 9;
 const ERROR_W: usize = 6;
+/// The widest sd of a tension (as many of 3 decimals as fit).
+const SD_W: usize = 5;
+/// The narrowest bar drawn beside an sd.
+const MIN_BAR_W: usize = 4;
 
 /// A field drawn at a column of a line, remembered for the cursor.
 struct Cursor {
@@ -111,19 +115,35 @@ pub fn draw_actuating(frame: &mut Frame, area: Rect, app: &App) {
         let focused = is_focused(app, i);
         let mut spans = row_start(field, focused, &format!("T{}", j + 1), label_w);
         let tension = shown.and_then(|e| e.tensions_n.get(j).copied());
+        let sd = shown.and_then(|e| e.tensions_sd_n.get(j).copied().flatten());
         let slack = shown.is_some_and(|e| e.converged && e.slack.contains(&j));
+        let doubtful = matches!((tension, sd), (Some(t), Some(s)) if t.is_finite() && s > t / 3.0);
+        let tension_text = if doubtful {
+            format!("{}?", fit_number(tension, TENSION_W - 1, false))
+        } else {
+            fit_number(tension, TENSION_W, false)
+        };
+        let tension_style = if doubtful {
+            dim.fg(Color::DarkGray).add_modifier(Modifier::DIM)
+        } else {
+            dim
+        };
         spans.push(Span::styled(
-            pad_left(&fit_number(tension, TENSION_W, false), TENSION_W),
-            dim,
+            pad_left(&tension_text, TENSION_W),
+            tension_style,
         ));
         spans.push(Span::raw(" "));
+        let (sd_text, bar_left) = sd_and_bar(sd.filter(|_| !slack), bar_w);
+        if !sd_text.is_empty() {
+            spans.push(Span::styled(sd_text, tension_style));
+        }
         spans.push(match (tension, slack) {
-            (_, true) => Span::styled(pad_right("slack", bar_w), Style::new().fg(Color::Cyan)),
+            (_, true) => Span::styled(pad_right("slack", bar_left), Style::new().fg(Color::Cyan)),
             (Some(t), false) if t.is_finite() => Span::styled(
-                bar(t / scale, bar_w, app.glyphs),
+                bar(t / scale, bar_left, app.glyphs),
                 Style::new().fg(cable_color(j)),
             ),
-            _ => Span::raw(" ".repeat(bar_w)),
+            _ => Span::raw(" ".repeat(bar_left)),
         });
         spans.push(Span::raw(" "));
         let streamed = streamed_value(app, field, focused, |s| {
@@ -297,6 +317,25 @@ fn field_span(field: &Field, width: usize, focused: bool) -> Span<'static> {
     Span::styled(text, style)
 }
 
+/// The `+- sd` text of a tension in the `width` columns of its bar, and the columns left for
+/// the bar: the sd with a space and a bar of at least [`MIN_BAR_W`] when they fit, else the
+/// sd alone, else no sd: it is dropped, never cut.
+fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
+    let Some(sd) = sd.filter(|s| s.is_finite()) else {
+        return (String::new(), width);
+    };
+    let number = fit_number(Some(sd), SD_W, false);
+    let full = format!("+- {number}");
+    let n = full.chars().count();
+    if width >= n + 1 + MIN_BAR_W {
+        (format!("{full} "), width - n - 1)
+    } else if width >= n {
+        (pad_right(&full, width), 0)
+    } else {
+        (String::new(), width)
+    }
+}
+
 /// A horizontal bar for `fraction` (0..1) of `width` cells.
 fn bar(fraction: f64, width: usize, glyphs: Glyphs) -> String {
     let fraction = if fraction.is_finite() {
@@ -390,6 +429,16 @@ mod tests {
         assert_eq!(fit_number(Some(1e9), 6, false), "######");
         assert_eq!(fit_number(Some(-0.0004), 6, true), "0.000");
         assert_eq!(fixed(-0.004, 2, false), "0.00");
+    }
+
+    #[test]
+    fn the_sd_takes_the_bar_s_room_and_is_dropped_before_it_is_cut() {
+        assert_eq!(sd_and_bar(Some(0.0312), 20), ("+- 0.031 ".to_string(), 11));
+        assert_eq!(sd_and_bar(Some(0.0312), 9), ("+- 0.031 ".to_string(), 0));
+        assert_eq!(sd_and_bar(Some(0.0312), 8), ("+- 0.031".to_string(), 0));
+        assert_eq!(sd_and_bar(Some(0.0312), 7), (String::new(), 7));
+        assert_eq!(sd_and_bar(None, 12), (String::new(), 12));
+        assert_eq!(sd_and_bar(Some(123.456), 20), ("+- 123.5 ".to_string(), 11));
     }
 
     #[test]

@@ -8,7 +8,8 @@ use super::super::live::{Link, Live};
 use super::super::picker::slack_label;
 use super::super::profiles::ProfileSource;
 use super::widgets::labelled;
-use crate::estimate::{Quality, SlackChoice};
+use crate::estimate::uncertainty::FIT_TEST_ALPHA;
+use crate::estimate::{Estimate, Quality, SlackChoice};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style, Stylize};
@@ -225,20 +226,45 @@ fn fit_status(app: &App) -> Part {
             Style::new().fg(Color::Cyan).bold(),
         )
     });
+    let test = fit_test_span(e);
     let mut full: Vec<Span> = old.iter().cloned().chain([label.clone()]).collect();
     if e.rms_mm.is_finite() {
         full.push(Span::raw(format!(" · rms {:.4} mm", e.rms_mm)));
     }
+    full.extend(test.clone());
     full.extend(changed.clone());
+    let mut middle: Vec<Span> = old.iter().cloned().chain([label.clone()]).collect();
+    middle.extend(test);
+    middle.extend(changed.clone());
     let mut short: Vec<Span> = old.into_iter().chain([label]).collect();
     short.extend(changed);
-    Part::new(1, vec![full, short])
+    Part::new(1, vec![full, middle, short])
+}
+
+/// ` · chi2 3.1 / 2 dof` in the colour of the fit test (green: passed, red: the readings do
+/// not fit), or ` · no test (0 dof)`; nothing for a failed estimate.
+fn fit_test_span(e: &Estimate) -> Option<Span<'static>> {
+    if !e.converged || !e.chi2.is_finite() {
+        return None;
+    }
+    if e.dof == 0 {
+        return Some(Span::styled(
+            " · no test (0 dof)",
+            Style::new().fg(Color::DarkGray),
+        ));
+    }
+    let passed = e.p_value.is_some_and(|p| p >= FIT_TEST_ALPHA);
+    let color = if passed { Color::Green } else { Color::Red };
+    Some(Span::styled(
+        format!(" · chi2 {:.1} / {} dof", e.chi2, e.dof),
+        Style::new().fg(color),
+    ))
 }
 
 fn quality_color(q: &Quality) -> Color {
     match q {
         Quality::Good => Color::Green,
-        Quality::Poor(_) => Color::Yellow,
+        Quality::Poor(_) => Color::Red,
         Quality::Failed(_) => Color::Red,
     }
 }

@@ -109,6 +109,9 @@ struct Scene {
     gravity: Gravity,
     /// Where cable 1 is, in words.
     cable_1: Option<String>,
+    /// The tip's 1-sigma along the view's horizontal and vertical [mm] (axes taken as
+    /// independent), when the estimate on screen has one.
+    tip_sd: Option<P2>,
 }
 
 enum Gravity {
@@ -177,7 +180,17 @@ fn scene(app: &App) -> (Scene, bool) {
         let place = side_words(u.dot(&plane.h), u.dot(&plane.v), u.dot(&plane.toward));
         format!("cable 1 ({deg:.0} deg) {place}")
     });
+    let tip_sd = app
+        .last()
+        .map(|s| s.estimate.tip_sd_mm)
+        .filter(|sd| current.is_some() && sd.iter().all(|v| v.is_finite()))
+        .map(|sd| {
+            let along =
+                |u: &Vector3<f64>| (0..3).map(|k| (u[k] * sd[k]).powi(2)).sum::<f64>().sqrt();
+            (along(&plane.h), along(&plane.v))
+        });
     let scene = Scene {
+        tip_sd,
         backbone: frames.p.iter().map(|p| plane.project(p)).collect(),
         disks,
         segment_ends,
@@ -484,6 +497,13 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View, stale: bool) {
         }
     }
     ctx.layer();
+    // The tip's 1-sigma: a cross through the tip, to scale.
+    if let (Some((sh, sv)), Some(&tip)) = (s.tip_sd, s.backbone.last()) {
+        pick(ctx, '+');
+        line(ctx, (tip.0 - sh, tip.1), (tip.0 + sh, tip.1), Color::Yellow);
+        line(ctx, (tip.0, tip.1 - sv), (tip.0, tip.1 + sv), Color::Yellow);
+        ctx.layer();
+    }
 
     // The scale bar along the bottom row.
     let len = scale_length(view.cols * view.per_col);
