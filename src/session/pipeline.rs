@@ -106,6 +106,12 @@ impl Pipeline {
         self.warm.as_ref().filter(|_| self.last_estimated)
     }
 
+    /// Estimates the following samples with `estimator` (the same robot with other settings,
+    /// such as the app's noise): the tare and the warm start are kept.
+    pub fn set_estimator(&mut self, estimator: Estimator) {
+        self.estimator = estimator;
+    }
+
     pub fn estimator(&self) -> &Estimator {
         &self.estimator
     }

@@ -114,6 +114,9 @@ pub struct App {
     pending_note: Option<String>,
     /// The rows the last export took (the next prompt starts with them).
     export_filter: ExportFilter,
+    /// `n`: the noise of every reading [mm] for the estimator and streams (None: the
+    /// profile's).
+    noise_mm: Option<f64>,
 }
 
 impl App {
@@ -124,7 +127,7 @@ impl App {
         options: AppOptions,
         clock: Box<dyn Clock>,
     ) -> Result<App, EstimateError> {
-        let estimator = new_estimator(&profile)?;
+        let estimator = new_estimator(&profile, None)?;
         let session_start = clock.monotonic();
         Ok(App {
             fields: fields_for(&profile),
@@ -157,6 +160,7 @@ impl App {
             held: None,
             pending_note: None,
             export_filter: ExportFilter::All,
+            noise_mm: None,
         })
     }
 
@@ -166,6 +170,11 @@ impl App {
 
     pub fn profile_source(&self) -> &ProfileSource {
         &self.origin
+    }
+
+    /// The noise set with `n` [mm] (None: the profile's).
+    pub fn noise_mm(&self) -> Option<f64> {
+        self.noise_mm
     }
 
     pub fn estimator(&self) -> &Estimator {
@@ -247,6 +256,7 @@ impl App {
             (Mode::Messages(_), _) => MESSAGE_KEYS,
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
             (Mode::Results(_), _) => RESULT_KEYS,
+            (Mode::Noise(_), _) => super::noise::KEYS,
         };
         // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
         let (w, h) = self.screen;
@@ -373,6 +383,9 @@ impl App {
     }
 }
 
-fn new_estimator(profile: &Profile) -> Result<Estimator, EstimateError> {
-    Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
+fn new_estimator(profile: &Profile, noise_mm: Option<f64>) -> Result<Estimator, EstimateError> {
+    Estimator::new(
+        Robot::from_profile(profile),
+        EstimatorOptions::with_noise_mm(noise_mm),
+    )
 }

@@ -9,6 +9,7 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("Tab/i", "fields"),
     KeyHint::new("p", "profile"),
     KeyHint::new("a", "slack"),
+    KeyHint::new("n", "noise mm"),
     KeyHint::new("v", "view auto/x-z/y-z/top"),
     KeyHint::new("b", "braille/ASCII"),
     KeyHint::new("t", "next tab"),

@@ -3,6 +3,7 @@
 //! (`crate::stream::source`, `crate::session::Pipeline`); no terminal and no threads here:
 //! the main loop starts the source and hands its events over.
 
+use crate::estimate::EstimatorOptions;
 use crate::model::Profile;
 use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
 use crate::stream::SourceSpec;
@@ -103,8 +104,14 @@ pub struct Live {
 }
 
 impl Live {
-    pub fn new(spec: LiveSpec, profile: &Profile, started: OffsetDateTime) -> Result<Live, String> {
-        let mut pipeline = Pipeline::new(profile, &spec.label(), started)?;
+    /// The stream of `spec` estimated with `options` (the noise set with `n`).
+    pub fn new(
+        spec: LiveSpec,
+        profile: &Profile,
+        started: OffsetDateTime,
+        options: EstimatorOptions,
+    ) -> Result<Live, String> {
+        let mut pipeline = Pipeline::with_options(profile, &spec.label(), started, options)?;
         if matches!(spec, LiveSpec::Replay { .. }) {
             pipeline.readings_in_mm();
         }

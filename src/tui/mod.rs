@@ -18,6 +18,7 @@ pub mod layout;
 pub mod live;
 pub mod message;
 pub mod mode;
+pub mod noise;
 pub mod picker;
 pub mod ports;
 pub mod profiles;

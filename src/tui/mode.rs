@@ -2,6 +2,7 @@
 
 use super::export::ExportPrompt;
 use super::keys::KeyHint;
+use super::noise::NoisePrompt;
 use super::picker::Picker;
 use super::ports::PortPrompt;
 use super::profiles::ProfileSource;
@@ -23,6 +24,8 @@ pub enum Mode {
     Messages(usize),
     /// `q` with rows that reached no file: quit anyway, export first, or stay.
     ConfirmQuit,
+    /// `n`: the noise of the readings [mm].
+    Noise(NoisePrompt),
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
     Results(usize),
 }

@@ -4,6 +4,7 @@ use super::super::layout;
 use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
 use super::super::mode::Mode;
+use super::super::noise::NoisePrompt;
 use super::super::picker::slack_picker;
 use super::super::ports::PortPrompt;
 use super::super::profiles::profile_picker;
@@ -29,6 +30,7 @@ impl App {
                 self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
             }
             KeyCode::Char('a') => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
+            KeyCode::Char('n') => self.mode = Mode::Noise(NoisePrompt::new(self.noise_mm)),
             KeyCode::Char('v') => self.projection = self.projection.next(),
             KeyCode::Char('b') => self.glyphs = self.glyphs.toggled(),
             KeyCode::Char('t') => {

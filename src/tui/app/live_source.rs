@@ -5,6 +5,7 @@ use super::super::live::{Link, Live, LiveSpec};
 use super::super::message::Level;
 use super::App;
 use super::Shown;
+use crate::estimate::EstimatorOptions;
 use crate::session::TareKind;
 use crate::stream::SourceEvent;
 use crate::stream::protocol::LineError;
@@ -20,7 +21,12 @@ impl App {
     /// had queued is logged first. Keys then go to the commands, not the fields.
     pub fn start_source(&mut self, spec: LiveSpec) {
         self.process_source(None);
-        match Live::new(spec.clone(), &self.profile, self.clock.now_utc()) {
+        match Live::new(
+            spec.clone(),
+            &self.profile,
+            self.clock.now_utc(),
+            EstimatorOptions::with_noise_mm(self.noise_mm),
+        ) {
             Ok(mut live) => {
                 live.pipeline.set_slack(self.slack.clone());
                 self.say(Level::Info, format!("streaming from {}", live.label()));

@@ -3,6 +3,7 @@
 
 use super::super::message::Level;
 use super::super::mode::Mode;
+use super::super::noise::parse_noise;
 use super::super::picker::{Picker, slack_label};
 use super::super::ports::PortAction;
 use super::App;
@@ -14,7 +15,7 @@ impl App {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
         // Esc and a key typed fast arrive as Alt+key: close the prompt, then the key.
         if let (KeyCode::Char(c), true) = (key.code, key.modifiers == KeyModifiers::ALT)
-            && matches!(mode, Mode::Export(_) | Mode::Ports(_))
+            && matches!(mode, Mode::Export(_) | Mode::Ports(_) | Mode::Noise(_))
         {
             self.say(Level::Info, "closed");
             self.on_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
@@ -80,6 +81,32 @@ impl App {
                     self.mode = Mode::Export(prompt);
                 }
                 _ => self.mode = Mode::Export(prompt),
+            },
+            Mode::Noise(mut prompt) => match key.code {
+                KeyCode::Esc => self.say(Level::Info, "noise unchanged"),
+                KeyCode::Enter => match parse_noise(&prompt.text) {
+                    Ok(noise) => self.set_noise(noise),
+                    Err(e) => {
+                        prompt.error = Some(e);
+                        self.mode = Mode::Noise(prompt);
+                    }
+                },
+                KeyCode::Backspace => {
+                    prompt.text.pop();
+                    prompt.error = None;
+                    self.mode = Mode::Noise(prompt);
+                }
+                KeyCode::Char('u') if ctrl => {
+                    prompt.text.clear();
+                    prompt.error = None;
+                    self.mode = Mode::Noise(prompt);
+                }
+                KeyCode::Char(c) if !ctrl && !c.is_control() => {
+                    prompt.text.push(c);
+                    prompt.error = None;
+                    self.mode = Mode::Noise(prompt);
+                }
+                _ => self.mode = Mode::Noise(prompt),
             },
             Mode::Ports(mut prompt) => match prompt.key(key) {
                 PortAction::Stay => self.mode = Mode::Ports(prompt),

@@ -131,10 +131,11 @@ impl App {
 
     /// Loads another profile; a broken one leaves the current one in use.
     pub(super) fn switch_profile(&mut self, source: ProfileSource) {
-        let loaded = source
-            .load()
-            .map_err(|e| e.to_string())
-            .and_then(|p| new_estimator(&p).map(|e| (p, e)).map_err(|e| e.to_string()));
+        let loaded = source.load().map_err(|e| e.to_string()).and_then(|p| {
+            new_estimator(&p, self.noise_mm)
+                .map(|e| (p, e))
+                .map_err(|e| e.to_string())
+        });
         match loaded {
             Ok((profile, estimator)) => {
                 // What the stream queued belongs to the old profile's log.
@@ -187,4 +188,26 @@ fn free_export_path(dir: &Path, stem: &str) -> PathBuf {
         .map(|k| dir.join(format!("{stem}-export-{k}.csv")))
         .find(|p| !p.exists())
         .unwrap_or(first)
+}
+
+impl App {
+    /// `n`: the noise of every reading for the next estimates, manual and streamed (None:
+    /// the profile's).
+    pub(super) fn set_noise(&mut self, noise_mm: Option<f64>) {
+        match new_estimator(&self.profile, noise_mm) {
+            Ok(estimator) => {
+                if let Some(live) = &mut self.live {
+                    live.pipeline.set_estimator(estimator.clone());
+                }
+                self.estimator = estimator;
+                self.noise_mm = noise_mm;
+                let said = match noise_mm {
+                    Some(n) => format!("noise {n} mm on every reading"),
+                    None => "noise as the profile says".to_string(),
+                };
+                self.say(Level::Info, format!("{said}: the next estimates use it"));
+            }
+            Err(e) => self.say(Level::Error, e.to_string()),
+        }
+    }
 }

@@ -308,6 +308,12 @@ fn second_line(app: &App) -> Vec<Part> {
         SlackChoice::Auto => "auto".to_string(),
         fixed => slack_label(fixed),
     };
+    // The noise the fit weighs the readings with: the profile's, or the one set with `n`.
+    let noise = match app.noise_mm() {
+        Some(n) => Span::styled(format!("{n} mm"), Style::new().fg(Color::Cyan)),
+        None => Span::raw("profile's"),
+    };
+    parts.push(Part::new(2, vec![labelled("noise ", noise).to_vec()]));
     let Some(shown) = app.last() else {
         parts.push(Part::new(
             3,

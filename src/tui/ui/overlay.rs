@@ -7,6 +7,7 @@ use super::super::fields;
 use super::super::keys::KeyHint;
 use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
+use super::super::noise::NoisePrompt;
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
 use super::widgets::title;
@@ -29,6 +30,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Messages(up) => messages(frame, area, app, *up),
         Mode::ConfirmQuit => confirm_quit(frame, area, app),
         Mode::Results(k) => results(frame, area, app, *k),
+        Mode::Noise(prompt) => noise_prompt(frame, area, prompt),
     }
 }
 
@@ -272,6 +274,47 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
         .highlight_style(Style::new().fg(Color::Black).bg(Color::Yellow));
     let mut state = ListState::default().with_selected(Some(picker.selected));
     frame.render_stateful_widget(widget, rect, &mut state);
+}
+
+/// `n`: the noise of the readings, marked red with the reason when it is refused.
+fn noise_prompt(frame: &mut Frame, area: Rect, prompt: &NoisePrompt) {
+    let rect = centered(area, 60, 8);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title("Noise of the readings (mm)"))
+        .title_bottom(Line::from(" Enter apply  Esc cancel ").right_aligned());
+    let inner = block.inner(rect);
+    let room = usize::from(inner.width).saturating_sub(8);
+    let chars: Vec<char> = prompt.text.chars().collect();
+    let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+    let field = if prompt.error.is_some() {
+        Span::styled(
+            visible.clone(),
+            Style::new().fg(Color::White).bg(Color::Red),
+        )
+    } else {
+        Span::raw(visible.clone()).underlined()
+    };
+    let mut lines = vec![
+        Line::from("1-sigma of every sensing reading; empty: the profile's.").fg(Color::Gray),
+        Line::from(""),
+        Line::from(vec![Span::raw("noise "), field, Span::raw(" mm")]),
+    ];
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(""));
+        lines.push(Line::from(format!("! {e}")).fg(Color::Red).bold());
+    }
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
+    let x = inner.x + 6 + u16::try_from(visible.chars().count()).unwrap_or(0);
+    let pos = Position::new(x, inner.y + 2);
+    if inner.contains(pos) {
+        frame.set_cursor_position(pos);
+    }
 }
 
 fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {

@@ -1,0 +1,159 @@
+//! The app's noise (`n`) and the summary figure (`P`): a refused noise changes nothing, a
+//! taken one weighs the next manual and streamed estimates, and `P` writes the figure next
+//! to the session log.
+
+mod common;
+
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use cablescope::model::{Profile, Robot};
+use cablescope::session::Sample;
+use cablescope::stream::SourceEvent;
+use cablescope::stream::demo::DemoGenerator;
+use cablescope::tui::live::LiveSpec;
+use cablescope::tui::mode::Mode;
+use cablescope::tui::{App, Event, draw};
+use common::{START_UNIX_S, TempDir, app, fill, logs_in, press, read_csv, type_text};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use time::OffsetDateTime;
+
+const READING: [f64; 3] = [9.17, -4.48, -4.34];
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| draw(f, app)).unwrap();
+    let buf = t.backend().buffer().clone();
+    (0..h)
+        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>() + "\n")
+        .collect()
+}
+
+fn single3(noise_mm: Option<f64>) -> Estimator {
+    Estimator::new(
+        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
+        EstimatorOptions::with_noise_mm(noise_mm),
+    )
+    .unwrap()
+}
+
+fn six(x: f64) -> String {
+    format!("{x:.6}")
+}
+
+/// Opens the noise prompt from the fields, clears it and types `text`, Enter.
+fn set_noise(app: &mut App, text: &str) {
+    if app.focus().is_some() {
+        press(app, KeyCode::Esc);
+    }
+    press(app, KeyCode::Char('n'));
+    assert!(matches!(app.mode(), Mode::Noise(_)), "{:?}", app.mode());
+    app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    type_text(app, text);
+    press(app, KeyCode::Enter);
+}
+
+#[test]
+fn a_refused_noise_is_marked_and_changes_nothing() {
+    let dir = TempDir::new("noise-bad");
+    let mut app = app("single-3", dir.path());
+    for bad in ["abc", "0", "-0.02", "inf", "NaN"] {
+        set_noise(&mut app, bad);
+        let Mode::Noise(prompt) = app.mode() else {
+            panic!("{bad}: the prompt stays open, got {:?}", app.mode());
+        };
+        assert!(prompt.error.is_some(), "{bad}");
+        assert!(
+            screen(&app, 80, 24).contains("! "),
+            "{bad}: the refusal is on screen"
+        );
+        press(&mut app, KeyCode::Esc);
+        assert_eq!(app.noise_mm(), None, "{bad}");
+        assert_eq!(app.estimator().sigma_mm(), [0.02; 3], "{bad}");
+    }
+    assert_eq!(app.log_rows(), 0);
+    assert!(logs_in(dir.path()).is_empty());
+}
+
+#[test]
+fn the_noise_weighs_the_next_manual_estimate_and_shows_in_the_header() {
+    let dir = TempDir::new("noise-manual");
+    let mut app = app("single-3", dir.path());
+    set_noise(&mut app, "0.06");
+    assert_eq!(app.noise_mm(), Some(0.06));
+    assert_eq!(app.estimator().sigma_mm(), [0.06; 3]);
+    assert!(screen(&app, 120, 40).contains("noise 0.06 mm"));
+
+    press(&mut app, KeyCode::Tab);
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    let direct = single3(Some(0.06))
+        .estimate(&READING, &SlackChoice::Auto, None)
+        .unwrap();
+    let e = &app.last().unwrap().estimate;
+    // Three times the profile's noise: chi2 a ninth of 27.9, each sd three times as large.
+    assert!((e.chi2 - 27.9 / 9.0).abs() < 0.05, "{}", e.chi2);
+    assert_eq!(e.tensions_sd_n, direct.tensions_sd_n);
+    let rows = read_csv(&logs_in(dir.path())[0]);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["T1_sd"], six(direct.tensions_sd_n[0].unwrap()));
+    assert_eq!(rows[0]["chi2"], format!("{:.4}", direct.chi2));
+    let s = screen(&app, 120, 40);
+    assert!(
+        s.contains(&format!("+- {:.3}", direct.tensions_sd_n[0].unwrap())),
+        "{s}"
+    );
+    assert!(
+        s.contains(&format!("chi2 {:.1} / 1 dof", direct.chi2)),
+        "{s}"
+    );
+
+    // Empty: back to the profile's.
+    set_noise(&mut app, "");
+    assert_eq!(app.noise_mm(), None);
+    assert_eq!(app.estimator().sigma_mm(), [0.02; 3]);
+}
+
+#[test]
+fn the_noise_weighs_streamed_samples_too() {
+    let dir = TempDir::new("noise-live");
+    let mut app = app("single-3", dir.path());
+    set_noise(&mut app, "0.1");
+    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
+    assert!(app.take_source_request().is_some());
+    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 3);
+    let reading = demo.reading(1.0);
+    let sample = |line_no: u64| {
+        Event::Source(SourceEvent::Sample {
+            received: OffsetDateTime::from_unix_timestamp(START_UNIX_S).unwrap(),
+            line_no,
+            sample: Sample {
+                device_time: None,
+                values: reading.measured_mm.clone(),
+            },
+            applied_n: None,
+        })
+    };
+    app.handle(sample(1));
+    app.process_source(None);
+    // Set while streaming: the stream's estimator takes it for the next sample.
+    set_noise(&mut app, "0.05");
+    app.handle(sample(2));
+    app.process_source(None);
+
+    let rows = read_csv(&logs_in(dir.path())[0]);
+    assert_eq!(rows.len(), 2);
+    for (row, noise) in rows.iter().zip([0.1, 0.05]) {
+        let direct = single3(Some(noise))
+            .estimate(&reading.measured_mm, &SlackChoice::Auto, None)
+            .unwrap();
+        let sd: f64 = row["T1_sd"].parse().unwrap();
+        let want = direct.tensions_sd_n[0].unwrap();
+        assert!(
+            (sd - want).abs() < 1e-4 * want.max(1e-3),
+            "{noise}: {sd} vs {want}"
+        );
+    }
+}
