@@ -157,3 +157,41 @@ fn the_noise_weighs_streamed_samples_too() {
         );
     }
 }
+
+#[test]
+fn p_writes_the_summary_figure_next_to_the_log_and_says_where() {
+    let dir = TempDir::new("summary");
+    let mut app = app("single-3", dir.path());
+    // No log yet: nothing is written, and the message says why.
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('P'));
+    let m = app.message().unwrap();
+    assert!(m.text.starts_with("no session log yet"), "{m:?}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+
+    press(&mut app, KeyCode::Tab);
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Tab);
+    fill(&mut app, &["9.0", "-4.4", "-4.3"]);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('P'));
+    let log = app.log_path().unwrap().to_path_buf();
+    let stem = log.file_stem().unwrap().to_string_lossy().to_string();
+    let figure = log.with_file_name(format!("{stem}.session.svg"));
+    let m = app.message().unwrap().clone();
+    assert!(
+        m.text == format!("summary written: {}", figure.display()),
+        "{m:?}"
+    );
+    let svg = std::fs::read_to_string(&figure).unwrap();
+    assert!(
+        svg.starts_with("<svg") || svg.starts_with("<?xml"),
+        "{svg:.80}"
+    );
+    assert!(svg.contains("</svg>"));
+    // Again: the figure of the same session is replaced, not refused.
+    press(&mut app, KeyCode::Char('P'));
+    assert!(app.message().unwrap().text.starts_with("summary written: "));
+}

@@ -15,6 +15,7 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("t", "next tab"),
     KeyHint::new("l", "new log"),
     KeyHint::new("e", "export"),
+    KeyHint::new("P", "summary figure"),
     KeyHint::new("s", "serial port"),
     KeyHint::new("z/Z", "tare unloaded/straight"),
     KeyHint::new("w", "bad lines"),

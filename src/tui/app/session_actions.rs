@@ -211,3 +211,23 @@ impl App {
         }
     }
 }
+
+impl App {
+    /// `P`: the session's one-page summary figure, written next to its log (replacing an
+    /// older one of the same session); the message says where, or why not.
+    pub(super) fn write_summary(&mut self) {
+        // What the stream queued belongs in the log before it is drawn.
+        self.process_source(None);
+        let Some(log) = self.log_path().map(Path::to_path_buf) else {
+            self.say(
+                Level::Warning,
+                "no session log yet: the first estimate starts one, then P draws its summary",
+            );
+            return;
+        };
+        match crate::plot::write_summary(&log, Some(&self.profile), true) {
+            Ok(path) => self.say(Level::Info, format!("summary written: {}", path.display())),
+            Err(e) => self.say(Level::Error, format!("summary not written: {e}")),
+        }
+    }
+}
