@@ -7,6 +7,9 @@ use common::run_cli as run;
 
 fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cablescope-{tag}-{}", std::process::id()));
+    // Fresh: a folder left by an earlier run with the same process id holds outputs that a
+    // batch refuses to replace.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -121,13 +124,16 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
     .unwrap();
     let (code, out, err) = run(&[
         "estimate",
+        "--profile",
+        "single-3",
         "--input",
         input.to_str().unwrap(),
         "--output",
         output.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("row 3") && err.contains("1.2.3"), "{err}");
+    // File line 4 (the header is line 1).
+    assert!(err.contains("line 4") && err.contains("1.2.3"), "{err}");
     assert!(out.contains("tension error against applied_T*"), "{out}");
     assert!(
         out.contains("rows with a driven cable taken as slack: 0"),
@@ -151,7 +157,7 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
         "T3",
         "slack",
         "rms_mm",
-        "converged",
+        "status",
         "reason",
         "tip_x_mm",
         "bend_deg_8",
@@ -165,9 +171,12 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
     assert_eq!(&rows[0][col("note")], "first");
     let t1: f64 = rows[0][col("T1")].parse().unwrap();
     assert!((t1 - 4.973).abs() < 0.01, "{t1}");
-    assert_eq!(&rows[0][col("converged")], "true");
-    assert_eq!(&rows[2][col("converged")], "false");
-    assert!(rows[2][col("reason")].contains("row 3"));
+    assert!(
+        matches!(&rows[0][col("status")], "converged" | "poor fit"),
+        "a fit"
+    );
+    assert_eq!(&rows[2][col("status")], "refused");
+    assert!(rows[2][col("reason")].contains("line 4"));
     assert_eq!(&rows[2][col("T1")], "");
     assert_eq!(&rows[3][col("slack")], "2");
 }
@@ -182,6 +191,8 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
     assert_eq!(
         run(&[
             "estimate",
+            "--profile",
+            "single-3",
             "--input",
             first.to_str().unwrap(),
             "--output",
@@ -193,6 +204,8 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
     assert_eq!(
         run(&[
             "estimate",
+            "--profile",
+            "single-3",
             "--input",
             second.to_str().unwrap(),
             "--output",
@@ -209,11 +222,18 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
     assert_eq!(hc.split(',').filter(|h| *h == "T1").count(), 1);
     // Same tensions both times (solve_us may differ).
     let t = |s: &str| {
+        let k = s
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|h| h == "T1")
+            .unwrap();
         s.lines()
             .nth(1)
             .unwrap()
             .split(',')
-            .nth(3)
+            .nth(k)
             .unwrap()
             .to_string()
     };
@@ -227,6 +247,8 @@ fn batch_without_d_columns_is_refused() {
     std::fs::write(&input, "a,b\n1,2\n").unwrap();
     let (code, _, err) = run(&[
         "estimate",
+        "--profile",
+        "single-3",
         "--input",
         input.to_str().unwrap(),
         "--output",

@@ -223,6 +223,8 @@ fn a_batch_output_without_times_is_plotted_against_the_row_number() {
     let output = dir.path().join("out.csv");
     let (code, _, err) = run_cli(&[
         "estimate",
+        "--profile",
+        "single-3",
         "--input",
         input.to_str().unwrap(),
         "--output",

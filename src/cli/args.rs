@@ -1,6 +1,14 @@
 //! The command line's grammar: global options and the subcommands (clap derive).
+//!
+//! The global options (`--profile`, `--log-dir`, `--demo`, `--rate`, `--port`, `--baud`) may
+//! stand before or after the subcommand; a subcommand for which one has no meaning refuses
+//! it (`Globals::refuse`, in `globals.rs`), it is never ignored. Numbers are checked when
+//! parsed (rates and bauds within the stream layer's bounds) and may be negative where that
+//! is meaningful.
 
+pub use super::globals::Globals;
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(
@@ -11,34 +19,14 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// Without a subcommand: the bench app's profile, a file or a built-in name.
-    #[arg(long, default_value = "single-3")]
-    pub profile: String,
-    /// Without a subcommand: where the bench app writes its session logs.
-    #[arg(long, default_value = "logs")]
-    pub log_dir: std::path::PathBuf,
-    /// Without a subcommand: stream the built-in demo (model displacements of a slow tension
-    /// sweep around all sectors, 0.02 mm noise) into the app.
-    #[arg(long, conflicts_with = "port")]
-    pub demo: bool,
-    /// Rate of `--demo` [Hz].
-    #[arg(long, default_value_t = crate::stream::demo::DEFAULT_RATE, requires = "demo")]
-    pub rate: f64,
-    /// Without a subcommand: stream from this serial port (a device path, or a link to one).
-    #[arg(long)]
-    pub port: Option<String>,
-    /// Baud rate of `--port`.
-    #[arg(long, default_value_t = crate::stream::serial::DEFAULT_BAUD, requires = "port")]
-    pub baud: u32,
+    #[command(flatten)]
+    pub globals: Globals,
 }
 
 #[derive(Subcommand)]
 pub enum Command {
     /// Solve the static model for given tensions: displacements, tip and disk angles.
     Simulate {
-        /// A profile file, or a built-in name (single-3, single-4, two-6).
-        #[arg(long, default_value = "single-3")]
-        profile: String,
         /// Actuating cable tensions in N, comma-separated (one per actuating cable).
         #[arg(long, allow_hyphen_values = true)]
         tensions: String,
@@ -49,9 +37,6 @@ pub enum Command {
     /// Estimate tensions and shape from measured sensing-cable displacements: one reading,
     /// or a CSV file of them.
     Estimate {
-        /// A profile file, or a built-in name (single-3, single-4, two-6).
-        #[arg(long, default_value = "single-3")]
-        profile: String,
         /// Measured sensing displacements in mm, comma-separated (one per sensing cable).
         #[arg(long, allow_hyphen_values = true)]
         displacements: Option<String>,
@@ -61,12 +46,16 @@ pub enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
-        /// A CSV file with columns d1..dN (mm) to estimate row by row.
+        /// A CSV file with columns d1..dN (mm) to estimate row by row (its robot: --profile,
+        /// or the profile copy beside it).
         #[arg(long)]
-        input: Option<std::path::PathBuf>,
-        /// Where the batch writes its results (CSV).
+        input: Option<PathBuf>,
+        /// Where the batch writes its results (CSV, with the profile copy beside it).
         #[arg(long)]
-        output: Option<std::path::PathBuf>,
+        output: Option<PathBuf>,
+        /// Replace an existing --output file.
+        #[arg(long)]
+        force: bool,
         /// Standard deviation of every displacement reading [mm] (default: the profile's
         /// `noise_mm`, 0.02 mm when it gives none).
         #[arg(long, allow_hyphen_values = true)]

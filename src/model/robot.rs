@@ -1,6 +1,6 @@
-//! The robot in the SI units the numerics use, built from a checked [`Profile`].
+//! The robot in the SI units the numerics use, built from a checked profile
+//! (`Robot::from_profile` is in `profile.rs`, so that loading can solve the unloaded robot).
 
-use super::profile::Profile;
 use nalgebra::Vector3;
 
 /// One cable's geometry: its hole vector `h` in every disk frame and its end disk `tau`.
@@ -13,7 +13,7 @@ pub struct CableGeometry {
 }
 
 impl CableGeometry {
-    fn new(radius_mm: f64, angle_deg: f64, tau: usize) -> Self {
+    pub(crate) fn new(radius_mm: f64, angle_deg: f64, tau: usize) -> Self {
         let (s, c) = angle_deg.to_radians().sin_cos();
         CableGeometry {
             h: Vector3::new(c, s, 0.0) * (radius_mm * 1e-3),
@@ -53,50 +53,6 @@ pub struct Robot {
 }
 
 impl Robot {
-    /// Builds the model from a profile that has passed [`Profile::validate`].
-    pub fn from_profile(p: &Profile) -> Robot {
-        let l0 = p.disks.spacing_mm * 1e-3;
-        let actuating: Vec<CableGeometry> = p
-            .actuating
-            .iter()
-            .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
-            .collect();
-        let mut ends: Vec<usize> = actuating.iter().map(|c| c.tau).collect();
-        ends.sort_unstable();
-        ends.dedup();
-        let segments = ends
-            .iter()
-            .map(|&tau| {
-                (0..actuating.len())
-                    .filter(|&j| actuating[j].tau == tau)
-                    .collect()
-            })
-            .collect();
-        Robot {
-            name: p.name.clone(),
-            n: p.disks.count,
-            l0,
-            k_bend: p.core.youngs_modulus_pa * p.core.second_moment_m4 * l0,
-            k_twist: p.core.shear_modulus_pa * p.core.polar_moment_m4 / l0,
-            mass: p.disks.mass_kg,
-            gravity: Vector3::from(p.environment.gravity_mps2),
-            mu: p.environment.friction_coefficient,
-            friction: p
-                .actuating
-                .iter()
-                .map(|c| c.friction(&p.environment))
-                .collect(),
-            actuating,
-            sensing: p
-                .sensing
-                .iter()
-                .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
-                .collect(),
-            sensing_sigma_mm: p.sensing_sigma_mm(),
-            segments,
-        }
-    }
-
     /// The standard deviation of each sensing channel's reading [mm], from the profile.
     pub fn sensing_sigma_mm(&self) -> &[f64] {
         &self.sensing_sigma_mm

@@ -372,9 +372,15 @@ fn push_row(
         }
     }
     let row = data.rows();
+    // A batch output has the `elapsed_s` column of the one column order, empty when its input
+    // had no times: then the rows are numbered, as for a file without the column.
+    if row == 0 && layout.elapsed.is_some_and(|i| text(Some(i)).is_empty()) {
+        data.time_axis = Some(TimeAxis::Row);
+    }
+    let seconds = matches!(data.time_axis, Some(TimeAxis::Seconds));
     let t = match layout.elapsed {
-        Some(i) => num(i)?,
-        None => (row + 1) as f64,
+        Some(i) if seconds => num(i)?,
+        _ => (row + 1) as f64,
     };
     data.t.push(t);
     let note = text(layout.note);

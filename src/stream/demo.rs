@@ -8,6 +8,10 @@ use crate::session::Sample;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
+/// The rates a demo or a fake device may run at [Hz]: below, a reading would take hours;
+/// above, more than the estimator and the log keep up with (README, "Live streams").
+pub const RATE_RANGE_HZ: (f64, f64) = (0.01, 10_000.0);
+
 /// Default `--rate` [Hz].
 pub const DEFAULT_RATE: f64 = 50.0;
 /// Standard deviation of the noise added to every displacement [mm].
@@ -138,9 +142,12 @@ pub struct Pacer {
 }
 
 impl Pacer {
+    /// A rate outside [`RATE_RANGE_HZ`] (the command line refuses those) is
+    /// held at its bound here, so a tick's time always exists.
     pub fn new(rate_hz: f64) -> Pacer {
-        let rate = if rate_hz.is_finite() && rate_hz > 0.0 {
-            rate_hz
+        let (lo, hi) = RATE_RANGE_HZ;
+        let rate = if rate_hz.is_finite() {
+            rate_hz.clamp(lo, hi)
         } else {
             DEFAULT_RATE
         };
@@ -154,7 +161,8 @@ impl Pacer {
     /// Waits for the next tick; returns its time since the start [s], or None when a stop
     /// of `outlet` came while waiting.
     pub fn tick(&mut self, outlet: Option<&Outlet>) -> Option<f64> {
-        let due = Duration::from_secs_f64(self.ticks as f64 / self.rate);
+        let due = Duration::try_from_secs_f64(self.ticks as f64 / self.rate)
+            .unwrap_or(Duration::from_secs(u32::MAX.into()));
         self.ticks += 1;
         let wait = (self.start + due).saturating_duration_since(Instant::now());
         if !wait.is_zero() {

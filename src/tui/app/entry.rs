@@ -167,6 +167,8 @@ impl App {
         let meta = RowMeta {
             timestamp: at,
             elapsed_s: started.saturating_sub(self.session_start).as_secs_f64(),
+            device_t_s: None,
+            slack_mode: crate::session::SlackMode::of(&self.slack),
             source: self.options.source.clone(),
             profile: self.profile.name.clone(),
             note,

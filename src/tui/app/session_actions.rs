@@ -107,7 +107,7 @@ impl App {
             (Some(log), dropped) if dropped > 0 => {
                 export_log_file(log.path(), &path, prompt.filter)
             }
-            _ => export_rows(&path, &columns, &self.rows, prompt.filter),
+            _ => export_rows(&path, &columns, &self.rows, prompt.filter, &self.profile),
         };
         match result {
             Ok(n) => {
