@@ -195,3 +195,62 @@ fn p_writes_the_summary_figure_next_to_the_log_and_says_where() {
     press(&mut app, KeyCode::Char('P'));
     assert!(app.message().unwrap().text.starts_with("summary written: "));
 }
+
+#[test]
+fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_profile() {
+    use cablescope::tui::profiles::ProfileSource;
+    let dir = TempDir::new("calibrate");
+    let mut app = app("single-3", dir.path());
+    // Without applied tensions there is nothing to calibrate from.
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('k'));
+    assert!(
+        app.message()
+            .unwrap()
+            .text
+            .starts_with("no row of this session")
+    );
+    assert!(app.calibrated().is_none());
+
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 7);
+    for k in 0..8 {
+        let r = demo.reading(3.1 * k as f64);
+        press(&mut app, KeyCode::Tab);
+        let mut values: Vec<String> = r.measured_mm.iter().map(|d| format!("{d:.4}")).collect();
+        values.extend(r.tensions_n.iter().map(|t| format!("{t:.4}")));
+        let values: Vec<&str> = values.iter().map(String::as_str).collect();
+        fill(&mut app, &values);
+        press(&mut app, KeyCode::Enter);
+        press(&mut app, KeyCode::Esc);
+    }
+    assert_eq!(app.log_rows(), 8);
+    let log = app.log_path().unwrap().to_path_buf();
+    press(&mut app, KeyCode::Char('k'));
+    assert!(
+        matches!(app.mode(), Mode::Calibration),
+        "{:?}",
+        app.message()
+    );
+    let c = app.calibrated().unwrap();
+    assert_eq!(c.calibration.rows, 8);
+    assert!(c.calibration.after.chi2 <= c.calibration.before.chi2);
+    let stem = log.file_stem().unwrap().to_string_lossy().to_string();
+    let want = log.with_file_name(format!("{stem}.calibrated.toml"));
+    assert_eq!(c.path, want);
+    let s = screen(&app, 120, 40);
+    assert!(s.contains("Calibration from 8 rows"), "{s}");
+    assert!(s.contains("stiffness"), "{s}");
+
+    press(&mut app, KeyCode::Enter);
+    assert!(want.exists());
+    assert_eq!(app.profile_source(), &ProfileSource::File(want.clone()));
+    assert!(
+        app.message()
+            .unwrap()
+            .text
+            .starts_with("calibrated profile written and in use"),
+        "{:?}",
+        app.message()
+    );
+}

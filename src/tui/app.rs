@@ -3,6 +3,7 @@
 //! source, the overlays' prompts and pickers, the results list, and the session's actions
 //! (log, export, profiles).
 
+mod calibration;
 mod commands;
 mod entry;
 mod live_source;
@@ -117,6 +118,8 @@ pub struct App {
     /// `n`: the noise of every reading [mm] for the estimator and streams (None: the
     /// profile's).
     noise_mm: Option<f64>,
+    /// `k`: the calibration on screen.
+    calibrated: Option<calibration::Calibrated>,
 }
 
 impl App {
@@ -161,6 +164,7 @@ impl App {
             pending_note: None,
             export_filter: ExportFilter::All,
             noise_mm: None,
+            calibrated: None,
         })
     }
 
@@ -257,6 +261,7 @@ impl App {
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
             (Mode::Results(_), _) => RESULT_KEYS,
             (Mode::Noise(_), _) => super::noise::KEYS,
+            (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
         };
         // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
         let (w, h) = self.screen;

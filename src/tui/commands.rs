@@ -16,6 +16,7 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("l", "new log"),
     KeyHint::new("e", "export"),
     KeyHint::new("P", "summary figure"),
+    KeyHint::new("k", "calibrate"),
     KeyHint::new("s", "serial port"),
     KeyHint::new("z/Z", "tare unloaded/straight"),
     KeyHint::new("w", "bad lines"),

@@ -26,6 +26,8 @@ pub enum Mode {
     ConfirmQuit,
     /// `n`: the noise of the readings [mm].
     Noise(NoisePrompt),
+    /// `k`: the calibration of the session (held by the app), before and after.
+    Calibration,
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
     Results(usize),
 }
@@ -35,6 +37,12 @@ pub const RESULT_KEYS: &[KeyHint] = &[
     KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
     KeyHint::new("Enter", "show in the panes"),
     KeyHint::new("r/Esc", "close"),
+];
+
+/// The keys of the calibration overlay.
+pub const CALIBRATION_KEYS: &[KeyHint] = &[
+    KeyHint::new("Enter", "write the profile and use it"),
+    KeyHint::new("Esc", "close"),
 ];
 
 /// The keys of the question before quitting with rows that reached no file.

@@ -50,6 +50,7 @@ impl App {
             }
             KeyCode::Char('e') => self.open_export(),
             KeyCode::Char('P') => self.write_summary(),
+            KeyCode::Char('k') => self.calibrate_session(),
             KeyCode::Char('s') => {
                 let (path, baud) = match self.live.as_ref().map(Live::spec) {
                     Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),

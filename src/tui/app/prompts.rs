@@ -144,6 +144,14 @@ impl App {
                     _ => self.mode = Mode::Results(k),
                 }
             }
+            Mode::Calibration => match key.code {
+                KeyCode::Enter => self.write_calibrated(),
+                KeyCode::Esc | KeyCode::Char('k' | 'q') => {
+                    self.calibrated = None;
+                    self.say(Level::Info, "calibration closed, nothing written");
+                }
+                _ => self.mode = Mode::Calibration,
+            },
             Mode::ConfirmQuit => match key.code {
                 KeyCode::Char('y' | 'q') => self.quit = true,
                 KeyCode::Char('e') => self.open_export(),

@@ -31,6 +31,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::ConfirmQuit => confirm_quit(frame, area, app),
         Mode::Results(k) => results(frame, area, app, *k),
         Mode::Noise(prompt) => noise_prompt(frame, area, prompt),
+        Mode::Calibration => calibration(frame, area, app),
     }
 }
 
@@ -274,6 +275,61 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
         .highlight_style(Style::new().fg(Color::Black).bg(Color::Yellow));
     let mut state = ListState::default().with_selected(Some(picker.selected));
     frame.render_stateful_widget(widget, rect, &mut state);
+}
+
+/// `k`: the fitted parameters before and after with their sd, the fit before and after, the
+/// warnings, and where Enter writes the profile.
+fn calibration(frame: &mut Frame, area: Rect, app: &App) {
+    let Some(c) = app.calibrated() else {
+        return;
+    };
+    let cal = &c.calibration;
+    let (rect, block) = large_window(
+        frame,
+        area,
+        &format!("Calibration from {} rows", cal.rows),
+        " Enter writes the profile and uses it  Esc closes ",
+    );
+    let mut lines = vec![
+        Line::from(format!(
+            "{:<22} {:>12} {:>12} {:>10}",
+            "parameter", "before", "after", "sd"
+        ))
+        .fg(Color::DarkGray),
+    ];
+    for p in &cal.parameters {
+        let line = Line::from(format!(
+            "{:<22} {:>12.5} {:>12.5} {:>10.5}{}",
+            p.key,
+            p.before,
+            p.after,
+            p.sd,
+            if p.determined { "" } else { "  not determined" }
+        ));
+        lines.push(if p.determined {
+            line
+        } else {
+            line.fg(Color::Yellow)
+        });
+    }
+    lines.push(Line::from(""));
+    for (label, q) in [("before", &cal.before), ("after", &cal.after)] {
+        lines.push(Line::from(format!(
+            "{label:<7} chi2 {:.1} / {} dof ({:.2} per dof)",
+            q.chi2, q.dof, q.chi2_per_dof
+        )));
+    }
+    for w in &cal.warnings {
+        lines.push(Line::from(format!("! {}", w.message)).fg(Color::Yellow));
+    }
+    lines.push(Line::from(""));
+    lines.push(Line::from(format!("Enter writes {}", c.path.display())).fg(Color::Cyan));
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
 }
 
 /// `n`: the noise of the readings, marked red with the reason when it is refused.
