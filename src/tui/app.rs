@@ -3,6 +3,7 @@
 //! source, the overlays' prompts and pickers, the results list, and the session's actions
 //! (log, export, profiles).
 
+mod calibration;
 mod commands;
 mod entry;
 mod live_source;
@@ -114,6 +115,11 @@ pub struct App {
     pending_note: Option<String>,
     /// The rows the last export took (the next prompt starts with them).
     export_filter: ExportFilter,
+    /// `n`: the noise of every reading [mm] for the estimator and streams (None: the
+    /// profile's).
+    noise_mm: Option<f64>,
+    /// `k`: the calibration on screen.
+    calibrated: Option<calibration::Calibrated>,
 }
 
 impl App {
@@ -124,7 +130,7 @@ impl App {
         options: AppOptions,
         clock: Box<dyn Clock>,
     ) -> Result<App, EstimateError> {
-        let estimator = new_estimator(&profile)?;
+        let estimator = new_estimator(&profile, None)?;
         let session_start = clock.monotonic();
         Ok(App {
             fields: fields_for(&profile),
@@ -157,6 +163,8 @@ impl App {
             held: None,
             pending_note: None,
             export_filter: ExportFilter::All,
+            noise_mm: None,
+            calibrated: None,
         })
     }
 
@@ -166,6 +174,11 @@ impl App {
 
     pub fn profile_source(&self) -> &ProfileSource {
         &self.origin
+    }
+
+    /// The noise set with `n` [mm] (None: the profile's).
+    pub fn noise_mm(&self) -> Option<f64> {
+        self.noise_mm
     }
 
     pub fn estimator(&self) -> &Estimator {
@@ -247,6 +260,8 @@ impl App {
             (Mode::Messages(_), _) => MESSAGE_KEYS,
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
             (Mode::Results(_), _) => RESULT_KEYS,
+            (Mode::Noise(_), _) => super::noise::KEYS,
+            (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
         };
         // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
         let (w, h) = self.screen;
@@ -373,6 +388,9 @@ impl App {
     }
 }
 
-fn new_estimator(profile: &Profile) -> Result<Estimator, EstimateError> {
-    Estimator::new(Robot::from_profile(profile), EstimatorOptions::default())
+fn new_estimator(profile: &Profile, noise_mm: Option<f64>) -> Result<Estimator, EstimateError> {
+    Estimator::new(
+        Robot::from_profile(profile),
+        EstimatorOptions::with_noise_mm(noise_mm),
+    )
 }

@@ -2,6 +2,7 @@
 
 use super::export::ExportPrompt;
 use super::keys::KeyHint;
+use super::noise::NoisePrompt;
 use super::picker::Picker;
 use super::ports::PortPrompt;
 use super::profiles::ProfileSource;
@@ -23,6 +24,10 @@ pub enum Mode {
     Messages(usize),
     /// `q` with rows that reached no file: quit anyway, export first, or stay.
     ConfirmQuit,
+    /// `n`: the noise of the readings [mm].
+    Noise(NoisePrompt),
+    /// `k`: the calibration of the session (held by the app), before and after.
+    Calibration,
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
     Results(usize),
 }
@@ -32,6 +37,12 @@ pub const RESULT_KEYS: &[KeyHint] = &[
     KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
     KeyHint::new("Enter", "show in the panes"),
     KeyHint::new("r/Esc", "close"),
+];
+
+/// The keys of the calibration overlay.
+pub const CALIBRATION_KEYS: &[KeyHint] = &[
+    KeyHint::new("Enter", "write the profile and use it"),
+    KeyHint::new("Esc", "close"),
 ];
 
 /// The keys of the question before quitting with rows that reached no file.

@@ -131,10 +131,11 @@ impl App {
 
     /// Loads another profile; a broken one leaves the current one in use.
     pub(super) fn switch_profile(&mut self, source: ProfileSource) {
-        let loaded = source
-            .load()
-            .map_err(|e| e.to_string())
-            .and_then(|p| new_estimator(&p).map(|e| (p, e)).map_err(|e| e.to_string()));
+        let loaded = source.load().map_err(|e| e.to_string()).and_then(|p| {
+            new_estimator(&p, self.noise_mm)
+                .map(|e| (p, e))
+                .map_err(|e| e.to_string())
+        });
         match loaded {
             Ok((profile, estimator)) => {
                 // What the stream queued belongs to the old profile's log.
@@ -187,4 +188,46 @@ fn free_export_path(dir: &Path, stem: &str) -> PathBuf {
         .map(|k| dir.join(format!("{stem}-export-{k}.csv")))
         .find(|p| !p.exists())
         .unwrap_or(first)
+}
+
+impl App {
+    /// `n`: the noise of every reading for the next estimates, manual and streamed (None:
+    /// the profile's).
+    pub(super) fn set_noise(&mut self, noise_mm: Option<f64>) {
+        match new_estimator(&self.profile, noise_mm) {
+            Ok(estimator) => {
+                if let Some(live) = &mut self.live {
+                    live.pipeline.set_estimator(estimator.clone());
+                }
+                self.estimator = estimator;
+                self.noise_mm = noise_mm;
+                let said = match noise_mm {
+                    Some(n) => format!("noise {n} mm on every reading"),
+                    None => "noise as the profile says".to_string(),
+                };
+                self.say(Level::Info, format!("{said}: the next estimates use it"));
+            }
+            Err(e) => self.say(Level::Error, e.to_string()),
+        }
+    }
+}
+
+impl App {
+    /// `P`: the session's one-page summary figure, written next to its log (replacing an
+    /// older one of the same session); the message says where, or why not.
+    pub(super) fn write_summary(&mut self) {
+        // What the stream queued belongs in the log before it is drawn.
+        self.process_source(None);
+        let Some(log) = self.log_path().map(Path::to_path_buf) else {
+            self.say(
+                Level::Warning,
+                "no session log yet: the first estimate starts one, then P draws its summary",
+            );
+            return;
+        };
+        match crate::plot::write_summary(&log, Some(&self.profile), true) {
+            Ok(path) => self.say(Level::Info, format!("summary written: {}", path.display())),
+            Err(e) => self.say(Level::Error, format!("summary not written: {e}")),
+        }
+    }
 }

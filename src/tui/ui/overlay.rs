@@ -7,6 +7,7 @@ use super::super::fields;
 use super::super::keys::KeyHint;
 use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
+use super::super::noise::NoisePrompt;
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
 use super::widgets::title;
@@ -29,6 +30,8 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Messages(up) => messages(frame, area, app, *up),
         Mode::ConfirmQuit => confirm_quit(frame, area, app),
         Mode::Results(k) => results(frame, area, app, *k),
+        Mode::Noise(prompt) => noise_prompt(frame, area, prompt),
+        Mode::Calibration => calibration(frame, area, app),
     }
 }
 
@@ -272,6 +275,102 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
         .highlight_style(Style::new().fg(Color::Black).bg(Color::Yellow));
     let mut state = ListState::default().with_selected(Some(picker.selected));
     frame.render_stateful_widget(widget, rect, &mut state);
+}
+
+/// `k`: the fitted parameters before and after with their sd, the fit before and after, the
+/// warnings, and where Enter writes the profile.
+fn calibration(frame: &mut Frame, area: Rect, app: &App) {
+    let Some(c) = app.calibrated() else {
+        return;
+    };
+    let cal = &c.calibration;
+    let (rect, block) = large_window(
+        frame,
+        area,
+        &format!("Calibration from {} rows", cal.rows),
+        " Enter writes the profile and uses it  Esc closes ",
+    );
+    let mut lines = vec![
+        Line::from(format!(
+            "{:<22} {:>12} {:>12} {:>10}",
+            "parameter", "before", "after", "sd"
+        ))
+        .fg(Color::DarkGray),
+    ];
+    for p in &cal.parameters {
+        let line = Line::from(format!(
+            "{:<22} {:>12.5} {:>12.5} {:>10.5}{}",
+            p.key,
+            p.before,
+            p.after,
+            p.sd,
+            if p.determined { "" } else { "  not determined" }
+        ));
+        lines.push(if p.determined {
+            line
+        } else {
+            line.fg(Color::Yellow)
+        });
+    }
+    lines.push(Line::from(""));
+    for (label, q) in [("before", &cal.before), ("after", &cal.after)] {
+        lines.push(Line::from(format!(
+            "{label:<7} chi2 {:.1} / {} dof ({:.2} per dof)",
+            q.chi2, q.dof, q.chi2_per_dof
+        )));
+    }
+    for w in &cal.warnings {
+        lines.push(Line::from(format!("! {}", w.message)).fg(Color::Yellow));
+    }
+    lines.push(Line::from(""));
+    lines.push(Line::from(format!("Enter writes {}", c.path.display())).fg(Color::Cyan));
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
+}
+
+/// `n`: the noise of the readings, marked red with the reason when it is refused.
+fn noise_prompt(frame: &mut Frame, area: Rect, prompt: &NoisePrompt) {
+    let rect = centered(area, 60, 8);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title("Noise of the readings (mm)"))
+        .title_bottom(Line::from(" Enter apply  Esc cancel ").right_aligned());
+    let inner = block.inner(rect);
+    let room = usize::from(inner.width).saturating_sub(8);
+    let chars: Vec<char> = prompt.text.chars().collect();
+    let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+    let field = if prompt.error.is_some() {
+        Span::styled(
+            visible.clone(),
+            Style::new().fg(Color::White).bg(Color::Red),
+        )
+    } else {
+        Span::raw(visible.clone()).underlined()
+    };
+    let mut lines = vec![
+        Line::from("1-sigma of every sensing reading; empty: the profile's.").fg(Color::Gray),
+        Line::from(""),
+        Line::from(vec![Span::raw("noise "), field, Span::raw(" mm")]),
+    ];
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(""));
+        lines.push(Line::from(format!("! {e}")).fg(Color::Red).bold());
+    }
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
+    let x = inner.x + 6 + u16::try_from(visible.chars().count()).unwrap_or(0);
+    let pos = Position::new(x, inner.y + 2);
+    if inner.contains(pos) {
+        frame.set_cursor_position(pos);
+    }
 }
 
 fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
