@@ -174,7 +174,7 @@ fn an_existing_output_needs_force_and_is_replaced_whole() {
     std::fs::write(&output, "keep me").unwrap();
     let (code, _, err) = calibrate_cli(&input, &output, &[]);
     assert_eq!(code, 2);
-    assert!(err.contains("exists; give --force"), "{err}");
+    assert!(err.contains("exists already; add --force"), "{err}");
     assert_eq!(std::fs::read_to_string(&output).unwrap(), "keep me");
     let (code, _, err) = calibrate_cli(&input, &output, &["--force"]);
     assert_eq!(code, 0, "{err}");

@@ -196,7 +196,7 @@ fn existing_figures_are_replaced_only_with_force() {
     std::fs::write(&fit, "mine").unwrap();
     let err = refused(&dir, &["plot", log.to_str().unwrap()]);
     assert!(
-        err.contains("x.fit.svg exists (add --force to replace it)"),
+        err.contains("x.fit.svg: exists already; add --force to replace it"),
         "{err}"
     );
     assert_eq!(std::fs::read_to_string(&fit).unwrap(), "mine");

@@ -483,40 +483,6 @@ struct JsonReport<'a> {
     output: String,
 }
 
-/// Writes `text` to `path` under a temporary name in the same folder, then renames it into
-/// place: a reader never sees half a profile.
-fn write_atomically(path: &Path, text: &str, force: bool) -> Result<(), String> {
-    use std::io::Write;
-    if path.exists() && !force {
-        return Err(format!(
-            "{}: exists; give --force to overwrite it",
-            path.display()
-        ));
-    }
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "profile".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("{}: {e}", path.display())
-    })
-}
-
 /// `cablescope calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     let fit = FitItem::parse_list(&args.fit)?;
@@ -532,7 +498,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     }
     if args.output.exists() && !args.force {
         return Err(format!(
-            "{}: exists; give --force to overwrite it",
+            "{}: exists already; add --force to replace it",
             args.output.display()
         ));
     }
@@ -583,7 +549,9 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     let written = Profile::from_toml_str(&out_text, &args.output.display().to_string())
         .map_err(|e| format!("the calibrated profile does not load, nothing written: {e}"))?;
     c.profile = written;
-    write_atomically(&args.output, &out_text, args.force)?;
+    let inputs: Vec<&Path> = args.input.iter().map(PathBuf::as_path).collect();
+    crate::session::write_file_atomically(&args.output, out_text.as_bytes(), &inputs, args.force)
+        .map_err(|e| e.to_string())?;
     if args.json {
         let report = JsonReport {
             calibration: &c,

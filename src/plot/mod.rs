@@ -11,7 +11,6 @@ pub mod data;
 pub mod decimate;
 pub mod figure;
 pub mod layout;
-pub mod output;
 pub mod panels;
 pub mod raster;
 pub mod source;
@@ -183,7 +182,7 @@ pub fn plot(
         && let Some((_, p)) = jobs.iter().find(|(_, p)| p.exists())
     {
         return Err(PlotError::new(format!(
-            "{} exists (add --force to replace it)",
+            "{}: exists already; add --force to replace it",
             p.display()
         )));
     }
@@ -209,7 +208,8 @@ pub fn plot(
         progress(Progress::Drawing { done: k + 1, total });
     }
     for (path, bytes) in &drawn {
-        output::write_file(path, bytes, options.force)?;
+        crate::session::write_file_atomically(path, bytes, &[], options.force)
+            .map_err(|e| PlotError::new(e.to_string()))?;
     }
     Ok(drawn.into_iter().map(|(p, _)| p).collect())
 }
