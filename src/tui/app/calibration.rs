@@ -7,7 +7,6 @@ use super::super::mode::Mode;
 use super::super::profiles::ProfileSource;
 use super::App;
 use crate::estimate::calibrate::{CalibrateOptions, Calibration, RunRow, calibrate};
-use std::io::Write;
 use std::path::PathBuf;
 
 /// A calibration on screen and where its profile would be written.
@@ -82,13 +81,9 @@ impl App {
             return;
         };
         let text = c.calibration.profile.to_toml_string();
-        let written = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&c.path)
-            .and_then(|mut f| f.write_all(text.as_bytes()).and_then(|()| f.sync_all()));
+        let written = crate::session::write_file_atomically(&c.path, text.as_bytes(), &[], false);
         match written {
-            Ok(()) => {
+            Ok(_) => {
                 let path = c.path.clone();
                 self.switch_profile(ProfileSource::File(path.clone()));
                 if self.profile_source() == &ProfileSource::File(path.clone()) {
@@ -98,13 +93,7 @@ impl App {
                     );
                 }
             }
-            Err(e) => self.say(
-                Level::Error,
-                format!(
-                    "calibrated profile not written to {}: {e}",
-                    c.path.display()
-                ),
-            ),
+            Err(e) => self.say(Level::Error, format!("calibrated profile not written: {e}")),
         }
     }
 
