@@ -2,6 +2,7 @@
 //! with units, note markers, a tension step at its time), a PNG's size and content, and the
 //! app's summary function.
 
+mod common;
 mod plot_support;
 
 use plot_support::*;

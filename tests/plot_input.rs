@@ -2,6 +2,7 @@
 //! number, no profile, a profile that does not fit, an existing figure: one `cablescope: ...`
 //! line and exit status 2, or a figure that says so; never a panic, never a partial file.
 
+mod common;
 mod plot_support;
 
 use plot_support::*;
