@@ -2,10 +2,10 @@
 //! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s), and a two-6 tracking step.
 
 use cablescope::estimate::uncertainty::{Analysis, p_value};
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn estimator(name: &str) -> Estimator {
@@ -47,12 +47,20 @@ fn estimate(c: &mut Criterion) {
             .searched,
         "the single-3 tracking step must keep the slack choice"
     );
+    // A stream's step as the session runs it: the tracker warm-started from `prev` (its
+    // factorization at hand), the joint fit, the estimate updated in place.
+    let tracker = Tracker::from_estimate(prev.clone());
     c.bench_function("estimate single-3 tracking (+0.05 N)", |b| {
-        b.iter(|| {
-            single
-                .estimate(black_box(&next), &SlackChoice::Auto, Some(&prev))
-                .unwrap()
-        })
+        b.iter_batched_ref(
+            || tracker.clone(),
+            |t| {
+                let e = t
+                    .estimate(&single, black_box(&next), &SlackChoice::Auto)
+                    .unwrap();
+                e.tensions_n[0]
+            },
+            BatchSize::SmallInput,
+        )
     });
     // What the uncertainty and the tracking test add to an estimate: the linearization (one LU
     // of the equilibrium Jacobian, the SVD of W^(1/2) S), the tip and bend sd, the p-value.
@@ -62,14 +70,14 @@ fn estimate(c: &mut Criterion) {
         .collect();
     c.bench_function("single-3 uncertainty of one estimate", |b| {
         b.iter(|| {
-            let a =
+            let mut a =
                 Analysis::new(black_box(&eq), &free, &prev.measured_mm, single.sigma_mm()).unwrap();
             (
                 a.tensions_sd(3),
                 a.tip_sd_mm(single.robot(), &eq),
                 a.bend_sd_deg(single.robot(), &eq),
                 p_value(a.chi2(), a.dof()),
-                a.max_gain(&[2]),
+                a.max_gain([2]),
             )
         })
     });
@@ -97,11 +105,18 @@ fn estimate(c: &mut Criterion) {
             .searched,
         "the two-6 tracking step must keep the slack choice"
     );
+    let tracker2 = Tracker::from_estimate(prev2.clone());
     c.bench_function("estimate two-6 tracking (+0.05 N)", |b| {
-        b.iter(|| {
-            two.estimate(black_box(&next2), &SlackChoice::Auto, Some(&prev2))
-                .unwrap()
-        })
+        b.iter_batched_ref(
+            || tracker2.clone(),
+            |t| {
+                let e = t
+                    .estimate(&two, black_box(&next2), &SlackChoice::Auto)
+                    .unwrap();
+                e.tensions_n[0]
+            },
+            BatchSize::SmallInput,
+        )
     });
 }
 

@@ -7,16 +7,22 @@
 //! keeping the best fit ([`slack`]). Each choice is a non-negative least-squares fit ([`fit`]).
 
 pub mod calibrate;
+pub mod dense;
 pub mod fit;
+mod joint;
 pub mod slack;
+pub mod tracker;
 pub mod uncertainty;
 
-use crate::model::{DiskReport, disks};
+use crate::model::DiskReport;
+use crate::model::kinematics::disk_angle;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
 use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
 use std::sync::atomic::AtomicU64;
 use std::time::{Duration, Instant};
-use uncertainty::{Analysis, FitTest, fit_test};
+use uncertainty::{Analysis, FitTest, NO_TEST_REASON, fit_test};
+
+pub use tracker::Tracker;
 
 /// Which cables are slack.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -328,8 +334,8 @@ impl Estimator {
                         measured_mm,
                         &self.sigma_mm,
                     );
-                    if let Some(analysis) = analysis
-                        && slack::keeps_tracking(&analysis, self.robot.actuating.len())
+                    if let Some(mut analysis) = analysis
+                        && slack::keeps_tracking(&mut analysis, self.robot.actuating.len())
                     {
                         return Ok(self.finish(
                             measured_mm,
@@ -344,13 +350,53 @@ impl Estimator {
                 slack::all_choices(&self.robot)
             }
         };
+        Ok(self.search(measured_mm, slack, choices, &lin, iterations, started))
+    }
 
+    /// The full search from a warm estimate (after tracking rejected its choice) or cold.
+    pub(crate) fn search_from(
+        &self,
+        measured_mm: &[f64],
+        slack: &SlackChoice,
+        warm: Option<&Estimate>,
+        iterations: usize,
+        started: Instant,
+    ) -> Estimate {
+        let warm_eq = warm.and_then(|w| w.equilibrium.as_ref().map(|eq| (w, eq)));
+        let lin = Start {
+            eq: warm_eq.map_or(&self.rest, |(_, eq)| eq),
+            s: warm_eq.map_or(self.rest_sensitivities.as_ref(), |(w, _)| {
+                w.sensitivities.as_ref()
+            }),
+        };
+        let choices = match slack {
+            SlackChoice::Fixed(v) => match slack::check_fixed(&self.robot, v) {
+                Ok(c) => vec![c],
+                Err(e) => {
+                    return self.finish(measured_mm, Err(e.to_string()), 0, started, false, None);
+                }
+            },
+            SlackChoice::Auto => slack::all_choices(&self.robot),
+        };
+        self.search(measured_mm, slack, choices, &lin, iterations, started)
+    }
+
+    /// Fits every choice of `choices` from `lin` and keeps the best.
+    fn search(
+        &self,
+        measured_mm: &[f64],
+        slack: &SlackChoice,
+        choices: Vec<Vec<usize>>,
+        lin: &Start,
+        mut iterations: usize,
+        started: Instant,
+    ) -> Estimate {
         // Most promising choices first (by their linearized fit), so that hopeless ones can be
         // abandoned early against the best fit found so far.
         let mut ranked: Vec<(f64, Vec<usize>)> = choices
             .into_iter()
             .map(|c| {
-                let rank = linear_rms(&lin, &self.free_cables(&c), measured_mm, &self.sigma_mm);
+                let rank = linear_rms(lin, &self.free_cables(&c), measured_mm, &self.sigma_mm);
                 (rank, c)
             })
             .collect();
@@ -363,7 +409,7 @@ impl Estimator {
         // and a hopeless one stops early. (Threads spawned per search cost 30-166 us each and
         // on this shared 2-core machine the parallel search was no faster: issue 13.)
         for choice in choices {
-            let result = self.fit_choice(&choice, measured_mm, &lin, Some(&best_rms));
+            let result = self.fit_choice(&choice, measured_mm, lin, Some(&best_rms));
             match result {
                 Ok(fit) => {
                     iterations += fit.iterations;
@@ -389,7 +435,7 @@ impl Estimator {
             )
         });
         let searched = matches!(slack, SlackChoice::Auto);
-        Ok(self.finish(measured_mm, outcome, iterations, started, searched, None))
+        self.finish(measured_mm, outcome, iterations, started, searched, None)
     }
 
     /// The actuating cables that are not slack.
@@ -433,55 +479,26 @@ impl Estimator {
         analysis: Option<Analysis>,
     ) -> Estimate {
         let n_act = self.robot.actuating.len();
-        let fitted = outcome.and_then(|(slack, fit)| {
+        let fitted = outcome.and_then(|(slack, fit): (Vec<usize>, Fit)| {
             analysis
                 .or_else(|| Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm))
                 .map(|a| (slack, fit, a))
                 .ok_or_else(|| "the equilibrium Jacobian at the fit is singular".to_string())
         });
         match fitted {
-            Ok((slack, fit, analysis)) => {
-                let residual_mm: Vec<f64> = measured_mm
-                    .iter()
-                    .zip(&fit.model_mm)
-                    .map(|(m, d)| m - d)
-                    .collect();
-                let chi2 = analysis.chi2();
-                let dof = analysis.dof();
-                let (quality, reason) = match fit_test(chi2, dof) {
-                    FitTest::Pass => (Quality::Good, None),
-                    FitTest::NotPossible(r) => (Quality::Good, Some(r)),
-                    FitTest::Fail(r) => (Quality::Poor(r.clone()), Some(r)),
-                };
-                let eq = fit.equilibrium;
-                let tip = eq.eval.frames.tip() * 1e3;
-                Estimate {
-                    measured_mm: measured_mm.to_vec(),
-                    tensions_n: fit.tensions,
-                    slack,
-                    model_mm: fit.model_mm,
-                    residual_mm,
-                    rms_mm: fit.rms_mm,
-                    sigma_mm: self.sigma_mm.clone(),
-                    tensions_sd_n: analysis.tensions_sd(n_act),
-                    tip_sd_mm: analysis.tip_sd_mm(&self.robot, &eq),
-                    bend_sd_deg: analysis.bend_sd_deg(&self.robot, &eq),
-                    chi2,
-                    dof,
-                    p_value: uncertainty::p_value(chi2, dof),
-                    condition: analysis.condition(),
-                    min_singular_value: analysis.min_singular_value(),
-                    reason,
-                    sensitivities: Some(analysis.sensitivities.clone()),
+            Ok((slack, fit, mut analysis)) => {
+                let mut e = Estimate::blank(measured_mm.len(), n_act);
+                e.equilibrium = Some(fit.equilibrium);
+                self.fill(
+                    &mut e,
+                    measured_mm,
+                    &slack,
+                    &mut analysis,
                     iterations,
-                    converged: true,
-                    quality,
-                    elapsed: started.elapsed(),
+                    started,
                     searched,
-                    disks: disks(&self.robot, eq.q.as_slice(), &eq.eval.frames),
-                    tip_mm: [tip[0], tip[1], tip[2]],
-                    equilibrium: Some(eq),
-                }
+                );
+                e
             }
             Err(reason) => Estimate {
                 measured_mm: measured_mm.to_vec(),
@@ -510,6 +527,138 @@ impl Estimator {
                 tip_mm: [f64::NAN; 3],
                 disks: Vec::new(),
             },
+        }
+    }
+}
+
+impl Estimator {
+    /// Fills `e` in place with the fit at `e.equilibrium` (which must be set) for slack choice
+    /// `slack`, its uncertainty and fit test from `analysis` (made at that equilibrium with
+    /// the fit's free cables): everything a converged estimate reports. Reuses the storage of
+    /// `e`, so refilling an estimate of the same robot allocates nothing (unless the fit test
+    /// fails and its reason is composed).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn fill(
+        &self,
+        e: &mut Estimate,
+        measured_mm: &[f64],
+        slack: &[usize],
+        analysis: &mut Analysis,
+        iterations: usize,
+        started: Instant,
+        searched: bool,
+    ) {
+        let Some(eq) = e.equilibrium.take() else {
+            return;
+        };
+        let n_act = self.robot.actuating.len();
+        e.measured_mm.clear();
+        e.measured_mm.extend_from_slice(measured_mm);
+        e.tensions_n.clear();
+        e.tensions_n.extend_from_slice(&eq.tensions);
+        e.slack.clear();
+        e.slack.extend_from_slice(slack);
+        e.model_mm.clear();
+        e.model_mm.extend(eq.eval.sensing.iter().map(|d| d * 1e3));
+        e.residual_mm.clear();
+        e.residual_mm
+            .extend(measured_mm.iter().zip(&e.model_mm).map(|(m, d)| m - d));
+        e.rms_mm = fit::rms(e.residual_mm.iter().copied());
+        e.sigma_mm.clear();
+        e.sigma_mm.extend_from_slice(&self.sigma_mm);
+        let chi2 = analysis.chi2();
+        let dof = analysis.dof();
+        match p_value_test(chi2, dof) {
+            FitTest::Pass => {
+                e.quality = Quality::Good;
+                e.reason = None;
+            }
+            FitTest::NotPossible(_) => {
+                e.quality = Quality::Good;
+                if e.reason.as_deref() != Some(NO_TEST_REASON) {
+                    e.reason = Some(NO_TEST_REASON.to_string());
+                }
+            }
+            FitTest::Fail(r) => {
+                e.quality = Quality::Poor(r.clone());
+                e.reason = Some(r);
+            }
+        }
+        analysis.tensions_sd_into(n_act, &mut e.tensions_sd_n);
+        e.tip_sd_mm = analysis.tip_sd_mm(&self.robot, &eq);
+        analysis.bend_sd_deg_into(&self.robot, &eq, &mut e.bend_sd_deg);
+        e.chi2 = chi2;
+        e.dof = dof;
+        e.p_value = uncertainty::p_value(chi2, dof);
+        e.condition = analysis.condition();
+        e.min_singular_value = analysis.min_singular_value();
+        match &mut e.sensitivities {
+            Some(s) if s.shape() == analysis.sensitivities.shape() => {
+                s.copy_from(&analysis.sensitivities)
+            }
+            other => *other = Some(analysis.sensitivities.clone()),
+        }
+        e.iterations = iterations;
+        e.converged = true;
+        e.searched = searched;
+        let l0 = self.robot.l0;
+        e.disks.clear();
+        e.disks.extend((0..self.robot.n).map(|i| {
+            let a = disk_angle(eq.q[3 * i], eq.q[3 * i + 1], eq.q[3 * i + 2], l0);
+            let p = eq.eval.frames.p[i + 1] * 1e3;
+            DiskReport {
+                bend_deg: a[0].to_degrees(),
+                plane_deg: a[1].to_degrees(),
+                twist_deg: a[2].to_degrees(),
+                origin_mm: [p[0], p[1], p[2]],
+            }
+        }));
+        let tip = eq.eval.frames.tip() * 1e3;
+        e.tip_mm = [tip[0], tip[1], tip[2]];
+        e.equilibrium = Some(eq);
+        e.elapsed = started.elapsed();
+    }
+}
+
+/// The fit test, composing a message only when it is needed (a failed test).
+fn p_value_test(chi2: f64, dof: usize) -> FitTest {
+    match uncertainty::p_value(chi2, dof) {
+        None if dof == 0 => FitTest::NotPossible(String::new()),
+        Some(p) if p >= uncertainty::FIT_TEST_ALPHA => FitTest::Pass,
+        _ => fit_test(chi2, dof),
+    }
+}
+
+impl Estimate {
+    /// A failed estimate's shape for `n_sensing` readings and `n_act` actuating cables: every
+    /// number NaN, nothing fitted.
+    fn blank(n_sensing: usize, n_act: usize) -> Estimate {
+        Estimate {
+            measured_mm: Vec::with_capacity(n_sensing),
+            tensions_n: vec![f64::NAN; n_act],
+            slack: Vec::new(),
+            model_mm: vec![f64::NAN; n_sensing],
+            residual_mm: vec![f64::NAN; n_sensing],
+            rms_mm: f64::NAN,
+            sigma_mm: Vec::with_capacity(n_sensing),
+            tensions_sd_n: vec![None; n_act],
+            tip_sd_mm: [f64::NAN; 3],
+            bend_sd_deg: Vec::new(),
+            chi2: f64::NAN,
+            dof: 0,
+            p_value: None,
+            condition: f64::NAN,
+            min_singular_value: f64::NAN,
+            reason: None,
+            sensitivities: None,
+            iterations: 0,
+            converged: false,
+            quality: Quality::Failed(String::new()),
+            elapsed: Duration::ZERO,
+            searched: false,
+            equilibrium: None,
+            tip_mm: [f64::NAN; 3],
+            disks: Vec::new(),
         }
     }
 }

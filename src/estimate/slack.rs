@@ -17,7 +17,7 @@
 //! at the same angle takes about 90 % of a proximal cable's column) and the search comes an
 //! order of magnitude too late.
 
-use super::uncertainty::{Analysis, FitTest, fit_test};
+use super::uncertainty::{Analysis, FIT_TEST_ALPHA, p_value};
 use super::{EstimateError, TRACKING_GAIN_LIMIT};
 use crate::model::Robot;
 
@@ -38,6 +38,18 @@ pub fn all_choices(robot: &Robot) -> Vec<Vec<usize>> {
 
 /// Checks an operator's choice (0-based cables): exactly one per segment.
 pub fn check_fixed(robot: &Robot, slack: &[usize]) -> Result<Vec<usize>, EstimateError> {
+    let mut ordered = Vec::with_capacity(robot.segments.len());
+    order_fixed_into(robot, slack, &mut ordered)?;
+    Ok(ordered)
+}
+
+/// [`check_fixed`] into `ordered` (replacing its contents): allocates only to say what is
+/// wrong.
+pub fn order_fixed_into(
+    robot: &Robot,
+    slack: &[usize],
+    ordered: &mut Vec<usize>,
+) -> Result<(), EstimateError> {
     let n = robot.actuating.len();
     if let Some(&j) = slack.iter().find(|&&j| j >= n) {
         return Err(EstimateError::Slack(format!(
@@ -45,33 +57,42 @@ pub fn check_fixed(robot: &Robot, slack: &[usize]) -> Result<Vec<usize>, Estimat
             j + 1
         )));
     }
-    let mut ordered = Vec::with_capacity(robot.segments.len());
+    ordered.clear();
     for (s, seg) in robot.segments.iter().enumerate() {
-        let in_seg: Vec<usize> = slack.iter().copied().filter(|j| seg.contains(j)).collect();
-        if in_seg.len() != 1 {
-            let names: Vec<String> = seg.iter().map(|j| (j + 1).to_string()).collect();
-            return Err(EstimateError::Slack(format!(
-                "give exactly one slack cable for segment {} (cables {})",
-                s + 1,
-                names.join(", ")
-            )));
+        let mut in_seg = slack.iter().copied().filter(|j| seg.contains(j));
+        match (in_seg.next(), in_seg.next()) {
+            (Some(j), None) => ordered.push(j),
+            _ => {
+                let names: Vec<String> = seg.iter().map(|j| (j + 1).to_string()).collect();
+                return Err(EstimateError::Slack(format!(
+                    "give exactly one slack cable for segment {} (cables {})",
+                    s + 1,
+                    names.join(", ")
+                )));
+            }
         }
-        ordered.push(in_seg[0]);
     }
-    Ok(ordered)
+    Ok(())
 }
 
 /// Whether a tracked fit (its `analysis`) may be kept, for a robot with `r` actuating cables:
 /// no cable held at zero promises a gain above [`TRACKING_GAIN_LIMIT`] and the fit test does
 /// not fail (see the module documentation).
-pub fn keeps_tracking(analysis: &Analysis, r: usize) -> bool {
-    if matches!(fit_test(analysis.chi2(), analysis.dof()), FitTest::Fail(_)) {
+pub fn keeps_tracking(analysis: &mut Analysis, r: usize) -> bool {
+    if fit_fails(analysis.chi2(), analysis.dof()) {
         return false;
     }
-    let zero: Vec<usize> = (0..r).filter(|c| !analysis.free.contains(c)).collect();
+    let mut free = std::mem::take(&mut analysis.free);
+    let zero = (0..r).filter(|c| !free.contains(c));
     // A NaN gain counts as too large.
-    let gain = analysis.max_gain(&zero);
+    let gain = analysis.max_gain(zero);
+    std::mem::swap(&mut analysis.free, &mut free);
     gain.is_finite() && gain <= TRACKING_GAIN_LIMIT
+}
+
+/// Whether the fit test fails (`dof >= 1` and `p < 1e-3`), without composing its message.
+fn fit_fails(chi2: f64, dof: usize) -> bool {
+    dof >= 1 && p_value(chi2, dof).is_none_or(|p| p < FIT_TEST_ALPHA)
 }
 
 #[cfg(test)]

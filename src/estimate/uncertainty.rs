@@ -2,15 +2,16 @@
 //! test"): the covariance of the free tensions and of what follows from them (tip, per-disk
 //! bend), the observability of the tensions, and the chi-square test of the fit.
 //!
-//! Everything comes from one linearization at the estimate: `dq/dT = -(dQ/dq)^-1 dQ/dT` (one LU
-//! factorization of the equilibrium Jacobian the fit already evaluated) and the singular value
+//! Everything comes from one linearization at the estimate: `dq/dT = -(dQ/dq)^-1 dQ/dT` (the LU
+//! factorization of the equilibrium Jacobian the fit already has) and the singular value
 //! decomposition of the small weighted sensitivity matrix `A = W^(1/2) S` (`N x |F|`):
 //! `A = U diag(s) V^T`, so `C = (S^T W S)^-1 = V diag(1/s^2) V^T`, the condition number is
 //! `s_max / s_min`, and `U U^T` projects onto what the free cables can produce (the tracking
 //! test of [`super::slack`] uses it).
 
+use super::dense::{DenseLu, JacobiSvd};
 use crate::model::kinematics::bend_frame;
-use crate::model::{Equilibrium, Robot};
+use crate::model::{Equilibrium, Evaluation, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, U1, U2, Vector3};
 use num_dual::Dual2SVec64;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -38,6 +39,10 @@ pub fn p_value(chi2: f64, dof: usize) -> Option<f64> {
     Some(dist.sf(chi2.max(0.0)))
 }
 
+/// Why a fit with no degree of freedom left is not tested.
+pub const NO_TEST_REASON: &str = "no fit test was possible: 0 degrees of freedom (as many free \
+     tensions as readings, so any reading fits)";
+
 /// The outcome of the fit test, in words for the operator.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FitTest {
@@ -52,11 +57,7 @@ pub enum FitTest {
 /// The fit test of `chi2` with `dof` degrees of freedom.
 pub fn fit_test(chi2: f64, dof: usize) -> FitTest {
     match p_value(chi2, dof) {
-        None if dof == 0 => FitTest::NotPossible(
-            "no fit test was possible: 0 degrees of freedom (as many free tensions as \
-             readings, so any reading fits)"
-                .to_string(),
-        ),
+        None if dof == 0 => FitTest::NotPossible(NO_TEST_REASON.to_string()),
         Some(p) if p >= FIT_TEST_ALPHA => FitTest::Pass,
         _ => FitTest::Fail(format!(
             "chi2 = {chi2:.1} for {dof} degree{} of freedom: the readings do not fit this \
@@ -67,8 +68,10 @@ pub fn fit_test(chi2: f64, dof: usize) -> FitTest {
 }
 
 /// The linearization of a fit at its estimate, and the decomposition of its weighted
-/// sensitivities.
-#[derive(Debug, Clone)]
+/// sensitivities. [`Analysis::update`] recomputes it in place (no allocation once its storage
+/// has the robot's shape) from a factorization of the equilibrium Jacobian the caller already
+/// has.
+#[derive(Debug, Clone, Default)]
 pub struct Analysis {
     /// The free cables (0-based): not slack, not pinned at zero.
     pub free: Vec<usize>,
@@ -80,12 +83,20 @@ pub struct Analysis {
     pub weighted_s: DMatrix<f64>,
     /// `W^(1/2) r`, the residuals (measured minus model) in units of their sigma.
     pub weighted_r: DVector<f64>,
-    /// Left singular vectors of `A = W^(1/2) S_F` with non-zero singular value (`N x k`).
-    u: DMatrix<f64>,
+    /// The decomposition of `A = W^(1/2) S_F` (`N x |F|`).
+    svd: JacobiSvd,
+    /// How many singular values are non-zero (above `1e-12` of the largest).
+    seen: usize,
     /// Singular values of `A`, largest first.
     pub singular_values: Vec<f64>,
-    /// `C = (S^T W S)^-1` over the free cables [N^2] (infinite where a direction is unseen).
-    pub covariance: DMatrix<f64>,
+    /// `C = (S^T W S)^-1` over the free cables, column-major `|F| x |F|` [N^2] (infinite where
+    /// a direction is unseen).
+    covariance: Vec<f64>,
+    /// Scratch: one row of a propagated Jacobian, one projected column, LU solves.
+    row: Vec<f64>,
+    column: Vec<f64>,
+    tmp: Vec<f64>,
+    tip_jac: DMatrix<f64>,
 }
 
 impl Analysis {
@@ -97,52 +108,104 @@ impl Analysis {
         measured_mm: &[f64],
         sigma_mm: &[f64],
     ) -> Option<Analysis> {
-        let lu = eq.eval.jacobian.clone().lu();
-        let dq_dt = lu.solve(&(-&eq.eval.d_residual_d_tension))?;
-        let s = &eq.eval.d_sensing_dq * &dq_dt;
+        let mut lu = DenseLu::default();
+        if !lu.factor(&eq.eval.jacobian) {
+            return None;
+        }
+        let mut a = Analysis::default();
+        a.update(&eq.eval, &lu, free, measured_mm, sigma_mm)
+            .then_some(a)
+    }
+
+    /// Recomputes the analysis in place at the model evaluation `eval` (an equilibrium's),
+    /// whose Jacobian `dQ/dq` is factored in `lu`. False when the factorization is unusable or
+    /// the result not finite.
+    pub fn update(
+        &mut self,
+        eval: &Evaluation,
+        lu: &DenseLu,
+        free: &[usize],
+        measured_mm: &[f64],
+        sigma_mm: &[f64],
+    ) -> bool {
+        let (dof, r) = eval.d_residual_d_tension.shape();
         let n = measured_mm.len();
-        let weighted_s = DMatrix::from_fn(n, s.ncols(), |i, c| s[(i, c)] * 1e3 / sigma_mm[i]);
-        let weighted_r = DVector::from_fn(n, |i, _| {
-            (measured_mm[i] - eq.eval.sensing[i] * 1e3) / sigma_mm[i]
-        });
+        if self.dq_dt.shape() != (dof, r) {
+            self.dq_dt = DMatrix::zeros(dof, r);
+        }
+        if self.sensitivities.shape() != (n, r) {
+            self.sensitivities = DMatrix::zeros(n, r);
+            self.weighted_s = DMatrix::zeros(n, r);
+        }
+        if self.weighted_r.len() != n {
+            self.weighted_r = DVector::zeros(n);
+        }
+        self.dq_dt.copy_from(&eval.d_residual_d_tension);
+        self.dq_dt.neg_mut();
+        if !lu.solve_columns_in_place(&mut self.dq_dt, &mut self.tmp) {
+            return false;
+        }
+        // S = (d delta/dq) (dq/dT) by hand: the matrix product's packing buffers allocate.
+        for c in 0..r {
+            for i in 0..n {
+                self.sensitivities[(i, c)] = (0..dof)
+                    .map(|l| eval.d_sensing_dq[(i, l)] * self.dq_dt[(l, c)])
+                    .sum();
+            }
+        }
+        for c in 0..r {
+            for (i, s) in sigma_mm.iter().enumerate().take(n) {
+                self.weighted_s[(i, c)] = self.sensitivities[(i, c)] * 1e3 / s;
+            }
+        }
+        for (i, s) in sigma_mm.iter().enumerate().take(n) {
+            self.weighted_r[i] = (measured_mm[i] - eval.sensing[i] * 1e3) / s;
+        }
+        self.free.clear();
+        self.free.extend_from_slice(free);
         let k = free.len();
-        let a = DMatrix::from_fn(n, k, |i, c| weighted_s[(i, free[c])]);
-        let (u, singular_values, covariance) = if k == 0 {
-            (DMatrix::zeros(n, 0), Vec::new(), DMatrix::zeros(0, 0))
+        let ws = &self.weighted_s;
+        if !self.svd.decompose(n, k, |i, c| ws[(i, free[c])]) {
+            return false;
+        }
+        let svd = &self.svd;
+        self.singular_values.clear();
+        self.singular_values
+            .extend(svd.order.iter().map(|&c| svd.s[c]));
+        let smax = self.singular_values.first().copied().unwrap_or(0.0);
+        self.seen = self
+            .singular_values
+            .iter()
+            .filter(|&&s| s > smax * 1e-12 && smax > 0.0)
+            .count();
+        self.covariance.clear();
+        if self.seen == k {
+            self.covariance.extend((0..k * k).map(|xy| {
+                let (x, y) = (xy % k, xy / k);
+                (0..k)
+                    .map(|i| svd.v(x, i) * svd.v(y, i) / svd.s[i].powi(2))
+                    .sum::<f64>()
+            }));
         } else {
-            let svd = a.svd(true, true);
-            let (u_full, vt) = (svd.u?, svd.v_t?);
-            let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-            order.sort_by(|&x, &y| svd.singular_values[y].total_cmp(&svd.singular_values[x]));
-            let sv: Vec<f64> = order.iter().map(|&i| svd.singular_values[i]).collect();
-            let smax = sv.first().copied().unwrap_or(0.0);
-            let seen: Vec<usize> = order
-                .iter()
-                .copied()
-                .filter(|&i| svd.singular_values[i] > smax * 1e-12 && smax > 0.0)
-                .collect();
-            let u = DMatrix::from_fn(n, seen.len(), |i, c| u_full[(i, seen[c])]);
-            let covariance = if seen.len() == k {
-                DMatrix::from_fn(k, k, |x, y| {
-                    (0..k)
-                        .map(|i| vt[(i, x)] * vt[(i, y)] / svd.singular_values[i].powi(2))
-                        .sum()
-                })
-            } else {
-                DMatrix::from_element(k, k, f64::INFINITY)
-            };
-            (u, sv, covariance)
-        };
-        Some(Analysis {
-            free: free.to_vec(),
-            dq_dt,
-            sensitivities: s,
-            weighted_s,
-            weighted_r,
-            u,
-            singular_values,
-            covariance,
-        })
+            self.covariance.resize(k * k, f64::INFINITY);
+        }
+        self.row.clear();
+        self.row.resize(k, 0.0);
+        self.column.clear();
+        self.column.resize(n, 0.0);
+        true
+    }
+
+    /// The weighted least-squares tension step `dT_F = A^+ b` of residuals `b` (in units of
+    /// sigma), over the singular values above `1e-12` of the largest, into `dt`.
+    pub fn solve_tension_step(&self, b: &[f64], dt: &mut [f64]) {
+        self.svd.solve(b, 1e-12, dt);
+    }
+
+    /// `C = (S^T W S)^-1` over the free cables [N^2].
+    pub fn covariance(&self) -> DMatrix<f64> {
+        let k = self.free.len();
+        DMatrix::from_column_slice(k, k, &self.covariance)
     }
 
     /// `chi2 = r^T W r`.
@@ -173,66 +236,95 @@ impl Analysis {
 
     /// The 1-sigma of every actuating tension [N]: None for cables not free.
     pub fn tensions_sd(&self, r: usize) -> Vec<Option<f64>> {
-        (0..r)
-            .map(|j| {
-                self.free
-                    .iter()
-                    .position(|&f| f == j)
-                    .map(|k| self.covariance[(k, k)].sqrt())
-            })
-            .collect()
+        let mut out = Vec::with_capacity(r);
+        self.tensions_sd_into(r, &mut out);
+        out
+    }
+
+    /// [`Analysis::tensions_sd`] into `out` (replacing its contents).
+    pub fn tensions_sd_into(&self, r: usize, out: &mut Vec<Option<f64>>) {
+        let k = self.free.len();
+        out.clear();
+        out.extend((0..r).map(|j| {
+            self.free
+                .iter()
+                .position(|&f| f == j)
+                .map(|c| self.covariance[c * k + c].sqrt())
+        }));
+    }
+
+    /// The 1-sigma of one quantity whose row of `d x / dq` has entries `dx_dq(l)`, nonzero
+    /// only for `l` in `coords`: `sqrt(j C j^T)` with `j = dx_dq (dq/dT_F)`.
+    fn propagate_row(
+        &mut self,
+        coords: std::ops::Range<usize>,
+        dx_dq: impl Fn(usize) -> f64,
+    ) -> f64 {
+        let k = self.free.len();
+        for c in 0..k {
+            let col = self.free[c];
+            self.row[c] = coords
+                .clone()
+                .map(|l| dx_dq(l) * self.dq_dt[(l, col)])
+                .sum();
+        }
+        let mut q = 0.0;
+        for y in 0..k {
+            let jc: f64 = (0..k)
+                .map(|x| self.row[x] * self.covariance[y * k + x])
+                .sum();
+            q += jc * self.row[y];
+        }
+        q.max(0.0).sqrt()
     }
 
     /// The 1-sigma of quantities with Jacobian `dx_dq` (`m x 3n`) with respect to `q`:
     /// `sqrt(diag(J C J^T))` with `J = dx_dq (dq/dT_F)`.
-    pub fn propagate(&self, dx_dq: &DMatrix<f64>) -> Vec<f64> {
-        let k = self.free.len();
-        let dq_dtf = DMatrix::from_fn(self.dq_dt.nrows(), k, |i, c| self.dq_dt[(i, self.free[c])]);
-        let j = dx_dq * dq_dtf;
-        let jc = &j * &self.covariance;
-        (0..j.nrows())
-            .map(|row| {
-                (0..k)
-                    .map(|c| jc[(row, c)] * j[(row, c)])
-                    .sum::<f64>()
-                    .max(0.0)
-                    .sqrt()
-            })
+    pub fn propagate(&mut self, dx_dq: &DMatrix<f64>) -> Vec<f64> {
+        (0..dx_dq.nrows())
+            .map(|i| self.propagate_row(0..dx_dq.ncols(), |l| dx_dq[(i, l)]))
             .collect()
     }
 
     /// The 1-sigma of the tip position x, y, z [mm].
-    pub fn tip_sd_mm(&self, robot: &Robot, eq: &Equilibrium) -> [f64; 3] {
-        let sd = self.propagate(&(tip_jacobian(robot, eq) * 1e3));
-        [sd[0], sd[1], sd[2]]
+    pub fn tip_sd_mm(&mut self, robot: &Robot, eq: &Equilibrium) -> [f64; 3] {
+        let mut jac = std::mem::take(&mut self.tip_jac);
+        tip_jacobian_into(robot, eq, &mut jac);
+        let dof = jac.ncols();
+        let sd = std::array::from_fn(|i| self.propagate_row(0..dof, |l| jac[(i, l)] * 1e3));
+        self.tip_jac = jac;
+        sd
     }
 
     /// The 1-sigma of each disk's bend angle `theta_i = L0 sqrt(beta_i^2 + gamma_i^2)` [deg].
     /// At a disk exactly straight (where `theta` has no derivative) the sd of `L0 |(beta,
     /// gamma)|` is taken along both curvatures together.
-    pub fn bend_sd_deg(&self, robot: &Robot, eq: &Equilibrium) -> Vec<f64> {
-        let n = robot.n;
-        let mut jac = DMatrix::zeros(n, 3 * n);
-        let mut straight = Vec::new();
-        for i in 0..n {
+    pub fn bend_sd_deg(&mut self, robot: &Robot, eq: &Equilibrium) -> Vec<f64> {
+        let mut out = Vec::with_capacity(robot.n);
+        self.bend_sd_deg_into(robot, eq, &mut out);
+        out
+    }
+
+    /// [`Analysis::bend_sd_deg`] into `out` (replacing its contents).
+    pub fn bend_sd_deg_into(&mut self, robot: &Robot, eq: &Equilibrium, out: &mut Vec<f64>) {
+        out.clear();
+        let l0 = robot.l0;
+        for i in 0..robot.n {
             let (b, g) = (eq.q[3 * i], eq.q[3 * i + 1]);
             let k = b.hypot(g);
-            if k > 0.0 {
-                jac[(i, 3 * i)] = robot.l0 * b / k;
-                jac[(i, 3 * i + 1)] = robot.l0 * g / k;
+            let (bi, gi) = (3 * i, 3 * i + 1);
+            let sd = if k > 0.0 {
+                let d = |l: usize| {
+                    if l == bi { l0 * b / k } else { l0 * g / k }
+                };
+                self.propagate_row(bi..gi + 1, d)
             } else {
-                straight.push(i);
-            }
+                let sb = self.propagate_row(bi..bi + 1, |_| l0);
+                let sg = self.propagate_row(gi..gi + 1, |_| l0);
+                sb.hypot(sg)
+            };
+            out.push(sd.to_degrees());
         }
-        let mut sd = self.propagate(&jac);
-        for i in straight {
-            let mut two = DMatrix::zeros(2, 3 * n);
-            two[(0, 3 * i)] = robot.l0;
-            two[(1, 3 * i + 1)] = robot.l0;
-            let s = self.propagate(&two);
-            sd[i] = s[0].hypot(s[1]);
-        }
-        sd.iter().map(|s| s.to_degrees()).collect()
     }
 
     /// The projected gain of raising each zero-tension cable `c` (MODEL.md, "Tracking a
@@ -241,23 +333,35 @@ impl Analysis {
     /// `a~_c . W^(1/2) r > 0`. Columns the free cables produce almost entirely
     /// (`a~.a~ < 1e-9 a.a`) carry no new information and give no gain. Returns the largest
     /// gain (0 when no cable would pull).
-    pub fn max_gain(&self, zero_cables: &[usize]) -> f64 {
-        zero_cables
-            .iter()
-            .map(|&c| {
-                let a = self.weighted_s.column(c).into_owned();
-                let aa = a.norm_squared();
-                let proj = &self.u * (self.u.transpose() * &a);
-                let at = a - proj;
-                let tt = at.norm_squared();
-                let tr = at.dot(&self.weighted_r);
-                if tt < 1e-9 * aa || tr <= 0.0 {
-                    0.0
-                } else {
-                    tr * tr / tt
+    pub fn max_gain(&mut self, zero_cables: impl IntoIterator<Item = usize>) -> f64 {
+        let n = self.weighted_r.len();
+        let mut best: f64 = 0.0;
+        for c in zero_cables {
+            let a = self.weighted_s.column(c);
+            let aa = a.norm_squared();
+            self.column.clear();
+            self.column.extend(a.iter());
+            for &u in &self.svd.order[..self.seen] {
+                let ua: f64 = (0..n).map(|i| self.svd.u(i, u) * a[i]).sum();
+                for i in 0..n {
+                    self.column[i] -= self.svd.u(i, u) * ua;
                 }
-            })
-            .fold(0.0, f64::max)
+            }
+            let tt: f64 = self.column.iter().map(|x| x * x).sum();
+            let tr: f64 = self
+                .column
+                .iter()
+                .zip(self.weighted_r.iter())
+                .map(|(x, r)| x * r)
+                .sum();
+            let gain = if tt < 1e-9 * aa || tr <= 0.0 {
+                0.0
+            } else {
+                tr * tr / tt
+            };
+            best = best.max(gain);
+        }
+        best
     }
 }
 
@@ -265,11 +369,20 @@ impl Analysis {
 /// `a` of subsegment `m` moves the tip by `R_{m-1} (dp_lcl/dq_a + dR_lcl/dq_a y_m)`, where
 /// `y_m = R_m^T (tip - p_m)` is the tip in disk `m`'s frame.
 pub fn tip_jacobian(robot: &Robot, eq: &Equilibrium) -> DMatrix<f64> {
+    let mut jac = DMatrix::zeros(3, 3 * robot.n);
+    tip_jacobian_into(robot, eq, &mut jac);
+    jac
+}
+
+/// [`tip_jacobian`] into `jac` (reshaped to `3 x 3n` only when it has another shape).
+pub fn tip_jacobian_into(robot: &Robot, eq: &Equilibrium, jac: &mut DMatrix<f64>) {
     type D2 = Dual2SVec64<2>;
     let frames = &eq.eval.frames;
     let n = robot.n;
     let tip = frames.tip();
-    let mut jac = DMatrix::zeros(3, 3 * n);
+    if jac.shape() != (3, 3 * n) {
+        *jac = DMatrix::zeros(3, 3 * n);
+    }
     for m in 1..=n {
         let (beta, gamma, eps) = (eq.q[3 * m - 3], eq.q[3 * m - 2], eq.q[3 * m - 1]);
         let (p, rb) = bend_frame(
@@ -296,7 +409,6 @@ pub fn tip_jacobian(robot: &Robot, eq: &Equilibrium) -> DMatrix<f64> {
             }
         }
     }
-    jac
 }
 
 #[cfg(test)]

@@ -64,6 +64,8 @@ pub struct Evaluation {
     pub actuation: DVector<f64>,
     /// World frames of the disks.
     pub frames: Frames,
+    /// Working storage reused by the next [`evaluate_into`].
+    pub scratch: EvalScratch,
 }
 
 /// Turning angle `alpha = atan2(|a x b|, a . b)` between unit vectors and its gradients
@@ -89,18 +91,114 @@ fn turn_angle(a: &VecJet, b: &VecJet) -> (f64, Vector3<f64>, Vector3<f64>) {
     (alpha, ga, gb)
 }
 
+/// Working storage of one model evaluation (subsegment jets, cable pieces, twists, suffix
+/// sums), kept with the [`Evaluation`] so that evaluating again at another `q` allocates
+/// nothing. Its contents mean nothing between evaluations: a clone is empty.
+#[derive(Debug, Default)]
+pub struct EvalScratch {
+    jets: Vec<SubsegmentJet>,
+    /// `pieces[m][c]` is piece `m+1` of cable `c` (actuating first).
+    pieces: Vec<Vec<PieceJet>>,
+    holes: Vec<(Vector3<f64>, PieceNeeds)>,
+    omega: Vec<Vector3<f64>>,
+    v: Vec<Vector3<f64>>,
+    mass_beyond: Vec<f64>,
+    moment_beyond: Vec<Vector3<f64>>,
+    upstream: Vec<Vector3<f64>>,
+    moved: Vec<Vector3<f64>>,
+    d_angle: Vec<f64>,
+}
+
+impl Clone for EvalScratch {
+    fn clone(&self) -> Self {
+        EvalScratch::default()
+    }
+}
+
+impl Evaluation {
+    /// Storage for the evaluations of `robot` (all zero: call [`evaluate_into`] before use).
+    pub fn zeros(robot: &Robot) -> Evaluation {
+        let dof = robot.dof();
+        let n_act = robot.actuating.len();
+        let n_sens = robot.sensing.len();
+        Evaluation {
+            tensions: vec![0.0; n_act],
+            residual_base: DVector::zeros(dof),
+            jacobian_base: DMatrix::zeros(dof, dof),
+            jacobian_per_tension: vec![DMatrix::zeros(dof, dof); n_act],
+            residual: DVector::zeros(dof),
+            jacobian: DMatrix::zeros(dof, dof),
+            d_residual_d_tension: DMatrix::zeros(dof, n_act),
+            sensing: DVector::zeros(n_sens),
+            d_sensing_dq: DMatrix::zeros(n_sens, dof),
+            actuation: DVector::zeros(n_act),
+            frames: Frames {
+                p: vec![Vector3::zeros(); robot.n + 1],
+                r: vec![Matrix3::identity(); robot.n + 1],
+            },
+            scratch: EvalScratch::default(),
+        }
+    }
+
+    /// Whether this storage has the shape of `robot`'s evaluations.
+    pub fn fits(&self, robot: &Robot) -> bool {
+        let dof = robot.dof();
+        self.residual.len() == dof
+            && self.jacobian.shape() == (dof, dof)
+            && self.jacobian_per_tension.len() == robot.actuating.len()
+            && self.d_residual_d_tension.shape() == (dof, robot.actuating.len())
+            && self.sensing.len() == robot.sensing.len()
+            && self.tensions.len() == robot.actuating.len()
+            && self.frames.p.len() == robot.n + 1
+    }
+}
+
 /// Evaluates `Q`, `dQ/dq`, `dQ/dT` and the cable displacements at `q` (length `3 n`).
 pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
+    let mut eval = Evaluation::zeros(robot);
+    evaluate_into(robot, q, tensions, &mut eval);
+    eval
+}
+
+/// [`evaluate`] into existing storage (made by [`Evaluation::zeros`] or an earlier evaluation
+/// of the same robot): after the first call it allocates nothing.
+pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Evaluation) {
+    if !eval.fits(robot) {
+        *eval = Evaluation::zeros(robot);
+    }
     let n = robot.n;
     let dof = 3 * n;
     let n_act = robot.actuating.len();
     let n_sens = robot.sensing.len();
+    let Evaluation {
+        residual_base: residual,
+        jacobian_base: jacobian,
+        jacobian_per_tension,
+        d_residual_d_tension,
+        sensing,
+        d_sensing_dq,
+        actuation,
+        frames,
+        scratch,
+        ..
+    } = eval;
+    let EvalScratch {
+        jets,
+        pieces,
+        holes,
+        omega,
+        v,
+        mass_beyond,
+        moment_beyond,
+        upstream,
+        moved,
+        d_angle,
+    } = scratch;
 
     // Local subsegment jets; pieces[m][c] is piece m+1 of cable c (actuating first).
-    let mut jets = Vec::with_capacity(n);
-    let mut pieces: Vec<Vec<PieceJet>> = Vec::with_capacity(n);
-    let mut holes = Vec::with_capacity(n_act + n_sens);
-    for m in 0..n {
+    jets.clear();
+    pieces.resize_with(n, Vec::new);
+    for (m, ps) in pieces.iter_mut().enumerate() {
         holes.clear();
         let reach = |tau: usize, needs| if tau > m { needs } else { PieceNeeds::Nothing };
         holes.extend(
@@ -115,55 +213,55 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
                 .iter()
                 .map(|c| (c.h, reach(c.tau, PieceNeeds::Gradient))),
         );
-        let mut ps = Vec::with_capacity(holes.len());
+        ps.clear();
         jets.push(SubsegmentJet::new(
             [q[3 * m], q[3 * m + 1], q[3 * m + 2]],
             robot.l0,
-            &holes,
-            &mut ps,
+            holes,
+            ps,
         ));
-        pieces.push(ps);
     }
 
     // World chain and coordinate twists.
-    let mut p = vec![Vector3::zeros(); n + 1];
-    let mut r = vec![Matrix3::identity(); n + 1];
+    let (p, r) = (&mut frames.p, &mut frames.r);
+    p[0] = Vector3::zeros();
+    r[0] = Matrix3::identity();
     for m in 0..n {
         p[m + 1] = p[m] + r[m] * jets[m].p;
         r[m + 1] = r[m] * jets[m].r;
     }
-    let omega: Vec<Vector3<f64>> = (0..dof)
-        .map(|k| r[k / 3] * jets[k / 3].omega[k % 3])
-        .collect();
-    let v: Vec<Vector3<f64>> = (0..dof)
-        .map(|k| r[k / 3] * jets[k / 3].v[k % 3] - omega[k].cross(&p[k / 3]))
-        .collect();
+    omega.clear();
+    omega.extend((0..dof).map(|k| r[k / 3] * jets[k / 3].omega[k % 3]));
+    v.clear();
+    v.extend((0..dof).map(|k| r[k / 3] * jets[k / 3].v[k % 3] - omega[k].cross(&p[k / 3])));
 
     // Suffix sums over disks m+1..n (subsegment index m, 0-based): mass and first moment.
     let g = robot.gravity;
-    let mut mass_beyond = vec![0.0; n + 1];
-    let mut moment_beyond = vec![Vector3::zeros(); n + 1];
+    mass_beyond.clear();
+    mass_beyond.resize(n + 1, 0.0);
+    moment_beyond.clear();
+    moment_beyond.resize(n + 1, Vector3::zeros());
     for m in (0..n).rev() {
         mass_beyond[m] = mass_beyond[m + 1] + robot.mass;
         moment_beyond[m] = moment_beyond[m + 1] + p[m + 1] * robot.mass;
     }
 
-    let mut residual = DVector::zeros(dof);
-    let mut jacobian = DMatrix::zeros(dof, dof);
+    residual.fill(0.0);
+    jacobian.fill(0.0);
     let stiffness = [robot.k_bend, robot.k_bend, robot.k_twist];
 
     // Elastic core and gravity. The gravity Hessian g . d2(sum m_i p_i)/dq_k dq_l is, for
     // coordinate l upstream of k, omega_l . upstream[k]; downstream, (g x omega_k) . moved[l],
     // where moved[l] is how the first moment of the disks beyond l moves.
-    let upstream: Vec<Vector3<f64>> = (0..dof)
-        .map(|k| {
-            let (mm, cm) = (mass_beyond[k / 3], moment_beyond[k / 3]);
-            omega[k].cross(&cm.cross(&g)) + cm.cross(&g.cross(&omega[k])) + v[k].cross(&g) * mm
-        })
-        .collect();
-    let moved: Vec<Vector3<f64>> = (0..dof)
-        .map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3])
-        .collect();
+    upstream.clear();
+    upstream.extend((0..dof).map(|k| {
+        let (mm, cm) = (mass_beyond[k / 3], moment_beyond[k / 3]);
+        omega[k].cross(&cm.cross(&g)) + cm.cross(&g.cross(&omega[k])) + v[k].cross(&g) * mm
+    }));
+    moved.clear();
+    moved.extend(
+        (0..dof).map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3]),
+    );
     for k in 0..dof {
         let m = k / 3;
         let (mm, cm) = (mass_beyond[m], moment_beyond[m]);
@@ -185,18 +283,19 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
     }
 
     // Actuating cables with capstan friction.
-    let mut d_residual_d_tension = DMatrix::zeros(dof, n_act);
-    let mut actuation = DVector::zeros(n_act);
+    d_residual_d_tension.fill(0.0);
     let straight_in = VecJet {
         value: Vector3::z(),
         grad: Matrix3::zeros(),
     };
-    let mut d_angle = DVector::zeros(dof);
-    let mut jacobian_per_tension = vec![DMatrix::zeros(dof, dof); n_act];
+    d_angle.clear();
+    d_angle.resize(dof, 0.0);
     for (j, cable) in robot.actuating.iter().enumerate() {
         let mut angle_sum = 0.0;
         d_angle.fill(0.0);
         let mut path = 0.0;
+        let unit = &mut jacobian_per_tension[j];
+        unit.fill(0.0);
         for m in 0..cable.tau {
             let piece = &pieces[m][j];
             path += piece.len;
@@ -216,7 +315,6 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
             // Piece tension per unit applied tension: Q and dQ/dq are linear in T.
             let mu = robot.friction[j];
             let e = (-mu * angle_sum).exp();
-            let unit = &mut jacobian_per_tension[j];
             for a in 0..3 {
                 let k = 3 * m + a;
                 d_residual_d_tension[(k, j)] = -e * piece.grad[a];
@@ -235,8 +333,7 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
     }
 
     // Sensing cables.
-    let mut sensing = DVector::zeros(n_sens);
-    let mut d_sensing_dq = DMatrix::zeros(n_sens, dof);
+    d_sensing_dq.fill(0.0);
     for (j, cable) in robot.sensing.iter().enumerate() {
         let mut path = 0.0;
         for (m, ps) in pieces.iter().enumerate().take(cable.tau) {
@@ -248,22 +345,8 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
         }
         sensing[j] = cable.tau as f64 * robot.l0 - path;
     }
-
-    let mut eval = Evaluation {
-        tensions: tensions.to_vec(),
-        residual: residual.clone(),
-        jacobian: jacobian.clone(),
-        residual_base: residual,
-        jacobian_base: jacobian,
-        jacobian_per_tension,
-        d_residual_d_tension,
-        sensing,
-        d_sensing_dq,
-        actuation,
-        frames: Frames { p, r },
-    };
+    debug_assert_eq!(sensing.len(), n_sens);
     eval.set_tensions(tensions);
-    eval
 }
 
 impl Evaluation {
@@ -272,16 +355,22 @@ impl Evaluation {
         self.sensing.iter().map(|d| d * 1e3).collect()
     }
 
-    /// Re-evaluates `Q` and `dQ/dq` at the same `q` under other tensions, exactly and without
-    /// recomputing the kinematics (both are affine in `T`).
+    /// Re-evaluates `Q` and `dQ/dq` at the same `q` under other tensions, exactly, in place and
+    /// without recomputing the kinematics (both are affine in `T`).
     pub fn set_tensions(&mut self, tensions: &[f64]) {
-        self.tensions = tensions.to_vec();
-        self.residual =
-            &self.residual_base + &self.d_residual_d_tension * DVector::from_column_slice(tensions);
+        self.tensions.clear();
+        self.tensions.extend_from_slice(tensions);
+        self.residual.copy_from(&self.residual_base);
+        let t = nalgebra::DVectorView::from_slice(tensions, tensions.len());
+        self.residual.gemv(1.0, &self.d_residual_d_tension, &t, 1.0);
         self.jacobian.copy_from(&self.jacobian_base);
         for (t, unit) in tensions.iter().zip(&self.jacobian_per_tension) {
             if *t != 0.0 {
-                self.jacobian += unit * *t;
+                self.jacobian
+                    .as_mut_slice()
+                    .iter_mut()
+                    .zip(unit.as_slice())
+                    .for_each(|(a, u)| *a += u * *t);
             }
         }
     }

@@ -369,11 +369,13 @@ pub fn displacement(frames: &Frames, h: &Vector3<f64>, tau: usize, l0: f64) -> f
 /// Per-disk angles shown to the operator: bend `theta`, bending plane `phi`, twist `eps` [rad].
 pub fn disk_angles(q: &[f64], l0: f64) -> Vec<[f64; 3]> {
     q.chunks_exact(3)
-        .map(|c| {
-            let (beta, gamma, eps) = (c[0], c[1], c[2]);
-            [beta.hypot(gamma) * l0, gamma.atan2(beta), eps]
-        })
+        .map(|c| disk_angle(c[0], c[1], c[2], l0))
         .collect()
+}
+
+/// Bend `theta`, bending plane `phi` and twist `eps` [rad] of one subsegment.
+pub fn disk_angle(beta: f64, gamma: f64, eps: f64, l0: f64) -> [f64; 3] {
+    [beta.hypot(gamma) * l0, gamma.atan2(beta), eps]
 }
 
 #[cfg(test)]

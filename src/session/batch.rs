@@ -15,7 +15,7 @@
 
 use super::reading::Units;
 use super::row::{Columns, LogRow, RowMeta, SlackMode};
-use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
+use crate::estimate::{Estimate, Estimator, Quality, SlackChoice, Tracker};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;
 use std::time::Instant;
@@ -285,7 +285,7 @@ pub fn run_batch<R: Read, W: Write>(
         seconds: 0.0,
     };
     let mut errs = ErrorAccumulator::new(columns.actuating);
-    let mut warm: Option<Estimate> = None;
+    let mut tracker = Tracker::new();
     let slack_mode = SlackMode::of(slack);
     for (done, (line_no, line)) in data.into_iter().enumerate() {
         let line_no = *line_no;
@@ -368,8 +368,8 @@ pub fn run_batch<R: Read, W: Write>(
         };
         let outcome = measured.and_then(|m| {
             let t0 = Instant::now();
-            estimator
-                .estimate(&units.correct(&m), slack, warm.as_ref())
+            tracker
+                .estimate(estimator, &units.correct(&m), slack)
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });
@@ -380,10 +380,9 @@ pub fn run_batch<R: Read, W: Write>(
                     Quality::Poor(_) => summary.poor += 1,
                     Quality::Failed(_) => summary.failed += 1,
                 }
-                let row = LogRow::from_estimate(meta(measured_mm), &estimate, solve);
+                let row = LogRow::from_estimate(meta(measured_mm), estimate, solve);
                 if estimate.converged {
-                    errs.add(&estimate, &applied);
-                    warm = Some(estimate);
+                    errs.add(estimate, &applied);
                 }
                 row
             }

@@ -3,7 +3,7 @@
 
 use super::reading::{Sample, Tare, TareKind, Units};
 use super::row::{LogRow, RowMeta, SlackMode};
-use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
+use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice, Tracker};
 use crate::model::{Profile, Robot};
 use std::time::Duration;
 use time::OffsetDateTime;
@@ -36,8 +36,9 @@ pub struct Pipeline {
     rest_mm: Vec<f64>,
     tare_request: Option<TareKind>,
     tare: Option<Tare>,
-    warm: Option<Estimate>,
-    /// Whether the last row returned was estimated (its estimate is `warm`).
+    /// The warm-started estimates of the stream (the last one that found a fit).
+    tracker: Tracker,
+    /// Whether the last row returned was estimated (its estimate is the tracker's warm one).
     last_estimated: bool,
     /// The slack cables: automatic unless the operator fixed them.
     slack: SlackChoice,
@@ -72,7 +73,7 @@ impl Pipeline {
             rest_mm,
             tare_request: None,
             tare: None,
-            warm: None,
+            tracker: Tracker::new(),
             last_estimated: false,
             slack: SlackChoice::Auto,
             counts: StreamCounts::default(),
@@ -101,12 +102,12 @@ impl Pipeline {
 
     /// The last estimate that found a fit.
     pub fn last(&self) -> Option<&Estimate> {
-        self.warm.as_ref()
+        self.tracker.warm()
     }
 
     /// The estimate of the row [`Pipeline::row`] returned last, when that row has one.
     pub fn estimate_of_last_row(&self) -> Option<&Estimate> {
-        self.warm.as_ref().filter(|_| self.last_estimated)
+        self.tracker.warm().filter(|_| self.last_estimated)
     }
 
     /// Estimates the following samples with `estimator` (the same robot with other settings,
@@ -170,13 +171,12 @@ impl Pipeline {
             return LogRow::not_estimated(meta, reason);
         }
         match self
-            .estimator
-            .estimate(&input_mm, &self.slack, self.warm.as_ref())
+            .tracker
+            .estimate(&self.estimator, &input_mm, &self.slack)
         {
             Ok(e) => {
-                let row = LogRow::from_estimate(meta, &e, e.elapsed);
+                let row = LogRow::from_estimate(meta, e, e.elapsed);
                 if e.converged {
-                    self.warm = Some(e);
                     self.last_estimated = row.values.is_some();
                 }
                 row

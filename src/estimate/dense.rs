@@ -1,0 +1,291 @@
+//! Small dense linear algebra on storage allocated once: an LU factorization with partial
+//! pivoting (the `3n x 3n` equilibrium Jacobian) and a one-sided Jacobi singular value
+//! decomposition (the `N x |F|` weighted sensitivities). Refactoring or decomposing a matrix of
+//! the same shape again allocates nothing, which nalgebra's decompositions cannot promise.
+
+use nalgebra::DMatrix;
+
+/// `A = P^-1 L U` with unit lower `L`, stored in one matrix, and the row permutation.
+#[derive(Debug, Clone, Default)]
+pub struct DenseLu {
+    lu: DMatrix<f64>,
+    /// Row `i` of `L U` is row `perm[i]` of `A`.
+    perm: Vec<usize>,
+    /// Whether the last factorization found no zero (or non-finite) pivot.
+    ok: bool,
+}
+
+impl DenseLu {
+    /// Factors square `a` in place of the previous factorization. Returns false when `a` is
+    /// singular (a zero pivot) or not finite; solving is then refused.
+    pub fn factor(&mut self, a: &DMatrix<f64>) -> bool {
+        let n = a.nrows();
+        debug_assert_eq!(a.ncols(), n, "LU of a non-square matrix");
+        if self.lu.shape() != (n, n) {
+            self.lu = DMatrix::zeros(n, n);
+        }
+        self.lu.copy_from(a);
+        self.perm.clear();
+        self.perm.extend(0..n);
+        self.ok = false;
+        let lu = &mut self.lu;
+        for k in 0..n {
+            let (mut p, mut best) = (k, lu[(k, k)].abs());
+            for i in k + 1..n {
+                let v = lu[(i, k)].abs();
+                if v > best {
+                    (p, best) = (i, v);
+                }
+            }
+            if best == 0.0 || !best.is_finite() {
+                return false;
+            }
+            if p != k {
+                lu.swap_rows(p, k);
+                self.perm.swap(p, k);
+            }
+            let pivot = lu[(k, k)];
+            for i in k + 1..n {
+                lu[(i, k)] /= pivot;
+            }
+            for j in k + 1..n {
+                let u = lu[(k, j)];
+                if u != 0.0 {
+                    for i in k + 1..n {
+                        let l = lu[(i, k)];
+                        lu[(i, j)] -= l * u;
+                    }
+                }
+            }
+        }
+        self.ok = true;
+        true
+    }
+
+    /// Whether a factorization is held that [`DenseLu::solve_in_place`] can use.
+    pub fn is_ok(&self) -> bool {
+        self.ok
+    }
+
+    /// Solves `A x = b`, overwriting `b` with `x`, using `tmp` (any length) as scratch. False
+    /// when no factorization is held or `b` has the wrong length.
+    pub fn solve_in_place(&self, b: &mut [f64], tmp: &mut Vec<f64>) -> bool {
+        let n = self.perm.len();
+        if !self.ok || b.len() != n {
+            return false;
+        }
+        tmp.clear();
+        tmp.extend(self.perm.iter().map(|&p| b[p]));
+        let lu = &self.lu;
+        // Forward: L y = P b (columns, so that the column-major storage is read in order).
+        for j in 0..n {
+            let y = tmp[j];
+            if y != 0.0 {
+                for i in j + 1..n {
+                    tmp[i] -= lu[(i, j)] * y;
+                }
+            }
+        }
+        // Backward: U x = y.
+        for j in (0..n).rev() {
+            tmp[j] /= lu[(j, j)];
+            let x = tmp[j];
+            if x != 0.0 {
+                for i in 0..j {
+                    tmp[i] -= lu[(i, j)] * x;
+                }
+            }
+        }
+        b.copy_from_slice(tmp);
+        true
+    }
+
+    /// Solves `A X = B` for every column of `b` in place.
+    pub fn solve_columns_in_place(&self, b: &mut DMatrix<f64>, tmp: &mut Vec<f64>) -> bool {
+        let n = b.nrows();
+        (0..b.ncols()).all(|c| {
+            let col = &mut b.as_mut_slice()[c * n..(c + 1) * n];
+            self.solve_in_place(col, tmp)
+        })
+    }
+}
+
+/// `A = U diag(s) V^T` of an `m x k` matrix by one-sided Jacobi rotations (Hestenes): the
+/// columns of `A V` are made orthogonal; their norms are the singular values. Accurate to
+/// rounding in every singular value, however small. Storage is kept between decompositions of
+/// any shape up to the largest seen, so that a changing column count allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct JacobiSvd {
+    m: usize,
+    k: usize,
+    /// `A V`, column-major `m x k`: on return column `c` holds `s_c u_c`.
+    w: Vec<f64>,
+    /// `V`, column-major `k x k`.
+    v: Vec<f64>,
+    /// Singular values in column order (not sorted).
+    pub s: Vec<f64>,
+    /// Column indices ordered by singular value, largest first.
+    pub order: Vec<usize>,
+}
+
+impl JacobiSvd {
+    /// Decomposes the `m x k` matrix with entries `a(i, c)`. Returns false when it is not
+    /// finite.
+    pub fn decompose(&mut self, m: usize, k: usize, a: impl Fn(usize, usize) -> f64) -> bool {
+        (self.m, self.k) = (m, k);
+        self.w.clear();
+        self.w.extend((0..m * k).map(|x| a(x % m, x / m)));
+        self.v.clear();
+        self.v
+            .extend((0..k * k).map(|x| if x % k == x / k { 1.0 } else { 0.0 }));
+        self.s.clear();
+        self.order.clear();
+        if !self.w.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        let (w, v) = (&mut self.w, &mut self.v);
+        for _sweep in 0..60 {
+            let mut rotated = false;
+            for p in 0..k {
+                for q in p + 1..k {
+                    let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                    for i in 0..m {
+                        let (x, y) = (w[p * m + i], w[q * m + i]);
+                        alpha += x * x;
+                        beta += y * y;
+                        gamma += x * y;
+                    }
+                    if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
+                        continue;
+                    }
+                    rotated = true;
+                    let zeta = (beta - alpha) / (2.0 * gamma);
+                    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                    let c = 1.0 / (1.0 + t * t).sqrt();
+                    let s = c * t;
+                    for i in 0..m {
+                        let (x, y) = (w[p * m + i], w[q * m + i]);
+                        w[p * m + i] = c * x - s * y;
+                        w[q * m + i] = s * x + c * y;
+                    }
+                    for i in 0..k {
+                        let (x, y) = (v[p * k + i], v[q * k + i]);
+                        v[p * k + i] = c * x - s * y;
+                        v[q * k + i] = s * x + c * y;
+                    }
+                }
+            }
+            if !rotated {
+                break;
+            }
+        }
+        self.s.extend((0..k).map(|c| {
+            w[c * m..(c + 1) * m]
+                .iter()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt()
+        }));
+        self.order.extend(0..k);
+        let s = &self.s;
+        self.order
+            .sort_unstable_by(|&x, &y| s[y].total_cmp(&s[x]).then(x.cmp(&y)));
+        true
+    }
+
+    /// Entry `i` of left singular vector `c` (0 for a zero singular value).
+    pub fn u(&self, i: usize, c: usize) -> f64 {
+        if self.s[c] > 0.0 {
+            self.w[c * self.m + i] / self.s[c]
+        } else {
+            0.0
+        }
+    }
+
+    /// Entry `(r, c)` of `V`.
+    pub fn v(&self, r: usize, c: usize) -> f64 {
+        self.v[c * self.k + r]
+    }
+
+    /// The least-squares solution `x = V diag(1/s) U^T b` over the singular values above
+    /// `rel` times the largest, written into `x` (length `k`).
+    pub fn solve(&self, b: &[f64], rel: f64, x: &mut [f64]) {
+        let (m, k) = (self.m, self.k);
+        x.iter_mut().for_each(|v| *v = 0.0);
+        let smax = self.order.first().map_or(0.0, |&c| self.s[c]);
+        for c in 0..k {
+            let s = self.s[c];
+            if !(s > smax * rel && s > 0.0) {
+                continue;
+            }
+            // u_c . b / s_c = (w_c . b) / s_c^2
+            let wb: f64 = (0..m).map(|i| self.w[c * m + i] * b[i]).sum();
+            let f = wb / (s * s);
+            for (r, xr) in x.iter_mut().enumerate() {
+                *xr += self.v[c * k + r] * f;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lu_solves_a_system_that_needs_pivoting() {
+        let a = DMatrix::from_row_slice(3, 3, &[0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 4.0]);
+        let x = [1.0, -2.0, 0.5];
+        let b = &a * nalgebra::DVector::from_column_slice(&x);
+        let mut lu = DenseLu::default();
+        assert!(lu.factor(&a));
+        let mut sol = b.as_slice().to_vec();
+        let mut tmp = Vec::new();
+        assert!(lu.solve_in_place(&mut sol, &mut tmp));
+        for (s, e) in sol.iter().zip(x) {
+            assert!((s - e).abs() < 1e-14, "{sol:?}");
+        }
+        let singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        assert!(!lu.factor(&singular));
+        assert!(!lu.solve_in_place(&mut [1.0, 1.0], &mut tmp));
+    }
+
+    #[test]
+    fn jacobi_svd_agrees_with_nalgebra() {
+        let a = DMatrix::from_row_slice(
+            4,
+            3,
+            &[
+                1.0, 2.0, 0.5, -1.0, 0.3, 2.0, 0.7, -0.2, 1.1, 3.0, 1.0, -0.4,
+            ],
+        );
+        let mut svd = JacobiSvd::default();
+        assert!(svd.decompose(4, 3, |i, c| a[(i, c)]));
+        let mut reference: Vec<f64> = a
+            .clone()
+            .svd(false, false)
+            .singular_values
+            .as_slice()
+            .to_vec();
+        reference.sort_by(|x, y| y.total_cmp(x));
+        let ours: Vec<f64> = svd.order.iter().map(|&c| svd.s[c]).collect();
+        for (o, r) in ours.iter().zip(&reference) {
+            assert!(
+                (o - r).abs() < 1e-13 * reference[0],
+                "{ours:?} vs {reference:?}"
+            );
+        }
+        // The least-squares solution agrees with nalgebra's.
+        let b = [1.0, 0.0, -2.0, 0.5];
+        let mut x = [0.0; 3];
+        svd.solve(&b, 1e-12, &mut x);
+        let expect = a
+            .clone()
+            .svd(true, true)
+            .solve(&nalgebra::DVector::from_column_slice(&b), 1e-12)
+            .unwrap();
+        for (o, e) in x.iter().zip(expect.iter()) {
+            assert!((o - e).abs() < 1e-12, "{x:?} vs {expect}");
+        }
+    }
+}

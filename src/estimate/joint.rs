@@ -1,0 +1,251 @@
+//! The tracking fit: one Gauss-Newton in the shape and the tensions together.
+//!
+//! The nested fit solves the equilibrium `Q(q, T) = 0` to convergence at every tension
+//! iterate. Here the equilibrium is a constraint linearized at each iterate instead:
+//! `dq = -Qq^-1 (Q + QT dT)`, so the predicted displacements are
+//! `delta + Dq dq = delta - Dq Qq^-1 Q + S dT` with `S = -Dq Qq^-1 QT` the sensitivities, and
+//! the tension step is the weighted least-squares solution of `S_F dT = measured - delta +
+//! Dq Qq^-1 Q`. Each iteration costs one model evaluation and one LU factorization, and the
+//! first starts from the previous estimate's evaluation and factorization (none at all).
+//!
+//! It stops when the last tension step was under [`TENSION_STEP_N`] and the equilibrium
+//! residual meets the solver's tolerance (the result is an equilibrium, like the nested fit's),
+//! at the same point as the nested fit: there `Q = 0` and `S_F^T W r = 0`. Non-negative
+//! tensions as in the nested fit: once converged, the most negative free tension is pinned at
+//! zero and the iteration continues. The analysis at the result (uncertainty, tracking test)
+//! is the last iteration's, from its factorization.
+
+use super::dense::DenseLu;
+use super::uncertainty::Analysis;
+use crate::model::equilibrium::evaluate_into;
+use crate::model::{Equilibrium, Evaluation, Robot, SolverOptions};
+
+/// Converged when the last tension step was below this [N] (and the equilibrium holds).
+pub const TENSION_STEP_N: f64 = 1e-4;
+
+/// Iterations at most, all active-set rounds together; past them the nested fit takes over.
+const MAX_ITERATIONS: usize = 30;
+
+/// Everything one joint fit needs, allocated once per robot shape.
+#[derive(Debug, Clone)]
+pub struct JointWork {
+    /// The iterate; on success the result (an equilibrium at its tensions).
+    pub eq: Equilibrium,
+    /// The factorization of `eq.eval.jacobian`.
+    pub lu: DenseLu,
+    /// The linearization at the iterate: on success, the result's.
+    pub analysis: Analysis,
+    /// The free cables of the current active-set round.
+    pub free: Vec<usize>,
+    step_q: Vec<f64>,
+    rhs: Vec<f64>,
+    dt: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl JointWork {
+    /// Storage shaped for `robot`.
+    pub fn new(robot: &Robot) -> JointWork {
+        let eval = Evaluation::zeros(robot);
+        JointWork {
+            eq: Equilibrium {
+                tensions: vec![0.0; robot.actuating.len()],
+                q: nalgebra::DVector::zeros(robot.dof()),
+                eval,
+                iterations: 0,
+                residual: f64::INFINITY,
+            },
+            lu: DenseLu::default(),
+            analysis: Analysis::default(),
+            free: Vec::with_capacity(robot.actuating.len()),
+            step_q: Vec::with_capacity(robot.dof()),
+            rhs: Vec::with_capacity(robot.sensing.len()),
+            dt: Vec::with_capacity(robot.actuating.len()),
+            tmp: Vec::with_capacity(robot.dof()),
+        }
+    }
+
+    /// Whether this storage has `robot`'s shape.
+    pub fn fits(&self, robot: &Robot) -> bool {
+        self.eq.eval.fits(robot) && self.eq.q.len() == robot.dof()
+    }
+}
+
+/// What a joint fit shares with the estimator.
+pub struct JointContext<'a> {
+    pub robot: &'a Robot,
+    pub measured_mm: &'a [f64],
+    pub sigma_mm: &'a [f64],
+    pub solver: &'a SolverOptions,
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(
+        0.0,
+        |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
+    )
+}
+
+/// Computes at `eval` (factored in `lu`) the analysis over `free`, and the joint step: the
+/// tension step into `w.dt` (one per free cable) and the shape step into `w.step_q`. False when
+/// the linearization is unusable.
+fn linearize(
+    ctx: &JointContext,
+    eval: &Evaluation,
+    lu: &DenseLu,
+    free: &[usize],
+    analysis: &mut Analysis,
+    w: &mut StepBuffers,
+) -> bool {
+    if !analysis.update(eval, lu, free, ctx.measured_mm, ctx.sigma_mm) {
+        return false;
+    }
+    // Shape step at unchanged tensions: -Qq^-1 Q.
+    w.step_q.clear();
+    w.step_q.extend(eval.residual.iter().map(|r| -r));
+    if !lu.solve_in_place(w.step_q, w.tmp) {
+        return false;
+    }
+    // Residuals the tension step is fitted to: W^(1/2) (measured - delta - Dq step_q).
+    let n = ctx.measured_mm.len();
+    w.rhs.clear();
+    w.rhs.extend((0..n).map(|i| {
+        let moved: f64 = (0..w.step_q.len())
+            .map(|l| eval.d_sensing_dq[(i, l)] * w.step_q[l])
+            .sum();
+        analysis.weighted_r[i] - moved * 1e3 / ctx.sigma_mm[i]
+    }));
+    w.dt.clear();
+    w.dt.resize(free.len(), 0.0);
+    analysis.solve_tension_step(w.rhs, w.dt);
+    if !w.dt.iter().all(|x| x.is_finite()) {
+        return false;
+    }
+    // Shape step of the tension step: dq/dT_F dT.
+    for (c, &j) in free.iter().enumerate() {
+        let d = w.dt[c];
+        for (l, s) in w.step_q.iter_mut().enumerate() {
+            *s += analysis.dq_dt[(l, j)] * d;
+        }
+    }
+    true
+}
+
+/// Borrowed step buffers of a [`JointWork`] (split from its other fields for the borrow
+/// checker).
+struct StepBuffers<'a> {
+    step_q: &'a mut Vec<f64>,
+    rhs: &'a mut Vec<f64>,
+    dt: &'a mut Vec<f64>,
+    tmp: &'a mut Vec<f64>,
+}
+
+/// Fits the tensions of the cables not in `slack` from the previous equilibrium `warm`, whose
+/// Jacobian is factored in `warm_lu`. On success `work.eq` is the equilibrium of the fit,
+/// `work.lu` its factorization, `work.analysis` its linearization over `work.free`; returns the
+/// iterations. None when it does not converge (the caller falls back to the nested fit).
+pub fn fit(
+    ctx: &JointContext,
+    slack: &[usize],
+    warm: &Equilibrium,
+    warm_lu: &DenseLu,
+    work: &mut JointWork,
+) -> Option<usize> {
+    let robot = ctx.robot;
+    let r = robot.actuating.len();
+    let tol = ctx.solver.residual_tol;
+    let JointWork {
+        eq,
+        lu,
+        analysis,
+        free,
+        step_q,
+        rhs,
+        dt,
+        tmp,
+    } = work;
+    free.clear();
+    free.extend((0..r).filter(|j| !slack.contains(j)));
+    if !warm_lu.is_ok() || warm.tensions.len() != r || warm.q.len() != robot.dof() {
+        return None;
+    }
+    // The first step from the warm state itself, unless its slack cables pull (another
+    // choice was tracked): then from its shape with those cables at zero.
+    let from_warm = slack.iter().all(|&j| warm.tensions[j] == 0.0);
+    eq.tensions.clear();
+    eq.tensions.extend_from_slice(&warm.tensions);
+    for &j in slack {
+        eq.tensions[j] = 0.0;
+    }
+    eq.q.copy_from(&warm.q);
+    let mut buffers = StepBuffers {
+        step_q,
+        rhs,
+        dt,
+        tmp,
+    };
+    if from_warm {
+        if !linearize(ctx, &warm.eval, warm_lu, free, analysis, &mut buffers) {
+            return None;
+        }
+    } else {
+        evaluate_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
+        if !lu.factor(&eq.eval.jacobian)
+            || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers)
+        {
+            return None;
+        }
+    }
+    let mut iterations = 0;
+    loop {
+        if iterations >= MAX_ITERATIONS {
+            return None;
+        }
+        iterations += 1;
+        // Take the step.
+        let step_t = max_abs(buffers.dt);
+        for (c, &j) in free.iter().enumerate() {
+            eq.tensions[j] += buffers.dt[c];
+        }
+        for (q, s) in eq.q.iter_mut().zip(buffers.step_q.iter()) {
+            *q += s;
+        }
+        if !eq.q.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        evaluate_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
+        eq.residual = max_abs(eq.eval.residual.as_slice());
+        if eq.residual.is_nan() || !lu.factor(&eq.eval.jacobian) {
+            return None;
+        }
+        if !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers) {
+            return None;
+        }
+        if !(step_t < TENSION_STEP_N && eq.residual <= tol) {
+            continue;
+        }
+        // Converged over this free set: pin the most negative tension, or finish.
+        let most_negative = free
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| eq.tensions[**j] < 0.0)
+            .min_by(|a, b| eq.tensions[*a.1].total_cmp(&eq.tensions[*b.1]));
+        match most_negative {
+            Some((k, &j)) => {
+                free.remove(k);
+                eq.tensions[j] = 0.0;
+                eq.eval.set_tensions(&eq.tensions);
+                eq.residual = max_abs(eq.eval.residual.as_slice());
+                if !lu.factor(&eq.eval.jacobian)
+                    || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers)
+                {
+                    return None;
+                }
+            }
+            None => {
+                eq.iterations = iterations;
+                return Some(iterations);
+            }
+        }
+    }
+}
