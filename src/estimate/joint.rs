@@ -19,6 +19,7 @@ use super::dense::DenseLu;
 use super::uncertainty::Analysis;
 use crate::model::equilibrium::evaluate_into;
 use crate::model::{Equilibrium, Evaluation, Robot, SolverOptions};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Converged when the last tension step was below this [N] (and the equilibrium holds).
 pub const TENSION_STEP_N: f64 = 1e-4;
@@ -77,6 +78,28 @@ pub struct JointContext<'a> {
     pub measured_mm: &'a [f64],
     pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,
+    /// In a search, the best RMS any slack choice has reached so far [mm, f64 bits]: a fit
+    /// still above `3 best + 0.1 mm` after its second iteration is abandoned as hopeless.
+    pub best_rms: Option<&'a AtomicU64>,
+}
+
+/// Why a joint fit gave no result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointFailure {
+    /// Far worse than another slack choice already is.
+    Abandoned,
+    /// No convergence (or a singular or non-finite linearization): use the nested fit.
+    NotConverged,
+}
+
+/// RMS of measured minus model sensing displacements [mm].
+fn rms_mm(measured_mm: &[f64], eval: &Evaluation) -> f64 {
+    super::fit::rms(
+        measured_mm
+            .iter()
+            .zip(eval.sensing.iter())
+            .map(|(m, d)| m - d * 1e3),
+    )
 }
 
 fn max_abs(v: &[f64]) -> f64 {
@@ -143,14 +166,24 @@ struct StepBuffers<'a> {
 /// Fits the tensions of the cables not in `slack` from the previous equilibrium `warm`, whose
 /// Jacobian is factored in `warm_lu`. On success `work.eq` is the equilibrium of the fit,
 /// `work.lu` its factorization, `work.analysis` its linearization over `work.free`; returns the
-/// iterations. None when it does not converge (the caller falls back to the nested fit).
+/// iterations.
 pub fn fit(
     ctx: &JointContext,
     slack: &[usize],
     warm: &Equilibrium,
     warm_lu: &DenseLu,
     work: &mut JointWork,
-) -> Option<usize> {
+) -> Result<usize, JointFailure> {
+    fit_inner(ctx, slack, warm, warm_lu, work).ok_or(JointFailure::NotConverged)?
+}
+
+fn fit_inner(
+    ctx: &JointContext,
+    slack: &[usize],
+    warm: &Equilibrium,
+    warm_lu: &DenseLu,
+    work: &mut JointWork,
+) -> Option<Result<usize, JointFailure>> {
     let robot = ctx.robot;
     let r = robot.actuating.len();
     let tol = ctx.solver.residual_tol;
@@ -221,6 +254,15 @@ pub fn fit(
         if !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers) {
             return None;
         }
+        if iterations == 2
+            && let Some(best) = ctx.best_rms
+        {
+            let best = f64::from_bits(best.load(Ordering::Relaxed));
+            let rms = rms_mm(ctx.measured_mm, &eq.eval);
+            if rms > 3.0 * best + 0.1 {
+                return Some(Err(JointFailure::Abandoned));
+            }
+        }
         if !(step_t < TENSION_STEP_N && eq.residual <= tol) {
             continue;
         }
@@ -244,7 +286,10 @@ pub fn fit(
             }
             None => {
                 eq.iterations = iterations;
-                return Some(iterations);
+                if let Some(best) = ctx.best_rms {
+                    super::fit::offer_best(best, rms_mm(ctx.measured_mm, &eq.eval));
+                }
+                return Some(Ok(iterations));
             }
         }
     }

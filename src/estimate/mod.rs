@@ -24,6 +24,9 @@ use uncertainty::{Analysis, FitTest, NO_TEST_REASON, fit_test};
 
 pub use tracker::Tracker;
 
+use dense::DenseLu;
+use joint::{JointContext, JointFailure, JointWork};
+
 /// Which cables are slack.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum SlackChoice {
@@ -203,6 +206,8 @@ pub struct Estimator {
     rest: Equilibrium,
     /// `d delta / dT` at `rest` [m/N], the linearization a cold estimate starts from.
     rest_sensitivities: Option<nalgebra::DMatrix<f64>>,
+    /// The factorization of `rest`'s equilibrium Jacobian, where every cold joint fit starts.
+    rest_lu: DenseLu,
     opts: EstimatorOptions,
     /// The standard deviation of each sensing channel [mm].
     sigma_mm: Vec<f64>,
@@ -242,10 +247,13 @@ impl Estimator {
         }
         let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
         let rest_sensitivities = sensitivities(&rest);
+        let mut rest_lu = DenseLu::default();
+        rest_lu.factor(&rest.eval.jacobian);
         Ok(Estimator {
             robot,
             rest,
             rest_sensitivities,
+            rest_lu,
             opts,
             sigma_mm,
         })
@@ -408,8 +416,20 @@ impl Estimator {
         // In sequence, most promising first: each fit sees the best RMS of those before it
         // and a hopeless one stops early. (Threads spawned per search cost 30-166 us each and
         // on this shared 2-core machine the parallel search was no faster: issue 13.)
+        // The joint fit of each choice starts from the factorization at the start.
+        let warm_lu;
+        let start_lu = if std::ptr::eq(lin.eq, &self.rest) {
+            &self.rest_lu
+        } else {
+            let mut lu = DenseLu::default();
+            lu.factor(&lin.eq.eval.jacobian);
+            warm_lu = lu;
+            &warm_lu
+        };
+        let mut work = JointWork::new(&self.robot);
         for choice in choices {
-            let result = self.fit_choice(&choice, measured_mm, lin, Some(&best_rms));
+            let result =
+                self.fit_choice_joint(&choice, measured_mm, lin, start_lu, &mut work, &best_rms);
             match result {
                 Ok(fit) => {
                     iterations += fit.iterations;
@@ -443,6 +463,51 @@ impl Estimator {
         (0..self.robot.actuating.len())
             .filter(|j| !slack.contains(j))
             .collect()
+    }
+
+    /// The fit for one slack choice of a search by the joint Gauss-Newton from `start` (its
+    /// Jacobian factored in `start_lu`), or by the nested fit when the joint one does not
+    /// converge. Both reach the same point (MODEL.md's least squares subject to equilibrium);
+    /// the joint one in a few model evaluations.
+    fn fit_choice_joint(
+        &self,
+        slack: &[usize],
+        measured_mm: &[f64],
+        start: &Start,
+        start_lu: &DenseLu,
+        work: &mut JointWork,
+        best_rms: &AtomicU64,
+    ) -> Result<Fit, fit::FitError> {
+        let ctx = JointContext {
+            robot: &self.robot,
+            measured_mm,
+            sigma_mm: &self.sigma_mm,
+            solver: &self.opts.solver,
+            best_rms: Some(best_rms),
+        };
+        match joint::fit(&ctx, slack, start.eq, start_lu, work) {
+            Ok(iterations) => {
+                let eq = work.eq.clone();
+                let model_mm = eq.eval.sensing_mm();
+                let rms_mm = fit::rms(model_mm.iter().zip(measured_mm).map(|(a, b)| b - a));
+                let pinned = (0..self.robot.actuating.len())
+                    .filter(|j| !slack.contains(j) && !work.free.contains(j))
+                    .collect();
+                Ok(Fit {
+                    tensions: eq.tensions.clone(),
+                    equilibrium: eq,
+                    model_mm,
+                    rms_mm,
+                    iterations,
+                    pinned,
+                    free: work.free.clone(),
+                })
+            }
+            Err(JointFailure::Abandoned) => Err(fit::FitError::Abandoned),
+            Err(JointFailure::NotConverged) => {
+                self.fit_choice(slack, measured_mm, start, Some(best_rms))
+            }
+        }
     }
 
     /// The fit for one slack choice, from equilibrium `start`.

@@ -155,12 +155,13 @@ impl Tracker {
             measured_mm,
             sigma_mm: est.sigma_mm(),
             solver: &est.options().solver,
+            best_rms: None,
         };
         let outcome = warm
             .equilibrium
             .as_ref()
             .filter(|eq| eq.eval.fits(robot))
-            .and_then(|eq| joint::fit(&ctx, &self.choice, eq, &self.warm_lu, work));
+            .and_then(|eq| joint::fit(&ctx, &self.choice, eq, &self.warm_lu, work).ok());
         let Some(iterations) = outcome else {
             // The joint fit did not converge: the nested fit from the same warm start.
             self.stats.nested += 1;
