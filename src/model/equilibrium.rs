@@ -458,6 +458,8 @@ fn newton(
 ) -> Result<(DVector<f64>, Evaluation, f64), f64> {
     eval.set_tensions(tensions);
     let mut res = max_abs(&eval.residual);
+    let mut trial = q.clone();
+    let mut spare: Option<Evaluation> = None;
     for _ in 0..opts.max_iterations {
         if res <= opts.residual_tol {
             return Ok((q, eval, res));
@@ -475,12 +477,15 @@ fn newton(
         let mut lambda = 1.0;
         let mut accepted = false;
         for _ in 0..=opts.max_halvings {
-            let trial = &q + &step * lambda;
-            let trial_eval = evaluate(robot, trial.as_slice(), tensions);
+            trial.copy_from(&q);
+            trial.axpy(lambda, &step, 1.0);
+            // The trial's evaluation reuses the storage of the last rejected or replaced one.
+            let trial_eval = spare.get_or_insert_with(|| Evaluation::zeros(robot));
+            evaluate_into(robot, trial.as_slice(), tensions, trial_eval);
             let trial_res = max_abs(&trial_eval.residual);
             if trial_res < res {
-                q = trial;
-                eval = trial_eval;
+                std::mem::swap(&mut q, &mut trial);
+                std::mem::swap(&mut eval, trial_eval);
                 res = trial_res;
                 accepted = true;
                 break;
