@@ -17,6 +17,10 @@ pub struct Profile {
     /// One line about the robot.
     #[serde(default)]
     pub description: String,
+    /// The largest tension the bench applies [N]: the full scale of the app's tension bars
+    /// (rounded up to 1, 2 or 5 times a power of ten). Optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_tension_n: Option<f64>,
     pub disks: Disks,
     pub core: Core,
     pub environment: Environment,
@@ -190,8 +194,9 @@ pub const MAX_DISKS: usize = 64;
 
 /// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
 /// numerics are not tried): `(key, low, high)`.
-const BOUNDS: [(&str, f64, f64); 10] = [
+const BOUNDS: [(&str, f64, f64); 11] = [
     ("noise_mm", 1e-4, 10.0),
+    ("max_tension_n", 1e-3, 1e5),
     ("disks.spacing_mm", 0.1, 1000.0),
     ("disks.mass_kg", 0.0, 10.0),
     ("core.youngs_modulus_pa", 1e3, 1e13),
@@ -390,6 +395,10 @@ impl Profile {
                 )
             }
         };
+        if let Some(t) = self.max_tension_n {
+            positive("max_tension_n", t)?;
+            within("max_tension_n", t)?;
+        }
         positive("disks.spacing_mm", self.disks.spacing_mm)?;
         let m = self.disks.mass_kg;
         if !m.is_finite() || m < 0.0 {
@@ -674,6 +683,33 @@ mod tests {
         let ends: Vec<usize> = two.actuating.iter().map(|c| c.end_disk).collect();
         assert_eq!(ends, [4, 4, 4, 8, 8, 8]);
         assert_eq!(Profile::builtin("single-4").unwrap().sensing.len(), 4);
+    }
+
+    #[test]
+    fn the_bar_full_scale_is_checked_with_its_key_named() {
+        for (name, _) in BUILTIN_PROFILES {
+            assert_eq!(Profile::builtin(name).unwrap().max_tension_n, Some(10.0));
+        }
+        let text = BUILTIN_PROFILES[0].1;
+        let with =
+            |value: &str| text.replace("max_tension_n = 10.0", &format!("max_tension_n = {value}"));
+        let err = Profile::from_toml_str(&with("-2.0"), "mine.toml").unwrap_err();
+        assert_eq!(err.key(), Some("max_tension_n"));
+        assert_eq!(
+            err.to_string(),
+            "mine.toml: max_tension_n: must be greater than 0 (got -2)"
+        );
+        let err = Profile::from_toml_str(&with("1e9"), "mine.toml").unwrap_err();
+        assert_eq!(err.key(), Some("max_tension_n"));
+        let err = Profile::from_toml_str(&with("\"ten\""), "mine.toml").unwrap_err();
+        assert!(err.to_string().contains("max_tension_n"), "{err}");
+        let without = text.replace("max_tension_n = 10.0", "");
+        assert_eq!(
+            Profile::from_toml_str(&without, "mine.toml")
+                .unwrap()
+                .max_tension_n,
+            None
+        );
     }
 
     #[test]
