@@ -13,7 +13,8 @@ fn main() -> ExitCode {
         Err(e) => return clap_exit(&e),
     };
     let g = &cli.globals;
-    let result = match &cli.command {
+    let refused = app::refuse_app_options(cli.max_tension_n, cli.command.is_some());
+    let result = refused.and_then(|()| match &cli.command {
         Some(Command::Simulate { tensions, json }) => simulate::run(g, tensions, *json),
         Some(Command::Estimate {
             displacements,
@@ -56,8 +57,8 @@ fn main() -> ExitCode {
                 "plot",
             )
             .and_then(|()| plot::run(args)),
-        None => app::run(g),
-    };
+        None => app::run(g, cli.max_tension_n),
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -7,8 +7,17 @@ use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::tui::LiveSpec;
 
-/// The bench app with the global options' profile, log folder and source.
-pub fn run(g: &Globals) -> Result<(), String> {
+/// `--max-tension-n` is the app's: refused before a subcommand.
+pub fn refuse_app_options(max_tension_n: Option<f64>, subcommand: bool) -> Result<(), String> {
+    if max_tension_n.is_some() && subcommand {
+        return Err("--max-tension-n is the bench app's (no subcommand)".into());
+    }
+    Ok(())
+}
+
+/// The bench app with the global options' profile, log folder and source, and the bars'
+/// full scale `max_tension_n` [N] when the operator gives one.
+pub fn run(g: &Globals, max_tension_n: Option<f64>) -> Result<(), String> {
     if g.demo && g.port.is_some() {
         return Err("give either --demo or --port, not both".into());
     }
@@ -28,7 +37,12 @@ pub fn run(g: &Globals) -> Result<(), String> {
         }),
         (false, None) => None,
     };
-    crate::tui::run(g.profile_or_default(), &g.log_dir_or_default(), live)
+    crate::tui::run(
+        g.profile_or_default(),
+        &g.log_dir_or_default(),
+        live,
+        max_tension_n,
+    )
 }
 
 /// A recorded session log replayed into the app at its `--speed`.

@@ -36,6 +36,8 @@ pub struct Pipeline {
     rest_mm: Vec<f64>,
     tare_request: Option<TareKind>,
     tare: Option<Tare>,
+    /// A tare was cleared: the next row's note says so.
+    tare_cleared: bool,
     warm: Option<Estimate>,
     /// Whether the last row returned was estimated (its estimate is `warm`).
     last_estimated: bool,
@@ -72,6 +74,7 @@ impl Pipeline {
             rest_mm,
             tare_request: None,
             tare: None,
+            tare_cleared: false,
             warm: None,
             last_estimated: false,
             slack: SlackChoice::Auto,
@@ -93,6 +96,15 @@ impl Pipeline {
     /// The next sample becomes the zero.
     pub fn request_tare(&mut self, kind: TareKind) {
         self.tare_request = Some(kind);
+    }
+
+    /// Clears the tare in force (and one asked for): the next samples are untared, and the
+    /// next row's note says `tare cleared`. The tare that was in force, if one was.
+    pub fn clear_tare(&mut self) -> Option<Tare> {
+        self.tare_request = None;
+        let was = self.tare.take();
+        self.tare_cleared |= was.is_some();
+        was
     }
 
     pub fn tare(&self) -> Option<&Tare> {
@@ -132,6 +144,9 @@ impl Pipeline {
         let reading_mm = self.units.to_mm(&sample.values);
         let corrected_mm = self.units.correct(&reading_mm);
         let mut note = String::new();
+        if std::mem::take(&mut self.tare_cleared) {
+            note = "tare cleared".to_string();
+        }
         if let Some(kind) = self.tare_request.take() {
             let tare = Tare::new(kind, &corrected_mm, &self.rest_mm);
             note = tare.note();

@@ -30,6 +30,10 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 use time::OffsetDateTime;
 
+/// The full scale of the tension bars for a profile without `max_tension_n` [N]: the
+/// largest tension of the paper's simulations.
+pub const DEFAULT_BAR_SCALE_N: f64 = 10.0;
+
 /// Rows of a session kept in memory for the history, the bars and the export.
 pub const ROWS_KEPT: usize = 20_000;
 
@@ -60,6 +64,9 @@ pub struct AppOptions {
     pub profiles_dir: PathBuf,
     /// The `source` column: where readings come from.
     pub source: String,
+    /// `--max-tension-n`: the operator's full scale of the tension bars [N], over the
+    /// profile's `max_tension_n`.
+    pub max_tension_n: Option<f64>,
 }
 
 impl Default for AppOptions {
@@ -68,6 +75,7 @@ impl Default for AppOptions {
             log_dir: PathBuf::from("logs"),
             profiles_dir: PathBuf::from("profiles"),
             source: "keyboard".to_string(),
+            max_tension_n: None,
         }
     }
 }
@@ -120,6 +128,8 @@ pub struct App {
     noise_mm: Option<f64>,
     /// `k`: the calibration on screen.
     calibrated: Option<calibration::Calibrated>,
+    /// `c`: the actuating cable whose band and values the history shows (0-based).
+    history_cable: usize,
 }
 
 impl App {
@@ -165,6 +175,7 @@ impl App {
             export_filter: ExportFilter::All,
             noise_mm: None,
             calibrated: None,
+            history_cable: 0,
         })
     }
 
@@ -271,6 +282,10 @@ impl App {
             .filter(|k| match k.key {
                 "t" => tabs,
                 "space" | "x" | "z/Z" | "w" => streaming,
+                "T" => self
+                    .live
+                    .as_ref()
+                    .is_some_and(|l| l.pipeline.tare().is_some()),
                 _ => true,
             })
             .copied()
@@ -311,21 +326,33 @@ impl App {
         [reason, message]
     }
 
+    /// The actuating cable (0-based) whose sd band and values the history shows (`c`).
+    pub fn history_cable(&self) -> usize {
+        self.history_cable
+    }
+
+    /// `c`: the next actuating cable in the history.
+    pub(super) fn next_history_cable(&mut self) {
+        let n = self.profile.actuating.len().max(1);
+        self.history_cable = (self.history_cable + 1) % n;
+    }
+
     /// Estimates of the session that have tensions to chart.
     pub fn history_points(&self) -> usize {
         self.rows.iter().filter(|r| r.values.is_some()).count()
     }
 
-    /// The tension a full bar stands for: the largest of the session, rounded up to 1, 2 or 5
-    /// times a power of ten (at least 1 N).
+    /// The tension a full bar stands for, fixed for the session: the operator's
+    /// `--max-tension-n`, else the profile's `max_tension_n`, else [`DEFAULT_BAR_SCALE_N`],
+    /// rounded up to 1, 2 or 5 times a power of ten. A larger tension is drawn as a full
+    /// bar with an overflow mark, never by rescaling.
     pub fn tension_scale_n(&self) -> f64 {
         let max = self
-            .rows
-            .iter()
-            .filter_map(|r| r.values.as_ref())
-            .flat_map(|v| v.tensions_n.iter().copied())
-            .filter(|t| t.is_finite())
-            .fold(1.0_f64, f64::max);
+            .options
+            .max_tension_n
+            .or(self.profile.max_tension_n)
+            .filter(|t| t.is_finite() && *t > 0.0)
+            .unwrap_or(DEFAULT_BAR_SCALE_N);
         super::scale::round_up(max)
     }
 

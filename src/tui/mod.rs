@@ -56,15 +56,21 @@ pub const FRAME: Duration = Duration::from_millis(33);
 const SOURCE_POLL: Duration = Duration::from_millis(10);
 
 /// Starts the app on the profile `profile_spec` (a file or a built-in name), logging to
-/// `log_dir`, streaming from `live` when given. Returns when the operator quits; the
+/// `log_dir`, streaming from `live` when given, the tension bars at full scale `max_tension_n`
+/// [N] when given (else the profile's). Returns when the operator quits; the
 /// terminal is restored on every exit, including a panic.
-pub fn run(profile_spec: &str, log_dir: &Path, live: Option<LiveSpec>) -> Result<(), String> {
+pub fn run(
+    profile_spec: &str,
+    log_dir: &Path,
+    live: Option<LiveSpec>,
+    max_tension_n: Option<f64>,
+) -> Result<(), String> {
     let (profile, path) = Profile::resolve(profile_spec).map_err(|e| e.to_string())?;
     let origin = match path {
         Some(p) => ProfileSource::File(p),
         None => ProfileSource::BuiltIn(profile.name.clone()),
     };
-    run_with(profile, origin, log_dir, live)
+    run_with(profile, origin, log_dir, live, max_tension_n)
 }
 
 /// `cablescope replay LOG` in the app: the log's rows fed back at `speed` times their pace,
@@ -97,7 +103,7 @@ pub fn run_replay(
         log: log.to_path_buf(),
         speed,
     };
-    run_with(profile, origin, log_dir, Some(spec))
+    run_with(profile, origin, log_dir, Some(spec), None)
 }
 
 fn run_with(
@@ -105,9 +111,11 @@ fn run_with(
     origin: ProfileSource,
     log_dir: &Path,
     live: Option<LiveSpec>,
+    max_tension_n: Option<f64>,
 ) -> Result<(), String> {
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
+        max_tension_n,
         ..AppOptions::default()
     };
     let mut app = App::new(profile, origin, options, Box::new(SystemClock::new()))

@@ -60,6 +60,8 @@ impl App {
             }
             KeyCode::Char('z') => self.request_tare(TareKind::Unloaded),
             KeyCode::Char('Z') => self.request_tare(TareKind::Straight),
+            KeyCode::Char('T') => self.clear_tare(),
+            KeyCode::Char('c') => self.next_history_cable(),
             KeyCode::Char('w') => self.mode = Mode::BadLines,
             KeyCode::Esc => self.message = None,
             _ => {}

@@ -145,6 +145,7 @@ impl App {
                 self.estimator = estimator;
                 self.origin = source;
                 self.slack = SlackChoice::Auto;
+                self.history_cable = 0;
                 self.last = None;
                 self.last_focus = 0;
                 self.focus = Some(0);
@@ -228,6 +229,27 @@ impl App {
         match crate::plot::write_summary(&log, Some(&self.profile), true) {
             Ok(path) => self.say(Level::Info, format!("summary written: {}", path.display())),
             Err(e) => self.say(Level::Error, format!("summary not written: {e}")),
+        }
+    }
+}
+
+impl App {
+    /// `T`: clears the stream's tare (or one asked for and not yet taken); the next rows are
+    /// untared and the first of them says `tare cleared` in its note.
+    pub(super) fn clear_tare(&mut self) {
+        let Some(live) = &mut self.live else {
+            self.say(Level::Warning, "no tare to clear: taring needs a stream");
+            return;
+        };
+        match live.pipeline.clear_tare() {
+            Some(tare) => self.say(
+                Level::Info,
+                format!(
+                    "{} cleared: the next rows are untared (the log notes it)",
+                    tare.kind.label()
+                ),
+            ),
+            None => self.say(Level::Info, "no tare in force: the readings are untared"),
         }
     }
 }
