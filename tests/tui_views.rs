@@ -1,17 +1,22 @@
 //! The side view and the layout at every size: the automatic bend-plane view shows the bend,
 //! snapshots of the README reading (single-3) and the two-6 demo at the sizes operators use,
 //! with colour and stripped of it, and a walk over every width that finds no number cut.
+//! The layout rule (panes keep their column and order as the window widens, and fill it),
+//! the top view beside the side view from 140 columns, the session's fixed bar full scale,
+//! the history's sd band and ASCII value table, and clearing a tare.
 
 mod common;
 
 use cablescope::model::{Profile, Robot};
 use cablescope::stream::demo::{DemoGenerator, SWEEP_PERIOD_S};
+use cablescope::tui::layout::{self, Pane};
 use cablescope::tui::{App, draw};
 use common::{TempDir, app, fill, press};
 use crossterm::event::KeyCode;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
 
 fn render(app: &App, w: u16, h: u16) -> Buffer {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
@@ -177,6 +182,8 @@ fn known_values(app: &App) -> Vec<f64> {
     v.push(e.chi2);
     v.push(e.dof as f64);
     v.extend(e.tip_mm);
+    // The top view: how far the tip is off the base axis.
+    v.push(e.tip_mm[0].hypot(e.tip_mm[1]));
     v.push(e.rms_mm);
     // Scale bars and chart ticks: 1, 2 or 5 times a power of ten.
     for k in -2..4 {
@@ -289,12 +296,13 @@ fn colours(buf: &Buffer) -> String {
     out
 }
 
-const SIZES: [(u16, u16); 7] = [
+const SIZES: [(u16, u16); 8] = [
     (80, 24),
     (93, 30),
     (100, 30),
     (107, 30),
     (120, 40),
+    (140, 40),
     (160, 48),
     (220, 60),
 ];
@@ -308,6 +316,12 @@ fn snapshots_of_the_readme_reading_and_the_two_6_demo_at_every_size() {
     ] {
         for (w, h) in SIZES {
             let buf = render(&app, w, h);
+            // From 140 columns the top view is beside the side view, on the same rows.
+            let lines = plain(&buf);
+            let beside = lines
+                .iter()
+                .any(|l| l.contains("┌ Top view") && l.contains("┌ Side view"));
+            assert_eq!(beside, w >= 140, "{name} {w}x{h}\n{}", lines.join("\n"));
             insta::assert_snapshot!(format!("{name}_{w}x{h}"), plain(&buf).join("\n"));
             insta::assert_snapshot!(format!("{name}_{w}x{h}_colour"), colours(&buf));
         }
@@ -316,31 +330,43 @@ fn snapshots_of_the_readme_reading_and_the_two_6_demo_at_every_size() {
 
 /// single-3 after 24 demo samples 2.5 s apart (a quarter of the sweep), streamed.
 fn demo_session(dir: &TempDir) -> App {
-    use cablescope::stream::protocol::Sample;
-    use cablescope::stream::source::SourceEvent;
-    use cablescope::tui::{Event, LiveSpec};
-    let mut app = app("single-3", dir.path());
+    streamed_session("single-3", dir, 24)
+}
+
+/// `profile` streaming the demo: `samples` of it 2.5 s apart.
+fn streamed_session(profile: &str, dir: &TempDir, samples: u64) -> App {
+    use cablescope::tui::LiveSpec;
+    let mut app = app(profile, dir.path());
     app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
     assert!(app.take_source_request().is_some());
-    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
-    let profile = Profile::builtin("single-3").unwrap();
-    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 3);
-    for k in 0..24u64 {
+    app.handle(cablescope::tui::Event::Source(
+        cablescope::stream::source::SourceEvent::Connected("demo".into()),
+    ));
+    let p = Profile::builtin(profile).unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&p), 3);
+    for k in 0..samples {
         let r = demo.reading(2.5 * k as f64);
-        let received = time::OffsetDateTime::from_unix_timestamp(common::START_UNIX_S).unwrap()
-            + time::Duration::milliseconds(2500 * k as i64);
-        app.handle(Event::Source(SourceEvent::Sample {
-            received,
-            line_no: k + 1,
-            sample: Sample {
-                device_time: None,
-                values: r.measured_mm.clone(),
-            },
-            applied_n: Some(r.tensions_n.clone()),
-        }));
+        stream_sample(&mut app, k, &r.measured_mm, Some(&r.tensions_n));
     }
     app.process_source(None);
     app
+}
+
+/// Sample `k` of a stream (received 2.5 s after the one before), handled by the app.
+fn stream_sample(app: &mut App, k: u64, values: &[f64], applied: Option<&[f64]>) {
+    use cablescope::stream::protocol::Sample;
+    use cablescope::stream::source::SourceEvent;
+    let received = time::OffsetDateTime::from_unix_timestamp(common::START_UNIX_S).unwrap()
+        + time::Duration::milliseconds(2500 * k as i64);
+    app.handle(cablescope::tui::Event::Source(SourceEvent::Sample {
+        received,
+        line_no: k + 1,
+        sample: Sample {
+            device_time: None,
+            values: values.to_vec(),
+        },
+        applied_n: applied.map(<[f64]>::to_vec),
+    }));
 }
 
 #[test]
@@ -370,4 +396,229 @@ fn the_history_chart_has_ticks_and_its_key_inside_the_plot() {
         // The header's solve time is the wall time of a streamed estimate: left out.
         insta::assert_snapshot!(format!("history_{w}x{h}"), lines[2..].join("\n"));
     }
+}
+
+/// The panes of `app` on a `w` x `h` screen: each with its rectangle.
+fn panes_at(app: &App, w: u16, h: u16) -> Vec<(Pane, Rect)> {
+    let contents = app.layout_contents();
+    let [_, body, _, _] = layout::chrome(Rect::new(0, 0, w, h), &contents);
+    layout::plan(body, &contents).panes
+}
+
+/// Which column a pane is in: 0 the left one (at the screen's edge), 1 the right one, 2 the
+/// top view's beside the side view.
+fn column(pane: Pane, rect: Rect) -> u8 {
+    match (pane, rect.x) {
+        (Pane::Top, _) => 2,
+        (_, 0) => 0,
+        _ => 1,
+    }
+}
+
+/// The widest strip of blank columns at the right of `rect`'s inside on screen.
+fn blank_right(lines: &[String], rect: Rect) -> usize {
+    let inner = Rect::new(rect.x + 1, rect.y + 1, rect.width - 2, rect.height - 2);
+    let last_ink = (inner.y..inner.bottom())
+        .filter_map(|y| {
+            let row: Vec<char> = lines[usize::from(y)].chars().collect();
+            (inner.x..inner.right())
+                .rev()
+                .find(|&x| !matches!(row[usize::from(x)], ' ' | '\u{2800}'))
+        })
+        .max()
+        .unwrap_or(inner.x);
+    usize::from(inner.right() - 1 - last_ink)
+}
+
+#[test]
+fn panes_keep_their_column_and_order_and_fill_their_width_from_80_to_240() {
+    let dir = TempDir::new("views-layout");
+    let apps = [
+        ("single-3 demo", demo_session(&dir)),
+        ("two-6 demo", streamed_session("two-6", &dir, 12)),
+        ("README reading", readme_reading(&dir)),
+    ];
+    for (name, app) in &apps {
+        for h in [24u16, 30, 40, 48, 60] {
+            let h = h.max(cablescope::tui::ui::min_size(app).1);
+            let mut before: Option<Vec<(Pane, Rect)>> = None;
+            for w in 80..=240u16 {
+                let panes = panes_at(app, w, h);
+                if let Some(prev) = &before {
+                    // Every pane stays in its column, in the same order; a pane may only
+                    // be added (the top view, at 140 columns).
+                    let kept: Vec<(Pane, u8)> = panes
+                        .iter()
+                        .filter(|(p, _)| prev.iter().any(|(q, _)| q == p))
+                        .map(|&(p, r)| (p, column(p, r)))
+                        .collect();
+                    let was: Vec<(Pane, u8)> =
+                        prev.iter().map(|&(p, r)| (p, column(p, r))).collect();
+                    assert_eq!(kept, was, "{name}: {}x{h} -> {w}x{h}", w - 1);
+                    for (p, r) in &panes {
+                        let old = prev.iter().find(|(q, _)| q == p).map(|(_, r)| r);
+                        if let Some(old) = old.filter(|_| *p != Pane::Shape || w != 140) {
+                            assert!(r.width >= old.width, "{name}: {p:?} shrank at {w}x{h}");
+                        }
+                    }
+                }
+                // Every pane uses its width: no blank strip of more than 4 columns at its
+                // right (the history's placeholder before a second estimate aside).
+                let lines = plain(&render(app, w, h));
+                let with_history = app.history_points() >= 2;
+                for &(pane, rect) in &panes {
+                    if pane == Pane::History && !with_history {
+                        continue;
+                    }
+                    let blank = blank_right(&lines, rect);
+                    assert!(
+                        blank <= 4,
+                        "{name} {w}x{h}: {pane:?} leaves {blank} columns blank\n{}",
+                        lines.join("\n")
+                    );
+                }
+                before = Some(panes);
+            }
+        }
+    }
+    // The history and the disk table grow with the window.
+    let app = &apps[0].1;
+    let width_of = |w, pane| {
+        panes_at(app, w, 60)
+            .iter()
+            .find(|(p, _)| *p == pane)
+            .map(|(_, r)| r.width)
+            .unwrap()
+    };
+    for pane in [Pane::History, Pane::Disks] {
+        assert!(width_of(220, pane) >= width_of(120, pane) + 30, "{pane:?}");
+    }
+}
+
+#[test]
+fn the_bar_full_scale_is_fixed_for_the_session_and_a_larger_tension_overflows() {
+    let dir = TempDir::new("views-scale");
+    // The profile's max_tension_n (10 N): the same from the first row to the last.
+    let mut app = streamed_session("single-3", &dir, 2);
+    assert_eq!(app.tension_scale_n(), 10.0);
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 3);
+    for k in 2..30u64 {
+        let r = demo.reading(2.5 * k as f64);
+        stream_sample(&mut app, k, &r.measured_mm, Some(&r.tensions_n));
+        app.process_source(None);
+        assert_eq!(app.tension_scale_n(), 10.0);
+        assert!(
+            plain(&render(&app, 120, 40))
+                .join("")
+                .contains("bar 0-10 N")
+        );
+    }
+
+    // The operator's --max-tension-n, rounded up to 1, 2 or 5 x 10^k.
+    let scaled = |max: f64| {
+        let options = cablescope::tui::AppOptions {
+            log_dir: dir.path().to_path_buf(),
+            profiles_dir: dir.path().join("none"),
+            max_tension_n: Some(max),
+            ..Default::default()
+        };
+        let mut app = common::app_with("single-3", options);
+        fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+        press(&mut app, KeyCode::Enter);
+        app
+    };
+    assert_eq!(scaled(3.2).tension_scale_n(), 5.0);
+    assert_eq!(scaled(20.0).tension_scale_n(), 20.0);
+    // T1 = 4.973 N above a 2 N scale: a full bar with the overflow mark, beside its number.
+    let app = scaled(1.5);
+    assert_eq!(app.tension_scale_n(), 2.0);
+    let lines = plain(&render(&app, 120, 40));
+    let t1 = lines.iter().find(|l| l.contains("│ T1")).unwrap();
+    assert!(t1.contains("4.973") && t1.contains("█▶"), "{t1}");
+    let t3 = lines.iter().find(|l| l.contains("│ T3")).unwrap();
+    assert!(!t3.contains('▶'), "{t3}");
+}
+
+#[test]
+fn the_history_draws_the_sd_band_and_in_ascii_a_table_of_the_selected_cable() {
+    use cablescope::tui::view::Glyphs;
+    let dir = TempDir::new("views-table");
+    let mut app = demo_session(&dir);
+    let newest = app.rows().last().unwrap().clone();
+    let values = newest.values.as_ref().unwrap();
+    app.glyphs = Glyphs::Ascii;
+    press(&mut app, KeyCode::Esc);
+    for j in 0..3 {
+        let lines = plain(&render(&app, 120, 40));
+        let text = lines.join("\n");
+        assert!(text.contains(&format!("┌ T{} ", j + 1)), "{text}");
+        assert!(text.contains(&format!("band T{} +- sd", j + 1)), "{text}");
+        // The newest row first: time, tension, sd as the tables round them.
+        let row = lines
+            .iter()
+            .position(|l| l.contains("t s") && l.contains("T N"))
+            .expect(&text);
+        let first = &lines[row + 1];
+        assert!(
+            first.contains(&format!("{:.3}", newest.meta.elapsed_s)),
+            "{first}"
+        );
+        assert!(
+            first.contains(&format!("{:.3}", values.tensions_n[j])),
+            "{first}"
+        );
+        if let Some(sd) = values.tensions_sd_n[j] {
+            assert!(first.contains(&format!("{sd:.3}")), "{first}");
+        }
+        press(&mut app, KeyCode::Char('c'));
+    }
+    // Back at T1, which has an sd on every row: the band is drawn (':' in ASCII).
+    assert_eq!(app.history_cable(), 0);
+    let chart_rows: Vec<String> = plain(&render(&app, 120, 40))
+        .into_iter()
+        .filter(|l| l.contains('│'))
+        .collect();
+    assert!(chart_rows.iter().any(|l| l.contains(':')), "{chart_rows:?}");
+}
+
+#[test]
+fn t_clears_the_tare_and_the_next_rows_are_untared() {
+    let dir = TempDir::new("views-tare");
+    let mut app = streamed_session("single-3", &dir, 1);
+    press(&mut app, KeyCode::Esc);
+    let a = [1.0, -0.5, -0.5];
+    let b = [3.0, -1.0, -2.0];
+    press(&mut app, KeyCode::Char('z'));
+    stream_sample(&mut app, 1, &a, None);
+    app.process_source(None);
+    let header = |app: &App| plain(&render(app, 120, 40))[..2].join("\n");
+    assert!(header(&app).contains("tared"), "{}", header(&app));
+
+    press(&mut app, KeyCode::Char('T'));
+    assert_eq!(
+        app.message().unwrap().text,
+        "tare unloaded cleared: the next rows are untared (the log notes it)"
+    );
+    assert!(!header(&app).contains("tared"), "{}", header(&app));
+    let logged = app
+        .messages()
+        .iter()
+        .any(|(_, m)| m.text.contains("cleared"));
+    assert!(logged, "the message log keeps it");
+    stream_sample(&mut app, 2, &b, None);
+    stream_sample(&mut app, 3, &a, None);
+    app.process_source(None);
+    let rows = app.rows();
+    let n = rows.len();
+    assert_eq!(rows[n - 2].meta.note, "tare cleared");
+    assert_eq!(rows[n - 2].meta.measured_mm, b, "as read: untared");
+    assert_eq!(rows[n - 1].meta.note, "");
+    assert_eq!(rows[n - 1].meta.measured_mm, a);
+
+    press(&mut app, KeyCode::Char('T'));
+    assert_eq!(
+        app.message().unwrap().text,
+        "no tare in force: the readings are untared"
+    );
 }

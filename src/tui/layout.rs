@@ -1,5 +1,12 @@
 //! Where each pane goes for a terminal size: the sizes the app and the drawing share. It
 //! knows the counts of the profile's cables and disks, not the app, so both can use it.
+//!
+//! One rule for every size: the left column (two fifths of the width, at least 38) holds the
+//! cable tables, the note, then the disks and the history while their rows fit; the right
+//! column the side view (with the top view beside it from 140 columns) and what did not fit
+//! on the left, stacked, or as tabs when too short. Which column a pane is in depends on the
+//! height alone, so a pane never changes column or order as the window grows wider; every
+//! pane grows with its column.
 
 use ratatui::layout::{Constraint, Layout, Rect};
 
@@ -16,6 +23,10 @@ const MESSAGE_MAX_ROWS: u16 = 4;
 const SHAPE_MIN_ROWS: u16 = 12;
 const HISTORY_MIN_ROWS: u16 = 8;
 const HISTORY_LEFT_MIN_ROWS: u16 = 7;
+/// The least width of the left column.
+const LEFT_MIN_WIDTH: u16 = 38;
+/// From this width the top (x-y) view is drawn beside the side view.
+pub const SIDE_BY_SIDE_WIDTH: u16 = 140;
 
 /// The panes that share the right column as tabs when the terminal is too small to show
 /// them all.
@@ -23,6 +34,8 @@ const HISTORY_LEFT_MIN_ROWS: u16 = 7;
 pub enum Pane {
     #[default]
     Shape,
+    /// The top (x-y) view beside the side view, on wide terminals.
+    Top,
     Disks,
     History,
 }
@@ -31,6 +44,7 @@ impl Pane {
     pub fn label(self) -> &'static str {
         match self {
             Pane::Shape => "Side view",
+            Pane::Top => "Top view",
             Pane::Disks => "Disks",
             Pane::History => "History",
         }
@@ -117,8 +131,15 @@ pub fn tabs(c: &Contents, width: u16, height: u16) -> Vec<Pane> {
 /// Left: the cable tables and the note, then the disks and the history while they fit.
 /// Right: the side view with whatever did not fit on the left, stacked when there is room,
 /// else as tabs.
+/// The left column's width on a `width`-column body: two fifths, at least 38; it never
+/// shrinks as the width grows, nor does the right column.
+pub fn left_width(width: u16) -> u16 {
+    let two_fifths = u16::try_from(u32::from(width) * 2 / 5).unwrap_or(u16::MAX);
+    two_fifths.max(LEFT_MIN_WIDTH).min(width)
+}
+
 pub fn plan(body: Rect, c: &Contents) -> Plan {
-    let left_w = (body.width * 2 / 5).clamp(38, 56);
+    let left_w = left_width(body.width);
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_w), Constraint::Fill(1)]).areas(body);
     let [sensing, actuating, note, mut spare] = Layout::vertical([
@@ -147,7 +168,7 @@ pub fn plan(body: Rect, c: &Contents) -> Plan {
     }
 
     let need = |pane: &Pane| match pane {
-        Pane::Shape => SHAPE_MIN_ROWS,
+        Pane::Shape | Pane::Top => SHAPE_MIN_ROWS,
         Pane::Disks => hd,
         Pane::History => HISTORY_MIN_ROWS,
     };
@@ -158,7 +179,7 @@ pub fn plan(body: Rect, c: &Contents) -> Plan {
             right_panes.retain(|p| *p != Pane::History);
         }
         let constraints = right_panes.iter().map(|pane| match pane {
-            Pane::Shape => Constraint::Fill(1),
+            Pane::Shape | Pane::Top => Constraint::Fill(1),
             Pane::Disks => Constraint::Length(hd),
             Pane::History => Constraint::Percentage(38),
         });
@@ -175,11 +196,65 @@ pub fn plan(body: Rect, c: &Contents) -> Plan {
         panes.push((active, rest));
         tabs = Some((bar, right_panes));
     }
+    if body.width >= SIDE_BY_SIDE_WIDTH {
+        beside_the_side_view(&mut panes);
+    }
     Plan {
         sensing,
         actuating,
         note,
         panes,
         tabs,
+    }
+}
+
+/// Splits the side view's place in two: the side view on the left, the top view beside it.
+fn beside_the_side_view(panes: &mut Vec<(Pane, Rect)>) {
+    let Some(k) = panes.iter().position(|(p, _)| *p == Pane::Shape) else {
+        return;
+    };
+    let [side, top] =
+        Layout::horizontal([Constraint::Fill(1), Constraint::Fill(1)]).areas(panes[k].1);
+    panes[k].1 = side;
+    panes.insert(k + 1, (Pane::Top, top));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn contents(sensing: usize, actuating: usize, disks: usize) -> Contents {
+        Contents {
+            sensing,
+            actuating,
+            disks,
+            history_points: 10,
+            view_tab: Pane::Shape,
+            message_chars: [0, 0],
+        }
+    }
+
+    #[test]
+    fn the_columns_never_shrink_as_the_window_grows() {
+        for w in 80..400u16 {
+            assert!(left_width(w + 1) >= left_width(w), "{w}");
+            assert!(w + 1 - left_width(w + 1) >= w - left_width(w), "{w}");
+        }
+        assert_eq!(left_width(80), 38);
+        assert_eq!(left_width(220), 88);
+    }
+
+    #[test]
+    fn the_top_view_is_beside_the_side_view_from_140_columns() {
+        let c = contents(3, 3, 8);
+        let panes = |w| plan(Rect::new(0, 0, w, 50), &c).panes;
+        assert!(panes(139).iter().all(|(p, _)| *p != Pane::Top));
+        let wide = panes(140);
+        let side = wide.iter().find(|(p, _)| *p == Pane::Shape).unwrap().1;
+        let top = wide.iter().find(|(p, _)| *p == Pane::Top).unwrap().1;
+        assert_eq!((side.y, side.height), (top.y, top.height));
+        assert_eq!(side.right(), top.x);
+        assert_eq!(top.right(), 140);
+        assert!(side.width.abs_diff(top.width) <= 1);
     }
 }

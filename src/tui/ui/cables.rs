@@ -38,6 +38,10 @@ pub fn draw_sensing(frame: &mut Frame, area: Rect, app: &App) {
     let field_w = width
         .saturating_sub(1 + label_w + 1 + 1 + MODEL_W + 1 + DIFF_W)
         .clamp(9, 18);
+    // A wide column widens the model and diff columns (right-aligned): no empty strip.
+    let extra = width.saturating_sub(1 + label_w + 1 + field_w + 1 + MODEL_W + 1 + DIFF_W);
+    let model_w = MODEL_W + extra / 2;
+    let diff_w = DIFF_W + extra - extra / 2;
     let dim = result_style(app);
     let shown = app.last().map(|s| &s.estimate);
 
@@ -45,8 +49,8 @@ pub fn draw_sensing(frame: &mut Frame, area: Rect, app: &App) {
         label_w,
         &[
             pad_right("measured", field_w),
-            pad_left("model", MODEL_W),
-            pad_left("diff", DIFF_W),
+            pad_left("model", model_w),
+            pad_left("diff", diff_w),
         ],
     )];
     let mut cursor = None;
@@ -73,9 +77,9 @@ pub fn draw_sensing(frame: &mut Frame, area: Rect, app: &App) {
             None => (String::new(), String::new()),
         };
         spans.push(Span::raw(" "));
-        spans.push(Span::styled(pad_left(&model, MODEL_W), dim));
+        spans.push(Span::styled(pad_left(&model, model_w), dim));
         spans.push(Span::raw(" "));
-        spans.push(Span::styled(pad_left(&diff, DIFF_W), dim));
+        spans.push(Span::styled(pad_left(&diff, diff_w), dim));
         lines.push(Line::from(spans));
     }
     frame.render_widget(Paragraph::new(lines).block(block), area);
@@ -336,8 +340,16 @@ fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
     }
 }
 
-/// A horizontal bar for `fraction` (0..1) of `width` cells.
+/// A horizontal bar for `fraction` (0..1) of `width` cells; past 1 (a tension above the
+/// session's full scale) a full bar whose last cell is the overflow mark `▶` (`>`).
 fn bar(fraction: f64, width: usize, glyphs: Glyphs) -> String {
+    if fraction.is_finite() && fraction > 1.0 && width > 0 {
+        let (full, mark) = match glyphs {
+            Glyphs::Ascii => ("#", ">"),
+            Glyphs::Braille => ("█", "▶"),
+        };
+        return full.repeat(width - 1) + mark;
+    }
     let fraction = if fraction.is_finite() {
         fraction.clamp(0.0, 1.0)
     } else {
@@ -444,7 +456,10 @@ mod tests {
     #[test]
     fn bars_fill_their_width() {
         assert_eq!(bar(0.5, 4, Glyphs::Ascii), "##  ");
-        assert_eq!(bar(1.5, 3, Glyphs::Braille), "███");
+        assert_eq!(bar(1.0, 3, Glyphs::Braille), "███");
+        // Above full scale: full, with the overflow mark, never rescaled.
+        assert_eq!(bar(1.5, 3, Glyphs::Braille), "██▶");
+        assert_eq!(bar(1.01, 4, Glyphs::Ascii), "###>");
         assert_eq!(bar(0.0625, 2, Glyphs::Braille), "▏ ");
         assert_eq!(bar(f64::NAN, 2, Glyphs::Ascii), "  ");
     }

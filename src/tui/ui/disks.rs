@@ -35,6 +35,21 @@ fn columns(width: usize, number_w: usize) -> Vec<usize> {
     shown
 }
 
+/// The widths of the disk number and the `shown` columns in `width` cells: each column its
+/// own width, and what is left shared among them (right-aligned, so a wide pane has no empty
+/// strip on its right).
+fn grown_widths(shown: &[usize], width: usize, number_w: usize) -> Vec<u16> {
+    let need = number_w + shown.iter().map(|&k| 1 + COLUMNS[k].1).sum::<usize>();
+    let extra = width.saturating_sub(need);
+    let n = shown.len().max(1);
+    let mut widths = vec![u16::try_from(number_w).unwrap_or(2)];
+    widths.extend(shown.iter().enumerate().map(|(i, &k)| {
+        let share = extra / n + usize::from(i >= n - extra % n);
+        u16::try_from(COLUMNS[k].1 + share).unwrap_or(u16::MAX)
+    }));
+    widths
+}
+
 /// ` tip x 113.967 y -1.093 z 198.138 mm `, with fewer decimals when `room` is short.
 fn tip_title(tip: [f64; 3], room: usize) -> String {
     let text = |d: usize| {
@@ -78,8 +93,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     };
     let number_w = e.disks.len().to_string().len();
     let shown = columns(inner_w, number_w);
-    let mut widths = vec![u16::try_from(number_w).unwrap_or(2)];
-    widths.extend(shown.iter().map(|&k| COLUMNS[k].1 as u16));
+    let widths = grown_widths(&shown, inner_w, number_w);
     let rows = e.disks.iter().enumerate().map(|(i, d)| {
         let values = [
             d.bend_deg,
@@ -91,7 +105,8 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         ];
         let cells = shown
             .iter()
-            .map(|&k| cell(values[k], COLUMNS[k].1, COLUMNS[k].2));
+            .zip(&widths[1..])
+            .map(|(&k, &w)| cell(values[k], usize::from(w), COLUMNS[k].2));
         Row::new(std::iter::once(format!("{:>number_w$}", i + 1)).chain(cells))
     });
     let header = Row::new(
@@ -119,6 +134,16 @@ mod tests {
         assert_eq!(names(35), ["bend", "plane", "x", "y", "z"]);
         assert_eq!(names(30), ["bend", "plane", "x", "z"]);
         assert_eq!(names(10), ["bend"]);
+    }
+
+    #[test]
+    fn wide_panes_share_their_room_among_the_columns() {
+        let all: Vec<usize> = (0..COLUMNS.len()).collect();
+        assert_eq!(grown_widths(&all, 41, 1), [1, 5, 6, 5, 6, 6, 6]);
+        // 14 more: two each, the last two columns one more.
+        assert_eq!(grown_widths(&all, 55, 1), [1, 7, 8, 7, 8, 9, 9]);
+        let used = |w: &[u16]| w.iter().map(|&x| usize::from(x)).sum::<usize>() + w.len() - 1;
+        assert_eq!(used(&grown_widths(&all, 94, 1)), 94);
     }
 
     #[test]

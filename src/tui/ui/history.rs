@@ -1,15 +1,29 @@
-//! The history of the estimated tensions over the session (Chart widget).
+//! The history of the estimated tensions over the session (Chart widget): every cable's
+//! tension, the selected cable's band T +- sd (`c` selects), at the session's fixed full
+//! scale; in ASCII mode the selected cable's values beside the chart as a table (time,
+//! tension, sd), newest first, so a terminal without colour or braille can read them.
 
 use super::super::app::App;
 use super::super::view::Glyphs;
-use super::cables::cable_color;
+use super::cables::{cable_color, fit_number};
 use super::widgets::title;
+use crate::session::LogRow;
 use ratatui::Frame;
-use ratatui::layout::Constraint;
-use ratatui::layout::Rect;
-use ratatui::style::{Color, Style, Stylize};
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
+use ratatui::text::Line;
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Wrap};
+
+/// The value table's columns: time [s], tension [N], sd [N], one space apart.
+const TABLE_COLUMNS: [usize; 3] = [7, 6, 5];
+/// The table's width with its border.
+const TABLE_W: u16 = 7 + 1 + 6 + 1 + 5 + 2;
+/// The narrowest chart drawn beside the table.
+const CHART_MIN_W: u16 = 24;
+
+/// One estimate of the selected cable: (elapsed s, tension N, sd N).
+type Point = (f64, f64, Option<f64>);
 
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let block = Block::bordered().title(title("Tensions over the session (N)"));
@@ -20,17 +34,42 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         return;
     }
     let cables = app.profile().actuating.len();
-    let series: Vec<Vec<(f64, f64)>> = (0..cables)
-        .map(|j| {
-            app.rows()
-                .iter()
-                .filter_map(|r| {
-                    let t = *r.values.as_ref()?.tensions_n.get(j)?;
-                    t.is_finite().then_some((r.meta.elapsed_s, t))
-                })
-                .collect()
+    let selected = app.history_cable().min(cables.saturating_sub(1));
+    let chart_area = if app.glyphs == Glyphs::Ascii && area.width >= TABLE_W + CHART_MIN_W {
+        let [chart, table] =
+            Layout::horizontal([Constraint::Fill(1), Constraint::Length(TABLE_W)]).areas(area);
+        draw_table(frame, table, &points(app.rows(), selected), selected);
+        chart
+    } else {
+        area
+    };
+    draw_chart(frame, chart_area, app, block, selected);
+}
+
+/// The selected cable's estimates, oldest first.
+fn points(rows: &[LogRow], j: usize) -> Vec<Point> {
+    rows.iter()
+        .filter_map(|r| {
+            let v = r.values.as_ref()?;
+            let t = *v.tensions_n.get(j)?;
+            let sd = v.tensions_sd_n.get(j).copied().flatten();
+            t.is_finite()
+                .then_some((r.meta.elapsed_s, t, sd.filter(|s| s.is_finite())))
         })
+        .collect()
+}
+
+fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: usize) {
+    let cables = app.profile().actuating.len();
+    let scale = app.tension_scale_n();
+    let raw: Vec<Vec<Point>> = (0..cables).map(|j| points(app.rows(), j)).collect();
+    let over = raw.iter().flatten().any(|&(_, t, _)| t > scale);
+    // A tension above the full scale runs along the top: the scale is never changed.
+    let series: Vec<Vec<(f64, f64)>> = raw
+        .iter()
+        .map(|p| p.iter().map(|&(s, t, _)| (s, t.min(scale))).collect())
         .collect();
+    let band = band(&raw[selected], scale);
     let (t0, t1) = series
         .iter()
         .flatten()
@@ -40,23 +79,51 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     } else {
         (t0.min(0.0), t0.max(0.0) + 1.0)
     };
-    let scale = app.tension_scale_n();
-    let datasets = series
-        .iter()
-        .enumerate()
-        .map(|(j, data)| {
-            let marker = match app.glyphs {
-                Glyphs::Braille => Marker::Braille,
-                Glyphs::Ascii => Marker::Custom(char::from_digit(j as u32 + 1, 10).unwrap_or('+')),
-            };
+    let ascii = app.glyphs == Glyphs::Ascii;
+    let colour = cable_color(selected);
+    let band_style = Style::new().fg(colour).add_modifier(Modifier::DIM);
+    // The band first, so the tensions are drawn over it.
+    let mut datasets: Vec<Dataset> = [&band.0, &band.1]
+        .into_iter()
+        .map(|edge| {
             Dataset::default()
-                .name(format!("T{}", j + 1))
-                .marker(marker)
+                .marker(if ascii {
+                    Marker::Custom(':')
+                } else {
+                    Marker::Braille
+                })
                 .graph_type(GraphType::Line)
-                .style(Style::new().fg(cable_color(j)))
-                .data(data)
+                .style(band_style)
+                .data(edge)
         })
         .collect();
+    datasets.extend(series.iter().enumerate().map(|(j, data)| {
+        let marker = if ascii {
+            Marker::Custom(char::from_digit(j as u32 + 1, 10).unwrap_or('+'))
+        } else {
+            Marker::Braille
+        };
+        let name = if j == selected {
+            format!("T{} +- sd", j + 1)
+        } else {
+            format!("T{}", j + 1)
+        };
+        Dataset::default()
+            .name(name)
+            .marker(marker)
+            .graph_type(GraphType::Line)
+            .style(Style::new().fg(cable_color(j)))
+            .data(data)
+    }));
+    let key = format!(" band T{} +- sd · c cable ", selected + 1);
+    let mut block = block.title_bottom(Line::from(key).fg(Color::DarkGray));
+    if over {
+        block = block.title_top(
+            Line::from(format!(" above {scale} N: at the top "))
+                .right_aligned()
+                .fg(Color::Red),
+        );
+    }
     // The key inside the plot area (top left, where the bars start low), not in the title.
     let mid = (t0 + t1) / 2.0;
     let chart = Chart::new(datasets)
@@ -85,7 +152,57 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     frame.render_widget(chart.white(), area);
 }
 
+/// The band's edges T + sd and T - sd of the points that have an sd, within 0..`scale`.
+fn band(points: &[Point], scale: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    points
+        .iter()
+        .filter_map(|&(s, t, sd)| {
+            let sd = sd?;
+            Some((
+                (s, (t + sd).clamp(0.0, scale)),
+                (s, (t - sd).clamp(0.0, scale)),
+            ))
+        })
+        .unzip()
+}
+
+/// The selected cable's values, newest first, as many as the rows allow.
+fn draw_table(frame: &mut Frame, area: Rect, points: &[Point], selected: usize) {
+    let block = Block::bordered().title(title(&format!("T{}", selected + 1)));
+    let rows = usize::from(area.height.saturating_sub(3));
+    let [tw, nw, sw] = TABLE_COLUMNS;
+    let mut lines = vec![
+        Line::from(format!("{:>tw$} {:>nw$} {:>sw$}", "t s", "T N", "sd")).fg(Color::DarkGray),
+    ];
+    lines.extend(points.iter().rev().take(rows).map(|&(s, t, sd)| {
+        Line::from(format!(
+            "{:>tw$} {:>nw$} {:>sw$}",
+            fit_number(Some(s), tw, false),
+            fit_number(Some(t), nw, false),
+            fit_number(sd, sw, false),
+        ))
+    }));
+    frame.render_widget(Paragraph::new(lines).block(block), area);
+}
+
 /// `x` rounded to a whole number, `0` rather than `-0`.
 fn whole(x: f64) -> String {
     format!("{:.0}", x.round() + 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_band_is_t_plus_and_minus_sd_within_the_scale() {
+        let points = [
+            (0.0, 2.0, Some(0.5)),
+            (1.0, 4.8, Some(0.4)),
+            (2.0, 0.1, None),
+        ];
+        let (upper, lower) = band(&points, 5.0);
+        assert_eq!(upper, [(0.0, 2.5), (1.0, 5.0)]);
+        assert_eq!(lower, [(0.0, 1.5), (1.0, 4.4)]);
+    }
 }

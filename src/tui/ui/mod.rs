@@ -48,12 +48,18 @@ pub fn draw(frame: &mut Frame, app: &App) {
     for &(pane, rect) in &plan.panes {
         match pane {
             Pane::Shape => shape::draw(frame, rect, app),
+            Pane::Top => shape::draw_top(frame, rect, app),
             Pane::Disks => disks::draw(frame, rect, app),
             Pane::History => history::draw(frame, rect, app),
         }
     }
     if let Some((bar, tabs)) = &plan.tabs {
-        let active = plan.panes.last().map(|(p, _)| *p);
+        let active = plan
+            .panes
+            .iter()
+            .rev()
+            .map(|(p, _)| *p)
+            .find(|p| tabs.contains(p));
         tab_bar(frame, *bar, tabs, active);
     }
     status::draw_message(frame, message_area, app);

@@ -32,6 +32,8 @@ struct Plane {
     name: String,
     h_axis: &'static str,
     v_axis: &'static str,
+    /// The base axis drawn upward (a side view in a tall pane) instead of to the right.
+    upright: bool,
 }
 
 impl Plane {
@@ -44,6 +46,7 @@ impl Plane {
             name,
             h_axis: "z",
             v_axis,
+            upright: false,
         };
         match projection {
             Projection::Auto if tip.x.hypot(tip.y) < STRAIGHT_M => {
@@ -67,7 +70,25 @@ impl Plane {
                 name: "top (x-y)".into(),
                 h_axis: "x",
                 v_axis: "y",
+                upright: false,
             },
+        }
+    }
+
+    /// The same side view with the base axis upward (the top view as it is).
+    fn upright(self) -> Plane {
+        if self.is_top() {
+            return self;
+        }
+        let (h, v) = (self.v, self.h);
+        Plane {
+            toward: h.cross(&v),
+            h,
+            v,
+            h_axis: self.v_axis,
+            v_axis: self.h_axis,
+            upright: true,
+            name: self.name,
         }
     }
 
@@ -121,7 +142,7 @@ enum Gravity {
     AwayFromViewer,
 }
 
-fn scene(app: &App) -> (Scene, bool) {
+fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
     let rest = &app.estimator().rest().eval.frames;
     let current = app
         .last()
@@ -130,7 +151,8 @@ fn scene(app: &App) -> (Scene, bool) {
     let frames: &Frames = current.unwrap_or(rest);
     let robot = app.robot();
     let tip = frames.p.last().copied().unwrap_or_else(Vector3::zeros);
-    let plane = Plane::new(app.projection, &tip);
+    let plane = Plane::new(projection, &tip);
+    let plane = if upright { plane.upright() } else { plane };
     let radius_mm = robot
         .actuating
         .iter()
@@ -259,6 +281,8 @@ impl View {
         let b = scene.base_half_mm;
         let base = if scene.plane.is_top() {
             [(-b, -b), (b, b)]
+        } else if scene.plane.upright {
+            [(-b, 0.0), (b, 0.0)]
         } else {
             [(0.0, -b), (0.0, b)]
         };
@@ -368,18 +392,47 @@ impl Ink {
     }
 }
 
+/// The side view, in the projection `v` chose.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
-    let (scene, estimated) = scene(app);
+    draw_in(frame, area, app, app.projection, false);
+}
+
+/// The top (x-y) view beside the side view: always looking down the base axis.
+pub fn draw_top(frame: &mut Frame, area: Rect, app: &App) {
+    draw_in(frame, area, app, Projection::Top, true);
+}
+
+fn draw_in(frame: &mut Frame, area: Rect, app: &App, projection: Projection, beside: bool) {
+    // The base axis across the pane or up it, whichever draws the robot larger.
+    let room = Block::bordered().inner(area);
+    let (scene, estimated) = [false, true]
+        .map(|upright| scene(app, projection, upright))
+        .into_iter()
+        .min_by(|a, b| {
+            let scale = |s: &Scene| View::fit(s, room.width, room.height).per_col;
+            scale(&a.0).total_cmp(&scale(&b.0))
+        })
+        .unwrap_or_else(|| scene(app, projection, false));
     let glyphs_label = match app.glyphs {
         Glyphs::Braille => "braille",
         Glyphs::Ascii => "ASCII",
     };
     let room = usize::from(area.width).saturating_sub(4);
-    let long = format!("Side view {} (v) · {glyphs_label} (b)", scene.plane.name);
+    let (long, short) = if beside {
+        (
+            "Top view x-y, looking down the base axis".to_string(),
+            "Top view x-y".to_string(),
+        )
+    } else {
+        (
+            format!("Side view {} (v) · {glyphs_label} (b)", scene.plane.name),
+            format!("{} (v)", scene.plane.name),
+        )
+    };
     let heading = if long.chars().count() <= room {
         long
     } else {
-        format!("{} (v)", scene.plane.name)
+        short
     };
     let mut block = Block::bordered().title(title(&heading));
     if app.inputs_changed() && room >= heading.chars().count() + 18 {
@@ -397,7 +450,9 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
             let bend = total_bend_deg(app)
                 .map(|b| format!("· bend {b:.0} deg "))
                 .unwrap_or_default();
-            let text = if tip.chars().count() + bend.chars().count() <= room {
+            let text = if beside {
+                top_title(e.tip_mm, room)
+            } else if tip.chars().count() + bend.chars().count() <= room {
                 tip + &bend
             } else {
                 tip
@@ -430,6 +485,19 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     frame.render_widget(canvas, area);
     if inner.width > 0 && inner.height > 0 {
         mark(frame.buffer_mut(), inner, &scene, &view, &ink);
+    }
+}
+
+/// The top view's bottom line: how far the tip is off the base axis and toward which angle,
+/// ` tip 114.0 mm off the axis at -1 deg ` (the angle left out when `room` is short).
+fn top_title(tip_mm: [f64; 3], room: usize) -> String {
+    let off = (tip_mm[0].hypot(tip_mm[1]) * 10.0).round() / 10.0 + 0.0;
+    let deg = bend_plane_deg(&Vector3::new(tip_mm[0], tip_mm[1], tip_mm[2])).round() + 0.0;
+    let long = format!(" tip {off:.1} mm off the axis at {deg:.0} deg ");
+    if long.chars().count() <= room {
+        long
+    } else {
+        format!(" tip {off:.1} mm off the axis ")
     }
 }
 
@@ -468,15 +536,23 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View, stale: bool) {
             color: Color::Gray,
         });
     } else {
+        // Along the base plate, in view coordinates (horizontal when upright).
+        let along = |u: f64, behind: f64| -> P2 {
+            if s.plane.upright {
+                (u - behind, -behind)
+            } else {
+                (-behind, u - behind)
+            }
+        };
         pick(ctx, '/');
         let steps = 5;
         let hatch = 0.5 * s.radius_mm;
         for k in 0..=steps {
-            let v = -b + 2.0 * b * f64::from(k) / f64::from(steps);
-            line(ctx, (0.0, v), (-hatch, v - hatch), Color::Gray);
+            let u = -b + 2.0 * b * f64::from(k) / f64::from(steps);
+            line(ctx, along(u, 0.0), along(u, hatch), Color::Gray);
         }
-        pick(ctx, '|');
-        line(ctx, (0.0, -b), (0.0, b), Color::White);
+        pick(ctx, if s.plane.upright { '-' } else { '|' });
+        line(ctx, along(-b, 0.0), along(b, 0.0), Color::White);
     }
     ctx.layer();
     // The backbone: in braille, five strokes a dot apart make it three dots thick.
@@ -515,7 +591,7 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View, stale: bool) {
     if let Gravity::InView((dh, dv)) = s.gravity {
         let half = 2.0 * view.per_col;
         let centre = view.cell(view.cols - 4.0, (view.rows - 5.0).max(1.0));
-        pick(ctx, '|');
+        pick(ctx, if dh.abs() > dv.abs() { '-' } else { '|' });
         line(
             ctx,
             (centre.0 - dh * half, centre.1 - dv * half),
@@ -700,7 +776,7 @@ fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
 
     // The base, the segment ends and the tip.
     let b = s.base_half_mm;
-    let base = if s.plane.is_top() {
+    let base = if s.plane.is_top() || s.plane.upright {
         cell((-b, 0.0))
     } else {
         cell((0.0, 0.0))
@@ -784,6 +860,13 @@ mod tests {
         // A tip on the axis has no bend plane: x-z, said so.
         let straight = Plane::new(Projection::Auto, &Vector3::new(0.001, 0.0, 0.2));
         assert_eq!(straight.name, "straight: x-z");
+    }
+
+    #[test]
+    fn the_top_view_says_how_far_the_tip_is_off_the_axis() {
+        let tip = [113.967, -1.093, 198.138];
+        assert_eq!(top_title(tip, 40), " tip 114.0 mm off the axis at -1 deg ");
+        assert_eq!(top_title(tip, 30), " tip 114.0 mm off the axis ");
     }
 
     #[test]
