@@ -43,5 +43,15 @@ fn help_overlay_80x24() {
     let mut app = estimated(&dir);
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('?'));
-    insta::assert_snapshot!(screen(&app, 80, 24));
+    let text = screen(&app, 80, 24);
+    // Every key outside the fields is listed, even at 80x24.
+    for k in cablescope::tui::commands::COMMAND_KEYS {
+        assert!(
+            text.contains(&format!("{} {}", k.key, k.action)),
+            "{} {}\n{text}",
+            k.key,
+            k.action
+        );
+    }
+    insta::assert_snapshot!(text);
 }

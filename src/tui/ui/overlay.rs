@@ -233,12 +233,30 @@ fn help(frame: &mut Frame, area: Rect) {
     let [left, right] =
         Layout::horizontal([Constraint::Percentage(50), Constraint::Fill(1)]).areas(inner);
 
+    // Every key outside the fields is listed: those the right column has no room for go on
+    // in the left one, below the fields' keys; the pickers' and the export prompt's keys
+    // (in their help bars too) follow where they fit.
+    let rows = usize::from(right.height);
+    let mut r = key_lines("Outside the fields", COMMAND_KEYS);
+    let rest = if r.len() > rows {
+        let mut rest = vec![Line::from("Outside the fields (more)").bold().yellow()];
+        rest.extend(r.split_off(rows));
+        rest
+    } else {
+        Vec::new()
+    };
     let mut l = key_lines("In the fields", fields::KEYS);
-    l.extend(key_lines("Pickers (p, a)", picker::KEYS));
-    l.extend(key_lines("Export prompt (e)", export::KEYS));
+    l.extend(rest);
+    for more in [
+        key_lines("Pickers (p, a)", picker::KEYS),
+        key_lines("Export prompt (e)", export::KEYS),
+    ] {
+        if l.len() + more.len() <= rows {
+            l.extend(more);
+        }
+    }
     frame.render_widget(Paragraph::new(l), left);
 
-    let mut r = key_lines("Outside the fields", COMMAND_KEYS);
     let notes: Vec<Line> = [
         "Enter logs one row, on disk before",
         "it is shown; ! marks a bad field.",

@@ -418,22 +418,26 @@ fn draw_in(frame: &mut Frame, area: Rect, app: &App, projection: Projection, bes
         Glyphs::Ascii => "ASCII",
     };
     let room = usize::from(area.width).saturating_sub(4);
-    let (long, short) = if beside {
-        (
+    let headings = if beside {
+        [
             "Top view x-y, looking down the base axis".to_string(),
             "Top view x-y".to_string(),
-        )
+        ]
+        .to_vec()
     } else {
-        (
+        [
             format!("Side view {} (v) · {glyphs_label} (b)", scene.plane.name),
+            format!("Side view {} (v)", scene.plane.name),
             format!("{} (v)", scene.plane.name),
-        )
+        ]
+        .to_vec()
     };
-    let heading = if long.chars().count() <= room {
-        long
-    } else {
-        short
-    };
+    let heading = headings
+        .iter()
+        .find(|h| h.chars().count() <= room)
+        .or(headings.last())
+        .cloned()
+        .unwrap_or_default();
     let mut block = Block::bordered().title(title(&heading));
     if app.inputs_changed() && room >= heading.chars().count() + 18 {
         block = block.title(Line::from(" fields changed ").fg(Color::Yellow));
