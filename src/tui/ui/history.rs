@@ -24,6 +24,8 @@ const CHART_MIN_W: u16 = 24;
 
 /// One estimate of the selected cable: (elapsed s, tension N, sd N).
 type Point = (f64, f64, Option<f64>);
+/// A line of the chart: (elapsed s, N) points.
+type Series = Vec<(f64, f64)>;
 
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let block = Block::bordered().title(title("Tensions over the session (N)"));
@@ -65,7 +67,7 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
     let raw: Vec<Vec<Point>> = (0..cables).map(|j| points(app.rows(), j)).collect();
     let over = raw.iter().flatten().any(|&(_, t, _)| t > scale);
     // A tension above the full scale runs along the top: the scale is never changed.
-    let series: Vec<Vec<(f64, f64)>> = raw
+    let series: Vec<Series> = raw
         .iter()
         .map(|p| p.iter().map(|&(s, t, _)| (s, t.min(scale))).collect())
         .collect();
@@ -153,7 +155,7 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
 }
 
 /// The band's edges T + sd and T - sd of the points that have an sd, within 0..`scale`.
-fn band(points: &[Point], scale: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn band(points: &[Point], scale: f64) -> (Series, Series) {
     points
         .iter()
         .filter_map(|&(s, t, sd)| {
