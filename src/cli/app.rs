@@ -58,3 +58,32 @@ pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
         &g.log_dir_or_default(),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::args::Cli;
+    use clap::Parser;
+
+    #[test]
+    fn max_tension_n_is_a_positive_number_for_the_app_only() {
+        let parse = |args: &[&str]| Cli::try_parse_from(args).map(|c| c.max_tension_n);
+        assert_eq!(
+            parse(&["cablescope", "--max-tension-n", "12"]).unwrap(),
+            Some(12.0)
+        );
+        assert_eq!(parse(&["cablescope"]).unwrap(), None);
+        for bad in ["-3", "0", "ten", "inf"] {
+            let err = parse(&["cablescope", "--max-tension-n", bad]).unwrap_err();
+            assert!(
+                err.to_string().contains("must be a positive number"),
+                "{bad}: {err}"
+            );
+        }
+        assert_eq!(refuse_app_options(Some(12.0), false), Ok(()));
+        assert_eq!(
+            refuse_app_options(Some(12.0), true).unwrap_err(),
+            "--max-tension-n is the bench app's (no subcommand)"
+        );
+    }
+}
