@@ -200,11 +200,12 @@ mod tests {
     fn the_band_is_t_plus_and_minus_sd_within_the_scale() {
         let points = [
             (0.0, 2.0, Some(0.5)),
-            (1.0, 4.8, Some(0.4)),
-            (2.0, 0.1, None),
+            (1.0, 4.875, Some(0.25)),
+            (2.0, 0.125, None),
+            (3.0, 0.125, Some(0.25)),
         ];
         let (upper, lower) = band(&points, 5.0);
-        assert_eq!(upper, [(0.0, 2.5), (1.0, 5.0)]);
-        assert_eq!(lower, [(0.0, 1.5), (1.0, 4.4)]);
+        assert_eq!(upper, [(0.0, 2.5), (1.0, 5.0), (3.0, 0.375)]);
+        assert_eq!(lower, [(0.0, 1.5), (1.0, 4.625), (3.0, 0.0)]);
     }
 }
