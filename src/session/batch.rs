@@ -13,6 +13,7 @@
 //! next row; a cell that is not UTF-8 text is reported as such (copied with U+FFFD; a `d` cell
 //! that is not text makes its row refused). Every message names the file line.
 
+use super::cells::{LineSplitter, LineWriter, write_line};
 use super::reading::Units;
 use super::row::{Columns, LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
@@ -91,16 +92,7 @@ fn quotes_balanced(line: &[u8]) -> bool {
 
 /// The cells of one CSV line (quotes balanced), trimmed, as bytes.
 fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(line);
-    let mut record = csv::ByteRecord::new();
-    match reader.read_byte_record(&mut record) {
-        Ok(true) => record.iter().map(<[u8]>::to_vec).collect(),
-        _ => Vec::new(),
-    }
+    LineSplitter::new().cells(line)
 }
 
 /// The lines of a CSV input, numbered from 1, without their line ends.
@@ -264,10 +256,8 @@ pub fn run_batch<R: Read, W: Write>(
         .collect();
     let mut writer = output;
     let out_err = |e: std::io::Error| BatchError::Output(e.to_string());
-    let line_of = |cells: &[String]| {
-        super::row::csv_line(cells).map_err(|e| BatchError::Output(e.to_string()))
-    };
-    writer.write_all(&line_of(&out_header)?).map_err(out_err)?;
+    let mut line_writer = LineWriter::new();
+    write_line(&mut line_writer, &mut writer, &out_header).map_err(out_err)?;
 
     let data: Vec<&(usize, Vec<u8>)> = lines[1..]
         .iter()
@@ -287,11 +277,16 @@ pub fn run_batch<R: Read, W: Write>(
     let mut errs = ErrorAccumulator::new(columns.actuating);
     let mut warm: Option<Estimate> = None;
     let slack_mode = SlackMode::of(slack);
+    let mut splitter = LineSplitter::new();
+    let d_names: Vec<String> = (1..=columns.sensing).map(|j| format!("d{j}")).collect();
+    let applied_names: Vec<String> = (1..=columns.actuating)
+        .map(|j| format!("applied_T{j}"))
+        .collect();
     for (done, (line_no, line)) in data.into_iter().enumerate() {
         let line_no = *line_no;
         let balanced = quotes_balanced(line);
         let raw = if balanced {
-            split_line(line)
+            splitter.cells(line)
         } else {
             Vec::new()
         };
@@ -338,8 +333,8 @@ pub fn run_batch<R: Read, W: Write>(
         } else {
             d_idx
                 .iter()
-                .enumerate()
-                .map(|(j, &k)| number(k, &format!("d{}", j + 1)))
+                .zip(&d_names)
+                .map(|(&k, name)| number(k, name))
                 .collect()
         };
         for &i in &not_text {
@@ -353,7 +348,7 @@ pub fn run_batch<R: Read, W: Write>(
         let applied: Vec<Option<f64>> = applied_idx
             .iter()
             .enumerate()
-            .map(|(j, k)| k.and_then(|k| number(k, &format!("applied_T{}", j + 1)).ok()))
+            .map(|(j, k)| k.and_then(|k| number(k, &applied_names[j]).ok()))
             .collect();
         let meta = |measured_mm: Vec<f64>| RowMeta {
             timestamp: OffsetDateTime::UNIX_EPOCH,
@@ -398,16 +393,12 @@ pub fn run_batch<R: Read, W: Write>(
         let produced = row
             .record(&columns)
             .map_err(|e| BatchError::Output(e.to_string()))?;
-        let out: Vec<String> = source
-            .iter()
-            .enumerate()
-            .map(|(k, from)| match from {
-                Some(Some(i)) => cells.get(*i).cloned().unwrap_or_default(),
-                Some(None) => String::new(),
-                None => produced.get(k).cloned().unwrap_or_default(),
-            })
-            .collect();
-        writer.write_all(&line_of(&out)?).map_err(out_err)?;
+        let out = source.iter().enumerate().map(|(k, from)| match from {
+            Some(Some(i)) => cells.get(*i).map_or("", String::as_str),
+            Some(None) => "",
+            None => produced.get(k).map_or("", String::as_str),
+        });
+        write_line(&mut line_writer, &mut writer, out).map_err(out_err)?;
         progress(done + 1, total);
     }
     writer.flush().map_err(out_err)?;

@@ -88,7 +88,7 @@ impl DurableCsv {
     /// nothing written) and syncs the disk at most every [`STREAM_SYNC_INTERVAL`]: a sync per
     /// row would not keep up with a kHz stream.
     fn write_streamed(&mut self, record: &[String]) -> Result<(), LogError> {
-        let bytes = csv_line(record).map_err(|e| self.fail(e))?;
+        let bytes = csv_line(record);
         self.append_bytes(&bytes)?;
         if self.synced.elapsed() >= STREAM_SYNC_INTERVAL {
             self.sync()?;
@@ -105,7 +105,7 @@ impl DurableCsv {
     /// bytes, so even a kill in the middle of a batch cuts between rows, not inside one.
     fn write_all(&mut self, records: &[Vec<String>]) -> Result<(), LogError> {
         for r in records {
-            let bytes = csv_line(r).map_err(|e| self.fail(e))?;
+            let bytes = csv_line(r);
             self.append_bytes(&bytes)?;
         }
         if records.is_empty() {

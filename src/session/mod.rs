@@ -3,6 +3,7 @@
 //! Uses `model` and `estimate`; knows nothing of live sources, the terminal or the command line.
 
 pub mod batch;
+mod cells;
 pub mod errors_log;
 pub mod export;
 pub mod log;

@@ -130,7 +130,7 @@ impl AtomicOutput {
         I: IntoIterator<Item = T>,
         T: AsRef<[u8]>,
     {
-        let bytes = super::row::csv_line(cells).map_err(|e| LogError::file(&self.target, e))?;
+        let bytes = super::row::csv_line(cells);
         self.write_bytes(&bytes)
     }
 

@@ -323,15 +323,12 @@ impl LogRow {
 }
 
 /// One CSV record as the bytes of one line (with its newline).
-pub(crate) fn csv_line<I, T>(cells: I) -> Result<Vec<u8>, csv::Error>
+pub(crate) fn csv_line<I, T>(cells: I) -> Vec<u8>
 where
     I: IntoIterator<Item = T>,
     T: AsRef<[u8]>,
 {
-    let mut w = csv::WriterBuilder::new().from_writer(Vec::with_capacity(256));
-    w.write_record(cells)?;
-    w.into_inner()
-        .map_err(|e| csv::Error::from(std::io::Error::other(e.to_string())))
+    super::cells::LineWriter::new().line(cells).to_vec()
 }
 
 /// A cell on one line: line breaks become spaces (a row is always one line of the file).

@@ -1,0 +1,206 @@
+//! CSV lines to cells and cells to CSV lines, with the parser and the writer built once and
+//! reused for every line (building a CSV reader costs more than reading a short line: it was
+//! 13 % of a batch when each line built its own).
+
+use std::io::Write;
+
+/// Splits one CSV line at a time into cells, trimmed of ASCII whitespace.
+pub(crate) struct LineSplitter {
+    core: csv_core::Reader,
+    /// The unquoted bytes of the last line's cells, one after the other.
+    bytes: Vec<u8>,
+    /// Where each cell of the last line ends in `bytes`.
+    ends: Vec<usize>,
+}
+
+impl LineSplitter {
+    pub(crate) fn new() -> LineSplitter {
+        LineSplitter {
+            core: csv_core::ReaderBuilder::new().build(),
+            bytes: vec![0; 256],
+            ends: vec![0; 32],
+        }
+    }
+
+    /// Reads `line` (one line, without its line end, quotes balanced) and returns its cell
+    /// count: the cells are then [`LineSplitter::cell`]. An empty line has no cells. A UTF-8
+    /// byte-order mark at the start is not part of the first cell.
+    pub(crate) fn split(&mut self, line: &[u8]) -> usize {
+        let line = line.strip_prefix(b"\xef\xbb\xbf").unwrap_or(line);
+        self.core.reset();
+        let (mut input, mut out, mut end) = (line, 0, 0);
+        loop {
+            let (result, read, written, ended) =
+                self.core
+                    .read_record(input, &mut self.bytes[out..], &mut self.ends[end..]);
+            input = &input[read..];
+            out += written;
+            end += ended;
+            match result {
+                csv_core::ReadRecordResult::InputEmpty => {
+                    // The line is all in: the next call (with no input) ends the record.
+                }
+                csv_core::ReadRecordResult::OutputFull => {
+                    let len = self.bytes.len() * 2;
+                    self.bytes.resize(len, 0);
+                }
+                csv_core::ReadRecordResult::OutputEndsFull => {
+                    let len = self.ends.len() * 2;
+                    self.ends.resize(len, 0);
+                }
+                csv_core::ReadRecordResult::Record => return end,
+                csv_core::ReadRecordResult::End => return 0,
+            }
+        }
+    }
+
+    /// Cell `i` of the last line split, trimmed (empty past its last cell).
+    pub(crate) fn cell(&self, i: usize, count: usize) -> &[u8] {
+        if i >= count {
+            return &[];
+        }
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        self.bytes[start..self.ends[i]].trim_ascii()
+    }
+
+    /// The cells of `line` as owned bytes.
+    pub(crate) fn cells(&mut self, line: &[u8]) -> Vec<Vec<u8>> {
+        let n = self.split(line);
+        (0..n).map(|i| self.cell(i, n).to_vec()).collect()
+    }
+}
+
+/// Writes records as CSV lines (quoted where needed, as the `csv` crate's writer does) into
+/// one reused buffer.
+pub(crate) struct LineWriter {
+    core: csv_core::Writer,
+    buf: Vec<u8>,
+}
+
+impl LineWriter {
+    pub(crate) fn new() -> LineWriter {
+        LineWriter {
+            core: csv_core::WriterBuilder::new().build(),
+            buf: vec![0; 512],
+        }
+    }
+
+    /// The bytes of one record's line, with its newline (valid until the next call).
+    pub(crate) fn line<I, T>(&mut self, cells: I) -> &[u8]
+    where
+        I: IntoIterator<Item = T>,
+        T: AsRef<[u8]>,
+    {
+        let mut len = 0;
+        let mut fields = 0;
+        for cell in cells {
+            let mut input = cell.as_ref();
+            if fields > 0 {
+                self.until_written(&mut len, |w, out| w.delimiter(out));
+            }
+            // A field is written in pieces while the buffer is too small for it.
+            loop {
+                let (result, read, written) = self.core.field(input, &mut self.buf[len..]);
+                input = &input[read..];
+                len += written;
+                match result {
+                    csv_core::WriteResult::InputEmpty => break,
+                    csv_core::WriteResult::OutputFull => self.grow(),
+                }
+            }
+            fields += 1;
+        }
+        self.until_written(&mut len, |w, out| w.terminator(out));
+        &self.buf[..len]
+    }
+
+    /// Runs one writer step at `len`, growing the buffer until it fits.
+    fn until_written(
+        &mut self,
+        len: &mut usize,
+        mut step: impl FnMut(&mut csv_core::Writer, &mut [u8]) -> (csv_core::WriteResult, usize),
+    ) {
+        loop {
+            let (result, written) = step(&mut self.core, &mut self.buf[*len..]);
+            *len += written;
+            match result {
+                csv_core::WriteResult::InputEmpty => return,
+                csv_core::WriteResult::OutputFull => self.grow(),
+            }
+        }
+    }
+
+    fn grow(&mut self) {
+        let len = self.buf.len() * 2;
+        self.buf.resize(len, 0);
+    }
+}
+
+/// Writes one record's line to `out` through `writer`.
+pub(crate) fn write_line<W: Write, I, T>(
+    writer: &mut LineWriter,
+    out: &mut W,
+    cells: I,
+) -> std::io::Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: AsRef<[u8]>,
+{
+    out.write_all(writer.line(cells))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn split(line: &str) -> Vec<String> {
+        LineSplitter::new()
+            .cells(line.as_bytes())
+            .into_iter()
+            .map(|c| String::from_utf8(c).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn lines_split_into_trimmed_unquoted_cells() {
+        assert_eq!(split(" a , b,c "), ["a", "b", "c"]);
+        assert_eq!(split("\"x, \"\"y\"\"\",2"), ["x, \"y\"", "2"]);
+        assert_eq!(split(",,"), ["", "", ""]);
+        assert_eq!(split("\u{feff}t,d1"), ["t", "d1"]);
+        assert!(split("").is_empty());
+    }
+
+    #[test]
+    fn one_splitter_reads_many_lines_and_long_ones() {
+        let mut s = LineSplitter::new();
+        let long = vec!["12345.678901"; 200].join(",");
+        for _ in 0..3 {
+            let n = s.split(long.as_bytes());
+            assert_eq!(n, 200);
+            assert_eq!(s.cell(199, n), b"12345.678901");
+            assert_eq!(s.cell(200, n), b"");
+            let n = s.split(b"1,2");
+            assert_eq!((n, s.cell(1, n)), (2, &b"2"[..]));
+        }
+    }
+
+    #[test]
+    fn the_reused_writer_quotes_like_a_new_one() {
+        let mut w = LineWriter::new();
+        for cells in [
+            vec!["a", "b,c", "say \"hi\""],
+            vec!["", "x"],
+            vec!["line\nbreak"],
+            vec![""],
+            vec!["", ""],
+            vec![" lead", "trail ", "#", "'q'"],
+            vec!["x"; 300],
+            vec![&*"long cell ".repeat(100), "\"\"\""],
+        ] {
+            let mut fresh = csv::WriterBuilder::new().from_writer(Vec::new());
+            fresh.write_record(&cells).unwrap();
+            let expected = fresh.into_inner().unwrap();
+            assert_eq!(w.line(&cells), &expected[..]);
+        }
+    }
+}
