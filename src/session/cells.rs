@@ -92,10 +92,9 @@ impl LineWriter {
         T: AsRef<[u8]>,
     {
         let mut len = 0;
-        let mut fields = 0;
-        for cell in cells {
+        for (k, cell) in cells.into_iter().enumerate() {
             let mut input = cell.as_ref();
-            if fields > 0 {
+            if k > 0 {
                 self.until_written(&mut len, |w, out| w.delimiter(out));
             }
             // A field is written in pieces while the buffer is too small for it.
@@ -108,7 +107,6 @@ impl LineWriter {
                     csv_core::WriteResult::OutputFull => self.grow(),
                 }
             }
-            fields += 1;
         }
         self.until_written(&mut len, |w, out| w.terminator(out));
         &self.buf[..len]
