@@ -15,7 +15,7 @@
 
 use super::cells::{LineSplitter, LineWriter, write_line};
 use super::reading::Units;
-use super::row::{Columns, LogRow, RowMeta, SlackMode};
+use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;
@@ -278,6 +278,7 @@ pub fn run_batch<R: Read, W: Write>(
     let mut warm: Option<Estimate> = None;
     let slack_mode = SlackMode::of(slack);
     let mut splitter = LineSplitter::new();
+    let mut produced = Cells::new();
     let d_names: Vec<String> = (1..=columns.sensing).map(|j| format!("d{j}")).collect();
     let applied_names: Vec<String> = (1..=columns.actuating)
         .map(|j| format!("applied_T{j}"))
@@ -390,13 +391,12 @@ pub fn run_batch<R: Read, W: Write>(
                 )
             }
         };
-        let produced = row
-            .record(&columns)
+        row.record_into(&columns, &mut produced)
             .map_err(|e| BatchError::Output(e.to_string()))?;
         let out = source.iter().enumerate().map(|(k, from)| match from {
             Some(Some(i)) => cells.get(*i).map_or("", String::as_str),
             Some(None) => "",
-            None => produced.get(k).map_or("", String::as_str),
+            None => produced.get(k).unwrap_or(""),
         });
         write_line(&mut line_writer, &mut writer, out).map_err(out_err)?;
         progress(done + 1, total);

@@ -244,6 +244,13 @@ impl LogRow {
 
     /// The row's cells, checked against `columns`.
     pub fn record(&self, columns: &Columns) -> Result<Vec<String>, LogError> {
+        let mut cells = Cells::new();
+        self.record_into(columns, &mut cells)?;
+        Ok(cells.iter().map(str::to_string).collect())
+    }
+
+    /// The row's cells into `r` (cleared first), checked against `columns`.
+    pub fn record_into(&self, columns: &Columns, r: &mut Cells) -> Result<(), LogError> {
         let m = &self.meta;
         let check = |what: &str, got: usize, expected: usize| {
             if got == expected {
@@ -268,57 +275,172 @@ impl LogRow {
             }
         }
 
-        let mut r = vec![
-            timestamp_rfc3339(m.timestamp),
-            number(m.elapsed_s, 3),
-            m.device_t_s.map_or_else(String::new, |t| number(t, 6)),
-            m.source.clone(),
-            m.profile.clone(),
-            one_line(&m.note),
-        ];
-        r.extend(m.measured_mm.iter().map(|&d| number(d, 6)));
-        let blanks = |n: usize| std::iter::repeat_n(String::new(), n);
-        match &self.values {
-            Some(v) => {
-                r.extend(v.tensions_n.iter().map(|&t| number(t, 6)));
-                r.extend(
-                    v.tensions_sd_n
-                        .iter()
-                        .map(|sd| sd.map_or_else(String::new, |s| number(s, 6))),
-                );
-            }
-            None => r.extend(blanks(2 * columns.actuating)),
+        r.clear();
+        r.push(&timestamp_rfc3339(m.timestamp));
+        r.number(m.elapsed_s, 3);
+        r.maybe(m.device_t_s, 6);
+        r.push(&m.source);
+        r.push(&m.profile);
+        r.one_line(&m.note);
+        for &d in &m.measured_mm {
+            r.number(d, 6);
         }
-        r.extend(
-            m.applied_n
-                .iter()
-                .map(|a| a.map_or_else(String::new, |t| number(t, 6))),
-        );
-        let mode = m.slack_mode.label().to_string();
-        let (status, reason) = (self.status.clone(), one_line(&self.reason));
         match &self.values {
             Some(v) => {
-                let slack: Vec<String> = v.slack.iter().map(|s| s.to_string()).collect();
-                r.extend([slack.join(";"), mode, number(v.rms_mm, 6)]);
-                r.push(number(v.chi2, 4));
-                r.push(v.dof.to_string());
-                r.push(v.p_value.map_or_else(String::new, p_value_cell));
-                r.extend([status, reason]);
-                r.extend(v.tip_mm.iter().map(|&x| number(x, 6)));
-                r.extend(v.tip_sd_mm.iter().map(|&x| number(x, 6)));
+                for &t in &v.tensions_n {
+                    r.number(t, 6);
+                }
+                for &sd in &v.tensions_sd_n {
+                    r.maybe(sd, 6);
+                }
+            }
+            None => r.blanks(2 * columns.actuating),
+        }
+        for &a in &m.applied_n {
+            r.maybe(a, 6);
+        }
+        let mode = m.slack_mode.label();
+        match &self.values {
+            Some(v) => {
+                r.joined(&v.slack, ';');
+                r.push(mode);
+                r.number(v.rms_mm, 6);
+                r.number(v.chi2, 4);
+                r.display(v.dof);
+                // A p-value in four significant digits (`3.1416e-2`): it spans many decades.
+                match v.p_value.filter(|p| p.is_finite()) {
+                    Some(p) => r.formatted(format_args!("{p:.4e}")),
+                    None => r.blanks(1),
+                }
+                r.push(&self.status);
+                r.one_line(&self.reason);
+                for &x in v.tip_mm.iter().chain(&v.tip_sd_mm) {
+                    r.number(x, 6);
+                }
                 for list in [&v.bend_deg, &v.plane_deg, &v.twist_deg] {
-                    r.extend(list.iter().map(|&a| number(a, 6)));
+                    for &a in list {
+                        r.number(a, 6);
+                    }
                 }
             }
             None => {
-                r.extend([String::new(), mode]);
-                r.extend(blanks(4));
-                r.extend([status, reason]);
-                r.extend(blanks(6 + 3 * columns.disks));
+                r.blanks(1);
+                r.push(mode);
+                r.blanks(4);
+                r.push(&self.status);
+                r.one_line(&self.reason);
+                r.blanks(6 + 3 * columns.disks);
             }
         }
-        r.push(self.solve_us.map_or_else(String::new, |us| us.to_string()));
-        Ok(r)
+        match self.solve_us {
+            Some(us) => r.display(us),
+            None => r.blanks(1),
+        }
+        Ok(())
+    }
+}
+
+/// The cells of one row in one reused text buffer: a row is written without a string per
+/// cell (a batch formats tens of thousands of rows of about 60 cells).
+#[derive(Debug, Default, Clone)]
+pub struct Cells {
+    text: String,
+    /// Where each cell ends in `text`.
+    ends: Vec<usize>,
+}
+
+impl Cells {
+    pub fn new() -> Cells {
+        Cells::default()
+    }
+
+    pub fn clear(&mut self) {
+        self.text.clear();
+        self.ends.clear();
+    }
+
+    pub fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ends.is_empty()
+    }
+
+    /// Cell `k`, if there is one.
+    pub fn get(&self, k: usize) -> Option<&str> {
+        let end = *self.ends.get(k)?;
+        let start = if k == 0 { 0 } else { self.ends[k - 1] };
+        Some(&self.text[start..end])
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &str> {
+        (0..self.len()).filter_map(|k| self.get(k))
+    }
+
+    fn end_cell(&mut self) {
+        self.ends.push(self.text.len());
+    }
+
+    fn push(&mut self, text: &str) {
+        self.text.push_str(text);
+        self.end_cell();
+    }
+
+    fn blanks(&mut self, n: usize) {
+        for _ in 0..n {
+            self.end_cell();
+        }
+    }
+
+    fn formatted(&mut self, args: std::fmt::Arguments) {
+        // Writing to a String cannot fail.
+        let _ = std::fmt::Write::write_fmt(&mut self.text, args);
+        self.end_cell();
+    }
+
+    fn display(&mut self, x: impl std::fmt::Display) {
+        self.formatted(format_args!("{x}"));
+    }
+
+    /// `x` at `decimals` decimals; empty when not finite; never `-0.000`.
+    fn number(&mut self, x: f64, decimals: usize) {
+        if !x.is_finite() {
+            return self.end_cell();
+        }
+        let start = self.text.len();
+        let _ = std::fmt::Write::write_fmt(&mut self.text, format_args!("{x:.decimals$}"));
+        let cell = &self.text[start..];
+        if cell.starts_with('-') && cell[1..].bytes().all(|b| b == b'0' || b == b'.') {
+            self.text.remove(start);
+        }
+        self.end_cell();
+    }
+
+    fn maybe(&mut self, x: Option<f64>, decimals: usize) {
+        match x {
+            Some(x) => self.number(x, decimals),
+            None => self.end_cell(),
+        }
+    }
+
+    /// A cell on one line: line breaks become spaces (a row is always one line of the file).
+    fn one_line(&mut self, text: &str) {
+        for c in text.chars() {
+            self.text.push(if c == '\n' || c == '\r' { ' ' } else { c });
+        }
+        self.end_cell();
+    }
+
+    /// `items` joined by `sep` in one cell.
+    fn joined(&mut self, items: &[usize], sep: char) {
+        for (k, x) in items.iter().enumerate() {
+            if k > 0 {
+                self.text.push(sep);
+            }
+            let _ = std::fmt::Write::write_fmt(&mut self.text, format_args!("{x}"));
+        }
+        self.end_cell();
     }
 }
 
@@ -329,36 +451,6 @@ where
     T: AsRef<[u8]>,
 {
     super::cells::LineWriter::new().line(cells).to_vec()
-}
-
-/// A cell on one line: line breaks become spaces (a row is always one line of the file).
-fn one_line(text: &str) -> String {
-    if text.contains(['\n', '\r']) {
-        text.replace(['\n', '\r'], " ")
-    } else {
-        text.to_string()
-    }
-}
-
-/// `x` at `decimals` decimals; empty when not finite; never `-0.000`.
-fn number(x: f64, decimals: usize) -> String {
-    if !x.is_finite() {
-        return String::new();
-    }
-    let s = format!("{x:.decimals$}");
-    match s.strip_prefix('-') {
-        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
-        _ => s,
-    }
-}
-
-/// A p-value in four significant digits (`3.1416e-2`): it spans many decades.
-fn p_value_cell(p: f64) -> String {
-    if p.is_finite() {
-        format!("{p:.4e}")
-    } else {
-        String::new()
-    }
 }
 
 /// RFC 3339 in UTC with milliseconds: `2025-03-01T14:05:09.250Z`.
@@ -377,6 +469,18 @@ pub fn session_stem(t: OffsetDateTime) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn number(x: f64, decimals: usize) -> String {
+        let mut c = Cells::new();
+        c.push("before");
+        c.number(x, decimals);
+        c.push("after");
+        assert_eq!(
+            (c.get(0), c.get(2), c.len()),
+            (Some("before"), Some("after"), 3)
+        );
+        c.get(1).unwrap().to_string()
+    }
 
     #[test]
     fn numbers_are_never_nan_or_negative_zero() {
