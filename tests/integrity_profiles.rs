@@ -321,9 +321,10 @@ fn apply(table: &mut toml::Table, m: &Mutation) {
 }
 
 /// Every key a profile has, for "the message names a key".
-const KEYS: [&str; 22] = [
+const KEYS: [&str; 23] = [
     "name",
     "description",
+    "max_tension_n",
     "disks",
     "count",
     "spacing_mm",
