@@ -136,7 +136,7 @@ fn unknown_key_in_an_actuating_entry() {
     let text = edit(ACTUATING_2, &format!("{ACTUATING_2}\nstiffness = 1.0"));
     let msg = assert_parse_error(&text, "stiffness", line_of(&text, "stiffness"));
     // The line is the one inside the second [[actuating]] table.
-    assert_eq!(line_of(&text, "stiffness"), 36, "{msg}");
+    assert_eq!(line_of(&text, "stiffness"), 39, "{msg}");
 }
 
 #[test]
@@ -178,7 +178,7 @@ fn wrong_type_message_names_the_key() {
     let text = edit("spacing_mm = 30.0", "spacing_mm = \"thirty\"");
     let msg = reject(&text).to_string();
     assert!(
-        msg.contains("line 8: disks.spacing_mm: "),
+        msg.contains("line 11: disks.spacing_mm: "),
         "key not named: {msg}"
     );
     let text = edit(
@@ -199,8 +199,8 @@ fn broken_toml_syntax_reports_the_line() {
     let msg = err.to_string();
     assert!(matches!(err, ProfileError::Parse { .. }), "{err:?}");
     assert!(msg.starts_with(&format!("{ORIGIN}: ")), "{msg}");
-    assert_eq!(line_of(&text, "mass_kg"), 9);
-    assert!(msg.contains("line 9:"), "{msg}");
+    assert_eq!(line_of(&text, "mass_kg"), 12);
+    assert!(msg.contains("line 12:"), "{msg}");
 }
 
 #[test]
