@@ -400,9 +400,13 @@ fn the_history_chart_has_ticks_and_its_key_inside_the_plot() {
 
 /// The panes of `app` on a `w` x `h` screen: each with its rectangle.
 fn panes_at(app: &App, w: u16, h: u16) -> Vec<(Pane, Rect)> {
+    plan_at(app, w, h).panes
+}
+
+fn plan_at(app: &App, w: u16, h: u16) -> layout::Plan {
     let contents = app.layout_contents();
     let [_, body, _, _] = layout::chrome(Rect::new(0, 0, w, h), &contents);
-    layout::plan(body, &contents).panes
+    layout::plan(body, &contents)
 }
 
 /// Which column a pane is in: 0 the left one (at the screen's edge), 1 the right one, 2 the
@@ -466,14 +470,20 @@ fn panes_keep_their_column_and_order_and_fill_their_width_from_80_to_240() {
                 // right (the history's placeholder before a second estimate aside).
                 let lines = plain(&render(app, w, h));
                 let with_history = app.history_points() >= 2;
-                for &(pane, rect) in &panes {
-                    if pane == Pane::History && !with_history {
+                let plan = plan_at(app, w, h);
+                let tables = [
+                    ("sensing table", plan.sensing),
+                    ("actuating table", plan.actuating),
+                ];
+                let named = panes.iter().map(|(p, r)| (p.label(), *r));
+                for (pane, rect) in tables.into_iter().chain(named) {
+                    if pane == Pane::History.label() && !with_history {
                         continue;
                     }
                     let blank = blank_right(&lines, rect);
                     assert!(
                         blank <= 4,
-                        "{name} {w}x{h}: {pane:?} leaves {blank} columns blank\n{}",
+                        "{name} {w}x{h}: {pane} leaves {blank} columns blank\n{}",
                         lines.join("\n")
                     );
                 }
