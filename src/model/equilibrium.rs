@@ -170,30 +170,30 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     let dof = 3 * n;
     let n_act = robot.actuating.len();
     let n_sens = robot.sensing.len();
-    let Evaluation {
-        residual_base: residual,
-        jacobian_base: jacobian,
-        jacobian_per_tension,
-        d_residual_d_tension,
-        sensing,
-        d_sensing_dq,
-        actuation,
-        frames,
-        scratch,
-        ..
-    } = eval;
+    // The storage is moved out into locals for the computation and back at the end: the
+    // optimizer keeps owned locals apart (through `&mut` fields the loops ran ~1.5x slower).
+    let empty = || DMatrix::zeros(0, 0);
+    let mut residual = std::mem::replace(&mut eval.residual_base, DVector::zeros(0));
+    let mut jacobian = std::mem::replace(&mut eval.jacobian_base, empty());
+    let mut jacobian_per_tension = std::mem::take(&mut eval.jacobian_per_tension);
+    let mut d_residual_d_tension = std::mem::replace(&mut eval.d_residual_d_tension, empty());
+    let mut sensing = std::mem::replace(&mut eval.sensing, DVector::zeros(0));
+    let mut d_sensing_dq = std::mem::replace(&mut eval.d_sensing_dq, empty());
+    let mut actuation = std::mem::replace(&mut eval.actuation, DVector::zeros(0));
+    let mut p = std::mem::take(&mut eval.frames.p);
+    let mut r = std::mem::take(&mut eval.frames.r);
     let EvalScratch {
-        jets,
-        pieces,
-        holes,
-        omega,
-        v,
-        mass_beyond,
-        moment_beyond,
-        upstream,
-        moved,
-        d_angle,
-    } = scratch;
+        mut jets,
+        mut pieces,
+        mut holes,
+        mut omega,
+        mut v,
+        mut mass_beyond,
+        mut moment_beyond,
+        mut upstream,
+        mut moved,
+        mut d_angle,
+    } = std::mem::take(&mut eval.scratch);
 
     // Local subsegment jets; pieces[m][c] is piece m+1 of cable c (actuating first).
     jets.clear();
@@ -217,13 +217,12 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         jets.push(SubsegmentJet::new(
             [q[3 * m], q[3 * m + 1], q[3 * m + 2]],
             robot.l0,
-            holes,
+            &holes,
             ps,
         ));
     }
 
     // World chain and coordinate twists.
-    let (p, r) = (&mut frames.p, &mut frames.r);
     p[0] = Vector3::zeros();
     r[0] = Matrix3::identity();
     for m in 0..n {
@@ -346,6 +345,27 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         sensing[j] = cable.tau as f64 * robot.l0 - path;
     }
     debug_assert_eq!(sensing.len(), n_sens);
+    eval.residual_base = residual;
+    eval.jacobian_base = jacobian;
+    eval.jacobian_per_tension = jacobian_per_tension;
+    eval.d_residual_d_tension = d_residual_d_tension;
+    eval.sensing = sensing;
+    eval.d_sensing_dq = d_sensing_dq;
+    eval.actuation = actuation;
+    eval.frames.p = p;
+    eval.frames.r = r;
+    eval.scratch = EvalScratch {
+        jets,
+        pieces,
+        holes,
+        omega,
+        v,
+        mass_beyond,
+        moment_beyond,
+        upstream,
+        moved,
+        d_angle,
+    };
     eval.set_tensions(tensions);
 }
 
