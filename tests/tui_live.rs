@@ -5,7 +5,7 @@
 
 mod common;
 
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
+use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice, Tracker};
 use cablescope::model::{Profile, Robot};
 use cablescope::session::errors_log::errors_path;
 use cablescope::stream::demo::DemoGenerator;
@@ -94,18 +94,18 @@ fn every_streamed_sample_gives_one_row_with_the_warm_started_estimate() {
     assert_eq!(app.process_source(None), 25);
     assert_eq!(app.source_pending(), 0);
 
+    // The stream's estimates as the session makes them: one tracker warm-started along the
+    // samples (the joint fit agrees with Estimator::estimate's nested one within 1e-6 N,
+    // tests/speed_tracking.rs; the panes must show exactly the tracker's).
     let estimator = single3();
-    let mut warm: Option<Estimate> = None;
+    let mut tracker = Tracker::new();
     let direct: Vec<Estimate> = readings
         .iter()
         .map(|r| {
-            let e = estimator
-                .estimate(&r.measured_mm, &SlackChoice::Auto, warm.as_ref())
-                .unwrap();
-            if e.converged {
-                warm = Some(e.clone());
-            }
-            e
+            tracker
+                .estimate(&estimator, &r.measured_mm, &SlackChoice::Auto)
+                .unwrap()
+                .clone()
         })
         .collect();
 
