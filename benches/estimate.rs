@@ -5,8 +5,9 @@ use cablescope::estimate::uncertainty::{Analysis, p_value};
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
-use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 fn estimator(name: &str) -> Estimator {
     Estimator::new(
@@ -47,20 +48,11 @@ fn estimate(c: &mut Criterion) {
             .searched,
         "the single-3 tracking step must keep the slack choice"
     );
-    // A stream's step as the session runs it: the tracker warm-started from `prev` (its
-    // factorization at hand), the joint fit, the estimate updated in place.
-    let tracker = Tracker::from_estimate(prev.clone());
+    // A stream's step as the session runs it: one long-lived tracker, the readings of `prev`
+    // and `next` in turn (every step a 0.05 N change), the joint fit from the previous
+    // estimate and its factorization, the estimate updated in place.
     c.bench_function("estimate single-3 tracking (+0.05 N)", |b| {
-        b.iter_batched_ref(
-            || tracker.clone(),
-            |t| {
-                let e = t
-                    .estimate(&single, black_box(&next), &SlackChoice::Auto)
-                    .unwrap();
-                e.tensions_n[0]
-            },
-            BatchSize::SmallInput,
-        )
+        b.iter_custom(|iters| tracked_steps(&single, &prev.measured_mm, &next, iters))
     });
     // What the uncertainty and the tracking test add to an estimate: the linearization (one LU
     // of the equilibrium Jacobian, the SVD of W^(1/2) S), the tip and bend sd, the p-value.
@@ -105,19 +97,28 @@ fn estimate(c: &mut Criterion) {
             .searched,
         "the two-6 tracking step must keep the slack choice"
     );
-    let tracker2 = Tracker::from_estimate(prev2.clone());
     c.bench_function("estimate two-6 tracking (+0.05 N)", |b| {
-        b.iter_batched_ref(
-            || tracker2.clone(),
-            |t| {
-                let e = t
-                    .estimate(&two, black_box(&next2), &SlackChoice::Auto)
-                    .unwrap();
-                e.tensions_n[0]
-            },
-            BatchSize::SmallInput,
-        )
+        b.iter_custom(|iters| tracked_steps(&two, &prev2.measured_mm, &next2, iters))
     });
+}
+
+/// The time of `iters` tracked samples alternating between readings `a` and `b`, after one
+/// warm-up round (the cold first estimate and the tracker's storage are not timed).
+fn tracked_steps(est: &Estimator, a: &[f64], b: &[f64], iters: u64) -> Duration {
+    let mut tracker = Tracker::new();
+    for d in [a, b, a] {
+        tracker.estimate(est, d, &SlackChoice::Auto).unwrap();
+    }
+    let started = Instant::now();
+    for i in 0..iters {
+        let d = if i.is_multiple_of(2) { b } else { a };
+        let e = tracker
+            .estimate(est, black_box(d), &SlackChoice::Auto)
+            .unwrap();
+        assert!(!e.searched, "the tracking step must keep the slack choice");
+        black_box(e.tensions_n[0]);
+    }
+    started.elapsed()
 }
 
 /// A single-3 trajectory: the bending direction sweeps all sectors at 3 N.
