@@ -58,8 +58,9 @@ pub struct BatchSummary {
     pub seconds: f64,
 }
 
-/// Columns a batch copies from its input: what the input said of each reading.
-fn copied_from_input(name: &str) -> bool {
+/// Columns a batch copies from its input: what the input said of each reading (a replay in
+/// the app keeps the same, `super::recorded`).
+pub(super) fn copied_from_input(name: &str) -> bool {
     matches!(
         name,
         "timestamp" | "elapsed_s" | "device_t_s" | "source" | "note"
@@ -85,12 +86,12 @@ fn count_numbered(header: &[String], prefix: &str) -> usize {
 }
 
 /// Whether a line's quotes are balanced (CSV quotes come in pairs, `""` included).
-fn quotes_balanced(line: &[u8]) -> bool {
+pub(super) fn quotes_balanced(line: &[u8]) -> bool {
     line.iter().filter(|&&b| b == b'"').count() % 2 == 0
 }
 
 /// The cells of one CSV line (quotes balanced), trimmed, as bytes.
-fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
+pub(super) fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
@@ -104,7 +105,7 @@ fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
 }
 
 /// The lines of a CSV input, numbered from 1, without their line ends.
-fn read_lines<R: Read>(input: R) -> Result<Vec<(usize, Vec<u8>)>, String> {
+pub(super) fn read_lines<R: Read>(input: R) -> Result<Vec<(usize, Vec<u8>)>, String> {
     let mut reader = BufReader::new(input);
     let mut lines = Vec::new();
     let mut n = 0;
@@ -125,7 +126,7 @@ fn read_lines<R: Read>(input: R) -> Result<Vec<(usize, Vec<u8>)>, String> {
 }
 
 /// The header of a CSV input: its names (errors name line 1).
-fn header_of(line: &[u8]) -> Result<Vec<String>, String> {
+pub(super) fn header_of(line: &[u8]) -> Result<Vec<String>, String> {
     if !quotes_balanced(line) {
         return Err("line 1 (the header): unbalanced quote".into());
     }

@@ -9,6 +9,7 @@ pub mod log;
 pub mod output;
 pub mod pipeline;
 pub mod reading;
+pub mod recorded;
 pub mod row;
 
 pub use batch::{BatchSummary, run_batch};
@@ -18,6 +19,7 @@ pub use log::{SessionLog, profile_beside, profile_copy, replay_profile, write_pr
 pub use output::{AtomicOutput, write_file_atomically};
 pub use pipeline::{MAX_LAG, Pipeline, StreamCounts};
 pub use reading::{Sample, Tare, TareKind, Units};
+pub use recorded::{RecordedRow, Recording, read_recording};
 pub use row::{
     Columns, LogError, LogRow, RowMeta, RowValues, SlackMode, session_stem, timestamp_rfc3339,
 };

@@ -2,6 +2,7 @@
 //! tare, the warm-started estimate with the operator's slack cables, and the row's metadata.
 
 use super::reading::{Sample, Tare, TareKind, Units};
+use super::recorded::RecordedRow;
 use super::row::{LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
@@ -128,6 +129,37 @@ impl Pipeline {
         applied_n: Option<&[f64]>,
         skip: Option<&str>,
     ) -> LogRow {
+        self.make_row(received, sample, applied_n, skip, true)
+    }
+
+    /// The row of a recorded row replayed (received now, at `received`): estimated anew, with
+    /// what the recording said of the reading kept (its timestamp, elapsed and device times,
+    /// source, note and applied tensions, as `replay --headless` keeps them). With
+    /// `counted = false` the row is only shown (a replay seeking back over rows it logged
+    /// already): the counts of logged rows do not change.
+    pub fn recorded_row(
+        &mut self,
+        received: OffsetDateTime,
+        recorded: &RecordedRow,
+        counted: bool,
+    ) -> LogRow {
+        let sample = Sample {
+            device_time: recorded.device_t_s,
+            values: recorded.readings_mm.clone(),
+        };
+        let mut row = self.make_row(received, &sample, None, None, counted);
+        recorded.keep_in(&mut row.meta);
+        row
+    }
+
+    fn make_row(
+        &mut self,
+        received: OffsetDateTime,
+        sample: &Sample,
+        applied_n: Option<&[f64]>,
+        skip: Option<&str>,
+        counted: bool,
+    ) -> LogRow {
         // As received in mm, corrected for gain and offset, then tared (MODEL.md).
         let reading_mm = self.units.to_mm(&sample.values);
         let corrected_mm = self.units.correct(&reading_mm);
@@ -164,7 +196,9 @@ impl Pipeline {
             },
             measured_mm: logged_mm,
         };
-        self.counts.rows += 1;
+        if counted {
+            self.counts.rows += 1;
+        }
         if let Some(reason) = skip {
             self.counts.not_estimated += 1;
             return LogRow::not_estimated(meta, reason);
@@ -182,7 +216,7 @@ impl Pipeline {
                 row
             }
             Err(err) => {
-                self.counts.refused += 1;
+                self.counts.refused += u64::from(counted);
                 LogRow::refused(meta, &err.to_string())
             }
         }

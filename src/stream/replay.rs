@@ -1,77 +1,271 @@
-//! Replay of a recorded session log: re-estimated into a new CSV (`replay --headless`), or
-//! fed back as a live source at a chosen speed (for the app).
+//! Replay of a recorded session log as a live source for the app: which recorded row is due
+//! at the chosen speed, pause, step and seek, and which rows go to the new log. No thread
+//! and no clock of its own: the caller says what time it is (a monotonic [`Duration`]) and
+//! feeds the rows it is given. (`replay --headless` re-estimates a log as a batch instead.)
+//!
+//! The new log only moves forward: a row is logged the first time the replay reaches it
+//! beyond every row logged or skipped before, so no recorded row is ever written twice.
+//! Seeking forward skips the rows in between (they are not in the new log; [`Jump::skipped`]
+//! names them for the operator); seeking or stepping back shows old rows again without
+//! logging them again, until the replay passes the furthest row it reached.
 
-use super::source::{SourceEvent, SourceHandle};
-use crate::session::Sample;
-use std::path::Path;
-use std::time::{Duration, Instant};
-use time::OffsetDateTime;
+use crate::session::{RecordedRow, Recording};
+use std::ops::RangeInclusive;
+use std::time::Duration;
 
-/// One recorded reading: seconds into the session and the displacements [mm].
-type Recorded = (f64, Vec<f64>);
-
-/// Reads `elapsed_s` and `d1..dN` of every row; rows without them are skipped.
-pub fn read_recorded(log: &Path, channels: usize) -> Result<Vec<Recorded>, String> {
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_path(log)
-        .map_err(|e| format!("{}: {e}", log.display()))?;
-    let header = reader
-        .headers()
-        .map_err(|e| format!("{}: {e}", log.display()))?
-        .clone();
-    let col = |name: &str| header.iter().position(|h| h == name);
-    let d_idx: Vec<usize> = (1..=channels)
-        .map(|j| col(&format!("d{j}")).ok_or(format!("{}: no column d{j}", log.display())))
-        .collect::<Result<_, _>>()?;
-    let t_idx = col("elapsed_s");
-    let mut rows = Vec::new();
-    for record in reader.records().flatten() {
-        let num = |i: usize| record.get(i).and_then(|c| c.parse::<f64>().ok());
-        let values: Option<Vec<f64>> = d_idx.iter().map(|&i| num(i)).collect();
-        if let Some(values) = values {
-            let t = t_idx.and_then(num).unwrap_or(0.0);
-            rows.push((t, values));
-        }
-    }
-    Ok(rows)
+/// A recorded log being replayed.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    rows: Vec<RecordedRow>,
+    speed: f64,
+    /// The index of the next row to feed.
+    next: usize,
+    /// Rows before this index are in the new log or were skipped by a seek.
+    reached: usize,
+    logged: usize,
+    skipped: usize,
+    paused: bool,
+    /// When the next row was due: (monotonic time, its recorded elapsed seconds).
+    anchor: Option<(Duration, f64)>,
 }
 
-/// Feeds the rows of `log` as a source, at `speed` times the recorded pace (values in mm:
-/// the consumer must not apply counts or a tare again). Ends after the last row.
-pub fn spawn_replay(log: &Path, channels: usize, speed: f64) -> Result<SourceHandle, String> {
-    let rows = read_recorded(log, channels)?;
-    let label = log.display().to_string();
-    let speed = if speed.is_finite() && speed > 0.0 {
-        speed
-    } else {
-        1.0
-    };
-    SourceHandle::spawn(&label.clone(), move |outlet| {
-        if !outlet.send(SourceEvent::Connected(label)) {
-            return;
+/// A row to feed: its index and whether it goes to the new log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fed {
+    pub index: usize,
+    /// False when the row is in the new log already (shown again after seeking back).
+    pub log: bool,
+}
+
+/// Where a seek or step went.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Jump {
+    /// The row now shown, 1-based.
+    pub to: usize,
+    /// Rows skipped by a forward seek (1-based, inclusive): never in the new log.
+    pub skipped: Option<RangeInclusive<usize>>,
+}
+
+impl Replay {
+    /// The rows of `recording`, paced at `speed` times the recorded pace (1 when `speed` is
+    /// not a positive number).
+    pub fn new(recording: Recording, speed: f64) -> Replay {
+        Replay {
+            rows: recording.rows,
+            speed: if speed.is_finite() && speed > 0.0 {
+                speed
+            } else {
+                1.0
+            },
+            next: 0,
+            reached: 0,
+            logged: 0,
+            skipped: 0,
+            paused: false,
+            anchor: None,
         }
-        let start = Instant::now();
-        let t0 = rows.first().map_or(0.0, |r| r.0);
-        for (line_no, (t, values)) in rows.into_iter().enumerate() {
-            let due = Duration::from_secs_f64(((t - t0) / speed).max(0.0));
-            if !outlet.sleep(due.saturating_sub(start.elapsed())) {
-                return;
-            }
-            let event = SourceEvent::Sample {
-                received: OffsetDateTime::now_utc(),
-                line_no: line_no as u64 + 1,
-                sample: Sample {
-                    device_time: Some(t),
-                    values,
-                },
-                applied_n: None,
-            };
-            if !outlet.send(event) {
-                return;
-            }
+    }
+
+    /// Rows in the recording (N of `row k of N`).
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The row shown last, 1-based (k of `row k of N`; 0 before the first).
+    pub fn position(&self) -> usize {
+        self.next
+    }
+
+    pub fn row(&self, index: usize) -> Option<&RecordedRow> {
+        self.rows.get(index)
+    }
+
+    /// Rows written to the new log so far.
+    pub fn logged(&self) -> usize {
+        self.logged
+    }
+
+    /// Rows skipped by forward seeks (never in the new log).
+    pub fn skipped(&self) -> usize {
+        self.skipped
+    }
+
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// Whether every row has been fed (the last one shown).
+    pub fn finished(&self) -> bool {
+        self.next >= self.rows.len()
+    }
+
+    /// The next row when it is due at `now` (never while paused). The first call starts the
+    /// pace: the first row is due at once.
+    pub fn due(&mut self, now: Duration) -> Option<usize> {
+        if self.paused || self.finished() {
+            return None;
         }
-    })
-    .map_err(|e| e.to_string())
+        let t = self.rows[self.next].elapsed();
+        let (at, t0) = *self.anchor.get_or_insert((now, t));
+        let wait = Duration::from_secs_f64(((t - t0) / self.speed).clamp(0.0, 1e9));
+        (now >= at + wait).then_some(self.next)
+    }
+
+    /// Time until the next row is due at `now` (None while paused or at the end).
+    pub fn until_due(&self, now: Duration) -> Option<Duration> {
+        if self.paused || self.finished() {
+            return None;
+        }
+        let Some((at, t0)) = self.anchor else {
+            return Some(Duration::ZERO);
+        };
+        let t = self.rows[self.next].elapsed();
+        let wait = Duration::from_secs_f64(((t - t0) / self.speed).clamp(0.0, 1e9));
+        Some((at + wait).saturating_sub(now))
+    }
+
+    /// Takes the next row: the caller estimates it and logs it when [`Fed::log`] says so.
+    pub fn advance(&mut self) -> Option<Fed> {
+        if self.finished() {
+            return None;
+        }
+        let index = self.next;
+        let log = index >= self.reached;
+        if log {
+            self.reached = index + 1;
+            self.logged += 1;
+        }
+        self.next += 1;
+        Some(Fed { index, log })
+    }
+
+    /// `space`: pauses (no row is due), or resumes with the next row due at `now`.
+    pub fn toggle_pause(&mut self, now: Duration) -> bool {
+        self.paused = !self.paused;
+        if !self.paused {
+            self.reanchor(now);
+        }
+        self.paused
+    }
+
+    /// Moves so that the row at `index` (clamped to the recording) is the next to feed, due
+    /// at `now`; says what a forward move skipped.
+    pub fn jump_to(&mut self, index: usize, now: Duration) -> Jump {
+        let index = index.min(self.rows.len().saturating_sub(1));
+        let from = self.next.max(self.reached);
+        let skipped = (index > from).then(|| {
+            self.skipped += index - from;
+            self.reached = index;
+            from + 1..=index
+        });
+        self.next = index;
+        self.reanchor(now);
+        Jump {
+            to: index + 1,
+            skipped,
+        }
+    }
+
+    /// The index `tenths` tenths of the recording away from the row shown (`[` is -1, `]`
+    /// is +1), at least one row, within the recording.
+    pub fn seek_target(&self, tenths: i64) -> usize {
+        let n = self.rows.len() as i64;
+        let step = ((n + 5) / 10).max(1);
+        let shown = self.next as i64 - 1;
+        (shown + tenths * step).clamp(0, (n - 1).max(0)) as usize
+    }
+
+    /// The row shown last's index, moved by `rows` (a step), within the recording.
+    pub fn step_target(&self, rows: i64) -> usize {
+        let n = self.rows.len() as i64;
+        (self.next as i64 - 1 + rows).clamp(0, (n - 1).max(0)) as usize
+    }
+
+    fn reanchor(&mut self, now: Duration) {
+        self.anchor = self.rows.get(self.next).map(|r| (now, r.elapsed()));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn recording(n: usize) -> Recording {
+        Recording {
+            rows: (0..n)
+                .map(|i| RecordedRow {
+                    line_no: i + 2,
+                    timestamp: None,
+                    elapsed_s: Some(i as f64 * 0.1),
+                    device_t_s: None,
+                    source: None,
+                    note: String::new(),
+                    readings_mm: vec![0.0; 3],
+                    applied_n: vec![None; 3],
+                })
+                .collect(),
+            unreadable: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn rows_are_due_at_the_recorded_pace_times_the_speed() {
+        let mut r = Replay::new(recording(3), 2.0);
+        let t0 = Duration::from_secs(10);
+        assert_eq!(r.due(t0), Some(0));
+        r.advance();
+        // Row 2 was recorded 0.1 s after row 1: due 50 ms later at speed 2.
+        assert_eq!(r.due(t0 + Duration::from_millis(49)), None);
+        assert_eq!(r.due(t0 + Duration::from_millis(50)), Some(1));
+    }
+
+    #[test]
+    fn a_paused_replay_feeds_nothing_and_resumes_at_once() {
+        let mut r = Replay::new(recording(3), 1.0);
+        let t0 = Duration::from_secs(1);
+        r.due(t0);
+        r.advance();
+        assert!(r.toggle_pause(t0));
+        assert_eq!(r.due(t0 + Duration::from_secs(60)), None);
+        assert!(!r.toggle_pause(t0 + Duration::from_secs(60)));
+        assert_eq!(r.due(t0 + Duration::from_secs(60)), Some(1));
+    }
+
+    #[test]
+    fn seeking_forward_skips_rows_and_back_does_not_log_again() {
+        let mut r = Replay::new(recording(40), 1.0);
+        let now = Duration::ZERO;
+        for _ in 0..5 {
+            assert!(r.advance().unwrap().log);
+        }
+        // Row 5 shown; 10 % of 40 rows is 4: row 9 next, rows 6..8 skipped.
+        let jump = r.jump_to(r.seek_target(1), now);
+        assert_eq!(jump.to, 9);
+        assert_eq!(jump.skipped, Some(6..=8));
+        assert_eq!(
+            r.advance(),
+            Some(Fed {
+                index: 8,
+                log: true
+            })
+        );
+        assert_eq!(r.position(), 9);
+        let back = r.jump_to(r.seek_target(-1), now);
+        assert_eq!((back.to, back.skipped), (5, None));
+        let again: Vec<bool> = (0..5).map(|_| r.advance().unwrap().log).collect();
+        // Rows 5..8 are logged or skipped already; row 9 was logged: none of them again.
+        assert_eq!(again, [false, false, false, false, false]);
+        assert_eq!(
+            r.advance(),
+            Some(Fed {
+                index: 9,
+                log: true
+            })
+        );
+        assert_eq!((r.logged(), r.skipped()), (7, 3));
+    }
 }

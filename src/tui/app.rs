@@ -8,6 +8,7 @@ mod commands;
 mod entry;
 mod live_source;
 mod prompts;
+mod replay;
 mod results;
 mod session_actions;
 
@@ -267,10 +268,13 @@ impl App {
         let (w, h) = self.screen;
         let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
         let streaming = self.live.is_some();
+        let replaying = self.replaying();
         keys.iter()
-            .filter(|k| match k.key {
-                "t" => tabs,
-                "space" | "x" | "z/Z" | "w" => streaming,
+            .filter(|k| match (k.key, k.action) {
+                ("t", _) => tabs,
+                ("space", super::commands::PAUSE_REPLAY) | ("./,", _) | ("[/]", _) => replaying,
+                ("space", _) => streaming && !replaying,
+                ("x" | "z/Z" | "w", _) => streaming,
                 _ => true,
             })
             .copied()
@@ -343,9 +347,14 @@ impl App {
         &self.messages
     }
 
-    /// Whether the panes are paused on a stream (`space`).
+    /// Whether the panes are paused on a stream, or a replay is paused (`space`).
     pub fn paused(&self) -> bool {
         self.paused
+            || self
+                .live
+                .as_ref()
+                .and_then(|l| l.replay())
+                .is_some_and(|r| r.paused())
     }
 
     /// The note waiting for the next streamed row.

@@ -21,12 +21,18 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("z/Z", "tare unloaded/straight"),
     KeyHint::new("w", "bad lines"),
     KeyHint::new("space", "pause display"),
+    KeyHint::new("space", PAUSE_REPLAY),
+    KeyHint::new("./,", "step a row (replay)"),
+    KeyHint::new("[/]", "seek 10 % (replay)"),
     KeyHint::new("x", "stop stream"),
     KeyHint::new("m", "messages"),
     KeyHint::new("r", "results"),
     KeyHint::new("q", "quit"),
     KeyHint::new("?", "help"),
 ];
+
+/// What `space` does in a replay (the help bar shows it only then).
+pub const PAUSE_REPLAY: &str = "pause replay";
 
 /// The keys of the message log.
 pub const MESSAGE_KEYS: &[KeyHint] = &[

@@ -1,13 +1,15 @@
 //! A live stream in the app: which source runs, its link state, the samples waiting to be
 //! estimated, the bad lines and the errors log. Built on the public stream library
 //! (`crate::stream::source`, `crate::session::Pipeline`); no terminal and no threads here:
-//! the main loop starts the source and hands its events over.
+//! the main loop starts the source and hands its events over. A replay is no thread: its
+//! rows are read here and fed by the app as they fall due (`crate::stream::replay`).
 
 use crate::estimate::EstimatorOptions;
 use crate::model::Profile;
+use crate::session::read_recording;
 use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
 use crate::stream::SourceSpec;
-use crate::stream::replay::spawn_replay;
+use crate::stream::replay::Replay;
 use crate::stream::{SourceEvent, SourceHandle};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -53,17 +55,22 @@ impl LiveSpec {
         }
     }
 
-    /// Starts the source for `profile`.
+    /// Starts the source thread for `profile` (a replay has none: the app feeds its rows).
     pub fn spawn(&self, profile: &Profile) -> Result<SourceHandle, String> {
-        match (self, self.stream_spec()) {
-            (LiveSpec::Replay { log, speed }, _) => {
-                spawn_replay(log, profile.sensing.len(), *speed)
-            }
-            (_, Some(spec)) => spec
+        match self.stream_spec() {
+            Some(spec) => spec
                 .spawn(profile)
                 .map_err(|e| format!("cannot start {}: {e}", self.label())),
-            (_, None) => Err(format!("cannot start {}", self.label())),
+            None => Err(format!(
+                "{}: a replay is fed by the app, not a thread",
+                self.label()
+            )),
         }
+    }
+
+    /// Whether the source runs on a thread the main loop starts (not a replay).
+    pub fn threaded(&self) -> bool {
+        self.stream_spec().is_some()
     }
 }
 
@@ -101,6 +108,10 @@ pub struct Live {
     judged: VecDeque<bool>,
     /// What the last bad line had wrong, in words for the header.
     last_wrong: Option<String>,
+    /// The recorded rows of a replay and where it is.
+    pub(crate) replay: Option<Replay>,
+    /// A replay's lines that could not be replayed (line, why), said once at the start.
+    pub(crate) unreadable: Vec<(usize, String)>,
 }
 
 impl Live {
@@ -112,8 +123,15 @@ impl Live {
         options: EstimatorOptions,
     ) -> Result<Live, String> {
         let mut pipeline = Pipeline::with_options(profile, &spec.label(), started, options)?;
-        if matches!(spec, LiveSpec::Replay { .. }) {
+        let (mut replay, mut unreadable) = (None, Vec::new());
+        if let LiveSpec::Replay { log, speed } = &spec {
             pipeline.readings_in_mm();
+            let recording = read_recording(log, profile.sensing.len(), profile.actuating.len())?;
+            if recording.rows.is_empty() {
+                return Err(format!("{}: no row to replay", log.display()));
+            }
+            unreadable = recording.unreadable.clone();
+            replay = Some(Replay::new(recording, *speed));
         }
         Ok(Live {
             spec,
@@ -126,7 +144,14 @@ impl Live {
             recent: VecDeque::new(),
             judged: VecDeque::new(),
             last_wrong: None,
+            replay,
+            unreadable,
         })
+    }
+
+    /// The replay, when this stream is one: its position, pause and what it logged.
+    pub fn replay(&self) -> Option<&Replay> {
+        self.replay.as_ref()
     }
 
     pub fn spec(&self) -> &LiveSpec {

@@ -181,6 +181,8 @@ pub fn run_loop<B: Backend>(
             FRAME.saturating_sub(last_draw.elapsed())
         } else if source.is_some() {
             SOURCE_POLL
+        } else if let Some(due) = app.replay_wait() {
+            due.min(TICK)
         } else {
             TICK
         };

@@ -26,6 +26,10 @@ impl App {
             KeyCode::Char('r') => self.mode = Mode::Results(0),
             KeyCode::Char(' ') => self.toggle_pause(),
             KeyCode::Char('x') => self.request_stop(),
+            KeyCode::Char('.') => self.step_replay(1),
+            KeyCode::Char(',') => self.step_replay(-1),
+            KeyCode::Char('[') => self.seek_replay(-1),
+            KeyCode::Char(']') => self.seek_replay(1),
             KeyCode::Char('p') => {
                 self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
             }

@@ -5,11 +5,12 @@ use super::super::live::{Link, Live, LiveSpec};
 use super::super::message::Level;
 use super::App;
 use super::Shown;
-use crate::estimate::EstimatorOptions;
-use crate::session::TareKind;
+use crate::estimate::{Estimate, EstimatorOptions};
+use crate::session::{LogRow, TareKind};
 use crate::stream::SourceEvent;
 use crate::stream::protocol::LineError;
 use std::time::Instant;
+use time::OffsetDateTime;
 
 impl App {
     /// The live stream shown, if any.
@@ -29,9 +30,29 @@ impl App {
         ) {
             Ok(mut live) => {
                 live.pipeline.set_slack(self.slack.clone());
-                self.say(Level::Info, format!("streaming from {}", live.label()));
+                let unreadable = std::mem::take(&mut live.unreadable);
+                let threaded = spec.threaded();
+                match live.replay() {
+                    Some(r) => {
+                        let n = r.len();
+                        self.say(
+                            Level::Info,
+                            format!("replaying {} ({n} rows)", live.label()),
+                        );
+                        live.set_link(Link::Connected);
+                    }
+                    None => self.say(Level::Info, format!("streaming from {}", live.label())),
+                }
+                for (line, why) in unreadable {
+                    self.say(
+                        Level::Warning,
+                        format!("{}: line {line} not replayed: {why}", live.label()),
+                    );
+                }
                 self.live = Some(live);
-                self.source_request = Some(spec);
+                if threaded {
+                    self.source_request = Some(spec);
+                }
                 if let Some(i) = self.focus.take() {
                     self.leave_field(i);
                 }
@@ -47,6 +68,11 @@ impl App {
             self.say(Level::Info, "nothing to pause: no stream runs");
             return;
         };
+        // A replay pauses its feeding; panes held on an old row (`r`) are resumed first.
+        if live.replay().is_some() && !self.paused {
+            self.toggle_replay_pause();
+            return;
+        }
         let label = live.label();
         self.paused = !self.paused;
         if self.paused {
@@ -114,9 +140,10 @@ impl App {
         self.source_request.take()
     }
 
-    /// Source events waiting to be estimated and logged.
+    /// Source events waiting to be estimated and logged (a replay's row due now counts).
     pub fn source_pending(&self) -> usize {
-        self.live.as_ref().map_or(0, Live::pending)
+        let due = self.replay_wait().is_some_and(|w| w.is_zero());
+        self.live.as_ref().map_or(0, Live::pending) + usize::from(due)
     }
 
     /// Whether more events can be queued (bounds the queue; the source's channel waits).
@@ -134,6 +161,9 @@ impl App {
             };
             self.source_event(event, None);
             n += 1;
+        }
+        if until.is_some() {
+            n += self.feed_replay(until);
         }
         n
     }
@@ -162,6 +192,64 @@ impl App {
         }
     }
 
+    /// A streamed row made by the pipeline: the note waiting for it added, logged (on disk
+    /// before the screen shows it), its estimate shown (or held while paused) and kept.
+    pub(super) fn take_streamed_row(&mut self, mut row: LogRow, received: OffsetDateTime) {
+        let Some(live) = &self.live else {
+            return;
+        };
+        let marked = self.pending_note.take();
+        if let Some(note) = &marked {
+            row.meta.note = match row.meta.note.as_str() {
+                "" => note.clone(),
+                tare => format!("{tare}; {note}"),
+            };
+        }
+        let estimate = live.pipeline.estimate_of_last_row().cloned();
+        let tared = live
+            .pipeline
+            .tare()
+            .filter(|_| row.has_note() && marked.is_none())
+            .map(|t| t.note());
+        let logged = self.write_row(&row, received);
+        if let Err(e) = &logged {
+            self.say(Level::Error, format!("NOT LOGGED: {e}"));
+        } else if let Some(note) = &marked {
+            let n = self.log_rows();
+            self.say(Level::Info, format!("note '{note}' logged on row {n}"));
+        } else if let Some(note) = tared {
+            self.say(Level::Info, format!("{note} (in the log)"));
+        }
+        if let Some(estimate) = estimate {
+            self.show_streamed(estimate, received, logged.is_ok(), &row);
+        }
+        self.keep_row(row);
+    }
+
+    /// Puts a streamed estimate on screen (or holds it while the panes are paused).
+    pub(super) fn show_streamed(
+        &mut self,
+        estimate: Estimate,
+        at: OffsetDateTime,
+        logged: bool,
+        row: &LogRow,
+    ) {
+        let shown = if self.paused {
+            &mut self.held
+        } else {
+            &mut self.last
+        };
+        *shown = Some(Shown {
+            solve: estimate.elapsed,
+            estimate,
+            at,
+            logged,
+            streamed: true,
+            applied_n: row.meta.applied_n.clone(),
+            old_row: None,
+        });
+    }
+
     /// One event of the live source: a sample becomes a log row (estimated, or marked not
     /// estimated when `skip` says why or the estimator is behind), on disk before the screen
     /// shows it.
@@ -179,48 +267,10 @@ impl App {
                 live.count_sample(received);
                 let behind = live.behind(received, self.clock.now_utc());
                 let skip = skip.or(behind.then_some("the estimator was behind the stream"));
-                let mut row = live
+                let row = live
                     .pipeline
                     .row(received, &sample, applied_n.as_deref(), skip);
-                let marked = self.pending_note.take();
-                if let Some(note) = &marked {
-                    row.meta.note = match row.meta.note.as_str() {
-                        "" => note.clone(),
-                        tare => format!("{tare}; {note}"),
-                    };
-                }
-                let estimate = live.pipeline.estimate_of_last_row().cloned();
-                let tared = live
-                    .pipeline
-                    .tare()
-                    .filter(|_| row.has_note() && marked.is_none())
-                    .map(|t| t.note());
-                let logged = self.write_row(&row, received);
-                if let Err(e) = &logged {
-                    self.say(Level::Error, format!("NOT LOGGED: {e}"));
-                } else if let Some(note) = &marked {
-                    let n = self.log_rows();
-                    self.say(Level::Info, format!("note '{note}' logged on row {n}"));
-                } else if let Some(note) = tared {
-                    self.say(Level::Info, format!("{note} (in the log)"));
-                }
-                if let Some(estimate) = estimate {
-                    let shown = if self.paused {
-                        &mut self.held
-                    } else {
-                        &mut self.last
-                    };
-                    *shown = Some(Shown {
-                        solve: estimate.elapsed,
-                        estimate,
-                        at: received,
-                        logged: logged.is_ok(),
-                        streamed: true,
-                        applied_n: row.meta.applied_n.clone(),
-                        old_row: None,
-                    });
-                }
-                self.keep_row(row);
+                self.take_streamed_row(row, received);
             }
             SourceEvent::BadLine {
                 received,

@@ -191,6 +191,14 @@ fn live_source(live: &Live, paused: bool) -> Part {
         Some(why) => Span::styled(format!(" · {why}"), Style::new().fg(Color::Red).bold()),
         None => state,
     };
+    // A replay's position (the replay helper's hook): `· row 12 of 240` before the state.
+    let state = match live.replay() {
+        Some(r) => Span::styled(
+            format!(" · row {} of {}{}", r.position(), r.len(), state.content),
+            state.style,
+        ),
+        None => state,
+    };
     let forms = name_forms(&live.label())
         .into_iter()
         .map(|label| {
