@@ -232,6 +232,12 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
         "{:?}",
         app.message()
     );
+    // The main loop runs it on a thread; here it runs in place and its reports are handed over.
+    let (tx, rx) = std::sync::mpsc::channel();
+    app.take_calibration_request().unwrap().run(tx);
+    for (id, report) in rx.try_iter() {
+        app.calibration_report(id, report);
+    }
     let c = app.calibrated().unwrap();
     assert_eq!(c.calibration.rows, 8);
     assert!(c.calibration.after.chi2 <= c.calibration.before.chi2);

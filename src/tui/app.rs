@@ -121,6 +121,12 @@ pub struct App {
     noise_mm: Option<f64>,
     /// `k`: the calibration on screen.
     calibrated: Option<calibration::Calibrated>,
+    /// `k`: the calibration running on the main loop's thread.
+    calibrating: Option<calibration::Running>,
+    /// A calibration for the main loop to start (taken once).
+    calibration_request: Option<super::calibration_job::CalibrationRequest>,
+    /// Calibrations asked for so far (each run's id).
+    calibration_runs: u64,
 }
 
 impl App {
@@ -166,6 +172,9 @@ impl App {
             export_filter: ExportFilter::All,
             noise_mm: None,
             calibrated: None,
+            calibrating: None,
+            calibration_request: None,
+            calibration_runs: 0,
         })
     }
 
@@ -262,6 +271,7 @@ impl App {
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
             (Mode::Results(_), _) => RESULT_KEYS,
             (Mode::Noise(_), _) => super::noise::KEYS,
+            (Mode::Calibration, _) if self.calibrating.is_some() => super::mode::CALIBRATING_KEYS,
             (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
         };
         // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.

@@ -8,6 +8,7 @@
 //! channel of [`Event`]s. This module is the only part of cablescope that touches the terminal.
 
 pub mod app;
+pub mod calibration_job;
 pub mod clock;
 pub mod commands;
 pub mod event;
@@ -35,6 +36,7 @@ pub use ui::draw;
 
 use crate::model::Profile;
 use crate::stream::SourceHandle;
+use calibration_job::CalibrationJob;
 use crossterm::execute;
 use crossterm::terminal::{
     EnterAlternateScreen, LeaveAlternateScreen, SetTitle, disable_raw_mode, enable_raw_mode,
@@ -150,6 +152,7 @@ pub fn run_loop<B: Backend>(
 ) -> Result<LoopStats, B::Error> {
     let mut stats = LoopStats::default();
     let mut source: Option<SourceHandle> = None;
+    let mut calibration: Option<CalibrationJob> = None;
     if let Ok(size) = terminal.size() {
         app.handle(Event::Resize(size.width, size.height));
     }
@@ -175,11 +178,18 @@ pub fn run_loop<B: Backend>(
             app.stop_source();
             dirty = true;
         }
+        if let Some(request) = app.take_calibration_request() {
+            match request.spawn() {
+                Ok(job) => calibration = Some(job),
+                Err(e) => app.calibration_failed(&e.to_string()),
+            }
+            dirty = true;
+        }
         let wait = if app.source_pending() > 0 {
             Duration::ZERO
         } else if dirty {
             FRAME.saturating_sub(last_draw.elapsed())
-        } else if source.is_some() {
+        } else if source.is_some() || calibration.is_some() {
             SOURCE_POLL
         } else if let Some(due) = app.replay_wait() {
             due.min(TICK)
@@ -222,6 +232,16 @@ pub fn run_loop<B: Backend>(
                     }
                     Err(_) => break,
                 }
+            }
+        }
+        if let Some(job) = &calibration {
+            while let Ok((id, report)) = job.reports().try_recv() {
+                app.calibration_report(id, report);
+                dirty = true;
+            }
+            if app.calibrating().is_none() {
+                // Done or cancelled (a cancelled thread stops at its next step).
+                calibration = None;
             }
         }
         if app.should_quit() {

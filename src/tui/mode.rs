@@ -45,6 +45,9 @@ pub const CALIBRATION_KEYS: &[KeyHint] = &[
     KeyHint::new("Esc", "close"),
 ];
 
+/// The keys of the calibration overlay while the calibration runs.
+pub const CALIBRATING_KEYS: &[KeyHint] = &[KeyHint::new("Esc", "cancel (result discarded)")];
+
 /// The keys of the question before quitting with rows that reached no file.
 pub const QUIT_KEYS: &[KeyHint] = &[
     KeyHint::new("y", "quit, losing them"),

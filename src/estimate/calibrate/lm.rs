@@ -34,6 +34,8 @@ pub enum LmError {
     Row { origin: String, reason: String },
     /// No convergence within the iteration limit.
     NoConvergence { iterations: usize, chi2: f64 },
+    /// The caller asked the fit to stop.
+    Cancelled,
 }
 
 /// The problem: a base profile, the parameters, the rows and the channel sigmas [mm].
@@ -248,6 +250,18 @@ impl Problem<'_> {
         warm: Option<&[Equilibrium]>,
         max_iterations: usize,
     ) -> Result<LmOutcome, LmError> {
+        self.fit_observed(start, warm, max_iterations, &mut |_, _| true)
+    }
+
+    /// [`Problem::fit`], calling `step(iteration, chi2)` after each accepted step; the fit
+    /// stops with [`LmError::Cancelled`] when `step` returns false.
+    pub fn fit_observed(
+        &self,
+        start: &[f64],
+        warm: Option<&[Equilibrium]>,
+        max_iterations: usize,
+        step: &mut dyn FnMut(usize, f64) -> bool,
+    ) -> Result<LmOutcome, LmError> {
         let basis = self.set.basis();
         let mut values = start.to_vec();
         let mut eqs = self.solve(&values, warm)?;
@@ -303,6 +317,9 @@ impl Problem<'_> {
                         (values, eqs, r, chi2) = (trial, te, tr, c);
                         lambda = (lambda / 3.0).max(1e-9);
                         accepted = true;
+                        if !step(iterations, chi2) {
+                            return Err(LmError::Cancelled);
+                        }
                         break;
                     }
                     _ => lambda *= 4.0,

@@ -80,6 +80,8 @@ pub enum CalibrateError {
     NoConvergence { iterations: usize, chi2: f64 },
     #[error("sigma: {0}")]
     Sigma(String),
+    #[error("the calibration was cancelled: nothing fitted")]
+    Cancelled,
 }
 
 impl From<LmError> for CalibrateError {
@@ -89,6 +91,7 @@ impl From<LmError> for CalibrateError {
             LmError::NoConvergence { iterations, chi2 } => {
                 CalibrateError::NoConvergence { iterations, chi2 }
             }
+            LmError::Cancelled => CalibrateError::Cancelled,
         }
     }
 }
@@ -222,6 +225,28 @@ fn quality(problem: &Problem, values: &[f64], chi2: f64, free: usize) -> FitQual
     }
 }
 
+/// What a running calibration tells its caller, and how the caller stops it (the app runs
+/// one on a thread and shows its progress).
+pub trait Observer {
+    /// After each fit: `done` of `total` (the full fit, then one per fold).
+    fn fit_done(&mut self, done: usize, total: usize);
+    /// After each accepted Levenberg-Marquardt step of the full fit: its number and chi2.
+    fn step(&mut self, _iteration: usize, _chi2: f64) {}
+    /// Whether to stop: the calibration then ends with [`CalibrateError::Cancelled`].
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// A `progress(done, total)` closure as an [`Observer`].
+struct FitsDone<'a>(&'a mut dyn FnMut(usize, usize));
+
+impl Observer for FitsDone<'_> {
+    fn fit_done(&mut self, done: usize, total: usize) {
+        (self.0)(done, total)
+    }
+}
+
 /// Fits the profile's parameters named in `options.fit` to `rows` (readings as received, in
 /// mm, with their applied tensions), reports them with their 1-sigma and warnings, and
 /// cross-validates the estimator on rows left out of the fit. `progress(done, total)` is
@@ -231,6 +256,16 @@ pub fn calibrate(
     rows: &[RunRow],
     options: &CalibrateOptions,
     progress: &mut dyn FnMut(usize, usize),
+) -> Result<Calibration, CalibrateError> {
+    calibrate_observed(profile, rows, options, &mut FitsDone(progress))
+}
+
+/// [`calibrate`], reporting every step of the fit to `observer` and stopping when it asks.
+pub fn calibrate_observed(
+    profile: &Profile,
+    rows: &[RunRow],
+    options: &CalibrateOptions,
+    observer: &mut dyn Observer,
 ) -> Result<Calibration, CalibrateError> {
     if options.fit.is_empty() {
         return Err(CalibrateError::NothingToFit);
@@ -281,8 +316,14 @@ pub fn calibrate(
         .norm_squared();
     let before = quality(&before_problem, &untouched.values, before_chi2, 0);
 
-    let outcome = problem.fit(&set.values, None, options.max_iterations)?;
-    progress(1, total);
+    let outcome = {
+        let mut step = |iteration: usize, chi2: f64| {
+            observer.step(iteration, chi2);
+            !observer.cancelled()
+        };
+        problem.fit_observed(&set.values, None, options.max_iterations, &mut step)?
+    };
+    observer.fit_done(1, total);
     let after = quality(&problem, &outcome.values, outcome.chi2, free);
 
     // Covariance of every parameter: B (Jz^T Jz)^-1 B^T.
@@ -373,9 +414,13 @@ pub fn calibrate(
 
     let cross_validation = folds.map(|k| {
         validate::cross_validate(&problem, &outcome, k, options.max_iterations, &mut |done| {
-            progress(1 + done, total)
+            observer.fit_done(1 + done, total);
+            !observer.cancelled()
         })
     });
+    if observer.cancelled() {
+        return Err(CalibrateError::Cancelled);
+    }
 
     Ok(Calibration {
         profile: calibrated,

@@ -158,13 +158,14 @@ fn estimator_for(profile: &Profile, sigma_mm: &[f64]) -> Option<Estimator> {
 
 /// k-fold cross-validation of the fit `full` of `problem` (row `i` is in fold `i % k`). Each
 /// fold's fit starts from the full fit (a warm start: it converges to the fold's own optimum).
-/// `progress(folds_done)` after each fold.
+/// `progress(folds_done)` after each fold; it returns false to stop (the folds not done are
+/// counted as failed).
 pub fn cross_validate(
     problem: &Problem,
     full: &LmOutcome,
     k: usize,
     max_iterations: usize,
-    progress: &mut dyn FnMut(usize),
+    progress: &mut dyn FnMut(usize) -> bool,
 ) -> CrossValidation {
     let rows = &problem.rows;
     let uncalibrated = estimator_for(problem.base, problem.sigma_mm);
@@ -214,7 +215,10 @@ pub fn cross_validate(
                 },
             ));
         }
-        progress(fold + 1);
+        if !progress(fold + 1) {
+            failed_folds += k - fold - 1;
+            break;
+        }
     }
     held.sort_by_key(|(i, _)| *i);
     let held: Vec<HeldOutRow> = held.into_iter().map(|(_, h)| h).collect();

@@ -1,13 +1,17 @@
-//! `k`: calibrates the profile from the session's rows that have every applied tension,
-//! shows the parameters before and after, and on Enter writes the calibrated profile next to
-//! the session log and switches to it.
+//! `k`: calibrates the profile from the session's rows that have every applied tension on
+//! a thread the main loop runs (`calibration_job`), shows its progress (iteration, chi2,
+//! folds) and then the parameters before and after; Esc cancels it (the result is
+//! discarded); on Enter the calibrated profile is written next to the session log and used.
 
+use super::super::calibration_job::{CalibrationReport, CalibrationRequest};
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::super::profiles::ProfileSource;
 use super::App;
-use crate::estimate::calibrate::{CalibrateOptions, Calibration, RunRow, calibrate};
+use crate::estimate::calibrate::{CalibrateOptions, Calibration, RunRow};
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A calibration on screen and where its profile would be written.
 #[derive(Debug, Clone)]
@@ -16,9 +20,28 @@ pub struct Calibrated {
     pub path: PathBuf,
 }
 
+/// A calibration running on the main loop's thread, as its overlay shows it.
+#[derive(Debug, Clone)]
+pub struct Running {
+    pub id: u64,
+    /// Rows with every applied tension it fits.
+    pub rows: usize,
+    /// The last accepted step of the full fit: its number and chi2.
+    pub step: Option<(usize, f64)>,
+    /// Fits done of all (the full fit, then one per cross-validation fold).
+    pub fits: Option<(usize, usize)>,
+    cancel: Arc<AtomicBool>,
+}
+
 impl App {
-    /// `k`: the calibration of the session's rows with every applied tension.
+    /// `k`: asks for the calibration of the session's rows with every applied tension (the
+    /// main loop runs it on a thread, [`App::take_calibration_request`]); its overlay shows
+    /// the progress and Esc cancels it.
     pub(super) fn calibrate_session(&mut self) {
+        if self.calibrating.is_some() {
+            self.mode = Mode::Calibration;
+            return;
+        }
         self.process_source(None);
         let rows: Vec<RunRow> = self
             .rows
@@ -46,13 +69,89 @@ impl App {
             sigma_mm: self.noise_mm.map(|s| vec![s; n]),
             ..CalibrateOptions::default()
         };
-        match calibrate(&self.profile, &rows, &options, &mut |_, _| {}) {
-            Ok(calibration) => {
-                let path = self.calibrated_path();
-                self.calibrated = Some(Calibrated { calibration, path });
-                self.mode = Mode::Calibration;
+        self.calibration_runs += 1;
+        let cancel = Arc::new(AtomicBool::new(false));
+        let count = rows.len();
+        self.calibration_request = Some(CalibrationRequest {
+            id: self.calibration_runs,
+            profile: self.profile.clone(),
+            rows,
+            options,
+            cancel: cancel.clone(),
+        });
+        self.calibrating = Some(Running {
+            id: self.calibration_runs,
+            rows: count,
+            step: None,
+            fits: None,
+            cancel,
+        });
+        self.calibrated = None;
+        self.mode = Mode::Calibration;
+        self.say(
+            Level::Info,
+            format!("calibrating from {count} rows; Esc cancels"),
+        );
+    }
+
+    /// The calibration the main loop is to run on a thread (taken once).
+    pub fn take_calibration_request(&mut self) -> Option<CalibrationRequest> {
+        self.calibration_request.take()
+    }
+
+    /// The calibration running, if one does (`k`).
+    pub fn calibrating(&self) -> Option<&Running> {
+        self.calibrating.as_ref()
+    }
+
+    /// A report of calibration `id`: progress for the overlay, or its end. Reports of a run
+    /// cancelled meanwhile are dropped.
+    pub fn calibration_report(&mut self, id: u64, report: CalibrationReport) {
+        let Some(run) = self.calibrating.as_mut().filter(|r| r.id == id) else {
+            return;
+        };
+        match report {
+            CalibrationReport::Step { iteration, chi2 } => run.step = Some((iteration, chi2)),
+            CalibrationReport::Fit { done, total } => run.fits = Some((done, total)),
+            CalibrationReport::Done(result) => {
+                self.calibrating = None;
+                match *result {
+                    Ok(calibration) => {
+                        let path = self.calibrated_path();
+                        self.calibrated = Some(Calibrated { calibration, path });
+                        self.say(
+                            Level::Info,
+                            "calibration done: Enter writes the profile and uses it",
+                        );
+                    }
+                    Err(e) => {
+                        if self.mode == Mode::Calibration {
+                            self.mode = Mode::Normal;
+                        }
+                        self.say(Level::Error, format!("no calibration: {e}"));
+                    }
+                }
             }
-            Err(e) => self.say(Level::Error, format!("no calibration: {e}")),
+        }
+    }
+
+    /// The calibration could not be started (no thread): said, and the overlay closed.
+    pub fn calibration_failed(&mut self, why: &str) {
+        self.calibrating = None;
+        if self.mode == Mode::Calibration {
+            self.mode = Mode::Normal;
+        }
+        self.say(Level::Error, format!("no calibration: {why}"));
+    }
+
+    /// Esc while calibrating: the run is told to stop and its result will be discarded.
+    pub(super) fn cancel_calibration(&mut self) {
+        if let Some(run) = self.calibrating.take() {
+            run.cancel.store(true, Ordering::Relaxed);
+            self.say(
+                Level::Info,
+                "calibration cancelled: its result is discarded, nothing written",
+            );
         }
     }
 

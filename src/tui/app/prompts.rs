@@ -145,7 +145,10 @@ impl App {
                 }
             }
             Mode::Calibration => match key.code {
-                KeyCode::Enter => self.write_calibrated(),
+                KeyCode::Esc | KeyCode::Char('k' | 'q') if self.calibrating.is_some() => {
+                    self.cancel_calibration()
+                }
+                KeyCode::Enter if self.calibrated.is_some() => self.write_calibrated(),
                 KeyCode::Esc | KeyCode::Char('k' | 'q') => {
                     self.calibrated = None;
                     self.say(Level::Info, "calibration closed, nothing written");

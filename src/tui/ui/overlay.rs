@@ -281,6 +281,7 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
 /// warnings, and where Enter writes the profile.
 fn calibration(frame: &mut Frame, area: Rect, app: &App) {
     let Some(c) = app.calibrated() else {
+        calibration_progress(frame, area, app);
         return;
     };
     let cal = &c.calibration;
@@ -330,6 +331,37 @@ fn calibration(frame: &mut Frame, area: Rect, app: &App) {
             .block(block),
         rect,
     );
+}
+
+/// `k` while the calibration runs (the replay helper's hook): its rows, the fit's iteration
+/// and chi2, the folds done.
+fn calibration_progress(frame: &mut Frame, area: Rect, app: &App) {
+    let Some(run) = app.calibrating() else {
+        return;
+    };
+    let rect = centered(area, 60, 8);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title(&format!("Calibrating from {} rows", run.rows)))
+        .title_bottom(Line::from(" Esc cancels ").right_aligned());
+    let step = match run.step {
+        Some((iteration, chi2)) => format!("fit: iteration {iteration}, chi2 {chi2:.4e}"),
+        None => "fit: starting".to_string(),
+    };
+    let fits = match run.fits {
+        Some((done, total)) if done < total => {
+            format!("fits done {done} of {total} (then cross-validation folds)")
+        }
+        Some((done, total)) => format!("fits done {done} of {total}"),
+        None => "the full fit first, then the cross-validation folds".to_string(),
+    };
+    let lines = vec![
+        Line::from(step),
+        Line::from(fits).fg(Color::DarkGray),
+        Line::from(""),
+        Line::from("streamed rows go on being logged meanwhile").fg(Color::DarkGray),
+    ];
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
 }
 
 /// `n`: the noise of the readings, marked red with the reason when it is refused.
