@@ -228,21 +228,42 @@ fn pause_step_and_seek_move_row_k_of_n_and_no_row_is_logged_twice() {
 }
 
 #[test]
-fn the_replay_keys_are_in_the_help_bar_only_while_a_replay_runs() {
+fn the_replay_keys_are_in_the_help_bar_and_overlay_only_while_a_replay_runs() {
     let dir = TempDir::new("replay-keys");
     let log = recorded_log(&dir.path().join("rec"), 5, 0.05);
     let mut plain = app("single-3", &dir.path().join("a"));
     press(&mut plain, KeyCode::Esc);
     let keys: Vec<&str> = plain.active_keys().iter().map(|k| k.key).collect();
-    assert!(!keys.contains(&"[/]") && !keys.contains(&"./,"), "{keys:?}");
+    assert!(!keys.contains(&"[/]") && !keys.contains(&"."), "{keys:?}");
+    press(&mut plain, KeyCode::Char('?'));
+    assert!(!screen(&plain, 120, 40).contains("seek 10 %"));
+
     let mut app = replaying(&dir.path().join("b"), &log, 1.0);
     press(&mut app, KeyCode::Esc);
     let hints = app.active_keys();
     let keys: Vec<(&str, &str)> = hints.iter().map(|k| (k.key, k.action)).collect();
-    assert!(keys.contains(&("[/]", "seek 10 % (replay)")), "{keys:?}");
-    assert!(keys.contains(&("./,", "step a row (replay)")), "{keys:?}");
-    assert!(keys.contains(&("space", "pause replay")), "{keys:?}");
+    assert_eq!(
+        keys[..4],
+        [
+            ("space", "pause replay"),
+            (".", "step"),
+            (",", "step back"),
+            ("[/]", "seek 10 %")
+        ],
+        "first in the help bar"
+    );
     assert!(!keys.contains(&("space", "pause display")), "{keys:?}");
+    let bar = screen(&app, 80, 24);
+    assert!(
+        bar.contains("space pause replay") && bar.contains("[/] seek 10 %"),
+        "{bar}"
+    );
+    press(&mut app, KeyCode::Char('?'));
+    let help = screen(&app, 80, 24);
+    assert!(
+        help.contains("Replay") && help.contains("[/] seek 10 %"),
+        "{help}"
+    );
 }
 
 fn demo_sample(line_no: u64, demo: &mut DemoGenerator) -> Event {

@@ -279,14 +279,18 @@ impl App {
         let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
         let streaming = self.live.is_some();
         let replaying = self.replaying();
-        keys.iter()
-            .filter(|k| match (k.key, k.action) {
-                ("t", _) => tabs,
-                ("space", super::commands::PAUSE_REPLAY) | ("./,", _) | ("[/]", _) => replaying,
-                ("space", _) => streaming && !replaying,
-                ("x" | "z/Z" | "w", _) => streaming,
+        let replay_keys = match (&self.mode, self.focus) {
+            (Mode::Normal, None) if replaying => super::commands::REPLAY_KEYS,
+            _ => &[],
+        };
+        replay_keys
+            .iter()
+            .chain(keys.iter().filter(|k| match k.key {
+                "t" => tabs,
+                "space" => streaming && replay_keys.is_empty(),
+                "x" | "z/Z" | "w" => streaming,
                 _ => true,
-            })
+            }))
             .copied()
             .collect()
     }

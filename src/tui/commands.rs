@@ -21,9 +21,6 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("z/Z", "tare unloaded/straight"),
     KeyHint::new("w", "bad lines"),
     KeyHint::new("space", "pause display"),
-    KeyHint::new("space", PAUSE_REPLAY),
-    KeyHint::new("./,", "step a row (replay)"),
-    KeyHint::new("[/]", "seek 10 % (replay)"),
     KeyHint::new("x", "stop stream"),
     KeyHint::new("m", "messages"),
     KeyHint::new("r", "results"),
@@ -31,8 +28,14 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("?", "help"),
 ];
 
-/// What `space` does in a replay (the help bar shows it only then).
-pub const PAUSE_REPLAY: &str = "pause replay";
+/// The keys of a replay, shown first in the help bar and the help overlay while one runs
+/// (`space` then pauses the replay, not the display).
+pub const REPLAY_KEYS: &[KeyHint] = &[
+    KeyHint::new("space", "pause replay"),
+    KeyHint::new(".", "step"),
+    KeyHint::new(",", "step back"),
+    KeyHint::new("[/]", "seek 10 %"),
+];
 
 /// The keys of the message log.
 pub const MESSAGE_KEYS: &[KeyHint] = &[

@@ -1,7 +1,7 @@
 //! Windows over the main screen: the help, the profile and slack pickers, the export prompt.
 
 use super::super::app::App;
-use super::super::commands::COMMAND_KEYS;
+use super::super::commands::{COMMAND_KEYS, REPLAY_KEYS};
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
@@ -21,7 +21,7 @@ use ratatui::widgets::{Block, Clear, List, ListItem, ListState, Paragraph};
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     match app.mode() {
         Mode::Normal => {}
-        Mode::Help => help(frame, area),
+        Mode::Help => help(frame, area, app),
         Mode::Profiles(p) => list(frame, area, p),
         Mode::Slack(p) => list(frame, area, p),
         Mode::Export(prompt) => export_prompt(frame, area, prompt),
@@ -221,7 +221,7 @@ fn key_lines(heading: &'static str, keys: &'static [KeyHint]) -> Vec<Line<'stati
     lines
 }
 
-fn help(frame: &mut Frame, area: Rect) {
+fn help(frame: &mut Frame, area: Rect, app: &App) {
     // The notes below the keys show where they fit whole (not at 80x24).
     let rect = centered(area, 78, area.height.saturating_sub(2).min(29));
     frame.render_widget(Clear, rect);
@@ -238,7 +238,13 @@ fn help(frame: &mut Frame, area: Rect) {
     l.extend(key_lines("Export prompt (e)", export::KEYS));
     frame.render_widget(Paragraph::new(l), left);
 
-    let mut r = key_lines("Outside the fields", COMMAND_KEYS);
+    // While a replay runs, its keys come first (the replay helper's hook).
+    let mut r = if app.replaying() {
+        key_lines("Replay", REPLAY_KEYS)
+    } else {
+        Vec::new()
+    };
+    r.extend(key_lines("Outside the fields", COMMAND_KEYS));
     let notes: Vec<Line> = [
         "Enter logs one row, on disk before",
         "it is shown; ! marks a bad field.",
