@@ -4,7 +4,8 @@
 //! so a broken line never takes later ones with it. The replayed row keeps these in the new
 //! log ([`RecordedRow::keep_in`]); the estimate is new.
 
-use super::batch::{copied_from_input, header_of, quotes_balanced, read_lines, split_line};
+use super::batch::{copied_from_input, header_of, quotes_balanced, read_lines};
+use super::cells::LineSplitter;
 use super::row::RowMeta;
 use std::path::Path;
 use time::OffsetDateTime;
@@ -102,6 +103,7 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
         kept("note"),
     );
     let mut recording = Recording::default();
+    let mut splitter = LineSplitter::new();
     for (line_no, line) in &lines[1..] {
         if line.iter().all(u8::is_ascii_whitespace) {
             continue;
@@ -112,9 +114,9 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
                 .push((*line_no, "unbalanced quote".to_string()));
             continue;
         }
-        let cells: Vec<String> = split_line(line)
-            .into_iter()
-            .map(|c| String::from_utf8_lossy(&c).into_owned())
+        let count = splitter.split(line);
+        let cells: Vec<String> = (0..count)
+            .map(|i| String::from_utf8_lossy(splitter.cell(i, count)).into_owned())
             .collect();
         let text = |i: Option<usize>| i.and_then(|i| cells.get(i)).map(|c| c.trim());
         let number = |i: Option<usize>| text(i).and_then(|c| c.parse::<f64>().ok());
