@@ -307,6 +307,7 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
     assert!(matches!(app.mode(), Mode::Calibration));
 
     let mut steps = 0;
+    let mut last_chi2: Option<f64> = None;
     let mut saw_progress_on_screen = false;
     loop {
         let (id, report) = job
@@ -315,9 +316,15 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
             .expect("the calibration reports within two minutes");
         let done = matches!(report, CalibrationReport::Done(_));
         if let CalibrationReport::Step { iteration, chi2 } = &report {
-            steps += 1;
-            assert_eq!(*iteration, steps, "iterations are reported in order");
+            assert_eq!(*iteration, steps, "the start (0), then each step in order");
             assert!(chi2.is_finite() && *chi2 >= 0.0);
+            // chi2 only goes down.
+            assert!(
+                last_chi2.is_none_or(|c| *chi2 < c),
+                "{chi2} after {last_chi2:?}"
+            );
+            last_chi2 = Some(*chi2);
+            steps += 1;
         }
         app.calibration_report(id, report);
         if !done && app.calibrating().and_then(|r| r.step).is_some() {
@@ -329,11 +336,12 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
             break;
         }
     }
-    assert!(steps >= 1 && saw_progress_on_screen);
+    assert!(steps >= 2 && saw_progress_on_screen);
     assert!(app.calibrating().is_none());
     let c = app.calibrated().expect("the calibration's result");
     assert_eq!(c.calibration.rows, 12);
-    assert_eq!(c.calibration.iterations, steps);
+    assert_eq!(c.calibration.iterations + 1, steps);
+    assert_eq!(c.calibration.after.chi2, last_chi2.unwrap());
     assert!(c.calibration.after.chi2 <= c.calibration.before.chi2);
     assert!(screen(&app, 120, 40).contains("Calibration from 12 rows"));
 }

@@ -24,7 +24,7 @@ pub struct CalibrationRequest {
 /// What a running calibration reports.
 #[derive(Debug)]
 pub enum CalibrationReport {
-    /// An accepted step of the full fit: its number and chi2.
+    /// The full fit's chi2 at its start (iteration 0) or after accepted step `iteration`.
     Step { iteration: usize, chi2: f64 },
     /// A fit done (the full fit, then one per cross-validation fold).
     Fit { done: usize, total: usize },

@@ -253,8 +253,9 @@ impl Problem<'_> {
         self.fit_observed(start, warm, max_iterations, &mut |_, _| true)
     }
 
-    /// [`Problem::fit`], calling `step(iteration, chi2)` after each accepted step; the fit
-    /// stops with [`LmError::Cancelled`] when `step` returns false.
+    /// [`Problem::fit`], calling `step(iteration, chi2)` with the start's chi2 (iteration 0)
+    /// and after each accepted step; the fit stops with [`LmError::Cancelled`] when `step`
+    /// returns false.
     pub fn fit_observed(
         &self,
         start: &[f64],
@@ -267,6 +268,9 @@ impl Problem<'_> {
         let mut eqs = self.solve(&values, warm)?;
         let mut r = self.residuals(&values, &eqs);
         let mut chi2 = r.norm_squared();
+        if !step(0, chi2) {
+            return Err(LmError::Cancelled);
+        }
         let mut lambda = 1e-3;
         let mut iterations = 0;
         loop {

@@ -230,7 +230,8 @@ fn quality(problem: &Problem, values: &[f64], chi2: f64, free: usize) -> FitQual
 pub trait Observer {
     /// After each fit: `done` of `total` (the full fit, then one per fold).
     fn fit_done(&mut self, done: usize, total: usize);
-    /// After each accepted Levenberg-Marquardt step of the full fit: its number and chi2.
+    /// The full fit's chi2 at its start (iteration 0) and after each accepted
+    /// Levenberg-Marquardt step.
     fn step(&mut self, _iteration: usize, _chi2: f64) {}
     /// Whether to stop: the calibration then ends with [`CalibrateError::Cancelled`].
     fn cancelled(&self) -> bool {

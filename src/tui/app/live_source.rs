@@ -57,7 +57,14 @@ impl App {
                     self.leave_field(i);
                 }
             }
-            Err(e) => self.say(Level::Error, e),
+            Err(e) => {
+                // A replay that cannot start (a recording of another robot after `p`) leaves
+                // no stream of the old profile running.
+                if !spec.threaded() {
+                    self.live = None;
+                }
+                self.say(Level::Error, e)
+            }
         }
     }
 

@@ -351,8 +351,9 @@ fn calibration_progress(frame: &mut Frame, area: Rect, app: &App) {
         .title(title(&format!("Calibrating from {} rows", run.rows)))
         .title_bottom(Line::from(" Esc cancels ").right_aligned());
     let step = match run.step {
+        Some((0, chi2)) => format!("fit: chi2 {chi2:.4e} at the start"),
         Some((iteration, chi2)) => format!("fit: iteration {iteration}, chi2 {chi2:.4e}"),
-        None => "fit: starting".to_string(),
+        None => "fit: solving the rows at the start values".to_string(),
     };
     let fits = match run.fits {
         Some((done, total)) if done < total => {
