@@ -16,7 +16,7 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::calibration_job::CalibrationReport;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, LiveSpec, draw};
+use cablescope::tui::{App, Event, LiveSpec, draw, run_loop};
 use common::{START_UNIX_S, TempDir, app, logs_in, press, read_csv};
 use crossterm::event::KeyCode;
 use ratatui::Terminal;
@@ -398,4 +398,33 @@ fn esc_cancels_a_running_calibration_and_its_result_is_discarded() {
         })
         .count();
     assert_eq!(calibrated, 0, "no calibrated profile is written");
+}
+
+#[test]
+fn the_main_loop_runs_a_replay_and_a_calibration_to_their_end_with_the_screen_drawn() {
+    let dir = TempDir::new("replay-loop");
+    let log = recorded_log(&dir.path().join("rec"), 12, 0.05);
+    let logs = dir.path().join("logs");
+    let mut app = replaying(&logs, &log, 1e6);
+    let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
+    // No input at all: the loop feeds the replay to its end, then stops.
+    let (tx, rx) = std::sync::mpsc::channel::<Event>();
+    drop(tx);
+    run_loop(&mut terminal, &mut app, &rx).unwrap();
+    assert_eq!(read_csv(&logs_in(&logs)[0]).len(), 12);
+    assert!(app.live().unwrap().replay().unwrap().finished());
+
+    // k: the loop starts the calibration on its thread and hands its reports to the app.
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('k'));
+    assert!(app.calibrating().is_some());
+    let (tx, rx) = std::sync::mpsc::channel::<Event>();
+    drop(tx);
+    run_loop(&mut terminal, &mut app, &rx).unwrap();
+    assert!(app.calibrating().is_none());
+    assert!(
+        app.take_calibration_request().is_none(),
+        "taken by the loop"
+    );
+    assert_eq!(app.calibrated().unwrap().calibration.rows, 12);
 }

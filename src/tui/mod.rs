@@ -203,7 +203,10 @@ pub fn run_loop<B: Backend>(
                 dirty = true;
             }
             Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) if source.is_some() => {
+            // Without input the loop still runs a source, a replay or a calibration to its end.
+            Err(RecvTimeoutError::Disconnected)
+                if source.is_some() || calibration.is_some() || app.replay_wait().is_some() =>
+            {
                 std::thread::sleep(wait.min(SOURCE_POLL));
             }
             Err(RecvTimeoutError::Disconnected) => {
