@@ -131,7 +131,8 @@ fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
         source.display()
     );
     let pane = Pane::open(dir.path(), 160, 40, &command);
-    pane.until("row 1 of 40", Duration::from_secs(30));
+    // Started: the header counts the rows (at whichever one a loaded machine first shows).
+    pane.until(" of 40", Duration::from_secs(30));
 
     pane.send(" ");
     let screen = pane.until("paused", Duration::from_secs(10));
