@@ -428,3 +428,36 @@ fn the_main_loop_runs_a_replay_and_a_calibration_to_their_end_with_the_screen_dr
     );
     assert_eq!(app.calibrated().unwrap().calibration.rows, 12);
 }
+
+#[test]
+fn a_tare_during_a_replay_is_noted_on_its_one_row_beside_the_recorded_notes() {
+    let dir = TempDir::new("replay-tare");
+    let log = recorded_log(&dir.path().join("rec"), 15, 0.05);
+    let logs = dir.path().join("logs");
+    let mut app = replaying(&logs, &log, 1e6);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char(' '));
+    press(&mut app, KeyCode::Char('.'));
+    press(&mut app, KeyCode::Char('z'));
+    for _ in 0..4 {
+        press(&mut app, KeyCode::Char('.'));
+    }
+    let rows = only_log(&logs);
+    assert_eq!(rows.len(), 5);
+    assert!(
+        rows[1]["note"].starts_with("tare unloaded: reading "),
+        "{}",
+        rows[1]["note"]
+    );
+    assert_eq!(
+        rows[3]["note"], "event 3, weight added",
+        "the recorded note, no tare"
+    );
+    assert_eq!(rows[2]["note"], "");
+    let said = app
+        .messages()
+        .iter()
+        .filter(|(_, m)| m.text.ends_with("(in the log)"))
+        .count();
+    assert_eq!(said, 1, "the tare is said once, on its row");
+}

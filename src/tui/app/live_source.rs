@@ -213,11 +213,13 @@ impl App {
             };
         }
         let estimate = live.pipeline.estimate_of_last_row().cloned();
+        // The row the tare was taken on ends its note with the tare's (a replayed row's
+        // recorded note comes first).
         let tared = live
             .pipeline
             .tare()
-            .filter(|_| row.has_note() && marked.is_none())
-            .map(|t| t.note());
+            .map(|t| t.note())
+            .filter(|n| marked.is_none() && row.meta.note.ends_with(n.as_str()));
         let logged = self.write_row(&row, received);
         if let Err(e) = &logged {
             self.say(Level::Error, format!("NOT LOGGED: {e}"));
