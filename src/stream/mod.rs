@@ -1,5 +1,5 @@
 //! Live sources: the line protocol and its framer, the source thread and its channel, and the
-//! sources themselves (serial port, demo generator, fake device, replay of a log).
+//! sources themselves (serial port, demo generator, fake device, the pacing of a replayed log).
 //! Uses `model` and `session` (a sample is a `session::Sample`); knows nothing of the terminal.
 
 pub mod demo;

@@ -1,5 +1,6 @@
-//! Live sources of samples (serial port, demo, replay) as threads that send [`SourceEvent`]s
-//! over a bounded channel, and the byte-stream reader they share.
+//! Live sources of samples (serial port, demo) as threads that send [`SourceEvent`]s (a replay
+//! is paced by its consumer, `super::replay`) over a bounded channel, and the byte-stream reader
+//! they share.
 
 use super::protocol::{Frame, LineError, LineFramer, Parsed, parse_line};
 use crate::session::Sample;
