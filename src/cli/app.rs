@@ -7,8 +7,17 @@ use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::tui::LiveSpec;
 
-/// The bench app with the global options' profile, log folder and source.
-pub fn run(g: &Globals) -> Result<(), String> {
+/// `--max-tension-n` is the app's: refused before a subcommand.
+pub fn refuse_app_options(max_tension_n: Option<f64>, subcommand: bool) -> Result<(), String> {
+    if max_tension_n.is_some() && subcommand {
+        return Err("--max-tension-n is the bench app's (no subcommand)".into());
+    }
+    Ok(())
+}
+
+/// The bench app with the global options' profile, log folder and source, and the bars'
+/// full scale `max_tension_n` [N] when the operator gives one.
+pub fn run(g: &Globals, max_tension_n: Option<f64>) -> Result<(), String> {
     if g.demo && g.port.is_some() {
         return Err("give either --demo or --port, not both".into());
     }
@@ -28,7 +37,12 @@ pub fn run(g: &Globals) -> Result<(), String> {
         }),
         (false, None) => None,
     };
-    crate::tui::run(g.profile_or_default(), &g.log_dir_or_default(), live)
+    crate::tui::run(
+        g.profile_or_default(),
+        &g.log_dir_or_default(),
+        live,
+        max_tension_n,
+    )
 }
 
 /// A recorded session log replayed into the app at its `--speed`.
@@ -43,4 +57,33 @@ pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
         args.speed,
         &g.log_dir_or_default(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::args::Cli;
+    use clap::Parser;
+
+    #[test]
+    fn max_tension_n_is_a_positive_number_for_the_app_only() {
+        let parse = |args: &[&str]| Cli::try_parse_from(args).map(|c| c.max_tension_n);
+        assert_eq!(
+            parse(&["cablescope", "--max-tension-n", "12"]).unwrap(),
+            Some(12.0)
+        );
+        assert_eq!(parse(&["cablescope"]).unwrap(), None);
+        for bad in ["-3", "0", "ten", "inf"] {
+            let err = parse(&["cablescope", "--max-tension-n", bad]).unwrap_err();
+            assert!(
+                err.to_string().contains("must be a positive number"),
+                "{bad}: {err}"
+            );
+        }
+        assert_eq!(refuse_app_options(Some(12.0), false), Ok(()));
+        assert_eq!(
+            refuse_app_options(Some(12.0), true).unwrap_err(),
+            "--max-tension-n is the bench app's (no subcommand)"
+        );
+    }
 }
