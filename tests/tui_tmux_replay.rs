@@ -147,11 +147,16 @@ fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
     pane.until(&format!("row {} of 40", k + 1), Duration::from_secs(10));
     // 10 % of 40 rows on: rows k+2..k+4 skipped, row k+5 shown.
     pane.send("]");
-    let screen = pane.until(&format!("row {} of 40", k + 5), Duration::from_secs(10));
-    assert!(
-        screen.contains(&format!("rows {}-{} skipped", k + 2, k + 4)),
-        "{screen}"
+    // The message line is drawn below the header: once it says what the seek skipped, the
+    // header above it is the new frame's too (a capture can fall in the middle of a redraw).
+    let skipped = format!(
+        "seek to row {} of 40: rows {}-{} skipped",
+        k + 5,
+        k + 2,
+        k + 4
     );
+    let screen = pane.until(&skipped, Duration::from_secs(10));
+    assert_eq!(row_shown(&screen), k + 5, "{screen}");
     assert!(
         screen.contains("paused"),
         "still paused after the seek:\n{screen}"
