@@ -8,6 +8,7 @@ mod commands;
 mod entry;
 mod live_source;
 mod prompts;
+mod replay;
 mod results;
 mod session_actions;
 
@@ -128,6 +129,12 @@ pub struct App {
     noise_mm: Option<f64>,
     /// `k`: the calibration on screen.
     calibrated: Option<calibration::Calibrated>,
+    /// `k`: the calibration running on the main loop's thread.
+    calibrating: Option<calibration::Running>,
+    /// A calibration for the main loop to start (taken once).
+    calibration_request: Option<super::calibration_job::CalibrationRequest>,
+    /// Calibrations asked for so far (each run's id).
+    calibration_runs: u64,
     /// `c`: the actuating cable whose band and values the history shows (0-based).
     history_cable: usize,
 }
@@ -175,6 +182,9 @@ impl App {
             export_filter: ExportFilter::All,
             noise_mm: None,
             calibrated: None,
+            calibrating: None,
+            calibration_request: None,
+            calibration_runs: 0,
             history_cable: 0,
         })
     }
@@ -272,22 +282,32 @@ impl App {
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
             (Mode::Results(_), _) => RESULT_KEYS,
             (Mode::Noise(_), _) => super::noise::KEYS,
+            (Mode::Calibration, _) if self.calibrating.is_some() => super::mode::CALIBRATING_KEYS,
             (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
         };
         // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
         let (w, h) = self.screen;
         let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
         let streaming = self.live.is_some();
-        keys.iter()
-            .filter(|k| match k.key {
-                "t" => tabs,
-                "space" | "x" | "z/Z" | "w" => streaming,
-                "T" => self
-                    .live
-                    .as_ref()
-                    .is_some_and(|l| l.pipeline.tare().is_some()),
-                _ => true,
-            })
+        let replaying = self.replaying();
+        let replay_keys = match (&self.mode, self.focus) {
+            (Mode::Normal, None) if replaying => super::commands::REPLAY_KEYS,
+            _ => &[],
+        };
+        replay_keys
+            .iter()
+            .chain(keys.iter().filter(|k| {
+                match k.key {
+                    "t" => tabs,
+                    "space" => streaming && replay_keys.is_empty(),
+                    "x" | "z/Z" | "w" => streaming,
+                    "T" => self
+                        .live
+                        .as_ref()
+                        .is_some_and(|l| l.pipeline.tare().is_some()),
+                    _ => true,
+                }
+            }))
             .copied()
             .collect()
     }
@@ -370,9 +390,14 @@ impl App {
         &self.messages
     }
 
-    /// Whether the panes are paused on a stream (`space`).
+    /// Whether the panes are paused on a stream, or a replay is paused (`space`).
     pub fn paused(&self) -> bool {
         self.paused
+            || self
+                .live
+                .as_ref()
+                .and_then(|l| l.replay())
+                .is_some_and(|r| r.paused())
     }
 
     /// The note waiting for the next streamed row.

@@ -30,6 +30,15 @@ pub const COMMAND_KEYS: &[KeyHint] = &[
     KeyHint::new("?", "help"),
 ];
 
+/// The keys of a replay, shown first in the help bar and the help overlay while one runs
+/// (`space` then pauses the replay, not the display).
+pub const REPLAY_KEYS: &[KeyHint] = &[
+    KeyHint::new("space", "pause replay"),
+    KeyHint::new(".", "step"),
+    KeyHint::new(",", "step back"),
+    KeyHint::new("[/]", "seek 10 %"),
+];
+
 /// The keys of the message log.
 pub const MESSAGE_KEYS: &[KeyHint] = &[
     KeyHint::new("↑/↓", "scroll"),

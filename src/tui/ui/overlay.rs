@@ -1,7 +1,7 @@
 //! Windows over the main screen: the help, the profile and slack pickers, the export prompt.
 
 use super::super::app::App;
-use super::super::commands::COMMAND_KEYS;
+use super::super::commands::{COMMAND_KEYS, REPLAY_KEYS};
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
 use super::super::keys::KeyHint;
@@ -21,7 +21,7 @@ use ratatui::widgets::{Block, Clear, List, ListItem, ListState, Paragraph};
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     match app.mode() {
         Mode::Normal => {}
-        Mode::Help => help(frame, area),
+        Mode::Help => help(frame, area, app),
         Mode::Profiles(p) => list(frame, area, p),
         Mode::Slack(p) => list(frame, area, p),
         Mode::Export(prompt) => export_prompt(frame, area, prompt),
@@ -221,7 +221,7 @@ fn key_lines(heading: &'static str, keys: &'static [KeyHint]) -> Vec<Line<'stati
     lines
 }
 
-fn help(frame: &mut Frame, area: Rect) {
+fn help(frame: &mut Frame, area: Rect, app: &App) {
     // The notes below the keys show where they fit whole (not at 80x24).
     let rect = centered(area, 78, area.height.saturating_sub(2).min(29));
     frame.render_widget(Clear, rect);
@@ -237,7 +237,13 @@ fn help(frame: &mut Frame, area: Rect) {
     // in the left one, below the fields' keys; the pickers' and the export prompt's keys
     // (in their help bars too) follow where they fit.
     let rows = usize::from(right.height);
-    let mut r = key_lines("Outside the fields", COMMAND_KEYS);
+    // While a replay runs, its keys come first (the replay helper's hook).
+    let mut r = if app.replaying() {
+        key_lines("Replay", REPLAY_KEYS)
+    } else {
+        Vec::new()
+    };
+    r.extend(key_lines("Outside the fields", COMMAND_KEYS));
     let rest = if r.len() > rows {
         let mut rest = vec![Line::from("Outside the fields (more)").bold().yellow()];
         rest.extend(r.split_off(rows));
@@ -299,6 +305,7 @@ fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
 /// warnings, and where Enter writes the profile.
 fn calibration(frame: &mut Frame, area: Rect, app: &App) {
     let Some(c) = app.calibrated() else {
+        calibration_progress(frame, area, app);
         return;
     };
     let cal = &c.calibration;
@@ -348,6 +355,38 @@ fn calibration(frame: &mut Frame, area: Rect, app: &App) {
             .block(block),
         rect,
     );
+}
+
+/// `k` while the calibration runs (the replay helper's hook): its rows, the fit's iteration
+/// and chi2, the folds done.
+fn calibration_progress(frame: &mut Frame, area: Rect, app: &App) {
+    let Some(run) = app.calibrating() else {
+        return;
+    };
+    let rect = centered(area, 60, 8);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title(&format!("Calibrating from {} rows", run.rows)))
+        .title_bottom(Line::from(" Esc cancels ").right_aligned());
+    let step = match run.step {
+        Some((0, chi2)) => format!("fit: chi2 {chi2:.4e} at the start"),
+        Some((iteration, chi2)) => format!("fit: iteration {iteration}, chi2 {chi2:.4e}"),
+        None => "fit: solving the rows at the start values".to_string(),
+    };
+    let fits = match run.fits {
+        Some((done, total)) if done < total => {
+            format!("fits done {done} of {total} (then cross-validation folds)")
+        }
+        Some((done, total)) => format!("fits done {done} of {total}"),
+        None => "the full fit first, then the cross-validation folds".to_string(),
+    };
+    let lines = vec![
+        Line::from(step),
+        Line::from(fits).fg(Color::DarkGray),
+        Line::from(""),
+        Line::from("streamed rows go on being logged meanwhile").fg(Color::DarkGray),
+    ];
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
 }
 
 /// `n`: the noise of the readings, marked red with the reason when it is refused.
