@@ -24,7 +24,7 @@ impl DenseLu {
         if self.lu.shape() != (n, n) {
             self.lu = DMatrix::zeros(n, n);
         }
-        self.lu.copy_from(a);
+        self.lu.as_mut_slice().copy_from_slice(a.as_slice());
         self.perm.clear();
         self.perm.extend(0..n);
         self.ok = false;

@@ -210,7 +210,7 @@ fn fit_inner(
     for &j in slack {
         eq.tensions[j] = 0.0;
     }
-    eq.q.copy_from(&warm.q);
+    eq.q.as_mut_slice().copy_from_slice(warm.q.as_slice());
     let mut buffers = StepBuffers {
         step_q,
         rhs,

@@ -140,7 +140,9 @@ impl Analysis {
         if self.weighted_r.len() != n {
             self.weighted_r = DVector::zeros(n);
         }
-        self.dq_dt.copy_from(&eval.d_residual_d_tension);
+        self.dq_dt
+            .as_mut_slice()
+            .copy_from_slice(eval.d_residual_d_tension.as_slice());
         self.dq_dt.neg_mut();
         if !lu.solve_columns_in_place(&mut self.dq_dt, &mut self.tmp) {
             return false;

@@ -245,8 +245,10 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         moment_beyond[m] = moment_beyond[m + 1] + p[m + 1] * robot.mass;
     }
 
-    residual.fill(0.0);
-    jacobian.fill(0.0);
+    // Zeroed as slices: nalgebra's `fill` walks the matrix by an element iterator, about ten
+    // times slower than the memset of a slice (a third of a cold search's evaluations).
+    residual.as_mut_slice().fill(0.0);
+    jacobian.as_mut_slice().fill(0.0);
     let stiffness = [robot.k_bend, robot.k_bend, robot.k_twist];
 
     // Elastic core and gravity. The gravity Hessian g . d2(sum m_i p_i)/dq_k dq_l is, for
@@ -282,7 +284,7 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     }
 
     // Actuating cables with capstan friction.
-    d_residual_d_tension.fill(0.0);
+    d_residual_d_tension.as_mut_slice().fill(0.0);
     let straight_in = VecJet {
         value: Vector3::z(),
         grad: Matrix3::zeros(),
@@ -294,7 +296,7 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         d_angle.fill(0.0);
         let mut path = 0.0;
         let unit = &mut jacobian_per_tension[j];
-        unit.fill(0.0);
+        unit.as_mut_slice().fill(0.0);
         for m in 0..cable.tau {
             let piece = &pieces[m][j];
             path += piece.len;
@@ -332,7 +334,7 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     }
 
     // Sensing cables.
-    d_sensing_dq.fill(0.0);
+    d_sensing_dq.as_mut_slice().fill(0.0);
     for (j, cable) in robot.sensing.iter().enumerate() {
         let mut path = 0.0;
         for (m, ps) in pieces.iter().enumerate().take(cable.tau) {
@@ -380,10 +382,14 @@ impl Evaluation {
     pub fn set_tensions(&mut self, tensions: &[f64]) {
         self.tensions.clear();
         self.tensions.extend_from_slice(tensions);
-        self.residual.copy_from(&self.residual_base);
+        self.residual
+            .as_mut_slice()
+            .copy_from_slice(self.residual_base.as_slice());
         let t = nalgebra::DVectorView::from_slice(tensions, tensions.len());
         self.residual.gemv(1.0, &self.d_residual_d_tension, &t, 1.0);
-        self.jacobian.copy_from(&self.jacobian_base);
+        self.jacobian
+            .as_mut_slice()
+            .copy_from_slice(self.jacobian_base.as_slice());
         for (t, unit) in tensions.iter().zip(&self.jacobian_per_tension) {
             if *t != 0.0 {
                 self.jacobian
@@ -497,7 +503,7 @@ fn newton(
         let mut lambda = 1.0;
         let mut accepted = false;
         for _ in 0..=opts.max_halvings {
-            trial.copy_from(&q);
+            trial.as_mut_slice().copy_from_slice(q.as_slice());
             trial.axpy(lambda, &step, 1.0);
             // The trial's evaluation reuses the storage of the last rejected or replaced one.
             let trial_eval = spare.get_or_insert_with(|| Evaluation::zeros(robot));
