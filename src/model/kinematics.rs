@@ -121,20 +121,49 @@ pub fn bend_frame<D: Scalar>(beta: D, gamma: D, l0: f64) -> (Vector3<D>, Matrix3
     (p, r)
 }
 
-/// `Rz(eps)` and its first and second derivatives.
-fn twist_rotation(eps: f64) -> [Matrix3<f64>; 3] {
+/// `Rz(eps)`.
+fn twist_rotation(eps: f64) -> Matrix3<f64> {
     let (s, c) = eps.sin_cos();
-    [
-        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-        Matrix3::new(-s, -c, 0.0, c, -s, 0.0, 0.0, 0.0, 0.0),
-        Matrix3::new(-c, s, 0.0, -s, -c, 0.0, 0.0, 0.0, 0.0),
-    ]
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// Products `M Rz(eps)` and their derivatives in `eps` from one `sin_cos`, by columns:
+/// `M Rz = [c m0 + s m1, c m1 - s m0, m2]`, `d/deps (M Rz) = [(M Rz)_1, -(M Rz)_0, 0]`,
+/// `d2/deps2 (M Rz) = [-(M Rz)_0, -(M Rz)_1, 0]` (no full 3x3 products).
+#[derive(Debug, Clone, Copy)]
+struct TwistProducts {
+    s: f64,
+    c: f64,
+}
+
+impl TwistProducts {
+    fn new(eps: f64) -> TwistProducts {
+        let (s, c) = eps.sin_cos();
+        TwistProducts { s, c }
+    }
+
+    /// `(M Rz, M dRz/deps)`.
+    fn times(&self, m: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+        let (m0, m1, m2) = (m.column(0), m.column(1), m.column(2));
+        let c0 = m0 * self.c + m1 * self.s;
+        let c1 = m1 * self.c - m0 * self.s;
+        let z = Vector3::zeros();
+        (
+            Matrix3::from_columns(&[c0, c1, m2.into_owned()]),
+            Matrix3::from_columns(&[c1, -c0, z]),
+        )
+    }
+
+    /// `M d2Rz/deps2` from `M Rz`.
+    fn second(m_rz: &Matrix3<f64>) -> Matrix3<f64> {
+        Matrix3::from_columns(&[-m_rz.column(0), -m_rz.column(1), Vector3::zeros()])
+    }
 }
 
 /// Position `p_lcl` and rotation `R_lcl = R_bend Rz(eps)` of disk `i` in the frame of disk `i-1`.
 pub fn local_frame(beta: f64, gamma: f64, eps: f64, l0: f64) -> (Vector3<f64>, Matrix3<f64>) {
     let (p, r_bend) = bend_frame(beta, gamma, l0);
-    (p, r_bend * twist_rotation(eps)[0])
+    (p, r_bend * twist_rotation(eps))
 }
 
 /// A value with its gradient with respect to the subsegment's `(beta, gamma, eps)`.
@@ -208,12 +237,15 @@ fn hess_of(x: &D2) -> Matrix3<f64> {
     )
 }
 
-/// Axial vector of the skew-symmetric part of `s`.
-fn vee(s: &Matrix3<f64>) -> Vector3<f64> {
+/// Axial vector of the skew-symmetric part of `a b^T`, from the three off-diagonal pairs of
+/// the product only (six dot products instead of the full 3x3 product).
+fn vee_of_product(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Vector3<f64> {
+    let e =
+        |i: usize, j: usize| a[(i, 0)] * b[(j, 0)] + a[(i, 1)] * b[(j, 1)] + a[(i, 2)] * b[(j, 2)];
     Vector3::new(
-        0.5 * (s[(2, 1)] - s[(1, 2)]),
-        0.5 * (s[(0, 2)] - s[(2, 0)]),
-        0.5 * (s[(1, 0)] - s[(0, 1)]),
+        0.5 * (e(2, 1) - e(1, 2)),
+        0.5 * (e(0, 2) - e(2, 0)),
+        0.5 * (e(1, 0) - e(0, 1)),
     )
 }
 
@@ -229,32 +261,39 @@ impl SubsegmentJet {
         holes: &[(Vector3<f64>, PieceNeeds)],
         pieces: &mut Vec<PieceJet>,
     ) -> Self {
-        // R = R_bend(beta, gamma) Rz(eps): the bend on dual numbers, the twist by hand.
+        // R = R_bend(beta, gamma) Rz(eps): the bend on dual numbers, the twist by hand. The
+        // twist's sine and cosine are taken once; its derivatives only permute and negate the
+        // columns of `M Rz` (see [`TwistProducts`]).
         let (p, rb) = bend_frame(
             D2::from_re(q[0]).derivative(0),
             D2::from_re(q[1]).derivative(1),
             l0,
         );
-        let [rz, rz1, rz2] = twist_rotation(q[2]);
+        let twist = TwistProducts::new(q[2]);
         let pv = p.map(|x| x.re);
         let rbv = rb.map(|x| x.re);
-        let rv = rbv * rz;
         let p_grad = p.map(|x| grad_of(&x));
         let p_hess = p.map(|x| hess_of(&x));
         let rb_grad = rb.map(|x| grad_of(&x));
         let rb_hess = rb.map(|x| hess_of(&x));
         let dp: [Vector3<f64>; 3] = std::array::from_fn(|a| p_grad.map(|g| g[a]));
         let drb: [Matrix3<f64>; 2] = std::array::from_fn(|a| rb_grad.map(|g| g[a]));
-        let dr: [Matrix3<f64>; 3] = [drb[0] * rz, drb[1] * rz, rbv * rz1];
+        let (rv, rv_e) = twist.times(&rbv);
+        let (drb0, drb0_e) = twist.times(&drb[0]);
+        let (drb1, drb1_e) = twist.times(&drb[1]);
+        let dr: [Matrix3<f64>; 3] = [drb0, drb1, rv_e];
         let ddp: [[Vector3<f64>; 3]; 3] =
             std::array::from_fn(|a| std::array::from_fn(|b| p_hess.map(|h| h[(a, b)])));
-        let ddr: [[Matrix3<f64>; 3]; 3] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| match (a, b) {
-                (2, 2) => rbv * rz2,
-                (2, c) | (c, 2) => drb[c] * rz1,
-                _ => rb_hess.map(|h| h[(a, b)]) * rz,
-            })
-        });
+        // Second derivatives, symmetric in (a, b): the six distinct ones.
+        let h00 = twist.times(&rb_hess.map(|h| h[(0, 0)])).0;
+        let h01 = twist.times(&rb_hess.map(|h| h[(0, 1)])).0;
+        let h11 = twist.times(&rb_hess.map(|h| h[(1, 1)])).0;
+        let h22 = TwistProducts::second(&rv);
+        let ddr: [[Matrix3<f64>; 3]; 3] = [
+            [h00, h01, drb0_e],
+            [h01, h11, drb1_e],
+            [drb0_e, drb1_e, h22],
+        ];
 
         for (h, needs) in holes {
             if *needs == PieceNeeds::Nothing {
@@ -303,10 +342,12 @@ impl SubsegmentJet {
             });
         }
 
-        let omega: [Vector3<f64>; 3] = std::array::from_fn(|a| vee(&(dr[a] * rv.transpose())));
+        let omega: [Vector3<f64>; 3] = std::array::from_fn(|a| vee_of_product(&dr[a], &rv));
         let v: [Vector3<f64>; 3] = std::array::from_fn(|a| dp[a] - omega[a].cross(&pv));
         let domega: [[Vector3<f64>; 3]; 3] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| vee(&(ddr[a][b] * rv.transpose() + dr[a] * dr[b].transpose())))
+            std::array::from_fn(|b| {
+                vee_of_product(&ddr[a][b], &rv) + vee_of_product(&dr[a], &dr[b])
+            })
         });
         let dv: [[Vector3<f64>; 3]; 3] = std::array::from_fn(|a| {
             std::array::from_fn(|b| ddp[a][b] - domega[a][b].cross(&pv) - omega[a].cross(&dp[b]))
