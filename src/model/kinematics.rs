@@ -2,7 +2,7 @@
 //!
 //! Each subsegment's transform depends on its own `(beta, gamma, eps)` only, and so does the
 //! length of every cable piece inside it. [`SubsegmentJet`] evaluates one subsegment with
-//! second-order dual numbers, giving values, gradients and Hessians in closed form without
+//! second-order derivatives carried alongside the values, giving values, gradients and Hessians in closed form without
 //! finite differences; [`Frames`] chains the subsegments into world frames.
 
 use nalgebra::{Const, Matrix3, RealField, U1, U2, Vector3};
@@ -121,6 +121,153 @@ pub fn bend_frame<D: Scalar>(beta: D, gamma: D, l0: f64) -> (Vector3<D>, Matrix3
     (p, r)
 }
 
+/// A value with its gradient and Hessian over the two curvatures `(beta, gamma)`, for the
+/// bend of one subsegment: plain fields on the stack (the Hessian's three distinct entries
+/// `h00, h01, h11`), cheaper than a general dual number.
+#[derive(Debug, Clone, Copy)]
+struct J2 {
+    v: f64,
+    g: [f64; 2],
+    h: [f64; 3],
+}
+
+impl J2 {
+    fn constant(v: f64) -> J2 {
+        J2 {
+            v,
+            g: [0.0; 2],
+            h: [0.0; 3],
+        }
+    }
+
+    fn scale(self, k: f64) -> J2 {
+        J2 {
+            v: self.v * k,
+            g: [self.g[0] * k, self.g[1] * k],
+            h: [self.h[0] * k, self.h[1] * k, self.h[2] * k],
+        }
+    }
+
+    fn mul(self, b: J2) -> J2 {
+        let a = self;
+        J2 {
+            v: a.v * b.v,
+            g: [a.v * b.g[0] + a.g[0] * b.v, a.v * b.g[1] + a.g[1] * b.v],
+            h: [
+                a.v * b.h[0] + a.h[0] * b.v + 2.0 * a.g[0] * b.g[0],
+                a.v * b.h[1] + a.h[1] * b.v + a.g[0] * b.g[1] + a.g[1] * b.g[0],
+                a.v * b.h[2] + a.h[2] * b.v + 2.0 * a.g[1] * b.g[1],
+            ],
+        }
+    }
+
+    fn add(self, b: J2) -> J2 {
+        J2 {
+            v: self.v + b.v,
+            g: [self.g[0] + b.g[0], self.g[1] + b.g[1]],
+            h: [self.h[0] + b.h[0], self.h[1] + b.h[1], self.h[2] + b.h[2]],
+        }
+    }
+
+    /// `f(self)` for `f` with value and derivatives `(f0, f1, f2)` at `self.v` (chain rule).
+    fn apply(self, (f0, f1, f2): (f64, f64, f64)) -> J2 {
+        let g = self.g;
+        J2 {
+            v: f0,
+            g: [f1 * g[0], f1 * g[1]],
+            h: [
+                f1 * self.h[0] + f2 * g[0] * g[0],
+                f1 * self.h[1] + f2 * g[0] * g[1],
+                f1 * self.h[2] + f2 * g[1] * g[1],
+            ],
+        }
+    }
+}
+
+/// The bend `p_lcl`, `R_bend` of one subsegment with its derivatives over `(beta, gamma)`:
+/// `dp[a]`, `dr[a]`, and the second ones `ddp[i]`, `ddr[i]` for `i` in `(00, 01, 11)`.
+struct BendJet {
+    p: Vector3<f64>,
+    r: Matrix3<f64>,
+    dp: [Vector3<f64>; 2],
+    dr: [Matrix3<f64>; 2],
+    ddp: [Vector3<f64>; 3],
+    ddr: [Matrix3<f64>; 3],
+}
+
+impl BendJet {
+    fn from_parts(p: [J2; 3], r: [J2; 9]) -> BendJet {
+        let vec = |f: &dyn Fn(&J2) -> f64| Vector3::new(f(&p[0]), f(&p[1]), f(&p[2]));
+        // `r` is row-major, as written in `bend_frame`.
+        let mat = |f: &dyn Fn(&J2) -> f64| Matrix3::from_fn(|i, j| f(&r[3 * i + j]));
+        BendJet {
+            p: vec(&|x| x.v),
+            r: mat(&|x| x.v),
+            dp: [vec(&|x| x.g[0]), vec(&|x| x.g[1])],
+            dr: [mat(&|x| x.g[0]), mat(&|x| x.g[1])],
+            ddp: [vec(&|x| x.h[0]), vec(&|x| x.h[1]), vec(&|x| x.h[2])],
+            ddr: [mat(&|x| x.h[0]), mat(&|x| x.h[1]), mat(&|x| x.h[2])],
+        }
+    }
+
+    /// The same formula as [`bend_frame`], on [`J2`] below `x = t^2 = 1` (the series) and on
+    /// general dual numbers above (the closed forms, for bends over a radian per subsegment).
+    fn new(beta: f64, gamma: f64, l0: f64) -> BendJet {
+        let wx = J2 {
+            v: -gamma * l0,
+            g: [0.0, -l0],
+            h: [0.0; 3],
+        };
+        let wy = J2 {
+            v: beta * l0,
+            g: [l0, 0.0],
+            h: [0.0; 3],
+        };
+        let x = wx.mul(wx).add(wy.mul(wy));
+        if x.v >= 1.0 {
+            return BendJet::from_dual(beta, gamma, l0);
+        }
+        let s0 = x.apply(series_with_derivatives(&SINC_SERIES, x.v));
+        let c1 = x.apply(series_with_derivatives(&COSC_SERIES, x.v));
+        let one = J2::constant(1.0);
+        let cxy = c1.mul(wx).mul(wy);
+        let p = [wy.mul(c1).scale(l0), wx.mul(c1).scale(-l0), s0.scale(l0)];
+        let r = [
+            one.add(c1.mul(wy).mul(wy).scale(-1.0)),
+            cxy,
+            s0.mul(wy),
+            cxy,
+            one.add(c1.mul(wx).mul(wx).scale(-1.0)),
+            s0.mul(wx).scale(-1.0),
+            s0.mul(wy).scale(-1.0),
+            s0.mul(wx),
+            one.add(c1.mul(x).scale(-1.0)),
+        ];
+        BendJet::from_parts(p, r)
+    }
+
+    fn from_dual(beta: f64, gamma: f64, l0: f64) -> BendJet {
+        let (p, r) = bend_frame(
+            D2::from_re(beta).derivative(0),
+            D2::from_re(gamma).derivative(1),
+            l0,
+        );
+        let lift = |d: &D2| {
+            let g = d.v1.unwrap_generic(U1, U2);
+            let h = d.v2.unwrap_generic(U2, U2);
+            J2 {
+                v: d.re,
+                g: [g[0], g[1]],
+                h: [h[(0, 0)], h[(0, 1)], h[(1, 1)]],
+            }
+        };
+        BendJet::from_parts(
+            [lift(&p[0]), lift(&p[1]), lift(&p[2])],
+            std::array::from_fn(|k| lift(&r[(k / 3, k % 3)])),
+        )
+    }
+}
+
 /// `Rz(eps)`.
 fn twist_rotation(eps: f64) -> Matrix3<f64> {
     let (s, c) = eps.sin_cos();
@@ -215,28 +362,6 @@ pub struct SubsegmentJet {
     pub dv: [[Vector3<f64>; 3]; 3],
 }
 
-/// Gradient over `(beta, gamma, eps)` of a value that does not depend on `eps`.
-fn grad_of(x: &D2) -> Vector3<f64> {
-    let g = x.v1.unwrap_generic(U1, U2);
-    Vector3::new(g[0], g[1], 0.0)
-}
-
-/// Hessian over `(beta, gamma, eps)` of a value that does not depend on `eps`.
-fn hess_of(x: &D2) -> Matrix3<f64> {
-    let h = x.v2.unwrap_generic(U2, U2);
-    Matrix3::new(
-        h[(0, 0)],
-        h[(0, 1)],
-        0.0,
-        h[(1, 0)],
-        h[(1, 1)],
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    )
-}
-
 /// Axial vector of the skew-symmetric part of `a b^T`, from the three off-diagonal pairs of
 /// the product only (six dot products instead of the full 3x3 product).
 fn vee_of_product(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Vector3<f64> {
@@ -253,8 +378,9 @@ impl SubsegmentJet {
     /// Evaluates subsegment `(beta, gamma, eps)` and the pieces of the cables with hole
     /// vectors `holes`, appending them to `pieces` in the same order.
     ///
-    /// The transform is evaluated once on second-order dual numbers; the pieces are then
-    /// differentiated by the chain rule in plain `f64`.
+    /// The bend is evaluated once with its first and second derivatives ([`BendJet`], fixed-size
+    /// on the stack), the twist by column shuffles; the pieces are then differentiated by the
+    /// chain rule in plain `f64`.
     pub fn new(
         q: [f64; 3],
         l0: f64,
@@ -264,30 +390,21 @@ impl SubsegmentJet {
         // R = R_bend(beta, gamma) Rz(eps): the bend on dual numbers, the twist by hand. The
         // twist's sine and cosine are taken once; its derivatives only permute and negate the
         // columns of `M Rz` (see [`TwistProducts`]).
-        let (p, rb) = bend_frame(
-            D2::from_re(q[0]).derivative(0),
-            D2::from_re(q[1]).derivative(1),
-            l0,
-        );
+        let bend = BendJet::new(q[0], q[1], l0);
         let twist = TwistProducts::new(q[2]);
-        let pv = p.map(|x| x.re);
-        let rbv = rb.map(|x| x.re);
-        let p_grad = p.map(|x| grad_of(&x));
-        let p_hess = p.map(|x| hess_of(&x));
-        let rb_grad = rb.map(|x| grad_of(&x));
-        let rb_hess = rb.map(|x| hess_of(&x));
-        let dp: [Vector3<f64>; 3] = std::array::from_fn(|a| p_grad.map(|g| g[a]));
-        let drb: [Matrix3<f64>; 2] = std::array::from_fn(|a| rb_grad.map(|g| g[a]));
-        let (rv, rv_e) = twist.times(&rbv);
-        let (drb0, drb0_e) = twist.times(&drb[0]);
-        let (drb1, drb1_e) = twist.times(&drb[1]);
+        let pv = bend.p;
+        let z = Vector3::zeros();
+        let dp: [Vector3<f64>; 3] = [bend.dp[0], bend.dp[1], z];
+        let (rv, rv_e) = twist.times(&bend.r);
+        let (drb0, drb0_e) = twist.times(&bend.dr[0]);
+        let (drb1, drb1_e) = twist.times(&bend.dr[1]);
         let dr: [Matrix3<f64>; 3] = [drb0, drb1, rv_e];
-        let ddp: [[Vector3<f64>; 3]; 3] =
-            std::array::from_fn(|a| std::array::from_fn(|b| p_hess.map(|h| h[(a, b)])));
+        let [p00, p01, p11] = bend.ddp;
+        let ddp: [[Vector3<f64>; 3]; 3] = [[p00, p01, z], [p01, p11, z], [z, z, z]];
         // Second derivatives, symmetric in (a, b): the six distinct ones.
-        let h00 = twist.times(&rb_hess.map(|h| h[(0, 0)])).0;
-        let h01 = twist.times(&rb_hess.map(|h| h[(0, 1)])).0;
-        let h11 = twist.times(&rb_hess.map(|h| h[(1, 1)])).0;
+        let h00 = twist.times(&bend.ddr[0]).0;
+        let h01 = twist.times(&bend.ddr[1]).0;
+        let h11 = twist.times(&bend.ddr[2]).0;
         let h22 = TwistProducts::second(&rv);
         let ddr: [[Matrix3<f64>; 3]; 3] = [
             [h00, h01, drb0_e],
@@ -430,6 +547,46 @@ mod tests {
             let t: f64 = f64::sqrt(x);
             assert!((s - t.sin() / t).abs() < 1e-15);
             assert!((c - (1.0 - t.cos()) / x).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn bend_jet_matches_the_dual_number_bend() {
+        // The stack jet (series below x = 1) against the general dual numbers, on both sides
+        // of the switch: values, gradients and Hessians of p and R_bend.
+        for (beta, gamma) in [
+            (3.0, -2.0),
+            (0.0, 0.0),
+            (-20.0, 11.0),
+            (25.0, 21.0),
+            (40.0, 0.5),
+        ] {
+            let fast = BendJet::new(beta, gamma, 0.03);
+            let dual = BendJet::from_dual(beta, gamma, 0.03);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (1.0 + b.abs());
+            let same_v =
+                |a: &Vector3<f64>, b: &Vector3<f64>| a.iter().zip(b).all(|(x, y)| close(*x, *y));
+            let same_m =
+                |a: &Matrix3<f64>, b: &Matrix3<f64>| a.iter().zip(b).all(|(x, y)| close(*x, *y));
+            assert!(
+                same_v(&fast.p, &dual.p) && same_m(&fast.r, &dual.r),
+                "{beta} {gamma}"
+            );
+            for a in 0..2 {
+                assert!(same_v(&fast.dp[a], &dual.dp[a]), "dp {a} at {beta} {gamma}");
+                assert!(same_m(&fast.dr[a], &dual.dr[a]), "dr {a} at {beta} {gamma}");
+            }
+            for i in 0..3 {
+                assert!(
+                    same_v(&fast.ddp[i], &dual.ddp[i]),
+                    "ddp {i} at {beta} {gamma}"
+                );
+                assert!(
+                    same_m(&fast.ddr[i], &dual.ddr[i]),
+                    "ddr {i} at {beta} {gamma}"
+                );
+            }
+            assert!(fast.dp[0].norm() > 0.0 && fast.ddr[0].norm() > 0.0);
         }
     }
 
