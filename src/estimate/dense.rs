@@ -44,16 +44,21 @@ impl DenseLu {
                 lu.swap_rows(p, k);
                 self.perm.swap(p, k);
             }
+            // The updates on column slices (column-major storage): the same arithmetic as
+            // indexing by (i, j), without a bounds check per element.
             let pivot = lu[(k, k)];
-            for i in k + 1..n {
-                lu[(i, k)] /= pivot;
+            let data = lu.as_mut_slice();
+            let (left, right) = data.split_at_mut((k + 1) * n);
+            let col_k = &mut left[k * n..];
+            for x in &mut col_k[k + 1..] {
+                *x /= pivot;
             }
-            for j in k + 1..n {
-                let u = lu[(k, j)];
+            let below = &col_k[k + 1..];
+            for col_j in right.chunks_exact_mut(n) {
+                let u = col_j[k];
                 if u != 0.0 {
-                    for i in k + 1..n {
-                        let l = lu[(i, k)];
-                        lu[(i, j)] -= l * u;
+                    for (x, l) in col_j[k + 1..].iter_mut().zip(below) {
+                        *x -= l * u;
                     }
                 }
             }
@@ -76,23 +81,25 @@ impl DenseLu {
         }
         tmp.clear();
         tmp.extend(self.perm.iter().map(|&p| b[p]));
-        let lu = &self.lu;
+        let lu = self.lu.as_slice();
         // Forward: L y = P b (columns, so that the column-major storage is read in order).
         for j in 0..n {
             let y = tmp[j];
             if y != 0.0 {
-                for i in j + 1..n {
-                    tmp[i] -= lu[(i, j)] * y;
+                let col = &lu[j * n + j + 1..(j + 1) * n];
+                for (t, l) in tmp[j + 1..].iter_mut().zip(col) {
+                    *t -= l * y;
                 }
             }
         }
         // Backward: U x = y.
         for j in (0..n).rev() {
-            tmp[j] /= lu[(j, j)];
+            tmp[j] /= lu[j * n + j];
             let x = tmp[j];
             if x != 0.0 {
-                for i in 0..j {
-                    tmp[i] -= lu[(i, j)] * x;
+                let col = &lu[j * n..j * n + j];
+                for (t, u) in tmp[..j].iter_mut().zip(col) {
+                    *t -= u * x;
                 }
             }
         }
