@@ -106,6 +106,8 @@ pub struct EvalScratch {
     moment_beyond: Vec<Vector3<f64>>,
     upstream: Vec<Vector3<f64>>,
     moved: Vec<Vector3<f64>>,
+    /// `g x omega_k` per coordinate.
+    g_omega: Vec<Vector3<f64>>,
     d_angle: Vec<f64>,
 }
 
@@ -192,6 +194,7 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         mut moment_beyond,
         mut upstream,
         mut moved,
+        g_omega: mut g_omega_all,
         mut d_angle,
     } = std::mem::take(&mut eval.scratch);
 
@@ -263,23 +266,33 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     moved.extend(
         (0..dof).map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3]),
     );
+    g_omega_all.clear();
     for k in 0..dof {
         let m = k / 3;
         let (mm, cm) = (mass_beyond[m], moment_beyond[m]);
         residual[k] = -stiffness[k % 3] * q[k] + g.dot(&(omega[k].cross(&cm) + v[k] * mm));
         jacobian[(k, k)] -= stiffness[k % 3];
         let g_omega = g.cross(&omega[k]);
-        for l in 0..3 * m {
-            jacobian[(k, l)] += omega[l].dot(&upstream[k]);
-        }
         for b in 0..3 {
             let l = 3 * m + b;
             let dw = r[m] * jets[m].domega[k % 3][b];
             let dv = r[m] * jets[m].dv[k % 3][b] - dw.cross(&p[m]);
             jacobian[(k, l)] += g.dot(&(dw.cross(&cm) + dv * mm)) + g_omega.dot(&moved[l]);
         }
-        for l in 3 * (m + 1)..dof {
-            jacobian[(k, l)] += g_omega.dot(&moved[l]);
+        g_omega_all.push(g_omega);
+    }
+    // Off the diagonal blocks, column by column (the column-major storage in order): rows k
+    // of later subsegments see column l upstream, rows of earlier ones see it downstream.
+    for (l, col) in jacobian.as_mut_slice().chunks_exact_mut(dof).enumerate() {
+        let ml = l / 3;
+        for (x, up) in col[3 * (ml + 1)..]
+            .iter_mut()
+            .zip(&upstream[3 * (ml + 1)..])
+        {
+            *x += omega[l].dot(up);
+        }
+        for (x, go) in col[..3 * ml].iter_mut().zip(&g_omega_all[..3 * ml]) {
+            *x += go.dot(&moved[l]);
         }
     }
 
@@ -366,6 +379,7 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         moment_beyond,
         upstream,
         moved,
+        g_omega: g_omega_all,
         d_angle,
     };
     eval.set_tensions(tensions);
