@@ -12,21 +12,10 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::protocol::Sample;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, LiveSpec, draw};
-use common::{START_UNIX_S, TempDir, app, fill, key, logs_in, press, read_csv, type_text};
+use cablescope::tui::{App, Event, LiveSpec};
+use common::{START_UNIX_S, TempDir, app, fill, key, logs_in, press, read_csv, screen, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
 use time::OffsetDateTime;
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| draw(f, app)).unwrap();
-    let buf = t.backend().buffer().clone();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>() + "\n")
-        .collect()
-}
 
 /// single-3 streaming the demo (no thread: the samples are handed over by the test).
 fn streaming(dir: &std::path::Path) -> (App, DemoGenerator) {

@@ -12,8 +12,8 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::protocol::{LineError, Sample};
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, LiveSpec, draw, run_loop};
-use common::{START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, type_text};
+use cablescope::tui::{App, Event, LiveSpec, run_loop};
+use common::{START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, screen, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -55,15 +55,6 @@ fn streaming(dir: &std::path::Path, spec: LiveSpec) -> App {
     assert!(app.take_source_request().is_some());
     app.handle(Event::Source(SourceEvent::Connected("demo".into())));
     app
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| draw(f, app)).unwrap();
-    let buf = t.backend().buffer().clone();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>() + "\n")
-        .collect()
 }
 
 fn single3() -> Estimator {

@@ -16,8 +16,8 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::calibration_job::CalibrationReport;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, LiveSpec, draw, run_loop};
-use common::{START_UNIX_S, TempDir, app, logs_in, press, read_csv};
+use cablescope::tui::{App, Event, LiveSpec, run_loop};
+use common::{START_UNIX_S, TempDir, app, logs_in, press, read_csv, screen};
 use crossterm::event::KeyCode;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -50,15 +50,6 @@ fn recorded_log(dir: &Path, n: usize, spacing_s: f64) -> PathBuf {
         log.append(&row).unwrap();
     }
     log.path().to_path_buf()
-}
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| draw(f, app)).unwrap();
-    let buf = t.backend().buffer().clone();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>() + "\n")
-        .collect()
 }
 
 /// The app replaying `log` at `speed` (no thread: the app feeds the rows).

@@ -11,23 +11,12 @@ use cablescope::stream::SourceEvent;
 use cablescope::stream::demo::DemoGenerator;
 use cablescope::tui::live::LiveSpec;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, draw};
-use common::{START_UNIX_S, TempDir, app, fill, logs_in, press, read_csv, type_text};
+use cablescope::tui::{App, Event};
+use common::{START_UNIX_S, TempDir, app, fill, logs_in, press, read_csv, screen, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
 use time::OffsetDateTime;
 
 const READING: [f64; 3] = [9.17, -4.48, -4.34];
-
-fn screen(app: &App, w: u16, h: u16) -> String {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| draw(f, app)).unwrap();
-    let buf = t.backend().buffer().clone();
-    (0..h)
-        .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>() + "\n")
-        .collect()
-}
 
 fn single3(noise_mm: Option<f64>) -> Estimator {
     Estimator::new(
