@@ -10,10 +10,9 @@
 //! test of [`super::slack`] uses it).
 
 use super::dense::{DenseLu, JacobiSvd};
-use crate::model::kinematics::bend_frame;
+use crate::model::kinematics::BendJet;
 use crate::model::{Equilibrium, Evaluation, Robot};
-use nalgebra::{DMatrix, DVector, Matrix3, U1, U2, Vector3};
-use num_dual::Dual2SVec64;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// The p-value below which a fit is poor: `P(chi2_dof > chi2) < 1e-3`.
@@ -378,7 +377,6 @@ pub fn tip_jacobian(robot: &Robot, eq: &Equilibrium) -> DMatrix<f64> {
 
 /// [`tip_jacobian`] into `jac` (reshaped to `3 x 3n` only when it has another shape).
 pub fn tip_jacobian_into(robot: &Robot, eq: &Equilibrium, jac: &mut DMatrix<f64>) {
-    type D2 = Dual2SVec64<2>;
     let frames = &eq.eval.frames;
     let n = robot.n;
     let tip = frames.tip();
@@ -387,13 +385,7 @@ pub fn tip_jacobian_into(robot: &Robot, eq: &Equilibrium, jac: &mut DMatrix<f64>
     }
     for m in 1..=n {
         let (beta, gamma, eps) = (eq.q[3 * m - 3], eq.q[3 * m - 2], eq.q[3 * m - 1]);
-        let (p, rb) = bend_frame(
-            D2::from_re(beta).derivative(0),
-            D2::from_re(gamma).derivative(1),
-            robot.l0,
-        );
-        let d = |x: &D2, a: usize| x.v1.unwrap_generic(U1, U2)[a];
-        let rbv: Matrix3<f64> = rb.map(|x| x.re);
+        let bend = BendJet::new(beta, gamma, robot.l0);
         let (s, c) = eps.sin_cos();
         let rz = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
         let drz = Matrix3::new(-s, -c, 0.0, c, -s, 0.0, 0.0, 0.0, 0.0);
@@ -401,9 +393,9 @@ pub fn tip_jacobian_into(robot: &Robot, eq: &Equilibrium, jac: &mut DMatrix<f64>
         let r_prev = frames.r[m - 1];
         for a in 0..3 {
             let (dp, dr): (Vector3<f64>, Matrix3<f64>) = if a < 2 {
-                (p.map(|x| d(&x, a)), rb.map(|x| d(&x, a)) * rz)
+                (bend.dp[a], bend.dr[a] * rz)
             } else {
-                (Vector3::zeros(), rbv * drz)
+                (Vector3::zeros(), bend.r * drz)
             };
             let col = r_prev * (dp + dr * y);
             for i in 0..3 {

@@ -186,13 +186,14 @@ impl J2 {
 
 /// The bend `p_lcl`, `R_bend` of one subsegment with its derivatives over `(beta, gamma)`:
 /// `dp[a]`, `dr[a]`, and the second ones `ddp[i]`, `ddr[i]` for `i` in `(00, 01, 11)`.
-struct BendJet {
-    p: Vector3<f64>,
-    r: Matrix3<f64>,
-    dp: [Vector3<f64>; 2],
-    dr: [Matrix3<f64>; 2],
-    ddp: [Vector3<f64>; 3],
-    ddr: [Matrix3<f64>; 3],
+#[derive(Debug, Clone, Copy)]
+pub struct BendJet {
+    pub p: Vector3<f64>,
+    pub r: Matrix3<f64>,
+    pub dp: [Vector3<f64>; 2],
+    pub dr: [Matrix3<f64>; 2],
+    pub ddp: [Vector3<f64>; 3],
+    pub ddr: [Matrix3<f64>; 3],
 }
 
 impl BendJet {
@@ -212,7 +213,7 @@ impl BendJet {
 
     /// The same formula as [`bend_frame`], on [`J2`] below `x = t^2 = 1` (the series) and on
     /// general dual numbers above (the closed forms, for bends over a radian per subsegment).
-    fn new(beta: f64, gamma: f64, l0: f64) -> BendJet {
+    pub fn new(beta: f64, gamma: f64, l0: f64) -> BendJet {
         let wx = J2 {
             v: -gamma * l0,
             g: [0.0, -l0],
