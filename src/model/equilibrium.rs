@@ -335,10 +335,17 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
                 for b in 0..3 {
                     unit[(k, 3 * m + b)] -= e * piece.hess[(a, b)];
                 }
-                let scale = mu * e * piece.grad[a];
-                if scale != 0.0 {
-                    for l in 0..3 * (m + 1) {
-                        unit[(k, l)] += scale * d_angle[l];
+            }
+            // The friction term on rows 3m..3m+3, column by column (the column-major
+            // storage in order); each entry gets the same single product as before.
+            let scale: [f64; 3] = std::array::from_fn(|a| mu * e * piece.grad[a]);
+            if scale.iter().any(|s| *s != 0.0) {
+                let cols = unit.as_mut_slice().chunks_exact_mut(dof);
+                for (col, da) in cols.zip(&d_angle[..3 * (m + 1)]) {
+                    for (x, s) in col[3 * m..3 * m + 3].iter_mut().zip(&scale) {
+                        if *s != 0.0 {
+                            *x += s * da;
+                        }
                     }
                 }
             }
