@@ -567,30 +567,13 @@ impl Estimator {
             }
             Err(reason) => Estimate {
                 measured_mm: measured_mm.to_vec(),
-                tensions_n: vec![f64::NAN; n_act],
-                slack: Vec::new(),
-                model_mm: vec![f64::NAN; measured_mm.len()],
-                residual_mm: vec![f64::NAN; measured_mm.len()],
-                rms_mm: f64::NAN,
                 sigma_mm: self.sigma_mm.clone(),
-                tensions_sd_n: vec![None; n_act],
-                tip_sd_mm: [f64::NAN; 3],
-                bend_sd_deg: Vec::new(),
-                chi2: f64::NAN,
-                dof: 0,
-                p_value: None,
-                condition: f64::NAN,
-                min_singular_value: f64::NAN,
                 reason: Some(reason.clone()),
-                sensitivities: None,
                 iterations,
-                converged: false,
                 quality: Quality::Failed(reason),
                 elapsed: started.elapsed(),
                 searched,
-                equilibrium: None,
-                tip_mm: [f64::NAN; 3],
-                disks: Vec::new(),
+                ..Estimate::blank(measured_mm.len(), n_act)
             },
         }
     }
