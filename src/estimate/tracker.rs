@@ -48,13 +48,6 @@ impl Tracker {
         Tracker::default()
     }
 
-    /// A tracker whose next sample is warm-started from `warm` (when it converged).
-    pub fn from_estimate(warm: Estimate) -> Tracker {
-        let mut t = Tracker::new();
-        t.store(warm);
-        t
-    }
-
     /// The last estimate that found a fit (the warm start of the next sample).
     pub fn warm(&self) -> Option<&Estimate> {
         self.warm.as_ref()
