@@ -10,78 +10,11 @@ mod common;
 use cablescope::model::{Profile, Robot};
 use cablescope::session::{Pipeline, Sample, SessionLog};
 use cablescope::stream::demo::DemoGenerator;
+use common::tmux::Tmux;
 use common::{START_UNIX_S, TempDir, logs_in, read_csv};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use time::OffsetDateTime;
-
-/// A tmux server on a socket of this test's own; `kill-server` when dropped.
-struct Pane {
-    socket: String,
-}
-
-impl Pane {
-    fn tmux(&self, args: &[&str]) -> Output {
-        Command::new("tmux")
-            .args(["-L", &self.socket])
-            .args(args)
-            .output()
-            .expect("tmux runs")
-    }
-
-    /// A detached session of `w` x `h` running the shell `command` in `dir`.
-    fn open(dir: &Path, w: u16, h: u16, command: &str) -> Pane {
-        let ok = Command::new("tmux").arg("-V").output();
-        assert!(
-            ok.is_ok_and(|o| o.status.success()),
-            "this test needs tmux on PATH (.ci/run installs it)"
-        );
-        let pane = Pane {
-            socket: format!("cablescope-replay-{}", std::process::id()),
-        };
-        let (w, h) = (w.to_string(), h.to_string());
-        let cwd = dir.to_str().unwrap();
-        let out = pane.tmux(&[
-            "new", "-d", "-s", "replay", "-x", &w, "-y", &h, "-c", cwd, command,
-        ]);
-        assert!(out.status.success(), "tmux new: {out:?}");
-        pane
-    }
-
-    /// Types `text` as it is.
-    fn send(&self, text: &str) {
-        let out = self.tmux(&["send-keys", "-t", "replay", "-l", "--", text]);
-        assert!(out.status.success(), "send-keys {text:?}: {out:?}");
-    }
-
-    fn capture(&self) -> String {
-        String::from_utf8_lossy(&self.tmux(&["capture-pane", "-p", "-t", "replay"]).stdout)
-            .into_owned()
-    }
-
-    /// The screen once it shows `text`; fails with the screen after `limit`.
-    fn until(&self, text: &str, limit: Duration) -> String {
-        let start = Instant::now();
-        loop {
-            let screen = self.capture();
-            if screen.contains(text) {
-                return screen;
-            }
-            assert!(
-                start.elapsed() < limit,
-                "'{text}' not on screen after {limit:?}:\n{screen}"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    }
-}
-
-impl Drop for Pane {
-    fn drop(&mut self) {
-        let _ = self.tmux(&["kill-server"]);
-    }
-}
 
 /// 40 demo rows of single-3, a second apart, applied tensions and a note on every fifth row.
 fn recorded_log(dir: &Path) -> PathBuf {
@@ -130,23 +63,23 @@ fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
         logs.display(),
         source.display()
     );
-    let pane = Pane::open(dir.path(), 160, 40, &command);
+    let pane = Tmux::start("replay", dir.path(), 160, 40, &command);
     // Started: the header counts the rows (at whichever one a loaded machine first shows).
-    pane.until(" of 40", Duration::from_secs(30));
+    pane.wait_for(" of 40", Duration::from_secs(30));
 
-    pane.send(" ");
-    let screen = pane.until("paused", Duration::from_secs(10));
+    pane.type_text(" ");
+    let screen = pane.wait_for("paused", Duration::from_secs(10));
     let k = row_shown(&screen);
     assert!(k < 36, "paused too late to seek: row {k}\n{screen}");
     // Paused: no more rows are fed (rows come a second apart at --speed 1).
     std::thread::sleep(Duration::from_millis(2500));
-    let still = pane.capture();
+    let still = pane.screen();
     assert_eq!(row_shown(&still), k, "the paused replay moved on:\n{still}");
 
-    pane.send(".");
-    pane.until(&format!("row {} of 40", k + 1), Duration::from_secs(10));
+    pane.type_text(".");
+    pane.wait_for(&format!("row {} of 40", k + 1), Duration::from_secs(10));
     // 10 % of 40 rows on: rows k+2..k+4 skipped, row k+5 shown.
-    pane.send("]");
+    pane.type_text("]");
     // The message line is drawn below the header: once it says what the seek skipped, the
     // header above it is the new frame's too (a capture can fall in the middle of a redraw).
     let skipped = format!(
@@ -155,7 +88,7 @@ fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
         k + 2,
         k + 4
     );
-    let screen = pane.until(&skipped, Duration::from_secs(10));
+    let screen = pane.wait_for(&skipped, Duration::from_secs(10));
     assert_eq!(row_shown(&screen), k + 5, "{screen}");
     assert!(
         screen.contains("paused"),
@@ -167,8 +100,8 @@ fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
         "{screen}"
     );
 
-    pane.send("q");
-    let end = pane.until("EXIT=", Duration::from_secs(20));
+    pane.type_text("q");
+    let end = pane.wait_for("EXIT=", Duration::from_secs(20));
     assert!(end.contains("EXIT=0"), "{end}");
 
     let files = logs_in(&logs);

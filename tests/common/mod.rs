@@ -2,6 +2,8 @@
 //! and key presses.
 #![allow(dead_code)]
 
+pub mod tmux;
+
 use cablescope::model::Profile;
 use cablescope::tui::{App, AppOptions, ProfileSource, SteppingClock};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
