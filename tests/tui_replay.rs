@@ -168,6 +168,11 @@ fn pause_step_and_seek_move_row_k_of_n_and_no_row_is_logged_twice() {
     assert_eq!(app.feed_replay(None), 0, "paused: no row is fed");
     assert!(screen(&app, 120, 40).contains("row 5 of 40"));
     assert_eq!(app.log_rows(), 5);
+    // The message follows the step (it does not keep the row the replay was paused at).
+    assert_eq!(
+        app.message().unwrap().text,
+        "paused at row 5 of 40: . , step, space resumes"
+    );
 
     // 10 % of 40 rows on: row 9, rows 6-8 skipped and said so.
     press(&mut app, KeyCode::Char(']'));
@@ -182,6 +187,10 @@ fn pause_step_and_seek_move_row_k_of_n_and_no_row_is_logged_twice() {
     assert!(screen(&app, 120, 40).contains("row 5 of 40"));
     press(&mut app, KeyCode::Char(','));
     assert!(screen(&app, 120, 40).contains("row 4 of 40"));
+    assert_eq!(
+        app.message().unwrap().text,
+        "paused at row 4 of 40, not logged (the new log only moves forward): . , step, space resumes"
+    );
     assert_eq!(app.log_rows(), 6);
     let shown = app.last().unwrap();
     let d1: f64 = source[3]["d1"].parse().unwrap();

@@ -82,8 +82,22 @@ impl App {
             self.say(Level::Info, "the replay is at its first row");
             return;
         }
-        replay.jump_to(target, now);
+        let jump = replay.jump_to(target, now);
+        let n = replay.len();
         self.feed_next_row();
+        // A row stepped back to is never logged: the new log only moves forward.
+        let again = if rows < 0 {
+            ", not logged (the new log only moves forward)"
+        } else {
+            ""
+        };
+        self.say(
+            Level::Info,
+            format!(
+                "paused at row {} of {n}{again}: . , step, space resumes",
+                jump.to
+            ),
+        );
     }
 
     /// `[` / `]`: seeks a tenth of the recording back or on and shows that row. Rows jumped
