@@ -408,14 +408,29 @@ fn noise_prompt(frame: &mut Frame, area: Rect, prompt: &NoisePrompt) {
     } else {
         Span::raw(visible.clone()).underlined()
     };
-    let mut lines = vec![
+    let lines = vec![
         Line::from("1-sigma of every sensing reading; empty: the profile's.").fg(Color::Gray),
         Line::from(""),
         Line::from(vec![Span::raw("noise "), field, Span::raw(" mm")]),
     ];
-    if let Some(e) = &prompt.error {
+    let error = prompt.error.as_ref().map(|e| format!("! {e}"));
+    typed_prompt(frame, rect, block, lines, error, &visible);
+}
+
+/// A one-field prompt's body in `block` at `rect`: `lines`, the error (red) under them, and
+/// the cursor after `visible`, the shown part of the field typed on the third line.
+fn typed_prompt(
+    frame: &mut Frame,
+    rect: Rect,
+    block: Block,
+    mut lines: Vec<Line>,
+    error: Option<String>,
+    visible: &str,
+) {
+    let inner = block.inner(rect);
+    if let Some(e) = error {
         lines.push(Line::from(""));
-        lines.push(Line::from(format!("! {e}")).fg(Color::Red).bold());
+        lines.push(Line::from(e).fg(Color::Red).bold());
     }
     frame.render_widget(
         Paragraph::new(lines)
@@ -458,22 +473,7 @@ fn export_prompt(frame: &mut Frame, area: Rect, prompt: &ExportPrompt) {
             choice(ExportFilter::WithNote)
         )),
     ];
-    let mut lines = lines;
-    if let Some(e) = &prompt.error {
-        lines.push(Line::from(""));
-        lines.push(Line::from(e.clone()).fg(Color::Red).bold());
-    }
-    frame.render_widget(
-        Paragraph::new(lines)
-            .wrap(ratatui::widgets::Wrap { trim: false })
-            .block(block),
-        rect,
-    );
-    let x = inner.x + 6 + u16::try_from(visible.chars().count()).unwrap_or(0);
-    let pos = Position::new(x, inner.y + 2);
-    if inner.contains(pos) {
-        frame.set_cursor_position(pos);
-    }
+    typed_prompt(frame, rect, block, lines, prompt.error.clone(), &visible);
 }
 
 /// `s`: the listed ports, the path and the baud rate.
