@@ -4,8 +4,10 @@
 //! `Estimator::estimate` with a warm start (the nested fit, which allocates);
 //! `cargo bench --bench alloc_count`.
 
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice, Tracker};
-use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+mod common;
+
+use cablescope::estimate::{Estimate, Estimator, SlackChoice, Tracker};
+use common::{estimator, sensing_mm};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -46,20 +48,6 @@ unsafe impl GlobalAlloc for Counting {
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn estimator(name: &str) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin(name).unwrap()),
-        EstimatorOptions::default(),
-    )
-    .unwrap()
-}
-
-fn sensing_mm(est: &Estimator, t: &[f64]) -> Vec<f64> {
-    let eq =
-        solve_equilibrium(est.robot(), t, Some(est.rest()), &SolverOptions::default()).unwrap();
-    eq.eval.sensing_mm()
-}
 
 /// Allocations and bytes of one tracking estimate from `prev` to `next`, the mean over `runs`
 /// after `runs` of warm-up.

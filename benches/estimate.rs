@@ -1,27 +1,15 @@
 //! Speed of the estimator (issue targets: single-3 automatic slack <= 3 ms, single-3 tracking
 //! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s), and a two-6 tracking step.
 
+mod common;
+
 use cablescope::estimate::uncertainty::{Analysis, p_value};
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
-use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use cablescope::estimate::{Estimator, SlackChoice, Tracker};
 use cablescope::session::{Units, run_batch};
+use common::{estimator, sensing_mm};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-
-fn estimator(name: &str) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin(name).unwrap()),
-        EstimatorOptions::default(),
-    )
-    .unwrap()
-}
-
-fn sensing_mm(est: &Estimator, t: &[f64]) -> Vec<f64> {
-    let eq =
-        solve_equilibrium(est.robot(), t, Some(est.rest()), &SolverOptions::default()).unwrap();
-    eq.eval.sensing_mm()
-}
 
 fn estimate(c: &mut Criterion) {
     let single = estimator("single-3");

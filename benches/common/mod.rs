@@ -1,0 +1,22 @@
+//! Setup shared by the estimator benchmarks: a built-in profile's estimator and the model's
+//! sensing displacements at given tensions.
+#![allow(dead_code)]
+
+use cablescope::estimate::{Estimator, EstimatorOptions};
+use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+
+/// The estimator of built-in profile `name` with default options.
+pub fn estimator(name: &str) -> Estimator {
+    Estimator::new(
+        Robot::from_profile(&Profile::builtin(name).unwrap()),
+        EstimatorOptions::default(),
+    )
+    .unwrap()
+}
+
+/// The model's sensing displacements [mm] at actuating tensions `t` [N].
+pub fn sensing_mm(est: &Estimator, t: &[f64]) -> Vec<f64> {
+    let eq =
+        solve_equilibrium(est.robot(), t, Some(est.rest()), &SolverOptions::default()).unwrap();
+    eq.eval.sensing_mm()
+}
