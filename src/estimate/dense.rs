@@ -109,11 +109,81 @@ impl DenseLu {
 
     /// Solves `A X = B` for every column of `b` in place.
     pub fn solve_columns_in_place(&self, b: &mut DMatrix<f64>, tmp: &mut Vec<f64>) -> bool {
-        let n = b.nrows();
-        (0..b.ncols()).all(|c| {
-            let col = &mut b.as_mut_slice()[c * n..(c + 1) * n];
-            self.solve_in_place(col, tmp)
-        })
+        let k = b.ncols();
+        self.solve_block_in_place(b.as_mut_slice(), k, tmp)
+    }
+
+    /// Solves `A X = B` for the `k` columns of `b` (column-major `n x k`) in place, all in one
+    /// pass over the factors: the right-hand sides are held row by row in `tmp`, so that each
+    /// entry of `L` and `U` is read once and applied to all `k` of them. False when no
+    /// factorization is held or `b` has the wrong length.
+    pub fn solve_block_in_place(&self, b: &mut [f64], k: usize, tmp: &mut Vec<f64>) -> bool {
+        let n = self.perm.len();
+        if !self.ok || b.len() != n * k {
+            return false;
+        }
+        tmp.clear();
+        tmp.extend((0..n * k).map(|x| b[(x % k) * n + self.perm[x / k]]));
+        // One monomorphized kernel per common width: the row updates become fixed-length.
+        match k {
+            0 => {}
+            1 => self.substitute::<1>(tmp),
+            2 => self.substitute::<2>(tmp),
+            3 => self.substitute::<3>(tmp),
+            4 => self.substitute::<4>(tmp),
+            5 => self.substitute::<5>(tmp),
+            6 => self.substitute::<6>(tmp),
+            7 => self.substitute::<7>(tmp),
+            8 => self.substitute::<8>(tmp),
+            _ => {
+                // Wider blocks in chunks of 8 columns would need a gather; solve one at a time.
+                tmp.clear();
+                return (0..k).all(|c| {
+                    let mut col = std::mem::take(tmp);
+                    let ok = self.solve_in_place(&mut b[c * n..(c + 1) * n], &mut col);
+                    *tmp = col;
+                    ok
+                });
+            }
+        }
+        for (x, v) in tmp.iter().enumerate() {
+            b[(x % k) * n + x / k] = *v;
+        }
+        true
+    }
+
+    /// Forward and back substitution on `K` right-hand sides stored row by row in `x`
+    /// (`n x K`, row-major), already permuted.
+    fn substitute<const K: usize>(&self, x: &mut [f64]) {
+        let n = self.perm.len();
+        let lu = self.lu.as_slice();
+        // Forward: L y = P b, column j of L applied to the rows below j.
+        for j in 0..n {
+            let (head, tail) = x.split_at_mut((j + 1) * K);
+            let y: [f64; K] = head[j * K..].try_into().expect("row of K");
+            let col = &lu[j * n + j + 1..(j + 1) * n];
+            for (row, &l) in tail.chunks_exact_mut(K).zip(col) {
+                for c in 0..K {
+                    row[c] -= l * y[c];
+                }
+            }
+        }
+        // Backward: U x = y, column j of U applied to the rows above j.
+        for j in (0..n).rev() {
+            let (head, tail) = x.split_at_mut(j * K);
+            let d = lu[j * n + j];
+            let row_j = &mut tail[..K];
+            for v in row_j.iter_mut() {
+                *v /= d;
+            }
+            let y: [f64; K] = (&*row_j).try_into().expect("row of K");
+            let col = &lu[j * n..j * n + j];
+            for (row, &u) in head.chunks_exact_mut(K).zip(col) {
+                for c in 0..K {
+                    row[c] -= u * y[c];
+                }
+            }
+        }
     }
 }
 
@@ -255,6 +325,44 @@ mod tests {
         let singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         assert!(!lu.factor(&singular));
         assert!(!lu.solve_in_place(&mut [1.0, 1.0], &mut tmp));
+    }
+
+    #[test]
+    fn block_solve_matches_one_column_at_a_time() {
+        // A 24 x 24 matrix that needs pivoting (small diagonal), solved for 1..=10 columns at
+        // once: every width (the fixed-width kernels and the fallback) gives the column solves.
+        let n = 24;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 7 + j * 13) % 17) as f64 - 8.0;
+            if i == j {
+                0.01 * x
+            } else {
+                x / (1.0 + (i + j) as f64)
+            }
+        });
+        let mut lu = DenseLu::default();
+        assert!(lu.factor(&a));
+        let mut tmp = Vec::new();
+        for k in 1..=10 {
+            let b: Vec<f64> = (0..n * k).map(|x| ((x * 31) % 11) as f64 - 5.0).collect();
+            let mut block = b.clone();
+            assert!(lu.solve_block_in_place(&mut block, k, &mut tmp));
+            for c in 0..k {
+                let mut col = b[c * n..(c + 1) * n].to_vec();
+                assert!(lu.solve_in_place(&mut col, &mut tmp));
+                for i in 0..n {
+                    let x = block[c * n + i];
+                    assert!((x - col[i]).abs() <= 1e-12 * (1.0 + col[i].abs()), "k {k}");
+                }
+                // And it solves the system.
+                let x = nalgebra::DVector::from_column_slice(&block[c * n..(c + 1) * n]);
+                let back = &a * x;
+                for i in 0..n {
+                    assert!((back[i] - b[c * n + i]).abs() < 1e-9, "k {k} column {c}");
+                }
+            }
+        }
+        assert!(!lu.solve_block_in_place(&mut [0.0; 5], 2, &mut tmp));
     }
 
     #[test]

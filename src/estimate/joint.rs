@@ -41,7 +41,6 @@ pub struct JointWork {
     step_q: Vec<f64>,
     rhs: Vec<f64>,
     dt: Vec<f64>,
-    tmp: Vec<f64>,
 }
 
 impl JointWork {
@@ -62,7 +61,6 @@ impl JointWork {
             step_q: Vec::with_capacity(robot.dof()),
             rhs: Vec::with_capacity(robot.sensing.len()),
             dt: Vec::with_capacity(robot.actuating.len()),
-            tmp: Vec::with_capacity(robot.dof()),
         }
     }
 
@@ -120,13 +118,10 @@ fn linearize(
     analysis: &mut Analysis,
     w: &mut StepBuffers,
 ) -> bool {
-    if !analysis.update(eval, lu, free, ctx.measured_mm, ctx.sigma_mm) {
-        return false;
-    }
-    // Shape step at unchanged tensions: -Qq^-1 Q.
+    // Shape step at unchanged tensions, -Qq^-1 Q, solved with the analysis' dq/dT.
     w.step_q.clear();
     w.step_q.extend(eval.residual.iter().map(|r| -r));
-    if !lu.solve_in_place(w.step_q, w.tmp) {
+    if !analysis.update_solving(eval, lu, free, ctx.measured_mm, ctx.sigma_mm, w.step_q) {
         return false;
     }
     // Residuals the tension step is fitted to: W^(1/2) (measured - delta - Dq step_q).
@@ -160,7 +155,6 @@ struct StepBuffers<'a> {
     step_q: &'a mut Vec<f64>,
     rhs: &'a mut Vec<f64>,
     dt: &'a mut Vec<f64>,
-    tmp: &'a mut Vec<f64>,
 }
 
 /// Fits the tensions of the cables not in `slack` from the previous equilibrium `warm`, whose
@@ -195,7 +189,6 @@ fn fit_inner(
         step_q,
         rhs,
         dt,
-        tmp,
     } = work;
     free.clear();
     free.extend((0..r).filter(|j| !slack.contains(j)));
@@ -211,12 +204,7 @@ fn fit_inner(
         eq.tensions[j] = 0.0;
     }
     eq.q.as_mut_slice().copy_from_slice(warm.q.as_slice());
-    let mut buffers = StepBuffers {
-        step_q,
-        rhs,
-        dt,
-        tmp,
-    };
+    let mut buffers = StepBuffers { step_q, rhs, dt };
     if from_warm {
         if !linearize(ctx, &warm.eval, warm_lu, free, analysis, &mut buffers) {
             return None;

@@ -95,6 +95,8 @@ pub struct Analysis {
     row: Vec<f64>,
     column: Vec<f64>,
     tmp: Vec<f64>,
+    /// Scratch: the right-hand sides of one block solve.
+    block: Vec<f64>,
     tip_jac: DMatrix<f64>,
 }
 
@@ -127,6 +129,20 @@ impl Analysis {
         measured_mm: &[f64],
         sigma_mm: &[f64],
     ) -> bool {
+        self.update_solving(eval, lu, free, measured_mm, sigma_mm, &mut [])
+    }
+
+    /// [`Analysis::update`] that also solves `(dQ/dq) x = extra` in place (`extra` of length
+    /// `3n`, or empty), in the same pass over the factors as `dq/dT`.
+    pub fn update_solving(
+        &mut self,
+        eval: &Evaluation,
+        lu: &DenseLu,
+        free: &[usize],
+        measured_mm: &[f64],
+        sigma_mm: &[f64],
+        extra: &mut [f64],
+    ) -> bool {
         let (dof, r) = eval.d_residual_d_tension.shape();
         let n = measured_mm.len();
         if self.dq_dt.shape() != (dof, r) {
@@ -139,13 +155,23 @@ impl Analysis {
         if self.weighted_r.len() != n {
             self.weighted_r = DVector::zeros(n);
         }
-        self.dq_dt
-            .as_mut_slice()
-            .copy_from_slice(eval.d_residual_d_tension.as_slice());
-        self.dq_dt.neg_mut();
-        if !lu.solve_columns_in_place(&mut self.dq_dt, &mut self.tmp) {
+        // The block [-dQ/dT | extra], solved at once.
+        let with_extra = !extra.is_empty();
+        if with_extra && extra.len() != dof {
             return false;
         }
+        let qt = eval.d_residual_d_tension.as_slice();
+        self.block.clear();
+        self.block.extend(qt.iter().map(|x| -x));
+        self.block.extend_from_slice(extra);
+        let k = r + usize::from(with_extra);
+        if !lu.solve_block_in_place(&mut self.block, k, &mut self.tmp) {
+            return false;
+        }
+        self.dq_dt
+            .as_mut_slice()
+            .copy_from_slice(&self.block[..dof * r]);
+        extra.copy_from_slice(&self.block[dof * r..]);
         // S = (d delta/dq) (dq/dT) by hand: the matrix product's packing buffers allocate.
         for c in 0..r {
             for i in 0..n {
