@@ -267,17 +267,28 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         (0..dof).map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3]),
     );
     g_omega_all.clear();
+    // Within a subsegment the twists' derivatives are taken in its proximal frame: with
+    // `dw = R dom`, `dv = R dv_l - dw x p`, the term `g . (dw x C + dv M)` is
+    // `dom . (b x g_l) + M g_l . dv_l` for `g_l = R^T g`, `b = R^T (C - M p)` (two dot products
+    // per entry instead of two rotations and two cross products).
+    let mut local = (Vector3::zeros(), Vector3::zeros());
     for k in 0..dof {
         let m = k / 3;
         let (mm, cm) = (mass_beyond[m], moment_beyond[m]);
+        if k % 3 == 0 {
+            let g_l = r[m].tr_mul(&g);
+            let b_l = r[m].tr_mul(&(cm - p[m] * mm));
+            local = (b_l.cross(&g_l), g_l * mm);
+        }
+        let (bg, gm) = local;
         residual[k] = -stiffness[k % 3] * q[k] + g.dot(&(omega[k].cross(&cm) + v[k] * mm));
         jacobian[(k, k)] -= stiffness[k % 3];
         let g_omega = g.cross(&omega[k]);
+        let jet = &jets[m];
         for b in 0..3 {
             let l = 3 * m + b;
-            let dw = r[m] * jets[m].domega[k % 3][b];
-            let dv = r[m] * jets[m].dv[k % 3][b] - dw.cross(&p[m]);
-            jacobian[(k, l)] += g.dot(&(dw.cross(&cm) + dv * mm)) + g_omega.dot(&moved[l]);
+            jacobian[(k, l)] +=
+                jet.domega[k % 3][b].dot(&bg) + jet.dv[k % 3][b].dot(&gm) + g_omega.dot(&moved[l]);
         }
         g_omega_all.push(g_omega);
     }

@@ -462,11 +462,24 @@ impl SubsegmentJet {
 
         let omega: [Vector3<f64>; 3] = std::array::from_fn(|a| vee_of_product(&dr[a], &rv));
         let v: [Vector3<f64>; 3] = std::array::from_fn(|a| dp[a] - omega[a].cross(&pv));
-        let domega: [[Vector3<f64>; 3]; 3] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| {
-                vee_of_product(&ddr[a][b], &rv) + vee_of_product(&dr[a], &dr[b])
-            })
-        });
+        // d omega[a] / dq_b = vee(ddR_ab R^T) + vee(dR_a dR_b^T): the first term is symmetric in
+        // (a, b); the second antisymmetric (zero on the diagonal), so six plus three products.
+        let sym: [[Vector3<f64>; 3]; 3] = {
+            let v = |a: usize, b: usize| vee_of_product(&ddr[a][b], &rv);
+            let (s00, s01, s02, s11, s12, s22) =
+                (v(0, 0), v(0, 1), v(0, 2), v(1, 1), v(1, 2), v(2, 2));
+            [[s00, s01, s02], [s01, s11, s12], [s02, s12, s22]]
+        };
+        let anti = {
+            let (a01, a02, a12) = (
+                vee_of_product(&dr[0], &dr[1]),
+                vee_of_product(&dr[0], &dr[2]),
+                vee_of_product(&dr[1], &dr[2]),
+            );
+            [[z, a01, a02], [-a01, z, a12], [-a02, -a12, z]]
+        };
+        let domega: [[Vector3<f64>; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|b| sym[a][b] + anti[a][b]));
         let dv: [[Vector3<f64>; 3]; 3] = std::array::from_fn(|a| {
             std::array::from_fn(|b| ddp[a][b] - domega[a][b].cross(&pv) - omega[a].cross(&dp[b]))
         });
