@@ -1,6 +1,8 @@
 //! Speed of the equilibrium solver (issue targets: single-3 cold <= 1 ms, warm step <= 100 us,
 //! two-6 cold <= 2 ms).
 
+use cablescope::estimate::dense::DenseLu;
+use cablescope::model::equilibrium::{Evaluation, evaluate_into};
 use cablescope::model::{Profile, Robot, SolverOptions, rest_equilibrium, solve_equilibrium};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -30,7 +32,29 @@ fn equilibrium(c: &mut Criterion) {
     c.bench_function("two-6 rest -> T=(0,5,0,0,0,5)", |b| {
         b.iter(|| solve_equilibrium(&two, black_box(&t), Some(&rest2), &opts).unwrap())
     });
+    // The two kernels of every Gauss-Newton iteration: one model evaluation (values, exact
+    // Jacobians, cable displacements) and the LU factorization of its 24 x 24 Jacobian.
+    let mut eval = Evaluation::zeros(&single);
+    c.bench_function("single-3 model evaluation at T=(5,0,0)", |b| {
+        b.iter(|| {
+            evaluate_into(
+                &single,
+                black_box(at5.q.as_slice()),
+                &[5.0, 0.0, 0.0],
+                &mut eval,
+            )
+        })
+    });
+    let mut lu = DenseLu::default();
+    c.bench_function("single-3 LU of the equilibrium Jacobian", |b| {
+        b.iter(|| lu.factor(black_box(&at5.eval.jacobian)))
+    });
 }
 
-criterion_group!(benches, equilibrium);
+// No HTML plots (criterion's PDF plots need a font this machine may not have).
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = equilibrium
+}
 criterion_main!(benches);

@@ -123,7 +123,12 @@ impl DenseLu {
             return false;
         }
         tmp.clear();
-        tmp.extend((0..n * k).map(|x| b[(x % k) * n + self.perm[x / k]]));
+        tmp.resize(n * k, 0.0);
+        for (c, col) in b.chunks_exact(n).enumerate() {
+            for (i, &p) in self.perm.iter().enumerate() {
+                tmp[i * k + c] = col[p];
+            }
+        }
         // One monomorphized kernel per common width: the row updates become fixed-length.
         match k {
             0 => {}
@@ -146,8 +151,10 @@ impl DenseLu {
                 });
             }
         }
-        for (x, v) in tmp.iter().enumerate() {
-            b[(x % k) * n + x / k] = *v;
+        for (c, col) in b.chunks_exact_mut(n).enumerate() {
+            for (i, x) in col.iter_mut().enumerate() {
+                *x = tmp[i * k + c];
+            }
         }
         true
     }
