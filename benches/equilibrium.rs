@@ -34,20 +34,16 @@ fn equilibrium(c: &mut Criterion) {
     });
     // The two kernels of every Gauss-Newton iteration: one model evaluation (values, exact
     // Jacobians, cable displacements) and the LU factorization of its 24 x 24 Jacobian.
+    // Out of plane (two cables pulling): a bend in one plane leaves many entries exactly zero.
+    let t = [4.0, 1.0, 0.0];
+    let bent = solve_equilibrium(&single, &t, Some(&rest), &opts).unwrap();
     let mut eval = Evaluation::zeros(&single);
-    c.bench_function("single-3 model evaluation at T=(5,0,0)", |b| {
-        b.iter(|| {
-            evaluate_into(
-                &single,
-                black_box(at5.q.as_slice()),
-                &[5.0, 0.0, 0.0],
-                &mut eval,
-            )
-        })
+    c.bench_function("single-3 model evaluation at T=(4,1,0)", |b| {
+        b.iter(|| evaluate_into(&single, black_box(bent.q.as_slice()), &t, &mut eval))
     });
     let mut lu = DenseLu::default();
     c.bench_function("single-3 LU of the equilibrium Jacobian", |b| {
-        b.iter(|| lu.factor(black_box(&at5.eval.jacobian)))
+        b.iter(|| lu.factor(black_box(&bent.eval.jacobian)))
     });
 }
 
