@@ -78,17 +78,14 @@ fn turn_angle(a: &VecJet, b: &VecJet) -> (f64, Vector3<f64>, Vector3<f64>) {
     if s == 0.0 {
         return (alpha, Vector3::zeros(), Vector3::zeros());
     }
+    // d alpha = (cs d|c| - s d cos) / (s^2 + cs^2) with d|c| = c . dc / s. For a change `da` of
+    // `a`: c . (da x b) = da . (b x c) and d cos = da . b, so the gradient through `a` is
+    // `da^T u_a` with one vector `u_a` for all three coordinates; likewise through `b`.
     let den = s * s + cs * cs;
-    let dalpha = |dc: Vector3<f64>, dcos: f64| (cs * c.dot(&dc) / s - s * dcos) / den;
-    let ga = Vector3::from_fn(|k, _| {
-        let da = a.grad.column(k).into_owned();
-        dalpha(da.cross(&b.value), da.dot(&b.value))
-    });
-    let gb = Vector3::from_fn(|k, _| {
-        let db = b.grad.column(k).into_owned();
-        dalpha(a.value.cross(&db), a.value.dot(&db))
-    });
-    (alpha, ga, gb)
+    let k = cs / s;
+    let u_a = (b.value.cross(&c) * k - b.value * s) / den;
+    let u_b = (c.cross(&a.value) * k - a.value * s) / den;
+    (alpha, a.grad.tr_mul(&u_a), b.grad.tr_mul(&u_b))
 }
 
 /// Working storage of one model evaluation (subsegment jets, cable pieces, twists, suffix
@@ -353,10 +350,10 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
             if scale.iter().any(|s| *s != 0.0) {
                 let cols = unit.as_mut_slice().chunks_exact_mut(dof);
                 for (col, da) in cols.zip(&d_angle[..3 * (m + 1)]) {
-                    for (x, s) in col[3 * m..3 * m + 3].iter_mut().zip(&scale) {
-                        if *s != 0.0 {
-                            *x += s * da;
-                        }
+                    let rows: &mut [f64; 3] =
+                        (&mut col[3 * m..3 * m + 3]).try_into().expect("three rows");
+                    for (x, s) in rows.iter_mut().zip(&scale) {
+                        *x += s * da;
                     }
                 }
             }
