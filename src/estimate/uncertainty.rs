@@ -10,9 +10,8 @@
 //! test of [`super::slack`] uses it).
 
 use super::dense::{DenseLu, JacobiSvd};
-use crate::model::kinematics::BendJet;
 use crate::model::{Equilibrium, Evaluation, Robot};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// The p-value below which a fit is poor: `P(chi2_dof > chi2) < 1e-3`.
@@ -393,8 +392,8 @@ impl Analysis {
 }
 
 /// `d tip / dq` at equilibrium `eq` (`3 x 3n`) [m per unit of `q`], exact: moving coordinate
-/// `a` of subsegment `m` moves the tip by `R_{m-1} (dp_lcl/dq_a + dR_lcl/dq_a y_m)`, where
-/// `y_m = R_m^T (tip - p_m)` is the tip in disk `m`'s frame.
+/// `k` moves the tip, like every point beyond its subsegment, by `omega_k x tip + v_k` (the
+/// coordinate's world twist, from the evaluation).
 pub fn tip_jacobian(robot: &Robot, eq: &Equilibrium) -> DMatrix<f64> {
     let mut jac = DMatrix::zeros(3, 3 * robot.n);
     tip_jacobian_into(robot, eq, &mut jac);
@@ -403,31 +402,15 @@ pub fn tip_jacobian(robot: &Robot, eq: &Equilibrium) -> DMatrix<f64> {
 
 /// [`tip_jacobian`] into `jac` (reshaped to `3 x 3n` only when it has another shape).
 pub fn tip_jacobian_into(robot: &Robot, eq: &Equilibrium, jac: &mut DMatrix<f64>) {
-    let frames = &eq.eval.frames;
-    let n = robot.n;
-    let tip = frames.tip();
-    if jac.shape() != (3, 3 * n) {
-        *jac = DMatrix::zeros(3, 3 * n);
+    let dof = 3 * robot.n;
+    if jac.shape() != (3, dof) {
+        *jac = DMatrix::zeros(3, dof);
     }
-    for m in 1..=n {
-        let (beta, gamma, eps) = (eq.q[3 * m - 3], eq.q[3 * m - 2], eq.q[3 * m - 1]);
-        let bend = BendJet::new(beta, gamma, robot.l0);
-        let (s, c) = eps.sin_cos();
-        let rz = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
-        let drz = Matrix3::new(-s, -c, 0.0, c, -s, 0.0, 0.0, 0.0, 0.0);
-        let y = frames.r[m].transpose() * (tip - frames.p[m]);
-        let r_prev = frames.r[m - 1];
-        for a in 0..3 {
-            let (dp, dr): (Vector3<f64>, Matrix3<f64>) = if a < 2 {
-                (bend.dp[a], bend.dr[a] * rz)
-            } else {
-                (Vector3::zeros(), bend.r * drz)
-            };
-            let col = r_prev * (dp + dr * y);
-            for i in 0..3 {
-                jac[(i, 3 * (m - 1) + a)] = col[i];
-            }
-        }
+    let tip = eq.eval.frames.tip();
+    let twists = eq.eval.twist_omega.iter().zip(&eq.eval.twist_v);
+    for (col, (omega, v)) in jac.as_mut_slice().chunks_exact_mut(3).zip(twists) {
+        let d = omega.cross(&tip) + v;
+        col.copy_from_slice(d.as_slice());
     }
 }
 

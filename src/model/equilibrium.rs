@@ -64,6 +64,11 @@ pub struct Evaluation {
     pub actuation: DVector<f64>,
     /// World frames of the disks.
     pub frames: Frames,
+    /// The twist of each coordinate `k` in the world frame: moving `q_k` moves every point `P`
+    /// beyond its subsegment's proximal disk by `omega[k] x P + v[k]` per unit of `q_k`.
+    pub twist_omega: Vec<Vector3<f64>>,
+    /// See [`Evaluation::twist_omega`].
+    pub twist_v: Vec<Vector3<f64>>,
     /// Working storage reused by the next [`evaluate_into`].
     pub scratch: EvalScratch,
 }
@@ -97,8 +102,6 @@ pub struct EvalScratch {
     /// `pieces[m][c]` is piece `m+1` of cable `c` (actuating first).
     pieces: Vec<Vec<PieceJet>>,
     holes: Vec<(Vector3<f64>, PieceNeeds)>,
-    omega: Vec<Vector3<f64>>,
-    v: Vec<Vector3<f64>>,
     mass_beyond: Vec<f64>,
     moment_beyond: Vec<Vector3<f64>>,
     upstream: Vec<Vector3<f64>>,
@@ -135,6 +138,8 @@ impl Evaluation {
                 p: vec![Vector3::zeros(); robot.n + 1],
                 r: vec![Matrix3::identity(); robot.n + 1],
             },
+            twist_omega: vec![Vector3::zeros(); dof],
+            twist_v: vec![Vector3::zeros(); dof],
             scratch: EvalScratch::default(),
         }
     }
@@ -149,6 +154,8 @@ impl Evaluation {
             && self.sensing.len() == robot.sensing.len()
             && self.tensions.len() == robot.actuating.len()
             && self.frames.p.len() == robot.n + 1
+            && self.twist_omega.len() == dof
+            && self.twist_v.len() == dof
     }
 }
 
@@ -181,12 +188,12 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     let mut actuation = std::mem::replace(&mut eval.actuation, DVector::zeros(0));
     let mut p = std::mem::take(&mut eval.frames.p);
     let mut r = std::mem::take(&mut eval.frames.r);
+    let mut omega = std::mem::take(&mut eval.twist_omega);
+    let mut v = std::mem::take(&mut eval.twist_v);
     let EvalScratch {
         mut jets,
         mut pieces,
         mut holes,
-        mut omega,
-        mut v,
         mut mass_beyond,
         mut moment_beyond,
         mut upstream,
@@ -384,12 +391,12 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     eval.actuation = actuation;
     eval.frames.p = p;
     eval.frames.r = r;
+    eval.twist_omega = omega;
+    eval.twist_v = v;
     eval.scratch = EvalScratch {
         jets,
         pieces,
         holes,
-        omega,
-        v,
         mass_beyond,
         moment_beyond,
         upstream,
