@@ -38,9 +38,14 @@ pub struct JointWork {
     pub analysis: Analysis,
     /// The free cables of the current active-set round.
     pub free: Vec<usize>,
+    /// Whether `analysis` is the linearization at the warm state the next fit starts from
+    /// (the tracker sets it after keeping a fit): the first step then reuses it and only
+    /// weighs the new readings. Cleared by every fit.
+    pub analysis_at_warm: bool,
     step_q: Vec<f64>,
     rhs: Vec<f64>,
     dt: Vec<f64>,
+    tmp: Vec<f64>,
 }
 
 impl JointWork {
@@ -58,9 +63,11 @@ impl JointWork {
             lu: DenseLu::default(),
             analysis: Analysis::default(),
             free: Vec::with_capacity(robot.actuating.len()),
+            analysis_at_warm: false,
             step_q: Vec::with_capacity(robot.dof()),
             rhs: Vec::with_capacity(robot.sensing.len()),
             dt: Vec::with_capacity(robot.actuating.len()),
+            tmp: Vec::with_capacity(robot.dof()),
         }
     }
 
@@ -108,8 +115,9 @@ fn max_abs(v: &[f64]) -> f64 {
 }
 
 /// Computes at `eval` (factored in `lu`) the analysis over `free`, and the joint step: the
-/// tension step into `w.dt` (one per free cable) and the shape step into `w.step_q`. False when
-/// the linearization is unusable.
+/// tension step into `w.dt` (one per free cable) and the shape step into `w.step_q`. With
+/// `reuse`, `analysis` already is the linearization at `eval` over `free` and only the
+/// readings are weighed again. False when the linearization is unusable.
 fn linearize(
     ctx: &JointContext,
     eval: &Evaluation,
@@ -117,11 +125,17 @@ fn linearize(
     free: &[usize],
     analysis: &mut Analysis,
     w: &mut StepBuffers,
+    reuse: bool,
 ) -> bool {
     // Shape step at unchanged tensions, -Qq^-1 Q, solved with the analysis' dq/dT.
     w.step_q.clear();
     w.step_q.extend(eval.residual.iter().map(|r| -r));
-    if !analysis.update_solving(eval, lu, free, ctx.measured_mm, ctx.sigma_mm, w.step_q) {
+    if reuse && analysis.free == free {
+        analysis.weigh_readings(eval, ctx.measured_mm, ctx.sigma_mm);
+        if !lu.solve_in_place(w.step_q, w.tmp) {
+            return false;
+        }
+    } else if !analysis.update_solving(eval, lu, free, ctx.measured_mm, ctx.sigma_mm, w.step_q) {
         return false;
     }
     // Residuals the tension step is fitted to: W^(1/2) (measured - delta - Dq step_q).
@@ -155,6 +169,7 @@ struct StepBuffers<'a> {
     step_q: &'a mut Vec<f64>,
     rhs: &'a mut Vec<f64>,
     dt: &'a mut Vec<f64>,
+    tmp: &'a mut Vec<f64>,
 }
 
 /// Fits the tensions of the cables not in `slack` from the previous equilibrium `warm`, whose
@@ -186,10 +201,13 @@ fn fit_inner(
         lu,
         analysis,
         free,
+        analysis_at_warm,
         step_q,
         rhs,
         dt,
+        tmp,
     } = work;
+    let reuse = std::mem::replace(analysis_at_warm, false);
     free.clear();
     free.extend((0..r).filter(|j| !slack.contains(j)));
     if !warm_lu.is_ok() || warm.tensions.len() != r || warm.q.len() != robot.dof() {
@@ -204,15 +222,28 @@ fn fit_inner(
         eq.tensions[j] = 0.0;
     }
     eq.q.as_mut_slice().copy_from_slice(warm.q.as_slice());
-    let mut buffers = StepBuffers { step_q, rhs, dt };
+    let mut buffers = StepBuffers {
+        step_q,
+        rhs,
+        dt,
+        tmp,
+    };
     if from_warm {
-        if !linearize(ctx, &warm.eval, warm_lu, free, analysis, &mut buffers) {
+        if !linearize(
+            ctx,
+            &warm.eval,
+            warm_lu,
+            free,
+            analysis,
+            &mut buffers,
+            reuse,
+        ) {
             return None;
         }
     } else {
         evaluate_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
         if !lu.factor(&eq.eval.jacobian)
-            || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers)
+            || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
         {
             return None;
         }
@@ -239,7 +270,7 @@ fn fit_inner(
         if eq.residual.is_nan() || !lu.factor(&eq.eval.jacobian) {
             return None;
         }
-        if !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers) {
+        if !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false) {
             return None;
         }
         if iterations == 2
@@ -267,7 +298,7 @@ fn fit_inner(
                 eq.eval.set_tensions(&eq.tensions);
                 eq.residual = max_abs(eq.eval.residual.as_slice());
                 if !lu.factor(&eq.eval.jacobian)
-                    || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers)
+                    || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
                 {
                     return None;
                 }

@@ -62,10 +62,19 @@ impl Tracker {
     pub fn reset(&mut self) {
         self.warm = None;
         self.failed = None;
+        self.forget_analysis();
+    }
+
+    /// The joint work's analysis no longer belongs to the warm state.
+    fn forget_analysis(&mut self) {
+        if let Some(w) = self.work.as_mut() {
+            w.analysis_at_warm = false;
+        }
     }
 
     /// Keeps `e` as the warm start when it converged, else as the last failure.
     fn store(&mut self, e: Estimate) {
+        self.forget_analysis();
         if e.converged {
             let lu_ok = e
                 .equilibrium
@@ -180,6 +189,8 @@ impl Tracker {
             started,
             false,
         );
+        // The analysis just used is the linearization at the new warm state.
+        work.analysis_at_warm = true;
         self.failed = None;
         self.stats.joint += 1;
         Ok(None)

@@ -222,6 +222,14 @@ impl Analysis {
         true
     }
 
+    /// Weighs new readings `measured_mm` against the same evaluation: `W^(1/2) r` again, the
+    /// linearization unchanged.
+    pub fn weigh_readings(&mut self, eval: &Evaluation, measured_mm: &[f64], sigma_mm: &[f64]) {
+        for (i, w) in self.weighted_r.iter_mut().enumerate() {
+            *w = (measured_mm[i] - eval.sensing[i] * 1e3) / sigma_mm[i];
+        }
+    }
+
     /// The weighted least-squares tension step `dT_F = A^+ b` of residuals `b` (in units of
     /// sigma), over the singular values above `1e-12` of the largest, into `dt`.
     pub fn solve_tension_step(&self, b: &[f64], dt: &mut [f64]) {
