@@ -28,40 +28,42 @@ impl DenseLu {
         self.perm.clear();
         self.perm.extend(0..n);
         self.ok = false;
-        let lu = &mut self.lu;
-        for k in 0..n {
-            let (mut p, mut best) = (k, lu[(k, k)].abs());
-            for i in k + 1..n {
-                let v = lu[(i, k)].abs();
-                if v > best {
-                    (p, best) = (i, v);
-                }
-            }
-            if best == 0.0 || !best.is_finite() {
+        // Two pivots per pass over the trailing columns (a rank-2 update): each entry is loaded
+        // and stored once for both, and computed as `(x - l_k u_k) - l_k1 u_k1`, the same
+        // operations in the same order as two rank-1 passes.
+        let data = self.lu.as_mut_slice();
+        let mut k = 0;
+        while k < n {
+            if !pivot_column(data, n, k, &mut self.perm) {
                 return false;
             }
-            if p != k {
-                lu.swap_rows(p, k);
-                self.perm.swap(p, k);
-            }
-            // The updates on column slices (column-major storage): the same arithmetic as
-            // indexing by (i, j), without a bounds check per element.
-            let pivot = lu[(k, k)];
-            let data = lu.as_mut_slice();
             let (left, right) = data.split_at_mut((k + 1) * n);
-            let col_k = &mut left[k * n..];
-            for x in &mut col_k[k + 1..] {
-                *x /= pivot;
+            let l_k = &left[k * n + k + 1..];
+            if k + 1 == n {
+                break;
             }
-            let below = &col_k[k + 1..];
-            for col_j in right.chunks_exact_mut(n) {
-                let u = col_j[k];
-                if u != 0.0 {
-                    for (x, l) in col_j[k + 1..].iter_mut().zip(below) {
-                        *x -= l * u;
-                    }
+            // Column k + 1 by pivot k, then its own pivot.
+            let next = &mut right[..n];
+            let u = next[k];
+            for (x, l) in next[k + 1..].iter_mut().zip(l_k) {
+                *x -= l * u;
+            }
+            if !pivot_column(data, n, k + 1, &mut self.perm) {
+                return false;
+            }
+            let (left, right) = data.split_at_mut((k + 2) * n);
+            let l_k = &left[k * n + k + 2..(k + 1) * n];
+            let l_k1 = &left[(k + 1) * n + k + 2..];
+            let l_k1_k = left[k * n + k + 1];
+            for col in right.chunks_exact_mut(n) {
+                let u0 = col[k];
+                let u1 = col[k + 1] - l_k1_k * u0;
+                col[k + 1] = u1;
+                for ((x, a), b) in col[k + 2..].iter_mut().zip(l_k).zip(l_k1) {
+                    *x = *x - a * u0 - b * u1;
                 }
             }
+            k += 2;
         }
         self.ok = true;
         true
@@ -192,6 +194,34 @@ impl DenseLu {
             }
         }
     }
+}
+
+/// Pivots column `k` of the column-major `n x n` matrix in `data`: the largest entry on or
+/// below the diagonal (the first of equals) is swapped into row `k` (whole rows, recorded in
+/// `perm`), and the entries below it are divided by it. False for a zero or non-finite pivot.
+fn pivot_column(data: &mut [f64], n: usize, k: usize, perm: &mut [usize]) -> bool {
+    let col = &data[k * n + k..(k + 1) * n];
+    let (mut p, mut best) = (0, col[0].abs());
+    for (i, x) in col.iter().enumerate().skip(1) {
+        if x.abs() > best {
+            (p, best) = (i, x.abs());
+        }
+    }
+    if best == 0.0 || !best.is_finite() {
+        return false;
+    }
+    let p = p + k;
+    if p != k {
+        for c in data.chunks_exact_mut(n) {
+            c.swap(p, k);
+        }
+        perm.swap(p, k);
+    }
+    let pivot = data[k * n + k];
+    for x in &mut data[k * n + k + 1..(k + 1) * n] {
+        *x /= pivot;
+    }
+    true
 }
 
 /// `A = U diag(s) V^T` of an `m x k` matrix by one-sided Jacobi rotations (Hestenes): the
@@ -332,6 +362,55 @@ mod tests {
         let singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         assert!(!lu.factor(&singular));
         assert!(!lu.solve_in_place(&mut [1.0, 1.0], &mut tmp));
+    }
+
+    /// The textbook right-looking LU with partial pivoting, one pivot per pass.
+    fn rank_one_lu(a: &DMatrix<f64>) -> (DMatrix<f64>, Vec<usize>) {
+        let n = a.nrows();
+        let (mut lu, mut perm) = (a.clone(), (0..n).collect::<Vec<_>>());
+        for k in 0..n {
+            let mut p = k;
+            for i in k + 1..n {
+                if lu[(i, k)].abs() > lu[(p, k)].abs() {
+                    p = i;
+                }
+            }
+            lu.swap_rows(p, k);
+            perm.swap(p, k);
+            for i in k + 1..n {
+                lu[(i, k)] /= lu[(k, k)];
+            }
+            for j in k + 1..n {
+                for i in k + 1..n {
+                    lu[(i, j)] -= lu[(i, k)] * lu[(k, j)];
+                }
+            }
+        }
+        (lu, perm)
+    }
+
+    #[test]
+    fn two_pivots_per_pass_give_the_textbook_factors_exactly() {
+        // Odd and even sizes (the last pivot alone), with pivoting on every column.
+        for n in [1, 2, 5, 24, 25] {
+            let a = DMatrix::from_fn(n, n, |i, j| {
+                let x = ((i * 7 + j * 13 + 3) % 17) as f64 - 8.0;
+                if i == j {
+                    0.01 * x + 1e-3
+                } else {
+                    x / (1.0 + (i + j) as f64)
+                }
+            });
+            let mut lu = DenseLu::default();
+            assert!(lu.factor(&a), "n {n}");
+            let (reference, perm) = rank_one_lu(&a);
+            assert_eq!(lu.perm, perm, "n {n}");
+            assert_eq!(
+                lu.lu.as_slice(),
+                reference.as_slice(),
+                "n {n}: not bit-identical"
+            );
+        }
     }
 
     #[test]
