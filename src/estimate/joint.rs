@@ -267,12 +267,10 @@ fn fit_inner(
         }
         evaluate_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
         eq.residual = max_abs(eq.eval.residual.as_slice());
-        if eq.residual.is_nan() || !lu.factor(&eq.eval.jacobian) {
+        if eq.residual.is_nan() {
             return None;
         }
-        if !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false) {
-            return None;
-        }
+        // A hopeless choice stops before its factorization.
         if iterations == 2
             && let Some(best) = ctx.best_rms
         {
@@ -282,7 +280,20 @@ fn fit_inner(
                 return Some(Err(JointFailure::Abandoned));
             }
         }
-        if !(step_t < TENSION_STEP_N && eq.residual <= tol) {
+        if !lu.factor(&eq.eval.jacobian) {
+            return None;
+        }
+        // At a converged point only the analysis is needed, not another step.
+        let converged = step_t < TENSION_STEP_N && eq.residual <= tol;
+        let linearized = if converged {
+            analysis.update(&eq.eval, lu, free, ctx.measured_mm, ctx.sigma_mm)
+        } else {
+            linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
+        };
+        if !linearized {
+            return None;
+        }
+        if !converged {
             continue;
         }
         // Converged over this free set: pin the most negative tension, or finish.

@@ -426,13 +426,19 @@ impl Evaluation {
         self.jacobian
             .as_mut_slice()
             .copy_from_slice(self.jacobian_base.as_slice());
+        // A cable's part of dQ/dq is block lower triangular (row block m sees the coordinates of
+        // subsegments 0..=m only: its own piece and the turning angles upstream), so column l
+        // adds rows from its own block down only.
+        let dof = self.jacobian.nrows();
         for (t, unit) in tensions.iter().zip(&self.jacobian_per_tension) {
             if *t != 0.0 {
-                self.jacobian
-                    .as_mut_slice()
-                    .iter_mut()
-                    .zip(unit.as_slice())
-                    .for_each(|(a, u)| *a += u * *t);
+                let cols = self.jacobian.as_mut_slice().chunks_exact_mut(dof);
+                for (l, (col, ucol)) in cols.zip(unit.as_slice().chunks_exact(dof)).enumerate() {
+                    let top = 3 * (l / 3);
+                    for (a, u) in col[top..].iter_mut().zip(&ucol[top..]) {
+                        *a += u * *t;
+                    }
+                }
             }
         }
     }
