@@ -119,3 +119,69 @@ fn two_6_trajectory_tracks_like_the_nested_fit() {
     assert!(stats.joint > steps / 2, "{stats:?}");
     assert!(stats.searched >= 3, "{stats:?}");
 }
+
+#[test]
+fn a_noise_change_between_samples_fits_with_the_new_noise() {
+    // The tracker reuses the previous sample's linearization for its first step; the app can
+    // change the noise (`n`) between samples, so a sample after the change must be the fit
+    // weighed by the new noise: the nested fit with that noise from the same warm estimate.
+    let robot = Robot::from_profile(&Profile::builtin("single-3").unwrap());
+    let per_channel = |sigma: Vec<f64>| {
+        Estimator::new(
+            robot.clone(),
+            EstimatorOptions {
+                noise: cablescope::estimate::Noise::PerChannel(sigma),
+                ..EstimatorOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let before = per_channel(vec![0.02, 0.02, 0.02]);
+    let after = per_channel(vec![0.01, 0.04, 0.02]);
+    // Readings a little off the model (one degree of freedom), so that the weights matter. The
+    // last reading repeats the one before: weighed by the old noise, the first step from the
+    // warm estimate would be zero and the fit would stop there, at the old noise's answer.
+    let mut rows = readings(&before, &[vec![3.0, 1.0, 0.0], vec![3.02, 1.0, 0.0]], 0.015);
+    rows.push(rows[1].clone());
+    let mut tracker = Tracker::new();
+    tracker
+        .estimate(&before, &rows[0], &SlackChoice::Auto)
+        .unwrap();
+    tracker
+        .estimate(&before, &rows[1], &SlackChoice::Auto)
+        .unwrap();
+    let warm = tracker.warm().unwrap().clone();
+    let tracked = tracker
+        .estimate(&after, &rows[2], &SlackChoice::Auto)
+        .unwrap()
+        .clone();
+    let nested = after
+        .estimate(&rows[2], &SlackChoice::Auto, Some(&warm))
+        .unwrap();
+    let same_noise = before
+        .estimate(&rows[2], &SlackChoice::Auto, Some(&warm))
+        .unwrap();
+    assert_eq!(tracked.slack, nested.slack);
+    assert_eq!(tracked.sigma_mm, vec![0.01, 0.04, 0.02]);
+    assert!(
+        !tracked.searched,
+        "the sample must be tracked, not searched"
+    );
+    for j in 0..3 {
+        assert!(
+            (tracked.tensions_n[j] - nested.tensions_n[j]).abs() < 1e-6,
+            "T{}: tracked {} vs nested {}",
+            j + 1,
+            tracked.tensions_n[j],
+            nested.tensions_n[j]
+        );
+    }
+    // And the weights did matter: the old noise gives other tensions.
+    let moved = (0..3)
+        .map(|j| (same_noise.tensions_n[j] - nested.tensions_n[j]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 1e-4,
+        "the noise change moved the tensions by only {moved} N"
+    );
+}

@@ -130,8 +130,12 @@ fn linearize(
     // Shape step at unchanged tensions, -Qq^-1 Q, solved with the analysis' dq/dT.
     w.step_q.clear();
     w.step_q.extend(eval.residual.iter().map(|r| -r));
-    if reuse && analysis.free == free {
-        analysis.weigh_readings(eval, ctx.measured_mm, ctx.sigma_mm);
+    // Reused only with the same free cables and the same noise (the app can change the
+    // noise between samples).
+    if reuse
+        && analysis.free == free
+        && analysis.weigh_readings(eval, ctx.measured_mm, ctx.sigma_mm)
+    {
         if !lu.solve_in_place(w.step_q, w.tmp) {
             return false;
         }

@@ -96,6 +96,8 @@ pub struct Analysis {
     tmp: Vec<f64>,
     /// Scratch: the right-hand sides of one block solve.
     block: Vec<f64>,
+    /// The readings' standard deviations the sensitivities were weighed with [mm].
+    sigma_mm: Vec<f64>,
     tip_jac: DMatrix<f64>,
 }
 
@@ -187,6 +189,8 @@ impl Analysis {
         for (i, s) in sigma_mm.iter().enumerate().take(n) {
             self.weighted_r[i] = (measured_mm[i] - eval.sensing[i] * 1e3) / s;
         }
+        self.sigma_mm.clear();
+        self.sigma_mm.extend_from_slice(sigma_mm);
         self.free.clear();
         self.free.extend_from_slice(free);
         let k = free.len();
@@ -223,11 +227,21 @@ impl Analysis {
     }
 
     /// Weighs new readings `measured_mm` against the same evaluation: `W^(1/2) r` again, the
-    /// linearization unchanged.
-    pub fn weigh_readings(&mut self, eval: &Evaluation, measured_mm: &[f64], sigma_mm: &[f64]) {
+    /// linearization unchanged. False (nothing changed) when `sigma_mm` is not the noise the
+    /// sensitivities were weighed with: the whole analysis must then be updated.
+    pub fn weigh_readings(
+        &mut self,
+        eval: &Evaluation,
+        measured_mm: &[f64],
+        sigma_mm: &[f64],
+    ) -> bool {
+        if self.sigma_mm != sigma_mm || self.weighted_r.len() != measured_mm.len() {
+            return false;
+        }
         for (i, w) in self.weighted_r.iter_mut().enumerate() {
             *w = (measured_mm[i] - eval.sensing[i] * 1e3) / sigma_mm[i];
         }
+        true
     }
 
     /// The weighted least-squares tension step `dT_F = A^+ b` of residuals `b` (in units of

@@ -48,7 +48,9 @@ pub struct Evaluation {
     pub residual_base: DVector<f64>,
     /// The tension-free part of `dQ/dq`.
     pub jacobian_base: DMatrix<f64>,
-    /// `d2Q/(dq dT_j)`: `dQ/dq = jacobian_base + sum_j T_j jacobian_per_tension[j]`.
+    /// `d2Q/(dq dT_j)`: `dQ/dq = jacobian_base + sum_j T_j jacobian_per_tension[j]`. Block lower
+    /// triangular (row block `m` depends on subsegments `0..=m` only), which
+    /// [`Evaluation::set_tensions`] relies on: it adds the lower block triangle only.
     pub jacobian_per_tension: Vec<DMatrix<f64>>,
     /// `Q(q, T)`, length `3 n`.
     pub residual: DVector<f64>,
