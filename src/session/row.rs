@@ -408,6 +408,9 @@ impl Cells {
         if !x.is_finite() {
             return self.end_cell();
         }
+        if push_fixed(&mut self.text, x, decimals) {
+            return self.end_cell();
+        }
         let start = self.text.len();
         let _ = std::fmt::Write::write_fmt(&mut self.text, format_args!("{x:.decimals$}"));
         let cell = &self.text[start..];
@@ -466,9 +469,111 @@ pub fn session_stem(t: OffsetDateTime) -> String {
     t.to_offset(UtcOffset::UTC).format(fmt).unwrap_or_default()
 }
 
+/// Powers of ten exact in `f64`, for [`push_fixed`].
+const POW10: [f64; 10] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
+
+/// Appends finite `x` rounded to `decimals` (at most 9) places, exactly as `{x:.decimals$}`
+/// writes it (and without the sign of a value that rounds to zero), by integer arithmetic:
+/// `|x| 10^d` is one multiplication with a relative error of at most 2^-53, so its rounding to
+/// an integer is the exact one unless its fraction lies within that error of one half. Then,
+/// and for values too large for the integer, nothing is written and false returned (the caller
+/// formats it the slow, exact way).
+fn push_fixed(text: &mut String, x: f64, decimals: usize) -> bool {
+    let Some(&scale) = POW10.get(decimals) else {
+        return false;
+    };
+    let y = x.abs() * scale;
+    if y >= 4e15 {
+        return false;
+    }
+    let whole = y.floor();
+    // Exact: `y` and `whole` are within a factor of two, or `whole` is 0.
+    let frac = y - whole;
+    if (frac - 0.5).abs() <= y * 2.3e-16 {
+        return false;
+    }
+    let n = whole as u64 + u64::from(frac > 0.5);
+    // Written backwards into one buffer: the fraction's digits, the point, the whole part.
+    let mut buf = [0u8; 32];
+    let mut i = buf.len();
+    let mut v = n;
+    for _ in 0..decimals {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+    }
+    if decimals > 0 {
+        i -= 1;
+        buf[i] = b'.';
+    }
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    if n != 0 && x < 0.0 {
+        i -= 1;
+        buf[i] = b'-';
+    }
+    text.push_str(std::str::from_utf8(&buf[i..]).expect("ASCII digits"));
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_fixed_point_writes_what_the_formatter_writes() {
+        // Random magnitudes over 1e-12..1e12 at every supported precision, values next to the
+        // rounding half (k + 0.5 at the precision, and one ulp either side), ties, zeros.
+        let exact = |x: f64, d: usize| {
+            let s = format!("{x:.d$}");
+            if s.starts_with('-') && s[1..].bytes().all(|b| b == b'0' || b == b'.') {
+                s[1..].to_string()
+            } else {
+                s
+            }
+        };
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut values = vec![0.0, -0.0, 0.5, -0.5, 1.5, 2.5, 0.125, -0.125, 1e-300, -1e-9];
+        for _ in 0..200_000 {
+            let m = 10f64.powf(next() * 24.0 - 12.0);
+            values.push(if next() < 0.5 { -m } else { m });
+        }
+        for scale in POW10 {
+            for k in [0.0, 1.0, 7.0, 123.0, 98765.0] {
+                let half = (k + 0.5) / scale;
+                values.extend([half, half.next_up(), half.next_down(), -half]);
+            }
+        }
+        let mut fast = 0;
+        for &x in &values {
+            for d in 0..=9 {
+                let mut s = String::new();
+                if push_fixed(&mut s, x, d) {
+                    fast += 1;
+                    assert_eq!(s, exact(x, d), "{x:e} at {d} decimals");
+                } else {
+                    assert!(s.is_empty());
+                }
+            }
+        }
+        // The fast path is the usual one.
+        assert!(
+            fast > values.len() * 10 * 9 / 10,
+            "fast path taken {fast} times"
+        );
+    }
 
     fn number(x: f64, decimals: usize) -> String {
         let mut c = Cells::new();
