@@ -109,12 +109,6 @@ impl DenseLu {
         true
     }
 
-    /// Solves `A X = B` for every column of `b` in place.
-    pub fn solve_columns_in_place(&self, b: &mut DMatrix<f64>, tmp: &mut Vec<f64>) -> bool {
-        let k = b.ncols();
-        self.solve_block_in_place(b.as_mut_slice(), k, tmp)
-    }
-
     /// Solves `A X = B` for the `k` columns of `b` (column-major `n x k`) in place, all in one
     /// pass over the factors: the right-hand sides are held row by row in `tmp`, so that each
     /// entry of `L` and `U` is read once and applied to all `k` of them. False when no
@@ -144,13 +138,7 @@ impl DenseLu {
             8 => self.substitute::<8>(tmp),
             _ => {
                 // Wider blocks in chunks of 8 columns would need a gather; solve one at a time.
-                tmp.clear();
-                return (0..k).all(|c| {
-                    let mut col = std::mem::take(tmp);
-                    let ok = self.solve_in_place(&mut b[c * n..(c + 1) * n], &mut col);
-                    *tmp = col;
-                    ok
-                });
+                return (0..k).all(|c| self.solve_in_place(&mut b[c * n..(c + 1) * n], tmp));
             }
         }
         for (c, col) in b.chunks_exact_mut(n).enumerate() {

@@ -408,14 +408,8 @@ impl Cells {
         if !x.is_finite() {
             return self.end_cell();
         }
-        if push_fixed(&mut self.text, x, decimals) {
-            return self.end_cell();
-        }
-        let start = self.text.len();
-        let _ = std::fmt::Write::write_fmt(&mut self.text, format_args!("{x:.decimals$}"));
-        let cell = &self.text[start..];
-        if cell.starts_with('-') && cell[1..].bytes().all(|b| b == b'0' || b == b'.') {
-            self.text.remove(start);
+        if !push_fixed(&mut self.text, x, decimals) {
+            push_formatted(&mut self.text, x, decimals);
         }
         self.end_cell();
     }
@@ -469,15 +463,25 @@ pub fn session_stem(t: OffsetDateTime) -> String {
     t.to_offset(UtcOffset::UTC).format(fmt).unwrap_or_default()
 }
 
+/// Appends `x` at `decimals` decimals as the formatter writes it, without the sign of a value
+/// that rounds to zero (never `-0.000`).
+fn push_formatted(text: &mut String, x: f64, decimals: usize) {
+    let start = text.len();
+    let _ = std::fmt::Write::write_fmt(text, format_args!("{x:.decimals$}"));
+    let cell = &text[start..];
+    if cell.starts_with('-') && cell[1..].bytes().all(|b| b == b'0' || b == b'.') {
+        text.remove(start);
+    }
+}
+
 /// Powers of ten exact in `f64`, for [`push_fixed`].
 const POW10: [f64; 10] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
 
-/// Appends finite `x` rounded to `decimals` (at most 9) places, exactly as `{x:.decimals$}`
-/// writes it (and without the sign of a value that rounds to zero), by integer arithmetic:
-/// `|x| 10^d` is one multiplication with a relative error of at most 2^-53, so its rounding to
+/// Appends finite `x` rounded to `decimals` (at most 9) places, byte for byte what
+/// [`push_formatted`] writes, by integer arithmetic: `|x| 10^d` is one multiplication with a relative error of at most 2^-53, so its rounding to
 /// an integer is the exact one unless its fraction lies within that error of one half. Then,
 /// and for values too large for the integer, nothing is written and false returned (the caller
-/// formats it the slow, exact way).
+/// formats it with [`push_formatted`]).
 fn push_fixed(text: &mut String, x: f64, decimals: usize) -> bool {
     let Some(&scale) = POW10.get(decimals) else {
         return false;
@@ -531,12 +535,9 @@ mod tests {
         // Random magnitudes over 1e-12..1e12 at every supported precision, values next to the
         // rounding half (k + 0.5 at the precision, and one ulp either side), ties, zeros.
         let exact = |x: f64, d: usize| {
-            let s = format!("{x:.d$}");
-            if s.starts_with('-') && s[1..].bytes().all(|b| b == b'0' || b == b'.') {
-                s[1..].to_string()
-            } else {
-                s
-            }
+            let mut s = String::new();
+            push_formatted(&mut s, x, d);
+            s
         };
         let mut state = 12345u64;
         let mut next = || {
