@@ -84,7 +84,8 @@ pub struct JointContext<'a> {
     pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,
     /// In a search, the best RMS any slack choice has reached so far [mm, f64 bits]: a fit
-    /// still above `3 best + 0.1 mm` after its second iteration is abandoned as hopeless.
+    /// still above `3 best + 0.1 mm` after the second iteration of any of its active-set
+    /// rounds is abandoned as hopeless.
     pub best_rms: Option<&'a AtomicU64>,
 }
 
@@ -253,6 +254,8 @@ fn fit_inner(
         }
     }
     let mut iterations = 0;
+    // Iterations of the current active-set round (since the start or the last pin).
+    let mut round_iterations = 0;
     loop {
         if iterations >= MAX_ITERATIONS {
             return None;
@@ -274,8 +277,11 @@ fn fit_inner(
         if eq.residual.is_nan() {
             return None;
         }
-        // A hopeless choice stops before its factorization.
-        if iterations == 2
+        // A hopeless choice stops before its factorization, in whichever active-set round it
+        // shows: pinning a cable only removes freedom, so a round's RMS is about the least the
+        // rounds after it can reach (the first step after a pin lands near its round's value).
+        round_iterations += 1;
+        if round_iterations == 2
             && let Some(best) = ctx.best_rms
         {
             let best = f64::from_bits(best.load(Ordering::Relaxed));
@@ -309,6 +315,7 @@ fn fit_inner(
         match most_negative {
             Some((k, &j)) => {
                 free.remove(k);
+                round_iterations = 0;
                 eq.tensions[j] = 0.0;
                 eq.eval.set_tensions(&eq.tensions);
                 eq.residual = max_abs(eq.eval.residual.as_slice());
