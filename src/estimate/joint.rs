@@ -279,9 +279,13 @@ fn fit_inner(
         }
         // A hopeless choice stops before its factorization, in whichever active-set round it
         // shows: pinning a cable only removes freedom, so a round's RMS is about the least the
-        // rounds after it can reach (the first step after a pin lands near its round's value).
+        // rounds after it can reach. The first round is judged after its second step (its
+        // first starts from the start's linearization, far away), a later one after its first
+        // (from the converged point of the round before, where that step lands near the
+        // round's value).
         round_iterations += 1;
-        if round_iterations == 2
+        let judged_at = if round_iterations == iterations { 2 } else { 1 };
+        if round_iterations == judged_at
             && let Some(best) = ctx.best_rms
         {
             let best = f64::from_bits(best.load(Ordering::Relaxed));
