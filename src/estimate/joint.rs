@@ -16,6 +16,7 @@
 //! is the last iteration's, from its factorization.
 
 use super::dense::DenseLu;
+use super::nonnegative;
 use super::uncertainty::Analysis;
 use crate::model::equilibrium::evaluate_into;
 use crate::model::{Equilibrium, Evaluation, Robot, SolverOptions};
@@ -168,6 +169,32 @@ fn linearize(
     true
 }
 
+/// The RMS [mm] the linearization in `analysis` promises for the tensions over `free` kept
+/// `>= 0`, from the weighted residuals `rhs` of the step (see [`super::nonnegative`]).
+fn promised_rms(
+    ctx: &JointContext,
+    analysis: &Analysis,
+    free: &[usize],
+    tensions: &[f64],
+    rhs: &[f64],
+) -> Option<f64> {
+    let n = ctx.measured_mm.len();
+    let mut t = [0.0; nonnegative::MAX_FREE];
+    if free.len() > t.len() {
+        return None;
+    }
+    for (x, &j) in t.iter_mut().zip(free) {
+        *x = tensions[j];
+    }
+    let ws = analysis.weighted_s.as_slice();
+    nonnegative::nonnegative_rms(&nonnegative::Linearized {
+        b: rhs,
+        column: |c: usize| &ws[free[c] * n..(free[c] + 1) * n],
+        t: &t[..free.len()],
+        sigma_mm: ctx.sigma_mm,
+    })
+}
+
 /// Borrowed step buffers of a [`JointWork`] (split from its other fields for the borrow
 /// checker).
 struct StepBuffers<'a> {
@@ -285,9 +312,8 @@ fn fit_inner(
         // round's value).
         round_iterations += 1;
         let judged_at = if round_iterations == iterations { 2 } else { 1 };
-        if round_iterations == judged_at
-            && let Some(best) = ctx.best_rms
-        {
+        let judged = round_iterations == judged_at;
+        if judged && let Some(best) = ctx.best_rms {
             let best = f64::from_bits(best.load(Ordering::Relaxed));
             let rms = rms_mm(ctx.measured_mm, &eq.eval);
             if rms > 3.0 * best + 0.1 {
@@ -308,6 +334,16 @@ fn fit_inner(
             return None;
         }
         if !converged {
+            // The same judgement by what the linearization promises once the tensions are
+            // kept >= 0: the first round's fit with negative tensions may look good where
+            // every later round is far off.
+            if judged
+                && let Some(best) = ctx.best_rms
+                && promised_rms(ctx, analysis, free, &eq.tensions, buffers.rhs)
+                    .is_some_and(|p| p > 3.0 * f64::from_bits(best.load(Ordering::Relaxed)) + 0.1)
+            {
+                return Some(Err(JointFailure::Abandoned));
+            }
             continue;
         }
         // Converged over this free set: pin the most negative tension, or finish.

@@ -10,6 +10,7 @@ pub mod calibrate;
 pub mod dense;
 pub mod fit;
 mod joint;
+mod nonnegative;
 pub mod slack;
 pub mod tracker;
 pub mod uncertainty;
