@@ -92,14 +92,21 @@ impl Plane {
         }
     }
 
-    /// The view coordinates of a base-frame point [m] in mm.
+    /// The view coordinates of a base-frame point [m] in mm, to the nearest nanometre.
     fn project(&self, p: &Vector3<f64>) -> P2 {
-        (p.dot(&self.h) * 1e3, p.dot(&self.v) * 1e3)
+        (to_nm(p.dot(&self.h) * 1e3), to_nm(p.dot(&self.v) * 1e3))
     }
 
     fn is_top(&self) -> bool {
         self.toward.z.abs() > 0.5
     }
+}
+
+/// A length [mm] to the nearest nanometre. A robot bent in the x-z plane has a y (and a tip
+/// sd along y) of rounding noise, 1e-17 mm either side of zero, which must not decide the dot
+/// row the top view draws it in.
+fn to_nm(mm: f64) -> f64 {
+    (mm * 1e6).round() / 1e6 + 0.0
 }
 
 /// A tip closer to the base axis than this [m] has no bend plane to speak of.
@@ -209,7 +216,7 @@ fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
         .map(|sd| {
             let along =
                 |u: &Vector3<f64>| (0..3).map(|k| (u[k] * sd[k]).powi(2)).sum::<f64>().sqrt();
-            (along(&plane.h), along(&plane.v))
+            (to_nm(along(&plane.h)), to_nm(along(&plane.v)))
         });
     let scene = Scene {
         tip_sd,
