@@ -149,6 +149,49 @@ impl DenseLu {
         true
     }
 
+    /// Solves `A X = B` (as [`DenseLu::solve_block_in_place`]) for a matrix `a` near the
+    /// factored one, by one step of iterative refinement against `a` itself: `X0 = LU^-1 B`,
+    /// `X = X0 + LU^-1 (B - a X0)`. Each step shrinks the error by `|LU^-1 (a - LU)|`, so a
+    /// factorization of a nearby matrix serves in place of a new one. False (and `b`
+    /// unusable) when the correction exceeds `tol` times the largest entry of `X`: `a` is too
+    /// far for one step to be exact. `scratch` holds `B` and then the residual.
+    pub fn solve_block_near(
+        &self,
+        a: &DMatrix<f64>,
+        b: &mut [f64],
+        k: usize,
+        tol: f64,
+        tmp: &mut Vec<f64>,
+        scratch: &mut Vec<f64>,
+    ) -> bool {
+        let n = self.perm.len();
+        if a.shape() != (n, n) {
+            return false;
+        }
+        scratch.clear();
+        scratch.extend_from_slice(b);
+        if !self.solve_block_in_place(b, k, tmp) {
+            return false;
+        }
+        // The residual B - a X0, column by column of `a` (its storage in order).
+        for (rhs, x) in scratch.chunks_exact_mut(n).zip(b.chunks_exact(n)) {
+            for (col, &xl) in a.as_slice().chunks_exact(n).zip(x) {
+                for (r, &al) in rhs.iter_mut().zip(col) {
+                    *r -= al * xl;
+                }
+            }
+        }
+        if !self.solve_block_in_place(scratch, k, tmp) {
+            return false;
+        }
+        let size = max_abs(b);
+        let correction = max_abs(scratch);
+        for (x, d) in b.iter_mut().zip(scratch.iter()) {
+            *x += d;
+        }
+        correction <= tol * size
+    }
+
     /// Forward and back substitution on `K` right-hand sides stored row by row in `x`
     /// (`n x K`, row-major), already permuted.
     fn substitute<const K: usize>(&self, x: &mut [f64]) {
@@ -182,6 +225,14 @@ impl DenseLu {
             }
         }
     }
+}
+
+/// The largest absolute entry (NaN when any entry is NaN).
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(
+        0.0,
+        |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
+    )
 }
 
 /// Pivots column `k` of the column-major `n x n` matrix in `data`: the largest entry on or
@@ -350,6 +401,52 @@ mod tests {
         let singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         assert!(!lu.factor(&singular));
         assert!(!lu.solve_in_place(&mut [1.0, 1.0], &mut tmp));
+    }
+
+    /// A factorization of a matrix 1e-6 away solves the system to about the square of that
+    /// after one refinement step (1e-7 without it), and says so; one 5 % away is refused.
+    #[test]
+    fn refined_solve_with_a_nearby_factorization() {
+        let n = 24;
+        // Diagonally dominant, non-symmetric, deterministic entries.
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 31 + j * 17) % 13) as f64 / 13.0 - 0.5;
+            if i == j { 10.0 + x } else { x }
+        });
+        let near = DMatrix::from_fn(n, n, |i, j| {
+            a[(i, j)] * (1.0 + 2e-7 * ((i + 2 * j) % 5) as f64)
+        });
+        let x: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let b: Vec<f64> = (0..3)
+            .flat_map(|c| {
+                let xc = nalgebra::DVector::from_column_slice(&x[c * n..(c + 1) * n]);
+                (&near * xc).as_slice().to_vec()
+            })
+            .collect();
+        let mut lu = DenseLu::default();
+        assert!(lu.factor(&a));
+        let (mut tmp, mut scratch) = (Vec::new(), Vec::new());
+        let mut sol = b.clone();
+        assert!(lu.solve_block_near(&near, &mut sol, 3, 1e-6, &mut tmp, &mut scratch));
+        let err = sol
+            .iter()
+            .zip(&x)
+            .map(|(s, e)| (s - e).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-11, "{err:e}");
+        // Without the refinement the error is that of the factored matrix's distance.
+        let mut plain = b.clone();
+        assert!(lu.solve_block_in_place(&mut plain, 3, &mut tmp));
+        let err = plain
+            .iter()
+            .zip(&x)
+            .map(|(s, e)| (s - e).abs())
+            .fold(0.0, f64::max);
+        assert!(err > 1e-8, "{err:e}");
+        // A matrix 5 % away needs more than one step: refused.
+        let far = &a * 1.05;
+        let mut sol = b.clone();
+        assert!(!lu.solve_block_near(&far, &mut sol, 3, 1e-6, &mut tmp, &mut scratch));
     }
 
     /// The textbook right-looking LU with partial pivoting, one pivot per pass.

@@ -13,7 +13,9 @@
 //! at the same point as the nested fit: there `Q = 0` and `S_F^T W r = 0`. Non-negative
 //! tensions as in the nested fit: once converged, the most negative free tension is pinned at
 //! zero and the iteration continues. The analysis at the result (uncertainty, tracking test)
-//! is the last iteration's, from its factorization.
+//! is computed there from the previous iterate's factorization, refined once against the
+//! result's own Jacobian (the step between them is too small for the refinement to leave more
+//! than rounding; otherwise the Jacobian is factored).
 
 use super::dense::DenseLu;
 use super::nonnegative;
@@ -33,7 +35,9 @@ const MAX_ITERATIONS: usize = 30;
 pub struct JointWork {
     /// The iterate; on success the result (an equilibrium at its tensions).
     pub eq: Equilibrium,
-    /// The factorization of `eq.eval.jacobian`.
+    /// The factorization of `eq.eval.jacobian`, or on success possibly of the iterate's before
+    /// it (one step under [`TENSION_STEP_N`] away, which the analysis was refined against):
+    /// near enough to start the next fit from.
     pub lu: DenseLu,
     /// The linearization at the iterate: on success, the result's.
     pub analysis: Analysis,
@@ -280,6 +284,8 @@ fn fit_inner(
             return None;
         }
     }
+    // Whether `lu` holds the factorization at the previous iterate (else `warm_lu` does).
+    let mut lu_at_previous = !from_warm;
     let mut iterations = 0;
     // Iterations of the current active-set round (since the start or the last pin).
     let mut round_iterations = 0;
@@ -320,18 +326,26 @@ fn fit_inner(
                 return Some(Err(JointFailure::Abandoned));
             }
         }
-        if !lu.factor(&eq.eval.jacobian) {
-            return None;
-        }
-        // At a converged point only the analysis is needed, not another step.
+        // At a converged point only the analysis is needed, not another step: from the
+        // previous iterate's factorization (one step under TENSION_STEP_N away) refined
+        // against this Jacobian, or from a new one when that is not exact enough.
         let converged = step_t < TENSION_STEP_N && eq.residual <= tol;
-        let linearized = if converged {
-            analysis.update(&eq.eval, lu, free, ctx.measured_mm, ctx.sigma_mm)
-        } else {
-            linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
-        };
-        if !linearized {
-            return None;
+        let near = converged
+            && lu_at_previous
+            && analysis.update_near(&eq.eval, lu, free, ctx.measured_mm, ctx.sigma_mm);
+        if !near {
+            if !lu.factor(&eq.eval.jacobian) {
+                return None;
+            }
+            lu_at_previous = true;
+            let linearized = if converged {
+                analysis.update(&eq.eval, lu, free, ctx.measured_mm, ctx.sigma_mm)
+            } else {
+                linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
+            };
+            if !linearized {
+                return None;
+            }
         }
         if !converged {
             // The same judgement by what the linearization promises once the tensions are

@@ -94,8 +94,9 @@ pub struct Analysis {
     row: Vec<f64>,
     column: Vec<f64>,
     tmp: Vec<f64>,
-    /// Scratch: the right-hand sides of one block solve.
+    /// Scratch: the right-hand sides of one block solve, and its refinement's residuals.
     block: Vec<f64>,
+    refine: Vec<f64>,
     /// The readings' standard deviations the sensitivities were weighed with [mm].
     sigma_mm: Vec<f64>,
     tip_jac: DMatrix<f64>,
@@ -144,6 +145,36 @@ impl Analysis {
         sigma_mm: &[f64],
         extra: &mut [f64],
     ) -> bool {
+        self.update_with(eval, lu, false, free, measured_mm, sigma_mm, extra)
+    }
+
+    /// [`Analysis::update`] at `eval` from the factorization `lu_near` of a nearby Jacobian
+    /// (the previous iterate's, one small step away), refined once against `eval`'s own:
+    /// `dq/dT` to within about `1e-10` of its size, without a new factorization. False when
+    /// the Jacobians are too far apart for that (or unusable): the analysis must then be
+    /// updated from a factorization of `eval`'s Jacobian.
+    pub fn update_near(
+        &mut self,
+        eval: &Evaluation,
+        lu_near: &DenseLu,
+        free: &[usize],
+        measured_mm: &[f64],
+        sigma_mm: &[f64],
+    ) -> bool {
+        self.update_with(eval, lu_near, true, free, measured_mm, sigma_mm, &mut [])
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn update_with(
+        &mut self,
+        eval: &Evaluation,
+        lu: &DenseLu,
+        near: bool,
+        free: &[usize],
+        measured_mm: &[f64],
+        sigma_mm: &[f64],
+        extra: &mut [f64],
+    ) -> bool {
         let (dof, r) = eval.d_residual_d_tension.shape();
         let n = measured_mm.len();
         if self.dq_dt.shape() != (dof, r) {
@@ -166,7 +197,21 @@ impl Analysis {
         self.block.extend(qt.iter().map(|x| -x));
         self.block.extend_from_slice(extra);
         let k = r + usize::from(with_extra);
-        if !lu.solve_block_in_place(&mut self.block, k, &mut self.tmp) {
+        let solved = if near {
+            // A refinement's correction below 1e-5 of the solution leaves an error of about
+            // its square (the last step of a tracked sample gives 1e-9 to 2e-6).
+            lu.solve_block_near(
+                &eval.jacobian,
+                &mut self.block,
+                k,
+                1e-5,
+                &mut self.tmp,
+                &mut self.refine,
+            )
+        } else {
+            lu.solve_block_in_place(&mut self.block, k, &mut self.tmp)
+        };
+        if !solved {
             return false;
         }
         self.dq_dt
