@@ -6,6 +6,7 @@
 
 mod estimate_common;
 
+use cablescope::estimate::slack::all_choices;
 use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot};
 use estimate_common::{Rng, forward};
@@ -16,21 +17,6 @@ fn estimator(profile: &str, noise_mm: f64) -> Estimator {
         EstimatorOptions::with_noise_mm(Some(noise_mm)),
     )
     .unwrap()
-}
-
-/// Every slack choice: one cable per segment.
-fn choices(robot: &Robot) -> Vec<Vec<usize>> {
-    robot.segments.iter().fold(vec![Vec::new()], |acc, seg| {
-        acc.iter()
-            .flat_map(|prefix| {
-                seg.iter().map(move |&j| {
-                    let mut c = prefix.clone();
-                    c.push(j);
-                    c
-                })
-            })
-            .collect()
-    })
 }
 
 /// Random tensions: per segment one cable slack, each other cable pulling up to `t_max` or,
@@ -56,7 +42,7 @@ fn check_against_exhaustive(est: &Estimator, reading: &[f64], warm: Option<&Esti
         return false;
     }
     assert!(auto.converged, "{:?}", auto.reason);
-    let fixed: Vec<Estimate> = choices(est.robot())
+    let fixed: Vec<Estimate> = all_choices(est.robot())
         .into_iter()
         .map(|c| est.estimate(reading, &SlackChoice::Fixed(c), warm).unwrap())
         .collect();
