@@ -14,8 +14,8 @@
 //! tensions as in the nested fit: once converged, the most negative free tension is pinned at
 //! zero and the iteration continues. The analysis at the result (uncertainty, tracking test)
 //! is computed there from the previous iterate's factorization, refined once against the
-//! result's own Jacobian (the step between them is too small for the refinement to leave more
-//! than rounding; otherwise the Jacobian is factored).
+//! result's own Jacobian (the step between them is under 1e-4 N: the refinement leaves about
+//! 1e-10 of `dq/dT` at most, or else the Jacobian is factored).
 
 use super::dense::DenseLu;
 use super::nonnegative;
@@ -89,8 +89,9 @@ pub struct JointContext<'a> {
     pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,
     /// In a search, the best RMS any slack choice has reached so far [mm, f64 bits]: a fit
-    /// still above `3 best + 0.1 mm` after the second iteration of any of its active-set
-    /// rounds is abandoned as hopeless.
+    /// whose RMS, or the RMS its linearization promises with every tension `>= 0`, is above
+    /// `3 best + 0.1 mm` after the second iteration of its first active-set round or the
+    /// first of a later one is abandoned as hopeless.
     pub best_rms: Option<&'a AtomicU64>,
 }
 
