@@ -228,7 +228,7 @@ impl DenseLu {
 }
 
 /// The largest absolute entry (NaN when any entry is NaN).
-fn max_abs(v: &[f64]) -> f64 {
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(
         0.0,
         |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },

@@ -17,7 +17,7 @@
 //! result's own Jacobian (the step between them is under 1e-4 N: the refinement leaves about
 //! 1e-10 of `dq/dT` at most, or else the Jacobian is factored).
 
-use super::dense::DenseLu;
+use super::dense::{DenseLu, max_abs};
 use super::nonnegative;
 use super::uncertainty::Analysis;
 use crate::model::equilibrium::evaluate_into;
@@ -114,11 +114,10 @@ fn rms_mm(measured_mm: &[f64], eval: &Evaluation) -> f64 {
     )
 }
 
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(
-        0.0,
-        |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
-    )
+/// Whether a fit at `rms` [mm] is far worse than the best RMS of the search (f64 bits in
+/// `best`): above `3 best + 0.1 mm`.
+fn far_worse(best: &AtomicU64, rms: f64) -> bool {
+    rms > 3.0 * f64::from_bits(best.load(Ordering::Relaxed)) + 0.1
 }
 
 /// Computes at `eval` (factored in `lu`) the analysis over `free`, and the joint step: the
@@ -320,12 +319,11 @@ fn fit_inner(
         round_iterations += 1;
         let judged_at = if round_iterations == iterations { 2 } else { 1 };
         let judged = round_iterations == judged_at;
-        if judged && let Some(best) = ctx.best_rms {
-            let best = f64::from_bits(best.load(Ordering::Relaxed));
-            let rms = rms_mm(ctx.measured_mm, &eq.eval);
-            if rms > 3.0 * best + 0.1 {
-                return Some(Err(JointFailure::Abandoned));
-            }
+        if judged
+            && let Some(best) = ctx.best_rms
+            && far_worse(best, rms_mm(ctx.measured_mm, &eq.eval))
+        {
+            return Some(Err(JointFailure::Abandoned));
         }
         // At a converged point only the analysis is needed, not another step: from the
         // previous iterate's factorization (one step under TENSION_STEP_N away) refined
@@ -355,7 +353,7 @@ fn fit_inner(
             if judged
                 && let Some(best) = ctx.best_rms
                 && promised_rms(ctx, analysis, free, &eq.tensions, buffers.rhs)
-                    .is_some_and(|p| p > 3.0 * f64::from_bits(best.load(Ordering::Relaxed)) + 0.1)
+                    .is_some_and(|p| far_worse(best, p))
             {
                 return Some(Err(JointFailure::Abandoned));
             }

@@ -478,8 +478,9 @@ fn push_formatted(text: &mut String, x: f64, decimals: usize) {
 const POW10: [f64; 10] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
 
 /// Appends finite `x` rounded to `decimals` (at most 9) places, byte for byte what
-/// [`push_formatted`] writes, by integer arithmetic: `|x| 10^d` is one multiplication with a relative error of at most 2^-53, so its rounding to
-/// an integer is the exact one unless its fraction lies within that error of one half. Then,
+/// [`push_formatted`] writes, by integer arithmetic: `|x| 10^d` is one multiplication with a
+/// relative error of at most 2^-53, so its rounding to an integer is the exact one unless its
+/// fraction lies within that error of one half. Then,
 /// and for values too large for the integer, nothing is written and false returned (the caller
 /// formats it with [`push_formatted`]).
 fn push_fixed(text: &mut String, x: f64, decimals: usize) -> bool {
