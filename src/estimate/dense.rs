@@ -149,32 +149,33 @@ impl DenseLu {
         true
     }
 
-    /// Solves `A X = B` (as [`DenseLu::solve_block_in_place`]) for a matrix `a` near the
-    /// factored one, by one step of iterative refinement against `a` itself: `X0 = LU^-1 B`,
-    /// `X = X0 + LU^-1 (B - a X0)`. Each step shrinks the error by `|LU^-1 (a - LU)|`, so a
-    /// factorization of a nearby matrix serves in place of a new one. False (and `b`
-    /// unusable) when the correction exceeds `tol` times the largest entry of `X`: `a` is too
-    /// far for one step to be exact. `scratch` holds `B` and then the residual.
-    pub fn solve_block_near(
+    /// Refines `x`, an approximate solution of `a X = B` for the `k` columns of `b`
+    /// (column-major `n x k`), by one step of iterative refinement with this factorization of
+    /// a matrix near `a`: `X = X0 + LU^-1 (B - a X0)`. The step shrinks the error of `X0` by
+    /// `|LU^-1 (a - LU)|`, so from the solution of a nearby system (the previous iterate's)
+    /// it leaves about the product of the two distances, without factoring `a`. False (and
+    /// `x` unusable) when the correction exceeds `tol` times the largest entry of `X`: `X0`
+    /// or the factored matrix is too far for one step to be exact. `scratch` holds the
+    /// residual.
+    #[allow(clippy::too_many_arguments)]
+    pub fn refine_block(
         &self,
         a: &DMatrix<f64>,
-        b: &mut [f64],
+        b: &[f64],
+        x: &mut [f64],
         k: usize,
         tol: f64,
         tmp: &mut Vec<f64>,
         scratch: &mut Vec<f64>,
     ) -> bool {
         let n = self.perm.len();
-        if a.shape() != (n, n) {
+        if a.shape() != (n, n) || b.len() != n * k || x.len() != n * k {
             return false;
         }
         scratch.clear();
         scratch.extend_from_slice(b);
-        if !self.solve_block_in_place(b, k, tmp) {
-            return false;
-        }
         // The residual B - a X0, column by column of `a` (its storage in order).
-        for (rhs, x) in scratch.chunks_exact_mut(n).zip(b.chunks_exact(n)) {
+        for (rhs, x) in scratch.chunks_exact_mut(n).zip(x.chunks_exact(n)) {
             for (col, &xl) in a.as_slice().chunks_exact(n).zip(x) {
                 for (r, &al) in rhs.iter_mut().zip(col) {
                     *r -= al * xl;
@@ -184,12 +185,11 @@ impl DenseLu {
         if !self.solve_block_in_place(scratch, k, tmp) {
             return false;
         }
-        let size = max_abs(b);
         let correction = max_abs(scratch);
-        for (x, d) in b.iter_mut().zip(scratch.iter()) {
+        for (x, d) in x.iter_mut().zip(scratch.iter()) {
             *x += d;
         }
-        correction <= tol * size
+        correction <= tol * max_abs(x)
     }
 
     /// Forward and back substitution on `K` right-hand sides stored row by row in `x`
@@ -403,8 +403,9 @@ mod tests {
         assert!(!lu.solve_in_place(&mut [1.0, 1.0], &mut tmp));
     }
 
-    /// A factorization of a matrix 1e-6 away solves the system to about the square of that
-    /// after one refinement step (1e-7 without it), and says so; one 5 % away is refused.
+    /// From the solution of a system 1e-6 away and a factorization of a matrix 1e-6 away, one
+    /// refinement step solves the system to about the product of the two (1e-7 without it),
+    /// and says so; from a matrix 5 % away it is refused.
     #[test]
     fn refined_solve_with_a_nearby_factorization() {
         let n = 24;
@@ -426,27 +427,33 @@ mod tests {
         let mut lu = DenseLu::default();
         assert!(lu.factor(&a));
         let (mut tmp, mut scratch) = (Vec::new(), Vec::new());
-        let mut sol = b.clone();
-        assert!(lu.solve_block_near(&near, &mut sol, 3, 1e-6, &mut tmp, &mut scratch));
-        let err = sol
-            .iter()
-            .zip(&x)
-            .map(|(s, e)| (s - e).abs())
-            .fold(0.0, f64::max);
-        assert!(err < 1e-11, "{err:e}");
-        // Without the refinement the error is that of the factored matrix's distance.
-        let mut plain = b.clone();
-        assert!(lu.solve_block_in_place(&mut plain, 3, &mut tmp));
-        let err = plain
-            .iter()
-            .zip(&x)
-            .map(|(s, e)| (s - e).abs())
-            .fold(0.0, f64::max);
-        assert!(err > 1e-8, "{err:e}");
+        let max_err = |sol: &[f64]| {
+            sol.iter()
+                .zip(&x)
+                .map(|(s, e)| (s - e).abs())
+                .fold(0.0, f64::max)
+        };
+        // The solution of the factored matrix's own system, as the previous iterate's.
+        let mut start = b.clone();
+        assert!(lu.solve_block_in_place(&mut start, 3, &mut tmp));
+        assert!(max_err(&start) > 1e-8, "{:e}", max_err(&start));
+        // A start 1e-6 away from it as well.
+        let offset: Vec<f64> = (0..3 * n).map(|i| 1e-6 * (i as f64 * 1.3).cos()).collect();
+        for start in [
+            start.clone(),
+            start.iter().zip(&offset).map(|(s, o)| s + o).collect(),
+        ] {
+            let mut sol = start;
+            assert!(lu.refine_block(&near, &b, &mut sol, 3, 1e-5, &mut tmp, &mut scratch));
+            assert!(max_err(&sol) < 1e-11, "{:e}", max_err(&sol));
+        }
         // A matrix 5 % away needs more than one step: refused.
         let far = &a * 1.05;
-        let mut sol = b.clone();
-        assert!(!lu.solve_block_near(&far, &mut sol, 3, 1e-6, &mut tmp, &mut scratch));
+        let mut sol = start.clone();
+        assert!(!lu.refine_block(&far, &b, &mut sol, 3, 1e-5, &mut tmp, &mut scratch));
+        // So is a start far from the solution.
+        let mut sol = vec![0.0; 3 * n];
+        assert!(!lu.refine_block(&near, &b, &mut sol, 3, 1e-5, &mut tmp, &mut scratch));
     }
 
     /// The textbook right-looking LU with partial pivoting, one pivot per pass.

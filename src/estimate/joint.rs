@@ -13,8 +13,8 @@
 //! at the same point as the nested fit: there `Q = 0` and `S_F^T W r = 0`. Non-negative
 //! tensions as in the nested fit: once converged, the most negative free tension is pinned at
 //! zero and the iteration continues. The analysis at the result (uncertainty, tracking test)
-//! is computed there from the previous iterate's factorization, refined once against the
-//! result's own Jacobian (the step between them is under 1e-4 N: the refinement leaves about
+//! is computed there from the previous iterate's `dq/dT` and factorization, refined once
+//! against the result's own Jacobian (the step between them is under 1e-4 N: the refinement leaves about
 //! 1e-10 of `dq/dT` at most, or else the Jacobian is factored).
 
 use super::dense::{DenseLu, max_abs};
@@ -325,9 +325,9 @@ fn fit_inner(
         {
             return Some(Err(JointFailure::Abandoned));
         }
-        // At a converged point only the analysis is needed, not another step: from the
-        // previous iterate's factorization (one step under TENSION_STEP_N away) refined
-        // against this Jacobian, or from a new one when that is not exact enough.
+        // At a converged point only the analysis is needed, not another step: the previous
+        // iterate's dq/dT (one step under TENSION_STEP_N away, solved with `lu`) refined
+        // against this Jacobian, or a new factorization when that is not exact enough.
         let converged = step_t < TENSION_STEP_N && eq.residual <= tol;
         let near = converged
             && lu_at_previous

@@ -148,11 +148,12 @@ impl Analysis {
         self.update_with(eval, lu, false, free, measured_mm, sigma_mm, extra)
     }
 
-    /// [`Analysis::update`] at `eval` from the factorization `lu_near` of a nearby Jacobian
-    /// (the previous iterate's, one small step away), refined once against `eval`'s own:
-    /// `dq/dT` to within about `1e-10` of its size, without a new factorization. False when
-    /// the Jacobians are too far apart for that (or unusable): the analysis must then be
-    /// updated from a factorization of `eval`'s Jacobian.
+    /// [`Analysis::update`] at `eval` from this analysis' own `dq/dT` at a nearby point (the
+    /// previous iterate's, one small step away) and the factorization `lu_near` of the
+    /// Jacobian there, refined once against `eval`'s own: `dq/dT` to within about `1e-10` of
+    /// its size, without a new factorization or a new solve. False when the points are too
+    /// far apart for that (or the factorization unusable): the analysis must then be updated
+    /// from a factorization of `eval`'s Jacobian.
     pub fn update_near(
         &mut self,
         eval: &Evaluation,
@@ -197,27 +198,32 @@ impl Analysis {
         self.block.extend(qt.iter().map(|x| -x));
         self.block.extend_from_slice(extra);
         let k = r + usize::from(with_extra);
-        let solved = if near {
-            // A refinement's correction below 1e-5 of the solution leaves an error of about
-            // its square (the last step of a tracked sample gives 1e-9 to 2e-6).
-            lu.solve_block_near(
-                &eval.jacobian,
-                &mut self.block,
-                k,
-                1e-5,
-                &mut self.tmp,
-                &mut self.refine,
-            )
+        if near {
+            // From the previous iterate's dq/dT (solved with `lu`), a correction below 1e-5
+            // of the solution leaves an error of about its square (the last step of a tracked
+            // sample gives 1e-9 to 2e-6).
+            if with_extra
+                || !lu.refine_block(
+                    &eval.jacobian,
+                    &self.block,
+                    self.dq_dt.as_mut_slice(),
+                    r,
+                    1e-5,
+                    &mut self.tmp,
+                    &mut self.refine,
+                )
+            {
+                return false;
+            }
         } else {
-            lu.solve_block_in_place(&mut self.block, k, &mut self.tmp)
-        };
-        if !solved {
-            return false;
+            if !lu.solve_block_in_place(&mut self.block, k, &mut self.tmp) {
+                return false;
+            }
+            self.dq_dt
+                .as_mut_slice()
+                .copy_from_slice(&self.block[..dof * r]);
+            extra.copy_from_slice(&self.block[dof * r..]);
         }
-        self.dq_dt
-            .as_mut_slice()
-            .copy_from_slice(&self.block[..dof * r]);
-        extra.copy_from_slice(&self.block[dof * r..]);
         // S = (d delta/dq) (dq/dT) by hand: the matrix product's packing buffers allocate.
         for c in 0..r {
             for i in 0..n {
