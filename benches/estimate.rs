@@ -1,5 +1,7 @@
-//! Speed of the estimator (issue targets: single-3 automatic slack <= 3 ms, single-3 tracking
-//! <= 300 us, two-6 automatic slack <= 20 ms, batch >= 3000 rows/s), and a two-6 tracking step.
+//! Speed of the estimator. Issue 13's targets (criterion medians, machine load stated): single-3
+//! tracking <= 25 us, single-3 cold automatic slack <= 250 us, two-6 cold automatic slack
+//! <= 1.0 ms, a 10 000-row batch >= 30 000 rows/s; also a two-6 tracking step and the cost of
+//! one estimate's uncertainty.
 
 mod common;
 

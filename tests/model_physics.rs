@@ -1,5 +1,6 @@
 //! Physics checks and derivative checks of the static model.
 
+use cablescope::model::equilibrium::evaluate_pulling_into;
 use cablescope::model::kinematics::{Frames, displacement};
 use cablescope::model::{Profile, Robot, SolveError, SolverOptions, evaluate, solve_equilibrium};
 use nalgebra::{DMatrix, DVector};
@@ -261,6 +262,56 @@ fn retensioning_an_evaluation_is_exact() {
     let direct = evaluate(&robot, &q, &t);
     assert!((&ev.residual - &direct.residual).amax() < 1e-15);
     assert!((&ev.jacobian - &direct.jacobian).amax() < 1e-15);
+}
+
+/// The evaluation for the pulling cables only is the full one, bit for bit, in everything but
+/// the per-tension Jacobians of the cables at zero; it can stop a cable but refuses to make a
+/// stopped one pull.
+#[test]
+fn an_evaluation_for_the_pulling_cables_is_exact() {
+    let robot = robot("two-6");
+    let mut rng = Rng(5);
+    let q = random_q(&mut rng, robot.dof());
+    let t = [1.0, 0.0, 2.5, 0.0, 0.0, 4.0];
+    let full = evaluate(&robot, &q, &t);
+    let mut pulling = evaluate(&robot, &[0.0; 36], &[1.0; 6]);
+    evaluate_pulling_into(&robot, &q, &t, &mut pulling);
+    assert_eq!(
+        pulling.per_tension_known,
+        [true, false, true, false, false, true]
+    );
+    assert!(full.per_tension_known.iter().all(|k| *k));
+    for (a, b) in [
+        (&full.residual, &pulling.residual),
+        (&full.sensing, &pulling.sensing),
+        (&full.actuation, &pulling.actuation),
+    ] {
+        assert_eq!(a.as_slice(), b.as_slice());
+    }
+    for (a, b) in [
+        (&full.jacobian, &pulling.jacobian),
+        (&full.d_residual_d_tension, &pulling.d_residual_d_tension),
+        (&full.d_sensing_dq, &pulling.d_sensing_dq),
+    ] {
+        assert_eq!(a.as_slice(), b.as_slice());
+    }
+    for j in [0, 2, 5] {
+        assert_eq!(
+            full.jacobian_per_tension[j].as_slice(),
+            pulling.jacobian_per_tension[j].as_slice()
+        );
+    }
+    // Stopping cable 2 is exact; raising cable 1 is refused and changes nothing.
+    let stopped = [1.0, 0.0, 0.0, 0.0, 0.0, 4.0];
+    assert!(pulling.set_tensions(&stopped));
+    let direct = evaluate(&robot, &q, &stopped);
+    assert!((&pulling.residual - &direct.residual).amax() < 1e-15);
+    assert!((&pulling.jacobian - &direct.jacobian).amax() < 1e-15);
+    let before = pulling.jacobian.clone();
+    assert!(!pulling.set_tensions(&[1.0, 0.5, 0.0, 0.0, 0.0, 4.0]));
+    assert!(!pulling.set_tensions(&[1.0, 0.0]));
+    assert_eq!(pulling.jacobian, before);
+    assert_eq!(pulling.tensions, stopped);
 }
 
 #[test]

@@ -20,7 +20,7 @@
 use super::dense::{DenseLu, max_abs};
 use super::nonnegative;
 use super::uncertainty::Analysis;
-use crate::model::equilibrium::evaluate_into;
+use crate::model::equilibrium::evaluate_pulling_into;
 use crate::model::{Equilibrium, Evaluation, Robot, SolverOptions};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -277,7 +277,7 @@ fn fit_inner(
             return None;
         }
     } else {
-        evaluate_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
+        evaluate_pulling_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
         if !lu.factor(&eq.eval.jacobian)
             || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
         {
@@ -305,7 +305,7 @@ fn fit_inner(
         if !eq.q.iter().all(|x| x.is_finite()) {
             return None;
         }
-        evaluate_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
+        evaluate_pulling_into(robot, eq.q.as_slice(), &eq.tensions, &mut eq.eval);
         eq.residual = max_abs(eq.eval.residual.as_slice());
         if eq.residual.is_nan() {
             return None;
@@ -370,7 +370,10 @@ fn fit_inner(
                 free.remove(k);
                 round_iterations = 0;
                 eq.tensions[j] = 0.0;
-                eq.eval.set_tensions(&eq.tensions);
+                // Pinning only stops a cable: the evaluation holds what that needs.
+                if !eq.eval.set_tensions(&eq.tensions) {
+                    return None;
+                }
                 eq.residual = max_abs(eq.eval.residual.as_slice());
                 if !lu.factor(&eq.eval.jacobian)
                     || !linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)

@@ -50,8 +50,11 @@ pub struct Evaluation {
     pub jacobian_base: DMatrix<f64>,
     /// `d2Q/(dq dT_j)`: `dQ/dq = jacobian_base + sum_j T_j jacobian_per_tension[j]`. Block lower
     /// triangular (row block `m` depends on subsegments `0..=m` only), which
-    /// [`Evaluation::set_tensions`] relies on: it adds the lower block triangle only.
+    /// [`Evaluation::set_tensions`] relies on: it adds the lower block triangle only. Holds
+    /// meaning only where `per_tension_known[j]` (see [`evaluate_pulling_into`]).
     pub jacobian_per_tension: Vec<DMatrix<f64>>,
+    /// Whether `jacobian_per_tension[j]` was computed at this evaluation.
+    pub per_tension_known: Vec<bool>,
     /// `Q(q, T)`, length `3 n`.
     pub residual: DVector<f64>,
     /// `dQ/dq`, `3n x 3n` (exact, including the friction angles).
@@ -73,6 +76,12 @@ pub struct Evaluation {
     pub twist_v: Vec<Vector3<f64>>,
     /// Working storage reused by the next [`evaluate_into`].
     pub scratch: EvalScratch,
+}
+
+/// Turning angle `alpha = atan2(|a x b|, a . b)` between unit vectors (as [`turn_angle`]
+/// computes it, bit for bit).
+fn turn_angle_value(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
 }
 
 /// Turning angle `alpha = atan2(|a x b|, a . b)` between unit vectors and its gradients
@@ -130,6 +139,7 @@ impl Evaluation {
             residual_base: DVector::zeros(dof),
             jacobian_base: DMatrix::zeros(dof, dof),
             jacobian_per_tension: vec![DMatrix::zeros(dof, dof); n_act],
+            per_tension_known: vec![true; n_act],
             residual: DVector::zeros(dof),
             jacobian: DMatrix::zeros(dof, dof),
             d_residual_d_tension: DMatrix::zeros(dof, n_act),
@@ -152,6 +162,7 @@ impl Evaluation {
         self.residual.len() == dof
             && self.jacobian.shape() == (dof, dof)
             && self.jacobian_per_tension.len() == robot.actuating.len()
+            && self.per_tension_known.len() == robot.actuating.len()
             && self.d_residual_d_tension.shape() == (dof, robot.actuating.len())
             && self.sensing.len() == robot.sensing.len()
             && self.tensions.len() == robot.actuating.len()
@@ -171,6 +182,26 @@ pub fn evaluate(robot: &Robot, q: &[f64], tensions: &[f64]) -> Evaluation {
 /// [`evaluate`] into existing storage (made by [`Evaluation::zeros`] or an earlier evaluation
 /// of the same robot): after the first call it allocates nothing.
 pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Evaluation) {
+    evaluate_with(robot, q, tensions, eval, true);
+}
+
+/// [`evaluate_into`] for the given tensions only: the per-tension Jacobians of the cables at
+/// zero tension, and their turning angles' derivatives, are not computed (they weigh nothing
+/// in `dQ/dq` there; `dQ/dT` is complete). [`Evaluation::set_tensions`] then cannot make
+/// those cables pull. Every other quantity is the same, bit for bit.
+pub fn evaluate_pulling_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Evaluation) {
+    evaluate_with(robot, q, tensions, eval, false);
+}
+
+/// The evaluation, with every cable's per-tension Jacobian when `all_per_tension`, else the
+/// pulling cables' only.
+fn evaluate_with(
+    robot: &Robot,
+    q: &[f64],
+    tensions: &[f64],
+    eval: &mut Evaluation,
+    all_per_tension: bool,
+) {
     if !eval.fits(robot) {
         *eval = Evaluation::zeros(robot);
     }
@@ -184,6 +215,10 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     let mut residual = std::mem::replace(&mut eval.residual_base, DVector::zeros(0));
     let mut jacobian = std::mem::replace(&mut eval.jacobian_base, empty());
     let mut jacobian_per_tension = std::mem::take(&mut eval.jacobian_per_tension);
+    let mut per_tension_known = std::mem::take(&mut eval.per_tension_known);
+    per_tension_known.clear();
+    per_tension_known
+        .extend((0..n_act).map(|j| all_per_tension || tensions.get(j).is_some_and(|t| *t != 0.0)));
     let mut d_residual_d_tension = std::mem::replace(&mut eval.d_residual_d_tension, empty());
     let mut sensing = std::mem::replace(&mut eval.sensing, DVector::zeros(0));
     let mut d_sensing_dq = std::mem::replace(&mut eval.d_sensing_dq, empty());
@@ -214,7 +249,15 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
             robot
                 .actuating
                 .iter()
-                .map(|c| (c.h, reach(c.tau, PieceNeeds::Full))),
+                .zip(&per_tension_known)
+                .map(|(c, &known)| {
+                    let needs = if known {
+                        PieceNeeds::Full
+                    } else {
+                        PieceNeeds::Direction
+                    };
+                    (c.h, reach(c.tau, needs))
+                }),
         );
         holes.extend(
             robot
@@ -322,6 +365,28 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     d_angle.clear();
     d_angle.resize(dof, 0.0);
     for (j, cable) in robot.actuating.iter().enumerate() {
+        let mu = robot.friction[j];
+        if !per_tension_known[j] {
+            // At zero tension: the piece tensions per unit tension alone, for dQ/dT.
+            let mut angle_sum = 0.0;
+            let mut path = 0.0;
+            for m in 0..cable.tau {
+                let piece = &pieces[m][j];
+                path += piece.len;
+                let incoming = if m == 0 {
+                    &straight_in.value
+                } else {
+                    &pieces[m - 1][j].dir_distal.value
+                };
+                angle_sum += turn_angle_value(incoming, &piece.dir.value);
+                let e = (-mu * angle_sum).exp();
+                for a in 0..3 {
+                    d_residual_d_tension[(3 * m + a, j)] = -e * piece.grad[a];
+                }
+            }
+            actuation[j] = cable.tau as f64 * robot.l0 - path;
+            continue;
+        }
         let mut angle_sum = 0.0;
         d_angle.fill(0.0);
         let mut path = 0.0;
@@ -344,7 +409,6 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
                 d_angle[3 * m + b] += g_cur[b];
             }
             // Piece tension per unit applied tension: Q and dQ/dq are linear in T.
-            let mu = robot.friction[j];
             let e = (-mu * angle_sum).exp();
             for a in 0..3 {
                 let k = 3 * m + a;
@@ -387,6 +451,7 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
     eval.residual_base = residual;
     eval.jacobian_base = jacobian;
     eval.jacobian_per_tension = jacobian_per_tension;
+    eval.per_tension_known = per_tension_known;
     eval.d_residual_d_tension = d_residual_d_tension;
     eval.sensing = sensing;
     eval.d_sensing_dq = d_sensing_dq;
@@ -406,7 +471,10 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
         g_omega: g_omega_all,
         d_angle,
     };
-    eval.set_tensions(tensions);
+    if !eval.set_tensions(tensions) {
+        // Not one tension per cable: no model values at all rather than stale ones.
+        eval.residual.fill(f64::NAN);
+    }
 }
 
 impl Evaluation {
@@ -416,8 +484,18 @@ impl Evaluation {
     }
 
     /// Re-evaluates `Q` and `dQ/dq` at the same `q` under other tensions, exactly, in place and
-    /// without recomputing the kinematics (both are affine in `T`).
-    pub fn set_tensions(&mut self, tensions: &[f64]) {
+    /// without recomputing the kinematics (both are affine in `T`). False, and nothing
+    /// changed, when `tensions` is not one per cable or makes a cable pull whose per-tension
+    /// Jacobian this evaluation does not hold (see [`evaluate_pulling_into`]).
+    pub fn set_tensions(&mut self, tensions: &[f64]) -> bool {
+        if tensions.len() != self.per_tension_known.len()
+            || tensions
+                .iter()
+                .zip(&self.per_tension_known)
+                .any(|(t, known)| *t != 0.0 && !known)
+        {
+            return false;
+        }
         self.tensions.clear();
         self.tensions.extend_from_slice(tensions);
         self.residual
@@ -443,6 +521,7 @@ impl Evaluation {
                 }
             }
         }
+        true
     }
 }
 
@@ -526,7 +605,10 @@ fn newton(
     opts: &SolverOptions,
     iterations: &mut usize,
 ) -> Result<(DVector<f64>, Evaluation, f64), f64> {
-    eval.set_tensions(tensions);
+    if !eval.set_tensions(tensions) {
+        // The start's evaluation lacks a per-tension Jacobian these tensions need.
+        evaluate_into(robot, q.as_slice(), tensions, &mut eval);
+    }
     let mut res = max_abs(&eval.residual);
     let mut trial = q.clone();
     let mut spare: Option<Evaluation> = None;

@@ -329,6 +329,9 @@ pub enum PieceNeeds {
     Nothing,
     /// Length and its gradient (sensing cables).
     Gradient,
+    /// Also the unit directions' values, not their derivatives (an actuating cable at zero
+    /// tension: its turning angles weigh `dQ/dT`, their derivatives only `T dQ/dq`).
+    Direction,
     /// Also the Hessian and the direction jets (actuating cables).
     Full,
 }
@@ -424,13 +427,32 @@ impl SubsegmentJet {
             let len = d.norm();
             let dir = d / len;
             let grad = Vector3::from_fn(|a, _| dir.dot(&d1[a]));
-            if *needs == PieceNeeds::Gradient {
-                pieces.push(PieceJet {
-                    len,
-                    grad,
-                    ..PieceJet::default()
-                });
-                continue;
+            match needs {
+                PieceNeeds::Gradient => {
+                    pieces.push(PieceJet {
+                        len,
+                        grad,
+                        ..PieceJet::default()
+                    });
+                    continue;
+                }
+                PieceNeeds::Direction => {
+                    pieces.push(PieceJet {
+                        len,
+                        grad,
+                        dir: VecJet {
+                            value: dir,
+                            grad: Matrix3::zeros(),
+                        },
+                        dir_distal: VecJet {
+                            value: rv.transpose() * dir,
+                            grad: Matrix3::zeros(),
+                        },
+                        ..PieceJet::default()
+                    });
+                    continue;
+                }
+                PieceNeeds::Nothing | PieceNeeds::Full => {}
             }
             let mut hess = Matrix3::zeros();
             for a in 0..3 {
