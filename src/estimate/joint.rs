@@ -14,8 +14,9 @@
 //! tensions as in the nested fit: once converged, the most negative free tension is pinned at
 //! zero and the iteration continues. The analysis at the result (uncertainty, tracking test)
 //! is computed there from the previous iterate's `dq/dT` and factorization, refined once
-//! against the result's own Jacobian (the step between them is under 1e-4 N: the refinement leaves about
-//! 1e-10 of `dq/dT` at most, or else the Jacobian is factored).
+//! against the result's own Jacobian (the step between them is under 1e-4 N: the refinement
+//! leaves about 1e-10 of `dq/dT` at most, or else the Jacobian is factored). The model is
+//! evaluated for the pulling cables only (`evaluate_pulling_into`).
 
 use super::dense::{DenseLu, max_abs};
 use super::nonnegative;
