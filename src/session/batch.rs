@@ -17,7 +17,7 @@ use super::cells::{LineSplitter, LineWriter, write_line};
 use super::reading::Units;
 use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice, Tracker};
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::Path;
 use std::time::Instant;
 use time::OffsetDateTime;
@@ -96,25 +96,93 @@ fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
     LineSplitter::new().cells(line)
 }
 
-/// The lines of a CSV input, numbered from 1, without their line ends.
-pub(super) fn read_lines<R: Read>(input: R) -> Result<Vec<(usize, Vec<u8>)>, String> {
-    let mut reader = BufReader::new(input);
-    let mut lines = Vec::new();
-    let mut n = 0;
-    loop {
-        let mut line = Vec::new();
-        let got = reader
-            .read_until(b'\n', &mut line)
+/// The lines of a CSV input one at a time, numbered from 1, without their line ends, into a
+/// buffer the caller reuses: a file is never held whole.
+pub(super) struct Lines<R> {
+    reader: R,
+    number: usize,
+    /// Bytes read so far, line ends included.
+    bytes: u64,
+}
+
+impl<R: BufRead> Lines<R> {
+    pub(super) fn new(reader: R) -> Self {
+        Lines {
+            reader,
+            number: 0,
+            bytes: 0,
+        }
+    }
+
+    /// Reads the next line into `line` and returns its number; None at the end of the input.
+    pub(super) fn next_into(&mut self, line: &mut Vec<u8>) -> Result<Option<usize>, String> {
+        line.clear();
+        let got = self
+            .reader
+            .read_until(b'\n', line)
             .map_err(|e| e.to_string())?;
         if got == 0 {
-            return Ok(lines);
+            return Ok(None);
         }
-        n += 1;
+        self.bytes += got as u64;
+        self.number += 1;
         while line.last().is_some_and(|&b| b == b'\n' || b == b'\r') {
             line.pop();
         }
-        lines.push((n, line));
+        Ok(Some(self.number))
     }
+}
+
+/// Whether a line is blank (no row: skipped, not counted).
+pub(super) fn blank(line: &[u8]) -> bool {
+    line.iter().all(u8::is_ascii_whitespace)
+}
+
+/// What a first pass over a batch input finds before any row is estimated.
+struct Survey {
+    header: Vec<String>,
+    /// The robot the rows name: the first non-empty `profile` cell.
+    file_profile: Option<String>,
+    /// Rows (non-blank lines after the header).
+    rows: usize,
+    /// The input's length [bytes] as surveyed: the second pass reads no further.
+    bytes: u64,
+}
+
+/// Reads the whole input once, holding one line at a time.
+fn survey(input: impl Read) -> Result<Survey, String> {
+    let mut lines = Lines::new(BufReader::new(input));
+    let mut line = Vec::new();
+    if lines.next_into(&mut line)?.is_none() {
+        return Err("the file is empty (no header)".into());
+    }
+    let header = header_of(&line)?;
+    let profile_col = header.iter().position(|h| h == "profile");
+    let mut file_profile = None;
+    let mut rows = 0;
+    while lines.next_into(&mut line)?.is_some() {
+        if blank(&line) {
+            continue;
+        }
+        rows += 1;
+        if file_profile.is_none()
+            && let Some(col) = profile_col
+            && quotes_balanced(&line)
+        {
+            let cells = split_line(&line);
+            file_profile = cells
+                .get(col)
+                .and_then(|c| std::str::from_utf8(c).ok())
+                .map(|c| c.trim().to_string())
+                .filter(|c| !c.is_empty());
+        }
+    }
+    Ok(Survey {
+        header,
+        file_profile,
+        rows,
+        bytes: lines.bytes,
+    })
 }
 
 /// The header of a CSV input: its names (errors name line 1).
@@ -182,7 +250,12 @@ fn check_robot(
 /// for the profile's gains and offsets before the estimate (the output keeps them as read).
 /// `progress(done, total)` is called after every row. Nothing is written to `output` when the
 /// input is refused as a whole.
-pub fn run_batch<R: Read, W: Write>(
+///
+/// The input is read twice, one line at a time (memory does not grow with its length): once
+/// for the header, the robot its rows name and their count, then from where it started, as
+/// far as the first pass read, for the rows. A read error in the second pass is an input
+/// error after some rows were written.
+pub fn run_batch<R: Read + Seek, W: Write>(
     estimator: &Estimator,
     units: &Units,
     slack: &SlackChoice,
@@ -197,27 +270,22 @@ pub fn run_batch<R: Read, W: Write>(
         actuating: robot.actuating.len(),
         disks: robot.n,
     };
-    let lines = read_lines(input).map_err(BatchError::Input)?;
-    let Some((_, first)) = lines.first() else {
-        return Err(BatchError::Input("the file is empty (no header)".into()));
-    };
-    let header = header_of(first).map_err(BatchError::Input)?;
+    let mut input = input;
+    let in_err = |e: std::io::Error| BatchError::Input(e.to_string());
+    let start = input.stream_position().map_err(in_err)?;
+    let Survey {
+        header,
+        file_profile,
+        rows: total,
+        bytes,
+    } = survey(&mut input).map_err(BatchError::Input)?;
+    input.seek(SeekFrom::Start(start)).map_err(in_err)?;
+    let mut lines = Lines::new(BufReader::new(input.take(bytes)));
+    let mut line = Vec::new();
+    // The header again.
+    lines.next_into(&mut line).map_err(BatchError::Input)?;
     let index = |name: &str| header.iter().position(|h| h == name);
     let profile_col = index("profile");
-    // The rows' robot, from the first row that names one.
-    let file_profile = profile_col.and_then(|col| {
-        lines[1..].iter().find_map(|(_, l)| {
-            if !quotes_balanced(l) {
-                return None;
-            }
-            let cells = split_line(l);
-            let name = std::str::from_utf8(cells.get(col)?)
-                .ok()?
-                .trim()
-                .to_string();
-            (!name.is_empty()).then_some(name)
-        })
-    });
     let d_idx: Vec<usize> = (1..=columns.sensing)
         .map(|j| {
             index(&format!("d{j}")).ok_or_else(|| {
@@ -260,11 +328,6 @@ pub fn run_batch<R: Read, W: Write>(
     let mut line_writer = LineWriter::new();
     write_line(&mut line_writer, &mut writer, &out_header).map_err(out_err)?;
 
-    let data: Vec<&(usize, Vec<u8>)> = lines[1..]
-        .iter()
-        .filter(|(_, l)| !l.iter().all(u8::is_ascii_whitespace))
-        .collect();
-    let total = data.len();
     let mut summary = BatchSummary {
         rows: total,
         converged: 0,
@@ -284,11 +347,15 @@ pub fn run_batch<R: Read, W: Write>(
     let applied_names: Vec<String> = (1..=columns.actuating)
         .map(|j| format!("applied_T{j}"))
         .collect();
-    for (done, (line_no, line)) in data.into_iter().enumerate() {
-        let line_no = *line_no;
-        let balanced = quotes_balanced(line);
+    let mut done = 0;
+    while let Some(line_no) = lines.next_into(&mut line).map_err(BatchError::Input)? {
+        if blank(&line) {
+            continue;
+        }
+        done += 1;
+        let balanced = quotes_balanced(&line);
         let raw = if balanced {
-            splitter.cells(line)
+            splitter.cells(&line)
         } else {
             Vec::new()
         };
@@ -399,9 +466,10 @@ pub fn run_batch<R: Read, W: Write>(
             None => produced.get(k).unwrap_or(""),
         });
         write_line(&mut line_writer, &mut writer, out).map_err(out_err)?;
-        progress(done + 1, total);
+        progress(done, total.max(done));
     }
     writer.flush().map_err(out_err)?;
+    summary.rows = done;
     summary.applied = errs.finish();
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)

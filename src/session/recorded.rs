@@ -4,7 +4,7 @@
 //! so a broken line never takes later ones with it. The replayed row keeps these in the new
 //! log ([`RecordedRow::keep_in`]); the estimate is new.
 
-use super::batch::{copied_from_input, header_of, quotes_balanced, read_lines};
+use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced};
 use super::cells::LineSplitter;
 use super::row::RowMeta;
 use std::path::Path;
@@ -70,12 +70,14 @@ pub struct Recording {
 /// `d1..dN` as numbers; the others are listed in `unreadable` with the reason.
 pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<Recording, String> {
     let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let lines = read_lines(std::io::BufReader::new(file))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let Some((_, first)) = lines.first() else {
+    let in_err = |e: String| format!("{}: {e}", path.display());
+    // One line at a time: the rows are kept, not the file's text.
+    let mut lines = Lines::new(std::io::BufReader::new(file));
+    let mut line = Vec::new();
+    if lines.next_into(&mut line).map_err(in_err)?.is_none() {
         return Err(format!("{}: the file is empty (no header)", path.display()));
-    };
-    let header = header_of(first).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let header = header_of(&line).map_err(in_err)?;
     let kept = |name: &str| {
         header
             .iter()
@@ -104,17 +106,17 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
     );
     let mut recording = Recording::default();
     let mut splitter = LineSplitter::new();
-    for (line_no, line) in &lines[1..] {
-        if line.iter().all(u8::is_ascii_whitespace) {
+    while let Some(line_no) = lines.next_into(&mut line).map_err(in_err)? {
+        if blank(&line) {
             continue;
         }
-        if !quotes_balanced(line) {
+        if !quotes_balanced(&line) {
             recording
                 .unreadable
-                .push((*line_no, "unbalanced quote".to_string()));
+                .push((line_no, "unbalanced quote".to_string()));
             continue;
         }
-        let count = splitter.split(line);
+        let count = splitter.split(&line);
         let cells: Vec<String> = (0..count)
             .map(|i| String::from_utf8_lossy(splitter.cell(i, count)).into_owned())
             .collect();
@@ -131,7 +133,7 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
             .collect();
         match readings {
             Ok(readings_mm) => recording.rows.push(RecordedRow {
-                line_no: *line_no,
+                line_no,
                 timestamp: text(t_idx).and_then(|t| OffsetDateTime::parse(t, &Rfc3339).ok()),
                 elapsed_s: number(e_idx),
                 device_t_s: number(dev_idx).filter(|t| t.is_finite()),
@@ -143,7 +145,7 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
                     .map(|&i| number(i).filter(|t| t.is_finite()))
                     .collect(),
             }),
-            Err(why) => recording.unreadable.push((*line_no, why)),
+            Err(why) => recording.unreadable.push((line_no, why)),
         }
     }
     Ok(recording)
