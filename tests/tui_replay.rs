@@ -148,6 +148,41 @@ fn the_new_log_keeps_notes_applied_tensions_and_timestamps_as_headless_does() {
     }
 }
 
+/// The replay reads each row again from the file as it feeds it: a recording cut short under
+/// it pauses the replay at the first row it no longer has, says so, and the new log keeps
+/// every row fed before.
+#[test]
+fn a_recording_cut_short_during_the_replay_pauses_it_and_keeps_the_rows_fed() {
+    let dir = TempDir::new("replay-cut");
+    let log = recorded_log(&dir.path().join("rec"), 15, 0.05);
+    let logs = dir.path().join("logs");
+    let mut app = replaying(&logs, &log, 1e6);
+    // The header and the first 7 rows are left.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let kept: String = text.split_inclusive('\n').take(8).collect();
+    std::fs::write(&log, kept).unwrap();
+    for _ in 0..100 {
+        app.feed_replay(None);
+    }
+    let replay = app.live().unwrap().replay().unwrap();
+    assert!(replay.paused() && !replay.finished());
+    assert_eq!(replay.position(), 7);
+    let msg = app.message().unwrap().text.clone();
+    assert!(
+        msg.starts_with("replay paused before row 8: ")
+            && msg.ends_with("line 9 changed since the replay read it"),
+        "{msg}"
+    );
+    drop(app);
+    let replayed = only_log(&logs);
+    let source = read_csv(&log);
+    assert_eq!(replayed.len(), 7);
+    for (new, old) in replayed.iter().zip(&source) {
+        assert_eq!(new["d1"], old["d1"]);
+        assert_eq!(new["note"], old["note"]);
+    }
+}
+
 #[test]
 fn pause_step_and_seek_move_row_k_of_n_and_no_row_is_logged_twice() {
     let dir = TempDir::new("replay-seek");

@@ -131,6 +131,11 @@ impl<R: BufRead> Lines<R> {
         }
         Ok(Some(self.number))
     }
+
+    /// Bytes read so far, line ends included: the offset of the next line.
+    pub(super) fn bytes(&self) -> u64 {
+        self.bytes
+    }
 }
 
 /// Whether a line is blank (no row: skipped, not counted).
@@ -181,7 +186,7 @@ fn survey(input: impl Read) -> Result<Survey, String> {
         header,
         file_profile,
         rows,
-        bytes: lines.bytes,
+        bytes: lines.bytes(),
     })
 }
 

@@ -5,6 +5,7 @@
 use std::io::Write;
 
 /// Splits one CSV line at a time into cells, trimmed of ASCII whitespace.
+#[derive(Debug)]
 pub(crate) struct LineSplitter {
     core: csv_core::Reader,
     /// The unquoted bytes of the last line's cells, one after the other.

@@ -7,7 +7,9 @@
 use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced};
 use super::cells::LineSplitter;
 use super::row::RowMeta;
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
 use time::OffsetDateTime;
 use time::format_description::well_known::Rfc3339;
 
@@ -59,20 +61,205 @@ impl RecordedRow {
     }
 }
 
-/// The rows of a recorded log, and the lines that could not be replayed (line, why).
-#[derive(Debug, Clone, Default, PartialEq)]
+/// How the columns a replay keeps are found in a recorded log's lines.
+#[derive(Debug, Clone)]
+struct RowParser {
+    d_idx: Vec<usize>,
+    applied_idx: Vec<Option<usize>>,
+    t_idx: Option<usize>,
+    e_idx: Option<usize>,
+    dev_idx: Option<usize>,
+    src_idx: Option<usize>,
+    note_idx: Option<usize>,
+}
+
+impl RowParser {
+    /// The row on line `line_no`, or why it cannot be replayed.
+    fn parse(
+        &self,
+        splitter: &mut LineSplitter,
+        line_no: usize,
+        line: &[u8],
+    ) -> Result<RecordedRow, String> {
+        if !quotes_balanced(line) {
+            return Err("unbalanced quote".to_string());
+        }
+        let count = splitter.split(line);
+        let cells: Vec<String> = (0..count)
+            .map(|i| String::from_utf8_lossy(splitter.cell(i, count)).into_owned())
+            .collect();
+        let text = |i: Option<usize>| i.and_then(|i| cells.get(i)).map(|c| c.trim());
+        let number = |i: Option<usize>| text(i).and_then(|c| c.parse::<f64>().ok());
+        let readings_mm = self
+            .d_idx
+            .iter()
+            .enumerate()
+            .map(|(j, &i)| {
+                number(Some(i))
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| format!("d{} is not a number", j + 1))
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        Ok(RecordedRow {
+            line_no,
+            timestamp: text(self.t_idx).and_then(|t| OffsetDateTime::parse(t, &Rfc3339).ok()),
+            elapsed_s: number(self.e_idx),
+            device_t_s: number(self.dev_idx).filter(|t| t.is_finite()),
+            source: text(self.src_idx)
+                .filter(|s| !s.is_empty())
+                .map(String::from),
+            note: text(self.note_idx).unwrap_or_default().to_string(),
+            readings_mm,
+            applied_n: self
+                .applied_idx
+                .iter()
+                .map(|&i| number(i).filter(|t| t.is_finite()))
+                .collect(),
+        })
+    }
+}
+
+/// Where a replayable row is in its file: what a recording keeps of each row (32 bytes; the
+/// row itself is read again when it is fed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RowPlace {
+    /// Byte offset of the line.
+    offset: u64,
+    line_no: usize,
+    /// [`RecordedRow::elapsed`], for the pace.
+    elapsed: f64,
+    /// A checksum of the line, to notice a file changed since it was read.
+    check: u64,
+}
+
+/// FNV-1a of a line.
+fn checksum(line: &[u8]) -> u64 {
+    line.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Rows kept in their file, read again one by one.
+#[derive(Debug)]
+struct FileRows {
+    path: PathBuf,
+    reader: BufReader<File>,
+    /// Where `reader` is in the file.
+    at: u64,
+    places: Vec<RowPlace>,
+    parser: RowParser,
+    splitter: LineSplitter,
+    line: Vec<u8>,
+}
+
+impl FileRows {
+    /// Row `index` read again (None past the end); an error when the file cannot be read or
+    /// no longer has that row as it was.
+    fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
+        let place = *self.places.get(index)?;
+        let changed = |path: &Path| {
+            format!(
+                "{}: line {} changed since the replay read it",
+                path.display(),
+                place.line_no
+            )
+        };
+        if let Err(e) = self.read_line_at(place.offset) {
+            // Where the reader is is unknown now: seek next time.
+            self.at = u64::MAX;
+            return Some(Err(format!("{}: {e}", self.path.display())));
+        }
+        if checksum(&self.line) != place.check {
+            return Some(Err(changed(&self.path)));
+        }
+        Some(
+            self.parser
+                .parse(&mut self.splitter, place.line_no, &self.line)
+                .map_err(|_| changed(&self.path)),
+        )
+    }
+
+    /// The line at byte `offset` into `self.line`, without its line end (seeking only when
+    /// the reader is elsewhere: a replay reads on from the row before).
+    fn read_line_at(&mut self, offset: u64) -> std::io::Result<()> {
+        if self.at != offset {
+            self.reader.seek(SeekFrom::Start(offset))?;
+        }
+        self.line.clear();
+        let got = self.reader.read_until(b'\n', &mut self.line)?;
+        self.at = offset + got as u64;
+        while self.line.last().is_some_and(|&b| b == b'\n' || b == b'\r') {
+            self.line.pop();
+        }
+        Ok(())
+    }
+}
+
+/// Where the rows are.
+#[derive(Debug)]
+enum Store {
+    /// Given whole (a recording made in memory).
+    Rows(Vec<RecordedRow>),
+    /// In the recorded file.
+    File(Box<FileRows>),
+}
+
+/// The rows of a recorded log, and the lines that could not be replayed (line, why). A log
+/// read from a file keeps where each row is and when it was recorded, not the rows: an hour
+/// at 1 kHz is 3.6 million rows (115 MB of places, where the rows were about 1 GB).
+#[derive(Debug)]
 pub struct Recording {
-    pub rows: Vec<RecordedRow>,
+    store: Store,
     pub unreadable: Vec<(usize, String)>,
 }
 
+impl Recording {
+    /// A recording of `rows` held in memory.
+    pub fn from_rows(rows: Vec<RecordedRow>) -> Recording {
+        Recording {
+            store: Store::Rows(rows),
+            unreadable: Vec::new(),
+        }
+    }
+
+    /// Rows that can be replayed.
+    pub fn len(&self) -> usize {
+        match &self.store {
+            Store::Rows(rows) => rows.len(),
+            Store::File(file) => file.places.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Row `index`'s [`RecordedRow::elapsed`] (0 past the end).
+    pub fn elapsed(&self, index: usize) -> f64 {
+        match &self.store {
+            Store::Rows(rows) => rows.get(index).map_or(0.0, RecordedRow::elapsed),
+            Store::File(file) => file.places.get(index).map_or(0.0, |p| p.elapsed),
+        }
+    }
+
+    /// Row `index` (None past the end), read again from the file; an error when the file
+    /// cannot be read or no longer has that row as it was.
+    pub fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
+        match &mut self.store {
+            Store::Rows(rows) => rows.get(index).cloned().map(Ok),
+            Store::File(file) => file.row(index),
+        }
+    }
+}
+
 /// Reads `path` for a robot of `sensing` and `actuating` cables: every row with all of
-/// `d1..dN` as numbers; the others are listed in `unreadable` with the reason.
+/// `d1..dN` as numbers; the others are listed in `unreadable` with the reason. The rows stay
+/// in the file (see [`Recording`]).
 pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<Recording, String> {
-    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let open = || File::open(path).map_err(|e| format!("{}: {e}", path.display()));
     let in_err = |e: String| format!("{}: {e}", path.display());
-    // One line at a time: the rows are kept, not the file's text.
-    let mut lines = Lines::new(std::io::BufReader::new(file));
+    // One line at a time: where each row is, is kept, not the file's text.
+    let mut lines = Lines::new(BufReader::new(open()?));
     let mut line = Vec::new();
     if lines.next_into(&mut line).map_err(in_err)?.is_none() {
         return Err(format!("{}: the file is empty (no header)", path.display()));
@@ -94,59 +281,123 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
             })
         })
         .collect::<Result<_, _>>()?;
-    let applied_idx: Vec<Option<usize>> = (1..=actuating)
-        .map(|j| kept(&format!("applied_T{j}")))
-        .collect();
-    let (t_idx, e_idx, dev_idx, src_idx, note_idx) = (
-        kept("timestamp"),
-        kept("elapsed_s"),
-        kept("device_t_s"),
-        kept("source"),
-        kept("note"),
-    );
-    let mut recording = Recording::default();
+    let parser = RowParser {
+        d_idx,
+        applied_idx: (1..=actuating)
+            .map(|j| kept(&format!("applied_T{j}")))
+            .collect(),
+        t_idx: kept("timestamp"),
+        e_idx: kept("elapsed_s"),
+        dev_idx: kept("device_t_s"),
+        src_idx: kept("source"),
+        note_idx: kept("note"),
+    };
+    let mut places = Vec::new();
+    let mut unreadable = Vec::new();
     let mut splitter = LineSplitter::new();
+    let mut offset = lines.bytes();
     while let Some(line_no) = lines.next_into(&mut line).map_err(in_err)? {
+        let place_offset = offset;
+        offset = lines.bytes();
         if blank(&line) {
             continue;
         }
-        if !quotes_balanced(&line) {
-            recording
-                .unreadable
-                .push((line_no, "unbalanced quote".to_string()));
-            continue;
-        }
-        let count = splitter.split(&line);
-        let cells: Vec<String> = (0..count)
-            .map(|i| String::from_utf8_lossy(splitter.cell(i, count)).into_owned())
-            .collect();
-        let text = |i: Option<usize>| i.and_then(|i| cells.get(i)).map(|c| c.trim());
-        let number = |i: Option<usize>| text(i).and_then(|c| c.parse::<f64>().ok());
-        let readings: Result<Vec<f64>, String> = d_idx
-            .iter()
-            .enumerate()
-            .map(|(j, &i)| {
-                number(Some(i))
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| format!("d{} is not a number", j + 1))
-            })
-            .collect();
-        match readings {
-            Ok(readings_mm) => recording.rows.push(RecordedRow {
+        match parser.parse(&mut splitter, line_no, &line) {
+            Ok(row) => places.push(RowPlace {
+                offset: place_offset,
                 line_no,
-                timestamp: text(t_idx).and_then(|t| OffsetDateTime::parse(t, &Rfc3339).ok()),
-                elapsed_s: number(e_idx),
-                device_t_s: number(dev_idx).filter(|t| t.is_finite()),
-                source: text(src_idx).filter(|s| !s.is_empty()).map(String::from),
-                note: text(note_idx).unwrap_or_default().to_string(),
-                readings_mm,
-                applied_n: applied_idx
-                    .iter()
-                    .map(|&i| number(i).filter(|t| t.is_finite()))
-                    .collect(),
+                elapsed: row.elapsed(),
+                check: checksum(&line),
             }),
-            Err(why) => recording.unreadable.push((line_no, why)),
+            Err(why) => unreadable.push((line_no, why)),
         }
     }
-    Ok(recording)
+    places.shrink_to_fit();
+    Ok(Recording {
+        store: Store::File(Box::new(FileRows {
+            path: path.to_path_buf(),
+            reader: BufReader::new(open()?),
+            at: 0,
+            places,
+            parser,
+            splitter,
+            line,
+        })),
+        unreadable,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(tag: &str, text: &str) -> PathBuf {
+        let path = std::env::temp_dir().join(format!(
+            "cablescope-recorded-{tag}-{}.csv",
+            std::process::id()
+        ));
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    const LOG: &str = "elapsed_s,d1,d2,note,applied_T1\n\
+        0.0,1.5,-0.5,first,2\n\
+        \n\
+        0.1,x,0.2,bad,\n\
+        0.2,1.25,-0.25,\"a, quoted note\",\r\n\
+        0.3,1.0,0.0,last,3";
+
+    /// Rows are kept as places in the file and read back as they were, in any order; a line
+    /// that cannot be replayed is named at once.
+    #[test]
+    fn rows_are_read_back_from_their_places() {
+        let path = file("places", LOG);
+        let mut rec = read_recording(&path, 2, 1).unwrap();
+        assert_eq!(rec.len(), 3);
+        assert_eq!(rec.unreadable, [(4, "d1 is not a number".to_string())]);
+        assert_eq!(
+            [
+                rec.elapsed(0),
+                rec.elapsed(1),
+                rec.elapsed(2),
+                rec.elapsed(3)
+            ],
+            [0.0, 0.2, 0.3, 0.0]
+        );
+        for i in [2, 0, 1, 2, 1] {
+            let row = rec.row(i).unwrap().unwrap();
+            let (line_no, d, note, applied) = [
+                (2, [1.5, -0.5], "first", Some(2.0)),
+                (5, [1.25, -0.25], "a, quoted note", None),
+                (6, [1.0, 0.0], "last", Some(3.0)),
+            ][i];
+            assert_eq!(row.line_no, line_no);
+            assert_eq!(row.readings_mm, d);
+            assert_eq!(row.note, note);
+            assert_eq!(row.applied_n, [applied]);
+        }
+        assert!(rec.row(3).is_none());
+        std::fs::remove_file(&path).unwrap();
+    }
+
+    /// A file changed or cut short under a replay gives an error naming the line, never
+    /// another row's values.
+    #[test]
+    fn a_changed_file_is_an_error_not_another_row() {
+        let path = file("changed", LOG);
+        let mut rec = read_recording(&path, 2, 1).unwrap();
+        assert!(rec.row(0).unwrap().is_ok());
+        // The same length, another reading.
+        std::fs::write(&path, LOG.replace("1.25,-0.25", "1.75,-0.25")).unwrap();
+        let err = rec.row(1).unwrap().unwrap_err();
+        assert!(
+            err.ends_with("line 5 changed since the replay read it"),
+            "{err}"
+        );
+        assert!(rec.row(0).unwrap().is_ok());
+        std::fs::write(&path, &LOG[..30]).unwrap();
+        let err = rec.row(2).unwrap().unwrap_err();
+        assert!(err.contains("line 6 changed"), "{err}");
+        std::fs::remove_file(&path).unwrap();
+    }
 }

@@ -14,9 +14,9 @@ use std::ops::RangeInclusive;
 use std::time::Duration;
 
 /// A recorded log being replayed.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Replay {
-    rows: Vec<RecordedRow>,
+    rows: Recording,
     speed: f64,
     /// The index of the next row to feed.
     next: usize,
@@ -51,7 +51,7 @@ impl Replay {
     /// not a positive number).
     pub fn new(recording: Recording, speed: f64) -> Replay {
         Replay {
-            rows: recording.rows,
+            rows: recording,
             speed: if speed.is_finite() && speed > 0.0 {
                 speed
             } else {
@@ -80,8 +80,10 @@ impl Replay {
         self.next
     }
 
-    pub fn row(&self, index: usize) -> Option<&RecordedRow> {
-        self.rows.get(index)
+    /// Row `index` as recorded (None past the end; an error when the file cannot give it
+    /// again, see [`Recording::row`]).
+    pub fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
+        self.rows.row(index)
     }
 
     /// Rows written to the new log so far.
@@ -109,7 +111,7 @@ impl Replay {
         if self.paused || self.finished() {
             return None;
         }
-        let t = self.rows[self.next].elapsed();
+        let t = self.rows.elapsed(self.next);
         let (at, t0) = *self.anchor.get_or_insert((now, t));
         let wait = Duration::from_secs_f64(((t - t0) / self.speed).clamp(0.0, 1e9));
         (now >= at + wait).then_some(self.next)
@@ -123,7 +125,7 @@ impl Replay {
         let Some((at, t0)) = self.anchor else {
             return Some(Duration::ZERO);
         };
-        let t = self.rows[self.next].elapsed();
+        let t = self.rows.elapsed(self.next);
         let wait = Duration::from_secs_f64(((t - t0) / self.speed).clamp(0.0, 1e9));
         Some((at + wait).saturating_sub(now))
     }
@@ -150,6 +152,11 @@ impl Replay {
             self.reanchor(now);
         }
         self.paused
+    }
+
+    /// Pauses (as `space` does), e.g. when the next row cannot be read.
+    pub fn pause(&mut self) {
+        self.paused = true;
     }
 
     /// Moves so that the row at `index` (clamped to the recording) is the next to feed, due
@@ -186,7 +193,7 @@ impl Replay {
     }
 
     fn reanchor(&mut self, now: Duration) {
-        self.anchor = self.rows.get(self.next).map(|r| (now, r.elapsed()));
+        self.anchor = (self.next < self.rows.len()).then(|| (now, self.rows.elapsed(self.next)));
     }
 }
 
@@ -195,8 +202,8 @@ mod tests {
     use super::*;
 
     fn recording(n: usize) -> Recording {
-        Recording {
-            rows: (0..n)
+        Recording::from_rows(
+            (0..n)
                 .map(|i| RecordedRow {
                     line_no: i + 2,
                     timestamp: None,
@@ -208,8 +215,7 @@ mod tests {
                     applied_n: vec![None; 3],
                 })
                 .collect(),
-            unreadable: Vec::new(),
-        }
+        )
     }
 
     #[test]

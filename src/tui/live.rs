@@ -127,7 +127,7 @@ impl Live {
         if let LiveSpec::Replay { log, speed } = &spec {
             pipeline.readings_in_mm();
             let recording = read_recording(log, profile.sensing.len(), profile.actuating.len())?;
-            if recording.rows.is_empty() {
+            if recording.is_empty() {
                 return Err(format!("{}: no row to replay", log.display()));
             }
             unreadable = recording.unreadable.clone();

@@ -146,6 +146,27 @@ impl App {
     /// it, and says so when it was the last. False when there is none.
     fn feed_next_row(&mut self) -> bool {
         let received = self.clock.now_utc();
+        // The row is read (again, from the file) before the replay moves on to it.
+        let recorded = {
+            let Some(replay) = self.live.as_mut().and_then(|l| l.replay.as_mut()) else {
+                return false;
+            };
+            let index = replay.position();
+            match replay.row(index) {
+                Some(Ok(row)) => row,
+                Some(Err(why)) => {
+                    // The file changed or went away under the replay: it pauses there, the
+                    // new log keeps every row fed before.
+                    replay.pause();
+                    self.say(
+                        Level::Error,
+                        format!("replay paused before row {}: {why}", index + 1),
+                    );
+                    return false;
+                }
+                None => return false,
+            }
+        };
         let Some(live) = self.live.as_mut() else {
             return false;
         };
@@ -153,9 +174,6 @@ impl App {
             return false;
         };
         let Some(fed) = replay.advance() else {
-            return false;
-        };
-        let Some(recorded) = replay.row(fed.index).cloned() else {
             return false;
         };
         let finished = replay.finished();
