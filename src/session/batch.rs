@@ -126,15 +126,20 @@ impl<R: BufRead> Lines<R> {
         }
         self.bytes += got as u64;
         self.number += 1;
-        while line.last().is_some_and(|&b| b == b'\n' || b == b'\r') {
-            line.pop();
-        }
+        trim_line_end(line);
         Ok(Some(self.number))
     }
 
     /// Bytes read so far, line ends included: the offset of the next line.
     pub(super) fn bytes(&self) -> u64 {
         self.bytes
+    }
+}
+
+/// Drops a line's end (`\n`, `\r\n`, stray `\r`).
+pub(super) fn trim_line_end(line: &mut Vec<u8>) {
+    while line.last().is_some_and(|&b| b == b'\n' || b == b'\r') {
+        line.pop();
     }
 }
 

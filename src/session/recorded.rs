@@ -4,7 +4,7 @@
 //! so a broken line never takes later ones with it. The replayed row keeps these in the new
 //! log ([`RecordedRow::keep_in`]); the estimate is new.
 
-use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced};
+use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced, trim_line_end};
 use super::cells::LineSplitter;
 use super::row::RowMeta;
 use std::fs::File;
@@ -188,46 +188,24 @@ impl FileRows {
         self.line.clear();
         let got = self.reader.read_until(b'\n', &mut self.line)?;
         self.at = offset + got as u64;
-        while self.line.last().is_some_and(|&b| b == b'\n' || b == b'\r') {
-            self.line.pop();
-        }
+        trim_line_end(&mut self.line);
         Ok(())
     }
 }
 
-/// Where the rows are.
-#[derive(Debug)]
-enum Store {
-    /// Given whole (a recording made in memory).
-    Rows(Vec<RecordedRow>),
-    /// In the recorded file.
-    File(Box<FileRows>),
-}
-
-/// The rows of a recorded log, and the lines that could not be replayed (line, why). A log
-/// read from a file keeps where each row is and when it was recorded, not the rows: an hour
-/// at 1 kHz is 3.6 million rows (115 MB of places, where the rows were about 1 GB).
+/// The rows of a recorded log, and the lines that could not be replayed (line, why). It
+/// keeps where each row is in its file and when it was recorded, not the rows: an hour at
+/// 1 kHz is 3.6 million rows (115 MB of places, where the rows were about 1 GB).
 #[derive(Debug)]
 pub struct Recording {
-    store: Store,
+    file: FileRows,
     pub unreadable: Vec<(usize, String)>,
 }
 
 impl Recording {
-    /// A recording of `rows` held in memory.
-    pub fn from_rows(rows: Vec<RecordedRow>) -> Recording {
-        Recording {
-            store: Store::Rows(rows),
-            unreadable: Vec::new(),
-        }
-    }
-
     /// Rows that can be replayed.
     pub fn len(&self) -> usize {
-        match &self.store {
-            Store::Rows(rows) => rows.len(),
-            Store::File(file) => file.places.len(),
-        }
+        self.file.places.len()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -236,19 +214,13 @@ impl Recording {
 
     /// Row `index`'s [`RecordedRow::elapsed`] (0 past the end).
     pub fn elapsed(&self, index: usize) -> f64 {
-        match &self.store {
-            Store::Rows(rows) => rows.get(index).map_or(0.0, RecordedRow::elapsed),
-            Store::File(file) => file.places.get(index).map_or(0.0, |p| p.elapsed),
-        }
+        self.file.places.get(index).map_or(0.0, |p| p.elapsed)
     }
 
     /// Row `index` (None past the end), read again from the file; an error when the file
     /// cannot be read or no longer has that row as it was.
     pub fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
-        match &mut self.store {
-            Store::Rows(rows) => rows.get(index).cloned().map(Ok),
-            Store::File(file) => file.row(index),
-        }
+        self.file.row(index)
     }
 }
 
@@ -314,7 +286,7 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
     }
     places.shrink_to_fit();
     Ok(Recording {
-        store: Store::File(Box::new(FileRows {
+        file: FileRows {
             path: path.to_path_buf(),
             reader: BufReader::new(open()?),
             at: 0,
@@ -322,7 +294,7 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
             parser,
             splitter,
             line,
-        })),
+        },
         unreadable,
     })
 }

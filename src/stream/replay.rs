@@ -201,26 +201,26 @@ impl Replay {
 mod tests {
     use super::*;
 
-    fn recording(n: usize) -> Recording {
-        Recording::from_rows(
-            (0..n)
-                .map(|i| RecordedRow {
-                    line_no: i + 2,
-                    timestamp: None,
-                    elapsed_s: Some(i as f64 * 0.1),
-                    device_t_s: None,
-                    source: None,
-                    note: String::new(),
-                    readings_mm: vec![0.0; 3],
-                    applied_n: vec![None; 3],
-                })
-                .collect(),
-        )
+    /// A recorded log of `n` rows 0.1 s apart, read back (`tag` names its file).
+    fn recording(tag: &str, n: usize) -> Recording {
+        let path = std::env::temp_dir().join(format!(
+            "cablescope-replay-{tag}-{}.csv",
+            std::process::id()
+        ));
+        let rows: String = (0..n)
+            .map(|i| format!("{},0,0,0\n", i as f64 * 0.1))
+            .collect();
+        std::fs::write(&path, format!("elapsed_s,d1,d2,d3\n{rows}")).unwrap();
+        let recording = crate::session::read_recording(&path, 3, 3).unwrap();
+        // The recording keeps the file open; these tests read no row.
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(recording.len(), n);
+        recording
     }
 
     #[test]
     fn rows_are_due_at_the_recorded_pace_times_the_speed() {
-        let mut r = Replay::new(recording(3), 2.0);
+        let mut r = Replay::new(recording("pace", 3), 2.0);
         let t0 = Duration::from_secs(10);
         assert_eq!(r.due(t0), Some(0));
         r.advance();
@@ -231,7 +231,7 @@ mod tests {
 
     #[test]
     fn a_paused_replay_feeds_nothing_and_resumes_at_once() {
-        let mut r = Replay::new(recording(3), 1.0);
+        let mut r = Replay::new(recording("pause", 3), 1.0);
         let t0 = Duration::from_secs(1);
         r.due(t0);
         r.advance();
@@ -243,7 +243,7 @@ mod tests {
 
     #[test]
     fn seeking_forward_skips_rows_and_back_does_not_log_again() {
-        let mut r = Replay::new(recording(40), 1.0);
+        let mut r = Replay::new(recording("seek", 40), 1.0);
         let now = Duration::ZERO;
         for _ in 0..5 {
             assert!(r.advance().unwrap().log);
