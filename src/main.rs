@@ -23,7 +23,7 @@ fn main() -> ExitCode {
             input,
             output,
             force,
-            noise_mm,
+            fit,
         }) => estimate::run(&estimate::EstimateArgs {
             profile: g.profile.as_deref(),
             globals: g,
@@ -31,7 +31,7 @@ fn main() -> ExitCode {
             slack: slack.as_deref(),
             json: *json,
             input: input.as_deref(),
-            noise_mm: *noise_mm,
+            fit,
             output: output.as_deref(),
             force: *force,
         }),

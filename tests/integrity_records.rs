@@ -268,7 +268,7 @@ fn a_failed_fit_prints_no_nan() {
     e.slack.clear();
     e.disks.clear();
     e.equilibrium = None;
-    let text = EstimateReport::new(&robot, &e).to_text();
+    let text = EstimateReport::new(&estimator, &e).to_text();
     assert!(!text.contains("NaN"), "{text}");
     assert!(text.contains("failed"), "{text}");
     assert!(text.contains("tensions (N):      -  -  -"), "{text}");

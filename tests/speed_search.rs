@@ -1,8 +1,9 @@
 //! The automatic slack search abandons hopeless choices early (issue 13) and still keeps the
 //! fit an exhaustive search keeps: over random single-3, single-4 and two-6 readings (noise of
 //! 0.02 and 0.3 mm, cold and from an unrelated previous estimate), the searched estimate has
-//! the least chi2 of all choices fitted one by one with that choice fixed, and its tensions are
-//! those of its own choice's fixed fit, bit for bit.
+//! the least score (`chi2 + tau * pulling cables`, MODEL.md "Which cables pull") of all
+//! choices fitted one by one from the same start, and its tensions are those of its own
+//! choice's fit, bit for bit.
 
 mod estimate_common;
 
@@ -44,17 +45,19 @@ fn check_against_exhaustive(est: &Estimator, reading: &[f64], warm: Option<&Esti
     assert!(auto.converged, "{:?}", auto.reason);
     let fixed: Vec<Estimate> = all_choices(est.robot())
         .into_iter()
-        .map(|c| est.estimate(reading, &SlackChoice::Fixed(c), warm).unwrap())
+        .map(|c| est.fit_slack_choice(reading, &c, warm).unwrap())
         .collect();
+    let tau = est.pull_threshold_chi2();
     let least = fixed
         .iter()
         .filter(|e| e.converged)
-        .map(|e| e.chi2)
+        .map(|e| e.score(tau))
         .fold(f64::INFINITY, f64::min);
     assert_eq!(
-        auto.chi2, least,
-        "the search kept chi2 {} but a choice fits with chi2 {least} (reading {reading:?})",
-        auto.chi2
+        auto.score(tau),
+        least,
+        "the search kept score {} but a choice fits with score {least} (reading {reading:?})",
+        auto.score(tau)
     );
     let own = fixed.iter().find(|e| e.slack == auto.slack).unwrap();
     assert_eq!(auto.tensions_n, own.tensions_n, "reading {reading:?}");

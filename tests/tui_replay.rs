@@ -137,6 +137,7 @@ fn the_new_log_keeps_notes_applied_tensions_and_timestamps_as_headless_does() {
         &headless,
         false,
         EstimatorOptions::default(),
+        &cablescope::estimate::SlackChoice::Auto,
     )
     .unwrap();
     let headless = read_csv(&headless);

@@ -60,10 +60,8 @@ pub enum Command {
         /// Replace an existing --output file.
         #[arg(long)]
         force: bool,
-        /// Standard deviation of every displacement reading [mm] (default: the profile's
-        /// `noise_mm`, 0.02 mm when it gives none).
-        #[arg(long, allow_hyphen_values = true)]
-        noise_mm: Option<f64>,
+        #[command(flatten)]
+        fit: super::fit_args::FitArgs,
     },
     /// Estimate and log a live stream (a serial port, or the demo) with no UI.
     Stream(super::stream::StreamArgs),

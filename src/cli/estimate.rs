@@ -1,8 +1,9 @@
 //! `cablescope estimate`: one reading from the command line, or a batch over a CSV file.
 
+use super::fit_args::FitArgs;
 use super::globals::Globals;
+use super::parse_list;
 use super::report::{EstimateReport, batch_summary_text};
-use super::{parse_list, parse_slack};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
 use crate::session::{
@@ -22,21 +23,8 @@ pub struct EstimateArgs<'a> {
     pub output: Option<&'a Path>,
     /// Replace an existing output file.
     pub force: bool,
-    /// `--noise-mm`: the standard deviation of every reading [mm].
-    pub noise_mm: Option<f64>,
-}
-
-/// The estimator options of a command with `--noise-mm` (None: the profile's noise). Refuses
-/// a noise that is not a positive finite number, naming the flag.
-pub fn options_with_noise(noise_mm: Option<f64>) -> Result<EstimatorOptions, String> {
-    if let Some(s) = noise_mm
-        && !(s.is_finite() && s > 0.0)
-    {
-        return Err(format!(
-            "--noise-mm must be a positive finite number of mm (got {s})"
-        ));
-    }
-    Ok(EstimatorOptions::with_noise_mm(noise_mm))
+    /// `--noise-mm`, `--model-error-mm`, `--driven`.
+    pub fit: &'a FitArgs,
 }
 
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
@@ -45,8 +33,8 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
         &["--log-dir", "--demo", "--rate", "--port", "--baud"],
         "estimate",
     )?;
-    let slack = parse_slack(args.slack)?;
-    let options = options_with_noise(args.noise_mm)?;
+    let slack = args.fit.slack(args.slack)?;
+    let options = args.fit.options()?;
     match (args.displacements, args.input, args.output) {
         (Some(d), None, None) => {
             let profile = super::profile(args.profile.unwrap_or("single-3"))?;
@@ -57,7 +45,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             let e = estimator
                 .estimate(&measured, &slack, None)
                 .map_err(|e| e.to_string())?;
-            let report = EstimateReport::new(estimator.robot(), &e);
+            let report = EstimateReport::new(&estimator, &e);
             if args.json {
                 println!(
                     "{}",
@@ -105,6 +93,7 @@ pub fn batch_to_file(
 ) -> Result<BatchSummary, String> {
     let estimator =
         Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
+    estimator.check_slack(slack).map_err(|e| e.to_string())?;
     let reader = std::fs::File::open(input).map_err(|e| format!("{}: {e}", input.display()))?;
     let beside = crate::session::profile_beside(output);
     let inputs = [input, &crate::session::profile_beside(input)];

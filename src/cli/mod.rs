@@ -7,6 +7,7 @@ pub mod args;
 pub mod calibrate;
 pub mod estimate;
 pub mod fake_device;
+pub mod fit_args;
 pub mod globals;
 pub mod plot;
 pub mod replay;

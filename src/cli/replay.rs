@@ -26,9 +26,8 @@ pub struct ReplayArgs {
     /// Replace an existing --output file.
     #[arg(long, requires = "output")]
     pub force: bool,
-    /// Standard deviation of every displacement reading [mm] (default: the profile's).
-    #[arg(long, allow_hyphen_values = true)]
-    pub noise_mm: Option<f64>,
+    #[command(flatten)]
+    pub fit: super::fit_args::FitArgs,
 }
 
 /// `cablescope replay --headless`.
@@ -40,8 +39,10 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
     let profile = replay_profile(&args.log, globals.profile.as_deref())?;
     match &args.output {
         Some(output) => {
-            let options = super::estimate::options_with_noise(args.noise_mm)?;
-            let summary = replay_headless(&args.log, &profile, output, args.force, options)?;
+            let options = args.fit.options()?;
+            let slack = args.fit.slack(None)?;
+            let summary =
+                replay_headless(&args.log, &profile, output, args.force, options, &slack)?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 eprintln!("{}: line {line}: {reason}", args.log.display());
             }
@@ -60,14 +61,7 @@ pub fn replay_headless(
     output: &Path,
     force: bool,
     options: EstimatorOptions,
+    slack: &SlackChoice,
 ) -> Result<BatchSummary, String> {
-    batch_to_file(
-        profile,
-        &SlackChoice::Auto,
-        log,
-        output,
-        force,
-        false,
-        options,
-    )
+    batch_to_file(profile, slack, log, output, force, false, options)
 }

@@ -1,6 +1,7 @@
 //! What the command line prints: results in operator units (mm, degrees, N), as text tables
 //! or as JSON objects.
 
+use crate::estimate::Estimator;
 use crate::model::{DiskReport, disks};
 use crate::model::{Equilibrium, Robot};
 use crate::session::BatchSummary;
@@ -119,12 +120,20 @@ pub struct EstimateReport {
     pub tensions_sd_n: Vec<Option<f64>>,
     /// Slack cables, 1-based.
     pub slack: Vec<usize>,
+    /// The other cables held at zero, 1-based: pinned by `T >= 0`, by the rule of parsimony
+    /// (they do not earn their place) or not driven (`--driven`).
+    pub pinned: Vec<usize>,
     pub model_mm: Vec<f64>,
     /// Measured minus model.
     pub residual_mm: Vec<f64>,
     pub rms_mm: f64,
-    /// The standard deviation of each reading the fit assumed [mm].
+    /// The instrument noise of each reading [mm].
     pub noise_mm: Vec<f64>,
+    /// The model error of each reading [mm].
+    pub model_error_mm: Vec<f64>,
+    /// The standard deviation of each reading the fit assumed, `sqrt(noise^2 +
+    /// model_error^2)` [mm].
+    pub sigma_mm: Vec<f64>,
     /// The fit test: `chi2 = r^T W r`, `dof = N - |F|`, `p_value = P(chi2_dof > chi2)` (null
     /// when `dof = 0`).
     pub chi2: f64,
@@ -148,17 +157,20 @@ pub struct EstimateReport {
 }
 
 impl EstimateReport {
-    pub fn new(robot: &Robot, e: &crate::estimate::Estimate) -> Self {
+    pub fn new(estimator: &Estimator, e: &crate::estimate::Estimate) -> Self {
         EstimateReport {
-            profile: robot.name.clone(),
+            profile: estimator.robot().name.clone(),
             measured_mm: e.measured_mm.clone(),
             tensions_n: e.tensions_n.clone(),
             tensions_sd_n: e.tensions_sd_n.clone(),
             slack: e.slack_numbers(),
+            pinned: e.pinned_numbers(),
             model_mm: e.model_mm.clone(),
             residual_mm: e.residual_mm.clone(),
             rms_mm: e.rms_mm,
-            noise_mm: e.sigma_mm.clone(),
+            noise_mm: estimator.noise_mm().to_vec(),
+            model_error_mm: estimator.model_error_mm().to_vec(),
+            sigma_mm: e.sigma_mm.clone(),
             chi2: e.chi2,
             dof: e.dof,
             p_value: e.p_value,
@@ -188,8 +200,21 @@ impl EstimateReport {
             "tensions (N):      {}",
             with_sd(&self.tensions_n, &self.tensions_sd_n, 3)
         );
-        let slack: Vec<String> = self.slack.iter().map(|c| c.to_string()).collect();
-        let _ = writeln!(s, "slack cables:      {}", slack.join(", "));
+        let numbers = |v: &[usize]| {
+            let v: Vec<String> = v.iter().map(|c| c.to_string()).collect();
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.join(", ")
+            }
+        };
+        let _ = writeln!(s, "slack cables:      {}", numbers(&self.slack));
+        let _ = writeln!(s, "pinned at zero:    {}", numbers(&self.pinned));
+        let _ = writeln!(
+            s,
+            "readings:          {}",
+            crate::estimate::readings_label(&self.noise_mm, &self.model_error_mm)
+        );
         let _ = writeln!(s, "measured (mm):     {}", join(&self.measured_mm, 4));
         let _ = writeln!(s, "model (mm):        {}", join(&self.model_mm, 4));
         let _ = writeln!(s, "residual (mm):     {}", join(&self.residual_mm, 4));

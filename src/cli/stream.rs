@@ -35,9 +35,8 @@ pub struct StreamArgs {
     /// Take the first reading as the robot held straight (it stands for zero).
     #[arg(long)]
     pub tare_straight: bool,
-    /// Standard deviation of every displacement reading [mm] (default: the profile's).
-    #[arg(long, allow_hyphen_values = true)]
-    pub noise_mm: Option<f64>,
+    #[command(flatten)]
+    pub fit: super::fit_args::FitArgs,
 }
 
 /// `cablescope stream`.
@@ -80,7 +79,8 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             _ => None,
         },
         status: true,
-        estimator: super::estimate::options_with_noise(args.noise_mm)?,
+        estimator: args.fit.options()?,
+        slack: args.fit.slack(None)?,
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
     eprintln!(
@@ -117,8 +117,10 @@ pub struct StreamOptions {
     pub tare: Option<TareKind>,
     /// Print the status line once a second.
     pub status: bool,
-    /// The estimator's settings (the noise of `--noise-mm`).
+    /// The estimator's settings (`--noise-mm`, `--model-error-mm`).
     pub estimator: crate::estimate::EstimatorOptions,
+    /// Automatic, or the driven cables of `--driven`.
+    pub slack: crate::estimate::SlackChoice,
 }
 
 /// How a stream ended.
@@ -138,6 +140,11 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     let label = opts.source.label();
     let mut pipeline =
         Pipeline::with_options(&opts.profile, &label, started, opts.estimator.clone())?;
+    pipeline
+        .estimator()
+        .check_slack(&opts.slack)
+        .map_err(|e| e.to_string())?;
+    pipeline.set_slack(opts.slack.clone());
     if let Some(kind) = opts.tare {
         pipeline.request_tare(kind);
     }

@@ -3,13 +3,13 @@
 //! search; sensitivities by the implicit function theorem. Non-negativity by an active set:
 //! a free tension that comes out negative is fixed at zero and the fit is run again.
 
+use super::bound::SearchBound;
 use crate::model::equilibrium::solve_equilibrium_signed;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions};
 use argmin::core::{Error as ArgminError, Executor, Jacobian, Operator, State};
 use argmin::solver::gaussnewton::GaussNewton;
 use nalgebra as na;
 use std::cell::{Cell, RefCell};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A converged fit for one set of free cables.
 #[derive(Debug, Clone)]
@@ -58,6 +58,8 @@ struct TensionProblem<'a> {
     last: RefCell<Equilibrium>,
     /// Residual evaluations so far.
     applied: Cell<usize>,
+    /// Set when the fit is stopped as hopeless (argmin's error only carries a message).
+    abandoned: &'a Cell<bool>,
 }
 
 /// The message a fit abandoned as hopeless stops argmin with.
@@ -103,12 +105,11 @@ impl Operator for TensionProblem<'_> {
             })
         })?;
         self.applied.set(self.applied.get() + 1);
-        if let Some(best) = self.ctx.best_rms {
-            let best = f64::from_bits(best.load(Ordering::Relaxed));
-            let rms = rms(r.iter().zip(sigma).map(|(r, s)| r * s));
+        if let Some(bound) = self.ctx.bound {
             // From the residual after the first Gauss-Newton step on (the first is at the
             // linearized guess): a hopeless choice costs two model evaluations, not five.
-            if self.applied.get() > 1 && rms > 3.0 * best + 0.1 {
+            if self.applied.get() > 1 && bound.far_worse(r.norm_squared(), r.len()) {
+                self.abandoned.set(true);
                 return Err(ArgminError::msg(ABANDONED));
             }
         }
@@ -161,16 +162,10 @@ pub struct FitContext<'a> {
     pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,
     pub opts: &'a FitOptions,
-    /// The best RMS any slack choice of this estimate has reached so far [mm, f64 bits]: a fit
-    /// still above `3 best + 0.1 mm` after its first Gauss-Newton step is abandoned as hopeless.
-    pub best_rms: Option<&'a AtomicU64>,
-}
-
-/// Records `rms` in the shared best RMS if it is lower.
-pub fn offer_best(best: &AtomicU64, rms: f64) {
-    let _ = best.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |bits| {
-        (rms < f64::from_bits(bits)).then(|| rms.to_bits())
-    });
+    /// The best score any slack choice of this estimate has reached so far: a fit still far
+    /// worse ([`SearchBound::far_worse`]) after its first Gauss-Newton step is abandoned as
+    /// hopeless.
+    pub bound: Option<&'a SearchBound>,
 }
 
 /// Fits the tensions of cables `free` (all others held at zero), starting from `start` (an
@@ -221,9 +216,6 @@ pub fn fit_tensions(
             None => {
                 let model_mm = eq.eval.sensing_mm();
                 let rms_mm = rms(model_mm.iter().zip(ctx.measured_mm).map(|(a, b)| b - a));
-                if let Some(best) = ctx.best_rms {
-                    offer_best(best, rms_mm);
-                }
                 return Ok(Fit {
                     tensions,
                     equilibrium: eq,
@@ -273,11 +265,13 @@ fn gauss_newton(
     start: &Equilibrium,
     gamma: f64,
 ) -> Result<(Vec<f64>, Equilibrium, usize), FitError> {
+    let abandoned = Cell::new(false);
     let problem = TensionProblem {
         ctx,
         free,
         last: RefCell::new(start.clone()),
         applied: Cell::new(0),
+        abandoned: &abandoned,
     };
     let ls_error = |e: ArgminError| FitError::LeastSquares(e.to_string());
     // Plain Gauss-Newton steps: every iteration costs one equilibrium solve and the count is
@@ -296,7 +290,7 @@ fn gauss_newton(
         .run();
     let result = match result {
         Ok(r) => r,
-        Err(e) if e.to_string().contains(ABANDONED) => return Err(FitError::Abandoned),
+        Err(_) if abandoned.get() => return Err(FitError::Abandoned),
         Err(e) => return Err(ls_error(e)),
     };
     let iterations = result.state.get_iter() as usize;

@@ -18,12 +18,12 @@
 //! leaves about 1e-10 of `dq/dT` at most, or else the Jacobian is factored). The model is
 //! evaluated for the pulling cables only (`evaluate_pulling_into`).
 
+use super::bound::SearchBound;
 use super::dense::{DenseLu, max_abs};
 use super::nonnegative;
 use super::uncertainty::Analysis;
 use crate::model::equilibrium::evaluate_pulling_into;
 use crate::model::{Equilibrium, Evaluation, Robot, SolverOptions};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Converged when the last tension step was below this [N] (and the equilibrium holds).
 pub const TENSION_STEP_N: f64 = 1e-4;
@@ -89,11 +89,11 @@ pub struct JointContext<'a> {
     pub measured_mm: &'a [f64],
     pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,
-    /// In a search, the best RMS any slack choice has reached so far [mm, f64 bits]: a fit
-    /// whose RMS, or the RMS its linearization promises with every tension `>= 0`, is above
-    /// `3 best + 0.1 mm` after the second iteration of its first active-set round or the
-    /// first of a later one is abandoned as hopeless.
-    pub best_rms: Option<&'a AtomicU64>,
+    /// In a search, the best score any slack choice has reached so far: a fit whose `chi2`,
+    /// or the `chi2` its linearization promises with every tension `>= 0`, is far worse
+    /// ([`SearchBound::far_worse`]) after the second iteration of its first active-set round or
+    /// the first of a later one is abandoned as hopeless.
+    pub bound: Option<&'a SearchBound>,
 }
 
 /// Why a joint fit gave no result.
@@ -105,20 +105,14 @@ pub enum JointFailure {
     NotConverged,
 }
 
-/// RMS of measured minus model sensing displacements [mm].
-fn rms_mm(measured_mm: &[f64], eval: &Evaluation) -> f64 {
-    super::fit::rms(
-        measured_mm
-            .iter()
-            .zip(eval.sensing.iter())
-            .map(|(m, d)| m - d * 1e3),
-    )
-}
-
-/// Whether a fit at `rms` [mm] is far worse than the best RMS of the search (f64 bits in
-/// `best`): above `3 best + 0.1 mm`.
-fn far_worse(best: &AtomicU64, rms: f64) -> bool {
-    rms > 3.0 * f64::from_bits(best.load(Ordering::Relaxed)) + 0.1
+/// `chi2` of measured minus model sensing displacements, weighed by their sigma.
+fn chi2_at(ctx: &JointContext, eval: &Evaluation) -> f64 {
+    ctx.measured_mm
+        .iter()
+        .zip(eval.sensing.iter())
+        .zip(ctx.sigma_mm)
+        .map(|((m, d), s)| ((m - d * 1e3) / s).powi(2))
+        .sum()
 }
 
 /// Computes at `eval` (factored in `lu`) the analysis over `free`, and the joint step: the
@@ -174,9 +168,9 @@ fn linearize(
     true
 }
 
-/// The RMS [mm] the linearization in `analysis` promises for the tensions over `free` kept
+/// The `chi2` the linearization in `analysis` promises for the tensions over `free` kept
 /// `>= 0`, from the weighted residuals `rhs` of the step (see [`super::nonnegative`]).
-fn promised_rms(
+fn promised_chi2(
     ctx: &JointContext,
     analysis: &Analysis,
     free: &[usize],
@@ -192,11 +186,10 @@ fn promised_rms(
         *x = tensions[j];
     }
     let ws = analysis.weighted_s.as_slice();
-    nonnegative::nonnegative_rms(&nonnegative::Linearized {
+    nonnegative::nonnegative_chi2(&nonnegative::Linearized {
         b: rhs,
         column: |c: usize| &ws[free[c] * n..(free[c] + 1) * n],
         t: &t[..free.len()],
-        sigma_mm: ctx.sigma_mm,
     })
 }
 
@@ -321,8 +314,8 @@ fn fit_inner(
         let judged_at = if round_iterations == iterations { 2 } else { 1 };
         let judged = round_iterations == judged_at;
         if judged
-            && let Some(best) = ctx.best_rms
-            && far_worse(best, rms_mm(ctx.measured_mm, &eq.eval))
+            && let Some(bound) = ctx.bound
+            && bound.far_worse(chi2_at(ctx, &eq.eval), ctx.measured_mm.len())
         {
             return Some(Err(JointFailure::Abandoned));
         }
@@ -352,9 +345,9 @@ fn fit_inner(
             // kept >= 0: the first round's fit with negative tensions may look good where
             // every later round is far off.
             if judged
-                && let Some(best) = ctx.best_rms
-                && promised_rms(ctx, analysis, free, &eq.tensions, buffers.rhs)
-                    .is_some_and(|p| far_worse(best, p))
+                && let Some(bound) = ctx.bound
+                && promised_chi2(ctx, analysis, free, &eq.tensions, buffers.rhs)
+                    .is_some_and(|p| bound.far_worse(p, ctx.measured_mm.len()))
             {
                 return Some(Err(JointFailure::Abandoned));
             }
@@ -384,9 +377,6 @@ fn fit_inner(
             }
             None => {
                 eq.iterations = iterations;
-                if let Some(best) = ctx.best_rms {
-                    super::fit::offer_best(best, rms_mm(ctx.measured_mm, &eq.eval));
-                }
                 return Some(Ok(iterations));
             }
         }

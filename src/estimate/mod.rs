@@ -6,6 +6,7 @@
 //! only compresses the core. Which one is either given or found by trying every choice and
 //! keeping the best fit ([`slack`]). Each choice is a non-negative least-squares fit ([`fit`]).
 
+pub mod bound;
 pub mod calibrate;
 pub mod dense;
 pub mod fit;
@@ -17,9 +18,13 @@ pub mod uncertainty;
 
 use crate::model::DiskReport;
 use crate::model::kinematics::disk_angle;
+use crate::model::profile::{
+    MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, PULL_THRESHOLD_RANGE, check_range, combined_sigma_mm,
+};
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
+use bound::SearchBound;
 use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
-use std::sync::atomic::AtomicU64;
+use slack::{Choice, Verdict};
 use std::time::{Duration, Instant};
 use uncertainty::{Analysis, FitTest, NO_TEST_REASON, fit_test};
 
@@ -32,11 +37,14 @@ use joint::{JointContext, JointFailure, JointWork};
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum SlackChoice {
     /// Try every choice and keep the best fit (warm-started tracking tries the previous
-    /// choice first and searches again only when [`slack::keeps_tracking`] says so).
+    /// choice first and searches again only when the tracking rules of [`slack`] say so).
     #[default]
     Auto,
     /// The operator knows: one actuating cable (0-based) per segment, proximal segment first.
     Fixed(Vec<usize>),
+    /// The operator names the driven cables (0-based, `--driven`): every other cable is held
+    /// at zero and only these are fitted (one cable of every segment must be held).
+    Driven(Vec<usize>),
 }
 
 /// How far the result can be trusted.
@@ -70,18 +78,40 @@ impl Quality {
     }
 }
 
-/// The standard deviation `sigma_j` of each sensing channel's reading (MODEL.md, "Measurement
-/// noise"): `W = diag(1 / sigma_j^2)` weighs the fit, and the fit test and every uncertainty
-/// are in units of it.
+/// A value for every sensing channel [mm]: the instrument noise or the model error of each
+/// reading (MODEL.md, "Measurement noise"). `W = diag(1 / sigma_j^2)` with `sigma_j^2 =
+/// noise_j^2 + model_error_j^2` weighs the fit, and the fit test and every uncertainty are in
+/// units of it.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub enum Noise {
-    /// The profile's: each cable's `noise_mm`, else `[measurement] noise_mm` (0.02 mm).
+pub enum ChannelValues {
+    /// The profile's: each cable's own value, else the `[measurement]` one.
     #[default]
     Profile,
-    /// One value for every channel (`--noise-mm`) [mm].
+    /// One value for every channel (`--noise-mm`, `--model-error-mm`) [mm].
     Uniform(f64),
     /// One value per sensing channel, in cable order [mm].
     PerChannel(Vec<f64>),
+}
+
+/// The instrument noise of the readings.
+pub type Noise = ChannelValues;
+/// The model error of the readings.
+pub type ModelError = ChannelValues;
+
+impl ChannelValues {
+    /// One value per channel: `profile`'s when [`ChannelValues::Profile`]. `what` names the
+    /// values in the message of a wrong count.
+    fn resolve(&self, profile: &[f64], what: &str) -> Result<Vec<f64>, String> {
+        let n = profile.len();
+        match self {
+            ChannelValues::Profile => Ok(profile.to_vec()),
+            ChannelValues::Uniform(s) => Ok(vec![*s; n]),
+            ChannelValues::PerChannel(v) if v.len() == n => Ok(v.clone()),
+            ChannelValues::PerChannel(v) => {
+                Err(format!("{} {what} values for {n} sensing cables", v.len()))
+            }
+        }
+    }
 }
 
 /// Settings of the estimator.
@@ -89,16 +119,28 @@ pub enum Noise {
 pub struct EstimatorOptions {
     pub solver: SolverOptions,
     pub fit: FitOptions,
-    /// The noise of the readings.
+    /// The instrument noise of the readings.
     pub noise: Noise,
+    /// The model error of the readings.
+    pub model_error: ModelError,
+    /// `tau` of the rule of parsimony (MODEL.md, "Which cables pull"); None: the profile's
+    /// `[estimation] pull_threshold_chi2`.
+    pub pull_threshold_chi2: Option<f64>,
 }
 
 impl EstimatorOptions {
     /// The default options with the noise of every channel set to `noise_mm` when given
     /// (`--noise-mm`), else the profile's.
     pub fn with_noise_mm(noise_mm: Option<f64>) -> EstimatorOptions {
+        EstimatorOptions::with_readings(noise_mm, None)
+    }
+
+    /// The default options with the noise and the model error of every channel set when
+    /// given (`--noise-mm`, `--model-error-mm`), else the profile's.
+    pub fn with_readings(noise_mm: Option<f64>, model_error_mm: Option<f64>) -> EstimatorOptions {
         EstimatorOptions {
             noise: noise_mm.map_or(Noise::Profile, Noise::Uniform),
+            model_error: model_error_mm.map_or(ModelError::Profile, ModelError::Uniform),
             ..EstimatorOptions::default()
         }
     }
@@ -125,10 +167,16 @@ pub enum EstimateError {
     },
     #[error("slack cables: {0}")]
     Slack(String),
+    #[error("driven cables: {0}")]
+    Driven(String),
     #[error("the zero-tension equilibrium cannot be solved: {0}")]
     Rest(SolveError),
     #[error("noise: {0}")]
     Noise(String),
+    #[error("model error: {0}")]
+    ModelError(String),
+    #[error("pull threshold: {0}")]
+    PullThreshold(String),
 }
 
 /// One estimate.
@@ -140,13 +188,22 @@ pub struct Estimate {
     pub tensions_n: Vec<f64>,
     /// The slack cable of each segment (0-based), proximal segment first.
     pub slack: Vec<usize>,
+    /// The other cables at zero (0-based, ascending): pinned by the bound `T >= 0`, by the
+    /// rule of parsimony (they do not earn their place), or not driven (`--driven`). Like a
+    /// slack cable, a pinned one has no sd.
+    pub pinned: Vec<usize>,
+    /// The cables a tracked fit of the next sample holds at zero (0-based): the slack ones,
+    /// those pinned by parsimony and those not driven (a cable pinned by the bound is fitted
+    /// again).
+    pub held: Vec<usize>,
     /// Model sensing displacements at the estimate [mm].
     pub model_mm: Vec<f64>,
     /// Measured minus model [mm].
     pub residual_mm: Vec<f64>,
     /// RMS of `residual_mm`.
     pub rms_mm: f64,
-    /// The standard deviation of each reading the fit weighed it with [mm].
+    /// The standard deviation of each reading the fit weighed it with [mm]:
+    /// `sqrt(noise^2 + model_error^2)`.
     pub sigma_mm: Vec<f64>,
     /// The 1-sigma of each actuating tension [N]: None for a slack cable, a cable pinned at
     /// zero, and every cable of a failed estimate.
@@ -180,6 +237,10 @@ pub struct Estimate {
     pub elapsed: Duration,
     /// Whether every slack choice was tried (false when tracking kept the previous one).
     pub searched: bool,
+    /// When the last full search found this choice a poor fit, its `chi2`: a stream that no
+    /// choice explains is then tracked, not searched on every sample, until its `chi2` rises
+    /// by more than [`TRACKING_GAIN_LIMIT`] above it (MODEL.md, "Tracking a stream").
+    pub unexplained_chi2: Option<f64>,
     /// The equilibrium shape (None when failed).
     pub equilibrium: Option<Equilibrium>,
     /// Tip position [mm] (NaN when failed).
@@ -194,9 +255,68 @@ impl Estimate {
         self.slack.iter().map(|j| j + 1).collect()
     }
 
+    /// The pinned cables as 1-based cable numbers, for people.
+    pub fn pinned_numbers(&self) -> Vec<usize> {
+        self.pinned.iter().map(|j| j + 1).collect()
+    }
+
     /// Why a result is poor or failed, or that no fit test was possible.
     pub fn reason(&self) -> Option<&str> {
         self.reason.as_deref()
+    }
+
+    /// The cables that pull: neither slack nor pinned, tension above 0.
+    pub fn pulling(&self) -> usize {
+        (0..self.tensions_n.len())
+            .filter(|j| {
+                !self.slack.contains(j) && !self.pinned.contains(j) && self.tensions_n[*j] > 0.0
+            })
+            .count()
+    }
+
+    /// The score a search ranks this fit by (MODEL.md, "Which cables pull"): `chi2 + tau *`
+    /// [`Estimate::pulling`] (NaN when failed).
+    pub fn score(&self, tau: f64) -> f64 {
+        self.chi2 + tau * self.pulling() as f64
+    }
+}
+
+/// The fit of one choice with its score (MODEL.md, "Which cables pull"): `chi2 + tau *
+/// pulling`.
+struct Candidate {
+    choice: Choice,
+    fit: Fit,
+    chi2: f64,
+    pulling: usize,
+    score: f64,
+}
+
+impl Candidate {
+    fn new(choice: Choice, fit: Fit, measured_mm: &[f64], sigma_mm: &[f64], tau: f64) -> Self {
+        let residual: Vec<f64> = measured_mm
+            .iter()
+            .zip(&fit.model_mm)
+            .map(|(m, d)| m - d)
+            .collect();
+        let chi2 = uncertainty::chi2(&residual, sigma_mm);
+        let pulling = fit.free.iter().filter(|&&j| fit.tensions[j] > 0.0).count();
+        Candidate {
+            choice,
+            fit,
+            chi2,
+            pulling,
+            score: chi2 + tau * pulling as f64,
+        }
+    }
+
+    /// Whether this fit is better than `other`: a smaller score; on a tie fewer pulling
+    /// cables, then a smaller `chi2`.
+    fn beats(&self, other: &Candidate) -> bool {
+        self.score
+            .total_cmp(&other.score)
+            .then(self.pulling.cmp(&other.pulling))
+            .then(self.chi2.total_cmp(&other.chi2))
+            .is_lt()
     }
 }
 
@@ -210,42 +330,55 @@ pub struct Estimator {
     /// The factorization of `rest`'s equilibrium Jacobian, where every cold joint fit starts.
     rest_lu: DenseLu,
     opts: EstimatorOptions,
-    /// The standard deviation of each sensing channel [mm].
+    /// The instrument noise of each sensing channel [mm].
+    noise_mm: Vec<f64>,
+    /// The model error of each sensing channel [mm].
+    model_error_mm: Vec<f64>,
+    /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel [mm].
     sigma_mm: Vec<f64>,
+    /// `tau` of the rule of parsimony (0: off).
+    pull_threshold_chi2: f64,
+}
+
+/// The first value of `values` outside `range`, as `(channel, message)`.
+fn out_of_range(values: &[f64], range: (f64, f64)) -> Option<(usize, String)> {
+    values
+        .iter()
+        .enumerate()
+        .find_map(|(j, &v)| check_range(v, range).err().map(|m| (j, m)))
 }
 
 impl Estimator {
-    /// Builds the estimator, solving the zero-tension equilibrium once. Refuses a noise that is
-    /// not a positive finite number, or one per channel of the wrong count.
+    /// Builds the estimator, solving the zero-tension equilibrium once. Refuses a noise, a
+    /// model error or a pull threshold outside its range (`NOISE_MM_RANGE`, ...), or values per
+    /// channel of the wrong count.
     pub fn new(robot: Robot, opts: EstimatorOptions) -> Result<Estimator, EstimateError> {
-        let n = robot.sensing.len();
-        let sigma_mm = match &opts.noise {
-            Noise::Profile => robot.sensing_sigma_mm().to_vec(),
-            Noise::Uniform(s) => vec![*s; n],
-            Noise::PerChannel(v) if v.len() == n => v.clone(),
-            Noise::PerChannel(v) => {
-                return Err(EstimateError::Noise(format!(
-                    "{} values for {n} sensing cables",
-                    v.len()
-                )));
-            }
-        };
-        if sigma_mm.len() != n {
+        let noise_mm = opts
+            .noise
+            .resolve(&robot.sensing_noise_mm, "noise")
+            .map_err(EstimateError::Noise)?;
+        let model_error_mm = opts
+            .model_error
+            .resolve(&robot.sensing_model_error_mm, "model error")
+            .map_err(EstimateError::ModelError)?;
+        if let Some((j, m)) = out_of_range(&noise_mm, NOISE_MM_RANGE) {
             return Err(EstimateError::Noise(format!(
-                "{} values for {n} sensing cables",
-                sigma_mm.len()
-            )));
-        }
-        if let Some((j, s)) = sigma_mm
-            .iter()
-            .enumerate()
-            .find(|(_, s)| !(s.is_finite() && **s > 0.0))
-        {
-            return Err(EstimateError::Noise(format!(
-                "the noise of sensing cable {} must be a positive finite number of mm (got {s})",
+                "the noise of sensing cable {} {m} mm",
                 j + 1
             )));
         }
+        if let Some((j, m)) = out_of_range(&model_error_mm, MODEL_ERROR_MM_RANGE) {
+            return Err(EstimateError::ModelError(format!(
+                "the model error of sensing cable {} {m} mm",
+                j + 1
+            )));
+        }
+        let pull_threshold_chi2 = opts
+            .pull_threshold_chi2
+            .unwrap_or(robot.pull_threshold_chi2);
+        check_range(pull_threshold_chi2, PULL_THRESHOLD_RANGE)
+            .map_err(EstimateError::PullThreshold)?;
+        let sigma_mm = combined_sigma_mm(&noise_mm, &model_error_mm);
         let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
         let rest_sensitivities = sensitivities(&rest);
         let mut rest_lu = DenseLu::default();
@@ -256,13 +389,32 @@ impl Estimator {
             rest_sensitivities,
             rest_lu,
             opts,
+            noise_mm,
+            model_error_mm,
             sigma_mm,
+            pull_threshold_chi2,
         })
     }
 
-    /// The standard deviation of each sensing channel's reading that the fit uses [mm].
+    /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel's
+    /// reading that the fit uses [mm].
     pub fn sigma_mm(&self) -> &[f64] {
         &self.sigma_mm
+    }
+
+    /// The instrument noise of each sensing channel [mm].
+    pub fn noise_mm(&self) -> &[f64] {
+        &self.noise_mm
+    }
+
+    /// The model error of each sensing channel [mm].
+    pub fn model_error_mm(&self) -> &[f64] {
+        &self.model_error_mm
+    }
+
+    /// `tau` of the rule of parsimony (0: the lowest chi2 wins).
+    pub fn pull_threshold_chi2(&self) -> f64 {
+        self.pull_threshold_chi2
     }
 
     pub fn robot(&self) -> &Robot {
@@ -307,8 +459,33 @@ impl Estimator {
         Ok(())
     }
 
+    /// Checks an operator's slack cables or driven cables against the robot (one slack
+    /// cable per segment; driven cables that exist, once each, one cable of each segment
+    /// left at zero), so that a stream or a batch can refuse them before its first row.
+    pub fn check_slack(&self, slack: &SlackChoice) -> Result<(), EstimateError> {
+        self.fixed_choice(slack).map(|_| ())
+    }
+
+    /// The one choice an operator's `slack` fixes (None for [`SlackChoice::Auto`]).
+    pub(crate) fn fixed_choice(
+        &self,
+        slack: &SlackChoice,
+    ) -> Result<Option<Choice>, EstimateError> {
+        Ok(match slack {
+            SlackChoice::Auto => None,
+            SlackChoice::Fixed(v) => Some(Choice::fixed(slack::check_fixed(&self.robot, v)?)),
+            SlackChoice::Driven(v) => Some(slack::check_driven(&self.robot, v)?),
+        })
+    }
+
+    /// Whether the rule of parsimony applies to fits asked for with `slack` (not with
+    /// `--driven`: the operator named the cables that pull).
+    fn parsimony(&self, slack: &SlackChoice) -> bool {
+        self.pull_threshold_chi2 > 0.0 && !matches!(slack, SlackChoice::Driven(_))
+    }
+
     /// Estimates tensions and shape from `measured_mm`, warm-started from `warm` (the previous
-    /// estimate of a stream) when given.
+    /// estimate of a stream) when given: then tracked by the rules of [`slack`].
     pub fn estimate(
         &self,
         measured_mm: &[f64],
@@ -317,49 +494,151 @@ impl Estimator {
     ) -> Result<Estimate, EstimateError> {
         let started = Instant::now();
         self.check_input(measured_mm)?;
-        let warm_eq = warm.and_then(|w| w.equilibrium.as_ref().map(|eq| (w, eq)));
-        let start = warm_eq.map_or(&self.rest, |(_, eq)| eq);
-        // The linearization at the start: the previous estimate's, computed for its
-        // uncertainty, or the zero-tension state's.
-        let lin = Start {
-            eq: start,
-            s: warm_eq.map_or(self.rest_sensitivities.as_ref(), |(w, _)| {
-                w.sensitivities.as_ref()
-            }),
-        };
+        let fixed = self.fixed_choice(slack)?;
+        let warm = warm.filter(|w| w.equilibrium.is_some());
         let mut iterations = 0;
-
-        let choices = match slack {
-            SlackChoice::Fixed(v) => vec![slack::check_fixed(&self.robot, v)?],
-            SlackChoice::Auto => {
-                // Tracking: the previous choice first, from the previous estimate.
-                if let Some((w, _)) = warm_eq
-                    && let Ok(tracked) = self.fit_choice(&w.slack, measured_mm, &lin, None)
-                {
-                    iterations += tracked.iterations;
-                    let analysis = Analysis::new(
-                        &tracked.equilibrium,
-                        &tracked.free,
-                        measured_mm,
-                        &self.sigma_mm,
-                    );
-                    if let Some(mut analysis) = analysis
-                        && slack::keeps_tracking(&mut analysis, self.robot.actuating.len())
-                    {
-                        return Ok(self.finish(
-                            measured_mm,
-                            Ok((w.slack.clone(), tracked)),
-                            iterations,
-                            started,
-                            false,
-                            Some(analysis),
-                        ));
-                    }
-                }
-                slack::all_choices(&self.robot)
-            }
+        if let Some(w) = warm
+            && let Some(e) = self.track_nested(measured_mm, slack, w, &mut iterations, started)
+        {
+            return Ok(e);
+        }
+        let choices = match fixed {
+            Some(c) => vec![c],
+            None => slack::choices(&self.robot),
         };
+        let lin = self.start(warm);
         Ok(self.search(measured_mm, slack, choices, &lin, iterations, started))
+    }
+
+    /// Where the fits of a sample start: the warm estimate's equilibrium and linearization, or
+    /// the zero-tension state's.
+    fn start<'a>(&'a self, warm: Option<&'a Estimate>) -> Start<'a> {
+        match warm.and_then(|w| w.equilibrium.as_ref().map(|eq| (w, eq))) {
+            Some((w, eq)) => Start {
+                eq,
+                s: w.sensitivities.as_ref(),
+            },
+            None => Start {
+                eq: &self.rest,
+                s: self.rest_sensitivities.as_ref(),
+            },
+        }
+    }
+
+    /// The cables a tracked fit of `slack` holds at zero after the warm estimate `w`.
+    pub(crate) fn tracked_choice(
+        &self,
+        slack: &SlackChoice,
+        w: &Estimate,
+    ) -> Result<Choice, EstimateError> {
+        Ok(match self.fixed_choice(slack)? {
+            None => Choice {
+                slack: w.slack.clone(),
+                held: w.held.clone(),
+            },
+            Some(c) if matches!(slack, SlackChoice::Fixed(_)) && c.slack == w.slack => Choice {
+                slack: c.slack,
+                held: w.held.clone(),
+            },
+            Some(c) => c,
+        })
+    }
+
+    /// The tracked estimate of a warm-started sample by the nested fit: the previous choice
+    /// (with the cables it held at zero) fitted from `w`, a weak cable pinned, and kept by the
+    /// tracking rules; None when they ask for a search.
+    fn track_nested(
+        &self,
+        measured_mm: &[f64],
+        slack: &SlackChoice,
+        w: &Estimate,
+        iterations: &mut usize,
+        started: Instant,
+    ) -> Option<Estimate> {
+        let mut choice = self.tracked_choice(slack, w).ok()?;
+        let mut pinned_from: Option<Equilibrium> = None;
+        loop {
+            let start = match &pinned_from {
+                Some(eq) => Start { eq, s: None },
+                None => self.start(Some(w)),
+            };
+            let fit = self
+                .fit_choice(&choice.held, measured_mm, &start, None)
+                .ok()?;
+            *iterations += fit.iterations;
+            let mut analysis =
+                Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm)?;
+            let unexplained = w.unexplained_chi2;
+            match self.verdict(
+                &mut analysis,
+                &fit.tensions,
+                &choice.slack,
+                slack,
+                unexplained,
+            ) {
+                Verdict::Search => return None,
+                Verdict::Pin(c) => {
+                    choice.held.push(c);
+                    pinned_from = Some(fit.equilibrium);
+                }
+                Verdict::Keep { unexplained_chi2 } => {
+                    let mut e = self.finish(
+                        measured_mm,
+                        Ok((choice, fit)),
+                        *iterations,
+                        started,
+                        false,
+                        Some(analysis),
+                    );
+                    e.unexplained_chi2 = unexplained_chi2;
+                    return Some(e);
+                }
+            }
+        }
+    }
+
+    /// The tracking rules' verdict on a tracked fit (its `analysis`, its `tensions`) with the
+    /// slack cables `slack_cables`, asked for with `slack`, after an estimate whose
+    /// [`Estimate::unexplained_chi2`] was `unexplained_chi2`.
+    pub(crate) fn verdict(
+        &self,
+        analysis: &mut Analysis,
+        tensions: &[f64],
+        slack_cables: &[usize],
+        slack: &SlackChoice,
+        unexplained_chi2: Option<f64>,
+    ) -> Verdict {
+        let rules = slack::Rules {
+            may_search: !matches!(slack, SlackChoice::Driven(_)),
+            fixed_slack: match slack {
+                SlackChoice::Fixed(_) => slack_cables,
+                _ => &[],
+            },
+            tau: if self.parsimony(slack) {
+                self.pull_threshold_chi2
+            } else {
+                0.0
+            },
+            unexplained_chi2,
+        };
+        slack::verdict(analysis, tensions, &rules)
+    }
+
+    /// One slack choice (0-based, one cable per segment) fitted alone from `warm`'s state (or
+    /// cold), exactly as a search fits it, with the rule of parsimony: what the search
+    /// compares its choices by ([`Estimate::score`]). No tracking rule is applied.
+    pub fn fit_slack_choice(
+        &self,
+        measured_mm: &[f64],
+        slack_cables: &[usize],
+        warm: Option<&Estimate>,
+    ) -> Result<Estimate, EstimateError> {
+        let started = Instant::now();
+        self.check_input(measured_mm)?;
+        let fixed = SlackChoice::Fixed(slack_cables.to_vec());
+        let choice = Choice::fixed(slack::check_fixed(&self.robot, slack_cables)?);
+        let lin = self.start(warm.filter(|w| w.equilibrium.is_some()));
+        Ok(self.search(measured_mm, &fixed, vec![choice], &lin, 0, started))
     }
 
     /// The full search from a warm estimate (after tracking rejected its choice) or cold.
@@ -371,50 +650,42 @@ impl Estimator {
         iterations: usize,
         started: Instant,
     ) -> Estimate {
-        let warm_eq = warm.and_then(|w| w.equilibrium.as_ref().map(|eq| (w, eq)));
-        let lin = Start {
-            eq: warm_eq.map_or(&self.rest, |(_, eq)| eq),
-            s: warm_eq.map_or(self.rest_sensitivities.as_ref(), |(w, _)| {
-                w.sensitivities.as_ref()
-            }),
+        let choices = match self.fixed_choice(slack) {
+            Ok(Some(c)) => vec![c],
+            Ok(None) => slack::choices(&self.robot),
+            Err(e) => {
+                return self.finish(measured_mm, Err(e.to_string()), 0, started, false, None);
+            }
         };
-        let choices = match slack {
-            SlackChoice::Fixed(v) => match slack::check_fixed(&self.robot, v) {
-                Ok(c) => vec![c],
-                Err(e) => {
-                    return self.finish(measured_mm, Err(e.to_string()), 0, started, false, None);
-                }
-            },
-            SlackChoice::Auto => slack::all_choices(&self.robot),
-        };
+        let lin = self.start(warm);
         self.search(measured_mm, slack, choices, &lin, iterations, started)
     }
 
-    /// Fits every choice of `choices` from `lin` and keeps the best.
+    /// Fits every choice of `choices` from `lin` (each with the rule of parsimony) and keeps
+    /// the one of least score.
     fn search(
         &self,
         measured_mm: &[f64],
         slack: &SlackChoice,
-        choices: Vec<Vec<usize>>,
+        choices: Vec<Choice>,
         lin: &Start,
         mut iterations: usize,
         started: Instant,
     ) -> Estimate {
         // Most promising choices first (by their linearized fit), so that hopeless ones can be
         // abandoned early against the best fit found so far.
-        let mut ranked: Vec<(f64, Vec<usize>)> = choices
+        let mut ranked: Vec<(f64, Choice)> = choices
             .into_iter()
             .map(|c| {
-                let rank = linear_rms(lin, &self.free_cables(&c), measured_mm, &self.sigma_mm);
+                let rank = linear_rms(lin, &self.free_cables(&c.held), measured_mm, &self.sigma_mm);
                 (rank, c)
             })
             .collect();
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let choices: Vec<Vec<usize>> = ranked.into_iter().map(|(_, c)| c).collect();
-        let best_rms = AtomicU64::new(f64::INFINITY.to_bits());
-        let mut best: Option<(Vec<usize>, Fit, f64)> = None;
+        let bound = SearchBound::default();
+        let mut best: Option<Candidate> = None;
         let mut last_error = None;
-        // In sequence, most promising first: each fit sees the best RMS of those before it
+        // In sequence, most promising first: each fit sees the best score of those before it
         // and a hopeless one stops early. (Threads spawned per search cost 30-166 us each and
         // on this shared 2-core machine the parallel search was no faster: issue 13.)
         // The joint fit of each choice starts from the factorization at the start.
@@ -428,71 +699,141 @@ impl Estimator {
             &warm_lu
         };
         let mut work = JointWork::new(&self.robot);
-        for choice in choices {
-            let result =
-                self.fit_choice_joint(&choice, measured_mm, lin, start_lu, &mut work, &best_rms);
-            match result {
-                Ok(fit) => {
-                    iterations += fit.iterations;
-                    // The best fit is the one of least chi2 (the residuals weighed by noise).
-                    let residual: Vec<f64> = measured_mm
-                        .iter()
-                        .zip(&fit.model_mm)
-                        .map(|(m, d)| m - d)
-                        .collect();
-                    let chi2 = uncertainty::chi2(&residual, &self.sigma_mm);
-                    if best.as_ref().is_none_or(|(_, _, b)| chi2 < *b) {
-                        best = Some((choice, fit, chi2));
+        let parsimony = self.parsimony(slack);
+        for (_, choice) in ranked {
+            let fits = Fits {
+                measured_mm,
+                start_lu,
+                bound: &bound,
+            };
+            match self.fit_candidate(choice, lin, &fits, &mut work, parsimony) {
+                Ok(candidate) => {
+                    iterations += candidate.fit.iterations;
+                    bound.offer(candidate.score);
+                    if best.as_ref().is_none_or(|b| candidate.beats(b)) {
+                        best = Some(candidate);
                     }
                 }
                 Err(fit::FitError::Abandoned) => {}
                 Err(e) => last_error = Some(e.to_string()),
             }
         }
-        let outcome = best.map(|(c, f, _)| (c, f)).ok_or_else(|| {
+        let outcome = best.map(|c| (c.choice, c.fit)).ok_or_else(|| {
             format!(
                 "no slack choice gave a fit ({})",
                 last_error.unwrap_or_else(|| "nothing tried".into())
             )
         });
         let searched = matches!(slack, SlackChoice::Auto);
-        self.finish(measured_mm, outcome, iterations, started, searched, None)
+        let mut e = self.finish(measured_mm, outcome, iterations, started, searched, None);
+        // A reading no choice explains is tracked from here, not searched again on every
+        // sample (MODEL.md, "Tracking a stream").
+        if matches!(e.quality, Quality::Poor(_)) && !matches!(slack, SlackChoice::Driven(_)) {
+            e.unexplained_chi2 = Some(e.chi2);
+        }
+        e
     }
 
-    /// The actuating cables that are not slack.
-    fn free_cables(&self, slack: &[usize]) -> Vec<usize> {
+    /// The fit of one choice of a search and, with `parsimony`, its backward elimination:
+    /// while the pulling cable of least `z^2 = T^2 / C_ii` has `z^2 < tau`, it is pinned at
+    /// zero and the choice fitted again from there, kept when the score is smaller
+    /// (MODEL.md, "Which cables pull"). The iterations of every fit are in the result's.
+    fn fit_candidate(
+        &self,
+        choice: Choice,
+        lin: &Start,
+        fits: &Fits,
+        work: &mut JointWork,
+        parsimony: bool,
+    ) -> Result<Candidate, fit::FitError> {
+        let tau = self.pull_threshold_chi2;
+        let measured_mm = fits.measured_mm;
+        let fit = self.fit_choice_joint(&choice.held, lin, fits, work)?;
+        let mut iterations = fit.iterations;
+        let mut best = Candidate::new(choice, fit, measured_mm, &self.sigma_mm, tau);
+        while parsimony {
+            // The joint fit leaves its analysis in `work`; the nested one does not.
+            let own;
+            let analysis = if work.analysis.free == best.fit.free {
+                &work.analysis
+            } else {
+                match Analysis::new(
+                    &best.fit.equilibrium,
+                    &best.fit.free,
+                    measured_mm,
+                    &self.sigma_mm,
+                ) {
+                    Some(a) => {
+                        own = a;
+                        &own
+                    }
+                    None => break,
+                }
+            };
+            let Some((c, z2)) = analysis.weakest_pulling(&best.fit.tensions) else {
+                break;
+            };
+            if z2 >= tau {
+                break;
+            }
+            let mut held = best.choice.held.clone();
+            held.push(c);
+            let from = Start {
+                eq: &best.fit.equilibrium,
+                s: None,
+            };
+            let Ok(fit) = self.fit_choice_joint(&held, &from, fits, work) else {
+                break;
+            };
+            iterations += fit.iterations;
+            let choice = Choice {
+                slack: best.choice.slack.clone(),
+                held,
+            };
+            let next = Candidate::new(choice, fit, measured_mm, &self.sigma_mm, tau);
+            if !next.beats(&best) {
+                break;
+            }
+            best = next;
+        }
+        best.fit.iterations = iterations;
+        Ok(best)
+    }
+
+    /// The actuating cables that are not held at zero.
+    fn free_cables(&self, held: &[usize]) -> Vec<usize> {
         (0..self.robot.actuating.len())
-            .filter(|j| !slack.contains(j))
+            .filter(|j| !held.contains(j))
             .collect()
     }
 
-    /// The fit for one slack choice of a search by the joint Gauss-Newton from `start` (its
-    /// Jacobian factored in `start_lu`), or by the nested fit when the joint one does not
+    /// The fit with the cables `held` at zero by the joint Gauss-Newton from `start` (when
+    /// `start` is where the search started, its Jacobian is factored in `fits.start_lu`; else
+    /// the first step factors afresh), or by the nested fit when the joint one does not
     /// converge. Both reach the same point (MODEL.md's least squares subject to equilibrium);
     /// the joint one in a few model evaluations.
     fn fit_choice_joint(
         &self,
-        slack: &[usize],
-        measured_mm: &[f64],
+        held: &[usize],
         start: &Start,
-        start_lu: &DenseLu,
+        fits: &Fits,
         work: &mut JointWork,
-        best_rms: &AtomicU64,
     ) -> Result<Fit, fit::FitError> {
+        let measured_mm = fits.measured_mm;
         let ctx = JointContext {
             robot: &self.robot,
             measured_mm,
             sigma_mm: &self.sigma_mm,
             solver: &self.opts.solver,
-            best_rms: Some(best_rms),
+            bound: Some(fits.bound),
         };
-        match joint::fit(&ctx, slack, start.eq, start_lu, work) {
+        match joint::fit(&ctx, held, start.eq, fits.start_lu, work) {
             Ok(iterations) => {
                 let eq = work.eq.clone();
                 let model_mm = eq.eval.sensing_mm();
                 let rms_mm = fit::rms(model_mm.iter().zip(measured_mm).map(|(a, b)| b - a));
                 let pinned = (0..self.robot.actuating.len())
-                    .filter(|j| !slack.contains(j) && !work.free.contains(j))
+                    .filter(|j| !held.contains(j) && !work.free.contains(j))
                     .collect();
                 Ok(Fit {
                     tensions: eq.tensions.clone(),
@@ -506,20 +847,22 @@ impl Estimator {
             }
             Err(JointFailure::Abandoned) => Err(fit::FitError::Abandoned),
             Err(JointFailure::NotConverged) => {
-                self.fit_choice(slack, measured_mm, start, Some(best_rms))
+                // The nested fit leaves no analysis in `work`.
+                work.analysis.free.clear();
+                self.fit_choice(held, measured_mm, start, Some(fits.bound))
             }
         }
     }
 
-    /// The fit for one slack choice, from equilibrium `start`.
+    /// The fit with the cables `held` at zero, from equilibrium `start` (the nested fit).
     fn fit_choice(
         &self,
-        slack: &[usize],
+        held: &[usize],
         measured_mm: &[f64],
         start: &Start,
-        best_rms: Option<&AtomicU64>,
+        bound: Option<&SearchBound>,
     ) -> Result<Fit, fit::FitError> {
-        let free = self.free_cables(slack);
+        let free = self.free_cables(held);
         let guess = linear_guess(start, &free, measured_mm, &self.sigma_mm);
         let start = start.eq;
         let ctx = FitContext {
@@ -528,7 +871,7 @@ impl Estimator {
             sigma_mm: &self.sigma_mm,
             solver: &self.opts.solver,
             opts: &self.opts.fit,
-            best_rms,
+            bound,
         };
         fit_tensions(&ctx, &free, &guess, start)
     }
@@ -538,27 +881,27 @@ impl Estimator {
     fn finish(
         &self,
         measured_mm: &[f64],
-        outcome: Result<(Vec<usize>, Fit), String>,
+        outcome: Result<(Choice, Fit), String>,
         iterations: usize,
         started: Instant,
         searched: bool,
         analysis: Option<Analysis>,
     ) -> Estimate {
         let n_act = self.robot.actuating.len();
-        let fitted = outcome.and_then(|(slack, fit): (Vec<usize>, Fit)| {
+        let fitted = outcome.and_then(|(choice, fit): (Choice, Fit)| {
             analysis
                 .or_else(|| Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm))
-                .map(|a| (slack, fit, a))
+                .map(|a| (choice, fit, a))
                 .ok_or_else(|| "the equilibrium Jacobian at the fit is singular".to_string())
         });
         match fitted {
-            Ok((slack, fit, mut analysis)) => {
+            Ok((choice, fit, mut analysis)) => {
                 let mut e = Estimate::blank(measured_mm.len(), n_act);
                 e.equilibrium = Some(fit.equilibrium);
                 self.fill(
                     &mut e,
                     measured_mm,
-                    &slack,
+                    (&choice.slack, &choice.held),
                     &mut analysis,
                     iterations,
                     started,
@@ -581,17 +924,74 @@ impl Estimator {
 }
 
 impl Estimator {
-    /// Fills `e` in place with the fit at `e.equilibrium` (which must be set) for slack choice
-    /// `slack`, its uncertainty and fit test from `analysis` (made at that equilibrium with
-    /// the fit's free cables): everything a converged estimate reports. Reuses the storage of
-    /// `e`, so refilling an estimate of the same robot allocates nothing (unless the fit test
-    /// fails and its reason is composed).
+    /// Why a fit is poor, in the operator's terms: the residuals against the sigma the readings
+    /// were declared with, and what to do (MODEL.md, "Measurement noise": most often the model
+    /// error is larger than declared).
+    fn poor_fit_reason(&self, rms_mm: f64, chi2: f64, dof: usize) -> String {
+        format!(
+            "the readings do not fit: RMS residual {rms_mm:.3} mm against {} (chi2 = {chi2:.1} \
+             for {dof} degree{}); declare the model error (n in the app, --model-error-mm) or \
+             measure it with calibrate, then check the zero and the cable order",
+            readings_label(&self.noise_mm, &self.model_error_mm),
+            if dof == 1 { "" } else { "s" }
+        )
+    }
+}
+
+/// `noise 0.02 + model 0.23 mm`: the two parts of the readings' sigma (a range `0.02-0.05`
+/// where the channels differ).
+pub fn readings_label(noise_mm: &[f64], model_error_mm: &[f64]) -> String {
+    format!(
+        "noise {} + model {} mm",
+        value_or_range(noise_mm),
+        value_or_range(model_error_mm)
+    )
+}
+
+/// `0.02`, or `0.02-0.05` for values that differ (to the micrometre, trailing zeros dropped).
+fn value_or_range(values: &[f64]) -> String {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        "-".to_string()
+    } else if short_mm(lo) == short_mm(hi) {
+        short_mm(lo)
+    } else {
+        format!("{}-{}", short_mm(lo), short_mm(hi))
+    }
+}
+
+/// A length in mm to the micrometre with trailing zeros dropped: `0.02`, `0.445`, `0`.
+pub fn short_mm(x: f64) -> String {
+    let text = format!("{x:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text.is_empty() || text == "-" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
+/// What every fit of one search shares: the readings, the factorization at the search's
+/// start and the bound hopeless choices are abandoned against.
+struct Fits<'a> {
+    measured_mm: &'a [f64],
+    start_lu: &'a DenseLu,
+    bound: &'a SearchBound,
+}
+
+impl Estimator {
+    /// Fills `e` in place with the fit at `e.equilibrium` (which must be set) for the choice of
+    /// slack cables and cables held at zero `(slack, held)`, its uncertainty and fit test from `analysis` (made at that equilibrium with the fit's
+    /// free cables): everything a converged estimate reports. Reuses the storage of `e`, so
+    /// refilling an estimate of the same robot allocates nothing (unless the fit test fails
+    /// and its reason is composed). Leaves [`Estimate::unexplained_chi2`] to the caller.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn fill(
         &self,
         e: &mut Estimate,
         measured_mm: &[f64],
-        slack: &[usize],
+        (slack, held): (&[usize], &[usize]),
         analysis: &mut Analysis,
         iterations: usize,
         started: Instant,
@@ -607,6 +1007,11 @@ impl Estimator {
         e.tensions_n.extend_from_slice(&eq.tensions);
         e.slack.clear();
         e.slack.extend_from_slice(slack);
+        e.held.clear();
+        e.held.extend_from_slice(held);
+        e.pinned.clear();
+        e.pinned
+            .extend((0..n_act).filter(|j| !slack.contains(j) && !analysis.free.contains(j)));
         e.model_mm.clear();
         e.model_mm.extend(eq.eval.sensing.iter().map(|d| d * 1e3));
         e.residual_mm.clear();
@@ -628,7 +1033,8 @@ impl Estimator {
                     e.reason = Some(NO_TEST_REASON.to_string());
                 }
             }
-            FitTest::Fail(r) => {
+            FitTest::Fail(_) => {
+                let r = self.poor_fit_reason(e.rms_mm, chi2, dof);
                 e.quality = Quality::Poor(r.clone());
                 e.reason = Some(r);
             }
@@ -650,6 +1056,7 @@ impl Estimator {
         e.iterations = iterations;
         e.converged = true;
         e.searched = searched;
+        e.unexplained_chi2 = None;
         let l0 = self.robot.l0;
         e.disks.clear();
         e.disks.extend((0..self.robot.n).map(|i| {
@@ -686,6 +1093,8 @@ impl Estimate {
             measured_mm: Vec::with_capacity(n_sensing),
             tensions_n: vec![f64::NAN; n_act],
             slack: Vec::new(),
+            pinned: Vec::new(),
+            held: Vec::new(),
             model_mm: vec![f64::NAN; n_sensing],
             residual_mm: vec![f64::NAN; n_sensing],
             rms_mm: f64::NAN,
@@ -705,6 +1114,7 @@ impl Estimate {
             quality: Quality::Failed(String::new()),
             elapsed: Duration::ZERO,
             searched: false,
+            unexplained_chi2: None,
             equilibrium: None,
             tip_mm: [f64::NAN; 3],
             disks: Vec::new(),
@@ -740,6 +1150,11 @@ fn linear_fit(
             .enumerate()
             .map(|(i, (m, d))| (m * 1e-3 - d) * w(i)),
     );
+    if free.is_empty() {
+        // Nothing to fit: the residuals stay as they are.
+        let rms = rhs.norm() / (measured_mm.len().max(1) as f64).sqrt();
+        return Some((nalgebra::DVector::zeros(0), rms));
+    }
     let dt = sf.clone().svd(true, true).solve(&rhs, 1e-12).ok()?;
     if !dt.iter().all(|x| x.is_finite()) {
         return None;

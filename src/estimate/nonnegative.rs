@@ -14,19 +14,17 @@ pub struct Linearized<'a, F: Fn(usize) -> &'a [f64]> {
     pub b: &'a [f64],
     pub column: F,
     pub t: &'a [f64],
-    /// The readings' standard deviations [mm], to turn weighted residuals back into mm.
-    pub sigma_mm: &'a [f64],
 }
 
-/// The RMS [mm] of the residuals at the least-`chi2` step keeping every free tension `>= 0`,
-/// or None with more than [`MAX_FREE`] free cables (or none usable).
-pub fn nonnegative_rms<'a, F: Fn(usize) -> &'a [f64]>(lin: &Linearized<'a, F>) -> Option<f64> {
+/// The least `chi2` (the weighted residuals' squared norm) of a step keeping every free
+/// tension `>= 0`, or None with more than [`MAX_FREE`] free cables (or none usable).
+pub fn nonnegative_chi2<'a, F: Fn(usize) -> &'a [f64]>(lin: &Linearized<'a, F>) -> Option<f64> {
     let k = lin.t.len();
     let n = lin.b.len();
-    if k > MAX_FREE || lin.sigma_mm.len() != n {
+    if k > MAX_FREE {
         return None;
     }
-    let mut best: Option<(f64, f64)> = None;
+    let mut best: Option<f64> = None;
     let mut base = [0.0; 16];
     let mut res = [0.0; 16];
     if n > base.len() {
@@ -76,16 +74,11 @@ pub fn nonnegative_rms<'a, F: Fn(usize) -> &'a [f64]>(lin: &Linearized<'a, F>) -
             }
         }
         let chi2: f64 = res[..n].iter().map(|r| r * r).sum();
-        if best.is_none_or(|(b, _)| chi2 < b) {
-            let mm2: f64 = res[..n]
-                .iter()
-                .zip(lin.sigma_mm)
-                .map(|(r, s)| (r * s).powi(2))
-                .sum();
-            best = Some((chi2, (mm2 / n as f64).sqrt()));
+        if best.is_none_or(|b| chi2 < b) {
+            best = Some(chi2);
         }
     }
-    best.map(|(_, rms)| rms)
+    best
 }
 
 /// Solves `G x = rhs` in place (`G` symmetric positive definite, its lower triangle in rows of
@@ -130,12 +123,11 @@ fn cholesky_solve(g: &mut [f64; MAX_FREE * MAX_FREE], rhs: &mut [f64; MAX_FREE],
 mod tests {
     use super::*;
 
-    fn rms_of(b: &[f64], cols: &[[f64; 3]], t: &[f64], sigma: &[f64]) -> Option<f64> {
-        nonnegative_rms(&Linearized {
+    fn chi2_of(b: &[f64], cols: &[[f64; 3]], t: &[f64]) -> Option<f64> {
+        nonnegative_chi2(&Linearized {
             b,
             column: |c| &cols[c][..],
             t,
-            sigma_mm: sigma,
         })
     }
 
@@ -143,11 +135,11 @@ mod tests {
     fn feasible_step_is_the_least_squares_step() {
         // b lies in the span of the columns with a positive step: nothing is left.
         let cols = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-        let rms = rms_of(&[2.0, 3.0, 0.0], &cols, &[1.0, 1.0], &[0.1; 3]).unwrap();
-        assert!(rms < 1e-15, "{rms}");
+        let chi2 = chi2_of(&[2.0, 3.0, 0.0], &cols, &[1.0, 1.0]).unwrap();
+        assert!(chi2 < 1e-28, "{chi2}");
         // A residual outside the span stays: 0.5 sigma on one of three readings.
-        let rms = rms_of(&[2.0, 3.0, 0.5], &cols, &[1.0, 1.0], &[0.1; 3]).unwrap();
-        assert!((rms - 0.05 / 3f64.sqrt()).abs() < 1e-15, "{rms}");
+        let chi2 = chi2_of(&[2.0, 3.0, 0.5], &cols, &[1.0, 1.0]).unwrap();
+        assert!((chi2 - 0.25).abs() < 1e-15, "{chi2}");
     }
 
     #[test]
@@ -155,23 +147,22 @@ mod tests {
         // Unconstrained, cable 0 would step by -3 from 1 (to -2); held at zero its column
         // leaves 2 sigma of the first reading, and cable 1 still takes its full step.
         let cols = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-        let sigma = [0.2, 0.1, 0.1];
-        let rms = rms_of(&[-3.0, 1.0, 0.0], &cols, &[1.0, 0.5], &sigma).unwrap();
-        assert!((rms - (0.2 * 2.0) / 3f64.sqrt()).abs() < 1e-15, "{rms}");
+        let chi2 = chi2_of(&[-3.0, 1.0, 0.0], &cols, &[1.0, 0.5]).unwrap();
+        assert!((chi2 - 4.0).abs() < 1e-15, "{chi2}");
         // Correlated columns: releasing cable 0 lets cable 1 take part of its share.
         let cols = [[1.0, 1.0, 0.0], [0.0, 1.0, 1.0]];
-        let rms = rms_of(&[-1.0, 0.0, 1.0], &cols, &[0.0, 0.0], &[1.0; 3]).unwrap();
+        let chi2 = chi2_of(&[-1.0, 0.0, 1.0], &cols, &[0.0, 0.0]).unwrap();
         // Only cable 1 may pull: b . c1 / |c1|^2 = 0.5, residual (-1, -0.5, 0.5).
-        assert!((rms - (1.5f64 / 3.0).sqrt()).abs() < 1e-15, "{rms}");
+        assert!((chi2 - 1.5).abs() < 1e-15, "{chi2}");
     }
 
     #[test]
     fn too_many_cables_or_a_singular_support_give_no_promise() {
         let cols = [[1.0, 0.0, 0.0]; 7];
-        assert!(rms_of(&[1.0; 3], &cols, &[0.0; 7], &[1.0; 3]).is_none());
+        assert!(chi2_of(&[1.0; 3], &cols, &[0.0; 7]).is_none());
         // Two equal columns: the supports with both are singular, the others still solve.
         let cols = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
-        let rms = rms_of(&[1.0, 0.0, 3.0], &cols, &[0.0, 0.0], &[1.0; 3]).unwrap();
-        assert!((rms - 3.0 / 3f64.sqrt()).abs() < 1e-15, "{rms}");
+        let chi2 = chi2_of(&[1.0, 0.0, 3.0], &cols, &[0.0, 0.0]).unwrap();
+        assert!((chi2 - 9.0).abs() < 1e-15, "{chi2}");
     }
 }

@@ -1,25 +1,47 @@
-//! The slack cable of each segment: the choices there are, an operator's fixed choice, and
-//! when tracking must search all choices again.
+//! The slack cable of each segment and the cables held at zero: the choices there are, an
+//! operator's fixed choice or driven cables, and the rules by which tracking keeps a choice.
 //!
-//! The rule for tracking (MODEL.md, "Tracking a stream"): a stream's next sample is first
-//! fitted with the previous slack choice, from the previous estimate. That fit is kept unless
-//! - a cable `c` held at zero (the slack cable, or a free cable the active set pinned at zero)
-//!   would pull: with `s_c` its sensitivity column and `s~_c = s_c - S (S^T W S)^-1 S^T W s_c`
-//!   the part of it the free cables cannot produce, raising `T_c` lowers `chi2` by
-//!   `g_c = (s~_c^T W r)^2 / (s~_c^T W s~_c)` when `s~_c^T W r > 0`. When `max_c g_c` exceeds
-//!   10.83 (the 0.999 quantile of chi-square with one degree of freedom), another choice fits
-//!   better; or
-//! - the fit test fails (`dof >= 1` and `p < 1e-3`): the previous choice no longer explains the
-//!   readings.
+//! The rules for tracking (MODEL.md, "Tracking a stream"): a stream's next sample is first
+//! fitted with the previous slack choice and the cables it held at zero, from the previous
+//! estimate. Every choice is fitted again (a search) when
+//! - a cable `c` at zero (held, or pinned by the bound) would pull: with `s_c` its sensitivity
+//!   column and `s~_c = s_c - S (S^T W S)^-1 S^T W s_c` the part of it the free cables cannot
+//!   produce, raising `T_c` lowers `chi2` by `g_c = (s~_c^T W r)^2 / (s~_c^T W s~_c)` when
+//!   `s~_c^T W r > 0`. When `max_c g_c` exceeds 10.83 (the 0.999 quantile of chi-square with
+//!   one degree of freedom), another choice fits better; or
+//! - the fit test fails (`dof >= 1` and `p < 1e-3`) and it did not already fail at the last
+//!   search: a reading that no choice explains is searched once, then tracked until its `chi2`
+//!   rises by more than 10.83 above that search's, or the test passes again.
 //!
-//! In either case every choice is fitted again and the best is kept. Without the projection
-//! the gain is overestimated by the share the other cables absorb (on two-6 the distal cable
-//! at the same angle takes about 90 % of a proximal cable's column) and the search comes an
-//! order of magnitude too late.
+//! A pulling cable whose `z^2 = T^2 / C_ii` falls below `tau` (the rule of parsimony) is pinned
+//! at zero and the choice fitted again, without a search: the gap between `tau` (6.63, to stop
+//! pulling) and 10.83 (to start again) keeps a cable near zero from flapping. Without the
+//! projection the gain is overestimated by the share the other cables absorb (on two-6 the
+//! distal cable at the same angle takes about 90 % of a proximal cable's column) and the
+//! search comes an order of magnitude too late.
 
 use super::uncertainty::{Analysis, FIT_TEST_ALPHA, p_value};
 use super::{EstimateError, TRACKING_GAIN_LIMIT};
 use crate::model::Robot;
+
+/// One choice of a search: the slack cable of each segment (0-based, proximal segment first)
+/// and every cable held at zero (the slack ones, those pinned by parsimony, and with
+/// `--driven` every cable not driven).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Choice {
+    pub slack: Vec<usize>,
+    pub held: Vec<usize>,
+}
+
+impl Choice {
+    /// The choice of slack cables `slack`, nothing else held.
+    pub fn fixed(slack: Vec<usize>) -> Choice {
+        Choice {
+            held: slack.clone(),
+            slack,
+        }
+    }
+}
 
 /// Every slack choice: one cable per segment (3 for one segment of 3, 9 for two).
 pub fn all_choices(robot: &Robot) -> Vec<Vec<usize>> {
@@ -34,6 +56,11 @@ pub fn all_choices(robot: &Robot) -> Vec<Vec<usize>> {
             })
             .collect()
     })
+}
+
+/// [`all_choices`] as choices of a search.
+pub fn choices(robot: &Robot) -> Vec<Choice> {
+    all_choices(robot).into_iter().map(Choice::fixed).collect()
 }
 
 /// Checks an operator's choice (0-based cables): exactly one per segment.
@@ -63,11 +90,10 @@ pub fn order_fixed_into(
         match (in_seg.next(), in_seg.next()) {
             (Some(j), None) => ordered.push(j),
             _ => {
-                let names: Vec<String> = seg.iter().map(|j| (j + 1).to_string()).collect();
                 return Err(EstimateError::Slack(format!(
                     "give exactly one slack cable for segment {} (cables {})",
                     s + 1,
-                    names.join(", ")
+                    numbers(seg)
                 )));
             }
         }
@@ -75,19 +101,131 @@ pub fn order_fixed_into(
     Ok(())
 }
 
-/// Whether a tracked fit (its `analysis`) may be kept, for a robot with `r` actuating cables:
-/// no cable held at zero promises a gain above [`TRACKING_GAIN_LIMIT`] and the fit test does
-/// not fail (see the module documentation).
-pub fn keeps_tracking(analysis: &mut Analysis, r: usize) -> bool {
-    if fit_fails(analysis.chi2(), analysis.dof()) {
-        return false;
+/// `1, 2, 3` of 0-based cables.
+fn numbers(cables: &[usize]) -> String {
+    let names: Vec<String> = cables.iter().map(|j| (j + 1).to_string()).collect();
+    names.join(", ")
+}
+
+/// Checks an operator's driven cables (0-based) and gives the choice that holds every other
+/// cable at zero: its slack cable per segment is the first one not driven. Refuses a cable
+/// that does not exist or is named twice, no cable at all, and every cable of one segment
+/// (equal extra tension on all of a segment's cables only compresses the core: one of them
+/// must be held at zero).
+pub fn check_driven(robot: &Robot, driven: &[usize]) -> Result<Choice, EstimateError> {
+    let mut choice = Choice {
+        slack: Vec::with_capacity(robot.segments.len()),
+        held: Vec::with_capacity(robot.actuating.len()),
+    };
+    driven_into(robot, driven, &mut choice.slack, &mut choice.held)?;
+    Ok(choice)
+}
+
+/// [`check_driven`] into `slack` and `held` (replacing their contents): allocates only to say
+/// what is wrong.
+pub fn driven_into(
+    robot: &Robot,
+    driven: &[usize],
+    slack: &mut Vec<usize>,
+    held: &mut Vec<usize>,
+) -> Result<(), EstimateError> {
+    let n = robot.actuating.len();
+    let refuse = |m: String| Err(EstimateError::Driven(m));
+    if driven.is_empty() {
+        return refuse("name at least one driven cable".into());
     }
-    let mut free = std::mem::take(&mut analysis.free);
-    let zero = (0..r).filter(|c| !free.contains(c));
-    // A NaN gain counts as too large.
-    let gain = analysis.max_gain(zero);
-    std::mem::swap(&mut analysis.free, &mut free);
-    gain.is_finite() && gain <= TRACKING_GAIN_LIMIT
+    if let Some(&j) = driven.iter().find(|&&j| j >= n) {
+        return refuse(format!(
+            "cable {} does not exist (the robot has {n} actuating cables)",
+            j + 1
+        ));
+    }
+    if let Some((_, &j)) = driven
+        .iter()
+        .enumerate()
+        .find(|(k, j)| driven[..*k].contains(j))
+    {
+        return refuse(format!("cable {} is named twice", j + 1));
+    }
+    slack.clear();
+    for (s, seg) in robot.segments.iter().enumerate() {
+        match seg.iter().find(|j| !driven.contains(j)) {
+            Some(&j) => slack.push(j),
+            None => {
+                return refuse(format!(
+                    "every cable of segment {} (cables {}) is driven: hold one of them at zero \
+                     (an equal pull on all of a segment's cables only compresses the core)",
+                    s + 1,
+                    numbers(seg)
+                ));
+            }
+        }
+    }
+    held.clear();
+    held.extend((0..n).filter(|j| !driven.contains(j)));
+    Ok(())
+}
+
+/// What tracking does with a tracked fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// Keep it; `unexplained_chi2` carries on the `chi2` of the search that found no choice
+    /// explaining the stream (None when the fit test passes).
+    Keep { unexplained_chi2: Option<f64> },
+    /// Pin this pulling cable at zero (parsimony) and fit the choice again.
+    Pin(usize),
+    /// Fit every choice again.
+    Search,
+}
+
+/// What the tracking rules know besides the fit.
+#[derive(Debug, Clone, Copy)]
+pub struct Rules<'a> {
+    /// Whether a search may change anything (false with `--driven`).
+    pub may_search: bool,
+    /// The operator's slack cables, which no gain can release (empty when automatic).
+    pub fixed_slack: &'a [usize],
+    /// `tau` of the rule of parsimony (0: off).
+    pub tau: f64,
+    /// The previous estimate's [`super::Estimate::unexplained_chi2`].
+    pub unexplained_chi2: Option<f64>,
+}
+
+/// The tracking rules (see the module documentation) on a tracked fit with `analysis` (its
+/// linearization over its free cables) and `tensions`.
+pub fn verdict(analysis: &mut Analysis, tensions: &[f64], rules: &Rules) -> Verdict {
+    let r = tensions.len();
+    if rules.may_search {
+        let mut free = std::mem::take(&mut analysis.free);
+        let zero = (0..r).filter(|c| !free.contains(c) && !rules.fixed_slack.contains(c));
+        // A NaN gain counts as too large.
+        let gain = analysis.max_gain(zero);
+        std::mem::swap(&mut analysis.free, &mut free);
+        if !(gain.is_finite() && gain <= TRACKING_GAIN_LIMIT) {
+            return Verdict::Search;
+        }
+    }
+    let chi2 = analysis.chi2();
+    let poor = fit_fails(chi2, analysis.dof());
+    let explained_before = rules
+        .unexplained_chi2
+        .is_some_and(|c| chi2 <= c + TRACKING_GAIN_LIMIT);
+    if poor && rules.may_search && !explained_before {
+        return Verdict::Search;
+    }
+    if rules.tau > 0.0
+        && let Some((c, z2)) = analysis.weakest_pulling(tensions)
+        && z2 < rules.tau
+    {
+        return Verdict::Pin(c);
+    }
+    Verdict::Keep {
+        unexplained_chi2: if poor && rules.may_search {
+            rules.unexplained_chi2
+        } else {
+            None
+        },
+    }
 }
 
 /// Whether the fit test fails (`dof >= 1` and `p < 1e-3`), without composing its message.
@@ -114,6 +252,29 @@ mod tests {
         assert_eq!(two.len(), 9);
         assert!(two.contains(&vec![2, 3]));
         assert!(two.iter().all(|c| c[0] < 3 && c[1] >= 3));
+    }
+
+    #[test]
+    fn driven_cables_hold_every_other_and_leave_one_per_segment() {
+        let two = robot("two-6");
+        let c = check_driven(&two, &[1, 5]).unwrap();
+        assert_eq!(c.slack, vec![0, 3]);
+        assert_eq!(c.held, vec![0, 2, 3, 4]);
+        let message = |d: &[usize]| check_driven(&two, d).unwrap_err().to_string();
+        assert_eq!(
+            message(&[0, 1, 2]),
+            "driven cables: every cable of segment 1 (cables 1, 2, 3) is driven: hold one of \
+             them at zero (an equal pull on all of a segment's cables only compresses the core)"
+        );
+        assert_eq!(
+            message(&[6]),
+            "driven cables: cable 7 does not exist (the robot has 6 actuating cables)"
+        );
+        assert_eq!(message(&[1, 1]), "driven cables: cable 2 is named twice");
+        assert_eq!(
+            message(&[]),
+            "driven cables: name at least one driven cable"
+        );
     }
 
     #[test]

@@ -2,15 +2,18 @@
 //! last converged estimate, the factorization of its equilibrium Jacobian and the working
 //! storage of the joint fit ([`super::joint`]), and updates the estimate in place.
 //!
-//! Each sample is first fitted with the previous slack choice by the joint Gauss-Newton from
-//! the previous state; the tracking rule ([`super::slack::keeps_tracking`]) then decides,
-//! exactly as for [`Estimator::estimate`] with a warm start, whether every choice is fitted
-//! again. The full search, a cold start and a joint fit that does not converge go through
-//! [`Estimator`]'s nested fit (and allocate).
+//! Each sample is first fitted with the previous slack choice (and the cables it held at zero)
+//! by the joint Gauss-Newton from the previous state; the tracking rules
+//! ([`super::slack::verdict`]) then decide, exactly as for [`Estimator::estimate`] with a warm
+//! start, whether the fit is kept, a weak cable pinned and the choice fitted again, or every
+//! choice fitted again. The full search, a cold start and a joint fit that does not converge
+//! go through [`Estimator`]'s nested fit (and allocate); so does the first pin of a stream.
 
 use super::dense::DenseLu;
 use super::joint::{self, JointContext, JointWork};
+use super::slack::Verdict;
 use super::{Estimate, EstimateError, Estimator, SlackChoice, slack};
+use crate::model::Equilibrium;
 use std::time::Instant;
 
 /// A stream's estimator state: the last estimate that found a fit and what the next sample
@@ -24,8 +27,12 @@ pub struct Tracker {
     /// The last estimate returned, when it did not converge (`warm` is then older).
     failed: Option<Estimate>,
     work: Option<JointWork>,
-    /// The operator's slack cables, in segment order (scratch for a fixed choice).
+    /// The slack cables of the tracked choice, in segment order (scratch).
     choice: Vec<usize>,
+    /// The cables the tracked fit holds at zero (scratch).
+    held: Vec<usize>,
+    /// Where a fit starts after a cable was pinned (scratch, shaped on first use).
+    pinned_from: Option<Equilibrium>,
     stats: TrackerStats,
 }
 
@@ -36,6 +43,8 @@ pub struct TrackerStats {
     pub joint: usize,
     /// The joint fit rejected by the tracking rule: every choice fitted again.
     pub searched: usize,
+    /// Cables pinned by the rule of parsimony while tracking (no search).
+    pub pinned: usize,
     /// The joint fit did not converge: the nested fit took over.
     pub nested: usize,
     /// No previous estimate: searched cold.
@@ -110,15 +119,9 @@ impl Tracker {
     ) -> Result<&Estimate, EstimateError> {
         let started = Instant::now();
         est.check_input(measured_mm)?;
-        let robot = est.robot();
-        let tracked = match (&self.warm, slack) {
-            (Some(w), SlackChoice::Auto) if w.equilibrium.is_some() => {
-                self.choice.clear();
-                self.choice.extend_from_slice(&w.slack);
-                true
-            }
-            (Some(w), SlackChoice::Fixed(v)) if w.equilibrium.is_some() => {
-                slack::order_fixed_into(robot, v, &mut self.choice)?;
+        let tracked = match &self.warm {
+            Some(w) if w.equilibrium.is_some() => {
+                tracked_choice_into(est, slack, w, &mut self.choice, &mut self.held)?;
                 true
             }
             _ => false,
@@ -135,9 +138,9 @@ impl Tracker {
         Ok(self.last_stored())
     }
 
-    /// The tracked fit of a sample with the choice in `self.choice`: None when it was kept
-    /// (the warm estimate updated in place), else the estimate of the fallback (the full
-    /// search, or the nested fit when the joint one did not converge).
+    /// The tracked fit of a sample with the choice in `self.choice` and `self.held`: None when
+    /// it was kept (the warm estimate updated in place), else the estimate of the fallback
+    /// (the full search, or the nested fit when the joint one did not converge).
     fn track(
         &mut self,
         est: &Estimator,
@@ -149,7 +152,17 @@ impl Tracker {
         if !self.work.as_ref().is_some_and(|w| w.fits(robot)) {
             self.work = Some(JointWork::new(robot));
         }
-        let (Some(warm), Some(work)) = (self.warm.as_mut(), self.work.as_mut()) else {
+        let Tracker {
+            warm,
+            warm_lu,
+            work,
+            choice,
+            held,
+            pinned_from,
+            stats,
+            failed,
+        } = self;
+        let (Some(warm), Some(work)) = (warm.as_mut(), work.as_mut()) else {
             return est.estimate(measured_mm, slack, None).map(Some);
         };
         let ctx = JointContext {
@@ -157,42 +170,106 @@ impl Tracker {
             measured_mm,
             sigma_mm: est.sigma_mm(),
             solver: &est.options().solver,
-            best_rms: None,
+            bound: None,
         };
-        let outcome = warm
-            .equilibrium
-            .as_ref()
-            .filter(|eq| eq.eval.fits(robot))
-            .and_then(|eq| joint::fit(&ctx, &self.choice, eq, &self.warm_lu, work).ok());
-        let Some(iterations) = outcome else {
-            // The joint fit did not converge: the nested fit from the same warm start.
-            self.stats.nested += 1;
-            return est.estimate(measured_mm, slack, Some(warm)).map(Some);
-        };
-        let auto = matches!(slack, SlackChoice::Auto);
-        if auto && !slack::keeps_tracking(&mut work.analysis, robot.actuating.len()) {
-            self.stats.searched += 1;
-            let e = est.search_from(measured_mm, slack, Some(warm), iterations, started);
-            return Ok(Some(e));
+        let mut iterations = 0;
+        let mut pinned = false;
+        loop {
+            let from = if pinned {
+                pinned_from.as_ref()
+            } else {
+                warm.equilibrium.as_ref()
+            };
+            let outcome = from
+                .filter(|eq| eq.eval.fits(robot))
+                .and_then(|eq| joint::fit(&ctx, held, eq, warm_lu, work).ok());
+            let Some(its) = outcome else {
+                // The joint fit did not converge: the nested fit from the same warm start.
+                stats.nested += 1;
+                return est.estimate(measured_mm, slack, Some(warm)).map(Some);
+            };
+            iterations += its;
+            let unexplained = warm.unexplained_chi2;
+            match est.verdict(
+                &mut work.analysis,
+                &work.eq.tensions,
+                choice,
+                slack,
+                unexplained,
+            ) {
+                Verdict::Search => {
+                    stats.searched += 1;
+                    let e = est.search_from(measured_mm, slack, Some(warm), iterations, started);
+                    return Ok(Some(e));
+                }
+                Verdict::Pin(c) => {
+                    // Fit again from here with the cable at zero (its first step factors
+                    // afresh: the cable pulls in the start).
+                    stats.pinned += 1;
+                    held.push(c);
+                    match pinned_from.as_mut() {
+                        Some(eq) if eq.q.len() == work.eq.q.len() => {
+                            std::mem::swap(eq, &mut work.eq)
+                        }
+                        _ => *pinned_from = Some(work.eq.clone()),
+                    }
+                    pinned = true;
+                }
+                Verdict::Keep { unexplained_chi2 } => {
+                    // Kept: the fit becomes the warm estimate, its storage swapped in, nothing
+                    // copied.
+                    if let Some(eq) = warm.equilibrium.as_mut() {
+                        std::mem::swap(eq, &mut work.eq);
+                    }
+                    std::mem::swap(warm_lu, &mut work.lu);
+                    est.fill(
+                        warm,
+                        measured_mm,
+                        (choice, held),
+                        &mut work.analysis,
+                        iterations,
+                        started,
+                        false,
+                    );
+                    warm.unexplained_chi2 = unexplained_chi2;
+                    // The analysis just used is the linearization at the new warm state.
+                    work.analysis_at_warm = true;
+                    *failed = None;
+                    stats.joint += 1;
+                    return Ok(None);
+                }
+            }
         }
-        // Kept: the fit becomes the warm estimate, its storage swapped in, nothing copied.
-        if let Some(eq) = warm.equilibrium.as_mut() {
-            std::mem::swap(eq, &mut work.eq);
-        }
-        std::mem::swap(&mut self.warm_lu, &mut work.lu);
-        est.fill(
-            warm,
-            measured_mm,
-            &self.choice,
-            &mut work.analysis,
-            iterations,
-            started,
-            false,
-        );
-        // The analysis just used is the linearization at the new warm state.
-        work.analysis_at_warm = true;
-        self.failed = None;
-        self.stats.joint += 1;
-        Ok(None)
     }
+}
+
+/// The slack cables and the cables held at zero of a tracked fit of `slack` after the warm
+/// estimate `w` ([`Estimator::tracked_choice`]), into `choice` and `held` without allocating.
+fn tracked_choice_into(
+    est: &Estimator,
+    slack: &SlackChoice,
+    w: &Estimate,
+    choice: &mut Vec<usize>,
+    held: &mut Vec<usize>,
+) -> Result<(), EstimateError> {
+    let robot = est.robot();
+    match slack {
+        SlackChoice::Auto => {
+            choice.clear();
+            choice.extend_from_slice(&w.slack);
+            held.clear();
+            held.extend_from_slice(&w.held);
+        }
+        SlackChoice::Fixed(v) => {
+            slack::order_fixed_into(robot, v, choice)?;
+            held.clear();
+            if *choice == w.slack {
+                held.extend_from_slice(&w.held);
+            } else {
+                held.extend_from_slice(choice);
+            }
+        }
+        SlackChoice::Driven(v) => slack::driven_into(robot, v, choice, held)?,
+    }
+    Ok(())
 }

@@ -352,6 +352,19 @@ impl Analysis {
         }));
     }
 
+    /// The pulling free cable (tension above 0 in `tensions`) that earns its place least, with
+    /// its `z^2 = T^2 / C_ii` (MODEL.md, "Which cables pull"): None when no free cable pulls.
+    /// A cable whose tension is not seen at all has `z^2 = 0`.
+    pub fn weakest_pulling(&self, tensions: &[f64]) -> Option<(usize, f64)> {
+        let k = self.free.len();
+        self.free
+            .iter()
+            .enumerate()
+            .filter(|&(_, &j)| tensions.get(j).is_some_and(|t| *t > 0.0))
+            .map(|(c, &j)| (j, tensions[j].powi(2) / self.covariance[c * k + c]))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
     /// The 1-sigma of one quantity whose row of `d x / dq` has entries `dx_dq(l)`, nonzero
     /// only for `l` in `coords`: `sqrt(j C j^T)` with `j = dx_dq (dq/dT_F)`.
     fn propagate_row(

@@ -25,9 +25,12 @@ pub struct Profile {
     pub core: Core,
     pub environment: Environment,
     /// How precise the displacement readings are (MODEL.md, "Measurement noise"). Absent: the
-    /// default noise of 0.02 mm on every channel.
+    /// default noise of 0.02 mm on every channel and no model error.
     #[serde(default)]
     pub measurement: Measurement,
+    /// Settings of the estimator that belong to the robot (which cables count as pulling).
+    #[serde(default, skip_serializing_if = "Estimation::is_default")]
+    pub estimation: Estimation,
     /// Actuating cables, numbered 1.. in file order.
     pub actuating: Vec<Cable>,
     /// Sensing (passive) cables, numbered 1.. in file order.
@@ -76,14 +79,36 @@ pub struct Environment {
 /// The default standard deviation of a displacement reading [mm], when a profile gives none.
 pub const DEFAULT_NOISE_MM: f64 = 0.02;
 
-/// The measurement: the noise of the readings.
+/// The range of a reading's instrument noise [mm] (profile keys and `--noise-mm`): below
+/// 1e-4 mm no caliper or encoder is meant, and the weights `1 / sigma^2` overflow long before
+/// the smallest floating-point numbers.
+pub const NOISE_MM_RANGE: (f64, f64) = (1e-4, 10.0);
+
+/// The range of a model error [mm] (profile keys and `--model-error-mm`): 0 (the model is
+/// exact) up to 10 mm, a third of a disk spacing.
+pub const MODEL_ERROR_MM_RANGE: (f64, f64) = (0.0, 10.0);
+
+/// The range of `[estimation] pull_threshold_chi2`: 0 (off) to 100 (a cable must lower chi2
+/// by 100 to count as pulling, ten sigma).
+pub const PULL_THRESHOLD_RANGE: (f64, f64) = (0.0, 100.0);
+
+/// The default `[estimation] pull_threshold_chi2`: the 0.99 quantile of chi-square with one
+/// degree of freedom (MODEL.md, "Which cables pull").
+pub const DEFAULT_PULL_THRESHOLD_CHI2: f64 = 6.63;
+
+/// The measurement: the noise of the readings and the model's own error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Measurement {
-    /// Standard deviation `sigma` of every sensing channel's reading [mm], unless the cable's
-    /// own `noise_mm` says otherwise.
+    /// Standard deviation of the instrument's reading [mm] on every sensing channel, unless
+    /// the cable's own `noise_mm` says otherwise.
     #[serde(default = "default_noise_mm")]
     pub noise_mm: f64,
+    /// How far the model is from this robot [mm] (MODEL.md, "Measurement noise"): each
+    /// reading's sigma is `sqrt(noise^2 + model_error^2)`. What a calibration leaves; 0 when
+    /// absent.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub model_error_mm: f64,
 }
 
 fn default_noise_mm() -> f64 {
@@ -94,7 +119,36 @@ impl Default for Measurement {
     fn default() -> Self {
         Measurement {
             noise_mm: DEFAULT_NOISE_MM,
+            model_error_mm: 0.0,
         }
+    }
+}
+
+/// Settings of the estimator kept with the robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Estimation {
+    /// The chi2 a cable must save to count as pulling (MODEL.md, "Which cables pull"): 6.63
+    /// by default, 0 turns the rule off (the lowest chi2 wins).
+    #[serde(default = "default_pull_threshold")]
+    pub pull_threshold_chi2: f64,
+}
+
+fn default_pull_threshold() -> f64 {
+    DEFAULT_PULL_THRESHOLD_CHI2
+}
+
+impl Default for Estimation {
+    fn default() -> Self {
+        Estimation {
+            pull_threshold_chi2: DEFAULT_PULL_THRESHOLD_CHI2,
+        }
+    }
+}
+
+impl Estimation {
+    fn is_default(&self) -> bool {
+        *self == Estimation::default()
     }
 }
 
@@ -143,6 +197,9 @@ pub struct SensingCable {
     /// Standard deviation of this channel's reading [mm]; `[measurement] noise_mm` when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_mm: Option<f64>,
+    /// This channel's model error [mm]; `[measurement] model_error_mm` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_error_mm: Option<f64>,
 }
 
 fn unit_gain() -> f64 {
@@ -195,7 +252,7 @@ pub const MAX_DISKS: usize = 64;
 /// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
 /// numerics are not tried): `(key, low, high)`.
 const BOUNDS: [(&str, f64, f64); 11] = [
-    ("noise_mm", 1e-4, 10.0),
+    ("noise_mm", NOISE_MM_RANGE.0, NOISE_MM_RANGE.1),
     ("max_tension_n", 1e-3, 1e5),
     ("disks.spacing_mm", 0.1, 1000.0),
     ("disks.mass_kg", 0.0, 10.0),
@@ -331,13 +388,28 @@ impl Profile {
             .ok_or_else(|| ProfileError::UnknownName(spec.to_string()))
     }
 
-    /// The standard deviation `sigma_j` of each sensing channel's reading [mm], in cable order:
-    /// the cable's own `noise_mm`, else `[measurement] noise_mm` (0.02 mm when absent).
-    pub fn sensing_sigma_mm(&self) -> Vec<f64> {
+    /// The instrument noise of each sensing channel's reading [mm], in cable order: the
+    /// cable's own `noise_mm`, else `[measurement] noise_mm` (0.02 mm when absent).
+    pub fn sensing_noise_mm(&self) -> Vec<f64> {
         self.sensing
             .iter()
             .map(|c| c.noise_mm.unwrap_or(self.measurement.noise_mm))
             .collect()
+    }
+
+    /// The model error of each sensing channel [mm], in cable order: the cable's own
+    /// `model_error_mm`, else `[measurement] model_error_mm` (0 when absent).
+    pub fn sensing_model_error_mm(&self) -> Vec<f64> {
+        self.sensing
+            .iter()
+            .map(|c| c.model_error_mm.unwrap_or(self.measurement.model_error_mm))
+            .collect()
+    }
+
+    /// The standard deviation `sigma_j = sqrt(noise_j^2 + model_error_j^2)` of each sensing
+    /// channel's reading [mm], in cable order (MODEL.md, "Measurement noise").
+    pub fn sensing_sigma_mm(&self) -> Vec<f64> {
+        combined_sigma_mm(&self.sensing_noise_mm(), &self.sensing_model_error_mm())
     }
 
     /// The profile as TOML, for writing beside a session log.
@@ -481,10 +553,31 @@ impl Profile {
         }
         positive("measurement.noise_mm", self.measurement.noise_mm)?;
         within("measurement.noise_mm", self.measurement.noise_mm)?;
+        let ranged = |key: String, v: f64, range: (f64, f64)| match check_range(v, range) {
+            Ok(()) => Ok(()),
+            Err(message) => bad(key, message),
+        };
+        ranged(
+            "measurement.model_error_mm".into(),
+            self.measurement.model_error_mm,
+            MODEL_ERROR_MM_RANGE,
+        )?;
+        ranged(
+            "estimation.pull_threshold_chi2".into(),
+            self.estimation.pull_threshold_chi2,
+            PULL_THRESHOLD_RANGE,
+        )?;
         for (i, c) in self.sensing.iter().enumerate() {
             if let Some(s) = c.noise_mm {
                 positive(&format!("sensing[{}].noise_mm", i + 1), s)?;
                 within(&format!("sensing[{}].noise_mm", i + 1), s)?;
+            }
+            if let Some(m) = c.model_error_mm {
+                ranged(
+                    format!("sensing[{}].model_error_mm", i + 1),
+                    m,
+                    MODEL_ERROR_MM_RANGE,
+                )?;
             }
         }
         for (i, c) in self.sensing.iter().enumerate() {
@@ -573,6 +666,27 @@ impl Profile {
     }
 }
 
+/// `sqrt(noise_j^2 + model_error_j^2)` of each channel [mm].
+pub fn combined_sigma_mm(noise_mm: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
+    noise_mm
+        .iter()
+        .zip(model_error_mm)
+        .map(|(n, m)| n.hypot(*m))
+        .collect()
+}
+
+/// Checks a number a user gives against `range` (inclusive): the message says what it must be
+/// (`must be from 0.0001 to 10 (got 1e-320)`), for the caller to prefix with the key or flag.
+pub fn check_range(value: f64, (lo, hi): (f64, f64)) -> Result<(), String> {
+    if !value.is_finite() {
+        Err(format!("must be a finite number (got {value})"))
+    } else if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(format!("must be from {lo} to {hi} (got {value})"))
+    }
+}
+
 impl Robot {
     /// Builds the model from a profile that has passed [`Profile::validate`].
     pub fn from_profile(p: &Profile) -> Robot {
@@ -613,7 +727,9 @@ impl Robot {
                 .iter()
                 .map(|c| CableGeometry::new(c.radius_mm, c.angle_deg, c.end_disk))
                 .collect(),
-            sensing_sigma_mm: p.sensing_sigma_mm(),
+            sensing_noise_mm: p.sensing_noise_mm(),
+            sensing_model_error_mm: p.sensing_model_error_mm(),
+            pull_threshold_chi2: p.estimation.pull_threshold_chi2,
             segments,
         }
     }

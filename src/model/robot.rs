@@ -45,17 +45,23 @@ pub struct Robot {
     pub friction: Vec<f64>,
     pub actuating: Vec<CableGeometry>,
     pub sensing: Vec<CableGeometry>,
-    /// Standard deviation `sigma_j` of each sensing channel's reading [mm]
-    /// ([`Profile::sensing_sigma_mm`]).
-    pub sensing_sigma_mm: Vec<f64>,
+    /// The instrument noise of each sensing channel's reading [mm]
+    /// ([`crate::model::Profile::sensing_noise_mm`]).
+    pub sensing_noise_mm: Vec<f64>,
+    /// The model error of each sensing channel [mm]
+    /// ([`crate::model::Profile::sensing_model_error_mm`]).
+    pub sensing_model_error_mm: Vec<f64>,
+    /// The chi2 a cable must save to count as pulling (`[estimation] pull_threshold_chi2`).
+    pub pull_threshold_chi2: f64,
     /// Actuating cable indices (0-based) grouped by end disk, proximal segment first.
     pub segments: Vec<Vec<usize>>,
 }
 
 impl Robot {
-    /// The standard deviation of each sensing channel's reading [mm], from the profile.
-    pub fn sensing_sigma_mm(&self) -> &[f64] {
-        &self.sensing_sigma_mm
+    /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel's
+    /// reading [mm], from the profile.
+    pub fn sensing_sigma_mm(&self) -> Vec<f64> {
+        super::profile::combined_sigma_mm(&self.sensing_noise_mm, &self.sensing_model_error_mm)
     }
 
     /// Number of generalized coordinates, `3 n`.

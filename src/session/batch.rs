@@ -439,6 +439,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
             note: String::new(),
             measured_mm,
             applied_n: applied.clone(),
+            model_error_mm: estimator.model_error_mm().to_vec(),
         };
         let outcome = measured.and_then(|m| {
             let t0 = Instant::now();

@@ -211,6 +211,7 @@ impl Pipeline {
                 _ => vec![None; actuating],
             },
             measured_mm: logged_mm,
+            model_error_mm: self.estimator.model_error_mm().to_vec(),
         };
         if counted {
             self.counts.rows += 1;

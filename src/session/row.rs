@@ -1,8 +1,8 @@
 //! One row of the session log: its columns, what a row records, and how its cells are
 //! written. The one column order of the session log, exports, batch and replay outputs
 //! (README, "The session log"): `timestamp, elapsed_s, device_t_s, source, profile, note,
-//! d1..dN, T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, rms_mm, chi2, dof,
-//! p_value, status, reason, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm,
+//! d1..dN, T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, pinned, rms_mm,
+//! chi2, dof, p_value, model_error_mm, status, reason, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm,
 //! tip_z_sd_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
 //! finite, and a value there is not (the sd of a slack cable, the p-value with 0 degrees of
 //! freedom), is written as an empty cell, never as `NaN`. Readers find columns by name.
@@ -74,10 +74,12 @@ impl Columns {
             [
                 "slack",
                 "slack_mode",
+                "pinned",
                 "rms_mm",
                 "chi2",
                 "dof",
                 "p_value",
+                "model_error_mm",
                 "status",
                 "reason",
                 "tip_x_mm",
@@ -103,6 +105,8 @@ pub enum SlackMode {
     #[default]
     Auto,
     Fixed,
+    /// The operator named the driven cables (`--driven`).
+    Driven,
 }
 
 impl SlackMode {
@@ -110,14 +114,16 @@ impl SlackMode {
         match choice {
             SlackChoice::Auto => SlackMode::Auto,
             SlackChoice::Fixed(_) => SlackMode::Fixed,
+            SlackChoice::Driven(_) => SlackMode::Driven,
         }
     }
 
-    /// `auto` or `fixed`, the `slack_mode` cell.
+    /// `auto`, `fixed` or `driven`, the `slack_mode` cell.
     pub fn label(self) -> &'static str {
         match self {
             SlackMode::Auto => "auto",
             SlackMode::Fixed => "fixed",
+            SlackMode::Driven => "driven",
         }
     }
 }
@@ -142,6 +148,9 @@ pub struct RowMeta {
     pub measured_mm: Vec<f64>,
     /// The tensions applied in a validation run [N], one per actuating cable (None: not given).
     pub applied_n: Vec<Option<f64>>,
+    /// The model error the readings were weighed with [mm], one per sensing cable (empty:
+    /// unknown, the cell stays empty).
+    pub model_error_mm: Vec<f64>,
 }
 
 /// The results of an estimate that found a fit.
@@ -150,6 +159,8 @@ pub struct RowValues {
     pub tensions_n: Vec<f64>,
     /// The slack cables, 1-based.
     pub slack: Vec<usize>,
+    /// The other cables at zero (pinned by the bound, by parsimony, or not driven), 1-based.
+    pub pinned: Vec<usize>,
     pub rms_mm: f64,
     /// The 1-sigma of each tension [N] (None: slack or pinned at zero).
     pub tensions_sd_n: Vec<Option<f64>>,
@@ -192,6 +203,7 @@ impl LogRow {
                 let values = RowValues {
                     tensions_n: estimate.tensions_n.clone(),
                     slack: estimate.slack_numbers(),
+                    pinned: estimate.pinned_numbers(),
                     rms_mm: estimate.rms_mm,
                     tensions_sd_n: estimate.tensions_sd_n.clone(),
                     chi2: estimate.chi2,
@@ -304,6 +316,7 @@ impl LogRow {
             Some(v) => {
                 r.joined(&v.slack, ';');
                 r.push(mode);
+                r.joined(&v.pinned, ';');
                 r.number(v.rms_mm, 6);
                 r.number(v.chi2, 4);
                 r.display(v.dof);
@@ -312,6 +325,7 @@ impl LogRow {
                     Some(p) => r.formatted(format_args!("{p:.4e}")),
                     None => r.blanks(1),
                 }
+                r.one_or_each(&m.model_error_mm, 4);
                 r.push(&self.status);
                 r.one_line(&self.reason);
                 for &x in v.tip_mm.iter().chain(&v.tip_sd_mm) {
@@ -326,7 +340,8 @@ impl LogRow {
             None => {
                 r.blanks(1);
                 r.push(mode);
-                r.blanks(4);
+                r.blanks(5);
+                r.one_or_each(&m.model_error_mm, 4);
                 r.push(&self.status);
                 r.one_line(&self.reason);
                 r.blanks(6 + 3 * columns.disks);
@@ -430,6 +445,26 @@ impl Cells {
     }
 
     /// `items` joined by `sep` in one cell.
+    /// One number when every value is the same (`0.2300`), else each joined by `;`; empty
+    /// when there are none.
+    fn one_or_each(&mut self, values: &[f64], decimals: usize) {
+        let all_same = values.windows(2).all(|w| w[0] == w[1]);
+        let shown = if all_same {
+            &values[..values.len().min(1)]
+        } else {
+            values
+        };
+        for (k, &x) in shown.iter().enumerate() {
+            if k > 0 {
+                self.text.push(';');
+            }
+            if x.is_finite() && !push_fixed(&mut self.text, x, decimals) {
+                push_formatted(&mut self.text, x, decimals);
+            }
+        }
+        self.end_cell();
+    }
+
     fn joined(&mut self, items: &[usize], sep: char) {
         for (k, x) in items.iter().enumerate() {
             if k > 0 {
@@ -610,6 +645,7 @@ mod tests {
             note: String::new(),
             measured_mm: vec![9.17, -4.48, -4.34],
             applied_n: vec![Some(5.0), None, None],
+            model_error_mm: vec![0.23; 3],
         }
     }
 
@@ -674,6 +710,7 @@ mod tests {
             values: Some(RowValues {
                 tensions_n: vec![4.973095, 0.0, f64::NAN],
                 slack: vec![2, 5],
+                pinned: vec![3],
                 rms_mm: 0.061042,
                 tensions_sd_n: vec![Some(0.031), None, Some(f64::NAN)],
                 chi2: 2.71234,
@@ -697,6 +734,14 @@ mod tests {
         assert_eq!(cell("T1"), "4.973095");
         assert_eq!(cell("T3"), "");
         assert_eq!(cell("slack"), "2;5");
+        assert_eq!(cell("pinned"), "3");
+        assert_eq!(cell("model_error_mm"), "0.2300");
+        row.meta.model_error_mm = vec![0.1, 0.25, 0.1];
+        assert_eq!(
+            row.record(&COLUMNS).unwrap()
+                [header.iter().position(|h| h == "model_error_mm").unwrap()],
+            "0.1000;0.2500;0.1000"
+        );
         assert_eq!(cell("tip_y_mm"), "");
         assert_eq!(cell("T1_sd"), "0.031000");
         assert_eq!(cell("T2_sd"), "");

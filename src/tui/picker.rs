@@ -73,17 +73,19 @@ pub fn slack_picker(robot: &Robot, current: &SlackChoice) -> Picker<SlackChoice>
     Picker::new("Slack cables", items, current)
 }
 
-/// `automatic`, or the 1-based cable numbers: `cable 2`, `cables 2 and 5`.
+/// `automatic`, or the 1-based cable numbers: `cable 2`, `cables 2 and 5`, `driven 2 and 6`.
 pub fn slack_label(choice: &SlackChoice) -> String {
+    let cables = |v: &[usize]| {
+        let numbers: Vec<String> = v.iter().map(|j| (j + 1).to_string()).collect();
+        match numbers.as_slice() {
+            [one] => format!("cable {one}"),
+            _ => format!("cables {}", numbers.join(" and ")),
+        }
+    };
     match choice {
         SlackChoice::Auto => "automatic".to_string(),
-        SlackChoice::Fixed(v) => {
-            let numbers: Vec<String> = v.iter().map(|j| (j + 1).to_string()).collect();
-            match numbers.as_slice() {
-                [one] => format!("cable {one}"),
-                _ => format!("cables {}", numbers.join(" and ")),
-            }
-        }
+        SlackChoice::Fixed(v) => cables(v),
+        SlackChoice::Driven(v) => format!("driven: {}", cables(v)),
     }
 }
 

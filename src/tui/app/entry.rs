@@ -174,6 +174,7 @@ impl App {
             note,
             measured_mm: measured,
             applied_n: applied,
+            model_error_mm: self.estimator.model_error_mm().to_vec(),
         };
         let row = LogRow::from_estimate(meta, &estimate, solve);
         let logged = self.write_row(&row, at);

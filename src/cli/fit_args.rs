@@ -1,0 +1,72 @@
+//! The options every estimating command shares (`estimate`, `stream`, `replay`): the noise
+//! and the model error of the readings, and the driven cables.
+
+use super::parse_slack;
+use crate::estimate::{EstimatorOptions, SlackChoice};
+use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
+
+/// `--noise-mm`, `--model-error-mm`, `--driven`.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct FitArgs {
+    /// Instrument noise of every displacement reading [mm], 0.0001 to 10 (default: the
+    /// profile's `noise_mm`, 0.02 mm when it gives none).
+    #[arg(long, allow_hyphen_values = true)]
+    pub noise_mm: Option<f64>,
+    /// How far the model is from this robot [mm], 0 to 10: each reading's sigma is
+    /// sqrt(noise^2 + model_error^2) (default: the profile's `model_error_mm`, else 0).
+    #[arg(long, allow_hyphen_values = true)]
+    pub model_error_mm: Option<f64>,
+    /// The driven cables, 1-based (e.g. 2,6): every other cable is held at zero and only
+    /// these are fitted.
+    #[arg(long, allow_hyphen_values = true)]
+    pub driven: Option<String>,
+}
+
+impl FitArgs {
+    /// The estimator options: the noise and model error given, else the profile's. Refuses a
+    /// value outside its range, naming the flag.
+    pub fn options(&self) -> Result<EstimatorOptions, String> {
+        readings_options(self.noise_mm, self.model_error_mm)
+    }
+
+    /// The slack choice: `--driven`, `--slack` (one of them), or automatic.
+    pub fn slack(&self, slack: Option<&str>) -> Result<SlackChoice, String> {
+        match (&self.driven, slack) {
+            (Some(_), Some(_)) => Err("give either --driven or --slack, not both (--driven \
+                 holds every cable it does not name at zero)"
+                .into()),
+            (Some(d), None) => parse_driven(d),
+            (None, s) => parse_slack(s),
+        }
+    }
+}
+
+/// The estimator options of `--noise-mm` and `--model-error-mm` (None: the profile's), each
+/// checked against its range with the flag named.
+pub fn readings_options(
+    noise_mm: Option<f64>,
+    model_error_mm: Option<f64>,
+) -> Result<EstimatorOptions, String> {
+    if let Some(s) = noise_mm {
+        check_range(s, NOISE_MM_RANGE).map_err(|m| format!("--noise-mm {m} mm"))?;
+    }
+    if let Some(m) = model_error_mm {
+        check_range(m, MODEL_ERROR_MM_RANGE).map_err(|e| format!("--model-error-mm {e} mm"))?;
+    }
+    Ok(EstimatorOptions::with_readings(noise_mm, model_error_mm))
+}
+
+/// `--driven 2,6` (1-based cable numbers) into a choice; which cables exist, and that each
+/// segment keeps one at zero, the estimator checks against the robot.
+pub fn parse_driven(text: &str) -> Result<SlackChoice, String> {
+    text.split([',', ';'])
+        .map(|f| match f.trim().parse::<usize>() {
+            Ok(n) if n >= 1 => Ok(n - 1),
+            _ => Err(format!(
+                "--driven: '{}' is not a cable number (1, 2, ...)",
+                f.trim()
+            )),
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(SlackChoice::Driven)
+}
