@@ -9,21 +9,26 @@
 
 pub mod advice;
 pub mod lm;
+pub mod model_error;
 pub mod params;
+pub mod plan;
 pub mod validate;
 
 pub use lm::RunRow;
+pub use model_error::ModelErrorEstimate;
 pub use params::{FitItem, Param, ParamSet};
 pub use validate::{CableErrors, CrossValidation, TensionErrors};
 
-use crate::model::{Profile, SolverOptions};
-use lm::{LmError, Problem, pseudo_inverse};
+use crate::model::profile::combined_sigma_mm;
+use crate::model::{Equilibrium, Profile, SolverOptions};
+use lm::{LmError, LmOutcome, Problem, pseudo_inverse};
 use serde::Serialize;
 
-/// The standard deviation of each sensing channel [mm] (MODEL.md, "Measurement noise"): the
-/// profile's `[measurement] noise_mm`, or a cable's own `noise_mm`.
+/// The instrument noise of each sensing channel [mm] (MODEL.md, "Measurement noise"): the
+/// profile's `[measurement] noise_mm`, or a cable's own `noise_mm`. A calibration fits with it
+/// alone and finds the model error from what is left.
 pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
-    profile.sensing_sigma_mm()
+    profile.sensing_noise_mm()
 }
 
 /// Settings of a calibration.
@@ -33,7 +38,7 @@ pub struct CalibrateOptions {
     pub fit: Vec<FitItem>,
     /// Folds of the cross-validation: `None` for 5, or leave-one-out under 10 rows.
     pub folds: Option<usize>,
-    /// Sigma of each channel [mm]; `None`: the profile's ([`channel_noise_mm`]).
+    /// The instrument noise of each channel [mm]; `None`: the profile's ([`channel_noise_mm`]).
     pub sigma_mm: Option<Vec<f64>>,
     /// Levenberg-Marquardt iterations at most, per fit.
     pub max_iterations: usize,
@@ -56,13 +61,13 @@ impl Default for CalibrateOptions {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CalibrateError {
     #[error(
-        "nothing to fit: give --fit with any of mu, mu-per-segment, stiffness, gravity-roll, offsets, gains"
+        "{readings} readings ({rows} rows with known tensions) cannot determine {params} parameters and the model error: record more rows (a calibration needs more readings than parameters; 30 rows or more is better), or fit fewer parameters"
     )]
-    NothingToFit,
-    #[error(
-        "{rows} rows with known tensions cannot determine {params} parameters: record more than {params} rows (30 or more is better), or fit fewer parameters"
-    )]
-    TooFewRows { rows: usize, params: usize },
+    TooFewReadings {
+        readings: usize,
+        rows: usize,
+        params: usize,
+    },
     #[error("{origin}: {got} {what}, but the profile has {expected}")]
     CableCount {
         origin: String,
@@ -122,7 +127,7 @@ pub struct FitQuality {
 }
 
 /// A pair of fitted parameters correlated above 0.9.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Correlation {
     pub a: String,
     pub b: String,
@@ -140,13 +145,22 @@ pub struct Warning {
 /// The result of [`calibrate`].
 #[derive(Debug, Clone, Serialize)]
 pub struct Calibration {
-    /// The input profile with the fitted values.
+    /// The input profile with the fitted values and the model error found.
     #[serde(skip)]
     pub profile: Profile,
     pub profile_name: String,
     /// Rows fitted.
     pub rows: usize,
+    /// Readings fitted (rows times sensing cables): what the parameters are counted against.
+    pub readings: usize,
     pub fit: Vec<FitItem>,
+    /// The instrument noise of each channel [mm].
+    pub noise_mm: Vec<f64>,
+    /// What the model leaves with the best parameters (MODEL.md, "The model error"), written
+    /// to the calibrated profile as `model_error_mm`.
+    pub model_error: ModelErrorEstimate,
+    /// The sigma of each channel the final fit weighed it with, `sqrt(noise^2 +
+    /// model_error^2)` [mm].
     pub sigma_mm: Vec<f64>,
     pub parameters: Vec<ParameterReport>,
     pub correlations: Vec<Correlation>,
@@ -268,26 +282,25 @@ pub fn calibrate_observed(
     options: &CalibrateOptions,
     observer: &mut dyn Observer,
 ) -> Result<Calibration, CalibrateError> {
-    if options.fit.is_empty() {
-        return Err(CalibrateError::NothingToFit);
-    }
     check_rows(profile, rows)?;
-    let sigma_mm = options
+    let noise_mm = options
         .sigma_mm
         .clone()
         .unwrap_or_else(|| channel_noise_mm(profile));
-    if sigma_mm.len() != profile.sensing.len()
-        || sigma_mm.iter().any(|s| !s.is_finite() || *s <= 0.0)
+    if noise_mm.len() != profile.sensing.len()
+        || noise_mm.iter().any(|s| !s.is_finite() || *s <= 0.0)
     {
         return Err(CalibrateError::Sigma(format!(
-            "need one positive sigma per sensing cable ({}), got {sigma_mm:?}",
+            "need one positive sigma per sensing cable ({}), got {noise_mm:?}",
             profile.sensing.len()
         )));
     }
     let set = ParamSet::new(profile, &options.fit);
     let free = set.basis().ncols();
-    if rows.len() <= free {
-        return Err(CalibrateError::TooFewRows {
+    let readings = rows.len() * profile.sensing.len();
+    if readings < free + 1 {
+        return Err(CalibrateError::TooFewReadings {
+            readings,
             rows: rows.len(),
             params: free,
         });
@@ -295,20 +308,17 @@ pub fn calibrate_observed(
     let folds = validate::fold_count(rows.len(), options.folds);
     let total = 1 + folds.unwrap_or(0);
 
-    let problem = Problem {
-        base: profile,
-        set: &set,
-        rows: rows.iter().collect(),
-        sigma_mm: &sigma_mm,
-        solver: options.solver,
-    };
-    // Before: the input profile exactly as it is.
+    // Before: the input profile exactly as it is, weighed as the estimator would with it.
     let untouched = ParamSet::new(profile, &[]);
+    let profile_sigma = match &options.sigma_mm {
+        Some(noise) => combined_sigma_mm(noise, &profile.sensing_model_error_mm()),
+        None => profile.sensing_sigma_mm(),
+    };
     let before_problem = Problem {
         base: profile,
         set: &untouched,
         rows: rows.iter().collect(),
-        sigma_mm: &sigma_mm,
+        sigma_mm: &profile_sigma,
         solver: options.solver,
     };
     let before_eqs = before_problem.solve(&untouched.values, None)?;
@@ -317,14 +327,30 @@ pub fn calibrate_observed(
         .norm_squared();
     let before = quality(&before_problem, &untouched.values, before_chi2, 0);
 
-    let outcome = {
+    let fit_result = {
         let mut step = |iteration: usize, chi2: f64| {
             observer.step(iteration, chi2);
             !observer.cancelled()
         };
-        problem.fit_observed(&set.values, None, options.max_iterations, &mut step)?
+        let fit = Fitting {
+            base: profile,
+            set: &set,
+            noise_mm: &noise_mm,
+            solver: options.solver,
+            max_iterations: options.max_iterations,
+        };
+        fit.run(rows.iter().collect(), &set.values, None, &mut step)?
     };
     observer.fit_done(1, total);
+    let sigma_mm = fit_result.sigma_mm.clone();
+    let problem = Problem {
+        base: profile,
+        set: &set,
+        rows: rows.iter().collect(),
+        sigma_mm: &sigma_mm,
+        solver: options.solver,
+    };
+    let outcome = fit_result.outcome;
     let after = quality(&problem, &outcome.values, outcome.chi2, free);
 
     // Covariance of every parameter: B (Jz^T Jz)^-1 B^T.
@@ -385,24 +411,32 @@ pub fn calibrate_observed(
             ),
         });
     }
-    if after.chi2_per_dof > 10.0 {
+    let model_error = fit_result.model_error;
+    let mut notes = Vec::new();
+    if model_error.model_error_mm > 0.0 {
+        notes.push(format!(
+            "the model leaves {} mm per reading that no fitted parameter explains (95 %: {}-{} \
+             mm; chi2 {:.1} with the instrument noise alone, limit {:.1} at {} dof): it is \
+             written as model_error_mm, so that the estimator weighs every reading by it",
+            short(model_error.model_error_mm),
+            short(model_error.low_mm),
+            short(model_error.high_mm),
+            model_error.chi2_noise_only,
+            model_error.limit,
+            model_error.dof
+        ));
+    }
+    if model_error.model_error_mm > crate::model::profile::MODEL_ERROR_MM_RANGE.1 {
         warnings.push(Warning {
             parameters: Vec::new(),
             message: format!(
-                "the calibrated model still does not explain the rows (chi2/dof {:.1}, RMS {} \
-                 mm): check that the applied tensions belong to the readings and that sigma is \
-                 right, or fit more parameters",
-                after.chi2_per_dof,
-                after
-                    .rms_mm
-                    .iter()
-                    .map(|r| format!("{r:.3}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                "the model leaves {} mm per reading, more than any robot of this kind should: \
+                 check that the applied tensions belong to the readings, the cable order and \
+                 the zero",
+                short(model_error.model_error_mm)
             ),
         });
     }
-    let mut notes = Vec::new();
     if set.relative_gains {
         notes.push(
             "the gains are relative (their geometric mean is held at 1): a gain common to all \
@@ -411,10 +445,17 @@ pub fn calibrate_observed(
                 .to_string(),
         );
     }
-    let calibrated = set.apply(profile, &outcome.values);
+    let calibrated = with_model_error(set.apply(profile, &outcome.values), &model_error);
 
     let cross_validation = folds.map(|k| {
-        validate::cross_validate(&problem, &outcome, k, options.max_iterations, &mut |done| {
+        let fit = Fitting {
+            base: profile,
+            set: &set,
+            noise_mm: &noise_mm,
+            solver: options.solver,
+            max_iterations: options.max_iterations,
+        };
+        validate::cross_validate(&fit, rows, &outcome, k, &mut |done| {
             observer.fit_done(1 + done, total);
             !observer.cancelled()
         })
@@ -427,7 +468,10 @@ pub fn calibrate_observed(
         profile: calibrated,
         profile_name: profile.name.clone(),
         rows: rows.len(),
+        readings,
         fit: options.fit.clone(),
+        noise_mm,
+        model_error,
         sigma_mm,
         parameters,
         correlations,
@@ -438,4 +482,125 @@ pub fn calibrate_observed(
         iterations: outcome.iterations,
         cross_validation,
     })
+}
+
+/// A length in mm for messages: `0.23`, `0.445`.
+fn short(x: f64) -> String {
+    crate::estimate::short_mm(x)
+}
+
+/// `profile` with the model error found: one `[measurement] model_error_mm` for every channel
+/// (a cable's own value is dropped), rounded to three significant digits (its interval is
+/// far wider than that).
+pub fn with_model_error(mut profile: Profile, estimate: &ModelErrorEstimate) -> Profile {
+    profile.measurement.model_error_mm = round3(
+        estimate
+            .model_error_mm
+            .min(crate::model::profile::MODEL_ERROR_MM_RANGE.1),
+    );
+    for c in &mut profile.sensing {
+        c.model_error_mm = None;
+    }
+    profile
+}
+
+/// `x` to three significant digits.
+fn round3(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(2 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
+/// How a calibration fits one set of rows: the parameters of `set` with the instrument noise
+/// `noise_mm`, then with the model error the residuals need (MODEL.md, "The model error").
+pub struct Fitting<'a> {
+    pub base: &'a Profile,
+    pub set: &'a ParamSet,
+    pub noise_mm: &'a [f64],
+    pub solver: SolverOptions,
+    pub max_iterations: usize,
+}
+
+/// A fit with its model error.
+pub struct Fitted {
+    pub outcome: LmOutcome,
+    pub model_error: ModelErrorEstimate,
+    /// `sqrt(noise^2 + model_error^2)` per channel, the weights of `outcome` [mm].
+    pub sigma_mm: Vec<f64>,
+}
+
+impl<'a> Fitting<'a> {
+    fn problem<'s>(&self, rows: &[&'s RunRow], sigma_mm: &'s [f64]) -> Problem<'s>
+    where
+        'a: 's,
+    {
+        Problem {
+            base: self.base,
+            set: self.set,
+            rows: rows.to_vec(),
+            sigma_mm,
+            solver: self.solver,
+        }
+    }
+
+    /// Fits `rows` from `start` (internal values; `warm`: the rows' equilibria there): with
+    /// the instrument noise alone, and while the residuals need a model error, again with the
+    /// one they need until it changes by less than 1 %. `step(iteration, chi2)` as for
+    /// [`Problem::fit_observed`] (every fit reports to it; false stops).
+    pub fn run(
+        &self,
+        rows: Vec<&RunRow>,
+        start: &[f64],
+        warm: Option<&[Equilibrium]>,
+        step: &mut dyn FnMut(usize, f64) -> bool,
+    ) -> Result<Fitted, LmError> {
+        let n = self.noise_mm.len();
+        let free = self.set.basis().ncols();
+        let dof = (rows.len() * n).saturating_sub(free);
+        let mut sigma = self.noise_mm.to_vec();
+        let mut outcome =
+            self.problem(&rows, &sigma)
+                .fit_observed(start, warm, self.max_iterations, step)?;
+        let residual = |sigma: &[f64], o: &LmOutcome| -> Vec<f64> {
+            let w = self
+                .problem(&rows, sigma)
+                .residuals(&o.values, &o.equilibria);
+            w.iter()
+                .enumerate()
+                .map(|(k, r)| r * sigma[k % n])
+                .collect()
+        };
+        let first = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
+        let mut estimate = first;
+        for _ in 0..30 {
+            let m = estimate.model_error_mm;
+            if m <= 0.0 {
+                break;
+            }
+            sigma = combined_sigma_mm(self.noise_mm, &vec![m; n]);
+            outcome = self.problem(&rows, &sigma).fit_observed(
+                &outcome.values,
+                Some(&outcome.equilibria),
+                self.max_iterations,
+                step,
+            )?;
+            estimate = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
+            if (estimate.model_error_mm - m).abs() <= 0.01 * m {
+                break;
+            }
+        }
+        // What the instrument noise alone left is what the model error was judged on.
+        estimate.chi2_noise_only = first.chi2_noise_only;
+        if estimate.model_error_mm <= 0.0 {
+            estimate.model_error_mm = 0.0;
+            estimate.low_mm = 0.0;
+        }
+        Ok(Fitted {
+            outcome,
+            model_error: estimate,
+            sigma_mm: sigma,
+        })
+    }
 }

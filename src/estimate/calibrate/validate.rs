@@ -1,11 +1,17 @@
-//! k-fold cross-validation: every fold is fitted on the other rows, and the estimator, with
-//! the fold's calibrated profile and with the uncalibrated one, estimates the tensions of the
-//! rows left out. The errors against the applied tensions are what a calibration is judged by.
+//! k-fold cross-validation: every fold is fitted on the other rows (its parameters and its
+//! model error), and the estimator, with the fold's calibrated profile and with the
+//! uncalibrated one, estimates the tensions of the rows left out. The errors against the
+//! applied tensions, and how often the estimate's 95 % interval holds the applied tension
+//! (its coverage), are what a calibration is judged by.
 
-use super::lm::{LmOutcome, Problem};
-use crate::estimate::{Estimator, EstimatorOptions, Noise, SlackChoice};
+use super::lm::{LmOutcome, RunRow};
+use super::{Fitting, with_model_error};
+use crate::estimate::{Estimator, EstimatorOptions, ModelError, Noise, SlackChoice};
 use crate::model::{Profile, Robot};
 use serde::Serialize;
+
+/// The half-width of a 95 % interval in sd (the normal distribution's 0.975 quantile).
+pub const Z95: f64 = 1.959964;
 
 /// The folds for `rows` rows: `folds`, or 5, or leave-one-out under 10 rows; `None` when
 /// fewer than 2.
@@ -38,6 +44,20 @@ pub struct TensionErrors {
     /// a cable not applied); mean and largest [%].
     pub relative_mean_pct: f64,
     pub relative_max_pct: f64,
+    /// The applied tensions of driven cables (above 0) estimated with an sd, and how many of
+    /// them lie inside the estimate's 95 % interval (`|T - applied| <= 1.96 sd`; a driven
+    /// cable held at zero counts as outside).
+    pub driven: usize,
+    pub covered: usize,
+    /// `covered / driven` [%] (NaN with no driven cable).
+    pub coverage_pct: f64,
+}
+
+/// What the estimator gave for one row: tensions and their sd (None: slack or pinned).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct RowEstimate {
+    pub tensions_n: Vec<f64>,
+    pub sd_n: Vec<Option<f64>>,
 }
 
 /// Mean, 95th percentile (nearest rank) and largest of `v` (NaN when empty).
@@ -58,19 +78,45 @@ fn summary(v: &[f64]) -> (f64, f64, f64) {
 impl TensionErrors {
     /// The errors of `estimates` (None: the estimator failed) against `applied`.
     pub fn new(applied: &[Vec<f64>], estimates: &[Option<Vec<f64>>]) -> TensionErrors {
+        let with_sd: Vec<Option<RowEstimate>> = estimates
+            .iter()
+            .map(|e| {
+                e.as_ref().map(|t| RowEstimate {
+                    tensions_n: t.clone(),
+                    sd_n: vec![None; t.len()],
+                })
+            })
+            .collect();
+        TensionErrors::with_sd(applied, &with_sd)
+    }
+
+    /// [`TensionErrors::new`] of estimates with their sd, counting the coverage.
+    pub fn with_sd(applied: &[Vec<f64>], estimates: &[Option<RowEstimate>]) -> TensionErrors {
         let cables = applied.first().map_or(0, Vec::len);
         let mut all = Vec::new();
         let mut per: Vec<Vec<f64>> = vec![Vec::new(); cables];
         let mut relative = Vec::new();
         let mut failed = 0;
+        let (mut driven, mut covered) = (0, 0);
         for (a, e) in applied.iter().zip(estimates) {
             let Some(e) = e else {
                 failed += 1;
                 continue;
             };
             let largest = a.iter().cloned().fold(0.0, f64::max);
-            for (j, (t, want)) in e.iter().zip(a).enumerate() {
+            for (j, (t, want)) in e.tensions_n.iter().zip(a).enumerate() {
                 let err = (t - want).abs();
+                if *want > 0.0 {
+                    driven += 1;
+                    if e.sd_n
+                        .get(j)
+                        .copied()
+                        .flatten()
+                        .is_some_and(|sd| err <= Z95 * sd)
+                    {
+                        covered += 1;
+                    }
+                }
                 all.push(err);
                 per[j].push(err);
                 if *want > 0.0 {
@@ -101,6 +147,13 @@ impl TensionErrors {
                 .collect(),
             relative_mean_pct,
             relative_max_pct,
+            driven,
+            covered,
+            coverage_pct: if driven > 0 {
+                100.0 * covered as f64 / driven as f64
+            } else {
+                f64::NAN
+            },
         }
     }
 }
@@ -112,9 +165,9 @@ pub struct HeldOutRow {
     pub fold: usize,
     pub applied_n: Vec<f64>,
     /// The estimator's tensions with the input profile (None: no fit).
-    pub uncalibrated_n: Option<Vec<f64>>,
+    pub uncalibrated: Option<RowEstimate>,
     /// With the profile calibrated on the other folds.
-    pub calibrated_n: Option<Vec<f64>>,
+    pub calibrated: Option<RowEstimate>,
 }
 
 /// The cross-validation result.
@@ -128,13 +181,13 @@ pub struct CrossValidation {
     pub rows: Vec<HeldOutRow>,
 }
 
-/// The estimator's tensions for readings `readings_mm` as received, corrected for `profile`'s
-/// gains and offsets (None when it finds no fit).
-pub fn estimate_tensions(
+/// The estimator's tensions and their sd for readings `readings_mm` as received, corrected
+/// for `profile`'s gains and offsets (None when it finds no fit).
+pub fn estimate_row(
     estimator: &Estimator,
     profile: &Profile,
     readings_mm: &[f64],
-) -> Option<Vec<f64>> {
+) -> Option<RowEstimate> {
     let corrected: Vec<f64> = readings_mm
         .iter()
         .zip(&profile.sensing)
@@ -144,74 +197,83 @@ pub fn estimate_tensions(
         .estimate(&corrected, &SlackChoice::Auto, None)
         .ok()
         .filter(|e| e.converged)
-        .map(|e| e.tensions_n)
+        .map(|e| RowEstimate {
+            tensions_n: e.tensions_n,
+            sd_n: e.tensions_sd_n,
+        })
 }
 
-/// The estimator a lab would run with `profile`, its channels weighed by `sigma_mm`.
-fn estimator_for(profile: &Profile, sigma_mm: &[f64]) -> Option<Estimator> {
+/// [`estimate_row`]'s tensions alone.
+pub fn estimate_tensions(
+    estimator: &Estimator,
+    profile: &Profile,
+    readings_mm: &[f64],
+) -> Option<Vec<f64>> {
+    estimate_row(estimator, profile, readings_mm).map(|r| r.tensions_n)
+}
+
+/// The estimator a lab would run with `profile`: its channels weighed by the instrument noise
+/// `noise_mm` and the profile's model error.
+fn estimator_for(profile: &Profile, noise_mm: &[f64]) -> Option<Estimator> {
     let opts = EstimatorOptions {
-        noise: Noise::PerChannel(sigma_mm.to_vec()),
+        noise: Noise::PerChannel(noise_mm.to_vec()),
+        model_error: ModelError::Profile,
         ..EstimatorOptions::default()
     };
     Estimator::new(Robot::from_profile(profile), opts).ok()
 }
 
-/// k-fold cross-validation of the fit `full` of `problem` (row `i` is in fold `i % k`). Each
-/// fold's fit starts from the full fit (a warm start: it converges to the fold's own optimum).
-/// `progress(folds_done)` after each fold; it returns false to stop (the folds not done are
-/// counted as failed).
+/// k-fold cross-validation of the fit `full` of `rows` by `fitting` (row `i` is in fold
+/// `i % k`). Each fold's fit starts from the full fit (a warm start: it converges to the
+/// fold's own optimum) and finds its own model error. `progress(folds_done)` after each
+/// fold; it returns false to stop (the folds not done are counted as failed).
 pub fn cross_validate(
-    problem: &Problem,
+    fitting: &Fitting,
+    rows: &[RunRow],
     full: &LmOutcome,
     k: usize,
-    max_iterations: usize,
     progress: &mut dyn FnMut(usize) -> bool,
 ) -> CrossValidation {
-    let rows = &problem.rows;
-    let uncalibrated = estimator_for(problem.base, problem.sigma_mm);
+    let base = fitting.base;
+    let uncalibrated = estimator_for(base, fitting.noise_mm);
     let free = full.basis.ncols();
+    let n = fitting.noise_mm.len();
     let mut held: Vec<(usize, HeldOutRow)> = Vec::new();
     let mut failed_folds = 0;
     for fold in 0..k {
         let train: Vec<usize> = (0..rows.len()).filter(|i| i % k != fold).collect();
         let test: Vec<usize> = (0..rows.len()).filter(|i| i % k == fold).collect();
-        let fold_problem = Problem {
-            base: problem.base,
-            set: problem.set,
-            rows: train.iter().map(|&i| rows[i]).collect(),
-            sigma_mm: problem.sigma_mm,
-            solver: problem.solver,
-        };
         let warm: Vec<_> = train.iter().map(|&i| full.equilibria[i].clone()).collect();
-        let calibrated = (train.len() >= free)
+        let calibrated = (train.len() * n > free)
             .then(|| {
-                fold_problem
-                    .fit(&full.values, Some(&warm), max_iterations)
+                let train_rows = train.iter().map(|&i| &rows[i]).collect();
+                fitting
+                    .run(train_rows, &full.values, Some(&warm), &mut |_, _| true)
                     .ok()
             })
             .flatten()
-            .map(|o| problem.set.apply(problem.base, &o.values));
+            .map(|f| with_model_error(fitting.set.apply(base, &f.outcome.values), &f.model_error));
         if calibrated.is_none() {
             failed_folds += 1;
         }
         let cal_estimator = calibrated
             .as_ref()
-            .and_then(|p| estimator_for(p, problem.sigma_mm));
+            .and_then(|p| estimator_for(p, fitting.noise_mm));
         for &i in &test {
-            let row = rows[i];
+            let row = &rows[i];
             held.push((
                 i,
                 HeldOutRow {
                     origin: row.origin.clone(),
                     fold: fold + 1,
                     applied_n: row.applied_n.clone(),
-                    uncalibrated_n: uncalibrated
+                    uncalibrated: uncalibrated
                         .as_ref()
-                        .and_then(|e| estimate_tensions(e, problem.base, &row.readings_mm)),
-                    calibrated_n: cal_estimator
+                        .and_then(|e| estimate_row(e, base, &row.readings_mm)),
+                    calibrated: cal_estimator
                         .as_ref()
                         .zip(calibrated.as_ref())
-                        .and_then(|(e, p)| estimate_tensions(e, p, &row.readings_mm)),
+                        .and_then(|(e, p)| estimate_row(e, p, &row.readings_mm)),
                 },
             ));
         }
@@ -223,13 +285,13 @@ pub fn cross_validate(
     held.sort_by_key(|(i, _)| *i);
     let held: Vec<HeldOutRow> = held.into_iter().map(|(_, h)| h).collect();
     let applied: Vec<Vec<f64>> = held.iter().map(|h| h.applied_n.clone()).collect();
-    let unc: Vec<Option<Vec<f64>>> = held.iter().map(|h| h.uncalibrated_n.clone()).collect();
-    let cal: Vec<Option<Vec<f64>>> = held.iter().map(|h| h.calibrated_n.clone()).collect();
+    let unc: Vec<Option<RowEstimate>> = held.iter().map(|h| h.uncalibrated.clone()).collect();
+    let cal: Vec<Option<RowEstimate>> = held.iter().map(|h| h.calibrated.clone()).collect();
     CrossValidation {
         folds: k,
         failed_folds,
-        uncalibrated: TensionErrors::new(&applied, &unc),
-        calibrated: TensionErrors::new(&applied, &cal),
+        uncalibrated: TensionErrors::with_sd(&applied, &unc),
+        calibrated: TensionErrors::with_sd(&applied, &cal),
         rows: held,
     }
 }
