@@ -89,11 +89,12 @@ pub fn type_text(app: &mut App, text: &str) {
     }
 }
 
-/// Types each value into the next field, Tab between them.
+/// Types each value into the next field, Down between them: a plain move to the next field,
+/// whatever Enter and Tab do on a reading.
 pub fn fill(app: &mut App, values: &[&str]) {
     for v in values {
         type_text(app, v);
-        press(app, KeyCode::Tab);
+        press(app, KeyCode::Down);
     }
 }
 
