@@ -28,6 +28,11 @@ impl FieldKind {
     pub fn is_numeric(self) -> bool {
         !matches!(self, FieldKind::Note)
     }
+
+    /// A sensing-cable reading (what a caliper types).
+    pub fn is_reading(self) -> bool {
+        matches!(self, FieldKind::Displacement(_))
+    }
 }
 
 /// One field.
@@ -39,6 +44,10 @@ pub struct Field {
     pub invalid: bool,
     /// Just arrived at: the first character typed replaces the text.
     pub fresh: bool,
+    /// A reading that still holds the last logged row's value: shown beside that row's
+    /// estimate, replaced by the first character typed, and not a reading of the next row
+    /// until it is edited.
+    pub carried: bool,
 }
 
 /// The longest text a field takes.
@@ -52,7 +61,13 @@ impl Field {
             text: String::new(),
             invalid: false,
             fresh: false,
+            carried: false,
         }
+    }
+
+    /// A reading the row being entered has no value for yet: empty, or the last row's.
+    pub fn pending(&self) -> bool {
+        self.text.is_empty() || self.carried
     }
 
     /// Types `c`; returns whether the field took it. Number fields take digits, `-` and `.`;
@@ -66,9 +81,10 @@ impl Field {
         if !ok {
             return false;
         }
-        if self.fresh {
+        if self.fresh || self.carried {
             self.text.clear();
             self.fresh = false;
+            self.carried = false;
         }
         if self.text.chars().count() < max {
             self.text.push(c);
@@ -80,12 +96,14 @@ impl Field {
     pub fn backspace(&mut self) {
         self.text.pop();
         self.fresh = false;
+        self.carried = false;
         self.invalid = false;
     }
 
     pub fn clear(&mut self) {
         self.text.clear();
         self.fresh = false;
+        self.carried = false;
         self.invalid = false;
     }
 }
@@ -166,6 +184,29 @@ mod tests {
         f.fresh = true;
         f.backspace();
         assert_eq!(f.text, "9.1");
+    }
+
+    #[test]
+    fn a_carried_reading_is_pending_until_it_is_edited() {
+        let mut f = Field::new(FieldKind::Displacement(0));
+        assert!(f.pending(), "empty");
+        f.type_char('9');
+        assert!(!f.pending());
+        // The last row's reading: replaced by the first character typed, not appended to.
+        f.text = "9.17".into();
+        f.carried = true;
+        assert!(f.pending());
+        f.type_char('8');
+        assert_eq!(f.text, "8");
+        assert!(!f.pending());
+        // Backspace edits it into a reading of the new row; a refused character does not.
+        f.text = "9.17".into();
+        f.carried = true;
+        f.type_char('x');
+        assert!(f.pending());
+        f.backspace();
+        assert_eq!(f.text, "9.1");
+        assert!(!f.pending());
     }
 
     #[test]
