@@ -137,6 +137,8 @@ pub struct App {
     calibration_runs: u64,
     /// `c`: the actuating cable whose band and values the history shows (0-based).
     history_cable: usize,
+    /// The last key was Enter (a CR): an LF right after it is part of the same CR LF.
+    after_cr: bool,
 }
 
 impl App {
@@ -186,6 +188,7 @@ impl App {
             calibration_request: None,
             calibration_runs: 0,
             history_cable: 0,
+            after_cr: false,
         })
     }
 
@@ -425,6 +428,18 @@ impl App {
         if key.kind == KeyEventKind::Release {
             return;
         }
+        // A caliper or indicator in keyboard mode ends a reading with CR, Tab, LF or CR LF. In
+        // raw mode the terminal passes CR as Enter and LF as Ctrl-J: an LF right after a CR is
+        // part of it (one terminator, not two), an LF on its own is an Enter.
+        let line_feed = key.code == KeyCode::Char('\n')
+            || (key.modifiers == KeyModifiers::CONTROL
+                && matches!(key.code, KeyCode::Char('j' | 'J')));
+        let after_cr = std::mem::replace(&mut self.after_cr, key.code == KeyCode::Enter);
+        let key = match (line_feed, after_cr) {
+            (true, true) => return,
+            (true, false) => KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE),
+            (false, _) => key,
+        };
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
         if ctrl && matches!(key.code, KeyCode::Char('c' | 'C')) {
             self.quit = true;
