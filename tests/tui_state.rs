@@ -36,6 +36,7 @@ fn focus_starts_in_d1_and_tab_arrows_and_esc_move_it() {
     assert_eq!(app.fields()[0].kind, FieldKind::Displacement(0));
 
     type_text(&mut app, "9.1x7");
+    // Tab on a reading with a value: the next empty reading.
     press(&mut app, KeyCode::Tab);
     type_text(&mut app, "-4.48");
     press(&mut app, KeyCode::Down);
@@ -50,7 +51,8 @@ fn focus_starts_in_d1_and_tab_arrows_and_esc_move_it() {
     assert_eq!(app.focus(), Some(0));
     type_text(&mut app, "8.5");
     assert_eq!(app.fields()[0].text, "8.5");
-    press(&mut app, KeyCode::Tab);
+    // (Tab here would estimate: every reading has a value.)
+    press(&mut app, KeyCode::Down);
     press(&mut app, KeyCode::Backspace);
     assert_eq!(app.fields()[1].text, "-4.4");
 
@@ -65,7 +67,7 @@ fn focus_starts_in_d1_and_tab_arrows_and_esc_move_it() {
     assert_eq!(app.focus(), Some(0));
 
     // Esc leaves the fields; Tab comes back to where it left.
-    press(&mut app, KeyCode::Tab);
+    press(&mut app, KeyCode::Down);
     press(&mut app, KeyCode::Esc);
     assert_eq!(app.focus(), None);
     press(&mut app, KeyCode::Char('v'));
@@ -118,9 +120,11 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
         "{m:?}"
     );
     assert_eq!(app.log_rows(), 1);
-    // After Enter: back in d1, the note cleared, the readings kept for the next one.
+    // After Enter: back in d1, the note cleared, the readings kept beside their estimate,
+    // carried (the next ones typed replace them).
     assert_eq!(app.focus(), Some(0));
     assert_eq!(texts(&app), ["9.17", "-4.48", "-4.34", "5", "", "", ""]);
+    assert!(app.fields()[..3].iter().all(|f| f.carried));
 
     // The same estimate as the estimator gives on its own.
     let profile = Profile::builtin("single-3").unwrap();
@@ -194,7 +198,9 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     let copy = dir.path().join("session-20250301-140509.profile.toml");
     assert_eq!(Profile::from_file(&copy).unwrap(), profile);
 
-    // A second Enter appends a second row to the same file.
+    // Enter outside the fields estimates the same readings again: a second row in the same
+    // file.
+    press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Enter);
     assert_eq!(read_csv(&logs[0]).len(), 2);
     assert_eq!(app.rows().len(), 2);
@@ -218,20 +224,23 @@ fn an_invalid_or_empty_field_is_marked_and_nothing_is_estimated() {
         "no log file without an estimate"
     );
 
-    // Editing clears the mark; an empty field is refused too.
-    press(&mut app, KeyCode::BackTab);
-    press(&mut app, KeyCode::BackTab);
+    // The focus goes to the bad reading; editing clears the mark. An empty field is refused
+    // too (Enter outside the fields: on the empty reading itself Enter only says so).
+    assert_eq!(app.focus(), Some(1));
     for _ in 0..5 {
         press(&mut app, KeyCode::Backspace);
     }
     assert!(!app.fields()[1].invalid);
+    press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Enter);
     assert!(app.fields()[1].invalid);
     assert!(app.message().unwrap().text.starts_with("d2 is empty"));
     // A negative applied tension is invalid as well.
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(1));
     type_text(&mut app, "-4.48");
-    press(&mut app, KeyCode::Tab);
-    press(&mut app, KeyCode::Tab);
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Down);
     type_text(&mut app, "-1");
     press(&mut app, KeyCode::Enter);
     assert!(app.fields()[3].invalid);
@@ -362,8 +371,8 @@ fn export_writes_all_rows_or_only_those_with_a_note() {
     fill(&mut app, &["9.17", "-4.48", "-4.34", "", "", ""]);
     type_text(&mut app, "loaded");
     press(&mut app, KeyCode::Enter);
-    press(&mut app, KeyCode::Enter);
     press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Enter);
 
     for (filter_presses, name, rows) in [(0, "all.csv", 2), (1, "noted.csv", 1)] {
         press(&mut app, KeyCode::Char('e'));
@@ -413,7 +422,9 @@ fn a_log_that_cannot_be_written_is_reported_and_the_app_keeps_going() {
     let mut terminal = Terminal::new(TestBackend::new(80, 24)).unwrap();
     terminal.draw(|f| draw(f, &app)).unwrap();
     assert!(terminal.backend().to_string().contains("NOT WRITTEN"));
-    // The next Enter tries again, and the rows are kept for an export.
+    // The next Enter (outside the fields: the same readings) tries again, and the rows are
+    // kept for an export.
+    press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Enter);
     assert_eq!(app.rows().len(), 2);
     assert!(!app.should_quit());
@@ -561,4 +572,262 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     let row = &read_csv(&logs_in(dir.path())[0])[0];
     assert_eq!(row["status"], "poor fit");
     assert_eq!(row["rms_mm"], format!("{:.6}", e.rms_mm));
+}
+
+/// How a caliper or indicator in keyboard mode ends each reading it types.
+#[derive(Debug, Clone, Copy)]
+enum Terminator {
+    Enter,
+    Tab,
+    /// `\r\n`: crossterm reads the LF after the CR as Ctrl-J (raw mode).
+    CrLf,
+    /// `\n` alone.
+    Lf,
+}
+
+fn line_feed() -> KeyEvent {
+    KeyEvent::new(KeyCode::Char('j'), KeyModifiers::CONTROL)
+}
+
+fn end_reading(app: &mut cablescope::tui::App, t: Terminator) {
+    match t {
+        Terminator::Enter => press(app, KeyCode::Enter),
+        Terminator::Tab => press(app, KeyCode::Tab),
+        Terminator::CrLf => {
+            press(app, KeyCode::Enter);
+            app.on_key(line_feed());
+        }
+        Terminator::Lf => app.on_key(line_feed()),
+    }
+}
+
+/// Each reading typed as a caliper types it, followed by `t`.
+fn caliper(app: &mut cablescope::tui::App, readings: &[&str], t: Terminator) {
+    for r in readings {
+        type_text(app, r);
+        end_reading(app, t);
+    }
+}
+
+fn readings_of(row: &std::collections::HashMap<String, String>) -> [&str; 3] {
+    [&row["d1"], &row["d2"], &row["d3"]].map(String::as_str)
+}
+
+fn applied_of(row: &std::collections::HashMap<String, String>) -> [&str; 3] {
+    [&row["applied_T1"], &row["applied_T2"], &row["applied_T3"]].map(String::as_str)
+}
+
+#[test]
+fn a_caliper_s_readings_ended_by_enter_tab_cr_lf_or_lf_log_one_row_each_time() {
+    for t in [
+        Terminator::Enter,
+        Terminator::Tab,
+        Terminator::CrLf,
+        Terminator::Lf,
+    ] {
+        let dir = TempDir::new("caliper");
+        let mut app = app("single-3", dir.path());
+        caliper(&mut app, &["9.17", "-4.48", "-4.34"], t);
+        let logs = logs_in(dir.path());
+        assert_eq!(logs.len(), 1, "{t:?}: {:?}", app.message());
+        let rows = read_csv(&logs[0]);
+        assert_eq!(rows.len(), 1, "{t:?}");
+        assert_eq!(
+            readings_of(&rows[0]),
+            ["9.170000", "-4.480000", "-4.340000"],
+            "{t:?}"
+        );
+        assert_eq!(applied_of(&rows[0]), ["", "", ""], "{t:?}");
+        assert_eq!(app.focus(), Some(0), "{t:?}: the next reading goes into d1");
+
+        // The next row: each reading replaces the last row's, nothing is appended, and the
+        // press after the last reading starts the row after (d1), never an applied tension.
+        caliper(&mut app, &["8.5", "-4.1", "-4.2"], t);
+        type_text(&mut app, "7.25");
+        let rows = read_csv(&logs[0]);
+        assert_eq!(rows.len(), 2, "{t:?}: {:?}", app.message());
+        assert_eq!(
+            readings_of(&rows[1]),
+            ["8.500000", "-4.100000", "-4.200000"],
+            "{t:?}"
+        );
+        assert_eq!(applied_of(&rows[1]), ["", "", ""], "{t:?}");
+        assert_eq!(app.focus(), Some(0), "{t:?}");
+        assert_eq!(texts(&app)[0], "7.25", "{t:?}");
+        assert!(
+            texts(&app)[3..].iter().all(String::is_empty),
+            "{t:?}: {:?}",
+            texts(&app)
+        );
+    }
+}
+
+#[test]
+fn enter_or_tab_on_a_reading_goes_to_the_next_empty_reading_never_past_the_readings() {
+    let dir = TempDir::new("next-empty");
+    let mut app = app("single-3", dir.path());
+    // d3 first, reached by an explicit move: Enter goes on to the next empty reading, d1,
+    // not to applied T1 after it.
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Down);
+    type_text(&mut app, "-4.34");
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.focus(), Some(0));
+    type_text(&mut app, "9.17");
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(1), "d3 has its reading: d2 is next");
+    // A terminator on an empty reading neither moves nor estimates, and says why.
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(1));
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.focus(), Some(1));
+    assert!(app.last().is_none());
+    let m = app.message().unwrap().text.clone();
+    assert!(m.starts_with("d2 is empty"), "{m}");
+    assert!(logs_in(dir.path()).is_empty());
+    // Tab on the last empty reading estimates and logs the row.
+    type_text(&mut app, "-4.48");
+    press(&mut app, KeyCode::Tab);
+    assert!(app.last().is_some(), "{:?}", app.message());
+    let rows = read_csv(&logs_in(dir.path())[0]);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(
+        readings_of(&rows[0]),
+        ["9.170000", "-4.480000", "-4.340000"]
+    );
+    assert_eq!(app.focus(), Some(0));
+
+    // The applied tensions and the note are reached by explicit moves only: Down from the
+    // last reading, Up or Shift-Tab from the first.
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Down);
+    press(&mut app, KeyCode::Down);
+    assert_eq!(app.fields()[3].kind, FieldKind::Applied(0));
+    assert_eq!(app.focus(), Some(3));
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::Up);
+    press(&mut app, KeyCode::BackTab);
+    assert_eq!(app.focus(), Some(6), "Shift-Tab from d1: the note");
+}
+
+#[test]
+fn after_a_row_its_readings_stay_selected_and_only_new_readings_make_the_next_row() {
+    let dir = TempDir::new("selected");
+    let mut app = app("single-3", dir.path());
+    caliper(&mut app, &["9.17", "-4.48", "-4.34"], Terminator::Enter);
+    assert_eq!(app.log_rows(), 1);
+    // The row's readings stay on screen beside its estimate (not dimmed as edited).
+    assert_eq!(texts(&app)[..3], ["9.17", "-4.48", "-4.34"]);
+    assert!(!app.inputs_changed());
+    // A new d1 replaces the old one; d2 and d3 still hold the last row's readings, so Enter
+    // goes to d2 instead of estimating with them.
+    caliper(&mut app, &["9.2"], Terminator::Enter);
+    assert_eq!(app.log_rows(), 1);
+    assert_eq!(app.focus(), Some(1));
+    assert_eq!(texts(&app)[..3], ["9.2", "-4.48", "-4.34"]);
+    // A terminator without a new reading keeps the old one out of the next row.
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(1));
+    assert_eq!(app.log_rows(), 1);
+    let m = app.message().unwrap().text.clone();
+    assert!(
+        m.starts_with("d2 still holds the last row's reading"),
+        "{m}"
+    );
+    caliper(&mut app, &["-4.5", "-4.3"], Terminator::Enter);
+    let log = logs_in(dir.path())[0].clone();
+    let rows = read_csv(&log);
+    assert_eq!(rows.len(), 2);
+    assert_eq!(
+        readings_of(&rows[1]),
+        ["9.200000", "-4.500000", "-4.300000"]
+    );
+    // Backspace edits a selected reading into a new one.
+    caliper(&mut app, &["9.2"], Terminator::Enter);
+    press(&mut app, KeyCode::Backspace);
+    type_text(&mut app, "4");
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.focus(), Some(2));
+    assert_eq!(texts(&app)[1], "-4.4");
+
+    // The same readings again, on purpose: Esc, then Enter outside the fields.
+    let mut app = app_fresh(&dir);
+    caliper(&mut app, &["9.17", "-4.48", "-4.34"], Terminator::Tab);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.log_rows(), 2);
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus(), Some(0), "back in the fields at d1");
+}
+
+#[test]
+fn an_lf_after_a_cr_is_part_of_it_and_an_lf_alone_is_an_enter() {
+    let dir = TempDir::new("crlf");
+    let mut app = app("single-3", dir.path());
+    type_text(&mut app, "9.17");
+    press(&mut app, KeyCode::Enter);
+    app.on_key(line_feed());
+    assert_eq!(app.focus(), Some(1));
+    assert!(
+        app.message().is_none(),
+        "the LF of CR LF is no terminator on the empty d2: {:?}",
+        app.message()
+    );
+    // An LF on its own ends a reading as Enter does: on the empty d2 it says so.
+    app.on_key(line_feed());
+    assert_eq!(app.focus(), Some(1));
+    assert!(
+        app.message().unwrap().text.starts_with("d2 is empty"),
+        "{:?}",
+        app.message()
+    );
+    type_text(&mut app, "-4.48");
+    app.on_key(line_feed());
+    assert_eq!(app.focus(), Some(2));
+    // The CR LF after the last reading estimates once; the LF leaves d1 alone.
+    type_text(&mut app, "-4.34");
+    press(&mut app, KeyCode::Enter);
+    app.on_key(line_feed());
+    assert_eq!(app.log_rows(), 1);
+    assert_eq!(app.focus(), Some(0));
+    let m = app.message().unwrap().text.clone();
+    assert!(m.starts_with("poor fit: chi2 = 27.9"), "{m}");
+    // Two CRs are two terminators: the second one, on d2 of the next row, moves nothing.
+    type_text(&mut app, "9.2");
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.focus(), Some(1));
+    assert_eq!(app.log_rows(), 1);
+}
+
+#[test]
+fn a_refused_reading_gets_the_focus_and_the_next_one_typed_replaces_it() {
+    for (bad, good, message) in [
+        ("999", "-4.34", "impossible"),
+        ("1.2.3", "-4.34", "is not a number"),
+    ] {
+        let dir = TempDir::new("refused");
+        let mut app = app("single-3", dir.path());
+        caliper(&mut app, &["9.17", "-4.48", bad], Terminator::Enter);
+        assert!(app.last().is_none(), "{bad}");
+        assert!(app.fields()[2].invalid, "{bad}");
+        assert!(app.message().unwrap().text.contains(message), "{bad}");
+        assert_eq!(app.focus(), Some(2), "{bad}");
+        caliper(&mut app, &[good], Terminator::Enter);
+        assert_eq!(app.log_rows(), 1, "{bad}: {:?}", app.message());
+        let rows = read_csv(&logs_in(dir.path())[0]);
+        assert_eq!(
+            readings_of(&rows[0]),
+            ["9.170000", "-4.480000", "-4.340000"]
+        );
+    }
+    // A bad d1 among good readings: the focus goes back to it.
+    let dir = TempDir::new("refused-d1");
+    let mut app = app("single-3", dir.path());
+    caliper(&mut app, &["9.1.7", "-4.48", "-4.34"], Terminator::Tab);
+    assert_eq!(app.focus(), Some(0));
+    caliper(&mut app, &["9.17"], Terminator::Tab);
+    assert_eq!(app.log_rows(), 1, "{:?}", app.message());
 }

@@ -1,5 +1,13 @@
 //! The entry form: the keys of the fields, moving between them, and Enter (parse, estimate,
 //! log, show).
+//!
+//! A caliper or indicator in keyboard mode types each reading followed by Enter or Tab (a
+//! CR LF pair is one Enter, see [`App::on_key`]). On a reading, either key goes on to the next
+//! reading the row has no value for yet and estimates once there is none: it never leaves the
+//! readings for the applied tensions or the note, which only explicit moves (Up, Down,
+//! Shift-Tab) reach. After a row is estimated its readings stay on screen but are carried
+//! (see [`Field::carried`](super::super::fields::Field::carried)): each next press replaces
+//! one, and a row is only made of readings typed for it.
 
 use super::super::fields::{FieldKind, parse_number};
 use super::super::message::Level;
@@ -68,6 +76,13 @@ impl App {
                 self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
             }
             KeyCode::Backspace => self.fields[i].backspace(),
+            // A terminator ends a typed reading (while streaming the readings are not
+            // estimated: Enter marks the next streamed row, below).
+            KeyCode::Enter | KeyCode::Tab
+                if self.fields[i].kind.is_reading() && self.live.is_none() =>
+            {
+                self.end_reading(i)
+            }
             KeyCode::Tab | KeyCode::Down => self.move_focus((i + 1) % n),
             KeyCode::BackTab | KeyCode::Up => self.move_focus((i + n - 1) % n),
             KeyCode::Enter => self.submit(),
@@ -76,6 +91,51 @@ impl App {
                 self.focus = None;
             }
             _ => {}
+        }
+    }
+
+    /// Enter or Tab on reading `i`: on to the next reading without a value for this row
+    /// (after `i`, wrapping round the readings), or, when every reading has one, the estimate.
+    /// A reading without a value of its own (empty, or the last row's) neither moves nor
+    /// estimates: a stray terminator shifts no reading into the wrong cable.
+    fn end_reading(&mut self, i: usize) {
+        let field = &self.fields[i];
+        if field.pending() {
+            let name = field.kind.name();
+            let why = if field.text.is_empty() {
+                format!("{name} is empty: type its reading (Down and Up move without one)")
+            } else {
+                format!(
+                    "{name} still holds the last row's reading: type the new one (Esc, Enter \
+                     estimates the fields as they are)"
+                )
+            };
+            self.say(Level::Warning, why);
+            return;
+        }
+        let n = self.fields.len();
+        let next = (1..n).map(|k| (i + k) % n).find(|&j| {
+            let f = &self.fields[j];
+            f.kind.is_reading() && f.pending()
+        });
+        match next {
+            Some(j) => self.move_focus(j),
+            None => self.submit(),
+        }
+    }
+
+    /// After a refused Enter in the fields: to the first reading marked invalid, its text
+    /// selected, so that the reading typed next replaces it.
+    fn focus_invalid_reading(&mut self) {
+        if self.focus.is_none() {
+            return;
+        }
+        if let Some(j) = self
+            .fields
+            .iter()
+            .position(|f| f.invalid && f.kind.is_reading())
+        {
+            self.move_focus(j);
         }
     }
 
@@ -134,6 +194,7 @@ impl App {
                 n => format!(" (and {} more)", n - 1),
             };
             self.say(Level::Error, format!("{first}{more}; nothing estimated"));
+            self.focus_invalid_reading();
             return;
         }
 
@@ -160,6 +221,7 @@ impl App {
                     }
                 }
                 self.say(Level::Error, format!("{e}; nothing estimated"));
+                self.focus_invalid_reading();
                 return;
             }
         };
@@ -208,13 +270,20 @@ impl App {
             old_row: None,
         });
         self.say(message.0, message.1);
+        // Ready for the next row (also when the log failed: the row is kept for an export):
+        // the readings stay beside their estimate, carried, so the next ones typed replace
+        // them and only those make the next row; the next reading goes into d1.
         for f in &mut self.fields {
-            if f.kind == FieldKind::Note {
-                f.clear();
+            match f.kind {
+                FieldKind::Note => f.clear(),
+                FieldKind::Displacement(_) => f.carried = true,
+                FieldKind::Applied(_) => {}
             }
         }
         if self.focus.is_some() {
             self.move_focus(0);
+        } else {
+            self.last_focus = 0;
         }
     }
 
