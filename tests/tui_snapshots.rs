@@ -55,3 +55,23 @@ fn help_overlay_80x24() {
     }
     insta::assert_snapshot!(text);
 }
+
+#[test]
+fn help_overlay_120x40_says_how_the_fields_take_a_caliper_s_readings() {
+    let dir = TempDir::new("snaphelp120");
+    let mut app = estimated(&dir);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('?'));
+    let text = screen(&app, 120, 40);
+    for line in [
+        "Enter/Tab next empty d, or estimate",
+        "Enter/Tab on a reading (a caliper's;",
+        "CR LF counts once) goes on to the",
+        "next empty d, and estimates after the",
+        "last. The row's readings then stay,",
+        "selected: each new one replaces one,",
+        "so no old reading joins a new row.",
+    ] {
+        assert!(text.contains(line), "{line}\n{text}");
+    }
+}

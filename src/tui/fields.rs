@@ -135,9 +135,9 @@ pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, String> 
 /// The keys of the fields, for the help bar and the help overlay (the bar always shows the
 /// last one).
 pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("Enter", "estimate + log"),
-    KeyHint::new("Tab/↓", "next"),
-    KeyHint::new("S-Tab/↑", "previous"),
+    KeyHint::new("Enter/Tab", "next empty d, or estimate"),
+    KeyHint::new("↓/↑", "next/previous field"),
+    KeyHint::new("S-Tab", "previous field"),
     KeyHint::new("Bksp", "delete"),
     KeyHint::new("^U", "clear"),
     KeyHint::new("0-9 - .", "type"),

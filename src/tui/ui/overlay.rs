@@ -261,24 +261,43 @@ fn help(frame: &mut Frame, area: Rect, app: &App) {
             l.extend(more);
         }
     }
-    frame.render_widget(Paragraph::new(l), left);
-
-    let notes: Vec<Line> = [
-        "Enter logs one row, on disk before",
-        "it is shown; ! marks a bad field.",
-        "error = estimate - applied (N).",
-        "A stream logs every sample it gets;",
-        "a note typed while streaming marks",
-        "the next streamed row.",
-    ]
-    .map(|t| Line::from(t).fg(Color::Gray))
-    .into();
-    if r.len() + 1 + notes.len() <= usize::from(right.height) {
-        r.push(Line::from(""));
-        r.extend(notes);
+    // The notes go below the keys, each whole in the first column with room for it (none at
+    // 80x24): how the readings are entered first.
+    for notes in [ENTRY_NOTES, LOG_NOTES] {
+        let column = if l.len() + 1 + notes.len() <= rows {
+            &mut l
+        } else if r.len() + 1 + notes.len() <= rows {
+            &mut r
+        } else {
+            continue;
+        };
+        column.push(Line::from(""));
+        column.extend(notes.iter().map(|t| Line::from(*t).fg(Color::Gray)));
     }
+    frame.render_widget(Paragraph::new(l), left);
     frame.render_widget(Paragraph::new(r), right);
 }
+
+/// How the readings are entered, by hand or by a caliper in keyboard mode (lines of at most
+/// 38 columns, the width of a help column).
+const ENTRY_NOTES: &[&str] = &[
+    "Enter/Tab on a reading (a caliper's;",
+    "CR LF counts once) goes on to the",
+    "next empty d, and estimates after the",
+    "last. The row's readings then stay,",
+    "selected: each new one replaces one,",
+    "so no old reading joins a new row.",
+];
+
+/// What Enter writes, and the stream's rows.
+const LOG_NOTES: &[&str] = &[
+    "Enter logs one row, on disk before",
+    "it is shown; ! marks a bad field.",
+    "error = estimate - applied (N).",
+    "A stream logs every sample it gets;",
+    "a note typed while streaming marks",
+    "the next streamed row.",
+];
 
 fn list<T>(frame: &mut Frame, area: Rect, picker: &Picker<T>) {
     let height = u16::try_from(picker.items.len())
