@@ -1,8 +1,10 @@
 //! End to end: the real binary in tmux (120x40). Types the single-3 reading, presses Enter,
 //! checks the screen and the CSV row, quits with Esc q; the demo stream at 80x24 until
-//! estimates arrive; and stream control: space pauses the panes while the log grows, a note
-//! lands on exactly one streamed row, x stops the stream. Every wait is bounded; the tmux server (a private socket) is killed at
-//! the end, also when the test fails.
+//! estimates arrive; stream control: space pauses the panes while the log grows, a note
+//! lands on exactly one streamed row, x stops the stream; and a caliper's presses at 100x30
+//! (each reading ended by Enter, Tab or a literal CR LF) logging exactly one row. Every wait
+//! is bounded; the tmux server (a private socket) is killed at the end, also when the test
+//! fails.
 
 mod common;
 
@@ -338,4 +340,87 @@ fn the_port_prompt_connects_to_a_fake_device_link_typed_over_the_prefill() {
     tmux.keys(&["q"]);
     let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
     assert!(after.contains("EXIT=0"), "{after}");
+}
+
+/// The app at 100x30 typed into as a caliper in keyboard mode types: each reading with
+/// `terminator` after it (a key name for send-keys, or literal text to type), 9.17, -4.48,
+/// -4.34. Exactly one row is logged, with the three readings and no applied tension, and the
+/// next press goes into d1, replacing the last row's reading.
+fn caliper_logs_one_row(tag: &str, terminator: Terminator) {
+    let dir = TempDir::new(tag);
+    let logs = dir.path().join("logs");
+    let command = format!(
+        "'{}' --log-dir '{}'; echo \"EXIT=$?\"; sleep 120",
+        env!("CARGO_BIN_EXE_cablescope"),
+        logs.display()
+    );
+    let tmux = Tmux::start(tag, dir.path(), 100, 30, &command);
+    tmux.wait_for("no estimate yet", Duration::from_secs(20));
+
+    for value in ["9.17", "-4.48", "-4.34"] {
+        match terminator {
+            Terminator::Key(key) => {
+                tmux.type_text(value);
+                tmux.keys(&[key]);
+            }
+            // One write, as the wedge's burst of key presses arrives.
+            Terminator::Text(end) => tmux.type_text(&format!("{value}{end}")),
+        }
+    }
+    tmux.wait_for("chi2 27.9 / 1 dof", Duration::from_secs(30));
+    // A press after the row: when the screen shows it in d1 (replacing 9.17, not appended),
+    // every key before it was handled, so the log holds all the rows those keys made.
+    tmux.type_text("1");
+    let screen = tmux.wait_for(">d1 [1 ", Duration::from_secs(10));
+    assert!(screen.contains(" d2 [-4.48 "), "{screen}");
+    let files = logs_in(&logs);
+    assert_eq!(files.len(), 1, "{files:?}\n{screen}");
+    let rows = read_csv(&files[0]);
+    assert_eq!(rows.len(), 1, "{rows:?}\n{screen}");
+    let row = &rows[0];
+    assert_eq!(
+        [&row["d1"], &row["d2"], &row["d3"]],
+        ["9.170000", "-4.480000", "-4.340000"]
+    );
+    assert_eq!(
+        [&row["applied_T1"], &row["applied_T2"], &row["applied_T3"]],
+        ["", "", ""]
+    );
+    assert_eq!(row["note"], "");
+    assert_eq!(row["status"], "poor fit");
+    // No terminator met an empty reading (the LF of a CR LF included): the only message of
+    // the session is the estimate's.
+    tmux.keys(&["Escape", "m"]);
+    let messages = tmux.wait_for("Messages (", Duration::from_secs(10));
+    assert!(messages.contains("Messages (1 of the last"), "{messages}");
+    assert!(messages.contains("poor fit: chi2 = 27.9"), "{messages}");
+
+    tmux.keys(&["C-c"]);
+    let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
+    assert!(after.contains("EXIT=0"), "{after}");
+    // Quitting wrote nothing more.
+    assert_eq!(read_csv(&files[0]).len(), 1);
+}
+
+#[derive(Clone, Copy)]
+enum Terminator {
+    /// A key as send-keys names it (`Enter` sends CR, `Tab` sends HT).
+    Key(&'static str),
+    /// Literal text after the reading, typed in the same write.
+    Text(&'static str),
+}
+
+#[test]
+fn a_caliper_ending_each_reading_with_enter_logs_exactly_one_row() {
+    caliper_logs_one_row("caliper-enter", Terminator::Key("Enter"));
+}
+
+#[test]
+fn a_caliper_ending_each_reading_with_tab_logs_exactly_one_row() {
+    caliper_logs_one_row("caliper-tab", Terminator::Key("Tab"));
+}
+
+#[test]
+fn a_caliper_ending_each_reading_with_cr_lf_logs_exactly_one_row() {
+    caliper_logs_one_row("caliper-crlf", Terminator::Text("\r\n"));
 }
