@@ -114,10 +114,11 @@ fn a_run_pulling_only_cable_1_cannot_tell_the_gain_of_cable_2() {
 }
 
 #[test]
-fn three_rows_cannot_fit_eight_parameters() {
-    // mu, stiffness, roll, 3 offsets and 3 gains held to a geometric mean of 1: 8 parameters.
+fn two_rows_cannot_fit_eight_parameters() {
+    // mu, stiffness, roll, 3 offsets and 3 gains held to a geometric mean of 1: 8 parameters,
+    // and 2 rows of 3 readings are 6 numbers (MODEL.md: parameters are counted in readings).
     let profile = Profile::builtin("single-3").unwrap();
-    let fitted = rows(&profile, 3, 31, 6.0, 0.02);
+    let fitted = rows(&profile, 2, 31, 6.0, 0.02);
     let dir = TempDir::new("calib-few");
     let input = dir.path().join("runs.csv");
     write_csv(&input, &fitted);
@@ -136,7 +137,9 @@ fn three_rows_cannot_fit_eight_parameters() {
     assert_eq!(code, 2, "{out}{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
-        err.starts_with("cablescope: 3 rows with known tensions cannot determine 8 parameters"),
+        err.starts_with(
+            "cablescope: 6 readings (2 rows with known tensions) cannot determine 8 parameters"
+        ),
         "{err}"
     );
     assert!(out.is_empty(), "{out}");
@@ -154,6 +157,19 @@ fn three_rows_cannot_fit_eight_parameters() {
     };
     assert_eq!(
         calibrate(&profile, &fitted, &options, &mut |_, _| {}).unwrap_err(),
-        CalibrateError::TooFewRows { rows: 3, params: 8 }
+        CalibrateError::TooFewReadings {
+            readings: 6,
+            rows: 2,
+            params: 8
+        }
+    );
+    // Three rows are 9 readings: enough to try 8 parameters, which the warnings then judge.
+    let three = rows(&profile, 3, 31, 6.0, 0.02);
+    let c = calibrate(&profile, &three, &options, &mut |_, _| {}).unwrap();
+    assert_eq!(c.readings, 9);
+    assert!(
+        c.parameters.iter().any(|p| !p.determined),
+        "{:?}",
+        c.parameters
     );
 }

@@ -54,7 +54,7 @@ fn cases(est: &Estimator, count: usize, t_max: f64, rng: &mut Rng) -> Vec<Case> 
 fn estimator(profile: &str, noise_mm: f64) -> Estimator {
     Estimator::new(
         Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::with_noise_mm(Some(noise_mm)),
+        EstimatorOptions::with_readings(Some(noise_mm), Some(0.0)),
     )
     .unwrap()
 }

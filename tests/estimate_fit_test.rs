@@ -33,7 +33,7 @@ fn flagged(estimates: &[Estimate]) -> usize {
 fn an_offset_channel_is_flagged_and_clean_readings_are_not() {
     let est = Estimator::new(
         Robot::from_profile(&Profile::builtin("two-6").unwrap()),
-        EstimatorOptions::default(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
     )
     .unwrap();
     let rows = 360;
@@ -71,11 +71,21 @@ fn an_offset_channel_is_flagged_and_clean_readings_are_not() {
         .find(|e| e.quality.label() == "poor fit")
         .unwrap();
     let reason = poor.reason().unwrap();
-    assert!(reason.starts_with("chi2 = "), "{reason}");
+    // In the operator's terms: the residual against the declared noise and model error, and
+    // what to do first.
+    assert!(
+        reason.starts_with("the readings do not fit: RMS residual "),
+        "{reason}"
+    );
+    assert!(
+        reason.contains(" mm against noise 0.02 + model 0 mm (chi2 = "),
+        "{reason}"
+    );
     assert!(
         reason.ends_with(
-            "for 2 degrees of freedom: the readings do not fit this robot; check the \
-             profile, the zero and the cable order"
+            "for 2 degrees of freedom); declare the model error (n in the app, \
+             --model-error-mm) or measure it with calibrate, then check the zero and the cable \
+             order"
         ),
         "{reason}"
     );

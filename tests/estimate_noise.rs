@@ -28,7 +28,11 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 #[test]
 fn tension_errors_under_0_05_mm_noise() {
     let robot = Robot::from_profile(&Profile::builtin("single-3").unwrap());
-    let est = Estimator::new(robot.clone(), EstimatorOptions::with_noise_mm(Some(0.05))).unwrap();
+    let est = Estimator::new(
+        robot.clone(),
+        EstimatorOptions::with_readings(Some(0.05), Some(0.0)),
+    )
+    .unwrap();
     let mut rng = Rng(0xC0FF_EE12_3456_789A);
     let cases = 300;
     let mut errors = Vec::with_capacity(cases * 3);

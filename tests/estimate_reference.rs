@@ -7,12 +7,20 @@ use serde_json::Value;
 
 mod common;
 
-fn estimator(name: &str) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin(name).unwrap()),
-        EstimatorOptions::default(),
+fn estimator(name: &str, opts: EstimatorOptions) -> Estimator {
+    Estimator::new(Robot::from_profile(&Profile::builtin(name).unwrap()), opts).unwrap()
+}
+
+/// The model's own readings, weighed by the noise alone and with every cable that pulls at
+/// all counted as pulling (no rule of parsimony): the fit must find the tensions exactly.
+fn exact(name: &str) -> Estimator {
+    estimator(
+        name,
+        EstimatorOptions {
+            pull_threshold_chi2: Some(0.0),
+            ..EstimatorOptions::with_readings(None, Some(0.0))
+        },
     )
-    .unwrap()
 }
 
 #[test]
@@ -21,7 +29,7 @@ fn round_trip_of_every_reference_case_with_a_slack_cable_per_segment() {
     let mut tried = 0;
     for case in root["cases"].as_array().unwrap() {
         let name = case["profile"].as_str().unwrap();
-        let est = estimator(name);
+        let est = exact(name);
         let applied = floats(&case["tensions_n"]);
         let has_zero_per_segment = est
             .robot()
@@ -66,7 +74,7 @@ fn paper_tables_never_pick_a_driven_cable_and_stay_within_0_65_n() {
     for table in ["table2", "table3"] {
         for row in root[table].as_array().unwrap() {
             let name = row["profile"].as_str().unwrap();
-            let est = estimator(name);
+            let est = estimator(name, EstimatorOptions::default());
             let applied = floats(&row["applied_n"]);
             let measured = floats(&row["measured_mm"]);
             let e = est.estimate(&measured, &SlackChoice::Auto, None).unwrap();

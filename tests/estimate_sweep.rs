@@ -49,7 +49,7 @@ fn outcome(rows: &[(Vec<f64>, Vec<f64>)], estimates: &[Estimate]) -> Outcome {
 fn check_sweep(profile: &str, amplitude_n: f64, seed: u64) {
     let est = Estimator::new(
         Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::default(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
     )
     .unwrap();
     let n = 720;

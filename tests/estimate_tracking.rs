@@ -18,7 +18,7 @@ fn sweep_tensions(phi: f64) -> Vec<f64> {
 fn a_sweep_through_every_sector_is_tracked_without_locking_in() {
     let est = Estimator::new(
         Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::default(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
     )
     .unwrap();
     let steps = 360;

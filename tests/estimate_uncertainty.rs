@@ -22,7 +22,7 @@ fn check_against_differences(profile: &str, tensions: &[f64], noise: Noise) {
     let robot = Robot::from_profile(&Profile::builtin(profile).unwrap());
     let mut opts = EstimatorOptions {
         noise,
-        ..EstimatorOptions::default()
+        ..EstimatorOptions::with_readings(None, Some(0.0))
     };
     // Converge the fit far below the 1e-4 mm step.
     opts.fit.tolerance_mm = 1e-13;
@@ -101,7 +101,11 @@ fn two_6_has_weakly_seen_tension_directions() {
     // More proximal and less distal tension in the same bending direction is seen weakly: the
     // tensions of a two-6 estimate are not all known alike.
     let robot = Robot::from_profile(&Profile::builtin("two-6").unwrap());
-    let est = Estimator::new(robot.clone(), EstimatorOptions::default()).unwrap();
+    let est = Estimator::new(
+        robot.clone(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
+    )
+    .unwrap();
     let eq = solve_equilibrium(
         &robot,
         &[3.0, 1.0, 0.0, 2.0, 0.0, 0.5],
@@ -133,7 +137,11 @@ fn with_no_degree_of_freedom_no_test_is_possible_and_it_says_so() {
     let p = Profile::from_toml_str(two_sensing, "two-sensing.toml").unwrap();
     assert_eq!(p.sensing.len(), 2);
     let robot = Robot::from_profile(&p);
-    let est = Estimator::new(robot.clone(), EstimatorOptions::default()).unwrap();
+    let est = Estimator::new(
+        robot.clone(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
+    )
+    .unwrap();
     let eq = solve_equilibrium(&robot, &[2.0, 1.0, 0.0], None, &SolverOptions::default()).unwrap();
     let d: Vec<f64> = eq.eval.sensing_mm().iter().map(|d| d + 0.05).collect();
     let e = est
@@ -183,14 +191,30 @@ fn json_text_and_batch_carry_the_uncertainty() {
     assert_eq!(v["bend_sd_deg"].as_array().unwrap().len(), 8);
     assert!(v["condition"].as_f64().unwrap() >= 1.0);
 
-    let (code, out, _) = run_cli(&["estimate", "--displacements", "9.3234,-4.3898,-4.3898"]);
-    assert_eq!(code, 0);
-    let line = out
-        .lines()
-        .find(|l| l.starts_with("tensions (N):"))
-        .unwrap();
+    // The model's own reading of T1 = 5 N: weighed by the caliper's 0.02 mm alone, then by the
+    // built-in profile's model error too (0.564 mm).
+    let reading = "9.3234,-4.3898,-4.3898";
+    let tensions = |args: &[&str]| {
+        let (code, out, _) = run_cli(args);
+        assert_eq!(code, 0);
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("tensions (N):"))
+            .unwrap()
+            .to_string();
+        (line, out)
+    };
+    let (line, out) = tensions(&[
+        "estimate",
+        "--displacements",
+        reading,
+        "--model-error-mm",
+        "0",
+    ]);
     assert!(line.contains("5.000 +- 0.008"), "{line}");
     assert!(out.contains("fit test: chi2 0.00 for 2 dof"), "{out}");
+    let (line, _) = tensions(&["estimate", "--displacements", reading]);
+    assert!(line.contains("5.000 +- 0.236"), "{line}");
 
     // A batch over a file in the old log format (no sd, chi2 or p-value columns) loads and
     // gets them.
@@ -227,15 +251,18 @@ fn json_text_and_batch_carry_the_uncertainty() {
             .unwrap_or_else(|| panic!("{name}"))
     };
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    // The old log has no pinned or model_error_mm column: the new output has both.
     let t1_sd: f64 = rows[0][col("T1_sd")].parse().unwrap();
-    assert!((t1_sd - 0.008).abs() < 0.001, "{t1_sd}");
+    assert!((t1_sd - 0.236).abs() < 0.001, "{t1_sd}");
+    assert_eq!(&rows[0][col("model_error_mm")], "0.5640");
+    assert_eq!(&rows[0][col("pinned")], "3");
     assert_eq!(&rows[0][col("T2_sd")], "");
     assert_eq!(&rows[0][col("dof")], "2");
     assert!(rows[0][col("p_value")].parse::<f64>().unwrap() > 0.99);
     assert!(rows[0][col("tip_x_sd_mm")].parse::<f64>().unwrap() > 0.1);
     assert_eq!(&rows[1][col("status")], "poor fit");
     assert!(
-        rows[1][col("reason")].starts_with("chi2 = "),
+        rows[1][col("reason")].starts_with("the readings do not fit: RMS residual "),
         "{:?}",
         &rows[1]
     );

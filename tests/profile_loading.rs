@@ -135,8 +135,9 @@ fn unknown_key_in_disks() {
 fn unknown_key_in_an_actuating_entry() {
     let text = edit(ACTUATING_2, &format!("{ACTUATING_2}\nstiffness = 1.0"));
     let msg = assert_parse_error(&text, "stiffness", line_of(&text, "stiffness"));
-    // The line is the one inside the second [[actuating]] table.
-    assert_eq!(line_of(&text, "stiffness"), 39, "{msg}");
+    // The line is the one inside the second [[actuating]] table (after the model error's
+    // six lines of [measurement]).
+    assert_eq!(line_of(&text, "stiffness"), 45, "{msg}");
 }
 
 #[test]

@@ -70,7 +70,7 @@ fn allocations_per_tracked_row(
 ) -> usize {
     let est = Estimator::new(
         Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::default(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
     )
     .unwrap();
     let readings: Vec<Vec<f64>> = (0..warm_up + counted)

@@ -10,7 +10,7 @@ use std::f64::consts::TAU;
 fn estimator(name: &str) -> Estimator {
     Estimator::new(
         Robot::from_profile(&Profile::builtin(name).unwrap()),
-        EstimatorOptions::default(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
     )
     .unwrap()
 }
@@ -131,7 +131,7 @@ fn a_noise_change_between_samples_fits_with_the_new_noise() {
             robot.clone(),
             EstimatorOptions {
                 noise: cablescope::estimate::Noise::PerChannel(sigma),
-                ..EstimatorOptions::default()
+                ..EstimatorOptions::with_readings(None, Some(0.0))
             },
         )
         .unwrap()

@@ -4,10 +4,11 @@
 //! top, written under a temporary name and renamed into place.
 
 use crate::estimate::calibrate::{
-    CalibrateOptions, Calibration, FitItem, RunRow, TensionErrors, calibrate,
+    CalibrateOptions, Calibration, FitItem, RunRow, TensionErrors, calibrate, plan,
 };
 use crate::model::Profile;
 use crate::model::profile::BUILTIN_PROFILES;
+use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -21,26 +22,33 @@ pub struct CalibrateArgs {
     pub profile: String,
     /// CSV files with d1..dN (mm, as received) and applied_T1..Tr (N): session logs, exports,
     /// batch files.
-    #[arg(long, num_args = 1.., required = true)]
+    #[arg(long, num_args = 1.., required_unless_present = "plan")]
     pub input: Vec<PathBuf>,
     /// What to fit, comma-separated: mu, mu-per-segment, stiffness, gravity-roll, offsets,
-    /// gains.
+    /// gains; or none (the model error alone).
     #[arg(long, default_value = "mu,stiffness,offsets")]
     pub fit: String,
     /// Folds of the cross-validation (default 5; leave-one-out under 10 rows).
     #[arg(long)]
     pub folds: Option<usize>,
     /// Where to write the calibrated profile (TOML).
-    #[arg(long)]
-    pub output: PathBuf,
+    #[arg(long, required_unless_present = "plan")]
+    pub output: Option<PathBuf>,
+    /// Print the few loads to run that determine the --fit parameters (sd under 5 %), with
+    /// the sd each will have at the declared noise and model error; nothing is read or written.
+    #[arg(long, conflicts_with_all = ["input", "output", "folds", "force"])]
+    pub plan: bool,
+    /// The model error a --plan assumes [mm] (default: the profile's model_error_mm).
+    #[arg(long, requires = "plan", allow_hyphen_values = true)]
+    pub model_error_mm: Option<f64>,
     /// Overwrite the output file if it exists.
     #[arg(long)]
     pub force: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// One sigma for every channel [mm] instead of the profile's noise_mm.
-    #[arg(long)]
+    /// The instrument noise of every channel [mm] instead of the profile's noise_mm.
+    #[arg(long, allow_hyphen_values = true)]
     pub noise_mm: Option<f64>,
     /// Levenberg-Marquardt iterations at most, per fit.
     #[arg(long, default_value_t = 100)]
@@ -304,7 +312,22 @@ fn edited_toml(text: &str, before: &Profile, after: &Profile) -> Result<String, 
             if a.offset_mm != b.offset_mm {
                 set_value(t, "offset_mm", f(a.offset_mm));
             }
+            if a.model_error_mm.is_none() {
+                t.remove("model_error_mm");
+            }
         }
+    }
+    if after.measurement.model_error_mm != before.measurement.model_error_mm
+        || before.sensing.iter().any(|c| c.model_error_mm.is_some())
+    {
+        if doc.get("measurement").is_none() {
+            doc.insert(
+                "measurement",
+                toml_edit::Item::Table(toml_edit::Table::new()),
+            );
+        }
+        let m = table(&mut doc, "measurement")?;
+        set_value(m, "model_error_mm", f(after.measurement.model_error_mm));
     }
     Ok(doc.to_string())
 }
@@ -329,13 +352,13 @@ fn comment_block(c: &Calibration, read: &RunsRead, source: &str, date: &str) -> 
         read.files.join(", "),
         c.rows
     );
-    let fit: Vec<&str> = c.fit.iter().map(|f| f.name()).collect();
     let _ = writeln!(
         s,
-        "# fit: {}; sigma {} mm",
-        fit.join(", "),
-        list(&c.sigma_mm, 3)
+        "# fit: {}; instrument noise {} mm",
+        fit_names(&c.fit),
+        list(&c.noise_mm, 3)
     );
+    let _ = writeln!(s, "# {}", model_error_line(c));
     for p in &c.parameters {
         let _ = writeln!(
             s,
@@ -365,26 +388,78 @@ fn comment_block(c: &Calibration, read: &RunsRead, source: &str, date: &str) -> 
     if let Some(cv) = &c.cross_validation {
         let _ = writeln!(
             s,
-            "# {}-fold tension error p95 (N): uncalibrated {:.4}, calibrated {:.4}",
-            cv.folds, cv.uncalibrated.p95_n, cv.calibrated.p95_n
+            "# {}-fold tension error p95 (N): uncalibrated {:.4}, calibrated {:.4}; 95 % \
+             interval coverage: uncalibrated {}, calibrated {}",
+            cv.folds,
+            cv.uncalibrated.p95_n,
+            cv.calibrated.p95_n,
+            coverage(&cv.uncalibrated),
+            coverage(&cv.calibrated)
         );
     }
     s.push('\n');
     s
 }
 
+/// `mu, stiffness`, or `none (model error only)`.
+fn fit_names(fit: &[FitItem]) -> String {
+    if fit.is_empty() {
+        return "none (model error only)".into();
+    }
+    let names: Vec<&str> = fit.iter().map(|f| f.name()).collect();
+    names.join(", ")
+}
+
+/// `model error 0.23 mm (95 %: 0.15-0.41 mm), from chi2 843.1 at 9 dof` or that none is
+/// needed.
+fn model_error_line(c: &Calibration) -> String {
+    let m = &c.model_error;
+    let mm = crate::estimate::short_mm;
+    if m.model_error_mm > 0.0 {
+        format!(
+            "model error {} mm (95 %: {}-{} mm), from chi2 {:.1} with the instrument noise alone \
+             at {} dof (limit {:.1})",
+            mm(m.model_error_mm),
+            mm(m.low_mm),
+            mm(m.high_mm),
+            m.chi2_noise_only,
+            m.dof,
+            m.limit
+        )
+    } else {
+        format!(
+            "model error 0: the instrument noise explains the residuals (chi2 {:.1} at {} dof, \
+             limit {:.1}; at most {} mm at 95 %)",
+            m.chi2_noise_only,
+            m.dof,
+            m.limit,
+            mm(m.high_mm)
+        )
+    }
+}
+
+/// `19 of 20 (95 %)` of the driven tensions inside their 95 % interval.
+fn coverage(e: &TensionErrors) -> String {
+    if e.driven == 0 {
+        return "none driven".into();
+    }
+    format!("{} of {} ({:.0} %)", e.covered, e.driven, e.coverage_pct)
+}
+
 /// The report as a person reads it.
 pub fn report_text(c: &Calibration, read: &RunsRead) -> String {
     let mut s = String::new();
-    let fit: Vec<&str> = c.fit.iter().map(|f| f.name()).collect();
     let _ = writeln!(
         s,
-        "calibrated {} on {} rows with known tensions (fit: {}; sigma {} mm)",
+        "calibrated {} on {} rows with known tensions, {} readings (fit: {}; instrument noise \
+         {} mm)",
         c.profile_name,
         c.rows,
-        fit.join(", "),
-        list(&c.sigma_mm, 3)
+        c.readings,
+        fit_names(&c.fit),
+        list(&c.noise_mm, 3)
     );
+    let _ = writeln!(s, "{}", model_error_line(c));
     let skipped = read.without_applied + read.without_readings + read.non_numeric;
     if skipped > 0 {
         let _ = writeln!(
@@ -456,6 +531,7 @@ pub fn report_text(c: &Calibration, read: &RunsRead) -> String {
             u.relative_mean_pct,
             k.relative_mean_pct,
         );
+        row(&mut s, "95 % coverage (%)", u.coverage_pct, k.coverage_pct);
         if u.failed + k.failed > 0 || cv.failed_folds > 0 {
             let _ = writeln!(
                 s,
@@ -489,17 +565,19 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     if matches!(args.folds, Some(k) if k < 2) {
         return Err("--folds must be at least 2".into());
     }
-    if let Some(s) = args.noise_mm
-        && !(s.is_finite() && s > 0.0)
-    {
-        return Err(format!(
-            "--noise-mm must be a positive number of mm (got {s})"
-        ));
+    if let Some(s) = args.noise_mm {
+        check_range(s, NOISE_MM_RANGE).map_err(|m| format!("--noise-mm {m} mm"))?;
     }
-    if args.output.exists() && !args.force {
+    if args.plan {
+        return run_plan(args, &fit);
+    }
+    let Some(output) = args.output.as_deref() else {
+        return Err("calibrate needs --output OUT.toml (or --plan)".into());
+    };
+    if output.exists() && !args.force {
         return Err(format!(
             "{}: exists already; add --force to replace it",
-            args.output.display()
+            output.display()
         ));
     }
     let (profile, text, source) = profile_and_text(&args.profile)?;
@@ -546,17 +624,17 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
         .unwrap_or_default();
     let edited = edited_toml(&text, &profile, &c.profile)?;
     let out_text = format!("{}{}", comment_block(&c, &read, &source, &date), edited);
-    let written = Profile::from_toml_str(&out_text, &args.output.display().to_string())
+    let written = Profile::from_toml_str(&out_text, &output.display().to_string())
         .map_err(|e| format!("the calibrated profile does not load, nothing written: {e}"))?;
     c.profile = written;
     let inputs: Vec<&Path> = args.input.iter().map(PathBuf::as_path).collect();
-    crate::session::write_file_atomically(&args.output, out_text.as_bytes(), &inputs, args.force)
+    crate::session::write_file_atomically(output, out_text.as_bytes(), &inputs, args.force)
         .map_err(|e| e.to_string())?;
     if args.json {
         let report = JsonReport {
             calibration: &c,
             input: &read,
-            output: args.output.display().to_string(),
+            output: output.display().to_string(),
         };
         println!(
             "{}",
@@ -564,7 +642,89 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
         );
     } else {
         print!("{}", report_text(&c, &read));
-        println!("wrote {}", args.output.display());
+        println!("wrote {}", output.display());
     }
     Ok(())
+}
+
+/// `calibrate --plan`: the loads to run, as a table or JSON.
+fn run_plan(args: &CalibrateArgs, fit: &[FitItem]) -> Result<(), String> {
+    let (profile, _, _) = profile_and_text(&args.profile)?;
+    if let Some(m) = args.model_error_mm {
+        check_range(m, MODEL_ERROR_MM_RANGE).map_err(|e| format!("--model-error-mm {e} mm"))?;
+    }
+    let noise = match args.noise_mm {
+        Some(s) => vec![s; profile.sensing.len()],
+        None => profile.sensing_noise_mm(),
+    };
+    let model_error = args.model_error_mm.unwrap_or_else(|| {
+        profile
+            .sensing_model_error_mm()
+            .into_iter()
+            .fold(0.0, f64::max)
+    });
+    let plan = plan::plan(
+        &profile,
+        fit,
+        &noise,
+        model_error,
+        crate::model::SolverOptions::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&plan).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", plan_text(&plan));
+    }
+    Ok(())
+}
+
+/// The plan as a person reads it.
+pub fn plan_text(p: &plan::Plan) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "plan for {} (fit: {}; noise {} + model error {} mm): {} rows",
+        p.profile_name,
+        fit_names(&p.fit),
+        list(&p.noise_mm, 3),
+        crate::estimate::short_mm(p.model_error_mm),
+        p.rows
+    );
+    let _ = writeln!(s, "\n{:>6}  load", "rows");
+    for l in &p.loads {
+        let _ = writeln!(
+            s,
+            "{:>6}  {} (applied {})",
+            l.rows,
+            l.label,
+            list(&l.tensions_n, 1)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n{:<22} {:>12} {:>12} {:>12}",
+        "parameter", "value", "sd after", "sd limit"
+    );
+    for q in &p.parameters {
+        let _ = writeln!(
+            s,
+            "{:<22} {:>12.5} {:>12.5} {:>12.5}{}",
+            q.key,
+            q.value,
+            q.sd,
+            q.limit,
+            if q.determined { "" } else { "  not determined" }
+        );
+    }
+    for r in &p.correlations {
+        let _ = writeln!(s, "correlation {} / {}: {:.3}", r.a, r.b, r.r);
+    }
+    for n in &p.notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    s
 }

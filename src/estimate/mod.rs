@@ -535,8 +535,10 @@ impl Estimator {
             None => Choice {
                 slack: w.slack.clone(),
                 held: w.held.clone(),
+                base: w.slack.len(),
             },
             Some(c) if matches!(slack, SlackChoice::Fixed(_)) && c.slack == w.slack => Choice {
+                base: c.slack.len(),
                 slack: c.slack,
                 held: w.held.clone(),
             },
@@ -789,6 +791,7 @@ impl Estimator {
             let choice = Choice {
                 slack: best.choice.slack.clone(),
                 held,
+                base: best.choice.base,
             };
             let next = Candidate::new(choice, fit, measured_mm, &self.sigma_mm, tau);
             if !next.beats(&best) {
@@ -901,7 +904,7 @@ impl Estimator {
                 self.fill(
                     &mut e,
                     measured_mm,
-                    (&choice.slack, &choice.held),
+                    (&choice.slack, &choice.held, choice.base),
                     &mut analysis,
                     iterations,
                     started,
@@ -930,7 +933,7 @@ impl Estimator {
     fn poor_fit_reason(&self, rms_mm: f64, chi2: f64, dof: usize) -> String {
         format!(
             "the readings do not fit: RMS residual {rms_mm:.3} mm against {} (chi2 = {chi2:.1} \
-             for {dof} degree{}); declare the model error (n in the app, --model-error-mm) or \
+             for {dof} degree{} of freedom); declare the model error (n in the app, --model-error-mm) or \
              measure it with calibrate, then check the zero and the cable order",
             readings_label(&self.noise_mm, &self.model_error_mm),
             if dof == 1 { "" } else { "s" }
@@ -949,7 +952,7 @@ pub fn readings_label(noise_mm: &[f64], model_error_mm: &[f64]) -> String {
 }
 
 /// `0.02`, or `0.02-0.05` for values that differ (to the micrometre, trailing zeros dropped).
-fn value_or_range(values: &[f64]) -> String {
+pub fn value_or_range(values: &[f64]) -> String {
     let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     if !lo.is_finite() {
@@ -982,7 +985,8 @@ struct Fits<'a> {
 
 impl Estimator {
     /// Fills `e` in place with the fit at `e.equilibrium` (which must be set) for the choice of
-    /// slack cables and cables held at zero `(slack, held)`, its uncertainty and fit test from `analysis` (made at that equilibrium with the fit's
+    /// slack cables and cables held at zero `(slack, held, base)` (`held[base..]` pinned by the
+    /// rule of parsimony), its uncertainty and fit test from `analysis` (made at that equilibrium with the fit's
     /// free cables): everything a converged estimate reports. Reuses the storage of `e`, so
     /// refilling an estimate of the same robot allocates nothing (unless the fit test fails
     /// and its reason is composed). Leaves [`Estimate::unexplained_chi2`] to the caller.
@@ -991,7 +995,7 @@ impl Estimator {
         &self,
         e: &mut Estimate,
         measured_mm: &[f64],
-        (slack, held): (&[usize], &[usize]),
+        (slack, held, base): (&[usize], &[usize], usize),
         analysis: &mut Analysis,
         iterations: usize,
         started: Instant,
@@ -1039,14 +1043,26 @@ impl Estimator {
                 e.reason = Some(r);
             }
         }
+        e.condition = analysis.condition();
+        e.min_singular_value = analysis.min_singular_value();
+        // The uncertainty keeps the cables pinned by parsimony in the covariance: that they do
+        // not pull is itself a judgement of these readings (MODEL.md's F leaves out only the
+        // slack cables and those the bound pins). Their own sd stays empty.
+        let pins = &held[base.min(held.len())..];
+        let widened = !pins.is_empty() && analysis.widen(pins);
         analysis.tensions_sd_into(n_act, &mut e.tensions_sd_n);
+        if widened {
+            for (j, sd) in e.tensions_sd_n.iter_mut().enumerate() {
+                if pins.contains(&j) {
+                    *sd = None;
+                }
+            }
+        }
         e.tip_sd_mm = analysis.tip_sd_mm(&self.robot, &eq);
         analysis.bend_sd_deg_into(&self.robot, &eq, &mut e.bend_sd_deg);
         e.chi2 = chi2;
         e.dof = dof;
         e.p_value = uncertainty::p_value(chi2, dof);
-        e.condition = analysis.condition();
-        e.min_singular_value = analysis.min_singular_value();
         match &mut e.sensitivities {
             Some(s) if s.shape() == analysis.sensitivities.shape() => {
                 s.copy_from(&analysis.sensitivities)

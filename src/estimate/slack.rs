@@ -31,6 +31,9 @@ use crate::model::Robot;
 pub struct Choice {
     pub slack: Vec<usize>,
     pub held: Vec<usize>,
+    /// How many of `held` the choice itself holds (the slack cables, or every cable not
+    /// driven); the rest were pinned by the rule of parsimony.
+    pub base: usize,
 }
 
 impl Choice {
@@ -38,8 +41,14 @@ impl Choice {
     pub fn fixed(slack: Vec<usize>) -> Choice {
         Choice {
             held: slack.clone(),
+            base: slack.len(),
             slack,
         }
+    }
+
+    /// The cables pinned by the rule of parsimony.
+    pub fn pins(&self) -> &[usize] {
+        &self.held[self.base.min(self.held.len())..]
     }
 }
 
@@ -116,8 +125,10 @@ pub fn check_driven(robot: &Robot, driven: &[usize]) -> Result<Choice, EstimateE
     let mut choice = Choice {
         slack: Vec::with_capacity(robot.segments.len()),
         held: Vec::with_capacity(robot.actuating.len()),
+        base: 0,
     };
     driven_into(robot, driven, &mut choice.slack, &mut choice.held)?;
+    choice.base = choice.held.len();
     Ok(choice)
 }
 

@@ -174,6 +174,8 @@ impl Tracker {
         };
         let mut iterations = 0;
         let mut pinned = false;
+        // With --driven every cable the choice holds is the operator's.
+        let base_driven = held.len();
         loop {
             let from = if pinned {
                 pinned_from.as_ref()
@@ -222,10 +224,14 @@ impl Tracker {
                         std::mem::swap(eq, &mut work.eq);
                     }
                     std::mem::swap(warm_lu, &mut work.lu);
+                    let base = match slack {
+                        SlackChoice::Driven(_) => base_driven,
+                        _ => choice.len(),
+                    };
                     est.fill(
                         warm,
                         measured_mm,
-                        (choice, held),
+                        (choice, held, base),
                         &mut work.analysis,
                         iterations,
                         started,

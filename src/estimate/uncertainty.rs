@@ -244,8 +244,15 @@ impl Analysis {
         self.sigma_mm.extend_from_slice(sigma_mm);
         self.free.clear();
         self.free.extend_from_slice(free);
-        let k = free.len();
-        let ws = &self.weighted_s;
+        self.decompose()
+    }
+
+    /// The decomposition of `W^(1/2) S_F` over `self.free` and what follows from it (the
+    /// covariance), from the weighted sensitivities already computed.
+    fn decompose(&mut self) -> bool {
+        let n = self.weighted_r.len();
+        let k = self.free.len();
+        let (ws, free) = (&self.weighted_s, &self.free);
         if !self.svd.decompose(n, k, |i, c| ws[(i, free[c])]) {
             return false;
         }
@@ -275,6 +282,19 @@ impl Analysis {
         self.column.clear();
         self.column.resize(n, 0.0);
         true
+    }
+
+    /// Widens the analysis to the free cables and `extra` (cables held at zero whose columns
+    /// still count in the covariance): the tension, tip and bend sd then include them. The fit
+    /// test (`dof`) and the tracking gains are no longer those of the fit: take them first.
+    /// False (the analysis unusable) when the widened decomposition fails.
+    pub fn widen(&mut self, extra: &[usize]) -> bool {
+        for &c in extra {
+            if !self.free.contains(&c) && c < self.weighted_s.ncols() {
+                self.free.push(c);
+            }
+        }
+        self.decompose()
     }
 
     /// Weighs new readings `measured_mm` against the same evaluation: `W^(1/2) r` again, the

@@ -4,6 +4,7 @@
 //! turns it into the SI form the numerics use.
 
 use super::equilibrium::{SolverOptions, rest_equilibrium};
+pub use super::robot::combined_sigma_mm;
 use super::robot::{CableGeometry, Robot};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -664,15 +665,6 @@ impl Profile {
         }
         Ok(())
     }
-}
-
-/// `sqrt(noise_j^2 + model_error_j^2)` of each channel [mm].
-pub fn combined_sigma_mm(noise_mm: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
-    noise_mm
-        .iter()
-        .zip(model_error_mm)
-        .map(|(n, m)| n.hypot(*m))
-        .collect()
 }
 
 /// Checks a number a user gives against `range` (inclusive): the message says what it must be

@@ -61,11 +61,20 @@ impl Robot {
     /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel's
     /// reading [mm], from the profile.
     pub fn sensing_sigma_mm(&self) -> Vec<f64> {
-        super::profile::combined_sigma_mm(&self.sensing_noise_mm, &self.sensing_model_error_mm)
+        combined_sigma_mm(&self.sensing_noise_mm, &self.sensing_model_error_mm)
     }
 
     /// Number of generalized coordinates, `3 n`.
     pub fn dof(&self) -> usize {
         3 * self.n
     }
+}
+
+/// `sqrt(noise_j^2 + model_error_j^2)` of each channel [mm].
+pub fn combined_sigma_mm(noise_mm: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
+    noise_mm
+        .iter()
+        .zip(model_error_mm)
+        .map(|(n, m)| n.hypot(*m))
+        .collect()
 }

@@ -127,6 +127,8 @@ pub struct App {
     /// `n`: the noise of every reading [mm] for the estimator and streams (None: the
     /// profile's).
     noise_mm: Option<f64>,
+    /// `n`: the model error of every reading [mm] (None: the profile's).
+    model_error_mm: Option<f64>,
     /// `k`: the calibration on screen.
     calibrated: Option<calibration::Calibrated>,
     /// `k`: the calibration running on the main loop's thread.
@@ -149,7 +151,7 @@ impl App {
         options: AppOptions,
         clock: Box<dyn Clock>,
     ) -> Result<App, EstimateError> {
-        let estimator = new_estimator(&profile, None)?;
+        let estimator = new_estimator(&profile, None, None)?;
         let session_start = clock.monotonic();
         Ok(App {
             fields: fields_for(&profile),
@@ -183,6 +185,7 @@ impl App {
             pending_note: None,
             export_filter: ExportFilter::All,
             noise_mm: None,
+            model_error_mm: None,
             calibrated: None,
             calibrating: None,
             calibration_request: None,
@@ -203,6 +206,11 @@ impl App {
     /// The noise set with `n` [mm] (None: the profile's).
     pub fn noise_mm(&self) -> Option<f64> {
         self.noise_mm
+    }
+
+    /// The model error set with `n` [mm] (None: the profile's).
+    pub fn model_error_mm(&self) -> Option<f64> {
+        self.model_error_mm
     }
 
     pub fn estimator(&self) -> &Estimator {
@@ -455,9 +463,13 @@ impl App {
     }
 }
 
-fn new_estimator(profile: &Profile, noise_mm: Option<f64>) -> Result<Estimator, EstimateError> {
+fn new_estimator(
+    profile: &Profile,
+    noise_mm: Option<f64>,
+    model_error_mm: Option<f64>,
+) -> Result<Estimator, EstimateError> {
     Estimator::new(
         Robot::from_profile(profile),
-        EstimatorOptions::with_noise_mm(noise_mm),
+        EstimatorOptions::with_readings(noise_mm, model_error_mm),
     )
 }

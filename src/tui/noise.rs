@@ -1,43 +1,144 @@
-//! The noise prompt (`n`): the standard deviation of every sensing reading [mm] the fit
-//! weighs with, or empty for the profile's own.
+//! The readings prompt (`n`): the instrument noise and the model error of every sensing
+//! reading [mm] the fit weighs with (MODEL.md, "Measurement noise": `sigma^2 = noise^2 +
+//! model_error^2`), each empty for the profile's own. The prompt owns its fields and its keys;
+//! the overlay draws it.
 
 use super::keys::KeyHint;
+use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// The two fields of the prompt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Field {
+    Noise,
+    ModelError,
+}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoisePrompt {
+    /// The instrument noise typed (empty: the profile's).
     pub text: String,
+    /// The model error typed (empty: the profile's).
+    pub model_error: String,
+    /// The field that takes the keys.
+    pub focus: Field,
+    /// The values in use when the prompt opened, for the operator to see: `0.02 (profile's)`.
+    pub noise_in_use: String,
+    pub model_error_in_use: String,
     /// Why the last Enter changed nothing, shown inside the dialog.
     pub error: Option<String>,
 }
 
+/// What a key did to the prompt.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NoiseAction {
+    Stay,
+    Cancel,
+    /// Use these for the next estimates (None: the profile's).
+    Apply {
+        noise_mm: Option<f64>,
+        model_error_mm: Option<f64>,
+    },
+}
+
 impl NoisePrompt {
-    /// The prompt holding the noise in use (empty: the profile's).
-    pub fn new(noise_mm: Option<f64>) -> NoisePrompt {
+    /// The prompt holding the overrides in use (None: the profile's), with the values the
+    /// estimator uses now (`in_use`: noise, model error) shown beside them.
+    pub fn new(
+        noise_mm: Option<f64>,
+        model_error_mm: Option<f64>,
+        in_use: (String, String),
+    ) -> NoisePrompt {
+        let typed = |v: Option<f64>| v.map_or_else(String::new, |n| n.to_string());
         NoisePrompt {
-            text: noise_mm.map_or_else(String::new, |n| n.to_string()),
+            text: typed(noise_mm),
+            model_error: typed(model_error_mm),
+            focus: Field::Noise,
+            noise_in_use: in_use.0,
+            model_error_in_use: in_use.1,
             error: None,
         }
     }
+
+    fn focused(&mut self) -> &mut String {
+        match self.focus {
+            Field::Noise => &mut self.text,
+            Field::ModelError => &mut self.model_error,
+        }
+    }
+
+    /// The prompt's answer to `key`.
+    pub fn key(&mut self, key: KeyEvent) -> NoiseAction {
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        match key.code {
+            KeyCode::Esc => return NoiseAction::Cancel,
+            KeyCode::Enter => {
+                let parsed = parse_noise(&self.text).and_then(|noise_mm| {
+                    parse_model_error(&self.model_error).map(|m| (noise_mm, m))
+                });
+                match parsed {
+                    Ok((noise_mm, model_error_mm)) => {
+                        return NoiseAction::Apply {
+                            noise_mm,
+                            model_error_mm,
+                        };
+                    }
+                    Err(e) => self.error = Some(e),
+                }
+            }
+            KeyCode::Tab | KeyCode::BackTab | KeyCode::Up | KeyCode::Down => {
+                self.focus = match self.focus {
+                    Field::Noise => Field::ModelError,
+                    Field::ModelError => Field::Noise,
+                };
+            }
+            KeyCode::Backspace => {
+                self.focused().pop();
+                self.error = None;
+            }
+            KeyCode::Char('u') if ctrl => {
+                self.focused().clear();
+                self.error = None;
+            }
+            KeyCode::Char(c) if !ctrl && !c.is_control() => {
+                self.focused().push(c);
+                self.error = None;
+            }
+            _ => {}
+        }
+        NoiseAction::Stay
+    }
 }
 
-/// The noise typed: None for an empty text (the profile's), else a positive finite number of
-/// mm; anything else is refused with the reason.
-pub fn parse_noise(text: &str) -> Result<Option<f64>, String> {
+/// A number of mm typed for `what` within `range`: None for an empty text (the profile's),
+/// anything else refused with the reason.
+fn parse_mm(text: &str, what: &str, range: (f64, f64)) -> Result<Option<f64>, String> {
     let text = text.trim();
     if text.is_empty() {
         return Ok(None);
     }
     match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(Some(v)),
-        Ok(v) => Err(format!(
-            "the noise must be a positive finite number of mm (got {v})"
-        )),
-        Err(_) => Err(format!("'{text}' is not a number of mm")),
+        Ok(v) => check_range(v, range)
+            .map(|()| Some(v))
+            .map_err(|m| format!("the {what} {m} mm")),
+        Err(_) => Err(format!("the {what}: '{text}' is not a number of mm")),
     }
 }
 
+/// The noise typed: None for an empty text (the profile's), else a number of mm from 1e-4
+/// to 10; anything else is refused with the reason.
+pub fn parse_noise(text: &str) -> Result<Option<f64>, String> {
+    parse_mm(text, "noise", NOISE_MM_RANGE)
+}
+
+/// The model error typed: None for an empty text (the profile's), else 0 to 10 mm.
+pub fn parse_model_error(text: &str) -> Result<Option<f64>, String> {
+    parse_mm(text, "model error", MODEL_ERROR_MM_RANGE)
+}
+
 pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("type", "noise mm (empty: profile's)"),
+    KeyHint::new("type", "mm (empty: profile's)"),
+    KeyHint::new("Tab", "noise/model error"),
     KeyHint::new("Enter", "apply"),
     KeyHint::new("Esc", "cancel"),
 ];
@@ -47,11 +148,38 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_positive_finite_noise_is_taken() {
+    fn only_noise_and_model_errors_in_their_ranges_are_taken() {
         assert_eq!(parse_noise(" 0.05 "), Ok(Some(0.05)));
         assert_eq!(parse_noise(""), Ok(None));
-        for bad in ["0", "-0.02", "inf", "NaN", "abc", "1e400"] {
+        for bad in ["0", "-0.02", "inf", "NaN", "abc", "1e400", "1e-320", "11"] {
             assert!(parse_noise(bad).is_err(), "{bad}");
         }
+        assert_eq!(parse_model_error("0"), Ok(Some(0.0)));
+        assert_eq!(parse_model_error("0.23"), Ok(Some(0.23)));
+        for bad in ["-0.1", "nan", "20", "x"] {
+            assert!(parse_model_error(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn tab_moves_between_the_fields_and_enter_applies_both() {
+        let mut p = NoisePrompt::new(None, Some(0.2), ("0.02".into(), "0.2".into()));
+        let key = |c| KeyEvent::new(c, KeyModifiers::NONE);
+        for c in "0.05".chars() {
+            assert_eq!(p.key(key(KeyCode::Char(c))), NoiseAction::Stay);
+        }
+        p.key(key(KeyCode::Tab));
+        p.key(key(KeyCode::Backspace));
+        p.key(key(KeyCode::Char('3')));
+        assert_eq!(
+            p.key(key(KeyCode::Enter)),
+            NoiseAction::Apply {
+                noise_mm: Some(0.05),
+                model_error_mm: Some(0.3)
+            }
+        );
+        p.key(key(KeyCode::Char('x')));
+        assert_eq!(p.key(key(KeyCode::Enter)), NoiseAction::Stay);
+        assert!(p.error.as_deref().unwrap().contains("model error"));
     }
 }

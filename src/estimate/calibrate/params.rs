@@ -48,8 +48,12 @@ impl FitItem {
         }
     }
 
-    /// Parses `mu,stiffness,offsets`, naming a word it does not know.
+    /// Parses `mu,stiffness,offsets`, naming a word it does not know; `none` is no parameter
+    /// at all (the calibration then finds the model error alone).
     pub fn parse_list(text: &str) -> Result<Vec<FitItem>, String> {
+        if text.trim().eq_ignore_ascii_case("none") {
+            return Ok(Vec::new());
+        }
         let mut items = Vec::new();
         for word in text.split(',').map(str::trim) {
             let item = FitItem::ALL
@@ -58,7 +62,7 @@ impl FitItem {
                 .ok_or_else(|| {
                     let known: Vec<&str> = FitItem::ALL.iter().map(|i| i.name()).collect();
                     format!(
-                        "--fit: unknown parameter '{word}' (known: {})",
+                        "--fit: unknown parameter '{word}' (known: {}; or none)",
                         known.join(", ")
                     )
                 })?;

@@ -34,7 +34,25 @@ impl App {
                 self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
             }
             KeyCode::Char('a') => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
-            KeyCode::Char('n') => self.mode = Mode::Noise(NoisePrompt::new(self.noise_mm)),
+            KeyCode::Char('n') => {
+                let e = &self.estimator;
+                let in_use = |values: &[f64], own: Option<f64>| {
+                    let shown = crate::estimate::value_or_range(values);
+                    match own {
+                        Some(_) => format!("{shown} mm (set)"),
+                        None => format!("{shown} mm (profile's)"),
+                    }
+                };
+                let prompt = NoisePrompt::new(
+                    self.noise_mm,
+                    self.model_error_mm,
+                    (
+                        in_use(e.noise_mm(), self.noise_mm),
+                        in_use(e.model_error_mm(), self.model_error_mm),
+                    ),
+                );
+                self.mode = Mode::Noise(prompt);
+            }
             KeyCode::Char('v') => self.projection = self.projection.next(),
             KeyCode::Char('b') => self.glyphs = self.glyphs.toggled(),
             KeyCode::Char('t') => {

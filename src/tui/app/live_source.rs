@@ -26,7 +26,7 @@ impl App {
             spec.clone(),
             &self.profile,
             self.clock.now_utc(),
-            EstimatorOptions::with_noise_mm(self.noise_mm),
+            EstimatorOptions::with_readings(self.noise_mm, self.model_error_mm),
         ) {
             Ok(mut live) => {
                 live.pipeline.set_slack(self.slack.clone());

@@ -3,7 +3,7 @@
 
 use super::super::message::Level;
 use super::super::mode::Mode;
-use super::super::noise::parse_noise;
+use super::super::noise::NoiseAction;
 use super::super::picker::{Picker, slack_label};
 use super::super::ports::PortAction;
 use super::App;
@@ -82,31 +82,13 @@ impl App {
                 }
                 _ => self.mode = Mode::Export(prompt),
             },
-            Mode::Noise(mut prompt) => match key.code {
-                KeyCode::Esc => self.say(Level::Info, "noise unchanged"),
-                KeyCode::Enter => match parse_noise(&prompt.text) {
-                    Ok(noise) => self.set_noise(noise),
-                    Err(e) => {
-                        prompt.error = Some(e);
-                        self.mode = Mode::Noise(prompt);
-                    }
-                },
-                KeyCode::Backspace => {
-                    prompt.text.pop();
-                    prompt.error = None;
-                    self.mode = Mode::Noise(prompt);
-                }
-                KeyCode::Char('u') if ctrl => {
-                    prompt.text.clear();
-                    prompt.error = None;
-                    self.mode = Mode::Noise(prompt);
-                }
-                KeyCode::Char(c) if !ctrl && !c.is_control() => {
-                    prompt.text.push(c);
-                    prompt.error = None;
-                    self.mode = Mode::Noise(prompt);
-                }
-                _ => self.mode = Mode::Noise(prompt),
+            Mode::Noise(mut prompt) => match prompt.key(key) {
+                NoiseAction::Stay => self.mode = Mode::Noise(prompt),
+                NoiseAction::Cancel => self.say(Level::Info, "noise and model error unchanged"),
+                NoiseAction::Apply {
+                    noise_mm,
+                    model_error_mm,
+                } => self.set_noise(noise_mm, model_error_mm),
             },
             Mode::Ports(mut prompt) => match prompt.key(key) {
                 PortAction::Stay => self.mode = Mode::Ports(prompt),

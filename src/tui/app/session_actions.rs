@@ -132,7 +132,7 @@ impl App {
     /// Loads another profile; a broken one leaves the current one in use.
     pub(super) fn switch_profile(&mut self, source: ProfileSource) {
         let loaded = source.load().map_err(|e| e.to_string()).and_then(|p| {
-            new_estimator(&p, self.noise_mm)
+            new_estimator(&p, self.noise_mm, self.model_error_mm)
                 .map(|e| (p, e))
                 .map_err(|e| e.to_string())
         });
@@ -192,20 +192,28 @@ fn free_export_path(dir: &Path, stem: &str) -> PathBuf {
 }
 
 impl App {
-    /// `n`: the noise of every reading for the next estimates, manual and streamed (None:
-    /// the profile's).
-    pub(super) fn set_noise(&mut self, noise_mm: Option<f64>) {
-        match new_estimator(&self.profile, noise_mm) {
+    /// `n`: the noise and the model error of every reading for the next estimates, manual
+    /// and streamed (None: the profile's).
+    pub(super) fn set_noise(&mut self, noise_mm: Option<f64>, model_error_mm: Option<f64>) {
+        match new_estimator(&self.profile, noise_mm, model_error_mm) {
             Ok(estimator) => {
                 if let Some(live) = &mut self.live {
                     live.pipeline.set_estimator(estimator.clone());
                 }
+                let said = format!(
+                    "readings weighed with {}{}",
+                    crate::estimate::readings_label(
+                        estimator.noise_mm(),
+                        estimator.model_error_mm()
+                    ),
+                    match (noise_mm, model_error_mm) {
+                        (None, None) => " (the profile's)",
+                        _ => "",
+                    }
+                );
                 self.estimator = estimator;
                 self.noise_mm = noise_mm;
-                let said = match noise_mm {
-                    Some(n) => format!("noise {n} mm on every reading"),
-                    None => "noise as the profile says".to_string(),
-                };
+                self.model_error_mm = model_error_mm;
                 self.say(Level::Info, format!("{said}: the next estimates use it"));
             }
             Err(e) => self.say(Level::Error, e.to_string()),

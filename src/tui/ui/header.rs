@@ -316,12 +316,15 @@ fn second_line(app: &App) -> Vec<Part> {
         SlackChoice::Auto => "auto".to_string(),
         fixed => slack_label(fixed),
     };
-    // The noise the fit weighs the readings with: the profile's, or the one set with `n`.
-    let noise = match app.noise_mm() {
-        Some(n) => Span::styled(format!("{n} mm"), Style::new().fg(Color::Cyan)),
-        None => Span::raw("profile's"),
+    // What the fit weighs the readings with: `noise 0.02 + model 0.23 mm`, cyan when set with
+    // `n` rather than the profile's.
+    let e = app.estimator();
+    let label = crate::estimate::readings_label(e.noise_mm(), e.model_error_mm());
+    let readings = match (app.noise_mm(), app.model_error_mm()) {
+        (None, None) => Span::raw(label),
+        _ => Span::styled(label, Style::new().fg(Color::Cyan)),
     };
-    parts.push(Part::new(2, vec![labelled("noise ", noise).to_vec()]));
+    parts.push(Part::new(2, vec![vec![readings]]));
     let Some(shown) = app.last() else {
         parts.push(Part::new(
             3,

@@ -7,7 +7,7 @@ use super::super::fields;
 use super::super::keys::KeyHint;
 use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
-use super::super::noise::NoisePrompt;
+use super::super::noise::{Field as NoiseField, NoisePrompt};
 use super::super::picker::{self, Picker};
 use super::super::ports::{PortField, PortPrompt};
 use super::widgets::title;
@@ -408,32 +408,71 @@ fn calibration_progress(frame: &mut Frame, area: Rect, app: &App) {
     frame.render_widget(Paragraph::new(lines).block(block), rect);
 }
 
-/// `n`: the noise of the readings, marked red with the reason when it is refused.
+/// `n`: the noise and the model error of the readings, each with the value in use; the field
+/// with the keys underlined, marked red with the reason when Enter refused it.
 fn noise_prompt(frame: &mut Frame, area: Rect, prompt: &NoisePrompt) {
-    let rect = centered(area, 60, 8);
+    let rect = centered(area, 64, 10);
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
-        .title(title("Noise of the readings (mm)"))
-        .title_bottom(Line::from(" Enter apply  Esc cancel ").right_aligned());
+        .title(title("Readings: noise and model error (mm)"))
+        .title_bottom(Line::from(" Tab field  Enter apply  Esc cancel ").right_aligned());
     let inner = block.inner(rect);
-    let room = usize::from(inner.width).saturating_sub(8);
-    let chars: Vec<char> = prompt.text.chars().collect();
-    let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
-    let field = if prompt.error.is_some() {
-        Span::styled(
-            visible.clone(),
-            Style::new().fg(Color::White).bg(Color::Red),
-        )
-    } else {
-        Span::raw(visible.clone()).underlined()
+    // "model error " is the longer label: both fields start after it.
+    let label_width = 12;
+    let room = usize::from(inner.width).saturating_sub(label_width + 2);
+    let shown = |text: &str| -> String {
+        let chars: Vec<char> = text.chars().collect();
+        chars[chars.len().saturating_sub(room)..].iter().collect()
     };
-    let lines = vec![
-        Line::from("1-sigma of every sensing reading; empty: the profile's.").fg(Color::Gray),
+    let field = |text: &str, focused: bool| {
+        let visible = shown(text);
+        let padded = format!("{visible:<10}");
+        match (focused, prompt.error.is_some()) {
+            (true, true) => Span::styled(padded, Style::new().fg(Color::White).bg(Color::Red)),
+            (true, false) => Span::raw(padded).underlined(),
+            (false, _) => Span::raw(padded).fg(Color::Gray),
+        }
+    };
+    let row = |label: &str, text: &str, focused: bool, in_use: &str| {
+        Line::from(vec![
+            Span::raw(format!("{label:<label_width$}")),
+            field(text, focused),
+            Span::raw(" in use ").fg(Color::DarkGray),
+            Span::raw(in_use.to_string()).fg(Color::DarkGray),
+        ])
+    };
+    let on_noise = prompt.focus == NoiseField::Noise;
+    let mut lines = vec![
+        Line::from("sigma^2 = noise^2 + model error^2; empty: the profile's.").fg(Color::Gray),
         Line::from(""),
-        Line::from(vec![Span::raw("noise "), field, Span::raw(" mm")]),
+        row("noise", &prompt.text, on_noise, &prompt.noise_in_use),
+        row(
+            "model error",
+            &prompt.model_error,
+            !on_noise,
+            &prompt.model_error_in_use,
+        ),
     ];
-    let error = prompt.error.as_ref().map(|e| format!("! {e}"));
-    typed_prompt(frame, rect, block, lines, error, &visible);
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(""));
+        lines.push(Line::from(format!("! {e}")).fg(Color::Red).bold());
+    }
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: false })
+            .block(block),
+        rect,
+    );
+    let (text, line) = if on_noise {
+        (&prompt.text, 2)
+    } else {
+        (&prompt.model_error, 3)
+    };
+    let x = inner.x + u16::try_from(label_width + shown(text).chars().count()).unwrap_or(0);
+    let pos = Position::new(x, inner.y + line);
+    if inner.contains(pos) {
+        frame.set_cursor_position(pos);
+    }
 }
 
 /// A one-field prompt's body in `block` at `rect`: `lines`, the error (red) under them, and
