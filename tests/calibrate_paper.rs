@@ -61,9 +61,9 @@ fn leave_one_out(profile: &str) -> (Calibration, TensionErrors) {
 /// Relative mean and largest error [%] of the paper, uncalibrated and calibrated (the README's
 /// table), and the largest error in N of the calibrated estimates.
 const MEASURED: [(&str, [f64; 6]); 3] = [
-    ("single-3", [3.98, 10.44, 4.29, 11.90, 6.55, 19.67]),
-    ("single-4", [2.90, 10.90, 2.49, 10.19, 2.36, 9.48]),
-    ("two-6", [3.00, 4.95, 5.19, 14.75, 5.11, 12.24]),
+    ("single-3", [3.98, 10.44, 5.05, 11.90, 7.58, 19.67]),
+    ("single-4", [2.90, 10.90, 2.79, 10.19, 2.64, 9.48]),
+    ("two-6", [3.00, 4.95, 2.08, 4.26, 5.36, 12.33]),
 ];
 
 #[test]

@@ -123,7 +123,12 @@ fn single_3_mu_stiffness_offsets() {
     let after = report["after"]["chi2_per_dof"].as_f64().unwrap();
     let before = report["before"]["chi2_per_dof"].as_f64().unwrap();
     assert!((0.6..1.5).contains(&after), "chi2/dof after {after}");
-    assert!(before > 100.0, "chi2/dof before {before}");
+    // Before, weighed as the estimator weighs them with the built-in profile (its 0.564 mm
+    // model error almost hides the parameters' error: chi2/dof 1.8).
+    assert!(before > 1.5, "chi2/dof before {before}");
+    // The noise alone explains what the calibrated model leaves: no model error.
+    assert_eq!(report["model_error"]["model_error_mm"], 0.0, "{report}");
+    assert_eq!(calibrated.measurement.model_error_mm, 0.0);
     for rms in common::floats(&report["after"]["rms_mm"]) {
         assert!(rms < 0.03, "RMS after {rms}");
     }
