@@ -36,7 +36,21 @@ fn json_estimate_of_the_paper_reading() {
         (t[0] - 5.0).abs() < 0.65 && t[1].abs() < 0.65 && t[2].abs() < 0.65,
         "{t:?}"
     );
-    assert!((t[0] - 4.973).abs() < 0.01, "{t:?}");
+    // T3 (0.046 N with the noise alone) does not earn its place at the profile's model error
+    // of 0.564 mm: pinned, and T1 alone explains the reading.
+    assert!((t[0] - 4.952).abs() < 0.001, "{t:?}");
+    assert_eq!(v["status"], "converged");
+    assert_eq!(v["pinned"], serde_json::json!([2]));
+    assert_eq!(v["noise_mm"], serde_json::json!([0.02, 0.02, 0.02]));
+    assert_eq!(
+        v["model_error_mm"],
+        serde_json::json!([0.564, 0.564, 0.564])
+    );
+    let sigma = v["sigma_mm"][0].as_f64().unwrap();
+    assert!((sigma - 0.02f64.hypot(0.564)).abs() < 1e-12, "{sigma}");
+    let sd = v["tensions_sd_n"][0].as_f64().unwrap();
+    assert!((0.15..0.3).contains(&sd), "{sd}");
+    assert!(v["tensions_sd_n"][2].is_null());
     let slack = v["slack"].as_array().unwrap();
     assert_eq!(slack.len(), 1);
     assert_ne!(slack[0].as_u64().unwrap(), 1, "cable 1 is driven");
@@ -102,8 +116,9 @@ fn unexplainable_readings_are_flagged_not_silently_fitted() {
     assert_eq!(v["status"], "poor fit");
     let reason = v["reason"].as_str().unwrap();
     assert!(
-        reason.starts_with("chi2 = ")
-            && reason.contains("for 1 degree of freedom: the readings do not fit this robot"),
+        reason.starts_with(
+            "the readings do not fit: RMS residual 50.001 mm against noise 0.02 + model 0.564 mm"
+        ) && reason.contains("declare the model error (n in the app, --model-error-mm)"),
         "{reason}"
     );
 }
@@ -170,11 +185,10 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
     assert_eq!(rows.len(), 4);
     assert_eq!(&rows[0][col("note")], "first");
     let t1: f64 = rows[0][col("T1")].parse().unwrap();
-    assert!((t1 - 4.973).abs() < 0.01, "{t1}");
-    assert!(
-        matches!(&rows[0][col("status")], "converged" | "poor fit"),
-        "a fit"
-    );
+    assert!((t1 - 4.952).abs() < 0.001, "{t1}");
+    assert_eq!(&rows[0][col("status")], "converged");
+    assert_eq!(&rows[0][col("pinned")], "2");
+    assert_eq!(&rows[0][col("model_error_mm")], "0.5640");
     assert_eq!(&rows[2][col("status")], "refused");
     assert!(rows[2][col("reason")].contains("line 4"));
     assert_eq!(&rows[2][col("T1")], "");

@@ -15,7 +15,7 @@ fn s(p: &Path) -> &str {
 }
 
 /// The one column order of COORD.md / the README (numbered groups by their prefix).
-const ORDER: [&str; 32] = [
+const ORDER: [&str; 34] = [
     "timestamp",
     "elapsed_s",
     "device_t_s",
@@ -28,10 +28,12 @@ const ORDER: [&str; 32] = [
     "applied_T",
     "slack",
     "slack_mode",
+    "pinned",
     "rms_mm",
     "chi2",
     "dof",
     "p_value",
+    "model_error_mm",
     "status",
     "reason",
     "tip_x_mm",

@@ -114,9 +114,18 @@ fn every_streamed_sample_gives_one_row_with_the_warm_started_estimate() {
             assert_eq!(row[&format!("T{}", j + 1)], six(e.tensions_n[j]), "{row:?}");
             assert_eq!(row[&format!("applied_T{}", j + 1)], six(r.tensions_n[j]));
         }
-        // The demo's tensions come back within 0.1 N (0.02 mm noise).
+        // The demo's tensions come back within 3 sd; under the profile's model error of 0.564
+        // mm a cable pulling less than about 0.8 N does not earn its place (z^2 < 6.63, and
+        // tracking releases it at 10.83): it is pinned, the others take its share.
         for j in 0..3 {
-            assert!((e.tensions_n[j] - r.tensions_n[j]).abs() < 0.1, "{row:?}");
+            match e.tensions_sd_n[j] {
+                Some(sd) => assert!(
+                    (e.tensions_n[j] - r.tensions_n[j]).abs() < 3.0 * sd,
+                    "T{}: {row:?}",
+                    j + 1
+                ),
+                None => assert!(r.tensions_n[j] < 1.0, "T{}: {row:?}", j + 1),
+            }
         }
     }
     // The panes show the last sample's estimate.

@@ -378,7 +378,9 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
     assert_eq!(c.calibration.rows, 12);
     assert_eq!(c.calibration.iterations + 1, steps);
     assert_eq!(c.calibration.after.chi2, last_chi2.unwrap());
-    assert!(c.calibration.after.chi2 <= c.calibration.before.chi2);
+    // The RMS left (chi2 is weighed by the sigma before and after, which differ).
+    let sum_sq = |v: &[f64]| v.iter().map(|r| r * r).sum::<f64>();
+    assert!(sum_sq(&c.calibration.after.rms_mm) <= sum_sq(&c.calibration.before.rms_mm));
     assert!(screen(&app, 120, 40).contains("Calibration from 12 rows"));
 }
 

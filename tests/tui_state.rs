@@ -22,8 +22,14 @@ fn texts(app: &cablescope::tui::App) -> Vec<String> {
     app.fields().iter().map(|f| f.text.clone()).collect()
 }
 
+/// `x` as the log writes it: six decimals, never `-0.000000`.
 fn six(x: f64) -> String {
-    format!("{x:.6}")
+    let text = format!("{x:.6}");
+    if text == "-0.000000" {
+        "0.000000".to_string()
+    } else {
+        text
+    }
 }
 
 #[test]
@@ -110,15 +116,12 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     let shown = app.last().expect("an estimate is shown");
     assert_eq!(shown.estimate.measured_mm, READING);
     assert!(shown.logged);
-    // The paper's reading departs from the model by 0.06 mm RMS: at the profile's 0.02 mm noise
-    // the fit test flags it (issue 10).
+    // The paper's reading departs from the model by 0.08 mm RMS: within the profile's model
+    // error (0.564 mm, issue 21) a converged fit; at the 0.02 mm noise alone it was flagged.
     let m = app.message().unwrap();
-    assert_eq!(m.level, Level::Warning, "{m:?}");
-    assert!(
-        m.text
-            .starts_with("poor fit: chi2 = 27.9 for 1 degree of freedom"),
-        "{m:?}"
-    );
+    assert_eq!(m.level, Level::Info, "{m:?}");
+    assert_eq!(m.text, "estimate 1 written to session-20250301-140509.csv");
+    assert_eq!(shown.estimate.quality.label(), "converged");
     assert_eq!(app.log_rows(), 1);
     // After Enter: back in d1, the note cleared, the readings kept beside their estimate,
     // carried (the next ones typed replace them).
@@ -138,7 +141,9 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
         "{:?}",
         direct.tensions_n
     );
-    assert_eq!(direct.slack_numbers(), [2]);
+    // Cable 1 alone pulls: cable 3 slack, cable 2 pinned (it does not earn its place).
+    assert_eq!(direct.slack_numbers(), [3]);
+    assert_eq!(direct.pinned_numbers(), [2]);
 
     let logs = logs_in(dir.path());
     assert_eq!(logs.len(), 1, "{logs:?}");
@@ -181,9 +186,11 @@ fn enter_estimates_and_writes_exactly_one_row_with_the_estimate() {
     assert_eq!(row["applied_T1"], "5.000000");
     assert_eq!(row["applied_T2"], "");
     assert_eq!(row["applied_T3"], "");
-    assert_eq!(row["slack"], "2");
+    assert_eq!(row["slack"], "3");
+    assert_eq!(row["pinned"], "2");
+    assert_eq!(row["model_error_mm"], "0.5640");
     assert_eq!(row["rms_mm"], six(direct.rms_mm));
-    assert_eq!(row["status"], "poor fit");
+    assert_eq!(row["status"], "converged");
     assert_eq!(row["tip_x_mm"], six(direct.tip_mm[0]));
     assert_eq!(row["tip_z_mm"], six(direct.tip_mm[2]));
     for (i, d) in direct.disks.iter().enumerate() {
@@ -561,7 +568,12 @@ fn a_poor_fit_is_shown_with_its_reason_and_logged_as_such() {
     assert_eq!(e.quality.label(), "poor fit", "{:?}", e.quality);
     let m = app.message().unwrap();
     assert_eq!(m.level, Level::Warning);
-    assert!(m.text.starts_with("poor fit: chi2 = "), "{}", m.text);
+    assert!(
+        m.text
+            .starts_with("poor fit: the readings do not fit: RMS residual "),
+        "{}",
+        m.text
+    );
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
     terminal.draw(|f| draw(f, &app)).unwrap();
     let screen = terminal.backend().to_string();
@@ -793,7 +805,7 @@ fn an_lf_after_a_cr_is_part_of_it_and_an_lf_alone_is_an_enter() {
     assert_eq!(app.log_rows(), 1);
     assert_eq!(app.focus(), Some(0));
     let m = app.message().unwrap().text.clone();
-    assert!(m.starts_with("poor fit: chi2 = 27.9"), "{m}");
+    assert!(m.starts_with("estimate 1 written to "), "{m}");
     // Two CRs are two terminators: the second one, on d2 of the next row, moves nothing.
     type_text(&mut app, "9.2");
     press(&mut app, KeyCode::Enter);

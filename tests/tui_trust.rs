@@ -30,15 +30,27 @@ fn six(x: f64) -> String {
     format!("{x:.6}")
 }
 
-/// Opens the noise prompt from the fields, clears it and types `text`, Enter.
+/// Opens the readings prompt from the fields, clears the noise and types `text`, Enter.
 fn set_noise(app: &mut App, text: &str) {
+    set_readings(app, text, None);
+}
+
+/// Opens the readings prompt, types the noise and, when given, the model error (each field
+/// cleared first), Enter.
+fn set_readings(app: &mut App, noise: &str, model_error: Option<&str>) {
     if app.focus().is_some() {
         press(app, KeyCode::Esc);
     }
     press(app, KeyCode::Char('n'));
     assert!(matches!(app.mode(), Mode::Noise(_)), "{:?}", app.mode());
-    app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
-    type_text(app, text);
+    let clear = KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL);
+    app.on_key(clear);
+    type_text(app, noise);
+    if let Some(m) = model_error {
+        press(app, KeyCode::Tab);
+        app.on_key(clear);
+        type_text(app, m);
+    }
     press(app, KeyCode::Enter);
 }
 
@@ -46,7 +58,7 @@ fn set_noise(app: &mut App, text: &str) {
 fn a_refused_noise_is_marked_and_changes_nothing() {
     let dir = TempDir::new("noise-bad");
     let mut app = app("single-3", dir.path());
-    for bad in ["abc", "0", "-0.02", "inf", "NaN"] {
+    for bad in ["abc", "0", "-0.02", "inf", "NaN", "1e-320", "20"] {
         set_noise(&mut app, bad);
         let Mode::Noise(prompt) = app.mode() else {
             panic!("{bad}: the prompt stays open, got {:?}", app.mode());
@@ -58,7 +70,22 @@ fn a_refused_noise_is_marked_and_changes_nothing() {
         );
         press(&mut app, KeyCode::Esc);
         assert_eq!(app.noise_mm(), None, "{bad}");
-        assert_eq!(app.estimator().sigma_mm(), [0.02; 3], "{bad}");
+        assert_eq!(app.estimator().noise_mm(), [0.02; 3], "{bad}");
+        assert_eq!(app.estimator().model_error_mm(), [0.564; 3], "{bad}");
+    }
+    // A refused model error changes nothing either.
+    for bad in ["-0.1", "nan", "11", "x"] {
+        set_readings(&mut app, "", Some(bad));
+        let Mode::Noise(prompt) = app.mode() else {
+            panic!("{bad}: the prompt stays open, got {:?}", app.mode());
+        };
+        assert!(
+            prompt.error.as_deref().unwrap().contains("model error"),
+            "{bad}"
+        );
+        press(&mut app, KeyCode::Esc);
+        assert_eq!(app.model_error_mm(), None, "{bad}");
+        assert_eq!(app.estimator().model_error_mm(), [0.564; 3], "{bad}");
     }
     assert_eq!(app.log_rows(), 0);
     assert!(logs_in(dir.path()).is_empty());
@@ -68,20 +95,41 @@ fn a_refused_noise_is_marked_and_changes_nothing() {
 fn the_noise_weighs_the_next_manual_estimate_and_shows_in_the_header() {
     let dir = TempDir::new("noise-manual");
     let mut app = app("single-3", dir.path());
-    set_noise(&mut app, "0.06");
+    // The prompt shows both parts of the sigma in use, the profile's until set.
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('n'));
+    let s = screen(&app, 120, 40);
+    assert!(
+        s.contains("noise") && s.contains("in use 0.02 mm (profile's)"),
+        "{s}"
+    );
+    assert!(
+        s.contains("model error") && s.contains("in use 0.564 mm (profile's)"),
+        "{s}"
+    );
+    press(&mut app, KeyCode::Esc);
+    // The caliper's noise alone, three times the profile's.
+    set_readings(&mut app, "0.06", Some("0"));
     assert_eq!(app.noise_mm(), Some(0.06));
+    assert_eq!(app.model_error_mm(), Some(0.0));
     assert_eq!(app.estimator().sigma_mm(), [0.06; 3]);
-    assert!(screen(&app, 120, 40).contains("noise 0.06 mm"));
+    assert!(screen(&app, 120, 40).contains("noise 0.06 + model 0 mm"));
 
     press(&mut app, KeyCode::Tab);
     fill(&mut app, &["9.17", "-4.48", "-4.34"]);
     press(&mut app, KeyCode::Enter);
-    let direct = single3(Some(0.06))
-        .estimate(&READING, &SlackChoice::Auto, None)
-        .unwrap();
+    let direct = Estimator::new(
+        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
+        EstimatorOptions::with_readings(Some(0.06), Some(0.0)),
+    )
+    .unwrap()
+    .estimate(&READING, &SlackChoice::Auto, None)
+    .unwrap();
     let e = &app.last().unwrap().estimate;
-    // Three times the profile's noise: chi2 a ninth of 27.9, each sd three times as large.
-    assert!((e.chi2 - 27.9 / 9.0).abs() < 0.05, "{}", e.chi2);
+    // Three times the caliper's noise: T3 (0.046 N, 1.7 sd) no longer earns its place, so cable
+    // 1 pulls alone, as the estimator gives it on its own.
+    assert_eq!(e.chi2, direct.chi2);
+    assert_eq!(e.dof, 2);
     assert_eq!(e.tensions_sd_n, direct.tensions_sd_n);
     let rows = read_csv(&logs_in(dir.path())[0]);
     assert_eq!(rows.len(), 1);
@@ -93,14 +141,15 @@ fn the_noise_weighs_the_next_manual_estimate_and_shows_in_the_header() {
         "{s}"
     );
     assert!(
-        s.contains(&format!("chi2 {:.1} / 1 dof", direct.chi2)),
+        s.contains(&format!("chi2 {:.1} / 2 dof", direct.chi2)),
         "{s}"
     );
 
     // Empty: back to the profile's.
-    set_noise(&mut app, "");
+    set_readings(&mut app, "", Some(""));
     assert_eq!(app.noise_mm(), None);
-    assert_eq!(app.estimator().sigma_mm(), [0.02; 3]);
+    assert_eq!(app.model_error_mm(), None);
+    assert_eq!(app.estimator().sigma_mm(), [0.02f64.hypot(0.564); 3]);
 }
 
 #[test]
@@ -229,7 +278,15 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
     }
     let c = app.calibrated().unwrap();
     assert_eq!(c.calibration.rows, 8);
-    assert!(c.calibration.after.chi2 <= c.calibration.before.chi2);
+    // The demo reads the model with 0.02 mm of noise: the calibrated profile explains the rows
+    // at least as well, and finds no model error.
+    let sum_sq = |v: &[f64]| v.iter().map(|r| r * r).sum::<f64>();
+    let (after, before) = (
+        sum_sq(&c.calibration.after.rms_mm),
+        sum_sq(&c.calibration.before.rms_mm),
+    );
+    assert!(after <= before, "RMS^2 after {after}, before {before}");
+    assert_eq!(c.calibration.model_error.model_error_mm, 0.0);
     let stem = log.file_stem().unwrap().to_string_lossy().to_string();
     let want = log.with_file_name(format!("{stem}.calibrated.toml"));
     assert_eq!(c.path, want);

@@ -540,12 +540,12 @@ fn the_bar_full_scale_is_fixed_for_the_session_and_a_larger_tension_overflows() 
     };
     assert_eq!(scaled(3.2).tension_scale_n(), 5.0);
     assert_eq!(scaled(20.0).tension_scale_n(), 20.0);
-    // T1 = 4.973 N above a 2 N scale: a full bar with the overflow mark, beside its number.
+    // T1 = 4.952 N above a 2 N scale: a full bar with the overflow mark, beside its number.
     let app = scaled(1.5);
     assert_eq!(app.tension_scale_n(), 2.0);
     let lines = plain(&render(&app, 120, 40));
     let t1 = lines.iter().find(|l| l.contains("│ T1")).unwrap();
-    assert!(t1.contains("4.973") && t1.contains("█▶"), "{t1}");
+    assert!(t1.contains("4.952") && t1.contains("█▶"), "{t1}");
     let t3 = lines.iter().find(|l| l.contains("│ T3")).unwrap();
     assert!(!t3.contains('▶'), "{t3}");
 }

@@ -121,6 +121,8 @@ pub fn draw_actuating(frame: &mut Frame, area: Rect, app: &App) {
         let tension = shown.and_then(|e| e.tensions_n.get(j).copied());
         let sd = shown.and_then(|e| e.tensions_sd_n.get(j).copied().flatten());
         let slack = shown.is_some_and(|e| e.converged && e.slack.contains(&j));
+        // Held at zero besides the slack cable: by the bound, by parsimony, or not driven.
+        let pinned = shown.is_some_and(|e| e.converged && e.pinned.contains(&j));
         let doubtful = matches!((tension, sd), (Some(t), Some(s)) if t.is_finite() && s > t / 3.0);
         let tension_text = if doubtful {
             format!("{}?", fit_number(tension, TENSION_W - 1, false))
@@ -137,12 +139,16 @@ pub fn draw_actuating(frame: &mut Frame, area: Rect, app: &App) {
             tension_style,
         ));
         spans.push(Span::raw(" "));
-        let (sd_text, bar_left) = sd_and_bar(sd.filter(|_| !slack), bar_w);
+        let (sd_text, bar_left) = sd_and_bar(sd.filter(|_| !slack && !pinned), bar_w);
         if !sd_text.is_empty() {
             spans.push(Span::styled(sd_text, tension_style));
         }
         spans.push(match (tension, slack) {
             (_, true) => Span::styled(pad_right("slack", bar_left), Style::new().fg(Color::Cyan)),
+            _ if pinned => Span::styled(
+                pad_right("pinned", bar_left),
+                Style::new().fg(Color::DarkGray),
+            ),
             (Some(t), false) if t.is_finite() => Span::styled(
                 bar(t / scale, bar_left, app.glyphs),
                 Style::new().fg(cable_color(j)),
