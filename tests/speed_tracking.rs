@@ -63,7 +63,14 @@ fn compare(est: &Estimator, rows: &[Vec<f64>]) -> cablescope::estimate::tracker:
             a.searched, b.searched,
             "row {i}: searched again on one side only"
         );
-        assert_eq!(a.slack, b.slack, "row {i}: slack choice");
+        // The cables held at zero: which of two zero cables of a segment is called slack and
+        // which pinned may differ between the two fits (the same state).
+        let zero = |e: &Estimate| {
+            let mut z: Vec<usize> = e.slack.iter().chain(&e.pinned).copied().collect();
+            z.sort_unstable();
+            z
+        };
+        assert_eq!(zero(&a), zero(b), "row {i}: cables at zero");
         for (j, (x, y)) in a.tensions_n.iter().zip(&b.tensions_n).enumerate() {
             assert!(
                 (x - y).abs() < 1e-6,

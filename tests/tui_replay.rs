@@ -331,6 +331,13 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
     assert_eq!(app.log_rows(), 12);
 
     press(&mut app, KeyCode::Char('k'));
+    // First the parameters to fit (mu, stiffness and the offsets checked), then Enter.
+    assert!(
+        matches!(app.mode(), Mode::CalibrateSetup(_)),
+        "{:?}",
+        app.mode()
+    );
+    press(&mut app, KeyCode::Enter);
     assert!(matches!(app.mode(), Mode::Calibration));
     assert_eq!(app.calibrating().unwrap().rows, 12);
     let job = app.take_calibration_request().unwrap().spawn().unwrap();
@@ -393,6 +400,7 @@ fn esc_cancels_a_running_calibration_and_its_result_is_discarded() {
     feed_to_end(&mut app);
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('k'));
+    press(&mut app, KeyCode::Enter);
     assert_eq!(app.calibrating().unwrap().rows, 14);
     let s = screen(&app, 120, 40);
     assert!(
@@ -455,6 +463,7 @@ fn the_main_loop_runs_a_replay_and_a_calibration_to_their_end_with_the_screen_dr
     // k: the loop starts the calibration on its thread and hands its reports to the app.
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('k'));
+    press(&mut app, KeyCode::Enter);
     assert!(app.calibrating().is_some());
     let (tx, rx) = std::sync::mpsc::channel::<Event>();
     drop(tx);

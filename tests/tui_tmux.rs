@@ -37,9 +37,9 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         tmux.type_text(value);
         tmux.keys(&[if k < 2 { "Tab" } else { "Enter" }]);
     }
-    // The paper's reading departs from the model by 0.06 mm RMS: at the profile's 0.02 mm noise
-    // the fit test flags it (issue 10), and the warning takes the message line.
-    let screen = tmux.wait_for("chi2 = 27.9 for 1 degree", Duration::from_secs(30));
+    // The paper's reading departs from the model by 0.08 mm RMS, well within the profile's
+    // model error (0.564 mm, issue 21): a converged fit, the message says where it went.
+    let screen = tmux.wait_for("estimate 1 written to session-", Duration::from_secs(30));
 
     let direct = Estimator::new(
         Robot::from_profile(&Profile::builtin("single-3").unwrap()),
@@ -55,7 +55,8 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
             .unwrap_or_else(|| panic!("no '{prefix}' line:\n{screen}"))
             .to_string()
     };
-    assert!(screen.contains("poor fit"), "{screen}");
+    assert!(screen.contains("converged · rms"), "{screen}");
+    assert!(screen.contains("noise 0.02 + model 0.564 mm"), "{screen}");
     assert!(
         line("│ T1 ").contains(&format!("{:.3}", direct.tensions_n[0])),
         "{screen}"
@@ -67,7 +68,8 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         screen.contains(&format!("chi2 {:.1} / {} dof", direct.chi2, direct.dof)),
         "{screen}"
     );
-    assert!(line("│ T2 ").contains("slack"), "{screen}");
+    assert!(line("│ T2 ").contains("pinned"), "{screen}");
+    assert!(line("│ T3 ").contains("slack"), "{screen}");
     assert!(
         line("d1 [9.17").contains(&format!("{:.3}", direct.model_mm[0])),
         "{screen}"
@@ -89,8 +91,9 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
         ["9.170000", "-4.480000", "-4.340000"]
     );
     assert_eq!(row["T1"], format!("{:.6}", direct.tensions_n[0]));
-    assert_eq!(row["slack"], "2");
-    assert_eq!(row["status"], "poor fit");
+    assert_eq!(row["slack"], "3");
+    assert_eq!(row["pinned"], "2");
+    assert_eq!(row["status"], "converged");
     assert_eq!(row["source"], "keyboard");
     assert!(row["timestamp"].ends_with('Z') && row["timestamp"].contains('T'));
     assert!(row["solve_us"].parse::<u64>().is_ok_and(|us| us > 0));
@@ -367,7 +370,7 @@ fn caliper_logs_one_row(tag: &str, terminator: Terminator) {
             Terminator::Text(end) => tmux.type_text(&format!("{value}{end}")),
         }
     }
-    tmux.wait_for("chi2 27.9 / 1 dof", Duration::from_secs(30));
+    tmux.wait_for("chi2 0.1 / 2 dof", Duration::from_secs(30));
     // A press after the row: when the screen shows it in d1 (replacing 9.17, not appended),
     // every key before it was handled, so the log holds all the rows those keys made.
     tmux.type_text("1");
@@ -387,13 +390,16 @@ fn caliper_logs_one_row(tag: &str, terminator: Terminator) {
         ["", "", ""]
     );
     assert_eq!(row["note"], "");
-    assert_eq!(row["status"], "poor fit");
+    assert_eq!(row["status"], "converged");
     // No terminator met an empty reading (the LF of a CR LF included): the only message of
     // the session is the estimate's.
     tmux.keys(&["Escape", "m"]);
     let messages = tmux.wait_for("Messages (", Duration::from_secs(10));
     assert!(messages.contains("Messages (1 of the last"), "{messages}");
-    assert!(messages.contains("poor fit: chi2 = 27.9"), "{messages}");
+    assert!(
+        messages.contains("estimate 1 written to session-"),
+        "{messages}"
+    );
 
     tmux.keys(&["C-c"]);
     let after = tmux.wait_for("EXIT=", Duration::from_secs(10));

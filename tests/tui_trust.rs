@@ -265,6 +265,23 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
     assert_eq!(app.log_rows(), 8);
     let log = app.log_path().unwrap().to_path_buf();
     press(&mut app, KeyCode::Char('k'));
+    // The operator picks what to fit: mu, stiffness and the offsets are checked; the offsets
+    // are unchecked here (space on the fifth line) and the model error comes with any choice.
+    let Mode::CalibrateSetup(picker) = app.mode() else {
+        panic!("{:?}", app.mode());
+    };
+    assert_eq!((picker.rows, picker.readings), (8, 24));
+    let s = screen(&app, 120, 40);
+    assert!(s.contains("Calibrate from 8 rows (24 readings)"), "{s}");
+    assert!(
+        s.contains("[x] stiffness") && s.contains("[ ] gains"),
+        "{s}"
+    );
+    for _ in 0..4 {
+        press(&mut app, KeyCode::Down);
+    }
+    press(&mut app, KeyCode::Char(' '));
+    press(&mut app, KeyCode::Enter);
     assert!(
         matches!(app.mode(), Mode::Calibration),
         "{:?}",
@@ -278,6 +295,13 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
     }
     let c = app.calibrated().unwrap();
     assert_eq!(c.calibration.rows, 8);
+    assert_eq!(
+        c.calibration.fit,
+        [
+            cablescope::estimate::calibrate::FitItem::Mu,
+            cablescope::estimate::calibrate::FitItem::Stiffness
+        ]
+    );
     // The demo reads the model with 0.02 mm of noise: the calibrated profile explains the rows
     // at least as well, and finds no model error.
     let sum_sq = |v: &[f64]| v.iter().map(|r| r * r).sum::<f64>();
@@ -293,8 +317,27 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
     let s = screen(&app, 120, 40);
     assert!(s.contains("Calibration from 8 rows"), "{s}");
     assert!(s.contains("stiffness"), "{s}");
+    assert!(
+        s.contains("model error 0: the noise explains what is left"),
+        "{s}"
+    );
+    assert!(s.contains("inside the 95 % interval"), "{s}");
 
+    // A parameter the rows do not determine: Enter asks first, and only y writes.
+    let undetermined = app.calibrated().unwrap().undetermined().len();
     press(&mut app, KeyCode::Enter);
+    if undetermined > 0 {
+        assert!(!want.exists());
+        assert!(
+            app.message()
+                .unwrap()
+                .text
+                .contains("not determined by these rows"),
+            "{:?}",
+            app.message()
+        );
+        press(&mut app, KeyCode::Char('y'));
+    }
     assert!(want.exists());
     assert_eq!(app.profile_source(), &ProfileSource::File(want.clone()));
     assert!(
@@ -305,4 +348,73 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
         "{:?}",
         app.message()
     );
+}
+
+#[test]
+fn an_undetermined_calibration_asks_before_it_is_used_and_d_sets_the_driven_cables() {
+    let dir = TempDir::new("calibrate-ask");
+    let mut app = app("single-3", dir.path());
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 5);
+    for k in 0..4 {
+        let r = demo.reading(2.0 * k as f64);
+        press(&mut app, KeyCode::Tab);
+        let mut values: Vec<String> = r.measured_mm.iter().map(|d| format!("{d:.4}")).collect();
+        values.extend(r.tensions_n.iter().map(|t| format!("{t:.4}")));
+        let values: Vec<&str> = values.iter().map(String::as_str).collect();
+        fill(&mut app, &values);
+        press(&mut app, KeyCode::Enter);
+        press(&mut app, KeyCode::Esc);
+    }
+    // Four rows fit mu, stiffness, offsets and gains: 12 readings, the gains undetermined.
+    press(&mut app, KeyCode::Char('k'));
+    for _ in 0..5 {
+        press(&mut app, KeyCode::Down);
+    }
+    press(&mut app, KeyCode::Char(' '));
+    press(&mut app, KeyCode::Enter);
+    let (tx, rx) = std::sync::mpsc::channel();
+    app.take_calibration_request().unwrap().run(tx);
+    for (id, report) in rx.try_iter() {
+        app.calibration_report(id, report);
+    }
+    let undetermined = app.calibrated().unwrap().undetermined().join(",");
+    assert!(!undetermined.is_empty(), "every parameter determined");
+    let path = app.calibrated().unwrap().path.clone();
+    press(&mut app, KeyCode::Enter);
+    assert!(app.calibrated().unwrap().confirm);
+    assert!(screen(&app, 120, 40).contains("y/Enter use it anyway"));
+    press(&mut app, KeyCode::Esc);
+    assert!(!path.exists(), "nothing written");
+    assert_eq!(
+        app.profile_source(),
+        &cablescope::tui::profiles::ProfileSource::BuiltIn("single-3".into())
+    );
+
+    // d: only cable 1 pulls; a segment cannot have every cable driven.
+    press(&mut app, KeyCode::Char('d'));
+    type_text(&mut app, "1,2,3");
+    press(&mut app, KeyCode::Enter);
+    let Mode::Driven(prompt) = app.mode() else {
+        panic!("{:?}", app.mode());
+    };
+    assert!(
+        prompt
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("every cable of segment 1")
+    );
+    app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    type_text(&mut app, "1");
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.slack(), &SlackChoice::Driven(vec![0]));
+    press(&mut app, KeyCode::Tab);
+    fill(&mut app, &["9.17", "-4.48", "-4.34", "", "", ""]);
+    press(&mut app, KeyCode::Enter);
+    let e = &app.last().unwrap().estimate;
+    assert_eq!(e.pinned_numbers(), [3]);
+    assert_eq!(e.slack_numbers(), [2]);
+    let rows = read_csv(app.log_path().unwrap());
+    assert_eq!(rows.last().unwrap()["slack_mode"], "driven");
 }

@@ -9,7 +9,7 @@ use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 pub fn estimator(name: &str) -> Estimator {
     Estimator::new(
         Robot::from_profile(&Profile::builtin(name).unwrap()),
-        EstimatorOptions::default(),
+        EstimatorOptions::with_readings(None, Some(0.0)),
     )
     .unwrap()
 }

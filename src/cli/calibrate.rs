@@ -566,7 +566,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
         return Err("--folds must be at least 2".into());
     }
     if let Some(s) = args.noise_mm {
-        check_range(s, NOISE_MM_RANGE).map_err(|m| format!("--noise-mm {m} mm"))?;
+        check_range(s, NOISE_MM_RANGE, " mm").map_err(|m| format!("--noise-mm {m}"))?;
     }
     if args.plan {
         return run_plan(args, &fit);
@@ -651,7 +651,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
 fn run_plan(args: &CalibrateArgs, fit: &[FitItem]) -> Result<(), String> {
     let (profile, _, _) = profile_and_text(&args.profile)?;
     if let Some(m) = args.model_error_mm {
-        check_range(m, MODEL_ERROR_MM_RANGE).map_err(|e| format!("--model-error-mm {e} mm"))?;
+        check_range(m, MODEL_ERROR_MM_RANGE, " mm").map_err(|e| format!("--model-error-mm {e}"))?;
     }
     let noise = match args.noise_mm {
         Some(s) => vec![s; profile.sensing.len()],

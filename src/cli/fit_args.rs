@@ -48,10 +48,10 @@ pub fn readings_options(
     model_error_mm: Option<f64>,
 ) -> Result<EstimatorOptions, String> {
     if let Some(s) = noise_mm {
-        check_range(s, NOISE_MM_RANGE).map_err(|m| format!("--noise-mm {m} mm"))?;
+        check_range(s, NOISE_MM_RANGE, " mm").map_err(|m| format!("--noise-mm {m}"))?;
     }
     if let Some(m) = model_error_mm {
-        check_range(m, MODEL_ERROR_MM_RANGE).map_err(|e| format!("--model-error-mm {e} mm"))?;
+        check_range(m, MODEL_ERROR_MM_RANGE, " mm").map_err(|e| format!("--model-error-mm {e}"))?;
     }
     Ok(EstimatorOptions::with_readings(noise_mm, model_error_mm))
 }

@@ -345,7 +345,7 @@ fn out_of_range(values: &[f64], range: (f64, f64)) -> Option<(usize, String)> {
     values
         .iter()
         .enumerate()
-        .find_map(|(j, &v)| check_range(v, range).err().map(|m| (j, m)))
+        .find_map(|(j, &v)| check_range(v, range, " mm").err().map(|m| (j, m)))
 }
 
 impl Estimator {
@@ -363,20 +363,20 @@ impl Estimator {
             .map_err(EstimateError::ModelError)?;
         if let Some((j, m)) = out_of_range(&noise_mm, NOISE_MM_RANGE) {
             return Err(EstimateError::Noise(format!(
-                "the noise of sensing cable {} {m} mm",
+                "the noise of sensing cable {} {m}",
                 j + 1
             )));
         }
         if let Some((j, m)) = out_of_range(&model_error_mm, MODEL_ERROR_MM_RANGE) {
             return Err(EstimateError::ModelError(format!(
-                "the model error of sensing cable {} {m} mm",
+                "the model error of sensing cable {} {m}",
                 j + 1
             )));
         }
         let pull_threshold_chi2 = opts
             .pull_threshold_chi2
             .unwrap_or(robot.pull_threshold_chi2);
-        check_range(pull_threshold_chi2, PULL_THRESHOLD_RANGE)
+        check_range(pull_threshold_chi2, PULL_THRESHOLD_RANGE, "")
             .map_err(EstimateError::PullThreshold)?;
         let sigma_mm = combined_sigma_mm(&noise_mm, &model_error_mm);
         let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
@@ -753,7 +753,7 @@ impl Estimator {
         let fit = self.fit_choice_joint(&choice.held, lin, fits, work)?;
         let mut iterations = fit.iterations;
         let mut best = Candidate::new(choice, fit, measured_mm, &self.sigma_mm, tau);
-        while parsimony {
+        while parsimony && best.pulling > 0 {
             // The joint fit leaves its analysis in `work`; the nested one does not.
             let own;
             let analysis = if work.analysis.free == best.fit.free {

@@ -554,7 +554,7 @@ impl Profile {
         }
         positive("measurement.noise_mm", self.measurement.noise_mm)?;
         within("measurement.noise_mm", self.measurement.noise_mm)?;
-        let ranged = |key: String, v: f64, range: (f64, f64)| match check_range(v, range) {
+        let ranged = |key: String, v: f64, range: (f64, f64)| match check_range(v, range, "") {
             Ok(()) => Ok(()),
             Err(message) => bad(key, message),
         };
@@ -667,15 +667,16 @@ impl Profile {
     }
 }
 
-/// Checks a number a user gives against `range` (inclusive): the message says what it must be
-/// (`must be from 0.0001 to 10 (got 1e-320)`), for the caller to prefix with the key or flag.
-pub fn check_range(value: f64, (lo, hi): (f64, f64)) -> Result<(), String> {
+/// Checks a number a user gives against `range` (inclusive) in `unit` (` mm`, or empty): the
+/// message says what it must be (`must be from 0.0001 to 10 mm (got 1e-320)`), for the caller
+/// to prefix with the key or flag.
+pub fn check_range(value: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), String> {
     if !value.is_finite() {
         Err(format!("must be a finite number (got {value})"))
     } else if (lo..=hi).contains(&value) {
         Ok(())
     } else {
-        Err(format!("must be from {lo} to {hi} (got {value})"))
+        Err(format!("must be from {lo} to {hi}{unit} (got {value})"))
     }
 }
 

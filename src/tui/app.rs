@@ -131,6 +131,8 @@ pub struct App {
     model_error_mm: Option<f64>,
     /// `k`: the calibration on screen.
     calibrated: Option<calibration::Calibrated>,
+    /// The parameters the last calibration fitted (`k` offers them again).
+    calibration_fit: Vec<crate::estimate::calibrate::FitItem>,
     /// `k`: the calibration running on the main loop's thread.
     calibrating: Option<calibration::Running>,
     /// A calibration for the main loop to start (taken once).
@@ -187,6 +189,7 @@ impl App {
             noise_mm: None,
             model_error_mm: None,
             calibrated: None,
+            calibration_fit: crate::estimate::calibrate::CalibrateOptions::default().fit,
             calibrating: None,
             calibration_request: None,
             calibration_runs: 0,
@@ -293,7 +296,12 @@ impl App {
             (Mode::ConfirmQuit, _) => QUIT_KEYS,
             (Mode::Results(_), _) => RESULT_KEYS,
             (Mode::Noise(_), _) => super::noise::KEYS,
+            (Mode::Driven(_), _) => super::driven::KEYS,
+            (Mode::CalibrateSetup(_), _) => super::fit_picker::KEYS,
             (Mode::Calibration, _) if self.calibrating.is_some() => super::mode::CALIBRATING_KEYS,
+            (Mode::Calibration, _) if self.calibrated.as_ref().is_some_and(|c| c.confirm) => {
+                super::mode::CALIBRATION_CONFIRM_KEYS
+            }
             (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
         };
         // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.

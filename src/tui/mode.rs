@@ -1,6 +1,8 @@
 //! What the keys currently go to: the fields or commands, or one of the overlays.
 
+use super::driven::DrivenPrompt;
 use super::export::ExportPrompt;
+use super::fit_picker::FitPicker;
 use super::keys::KeyHint;
 use super::noise::NoisePrompt;
 use super::picker::Picker;
@@ -26,6 +28,10 @@ pub enum Mode {
     ConfirmQuit,
     /// `n`: the noise of the readings [mm].
     Noise(NoisePrompt),
+    /// `d`: the driven cables.
+    Driven(DrivenPrompt),
+    /// `k` before a calibration: which parameters to fit.
+    CalibrateSetup(FitPicker),
     /// `k`: the calibration of the session (held by the app), before and after.
     Calibration,
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
@@ -43,6 +49,12 @@ pub const RESULT_KEYS: &[KeyHint] = &[
 pub const CALIBRATION_KEYS: &[KeyHint] = &[
     KeyHint::new("Enter", "write the profile and use it"),
     KeyHint::new("Esc", "close"),
+];
+
+/// The keys of the calibration overlay when a parameter is not determined: Enter asked first.
+pub const CALIBRATION_CONFIRM_KEYS: &[KeyHint] = &[
+    KeyHint::new("y/Enter", "write and use it anyway"),
+    KeyHint::new("Esc", "close, nothing written"),
 ];
 
 /// The keys of the calibration overlay while the calibration runs.

@@ -118,9 +118,9 @@ fn parse_mm(text: &str, what: &str, range: (f64, f64)) -> Result<Option<f64>, St
         return Ok(None);
     }
     match text.parse::<f64>() {
-        Ok(v) => check_range(v, range)
+        Ok(v) => check_range(v, range, " mm")
             .map(|()| Some(v))
-            .map_err(|m| format!("the {what} {m} mm")),
+            .map_err(|m| format!("the {what} {m}")),
         Err(_) => Err(format!("the {what}: '{text}' is not a number of mm")),
     }
 }

@@ -328,8 +328,10 @@ pub fn calibrate_observed(
     let before = quality(&before_problem, &untouched.values, before_chi2, 0);
 
     let fit_result = {
-        let mut step = |iteration: usize, chi2: f64| {
-            observer.step(iteration, chi2);
+        let mut step = |progress: Progress| {
+            if let Progress::Step { iteration, chi2 } = progress {
+                observer.step(iteration, chi2);
+            }
             !observer.cancelled()
         };
         let fit = Fitting {
@@ -523,6 +525,15 @@ pub struct Fitting<'a> {
     pub max_iterations: usize,
 }
 
+/// What a [`Fitting`] reports while it runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Progress {
+    /// The first fit's start (iteration 0) or an accepted Levenberg-Marquardt step.
+    Step { iteration: usize, chi2: f64 },
+    /// A step of a fit again with the model error found (its chi2 is weighed otherwise).
+    Refit,
+}
+
 /// A fit with its model error.
 pub struct Fitted {
     pub outcome: LmOutcome,
@@ -547,22 +558,26 @@ impl<'a> Fitting<'a> {
 
     /// Fits `rows` from `start` (internal values; `warm`: the rows' equilibria there): with
     /// the instrument noise alone, and while the residuals need a model error, again with the
-    /// one they need until it changes by less than 1 %. `step(iteration, chi2)` as for
-    /// [`Problem::fit_observed`] (every fit reports to it; false stops).
+    /// one they need until it changes by less than 1 %. `progress` hears of every step (false
+    /// stops the fit): the first fit's as for [`Problem::fit_observed`], the refits' as
+    /// [`Progress::Refit`].
     pub fn run(
         &self,
         rows: Vec<&RunRow>,
         start: &[f64],
         warm: Option<&[Equilibrium]>,
-        step: &mut dyn FnMut(usize, f64) -> bool,
+        progress: &mut dyn FnMut(Progress) -> bool,
     ) -> Result<Fitted, LmError> {
         let n = self.noise_mm.len();
         let free = self.set.basis().ncols();
         let dof = (rows.len() * n).saturating_sub(free);
         let mut sigma = self.noise_mm.to_vec();
-        let mut outcome =
-            self.problem(&rows, &sigma)
-                .fit_observed(start, warm, self.max_iterations, step)?;
+        let mut outcome = self.problem(&rows, &sigma).fit_observed(
+            start,
+            warm,
+            self.max_iterations,
+            &mut |iteration, chi2| progress(Progress::Step { iteration, chi2 }),
+        )?;
         let residual = |sigma: &[f64], o: &LmOutcome| -> Vec<f64> {
             let w = self
                 .problem(&rows, sigma)
@@ -584,7 +599,7 @@ impl<'a> Fitting<'a> {
                 &outcome.values,
                 Some(&outcome.equilibria),
                 self.max_iterations,
-                step,
+                &mut |_, _| progress(Progress::Refit),
             )?;
             estimate = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
             if (estimate.model_error_mm - m).abs() <= 0.01 * m {

@@ -43,7 +43,7 @@ fn weighted_chi2(residual_mm: &[f64], noise_mm: &[f64], m: f64) -> f64 {
 /// The model error `m >= 0` with `sum r^2 / (noise^2 + m^2) = target` (0 when even `m = 0`
 /// gives no more than `target`), by bisection to 1e-9 of its size.
 pub fn solve(residual_mm: &[f64], noise_mm: &[f64], target: f64) -> f64 {
-    if !(target > 0.0) || weighted_chi2(residual_mm, noise_mm, 0.0) <= target {
+    if target.is_nan() || target <= 0.0 || weighted_chi2(residual_mm, noise_mm, 0.0) <= target {
         return 0.0;
     }
     // With m above sqrt(sum r^2 / target) the weighted chi2 is below target.

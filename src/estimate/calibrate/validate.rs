@@ -248,7 +248,7 @@ pub fn cross_validate(
             .then(|| {
                 let train_rows = train.iter().map(|&i| &rows[i]).collect();
                 fitting
-                    .run(train_rows, &full.values, Some(&warm), &mut |_, _| true)
+                    .run(train_rows, &full.values, Some(&warm), &mut |_| true)
                     .ok()
             })
             .flatten()

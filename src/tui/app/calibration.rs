@@ -4,6 +4,7 @@
 //! discarded); on Enter the calibrated profile is written next to the session log and used.
 
 use super::super::calibration_job::{CalibrationReport, CalibrationRequest};
+use super::super::fit_picker::FitPicker;
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::super::profiles::ProfileSource;
@@ -18,6 +19,21 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub struct Calibrated {
     pub calibration: Calibration,
     pub path: PathBuf,
+    /// Enter asked whether to use it although a parameter is not determined: the next Enter
+    /// (or y) writes it.
+    pub confirm: bool,
+}
+
+impl Calibrated {
+    /// The parameters the rows do not determine, by key.
+    pub fn undetermined(&self) -> Vec<&str> {
+        self.calibration
+            .parameters
+            .iter()
+            .filter(|p| !p.determined)
+            .map(|p| p.key.as_str())
+            .collect()
+    }
 }
 
 /// A calibration running on the main loop's thread, as its overlay shows it.
@@ -34,17 +50,31 @@ pub struct Running {
 }
 
 impl App {
-    /// `k`: asks for the calibration of the session's rows with every applied tension (the
-    /// main loop runs it on a thread, [`App::take_calibration_request`]); its overlay shows
-    /// the progress and Esc cancels it.
+    /// `k`: offers the parameters to fit to the session's rows with every applied tension
+    /// (while a calibration runs, shows it instead).
     pub(super) fn calibrate_session(&mut self) {
         if self.calibrating.is_some() {
             self.mode = Mode::Calibration;
             return;
         }
+        let rows = self.runs();
+        if rows.is_empty() {
+            self.say(
+                Level::Warning,
+                "no row of this session has every applied tension: type them (or stream a \
+                 source that sends them), then k calibrates",
+            );
+            return;
+        }
+        let readings = rows.len() * self.profile.sensing.len();
+        self.mode =
+            Mode::CalibrateSetup(FitPicker::new(&self.calibration_fit, rows.len(), readings));
+    }
+
+    /// The session's rows with every applied tension, as runs with known tensions.
+    fn runs(&mut self) -> Vec<RunRow> {
         self.process_source(None);
-        let rows: Vec<RunRow> = self
-            .rows
+        self.rows
             .iter()
             .enumerate()
             .filter_map(|(i, r)| {
@@ -55,17 +85,21 @@ impl App {
                     origin: format!("session row {}", i + 1 + self.rows_dropped),
                 })
             })
-            .collect();
+            .collect()
+    }
+
+    /// Starts the calibration of the session's rows fitting `fit` (the main loop runs it on
+    /// a thread, [`App::take_calibration_request`]); its overlay shows the progress and Esc
+    /// cancels it.
+    pub(super) fn start_calibration(&mut self, fit: Vec<crate::estimate::calibrate::FitItem>) {
+        let rows = self.runs();
         if rows.is_empty() {
-            self.say(
-                Level::Warning,
-                "no row of this session has every applied tension: type them (or stream a \
-                 source that sends them), then k calibrates",
-            );
             return;
         }
         let n = self.profile.sensing.len();
+        self.calibration_fit = fit.clone();
         let options = CalibrateOptions {
+            fit,
             sigma_mm: self.noise_mm.map(|s| vec![s; n]),
             ..CalibrateOptions::default()
         };
@@ -118,7 +152,11 @@ impl App {
                 match *result {
                     Ok(calibration) => {
                         let path = self.calibrated_path();
-                        self.calibrated = Some(Calibrated { calibration, path });
+                        self.calibrated = Some(Calibrated {
+                            calibration,
+                            path,
+                            confirm: false,
+                        });
                         self.say(
                             Level::Info,
                             "calibration done: Enter writes the profile and uses it",
@@ -174,8 +212,24 @@ impl App {
             .unwrap_or_else(|| dir.join(format!("{stem}.calibrated.toml")))
     }
 
-    /// Enter in the calibration overlay: writes the profile (never over a file) and uses it.
+    /// Enter in the calibration overlay: writes the profile (never over a file) and uses it;
+    /// when a parameter is not determined, asks first (the next Enter or y writes it).
     pub(super) fn write_calibrated(&mut self) {
+        if let Some(c) = self.calibrated.as_mut().filter(|c| !c.confirm)
+            && !c.undetermined().is_empty()
+        {
+            c.confirm = true;
+            let which = c.undetermined().join(", ");
+            self.mode = Mode::Calibration;
+            self.say(
+                Level::Warning,
+                format!(
+                    "{which} not determined by these rows: y or Enter uses the profile anyway, \
+                     Esc closes (record the runs the overlay names, or fit fewer parameters)"
+                ),
+            );
+            return;
+        }
         let Some(c) = self.calibrated.take() else {
             return;
         };

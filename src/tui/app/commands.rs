@@ -1,5 +1,6 @@
 //! The command keys: what each key outside the fields does.
 
+use super::super::driven::DrivenPrompt;
 use super::super::layout;
 use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
@@ -34,6 +35,7 @@ impl App {
                 self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
             }
             KeyCode::Char('a') => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
+            KeyCode::Char('d') => self.mode = Mode::Driven(DrivenPrompt::new(&self.slack)),
             KeyCode::Char('n') => {
                 let e = &self.estimator;
                 let in_use = |values: &[f64], own: Option<f64>| {

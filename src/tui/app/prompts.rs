@@ -1,6 +1,8 @@
 //! The overlays' keys: help, the profile and slack pickers, the export prompt, the port
 //! prompt, the bad-lines list, the message log and the question before quitting.
 
+use super::super::driven::DrivenAction;
+use super::super::fit_picker::FitPickerAction;
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::super::noise::NoiseAction;
@@ -10,6 +12,14 @@ use super::App;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 impl App {
+    /// Estimates the next samples, manual and streamed, with `choice`.
+    fn set_slack(&mut self, choice: crate::estimate::SlackChoice) {
+        if let Some(live) = &mut self.live {
+            live.pipeline.set_slack(choice.clone());
+        }
+        self.slack = choice;
+    }
+
     /// A key for the overlay `mode` (taken out of the app; put back to stay open).
     pub(super) fn prompt_key(&mut self, mode: Mode, key: KeyEvent) {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
@@ -45,10 +55,7 @@ impl App {
                 KeyCode::Enter => {
                     if let Some(choice) = picker.current().cloned() {
                         self.say(Level::Info, format!("slack: {}", slack_label(&choice)));
-                        if let Some(live) = &mut self.live {
-                            live.pipeline.set_slack(choice.clone());
-                        }
-                        self.slack = choice;
+                        self.set_slack(choice);
                     }
                 }
                 code => {
@@ -126,11 +133,36 @@ impl App {
                     _ => self.mode = Mode::Results(k),
                 }
             }
+            Mode::Driven(mut prompt) => match prompt.key(key) {
+                DrivenAction::Stay => self.mode = Mode::Driven(prompt),
+                DrivenAction::Cancel => self.say(Level::Info, "driven cables unchanged"),
+                DrivenAction::Apply(choice) => match self.estimator.check_slack(&choice) {
+                    Ok(()) => {
+                        let said = slack_label(&choice);
+                        self.set_slack(choice);
+                        self.say(
+                            Level::Info,
+                            format!("slack {said}: the next estimates use it"),
+                        );
+                    }
+                    Err(e) => {
+                        prompt.error = Some(e.to_string());
+                        self.mode = Mode::Driven(prompt);
+                    }
+                },
+            },
+            Mode::CalibrateSetup(mut picker) => match picker.key(key) {
+                FitPickerAction::Stay => self.mode = Mode::CalibrateSetup(picker),
+                FitPickerAction::Cancel => self.say(Level::Info, "no calibration"),
+                FitPickerAction::Start(fit) => self.start_calibration(fit),
+            },
             Mode::Calibration => match key.code {
                 KeyCode::Esc | KeyCode::Char('k' | 'q') if self.calibrating.is_some() => {
                     self.cancel_calibration()
                 }
-                KeyCode::Enter if self.calibrated.is_some() => self.write_calibrated(),
+                KeyCode::Enter | KeyCode::Char('y') if self.calibrated.is_some() => {
+                    self.write_calibrated()
+                }
                 KeyCode::Esc | KeyCode::Char('k' | 'q') => {
                     self.calibrated = None;
                     self.say(Level::Info, "calibration closed, nothing written");

@@ -2,8 +2,10 @@
 
 use super::super::app::App;
 use super::super::commands::{COMMAND_KEYS, REPLAY_KEYS};
+use super::super::driven::DrivenPrompt;
 use super::super::export::{self, ExportPrompt};
 use super::super::fields;
+use super::super::fit_picker::FitPicker;
 use super::super::keys::KeyHint;
 use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
@@ -31,6 +33,8 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         Mode::ConfirmQuit => confirm_quit(frame, area, app),
         Mode::Results(k) => results(frame, area, app, *k),
         Mode::Noise(prompt) => noise_prompt(frame, area, prompt),
+        Mode::Driven(prompt) => driven_prompt(frame, area, prompt),
+        Mode::CalibrateSetup(picker) => fit_picker(frame, area, picker),
         Mode::Calibration => calibration(frame, area, app),
     }
 }
@@ -332,7 +336,11 @@ fn calibration(frame: &mut Frame, area: Rect, app: &App) {
         frame,
         area,
         &format!("Calibration from {} rows", cal.rows),
-        " Enter writes the profile and uses it  Esc closes ",
+        if c.confirm {
+            " y/Enter use it anyway  Esc closes "
+        } else {
+            " Enter writes the profile and uses it  Esc closes "
+        },
     );
     let mut lines = vec![
         Line::from(format!(
@@ -363,11 +371,55 @@ fn calibration(frame: &mut Frame, area: Rect, app: &App) {
             q.chi2, q.dof, q.chi2_per_dof
         )));
     }
+    let m = &cal.model_error;
+    let mm = crate::estimate::short_mm;
+    lines.push(Line::from(if m.model_error_mm > 0.0 {
+        format!(
+            "model error {} mm (95 %: {}-{} mm), written as model_error_mm",
+            mm(m.model_error_mm),
+            mm(m.low_mm),
+            mm(m.high_mm)
+        )
+    } else {
+        format!(
+            "model error 0: the noise explains what is left (at most {} mm)",
+            mm(m.high_mm)
+        )
+    }));
+    if let Some(cv) = &cal.cross_validation {
+        let cover = |e: &crate::estimate::calibrate::TensionErrors| {
+            if e.driven == 0 {
+                "-".to_string()
+            } else {
+                format!("{} of {}", e.covered, e.driven)
+            }
+        };
+        lines.push(Line::from(format!(
+            "{} folds: p95 error {:.3} -> {:.3} N; inside the 95 % interval {} -> {}",
+            cv.folds,
+            cv.uncalibrated.p95_n,
+            cv.calibrated.p95_n,
+            cover(&cv.uncalibrated),
+            cover(&cv.calibrated)
+        )));
+    }
     for w in &cal.warnings {
         lines.push(Line::from(format!("! {}", w.message)).fg(Color::Yellow));
     }
     lines.push(Line::from(""));
-    lines.push(Line::from(format!("Enter writes {}", c.path.display())).fg(Color::Cyan));
+    if c.confirm {
+        lines.push(
+            Line::from(format!(
+                "{} not determined: y or Enter writes {} and uses it anyway",
+                c.undetermined().join(", "),
+                c.path.display()
+            ))
+            .fg(Color::Yellow)
+            .bold(),
+        );
+    } else {
+        lines.push(Line::from(format!("Enter writes {}", c.path.display())).fg(Color::Cyan));
+    }
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(ratatui::widgets::Wrap { trim: false })
@@ -473,6 +525,70 @@ fn noise_prompt(frame: &mut Frame, area: Rect, prompt: &NoisePrompt) {
     if inner.contains(pos) {
         frame.set_cursor_position(pos);
     }
+}
+
+/// `d`: the driven cables, marked red with the reason when Enter refused them.
+fn driven_prompt(frame: &mut Frame, area: Rect, prompt: &DrivenPrompt) {
+    let rect = centered(area, 64, 9);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title("Driven cables"))
+        .title_bottom(Line::from(" Enter apply  Esc cancel ").right_aligned());
+    let inner = block.inner(rect);
+    let room = usize::from(inner.width).saturating_sub(8);
+    let chars: Vec<char> = prompt.text.chars().collect();
+    let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+    let field = if prompt.error.is_some() {
+        Span::styled(
+            visible.clone(),
+            Style::new().fg(Color::White).bg(Color::Red),
+        )
+    } else {
+        Span::raw(visible.clone()).underlined()
+    };
+    let lines = vec![
+        Line::from("Only these pull, the others held at zero; empty: automatic.").fg(Color::Gray),
+        Line::from(""),
+        Line::from(vec![Span::raw("cable "), field]),
+    ];
+    let error = prompt.error.as_ref().map(|e| format!("! {e}"));
+    typed_prompt(frame, rect, block, lines, error, &visible);
+}
+
+/// `k` first: which parameters to fit, checked off.
+fn fit_picker(frame: &mut Frame, area: Rect, picker: &FitPicker) {
+    let rect = centered(area, 68, 14);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered()
+        .title(title(&format!(
+            "Calibrate from {} rows ({} readings)",
+            picker.rows, picker.readings
+        )))
+        .title_bottom(Line::from(" space fit  Enter calibrate  Esc cancel ").right_aligned());
+    let mut lines: Vec<Line> = picker
+        .lines()
+        .into_iter()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == picker.selected {
+                Line::from(format!("> {l}"))
+                    .fg(Color::Black)
+                    .bg(Color::Yellow)
+            } else {
+                Line::from(format!("  {l}"))
+            }
+        })
+        .collect();
+    lines.push(Line::from(""));
+    lines.push(
+        Line::from(if picker.chosen.is_empty() {
+            "nothing checked: the model error alone"
+        } else {
+            "and the model error the parameters leave"
+        })
+        .fg(Color::Gray),
+    );
+    frame.render_widget(Paragraph::new(lines).block(block), rect);
 }
 
 /// A one-field prompt's body in `block` at `rect`: `lines`, the error (red) under them, and

@@ -1,0 +1,128 @@
+//! The calibration's setup (`k`): which parameters to fit to the session's rows with known
+//! tensions, checked off one by one (none: the model error alone). The picker owns its state
+//! and its keys; the overlay draws it.
+
+use super::keys::KeyHint;
+use crate::estimate::calibrate::FitItem;
+use crossterm::event::{KeyCode, KeyEvent};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitPicker {
+    /// The highlighted line of [`FitItem::ALL`].
+    pub selected: usize,
+    /// What is checked.
+    pub chosen: Vec<FitItem>,
+    /// Rows with every applied tension and their readings, for the header.
+    pub rows: usize,
+    pub readings: usize,
+}
+
+/// What a key did to the picker.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FitPickerAction {
+    Stay,
+    Cancel,
+    /// Calibrate with these parameters.
+    Start(Vec<FitItem>),
+}
+
+impl FitPicker {
+    /// The picker with `chosen` checked (the last calibration's, or the command line's
+    /// default) for `rows` rows of `readings` readings.
+    pub fn new(chosen: &[FitItem], rows: usize, readings: usize) -> FitPicker {
+        FitPicker {
+            selected: 0,
+            chosen: chosen.to_vec(),
+            rows,
+            readings,
+        }
+    }
+
+    /// Checks or unchecks `item`; mu and mu-per-segment exclude each other.
+    fn toggle(&mut self, item: FitItem) {
+        if let Some(k) = self.chosen.iter().position(|c| *c == item) {
+            self.chosen.remove(k);
+            return;
+        }
+        let other = match item {
+            FitItem::Mu => Some(FitItem::MuPerSegment),
+            FitItem::MuPerSegment => Some(FitItem::Mu),
+            _ => None,
+        };
+        self.chosen.retain(|c| Some(*c) != other);
+        // In the order of FitItem::ALL, as the command line lists them.
+        self.chosen.push(item);
+        self.chosen
+            .sort_by_key(|c| FitItem::ALL.iter().position(|a| a == c));
+    }
+
+    /// The picker's answer to `key`.
+    pub fn key(&mut self, key: KeyEvent) -> FitPickerAction {
+        let n = FitItem::ALL.len();
+        match key.code {
+            KeyCode::Esc => return FitPickerAction::Cancel,
+            KeyCode::Enter => return FitPickerAction::Start(self.chosen.clone()),
+            KeyCode::Up => self.selected = (self.selected + n - 1) % n,
+            KeyCode::Down | KeyCode::Tab => self.selected = (self.selected + 1) % n,
+            KeyCode::Char(' ' | 'x') => self.toggle(FitItem::ALL[self.selected]),
+            _ => {}
+        }
+        FitPickerAction::Stay
+    }
+
+    /// `[x] mu` per parameter, the highlighted one first marked by the overlay.
+    pub fn lines(&self) -> Vec<String> {
+        FitItem::ALL
+            .iter()
+            .map(|item| {
+                let mark = if self.chosen.contains(item) { 'x' } else { ' ' };
+                format!("[{mark}] {}", describe(*item))
+            })
+            .collect()
+    }
+}
+
+/// A parameter as the operator reads it.
+fn describe(item: FitItem) -> &'static str {
+    match item {
+        FitItem::Mu => "mu: one friction coefficient",
+        FitItem::MuPerSegment => "mu-per-segment: a friction coefficient per segment",
+        FitItem::Stiffness => "stiffness: a scale of E and G",
+        FitItem::GravityRoll => "gravity-roll: the robot's roll about the base axis",
+        FitItem::Offsets => "offsets: each reading's zero",
+        FitItem::Gains => "gains: each reading's scale",
+    }
+}
+
+pub const KEYS: &[KeyHint] = &[
+    KeyHint::new("↑/↓", "choose"),
+    KeyHint::new("space", "fit or not"),
+    KeyHint::new("Enter", "calibrate"),
+    KeyHint::new("Esc", "cancel"),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crossterm::event::KeyModifiers;
+
+    fn key(code: KeyCode) -> KeyEvent {
+        KeyEvent::new(code, KeyModifiers::NONE)
+    }
+
+    #[test]
+    fn space_checks_and_mu_excludes_mu_per_segment() {
+        let mut p = FitPicker::new(&[FitItem::Mu, FitItem::Stiffness], 8, 24);
+        p.key(key(KeyCode::Down));
+        p.key(key(KeyCode::Char(' ')));
+        assert_eq!(p.chosen, [FitItem::MuPerSegment, FitItem::Stiffness]);
+        p.key(key(KeyCode::Down));
+        p.key(key(KeyCode::Char(' ')));
+        assert_eq!(
+            p.key(key(KeyCode::Enter)),
+            FitPickerAction::Start(vec![FitItem::MuPerSegment])
+        );
+        assert!(p.lines()[1].starts_with("[x] mu-per-segment"));
+        assert_eq!(p.key(key(KeyCode::Esc)), FitPickerAction::Cancel);
+    }
+}
