@@ -9,6 +9,7 @@
 pub mod bound;
 pub mod calibrate;
 pub mod dense;
+pub mod filter;
 pub mod fit;
 mod joint;
 mod nonnegative;
