@@ -255,7 +255,10 @@ fn json_text_and_batch_carry_the_uncertainty() {
     let t1_sd: f64 = rows[0][col("T1_sd")].parse().unwrap();
     assert!((t1_sd - 0.236).abs() < 0.001, "{t1_sd}");
     assert_eq!(&rows[0][col("model_error_mm")], "0.5640");
-    assert_eq!(&rows[0][col("pinned")], "3");
+    // Cable 1 pulls alone: cables 2 and 3 are slack and pinned (which is which is a tie).
+    let mut zero = [&rows[0][col("slack")], &rows[0][col("pinned")]];
+    zero.sort();
+    assert_eq!(zero, ["2", "3"]);
     assert_eq!(&rows[0][col("T2_sd")], "");
     assert_eq!(&rows[0][col("dof")], "2");
     assert!(rows[0][col("p_value")].parse::<f64>().unwrap() > 0.99);

@@ -42,12 +42,13 @@ pub enum FitError {
     Abandoned,
 }
 
-/// Sensitivities `d delta / dT` [m/N] at an equilibrium, by the implicit function theorem:
-/// `dq/dT = -(dQ/dq)^-1 dQ/dT`, `d delta/dT = (d delta/dq)(dq/dT)`.
+/// Sensitivities of every reading to the tensions `d h / dT` [reading units per N] at an
+/// equilibrium, by the implicit function theorem: `dq/dT = -(dQ/dq)^-1 dQ/dT`, `dh/dT =
+/// (dh/dq)(dq/dT) + dh/dT|q` (the last the encoders' stretch and the load cells).
 pub fn sensitivities(eq: &Equilibrium) -> Option<nalgebra::DMatrix<f64>> {
     let lu = eq.eval.jacobian.clone().lu();
     let dq_dt = lu.solve(&(-&eq.eval.d_residual_d_tension))?;
-    Some(&eq.eval.d_sensing_dq * dq_dt)
+    Some(&eq.eval.d_readings_dq * dq_dt + &eq.eval.d_readings_dt)
 }
 
 /// The least-squares problem argmin sees: parameters are the free tensions.
@@ -101,7 +102,7 @@ impl Operator for TensionProblem<'_> {
         let sigma = self.ctx.sigma_mm;
         let r = self.at(p, |eq| {
             na::DVector::from_fn(measured.len(), |i, _| {
-                (eq.eval.sensing[i] * 1e3 - measured[i]) / sigma[i]
+                (eq.eval.readings[i] - measured[i]) / sigma[i]
             })
         })?;
         self.applied.set(self.applied.get() + 1);
@@ -128,7 +129,7 @@ impl Jacobian for TensionProblem<'_> {
             .ok_or_else(|| ArgminError::msg("singular equilibrium Jacobian"))?;
         let sigma = self.ctx.sigma_mm;
         Ok(na::DMatrix::from_fn(s.nrows(), self.free.len(), |i, k| {
-            s[(i, self.free[k])] * 1e3 / sigma[i]
+            s[(i, self.free[k])] / sigma[i]
         }))
     }
 }
@@ -214,7 +215,7 @@ pub fn fit_tensions(
                 start = solve_equilibrium_signed(robot, &t, Some(&eq), ctx.solver)?;
             }
             None => {
-                let model_mm = eq.eval.sensing_mm();
+                let model_mm = eq.eval.readings.as_slice().to_vec();
                 let rms_mm = rms(model_mm.iter().zip(ctx.measured_mm).map(|(a, b)| b - a));
                 return Ok(Fit {
                     tensions,

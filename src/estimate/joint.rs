@@ -109,9 +109,9 @@ pub enum JointFailure {
 fn chi2_at(ctx: &JointContext, eval: &Evaluation) -> f64 {
     ctx.measured_mm
         .iter()
-        .zip(eval.sensing.iter())
+        .zip(eval.readings.iter())
         .zip(ctx.sigma_mm)
-        .map(|((m, d), s)| ((m - d * 1e3) / s).powi(2))
+        .map(|((m, d), s)| ((m - d) / s).powi(2))
         .sum()
 }
 
@@ -148,9 +148,9 @@ fn linearize(
     w.rhs.clear();
     w.rhs.extend((0..n).map(|i| {
         let moved: f64 = (0..w.step_q.len())
-            .map(|l| eval.d_sensing_dq[(i, l)] * w.step_q[l])
+            .map(|l| eval.d_readings_dq[(i, l)] * w.step_q[l])
             .sum();
-        analysis.weighted_r[i] - moved * 1e3 / ctx.sigma_mm[i]
+        analysis.weighted_r[i] - moved / ctx.sigma_mm[i]
     }));
     w.dt.clear();
     w.dt.resize(free.len(), 0.0);

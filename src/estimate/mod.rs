@@ -22,6 +22,7 @@ use crate::model::kinematics::disk_angle;
 use crate::model::profile::{
     MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, PULL_THRESHOLD_RANGE, check_range, combined_sigma_mm,
 };
+use crate::model::robot::ChannelKind;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
 use bound::SearchBound;
 use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
@@ -154,8 +155,19 @@ pub const TRACKING_GAIN_LIMIT: f64 = 10.828;
 /// Input the estimator refuses outright (no fit is attempted).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EstimateError {
-    #[error("expected {expected} displacements (one per sensing cable), got {got}")]
-    Count { expected: usize, got: usize },
+    #[error("expected {expected} readings ({names}), got {got}")]
+    Count {
+        expected: usize,
+        got: usize,
+        /// The readings' names in order: `d1..d3`, `d1..d3, a1, a2`.
+        names: String,
+    },
+    #[error("reading {name} is {value}: {must}")]
+    Reading {
+        name: String,
+        value: f64,
+        must: String,
+    },
     #[error("displacement d{cable} is {value}: displacements must be finite numbers")]
     NotFinite { cable: usize, value: f64 },
     #[error(
@@ -226,8 +238,8 @@ pub struct Estimate {
     pub min_singular_value: f64,
     /// Why a result is poor or failed, or that no fit test was possible (`dof = 0`).
     pub reason: Option<String>,
-    /// `d delta / dT` at the equilibrium [m/N] (None when failed): the linearization the next
-    /// sample of a stream starts from.
+    /// `d h / dT` of every reading at the equilibrium [reading units per N] (None when failed):
+    /// the linearization the next sample of a stream starts from.
     pub sensitivities: Option<nalgebra::DMatrix<f64>>,
     /// Gauss-Newton iterations, all slack choices together.
     pub iterations: usize,
@@ -326,7 +338,8 @@ impl Candidate {
 pub struct Estimator {
     robot: Robot,
     rest: Equilibrium,
-    /// `d delta / dT` at `rest` [m/N], the linearization a cold estimate starts from.
+    /// `d h / dT` at `rest` [reading units per N], the linearization a cold estimate starts
+    /// from.
     rest_sensitivities: Option<nalgebra::DMatrix<f64>>,
     /// The factorization of `rest`'s equilibrium Jacobian, where every cold joint fit starts.
     rest_lu: DenseLu,
@@ -379,7 +392,10 @@ impl Estimator {
             .unwrap_or(robot.pull_threshold_chi2);
         check_range(pull_threshold_chi2, PULL_THRESHOLD_RANGE, "")
             .map_err(EstimateError::PullThreshold)?;
-        let sigma_mm = combined_sigma_mm(&noise_mm, &model_error_mm);
+        // The sensing cables' sigma, then the other channels' own noise (MODEL.md, "More
+        // sensors in the same fit").
+        let mut sigma_mm = combined_sigma_mm(&noise_mm, &model_error_mm);
+        sigma_mm.extend_from_slice(&robot.reading_noise()[noise_mm.len()..]);
         let rest = rest_equilibrium(&robot, &opts.solver).map_err(EstimateError::Rest)?;
         let rest_sensitivities = sensitivities(&rest);
         let mut rest_lu = DenseLu::default();
@@ -431,15 +447,53 @@ impl Estimator {
         &self.rest
     }
 
-    /// Checks measured displacements: count, finiteness, and the geometric limit
-    /// `|d| <= tau L0` (a cable cannot shorten by more than its length in the robot).
+    /// Checks the readings of a sample (every channel, in [`Robot::channels`] order): count,
+    /// finiteness, the geometric limit of a displacement `|d| <= tau L0` (a cable cannot
+    /// shorten by more than its length in the robot), and a load cell's tension and a tracked
+    /// tip within reason (1e5 N, 1e4 mm).
     pub fn check_input(&self, measured_mm: &[f64]) -> Result<(), EstimateError> {
         let sensing = &self.robot.sensing;
-        if measured_mm.len() != sensing.len() {
+        let expected = self.robot.reading_count();
+        if measured_mm.len() != expected {
             return Err(EstimateError::Count {
-                expected: sensing.len(),
+                expected,
                 got: measured_mm.len(),
+                names: reading_names(&self.robot),
             });
+        }
+        // The other channels (the sensing ones below): encoders, load cells, the tracker.
+        let robot = &self.robot;
+        let others = measured_mm[sensing.len()..].iter();
+        let kinds = robot
+            .encoders
+            .iter()
+            .map(|e| ChannelKind::Encoder(e.cable))
+            .chain(
+                robot
+                    .load_cells
+                    .iter()
+                    .map(|l| ChannelKind::LoadCell(l.cable)),
+            )
+            .chain(
+                (0..3)
+                    .filter(|_| robot.tracker.is_some())
+                    .map(ChannelKind::Tracker),
+            );
+        for (&v, kind) in others.zip(kinds) {
+            let (limit, unit) = match kind {
+                ChannelKind::LoadCell(_) => (1e5, "N"),
+                ChannelKind::Encoder(j) => {
+                    (robot.actuating[j].tau as f64 * robot.l0 * 1e3 + 1e3, "mm")
+                }
+                _ => (1e4, "mm"),
+            };
+            if !v.is_finite() || v.abs() > limit {
+                return Err(EstimateError::Reading {
+                    name: kind.name(),
+                    value: v,
+                    must: format!("readings must be finite numbers within +-{limit} {unit}"),
+                });
+            }
         }
         for (j, (&d, cable)) in measured_mm.iter().zip(sensing).enumerate() {
             if !d.is_finite() {
@@ -834,7 +888,7 @@ impl Estimator {
         match joint::fit(&ctx, held, start.eq, fits.start_lu, work) {
             Ok(iterations) => {
                 let eq = work.eq.clone();
-                let model_mm = eq.eval.sensing_mm();
+                let model_mm = eq.eval.readings.as_slice().to_vec();
                 let rms_mm = fit::rms(model_mm.iter().zip(measured_mm).map(|(a, b)| b - a));
                 let pinned = (0..self.robot.actuating.len())
                     .filter(|j| !held.contains(j) && !work.free.contains(j))
@@ -942,6 +996,22 @@ impl Estimator {
     }
 }
 
+/// `d1..d3`, or `d1..d3, a1, f2, px..pz`: the readings of one sample by name.
+pub fn reading_names(robot: &Robot) -> String {
+    let names: Vec<String> = robot.channels().into_iter().map(|c| c.name()).collect();
+    let n = robot.sensing.len();
+    let mut parts = Vec::new();
+    if n > 0 {
+        parts.push(if n == 1 {
+            "d1".to_string()
+        } else {
+            format!("d1..d{n}")
+        });
+    }
+    parts.extend(names[n..].iter().cloned());
+    parts.join(", ")
+}
+
 /// `noise 0.02 + model 0.23 mm`: the two parts of the readings' sigma (a range `0.02-0.05`
 /// where the channels differ).
 pub fn readings_label(noise_mm: &[f64], model_error_mm: &[f64]) -> String {
@@ -1018,7 +1088,7 @@ impl Estimator {
         e.pinned
             .extend((0..n_act).filter(|j| !slack.contains(j) && !analysis.free.contains(j)));
         e.model_mm.clear();
-        e.model_mm.extend(eq.eval.sensing.iter().map(|d| d * 1e3));
+        e.model_mm.extend(eq.eval.readings.iter());
         e.residual_mm.clear();
         e.residual_mm
             .extend(measured_mm.iter().zip(&e.model_mm).map(|(m, d)| m - d));
@@ -1156,16 +1226,16 @@ fn linear_fit(
         }
     };
     let start = start.eq;
-    // Rows in units of sigma: displacements [m] times 1e3 / sigma [mm].
-    let w = |i: usize| 1e3 / sigma_mm[i];
+    // Rows in units of sigma.
+    let w = |i: usize| 1.0 / sigma_mm[i];
     let sf = nalgebra::DMatrix::from_fn(s.nrows(), free.len(), |i, k| s[(i, free[k])] * w(i));
     let rhs = nalgebra::DVector::from_iterator(
         measured_mm.len(),
         measured_mm
             .iter()
-            .zip(start.eval.sensing.iter())
+            .zip(start.eval.readings.iter())
             .enumerate()
-            .map(|(i, (m, d))| (m * 1e-3 - d) * w(i)),
+            .map(|(i, (m, d))| (m - d) * w(i)),
     );
     if free.is_empty() {
         // Nothing to fit: the residuals stay as they are.
@@ -1182,7 +1252,7 @@ fn linear_fit(
 }
 
 /// Where the fits of one estimate start: an equilibrium and, when known, its sensitivities
-/// `d delta / dT` [m/N] (None: computed when needed).
+/// `d h / dT` [reading units per N] (None: computed when needed).
 struct Start<'a> {
     eq: &'a Equilibrium,
     s: Option<&'a nalgebra::DMatrix<f64>>,

@@ -75,9 +75,9 @@ pub struct Analysis {
     pub free: Vec<usize>,
     /// `dq/dT` for every actuating cable (`3n x r`) [1/(m N), rad/N].
     pub dq_dt: DMatrix<f64>,
-    /// `d delta / dT` for every actuating cable (`N x r`) [m/N].
+    /// `d h / dT` of every reading for every actuating cable (`N x r`) [reading units per N].
     pub sensitivities: DMatrix<f64>,
-    /// `W^(1/2) d delta / dT` for every actuating cable (`N x r`) [1/N].
+    /// `W^(1/2) d h / dT` for every actuating cable (`N x r`) [1/N].
     pub weighted_s: DMatrix<f64>,
     /// `W^(1/2) r`, the residuals (measured minus model) in units of their sigma.
     pub weighted_r: DVector<f64>,
@@ -224,21 +224,22 @@ impl Analysis {
                 .copy_from_slice(&self.block[..dof * r]);
             extra.copy_from_slice(&self.block[dof * r..]);
         }
-        // S = (d delta/dq) (dq/dT) by hand: the matrix product's packing buffers allocate.
+        // S = (dh/dq) (dq/dT) + dh/dT by hand: the matrix product's packing buffers allocate.
         for c in 0..r {
             for i in 0..n {
                 self.sensitivities[(i, c)] = (0..dof)
-                    .map(|l| eval.d_sensing_dq[(i, l)] * self.dq_dt[(l, c)])
-                    .sum();
+                    .map(|l| eval.d_readings_dq[(i, l)] * self.dq_dt[(l, c)])
+                    .sum::<f64>()
+                    + eval.d_readings_dt[(i, c)];
             }
         }
         for c in 0..r {
             for (i, s) in sigma_mm.iter().enumerate().take(n) {
-                self.weighted_s[(i, c)] = self.sensitivities[(i, c)] * 1e3 / s;
+                self.weighted_s[(i, c)] = self.sensitivities[(i, c)] / s;
             }
         }
         for (i, s) in sigma_mm.iter().enumerate().take(n) {
-            self.weighted_r[i] = (measured_mm[i] - eval.sensing[i] * 1e3) / s;
+            self.weighted_r[i] = (measured_mm[i] - eval.readings[i]) / s;
         }
         self.sigma_mm.clear();
         self.sigma_mm.extend_from_slice(sigma_mm);
@@ -310,7 +311,7 @@ impl Analysis {
             return false;
         }
         for (i, w) in self.weighted_r.iter_mut().enumerate() {
-            *w = (measured_mm[i] - eval.sensing[i] * 1e3) / sigma_mm[i];
+            *w = (measured_mm[i] - eval.readings[i]) / sigma_mm[i];
         }
         true
     }

@@ -67,6 +67,17 @@ pub struct Evaluation {
     pub d_sensing_dq: DMatrix<f64>,
     /// Actuating cable displacements [m].
     pub actuation: DVector<f64>,
+    /// `d lambda / dq`, `r x 3n`: how the actuating cables' displacements move.
+    pub d_actuation_dq: DMatrix<f64>,
+    /// Every reading of a sample as the model gives it, in [`Robot::channels`] order and the
+    /// readings' units (mm; N for a load cell): sensing displacements, encoder displacements
+    /// with the cable stretch `lambda + c T`, load-cell tensions, the tracker's tip `R p + t`.
+    pub readings: DVector<f64>,
+    /// `d readings / dq`, `M x 3n` [reading units per unit of `q`].
+    pub d_readings_dq: DMatrix<f64>,
+    /// `d readings / dT` at fixed `q`, `M x r`: the encoders' stretch `c`, the load cells' 1
+    /// (a constant of the robot).
+    pub d_readings_dt: DMatrix<f64>,
     /// World frames of the disks.
     pub frames: Frames,
     /// The twist of each coordinate `k` in the world frame: moving `q_k` moves every point `P`
@@ -146,6 +157,10 @@ impl Evaluation {
             sensing: DVector::zeros(n_sens),
             d_sensing_dq: DMatrix::zeros(n_sens, dof),
             actuation: DVector::zeros(n_act),
+            d_actuation_dq: DMatrix::zeros(n_act, dof),
+            readings: DVector::zeros(robot.reading_count()),
+            d_readings_dq: DMatrix::zeros(robot.reading_count(), dof),
+            d_readings_dt: readings_dt(robot),
             frames: Frames {
                 p: vec![Vector3::zeros(); robot.n + 1],
                 r: vec![Matrix3::identity(); robot.n + 1],
@@ -165,6 +180,8 @@ impl Evaluation {
             && self.per_tension_known.len() == robot.actuating.len()
             && self.d_residual_d_tension.shape() == (dof, robot.actuating.len())
             && self.sensing.len() == robot.sensing.len()
+            && self.readings.len() == robot.reading_count()
+            && self.d_readings_dt.shape() == (robot.reading_count(), robot.actuating.len())
             && self.tensions.len() == robot.actuating.len()
             && self.frames.p.len() == robot.n + 1
             && self.twist_omega.len() == dof
@@ -191,6 +208,86 @@ pub fn evaluate_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Eval
 /// those cables pull. Every other quantity is the same, bit for bit.
 pub fn evaluate_pulling_into(robot: &Robot, q: &[f64], tensions: &[f64], eval: &mut Evaluation) {
     evaluate_with(robot, q, tensions, eval, false);
+}
+
+/// `d readings / dT` at fixed `q` (`M x r`): an encoder's stretch, a load cell's 1.
+fn readings_dt(robot: &Robot) -> DMatrix<f64> {
+    let m = robot.reading_count();
+    let mut d = DMatrix::zeros(m, robot.actuating.len());
+    let first_encoder = robot.sensing.len();
+    for (k, e) in robot.encoders.iter().enumerate() {
+        d[(first_encoder + k, e.cable)] = e.stretch_mm_per_n;
+    }
+    let first_load_cell = first_encoder + robot.encoders.len();
+    for (k, l) in robot.load_cells.iter().enumerate() {
+        d[(first_load_cell + k, l.cable)] = 1.0;
+    }
+    d
+}
+
+/// The readings' model values and their `q` derivatives at `eval` (its displacements, frames
+/// and twists computed), with the tension terms of `eval.tensions`: the tensions the
+/// evaluation held before, which [`Evaluation::set_tensions`] then moves to the new ones.
+fn fill_readings(robot: &Robot, eval: &mut Evaluation) {
+    let dof = eval.residual.len();
+    let n_sens = robot.sensing.len();
+    let Evaluation {
+        readings,
+        d_readings_dq,
+        d_readings_dt,
+        tensions,
+        sensing,
+        d_sensing_dq,
+        actuation,
+        d_actuation_dq,
+        frames,
+        twist_omega,
+        twist_v,
+        ..
+    } = eval;
+    for j in 0..n_sens {
+        readings[j] = sensing[j] * 1e3;
+    }
+    for l in 0..dof {
+        for j in 0..n_sens {
+            d_readings_dq[(j, l)] = d_sensing_dq[(j, l)] * 1e3;
+        }
+    }
+    let mut row = n_sens;
+    for e in &robot.encoders {
+        readings[row] = actuation[e.cable] * 1e3;
+        for l in 0..dof {
+            d_readings_dq[(row, l)] = d_actuation_dq[(e.cable, l)] * 1e3;
+        }
+        row += 1;
+    }
+    for _ in &robot.load_cells {
+        readings[row] = 0.0;
+        for l in 0..dof {
+            d_readings_dq[(row, l)] = 0.0;
+        }
+        row += 1;
+    }
+    if let Some(t) = &robot.tracker {
+        let tip = frames.tip();
+        let p = t.rotation * tip * 1e3 + t.translation_mm;
+        for a in 0..3 {
+            readings[row + a] = p[a];
+        }
+        for l in 0..dof {
+            let d = t.rotation * (twist_omega[l].cross(&tip) + twist_v[l]) * 1e3;
+            for a in 0..3 {
+                d_readings_dq[(row + a, l)] = d[a];
+            }
+        }
+    }
+    for (c, t) in tensions.iter().enumerate() {
+        if *t != 0.0 {
+            for (row, d) in d_readings_dt.column(c).iter().enumerate() {
+                readings[row] += d * t;
+            }
+        }
+    }
 }
 
 /// The evaluation, with every cable's per-tension Jacobian when `all_per_tension`, else the
@@ -223,6 +320,7 @@ fn evaluate_with(
     let mut sensing = std::mem::replace(&mut eval.sensing, DVector::zeros(0));
     let mut d_sensing_dq = std::mem::replace(&mut eval.d_sensing_dq, empty());
     let mut actuation = std::mem::replace(&mut eval.actuation, DVector::zeros(0));
+    let mut d_actuation_dq = std::mem::replace(&mut eval.d_actuation_dq, empty());
     let mut p = std::mem::take(&mut eval.frames.p);
     let mut r = std::mem::take(&mut eval.frames.r);
     let mut omega = std::mem::take(&mut eval.twist_omega);
@@ -364,6 +462,7 @@ fn evaluate_with(
     };
     d_angle.clear();
     d_angle.resize(dof, 0.0);
+    d_actuation_dq.as_mut_slice().fill(0.0);
     for (j, cable) in robot.actuating.iter().enumerate() {
         let mu = robot.friction[j];
         if !per_tension_known[j] {
@@ -382,6 +481,7 @@ fn evaluate_with(
                 let e = (-mu * angle_sum).exp();
                 for a in 0..3 {
                     d_residual_d_tension[(3 * m + a, j)] = -e * piece.grad[a];
+                    d_actuation_dq[(j, 3 * m + a)] = -piece.grad[a];
                 }
             }
             actuation[j] = cable.tau as f64 * robot.l0 - path;
@@ -413,6 +513,7 @@ fn evaluate_with(
             for a in 0..3 {
                 let k = 3 * m + a;
                 d_residual_d_tension[(k, j)] = -e * piece.grad[a];
+                d_actuation_dq[(j, k)] = -piece.grad[a];
                 for b in 0..3 {
                     unit[(k, 3 * m + b)] -= e * piece.hess[(a, b)];
                 }
@@ -456,6 +557,7 @@ fn evaluate_with(
     eval.sensing = sensing;
     eval.d_sensing_dq = d_sensing_dq;
     eval.actuation = actuation;
+    eval.d_actuation_dq = d_actuation_dq;
     eval.frames.p = p;
     eval.frames.r = r;
     eval.twist_omega = omega;
@@ -471,6 +573,7 @@ fn evaluate_with(
         g_omega: g_omega_all,
         d_angle,
     };
+    fill_readings(robot, eval);
     if !eval.set_tensions(tensions) {
         // Not one tension per cable: no model values at all rather than stale ones.
         eval.residual.fill(f64::NAN);
@@ -495,6 +598,17 @@ impl Evaluation {
                 .any(|(t, known)| *t != 0.0 && !known)
         {
             return false;
+        }
+        // The readings' tension terms (an encoder's stretch, a load cell) move by the change.
+        for (c, (new, old)) in tensions.iter().zip(&self.tensions).enumerate() {
+            let dt = new - old;
+            if dt != 0.0 {
+                for (row, d) in self.d_readings_dt.column(c).iter().enumerate() {
+                    if *d != 0.0 {
+                        self.readings[row] += d * dt;
+                    }
+                }
+            }
         }
         self.tensions.clear();
         self.tensions.extend_from_slice(tensions);

@@ -724,6 +724,9 @@ impl Robot {
             sensing_model_error_mm: p.sensing_model_error_mm(),
             pull_threshold_chi2: p.estimation.pull_threshold_chi2,
             segments,
+            encoders: Vec::new(),
+            load_cells: Vec::new(),
+            tracker: None,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The robot in the SI units the numerics use, built from a checked profile
 //! (`Robot::from_profile` is in `profile.rs`, so that loading can solve the unloaded robot).
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// One cable's geometry: its hole vector `h` in every disk frame and its end disk `tau`.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,6 +55,78 @@ pub struct Robot {
     pub pull_threshold_chi2: f64,
     /// Actuating cable indices (0-based) grouped by end disk, proximal segment first.
     pub segments: Vec<Vec<usize>>,
+    /// The motor encoders on actuating cables, in cable order (MODEL.md, "More sensors").
+    pub encoders: Vec<EncoderChannel>,
+    /// The load cells on actuating cables, in cable order.
+    pub load_cells: Vec<LoadCellChannel>,
+    /// The tip tracker, if the bench has one.
+    pub tracker: Option<TrackerChannel>,
+}
+
+/// A motor encoder on an actuating cable: it reads the cable's displacement `lambda` and the
+/// cable's stretch, `lambda + c T` [mm] (its gain and offset are corrected before the fit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncoderChannel {
+    /// The actuating cable (0-based).
+    pub cable: usize,
+    /// The stretch `c` [mm/N].
+    pub stretch_mm_per_n: f64,
+    /// The encoder's noise [mm].
+    pub noise_mm: f64,
+}
+
+/// A load cell on an actuating cable: it reads the tension at the base [N] (its gain and
+/// offset are corrected before the fit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadCellChannel {
+    /// The actuating cable (0-based).
+    pub cable: usize,
+    /// The load cell's noise [N].
+    pub noise_n: f64,
+}
+
+/// A tip tracker: it reads the tip `R p_tip + t` in its own frame [mm], x, y and z.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerChannel {
+    /// From the base frame to the tracker's.
+    pub rotation: Matrix3<f64>,
+    /// The base origin in the tracker's frame [mm].
+    pub translation_mm: Vector3<f64>,
+    /// The noise of each axis [mm].
+    pub noise_mm: f64,
+}
+
+/// What kind of quantity a reading is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChannelKind {
+    /// Sensing cable `j` (0-based): its displacement [mm].
+    Sensing(usize),
+    /// The encoder of actuating cable `j`: its displacement and stretch [mm].
+    Encoder(usize),
+    /// The load cell of actuating cable `j` [N].
+    LoadCell(usize),
+    /// The tracker's tip coordinate (0: x, 1: y, 2: z) [mm].
+    Tracker(usize),
+}
+
+impl ChannelKind {
+    /// The reading's name in streams, files and logs: `d2`, `a1`, `f3`, `px`.
+    pub fn name(self) -> String {
+        match self {
+            ChannelKind::Sensing(j) => format!("d{}", j + 1),
+            ChannelKind::Encoder(j) => format!("a{}", j + 1),
+            ChannelKind::LoadCell(j) => format!("f{}", j + 1),
+            ChannelKind::Tracker(k) => ["px", "py", "pz"][k.min(2)].to_string(),
+        }
+    }
+
+    /// `mm` or `N`.
+    pub fn unit(self) -> &'static str {
+        match self {
+            ChannelKind::LoadCell(_) => "N",
+            _ => "mm",
+        }
+    }
 }
 
 impl Robot {
@@ -67,6 +139,42 @@ impl Robot {
     /// Number of generalized coordinates, `3 n`.
     pub fn dof(&self) -> usize {
         3 * self.n
+    }
+
+    /// Every reading of one sample, in order: the sensing cables, the encoders, the load
+    /// cells, the tracker's x, y and z.
+    pub fn channels(&self) -> Vec<ChannelKind> {
+        let mut out: Vec<ChannelKind> = (0..self.sensing.len()).map(ChannelKind::Sensing).collect();
+        out.extend(self.encoders.iter().map(|e| ChannelKind::Encoder(e.cable)));
+        out.extend(
+            self.load_cells
+                .iter()
+                .map(|l| ChannelKind::LoadCell(l.cable)),
+        );
+        if self.tracker.is_some() {
+            out.extend((0..3).map(ChannelKind::Tracker));
+        }
+        out
+    }
+
+    /// How many readings one sample has.
+    pub fn reading_count(&self) -> usize {
+        self.sensing.len()
+            + self.encoders.len()
+            + self.load_cells.len()
+            + if self.tracker.is_some() { 3 } else { 0 }
+    }
+
+    /// The instrument noise of every reading, in [`Robot::channels`] order [mm, or N for a
+    /// load cell].
+    pub fn reading_noise(&self) -> Vec<f64> {
+        let mut out = self.sensing_noise_mm.clone();
+        out.extend(self.encoders.iter().map(|e| e.noise_mm));
+        out.extend(self.load_cells.iter().map(|l| l.noise_n));
+        if let Some(t) = &self.tracker {
+            out.extend([t.noise_mm; 3]);
+        }
+        out
     }
 }
 
