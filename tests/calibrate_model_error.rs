@@ -156,31 +156,19 @@ fn the_plan_predicts_the_sd_a_calibration_of_its_runs_reports() {
 
 #[test]
 fn the_plan_and_the_model_error_on_the_command_line() {
-    let (code, out, err) = run_cli(&[
-        "calibrate",
-        "--profile",
-        "single-3",
-        "--plan",
-        "--fit",
-        "mu,stiffness",
-        "--model-error-mm",
-        "0",
-    ]);
+    let plan = |extra: &[&str]| {
+        let mut args = vec!["calibrate", "--profile", "single-3", "--plan", "--fit"];
+        args.extend(extra);
+        run_cli(&args)
+    };
+    let (code, out, err) = plan(&["mu,stiffness", "--model-error-mm", "0"]);
     assert_eq!(code, 0, "{err}");
     assert!(
         out.starts_with("plan for single-3 (fit: mu, stiffness; noise"),
         "{out}"
     );
     assert!(out.contains("sd after"), "{out}");
-    let (code, out, err) = run_cli(&[
-        "calibrate",
-        "--profile",
-        "single-3",
-        "--plan",
-        "--fit",
-        "mu,stiffness",
-        "--json",
-    ]);
+    let (code, out, err) = plan(&["mu,stiffness", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert_eq!(v["model_error_mm"], 0.564);
@@ -192,16 +180,7 @@ fn the_plan_and_the_model_error_on_the_command_line() {
             .contains("does not average out")
     );
     for bad in ["-0.1", "nan", "inf", "11"] {
-        let (code, _, err) = run_cli(&[
-            "calibrate",
-            "--profile",
-            "single-3",
-            "--plan",
-            "--fit",
-            "mu",
-            "--model-error-mm",
-            bad,
-        ]);
+        let (code, _, err) = plan(&["mu", "--model-error-mm", bad]);
         assert_eq!(code, 2, "{bad}");
         assert!(
             err.starts_with("cablescope: --model-error-mm must be"),

@@ -30,6 +30,23 @@ fn six(x: f64) -> String {
     format!("{x:.6}")
 }
 
+/// Types `rows` demo readings (seed `seed`, `spacing_s` apart on its sweep) with their applied
+/// tensions into the single-3 form, each estimated and logged.
+fn type_demo_rows(app: &mut App, seed: u64, rows: usize, spacing_s: f64) {
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), seed);
+    for k in 0..rows {
+        let r = demo.reading(spacing_s * k as f64);
+        press(app, KeyCode::Tab);
+        let mut values: Vec<String> = r.measured_mm.iter().map(|d| format!("{d:.4}")).collect();
+        values.extend(r.tensions_n.iter().map(|t| format!("{t:.4}")));
+        let values: Vec<&str> = values.iter().map(String::as_str).collect();
+        fill(app, &values);
+        press(app, KeyCode::Enter);
+        press(app, KeyCode::Esc);
+    }
+}
+
 /// Opens the readings prompt from the fields, clears the noise and types `text`, Enter.
 fn set_noise(app: &mut App, text: &str) {
     set_readings(app, text, None);
@@ -250,18 +267,7 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
     );
     assert!(app.calibrated().is_none());
 
-    let profile = Profile::builtin("single-3").unwrap();
-    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 7);
-    for k in 0..8 {
-        let r = demo.reading(3.1 * k as f64);
-        press(&mut app, KeyCode::Tab);
-        let mut values: Vec<String> = r.measured_mm.iter().map(|d| format!("{d:.4}")).collect();
-        values.extend(r.tensions_n.iter().map(|t| format!("{t:.4}")));
-        let values: Vec<&str> = values.iter().map(String::as_str).collect();
-        fill(&mut app, &values);
-        press(&mut app, KeyCode::Enter);
-        press(&mut app, KeyCode::Esc);
-    }
+    type_demo_rows(&mut app, 7, 8, 3.1);
     assert_eq!(app.log_rows(), 8);
     let log = app.log_path().unwrap().to_path_buf();
     press(&mut app, KeyCode::Char('k'));
@@ -354,18 +360,7 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
 fn an_undetermined_calibration_asks_before_it_is_used_and_d_sets_the_driven_cables() {
     let dir = TempDir::new("calibrate-ask");
     let mut app = app("single-3", dir.path());
-    let profile = Profile::builtin("single-3").unwrap();
-    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 5);
-    for k in 0..4 {
-        let r = demo.reading(2.0 * k as f64);
-        press(&mut app, KeyCode::Tab);
-        let mut values: Vec<String> = r.measured_mm.iter().map(|d| format!("{d:.4}")).collect();
-        values.extend(r.tensions_n.iter().map(|t| format!("{t:.4}")));
-        let values: Vec<&str> = values.iter().map(String::as_str).collect();
-        fill(&mut app, &values);
-        press(&mut app, KeyCode::Enter);
-        press(&mut app, KeyCode::Esc);
-    }
+    type_demo_rows(&mut app, 5, 4, 2.0);
     // Four rows fit mu, stiffness, offsets and gains: 12 readings, the gains undetermined.
     press(&mut app, KeyCode::Char('k'));
     for _ in 0..5 {

@@ -327,6 +327,13 @@ pub fn calibrate_observed(
         .norm_squared();
     let before = quality(&before_problem, &untouched.values, before_chi2, 0);
 
+    let fitting = Fitting {
+        base: profile,
+        set: &set,
+        noise_mm: &noise_mm,
+        solver: options.solver,
+        max_iterations: options.max_iterations,
+    };
     let fit_result = {
         let mut step = |progress: Progress| {
             if let Progress::Step { iteration, chi2 } = progress {
@@ -334,14 +341,7 @@ pub fn calibrate_observed(
             }
             !observer.cancelled()
         };
-        let fit = Fitting {
-            base: profile,
-            set: &set,
-            noise_mm: &noise_mm,
-            solver: options.solver,
-            max_iterations: options.max_iterations,
-        };
-        fit.run(rows.iter().collect(), &set.values, None, &mut step)?
+        fitting.run(rows.iter().collect(), &set.values, None, &mut step)?
     };
     observer.fit_done(1, total);
     let sigma_mm = fit_result.sigma_mm.clone();
@@ -450,14 +450,7 @@ pub fn calibrate_observed(
     let calibrated = with_model_error(set.apply(profile, &outcome.values), &model_error);
 
     let cross_validation = folds.map(|k| {
-        let fit = Fitting {
-            base: profile,
-            set: &set,
-            noise_mm: &noise_mm,
-            solver: options.solver,
-            max_iterations: options.max_iterations,
-        };
-        validate::cross_validate(&fit, rows, &outcome, k, &mut |done| {
+        validate::cross_validate(&fitting, rows, &outcome, k, &mut |done| {
             observer.fit_done(1 + done, total);
             !observer.cancelled()
         })
