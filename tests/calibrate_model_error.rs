@@ -1,5 +1,5 @@
 //! Issue 21: a calibration counts readings, finds the model error its best parameters leave
-//! (MODEL.md, "The model error"), reports the coverage of the estimator's 95 % intervals on
+//! (docs/model.md, "The model error"), reports the coverage of the estimator's 95 % intervals on
 //! rows it did not fit, and `--plan` predicts the sd a calibration will report.
 
 mod calibrate_support;

@@ -1,4 +1,4 @@
-//! The reading model of a calibrated profile (MODEL.md, "Calibration"): `gain` and `offset_mm`
+//! The reading model of a calibrated profile (docs/model.md, "Calibration"): `gain` and `offset_mm`
 //! in `[[sensing]]`, checked on load, and applied as `(m - o) / a` on every path a reading
 //! takes (command line, batch, stream pipeline, replay, the app's manual entry), while the
 //! session log keeps the readings as received.

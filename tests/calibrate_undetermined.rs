@@ -116,7 +116,7 @@ fn a_run_pulling_only_cable_1_cannot_tell_the_gain_of_cable_2() {
 #[test]
 fn two_rows_cannot_fit_eight_parameters() {
     // mu, stiffness, roll, 3 offsets and 3 gains held to a geometric mean of 1: 8 parameters,
-    // and 2 rows of 3 readings are 6 numbers (MODEL.md: parameters are counted in readings).
+    // and 2 rows of 3 readings are 6 numbers (docs/model.md: parameters are counted in readings).
     let profile = Profile::builtin("single-3").unwrap();
     let fitted = rows(&profile, 2, 31, 6.0, 0.02);
     let dir = TempDir::new("calib-few");

@@ -1,4 +1,4 @@
-//! Issue 24's filter over time (MODEL.md, "Filtering a stream over time") on tracked single-3
+//! Issue 24's filter over time (docs/model.md, "Filtering a stream over time") on tracked single-3
 //! streams at 1 kHz, 0.02 mm noise declared, a = 10 N/s^2: on a constant tension the filtered
 //! sd is at most 0.3 of the per-sample one; on a 1 N/s ramp the mean filtered error is at most
 //! the per-sample sd; after a 1 N step the filtered tension is within 2 per-sample sd of the

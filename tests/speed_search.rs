@@ -1,7 +1,7 @@
 //! The automatic slack search abandons hopeless choices early (issue 13) and still keeps the
 //! fit an exhaustive search keeps: over random single-3, single-4 and two-6 readings (noise of
 //! 0.02 and 0.3 mm, cold and from an unrelated previous estimate), the searched estimate has
-//! the least score (`chi2 + tau * pulling cables`, MODEL.md "Which cables pull") of all
+//! the least score (`chi2 + tau * pulling cables`, docs/model.md "Which cables pull") of all
 //! choices fitted one by one from the same start, and its tensions are those of its own
 //! choice's fit, bit for bit.
 

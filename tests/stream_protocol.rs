@@ -157,7 +157,7 @@ fn tare_unloaded_adds_back_the_models_zero_tension_displacement() {
     let robot = Robot::from_profile(&Profile::default_builtin());
     let estimator = Estimator::new(robot, EstimatorOptions::default()).unwrap();
     let rest_mm: Vec<f64> = estimator.rest().eval.sensing_mm();
-    // MODEL.md: single-3 hanging unloaded reads delta(0) = (-1.0497, 0.5309, 0.5309) mm.
+    // docs/model.md: single-3 hanging unloaded reads delta(0) = (-1.0497, 0.5309, 0.5309) mm.
     assert!((rest_mm[0] + 1.0497).abs() < 1e-3 && (rest_mm[1] - 0.5309).abs() < 1e-3);
     let tared = [0.3, 0.1, -0.2];
     let unloaded = Tare::new(TareKind::Unloaded, &tared, &rest_mm);

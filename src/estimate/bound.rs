@@ -1,5 +1,5 @@
 //! The bound a search holds its slack choices to: the best score any choice has reached so
-//! far (MODEL.md, "Which cables pull": `chi2 + tau * pulling cables`), against which a
+//! far (docs/model.md, "Which cables pull": `chi2 + tau * pulling cables`), against which a
 //! hopeless choice is abandoned early.
 //!
 //! A choice is far worse when its weighted residuals' RMS `sqrt(chi2 / N)` exceeds three times

@@ -1,4 +1,4 @@
-//! Filtering a stream over time (MODEL.md, "Filtering a stream over time"): per actuating
+//! Filtering a stream over time (docs/model.md, "Filtering a stream over time"): per actuating
 //! cable, independently, a constant-velocity Kalman filter on `x = (T, dT/dt)` fed with each
 //! sample's own estimate `z = T_hat`, `R = sd(T_hat)^2`:
 //!

@@ -1,5 +1,5 @@
 //! Estimation: from measured sensing-cable displacements to the actuating tensions, the slack
-//! cables, the equilibrium shape and the quality of the fit (MODEL.md, "Estimation"). Uses
+//! cables, the equilibrium shape and the quality of the fit (docs/model.md, "Estimation"). Uses
 //! only `model`.
 //!
 //! One cable per segment is held slack (at zero): equal extra tension on a segment's cables
@@ -81,7 +81,7 @@ impl Quality {
 }
 
 /// A value for every sensing channel [mm]: the instrument noise or the model error of each
-/// reading (MODEL.md, "Measurement noise"). `W = diag(1 / sigma_j^2)` with `sigma_j^2 =
+/// reading (docs/model.md, "Measurement noise"). `W = diag(1 / sigma_j^2)` with `sigma_j^2 =
 /// noise_j^2 + model_error_j^2` weighs the fit, and the fit test and every uncertainty are in
 /// units of it.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -125,7 +125,7 @@ pub struct EstimatorOptions {
     pub noise: Noise,
     /// The model error of the readings.
     pub model_error: ModelError,
-    /// `tau` of the rule of parsimony (MODEL.md, "Which cables pull"); None: the profile's
+    /// `tau` of the rule of parsimony (docs/model.md, "Which cables pull"); None: the profile's
     /// `[estimation] pull_threshold_chi2`.
     pub pull_threshold_chi2: Option<f64>,
 }
@@ -252,7 +252,7 @@ pub struct Estimate {
     pub searched: bool,
     /// When the last full search found this choice a poor fit, its `chi2`: a stream that no
     /// choice explains is then tracked, not searched on every sample, until its `chi2` rises
-    /// by more than [`TRACKING_GAIN_LIMIT`] above it (MODEL.md, "Tracking a stream").
+    /// by more than [`TRACKING_GAIN_LIMIT`] above it (docs/model.md, "Tracking a stream").
     pub unexplained_chi2: Option<f64>,
     /// The equilibrium shape (None when failed).
     pub equilibrium: Option<Equilibrium>,
@@ -287,14 +287,14 @@ impl Estimate {
             .count()
     }
 
-    /// The score a search ranks this fit by (MODEL.md, "Which cables pull"): `chi2 + tau *`
+    /// The score a search ranks this fit by (docs/model.md, "Which cables pull"): `chi2 + tau *`
     /// [`Estimate::pulling`] (NaN when failed).
     pub fn score(&self, tau: f64) -> f64 {
         self.chi2 + tau * self.pulling() as f64
     }
 }
 
-/// The fit of one choice with its score (MODEL.md, "Which cables pull"): `chi2 + tau *
+/// The fit of one choice with its score (docs/model.md, "Which cables pull"): `chi2 + tau *
 /// pulling`.
 struct Candidate {
     choice: Choice,
@@ -392,7 +392,7 @@ impl Estimator {
             .unwrap_or(robot.pull_threshold_chi2);
         check_range(pull_threshold_chi2, PULL_THRESHOLD_RANGE, "")
             .map_err(EstimateError::PullThreshold)?;
-        // The sensing cables' sigma, then the other channels' own noise (MODEL.md, "More
+        // The sensing cables' sigma, then the other channels' own noise (docs/model.md, "More
         // sensors in the same fit").
         let mut sigma_mm = combined_sigma_mm(&noise_mm, &model_error_mm);
         sigma_mm.extend_from_slice(&robot.reading_noise()[noise_mm.len()..]);
@@ -784,7 +784,7 @@ impl Estimator {
         let searched = matches!(slack, SlackChoice::Auto);
         let mut e = self.finish(measured_mm, outcome, iterations, started, searched, None);
         // A reading no choice explains is tracked from here, not searched again on every
-        // sample (MODEL.md, "Tracking a stream").
+        // sample (docs/model.md, "Tracking a stream").
         if matches!(e.quality, Quality::Poor(_)) && !matches!(slack, SlackChoice::Driven(_)) {
             e.unexplained_chi2 = Some(e.chi2);
         }
@@ -794,7 +794,7 @@ impl Estimator {
     /// The fit of one choice of a search and, with `parsimony`, its backward elimination:
     /// while the pulling cable of least `z^2 = T^2 / C_ii` has `z^2 < tau`, it is pinned at
     /// zero and the choice fitted again from there, kept when the score is smaller
-    /// (MODEL.md, "Which cables pull"). The iterations of every fit are in the result's.
+    /// (docs/model.md, "Which cables pull"). The iterations of every fit are in the result's.
     fn fit_candidate(
         &self,
         choice: Choice,
@@ -868,7 +868,7 @@ impl Estimator {
     /// The fit with the cables `held` at zero by the joint Gauss-Newton from `start` (when
     /// `start` is where the search started, its Jacobian is factored in `fits.start_lu`; else
     /// the first step factors afresh), or by the nested fit when the joint one does not
-    /// converge. Both reach the same point (MODEL.md's least squares subject to equilibrium);
+    /// converge. Both reach the same point (docs/model.md's least squares subject to equilibrium);
     /// the joint one in a few model evaluations.
     fn fit_choice_joint(
         &self,
@@ -983,7 +983,7 @@ impl Estimator {
 
 impl Estimator {
     /// Why a fit is poor, in the operator's terms: the residuals against the sigma the readings
-    /// were declared with, and what to do (MODEL.md, "Measurement noise": most often the model
+    /// were declared with, and what to do (docs/model.md, "Measurement noise": most often the model
     /// error is larger than declared).
     fn poor_fit_reason(&self, rms_mm: f64, chi2: f64, dof: usize) -> String {
         format!(
@@ -1117,7 +1117,7 @@ impl Estimator {
         e.condition = analysis.condition();
         e.min_singular_value = analysis.min_singular_value();
         // The uncertainty keeps the cables pinned by parsimony in the covariance: that they do
-        // not pull is itself a judgement of these readings (MODEL.md's F leaves out only the
+        // not pull is itself a judgement of these readings (docs/model.md's F leaves out only the
         // slack cables and those the bound pins). Their own sd stays empty.
         let pins = &held[base.min(held.len())..];
         let widened = !pins.is_empty() && analysis.widen(pins);

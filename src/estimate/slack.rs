@@ -1,7 +1,7 @@
 //! The slack cable of each segment and the cables held at zero: the choices there are, an
 //! operator's fixed choice or driven cables, and the rules by which tracking keeps a choice.
 //!
-//! The rules for tracking (MODEL.md, "Tracking a stream"): a stream's next sample is first
+//! The rules for tracking (docs/model.md, "Tracking a stream"): a stream's next sample is first
 //! fitted with the previous slack choice and the cables it held at zero, from the previous
 //! estimate. Every choice is fitted again (a search) when
 //! - a cable `c` at zero (held, or pinned by the bound) would pull: with `s_c` its sensitivity

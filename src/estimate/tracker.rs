@@ -1,4 +1,4 @@
-//! Tracking a stream (MODEL.md, "Tracking a stream") without allocation: a [`Tracker`] owns the
+//! Tracking a stream (docs/model.md, "Tracking a stream") without allocation: a [`Tracker`] owns the
 //! last converged estimate, the factorization of its equilibrium Jacobian and the working
 //! storage of the joint fit ([`super::joint`]), and updates the estimate in place.
 //!

@@ -1,4 +1,4 @@
-//! How far an estimate can be trusted (MODEL.md, "Measurement noise, uncertainty and the fit
+//! How far an estimate can be trusted (docs/model.md, "Measurement noise, uncertainty and the fit
 //! test"): the covariance of the free tensions and of what follows from them (tip, per-disk
 //! bend), the observability of the tensions, and the chi-square test of the fit.
 //!
@@ -374,7 +374,7 @@ impl Analysis {
     }
 
     /// The pulling free cable (tension above 0 in `tensions`) that earns its place least, with
-    /// its `z^2 = T^2 / C_ii` (MODEL.md, "Which cables pull"): None when no free cable pulls.
+    /// its `z^2 = T^2 / C_ii` (docs/model.md, "Which cables pull"): None when no free cable pulls.
     /// A cable whose tension is not seen at all has `z^2 = 0`.
     pub fn weakest_pulling(&self, tensions: &[f64]) -> Option<(usize, f64)> {
         let k = self.free.len();
@@ -460,7 +460,7 @@ impl Analysis {
         }
     }
 
-    /// The projected gain of raising each zero-tension cable `c` (MODEL.md, "Tracking a
+    /// The projected gain of raising each zero-tension cable `c` (docs/model.md, "Tracking a
     /// stream"): with `a_c = W^(1/2) s_c` and its part `a~_c = (I - U U^T) a_c` that the free
     /// cables cannot produce, `g_c = (a~_c . W^(1/2) r)^2 / (a~_c . a~_c)` when
     /// `a~_c . W^(1/2) r > 0`. Columns the free cables produce almost entirely

@@ -1,4 +1,4 @@
-//! Static equilibrium `Q(q, T) = 0` (MODEL.md, "Static equilibrium"), its exact Jacobian,
+//! Static equilibrium `Q(q, T) = 0` (docs/model.md, "Static equilibrium"), its exact Jacobian,
 //! and the damped Newton solver.
 //!
 //! Generalized force of coordinate `k` of subsegment `m` (twist `xi_k = (omega_k, v_k)` in

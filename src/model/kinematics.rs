@@ -1,4 +1,4 @@
-//! Kinematics of the disk chain (MODEL.md, "Kinematics" and "Cable pieces").
+//! Kinematics of the disk chain (docs/model.md, "Kinematics" and "Cable pieces").
 //!
 //! Each subsegment's transform depends on its own `(beta, gamma, eps)` only, and so does the
 //! length of every cable piece inside it. [`SubsegmentJet`] evaluates one subsegment with

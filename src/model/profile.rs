@@ -25,7 +25,7 @@ pub struct Profile {
     pub disks: Disks,
     pub core: Core,
     pub environment: Environment,
-    /// How precise the displacement readings are (MODEL.md, "Measurement noise"). Absent: the
+    /// How precise the displacement readings are (docs/model.md, "Measurement noise"). Absent: the
     /// default noise of 0.02 mm on every channel and no model error.
     #[serde(default)]
     pub measurement: Measurement,
@@ -94,7 +94,7 @@ pub const MODEL_ERROR_MM_RANGE: (f64, f64) = (0.0, 10.0);
 pub const PULL_THRESHOLD_RANGE: (f64, f64) = (0.0, 100.0);
 
 /// The default `[estimation] pull_threshold_chi2`: the 0.99 quantile of chi-square with one
-/// degree of freedom (MODEL.md, "Which cables pull").
+/// degree of freedom (docs/model.md, "Which cables pull").
 pub const DEFAULT_PULL_THRESHOLD_CHI2: f64 = 6.63;
 
 /// The measurement: the noise of the readings and the model's own error.
@@ -105,7 +105,7 @@ pub struct Measurement {
     /// the cable's own `noise_mm` says otherwise.
     #[serde(default = "default_noise_mm")]
     pub noise_mm: f64,
-    /// How far the model is from this robot [mm] (MODEL.md, "Measurement noise"): each
+    /// How far the model is from this robot [mm] (docs/model.md, "Measurement noise"): each
     /// reading's sigma is `sqrt(noise^2 + model_error^2)`. What a calibration leaves; 0 when
     /// absent.
     #[serde(default, skip_serializing_if = "is_zero")]
@@ -129,7 +129,7 @@ impl Default for Measurement {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Estimation {
-    /// The chi2 a cable must save to count as pulling (MODEL.md, "Which cables pull"): 6.63
+    /// The chi2 a cable must save to count as pulling (docs/model.md, "Which cables pull"): 6.63
     /// by default, 0 turns the rule off (the lowest chi2 wins).
     #[serde(default = "default_pull_threshold")]
     pub pull_threshold_chi2: f64,
@@ -188,7 +188,7 @@ pub struct SensingCable {
     /// value flips the sign (an encoder mounted the other way round).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counts_per_mm: Option<f64>,
-    /// Gain `a` of the reading (MODEL.md, "Calibration"): a reading `m` in mm is corrected to
+    /// Gain `a` of the reading (docs/model.md, "Calibration"): a reading `m` in mm is corrected to
     /// `(m - offset_mm) / gain` before any tare. Default 1.
     #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
     pub gain: f64,
@@ -408,7 +408,7 @@ impl Profile {
     }
 
     /// The standard deviation `sigma_j = sqrt(noise_j^2 + model_error_j^2)` of each sensing
-    /// channel's reading [mm], in cable order (MODEL.md, "Measurement noise").
+    /// channel's reading [mm], in cable order (docs/model.md, "Measurement noise").
     pub fn sensing_sigma_mm(&self) -> Vec<f64> {
         combined_sigma_mm(&self.sensing_noise_mm(), &self.sensing_model_error_mm())
     }

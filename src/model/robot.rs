@@ -22,7 +22,7 @@ impl CableGeometry {
     }
 }
 
-/// The numerical model of one robot (MODEL.md, "Geometry").
+/// The numerical model of one robot (docs/model.md, "Geometry").
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     pub name: String,
@@ -55,7 +55,7 @@ pub struct Robot {
     pub pull_threshold_chi2: f64,
     /// Actuating cable indices (0-based) grouped by end disk, proximal segment first.
     pub segments: Vec<Vec<usize>>,
-    /// The motor encoders on actuating cables, in cable order (MODEL.md, "More sensors").
+    /// The motor encoders on actuating cables, in cable order (docs/model.md, "More sensors in the same fit").
     pub encoders: Vec<EncoderChannel>,
     /// The load cells on actuating cables, in cable order.
     pub load_cells: Vec<LoadCellChannel>,

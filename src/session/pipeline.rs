@@ -173,7 +173,7 @@ impl Pipeline {
         skip: Option<&str>,
         counted: bool,
     ) -> LogRow {
-        // As received in mm, corrected for gain and offset, then tared (MODEL.md).
+        // As received in mm, corrected for gain and offset, then tared (docs/model.md).
         let reading_mm = self.units.to_mm(&sample.values);
         let corrected_mm = self.units.correct(&reading_mm);
         let mut note = String::new();

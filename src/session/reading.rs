@@ -1,5 +1,5 @@
 //! A reading on its way to the estimator: the sample as received, device units to mm, and
-//! the tare in force (MODEL.md, "Zero reference").
+//! the tare in force (docs/model.md, "Zero reference").
 
 use crate::model::Profile;
 
@@ -12,7 +12,7 @@ pub struct Sample {
     pub values: Vec<f64>,
 }
 
-/// From device units to the displacement the estimator sees (MODEL.md, "Calibration"): the
+/// From device units to the displacement the estimator sees (docs/model.md, "Calibration"): the
 /// counts-to-mm conversion (identity, or division by each cable's `counts_per_mm`, whose sign
 /// flips an encoder mounted the other way round), then the reading correction
 /// `(m - offset_mm) / gain`. A tare comes after both.
@@ -112,7 +112,7 @@ impl Units {
     }
 }
 
-/// Which zero a tare sets (MODEL.md, "tare").
+/// Which zero a tare sets (docs/model.md, "Zero reference").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TareKind {
     /// The robot hangs unloaded: the reading stands for the model's zero-tension displacement

@@ -1,5 +1,5 @@
 //! The driven-cables prompt (`d`): the cables the operator drives, 1-based (`2,6`); every
-//! other cable is held at zero and only these are fitted (MODEL.md, "Which cables pull"). An
+//! other cable is held at zero and only these are fitted (docs/model.md, "Which cables pull"). An
 //! empty text goes back to the automatic slack search. The prompt owns its text and keys; the
 //! estimator checks the cables against the robot when they are applied.
 

@@ -1,4 +1,4 @@
-//! Calibration from runs with known tensions (MODEL.md, "Calibration from runs with known
+//! Calibration from runs with known tensions (docs/model.md, "Calibration from runs with known
 //! tensions"): fit friction, stiffness, gravity roll and the reading gains and offsets to rows
 //! whose applied tensions are known, say which parameters the rows do not determine and what
 //! run would, and judge the result on rows the fit did not see (k-fold cross-validation of the
@@ -24,7 +24,7 @@ use crate::model::{Equilibrium, Profile, SolverOptions};
 use lm::{LmError, LmOutcome, Problem, pseudo_inverse};
 use serde::Serialize;
 
-/// The instrument noise of each sensing channel [mm] (MODEL.md, "Measurement noise"): the
+/// The instrument noise of each sensing channel [mm] (docs/model.md, "Measurement noise"): the
 /// profile's `[measurement] noise_mm`, or a cable's own `noise_mm`. A calibration fits with it
 /// alone and finds the model error from what is left.
 pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
@@ -156,7 +156,7 @@ pub struct Calibration {
     pub fit: Vec<FitItem>,
     /// The instrument noise of each channel [mm].
     pub noise_mm: Vec<f64>,
-    /// What the model leaves with the best parameters (MODEL.md, "The model error"), written
+    /// What the model leaves with the best parameters (docs/model.md, "The model error"), written
     /// to the calibrated profile as `model_error_mm`.
     pub model_error: ModelErrorEstimate,
     /// The sigma of each channel the final fit weighed it with, `sqrt(noise^2 +
@@ -509,7 +509,7 @@ fn round3(x: f64) -> f64 {
 }
 
 /// How a calibration fits one set of rows: the parameters of `set` with the instrument noise
-/// `noise_mm`, then with the model error the residuals need (MODEL.md, "The model error").
+/// `noise_mm`, then with the model error the residuals need (docs/model.md, "The model error").
 pub struct Fitting<'a> {
     pub base: &'a Profile,
     pub set: &'a ParamSet,

@@ -1,4 +1,4 @@
-//! The model error a calibration leaves (MODEL.md, "Calibration", "The model error"): fitted
+//! The model error a calibration leaves (docs/model.md, "Calibration", "The model error"): fitted
 //! with the instrument noise alone, the residual the best parameters leave is what the model
 //! cannot explain. When `chi2_min` exceeds its 0.999 quantile at `dof = readings - fitted
 //! parameters`, the one model error `m` (mm, shared by every channel) with

@@ -1,4 +1,4 @@
-//! The calibration parameters `theta` (MODEL.md, "Calibration from runs with known tensions"):
+//! The calibration parameters `theta` (docs/model.md, "Calibration from runs with known tensions"):
 //! which ones a `--fit` list names, their internal coordinates, and how a value of them
 //! changes a profile.
 //!

@@ -1,4 +1,4 @@
-//! A plan before the runs (MODEL.md, "A plan before the runs"): from the model's
+//! A plan before the runs (docs/model.md, "A plan before the runs"): from the model's
 //! sensitivities at candidate loads (each actuating cable alone at 2, 4 and 6 N, each pair of
 //! neighbouring cables of a segment together at 2, 4 and 6 N each), the loads are chosen
 //! greedily, one row at a time, until every requested parameter is determined: its sd under
