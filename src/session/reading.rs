@@ -64,21 +64,32 @@ impl Units {
     }
 
     /// The values of a sample in mm, as received (counts converted, not corrected).
+    /// Values past the channels are kept as they are: the estimator refuses a reading of
+    /// the wrong length rather than see part of it.
     pub fn to_mm(&self, values: &[f64]) -> Vec<f64> {
         values
             .iter()
-            .zip(&self.counts_per_mm)
-            .map(|(&v, k)| k.map_or(v, |k| v / k))
+            .enumerate()
+            .map(|(j, &v)| match self.counts_per_mm.get(j) {
+                Some(Some(k)) => v / k,
+                _ => v,
+            })
             .collect()
     }
 
-    /// Readings in mm corrected for gain and offset: `(m - o) / a`.
+    /// Readings in mm corrected for gain and offset: `(m - o) / a`. Values past the channels
+    /// are kept as they are (see [`Units::to_mm`]).
     pub fn correct(&self, reading_mm: &[f64]) -> Vec<f64> {
         reading_mm
             .iter()
-            .take(self.channels())
             .enumerate()
-            .map(|(j, &m)| self.correct_channel(j, m))
+            .map(|(j, &m)| {
+                if j < self.channels() {
+                    self.correct_channel(j, m)
+                } else {
+                    m
+                }
+            })
             .collect()
     }
 
