@@ -1,7 +1,7 @@
 //! The line protocol of a live stream (pure, no I/O): framing bytes into lines, parsing a line
 //! into a sample, encoder counts to mm, and taring.
 //!
-//! One sample per line, ending in LF or CRLF. Fields are separated by commas, semicolons, tabs
+//! One sample per line, ending in LF, CRLF or CR. Fields are separated by commas, semicolons, tabs
 //! or spaces (runs of them count as one). A sample is either N plain numbers
 //! (`9.17,-4.48,-4.34`) or `key=value` pairs `d1=.. dN=..` with an optional device time
 //! `t=12.345` [s]. Empty lines, lines starting with `#` and a header line of names
@@ -14,6 +14,13 @@ pub const MAX_LINE: usize = 4096;
 
 /// How many bytes of a bad line are kept for the errors log.
 pub const KEPT_BYTES: usize = 200;
+
+/// The largest reading a line may carry (mm or counts): an f64 integer is exact up to about
+/// 9e15, and a log cell of it is at most 23 characters.
+pub const MAX_VALUE: f64 = 1e15;
+
+/// The largest device time `t` [s]: 1e10 s is 317 years (a Unix time in seconds is 1.7e9).
+pub const MAX_DEVICE_TIME_S: f64 = 1e10;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LineError {
@@ -29,6 +36,12 @@ pub enum LineError {
     NotANumber { field: usize, text: String },
     #[error("field {field}: {text} is not a finite number")]
     NotFinite { field: usize, text: String },
+    #[error("field {field}: {text} is out of range (|value| up to {MAX_VALUE:e})")]
+    OutOfRange { field: usize, text: String },
+    #[error(
+        "field {field}: device time t={text} is out of range (|t| up to {MAX_DEVICE_TIME_S:e} s)"
+    )]
+    DeviceTime { field: usize, text: String },
     #[error("unknown key '{0}' (expected t or d1..dN)")]
     UnknownKey(String),
     #[error("key '{0}' appears twice")]
@@ -57,17 +70,22 @@ fn is_name(token: &str) -> bool {
         && token.parse::<f64>().is_err()
 }
 
-/// Parses a finite number; `field` is 1-based, for the message.
+/// Parses a finite number of at most [`MAX_VALUE`]; `field` is 1-based, for the message.
 fn number(text: &str, field: usize) -> Result<f64, LineError> {
+    let quoted = || text.chars().take(40).collect();
     match text.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) if v.is_finite() && v.abs() <= MAX_VALUE => Ok(v),
+        Ok(v) if v.is_finite() => Err(LineError::OutOfRange {
+            field,
+            text: quoted(),
+        }),
         Ok(_) => Err(LineError::NotFinite {
             field,
-            text: text.to_string(),
+            text: quoted(),
         }),
         Err(_) => Err(LineError::NotANumber {
             field,
-            text: text.chars().take(40).collect(),
+            text: quoted(),
         }),
     }
 }
@@ -112,6 +130,12 @@ pub fn parse_line(line: &[u8], channels: usize) -> Result<Parsed, LineError> {
         let key_lc = key.trim().to_ascii_lowercase();
         let v = number(value.trim(), i + 1)?;
         let slot = if key_lc == "t" {
+            if v.abs() > MAX_DEVICE_TIME_S {
+                return Err(LineError::DeviceTime {
+                    field: i + 1,
+                    text: value.trim().chars().take(40).collect(),
+                });
+            }
             &mut device_time
         } else {
             match key_lc
@@ -143,21 +167,24 @@ pub fn parse_line(line: &[u8], channels: usize) -> Result<Parsed, LineError> {
 /// What the framer found in the bytes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Frame {
-    /// A complete line, without its LF.
+    /// A complete line, without its end (LF, CR LF or CR).
     Line(Vec<u8>),
     /// A line longer than [`MAX_LINE`]: its first [`KEPT_BYTES`] bytes and the bytes seen of it
     /// when it passed the cap (the rest, up to the next LF, is discarded unseen).
     TooLong { start: Vec<u8>, length: usize },
 }
 
-/// Splits a byte stream into lines. Holds at most [`MAX_LINE`] bytes whatever it is fed: an
+/// Splits a byte stream into lines ending in LF, CR LF or a CR alone (a device that ends
+/// its lines with CR only). Holds at most [`MAX_LINE`] bytes whatever it is fed: an
 /// over-long line is reported once, when it passes the cap, and the rest of it (up to the
-/// next LF) is discarded.
+/// next end of line) is discarded.
 #[derive(Debug, Default)]
 pub struct LineFramer {
     buf: Vec<u8>,
     /// Inside an over-long line: bytes discarded so far.
     discarding: Option<usize>,
+    /// The last line ended with a CR: an LF first in the next bytes is part of its end.
+    after_cr: bool,
 }
 
 impl LineFramer {
@@ -168,9 +195,16 @@ impl LineFramer {
     /// Feeds bytes; calls `out` for every complete line and every over-long one.
     pub fn feed(&mut self, mut data: &[u8], mut out: impl FnMut(Frame)) {
         while !data.is_empty() {
-            let newline = data.iter().position(|&b| b == b'\n');
+            if std::mem::take(&mut self.after_cr) && data[0] == b'\n' {
+                data = &data[1..];
+                continue;
+            }
+            let newline = data.iter().position(|&b| b == b'\n' || b == b'\r');
             let (chunk, rest, ended) = match newline {
-                Some(i) => (&data[..i], &data[i + 1..], true),
+                Some(i) => {
+                    self.after_cr = data[i] == b'\r';
+                    (&data[..i], &data[i + 1..], true)
+                }
                 None => (data, &data[data.len()..], false),
             };
             data = rest;
@@ -204,6 +238,7 @@ impl LineFramer {
     pub fn reset(&mut self) {
         self.buf.clear();
         self.discarding = None;
+        self.after_cr = false;
     }
 
     /// Bytes of the partial line held.
@@ -228,7 +263,7 @@ mod tests {
         assert!(lines(&mut f, b"1,2").is_empty());
         assert_eq!(
             lines(&mut f, b",3\r\n4"),
-            vec![Frame::Line(b"1,2,3\r".to_vec())]
+            vec![Frame::Line(b"1,2,3".to_vec())]
         );
         let long = vec![b'x'; MAX_LINE + 10];
         let got = lines(&mut f, &long);
