@@ -489,12 +489,9 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     if matches!(args.folds, Some(k) if k < 2) {
         return Err("--folds must be at least 2".into());
     }
-    if let Some(s) = args.noise_mm
-        && !(s.is_finite() && s > 0.0)
-    {
-        return Err(format!(
-            "--noise-mm must be a positive number of mm (got {s})"
-        ));
+    if let Some(s) = args.noise_mm {
+        crate::model::profile::check_range(s, crate::model::profile::NOISE_MM_RANGE)
+            .map_err(|m| format!("--noise-mm {m} mm"))?;
     }
     if args.output.exists() && !args.force {
         return Err(format!(

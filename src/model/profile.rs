@@ -71,9 +71,21 @@ pub struct Core {
 #[serde(deny_unknown_fields)]
 pub struct Environment {
     /// Gravity vector in the base frame (z along the straight robot).
+    #[serde(deserialize_with = "three_components")]
     pub gravity_mps2: [f64; 3],
     /// Capstan friction coefficient `mu` at every hole.
     pub friction_coefficient: f64,
+}
+
+/// Exactly three components (a TOML array of four loaded as its first three before).
+fn three_components<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "environment.gravity_mps2 must have 3 components (x, y, z in m/s^2), got {}",
+            v.len()
+        ))
+    })
 }
 
 /// The default standard deviation of a displacement reading [mm], when a profile gives none.
@@ -249,9 +261,36 @@ impl ProfileError {
 /// try three times the slack choices; 64 keeps every estimate well under a second.
 pub const MAX_DISKS: usize = 64;
 
+/// The most segments a profile may have (actuating cables ending at one disk form one).
+pub const MAX_SEGMENTS: usize = 3;
+
+/// The most actuating cables one segment may have.
+pub const MAX_CABLES_PER_SEGMENT: usize = 4;
+
+/// The most slack choices (the product of the segments' cable counts: one slack cable per
+/// segment) a profile may have. An estimate fits every choice; measured (README, "Robot
+/// profiles"), a robot of 64 disks with two segments of four cables (16 choices) took 3 s
+/// to over 30 s an estimate, while every profile within these bounds estimates well under a
+/// second.
+pub const MAX_SLACK_CHOICES: usize = 9;
+
+/// The most sensing cables a profile may have.
+pub const MAX_SENSING: usize = 12;
+
+/// The longest `name` [characters] (it is in every log row and the app's header).
+pub const MAX_NAME_CHARS: usize = 64;
+
+/// The longest `description` [characters].
+pub const MAX_DESCRIPTION_CHARS: usize = 1000;
+
+/// The largest profile file read [bytes]: the built-ins are 2 kB.
+pub const MAX_PROFILE_BYTES: u64 = 1 << 20;
+
 /// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
 /// numerics are not tried): `(key, low, high)`.
-const BOUNDS: [(&str, f64, f64); 11] = [
+const BOUNDS: [(&str, f64, f64); 13] = [
+    ("gain", 1e-2, 1e2),
+    ("offset_mm", -1e3, 1e3),
     ("noise_mm", NOISE_MM_RANGE.0, NOISE_MM_RANGE.1),
     ("max_tension_n", 1e-3, 1e5),
     ("disks.spacing_mm", 0.1, 1000.0),
@@ -343,9 +382,9 @@ impl Profile {
     /// Reads and checks a profile file.
     pub fn from_file(path: &Path) -> Result<Profile, ProfileError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Read {
+        let text = read_profile_file(path).map_err(|reason| ProfileError::Read {
             path: origin.clone(),
-            reason: e.to_string(),
+            reason,
         })?;
         Profile::from_toml_str(&text, &origin)
     }
@@ -417,6 +456,68 @@ impl Profile {
         toml::to_string(self).unwrap_or_default()
     }
 
+    /// Refuses a robot too large to estimate within a second (README, "Robot profiles"):
+    /// more than [`MAX_SEGMENTS`] segments, [`MAX_CABLES_PER_SEGMENT`] cables in one,
+    /// [`MAX_SLACK_CHOICES`] slack choices or [`MAX_SENSING`] sensing cables. The cables'
+    /// end disks must be valid.
+    fn check_size(&self, origin: &str) -> Result<(), ProfileError> {
+        let bad = |key: &str, message: String| {
+            Err(ProfileError::Invalid {
+                path: origin.to_string(),
+                key: key.to_string(),
+                message,
+            })
+        };
+        let m = self.sensing.len();
+        if m > MAX_SENSING {
+            return bad(
+                "sensing",
+                format!("at most {MAX_SENSING} sensing cables (got {m})"),
+            );
+        }
+        let mut ends: Vec<usize> = self.actuating.iter().map(|c| c.end_disk).collect();
+        ends.sort_unstable();
+        ends.dedup();
+        if ends.len() > MAX_SEGMENTS {
+            return bad(
+                "actuating",
+                format!(
+                    "at most {MAX_SEGMENTS} segments (actuating cables ending at one disk), got \
+                     {} (ending at disks {})",
+                    ends.len(),
+                    ends.iter()
+                        .map(usize::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+        let mut choices = 1usize;
+        for end in &ends {
+            let count = self.actuating.iter().filter(|c| c.end_disk == *end).count();
+            if count > MAX_CABLES_PER_SEGMENT {
+                return bad(
+                    "actuating",
+                    format!(
+                        "the segment ending at disk {end} has {count} actuating cables; at \
+                         most {MAX_CABLES_PER_SEGMENT}"
+                    ),
+                );
+            }
+            choices *= count;
+        }
+        if choices > MAX_SLACK_CHOICES {
+            return bad(
+                "actuating",
+                format!(
+                    "{choices} slack choices (the product of the segments' cable counts), at \
+                     most {MAX_SLACK_CHOICES}: every estimate fits each of them"
+                ),
+            );
+        }
+        Ok(())
+    }
+
     /// Checks every value a TOML parser cannot: finiteness, signs, cable end disks.
     pub fn validate(&self, origin: &str) -> Result<(), ProfileError> {
         let bad = |key: String, message: String| {
@@ -430,16 +531,40 @@ impl Profile {
             if !v.is_finite() {
                 bad(
                     key.to_string(),
-                    format!("must be a finite number (got {v})"),
+                    format!("must be a finite number (got {})", short_number(v)),
                 )
             } else if v <= 0.0 {
-                bad(key.to_string(), format!("must be greater than 0 (got {v})"))
+                bad(
+                    key.to_string(),
+                    format!("must be greater than 0 (got {})", short_number(v)),
+                )
             } else {
                 Ok(())
             }
         };
         if self.name.trim().is_empty() {
             return bad("name".into(), "must not be empty".into());
+        }
+        // A name is in every log row and on the screen: one short line of text.
+        for (key, text, most) in [
+            ("name", &self.name, MAX_NAME_CHARS),
+            ("description", &self.description, MAX_DESCRIPTION_CHARS),
+        ] {
+            if text.chars().any(char::is_control) {
+                return bad(
+                    key.into(),
+                    "must be one line of text, without control characters (a line break, a \
+                     tab, an escape sequence)"
+                        .into(),
+                );
+            }
+            let chars = text.chars().count();
+            if chars > most {
+                return bad(
+                    key.into(),
+                    format!("must be at most {most} characters (got {chars})"),
+                );
+            }
         }
         let n = self.disks.count;
         if n == 0 {
@@ -463,7 +588,7 @@ impl Profile {
             } else {
                 bad(
                     key.to_string(),
-                    format!("must be from {lo:e} to {hi:e} (got {v})"),
+                    format!("must be from {lo:e} to {hi:e} (got {})", short_number(v)),
                 )
             }
         };
@@ -551,6 +676,7 @@ impl Profile {
                 );
             }
         }
+        self.check_size(origin)?;
         positive("measurement.noise_mm", self.measurement.noise_mm)?;
         within("measurement.noise_mm", self.measurement.noise_mm)?;
         let ranged = |key: String, v: f64, range: (f64, f64)| match check_range(v, range) {
@@ -593,12 +719,17 @@ impl Profile {
             }
             let key = |field: &str| format!("sensing[{}].{field}", i + 1);
             positive(&key("gain"), c.gain)?;
+            within(&key("gain"), c.gain)?;
             if !c.offset_mm.is_finite() {
                 return bad(
                     key("offset_mm"),
-                    format!("must be a finite number (got {})", c.offset_mm),
+                    format!(
+                        "must be a finite number (got {})",
+                        short_number(c.offset_mm)
+                    ),
                 );
             }
+            within(&key("offset_mm"), c.offset_mm)?;
         }
         // Every segment (the actuating cables ending at one disk) needs two cables at least:
         // the estimator takes one of each segment as slack.
@@ -666,6 +797,41 @@ impl Profile {
     }
 }
 
+/// A profile file's text: a regular file (opened without blocking, so a FIFO is refused,
+/// not waited on) of at most [`MAX_PROFILE_BYTES`].
+fn read_profile_file(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file (a folder, a FIFO or a device)".into());
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_PROFILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_PROFILE_BYTES {
+        return Err(format!("over {MAX_PROFILE_BYTES} bytes: not a profile"));
+    }
+    String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
+}
+
+/// A number for a message: as written when short, else in exponent form (`1e-320`, not 320
+/// digits).
+pub fn short_number(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() <= 16 {
+        plain
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// `sqrt(noise_j^2 + model_error_j^2)` of each channel [mm].
 pub fn combined_sigma_mm(noise_mm: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
     noise_mm
@@ -678,12 +844,17 @@ pub fn combined_sigma_mm(noise_mm: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
 /// Checks a number a user gives against `range` (inclusive): the message says what it must be
 /// (`must be from 0.0001 to 10 (got 1e-320)`), for the caller to prefix with the key or flag.
 pub fn check_range(value: f64, (lo, hi): (f64, f64)) -> Result<(), String> {
+    let value_text = short_number(value);
     if !value.is_finite() {
-        Err(format!("must be a finite number (got {value})"))
+        Err(format!("must be a finite number (got {value_text})"))
     } else if (lo..=hi).contains(&value) {
         Ok(())
     } else {
-        Err(format!("must be from {lo} to {hi} (got {value})"))
+        Err(format!(
+            "must be from {} to {} (got {value_text})",
+            short_number(lo),
+            short_number(hi)
+        ))
     }
 }
 

@@ -2,6 +2,7 @@
 //! weighs with, or empty for the profile's own.
 
 use super::keys::KeyHint;
+use crate::model::profile::{NOISE_MM_RANGE, check_range};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoisePrompt {
@@ -20,19 +21,22 @@ impl NoisePrompt {
     }
 }
 
-/// The noise typed: None for an empty text (the profile's), else a positive finite number of
-/// mm; anything else is refused with the reason.
+/// The noise typed: None for an empty text (the profile's), else a number of mm within
+/// `NOISE_MM_RANGE` (what `--noise-mm` takes: a tiny noise overflows the fit's weights);
+/// anything else is refused with the reason.
 pub fn parse_noise(text: &str) -> Result<Option<f64>, String> {
     let text = text.trim();
     if text.is_empty() {
         return Ok(None);
     }
     match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(Some(v)),
-        Ok(v) => Err(format!(
-            "the noise must be a positive finite number of mm (got {v})"
+        Ok(v) => check_range(v, NOISE_MM_RANGE)
+            .map(|()| Some(v))
+            .map_err(|m| format!("the noise {m} mm")),
+        Err(_) => Err(format!(
+            "'{}' is not a number of mm",
+            text.chars().take(20).collect::<String>()
         )),
-        Err(_) => Err(format!("'{text}' is not a number of mm")),
     }
 }
 
@@ -50,7 +54,9 @@ mod tests {
     fn only_positive_finite_noise_is_taken() {
         assert_eq!(parse_noise(" 0.05 "), Ok(Some(0.05)));
         assert_eq!(parse_noise(""), Ok(None));
-        for bad in ["0", "-0.02", "inf", "NaN", "abc", "1e400"] {
+        for bad in [
+            "0", "-0.02", "inf", "NaN", "abc", "1e400", "1e-320", "1e-5", "11",
+        ] {
             assert!(parse_noise(bad).is_err(), "{bad}");
         }
     }
