@@ -72,7 +72,9 @@ impl LineSplitter {
 }
 
 /// Writes records as CSV lines (quoted where needed, as the `csv` crate's writer does) into
-/// one reused buffer.
+/// one reused buffer. A control character in a cell (a line break or an escape sequence in a
+/// name, a path or device text) is written as `\xNN`, so a row is always one line and a log
+/// read back row for row.
 pub(crate) struct LineWriter {
     core: csv_core::Writer,
     buf: Vec<u8>,
@@ -94,7 +96,9 @@ impl LineWriter {
     {
         let mut len = 0;
         for (k, cell) in cells.into_iter().enumerate() {
-            let mut input = cell.as_ref();
+            // A cell is one line of the file and drives no terminal: controls escaped.
+            let escaped = super::console::escape_cell(cell.as_ref());
+            let mut input: &[u8] = &escaped;
             if k > 0 {
                 self.until_written(&mut len, |w, out| w.delimiter(out));
             }
@@ -184,12 +188,20 @@ mod tests {
     }
 
     #[test]
+    fn control_characters_in_cells_are_escaped() {
+        let mut w = LineWriter::new();
+        assert_eq!(
+            w.line(["line\nbreak", "\u{1b}[2J", "a\"b"]),
+            b"line\\x0abreak,\\x1b[2J,\"a\"\"b\"\n"
+        );
+    }
+
+    #[test]
     fn the_reused_writer_quotes_like_a_new_one() {
         let mut w = LineWriter::new();
         for cells in [
             vec!["a", "b,c", "say \"hi\""],
             vec!["", "x"],
-            vec!["line\nbreak"],
             vec![""],
             vec!["", ""],
             vec![" lead", "trail ", "#", "'q'"],

@@ -41,7 +41,8 @@ impl ErrorsLog {
         })
     }
 
-    /// Writes `2025-03-01T14:05:09.250Z line 17: <error>: "<escaped bytes>"`.
+    /// Writes `2025-03-01T14:05:09.250Z line 17: <error>: "<escaped bytes>"`, the error
+    /// escaped as the bytes are.
     pub fn write(
         &mut self,
         received: OffsetDateTime,
@@ -49,9 +50,12 @@ impl ErrorsLog {
         error: &str,
         bytes: &[u8],
     ) -> std::io::Result<()> {
+        // The message quotes the line too: escaped like the bytes, so `cat` of the log
+        // never drives the terminal.
         let line = format!(
-            "{} line {line_no}: {error}: \"{}\"\n",
+            "{} line {line_no}: {}: \"{}\"\n",
             timestamp_rfc3339(received),
+            escape_bytes(error.as_bytes()),
             escape_bytes(bytes)
         );
         use std::os::unix::fs::FileExt;

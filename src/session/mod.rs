@@ -4,6 +4,7 @@
 
 pub mod batch;
 mod cells;
+pub mod console;
 pub mod errors_log;
 pub mod export;
 pub mod log;
