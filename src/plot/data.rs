@@ -4,6 +4,7 @@
 
 use super::PlotError;
 use crate::model::Profile;
+use crate::session::input::BoundedLines;
 use std::io::Read;
 use std::path::Path;
 
@@ -87,6 +88,8 @@ pub struct SessionData {
     pub tip: Option<[Vec<f64>; 3]>,
     /// The last line was cut short (a session still being written, or killed) and was left out.
     pub dropped_partial_last_line: bool,
+    /// The lines over `session::input::MAX_LINE_BYTES` (a crash tail, binary noise), left out.
+    pub overlong_lines: Vec<u64>,
 }
 
 impl SessionData {
@@ -136,6 +139,7 @@ impl SessionData {
                 .as_ref()
                 .map(|[x, y, z]| [pick(x), pick(y), pick(z)]),
             dropped_partial_last_line: self.dropped_partial_last_line,
+            overlong_lines: self.overlong_lines.clone(),
         }
     }
 
@@ -240,7 +244,7 @@ pub fn read_log(
     progress: ReadProgress,
 ) -> Result<SessionData, PlotError> {
     let name = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| PlotError::new(format!("{name}: {e}")))?;
+    let file = crate::session::input::open_input(path).map_err(PlotError::new)?;
     read_csv(
         std::io::BufReader::with_capacity(1 << 20, file),
         &name,
@@ -264,7 +268,12 @@ fn number(
     }
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Ok(f64::NAN),
+        // A log cablescope wrote never has NaN or infinity (an empty cell is "no value").
+        Ok(_) => Err(PlotError::new(format!(
+            "{name}: line {line}: {} = '{}' is not a finite number",
+            header[idx],
+            text.chars().take(40).collect::<String>()
+        ))),
         Err(_) => Err(PlotError::new(format!(
             "{name}: line {line}: {} = '{}' is not a number",
             header[idx],
@@ -273,7 +282,9 @@ fn number(
     }
 }
 
-/// Reads a log from `input`; `name` names it in messages.
+/// Reads a log from `input`; `name` names it in messages. A line longer than
+/// `session::input::MAX_LINE_BYTES` is left out (listed in `overlong_lines`): the parser
+/// never holds more of it.
 pub fn read_csv<R: Read>(
     input: R,
     name: &str,
@@ -283,7 +294,7 @@ pub fn read_csv<R: Read>(
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
         .has_headers(true)
-        .from_reader(input);
+        .from_reader(BoundedLines::new(std::io::BufReader::new(input)));
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| PlotError::new(format!("{name}: {e}")))?
@@ -324,6 +335,11 @@ pub fn read_csv<R: Read>(
             continue;
         }
         let line = record.position().map_or(0, |p| p.line());
+        let start = record.position().map_or(u64::MAX, |p| p.byte());
+        if reader.get_ref().cut_lines().binary_search(&start).is_ok() {
+            data.overlong_lines.push(line);
+            continue;
+        }
         if let Some((short, short_line)) = held.take() {
             push_row(
                 &mut data, &layout, &short, &header, short_line, name, profile,

@@ -24,19 +24,10 @@ impl LogProfile {
     }
 }
 
-/// The profile named in the log's first row (for the message when none is found).
+/// The profile named in the log's rows (for the message when none is found), read with the
+/// batch's bounded line reader.
 fn named_in_log(log: &Path) -> Option<String> {
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(log)
-        .ok()?;
-    let idx = reader
-        .headers()
-        .ok()?
-        .iter()
-        .position(|h| h.trim() == "profile")?;
-    let record = reader.records().next()?.ok()?;
-    Some(record.get(idx)?.trim().to_string()).filter(|s| !s.is_empty())
+    crate::session::batch::profile_named_in(log)
 }
 
 /// The profile to plot `log` with: the copy beside it, else `spec`; neither is refused with the

@@ -14,6 +14,7 @@
 //! that is not text makes its row refused). Every message names the file line.
 
 use super::cells::{LineSplitter, LineWriter, write_line};
+use super::input::{read_line, skip_lf, too_long_message};
 use super::reading::Units;
 use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode};
 use crate::estimate::{Estimate, Estimator, Quality, SlackChoice, Tracker};
@@ -96,13 +97,16 @@ fn split_line(line: &[u8]) -> Vec<Vec<u8>> {
     LineSplitter::new().cells(line)
 }
 
-/// The lines of a CSV input one at a time, numbered from 1, without their line ends, into a
-/// buffer the caller reuses: a file is never held whole.
+/// The lines of a CSV input one at a time, numbered from 1, without their line ends (LF,
+/// CR LF or CR), into a buffer the caller reuses: a file is never held whole, nor a line
+/// longer than [`super::input::MAX_LINE_BYTES`] (see [`Lines::too_long`]).
 pub(super) struct Lines<R> {
     reader: R,
     number: usize,
     /// Bytes read so far, line ends included.
     bytes: u64,
+    /// The last line's length when it was over the bound.
+    too_long: Option<u64>,
 }
 
 impl<R: BufRead> Lines<R> {
@@ -111,23 +115,32 @@ impl<R: BufRead> Lines<R> {
             reader,
             number: 0,
             bytes: 0,
+            too_long: None,
         }
     }
 
     /// Reads the next line into `line` and returns its number; None at the end of the input.
     pub(super) fn next_into(&mut self, line: &mut Vec<u8>) -> Result<Option<usize>, String> {
-        line.clear();
-        let got = self
-            .reader
-            .read_until(b'\n', line)
-            .map_err(|e| e.to_string())?;
-        if got == 0 {
+        let err = |e: std::io::Error| e.to_string();
+        let Some(read) = read_line(&mut self.reader, line).map_err(err)? else {
+            line.clear();
+            self.too_long = None;
             return Ok(None);
+        };
+        self.bytes += read.consumed;
+        if read.ended_by_cr {
+            // A file: looking at the next byte never waits.
+            self.bytes += skip_lf(&mut self.reader).map_err(err)?;
         }
-        self.bytes += got as u64;
         self.number += 1;
-        trim_line_end(line);
+        self.too_long = read.too_long;
         Ok(Some(self.number))
+    }
+
+    /// The length of the line last read when it was longer than the bound (only
+    /// its start is in the buffer): a bad line.
+    pub(super) fn too_long(&self) -> Option<u64> {
+        self.too_long
     }
 
     /// Bytes read so far, line ends included: the offset of the next line.
@@ -166,6 +179,9 @@ fn survey(input: impl Read) -> Result<Survey, String> {
     if lines.next_into(&mut line)?.is_none() {
         return Err("the file is empty (no header)".into());
     }
+    if let Some(length) = lines.too_long() {
+        return Err(format!("line 1 (the header): {}", too_long_message(length)));
+    }
     let header = header_of(&line)?;
     let profile_col = header.iter().position(|h| h == "profile");
     let mut file_profile = None;
@@ -176,6 +192,7 @@ fn survey(input: impl Read) -> Result<Survey, String> {
         }
         rows += 1;
         if file_profile.is_none()
+            && lines.too_long().is_none()
             && let Some(col) = profile_col
             && quotes_balanced(&line)
         {
@@ -212,13 +229,18 @@ pub(super) fn header_of(line: &[u8]) -> Result<Vec<String>, String> {
 
 /// The `profile` a CSV file's rows name (the first non-empty cell), if it has that column.
 pub fn profile_named_in(path: &Path) -> Option<String> {
-    let file = std::fs::File::open(path).ok()?;
-    let mut lines = BufReader::new(file).split(b'\n');
-    let header = header_of(&lines.next()?.ok()?).ok()?;
+    let file = super::input::open_input(path).ok()?;
+    let mut lines = Lines::new(BufReader::new(file));
+    let mut line = Vec::new();
+    lines.next_into(&mut line).ok()??;
+    if lines.too_long().is_some() {
+        return None;
+    }
+    let header = header_of(&line).ok()?;
     let col = header.iter().position(|h| h == "profile")?;
-    for line in lines.take(1000) {
-        let line = line.ok()?;
-        if !quotes_balanced(&line) {
+    for _ in 0..1000 {
+        lines.next_into(&mut line).ok()??;
+        if lines.too_long().is_some() || !quotes_balanced(&line) {
             continue;
         }
         let cells = split_line(&line);
@@ -363,7 +385,8 @@ pub fn run_batch<R: Read + Seek, W: Write>(
             continue;
         }
         done += 1;
-        let balanced = quotes_balanced(&line);
+        let too_long = lines.too_long();
+        let balanced = too_long.is_none() && quotes_balanced(&line);
         let raw = if balanced {
             splitter.cells(&line)
         } else {
@@ -402,7 +425,9 @@ pub fn run_batch<R: Read + Seek, W: Write>(
             .and_then(|c| cells.get(c))
             .map(|p| p.trim())
             .filter(|p| !p.is_empty());
-        let measured: Result<Vec<f64>, String> = if !balanced {
+        let measured: Result<Vec<f64>, String> = if let Some(length) = too_long {
+            Err(too_long_message(length))
+        } else if !balanced {
             Err(
                 "unbalanced quote: the row is skipped and the next line read as the next row"
                     .to_string(),

@@ -7,6 +7,7 @@ mod cells;
 pub mod console;
 pub mod errors_log;
 pub mod export;
+pub mod input;
 pub mod log;
 pub mod output;
 pub mod pipeline;

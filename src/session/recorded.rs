@@ -8,7 +8,7 @@ use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced, 
 use super::cells::LineSplitter;
 use super::row::RowMeta;
 use std::fs::File;
-use std::io::{BufRead, BufReader, Seek, SeekFrom};
+use std::io::{BufReader, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use time::OffsetDateTime;
 use time::format_description::well_known::Rfc3339;
@@ -185,9 +185,8 @@ impl FileRows {
         if self.at != offset {
             self.reader.seek(SeekFrom::Start(offset))?;
         }
-        self.line.clear();
-        let got = self.reader.read_until(b'\n', &mut self.line)?;
-        self.at = offset + got as u64;
+        let read = super::input::read_line(&mut self.reader, &mut self.line)?;
+        self.at = offset + read.map_or(0, |r| r.consumed);
         trim_line_end(&mut self.line);
         Ok(())
     }
@@ -228,13 +227,20 @@ impl Recording {
 /// `d1..dN` as numbers; the others are listed in `unreadable` with the reason. The rows stay
 /// in the file (see [`Recording`]).
 pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<Recording, String> {
-    let open = || File::open(path).map_err(|e| format!("{}: {e}", path.display()));
+    let open = || super::input::open_input(path);
     let in_err = |e: String| format!("{}: {e}", path.display());
     // One line at a time: where each row is, is kept, not the file's text.
     let mut lines = Lines::new(BufReader::new(open()?));
     let mut line = Vec::new();
     if lines.next_into(&mut line).map_err(in_err)?.is_none() {
         return Err(format!("{}: the file is empty (no header)", path.display()));
+    }
+    if let Some(length) = lines.too_long() {
+        return Err(format!(
+            "{}: line 1 (the header): {}",
+            path.display(),
+            super::input::too_long_message(length)
+        ));
     }
     let header = header_of(&line).map_err(in_err)?;
     let kept = |name: &str| {
@@ -272,6 +278,10 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
         let place_offset = offset;
         offset = lines.bytes();
         if blank(&line) {
+            continue;
+        }
+        if let Some(length) = lines.too_long() {
+            unreadable.push((line_no, super::input::too_long_message(length)));
             continue;
         }
         match parser.parse(&mut splitter, line_no, &line) {
