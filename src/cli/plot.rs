@@ -2,6 +2,7 @@
 //! `plot`), with a progress bar for logs of more than 100 000 rows.
 
 use crate::plot::{self, Format, PlotOptions, Progress, Target};
+use crate::session::console::{note, print_out};
 use std::path::{Path, PathBuf};
 
 /// Logs with more rows than this get a progress bar.
@@ -94,8 +95,18 @@ fn target(args: &PlotArgs, log: &Path, format: Format) -> Result<Target, String>
     }
 }
 
+/// The range `--from` and `--to` may take [s, or rows]: a session of 30 years at most (a
+/// range beyond the numbers a plot axis can divide sent the drawing into an endless loop).
+pub const TIME_RANGE: (f64, f64) = (-1e9, 1e9);
+
 /// `cablescope plot`.
 pub fn run(args: &PlotArgs) -> Result<(), String> {
+    for (flag, value) in [("--from", args.from), ("--to", args.to)] {
+        if let Some(v) = value {
+            crate::model::profile::check_range(v, TIME_RANGE)
+                .map_err(|m| format!("{flag} {m} s"))?;
+        }
+    }
     if let (Some(f), Some(t)) = (args.from, args.to)
         && f > t
     {
@@ -125,16 +136,23 @@ pub fn run(args: &PlotArgs) -> Result<(), String> {
         let mut progress = |p: Progress| bar.update(p);
         let loaded = plot::load(log, &options, &mut progress).map_err(|e| e.to_string())?;
         if loaded.data.dropped_partial_last_line {
-            eprintln!(
+            note(&format!(
                 "{}: the last line is cut short (a log still being written?) and was left out",
                 log.display()
-            );
+            ));
+        }
+        for line in &loaded.data.overlong_lines {
+            note(&format!(
+                "{}: line {line}: over {} bytes without an end of line: left out",
+                log.display(),
+                crate::session::input::MAX_LINE_BYTES
+            ));
         }
         let written =
             plot::plot(&loaded, &target, &options, &mut progress).map_err(|e| e.to_string())?;
         bar.finish();
         for path in written {
-            println!("{}", path.display());
+            print_out(&format!("{}\n", path.display()))?;
         }
     }
     Ok(())
