@@ -6,14 +6,20 @@
 //! error on the way), the temporary file is removed and the target is untouched; killed, the
 //! target is untouched (a `.NAME.PID.cablescope-tmp` may remain). An existing target is
 //! refused unless `force`; a target that is one of the inputs (the same file, also through
-//! another name or link) is always refused. A target that is not a regular file (a device
-//! such as `/dev/null`, a pipe) is written directly. Every error names the target.
+//! another name or link) is always refused. A device such as `/dev/null` is written
+//! directly; a FIFO or a socket is refused (writing one blocks until a reader comes). Every
+//! error names the target.
+//!
+//! Every temporary file is listed while it exists: [`remove_temporary_files`] (called on
+//! SIGINT, SIGTERM or SIGHUP) removes them, and a commit renames under the same lock, so a
+//! signal leaves either the complete output or the earlier one, never a temporary file.
 
 use super::row::LogError;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// An output file being written; see the module documentation.
 pub struct AtomicOutput {
@@ -22,6 +28,23 @@ pub struct AtomicOutput {
     temp: Option<PathBuf>,
     writer: Option<BufWriter<File>>,
     force: bool,
+}
+
+/// The temporary files that exist now (see the module documentation).
+static TEMPORARY: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn temporary() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    TEMPORARY.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes every temporary file of this process and keeps the lock: no output is renamed into
+/// place after it (the process is about to end on a signal).
+pub fn remove_temporary_files() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    let mut list = temporary();
+    for path in list.drain(..) {
+        let _ = std::fs::remove_file(path);
+    }
+    list
 }
 
 /// Whether two metadata are of the same file.
@@ -52,11 +75,32 @@ impl AtomicOutput {
                 return Err(fail(&"is a folder"));
             }
             if !meta.is_file() {
-                // A device or a pipe: nothing to replace; written as it is.
+                // A device: nothing to replace; written as it is. Opened without blocking and
+                // checked again, so a FIFO (or one put there meanwhile) is refused, never
+                // waited on.
+                use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+                let refuse = |t: std::fs::FileType| {
+                    if t.is_fifo() || t.is_socket() {
+                        Err(fail(&format_args!(
+                            "is a {}, which would block: give a file",
+                            if t.is_fifo() {
+                                "FIFO (named pipe)"
+                            } else {
+                                "socket"
+                            }
+                        )))
+                    } else {
+                        Ok(())
+                    }
+                };
+                refuse(meta.file_type())?;
                 let file = OpenOptions::new()
                     .write(true)
+                    .custom_flags(libc::O_NONBLOCK)
                     .open(target)
                     .map_err(|e| fail(&e))?;
+                refuse(file.metadata().map_err(|e| fail(&e))?.file_type())?;
+                clear_nonblocking(&file);
                 return Ok(AtomicOutput {
                     target: target.to_path_buf(),
                     temp: None,
@@ -89,12 +133,19 @@ impl AtomicOutput {
         }
         remove_stale_temps(&folder, &name);
         let temp = folder.join(format!(".{name}.{}.cablescope-tmp", std::process::id()));
+        // Listed before it exists: a signal meanwhile removes it all the same.
+        let mut list = temporary();
+        list.push(temp.clone());
         let file = OpenOptions::new()
             .write(true)
             .create(true)
             .truncate(true)
             .open(&temp)
-            .map_err(|e| fail(&format_args!("cannot write in its folder: {e}")))?;
+            .map_err(|e| {
+                list.retain(|t| *t != temp);
+                fail(&format_args!("cannot write in its folder: {e}"))
+            })?;
+        drop(list);
         Ok(AtomicOutput {
             target: target.to_path_buf(),
             temp: Some(temp),
@@ -153,7 +204,14 @@ impl AtomicOutput {
                 &"appeared while it was written; add --force to replace it",
             ));
         }
+        let mut list = temporary();
+        if !list.contains(&temp) {
+            // Removed by a signal: the process is ending.
+            return Err(fail(&"stopped by a signal"));
+        }
         std::fs::rename(&temp, &target).map_err(|e| fail(&e))?;
+        list.retain(|t| *t != temp);
+        drop(list);
         self.temp = None;
         if let Some(folder) = target.parent().filter(|p| !p.as_os_str().is_empty())
             && let Ok(dir) = File::open(folder)
@@ -184,7 +242,21 @@ impl Drop for AtomicOutput {
     fn drop(&mut self) {
         if let Some(temp) = self.temp.take() {
             self.writer = None;
-            let _ = std::fs::remove_file(temp);
+            let mut list = temporary();
+            let _ = std::fs::remove_file(&temp);
+            list.retain(|t| *t != temp);
+        }
+    }
+}
+
+/// Back to blocking writes on a descriptor opened with `O_NONBLOCK`.
+fn clear_nonblocking(file: &File) {
+    use std::os::fd::AsRawFd;
+    // SAFETY: fcntl on a descriptor `file` owns.
+    unsafe {
+        let flags = libc::fcntl(file.as_raw_fd(), libc::F_GETFL);
+        if flags >= 0 {
+            libc::fcntl(file.as_raw_fd(), libc::F_SETFL, flags & !libc::O_NONBLOCK);
         }
     }
 }
