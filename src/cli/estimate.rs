@@ -6,6 +6,7 @@ use super::parse_list;
 use super::report::{EstimateReport, batch_summary_text};
 use crate::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use crate::model::{Profile, Robot};
+use crate::session::console::{note, print_out};
 use crate::session::{
     AtomicOutput, BatchSummary, Units, replay_profile, run_batch, write_profile_beside,
 };
@@ -47,12 +48,9 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
                 .map_err(|e| e.to_string())?;
             let report = EstimateReport::new(&estimator, &e);
             if args.json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&report).map_err(|e| e.to_string())?
-                );
+                print_out(&(serde_json::to_string(&report).map_err(|e| e.to_string())? + "\n"))?;
             } else {
-                print!("{}", report.to_text());
+                print_out(&report.to_text())?;
             }
             match e.quality.reason() {
                 Some(reason) if !e.converged => Err(format!("estimate failed: {reason}")),
@@ -67,10 +65,9 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             let summary =
                 batch_to_file(&profile, &slack, input, output, args.force, true, options)?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
-                eprintln!("{}: line {line}: {reason}", input.display());
+                note(&format!("{}: line {line}: {reason}", input.display()));
             }
-            print!("{}", batch_summary_text(&summary));
-            Ok(())
+            print_out(&batch_summary_text(&summary))
         }
         (None, Some(_), None) => Err("--input needs --output".into()),
         (None, None, Some(_)) => Err("--output needs --input".into()),
@@ -94,7 +91,7 @@ pub fn batch_to_file(
     let estimator =
         Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
     estimator.check_slack(slack).map_err(|e| e.to_string())?;
-    let reader = std::fs::File::open(input).map_err(|e| format!("{}: {e}", input.display()))?;
+    let reader = crate::session::input::open_input(input)?;
     let beside = crate::session::profile_beside(output);
     let inputs = [input, &crate::session::profile_beside(input)];
     if std::fs::metadata(&beside).is_ok_and(|m| {

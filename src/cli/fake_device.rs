@@ -2,6 +2,7 @@
 
 use super::globals::Globals;
 use super::{profile, stop_on_signals};
+use crate::session::console::note;
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::fake_device::{FakeDeviceOptions, run_fake_device};
 use std::path::PathBuf;
@@ -40,9 +41,9 @@ pub fn run(g: &Globals, args: &FakeDeviceArgs) -> Result<(), String> {
     };
     let stop = stop_on_signals()?;
     let written = run_fake_device(&opts, &stop)?;
-    eprintln!(
+    note(&format!(
         "cablescope: wrote {} lines and {} bad lines",
         written.good, written.bad
-    );
+    ));
     Ok(())
 }

@@ -12,25 +12,42 @@ pub mod globals;
 pub mod plot;
 pub mod replay;
 pub mod report;
+pub mod run;
 pub mod simulate;
 pub mod stream;
+
+pub use run::{catch_print_failures, exit_code, run_args};
 
 use crate::estimate::SlackChoice;
 use crate::model::Profile;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-/// Parses `5,0,0` (commas, optional spaces) into numbers, naming the bad field.
+/// The largest magnitude of a number in a list (`--tensions`, `--displacements`): far past
+/// any robot's, and short enough to say in a message.
+pub const MAX_LIST_VALUE: f64 = 1e9;
+
+/// Parses `5,0,0` (commas, optional spaces) into numbers, naming the bad field. A finite
+/// number beyond [`MAX_LIST_VALUE`] is refused here (infinity and NaN are the caller's).
 pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>, String> {
     text.split(',')
         .enumerate()
         .map(|(i, f)| {
             let f = f.trim();
+            let shown: String = f.chars().take(40).collect();
             if f.is_empty() {
                 return Err(format!("{what} {} is empty", i + 1));
             }
-            f.parse::<f64>()
-                .map_err(|_| format!("{what} {}: '{f}' is not a number", i + 1))
+            let x = f
+                .parse::<f64>()
+                .map_err(|_| format!("{what} {}: '{shown}' is not a number", i + 1))?;
+            if x.is_finite() && x.abs() > MAX_LIST_VALUE {
+                return Err(format!(
+                    "{what} {}: '{shown}' is out of range (|value| up to {MAX_LIST_VALUE:e})",
+                    i + 1
+                ));
+            }
+            Ok(x)
         })
         .collect()
 }
@@ -59,12 +76,44 @@ pub fn parse_slack(text: Option<&str>) -> Result<SlackChoice, String> {
         .map(SlackChoice::Fixed)
 }
 
-/// A flag set by SIGINT and SIGTERM.
+/// The signals that end a command cleanly: Ctrl-C, `kill`, and the terminal going away.
+const STOP_SIGNALS: [i32; 3] = [
+    signal_hook::consts::SIGINT,
+    signal_hook::consts::SIGTERM,
+    signal_hook::consts::SIGHUP,
+];
+
+/// A flag set by SIGINT, SIGTERM and SIGHUP (a stream finishes its log and exits 0).
 pub fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
     let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+    for sig in STOP_SIGNALS {
         signal_hook::flag::register(sig, stop.clone())
             .map_err(|e| format!("cannot handle signal {sig}: {e}"))?;
     }
     Ok(stop)
+}
+
+/// On SIGINT, SIGTERM or SIGHUP: removes every temporary output file and ends the process as
+/// the signal would (a batch, a replay, a calibration or a plot leaves the earlier output as
+/// it was). A thread waits for the signals.
+pub fn clean_up_on_signals() -> Result<(), String> {
+    static INSTALLED: std::sync::Mutex<bool> = std::sync::Mutex::new(false);
+    let mut installed = INSTALLED.lock().unwrap_or_else(|e| e.into_inner());
+    if *installed {
+        return Ok(());
+    }
+    *installed = true;
+    let mut signals = signal_hook::iterator::Signals::new(STOP_SIGNALS)
+        .map_err(|e| format!("cannot handle signals: {e}"))?;
+    std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(sig) = signals.forever().next() {
+                let _held = crate::session::output::remove_temporary_files();
+                let _ = signal_hook::low_level::emulate_default_handler(sig);
+                std::process::exit(128 + sig);
+            }
+        })
+        .map(|_| ())
+        .map_err(|e| format!("cannot handle signals: {e}"))
 }

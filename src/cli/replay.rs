@@ -6,6 +6,7 @@ use super::globals::{Globals, parse_positive};
 use super::report::batch_summary_text;
 use crate::estimate::{EstimatorOptions, SlackChoice};
 use crate::model::Profile;
+use crate::session::console::{note, print_out};
 use crate::session::{BatchSummary, replay_profile};
 use std::path::{Path, PathBuf};
 
@@ -44,10 +45,9 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
             let summary =
                 replay_headless(&args.log, &profile, output, args.force, options, &slack)?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
-                eprintln!("{}: line {line}: {reason}", args.log.display());
+                note(&format!("{}: line {line}: {reason}", args.log.display()));
             }
-            print!("{}", batch_summary_text(&summary));
-            Ok(())
+            print_out(&batch_summary_text(&summary))
         }
         None => Err("replay --headless needs --output OUT.csv".into()),
     }

@@ -4,6 +4,7 @@ use super::globals::Globals;
 use super::parse_list;
 use super::report::SimulationReport;
 use crate::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use crate::session::console::print_out;
 
 pub fn load_robot(spec: &str) -> Result<Robot, String> {
     let (profile, _) = Profile::resolve(spec).map_err(|e| e.to_string())?;
@@ -22,12 +23,8 @@ pub fn run(globals: &Globals, tensions: &str, json: bool) -> Result<(), String> 
         .map_err(|e| e.to_string())?;
     let report = SimulationReport::new(&robot, &eq);
     if json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
+        print_out(&(serde_json::to_string(&report).map_err(|e| e.to_string())? + "\n"))
     } else {
-        print!("{}", report.to_text());
+        print_out(&report.to_text())
     }
-    Ok(())
 }

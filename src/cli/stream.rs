@@ -6,6 +6,7 @@
 use super::globals::Globals;
 use super::{profile, stop_on_signals};
 use crate::model::Profile;
+use crate::session::console::note;
 use crate::session::{ErrorsLog, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts, TareKind};
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;
@@ -83,7 +84,7 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         slack: args.fit.slack(None)?,
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
-    eprintln!(
+    note(&format!(
         "cablescope: {} rows ({} not estimated in time, {} refused) in {:.1} s to {}; {} bad lines in {}",
         summary.counts.rows,
         summary.counts.not_estimated,
@@ -92,7 +93,7 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         summary.csv.display(),
         summary.counts.bad_lines,
         summary.errors_log.display()
-    );
+    ));
     Ok(())
 }
 
@@ -155,7 +156,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         .source
         .spawn(&opts.profile)
         .map_err(|e| format!("cannot start the source {label}: {e}"))?;
-    eprintln!("cablescope: logging to {}", log.path().display());
+    note(&format!("cablescope: logging to {}", log.path().display()));
 
     let mut pending: VecDeque<SourceEvent> = VecDeque::new();
     let mut status = StatusLine::new(opts.status);
@@ -266,10 +267,10 @@ fn handle(
                 .write(*received, *line_no, &error.to_string(), bytes)
                 .map_err(|e| format!("{}: {e}", errors.path().display()))?;
         }
-        SourceEvent::Connected(what) => eprintln!("cablescope: {what}: connected"),
+        SourceEvent::Connected(what) => note(&format!("cablescope: {what}: connected")),
         SourceEvent::Disconnected(why) => {
             pipeline.counts.disconnects += 1;
-            eprintln!("cablescope: disconnected: {why}");
+            note(&format!("cablescope: disconnected: {why}"));
         }
         SourceEvent::Ended => return Ok(true),
     }
@@ -316,7 +317,7 @@ impl StatusLine {
                     .join(" ")
             },
         );
-        eprintln!(
+        note(&format!(
             "{label}: {} samples{}, {} bad lines, {} not estimated, {} refused, T = {tensions} N",
             c.rows,
             if final_line {
@@ -327,7 +328,7 @@ impl StatusLine {
             c.bad_lines,
             c.not_estimated,
             c.refused,
-        );
+        ));
         if !final_line {
             self.last_rows = c.rows;
             self.last_s = now_s;

@@ -181,8 +181,12 @@ pub fn run_fake_device(opts: &FakeDeviceOptions, stop: &AtomicBool) -> Result<Wr
         replace_link(link, Path::new(&path))
             .map_err(|e| format!("{}: cannot make the link: {e}", link.display()))?;
     }
-    println!("{path}");
-    let _ = std::io::stdout().flush();
+    if let Err(e) = crate::session::console::print_out(&format!("{path}\n")) {
+        if let Some(link) = &opts.link {
+            remove_own_link(link, Path::new(&path));
+        }
+        return Err(e);
+    }
     let mut generator = DemoGenerator::new(Robot::from_profile(&opts.profile), opts.seed);
     let result = write_stream(
         &mut master,
