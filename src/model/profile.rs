@@ -415,7 +415,12 @@ impl Profile {
         if spec.ends_with(".toml") || spec.contains('/') {
             return Err(ProfileError::Read {
                 path: spec.to_string(),
-                reason: "no such file".to_string(),
+                reason: if path.exists() {
+                    "not a regular file (a folder, a FIFO or a device)"
+                } else {
+                    "no such file"
+                }
+                .to_string(),
             });
         }
         let local = Path::new("profiles").join(format!("{spec}.toml"));
