@@ -1,6 +1,7 @@
 //! Issue 9: one error style (one `cablescope:` line, exit 2, clap's errors included), global
 //! options before or after the subcommand, negative numbers as option values; a property test
-//! over command lines of every subcommand.
+//! over command lines of every subcommand, spawned (the app and the live commands included;
+//! `hostile_cli.rs` runs over 1000 more in-process).
 
 mod common;
 
@@ -160,11 +161,23 @@ fn value() -> impl Strategy<Value = String> {
         Just("2".to_string()),
         Just("9999999999999999999999".to_string()),
         Just("\u{e9}\u{1f980}".to_string()),
+        // Issue 22's: tiny noises, infinities, special files, a FIFO, a name with escapes.
+        Just("1e-320".to_string()),
+        Just("1e309".to_string()),
+        Just("-inf".to_string()),
+        Just("/dev/zero".to_string()),
+        Just("/dev/full".to_string()),
+        Just("fifo".to_string()),
+        Just("esc\u{1b}[2J".to_string()),
+        Just("9.17,-4.48,-4.34,77,nan".to_string()),
         "[a-z0-9,.=-]{0,8}",
     ]
 }
 
-const OPTIONS: [&str; 28] = [
+const OPTIONS: [&str; 31] = [
+    "--from",
+    "--to",
+    "--model-error-mm",
     "--profile",
     "--log-dir",
     "--rate",
@@ -245,6 +258,9 @@ proptest! {
     ) {
         let dir = TempDir::new("int-argv");
         std::fs::write(dir.path().join("in.csv"), "d1,d2,d3\n9.17,-4.48,-4.34\n").unwrap();
+        let fifo = std::ffi::CString::new(dir.path().join("fifo").to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        prop_assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
         let mut args: Vec<String> = Vec::new();
         if !sub.is_empty() {
             args.push(sub.to_string());

@@ -1,5 +1,6 @@
 //! Issue 9: profiles that cannot work are refused at load, naming the key; rates and bauds
-//! outside sane bounds are refused; never a panic. A property test mutates the built-ins.
+//! outside sane bounds are refused; never a panic. A property test mutates the built-ins
+//! (1200 mutants a run; issue 22 added cables, optional keys, names and gravity lengths).
 
 mod common;
 
@@ -193,7 +194,26 @@ enum Mutation {
     Extreme(usize, f64),
     /// Copies cable k of the list (actuating or sensing) onto its end.
     Duplicate(bool, usize),
+    /// Issue 22: appends `count` cables to a list (actuating or sensing), in new holes, ending
+    /// at disk `end` (at most the disk count).
+    AddCables(bool, usize, i64),
+    /// Issue 22: sets an optional cable key (`gain`, `offset_mm`, ...) of cable k.
+    SetOptional(&'static str, usize, f64),
+    /// Issue 22: a name or description with a line break, an escape, or too long.
+    Text(&'static str, &'static str),
+    /// Issue 22: a gravity vector of this many components.
+    Gravity(usize),
 }
+
+/// Optional keys of a cable: (list, key).
+const OPTIONAL: [(&str, &str); 6] = [
+    ("sensing", "gain"),
+    ("sensing", "offset_mm"),
+    ("sensing", "counts_per_mm"),
+    ("sensing", "noise_mm"),
+    ("sensing", "model_error_mm"),
+    ("actuating", "friction_coefficient"),
+];
 
 fn extreme() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -221,6 +241,33 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         (0..64usize, 0..4u8).prop_map(|(k, t)| Mutation::WrongType(k, t)),
         (0..64usize, extreme()).prop_map(|(k, x)| Mutation::Extreme(k, x)),
         (any::<bool>(), 0..6usize).prop_map(|(a, k)| Mutation::Duplicate(a, k)),
+        (
+            any::<bool>(),
+            prop_oneof![1..4usize, 4..70usize, Just(1000usize)],
+            1..9i64
+        )
+            .prop_map(|(a, n, e)| Mutation::AddCables(a, n, e)),
+        (
+            prop::sample::select(OPTIONAL.iter().map(|o| o.1).collect::<Vec<_>>()),
+            0..6usize,
+            prop_oneof![extreme(), Just(1e-300), Just(-1e300), Just(0.5), Just(1.01)],
+        )
+            .prop_map(|(key, k, x)| Mutation::SetOptional(key, k, x)),
+        (
+            prop::sample::select(vec!["name", "description"]),
+            prop::sample::select(vec![
+                "two\nlines",
+                "esc\u{1b}[2J",
+                "bell\u{7}",
+                "c1\u{9b}",
+                "tab\tbed",
+                "",
+                "fine name",
+                "\u{e9}l\u{e8}ve",
+            ]),
+        )
+            .prop_map(|(key, v)| Mutation::Text(key, v)),
+        (0..7usize).prop_map(Mutation::Gravity),
     ]
 }
 
@@ -308,6 +355,51 @@ fn apply(table: &mut toml::Table, m: &Mutation) {
                 })
             });
         }
+        Mutation::AddCables(actuating, count, end) => {
+            let list = if actuating { "actuating" } else { "sensing" };
+            if let Some(toml::Value::Array(items)) = table.get_mut(list) {
+                for c in 0..count {
+                    let mut cable = toml::Table::new();
+                    cable.insert("radius_mm".into(), toml::Value::Float(20.0 + c as f64));
+                    cable.insert(
+                        "angle_deg".into(),
+                        toml::Value::Float(37.0 * c as f64 + 11.0),
+                    );
+                    cable.insert("end_disk".into(), toml::Value::Integer(end));
+                    items.push(toml::Value::Table(cable));
+                }
+            }
+        }
+        Mutation::SetOptional(key, k, x) => {
+            let list = OPTIONAL
+                .iter()
+                .find(|o| o.1 == key)
+                .map_or("sensing", |o| o.0);
+            if let Some(toml::Value::Array(items)) = table.get_mut(list)
+                && !items.is_empty()
+            {
+                let n = items.len();
+                if let Some(cable) = items[k % n].as_table_mut() {
+                    cable.insert(key.into(), toml::Value::Float(x));
+                }
+            }
+        }
+        Mutation::Text(key, text) => {
+            let text = if text == "fine name" && key == "description" {
+                "x".repeat(2000)
+            } else {
+                text.to_string()
+            };
+            table.insert(key.into(), toml::Value::String(text));
+        }
+        Mutation::Gravity(n) => {
+            if let Some(toml::Value::Table(env)) = table.get_mut("environment") {
+                env.insert(
+                    "gravity_mps2".into(),
+                    toml::Value::Array(vec![toml::Value::Float(-1.0); n]),
+                );
+            }
+        }
         Mutation::Duplicate(actuating, k) => {
             let list = if actuating { "actuating" } else { "sensing" };
             if let Some(toml::Value::Array(items)) = table.get_mut(list)
@@ -321,7 +413,12 @@ fn apply(table: &mut toml::Table, m: &Mutation) {
 }
 
 /// Every key a profile has, for "the message names a key".
-const KEYS: [&str; 23] = [
+const KEYS: [&str; 28] = [
+    "gain",
+    "offset_mm",
+    "model_error_mm",
+    "estimation",
+    "pull_threshold_chi2",
     "name",
     "description",
     "max_tension_n",
@@ -348,7 +445,7 @@ const KEYS: [&str; 23] = [
 ];
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 500, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1200, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_builtins_are_refused_naming_a_key_or_work(
@@ -372,6 +469,14 @@ proptest! {
                 prop_assert!(!msg.contains('\n'), "one line: {msg}");
             }
             Ok(p) => {
+                // What loads is text for one line and small enough to estimate (issue 22).
+                prop_assert!(!p.name.chars().chain(p.description.chars()).any(char::is_control));
+                prop_assert!(p.sensing.len() <= cablescope::model::profile::MAX_SENSING);
+                prop_assert!(
+                    p.actuating.len()
+                        <= cablescope::model::profile::MAX_SEGMENTS
+                            * cablescope::model::profile::MAX_CABLES_PER_SEGMENT
+                );
                 let run = std::panic::catch_unwind(|| works(&p, true));
                 prop_assert!(run.is_ok(), "{mutations:?} loads but does not work:\n{text}");
             }
