@@ -327,6 +327,26 @@ fn item_4_profiles_too_large_to_estimate_are_refused_at_load() {
             sized(8, &[5, 5], 3, 12.5),
             "actuating",
         ),
+        (
+            "segments of four and two",
+            sized(16, &[4, 2], 3, 12.5),
+            "actuating",
+        ),
+        (
+            "segments of two and four",
+            sized(16, &[2, 4], 3, 12.5),
+            "actuating",
+        ),
+        (
+            "three segments of three",
+            sized(8, &[3, 3, 3], 3, 12.5),
+            "actuating",
+        ),
+        (
+            "four segments of two",
+            sized(8, &[2; 4], 3, 12.5),
+            "actuating",
+        ),
     ] {
         let err = Profile::from_toml_str(&text, "big.toml").expect_err(what);
         assert!(err.to_string().contains(key), "{what}: {err}");
@@ -338,11 +358,25 @@ fn item_4_profiles_too_large_to_estimate_are_refused_at_load() {
         );
         assert!(r.refused().contains(key), "{what}: {r:?}");
     }
+    for (what, text) in [
+        ("two-6's cables at 64 disks", sized(64, &[3, 3], 6, 12.5)),
+        ("single-4's cables at 24 disks", sized(24, &[4], 4, 12.5)),
+        (
+            "three segments of two at 32 disks",
+            sized(32, &[2, 2, 2], 6, 12.5),
+        ),
+    ] {
+        let err = Profile::from_toml_str(&text, "big.toml").expect_err(what);
+        assert_eq!(err.key(), Some("disks.count"), "{what}: {err}");
+    }
     // The largest profiles that load estimate the model's own displacements.
     for (disks, segments, sensing) in [
-        (64, &[4][..], 12),
-        (64, &[3, 3][..], 12),
-        (64, &[2, 2, 2][..], 12),
+        (16, &[4][..], 12),
+        (64, &[3][..], 12),
+        (21, &[3, 3][..], 12),
+        (24, &[2, 2, 2][..], 12),
+        (32, &[3, 2][..], 12),
+        (48, &[2, 2][..], 12),
     ] {
         let text = sized(disks, segments, sensing, 12.5);
         let p = Profile::from_toml_str(&text, "largest").unwrap();

@@ -472,11 +472,7 @@ proptest! {
                 // What loads is text for one line and small enough to estimate (issue 22).
                 prop_assert!(!p.name.chars().chain(p.description.chars()).any(char::is_control));
                 prop_assert!(p.sensing.len() <= cablescope::model::profile::MAX_SENSING);
-                prop_assert!(
-                    p.actuating.len()
-                        <= cablescope::model::profile::MAX_SEGMENTS
-                            * cablescope::model::profile::MAX_CABLES_PER_SEGMENT
-                );
+                prop_assert!(p.actuating.len() <= 6, "{} actuating cables", p.actuating.len());
                 let run = std::panic::catch_unwind(|| works(&p, true));
                 prop_assert!(run.is_ok(), "{mutations:?} loads but does not work:\n{text}");
             }

@@ -264,18 +264,36 @@ pub const MAX_DISKS: usize = 64;
 /// The most segments a profile may have (actuating cables ending at one disk form one).
 pub const MAX_SEGMENTS: usize = 3;
 
-/// The most actuating cables one segment may have.
+/// The most actuating cables one segment may have: 4 in a robot of one segment, 3 in a robot
+/// of more ([`MAX_CABLES_PER_SEGMENT_OF_MANY`]).
 pub const MAX_CABLES_PER_SEGMENT: usize = 4;
+
+/// The most actuating cables a segment may have when the robot has more than one: measured,
+/// 64 disks with segments of four and two cables took 7-15 s an estimate (debug build), with
+/// two of three 0.3-0.4 s.
+pub const MAX_CABLES_PER_SEGMENT_OF_MANY: usize = 3;
 
 /// The most slack choices (the product of the segments' cable counts: one slack cable per
 /// segment) a profile may have. An estimate fits every choice; measured (README, "Robot
-/// profiles"), a robot of 64 disks with two segments of four cables (16 choices) took 3 s
-/// to over 30 s an estimate, while every profile within these bounds estimates well under a
-/// second.
+/// profiles", debug build), a robot of 64 disks with two segments of four cables (16
+/// choices) took 3 s to over 30 s an estimate.
 pub const MAX_SLACK_CHOICES: usize = 9;
 
 /// The most sensing cables a profile may have.
 pub const MAX_SENSING: usize = 12;
+
+/// The largest product of the disk count and the slack choices: an estimate's cost grows
+/// with both (each choice is a fit of the whole robot). 192 is single-3 at 64 disks
+/// ([`MAX_DISKS`]), two-6 at 21, three segments of two at 24. Measured in a release build,
+/// the slowest of 25 noisy random readings at this bound took 0.01-0.16 s; two-6 at 64
+/// disks (576) took up to 0.83 s.
+pub const MAX_DISK_CHOICES: usize = 192;
+
+/// The most disks of a robot with a segment of 4 cables (one of them slack leaves three
+/// free tensions for two bending directions, a fit the estimator converges on slowly):
+/// measured in a release build, the slowest of 25 noisy random readings took 0.26 s at 16
+/// disks, 1.0-1.3 s at 24 and 32, 4-7 s at 64.
+pub const MAX_DISKS_WITH_FOUR_CABLES: usize = 16;
 
 /// The longest `name` [characters] (it is in every log row and the app's header).
 pub const MAX_NAME_CHARS: usize = 64;
@@ -462,9 +480,11 @@ impl Profile {
     }
 
     /// Refuses a robot too large to estimate within a second (README, "Robot profiles"):
-    /// more than [`MAX_SEGMENTS`] segments, [`MAX_CABLES_PER_SEGMENT`] cables in one,
-    /// [`MAX_SLACK_CHOICES`] slack choices or [`MAX_SENSING`] sensing cables. The cables'
-    /// end disks must be valid.
+    /// more than [`MAX_SEGMENTS`] segments, [`MAX_CABLES_PER_SEGMENT`] cables in one
+    /// ([`MAX_CABLES_PER_SEGMENT_OF_MANY`] when there are more segments),
+    /// [`MAX_SLACK_CHOICES`] slack choices or [`MAX_SENSING`] sensing cables, more disks
+    /// than [`MAX_DISK_CHOICES`] and [`MAX_DISKS_WITH_FOUR_CABLES`] allow. The cables' end
+    /// disks must be valid.
     fn check_size(&self, origin: &str) -> Result<(), ProfileError> {
         let bad = |key: &str, message: String| {
             Err(ProfileError::Invalid {
@@ -498,14 +518,22 @@ impl Profile {
             );
         }
         let mut choices = 1usize;
+        let (most, robot) = if ends.len() > 1 {
+            (
+                MAX_CABLES_PER_SEGMENT_OF_MANY,
+                " in a robot of more than one segment",
+            )
+        } else {
+            (MAX_CABLES_PER_SEGMENT, "")
+        };
         for end in &ends {
             let count = self.actuating.iter().filter(|c| c.end_disk == *end).count();
-            if count > MAX_CABLES_PER_SEGMENT {
+            if count > most {
                 return bad(
                     "actuating",
                     format!(
                         "the segment ending at disk {end} has {count} actuating cables; at \
-                         most {MAX_CABLES_PER_SEGMENT}"
+                         most {most}{robot}"
                     ),
                 );
             }
@@ -517,6 +545,30 @@ impl Profile {
                 format!(
                     "{choices} slack choices (the product of the segments' cable counts), at \
                      most {MAX_SLACK_CHOICES}: every estimate fits each of them"
+                ),
+            );
+        }
+        let n = self.disks.count;
+        if n * choices > MAX_DISK_CHOICES {
+            return bad(
+                "disks.count",
+                format!(
+                    "{n} disks with {choices} slack choices: at most {MAX_DISK_CHOICES} disks \
+                     times slack choices (an estimate fits the whole robot for each), here at \
+                     most {} disks",
+                    MAX_DISK_CHOICES / choices
+                ),
+            );
+        }
+        let four = ends
+            .iter()
+            .any(|end| self.actuating.iter().filter(|c| c.end_disk == *end).count() >= 4);
+        if four && n > MAX_DISKS_WITH_FOUR_CABLES {
+            return bad(
+                "disks.count",
+                format!(
+                    "{n} disks with a segment of 4 actuating cables: at most \
+                     {MAX_DISKS_WITH_FOUR_CABLES} (its estimates converge slowly)"
                 ),
             );
         }
