@@ -203,6 +203,27 @@ fn item_1_a_tiny_noise_is_refused_by_calibrate_and_the_app() {
                 "--noise-mm",
                 noise,
             ],
+            vec![
+                "stream",
+                "--demo",
+                "--samples",
+                "3",
+                "--log-dir",
+                "logs",
+                "--noise-mm",
+                noise,
+            ],
+            vec![
+                "replay",
+                "runs.csv",
+                "--profile",
+                "single-3",
+                "--headless",
+                "--output",
+                "r.csv",
+                "--noise-mm",
+                noise,
+            ],
         ] {
             let r = run(dir.path(), &args);
             let line = r.refused();
@@ -211,6 +232,7 @@ fn item_1_a_tiny_noise_is_refused_by_calibrate_and_the_app() {
         }
     }
     assert!(!dir.path().join("cal.toml").exists());
+    assert!(!dir.path().join("r.csv").exists() && !dir.path().join("logs").exists());
 
     // The app: the prompt refuses it and says the range; the next estimate works.
     let mut app = common::app("single-3", dir.path());
