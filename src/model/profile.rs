@@ -72,9 +72,21 @@ pub struct Core {
 #[serde(deny_unknown_fields)]
 pub struct Environment {
     /// Gravity vector in the base frame (z along the straight robot).
+    #[serde(deserialize_with = "three_components")]
     pub gravity_mps2: [f64; 3],
     /// Capstan friction coefficient `mu` at every hole.
     pub friction_coefficient: f64,
+}
+
+/// Exactly three components (a TOML array of four loaded as its first three before).
+fn three_components<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "environment.gravity_mps2 must have 3 components (x, y, z in m/s^2), got {}",
+            v.len()
+        ))
+    })
 }
 
 /// The default standard deviation of a displacement reading [mm], when a profile gives none.
@@ -250,9 +262,59 @@ impl ProfileError {
 /// try three times the slack choices; 64 keeps every estimate well under a second.
 pub const MAX_DISKS: usize = 64;
 
+/// The most segments a profile may have (actuating cables ending at one disk form one).
+pub const MAX_SEGMENTS: usize = 3;
+
+/// The most actuating cables one segment may have: 4 in a robot of one segment, 3 in a robot
+/// of more ([`MAX_CABLES_PER_SEGMENT_OF_MANY`]).
+pub const MAX_CABLES_PER_SEGMENT: usize = 4;
+
+/// The most actuating cables a segment may have when the robot has more than one: measured,
+/// 64 disks with segments of four and two cables took 7-15 s an estimate (debug build), with
+/// two of three 0.3-0.4 s.
+pub const MAX_CABLES_PER_SEGMENT_OF_MANY: usize = 3;
+
+/// The most slack choices (the product of the segments' cable counts: one slack cable per
+/// segment) a profile may have: 27, three segments of three (`profiles/three-9.toml`). An
+/// estimate fits every choice; measured (README, "Robot profiles", debug build), a robot of 64
+/// disks with two segments of four cables (16 choices) took 3 s to over 30 s an estimate.
+pub const MAX_SLACK_CHOICES: usize = 27;
+
+/// The most sensing cables a profile may have.
+pub const MAX_SENSING: usize = 12;
+
+/// The largest product of the disk count and the slack choices: an estimate's cost grows
+/// with both (each choice is a fit of the whole robot). 192 is single-3 at 64 disks
+/// ([`MAX_DISKS`]), two-6 at 21, three segments of two at 24. Measured in a release build,
+/// the slowest of 25 noisy random readings at this bound took 0.01-0.16 s; two-6 at 36 disks
+/// (324) took 4.2 s and found no fit at 1 N, at 64 disks (576) up to 0.83 s. A robot of at
+/// most [`SHORT_ROBOT_DISKS`] disks is exempt.
+pub const MAX_DISK_CHOICES: usize = 192;
+
+/// Disks at most of a robot exempt from [`MAX_DISK_CHOICES`]: three-9 (12 disks, 27 choices)
+/// estimated the slowest of 25 noisy random readings in 0.03 s (release build).
+pub const SHORT_ROBOT_DISKS: usize = 12;
+
+/// The most disks of a robot with a segment of 4 cables (one of them slack leaves three
+/// free tensions for two bending directions, a fit the estimator converges on slowly):
+/// measured in a release build, the slowest of 25 noisy random readings took 0.26 s at 16
+/// disks, 1.0-1.3 s at 24 and 32, 4-7 s at 64.
+pub const MAX_DISKS_WITH_FOUR_CABLES: usize = 16;
+
+/// The longest `name` [characters] (it is in every log row and the app's header).
+pub const MAX_NAME_CHARS: usize = 64;
+
+/// The longest `description` [characters].
+pub const MAX_DESCRIPTION_CHARS: usize = 1000;
+
+/// The largest profile file read [bytes]: the built-ins are 2 kB.
+pub const MAX_PROFILE_BYTES: u64 = 1 << 20;
+
 /// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
 /// numerics are not tried): `(key, low, high)`.
-const BOUNDS: [(&str, f64, f64); 11] = [
+const BOUNDS: [(&str, f64, f64); 13] = [
+    ("gain", 1e-2, 1e2),
+    ("offset_mm", -1e3, 1e3),
     ("noise_mm", NOISE_MM_RANGE.0, NOISE_MM_RANGE.1),
     ("max_tension_n", 1e-3, 1e5),
     ("disks.spacing_mm", 0.1, 1000.0),
@@ -344,9 +406,9 @@ impl Profile {
     /// Reads and checks a profile file.
     pub fn from_file(path: &Path) -> Result<Profile, ProfileError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Read {
+        let text = read_profile_file(path).map_err(|reason| ProfileError::Read {
             path: origin.clone(),
-            reason: e.to_string(),
+            reason,
         })?;
         Profile::from_toml_str(&text, &origin)
     }
@@ -377,7 +439,12 @@ impl Profile {
         if spec.ends_with(".toml") || spec.contains('/') {
             return Err(ProfileError::Read {
                 path: spec.to_string(),
-                reason: "no such file".to_string(),
+                reason: if path.exists() {
+                    "not a regular file (a folder, a FIFO or a device)"
+                } else {
+                    "no such file"
+                }
+                .to_string(),
             });
         }
         let local = Path::new("profiles").join(format!("{spec}.toml"));
@@ -418,6 +485,102 @@ impl Profile {
         toml::to_string(self).unwrap_or_default()
     }
 
+    /// Refuses a robot too large to estimate within a second (README, "Robot profiles"):
+    /// more than [`MAX_SEGMENTS`] segments, [`MAX_CABLES_PER_SEGMENT`] cables in one
+    /// ([`MAX_CABLES_PER_SEGMENT_OF_MANY`] when there are more segments),
+    /// [`MAX_SLACK_CHOICES`] slack choices or [`MAX_SENSING`] sensing cables, more disks
+    /// than [`MAX_DISK_CHOICES`] and [`MAX_DISKS_WITH_FOUR_CABLES`] allow. The cables' end
+    /// disks must be valid.
+    fn check_size(&self, origin: &str) -> Result<(), ProfileError> {
+        let bad = |key: &str, message: String| {
+            Err(ProfileError::Invalid {
+                path: origin.to_string(),
+                key: key.to_string(),
+                message,
+            })
+        };
+        let m = self.sensing.len();
+        if m > MAX_SENSING {
+            return bad(
+                "sensing",
+                format!("at most {MAX_SENSING} sensing cables (got {m})"),
+            );
+        }
+        let mut ends: Vec<usize> = self.actuating.iter().map(|c| c.end_disk).collect();
+        ends.sort_unstable();
+        ends.dedup();
+        if ends.len() > MAX_SEGMENTS {
+            return bad(
+                "actuating",
+                format!(
+                    "at most {MAX_SEGMENTS} segments (actuating cables ending at one disk), got \
+                     {} (ending at disks {})",
+                    ends.len(),
+                    ends.iter()
+                        .map(usize::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+        let mut choices = 1usize;
+        let (most, robot) = if ends.len() > 1 {
+            (
+                MAX_CABLES_PER_SEGMENT_OF_MANY,
+                " in a robot of more than one segment",
+            )
+        } else {
+            (MAX_CABLES_PER_SEGMENT, "")
+        };
+        for end in &ends {
+            let count = self.actuating.iter().filter(|c| c.end_disk == *end).count();
+            if count > most {
+                return bad(
+                    "actuating",
+                    format!(
+                        "the segment ending at disk {end} has {count} actuating cables; at \
+                         most {most}{robot}"
+                    ),
+                );
+            }
+            choices *= count;
+        }
+        if choices > MAX_SLACK_CHOICES {
+            return bad(
+                "actuating",
+                format!(
+                    "{choices} slack choices (the product of the segments' cable counts), at \
+                     most {MAX_SLACK_CHOICES}: every estimate fits each of them"
+                ),
+            );
+        }
+        let n = self.disks.count;
+        if n * choices > MAX_DISK_CHOICES && n > SHORT_ROBOT_DISKS {
+            return bad(
+                "disks.count",
+                format!(
+                    "{n} disks with {choices} slack choices: at most {MAX_DISK_CHOICES} disks \
+                     times slack choices (an estimate fits the whole robot for each), here at \
+                     most {} disks",
+                    (MAX_DISK_CHOICES / choices).max(SHORT_ROBOT_DISKS)
+                ),
+            );
+        }
+        let four = ends
+            .iter()
+            .any(|end| self.actuating.iter().filter(|c| c.end_disk == *end).count() >= 4);
+        if four && n > MAX_DISKS_WITH_FOUR_CABLES {
+            return bad(
+                "disks.count",
+                format!(
+                    "{n} disks with a segment of 4 actuating cables: at most \
+                     {MAX_DISKS_WITH_FOUR_CABLES} (its estimates converge slowly)"
+                ),
+            );
+        }
+        Ok(())
+    }
+
     /// Checks every value a TOML parser cannot: finiteness, signs, cable end disks.
     pub fn validate(&self, origin: &str) -> Result<(), ProfileError> {
         let bad = |key: String, message: String| {
@@ -431,16 +594,40 @@ impl Profile {
             if !v.is_finite() {
                 bad(
                     key.to_string(),
-                    format!("must be a finite number (got {v})"),
+                    format!("must be a finite number (got {})", short_number(v)),
                 )
             } else if v <= 0.0 {
-                bad(key.to_string(), format!("must be greater than 0 (got {v})"))
+                bad(
+                    key.to_string(),
+                    format!("must be greater than 0 (got {})", short_number(v)),
+                )
             } else {
                 Ok(())
             }
         };
         if self.name.trim().is_empty() {
             return bad("name".into(), "must not be empty".into());
+        }
+        // A name is in every log row and on the screen: one short line of text.
+        for (key, text, most) in [
+            ("name", &self.name, MAX_NAME_CHARS),
+            ("description", &self.description, MAX_DESCRIPTION_CHARS),
+        ] {
+            if text.chars().any(char::is_control) {
+                return bad(
+                    key.into(),
+                    "must be one line of text, without control characters (a line break, a \
+                     tab, an escape sequence)"
+                        .into(),
+                );
+            }
+            let chars = text.chars().count();
+            if chars > most {
+                return bad(
+                    key.into(),
+                    format!("must be at most {most} characters (got {chars})"),
+                );
+            }
         }
         let n = self.disks.count;
         if n == 0 {
@@ -464,7 +651,7 @@ impl Profile {
             } else {
                 bad(
                     key.to_string(),
-                    format!("must be from {lo:e} to {hi:e} (got {v})"),
+                    format!("must be from {lo:e} to {hi:e} (got {})", short_number(v)),
                 )
             }
         };
@@ -552,6 +739,7 @@ impl Profile {
                 );
             }
         }
+        self.check_size(origin)?;
         positive("measurement.noise_mm", self.measurement.noise_mm)?;
         within("measurement.noise_mm", self.measurement.noise_mm)?;
         let ranged = |key: String, v: f64, range: (f64, f64)| match check_range(v, range, "") {
@@ -594,12 +782,17 @@ impl Profile {
             }
             let key = |field: &str| format!("sensing[{}].{field}", i + 1);
             positive(&key("gain"), c.gain)?;
+            within(&key("gain"), c.gain)?;
             if !c.offset_mm.is_finite() {
                 return bad(
                     key("offset_mm"),
-                    format!("must be a finite number (got {})", c.offset_mm),
+                    format!(
+                        "must be a finite number (got {})",
+                        short_number(c.offset_mm)
+                    ),
                 );
             }
+            within(&key("offset_mm"), c.offset_mm)?;
         }
         // Every segment (the actuating cables ending at one disk) needs two cables at least:
         // the estimator takes one of each segment as slack.
@@ -667,16 +860,56 @@ impl Profile {
     }
 }
 
+/// A profile file's text: a regular file (opened without blocking, so a FIFO is refused,
+/// not waited on) of at most [`MAX_PROFILE_BYTES`].
+fn read_profile_file(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file (a folder, a FIFO or a device)".into());
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_PROFILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_PROFILE_BYTES {
+        return Err(format!("over {MAX_PROFILE_BYTES} bytes: not a profile"));
+    }
+    String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
+}
+
+/// A number for a message: as written when short, else in exponent form (`1e-320`, not 320
+/// digits).
+pub fn short_number(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() <= 16 {
+        plain
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Checks a number a user gives against `range` (inclusive) in `unit` (` mm`, or empty): the
 /// message says what it must be (`must be from 0.0001 to 10 mm (got 1e-320)`), for the caller
 /// to prefix with the key or flag.
 pub fn check_range(value: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), String> {
+    let value_text = short_number(value);
     if !value.is_finite() {
-        Err(format!("must be a finite number (got {value})"))
+        Err(format!("must be a finite number (got {value_text})"))
     } else if (lo..=hi).contains(&value) {
         Ok(())
     } else {
-        Err(format!("must be from {lo} to {hi}{unit} (got {value})"))
+        Err(format!(
+            "must be from {} to {}{unit} (got {value_text})",
+            short_number(lo),
+            short_number(hi)
+        ))
     }
 }
 

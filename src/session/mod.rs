@@ -4,8 +4,10 @@
 
 pub mod batch;
 mod cells;
+pub mod console;
 pub mod errors_log;
 pub mod export;
+pub mod input;
 pub mod log;
 pub mod output;
 pub mod pipeline;

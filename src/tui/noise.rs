@@ -121,7 +121,10 @@ fn parse_mm(text: &str, what: &str, range: (f64, f64)) -> Result<Option<f64>, St
         Ok(v) => check_range(v, range, " mm")
             .map(|()| Some(v))
             .map_err(|m| format!("the {what} {m}")),
-        Err(_) => Err(format!("the {what}: '{text}' is not a number of mm")),
+        Err(_) => Err(format!(
+            "the {what}: '{}' is not a number of mm",
+            text.chars().take(20).collect::<String>()
+        )),
     }
 }
 
@@ -151,7 +154,9 @@ mod tests {
     fn only_noise_and_model_errors_in_their_ranges_are_taken() {
         assert_eq!(parse_noise(" 0.05 "), Ok(Some(0.05)));
         assert_eq!(parse_noise(""), Ok(None));
-        for bad in ["0", "-0.02", "inf", "NaN", "abc", "1e400", "1e-320", "11"] {
+        for bad in [
+            "0", "-0.02", "inf", "NaN", "abc", "1e400", "1e-320", "1e-5", "11",
+        ] {
             assert!(parse_noise(bad).is_err(), "{bad}");
         }
         assert_eq!(parse_model_error("0"), Ok(Some(0.0)));
