@@ -361,7 +361,7 @@ fn item_4_profiles_too_large_to_estimate_are_refused_at_load() {
         ),
         (
             "three segments of three at 13 disks",
-            sized(13, &[3, 3, 3], 3, 12.5),
+            sized(13, &[3, 3, 3], 9, 12.5),
             "disks.count",
         ),
         (

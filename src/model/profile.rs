@@ -856,6 +856,28 @@ impl Profile {
                 );
             }
         }
+        // Every segment holds one cable at zero; the others are fitted. The readings of a
+        // sample must outnumber them, or every reading fits and nothing is tested (docs/model.md,
+        // "More sensors in the same fit").
+        let segments = {
+            let mut e: Vec<usize> = self.actuating.iter().map(|c| c.end_disk).collect();
+            e.sort_unstable();
+            e.dedup();
+            e.len()
+        };
+        let free = self.actuating.len() - segments;
+        let readings = self.sensing.len();
+        if readings <= free {
+            return bad(
+                "sensing".into(),
+                format!(
+                    "{readings} readings for {free} free tensions (the actuating cables less one \
+                     per segment): a robot needs more readings than free tensions, here at least \
+                     {} sensing cables",
+                    free + 1
+                ),
+            );
+        }
         Ok(())
     }
 }
