@@ -2,7 +2,10 @@
 //! (target under 5 s) and 200 rows of two-6 (target under 60 s), each run 3 times; prints the
 //! wall times. `cargo bench --bench calibrate`. Synthetic rows as the tests make them.
 
-#[path = "../tests/calibrate_support/mod.rs"]
+#[path = "../tests/support/rng.rs"]
+mod rng;
+
+#[path = "../tests/support/calibrate.rs"]
 mod calibrate_support;
 
 use cablescope::estimate::calibrate::{CalibrateOptions, FitItem, calibrate};

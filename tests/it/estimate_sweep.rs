@@ -1,0 +1,113 @@
+//! Issue 10's sweep: the bending direction turns once around all sectors (720 rows, 0.02 mm
+//! noise, a fixed seed), estimated as a stream is (tracked, warm-started) and with a full
+//! search on every row. Tracking must never hold a driven cable (> 0.3 N) slack and must be as
+//! good as the full search: its tension errors within 1.05x at the 95th percentile and at the
+//! largest.
+//!
+//! (The rule of parsimony holds at zero a cable that saves less than `tau = 6.63` of chi2: on
+//! two-6 a proximal cable's column is about 90 % the distal one's at its angle, so at 0.02 mm
+//! a proximal cable of 0.21 N may not earn its place, and one full search of the 3 N sweep
+//! holds it; issue 10's limit of 0.2 N was set before that rule.)
+
+use crate::support::{Rng, percentile, sweep};
+use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
+use cablescope::model::{Profile, Robot};
+
+/// A cable pulling more than this is driven [N].
+const DRIVEN_N: f64 = 0.3;
+
+/// What one way of estimating the sweep gave.
+struct Outcome {
+    /// Rows where a cable pulling more than [`DRIVEN_N`] was taken as slack.
+    driven_as_slack: usize,
+    p95: f64,
+    max: f64,
+    searches: usize,
+}
+
+fn outcome(rows: &[(Vec<f64>, Vec<f64>)], estimates: &[Estimate]) -> Outcome {
+    let mut errors = Vec::new();
+    let mut driven_as_slack = 0;
+    for ((t, _), e) in rows.iter().zip(estimates) {
+        assert!(e.converged, "{:?}", e.quality);
+        if e.slack.iter().any(|&s| t[s] > DRIVEN_N) {
+            driven_as_slack += 1;
+        }
+        errors.extend(e.tensions_n.iter().zip(t).map(|(a, b)| (a - b).abs()));
+    }
+    errors.sort_by(f64::total_cmp);
+    Outcome {
+        driven_as_slack,
+        p95: percentile(&errors, 0.95),
+        max: errors[errors.len() - 1],
+        searches: estimates.iter().filter(|e| e.searched).count(),
+    }
+}
+
+fn check_sweep(profile: &str, amplitude_n: f64, seed: u64) {
+    let est = Estimator::new(
+        Robot::from_profile(&Profile::builtin(profile).unwrap()),
+        EstimatorOptions::with_readings(None, Some(0.0)),
+    )
+    .unwrap();
+    let n = 720;
+    let rows = sweep(&est, amplitude_n, n, 0.02, &mut Rng::raw(seed));
+    let mut prev: Option<Estimate> = None;
+    let tracked: Vec<Estimate> = rows
+        .iter()
+        .map(|(_, d)| {
+            let e = est.estimate(d, &SlackChoice::Auto, prev.as_ref()).unwrap();
+            prev = Some(e.clone());
+            e
+        })
+        .collect();
+    let full: Vec<Estimate> = rows
+        .iter()
+        .map(|(_, d)| est.estimate(d, &SlackChoice::Auto, None).unwrap())
+        .collect();
+    let (t, f) = (outcome(&rows, &tracked), outcome(&rows, &full));
+    println!(
+        "{profile} A = {amplitude_n} N, {n} rows: tracked: {} driven-as-slack rows, p95 {:.4} N, \
+         max {:.4} N, {} searches ({:.0} per 1000 samples); full search: {} rows, p95 {:.4} N, \
+         max {:.4} N",
+        t.driven_as_slack,
+        t.p95,
+        t.max,
+        t.searches,
+        1000.0 * t.searches as f64 / n as f64,
+        f.driven_as_slack,
+        f.p95,
+        f.max
+    );
+    assert_eq!(t.driven_as_slack, 0, "tracking held a driven cable slack");
+    assert_eq!(
+        f.driven_as_slack, 0,
+        "the full search took a driven cable as slack"
+    );
+    assert!(t.p95 <= 1.05 * f.p95, "p95 {} vs {}", t.p95, f.p95);
+    assert!(t.max <= 1.05 * f.max, "max {} vs {}", t.max, f.max);
+    // Tracking is what makes a stream cheap: most samples keep the previous choice.
+    assert!(t.searches < n / 4, "{} searches", t.searches);
+}
+
+#[test]
+fn two_6_sweep_at_3_n_tracks_like_a_full_search() {
+    check_sweep("two-6", 3.0, 0x5EED_0010_0003);
+}
+
+#[test]
+fn two_6_sweep_at_1_n_tracks_like_a_full_search() {
+    check_sweep("two-6", 1.0, 0x5EED_0010_0001);
+}
+
+#[test]
+fn single_3_sweeps_track_like_a_full_search() {
+    check_sweep("single-3", 3.0, 0x5EED_0003_0003);
+    check_sweep("single-3", 1.0, 0x5EED_0003_0001);
+}
+
+#[test]
+fn single_4_sweeps_track_like_a_full_search() {
+    check_sweep("single-4", 3.0, 0x5EED_0004_0003);
+    check_sweep("single-4", 1.0, 0x5EED_0004_0001);
+}

@@ -1,0 +1,289 @@
+//! Issue 9: one error style (one `cablescope:` line, exit 2, clap's errors included), global
+//! options before or after the subcommand, negative numbers as option values; a property test
+//! over command lines of every subcommand, spawned (the app and the live commands included;
+//! `hostile_cli.rs` runs over 1000 more in-process).
+
+use crate::support;
+use crate::support::{TempDir, run_cli};
+use proptest::prelude::*;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn one_line(err: &str) -> &str {
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "one line expected: {err:?}");
+    assert!(lines[0].starts_with("cablescope: "), "{err:?}");
+    lines[0]
+}
+
+#[test]
+fn clap_errors_are_one_line_with_exit_status_2() {
+    for args in [
+        &["estimate", "--bogus"][..],
+        &["simulate"][..],
+        &["nonsense"][..],
+        &["fake-device", "--lines", "many"][..],
+        &["stream", "--demo", "--port", "/dev/null"][..],
+        &["replay"][..],
+        &["simulate", "--tensions"][..],
+    ] {
+        let (code, out, err) = run_cli(args);
+        assert_eq!(code, 2, "{args:?}");
+        assert_eq!(out, "", "{args:?}");
+        one_line(&err);
+    }
+    let (code, _, err) = run_cli(&["estimate", "--bogus"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--bogus"), "{err}");
+}
+
+#[test]
+fn help_and_version_still_exit_0() {
+    for args in [
+        &["--help"][..],
+        &["--version"][..],
+        &["estimate", "--help"][..],
+        &["help", "stream"][..],
+    ] {
+        let (code, out, err) = run_cli(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(!out.is_empty(), "{args:?}");
+    }
+    let (_, out, _) = run_cli(&["--version"]);
+    assert!(out.starts_with("cablescope "), "{out}");
+}
+
+#[test]
+fn negative_numbers_reach_the_option_they_are_for() {
+    let (code, _, err) = run_cli(&["fake-device", "--rate", "-1", "--lines", "1"]);
+    assert_eq!(code, 2);
+    let line = one_line(&err);
+    assert!(
+        line.contains("--rate") && !line.contains("unexpected"),
+        "{line}"
+    );
+    let (code, _, err) = run_cli(&["stream", "--demo", "--duration", "-2"]);
+    assert_eq!(code, 2);
+    assert!(one_line(&err).contains("--duration"), "{err}");
+    let (code, out, err) = run_cli(&["simulate", "--tensions", "-1,0,0"]);
+    assert_eq!(code, 2, "{out}");
+    assert!(one_line(&err).contains("tension"), "{err}");
+    let (code, out, err) = run_cli(&["estimate", "--displacements", "-4.48,9.17,-4.34"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("profile single-3: "), "{out}");
+}
+
+#[test]
+fn global_options_work_before_or_after_the_subcommand() {
+    let six = "5,0,0,2,0,0";
+    let (code, out, err) = run_cli(&["--profile", "two-6", "simulate", "--tensions", six]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("two-6"), "{out}");
+    let (code, out, err) = run_cli(&["simulate", "--tensions", six, "--profile", "two-6"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("two-6"), "{out}");
+
+    let dir = TempDir::new("int-global");
+    for (k, before) in [true, false].into_iter().enumerate() {
+        let logs = dir.path().join(format!("logs{k}"));
+        let logs = logs.to_str().unwrap();
+        let mut args = vec!["stream", "--demo", "--samples", "3"];
+        if before {
+            args.splice(0..0, ["--log-dir", logs]);
+        } else {
+            args.extend(["--log-dir", logs]);
+        }
+        let (code, _, err) = run_cli(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert_eq!(
+            support::logs_in(std::path::Path::new(logs)).len(),
+            1,
+            "{args:?}"
+        );
+    }
+    // The demo switch before the subcommand.
+    let logs = dir.path().join("logs-demo");
+    let (code, _, err) = run_cli(&[
+        "--demo",
+        "--rate",
+        "200",
+        "stream",
+        "--samples",
+        "3",
+        "--log-dir",
+        logs.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+
+    // Where an option has no meaning it is refused, never ignored.
+    for args in [
+        &["--log-dir", "X", "simulate", "--tensions", "1,0,0"][..],
+        &["simulate", "--tensions", "1,0,0", "--rate", "5"][..],
+        &[
+            "--port",
+            "/dev/null",
+            "estimate",
+            "--displacements",
+            "1,0,0",
+        ][..],
+        &["fake-device", "--lines", "1", "--log-dir", "X"][..],
+    ] {
+        let (code, _, err) = run_cli(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        let line = one_line(&err);
+        assert!(line.contains("--"), "{args:?}: {line}");
+    }
+    assert!(!std::path::Path::new("X").exists());
+}
+
+// ---- the property test over command lines ----
+
+/// Values an option may get: sane, hostile and malformed.
+fn value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just("1".to_string()),
+        Just("0".to_string()),
+        Just("-1".to_string()),
+        Just("1e-30".to_string()),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("".to_string()),
+        Just("5,0,0".to_string()),
+        Just("9.17,-4.48,-4.34".to_string()),
+        Just("two-6".to_string()),
+        Just("single-3".to_string()),
+        Just("/dev/null".to_string()),
+        Just("/nonexistent/x.csv".to_string()),
+        Just("auto".to_string()),
+        Just("in.csv".to_string()),
+        Just("out.csv".to_string()),
+        Just("2".to_string()),
+        Just("9999999999999999999999".to_string()),
+        Just("\u{e9}\u{1f980}".to_string()),
+        // Issue 22's: tiny noises, infinities, special files, a FIFO, a name with escapes.
+        Just("1e-320".to_string()),
+        Just("1e309".to_string()),
+        Just("-inf".to_string()),
+        Just("/dev/zero".to_string()),
+        Just("/dev/full".to_string()),
+        Just("fifo".to_string()),
+        Just("esc\u{1b}[2J".to_string()),
+        Just("9.17,-4.48,-4.34,77,nan".to_string()),
+        "[a-z0-9,.=-]{0,8}",
+    ]
+}
+
+const OPTIONS: [&str; 31] = [
+    "--from",
+    "--to",
+    "--model-error-mm",
+    "--profile",
+    "--log-dir",
+    "--rate",
+    "--baud",
+    "--port",
+    "--tensions",
+    "--displacements",
+    "--slack",
+    "--input",
+    "--output",
+    "--samples",
+    "--duration",
+    "--garbage-every",
+    "--link",
+    "--lines",
+    "--seed",
+    "--speed",
+    "--noise-mm",
+    "--json",
+    "--demo",
+    "--force",
+    "--headless",
+    "--tare",
+    "--bogus",
+    "--fit",
+    "--folds",
+    "--format",
+    "--cables",
+];
+
+/// One option with or without a value, or a stray word.
+fn word() -> impl Strategy<Value = Vec<String>> {
+    prop_oneof![
+        4 => (prop::sample::select(OPTIONS.to_vec()), value())
+            .prop_map(|(o, v)| vec![o.to_string(), v]),
+        2 => prop::sample::select(OPTIONS.to_vec()).prop_map(|o| vec![o.to_string()]),
+        1 => value().prop_map(|v| vec![v]),
+    ]
+}
+
+/// Runs the binary (in `dir`, stdin closed) and waits at most 20 s.
+fn run_bounded(dir: &std::path::Path, args: &[String]) -> (Option<i32>, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cablescope"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let until = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if Instant::now() > until {
+            let _ = child.kill();
+            let _ = child.wait();
+            return (None, "still running after 20 s".into());
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    (status.code(), err)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn every_command_line_exits_0_or_2_with_one_line_on_error(
+        sub in prop::sample::select(vec![
+            "simulate", "simulate", "estimate", "estimate", "estimate", "stream", "fake-device",
+            "replay", "replay", "plot", "calibrate", "", "help",
+        ]),
+        words in prop::collection::vec(word(), 0..5),
+    ) {
+        let dir = TempDir::new("int-argv");
+        std::fs::write(dir.path().join("in.csv"), "d1,d2,d3\n9.17,-4.48,-4.34\n").unwrap();
+        let fifo = std::ffi::CString::new(dir.path().join("fifo").to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        prop_assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
+        let mut args: Vec<String> = Vec::new();
+        if !sub.is_empty() {
+            args.push(sub.to_string());
+        }
+        args.extend(words.into_iter().flatten());
+        // Live commands end by themselves: a bound on what they stream.
+        match sub {
+            "stream" => args.extend(["--duration".into(), "0.3".into()]),
+            "fake-device" => args.extend(["--lines".into(), "1".into()]),
+            _ => {}
+        }
+        let (code, err) = run_bounded(dir.path(), &args);
+        prop_assert!(code == Some(0) || code == Some(2), "{args:?}: {code:?} {err}");
+        prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
+        if code == Some(2) {
+            // The refusal is the last line; clap's usage text never shows.
+            let last = err.lines().last().unwrap_or("");
+            prop_assert!(last.starts_with("cablescope: "), "{:?}: {}", args, err);
+            prop_assert!(
+                !err.contains("Usage:") && !err.contains("error:"),
+                "{:?}: {}",
+                args,
+                err
+            );
+        }
+    }
+}
