@@ -1,17 +1,17 @@
 //! Issue 9: after `kill -9` or a full disk a reader sees only whole rows: batches and 1 kHz
-//! headless streams killed 20 times each, and a full disk under the headless stream and the
-//! app's session log (a small tmpfs, when running as root).
+//! headless streams killed 20 times each (at points spread over the run: the kill waits for
+//! the output or the log to reach a size, never for a time), and a full disk under the
+//! headless stream and the app's session log (a small tmpfs: root only; without root the
+//! tests say so, and fail under CI, which runs as root).
 
-use crate::support;
-use crate::support::{TempDir, fill, press};
+use crate::support::{self, BIN, TempDir, fill, press, s, wait_child, wait_until};
 use crossterm::event::KeyCode;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+/// Far longer than any of these runs takes on a loaded machine: only a hang meets it.
+const DEADLINE: Duration = Duration::from_secs(60);
 
 /// Every line of `path` is a whole row: it ends with a newline and parses with the header's
 /// column count. Returns the rows (the header not counted).
@@ -47,12 +47,27 @@ fn csv_files(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-fn kill9(child: &mut std::process::Child) {
+fn kill9(child: &mut Child) {
     // SAFETY: kill(2) on our own child's pid.
     unsafe {
         libc::kill(child.id() as i32, libc::SIGKILL);
     }
     let _ = child.wait();
+}
+
+/// Starts the binary with `args`, its output thrown away.
+fn start<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Child {
+    support::spawn(
+        Command::new(BIN)
+            .args(args)
+            .stderr(Stdio::null())
+            .stdout(Stdio::null()),
+    )
+}
+
+/// Runs the binary with `args` to its end (bounded), its output thrown away.
+fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::ExitStatus {
+    wait_child(&mut start(args), DEADLINE, Duration::from_millis(5)).expect("a hang")
 }
 
 #[test]
@@ -86,12 +101,7 @@ fn a_batch_killed_20_times_never_leaves_a_torn_or_destroyed_output() {
         }
         a
     };
-    let status = Command::new(env!("CARGO_BIN_EXE_cablescope"))
-        .args(args(false))
-        .stderr(Stdio::null())
-        .stdout(Stdio::null())
-        .status()
-        .unwrap();
+    let status = run(&args(false));
     assert!(status.success());
     assert_eq!(whole_rows(&out), 300);
     let complete = std::fs::read(&out).unwrap();
@@ -103,13 +113,19 @@ fn a_batch_killed_20_times_never_leaves_a_torn_or_destroyed_output() {
         } else {
             let _ = std::fs::remove_file(&out);
         }
-        let mut child = support::spawn(
-            Command::new(env!("CARGO_BIN_EXE_cablescope"))
-                .args(args(force))
-                .stderr(Stdio::null())
-                .stdout(Stdio::null()),
-        );
-        std::thread::sleep(Duration::from_millis(20 + 37 * k));
+        let mut child = start(&args(force));
+        // Killed once its temporary output holds k twentieths of the complete one's bytes
+        // (run 0 as soon as it started), or once it ended.
+        let temp = dir
+            .path()
+            .join(format!(".out.csv.{}.cablescope-tmp", child.id()));
+        let bytes = complete.len() as u64 * k / 20;
+        let reached = wait_until(DEADLINE, Duration::from_micros(200), || {
+            k == 0
+                || std::fs::metadata(&temp).is_ok_and(|m| m.len() >= bytes)
+                || child.try_wait().unwrap().is_some()
+        });
+        assert!(reached, "kill {k}: the batch hung");
         kill9(&mut child);
         if out.exists() {
             // Whole, or not there: never a torn, short or empty file.
@@ -125,12 +141,7 @@ fn a_batch_killed_20_times_never_leaves_a_torn_or_destroyed_output() {
         }
     }
     // The next whole run clears the temporary files the killed runs left.
-    let status = Command::new(env!("CARGO_BIN_EXE_cablescope"))
-        .args(args(true))
-        .stderr(Stdio::null())
-        .stdout(Stdio::null())
-        .status()
-        .unwrap();
+    let status = run(&args(true));
     assert!(status.success());
     assert_eq!(whole_rows(&out), 300);
     let left: Vec<String> = std::fs::read_dir(dir.path())
@@ -147,13 +158,15 @@ fn a_1khz_stream_killed_20_times_leaves_only_whole_rows() {
     let mut total = 0;
     for k in 0..20u64 {
         let logs = dir.path().join(format!("logs{k}"));
-        let mut child = support::spawn(
-            Command::new(env!("CARGO_BIN_EXE_cablescope"))
-                .args(["stream", "--demo", "--rate", "1000", "--log-dir", s(&logs)])
-                .stderr(Stdio::null())
-                .stdout(Stdio::null()),
-        );
-        std::thread::sleep(Duration::from_millis(300 + 23 * k));
+        let mut child = start(&["stream", "--demo", "--rate", "1000", "--log-dir", s(&logs)]);
+        // Killed once its log holds 5 k rows (run 0 as soon as the log exists).
+        let rows = 5 * k as usize;
+        let reached = wait_until(DEADLINE, Duration::from_millis(1), || {
+            csv_files(&logs)
+                .first()
+                .is_some_and(|csv| support::csv_rows(csv) >= rows)
+        });
+        assert!(reached, "kill {k}: no {rows} rows logged");
         kill9(&mut child);
         for csv in csv_files(&logs) {
             total += whole_rows(&csv);
@@ -166,11 +179,12 @@ fn a_1khz_stream_killed_20_times_leaves_only_whole_rows() {
 struct SmallDisk(PathBuf);
 
 impl SmallDisk {
-    /// None (with a message) when not running as root or when mounting fails.
+    /// None when not running as root or when mounting fails: the test cannot run here (it
+    /// says so; under CI it fails).
     fn mount(dir: &Path, kib: u32) -> Option<SmallDisk> {
         // SAFETY: geteuid has no preconditions.
         if unsafe { libc::geteuid() } != 0 {
-            eprintln!("skipped: the disk-full test needs root to mount a small tmpfs");
+            support::cannot_run_here("the disk-full test needs root to mount a small tmpfs");
             return None;
         }
         let at = dir.join("small");
@@ -187,7 +201,7 @@ impl SmallDisk {
             .status()
             .is_ok_and(|s| s.success());
         if !ok {
-            eprintln!("skipped: cannot mount a tmpfs at {}", at.display());
+            support::cannot_run_here(&format!("cannot mount a tmpfs at {}", at.display()));
             return None;
         }
         Some(SmallDisk(at))
@@ -206,34 +220,27 @@ fn a_full_disk_stops_the_headless_stream_with_whole_rows_and_a_message() {
     let Some(disk) = SmallDisk::mount(dir.path(), 64) else {
         return;
     };
-    let _guard = support::spawn_lock();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cablescope"))
-        .args([
-            "stream",
-            "--demo",
-            "--rate",
-            "1000",
-            "--duration",
-            "60",
-            "--log-dir",
-            s(&disk.0),
-        ])
-        .stderr(Stdio::piped())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
-    drop(_guard);
-    let until = Instant::now() + Duration::from_secs(30);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if Instant::now() > until {
-            kill9(&mut child);
-            panic!("the stream went on with a full disk");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let mut child = support::spawn(
+        Command::new(BIN)
+            .args([
+                "stream",
+                "--demo",
+                "--rate",
+                "1000",
+                "--duration",
+                "60",
+                "--log-dir",
+                s(&disk.0),
+            ])
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null()),
+    );
+    let status = wait_child(
+        &mut child,
+        Duration::from_secs(30),
+        Duration::from_millis(20),
+    )
+    .expect("the stream went on with a full disk");
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     assert_eq!(status.code(), Some(2), "{err}");

@@ -184,6 +184,16 @@ fn write_lines(master: &mut serialport::TTYPort, lines: &[String], rate: f64) {
     }
 }
 
+/// The bytes written to the pty that no reader has taken yet (the port is raw: every byte).
+fn unread(slave: &serialport::TTYPort) -> libc::c_int {
+    use std::os::fd::AsRawFd;
+    let mut n: libc::c_int = 0;
+    // SAFETY: FIONREAD on a descriptor the port owns, into a c_int.
+    let r = unsafe { libc::ioctl(slave.as_raw_fd(), libc::FIONREAD, &mut n) };
+    assert_eq!(r, 0, "FIONREAD: {}", std::io::Error::last_os_error());
+    n
+}
+
 fn pty_at(link: &Path) -> (serialport::TTYPort, serialport::TTYPort) {
     use serialport::SerialPort;
     // A pty's descriptors must not leak into a child of a test running alongside (the
@@ -347,7 +357,9 @@ fn unplugging_and_replugging_the_device_continues_the_log_without_loss_or_doubli
     wait_rows(&logs, first.len());
     // Unplug in the middle of a line: that half line must never be logged.
     master.write_all(b"1.0,2.0").unwrap();
-    std::thread::sleep(Duration::from_millis(100));
+    // Unplugged once the logger has read it (nothing left unread in the pty's input queue).
+    let read = support::wait_until(TIMEOUT, Duration::from_millis(5), || unread(&slave) == 0);
+    assert!(read, "the logger did not read the half line");
     drop(master);
     drop(slave);
     logger.wait_for("disconnected", 1);

@@ -7,7 +7,7 @@
 //! fails.
 
 use crate::support::tmux::Tmux;
-use crate::support::{self, TempDir, logs_in, read_csv};
+use crate::support::{self, TempDir, csv_rows, logs_in, read_csv, wait_until};
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot};
 use std::process::Command;
@@ -97,8 +97,7 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
     assert!(row["solve_us"].parse::<u64>().is_ok_and(|us| us > 0));
 
     // Esc leaves the fields, q quits with status 0 and the terminal restored.
-    tmux.keys(&["Escape"]);
-    std::thread::sleep(Duration::from_millis(700));
+    escape(&tmux);
     tmux.keys(&["q"]);
     let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
     assert!(after.contains("EXIT=0 icanon"), "{after}");
@@ -176,11 +175,21 @@ fn the_demo_stream_shows_estimates_arriving_and_logs_rows_from_demo() {
     assert!(tmux.alive());
 }
 
-/// Data rows in the CSV file at `path` (0 while it does not exist).
-fn csv_rows(path: &std::path::Path) -> usize {
-    std::fs::read_to_string(path)
-        .map(|t| t.lines().count().saturating_sub(1))
-        .unwrap_or(0)
+/// Esc out of the fields, waiting until the help bar lists the keys outside them: the Esc was
+/// read alone, so the next key sent is not taken with it for an Alt chord.
+fn escape(tmux: &Tmux) {
+    tmux.keys(&["Escape"]);
+    tmux.wait_until(
+        "help bar of the keys outside the fields",
+        Duration::from_secs(10),
+        |screen| {
+            screen
+                .lines()
+                .rev()
+                .find(|l| !l.trim().is_empty())
+                .is_some_and(|bar| bar.contains("Tab/i fields"))
+        },
+    );
 }
 
 #[test]
@@ -216,15 +225,18 @@ fn the_demo_stream_pauses_takes_a_note_on_one_row_and_stops_with_x() {
     };
     let shown = t1(&screen);
     let rows_then = csv_rows(&log);
-    std::thread::sleep(Duration::from_millis(1500));
+    // Half a second of the demo later (the log grown by 25 rows) the panes are still paused.
+    let grew = wait_until(Duration::from_secs(30), Duration::from_millis(50), || {
+        csv_rows(&log) >= rows_then + 25
+    });
+    let rows_now = csv_rows(&log);
+    assert!(
+        grew && rows_now >= rows_then + 25,
+        "the log grows while paused: {rows_then} -> {rows_now}"
+    );
     let screen = tmux.screen();
     assert!(screen.contains("paused"), "{screen}");
     assert_eq!(t1(&screen), shown, "the panes are paused:\n{screen}");
-    let rows_now = csv_rows(&log);
-    assert!(
-        rows_now >= rows_then + 25,
-        "the log grows while paused: {rows_then} -> {rows_now}"
-    );
     tmux.keys(&["Space"]);
     let start = Instant::now();
     while tmux
@@ -246,20 +258,18 @@ fn the_demo_stream_pauses_takes_a_note_on_one_row_and_stops_with_x() {
     tmux.wait_for("logged on row", Duration::from_secs(10));
 
     // x stops the stream: back to keyboard entry, the stream's rows stay in the log.
-    tmux.keys(&["Escape"]);
-    std::thread::sleep(Duration::from_millis(300));
+    escape(&tmux);
     tmux.keys(&["x"]);
     let screen = tmux.wait_for("keyboard entry", Duration::from_secs(10));
     assert!(!screen.contains("source demo · "), "{screen}");
     let stopped = csv_rows(&log);
-    std::thread::sleep(Duration::from_millis(500));
-    assert_eq!(csv_rows(&log), stopped, "no rows after the stop");
 
-    tmux.keys(&["Escape"]);
-    std::thread::sleep(Duration::from_millis(300));
+    escape(&tmux);
     tmux.keys(&["q"]);
     let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
     assert!(after.contains("EXIT=0"), "{after}");
+    // From the stop to the app's end (the Esc and the q it read meanwhile), no row came.
+    assert_eq!(csv_rows(&log), stopped, "no rows after the stop");
     let rows = read_csv(&log);
     let marked: Vec<usize> = rows
         .iter()
@@ -308,8 +318,7 @@ fn the_port_prompt_connects_to_a_fake_device_link_typed_over_the_prefill() {
     );
     let tmux = Tmux::start("port", dir.path(), 100, 30, &command);
     tmux.wait_for("no estimate yet", Duration::from_secs(20));
-    tmux.keys(&["Escape"]);
-    std::thread::sleep(Duration::from_millis(300));
+    escape(&tmux);
     tmux.keys(&["s"]);
     tmux.wait_for("baud", Duration::from_secs(10));
     // The first key replaces whatever path was pre-filled.

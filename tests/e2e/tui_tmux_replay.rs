@@ -40,14 +40,13 @@ fn recorded_log(dir: &Path) -> PathBuf {
 
 /// k of the header's `row k of 40`.
 fn row_shown(screen: &str) -> usize {
-    let at = screen
-        .find(" of 40")
-        .unwrap_or_else(|| panic!("no 'row k of 40' on screen:\n{screen}"));
-    let head = &screen[..at];
-    let k = head.rsplit("row ").next().unwrap();
-    k.trim()
-        .parse()
-        .unwrap_or_else(|_| panic!("'{k}' is no row number:\n{screen}"))
+    row_on(screen).unwrap_or_else(|| panic!("no 'row k of 40' on screen:\n{screen}"))
+}
+
+/// k of the header's `row k of 40`, if the screen shows one.
+fn row_on(screen: &str) -> Option<usize> {
+    let at = screen.find(" of 40")?;
+    screen[..at].rsplit("row ").next()?.trim().parse().ok()
 }
 
 #[test]
@@ -69,8 +68,25 @@ fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
     let screen = pane.wait_for("paused", Duration::from_secs(10));
     let k = row_shown(&screen);
     assert!(k < 36, "paused too late to seek: row {k}\n{screen}");
-    // Paused: no more rows are fed (rows come a second apart at --speed 1).
-    std::thread::sleep(Duration::from_millis(2500));
+    // Paused: no more rows are fed (rows come a second apart at --speed 1). The clock is a
+    // second replay of the log at the same speed, started now: once it shows row 4, three
+    // rows' time has passed, and the paused replay would have moved on.
+    let metronome = Tmux::start(
+        "replay-metronome",
+        dir.path(),
+        160,
+        40,
+        &format!(
+            "'{}' --log-dir '{}' replay '{}' --speed 1; sleep 120",
+            env!("CARGO_BIN_EXE_cablescope"),
+            dir.path().join("metronome").display(),
+            source.display()
+        ),
+    );
+    metronome.wait_until("row 4 of the second replay", Duration::from_secs(60), |s| {
+        row_on(s).is_some_and(|m| m >= 4)
+    });
+    drop(metronome);
     let still = pane.screen();
     assert_eq!(row_shown(&still), k, "the paused replay moved on:\n{still}");
 

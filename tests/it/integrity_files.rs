@@ -1,7 +1,7 @@
 //! Issue 9: output files are never destroyed or left half-written; growing logs hold only
 //! whole rows; `fake-device --link` replaces only its own link; a file's robot is known.
 
-use crate::support::{TempDir, run_cli};
+use crate::support::{self, TempDir, logs_in, run_cli};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -387,7 +387,13 @@ fn a_vanished_log_folder_stops_the_stream_with_an_error() {
         assert!(Instant::now() < until, "no log folder");
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(500));
+    // The stream is logging when its folder vanishes.
+    let logging = support::wait_until(Duration::from_secs(30), Duration::from_millis(20), || {
+        logs_in(&logs)
+            .first()
+            .is_some_and(|csv| support::csv_rows(csv) >= 10)
+    });
+    assert!(logging, "no rows logged");
     std::fs::remove_dir_all(&logs).unwrap();
     let status = wait_for(&mut child, Duration::from_secs(10));
     let mut err = String::new();

@@ -106,8 +106,9 @@ fn disk_counts_beyond_the_solver_are_refused_and_the_limit_solves() {
     );
 }
 
-/// The zero-tension solve and one estimate of the model's own displacements succeed (within
-/// 2 s, the bound, when `timed`).
+/// The zero-tension solve and one estimate of the model's own displacements succeed (when
+/// `timed`, before a deadline that only a hang meets: the bound of 2 s on a profile
+/// that loads is `cargo bench --bench profile_limits`'s measure).
 fn works(p: &Profile, timed: bool) {
     let started = Instant::now();
     let robot = Robot::from_profile(p);
@@ -124,9 +125,10 @@ fn works(p: &Profile, timed: bool) {
         .estimate(&d, &SlackChoice::Auto, None)
         .unwrap_or_else(|e| panic!("{}: estimate refused: {e}", p.name));
     assert!(e.converged, "{}: {:?}", p.name, e.quality);
-    // The bound on a profile that loads: it works within 2 s.
+    // A profile that loads works (in 2 s, the bound, measured by the benchmark);
+    // here only a hang fails.
     assert!(
-        !timed || started.elapsed() < Duration::from_secs(2),
+        !timed || started.elapsed() < Duration::from_secs(60),
         "{}: {:?}",
         p.name,
         started.elapsed()
