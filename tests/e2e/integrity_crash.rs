@@ -4,7 +4,7 @@
 //! headless stream and the app's session log (a small tmpfs: root only; without root the
 //! tests say so, and fail under CI, which runs as root).
 
-use crate::support::{self, BIN, TempDir, fill, press, s, wait_child, wait_until};
+use crate::support::{self, BIN, TempDir, fill, logs_in, press, s, wait_child, wait_until};
 use crossterm::event::KeyCode;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -37,14 +37,6 @@ fn whole_rows(path: &Path) -> usize {
         rows += 1;
     }
     rows
-}
-
-fn csv_files(dir: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|d| d.map(|e| e.unwrap().path()).collect())
-        .unwrap_or_default();
-    v.retain(|p| p.extension().is_some_and(|x| x == "csv"));
-    v
 }
 
 fn kill9(child: &mut Child) {
@@ -136,7 +128,7 @@ fn a_batch_killed_20_times_never_leaves_a_torn_or_destroyed_output() {
                 "kill {k}: a killed --force run destroyed the earlier output"
             );
         }
-        for extra in csv_files(dir.path()) {
+        for extra in logs_in(dir.path()) {
             assert!(extra == input || extra == out, "{}", extra.display());
         }
     }
@@ -162,13 +154,13 @@ fn a_1khz_stream_killed_20_times_leaves_only_whole_rows() {
         // Killed once its log holds 5 k rows (run 0 as soon as the log exists).
         let rows = 5 * k as usize;
         let reached = wait_until(DEADLINE, Duration::from_millis(1), || {
-            csv_files(&logs)
+            logs_in(&logs)
                 .first()
                 .is_some_and(|csv| support::csv_rows(csv) >= rows)
         });
         assert!(reached, "kill {k}: no {rows} rows logged");
         kill9(&mut child);
-        for csv in csv_files(&logs) {
+        for csv in logs_in(&logs) {
             total += whole_rows(&csv);
         }
     }
@@ -250,7 +242,7 @@ fn a_full_disk_stops_the_headless_stream_with_whole_rows_and_a_message() {
         "{err}"
     );
     assert!(last.contains("No space left"), "{err}");
-    let logs = csv_files(&disk.0);
+    let logs = logs_in(&disk.0);
     assert_eq!(logs.len(), 1);
     assert!(whole_rows(&logs[0]) > 10);
 }

@@ -2,7 +2,7 @@
 //! the `fake-device` binary; unplug and replug; replay of a recorded log. Every wait is bounded
 //! and every child is killed on every way out.
 
-use crate::support::{self, TempDir};
+use crate::support::{self, TempDir, s};
 use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot};
 use cablescope::stream::demo::DemoGenerator;
@@ -97,6 +97,13 @@ impl Drop for Proc {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+}
+
+/// The headless logger of the device at `link`, logging into `logs`, with `extra` options.
+fn logger(link: &Path, logs: &Path, extra: &[&str]) -> Proc {
+    let mut args = vec!["stream", "--port", s(link), "--log-dir", s(logs)];
+    args.extend_from_slice(extra);
+    Proc::start(&args)
 }
 
 /// The rows of the only session CSV in `dir`, as header name -> cell maps.
@@ -213,15 +220,7 @@ fn a_well_formed_stream_logs_one_row_per_line_with_the_estimators_tensions() {
     let (mut master, _slave) = pty_at(&link);
     let lines = demo_lines(200, 3);
     let logs = dir.path().join("logs");
-    let mut logger = Proc::start(&[
-        "stream",
-        "--port",
-        link.to_str().unwrap(),
-        "--log-dir",
-        logs.to_str().unwrap(),
-        "--samples",
-        "200",
-    ]);
+    let mut logger = logger(&link, &logs, &["--samples", "200"]);
     logger.wait_for("connected", 1);
     write_lines(&mut master, &lines, 250.0);
     assert!(logger.wait_exit().success(), "{:?}", logger.seen);
@@ -260,13 +259,7 @@ fn garbage_from_the_fake_device_is_counted_and_logged_and_good_lines_all_arrive(
     let link = dir.path().join("device");
     let logs = dir.path().join("logs");
     // The logger first: it waits for the device, retrying every second.
-    let mut logger = Proc::start(&[
-        "stream",
-        "--port",
-        link.to_str().unwrap(),
-        "--log-dir",
-        logs.to_str().unwrap(),
-    ]);
+    let mut logger = logger(&link, &logs, &[]);
     logger.wait_for("disconnected", 1);
     let mut device = Proc::start(&[
         "fake-device",
@@ -343,15 +336,7 @@ fn unplugging_and_replugging_the_device_continues_the_log_without_loss_or_doubli
     let lines = demo_lines(120, 5);
     let (first, second) = lines.split_at(60);
     let (mut master, slave) = pty_at(&link);
-    let mut logger = Proc::start(&[
-        "stream",
-        "--port",
-        link.to_str().unwrap(),
-        "--log-dir",
-        logs.to_str().unwrap(),
-        "--samples",
-        "120",
-    ]);
+    let mut logger = logger(&link, &logs, &["--samples", "120"]);
     logger.wait_for("connected", 1);
     write_lines(&mut master, first, 300.0);
     wait_rows(&logs, first.len());

@@ -6,10 +6,10 @@
 //! is bounded; the tmux server (a private socket) is killed at the end, also when the test
 //! fails.
 
+use crate::support::estimator;
 use crate::support::tmux::Tmux;
 use crate::support::{self, TempDir, csv_rows, logs_in, read_csv, wait_until};
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot};
+use cablescope::estimate::{EstimatorOptions, SlackChoice};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -39,13 +39,9 @@ fn typing_a_reading_and_enter_shows_the_estimate_and_writes_the_csv_row() {
     // model error (0.564 mm, issue 21): a converged fit, the message says where it went.
     let screen = tmux.wait_for("estimate 1 written to session-", Duration::from_secs(30));
 
-    let direct = Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::default(),
-    )
-    .unwrap()
-    .estimate(&[9.17, -4.48, -4.34], &SlackChoice::Auto, None)
-    .unwrap();
+    let direct = estimator("single-3", EstimatorOptions::default())
+        .estimate(&[9.17, -4.48, -4.34], &SlackChoice::Auto, None)
+        .unwrap();
     let line = |prefix: &str| {
         screen
             .lines()

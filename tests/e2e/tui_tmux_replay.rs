@@ -6,36 +6,24 @@
 //! tmux server is killed at the end, also when the test fails.
 
 use crate::support::tmux::Tmux;
+use crate::support::{Recorded, recorded_log};
 use crate::support::{START_UNIX_S, TempDir, logs_in, read_csv};
-use cablescope::model::{Profile, Robot};
-use cablescope::session::{Pipeline, Sample, SessionLog};
-use cablescope::stream::demo::DemoGenerator;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-use time::OffsetDateTime;
 
 /// 40 demo rows of single-3, a second apart, applied tensions and a note on every fifth row.
-fn recorded_log(dir: &Path) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let profile = Profile::builtin("single-3").unwrap();
-    let start = OffsetDateTime::from_unix_timestamp(START_UNIX_S - 3600).unwrap();
-    let mut pipeline = Pipeline::new(&profile, "demo", start).unwrap();
-    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 5);
-    let mut log = SessionLog::create(dir, start, &profile).unwrap();
-    for i in 0..40 {
-        let r = demo.reading(1.0 + 0.5 * i as f64);
-        let at = start + time::Duration::seconds(i);
-        let sample = Sample {
-            device_time: Some(i as f64),
-            values: r.measured_mm.clone(),
-        };
-        let mut row = pipeline.row(at, &sample, Some(&r.tensions_n), None);
-        if i % 5 == 0 {
-            row.meta.note = format!("mark {i}");
-        }
-        log.append(&row).unwrap();
-    }
-    log.path().to_path_buf()
+fn recorded(dir: &Path) -> PathBuf {
+    let rows = (0..40).map(|i| Recorded {
+        at_s: i as f64,
+        demo_t: 1.0 + 0.5 * i as f64,
+        device_t: i as f64,
+        note: if i % 5 == 0 {
+            format!("mark {i}")
+        } else {
+            String::new()
+        },
+    });
+    recorded_log(dir, "demo", START_UNIX_S - 3600, 5, rows)
 }
 
 /// k of the header's `row k of 40`.
@@ -52,7 +40,7 @@ fn row_on(screen: &str) -> Option<usize> {
 #[test]
 fn a_replay_pauses_steps_and_seeks_and_its_new_log_holds_the_rows_shown() {
     let dir = TempDir::new("tmux-replay");
-    let source = recorded_log(&dir.path().join("rec"));
+    let source = recorded(&dir.path().join("rec"));
     let logs = dir.path().join("logs");
     let command = format!(
         "'{}' --log-dir '{}' replay '{}' --speed 1; echo \"EXIT=$?\"; sleep 120",

@@ -4,8 +4,9 @@
 //! is processed as it was when the batch started.
 
 use crate::support::alloc::tracked;
+use crate::support::estimator;
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use cablescope::model::{SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
 use std::io::{Cursor, Read, Seek, SeekFrom};
 
@@ -13,14 +14,6 @@ use std::io::{Cursor, Read, Seek, SeekFrom};
 fn peak_of<T>(f: impl FnOnce() -> T) -> (T, i64) {
     let (out, _, peak) = tracked(f);
     (out, peak)
-}
-
-fn single_3() -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::default(),
-    )
-    .unwrap()
 }
 
 /// A recorded single-3 session of `rows` rows, each with a 200-character note: the readings
@@ -46,7 +39,7 @@ fn recording(est: &Estimator, rows: usize) -> Vec<u8> {
 
 #[test]
 fn a_batch_holds_a_line_at_a_time_not_the_file() {
-    let est = single_3();
+    let est = estimator("single-3", EstimatorOptions::default());
     let mut peaks = Vec::new();
     for rows in [300, 1200] {
         let input = recording(&est, rows);
@@ -102,7 +95,7 @@ impl Seek for Growing {
 
 #[test]
 fn a_file_growing_during_a_batch_is_processed_as_it_was_at_the_start() {
-    let est = single_3();
+    let est = estimator("single-3", EstimatorOptions::default());
     let input = recording(&est, 40);
     let more = recording(&est, 5);
     let body_start = more.iter().position(|&b| b == b'\n').unwrap() + 1;

@@ -3,25 +3,11 @@
 //! one line, exit status 2, and nothing is written.
 
 use crate::support;
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, calibrate_cli};
 use crate::support::{rows, write_csv};
 use cablescope::estimate::calibrate::{CalibrateError, CalibrateOptions, calibrate};
 use cablescope::model::Profile;
 use std::path::Path;
-
-fn calibrate_cli(input: &Path, output: &Path, extra: &[&str]) -> (i32, String, String) {
-    let mut args = vec![
-        "calibrate",
-        "--profile",
-        "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        output.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    run_cli(&args)
-}
 
 /// A refusal: exit 2, one `cablescope: ` line containing `needle`, no output file.
 fn assert_refused(result: (i32, String, String), needle: &str, output: &Path) {
@@ -55,7 +41,7 @@ fn a_file_without_applied_tensions_is_refused() {
     .unwrap();
     let output = dir.path().join("out.toml");
     assert_refused(
-        calibrate_cli(&input, &output, &[]),
+        calibrate_cli("single-3", &input, &output, &[]),
         "log.csv: no applied_T1..applied_T3 columns",
         &output,
     );
@@ -71,7 +57,7 @@ fn another_cable_count_is_refused() {
     );
     let output = dir.path().join("out.toml");
     assert_refused(
-        calibrate_cli(&input, &output, &[]),
+        calibrate_cli("single-3", &input, &output, &[]),
         "6 reading columns (d1..d6), but the profile single-3 has 3 sensing cables",
         &output,
     );
@@ -91,7 +77,7 @@ fn non_numeric_cells_and_rows_without_tensions_are_skipped_and_counted() {
     text += "run,,-4.4,-4.3,5,0,0\n"; // a reading missing
     std::fs::write(&input, text).unwrap();
     let output = dir.path().join("out.toml");
-    let (code, out, err) = calibrate_cli(&input, &output, &["--json", "--folds", "3"]);
+    let (code, out, err) = calibrate_cli("single-3", &input, &output, &["--json", "--folds", "3"]);
     assert_eq!(code, 0, "{err}");
     let report: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(report["input"]["rows"], 30);
@@ -102,7 +88,7 @@ fn non_numeric_cells_and_rows_without_tensions_are_skipped_and_counted() {
     assert_eq!(report["cross_validation"]["folds"], 3);
     // The text report says so too.
     let again = dir.path().join("again.toml");
-    let (code, out, err) = calibrate_cli(&input, &again, &["--folds", "3"]);
+    let (code, out, err) = calibrate_cli("single-3", &input, &again, &["--folds", "3"]);
     assert_eq!(code, 0, "{err}");
     assert!(
         out.contains(
@@ -124,7 +110,7 @@ fn a_fit_stopped_before_it_converges_writes_nothing() {
     write_csv(&input, &rows(&truth, 20, 9, 8.0, 0.02));
     let output = dir.path().join("out.toml");
     assert_refused(
-        calibrate_cli(&input, &output, &["--max-iterations", "1"]),
+        calibrate_cli("single-3", &input, &output, &["--max-iterations", "1"]),
         "the fit did not converge after 1 iterations",
         &output,
     );
@@ -170,11 +156,11 @@ fn an_existing_output_needs_force_and_is_replaced_whole() {
     );
     let output = dir.path().join("out.toml");
     std::fs::write(&output, "keep me").unwrap();
-    let (code, _, err) = calibrate_cli(&input, &output, &[]);
+    let (code, _, err) = calibrate_cli("single-3", &input, &output, &[]);
     assert_eq!(code, 2);
     assert!(err.contains("exists already; add --force"), "{err}");
     assert_eq!(std::fs::read_to_string(&output).unwrap(), "keep me");
-    let (code, _, err) = calibrate_cli(&input, &output, &["--force"]);
+    let (code, _, err) = calibrate_cli("single-3", &input, &output, &["--force"]);
     assert_eq!(code, 0, "{err}");
     let p = Profile::from_file(&output).expect("a whole profile");
     assert_eq!(p.name, "single-3");
@@ -188,12 +174,12 @@ fn unknown_fit_words_and_bad_folds_are_refused() {
     write_csv(&input, &rows(&Profile::default_builtin(), 12, 3, 6.0, 0.02));
     let output = dir.path().join("out.toml");
     assert_refused(
-        calibrate_cli(&input, &output, &["--fit", "mu,springs"]),
+        calibrate_cli("single-3", &input, &output, &["--fit", "mu,springs"]),
         "--fit: unknown parameter 'springs'",
         &output,
     );
     assert_refused(
-        calibrate_cli(&input, &output, &["--folds", "1"]),
+        calibrate_cli("single-3", &input, &output, &["--folds", "1"]),
         "--folds must be at least 2",
         &output,
     );

@@ -3,7 +3,7 @@
 //! rows it did not fit, and `--plan` predicts the sd a calibration will report.
 
 use crate::support::{Rng, readings, rows, write_csv};
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, calibrate_cli, run_cli};
 use cablescope::estimate::calibrate::{CalibrateOptions, FitItem, RunRow, calibrate, plan::plan};
 use cablescope::model::{Profile, SolverOptions};
 
@@ -199,17 +199,7 @@ fn the_plan_and_the_model_error_on_the_command_line() {
         ),
     );
     let output = dir.path().join("out.toml");
-    let (code, out, err) = run_cli(&[
-        "calibrate",
-        "--profile",
-        "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--fit",
-        "none",
-        "--output",
-        output.to_str().unwrap(),
-    ]);
+    let (code, out, err) = calibrate_cli("single-3", &input, &output, &["--fit", "none"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("model error 0."), "{out}");
     assert!(out.contains("95 % coverage (%)"), "{out}");

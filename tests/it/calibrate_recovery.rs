@@ -3,7 +3,7 @@
 //! as good as the true profile's on rows it was not fitted on (issue 11, acceptance).
 
 use crate::support;
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, calibrate_cli, run_cli};
 use crate::support::{changed, rows, write_csv};
 use cablescope::estimate::calibrate::{RunRow, TensionErrors, validate::estimate_tensions};
 use cablescope::estimate::{Estimator, EstimatorOptions};
@@ -11,22 +11,11 @@ use cablescope::model::{Profile, Robot};
 use serde_json::Value;
 
 /// Runs `calibrate --json` on `rows` (written as CSV) and returns the report and the profile.
-fn calibrate_cli(dir: &TempDir, profile: &str, fit: &str, rows: &[RunRow]) -> (Value, Profile) {
+fn calibrated(dir: &TempDir, profile: &str, fit: &str, rows: &[RunRow]) -> (Value, Profile) {
     let input = dir.path().join("runs.csv");
     write_csv(&input, rows);
     let output = dir.path().join("calibrated.toml");
-    let (code, out, err) = run_cli(&[
-        "calibrate",
-        "--profile",
-        profile,
-        "--input",
-        input.to_str().unwrap(),
-        "--fit",
-        fit,
-        "--output",
-        output.to_str().unwrap(),
-        "--json",
-    ]);
+    let (code, out, err) = calibrate_cli(profile, &input, &output, &["--fit", fit, "--json"]);
     assert_eq!(code, 0, "calibrate failed: {err}");
     let report: Value = serde_json::from_str(&out).expect("one JSON object");
     let text = std::fs::read_to_string(&output).unwrap();
@@ -104,7 +93,7 @@ fn single_3_mu_stiffness_offsets() {
     let dir = TempDir::new("calib-single3");
     let truth = changed("single-3", &[0.22], 0.85, &[0.10, -0.05, 0.0]);
     let fitted = rows(&truth, 60, 1, 8.0, 0.02);
-    let (report, calibrated) = calibrate_cli(&dir, "single-3", "mu,stiffness,offsets", &fitted);
+    let (report, calibrated) = calibrated(&dir, "single-3", "mu,stiffness,offsets", &fitted);
 
     let (mu, _) = parameter(&report, "mu");
     let (k, k_sd) = parameter(&report, "stiffness_scale");
@@ -159,7 +148,7 @@ fn two_6_mu_per_segment_stiffness_offsets() {
     let truth = changed("two-6", &[0.22, 0.22], 0.85, &offsets);
     let fitted = rows(&truth, 60, 3, 8.0, 0.02);
     let (report, calibrated) =
-        calibrate_cli(&dir, "two-6", "mu-per-segment,stiffness,offsets", &fitted);
+        calibrated(&dir, "two-6", "mu-per-segment,stiffness,offsets", &fitted);
     for s in 1..=2 {
         let (mu, _) = parameter(&report, &format!("mu_segment_{s}"));
         assert!((mu - 0.22).abs() < 0.015, "mu of segment {s}: {mu}");
@@ -192,7 +181,7 @@ fn a_gain_on_cable_1_is_recovered() {
     truth.sensing[0].gain = 1.03;
     truth.sensing[1].offset_mm = 0.04;
     let fitted = rows(&truth, 60, 5, 8.0, 0.02);
-    let (report, calibrated) = calibrate_cli(&dir, "single-3", "gains,offsets", &fitted);
+    let (report, calibrated) = calibrated(&dir, "single-3", "gains,offsets", &fitted);
     let (a1, _) = parameter(&report, "gain_1");
     assert!((a1 - 1.03).abs() < 0.005, "gain 1 = {a1}");
     for j in [2, 3] {

@@ -3,7 +3,7 @@
 
 use crate::support;
 use crate::support::{Rng, readings, rows, write_csv};
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, calibrate_cli};
 use cablescope::estimate::calibrate::{
     CalibrateError, CalibrateOptions, FitItem, RunRow, calibrate,
 };
@@ -19,18 +19,12 @@ fn stiffness_and_gains_hold_the_geometric_mean_and_say_why() {
     let input = dir.path().join("runs.csv");
     write_csv(&input, &fitted);
     let output = dir.path().join("out.toml");
-    let (code, out, err) = run_cli(&[
-        "calibrate",
-        "--profile",
+    let (code, out, err) = calibrate_cli(
         "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--fit",
-        "stiffness,gains",
-        "--output",
-        output.to_str().unwrap(),
-        "--json",
-    ]);
+        &input,
+        &output,
+        &["--fit", "stiffness,gains", "--json"],
+    );
     assert_eq!(code, 0, "{err}");
     let report: serde_json::Value = serde_json::from_str(&out).unwrap();
     let notes = report["notes"].as_array().unwrap();
@@ -121,17 +115,12 @@ fn two_rows_cannot_fit_eight_parameters() {
     let input = dir.path().join("runs.csv");
     write_csv(&input, &fitted);
     let output = dir.path().join("out.toml");
-    let (code, out, err) = run_cli(&[
-        "calibrate",
-        "--profile",
+    let (code, out, err) = calibrate_cli(
         "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--fit",
-        "mu,stiffness,gravity-roll,offsets,gains",
-        "--output",
-        output.to_str().unwrap(),
-    ]);
+        &input,
+        &output,
+        &["--fit", "mu,stiffness,gravity-roll,offsets,gains"],
+    );
     assert_eq!(code, 2, "{out}{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(

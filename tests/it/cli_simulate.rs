@@ -1,5 +1,6 @@
 //! `cablescope simulate` as a user runs it.
 
+use crate::support::TempDir;
 use crate::support::run_cli as run;
 
 #[test]
@@ -75,8 +76,8 @@ fn bad_input_gives_one_line_and_status_2() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("cablescope: "), "{err}");
     }
-    let dir = std::env::temp_dir().join(format!("cablescope-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("cli");
+    let dir = dir.path();
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\n").unwrap();
     let (code, _, err) = run(&[

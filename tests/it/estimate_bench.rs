@@ -6,23 +6,12 @@
 //! `|estimated - applied| / applied`, its mean and largest per profile.
 
 use crate::support::{Rng, forward};
+use crate::support::{estimator, floats};
 use cablescope::estimate::{
     Estimate, Estimator, EstimatorOptions, ModelError, Quality, SlackChoice, Tracker,
 };
-use cablescope::model::{Profile, Robot};
+use cablescope::model::Profile;
 use serde_json::Value;
-
-fn estimator(name: &str, opts: EstimatorOptions) -> Estimator {
-    Estimator::new(Robot::from_profile(&Profile::builtin(name).unwrap()), opts).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
 
 /// The half-width of a 95 % interval in sd.
 const Z95: f64 = 1.959964;

@@ -1,17 +1,7 @@
 //! `cablescope estimate` as a user runs it: one reading, bad input, and batches.
 
-use std::path::PathBuf;
-
 use crate::support::run_cli as run;
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cablescope-{tag}-{}", std::process::id()));
-    // Fresh: a folder left by an earlier run with the same process id holds outputs that a
-    // batch refuses to replace.
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use crate::support::{TempDir, batch};
 
 #[test]
 fn json_estimate_of_the_paper_reading() {
@@ -124,7 +114,8 @@ fn unexplainable_readings_are_flagged_not_silently_fitted() {
 
 #[test]
 fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
-    let dir = temp_dir("batch");
+    let dir = TempDir::new("batch");
+    let dir = dir.path();
     let input = dir.join("in.csv");
     let output = dir.join("out.csv");
     std::fs::write(
@@ -136,15 +127,7 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
          3.0,,-1.61,-5.81,7.63,2,0,5\n",
     )
     .unwrap();
-    let (code, out, err) = run(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        output.to_str().unwrap(),
-    ]);
+    let (code, out, err) = batch(&input, &output);
     assert_eq!(code, 0, "{err}");
     // File line 4 (the header is line 1).
     assert!(err.contains("line 4") && err.contains("1.2.3"), "{err}");
@@ -196,37 +179,14 @@ fn batch_copies_columns_reports_bad_rows_and_summarises_errors() {
 
 #[test]
 fn batch_reprocesses_its_own_output_without_duplicating_columns() {
-    let dir = temp_dir("rebatch");
+    let dir = TempDir::new("rebatch");
+    let dir = dir.path();
     let first = dir.join("a.csv");
     let second = dir.join("b.csv");
     let third = dir.join("c.csv");
     std::fs::write(&first, "d1,d2,d3\n9.17,-4.48,-4.34\n4.32,6.94,-9.29\n").unwrap();
-    assert_eq!(
-        run(&[
-            "estimate",
-            "--profile",
-            "single-3",
-            "--input",
-            first.to_str().unwrap(),
-            "--output",
-            second.to_str().unwrap()
-        ])
-        .0,
-        0
-    );
-    assert_eq!(
-        run(&[
-            "estimate",
-            "--profile",
-            "single-3",
-            "--input",
-            second.to_str().unwrap(),
-            "--output",
-            third.to_str().unwrap()
-        ])
-        .0,
-        0
-    );
+    assert_eq!(batch(&first, &second).0, 0);
+    assert_eq!(batch(&second, &third).0, 0);
     let b = std::fs::read_to_string(&second).unwrap();
     let c = std::fs::read_to_string(&third).unwrap();
     let hb = b.lines().next().unwrap();
@@ -255,18 +215,11 @@ fn batch_reprocesses_its_own_output_without_duplicating_columns() {
 
 #[test]
 fn batch_without_d_columns_is_refused() {
-    let dir = temp_dir("nod");
+    let dir = TempDir::new("nod");
+    let dir = dir.path();
     let input = dir.join("in.csv");
     std::fs::write(&input, "a,b\n1,2\n").unwrap();
-    let (code, _, err) = run(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        dir.join("o.csv").to_str().unwrap(),
-    ]);
+    let (code, _, err) = batch(&input, &dir.join("o.csv"));
     assert_eq!(code, 2);
     assert!(err.contains("d1"), "{err}");
 }

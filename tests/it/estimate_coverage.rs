@@ -5,8 +5,8 @@
 //! then flags the fraction of rows the chi-square distribution predicts.
 
 use crate::support::{Rng, forward};
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot};
+use crate::support::{noise_only, random_robot_tensions};
+use cablescope::estimate::{Estimate, Estimator, SlackChoice};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 const NOISE_MM: f64 = 0.02;
@@ -23,15 +23,7 @@ fn cases(est: &Estimator, count: usize, t_max: f64, rng: &mut Rng) -> Vec<Case> 
     let robot = est.robot();
     (0..count)
         .map(|_| {
-            let mut t = vec![0.0; robot.actuating.len()];
-            for seg in &robot.segments {
-                let slack = seg[(rng.uniform() * seg.len() as f64) as usize % seg.len()];
-                for &j in seg {
-                    if j != slack {
-                        t[j] = t_max * rng.uniform();
-                    }
-                }
-            }
+            let t = random_robot_tensions(robot, rng, t_max);
             let eq = forward(est, &t, None);
             let tip = eq.eval.frames.tip() * 1e3;
             let reading_mm = eq
@@ -49,16 +41,8 @@ fn cases(est: &Estimator, count: usize, t_max: f64, rng: &mut Rng) -> Vec<Case> 
         .collect()
 }
 
-fn estimator(profile: &str, noise_mm: f64) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::with_readings(Some(noise_mm), Some(0.0)),
-    )
-    .unwrap()
-}
-
 fn check(profile: &str, t_max: f64, seed: u64) {
-    let est = estimator(profile, NOISE_MM);
+    let est = noise_only(profile, Some(NOISE_MM));
     let cases = cases(&est, 500, t_max, &mut Rng::raw(seed));
     let estimates: Vec<Estimate> = cases
         .iter()
@@ -111,7 +95,7 @@ fn check(profile: &str, t_max: f64, seed: u64) {
     assert!(flagged <= 3, "{flagged} rows flagged at the true noise");
 
     // The same readings with the noise declared 3 times too small.
-    let small = estimator(profile, NOISE_MM / 3.0);
+    let small = noise_only(profile, Some(NOISE_MM / 3.0));
     let mut flagged = 0;
     let mut predicted = 0.0;
     for c in &cases {

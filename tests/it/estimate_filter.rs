@@ -4,20 +4,12 @@
 //! the per-sample sd; after a 1 N step the filtered tension is within 2 per-sample sd of the
 //! new value within 10 samples.
 
+use crate::support::noise_only;
 use crate::support::{Rng, forward};
 use cablescope::estimate::filter::{FilterSettings, Filtered, TensionFilter};
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
-use cablescope::model::{Profile, Robot};
+use cablescope::estimate::{Estimator, SlackChoice, Tracker};
 
 const DT: f64 = 1e-3;
-
-fn estimator() -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::with_readings(None, Some(0.0)),
-    )
-    .unwrap()
-}
 
 /// Per sample: the true T1, the sample's own estimate of it, and the filtered one.
 fn run(
@@ -62,7 +54,7 @@ fn spread(v: impl Iterator<Item = f64> + Clone) -> f64 {
 
 #[test]
 fn a_constant_tension_is_filtered_to_under_a_third_of_its_scatter() {
-    let est = estimator();
+    let est = noise_only("single-3", None);
     let rows = run(&est, |_| 3.0, 3000, 0x24_0001);
     let tail = &rows[1000..];
     let own = spread(tail.iter().map(|r| r.1));
@@ -76,7 +68,7 @@ fn a_constant_tension_is_filtered_to_under_a_third_of_its_scatter() {
 
 #[test]
 fn a_ramp_is_followed_without_lag() {
-    let est = estimator();
+    let est = noise_only("single-3", None);
     let rows = run(&est, |i| 2.0 + i as f64 * DT, 3000, 0x24_0002);
     let tail = &rows[1000..];
     let own = spread(tail.iter().map(|r| r.1 - r.0));
@@ -87,7 +79,7 @@ fn a_ramp_is_followed_without_lag() {
 
 #[test]
 fn a_step_is_taken_within_ten_samples() {
-    let est = estimator();
+    let est = noise_only("single-3", None);
     let rows = run(&est, |i| if i < 1500 { 2.0 } else { 3.0 }, 1600, 0x24_0003);
     let own = spread(rows[500..1500].iter().map(|r| r.1 - r.0));
     let settled = (1500..1600)

@@ -2,9 +2,9 @@
 //! two-6 readings (12 times the 0.02 mm noise) is flagged `poor fit` on more than 90 % of the
 //! rows of a bending sweep, the same readings without it on fewer than 1 %.
 
+use crate::support::noise_only;
 use crate::support::{Rng, sweep};
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot};
+use cablescope::estimate::{Estimate, Estimator, SlackChoice};
 
 /// Tracked estimates of `readings`, as a stream is estimated.
 fn stream(est: &Estimator, readings: &[Vec<f64>]) -> Vec<Estimate> {
@@ -29,11 +29,7 @@ fn flagged(estimates: &[Estimate]) -> usize {
 
 #[test]
 fn an_offset_channel_is_flagged_and_clean_readings_are_not() {
-    let est = Estimator::new(
-        Robot::from_profile(&Profile::builtin("two-6").unwrap()),
-        EstimatorOptions::with_readings(None, Some(0.0)),
-    )
-    .unwrap();
+    let est = noise_only("two-6", None);
     let rows = 360;
     let clean: Vec<Vec<f64>> = sweep(&est, 3.0, rows, 0.02, &mut Rng::raw(0x000F_F5E7_0025))
         .into_iter()

@@ -3,27 +3,9 @@
 //! cases with one slack cable. The README states the measured distribution; the bounds below
 //! are those measurements with margin.
 
+use crate::support::{Rng, percentile};
 use cablescope::estimate::{Estimator, EstimatorOptions, Quality, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
-
-/// Deterministic generator (xorshift64*) with Box-Muller normals, so failures reproduce.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform().max(1e-300), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
-}
 
 #[test]
 fn tension_errors_under_0_05_mm_noise() {
@@ -33,7 +15,7 @@ fn tension_errors_under_0_05_mm_noise() {
         EstimatorOptions::with_readings(Some(0.05), Some(0.0)),
     )
     .unwrap();
-    let mut rng = Rng(0xC0FF_EE12_3456_789A);
+    let mut rng = Rng::raw(0xC0FF_EE12_3456_789A);
     let cases = 300;
     let mut errors = Vec::with_capacity(cases * 3);
     let mut wrong_slack = 0;

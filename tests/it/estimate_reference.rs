@@ -1,13 +1,9 @@
 //! The estimator against the reference cases (round trip) and the paper's measured tables.
 
+use crate::support::estimator;
 use crate::support::floats;
 use cablescope::estimate::{Estimator, EstimatorOptions, Quality, SlackChoice};
-use cablescope::model::{Profile, Robot};
 use serde_json::Value;
-
-fn estimator(name: &str, opts: EstimatorOptions) -> Estimator {
-    Estimator::new(Robot::from_profile(&Profile::builtin(name).unwrap()), opts).unwrap()
-}
 
 /// The model's own readings, weighed by the noise alone and with every cable that pulls at
 /// all counted as pulling (no rule of parsimony): the fit must find the tensions exactly.

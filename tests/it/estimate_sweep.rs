@@ -9,9 +9,9 @@
 //! a proximal cable of 0.21 N may not earn its place, and one full search of the 3 N sweep
 //! holds it; issue 10's limit of 0.2 N was set before that rule.)
 
+use crate::support::noise_only;
 use crate::support::{Rng, percentile, sweep};
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot};
+use cablescope::estimate::{Estimate, SlackChoice};
 
 /// A cable pulling more than this is driven [N].
 const DRIVEN_N: f64 = 0.3;
@@ -45,11 +45,7 @@ fn outcome(rows: &[(Vec<f64>, Vec<f64>)], estimates: &[Estimate]) -> Outcome {
 }
 
 fn check_sweep(profile: &str, amplitude_n: f64, seed: u64) {
-    let est = Estimator::new(
-        Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::with_readings(None, Some(0.0)),
-    )
-    .unwrap();
+    let est = noise_only(profile, None);
     let n = 720;
     let rows = sweep(&est, amplitude_n, n, 0.02, &mut Rng::raw(seed));
     let mut prev: Option<Estimate> = None;

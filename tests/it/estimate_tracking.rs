@@ -1,8 +1,9 @@
 //! Tracking a stream: warm starts keep the previous slack choice while it fits, and the full
 //! search takes over when the bending direction crosses into another sector.
 
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use crate::support::noise_only;
+use cablescope::estimate::{Estimate, SlackChoice};
+use cablescope::model::{SolverOptions, solve_equilibrium};
 
 /// Tensions that bend towards `phi` with strength 3 N, split over the cables of its sector.
 fn sweep_tensions(phi: f64) -> Vec<f64> {
@@ -16,11 +17,7 @@ fn sweep_tensions(phi: f64) -> Vec<f64> {
 
 #[test]
 fn a_sweep_through_every_sector_is_tracked_without_locking_in() {
-    let est = Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::with_readings(None, Some(0.0)),
-    )
-    .unwrap();
+    let est = noise_only("single-3", None);
     let steps = 360;
     let mut prev: Option<Estimate> = None;
     let mut searches = 0;

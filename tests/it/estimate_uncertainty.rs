@@ -4,7 +4,7 @@
 //! of the tip and of each disk's bend agree to 1 %. Also: what is printed, logged and said with
 //! no degree of freedom left.
 
-use crate::support::run_cli;
+use crate::support::{TempDir, batch, run_cli};
 use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, Noise, Quality, SlackChoice};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 
@@ -220,9 +220,8 @@ fn json_text_and_batch_carry_the_uncertainty() {
 
     // A batch over a file in the old log format (no sd, chi2 or p-value columns) loads and
     // gets them.
-    let dir = std::env::temp_dir().join(format!("cablescope-sdbatch-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("sdbatch");
+    let dir = dir.path();
     let input = dir.join("old.csv");
     std::fs::write(
         &input,
@@ -234,15 +233,7 @@ fn json_text_and_batch_carry_the_uncertainty() {
     )
     .unwrap();
     let output = dir.join("new.csv");
-    let (code, _, err) = run_cli(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        output.to_str().unwrap(),
-    ]);
+    let (code, _, err) = batch(&input, &output);
     assert_eq!(code, 0, "{err}");
     let mut reader = csv::Reader::from_path(&output).unwrap();
     let header = reader.headers().unwrap().clone();
@@ -272,5 +263,4 @@ fn json_text_and_batch_carry_the_uncertainty() {
         &rows[1]
     );
     assert!(rows[1][col("chi2")].parse::<f64>().unwrap() > 1e3);
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -4,7 +4,7 @@
 //! taking the machine's memory or hanging CI.
 
 use crate::support;
-use crate::support::TempDir;
+use crate::support::{TempDir, s};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 use std::io::{Read, Write};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -150,10 +150,6 @@ fn mkfifo(path: &Path) {
     let c = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
     // SAFETY: a valid NUL-terminated path.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// A session log of `rows` rows written by `stream --demo` in `dir/logs`.

@@ -4,17 +4,10 @@
 //! `hostile_cli.rs` runs over 1000 more in-process).
 
 use crate::support;
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, one_line, run_cli, wait_child};
 use proptest::prelude::*;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-fn one_line(err: &str) -> &str {
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "one line expected: {err:?}");
-    assert!(lines[0].starts_with("cablescope: "), "{err:?}");
-    lines[0]
-}
+use std::time::Duration;
 
 #[test]
 fn clap_errors_are_one_line_with_exit_status_2() {
@@ -219,25 +212,20 @@ fn word() -> impl Strategy<Value = Vec<String>> {
 
 /// Runs the binary (in `dir`, stdin closed) and waits at most 20 s.
 fn run_bounded(dir: &std::path::Path, args: &[String]) -> (Option<i32>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cablescope"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let until = Instant::now() + Duration::from_secs(20);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if Instant::now() > until {
-            let _ = child.kill();
-            let _ = child.wait();
-            return (None, "still running after 20 s".into());
-        }
-        std::thread::sleep(Duration::from_millis(5));
+    let mut child = support::spawn(
+        Command::new(support::BIN)
+            .args(args)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped()),
+    );
+    let Some(status) = wait_child(
+        &mut child,
+        Duration::from_secs(20),
+        Duration::from_millis(5),
+    ) else {
+        return (None, "still running after 20 s".into());
     };
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();

@@ -1,8 +1,9 @@
 //! Issue 9: output files are never destroyed or left half-written; growing logs hold only
 //! whole rows; `fake-device --link` replaces only its own link; a file's robot is known.
 
-use crate::support::{self, TempDir, logs_in, run_cli};
-use std::path::{Path, PathBuf};
+use crate::support::{
+    self, TempDir, batch, demo_log, file_names, logs_in, one_line, run_cli, s, wait_child,
+};
 use std::time::{Duration, Instant};
 
 /// Three single-3 readings (the reference case of the README and two more).
@@ -10,28 +11,6 @@ const SINGLE3_INPUT: &str = "profile,note,d1,d2,d3\n\
 single-3,first,9.17,-4.48,-4.34\n\
 single-3,,4.32,6.94,-9.29\n\
 single-3,,0.5,0.2,-0.6\n";
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// The one `cablescope:` line of a refusal.
-fn one_line(err: &str) -> &str {
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "one line expected: {err:?}");
-    assert!(lines[0].starts_with("cablescope: "), "{err:?}");
-    lines[0]
-}
-
-/// Files of `dir` other than `keep`, by name.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 #[test]
 fn batch_output_onto_its_input_is_refused_and_the_input_kept() {
@@ -106,7 +85,10 @@ fn an_existing_output_is_kept_unless_force() {
     assert_eq!(text.lines().count(), 4, "{text}");
     assert!(text.starts_with("timestamp,"), "{text}");
     // Nothing but the input, the output and the output's profile copy.
-    assert_eq!(names(dir.path()), ["a.csv", "out.csv", "out.profile.toml"]);
+    assert_eq!(
+        file_names(dir.path()),
+        ["a.csv", "out.csv", "out.profile.toml"]
+    );
 }
 
 #[test]
@@ -115,18 +97,14 @@ fn a_failed_batch_leaves_no_output_file() {
     let a = dir.path().join("a.csv");
     std::fs::write(&a, "x,y\n1,2\n").unwrap();
     let out = dir.path().join("out.csv");
-    let (code, _, err) = run_cli(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        s(&a),
-        "--output",
-        s(&out),
-    ]);
+    let (code, _, err) = batch(&a, &out);
     assert_eq!(code, 2, "{err}");
     assert!(one_line(&err).contains("d1"), "{err}");
-    assert_eq!(names(dir.path()), ["a.csv"], "no output, no temporary file");
+    assert_eq!(
+        file_names(dir.path()),
+        ["a.csv"],
+        "no output, no temporary file"
+    );
 }
 
 #[test]
@@ -152,41 +130,9 @@ fn an_unwritable_output_is_named() {
         "names the output, not the input: {line}"
     );
     let missing = dir.path().join("no-such-folder").join("o.csv");
-    let (code, _, err) = run_cli(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        s(&a),
-        "--output",
-        s(&missing),
-    ]);
+    let (code, _, err) = batch(&a, &missing);
     assert_eq!(code, 2, "{err}");
     assert!(one_line(&err).contains("no-such-folder"), "{err}");
-}
-
-/// A short demo stream logged into `dir`; its CSV path.
-fn demo_log(dir: &Path, profile: &str, samples: u32) -> PathBuf {
-    let (code, _, err) = run_cli(&[
-        "stream",
-        "--demo",
-        "--rate",
-        "200",
-        "--profile",
-        profile,
-        "--samples",
-        &samples.to_string(),
-        "--log-dir",
-        s(dir),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let mut csv: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .collect();
-    assert_eq!(csv.len(), 1, "{csv:?}");
-    csv.pop().unwrap()
 }
 
 #[test]
@@ -347,22 +293,6 @@ fn fake_device_link_never_replaces_another_file() {
     assert_eq!(std::fs::read_to_string(&x).unwrap(), "precious\n");
 }
 
-/// Waits for the child up to `limit`; kills it and fails when it runs longer.
-fn wait_for(child: &mut std::process::Child, limit: Duration) -> std::process::ExitStatus {
-    let until = Instant::now() + limit;
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return status;
-        }
-        if Instant::now() > until {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 #[test]
 fn a_vanished_log_folder_stops_the_stream_with_an_error() {
     let dir = TempDir::new("int-vanish");
@@ -395,7 +325,12 @@ fn a_vanished_log_folder_stops_the_stream_with_an_error() {
     });
     assert!(logging, "no rows logged");
     std::fs::remove_dir_all(&logs).unwrap();
-    let status = wait_for(&mut child, Duration::from_secs(10));
+    let status = wait_child(
+        &mut child,
+        Duration::from_secs(10),
+        Duration::from_millis(20),
+    )
+    .expect("still running after 10 s");
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     assert_eq!(status.code(), Some(2), "{err}");
@@ -430,7 +365,7 @@ fn an_existing_errors_log_does_not_abort_the_session() {
         s(dir.path()),
     ]);
     assert_eq!(code, 0, "{err}");
-    let all = names(dir.path());
+    let all = file_names(dir.path());
     let csv: Vec<&String> = all.iter().filter(|n| n.ends_with(".csv")).collect();
     let copies = all.iter().filter(|n| n.ends_with(".profile.toml")).count();
     assert_eq!((csv.len(), copies), (1, 1), "no orphan: {all:?}");

@@ -2,18 +2,11 @@
 //! outside sane bounds are refused; never a panic. A property test mutates the built-ins
 //! (1200 mutants a run; issue 22 added cables, optional keys, names and gravity lengths).
 
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, one_line, run_cli};
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{BUILTIN_PROFILES, Profile, Robot, SolverOptions, solve_equilibrium};
 use proptest::prelude::*;
 use std::time::{Duration, Instant};
-
-fn one_line(err: &str) -> &str {
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "one line expected: {err:?}");
-    assert!(lines[0].starts_with("cablescope: "), "{err:?}");
-    lines[0]
-}
 
 const SINGLE3: &str = include_str!("../../profiles/single-3.toml");
 const TWO6: &str = include_str!("../../profiles/two-6.toml");

@@ -1,17 +1,12 @@
 //! Issue 9: the log says everything needed to re-process it, in one column order for the
 //! session log, export, batch and replay; messages name file lines; CSV parsing recovers.
 
-use crate::support;
-use crate::support::{TempDir, read_csv, run_cli};
+use crate::support::{TempDir, batch, demo_log, read_csv, run_cli, s};
 use cablescope::cli::report::EstimateReport;
 use cablescope::estimate::{Estimator, EstimatorOptions, Quality, SlackChoice};
 use cablescope::model::{Profile, Robot};
 use cablescope::session::{ExportFilter, export_log_file, profile_beside};
-use std::path::{Path, PathBuf};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use std::path::Path;
 
 /// The one column order of COORD.md / the README (numbered groups by their prefix).
 const ORDER: [&str; 34] = [
@@ -102,23 +97,6 @@ fn assert_order(h: &[String]) {
     ] {
         assert!(h.iter().any(|c| c == name), "{name}: {h:?}");
     }
-}
-
-fn demo_log(dir: &Path, profile: &str, samples: u32) -> PathBuf {
-    let (code, _, err) = run_cli(&[
-        "stream",
-        "--demo",
-        "--rate",
-        "200",
-        "--profile",
-        profile,
-        "--samples",
-        &samples.to_string(),
-        "--log-dir",
-        s(dir),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    support::logs_in(dir).pop().unwrap()
 }
 
 #[test]
@@ -218,15 +196,7 @@ c,0.5,0.2,-0.6\n"
     bytes.extend_from_slice(b"f,4.32,6.94,-9.29\n");
     std::fs::write(&input, &bytes).unwrap();
     let out = dir.path().join("out.csv");
-    let (code, _, err) = run_cli(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        s(&input),
-        "--output",
-        s(&out),
-    ]);
+    let (code, _, err) = batch(&input, &out);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("line 3") && err.contains("quote"), "{err}");
     assert!(err.contains("line 5") && err.contains("UTF-8"), "{err}");

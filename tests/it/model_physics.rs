@@ -1,5 +1,6 @@
 //! Physics checks and derivative checks of the static model.
 
+use crate::support::Rng;
 use cablescope::model::equilibrium::evaluate_pulling_into;
 use cablescope::model::kinematics::{Frames, displacement};
 use cablescope::model::{Profile, Robot, SolveError, SolverOptions, evaluate, solve_equilibrium};
@@ -18,20 +19,6 @@ fn variant(name: &str, friction: bool, gravity: bool) -> Robot {
         p.environment.gravity_mps2 = [0.0; 3];
     }
     Robot::from_profile(&p)
-}
-
-/// A small deterministic generator (xorshift), so failures reproduce.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
 }
 
 fn random_q(rng: &mut Rng, dof: usize) -> Vec<f64> {
@@ -54,7 +41,7 @@ fn rel_diff(exact: &DMatrix<f64>, approx: &DMatrix<f64>) -> f64 {
 
 #[test]
 fn jacobians_match_central_differences() {
-    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let mut rng = Rng::xorshift(0x9E37_79B9_7F4A_7C15);
     for name in ["single-3", "single-4", "two-6"] {
         for (friction, gravity) in [(true, true), (false, true), (true, false), (false, false)] {
             let robot = variant(name, friction, gravity);
@@ -104,7 +91,7 @@ fn jacobians_match_central_differences() {
 
 #[test]
 fn friction_makes_the_jacobian_unsymmetric_and_gravity_keeps_it_symmetric() {
-    let mut rng = Rng(42);
+    let mut rng = Rng::xorshift(42);
     let q = random_q(&mut rng, 24);
     let no_friction = evaluate(&variant("single-3", false, true), &q, &[3.0, 1.0, 0.0]);
     let j = &no_friction.jacobian;
@@ -118,7 +105,7 @@ fn friction_makes_the_jacobian_unsymmetric_and_gravity_keeps_it_symmetric() {
 
 #[test]
 fn local_displacements_match_the_world_frame_chain() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::xorshift(7);
     let robot = robot("two-6");
     let q = random_q(&mut rng, robot.dof());
     let ev = evaluate(&robot, &q, &[0.0; 6]);
@@ -254,7 +241,7 @@ fn large_tensions_converge_or_report_the_residual() {
 #[test]
 fn retensioning_an_evaluation_is_exact() {
     let robot = robot("two-6");
-    let mut rng = Rng(11);
+    let mut rng = Rng::xorshift(11);
     let q = random_q(&mut rng, robot.dof());
     let mut ev = evaluate(&robot, &q, &[0.0; 6]);
     let t = [1.0, 0.0, 2.5, 0.3, 0.0, 4.0];
@@ -270,7 +257,7 @@ fn retensioning_an_evaluation_is_exact() {
 #[test]
 fn an_evaluation_for_the_pulling_cables_is_exact() {
     let robot = robot("two-6");
-    let mut rng = Rng(5);
+    let mut rng = Rng::xorshift(5);
     let q = random_q(&mut rng, robot.dof());
     let t = [1.0, 0.0, 2.5, 0.0, 0.0, 4.0];
     let full = evaluate(&robot, &q, &t);

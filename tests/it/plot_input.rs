@@ -3,7 +3,7 @@
 //! line and exit status 2, or a figure that says so; never a panic, never a partial file.
 
 use crate::support::plot::*;
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, batch, run_cli};
 
 /// Runs `plot` and checks a refusal: status 2, one line, no figure or temporary file left.
 fn refused(dir: &TempDir, args: &[&str]) -> String {
@@ -220,15 +220,7 @@ fn a_batch_output_without_times_is_plotted_against_the_row_number() {
     )
     .unwrap();
     let output = dir.path().join("out.csv");
-    let (code, _, err) = run_cli(&[
-        "estimate",
-        "--profile",
-        "single-3",
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        output.to_str().unwrap(),
-    ]);
+    let (code, _, err) = batch(&input, &output);
     assert_eq!(code, 0, "{err}");
     let (code, _, err) = run_cli(&["plot", output.to_str().unwrap(), "--profile", "single-3"]);
     assert_eq!(code, 0, "{err}");

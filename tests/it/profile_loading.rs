@@ -3,6 +3,7 @@
 //! thing; the message must name the file and the offending key, and, where the TOML parser
 //! knows a position, the right line.
 
+use crate::support::TempDir;
 use cablescope::model::{Profile, ProfileError};
 use std::path::{Path, PathBuf};
 
@@ -472,17 +473,10 @@ fn profiles_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles")
 }
 
-/// A path in the temp directory that this test process owns.
-fn temp_path(stem: &str) -> PathBuf {
-    std::env::temp_dir().join(format!(
-        "cablescope-profile-loading-{}-{stem}.toml",
-        std::process::id()
-    ))
-}
-
 #[test]
 fn from_file_on_a_missing_path_names_the_path() {
-    let path = temp_path("does-not-exist");
+    let dir = TempDir::new("profile-loading");
+    let path = dir.path().join("does-not-exist.toml");
     assert!(!path.exists());
     let err = Profile::from_file(&path).unwrap_err();
     let msg = err.to_string();
@@ -495,7 +489,8 @@ fn from_file_on_a_missing_path_names_the_path() {
 
 #[test]
 fn from_file_rejection_names_the_path_and_key() {
-    let path = temp_path("bad-spacing");
+    let dir = TempDir::new("profile-loading");
+    let path = dir.path().join("bad-spacing.toml");
     std::fs::write(&path, edit("spacing_mm = 30.0", "spacing_mm = -1.0")).unwrap();
     let result = Profile::from_file(&path);
     std::fs::remove_file(&path).unwrap();
@@ -538,7 +533,8 @@ fn resolve_a_builtin_name() {
 
 #[test]
 fn resolve_a_missing_toml_path_names_it() {
-    let path = temp_path("resolve-missing");
+    let dir = TempDir::new("profile-loading");
+    let path = dir.path().join("resolve-missing.toml");
     let spec = path.display().to_string();
     let err = Profile::resolve(&spec).unwrap_err();
     assert!(matches!(err, ProfileError::Read { .. }), "{err:?}");

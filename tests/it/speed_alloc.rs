@@ -3,8 +3,9 @@
 //! [`Tracker`] follows a stream whose slack choice does not change.
 
 use crate::support::alloc::tracked;
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
-use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use crate::support::noise_only;
+use cablescope::estimate::{SlackChoice, Tracker};
+use cablescope::model::{SolverOptions, solve_equilibrium};
 
 /// Allocations of the test thread while `f` runs.
 fn allocations_of(f: impl FnOnce()) -> usize {
@@ -19,11 +20,7 @@ fn allocations_per_tracked_row(
     warm_up: usize,
     counted: usize,
 ) -> usize {
-    let est = Estimator::new(
-        Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::with_readings(None, Some(0.0)),
-    )
-    .unwrap();
+    let est = noise_only(profile, None);
     let readings: Vec<Vec<f64>> = (0..warm_up + counted)
         .map(|i| {
             solve_equilibrium(

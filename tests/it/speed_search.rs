@@ -5,18 +5,11 @@
 //! choices fitted one by one from the same start, and its tensions are those of its own
 //! choice's fit, bit for bit.
 
+use crate::support::noise_only;
 use crate::support::{Rng, forward};
 use cablescope::estimate::slack::all_choices;
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
-use cablescope::model::{Profile, Robot};
-
-fn estimator(profile: &str, noise_mm: f64) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin(profile).unwrap()),
-        EstimatorOptions::with_readings(Some(noise_mm), Some(0.0)),
-    )
-    .unwrap()
-}
+use cablescope::estimate::{Estimate, Estimator, SlackChoice};
+use cablescope::model::Robot;
 
 /// Random tensions: per segment one cable slack, each other cable pulling up to `t_max` or,
 /// one time in four, also at zero (so several choices explain the reading equally well).
@@ -64,7 +57,7 @@ fn check_against_exhaustive(est: &Estimator, reading: &[f64], warm: Option<&Esti
 }
 
 fn check(profile: &str, noise_mm: f64, t_max: f64, cases: usize, seed: u64) {
-    let est = estimator(profile, noise_mm);
+    let est = noise_only(profile, Some(noise_mm));
     let mut rng = Rng::raw(seed);
     let mut previous: Option<Estimate> = None;
     let mut warm_searches = 0;

@@ -3,17 +3,10 @@
 //! [`Estimator::estimate`] warm-started from its own previous estimate within 1e-6 N, the same
 //! slack choices, and the tracking rule searches again on exactly the same rows.
 
+use crate::support::noise_only;
 use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice, Tracker};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 use std::f64::consts::TAU;
-
-fn estimator(name: &str) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin(name).unwrap()),
-        EstimatorOptions::with_readings(None, Some(0.0)),
-    )
-    .unwrap()
-}
 
 /// Tensions of strength `strength` bending towards `phi`, split over the two cables (at angles
 /// `offset + 120 j`) of its sector.
@@ -96,7 +89,7 @@ fn compare(est: &Estimator, rows: &[Vec<f64>]) -> cablescope::estimate::tracker:
 
 #[test]
 fn single_3_sweep_tracks_like_the_nested_fit() {
-    let est = estimator("single-3");
+    let est = noise_only("single-3", None);
     let steps = 240;
     let tensions: Vec<Vec<f64>> = (0..=steps)
         .map(|i| sector_tensions(TAU * i as f64 / steps as f64, 0.0, 3.0).to_vec())
@@ -111,7 +104,7 @@ fn single_3_sweep_tracks_like_the_nested_fit() {
 
 #[test]
 fn two_6_trajectory_tracks_like_the_nested_fit() {
-    let est = estimator("two-6");
+    let est = noise_only("two-6", None);
     let steps = 160;
     let tensions: Vec<Vec<f64>> = (0..=steps)
         .map(|i| {

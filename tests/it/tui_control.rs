@@ -5,6 +5,7 @@
 //! that reached no file asks first, export picks a free name and shows errors in the dialog,
 //! and m lists the messages with their times.
 
+use crate::support::streaming;
 use crate::support::{
     START_UNIX_S, TempDir, app, fill, key, logs_in, press, read_csv, screen, type_text,
 };
@@ -17,14 +18,14 @@ use cablescope::tui::{App, Event, LiveSpec};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use time::OffsetDateTime;
 
-/// single-3 streaming the demo (no thread: the samples are handed over by the test).
-fn streaming(dir: &std::path::Path) -> (App, DemoGenerator) {
-    let mut app = app("single-3", dir);
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
-    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
+/// single-3 streaming the demo (no thread: the samples are handed over by the test), and the
+/// demo generator (seed 7) of the samples.
+fn streaming_demo(dir: &std::path::Path) -> (App, DemoGenerator) {
     let profile = Profile::builtin("single-3").unwrap();
-    (app, DemoGenerator::new(Robot::from_profile(&profile), 7))
+    (
+        streaming(dir, LiveSpec::Demo { rate_hz: 50.0 }),
+        DemoGenerator::new(Robot::from_profile(&profile), 7),
+    )
 }
 
 /// Hands the app `n` demo samples, numbered from `from`, and estimates them.
@@ -49,7 +50,7 @@ fn feed(app: &mut App, demo: &mut DemoGenerator, from: u64, n: u64) {
 #[test]
 fn space_pauses_the_panes_while_rows_go_on_being_logged() {
     let dir = TempDir::new("ctl-pause");
-    let (mut app, mut demo) = streaming(dir.path());
+    let (mut app, mut demo) = streaming_demo(dir.path());
     feed(&mut app, &mut demo, 1, 5);
     let before = app.last().unwrap().estimate.tensions_n.clone();
     press(&mut app, KeyCode::Char(' '));
@@ -71,7 +72,7 @@ fn space_pauses_the_panes_while_rows_go_on_being_logged() {
 #[test]
 fn x_stops_the_stream_and_returns_to_keyboard_entry() {
     let dir = TempDir::new("ctl-stop");
-    let (mut app, mut demo) = streaming(dir.path());
+    let (mut app, mut demo) = streaming_demo(dir.path());
     feed(&mut app, &mut demo, 1, 4);
     press(&mut app, KeyCode::Char('x'));
     // The main loop stops the source and hands over the rest; here the test does.
@@ -93,7 +94,7 @@ fn x_stops_the_stream_and_returns_to_keyboard_entry() {
 #[test]
 fn a_note_typed_while_streaming_marks_exactly_the_next_streamed_row() {
     let dir = TempDir::new("ctl-note");
-    let (mut app, mut demo) = streaming(dir.path());
+    let (mut app, mut demo) = streaming_demo(dir.path());
     feed(&mut app, &mut demo, 1, 3);
     // To the note field (the last one), type, Enter: nothing is estimated from the fields.
     press(&mut app, KeyCode::Char('i'));

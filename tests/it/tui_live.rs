@@ -3,17 +3,19 @@
 //! written, link changes show in the header, a tare shifts the next readings, the port
 //! prompt asks for a serial source, and the main loop drains a burst with few redraws.
 
+use crate::support::estimator;
 use crate::support::{
     START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, screen, type_text,
 };
-use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice, Tracker};
+use crate::support::{six, streaming};
+use cablescope::estimate::{Estimate, EstimatorOptions, SlackChoice, Tracker};
 use cablescope::model::{Profile, Robot};
 use cablescope::session::errors_log::errors_path;
 use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::protocol::{LineError, Sample};
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, LiveSpec, run_loop};
+use cablescope::tui::{Event, LiveSpec, run_loop};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -51,27 +53,6 @@ fn bad(line_no: u64) -> Event {
     })
 }
 
-/// The app streaming `spec` (the loop's start request taken, so no thread runs).
-fn streaming(dir: &std::path::Path, spec: LiveSpec) -> App {
-    let mut app = app("single-3", dir);
-    app.start_source(spec);
-    assert!(app.take_source_request().is_some());
-    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
-    app
-}
-
-fn single3() -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::default(),
-    )
-    .unwrap()
-}
-
-fn six(x: f64) -> String {
-    format!("{x:.6}")
-}
-
 #[test]
 fn every_streamed_sample_gives_one_row_with_the_warm_started_estimate() {
     let dir = TempDir::new("live-rows");
@@ -91,7 +72,7 @@ fn every_streamed_sample_gives_one_row_with_the_warm_started_estimate() {
     // The stream's estimates as the session makes them: one tracker warm-started along the
     // samples (the joint fit agrees with Estimator::estimate's nested one within 1e-6 N,
     // tests/speed_tracking.rs; the panes must show exactly the tracker's).
-    let estimator = single3();
+    let estimator = estimator("single-3", EstimatorOptions::default());
     let mut tracker = Tracker::new();
     let direct: Vec<Estimate> = readings
         .iter()
@@ -281,7 +262,10 @@ fn tare_takes_the_current_reading_as_zero_and_is_logged() {
     app.handle(sample(5, &a, None));
     app.process_source(None);
 
-    let rest: Vec<f64> = single3().rest().eval.sensing_mm();
+    let rest: Vec<f64> = estimator("single-3", EstimatorOptions::default())
+        .rest()
+        .eval
+        .sensing_mm();
     let rows = read_csv(&logs_in(dir.path())[0]);
     assert_eq!(rows.len(), 5);
     let d = |r: usize, i: usize| rows[r][&format!("d{}", i + 1)].clone();

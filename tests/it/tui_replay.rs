@@ -5,12 +5,13 @@
 //! runs it: its progress (iteration, chi2) in the overlay, its result, Esc cancelling it
 //! (the result discarded), and a stream logged meanwhile.
 
+use crate::support::{Recorded, recorded_log};
 use crate::support::{START_UNIX_S, TempDir, app, logs_in, press, read_csv, screen};
 use cablescope::cli::replay::replay_headless;
 use cablescope::estimate::EstimatorOptions;
 use cablescope::estimate::calibrate::CalibrateError;
 use cablescope::model::{Profile, Robot};
-use cablescope::session::{Pipeline, Sample, SessionLog};
+use cablescope::session::Sample;
 use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::calibration_job::CalibrationReport;
@@ -26,28 +27,21 @@ use time::OffsetDateTime;
 /// A session log of `n` demo rows of single-3 recorded `spacing_s` apart, with the applied
 /// tensions, a device time, and a note on every seventh row; written in `dir` (with its
 /// profile copy). Returns its path.
-fn recorded_log(dir: &Path, n: usize, spacing_s: f64) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let profile = Profile::builtin("single-3").unwrap();
-    let start = OffsetDateTime::from_unix_timestamp(START_UNIX_S - 86_400).unwrap();
-    let mut pipeline = Pipeline::new(&profile, "/dev/ttyUSB0", start).unwrap();
-    let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 3);
-    let mut log = SessionLog::create(dir, start, &profile).unwrap();
-    for i in 0..n {
+fn recorded(dir: &Path, n: usize, spacing_s: f64) -> PathBuf {
+    let rows = (0..n).map(|i| {
         let t = i as f64 * spacing_s;
-        let r = demo.reading(2.0 + 0.37 * i as f64);
-        let at = start + time::Duration::seconds_f64(t);
-        let sample = Sample {
-            device_time: Some(1000.0 + t),
-            values: r.measured_mm.clone(),
-        };
-        let mut row = pipeline.row(at, &sample, Some(&r.tensions_n), None);
-        if i % 7 == 3 {
-            row.meta.note = format!("event {i}, weight added");
+        Recorded {
+            at_s: t,
+            demo_t: 2.0 + 0.37 * i as f64,
+            device_t: 1000.0 + t,
+            note: if i % 7 == 3 {
+                format!("event {i}, weight added")
+            } else {
+                String::new()
+            },
         }
-        log.append(&row).unwrap();
-    }
-    log.path().to_path_buf()
+    });
+    recorded_log(dir, "/dev/ttyUSB0", START_UNIX_S - 86_400, 3, rows)
 }
 
 /// The app replaying `log` at `speed` (no thread: the app feeds the rows).
@@ -100,7 +94,7 @@ const KEPT: &[&str] = &[
 #[test]
 fn the_new_log_keeps_notes_applied_tensions_and_timestamps_as_headless_does() {
     let dir = TempDir::new("replay-keeps");
-    let log = recorded_log(&dir.path().join("rec"), 15, 0.05);
+    let log = recorded(&dir.path().join("rec"), 15, 0.05);
     let source = read_csv(&log);
     assert_eq!(source[3]["note"], "event 3, weight added");
     assert!(!source[0]["applied_T1"].is_empty());
@@ -153,7 +147,7 @@ fn the_new_log_keeps_notes_applied_tensions_and_timestamps_as_headless_does() {
 #[test]
 fn a_recording_cut_short_during_the_replay_pauses_it_and_keeps_the_rows_fed() {
     let dir = TempDir::new("replay-cut");
-    let log = recorded_log(&dir.path().join("rec"), 15, 0.05);
+    let log = recorded(&dir.path().join("rec"), 15, 0.05);
     let logs = dir.path().join("logs");
     let mut app = replaying(&logs, &log, 1e6);
     // The header and the first 7 rows are left.
@@ -185,7 +179,7 @@ fn a_recording_cut_short_during_the_replay_pauses_it_and_keeps_the_rows_fed() {
 #[test]
 fn pause_step_and_seek_move_row_k_of_n_and_no_row_is_logged_twice() {
     let dir = TempDir::new("replay-seek");
-    let log = recorded_log(&dir.path().join("rec"), 40, 0.05);
+    let log = recorded(&dir.path().join("rec"), 40, 0.05);
     let source = read_csv(&log);
     let logs = dir.path().join("logs");
     let mut app = replaying(&logs, &log, 1e6);
@@ -264,7 +258,7 @@ fn pause_step_and_seek_move_row_k_of_n_and_no_row_is_logged_twice() {
 #[test]
 fn the_replay_keys_are_in_the_help_bar_and_overlay_only_while_a_replay_runs() {
     let dir = TempDir::new("replay-keys");
-    let log = recorded_log(&dir.path().join("rec"), 5, 0.05);
+    let log = recorded(&dir.path().join("rec"), 5, 0.05);
     let mut plain = app("single-3", &dir.path().join("a"));
     press(&mut plain, KeyCode::Esc);
     let keys: Vec<&str> = plain.active_keys().iter().map(|k| k.key).collect();
@@ -392,7 +386,7 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
 #[test]
 fn esc_cancels_a_running_calibration_and_its_result_is_discarded() {
     let dir = TempDir::new("calibrate-cancel");
-    let log = recorded_log(&dir.path().join("rec"), 14, 0.05);
+    let log = recorded(&dir.path().join("rec"), 14, 0.05);
     let logs = dir.path().join("logs");
     let mut app = replaying(&logs, &log, 1e6);
     feed_to_end(&mut app);
@@ -447,7 +441,7 @@ fn esc_cancels_a_running_calibration_and_its_result_is_discarded() {
 #[test]
 fn the_main_loop_runs_a_replay_and_a_calibration_to_their_end_with_the_screen_drawn() {
     let dir = TempDir::new("replay-loop");
-    let log = recorded_log(&dir.path().join("rec"), 12, 0.05);
+    let log = recorded(&dir.path().join("rec"), 12, 0.05);
     let logs = dir.path().join("logs");
     let mut app = replaying(&logs, &log, 1e6);
     let mut terminal = Terminal::new(TestBackend::new(120, 40)).unwrap();
@@ -477,7 +471,7 @@ fn the_main_loop_runs_a_replay_and_a_calibration_to_their_end_with_the_screen_dr
 #[test]
 fn a_tare_during_a_replay_is_noted_on_its_one_row_beside_the_recorded_notes() {
     let dir = TempDir::new("replay-tare");
-    let log = recorded_log(&dir.path().join("rec"), 15, 0.05);
+    let log = recorded(&dir.path().join("rec"), 15, 0.05);
     let logs = dir.path().join("logs");
     let mut app = replaying(&logs, &log, 1e6);
     press(&mut app, KeyCode::Esc);

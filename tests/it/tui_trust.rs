@@ -2,10 +2,12 @@
 //! taken one weighs the next manual and streamed estimates, and `P` writes the figure next
 //! to the session log.
 
+use crate::support::six;
 use crate::support::{
     START_UNIX_S, TempDir, app, fill, logs_in, press, read_csv, screen, type_text,
 };
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
+use crate::support::{estimator, noise_only};
+use cablescope::estimate::{EstimatorOptions, SlackChoice};
 use cablescope::model::{Profile, Robot};
 use cablescope::session::Sample;
 use cablescope::stream::SourceEvent;
@@ -17,18 +19,6 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use time::OffsetDateTime;
 
 const READING: [f64; 3] = [9.17, -4.48, -4.34];
-
-fn single3(noise_mm: Option<f64>) -> Estimator {
-    Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::with_noise_mm(noise_mm),
-    )
-    .unwrap()
-}
-
-fn six(x: f64) -> String {
-    format!("{x:.6}")
-}
 
 /// Types `rows` demo readings (seed `seed`, `spacing_s` apart on its sweep) with their applied
 /// tensions into the single-3 form, each estimated and logged.
@@ -135,13 +125,9 @@ fn the_noise_weighs_the_next_manual_estimate_and_shows_in_the_header() {
     press(&mut app, KeyCode::Tab);
     fill(&mut app, &["9.17", "-4.48", "-4.34"]);
     press(&mut app, KeyCode::Enter);
-    let direct = Estimator::new(
-        Robot::from_profile(&Profile::builtin("single-3").unwrap()),
-        EstimatorOptions::with_readings(Some(0.06), Some(0.0)),
-    )
-    .unwrap()
-    .estimate(&READING, &SlackChoice::Auto, None)
-    .unwrap();
+    let direct = noise_only("single-3", Some(0.06))
+        .estimate(&READING, &SlackChoice::Auto, None)
+        .unwrap();
     let e = &app.last().unwrap().estimate;
     // Three times the caliper's noise: T3 (0.046 N, 1.7 sd) no longer earns its place, so cable
     // 1 pulls alone, as the estimator gives it on its own.
@@ -201,7 +187,7 @@ fn the_noise_weighs_streamed_samples_too() {
     let rows = read_csv(&logs_in(dir.path())[0]);
     assert_eq!(rows.len(), 2);
     for (row, noise) in rows.iter().zip([0.1, 0.05]) {
-        let direct = single3(Some(noise))
+        let direct = estimator("single-3", EstimatorOptions::with_noise_mm(Some(noise)))
             .estimate(&reading.measured_mm, &SlackChoice::Auto, None)
             .unwrap();
         let sd: f64 = row["T1_sd"].parse().unwrap();

@@ -132,3 +132,36 @@ pub fn in_own_process(name: &str) -> bool {
     );
     false
 }
+
+/// `cablescope estimate --profile single-3 --input INPUT --output OUTPUT`: a single-3 batch.
+pub fn batch(input: &Path, output: &Path) -> (i32, String, String) {
+    run_cli(&[
+        "estimate",
+        "--profile",
+        "single-3",
+        "--input",
+        s(input),
+        "--output",
+        s(output),
+    ])
+}
+
+/// `cablescope calibrate --profile PROFILE --input INPUT --output OUTPUT` and `extra`.
+pub fn calibrate_cli(
+    profile: &str,
+    input: &Path,
+    output: &Path,
+    extra: &[&str],
+) -> (i32, String, String) {
+    let mut args = vec![
+        "calibrate",
+        "--profile",
+        profile,
+        "--input",
+        s(input),
+        "--output",
+        s(output),
+    ];
+    args.extend_from_slice(extra);
+    run_cli(&args)
+}
