@@ -4,7 +4,8 @@
 //! top, written under a temporary name and renamed into place.
 
 use crate::estimate::calibrate::{
-    CalibrateOptions, Calibration, FitItem, RunRow, TensionErrors, calibrate, plan,
+    CalibrateOptions, Calibration, FitItem, MAX_FIT_ROWS, RowSample, RunRow, TensionErrors,
+    calibrate, plan,
 };
 use crate::model::Profile;
 use crate::model::profile::BUILTIN_PROFILES;
@@ -67,6 +68,9 @@ pub struct RunsRead {
     pub without_readings: usize,
     /// Rows skipped because a cell was not a number (or the CSV line was unreadable).
     pub non_numeric: usize,
+    /// Rows fitted: all of them, or every `stride`-th of more than [`MAX_FIT_ROWS`].
+    pub fitted: usize,
+    pub stride: usize,
 }
 
 /// The numbered columns `prefix1..prefixK` of a header: their positions, in number order.
@@ -91,17 +95,21 @@ fn numbered(header: &csv::StringRecord, prefix: &str) -> Result<Vec<usize>, usiz
     Ok(found.into_iter().map(|(_, i)| i).collect())
 }
 
-/// Reads the rows with known tensions of one CSV text. `name` names the file in messages.
+/// Reads the rows with known tensions of one CSV input into `sample` (bounded: the input is
+/// read a line at a time, a line longer than the readers' bound is left out as unreadable).
+/// `name` names the file in messages.
 pub fn read_runs(
     name: &str,
-    text: &str,
+    input: impl std::io::Read,
     profile: &Profile,
     read: &mut RunsRead,
-) -> Result<Vec<RunRow>, String> {
+    sample: &mut RowSample,
+) -> Result<(), String> {
+    let bounded = crate::session::input::BoundedLines::new(std::io::BufReader::new(input));
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
         .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+        .from_reader(bounded);
     let header = reader
         .headers()
         .map_err(|e| format!("{name}: {e}"))?
@@ -132,7 +140,7 @@ pub fn read_runs(
         ));
     }
     read.files.push(name.to_string());
-    let mut rows = Vec::new();
+    let mut rows = 0;
     for (i, record) in reader.records().enumerate() {
         let Ok(record) = record else {
             read.non_numeric += 1;
@@ -160,14 +168,15 @@ pub fn read_runs(
             continue;
         }
         let value = |c: &Option<Result<f64, ()>>| (*c).and_then(Result::ok).unwrap_or(0.0);
-        rows.push(RunRow {
+        sample.push(RunRow {
             readings_mm: dc.iter().map(value).collect(),
             applied_n: tc.iter().map(value).collect(),
             origin: format!("{name} row {}", i + 1),
         });
+        rows += 1;
     }
-    read.rows += rows.len();
-    Ok(rows)
+    read.rows += rows;
+    Ok(())
 }
 
 /// The profile and its TOML text (a file's, or the built-in's).
@@ -348,9 +357,14 @@ fn comment_block(c: &Calibration, read: &RunsRead, source: &str, date: &str) -> 
     );
     let _ = writeln!(
         s,
-        "# runs: {} ({} rows with known tensions)",
+        "# runs: {} ({} rows with known tensions{})",
         read.files.join(", "),
-        c.rows
+        c.rows,
+        if read.stride > 1 {
+            format!(", every {}th of {}", read.stride, read.rows)
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         s,
@@ -460,6 +474,14 @@ pub fn report_text(c: &Calibration, read: &RunsRead) -> String {
         list(&c.noise_mm, 3)
     );
     let _ = writeln!(s, "{}", model_error_line(c));
+    if read.stride > 1 {
+        let _ = writeln!(
+            s,
+            "fitted on {} of {} rows with known tensions (every {}th, spread evenly over all; \
+             at most {MAX_FIT_ROWS} are fitted)",
+            read.fitted, read.rows, read.stride
+        );
+    }
     let skipped = read.without_applied + read.without_readings + read.non_numeric;
     if skipped > 0 {
         let _ = writeln!(
@@ -582,12 +604,15 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
     }
     let (profile, text, source) = profile_and_text(&args.profile)?;
     let mut read = RunsRead::default();
-    let mut rows = Vec::new();
+    let mut sample = RowSample::new(MAX_FIT_ROWS);
     for path in &args.input {
         let name = path.display().to_string();
-        let content = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-        rows.extend(read_runs(&name, &content, &profile, &mut read)?);
+        let file = crate::session::input::open_input(path)?;
+        read_runs(&name, file, &profile, &mut read, &mut sample)?;
     }
+    read.stride = sample.stride();
+    let rows = sample.into_rows();
+    read.fitted = rows.len();
     if rows.is_empty() {
         return Err(format!(
             "no row has every reading and every applied tension ({} without applied tensions, \

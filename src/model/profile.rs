@@ -256,7 +256,7 @@ impl ProfileError {
     }
 }
 
-/// The most disks a profile may have. Measured (README, "Profiles"): an estimate of the
+/// The most disks a profile may have. Measured (docs/files.md, "Robot profiles"): an estimate of the
 /// model's own displacements takes 0.03 s at 8 disks, 0.16-0.22 s at 64, 0.52 s at 100 and
 /// 0.85 s at 160 (single-3 without gravity, one core of a shared machine), and two segments
 /// try three times the slack choices; 64 keeps every estimate well under a second.
@@ -276,7 +276,7 @@ pub const MAX_CABLES_PER_SEGMENT_OF_MANY: usize = 3;
 
 /// The most slack choices (the product of the segments' cable counts: one slack cable per
 /// segment) a profile may have: 27, three segments of three (`profiles/three-9.toml`). An
-/// estimate fits every choice; measured (README, "Robot profiles", debug build), a robot of 64
+/// estimate fits every choice; measured (docs/files.md, "Robot profiles", debug build), a robot of 64
 /// disks with two segments of four cables (16 choices) took 3 s to over 30 s an estimate.
 pub const MAX_SLACK_CHOICES: usize = 27;
 
@@ -485,7 +485,7 @@ impl Profile {
         toml::to_string(self).unwrap_or_default()
     }
 
-    /// Refuses a robot too large to estimate within a second (README, "Robot profiles"):
+    /// Refuses a robot too large to estimate within a second (docs/files.md, "Robot profiles"):
     /// more than [`MAX_SEGMENTS`] segments, [`MAX_CABLES_PER_SEGMENT`] cables in one
     /// ([`MAX_CABLES_PER_SEGMENT_OF_MANY`] when there are more segments),
     /// [`MAX_SLACK_CHOICES`] slack choices or [`MAX_SENSING`] sensing cables, more disks

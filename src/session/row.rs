@@ -1,6 +1,6 @@
 //! One row of the session log: its columns, what a row records, and how its cells are
 //! written. The one column order of the session log, exports, batch and replay outputs
-//! (README, "The session log"): `timestamp, elapsed_s, device_t_s, source, profile, note,
+//! (docs/files.md, "The session log"): `timestamp, elapsed_s, device_t_s, source, profile, note,
 //! d1..dN, T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, pinned, rms_mm,
 //! chi2, dof, p_value, model_error_mm, status, reason, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm,
 //! tip_z_sd_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not

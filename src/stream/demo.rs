@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
 /// The rates a demo or a fake device may run at [Hz]: below, a reading would take hours;
-/// above, more than the estimator and the log keep up with (README, "Live streams").
+/// above, more than the estimator and the log keep up with (docs/streams.md).
 pub const RATE_RANGE_HZ: (f64, f64) = (0.01, 10_000.0);
 
 /// Default `--rate` [Hz].

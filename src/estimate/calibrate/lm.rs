@@ -13,6 +13,24 @@ use crate::model::equilibrium::evaluate;
 use crate::model::{Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
 use nalgebra::{DMatrix, DVector};
 
+/// A row's equilibrium as the fit keeps it: the shape `q` and the sensing displacements [m]
+/// there (a few hundred bytes; the model's full evaluation, tens of kB, is made again where
+/// it is needed, so that a calibration's memory does not grow with its rows' evaluations).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowSolution {
+    pub q: DVector<f64>,
+    pub sensing: DVector<f64>,
+}
+
+impl RowSolution {
+    fn of(eq: &Equilibrium) -> RowSolution {
+        RowSolution {
+            q: eq.q.clone(),
+            sensing: eq.eval.sensing.clone(),
+        }
+    }
+}
+
 /// Central-difference step of a physical parameter (internal units).
 const STEP: f64 = 1e-6;
 
@@ -53,7 +71,7 @@ pub struct LmOutcome {
     /// Internal values of every parameter.
     pub values: Vec<f64>,
     /// Every row's equilibrium at `values`.
-    pub equilibria: Vec<Equilibrium>,
+    pub equilibria: Vec<RowSolution>,
     /// `sum r^2` at `values`.
     pub chi2: f64,
     pub iterations: usize,
@@ -71,8 +89,8 @@ impl Problem<'_> {
     pub fn solve(
         &self,
         values: &[f64],
-        warm: Option<&[Equilibrium]>,
-    ) -> Result<Vec<Equilibrium>, LmError> {
+        warm: Option<&[RowSolution]>,
+    ) -> Result<Vec<RowSolution>, LmError> {
         let robot = self.robot(values);
         self.rows
             .iter()
@@ -81,9 +99,9 @@ impl Problem<'_> {
                 // A warm start's evaluation belongs to the robot it was solved for: evaluate
                 // its q again with this one (Newton starts from the start's residual).
                 let start = warm.map(|w| {
-                    let eval = evaluate(&robot, w[i].q.as_slice(), &w[i].tensions);
+                    let eval = evaluate(&robot, w[i].q.as_slice(), &row.applied_n);
                     Equilibrium {
-                        tensions: w[i].tensions.clone(),
+                        tensions: row.applied_n.clone(),
                         q: w[i].q.clone(),
                         residual: f64::NAN,
                         iterations: 0,
@@ -97,6 +115,7 @@ impl Problem<'_> {
                         Some(_) => solve_equilibrium(&robot, &row.applied_n, None, &self.solver),
                         None => Err(e),
                     })
+                    .map(|eq| RowSolution::of(&eq))
                     .map_err(|e| LmError::Row {
                         origin: row.origin.clone(),
                         reason: e.to_string(),
@@ -106,7 +125,7 @@ impl Problem<'_> {
     }
 
     /// Model readings `a_j delta_j + o_j` [mm] of every row, row-major.
-    pub fn model_readings(&self, values: &[f64], eqs: &[Equilibrium]) -> Vec<Vec<f64>> {
+    pub fn model_readings(&self, values: &[f64], eqs: &[RowSolution]) -> Vec<Vec<f64>> {
         let n = self.sigma_mm.len();
         eqs.iter()
             .map(|eq| {
@@ -114,7 +133,7 @@ impl Problem<'_> {
                     .map(|j| {
                         let a = values[self.set.gain_index(j)].exp();
                         let o = values[self.set.offset_index(j)];
-                        a * eq.eval.sensing[j] * 1e3 + o
+                        a * eq.sensing[j] * 1e3 + o
                     })
                     .collect()
             })
@@ -122,7 +141,7 @@ impl Problem<'_> {
     }
 
     /// Weighted residuals `(m - model) / sigma`, row-major.
-    pub fn residuals(&self, values: &[f64], eqs: &[Equilibrium]) -> DVector<f64> {
+    pub fn residuals(&self, values: &[f64], eqs: &[RowSolution]) -> DVector<f64> {
         let n = self.sigma_mm.len();
         let model = self.model_readings(values, eqs);
         DVector::from_iterator(
@@ -134,7 +153,7 @@ impl Problem<'_> {
     }
 
     /// `d r / d values` (rows*N x P), zero in the columns of parameters not fitted.
-    pub fn jacobian(&self, values: &[f64], eqs: &[Equilibrium]) -> DMatrix<f64> {
+    pub fn jacobian(&self, values: &[f64], eqs: &[RowSolution]) -> DMatrix<f64> {
         let n = self.sigma_mm.len();
         let p = values.len();
         let physical = self.set.physical_indices();
@@ -150,7 +169,16 @@ impl Problem<'_> {
             })
             .collect();
         let mut jac = DMatrix::zeros(self.rows.len() * n, p);
-        for (i, (row, eq)) in self.rows.iter().zip(eqs).enumerate() {
+        let robot = self.robot(values);
+        for (i, (row, sol)) in self.rows.iter().zip(eqs).enumerate() {
+            // The row's full evaluation at its solution, for this row only.
+            let eq = Equilibrium {
+                tensions: row.applied_n.clone(),
+                q: sol.q.clone(),
+                residual: f64::NAN,
+                iterations: 0,
+                eval: evaluate(&robot, sol.q.as_slice(), &row.applied_n),
+            };
             // d delta / d theta_physical [mm per unit], by the implicit function theorem.
             let ddelta = if physical.is_empty() {
                 None
@@ -247,7 +275,7 @@ impl Problem<'_> {
     pub fn fit(
         &self,
         start: &[f64],
-        warm: Option<&[Equilibrium]>,
+        warm: Option<&[RowSolution]>,
         max_iterations: usize,
     ) -> Result<LmOutcome, LmError> {
         self.fit_observed(start, warm, max_iterations, &mut |_, _| true)
@@ -259,7 +287,7 @@ impl Problem<'_> {
     pub fn fit_observed(
         &self,
         start: &[f64],
-        warm: Option<&[Equilibrium]>,
+        warm: Option<&[RowSolution]>,
         max_iterations: usize,
         step: &mut dyn FnMut(usize, f64) -> bool,
     ) -> Result<LmOutcome, LmError> {

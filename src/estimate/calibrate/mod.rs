@@ -20,7 +20,7 @@ pub use params::{FitItem, Param, ParamSet};
 pub use validate::{CableErrors, CrossValidation, TensionErrors};
 
 use crate::model::profile::combined_sigma_mm;
-use crate::model::{Equilibrium, Profile, SolverOptions};
+use crate::model::{Profile, SolverOptions};
 use lm::{LmError, LmOutcome, Problem, pseudo_inverse};
 use serde::Serialize;
 
@@ -558,7 +558,7 @@ impl<'a> Fitting<'a> {
         &self,
         rows: Vec<&RunRow>,
         start: &[f64],
-        warm: Option<&[Equilibrium]>,
+        warm: Option<&[lm::RowSolution]>,
         progress: &mut dyn FnMut(Progress) -> bool,
     ) -> Result<Fitted, LmError> {
         let n = self.noise_mm.len();
@@ -610,5 +610,96 @@ impl<'a> Fitting<'a> {
             model_error: estimate,
             sigma_mm: sigma,
         })
+    }
+}
+
+/// The most rows a calibration fits: a session log of an hour at 1 kHz has 3.6 million, and
+/// the fit holds every row's solution and Jacobian. More rows are decimated evenly.
+pub const MAX_FIT_ROWS: usize = 1000;
+
+/// Rows with known tensions gathered in bounded memory: every row up to `max`, then every
+/// second, fourth, ... (the stride doubles each time the rows kept would pass `max`, so that
+/// between `max / 2` and `max` rows spread evenly over all of them are kept).
+#[derive(Debug, Clone)]
+pub struct RowSample {
+    rows: Vec<RunRow>,
+    max: usize,
+    stride: usize,
+    seen: usize,
+}
+
+impl RowSample {
+    /// A sample of at most `max` rows (at least 2).
+    pub fn new(max: usize) -> RowSample {
+        RowSample {
+            rows: Vec::new(),
+            max: max.max(2),
+            stride: 1,
+            seen: 0,
+        }
+    }
+
+    /// Offers the next row.
+    pub fn push(&mut self, row: RunRow) {
+        if self.seen.is_multiple_of(self.stride) {
+            self.rows.push(row);
+            if self.rows.len() > self.max {
+                let mut k = 0;
+                self.rows.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.stride *= 2;
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// Rows offered so far.
+    pub fn seen(&self) -> usize {
+        self.seen
+    }
+
+    /// One row kept of this many offered.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The rows kept.
+    pub fn into_rows(self) -> Vec<RunRow> {
+        self.rows
+    }
+}
+
+#[cfg(test)]
+mod sample_tests {
+    use super::*;
+
+    fn row(i: usize) -> RunRow {
+        RunRow {
+            readings_mm: vec![i as f64],
+            applied_n: vec![0.0],
+            origin: format!("row {i}"),
+        }
+    }
+
+    #[test]
+    fn a_sample_keeps_every_row_up_to_its_bound_then_an_even_spread() {
+        let mut s = RowSample::new(10);
+        for i in 0..10 {
+            s.push(row(i));
+        }
+        assert_eq!((s.seen(), s.stride()), (10, 1));
+        for i in 10..100_000 {
+            s.push(row(i));
+        }
+        let stride = s.stride();
+        let rows = s.into_rows();
+        assert!((5..=10).contains(&rows.len()), "{}", rows.len());
+        // Every stride-th row from the first on.
+        for (k, r) in rows.iter().enumerate() {
+            assert_eq!(r.readings_mm[0], (k * stride) as f64);
+        }
+        assert!(rows.len() * stride >= 100_000 / 2);
     }
 }
