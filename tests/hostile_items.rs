@@ -936,6 +936,30 @@ fn item_12_nonsense_numbers_are_refused_with_their_key() {
             "{bad}: {line}"
         );
     }
+    // calibrate: rows with 1e6 N applied (a load in another unit) are refused, naming the
+    // row, not calibrated into a profile pulled to its bounds.
+    let runs = runs_csv("single-3", 6).replacen(",1.5,", ",1000000,", 1);
+    assert!(runs.contains("1000000"), "{runs}");
+    let input = dir.path().join("huge.csv");
+    std::fs::write(&input, runs).unwrap();
+    let r = run(
+        dir.path(),
+        &[
+            "calibrate",
+            "--profile",
+            "single-3",
+            "--input",
+            s(&input),
+            "--output",
+            "huge.toml",
+        ],
+    );
+    let line = r.refused();
+    assert!(
+        line.contains("row") && line.contains("1000000 N is beyond 10 times"),
+        "{line}"
+    );
+    assert!(!dir.path().join("huge.toml").exists());
     // Profiles: gravity of four components, gains and offsets far out.
     let four = SINGLE3.replace(
         "gravity_mps2 = [-9.81, 0.0, 0.0]",

@@ -174,8 +174,11 @@ pub struct Calibration {
     pub cross_validation: Option<CrossValidation>,
 }
 
-/// Checks the rows against the profile: counts and finite numbers.
+/// Checks the rows against the profile: counts, finite numbers, applied tensions within
+/// [`APPLIED_LIMIT_FACTOR`] times the profile's largest.
 fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> {
+    let largest = profile.max_tension_n.unwrap_or(10.0);
+    let limit = APPLIED_LIMIT_FACTOR * largest;
     for row in rows {
         if row.readings_mm.len() != profile.sensing.len() {
             return Err(CalibrateError::CableCount {
@@ -205,9 +208,25 @@ fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> 
                 message: format!("applied tension {t} must be a finite number >= 0"),
             });
         }
+        if let Some(t) = row.applied_n.iter().find(|t| **t > limit) {
+            return Err(CalibrateError::BadRow {
+                origin: row.origin.clone(),
+                message: format!(
+                    "applied tension {} N is beyond {APPLIED_LIMIT_FACTOR} times the profile's \
+                     largest ({} N, max_tension_n): a load of another unit, or another column",
+                    crate::model::profile::short_number(*t),
+                    crate::model::profile::short_number(largest)
+                ),
+            });
+        }
     }
     Ok(())
 }
+
+/// An applied tension may be at most this many times the profile's `max_tension_n` (10 N when
+/// it gives none): beyond, it is a load in another unit or another column's number (1e6 N
+/// rows calibrated a profile pulled to its bounds, issue 22).
+pub const APPLIED_LIMIT_FACTOR: f64 = 10.0;
 
 /// The fit quality of `values` on the problem's rows, `free` parameters fitted.
 fn quality(problem: &Problem, values: &[f64], chi2: f64, free: usize) -> FitQuality {
