@@ -32,9 +32,17 @@ pub struct Profile {
     /// Settings of the estimator that belong to the robot (which cables count as pulling).
     #[serde(default, skip_serializing_if = "Estimation::is_default")]
     pub estimation: Estimation,
+    /// A tip tracker, when the bench has one (docs/model.md, "More sensors in the same fit").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracker: Option<Tracker>,
+    /// The filter of a stream's tensions over time, when it is to run (off by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter: Option<FilterKeys>,
     /// Actuating cables, numbered 1.. in file order.
     pub actuating: Vec<Cable>,
-    /// Sensing (passive) cables, numbered 1.. in file order.
+    /// Sensing (passive) cables, numbered 1.. in file order (none, when other channels give
+    /// enough readings).
+    #[serde(default)]
     pub sensing: Vec<SensingCable>,
     /// The text it was read from, if it was.
     #[serde(skip)]
@@ -105,6 +113,21 @@ pub const MODEL_ERROR_MM_RANGE: (f64, f64) = (0.0, 10.0);
 /// by 100 to count as pulling, ten sigma).
 pub const PULL_THRESHOLD_RANGE: (f64, f64) = (0.0, 100.0);
 
+/// The range of an encoder's or a load cell's gain.
+pub const GAIN_RANGE: (f64, f64) = (0.01, 100.0);
+/// The range of an encoder's offset [mm].
+pub const OFFSET_MM_RANGE: (f64, f64) = (-1000.0, 1000.0);
+/// The range of a cable's stretch [mm/N].
+pub const STRETCH_RANGE: (f64, f64) = (0.0, 100.0);
+/// The range of a load cell's noise [N].
+pub const LOAD_CELL_NOISE_RANGE: (f64, f64) = (1e-6, 1e3);
+/// The range of a load cell's offset [N].
+pub const LOAD_CELL_OFFSET_RANGE: (f64, f64) = (-1e4, 1e4);
+/// The range of a tip tracker's noise [mm].
+pub const TRACKER_NOISE_RANGE: (f64, f64) = (1e-4, 100.0);
+/// The range of the filter's `accel_n_per_s2` [N/s^2].
+pub const FILTER_ACCEL_RANGE: (f64, f64) = (1e-6, 1e6);
+
 /// The default `[estimation] pull_threshold_chi2`: the 0.99 quantile of chi-square with one
 /// degree of freedom (docs/model.md, "Which cables pull").
 pub const DEFAULT_PULL_THRESHOLD_CHI2: f64 = 6.63;
@@ -135,6 +158,38 @@ impl Default for Measurement {
             model_error_mm: 0.0,
         }
     }
+}
+
+/// A tip tracker (an EM or optical tracker on the last disk): it reads the tip `R p + t` in
+/// its own frame [mm].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tracker {
+    /// The noise of each axis [mm].
+    pub noise_mm: f64,
+    /// The base origin in the tracker's frame [mm].
+    #[serde(default)]
+    pub translation_mm: [f64; 3],
+    /// From the base frame to the tracker's: rotations about x, then y, then z [deg]
+    /// (`R = Rz Ry Rx`).
+    #[serde(default)]
+    pub rotation_deg: [f64; 3],
+}
+
+impl Tracker {
+    /// `R = Rz(c) Ry(b) Rx(a)` of `rotation_deg = [a, b, c]`.
+    pub fn rotation(&self) -> nalgebra::Matrix3<f64> {
+        let [a, b, c] = self.rotation_deg.map(f64::to_radians);
+        nalgebra::Rotation3::from_euler_angles(a, b, c).into_inner()
+    }
+}
+
+/// `[filter]`: the filter of a stream's tensions over time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilterKeys {
+    /// How fast a tension's rate may change [N/s^2].
+    pub accel_n_per_s2: f64,
 }
 
 /// Settings of the estimator kept with the robot.
@@ -179,6 +234,31 @@ pub struct Cable {
     /// (a calibration with `mu-per-segment` writes one per cable of each segment).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction_coefficient: Option<f64>,
+    /// The noise of a motor encoder on this cable [mm]: present, the cable's displacement
+    /// `a1..ar` is a reading (docs/model.md, "More sensors in the same fit").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_noise_mm: Option<f64>,
+    /// The encoder's gain `a` (a reading `m` is corrected to `(m - o) / a`). Default 1.
+    #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
+    pub encoder_gain: f64,
+    /// The encoder's offset `o` [mm]. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub encoder_offset_mm: f64,
+    /// Encoder counts per mm, when the encoder's readings arrive in counts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_counts_per_mm: Option<f64>,
+    /// How much the cable stretches under tension [mm/N], as its encoder sees it. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub stretch_mm_per_n: f64,
+    /// The noise of a load cell on this cable [N]: present, its tension `f1..fr` is a reading.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load_cell_noise_n: Option<f64>,
+    /// The load cell's gain. Default 1.
+    #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
+    pub load_cell_gain: f64,
+    /// The load cell's offset [N]. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub load_cell_offset_n: f64,
 }
 
 impl Cable {
@@ -704,12 +784,6 @@ impl Profile {
                 "at least one actuating cable is needed".into(),
             );
         }
-        if self.sensing.is_empty() {
-            return bad(
-                "sensing".into(),
-                "at least one sensing cable is needed".into(),
-            );
-        }
         let cables = self
             .actuating
             .iter()
@@ -856,6 +930,82 @@ impl Profile {
                 );
             }
         }
+        // The other channels' keys (docs/model.md, "More sensors in the same fit").
+        for (i, c) in self.actuating.iter().enumerate() {
+            let key = |field: &str| format!("actuating[{}].{field}", i + 1);
+            let checks = [
+                (
+                    "encoder_noise_mm",
+                    c.encoder_noise_mm,
+                    NOISE_MM_RANGE,
+                    " mm",
+                ),
+                ("encoder_gain", Some(c.encoder_gain), GAIN_RANGE, ""),
+                (
+                    "encoder_offset_mm",
+                    Some(c.encoder_offset_mm),
+                    OFFSET_MM_RANGE,
+                    " mm",
+                ),
+                (
+                    "stretch_mm_per_n",
+                    Some(c.stretch_mm_per_n),
+                    STRETCH_RANGE,
+                    " mm/N",
+                ),
+                (
+                    "load_cell_noise_n",
+                    c.load_cell_noise_n,
+                    LOAD_CELL_NOISE_RANGE,
+                    " N",
+                ),
+                ("load_cell_gain", Some(c.load_cell_gain), GAIN_RANGE, ""),
+                (
+                    "load_cell_offset_n",
+                    Some(c.load_cell_offset_n),
+                    LOAD_CELL_OFFSET_RANGE,
+                    " N",
+                ),
+            ];
+            for (field, value, range, unit) in checks {
+                if let Some(v) = value
+                    && let Err(m) = check_range(v, range, unit)
+                {
+                    return bad(key(field), m);
+                }
+            }
+            if let Some(k) = c.encoder_counts_per_mm
+                && (!k.is_finite() || !(1e-6..=1e9).contains(&k.abs()))
+            {
+                return bad(
+                    key("encoder_counts_per_mm"),
+                    format!(
+                        "must be a finite non-zero number, |counts_per_mm| from 1e-6 to 1e9 (got {})",
+                        short_number(k)
+                    ),
+                );
+            }
+        }
+        if let Some(t) = &self.tracker {
+            if let Err(m) = check_range(t.noise_mm, TRACKER_NOISE_RANGE, " mm") {
+                return bad("tracker.noise_mm".into(), m);
+            }
+            for v in t.translation_mm {
+                if let Err(m) = check_range(v, (-1e4, 1e4), " mm") {
+                    return bad("tracker.translation_mm".into(), m);
+                }
+            }
+            for v in t.rotation_deg {
+                if let Err(m) = check_range(v, (-360.0, 360.0), " deg") {
+                    return bad("tracker.rotation_deg".into(), m);
+                }
+            }
+        }
+        if let Some(f) = &self.filter
+            && let Err(m) = check_range(f.accel_n_per_s2, FILTER_ACCEL_RANGE, " N/s^2")
+        {
+            return bad("filter.accel_n_per_s2".into(), m);
+        }
         // Every segment holds one cable at zero; the others are fitted. The readings of a
         // sample must outnumber them, or every reading fits and nothing is tested (docs/model.md,
         // "More sensors in the same fit").
@@ -866,14 +1016,25 @@ impl Profile {
             e.len()
         };
         let free = self.actuating.len() - segments;
-        let readings = self.sensing.len();
+        let readings = self.sensing.len()
+            + self
+                .actuating
+                .iter()
+                .filter(|c| c.encoder_noise_mm.is_some())
+                .count()
+            + self
+                .actuating
+                .iter()
+                .filter(|c| c.load_cell_noise_n.is_some())
+                .count()
+            + if self.tracker.is_some() { 3 } else { 0 };
         if readings <= free {
             return bad(
                 "sensing".into(),
                 format!(
                     "{readings} readings for {free} free tensions (the actuating cables less one \
                      per segment): a robot needs more readings than free tensions, here at least \
-                     {} sensing cables",
+                     {} (sensing cables, encoders, load cells, a tracker's three)",
                     free + 1
                 ),
             );
@@ -979,9 +1140,33 @@ impl Robot {
             sensing_model_error_mm: p.sensing_model_error_mm(),
             pull_threshold_chi2: p.estimation.pull_threshold_chi2,
             segments,
-            encoders: Vec::new(),
-            load_cells: Vec::new(),
-            tracker: None,
+            encoders: p
+                .actuating
+                .iter()
+                .enumerate()
+                .filter_map(|(j, c)| {
+                    c.encoder_noise_mm
+                        .map(|noise_mm| super::robot::EncoderChannel {
+                            cable: j,
+                            stretch_mm_per_n: c.stretch_mm_per_n,
+                            noise_mm,
+                        })
+                })
+                .collect(),
+            load_cells: p
+                .actuating
+                .iter()
+                .enumerate()
+                .filter_map(|(j, c)| {
+                    c.load_cell_noise_n
+                        .map(|noise_n| super::robot::LoadCellChannel { cable: j, noise_n })
+                })
+                .collect(),
+            tracker: p.tracker.as_ref().map(|t| super::robot::TrackerChannel {
+                rotation: t.rotation(),
+                translation_mm: nalgebra::Vector3::from(t.translation_mm),
+                noise_mm: t.noise_mm,
+            }),
         }
     }
 }
