@@ -415,9 +415,22 @@ fn cable_ends_are_checked_against_the_disk_count() {
 fn no_sensing_cable_tables() {
     let text = cut("[[sensing]]", None);
     assert!(!text.contains("sensing]]"));
-    // Without any [[sensing]] table the key is missing altogether: a parse error at the start
-    // of the document.
-    assert_parse_error(&text, "sensing", 1);
+    // Without any [[sensing]] table the robot has no reading at all (no encoder, load cell or
+    // tracker either): refused naming sensing, with the count it needs.
+    let msg = assert_invalid(&text, "sensing");
+    assert!(
+        msg.contains("0 readings for 2 free tensions") && msg.contains("at least 3"),
+        "{msg}"
+    );
+    // With encoders on all three cables and a tracker instead it is a valid robot.
+    let mut with_others = text.replace(
+        "[[actuating]]\n",
+        "[[actuating]]\nencoder_noise_mm = 0.01\n",
+    );
+    with_others.push_str("\n[tracker]\nnoise_mm = 0.5\n");
+    let p = Profile::from_toml_str(&with_others, ORIGIN).expect("encoders and a tracker suffice");
+    assert!(p.sensing.is_empty());
+    assert_eq!(p.channels().len(), 6);
 }
 
 #[test]
@@ -429,7 +442,7 @@ fn empty_sensing_cable_list() {
         "name = \"single-3\"\nsensing = []\n",
     );
     let msg = assert_invalid(&text, "sensing");
-    assert!(msg.contains("at least one sensing cable"), "{msg}");
+    assert!(msg.contains("0 readings for 2 free tensions"), "{msg}");
 }
 
 #[test]

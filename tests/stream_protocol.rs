@@ -63,7 +63,8 @@ fn bad_lines_name_their_problem() {
         error(b"9.17,-4.48", 3),
         LineError::FieldCount {
             expected: 3,
-            got: 2
+            got: 2,
+            names: "d1..d3".into()
         }
     );
     assert!(matches!(
@@ -85,7 +86,7 @@ fn bad_lines_name_their_problem() {
     assert_eq!(error(b"1,\xff,3", 3), LineError::NotUtf8);
     assert_eq!(
         error(b"d1=1 d2=2 d4=3", 3),
-        LineError::UnknownKey("d4".into())
+        LineError::UnknownKey("d4".into(), "d1..d3".into())
     );
     assert_eq!(
         error(b"d1=1 d1=2 d3=3", 3),
@@ -94,10 +95,7 @@ fn bad_lines_name_their_problem() {
     assert_eq!(error(b"d1=1 2 3", 3), LineError::Mixed);
     assert_eq!(
         error(b"d1=1 d3=3", 3),
-        LineError::FieldCount {
-            expected: 3,
-            got: 2
-        }
+        LineError::Missing("d2".into(), "d1..d3".into())
     );
 }
 

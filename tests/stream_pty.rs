@@ -303,7 +303,7 @@ fn garbage_from_the_fake_device_is_counted_and_logged_and_good_lines_all_arrive(
         "one garbage line after every 10 good ones:\n{errors}"
     );
     for kind in [
-        "expected 3 values, got 4",
+        "expected 3 values (d1..d3), got 4",
         "'1.2.3' is not a number",
         "NaN is not a finite number",
         "not UTF-8",

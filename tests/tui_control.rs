@@ -343,6 +343,7 @@ fn a_device_for_the_wrong_profile_turns_the_header_red_and_says_why() {
             error: LineError::FieldCount {
                 expected: 6,
                 got: 3,
+                names: "d1..d6".into(),
             },
         }));
     }

@@ -44,6 +44,7 @@ fn bad(line_no: u64) -> Event {
         error: LineError::FieldCount {
             expected: 3,
             got: 2,
+            names: "d1..d3".into(),
         },
     })
 }
@@ -208,7 +209,7 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
             .lines()
             .next()
             .unwrap()
-            .ends_with("line 2: expected 3 values, got 2: \"1.5,2.5\""),
+            .ends_with("line 2: expected 3 values (d1..d3), got 2: \"1.5,2.5\""),
         "{errors}"
     );
 
@@ -217,7 +218,10 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
     press(&mut app, KeyCode::Char('w'));
     assert_eq!(app.mode(), &Mode::BadLines);
     let s = screen(&app, 120, 40);
-    assert!(s.contains("line 14: expected 3 values, got 2"), "{s}");
+    assert!(
+        s.contains("line 14: expected 3 values (d1..d3), got 2"),
+        "{s}"
+    );
     assert!(s.contains("7 bad lines; every one is in"), "{s}");
     assert!(s.contains(".errors.log"), "{s}");
     press(&mut app, KeyCode::Esc);

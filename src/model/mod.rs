@@ -14,4 +14,4 @@ pub use equilibrium::{
     solve_equilibrium,
 };
 pub use profile::{BUILTIN_PROFILES, MAX_DISKS, Profile, ProfileError};
-pub use robot::Robot;
+pub use robot::{ChannelKind, Robot};

@@ -1096,6 +1096,28 @@ pub fn check_range(value: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), S
     }
 }
 
+impl Profile {
+    /// Every reading of one sample, in the order [`Robot::channels`] gives for the robot of
+    /// this profile: the sensing cables, the encoders, the load cells, the tracker's x, y, z.
+    pub fn channels(&self) -> Vec<super::robot::ChannelKind> {
+        use super::robot::ChannelKind;
+        let mut out: Vec<ChannelKind> = (0..self.sensing.len()).map(ChannelKind::Sensing).collect();
+        let with = |has: fn(&Cable) -> bool| {
+            self.actuating
+                .iter()
+                .enumerate()
+                .filter(move |(_, c)| has(c))
+                .map(|(j, _)| j)
+        };
+        out.extend(with(|c| c.encoder_noise_mm.is_some()).map(ChannelKind::Encoder));
+        out.extend(with(|c| c.load_cell_noise_n.is_some()).map(ChannelKind::LoadCell));
+        if self.tracker.is_some() {
+            out.extend((0..3).map(ChannelKind::Tracker));
+        }
+        out
+    }
+}
+
 impl Robot {
     /// Builds the model from a profile that has passed [`Profile::validate`].
     pub fn from_profile(p: &Profile) -> Robot {

@@ -120,6 +120,29 @@ impl ChannelKind {
         }
     }
 
+    /// The reading's column in logs, exports and batch inputs: the stream name for a cable's
+    /// reading (`d2`, `a1`, `f3`); `tracker_x_mm`, `tracker_y_mm`, `tracker_z_mm` for the
+    /// tracker, a measured tip in the tracker's frame that no one can take for the estimated
+    /// `tip_x_mm` (in the base frame).
+    pub fn column(self) -> String {
+        match self {
+            ChannelKind::Tracker(k) => format!("tracker_{}_mm", ["x", "y", "z"][k.min(2)]),
+            other => other.name(),
+        }
+    }
+
+    /// Whether a tare sets this reading's zero (docs/model.md, "Zero reference"): a cable's
+    /// displacement, sensing or encoder, always; a load cell only when the robot hangs
+    /// unloaded (`unloaded`, it then reads zero tension); a tracker never (it reads the tip
+    /// where it is).
+    pub fn tared(self, unloaded: bool) -> bool {
+        match self {
+            ChannelKind::Sensing(_) | ChannelKind::Encoder(_) => true,
+            ChannelKind::LoadCell(_) => unloaded,
+            ChannelKind::Tracker(_) => false,
+        }
+    }
+
     /// `mm` or `N`.
     pub fn unit(self) -> &'static str {
         match self {

@@ -66,8 +66,10 @@ pub(super) fn copied_from_input(name: &str) -> bool {
     matches!(
         name,
         "timestamp" | "elapsed_s" | "device_t_s" | "source" | "note"
-    ) || numbered(name, "d").is_some()
-        || numbered(name, "applied_T").is_some()
+    ) || ["d", "a", "f", "applied_T"]
+        .iter()
+        .any(|prefix| numbered(name, prefix).is_some())
+        || matches!(name, "tracker_x_mm" | "tracker_y_mm" | "tracker_z_mm")
 }
 
 /// `d12` with prefix `d` -> Some(12).
@@ -253,6 +255,25 @@ pub fn profile_named_in(path: &Path) -> Option<String> {
     None
 }
 
+/// Why a file without column `name` cannot be read with profile `profile`: a sensing cable's
+/// column, or a reading of another channel the profile declares (an encoder, a load cell, the
+/// tracker), which a log written without that channel does not have.
+pub(super) fn missing_reading(name: &str, profile: &str, sensing: usize) -> String {
+    let profile = if profile.is_empty() {
+        "the profile".to_string()
+    } else {
+        format!("the profile {profile}")
+    };
+    if name.starts_with('d') {
+        format!("the header has no column {name} ({profile} has {sensing} sensing cables)")
+    } else {
+        format!(
+            "the header has no column {name}, a reading {profile} declares (a log \
+             recorded without that sensor needs a profile without it)"
+        )
+    }
+}
+
 /// Refuses a file whose robot is not the profile's: its `d`/`T` column counts or its rows'
 /// `profile` name.
 fn check_robot(
@@ -262,7 +283,7 @@ fn check_robot(
     columns: &Columns,
 ) -> Result<(), String> {
     let (d, t) = (count_numbered(header, "d"), count_numbered(header, "T"));
-    let counts_differ = d != columns.sensing || (t != 0 && t != columns.actuating);
+    let counts_differ = d != columns.sensing() || (t != 0 && t != columns.actuating);
     let name_differs = file_profile.is_some_and(|p| p != profile);
     if !counts_differ && !name_differs {
         return Ok(());
@@ -274,7 +295,8 @@ fn check_robot(
     Err(format!(
         "the file is of another robot ({robot}{d} d columns, {t} T columns) than the profile \
          {profile} ({} sensing, {} actuating cables): give the file's profile with --profile",
-        columns.sensing, columns.actuating
+        columns.sensing(),
+        columns.actuating
     ))
 }
 
@@ -297,11 +319,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
 ) -> Result<BatchSummary, BatchError> {
     let started = Instant::now();
     let robot = estimator.robot();
-    let columns = Columns {
-        sensing: robot.sensing.len(),
-        actuating: robot.actuating.len(),
-        disks: robot.n,
-    };
+    let columns = Columns::for_robot(robot);
     let mut input = input;
     let in_err = |e: std::io::Error| BatchError::Input(e.to_string());
     let start = input.stream_position().map_err(in_err)?;
@@ -318,13 +336,12 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     lines.next_into(&mut line).map_err(BatchError::Input)?;
     let index = |name: &str| header.iter().position(|h| h == name);
     let profile_col = index("profile");
-    let d_idx: Vec<usize> = (1..=columns.sensing)
-        .map(|j| {
-            index(&format!("d{j}")).ok_or_else(|| {
-                BatchError::Input(format!(
-                    "the header has no column d{j} (the profile {} has {} sensing cables)",
-                    robot.name, columns.sensing
-                ))
+    let d_names = columns.reading_names();
+    let d_idx: Vec<usize> = d_names
+        .iter()
+        .map(|name| {
+            index(name).ok_or_else(|| {
+                BatchError::Input(missing_reading(name, &robot.name, columns.sensing()))
             })
         })
         .collect::<Result<_, _>>()?;
@@ -375,7 +392,6 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     let slack_mode = SlackMode::of(slack);
     let mut splitter = LineSplitter::new();
     let mut produced = Cells::new();
-    let d_names: Vec<String> = (1..=columns.sensing).map(|j| format!("d{j}")).collect();
     let applied_names: Vec<String> = (1..=columns.actuating)
         .map(|j| format!("applied_T{j}"))
         .collect();
@@ -489,7 +505,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
             Err(reason) => {
                 summary.bad_rows.push((line_no, reason.clone()));
                 LogRow::refused(
-                    meta(vec![f64::NAN; columns.sensing]),
+                    meta(vec![f64::NAN; columns.readings.len()]),
                     &format!("line {line_no}: {reason}"),
                 )
             }

@@ -241,8 +241,8 @@ impl SessionLog {
         &self.profile_path
     }
 
-    pub fn columns(&self) -> Columns {
-        self.columns
+    pub fn columns(&self) -> &Columns {
+        &self.columns
     }
 
     /// Rows written so far (the header not counted).

@@ -66,7 +66,8 @@ impl Pipeline {
     ) -> Result<Pipeline, String> {
         let estimator =
             Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
-        let rest_mm = estimator.rest().eval.sensing_mm();
+        // The model's zero-tension reading of every channel, for an unloaded tare.
+        let rest_mm = estimator.rest().eval.readings.as_slice().to_vec();
         Ok(Pipeline {
             estimator,
             units: Units::for_profile(profile),
@@ -181,7 +182,7 @@ impl Pipeline {
             note = "tare cleared".to_string();
         }
         if let Some(kind) = self.tare_request.take() {
-            let tare = Tare::new(kind, &corrected_mm, &self.rest_mm);
+            let tare = Tare::of_channels(kind, &corrected_mm, &self.rest_mm, self.units.kinds());
             note = tare.note();
             self.tare = Some(tare);
         }

@@ -1,23 +1,27 @@
 //! A reading on its way to the estimator: the sample as received, device units to mm, and
 //! the tare in force (docs/model.md, "Zero reference").
 
-use crate::model::Profile;
+use crate::model::{ChannelKind, Profile};
 
 /// One reading, in the device's units (mm, or counts when the profile says so).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// The device's own time stamp [s], when the line had `t=`.
     pub device_time: Option<f64>,
-    /// One value per sensing cable, in cable order.
+    /// One value per channel, in the profile's channel order ([`Profile::channels`]): the
+    /// sensing cables, the encoders, the load cells [N], the tracker's x, y, z.
     pub values: Vec<f64>,
 }
 
-/// From device units to the displacement the estimator sees (docs/model.md, "Calibration"): the
-/// counts-to-mm conversion (identity, or division by each cable's `counts_per_mm`, whose sign
+/// From device units to the readings the estimator sees (docs/model.md, "Calibration"): the
+/// counts-to-mm conversion (identity, or division by a channel's `counts_per_mm`, whose sign
 /// flips an encoder mounted the other way round), then the reading correction
-/// `(m - offset_mm) / gain`. A tare comes after both.
+/// `(m - offset) / gain`. A tare comes after both. Every channel of the profile has its own:
+/// a sensing cable's `counts_per_mm`, `gain`, `offset_mm`; an encoder's `encoder_*`; a load
+/// cell's `load_cell_gain`, `load_cell_offset_n`; the tracker none (its frame is the model's).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Units {
+    kinds: Vec<ChannelKind>,
     counts_per_mm: Vec<Option<f64>>,
     gain: Vec<f64>,
     offset_mm: Vec<f64>,
@@ -25,20 +29,45 @@ pub struct Units {
 
 impl Units {
     pub fn for_profile(profile: &Profile) -> Units {
-        Units {
-            counts_per_mm: profile.sensing.iter().map(|c| c.counts_per_mm).collect(),
-            gain: profile.sensing.iter().map(|c| c.gain).collect(),
-            offset_mm: profile.sensing.iter().map(|c| c.offset_mm).collect(),
+        let kinds = profile.channels();
+        let mut units = Units::mm(0);
+        for &kind in &kinds {
+            let (counts, gain, offset) = match kind {
+                ChannelKind::Sensing(j) => {
+                    let c = &profile.sensing[j];
+                    (c.counts_per_mm, c.gain, c.offset_mm)
+                }
+                ChannelKind::Encoder(j) => {
+                    let c = &profile.actuating[j];
+                    (c.encoder_counts_per_mm, c.encoder_gain, c.encoder_offset_mm)
+                }
+                ChannelKind::LoadCell(j) => {
+                    let c = &profile.actuating[j];
+                    (None, c.load_cell_gain, c.load_cell_offset_n)
+                }
+                ChannelKind::Tracker(_) => (None, 1.0, 0.0),
+            };
+            units.counts_per_mm.push(counts);
+            units.gain.push(gain);
+            units.offset_mm.push(offset);
         }
+        units.kinds = kinds;
+        units
     }
 
-    /// Every channel in mm, gain 1, offset 0: no conversion at all.
+    /// `channels` sensing cables in mm, gain 1, offset 0: no conversion at all.
     pub fn mm(channels: usize) -> Units {
         Units {
+            kinds: (0..channels).map(ChannelKind::Sensing).collect(),
             counts_per_mm: vec![None; channels],
             gain: vec![1.0; channels],
             offset_mm: vec![0.0; channels],
         }
+    }
+
+    /// What each channel reads, in order.
+    pub fn kinds(&self) -> &[ChannelKind] {
+        &self.kinds
     }
 
     /// The same correction for readings that arrive in mm already (a replayed log).
@@ -51,6 +80,11 @@ impl Units {
 
     pub fn channels(&self) -> usize {
         self.counts_per_mm.len()
+    }
+
+    /// Whether channel `j` (0-based) arrives in counts.
+    pub fn in_counts(&self, j: usize) -> bool {
+        self.counts_per_mm.get(j).is_some_and(Option::is_some)
     }
 
     /// Whether any channel arrives in counts.
@@ -142,19 +176,23 @@ impl TareKind {
     }
 }
 
-/// A tare in force: `d = reading - tared + base`.
+/// A tare in force: `d = reading - tared + base` on the channels it zeroes, the others as
+/// read.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tare {
     pub kind: TareKind,
-    /// The reading taken as the zero [mm].
+    /// The reading taken as the zero [mm; N for a load cell] (0 on a channel not tared).
     pub tared_mm: Vec<f64>,
-    /// What that reading stands for [mm]: `delta(0)` when unloaded, zeros when straight.
+    /// What that reading stands for: `delta(0)` when unloaded, zeros when straight.
     pub base_mm: Vec<f64>,
+    /// The names of the channels tared (`d1`, `a2`, `f1`), for the note; None when every
+    /// channel is a sensing cable's (the note of a sensing-only robot stays as it was).
+    names: Option<Vec<(usize, String)>>,
 }
 
 impl Tare {
-    /// A tare of `reading_mm`. `rest_mm` is the model's zero-tension sensing displacement
-    /// (`Estimator::rest().eval.sensing`, converted to mm).
+    /// A tare of `reading_mm`, every channel a sensing cable. `rest_mm` is the model's
+    /// zero-tension reading (`Estimator::rest().eval.readings`).
     pub fn new(kind: TareKind, reading_mm: &[f64], rest_mm: &[f64]) -> Tare {
         let base_mm = match kind {
             TareKind::Unloaded => rest_mm.to_vec(),
@@ -164,19 +202,56 @@ impl Tare {
             kind,
             tared_mm: reading_mm.to_vec(),
             base_mm,
+            names: None,
         }
+    }
+
+    /// A tare of a reading of channels `kinds`: only the channels a tare zeroes
+    /// ([`ChannelKind::tared`]) are moved; a tracker's point and, held straight, a load cell
+    /// are read as they are.
+    pub fn of_channels(
+        kind: TareKind,
+        reading_mm: &[f64],
+        rest_mm: &[f64],
+        kinds: &[ChannelKind],
+    ) -> Tare {
+        let mut tare = Tare::new(kind, reading_mm, rest_mm);
+        if kinds.iter().all(|k| matches!(k, ChannelKind::Sensing(_))) {
+            return tare;
+        }
+        let unloaded = kind == TareKind::Unloaded;
+        let mut names = Vec::new();
+        for (j, k) in kinds.iter().enumerate() {
+            if j >= tare.tared_mm.len() {
+                break;
+            }
+            if k.tared(unloaded) {
+                names.push((j, k.name()));
+            } else {
+                tare.tared_mm[j] = 0.0;
+                tare.base_mm[j] = 0.0;
+            }
+        }
+        tare.names = Some(names);
+        tare
     }
 
     pub fn apply(&self, reading_mm: &[f64]) -> Vec<f64> {
         reading_mm
             .iter()
-            .zip(&self.tared_mm)
-            .zip(&self.base_mm)
-            .map(|((r, t), b)| r - t + b)
+            .enumerate()
+            .map(
+                |(j, &r)| match (self.tared_mm.get(j), self.base_mm.get(j)) {
+                    (Some(t), Some(b)) => r - t + b,
+                    _ => r,
+                },
+            )
             .collect()
     }
 
-    /// One line for the log's note: `tare unloaded: reading 1.2;3.4;5.6 mm = 0.1;...`.
+    /// One line for the log's note: `tare unloaded: reading 1.2;3.4;5.6 mm taken as
+    /// 0.1;...` (with other channels than sensing cables, each tared one named:
+    /// `tare unloaded: d1 1.2 as 0.1, a1 0.4 as 0, ...`).
     pub fn note(&self) -> String {
         let list = |v: &[f64]| {
             v.iter()
@@ -184,12 +259,23 @@ impl Tare {
                 .collect::<Vec<_>>()
                 .join(";")
         };
-        format!(
-            "{}: reading {} mm taken as {} mm",
-            self.kind.label(),
-            list(&self.tared_mm),
-            list(&self.base_mm)
-        )
+        match &self.names {
+            None => format!(
+                "{}: reading {} mm taken as {} mm",
+                self.kind.label(),
+                list(&self.tared_mm),
+                list(&self.base_mm)
+            ),
+            Some(names) => {
+                let parts: Vec<String> = names
+                    .iter()
+                    .map(|(j, name)| {
+                        format!("{name} {:.6} as {:.6}", self.tared_mm[*j], self.base_mm[*j])
+                    })
+                    .collect();
+                format!("{}: {}", self.kind.label(), parts.join(", "))
+            }
+        }
     }
 }
 

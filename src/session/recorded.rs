@@ -6,7 +6,7 @@
 
 use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced, trim_line_end};
 use super::cells::LineSplitter;
-use super::row::RowMeta;
+use super::row::{Columns, RowMeta};
 use std::fs::File;
 use std::io::{BufReader, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
@@ -24,7 +24,8 @@ pub struct RecordedRow {
     /// The recorded `source` (`demo`, a port path, `keyboard`), when the file has one.
     pub source: Option<String>,
     pub note: String,
-    /// `d1..dN` as recorded [mm].
+    /// Every reading as recorded (`d1..dN`, then any `aJ`, `fJ`, `tracker_*_mm`) [mm; N for
+    /// a load cell].
     pub readings_mm: Vec<f64>,
     /// `applied_T1..Tr` as recorded [N] (None: not given).
     pub applied_n: Vec<Option<f64>>,
@@ -65,6 +66,8 @@ impl RecordedRow {
 #[derive(Debug, Clone)]
 struct RowParser {
     d_idx: Vec<usize>,
+    /// The readings' column names, for a message.
+    names: Vec<String>,
     applied_idx: Vec<Option<usize>>,
     t_idx: Option<usize>,
     e_idx: Option<usize>,
@@ -97,7 +100,7 @@ impl RowParser {
             .map(|(j, &i)| {
                 number(Some(i))
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| format!("d{} is not a number", j + 1))
+                    .ok_or_else(|| format!("{} is not a number", self.names[j]))
             })
             .collect::<Result<Vec<f64>, String>>()?;
         Ok(RecordedRow {
@@ -223,10 +226,11 @@ impl Recording {
     }
 }
 
-/// Reads `path` for a robot of `sensing` and `actuating` cables: every row with all of
-/// `d1..dN` as numbers; the others are listed in `unreadable` with the reason. The rows stay
-/// in the file (see [`Recording`]).
-pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<Recording, String> {
+/// Reads `path` for a robot of `columns`: every row with all of its readings (`d1..dN` and
+/// any other channel's) as numbers; the others are listed in `unreadable` with the reason.
+/// The rows stay in the file (see [`Recording`]).
+pub fn read_recording(path: &Path, columns: &Columns) -> Result<Recording, String> {
+    let actuating = columns.actuating;
     let open = || super::input::open_input(path);
     let in_err = |e: String| format!("{}: {e}", path.display());
     // One line at a time: where each row is, is kept, not the file's text.
@@ -249,18 +253,22 @@ pub fn read_recording(path: &Path, sensing: usize, actuating: usize) -> Result<R
             .position(|h| h == name)
             .filter(|_| copied_from_input(name))
     };
-    let d_idx: Vec<usize> = (1..=sensing)
-        .map(|j| {
-            kept(&format!("d{j}")).ok_or_else(|| {
+    let names = columns.reading_names();
+    let d_idx: Vec<usize> = names
+        .iter()
+        .map(|name| {
+            kept(name).ok_or_else(|| {
                 format!(
-                    "{}: the header has no column d{j} (the profile has {sensing} sensing cables)",
-                    path.display()
+                    "{}: {}",
+                    path.display(),
+                    super::batch::missing_reading(name, "", columns.sensing())
                 )
             })
         })
         .collect::<Result<_, _>>()?;
     let parser = RowParser {
         d_idx,
+        names,
         applied_idx: (1..=actuating)
             .map(|j| kept(&format!("applied_T{j}")))
             .collect(),
@@ -334,7 +342,7 @@ mod tests {
     #[test]
     fn rows_are_read_back_from_their_places() {
         let path = file("places", LOG);
-        let mut rec = read_recording(&path, 2, 1).unwrap();
+        let mut rec = read_recording(&path, &Columns::sensing_only(2, 1, 0)).unwrap();
         assert_eq!(rec.len(), 3);
         assert_eq!(rec.unreadable, [(4, "d1 is not a number".to_string())]);
         assert_eq!(
@@ -367,7 +375,7 @@ mod tests {
     #[test]
     fn a_changed_file_is_an_error_not_another_row() {
         let path = file("changed", LOG);
-        let mut rec = read_recording(&path, 2, 1).unwrap();
+        let mut rec = read_recording(&path, &Columns::sensing_only(2, 1, 0)).unwrap();
         assert!(rec.row(0).unwrap().is_ok());
         // The same length, another reading.
         std::fs::write(&path, LOG.replace("1.25,-0.25", "1.75,-0.25")).unwrap();

@@ -1,14 +1,14 @@
 //! One row of the session log: its columns, what a row records, and how its cells are
 //! written. The one column order of the session log, exports, batch and replay outputs
 //! (docs/files.md, "The session log"): `timestamp, elapsed_s, device_t_s, source, profile, note,
-//! d1..dN, T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, pinned, rms_mm,
+//! d1..dN` and the other readings a profile has (`aJ`, `fJ`, `tracker_x_mm..`), `T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, pinned, rms_mm,
 //! chi2, dof, p_value, model_error_mm, status, reason, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm,
 //! tip_z_sd_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
 //! finite, and a value there is not (the sd of a slack cable, the p-value with 0 degrees of
 //! freedom), is written as an empty cell, never as `NaN`. Readers find columns by name.
 
 use crate::estimate::{Estimate, Quality, SlackChoice};
-use crate::model::Profile;
+use crate::model::{ChannelKind, Profile, Robot};
 use std::path::Path;
 use std::time::Duration;
 use time::macros::format_description;
@@ -34,10 +34,11 @@ impl LogError {
     }
 }
 
-/// The shape of a log's rows: how many sensing cables, actuating cables and disks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The shape of a log's rows: its readings' channels, how many actuating cables and disks.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Columns {
-    pub sensing: usize,
+    /// Every reading of a row, in the profile's channel order (the sensing cables first).
+    pub readings: Vec<ChannelKind>,
     pub actuating: usize,
     pub disks: usize,
 }
@@ -45,10 +46,40 @@ pub struct Columns {
 impl Columns {
     pub fn for_profile(profile: &Profile) -> Columns {
         Columns {
-            sensing: profile.sensing.len(),
+            readings: profile.channels(),
             actuating: profile.actuating.len(),
             disks: profile.disks.count,
         }
+    }
+
+    pub fn for_robot(robot: &Robot) -> Columns {
+        Columns {
+            readings: robot.channels(),
+            actuating: robot.actuating.len(),
+            disks: robot.n,
+        }
+    }
+
+    /// `sensing` sensing cables and no other reading.
+    pub fn sensing_only(sensing: usize, actuating: usize, disks: usize) -> Columns {
+        Columns {
+            readings: (0..sensing).map(ChannelKind::Sensing).collect(),
+            actuating,
+            disks,
+        }
+    }
+
+    /// How many sensing cables.
+    pub fn sensing(&self) -> usize {
+        self.readings
+            .iter()
+            .filter(|k| matches!(k, ChannelKind::Sensing(_)))
+            .count()
+    }
+
+    /// The readings' columns: `d1..dN`, then `aJ`, `fJ`, `tracker_x_mm`...
+    pub fn reading_names(&self) -> Vec<String> {
+        self.readings.iter().map(|k| k.column()).collect()
     }
 
     /// The header row, in the one column order (module documentation).
@@ -66,7 +97,7 @@ impl Columns {
         ]
         .map(String::from)
         .to_vec();
-        h.extend(numbered("d", self.sensing));
+        h.extend(self.reading_names());
         h.extend(numbered("T", self.actuating));
         h.extend((1..=self.actuating).map(|i| format!("T{i}_sd")));
         h.extend(numbered("applied_T", self.actuating));
@@ -144,7 +175,9 @@ pub struct RowMeta {
     /// The profile's name.
     pub profile: String,
     pub note: String,
-    /// The measured sensing-cable displacements [mm], one per sensing cable.
+    /// The readings as received, one per channel of the profile ([`Profile::channels`]):
+    /// the sensing cables' displacements [mm], then any encoders' [mm], load cells' [N] and
+    /// tracker's x, y, z [mm].
     pub measured_mm: Vec<f64>,
     /// The tensions applied in a validation run [N], one per actuating cable (None: not given).
     pub applied_n: Vec<Option<f64>>,
@@ -273,7 +306,7 @@ impl LogRow {
                 )))
             }
         };
-        check("displacements", m.measured_mm.len(), columns.sensing)?;
+        check("readings", m.measured_mm.len(), columns.readings.len())?;
         check("applied tensions", m.applied_n.len(), columns.actuating)?;
         if let Some(v) = &self.values {
             check("tensions", v.tensions_n.len(), columns.actuating)?;
@@ -649,15 +682,13 @@ mod tests {
         }
     }
 
-    const COLUMNS: Columns = Columns {
-        sensing: 3,
-        actuating: 3,
-        disks: 2,
-    };
+    fn columns() -> Columns {
+        Columns::sensing_only(3, 3, 2)
+    }
 
     #[test]
     fn rows_without_a_fit_leave_the_result_cells_empty() {
-        let header = COLUMNS.header();
+        let header = columns().header();
         let failed = LogRow {
             meta: meta(),
             status: "failed".into(),
@@ -665,7 +696,7 @@ mod tests {
             values: None,
             solve_us: Some(812),
         };
-        let cells = failed.record(&COLUMNS).unwrap();
+        let cells = failed.record(&columns()).unwrap();
         assert_eq!(cells.len(), header.len());
         let cell = |name: &str| &cells[header.iter().position(|h| h == name).unwrap()];
         assert_eq!(cell("timestamp"), "2025-03-01T14:05:09.000Z");
@@ -694,7 +725,7 @@ mod tests {
         assert_eq!(cell("solve_us"), "812");
 
         let skipped = LogRow::not_estimated(meta(), "estimator behind");
-        let cells = skipped.record(&COLUMNS).unwrap();
+        let cells = skipped.record(&columns()).unwrap();
         assert_eq!(cells[header.len() - 1], "");
         assert!(cells.contains(&"not estimated".to_string()));
         assert!(cells.contains(&"estimator behind".to_string()));
@@ -702,7 +733,7 @@ mod tests {
 
     #[test]
     fn nan_results_are_empty_cells_and_wrong_lengths_are_refused() {
-        let header = COLUMNS.header();
+        let header = columns().header();
         let mut row = LogRow {
             meta: meta(),
             status: "converged".into(),
@@ -724,7 +755,7 @@ mod tests {
             }),
             solve_us: Some(2753),
         };
-        let cells = row.record(&COLUMNS).unwrap();
+        let cells = row.record(&columns()).unwrap();
         assert!(
             cells
                 .iter()
@@ -738,7 +769,7 @@ mod tests {
         assert_eq!(cell("model_error_mm"), "0.2300");
         row.meta.model_error_mm = vec![0.1, 0.25, 0.1];
         assert_eq!(
-            row.record(&COLUMNS).unwrap()
+            row.record(&columns()).unwrap()
                 [header.iter().position(|h| h == "model_error_mm").unwrap()],
             "0.1000;0.2500;0.1000"
         );
@@ -752,7 +783,7 @@ mod tests {
         assert_eq!(cell("tip_x_sd_mm"), "0.120000");
         assert_eq!(cell("tip_z_sd_mm"), "");
         row.meta.measured_mm.pop();
-        assert!(matches!(row.record(&COLUMNS), Err(LogError::Columns(_))));
+        assert!(matches!(row.record(&columns()), Err(LogError::Columns(_))));
     }
 
     #[test]

@@ -1,6 +1,7 @@
-//! The demo stream: displacements the model computes for tensions sweeping the bending
-//! direction around all sectors (as in the paper's Fig. 3), with Gaussian noise, paced at a
-//! rate; as a source thread and as the generator `fake-device` writes.
+//! The demo stream: the readings the model computes (displacements, and the encoders, load
+//! cells and tracker a profile declares) for tensions sweeping the bending direction around
+//! all sectors (as in the paper's Fig. 3), with Gaussian noise, paced at a rate; as a source
+//! thread and as the generator `fake-device` writes.
 
 use super::source::{Outlet, SourceEvent, SourceHandle};
 use crate::model::{Equilibrium, Robot, SolverOptions, solve_equilibrium};
@@ -79,6 +80,8 @@ pub fn sweep_tensions(robot: &Robot, t: f64) -> Vec<f64> {
 pub struct DemoGenerator {
     robot: Robot,
     noise: Noise,
+    /// Each channel's noise ([`Robot::reading_noise`]).
+    noise_of: Vec<f64>,
     last: Option<Equilibrium>,
     solver: SolverOptions,
 }
@@ -87,7 +90,8 @@ pub struct DemoGenerator {
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoReading {
     pub t: f64,
-    /// Noisy sensing displacements [mm].
+    /// Noisy readings of every channel, in the robot's channel order [mm; N for a load
+    /// cell].
     pub measured_mm: Vec<f64>,
     /// The tensions that produced them [N].
     pub tensions_n: Vec<f64>,
@@ -96,6 +100,7 @@ pub struct DemoReading {
 impl DemoGenerator {
     pub fn new(robot: Robot, seed: u64) -> DemoGenerator {
         DemoGenerator {
+            noise_of: robot.reading_noise(),
             robot,
             noise: Noise::new(seed),
             last: None,
@@ -116,15 +121,24 @@ impl DemoGenerator {
         {
             self.last = Some(eq);
         }
-        let exact: Vec<f64> = self
-            .last
-            .as_ref()
-            .map(|eq| eq.eval.sensing_mm())
-            .unwrap_or_else(|| vec![0.0; self.robot.sensing.len()]);
-        let measured_mm = exact
-            .iter()
-            .map(|d| d + NOISE_MM * self.noise.gaussian())
-            .collect();
+        // Every channel's reading: the sensing cables with the demo's noise, the encoders,
+        // load cells and tracker with their own (drawn after the sensing cables', so a
+        // sensing-only profile's stream is what it always was).
+        let sensing = self.robot.sensing.len();
+        let noise = &self.noise_of;
+        let measured_mm = match self.last.as_ref() {
+            Some(eq) => eq
+                .eval
+                .readings
+                .iter()
+                .enumerate()
+                .map(|(j, d)| {
+                    let sd = if j < sensing { NOISE_MM } else { noise[j] };
+                    d + sd * self.noise.gaussian()
+                })
+                .collect(),
+            None => vec![0.0; self.robot.reading_count()],
+        };
         DemoReading {
             t,
             measured_mm,

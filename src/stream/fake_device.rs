@@ -2,7 +2,7 @@
 //! serial port would, so the serial path can be tried and tested without hardware.
 
 use super::demo::{DemoGenerator, Pacer};
-use crate::model::{Profile, Robot};
+use crate::model::{ChannelKind, Profile, Robot};
 use crate::session::Units;
 use serialport::SerialPort;
 use std::io::{ErrorKind, Write};
@@ -41,14 +41,30 @@ pub fn garbage_line(k: u64, channels: usize) -> Vec<u8> {
     }
 }
 
-/// One line as a device sends it: `t=12.345 d1=9.170000 d2=...` (counts as whole numbers).
+/// One line as a device sends it: `t=12.345 d1=9.170000 d2=...` (counts as whole numbers),
+/// every value a sensing cable's.
 pub fn format_line(t: f64, values: &[f64], counts: bool) -> String {
+    let kinds: Vec<ChannelKind> = (0..values.len()).map(ChannelKind::Sensing).collect();
+    let units = if counts {
+        vec![true; values.len()]
+    } else {
+        vec![false; values.len()]
+    };
+    format_line_of(t, values, &kinds, &units)
+}
+
+/// One line of channels `kinds` as a device sends it: `t=12.345 d1=9.170000 ... a1=..
+/// f1=.. px=..`, a value in counts (`counts[j]`) as a whole number.
+pub fn format_line_of(t: f64, values: &[f64], kinds: &[ChannelKind], counts: &[bool]) -> String {
     let mut s = format!("t={t:.3}");
     for (j, v) in values.iter().enumerate() {
-        if counts {
-            s.push_str(&format!(" d{}={v:.0}", j + 1));
+        let name = kinds
+            .get(j)
+            .map_or_else(|| format!("d{}", j + 1), |k| k.name());
+        if counts.get(j).copied().unwrap_or(false) {
+            s.push_str(&format!(" {name}={v:.0}"));
         } else {
-            s.push_str(&format!(" d{}={v:.6}", j + 1));
+            s.push_str(&format!(" {name}={v:.6}"));
         }
     }
     s.push_str("\r\n");
@@ -74,7 +90,8 @@ pub fn write_stream(
     lines: Option<u64>,
     stop: &AtomicBool,
 ) -> std::io::Result<Written> {
-    let profile_units = generator.robot().sensing.len();
+    let profile_units = generator.robot().reading_count();
+    let counts: Vec<bool> = (0..units.channels()).map(|j| units.in_counts(j)).collect();
     let mut written = Written::default();
     let mut pacer = Pacer::new(rate_hz);
     while lines.is_none_or(|n| written.good < n) && !stop.load(Ordering::Relaxed) {
@@ -83,7 +100,7 @@ pub fn write_stream(
         let values = units.from_mm(&reading.measured_mm);
         write_fully(
             out,
-            format_line(t, &values, units.any_counts()).as_bytes(),
+            format_line_of(t, &values, units.kinds(), &counts).as_bytes(),
             stop,
         )?;
         written.good += 1;

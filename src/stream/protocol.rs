@@ -2,11 +2,15 @@
 //! into a sample, encoder counts to mm, and taring.
 //!
 //! One sample per line, ending in LF, CRLF or CR. Fields are separated by commas, semicolons, tabs
-//! or spaces (runs of them count as one). A sample is either N plain numbers
-//! (`9.17,-4.48,-4.34`) or `key=value` pairs `d1=.. dN=..` with an optional device time
+//! or spaces (runs of them count as one). A sample is either one plain number per channel in
+//! the profile's channel order (`9.17,-4.48,-4.34`: the sensing cables, then the encoders, the
+//! load cells and the tracker's x, y, z) or `key=value` pairs, one per channel (`d1..dN` for
+//! the sensing cables, `aJ` for the encoder of actuating cable J, `fJ` for its load cell [N],
+//! `px py pz` for the tracker's point), in any order, with an optional device time
 //! `t=12.345` [s]. Empty lines, lines starting with `#` and a header line of names
 //! (`d1,d2,d3`) are ignored. Anything else that is not a sample is a [`LineError`].
 
+use crate::model::{ChannelKind, Profile};
 pub use crate::session::Sample;
 
 /// The longest line accepted, without its end of line [bytes].
@@ -30,8 +34,15 @@ pub enum LineError {
         "over {MAX_LINE} bytes without an end of line ({0} bytes seen, the rest up to the next LF discarded)"
     )]
     TooLong(usize),
-    #[error("expected {expected} values, got {got}")]
-    FieldCount { expected: usize, got: usize },
+    #[error("expected {expected} values ({names}), got {got}")]
+    FieldCount {
+        expected: usize,
+        got: usize,
+        /// The channels in order: `d1..d3`, `d1..d3, a1, a2, px, py, pz`.
+        names: String,
+    },
+    #[error("no {0}: a sample has every channel ({1})")]
+    Missing(String, String),
     #[error("field {field}: '{text}' is not a number")]
     NotANumber { field: usize, text: String },
     #[error("field {field}: {text} is not a finite number")]
@@ -42,8 +53,8 @@ pub enum LineError {
         "field {field}: device time t={text} is out of range (|t| up to {MAX_DEVICE_TIME_S:e} s)"
     )]
     DeviceTime { field: usize, text: String },
-    #[error("unknown key '{0}' (expected t or d1..dN)")]
-    UnknownKey(String),
+    #[error("unknown key '{0}' (expected t or {1})")]
+    UnknownKey(String, String),
     #[error("key '{0}' appears twice")]
     DuplicateKey(String),
     #[error("mixes key=value pairs and plain numbers")]
@@ -90,9 +101,74 @@ fn number(text: &str, field: usize) -> Result<f64, LineError> {
     }
 }
 
+/// The channels a line carries, in order, with their keys (`d1`, `a2`, `f1`, `px`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineLayout {
+    keys: Vec<String>,
+    /// `d1..d3, a1, a2`: the channels for a message.
+    names: String,
+}
+
+impl LineLayout {
+    /// The channels of a profile ([`Profile::channels`]).
+    pub fn for_profile(profile: &Profile) -> LineLayout {
+        LineLayout::of(&profile.channels())
+    }
+
+    /// Channels `kinds`, in order.
+    pub fn of(kinds: &[ChannelKind]) -> LineLayout {
+        let sensing = kinds
+            .iter()
+            .take_while(|k| matches!(k, ChannelKind::Sensing(_)))
+            .count();
+        let mut parts = Vec::new();
+        match sensing {
+            0 => {}
+            1 => parts.push("d1".to_string()),
+            n => parts.push(format!("d1..d{n}")),
+        }
+        parts.extend(kinds[sensing..].iter().map(|k| k.name()));
+        LineLayout {
+            keys: kinds.iter().map(|k| k.name()).collect(),
+            names: parts.join(", "),
+        }
+    }
+
+    /// `channels` sensing cables, `d1..dN`.
+    pub fn sensing(channels: usize) -> LineLayout {
+        LineLayout::of(&(0..channels).map(ChannelKind::Sensing).collect::<Vec<_>>())
+    }
+
+    /// How many values a sample has.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// The channel of key `key` (lower case), 0-based.
+    fn slot(&self, key: &str) -> Option<usize> {
+        self.keys.iter().position(|k| k == key)
+    }
+
+    /// The channels for a message: `d1..d3, a1, a2`.
+    pub fn names(&self) -> &str {
+        &self.names
+    }
+}
+
 /// Parses one line (without its LF; a trailing CR is allowed) of a stream of `channels`
-/// values per sample.
+/// sensing cables, `d1..dN` (see [`parse_line_of`] for other channels).
 pub fn parse_line(line: &[u8], channels: usize) -> Result<Parsed, LineError> {
+    parse_line_of(line, &LineLayout::sensing(channels))
+}
+
+/// Parses one line (without its LF; a trailing CR is allowed) of a stream of the channels of
+/// `layout`.
+pub fn parse_line_of(line: &[u8], layout: &LineLayout) -> Result<Parsed, LineError> {
+    let channels = layout.len();
     let text = std::str::from_utf8(line).map_err(|_| LineError::NotUtf8)?;
     let text = text.trim_end_matches('\r').trim();
     if text.is_empty() || text.starts_with('#') {
@@ -108,6 +184,7 @@ pub fn parse_line(line: &[u8], channels: usize) -> Result<Parsed, LineError> {
             return Err(LineError::FieldCount {
                 expected: channels,
                 got: tokens.len(),
+                names: layout.names().to_string(),
             });
         }
         let values = tokens
@@ -138,30 +215,36 @@ pub fn parse_line(line: &[u8], channels: usize) -> Result<Parsed, LineError> {
             }
             &mut device_time
         } else {
-            match key_lc
-                .strip_prefix('d')
-                .and_then(|n| n.parse::<usize>().ok())
-            {
-                Some(n) if (1..=channels).contains(&n) => &mut values[n - 1],
-                _ => return Err(LineError::UnknownKey(key.chars().take(40).collect())),
+            match layout.slot(&key_lc) {
+                Some(j) => &mut values[j],
+                None => {
+                    return Err(LineError::UnknownKey(
+                        key.chars().take(40).collect(),
+                        layout.names().to_string(),
+                    ));
+                }
             }
         };
         if slot.replace(v).is_some() {
             return Err(LineError::DuplicateKey(key.to_string()));
         }
     }
-    let got = values.iter().filter(|v| v.is_some()).count();
-    let values: Option<Vec<f64>> = values.into_iter().collect();
-    match values {
-        Some(values) => Ok(Parsed::Sample(Sample {
-            device_time,
-            values,
-        })),
-        None => Err(LineError::FieldCount {
-            expected: channels,
-            got,
-        }),
+    let missing: Vec<&str> = values
+        .iter()
+        .zip(&layout.keys)
+        .filter(|(v, _)| v.is_none())
+        .map(|(_, k)| k.as_str())
+        .collect();
+    if !missing.is_empty() {
+        return Err(LineError::Missing(
+            missing.join(", "),
+            layout.names().to_string(),
+        ));
     }
+    Ok(Parsed::Sample(Sample {
+        device_time,
+        values: values.into_iter().flatten().collect(),
+    }))
 }
 
 /// What the framer found in the bytes.

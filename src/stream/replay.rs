@@ -211,7 +211,9 @@ mod tests {
             .map(|i| format!("{},0,0,0\n", i as f64 * 0.1))
             .collect();
         std::fs::write(&path, format!("elapsed_s,d1,d2,d3\n{rows}")).unwrap();
-        let recording = crate::session::read_recording(&path, 3, 3).unwrap();
+        let recording =
+            crate::session::read_recording(&path, &crate::session::Columns::sensing_only(3, 3, 12))
+                .unwrap();
         // The recording keeps the file open; these tests read no row.
         std::fs::remove_file(&path).unwrap();
         assert_eq!(recording.len(), n);

@@ -1,6 +1,7 @@
 //! The serial-port source: a reader thread per port that frames lines, reports a disconnect
 //! and reopens the port every second until the device is back.
 
+use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
 use std::io::{ErrorKind, Read};
 use std::time::Duration;
@@ -13,16 +14,14 @@ pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
 /// How often a missing device is looked for again.
 pub const RETRY: Duration = Duration::from_secs(1);
 
-/// Starts reading `path` at `baud`, expecting `channels` values per line.
-pub fn spawn_serial(path: &str, baud: u32, channels: usize) -> std::io::Result<SourceHandle> {
+/// Starts reading `path` at `baud`, expecting lines of `layout`'s channels.
+pub fn spawn_serial(path: &str, baud: u32, layout: LineLayout) -> std::io::Result<SourceHandle> {
     let owned = path.to_string();
-    SourceHandle::spawn(path, move |outlet| {
-        read_port(&owned, baud, channels, &outlet)
-    })
+    SourceHandle::spawn(path, move |outlet| read_port(&owned, baud, layout, &outlet))
 }
 
-fn read_port(path: &str, baud: u32, channels: usize, outlet: &Outlet) {
-    let mut reader = LineReader::new(channels);
+fn read_port(path: &str, baud: u32, layout: LineLayout, outlet: &Outlet) {
+    let mut reader = LineReader::new(layout);
     let mut reported_missing = false;
     while !outlet.stopped() {
         let port = serialport::new(path, baud)

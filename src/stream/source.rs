@@ -2,7 +2,7 @@
 //! is paced by its consumer, `super::replay`) over a bounded channel, and the byte-stream reader
 //! they share.
 
-use super::protocol::{Frame, LineError, LineFramer, Parsed, parse_line};
+use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed, parse_line_of};
 use crate::session::Sample;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -152,15 +152,16 @@ impl Drop for SourceHandle {
 /// Turns the bytes of a device into events: frames lines, parses them, numbers them.
 pub struct LineReader {
     framer: LineFramer,
-    channels: usize,
+    layout: LineLayout,
     line_no: u64,
 }
 
 impl LineReader {
-    pub fn new(channels: usize) -> LineReader {
+    /// A reader of lines of `layout`'s channels.
+    pub fn new(layout: LineLayout) -> LineReader {
         LineReader {
             framer: LineFramer::new(),
-            channels,
+            layout,
             line_no: 0,
         }
     }
@@ -170,12 +171,12 @@ impl LineReader {
     pub fn feed(&mut self, data: &[u8], outlet: &Outlet) -> bool {
         let mut events = Vec::new();
         let received = OffsetDateTime::now_utc();
-        let channels = self.channels;
+        let layout = &self.layout;
         let line_no = &mut self.line_no;
         self.framer.feed(data, |frame| {
             *line_no += 1;
             let event = match frame {
-                Frame::Line(bytes) => match parse_line(&bytes, channels) {
+                Frame::Line(bytes) => match parse_line_of(&bytes, layout) {
                     Ok(Parsed::Sample(sample)) => Some(SourceEvent::Sample {
                         received,
                         line_no: *line_no,

@@ -1,6 +1,7 @@
 //! Which live source to start, and starting it: a serial port or the demo generator.
 
 use super::demo::{DemoGenerator, spawn_demo};
+use super::protocol::LineLayout;
 use super::serial::spawn_serial;
 use super::source::SourceHandle;
 use crate::model::{Profile, Robot};
@@ -59,7 +60,9 @@ impl SourceSpec {
     pub fn spawn(&self, profile: &Profile) -> std::io::Result<SourceHandle> {
         self.check().map_err(std::io::Error::other)?;
         match self {
-            SourceSpec::Serial { path, baud } => spawn_serial(path, *baud, profile.sensing.len()),
+            SourceSpec::Serial { path, baud } => {
+                spawn_serial(path, *baud, LineLayout::for_profile(profile))
+            }
             SourceSpec::Demo { rate_hz, seed } => {
                 let units = Units::for_profile(profile);
                 let generator = DemoGenerator::new(Robot::from_profile(profile), *seed);

@@ -126,7 +126,7 @@ impl Live {
         let (mut replay, mut unreadable) = (None, Vec::new());
         if let LiveSpec::Replay { log, speed } = &spec {
             pipeline.readings_in_mm();
-            let recording = read_recording(log, profile.sensing.len(), profile.actuating.len())?;
+            let recording = read_recording(log, &crate::session::Columns::for_profile(profile))?;
             if recording.is_empty() {
                 return Err(format!("{}: no row to replay", log.display()));
             }

@@ -289,7 +289,7 @@ impl App {
             } => {
                 let csv = self.open_log(received).ok().map(|l| l.path().to_path_buf());
                 let wrong = match &error {
-                    LineError::FieldCount { expected, got } => format!(
+                    LineError::FieldCount { expected, got, .. } => format!(
                         "lines have {got} values; {} needs {expected}",
                         self.profile.name
                     ),
