@@ -20,8 +20,11 @@ use time::OffsetDateTime;
 /// single-3 streaming the demo (no thread: the samples are handed over by the test).
 fn streaming(dir: &std::path::Path) -> (App, DemoGenerator) {
     let mut app = app("single-3", dir);
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
+    assert!(
+        app.start_source(LiveSpec::Demo { rate_hz: 50.0 })
+            .source()
+            .is_some()
+    );
     app.handle(Event::Source(SourceEvent::Connected("demo".into())));
     let profile = Profile::builtin("single-3").unwrap();
     (app, DemoGenerator::new(Robot::from_profile(&profile), 7))
@@ -73,10 +76,10 @@ fn x_stops_the_stream_and_returns_to_keyboard_entry() {
     let dir = TempDir::new("ctl-stop");
     let (mut app, mut demo) = streaming(dir.path());
     feed(&mut app, &mut demo, 1, 4);
-    press(&mut app, KeyCode::Char('x'));
+    let effects = app.on_key(key(KeyCode::Char('x')));
     // The main loop stops the source and hands over the rest; here the test does.
-    assert!(app.take_stop_request());
-    assert!(!app.take_stop_request(), "asked once");
+    assert!(effects.stops_source());
+    assert_eq!(effects.len(), 1, "asked once");
     app.stop_source();
     assert!(app.live().is_none());
     assert_eq!(app.focus(), Some(0), "back in the fields");
@@ -332,8 +335,11 @@ fn a_device_for_the_wrong_profile_turns_the_header_red_and_says_why() {
     use cablescope::stream::protocol::LineError;
     let dir = TempDir::new("ctl-wrong");
     let mut app = app("two-6", dir.path());
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
+    assert!(
+        app.start_source(LiveSpec::Demo { rate_hz: 50.0 })
+            .source()
+            .is_some()
+    );
     app.handle(Event::Source(SourceEvent::Connected("demo".into())));
     for k in 1..=20u64 {
         app.handle(Event::Source(SourceEvent::BadLine {

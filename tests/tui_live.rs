@@ -51,8 +51,7 @@ fn bad(line_no: u64) -> Event {
 /// The app streaming `spec` (the loop's start request taken, so no thread runs).
 fn streaming(dir: &std::path::Path, spec: LiveSpec) -> App {
     let mut app = app("single-3", dir);
-    app.start_source(spec);
-    assert!(app.take_source_request().is_some());
+    assert!(app.start_source(spec).source().is_some());
     app.handle(Event::Source(SourceEvent::Connected("demo".into())));
     app
 }
@@ -340,11 +339,11 @@ fn the_port_prompt_takes_a_typed_path_and_baud() {
         panic!("a missing path keeps the prompt open");
     };
     assert!(prompt.error.as_deref().unwrap().contains("does not exist"));
-    press(&mut app, KeyCode::Enter);
+    let effects = app.on_key(key(KeyCode::Enter));
     assert_eq!(app.mode(), &Mode::Normal);
     assert_eq!(
-        app.take_source_request(),
-        Some(LiveSpec::Serial {
+        effects.source(),
+        Some(&LiveSpec::Serial {
             path: "/tmp/cablescope-pty".into(),
             baud: 9600
         })

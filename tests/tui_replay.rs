@@ -16,8 +16,8 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::calibration_job::CalibrationReport;
 use cablescope::tui::mode::Mode;
-use cablescope::tui::{App, Event, LiveSpec, run_loop};
-use common::{START_UNIX_S, TempDir, app, logs_in, press, read_csv, screen};
+use cablescope::tui::{App, Event, LiveSpec, run_loop, run_loop_with};
+use common::{START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, screen};
 use crossterm::event::KeyCode;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -55,14 +55,11 @@ fn recorded_log(dir: &Path, n: usize, spacing_s: f64) -> PathBuf {
 /// The app replaying `log` at `speed` (no thread: the app feeds the rows).
 fn replaying(logs: &Path, log: &Path, speed: f64) -> App {
     let mut app = app("single-3", logs);
-    app.start_source(LiveSpec::Replay {
+    let effects = app.start_source(LiveSpec::Replay {
         log: log.to_path_buf(),
         speed,
     });
-    assert!(
-        app.take_source_request().is_none(),
-        "a replay starts no thread"
-    );
+    assert!(effects.source().is_none(), "a replay starts no thread");
     assert!(app.replaying(), "{:?}", app.message());
     app
 }
@@ -320,8 +317,11 @@ fn demo_sample(line_no: u64, demo: &mut DemoGenerator) -> Event {
 fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
     let dir = TempDir::new("calibrate-thread");
     let mut app = app("single-3", dir.path());
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
+    assert!(
+        app.start_source(LiveSpec::Demo { rate_hz: 50.0 })
+            .source()
+            .is_some()
+    );
     let profile = Profile::builtin("single-3").unwrap();
     let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 11);
     for k in 1..=12 {
@@ -337,10 +337,10 @@ fn calibration_reports_progress_finishes_and_a_stream_is_logged_meanwhile() {
         "{:?}",
         app.mode()
     );
-    press(&mut app, KeyCode::Enter);
+    let mut effects = app.on_key(key(KeyCode::Enter));
     assert!(matches!(app.mode(), Mode::Calibration));
     assert_eq!(app.calibrating().unwrap().rows, 12);
-    let job = app.take_calibration_request().unwrap().spawn().unwrap();
+    let job = effects.take_calibration().unwrap().spawn().unwrap();
     // The stream goes on being logged while the calibration runs.
     for k in 13..=17 {
         app.handle(demo_sample(k, &mut demo));
@@ -400,14 +400,14 @@ fn esc_cancels_a_running_calibration_and_its_result_is_discarded() {
     feed_to_end(&mut app);
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('k'));
-    press(&mut app, KeyCode::Enter);
+    let mut effects = app.on_key(key(KeyCode::Enter));
     assert_eq!(app.calibrating().unwrap().rows, 14);
     let s = screen(&app, 120, 40);
     assert!(
         s.contains("Calibrating from 14 rows") && s.contains("Esc cancels"),
         "{s}"
     );
-    let request = app.take_calibration_request().unwrap();
+    let request = effects.take_calibration().unwrap();
     press(&mut app, KeyCode::Esc);
     assert!(app.calibrating().is_none());
     assert!(matches!(app.mode(), Mode::Normal));
@@ -463,16 +463,13 @@ fn the_main_loop_runs_a_replay_and_a_calibration_to_their_end_with_the_screen_dr
     // k: the loop starts the calibration on its thread and hands its reports to the app.
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('k'));
-    press(&mut app, KeyCode::Enter);
+    let effects = app.on_key(key(KeyCode::Enter));
     assert!(app.calibrating().is_some());
     let (tx, rx) = std::sync::mpsc::channel::<Event>();
     drop(tx);
-    run_loop(&mut terminal, &mut app, &rx).unwrap();
+    // The request is the loop's: moved into it with the effects of the Enter.
+    run_loop_with(&mut terminal, &mut app, &rx, effects).unwrap();
     assert!(app.calibrating().is_none());
-    assert!(
-        app.take_calibration_request().is_none(),
-        "taken by the loop"
-    );
     assert_eq!(app.calibrated().unwrap().calibration.rows, 12);
 }
 

@@ -609,7 +609,9 @@ fn end_reading(app: &mut cablescope::tui::App, t: Terminator) {
             press(app, KeyCode::Enter);
             app.on_key(line_feed());
         }
-        Terminator::Lf => app.on_key(line_feed()),
+        Terminator::Lf => {
+            app.on_key(line_feed());
+        }
     }
 }
 

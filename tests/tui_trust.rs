@@ -12,7 +12,7 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::tui::live::LiveSpec;
 use cablescope::tui::mode::Mode;
 use cablescope::tui::{App, Event};
-use common::{START_UNIX_S, TempDir, app, fill, logs_in, press, read_csv, screen, type_text};
+use common::{START_UNIX_S, TempDir, app, fill, key, logs_in, press, read_csv, screen, type_text};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use time::OffsetDateTime;
 
@@ -174,8 +174,11 @@ fn the_noise_weighs_streamed_samples_too() {
     let dir = TempDir::new("noise-live");
     let mut app = app("single-3", dir.path());
     set_noise(&mut app, "0.1");
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
+    assert!(
+        app.start_source(LiveSpec::Demo { rate_hz: 50.0 })
+            .source()
+            .is_some()
+    );
     app.handle(Event::Source(SourceEvent::Connected("demo".into())));
     let profile = Profile::builtin("single-3").unwrap();
     let mut demo = DemoGenerator::new(Robot::from_profile(&profile), 3);
@@ -287,7 +290,7 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
         press(&mut app, KeyCode::Down);
     }
     press(&mut app, KeyCode::Char(' '));
-    press(&mut app, KeyCode::Enter);
+    let mut effects = app.on_key(key(KeyCode::Enter));
     assert!(
         matches!(app.mode(), Mode::Calibration),
         "{:?}",
@@ -295,7 +298,7 @@ fn k_calibrates_from_the_rows_with_applied_tensions_and_enter_switches_to_the_pr
     );
     // The main loop runs it on a thread; here it runs in place and its reports are handed over.
     let (tx, rx) = std::sync::mpsc::channel();
-    app.take_calibration_request().unwrap().run(tx);
+    effects.take_calibration().unwrap().run(tx);
     for (id, report) in rx.try_iter() {
         app.calibration_report(id, report);
     }
@@ -367,9 +370,9 @@ fn an_undetermined_calibration_asks_before_it_is_used_and_d_sets_the_driven_cabl
         press(&mut app, KeyCode::Down);
     }
     press(&mut app, KeyCode::Char(' '));
-    press(&mut app, KeyCode::Enter);
+    let mut effects = app.on_key(key(KeyCode::Enter));
     let (tx, rx) = std::sync::mpsc::channel();
-    app.take_calibration_request().unwrap().run(tx);
+    effects.take_calibration().unwrap().run(tx);
     for (id, report) in rx.try_iter() {
         app.calibration_report(id, report);
     }

@@ -337,8 +337,11 @@ fn demo_session(dir: &TempDir) -> App {
 fn streamed_session(profile: &str, dir: &TempDir, samples: u64) -> App {
     use cablescope::tui::LiveSpec;
     let mut app = app(profile, dir.path());
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
+    assert!(
+        app.start_source(LiveSpec::Demo { rate_hz: 50.0 })
+            .source()
+            .is_some()
+    );
     app.handle(cablescope::tui::Event::Source(
         cablescope::stream::source::SourceEvent::Connected("demo".into()),
     ));

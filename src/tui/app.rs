@@ -14,11 +14,12 @@ mod session_actions;
 
 use super::clock::Clock;
 use super::commands::{COMMAND_KEYS, HELP_KEYS, MESSAGE_KEYS};
+use super::effect::{Effect, Effects};
 use super::event::Event;
 use super::fields::{Field, fields_for};
 use super::keys::KeyHint;
 use super::layout::{self, Contents, Pane};
-use super::live::{Live, LiveSpec};
+use super::live::Live;
 use super::message::{Level, Message, MessageLog};
 use super::mode::{Mode, QUIT_KEYS, RESULT_KEYS};
 use super::profiles::ProfileSource;
@@ -112,10 +113,6 @@ pub struct App {
     quit: bool,
     /// The live stream shown, if one runs.
     live: Option<Live>,
-    /// A source for the main loop to (re)start.
-    source_request: Option<LiveSpec>,
-    /// `x`: the main loop is to stop the source (then calls [`App::stop_source`]).
-    stop_request: bool,
     /// `space`: the panes keep the estimate they show while rows go on being logged.
     paused: bool,
     /// The newest streamed estimate while paused, shown on resuming.
@@ -135,8 +132,6 @@ pub struct App {
     calibration_fit: Vec<crate::estimate::calibrate::FitItem>,
     /// `k`: the calibration running on the main loop's thread.
     calibrating: Option<calibration::Running>,
-    /// A calibration for the main loop to start (taken once).
-    calibration_request: Option<super::calibration_job::CalibrationRequest>,
     /// Calibrations asked for so far (each run's id).
     calibration_runs: u64,
     /// `c`: the actuating cable whose band and values the history shows (0-based).
@@ -180,8 +175,6 @@ impl App {
             session_start,
             quit: false,
             live: None,
-            source_request: None,
-            stop_request: false,
             paused: false,
             held: None,
             pending_note: None,
@@ -191,7 +184,6 @@ impl App {
             calibrated: None,
             calibration_fit: crate::estimate::calibrate::CalibrateOptions::default().fit,
             calibrating: None,
-            calibration_request: None,
             calibration_runs: 0,
             history_cable: 0,
             after_cr: false,
@@ -278,8 +270,15 @@ impl App {
         self.screen
     }
 
+    /// Whether the operator quit (the main loop ends on the [`Effect::Quit`] that said so).
     pub fn should_quit(&self) -> bool {
         self.quit
+    }
+
+    /// Quits: the app is done, and the loop is told to end.
+    fn quit(&mut self) -> Effects {
+        self.quit = true;
+        Effects::one(Effect::Quit)
     }
 
     /// The keys that work now, for the help bar.
@@ -424,10 +423,10 @@ impl App {
         self.pending_note.as_deref()
     }
 
-    /// Reacts to one event.
-    pub fn handle(&mut self, event: Event) {
+    /// Reacts to one event; returns what the main loop is to do about it.
+    pub fn handle(&mut self, event: Event) -> Effects {
         match event {
-            Event::Key(key) => self.on_key(key),
+            Event::Key(key) => return self.on_key(key),
             Event::Resize(w, h) => self.screen = (w, h),
             Event::SourceFailed(why) => self.say(Level::Error, why),
             Event::Source(e) => {
@@ -437,12 +436,13 @@ impl App {
             }
             _ => {}
         }
+        Effects::none()
     }
 
-    /// Reacts to one key.
-    pub fn on_key(&mut self, key: KeyEvent) {
+    /// Reacts to one key; returns what the main loop is to do about it.
+    pub fn on_key(&mut self, key: KeyEvent) -> Effects {
         if key.kind == KeyEventKind::Release {
-            return;
+            return Effects::none();
         }
         // A caliper or indicator in keyboard mode ends a reading with CR, Tab, LF or CR LF. In
         // raw mode the terminal passes CR as Enter and LF as Ctrl-J: an LF right after a CR is
@@ -452,14 +452,13 @@ impl App {
                 && matches!(key.code, KeyCode::Char('j' | 'J')));
         let after_cr = std::mem::replace(&mut self.after_cr, key.code == KeyCode::Enter);
         let key = match (line_feed, after_cr) {
-            (true, true) => return,
+            (true, true) => return Effects::none(),
             (true, false) => KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE),
             (false, _) => key,
         };
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
         if ctrl && matches!(key.code, KeyCode::Char('c' | 'C')) {
-            self.quit = true;
-            return;
+            return self.quit();
         }
         match std::mem::replace(&mut self.mode, Mode::Normal) {
             Mode::Normal => match self.focus {

@@ -1,6 +1,7 @@
-//! `k`'s calibration off the main loop: the app asks for one ([`CalibrationRequest`]), the
-//! main loop runs it on a thread ([`CalibrationRequest::spawn`]) and hands its reports back
-//! to the app over a channel, as it does a source's events; a shared flag cancels it.
+//! `k`'s calibration off the main loop: the app asks for one ([`CalibrationRequest`], in an
+//! `Effect::RunCalibration`), the main loop runs it on a thread
+//! ([`CalibrationRequest::spawn`]) and hands its reports back to the app over a channel, as it
+//! does a source's events; a shared flag cancels it.
 
 use crate::estimate::calibrate::{
     CalibrateError, CalibrateOptions, Calibration, Observer, RunRow, calibrate_observed,
@@ -12,6 +13,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 
 /// A calibration the app wants run: what to fit and the flag that stops it.
+#[derive(Debug)]
 pub struct CalibrationRequest {
     /// Tells this run's reports from those of a run cancelled before it.
     pub id: u64,

@@ -12,6 +12,7 @@ pub mod calibration_job;
 pub mod clock;
 pub mod commands;
 pub mod driven;
+pub mod effect;
 pub mod event;
 pub mod export;
 pub mod fields;
@@ -31,6 +32,7 @@ pub mod view;
 
 pub use app::{App, AppOptions};
 pub use clock::{Clock, SteppingClock, SystemClock};
+pub use effect::{Effect, Effects};
 pub use event::Event;
 pub use live::LiveSpec;
 pub use profiles::ProfileSource;
@@ -45,6 +47,7 @@ use crossterm::terminal::{
 };
 use ratatui::Terminal;
 use ratatui::backend::{Backend, CrosstermBackend};
+use std::collections::VecDeque;
 use std::io::{IsTerminal, stdout};
 use std::path::Path;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
@@ -127,15 +130,16 @@ fn run_with(
     if !stdout().is_terminal() {
         return Err("the bench app needs a terminal (use a subcommand for batch work)".into());
     }
-    if let Some(spec) = live {
-        app.start_source(spec);
-    }
+    let effects = match live {
+        Some(spec) => app.start_source(spec),
+        None => Effects::none(),
+    };
 
     let mut terminal = TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
     let (tx, rx) = channel();
     event::spawn_terminal_reader(tx.clone());
     event::spawn_ticker(tx, TICK);
-    let result = run_loop(&mut terminal.terminal, &mut app, &rx);
+    let result = run_loop_with(&mut terminal.terminal, &mut app, &rx, effects);
     drop(terminal);
     result.map(|_| ()).map_err(|e| format!("terminal: {e}"))
 }
@@ -151,55 +155,43 @@ pub struct LoopStats {
     pub stopped: Option<Instant>,
 }
 
-/// Draws, then handles events from `events` (and from the source the app asks for) until the
-/// app quits or the channel closes. Every turn takes all that is pending; keys are handled as
-/// they come, samples are estimated for at most half a frame before the next look at the
-/// keys, and the screen is redrawn at most once per [`FRAME`].
+/// Draws, then handles events from `events` until the app quits or the channel closes,
+/// carrying out the effects of each (a source, a calibration). Every turn takes all that is
+/// pending; keys are handled as they come, samples are estimated for at most half a frame
+/// before the next look at the keys, and the screen is redrawn at most once per [`FRAME`].
 pub fn run_loop<B: Backend>(
     terminal: &mut Terminal<B>,
     app: &mut App,
     events: &Receiver<Event>,
 ) -> Result<LoopStats, B::Error> {
+    run_loop_with(terminal, app, events, Effects::none())
+}
+
+/// [`run_loop`], first carrying out `effects`: those of what the app did before the loop
+/// (the source `cablescope --demo` starts with, a test's keys).
+pub fn run_loop_with<B: Backend>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    events: &Receiver<Event>,
+    effects: Effects,
+) -> Result<LoopStats, B::Error> {
     let mut stats = LoopStats::default();
-    let mut source: Option<SourceHandle> = None;
-    let mut calibration: Option<CalibrationJob> = None;
+    let mut work = Work::default();
     if let Ok(size) = terminal.size() {
-        app.handle(Event::Resize(size.width, size.height));
+        let resized = app.handle(Event::Resize(size.width, size.height));
+        work.carry_out(app, resized);
     }
+    work.carry_out(app, effects);
     terminal.draw(|f| draw(f, app))?;
     stats.draws += 1;
     let mut last_draw = Instant::now();
     let mut dirty = false;
-    while !app.should_quit() {
-        if let Some(spec) = app.take_source_request() {
-            // The old source (if any) stops when dropped.
-            source = None;
-            match spec.spawn(app.profile()) {
-                Ok(handle) => source = Some(handle),
-                Err(e) => app.handle(Event::SourceFailed(e)),
-            }
-            dirty = true;
-        }
-        if app.take_stop_request() {
-            // What the source still had is handed over, then estimated and logged.
-            if let Some(handle) = source.take() {
-                hand_over(handle, app);
-            }
-            app.stop_source();
-            dirty = true;
-        }
-        if let Some(request) = app.take_calibration_request() {
-            match request.spawn() {
-                Ok(job) => calibration = Some(job),
-                Err(e) => app.calibration_failed(&e.to_string()),
-            }
-            dirty = true;
-        }
+    while !work.quit {
         let wait = if app.source_pending() > 0 {
             Duration::ZERO
         } else if dirty {
             FRAME.saturating_sub(last_draw.elapsed())
-        } else if source.is_some() || calibration.is_some() {
+        } else if work.source.is_some() || work.calibration.is_some() {
             SOURCE_POLL
         } else if let Some(due) = app.replay_wait() {
             due.min(TICK)
@@ -208,14 +200,17 @@ pub fn run_loop<B: Backend>(
         };
         match events.recv_timeout(wait) {
             Ok(event) => {
-                app.handle(event);
+                let effects = app.handle(event);
+                work.carry_out(app, effects);
                 stats.events += 1;
                 dirty = true;
             }
             Err(RecvTimeoutError::Timeout) => {}
             // Without input the loop still runs a source, a replay or a calibration to its end.
             Err(RecvTimeoutError::Disconnected)
-                if source.is_some() || calibration.is_some() || app.replay_wait().is_some() =>
+                if work.source.is_some()
+                    || work.calibration.is_some()
+                    || app.replay_wait().is_some() =>
             {
                 std::thread::sleep(wait.min(SOURCE_POLL));
             }
@@ -226,38 +221,40 @@ pub fn run_loop<B: Backend>(
             }
         }
         // Take what queued up meanwhile (fast typing, a paste, a burst of samples).
-        while !app.should_quit() {
+        while !work.quit {
             match events.try_recv() {
                 Ok(e) => {
-                    app.handle(e);
+                    let effects = app.handle(e);
+                    work.carry_out(app, effects);
                     stats.events += 1;
                     dirty = true;
                 }
                 Err(_) => break,
             }
         }
-        if let Some(handle) = &source {
+        if let Some(handle) = &work.source {
             while app.source_wants_more() {
                 match handle.events().try_recv() {
                     Ok(e) => {
-                        app.handle(Event::Source(e));
+                        // A source's event asks for nothing.
+                        let _ = app.handle(Event::Source(e));
                         stats.events += 1;
                     }
                     Err(_) => break,
                 }
             }
         }
-        if let Some(job) = &calibration {
+        if let Some(job) = &work.calibration {
             while let Ok((id, report)) = job.reports().try_recv() {
                 app.calibration_report(id, report);
                 dirty = true;
             }
             if app.calibrating().is_none() {
                 // Done or cancelled (a cancelled thread stops at its next step).
-                calibration = None;
+                work.calibration = None;
             }
         }
-        if app.should_quit() {
+        if work.quit {
             break;
         }
         if app.source_pending() > 0 {
@@ -273,11 +270,51 @@ pub fn run_loop<B: Backend>(
     }
     stats.stopped = Some(Instant::now());
     // Nothing received is dropped: what is still queued is logged, marked not estimated.
-    if let Some(handle) = source.take() {
+    if let Some(handle) = work.source.take() {
         hand_over(handle, app);
     }
     app.finish_source("the app was quit before it was estimated");
     Ok(stats)
+}
+
+/// What the loop runs for the app: the source's thread, the calibration's, and whether the
+/// app has quit.
+#[derive(Default)]
+struct Work {
+    source: Option<SourceHandle>,
+    calibration: Option<CalibrationJob>,
+    quit: bool,
+}
+
+impl Work {
+    /// Carries out `effects` in order (and what carrying them out asks for in turn).
+    fn carry_out(&mut self, app: &mut App, effects: Effects) {
+        let mut queue: VecDeque<Effect> = effects.into_iter().collect();
+        while let Some(effect) = queue.pop_front() {
+            match effect {
+                Effect::StartSource(spec) => {
+                    // The old source (if any) stops when dropped.
+                    self.source = None;
+                    match spec.spawn(app.profile()) {
+                        Ok(handle) => self.source = Some(handle),
+                        Err(e) => queue.extend(app.handle(Event::SourceFailed(e))),
+                    }
+                }
+                Effect::StopSource => {
+                    // What the source still had is handed over, then estimated and logged.
+                    if let Some(handle) = self.source.take() {
+                        hand_over(handle, app);
+                    }
+                    app.stop_source();
+                }
+                Effect::RunCalibration(request) => match request.spawn() {
+                    Ok(job) => self.calibration = Some(job),
+                    Err(e) => app.calibration_failed(&e.to_string()),
+                },
+                Effect::Quit => self.quit = true,
+            }
+        }
+    }
 }
 
 /// Stops the source and hands the app what it had sent and the app has not taken yet.
@@ -285,7 +322,10 @@ fn hand_over(handle: SourceHandle, app: &mut App) {
     handle.stop();
     while app.source_wants_more() {
         match handle.events().try_recv() {
-            Ok(e) => app.handle(Event::Source(e)),
+            // A source's event asks for nothing.
+            Ok(e) => {
+                let _ = app.handle(Event::Source(e));
+            }
             Err(_) => break,
         }
     }

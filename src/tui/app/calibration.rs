@@ -4,6 +4,7 @@
 //! discarded); on Enter the calibrated profile is written next to the session log and used.
 
 use super::super::calibration_job::{CalibrationReport, CalibrationRequest};
+use super::super::effect::{Effect, Effects};
 use super::super::fit_picker::FitPicker;
 use super::super::message::Level;
 use super::super::mode::Mode;
@@ -89,12 +90,15 @@ impl App {
     }
 
     /// Starts the calibration of the session's rows fitting `fit` (the main loop runs it on
-    /// a thread, [`App::take_calibration_request`]); its overlay shows the progress and Esc
-    /// cancels it.
-    pub(super) fn start_calibration(&mut self, fit: Vec<crate::estimate::calibrate::FitItem>) {
+    /// a thread: the [`Effect::RunCalibration`] returned); its overlay shows the progress and
+    /// Esc cancels it.
+    pub(super) fn start_calibration(
+        &mut self,
+        fit: Vec<crate::estimate::calibrate::FitItem>,
+    ) -> Effects {
         let rows = self.runs();
         if rows.is_empty() {
-            return;
+            return Effects::none();
         }
         let n = self.profile.sensing.len();
         self.calibration_fit = fit.clone();
@@ -106,13 +110,13 @@ impl App {
         self.calibration_runs += 1;
         let cancel = Arc::new(AtomicBool::new(false));
         let count = rows.len();
-        self.calibration_request = Some(CalibrationRequest {
+        let request = CalibrationRequest {
             id: self.calibration_runs,
             profile: self.profile.clone(),
             rows,
             options,
             cancel: cancel.clone(),
-        });
+        };
         self.calibrating = Some(Running {
             id: self.calibration_runs,
             rows: count,
@@ -126,11 +130,7 @@ impl App {
             Level::Info,
             format!("calibrating from {count} rows; Esc cancels"),
         );
-    }
-
-    /// The calibration the main loop is to run on a thread (taken once).
-    pub fn take_calibration_request(&mut self) -> Option<CalibrationRequest> {
-        self.calibration_request.take()
+        Effects::one(Effect::RunCalibration(request))
     }
 
     /// The calibration running, if one does (`k`).
@@ -214,7 +214,7 @@ impl App {
 
     /// Enter in the calibration overlay: writes the profile (never over a file) and uses it;
     /// when a parameter is not determined, asks first (the next Enter or y writes it).
-    pub(super) fn write_calibrated(&mut self) {
+    pub(super) fn write_calibrated(&mut self) -> Effects {
         if let Some(c) = self.calibrated.as_mut().filter(|c| !c.confirm)
             && !c.undetermined().is_empty()
         {
@@ -228,25 +228,29 @@ impl App {
                      Esc closes (record the runs the overlay names, or fit fewer parameters)"
                 ),
             );
-            return;
+            return Effects::none();
         }
         let Some(c) = self.calibrated.take() else {
-            return;
+            return Effects::none();
         };
         let text = c.calibration.profile.to_toml_string();
         let written = crate::session::write_file_atomically(&c.path, text.as_bytes(), &[], false);
         match written {
             Ok(_) => {
                 let path = c.path.clone();
-                self.switch_profile(ProfileSource::File(path.clone()));
+                let effects = self.switch_profile(ProfileSource::File(path.clone()));
                 if self.profile_source() == &ProfileSource::File(path.clone()) {
                     self.say(
                         Level::Info,
                         format!("calibrated profile written and in use: {}", path.display()),
                     );
                 }
+                effects
             }
-            Err(e) => self.say(Level::Error, format!("calibrated profile not written: {e}")),
+            Err(e) => {
+                self.say(Level::Error, format!("calibrated profile not written: {e}"));
+                Effects::none()
+            }
         }
     }
 

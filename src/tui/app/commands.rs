@@ -1,6 +1,7 @@
 //! The command keys: what each key outside the fields does.
 
 use super::super::driven::DrivenPrompt;
+use super::super::effect::Effects;
 use super::super::layout;
 use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
@@ -15,18 +16,18 @@ use crate::stream::serial::DEFAULT_BAUD;
 use crossterm::event::{KeyCode, KeyEvent};
 
 impl App {
-    pub(super) fn command_key(&mut self, key: KeyEvent) {
+    pub(super) fn command_key(&mut self, key: KeyEvent) -> Effects {
         match key.code {
             KeyCode::Enter => self.submit(),
             KeyCode::Tab | KeyCode::BackTab | KeyCode::Down | KeyCode::Up | KeyCode::Char('i') => {
                 self.move_focus(self.last_focus)
             }
-            KeyCode::Char('q') => self.ask_to_quit(),
+            KeyCode::Char('q') => return self.ask_to_quit(),
             KeyCode::Char('?') => self.mode = Mode::Help,
             KeyCode::Char('m') => self.mode = Mode::Messages(0),
             KeyCode::Char('r') => self.mode = Mode::Results(0),
             KeyCode::Char(' ') => self.toggle_pause(),
-            KeyCode::Char('x') => self.request_stop(),
+            KeyCode::Char('x') => return self.request_stop(),
             KeyCode::Char('.') => self.step_replay(1),
             KeyCode::Char(',') => self.step_replay(-1),
             KeyCode::Char('[') => self.seek_replay(-1),
@@ -90,5 +91,6 @@ impl App {
             KeyCode::Esc => self.message = None,
             _ => {}
         }
+        Effects::none()
     }
 }

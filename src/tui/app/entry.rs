@@ -9,6 +9,7 @@
 //! (see [`Field::carried`](super::super::fields::Field::carried)): each next press replaces
 //! one, and a row is only made of readings typed for it.
 
+use super::super::effect::Effects;
 use super::super::fields::{FieldKind, parse_number};
 use super::super::message::Level;
 use super::super::mode::Mode;
@@ -43,7 +44,7 @@ impl App {
             })
     }
 
-    pub(super) fn field_key(&mut self, i: usize, key: KeyEvent) {
+    pub(super) fn field_key(&mut self, i: usize, key: KeyEvent) -> Effects {
         let plain = !key
             .modifiers
             .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT);
@@ -73,7 +74,7 @@ impl App {
             KeyCode::Char(c) if key.modifiers == KeyModifiers::ALT => {
                 self.leave_field(i);
                 self.focus = None;
-                self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+                return self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
             }
             KeyCode::Backspace => self.fields[i].backspace(),
             // A terminator ends a typed reading (while streaming the readings are not
@@ -92,6 +93,7 @@ impl App {
             }
             _ => {}
         }
+        Effects::none()
     }
 
     /// Enter or Tab on reading `i`: on to the next reading without a value for this row

@@ -1,6 +1,7 @@
 //! The live source on the app: starting one, taking its events, estimating and logging each
 //! sample (on disk before the screen shows it), link changes, bad lines and taring.
 
+use super::super::effect::{Effect, Effects};
 use super::super::live::{Link, Live, LiveSpec};
 use super::super::message::Level;
 use super::App;
@@ -18,9 +19,10 @@ impl App {
         self.live.as_ref()
     }
 
-    /// Streams from `spec` from now on (the main loop starts it); what the previous source
-    /// had queued is logged first. Keys then go to the commands, not the fields.
-    pub fn start_source(&mut self, spec: LiveSpec) {
+    /// Streams from `spec` from now on; what the previous source had queued is logged first.
+    /// Keys then go to the commands, not the fields. A source with a thread is started by
+    /// the main loop: the [`Effect::StartSource`] returned (a replay is fed by the app).
+    pub fn start_source(&mut self, spec: LiveSpec) -> Effects {
         self.process_source(None);
         match Live::new(
             spec.clone(),
@@ -50,11 +52,11 @@ impl App {
                     );
                 }
                 self.live = Some(live);
-                if threaded {
-                    self.source_request = Some(spec);
-                }
                 if let Some(i) = self.focus.take() {
                     self.leave_field(i);
+                }
+                if threaded {
+                    return Effects::one(Effect::StartSource(spec));
                 }
             }
             Err(e) => {
@@ -66,6 +68,7 @@ impl App {
                 self.say(Level::Error, e)
             }
         }
+        Effects::none()
     }
 
     /// `space`: pauses the panes on the estimate they show (rows go on being logged), or
@@ -95,19 +98,15 @@ impl App {
         }
     }
 
-    /// `x`: asks the main loop to stop the stream.
-    pub(super) fn request_stop(&mut self) {
+    /// `x`: asks the main loop to stop the stream ([`Effect::StopSource`]: it hands over what
+    /// the source still had and calls [`App::stop_source`]).
+    pub(super) fn request_stop(&mut self) -> Effects {
         if self.live.is_some() {
-            self.stop_request = true;
+            Effects::one(Effect::StopSource)
         } else {
             self.say(Level::Info, "no stream to stop");
+            Effects::none()
         }
-    }
-
-    /// Whether the main loop is to stop the source (taken once); it then hands over what the
-    /// source still had and calls [`App::stop_source`].
-    pub fn take_stop_request(&mut self) -> bool {
-        std::mem::take(&mut self.stop_request)
     }
 
     /// Ends the stream: what it queued is estimated and logged, then the keys go back to the
@@ -140,11 +139,6 @@ impl App {
             );
         }
         self.move_focus(self.last_focus);
-    }
-
-    /// The source the main loop is to start (taken once).
-    pub fn take_source_request(&mut self) -> Option<LiveSpec> {
-        self.source_request.take()
     }
 
     /// Source events waiting to be estimated and logged (a replay's row due now counts).

@@ -2,6 +2,7 @@
 //! prompt, the bad-lines list, the message log and the question before quitting.
 
 use super::super::driven::DrivenAction;
+use super::super::effect::Effects;
 use super::super::fit_picker::FitPickerAction;
 use super::super::message::Level;
 use super::super::mode::Mode;
@@ -21,28 +22,27 @@ impl App {
     }
 
     /// A key for the overlay `mode` (taken out of the app; put back to stay open).
-    pub(super) fn prompt_key(&mut self, mode: Mode, key: KeyEvent) {
+    pub(super) fn prompt_key(&mut self, mode: Mode, key: KeyEvent) -> Effects {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
         // Esc and a key typed fast arrive as Alt+key: close the prompt, then the key.
         if let (KeyCode::Char(c), true) = (key.code, key.modifiers == KeyModifiers::ALT)
             && matches!(mode, Mode::Export(_) | Mode::Ports(_) | Mode::Noise(_))
         {
             self.say(Level::Info, "closed");
-            self.on_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
-            return;
+            return self.on_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
         }
         match mode {
             Mode::Normal => self.mode = Mode::Normal,
             Mode::Help => match key.code {
                 KeyCode::Esc | KeyCode::Char('?') => {}
-                KeyCode::Char('q') => self.ask_to_quit(),
+                KeyCode::Char('q') => return self.ask_to_quit(),
                 _ => self.mode = Mode::Help,
             },
             Mode::Profiles(mut picker) => match key.code {
                 KeyCode::Esc => {}
                 KeyCode::Enter => {
                     if let Some(source) = picker.current().cloned() {
-                        self.switch_profile(source);
+                        return self.switch_profile(source);
                     }
                 }
                 code => {
@@ -100,11 +100,11 @@ impl App {
             Mode::Ports(mut prompt) => match prompt.key(key) {
                 PortAction::Stay => self.mode = Mode::Ports(prompt),
                 PortAction::Cancel => self.say(Level::Info, "port unchanged"),
-                PortAction::Connect(spec) => self.start_source(spec),
+                PortAction::Connect(spec) => return self.start_source(spec),
             },
             Mode::BadLines => match key.code {
                 KeyCode::Esc | KeyCode::Char('w' | '?') => {}
-                KeyCode::Char('q') => self.ask_to_quit(),
+                KeyCode::Char('q') => return self.ask_to_quit(),
                 _ => self.mode = Mode::BadLines,
             },
             Mode::Messages(up) => match key.code {
@@ -154,14 +154,14 @@ impl App {
             Mode::CalibrateSetup(mut picker) => match picker.key(key) {
                 FitPickerAction::Stay => self.mode = Mode::CalibrateSetup(picker),
                 FitPickerAction::Cancel => self.say(Level::Info, "no calibration"),
-                FitPickerAction::Start(fit) => self.start_calibration(fit),
+                FitPickerAction::Start(fit) => return self.start_calibration(fit),
             },
             Mode::Calibration => match key.code {
                 KeyCode::Esc | KeyCode::Char('k' | 'q') if self.calibrating.is_some() => {
                     self.cancel_calibration()
                 }
                 KeyCode::Enter | KeyCode::Char('y') if self.calibrated.is_some() => {
-                    self.write_calibrated()
+                    return self.write_calibrated();
                 }
                 KeyCode::Esc | KeyCode::Char('k' | 'q') => {
                     self.calibrated = None;
@@ -170,12 +170,13 @@ impl App {
                 _ => self.mode = Mode::Calibration,
             },
             Mode::ConfirmQuit => match key.code {
-                KeyCode::Char('y' | 'q') => self.quit = true,
+                KeyCode::Char('y' | 'q') => return self.quit(),
                 KeyCode::Char('e') => self.open_export(),
                 KeyCode::Esc | KeyCode::Char('n') => self.say(Level::Info, "not quitting"),
                 _ => self.mode = Mode::ConfirmQuit,
             },
         }
+        Effects::none()
     }
 }
 

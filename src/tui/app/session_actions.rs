@@ -1,6 +1,7 @@
 //! The session's actions: writing rows to the log (opening it when the first comes), the
 //! rows kept in memory, a new session, the export and switching profiles.
 
+use super::super::effect::Effects;
 use super::super::export::ExportPrompt;
 use super::super::fields::fields_for;
 use super::super::message::Level;
@@ -85,11 +86,12 @@ impl App {
     }
 
     /// `q`: quits, or first asks when rows of the session reached no file.
-    pub(super) fn ask_to_quit(&mut self) {
+    pub(super) fn ask_to_quit(&mut self) -> Effects {
         if self.log_error.is_some() && !self.rows.is_empty() {
             self.mode = Mode::ConfirmQuit;
+            Effects::none()
         } else {
-            self.quit = true;
+            self.quit()
         }
     }
 
@@ -129,8 +131,9 @@ impl App {
         }
     }
 
-    /// Loads another profile; a broken one leaves the current one in use.
-    pub(super) fn switch_profile(&mut self, source: ProfileSource) {
+    /// Loads another profile; a broken one leaves the current one in use. A stream goes on
+    /// on the new profile (its source started again).
+    pub(super) fn switch_profile(&mut self, source: ProfileSource) -> Effects {
         let loaded = source.load().map_err(|e| e.to_string()).and_then(|p| {
             new_estimator(&p, self.noise_mm, self.model_error_mm)
                 .map(|e| (p, e))
@@ -159,7 +162,7 @@ impl App {
                     ),
                 );
                 if let Some(spec) = self.live.as_ref().map(|l| l.spec().clone()) {
-                    self.start_source(spec);
+                    return self.start_source(spec);
                 }
             }
             Err(e) => self.say(
@@ -167,6 +170,7 @@ impl App {
                 format!("{e} (still using {})", self.profile.name),
             ),
         }
+        Effects::none()
     }
 }
 
