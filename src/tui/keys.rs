@@ -1,6 +1,12 @@
-//! Key hints: each component lists its own keys for the help bar and the help overlay.
+//! Key tables: each component lists the keys it takes, each with the command it stands for,
+//! and how the help shows them. A component's `key()` looks the key up in its table and does
+//! what the command says; a key its table does not have does nothing. The help bar and the
+//! help overlay are drawn from the same tables, so what they show is what the keys do (the
+//! test in `app/key_tables.rs` walks every table and every key).
 
-/// One key and what it does.
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// One key and what it does, as the help bar and the help overlay show it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct KeyHint {
     pub key: &'static str,
@@ -10,5 +16,97 @@ pub struct KeyHint {
 impl KeyHint {
     pub const fn new(key: &'static str, action: &'static str) -> KeyHint {
         KeyHint { key, action }
+    }
+}
+
+/// Which key presses a table entry takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Key {
+    /// This key, with any modifiers (Shift for a capital, Alt for Esc and the key typed fast).
+    Code(KeyCode),
+    /// Ctrl and this character.
+    Ctrl(char),
+    /// Any character with Alt alone: Esc and a key typed fast arrive so.
+    Alt,
+    /// Any character without Ctrl or Alt (what a field is typed with).
+    Plain,
+    /// Any printable character without Ctrl (what a prompt's text is typed with).
+    Text,
+}
+
+impl Key {
+    pub fn matches(self, key: KeyEvent) -> bool {
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        let alt = key.modifiers.contains(KeyModifiers::ALT);
+        match (self, key.code) {
+            (Key::Code(code), pressed) => code == pressed,
+            (Key::Ctrl(c), KeyCode::Char(pressed)) => ctrl && c == pressed,
+            (Key::Alt, KeyCode::Char(_)) => key.modifiers == KeyModifiers::ALT,
+            (Key::Plain, KeyCode::Char(_)) => !ctrl && !alt,
+            (Key::Text, KeyCode::Char(c)) => !ctrl && !c.is_control(),
+            _ => false,
+        }
+    }
+
+    /// A key press this entry takes (a digit for the typing entries, Alt+v for [`Key::Alt`]).
+    pub fn example(self) -> KeyEvent {
+        match self {
+            Key::Code(code) => KeyEvent::new(code, KeyModifiers::NONE),
+            Key::Ctrl(c) => KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL),
+            Key::Alt => KeyEvent::new(KeyCode::Char('v'), KeyModifiers::ALT),
+            Key::Plain | Key::Text => KeyEvent::new(KeyCode::Char('5'), KeyModifiers::NONE),
+        }
+    }
+}
+
+/// A plain character key, with any modifiers.
+pub const fn char(c: char) -> Key {
+    Key::Code(KeyCode::Char(c))
+}
+
+/// An entry the help shows: its keys as it names them (`z/Z`), what they do, and every key
+/// press it stands for with the command of each.
+#[derive(Debug)]
+pub struct KeyRow<C: 'static> {
+    pub key: &'static str,
+    pub action: &'static str,
+    pub keys: &'static [(Key, C)],
+}
+
+impl<C> KeyRow<C> {
+    pub const fn new(key: &'static str, action: &'static str, keys: &'static [(Key, C)]) -> Self {
+        KeyRow { key, action, keys }
+    }
+
+    pub fn hint(&self) -> KeyHint {
+        KeyHint::new(self.key, self.action)
+    }
+}
+
+/// A component's keys: the entries the help shows, in its order, and the keys it takes that
+/// the help does not name (aliases such as `k`/`j` for the arrows, Alt+key), looked up first.
+#[derive(Debug)]
+pub struct KeyTable<C: 'static> {
+    pub shown: &'static [KeyRow<C>],
+    pub unlisted: &'static [(Key, C)],
+}
+
+impl<C: Copy> KeyTable<C> {
+    /// The command `key` stands for (None: the table does not take it, nothing happens).
+    pub fn command(&self, key: KeyEvent) -> Option<C> {
+        self.keys().find(|(k, _)| k.matches(key)).map(|(_, c)| c)
+    }
+
+    /// Every key the table takes with its command, in the order they are looked up.
+    pub fn keys(&self) -> impl Iterator<Item = (Key, C)> + '_ {
+        self.unlisted
+            .iter()
+            .chain(self.shown.iter().flat_map(|row| row.keys))
+            .copied()
+    }
+
+    /// What the help shows.
+    pub fn hints(&self) -> impl Iterator<Item = KeyHint> + '_ {
+        self.shown.iter().map(KeyRow::hint)
     }
 }

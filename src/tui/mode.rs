@@ -1,12 +1,12 @@
 //! What the keys currently go to: the fields or commands, or one of the overlays.
 
-use super::driven::DrivenPrompt;
-use super::export::ExportPrompt;
-use super::fit_picker::FitPicker;
+use super::components::driven::DrivenPrompt;
+use super::components::export::ExportPrompt;
+use super::components::fit_picker::FitPicker;
+use super::components::noise::NoisePrompt;
+use super::components::picker::Picker;
+use super::components::ports::PortPrompt;
 use super::keys::KeyHint;
-use super::noise::NoisePrompt;
-use super::picker::Picker;
-use super::ports::PortPrompt;
 use super::profiles::ProfileSource;
 use crate::estimate::SlackChoice;
 

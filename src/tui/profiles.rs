@@ -1,7 +1,7 @@
 //! Where the profile in use came from, and the profiles `p` offers: the TOML files of the
 //! profiles folder, then the built-in ones.
 
-use super::picker::Picker;
+use super::components::picker::Picker;
 use crate::model::profile::BUILTIN_PROFILES;
 use crate::model::{Profile, ProfileError};
 use std::path::{Path, PathBuf};

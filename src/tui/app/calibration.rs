@@ -4,8 +4,8 @@
 //! discarded); on Enter the calibrated profile is written next to the session log and used.
 
 use super::super::calibration_job::{CalibrationReport, CalibrationRequest};
+use super::super::components::fit_picker::FitPicker;
 use super::super::effect::{Effect, Effects};
-use super::super::fit_picker::FitPicker;
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::super::profiles::ProfileSource;

@@ -1,14 +1,14 @@
 //! The command keys: what each key outside the fields does.
 
-use super::super::driven::DrivenPrompt;
+use super::super::components::driven::DrivenPrompt;
+use super::super::components::noise::NoisePrompt;
+use super::super::components::picker::slack_picker;
+use super::super::components::ports::PortPrompt;
 use super::super::effect::Effects;
 use super::super::layout;
 use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
 use super::super::mode::Mode;
-use super::super::noise::NoisePrompt;
-use super::super::picker::slack_picker;
-use super::super::ports::PortPrompt;
 use super::super::profiles::profile_picker;
 use super::App;
 use crate::session::TareKind;

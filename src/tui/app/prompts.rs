@@ -1,14 +1,14 @@
 //! The overlays' keys: help, the profile and slack pickers, the export prompt, the port
 //! prompt, the bad-lines list, the message log and the question before quitting.
 
-use super::super::driven::DrivenAction;
+use super::super::components::driven::DrivenAction;
+use super::super::components::fit_picker::FitPickerAction;
+use super::super::components::noise::NoiseAction;
+use super::super::components::picker::{Picker, slack_label};
+use super::super::components::ports::PortAction;
 use super::super::effect::Effects;
-use super::super::fit_picker::FitPickerAction;
 use super::super::message::Level;
 use super::super::mode::Mode;
-use super::super::noise::NoiseAction;
-use super::super::picker::{Picker, slack_label};
-use super::super::ports::PortAction;
 use super::App;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 

@@ -1,8 +1,8 @@
 //! The session's actions: writing rows to the log (opening it when the first comes), the
 //! rows kept in memory, a new session, the export and switching profiles.
 
+use super::super::components::export::ExportPrompt;
 use super::super::effect::Effects;
-use super::super::export::ExportPrompt;
 use super::super::fields::fields_for;
 use super::super::message::Level;
 use super::super::mode::Mode;

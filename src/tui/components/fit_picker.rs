@@ -2,7 +2,7 @@
 //! tensions, checked off one by one (none: the model error alone). The picker owns its state
 //! and its keys; the overlay draws it.
 
-use super::keys::KeyHint;
+use super::super::keys::KeyHint;
 use crate::estimate::calibrate::FitItem;
 use crossterm::event::{KeyCode, KeyEvent};
 

@@ -3,7 +3,7 @@
 //! empty text goes back to the automatic slack search. The prompt owns its text and keys; the
 //! estimator checks the cables against the robot when they are applied.
 
-use super::keys::KeyHint;
+use super::super::keys::KeyHint;
 use crate::estimate::SlackChoice;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 

@@ -1,6 +1,6 @@
 //! A list to choose one item from (profiles, slack cables), and the slack-cable choices.
 
-use super::keys::KeyHint;
+use super::super::keys::KeyHint;
 use crate::estimate::SlackChoice;
 use crate::model::Robot;
 

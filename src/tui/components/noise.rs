@@ -3,7 +3,7 @@
 //! model_error^2`), each empty for the profile's own. The prompt owns its fields and its keys;
 //! the overlay draws it.
 
-use super::keys::KeyHint;
+use super::super::keys::KeyHint;
 use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 

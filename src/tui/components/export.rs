@@ -1,6 +1,6 @@
 //! The export prompt: the CSV path the operator types and which rows to take.
 
-use super::keys::KeyHint;
+use super::super::keys::KeyHint;
 use crate::session::ExportFilter;
 
 #[derive(Debug, Clone, PartialEq)]

@@ -2,8 +2,8 @@
 //! links, a path that can be typed (a pty from `cablescope fake-device`, a link; one that does
 //! not exist is taken only on a second Enter), and the baud rate.
 
-use super::keys::KeyHint;
-use super::live::LiveSpec;
+use super::super::keys::KeyHint;
+use super::super::live::LiveSpec;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// Which line of the prompt takes the typing.

@@ -2,16 +2,16 @@
 
 use super::super::app::App;
 use super::super::commands::{COMMAND_KEYS, REPLAY_KEYS};
-use super::super::driven::DrivenPrompt;
-use super::super::export::{self, ExportPrompt};
 use super::super::fields;
-use super::super::fit_picker::FitPicker;
 use super::super::keys::KeyHint;
 use super::super::message::{Level, MESSAGES_KEPT};
 use super::super::mode::Mode;
-use super::super::noise::{Field as NoiseField, NoisePrompt};
-use super::super::picker::{self, Picker};
-use super::super::ports::{PortField, PortPrompt};
+use super::driven::DrivenPrompt;
+use super::export::{self, ExportPrompt};
+use super::fit_picker::FitPicker;
+use super::noise::{Field as NoiseField, NoisePrompt};
+use super::picker::{self, Picker};
+use super::ports::{PortField, PortPrompt};
 use super::widgets::title;
 use crate::session::ExportFilter;
 use ratatui::Frame;

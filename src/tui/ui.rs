@@ -2,14 +2,7 @@
 //! It may use the tui's state types (reading only) and ratatui; the state never uses it, so
 //! any state can be drawn into a test backend.
 
-mod cables;
-mod disks;
-mod header;
-mod history;
-mod overlay;
-mod shape;
-mod status;
-mod widgets;
+use super::components::{cables, disks, header, history, overlay, shape, status};
 
 use super::app::App;
 use super::layout::{self, Pane};
