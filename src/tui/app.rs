@@ -4,24 +4,27 @@
 //! (log, export, profiles).
 
 mod calibration;
-mod commands;
-mod entry;
+pub mod commands;
+pub mod entry;
 mod live_source;
-mod prompts;
+mod overlays;
 mod replay;
 mod results;
 mod session_actions;
 
 use super::clock::Clock;
-use super::commands::{COMMAND_KEYS, HELP_KEYS, MESSAGE_KEYS};
+use super::components::{
+    bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
+    noise, picker, ports, quit, results as results_list,
+};
 use super::effect::{Effect, Effects};
 use super::event::Event;
 use super::fields::{Field, fields_for};
-use super::keys::KeyHint;
+use super::keys::{Key, KeyHint, KeyRow, KeyTable};
 use super::layout::{self, Contents, Pane};
 use super::live::Live;
 use super::message::{Level, Message, MessageLog};
-use super::mode::{Mode, QUIT_KEYS, RESULT_KEYS};
+use super::mode::Mode;
 use super::profiles::ProfileSource;
 use super::view::{Glyphs, Projection};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
@@ -281,53 +284,39 @@ impl App {
         Effects::one(Effect::Quit)
     }
 
-    /// The keys that work now, for the help bar.
+    /// The keys that work now, for the help bar: the hints of the table the next key is
+    /// looked up in (outside the fields only the commands that do something now, a replay's
+    /// first).
     pub fn active_keys(&self) -> Vec<KeyHint> {
-        let keys = match (&self.mode, self.focus) {
-            (Mode::Normal, Some(_)) => super::fields::KEYS,
-            (Mode::Normal, None) => COMMAND_KEYS,
-            (Mode::Help, _) => HELP_KEYS,
-            (Mode::Profiles(_) | Mode::Slack(_), _) => super::components::picker::KEYS,
-            (Mode::Export(_), _) => super::components::export::KEYS,
-            (Mode::Ports(_), _) => super::components::ports::KEYS,
-            (Mode::BadLines, _) => HELP_KEYS,
-            (Mode::Messages(_), _) => MESSAGE_KEYS,
-            (Mode::ConfirmQuit, _) => QUIT_KEYS,
-            (Mode::Results(_), _) => RESULT_KEYS,
-            (Mode::Noise(_), _) => super::components::noise::KEYS,
-            (Mode::Driven(_), _) => super::components::driven::KEYS,
-            (Mode::CalibrateSetup(_), _) => super::components::fit_picker::KEYS,
-            (Mode::Calibration, _) if self.calibrating.is_some() => super::mode::CALIBRATING_KEYS,
-            (Mode::Calibration, _) if self.calibrated.as_ref().is_some_and(|c| c.confirm) => {
-                super::mode::CALIBRATION_CONFIRM_KEYS
+        fn hints<C: Copy>(table: &KeyTable<C>) -> Vec<KeyHint> {
+            table.hints().collect()
+        }
+        match (&self.mode, self.focus) {
+            (Mode::Normal, Some(_)) => hints(&entry::KEYS),
+            (Mode::Normal, None) => {
+                let replay = if self.replaying() {
+                    commands::REPLAY_KEYS
+                } else {
+                    &[]
+                };
+                let available = commands::COMMAND_KEYS
+                    .iter()
+                    .filter(|row| row.keys.iter().all(|(_, c)| self.command_available(*c)));
+                replay.iter().chain(available).map(KeyRow::hint).collect()
             }
-            (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
-        };
-        // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
-        let (w, h) = self.screen;
-        let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
-        let streaming = self.live.is_some();
-        let replaying = self.replaying();
-        let replay_keys = match (&self.mode, self.focus) {
-            (Mode::Normal, None) if replaying => super::commands::REPLAY_KEYS,
-            _ => &[],
-        };
-        replay_keys
-            .iter()
-            .chain(keys.iter().filter(|k| {
-                match k.key {
-                    "t" => tabs,
-                    "space" => streaming && replay_keys.is_empty(),
-                    "x" | "z/Z" | "w" => streaming,
-                    "T" => self
-                        .live
-                        .as_ref()
-                        .is_some_and(|l| l.pipeline.tare().is_some()),
-                    _ => true,
-                }
-            }))
-            .copied()
-            .collect()
+            (Mode::Help, _) => hints(&help::KEYS),
+            (Mode::Profiles(_) | Mode::Slack(_), _) => hints(&picker::KEYS),
+            (Mode::Export(_), _) => hints(&export::KEYS),
+            (Mode::Ports(_), _) => hints(&ports::KEYS),
+            (Mode::BadLines, _) => hints(&bad_lines::KEYS),
+            (Mode::Messages(_), _) => hints(&messages::KEYS),
+            (Mode::ConfirmQuit, _) => hints(&quit::KEYS),
+            (Mode::Results(_), _) => hints(&results_list::KEYS),
+            (Mode::Noise(_), _) => hints(&noise::KEYS),
+            (Mode::Driven(_), _) => hints(&driven::KEYS),
+            (Mode::CalibrateSetup(_), _) => hints(&fit_picker::KEYS),
+            (Mode::Calibration, _) => hints(calibration_overlay::keys(self)),
+        }
     }
 
     /// What the layout of the panes depends on.
@@ -456,8 +445,9 @@ impl App {
             (true, false) => KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE),
             (false, _) => key,
         };
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        if ctrl && matches!(key.code, KeyCode::Char('c' | 'C')) {
+        // The fields take Ctrl-C as one of their keys; everywhere else it quits unsaid.
+        let in_fields = self.mode == Mode::Normal && self.focus.is_some();
+        if !in_fields && ANYWHERE_KEYS.command(key).is_some() {
             return self.quit();
         }
         match std::mem::replace(&mut self.mode, Mode::Normal) {
@@ -465,10 +455,17 @@ impl App {
                 Some(i) => self.field_key(i, key),
                 None => self.command_key(key),
             },
-            mode => self.prompt_key(mode, key),
+            mode => self.overlay_key(mode, key),
         }
     }
 }
+
+/// Ctrl-C, which quits from every overlay and from the commands as it does from the fields
+/// (the fields' keys list it; the help bar of the others has no room for it).
+pub const ANYWHERE_KEYS: KeyTable<()> = KeyTable {
+    shown: &[],
+    unlisted: &[(Key::Ctrl('c'), ()), (Key::Ctrl('C'), ())],
+};
 
 fn new_estimator(
     profile: &Profile,

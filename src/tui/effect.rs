@@ -16,7 +16,7 @@ pub enum Effect {
     /// Stop the source: hand the app what it still had, then [`App::stop_source`](super::App).
     StopSource,
     /// Run this calibration on a thread; its reports go to `App::calibration_report`.
-    RunCalibration(CalibrationRequest),
+    RunCalibration(Box<CalibrationRequest>),
     /// End the loop (what is still queued is logged first).
     Quit,
 }
@@ -82,7 +82,7 @@ impl Effects {
             .iter()
             .position(|e| matches!(e, Effect::RunCalibration(_)))?;
         match self.0.remove(k) {
-            Effect::RunCalibration(request) => Some(request),
+            Effect::RunCalibration(request) => Some(*request),
             _ => None,
         }
     }

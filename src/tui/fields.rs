@@ -1,7 +1,6 @@
 //! The entry fields: one per sensing cable (mm), one per actuating cable for applied tensions
-//! (N, optional), and a note; their editing and parsing.
+//! (N, optional), and a note; their editing and parsing (their keys: `app/entry.rs`).
 
-use super::keys::KeyHint;
 use crate::model::Profile;
 
 /// What a field holds.
@@ -131,19 +130,6 @@ pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, String> 
     }
     Ok(Some(v))
 }
-
-/// The keys of the fields, for the help bar and the help overlay (the bar always shows the
-/// last one).
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("Enter/Tab", "next empty d, or estimate"),
-    KeyHint::new("↓/↑", "next/previous field"),
-    KeyHint::new("S-Tab", "previous field"),
-    KeyHint::new("Bksp", "delete"),
-    KeyHint::new("^U", "clear"),
-    KeyHint::new("0-9 - .", "type"),
-    KeyHint::new("^C", "quit"),
-    KeyHint::new("Esc", "commands"),
-];
 
 /// d1..dN, applied T1..Tr, note.
 pub fn fields_for(profile: &Profile) -> Vec<Field> {

@@ -59,9 +59,24 @@ impl Key {
     }
 }
 
-/// A plain character key, with any modifiers.
+/// A character key, with any modifiers.
 pub const fn char(c: char) -> Key {
     Key::Code(KeyCode::Char(c))
+}
+
+pub const ENTER: Key = Key::Code(KeyCode::Enter);
+pub const ESC: Key = Key::Code(KeyCode::Esc);
+pub const TAB: Key = Key::Code(KeyCode::Tab);
+pub const BACK_TAB: Key = Key::Code(KeyCode::BackTab);
+pub const BACKSPACE: Key = Key::Code(KeyCode::Backspace);
+pub const UP: Key = Key::Code(KeyCode::Up);
+pub const DOWN: Key = Key::Code(KeyCode::Down);
+pub const PAGE_UP: Key = Key::Code(KeyCode::PageUp);
+pub const PAGE_DOWN: Key = Key::Code(KeyCode::PageDown);
+
+/// `key` without its modifiers: the key of an Alt+key that was Esc and the key typed fast.
+pub fn plain(key: KeyEvent) -> KeyEvent {
+    KeyEvent::new(key.code, KeyModifiers::NONE)
 }
 
 /// An entry the help shows: its keys as it names them (`z/Z`), what they do, and every key

@@ -10,7 +10,6 @@
 pub mod app;
 pub mod calibration_job;
 pub mod clock;
-pub mod commands;
 pub mod components;
 pub mod effect;
 pub mod event;
@@ -25,7 +24,7 @@ pub mod scale;
 pub mod ui;
 pub mod view;
 
-pub use app::{App, AppOptions};
+pub use app::{App, AppOptions, commands};
 pub use clock::{Clock, SteppingClock, SystemClock};
 pub use effect::{Effect, Effects};
 pub use event::Event;

@@ -1,4 +1,5 @@
-//! What the keys currently go to: the fields or commands, or one of the overlays.
+//! What the keys currently go to: the fields or commands, or one of the overlays (with its
+//! state, each overlay's own: `tui::components`).
 
 use super::components::driven::DrivenPrompt;
 use super::components::export::ExportPrompt;
@@ -6,7 +7,6 @@ use super::components::fit_picker::FitPicker;
 use super::components::noise::NoisePrompt;
 use super::components::picker::Picker;
 use super::components::ports::PortPrompt;
-use super::keys::KeyHint;
 use super::profiles::ProfileSource;
 use crate::estimate::SlackChoice;
 
@@ -37,32 +37,3 @@ pub enum Mode {
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
     Results(usize),
 }
-
-/// The keys of the results list.
-pub const RESULT_KEYS: &[KeyHint] = &[
-    KeyHint::new("↑/↓ PgUp/PgDn", "choose"),
-    KeyHint::new("Enter", "show in the panes"),
-    KeyHint::new("r/Esc", "close"),
-];
-
-/// The keys of the calibration overlay.
-pub const CALIBRATION_KEYS: &[KeyHint] = &[
-    KeyHint::new("Enter", "write the profile and use it"),
-    KeyHint::new("Esc", "close"),
-];
-
-/// The keys of the calibration overlay when a parameter is not determined: Enter asked first.
-pub const CALIBRATION_CONFIRM_KEYS: &[KeyHint] = &[
-    KeyHint::new("y/Enter", "write and use it anyway"),
-    KeyHint::new("Esc", "close, nothing written"),
-];
-
-/// The keys of the calibration overlay while the calibration runs.
-pub const CALIBRATING_KEYS: &[KeyHint] = &[KeyHint::new("Esc", "cancel (result discarded)")];
-
-/// The keys of the question before quitting with rows that reached no file.
-pub const QUIT_KEYS: &[KeyHint] = &[
-    KeyHint::new("y", "quit, losing them"),
-    KeyHint::new("e", "export first"),
-    KeyHint::new("Esc", "stay"),
-];

@@ -1,15 +1,19 @@
-//! Drawing: `draw(frame, &app)` renders the app's state in the panes `tui::layout` places.
-//! It may use the tui's state types (reading only) and ratatui; the state never uses it, so
-//! any state can be drawn into a test backend.
+//! Drawing: `draw(frame, &app)` renders the app's state: each pane (`tui::components`) in the
+//! place `tui::layout` gives it, then the overlay open. It reads the state only, so any state
+//! can be drawn into a test backend.
 
-use super::components::{cables, disks, header, history, overlay, shape, status};
+use super::components::{
+    bad_lines, cables, calibration, disks, header, help, history, messages, quit, results, shape,
+    status, tabs,
+};
+use super::mode::Mode;
 
 use super::app::App;
 use super::layout::{self, Pane};
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
-use ratatui::style::{Color, Style, Stylize};
-use ratatui::text::{Line, Span};
+use ratatui::style::Stylize;
+use ratatui::text::Line;
 use ratatui::widgets::{Paragraph, Wrap};
 
 /// The size the app needs for `app`'s profile: 80x24, or taller for robots with many cables.
@@ -53,27 +57,31 @@ pub fn draw(frame: &mut Frame, app: &App) {
             .rev()
             .map(|(p, _)| *p)
             .find(|p| tabs.contains(p));
-        tab_bar(frame, *bar, tabs, active);
+        tabs::draw(frame, *bar, tabs, active);
     }
     status::draw_message(frame, message_area, app);
     status::draw_help_bar(frame, help_area, app);
-    overlay::draw(frame, area, app);
+    overlay(frame, area, app);
 }
 
-/// ` t  [Side view]  Disks  History`: the pane shown in brackets.
-fn tab_bar(frame: &mut Frame, area: Rect, tabs: &[Pane], active: Option<Pane>) {
-    let mut spans = vec![Span::styled(
-        " t ",
-        Style::new().fg(Color::Black).bg(Color::Gray),
-    )];
-    for &t in tabs {
-        spans.push(if Some(t) == active {
-            Span::styled(format!(" [{}]", t.label()), Style::new().bold().yellow())
-        } else {
-            Span::styled(format!("  {} ", t.label()), Style::new().fg(Color::Gray))
-        });
+/// The overlay open, if one is, over the whole screen.
+fn overlay(frame: &mut Frame, area: Rect, app: &App) {
+    match app.mode() {
+        Mode::Normal => {}
+        Mode::Help => help::draw(frame, area, app),
+        Mode::Profiles(p) => p.draw(frame, area),
+        Mode::Slack(p) => p.draw(frame, area),
+        Mode::Export(prompt) => prompt.draw(frame, area),
+        Mode::Ports(prompt) => prompt.draw(frame, area),
+        Mode::BadLines => bad_lines::draw(frame, area, app),
+        Mode::Messages(up) => messages::draw(frame, area, app, *up),
+        Mode::ConfirmQuit => quit::draw(frame, area, app),
+        Mode::Results(k) => results::draw(frame, area, app, *k),
+        Mode::Noise(prompt) => prompt.draw(frame, area),
+        Mode::Driven(prompt) => prompt.draw(frame, area),
+        Mode::CalibrateSetup(picker) => picker.draw(frame, area),
+        Mode::Calibration => calibration::draw(frame, area, app),
     }
-    frame.render_widget(Paragraph::new(Line::from(spans)), area);
 }
 
 fn too_small(frame: &mut Frame, area: Rect, (w, h): (u16, u16)) {

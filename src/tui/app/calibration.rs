@@ -130,7 +130,7 @@ impl App {
             Level::Info,
             format!("calibrating from {count} rows; Esc cancels"),
         );
-        Effects::one(Effect::RunCalibration(request))
+        Effects::one(Effect::RunCalibration(Box::new(request)))
     }
 
     /// The calibration running, if one does (`k`).

@@ -1,10 +1,13 @@
-//! The command keys: what each key outside the fields does.
+//! The command keys, outside the fields: their table (the help bar and the help overlay show
+//! it; the panes' own keys are defined beside their drawing) and what each command does.
 
 use super::super::components::driven::DrivenPrompt;
 use super::super::components::noise::NoisePrompt;
-use super::super::components::picker::slack_picker;
 use super::super::components::ports::PortPrompt;
+use super::super::components::slack::slack_picker;
+use super::super::components::{history, shape, status, tabs};
 use super::super::effect::Effects;
+use super::super::keys::{BACK_TAB, DOWN, ENTER, KeyRow, KeyTable, TAB, UP, char};
 use super::super::layout;
 use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
@@ -13,31 +16,171 @@ use super::super::profiles::profile_picker;
 use super::App;
 use crate::session::TareKind;
 use crate::stream::serial::DEFAULT_BAUD;
-use crossterm::event::{KeyCode, KeyEvent};
+use crossterm::event::KeyEvent;
+
+/// What a command key does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Estimate,
+    Fields,
+    Profile,
+    Slack,
+    Driven,
+    Readings,
+    View,
+    Glyphs,
+    HistoryCable,
+    NextTab,
+    NewLog,
+    Export,
+    Summary,
+    Calibrate,
+    SerialPort,
+    TareUnloaded,
+    TareStraight,
+    ClearTare,
+    BadLines,
+    Pause,
+    Stop,
+    Messages,
+    Results,
+    Quit,
+    Help,
+    /// A replay's rows: one on (1) or back (-1).
+    Step(i64),
+    /// A replay's tenths: on (1) or back (-1).
+    Seek(i64),
+    ClearMessage,
+}
+
+/// The keys outside the fields, as the help shows them (the help bar always shows the last
+/// one).
+pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
+    KeyRow::new("Enter", "estimate", &[(ENTER, Command::Estimate)]),
+    KeyRow::new(
+        "Tab/i",
+        "fields",
+        &[(TAB, Command::Fields), (char('i'), Command::Fields)],
+    ),
+    KeyRow::new("p", "profile", &[(char('p'), Command::Profile)]),
+    KeyRow::new("a", "slack", &[(char('a'), Command::Slack)]),
+    KeyRow::new("d", "driven cables", &[(char('d'), Command::Driven)]),
+    KeyRow::new(
+        "n",
+        "noise + model error",
+        &[(char('n'), Command::Readings)],
+    ),
+    shape::VIEW_KEY,
+    shape::GLYPHS_KEY,
+    history::CABLE_KEY,
+    tabs::TAB_KEY,
+    KeyRow::new("l", "new log", &[(char('l'), Command::NewLog)]),
+    KeyRow::new("e", "export", &[(char('e'), Command::Export)]),
+    KeyRow::new("P", "summary figure", &[(char('P'), Command::Summary)]),
+    KeyRow::new("k", "calibrate", &[(char('k'), Command::Calibrate)]),
+    KeyRow::new("s", "serial port", &[(char('s'), Command::SerialPort)]),
+    KeyRow::new(
+        "z/Z",
+        "tare unloaded/straight",
+        &[
+            (char('z'), Command::TareUnloaded),
+            (char('Z'), Command::TareStraight),
+        ],
+    ),
+    KeyRow::new("T", "clear tare", &[(char('T'), Command::ClearTare)]),
+    KeyRow::new("w", "bad lines", &[(char('w'), Command::BadLines)]),
+    KeyRow::new("space", "pause display", &[(char(' '), Command::Pause)]),
+    KeyRow::new("x", "stop stream", &[(char('x'), Command::Stop)]),
+    KeyRow::new("m", "messages", &[(char('m'), Command::Messages)]),
+    KeyRow::new("r", "results", &[(char('r'), Command::Results)]),
+    KeyRow::new("q", "quit", &[(char('q'), Command::Quit)]),
+    KeyRow::new("?", "help", &[(char('?'), Command::Help)]),
+];
+
+/// The command keys: those the help shows, and the moves into the fields and Esc (the message
+/// line's) it does not name.
+pub const COMMANDS: KeyTable<Command> = KeyTable {
+    shown: COMMAND_KEYS,
+    unlisted: &[
+        (BACK_TAB, Command::Fields),
+        (DOWN, Command::Fields),
+        (UP, Command::Fields),
+        status::CLEAR_KEY,
+    ],
+};
+
+/// The keys of a replay, shown first in the help bar and the help overlay while one runs
+/// (`space` then pauses the replay, not the display). They are taken without a replay too,
+/// and say that they need one.
+pub const REPLAY_KEYS: &[KeyRow<Command>] = &[
+    KeyRow::new("space", "pause replay", &[(char(' '), Command::Pause)]),
+    KeyRow::new(".", "step", &[(char('.'), Command::Step(1))]),
+    KeyRow::new(",", "step back", &[(char(','), Command::Step(-1))]),
+    KeyRow::new(
+        "[/]",
+        "seek 10 %",
+        &[
+            (char('['), Command::Seek(-1)),
+            (char(']'), Command::Seek(1)),
+        ],
+    ),
+];
+
+pub const REPLAY: KeyTable<Command> = KeyTable {
+    shown: REPLAY_KEYS,
+    unlisted: &[],
+};
+
+/// The command `key` stands for outside the fields (None: nothing happens).
+pub fn command(key: KeyEvent) -> Option<Command> {
+    REPLAY.command(key).or_else(|| COMMANDS.command(key))
+}
 
 impl App {
+    /// A key outside the fields: the command of [`COMMANDS`] or [`REPLAY`] it stands for.
     pub(super) fn command_key(&mut self, key: KeyEvent) -> Effects {
-        match key.code {
-            KeyCode::Enter => self.submit(),
-            KeyCode::Tab | KeyCode::BackTab | KeyCode::Down | KeyCode::Up | KeyCode::Char('i') => {
-                self.move_focus(self.last_focus)
+        match command(key) {
+            Some(command) => self.command(command),
+            None => Effects::none(),
+        }
+    }
+
+    /// Whether `command`'s key is worth showing now: `t` with tabs, the stream's keys with a
+    /// stream, `T` with a tare.
+    pub(super) fn command_available(&self, command: Command) -> bool {
+        let (w, h) = self.screen;
+        match command {
+            Command::NextTab => !layout::tabs(&self.layout_contents(), w, h).is_empty(),
+            Command::Pause => self.live.is_some() && !self.replaying(),
+            Command::Stop | Command::TareUnloaded | Command::TareStraight | Command::BadLines => {
+                self.live.is_some()
             }
-            KeyCode::Char('q') => return self.ask_to_quit(),
-            KeyCode::Char('?') => self.mode = Mode::Help,
-            KeyCode::Char('m') => self.mode = Mode::Messages(0),
-            KeyCode::Char('r') => self.mode = Mode::Results(0),
-            KeyCode::Char(' ') => self.toggle_pause(),
-            KeyCode::Char('x') => return self.request_stop(),
-            KeyCode::Char('.') => self.step_replay(1),
-            KeyCode::Char(',') => self.step_replay(-1),
-            KeyCode::Char('[') => self.seek_replay(-1),
-            KeyCode::Char(']') => self.seek_replay(1),
-            KeyCode::Char('p') => {
+            Command::ClearTare => self
+                .live
+                .as_ref()
+                .is_some_and(|l| l.pipeline.tare().is_some()),
+            _ => true,
+        }
+    }
+
+    fn command(&mut self, command: Command) -> Effects {
+        match command {
+            Command::Estimate => self.submit(),
+            Command::Fields => self.move_focus(self.last_focus),
+            Command::Quit => return self.ask_to_quit(),
+            Command::Help => self.mode = Mode::Help,
+            Command::Messages => self.mode = Mode::Messages(0),
+            Command::Results => self.mode = Mode::Results(0),
+            Command::Pause => self.toggle_pause(),
+            Command::Stop => return self.request_stop(),
+            Command::Step(rows) => self.step_replay(rows),
+            Command::Seek(tenths) => self.seek_replay(tenths),
+            Command::Profile => {
                 self.mode = Mode::Profiles(profile_picker(&self.options.profiles_dir, &self.origin))
             }
-            KeyCode::Char('a') => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
-            KeyCode::Char('d') => self.mode = Mode::Driven(DrivenPrompt::new(&self.slack)),
-            KeyCode::Char('n') => {
+            Command::Slack => self.mode = Mode::Slack(slack_picker(self.robot(), &self.slack)),
+            Command::Driven => self.mode = Mode::Driven(DrivenPrompt::new(&self.slack)),
+            Command::Readings => {
                 let e = &self.estimator;
                 let in_use = |values: &[f64], own: Option<f64>| {
                     let shown = crate::estimate::value_or_range(values);
@@ -56,40 +199,38 @@ impl App {
                 );
                 self.mode = Mode::Noise(prompt);
             }
-            KeyCode::Char('v') => self.projection = self.projection.next(),
-            KeyCode::Char('b') => self.glyphs = self.glyphs.toggled(),
-            KeyCode::Char('t') => {
+            Command::View => self.projection = self.projection.next(),
+            Command::Glyphs => self.glyphs = self.glyphs.toggled(),
+            Command::HistoryCable => self.next_history_cable(),
+            Command::NextTab => {
                 let tabs = layout::tabs(&self.layout_contents(), self.screen.0, self.screen.1);
-                match tabs.iter().position(|p| *p == self.view_tab) {
-                    _ if tabs.len() < 2 => self.say(Level::Info, "every pane is on screen"),
-                    Some(k) => self.view_tab = tabs[(k + 1) % tabs.len()],
-                    None => self.view_tab = tabs[0],
+                match tabs::next(&tabs, self.view_tab) {
+                    Some(tab) => self.view_tab = tab,
+                    None => self.say(Level::Info, "every pane is on screen"),
                 }
             }
-            KeyCode::Char('l') => {
+            Command::NewLog => {
                 self.new_session();
                 self.say(
                     Level::Info,
                     "new session: the next estimate starts a new log file",
                 );
             }
-            KeyCode::Char('e') => self.open_export(),
-            KeyCode::Char('P') => self.write_summary(),
-            KeyCode::Char('k') => self.calibrate_session(),
-            KeyCode::Char('s') => {
+            Command::Export => self.open_export(),
+            Command::Summary => self.write_summary(),
+            Command::Calibrate => self.calibrate_session(),
+            Command::SerialPort => {
                 let (path, baud) = match self.live.as_ref().map(Live::spec) {
                     Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),
                     _ => (None, DEFAULT_BAUD),
                 };
                 self.mode = Mode::Ports(PortPrompt::new(path, baud));
             }
-            KeyCode::Char('z') => self.request_tare(TareKind::Unloaded),
-            KeyCode::Char('Z') => self.request_tare(TareKind::Straight),
-            KeyCode::Char('T') => self.clear_tare(),
-            KeyCode::Char('c') => self.next_history_cable(),
-            KeyCode::Char('w') => self.mode = Mode::BadLines,
-            KeyCode::Esc => self.message = None,
-            _ => {}
+            Command::TareUnloaded => self.request_tare(TareKind::Unloaded),
+            Command::TareStraight => self.request_tare(TareKind::Straight),
+            Command::ClearTare => self.clear_tare(),
+            Command::BadLines => self.mode = Mode::BadLines,
+            Command::ClearMessage => self.message = None,
         }
         Effects::none()
     }

@@ -1,5 +1,5 @@
-//! The entry form: the keys of the fields, moving between them, and Enter (parse, estimate,
-//! log, show).
+//! The entry form: the keys of the fields (their table and what each does), moving between
+//! them, and Enter (parse, estimate, log, show).
 //!
 //! A caliper or indicator in keyboard mode types each reading followed by Enter or Tab (a
 //! CR LF pair is one Enter, see [`App::on_key`]). On a reading, either key goes on to the next
@@ -11,13 +11,71 @@
 
 use super::super::effect::Effects;
 use super::super::fields::{FieldKind, parse_number};
+use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
+use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::App;
 use super::Shown;
 use crate::estimate::EstimateError;
 use crate::session::{LogRow, RowMeta, Units};
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent};
+
+/// What a key in the fields does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldCommand {
+    /// On a reading: the next reading without a value, or the estimate; elsewhere Enter
+    /// estimates.
+    Enter,
+    /// On a reading as Enter; elsewhere the next field.
+    Tab,
+    Next,
+    Previous,
+    Delete,
+    Clear,
+    /// A character into the field (`?` in a number field opens the help).
+    Type,
+    Quit,
+    /// Out of the fields, to the command keys.
+    Leave,
+    /// Esc and a key typed fast (Alt+key): out of the fields, then the key's command.
+    LeaveThen,
+}
+
+/// The keys of the fields, for the help bar and the help overlay (the bar always shows the
+/// last one).
+pub const KEYS: KeyTable<FieldCommand> = KeyTable {
+    shown: &[
+        KeyRow::new(
+            "Enter/Tab",
+            "next empty d, or estimate",
+            &[(ENTER, FieldCommand::Enter), (TAB, FieldCommand::Tab)],
+        ),
+        KeyRow::new(
+            "↓/↑",
+            "next/previous field",
+            &[(DOWN, FieldCommand::Next), (UP, FieldCommand::Previous)],
+        ),
+        KeyRow::new(
+            "S-Tab",
+            "previous field",
+            &[(BACK_TAB, FieldCommand::Previous)],
+        ),
+        KeyRow::new("Bksp", "delete", &[(BACKSPACE, FieldCommand::Delete)]),
+        KeyRow::new("^U", "clear", &[(Key::Ctrl('u'), FieldCommand::Clear)]),
+        KeyRow::new("0-9 - .", "type", &[(Key::Plain, FieldCommand::Type)]),
+        KeyRow::new(
+            "^C",
+            "quit",
+            &[
+                (Key::Ctrl('c'), FieldCommand::Quit),
+                (Key::Ctrl('C'), FieldCommand::Quit),
+            ],
+        ),
+        KeyRow::new("Esc", "commands", &[(ESC, FieldCommand::Leave)]),
+    ],
+    unlisted: &[(Key::Alt, FieldCommand::LeaveThen)],
+};
 
 impl App {
     /// Whether the displacement fields no longer hold the values of the estimate shown.
@@ -44,13 +102,20 @@ impl App {
             })
     }
 
+    /// A key in field `i`: the command of [`KEYS`] it stands for.
     pub(super) fn field_key(&mut self, i: usize, key: KeyEvent) -> Effects {
-        let plain = !key
-            .modifiers
-            .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT);
         let n = self.fields.len();
-        match key.code {
-            KeyCode::Char(c) if plain => {
+        let Some(command) = KEYS.command(key) else {
+            return Effects::none();
+        };
+        // A terminator ends a typed reading (while streaming the readings are not estimated:
+        // Enter marks the next streamed row, below).
+        let ends_reading = self.fields[i].kind.is_reading() && self.live.is_none();
+        match command {
+            FieldCommand::Type => {
+                let KeyCode::Char(c) = key.code else {
+                    return Effects::none();
+                };
                 let field = &mut self.fields[i];
                 if !field.type_char(c) {
                     let name = field.kind.name();
@@ -67,31 +132,22 @@ impl App {
                     }
                 }
             }
-            KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
-                self.fields[i].clear()
-            }
-            // Esc and a key typed together arrive as Alt+key: leave the fields, then the key.
-            KeyCode::Char(c) if key.modifiers == KeyModifiers::ALT => {
+            FieldCommand::Clear => self.fields[i].clear(),
+            FieldCommand::LeaveThen => {
                 self.leave_field(i);
                 self.focus = None;
-                return self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+                return self.command_key(plain(key));
             }
-            KeyCode::Backspace => self.fields[i].backspace(),
-            // A terminator ends a typed reading (while streaming the readings are not
-            // estimated: Enter marks the next streamed row, below).
-            KeyCode::Enter | KeyCode::Tab
-                if self.fields[i].kind.is_reading() && self.live.is_none() =>
-            {
-                self.end_reading(i)
-            }
-            KeyCode::Tab | KeyCode::Down => self.move_focus((i + 1) % n),
-            KeyCode::BackTab | KeyCode::Up => self.move_focus((i + n - 1) % n),
-            KeyCode::Enter => self.submit(),
-            KeyCode::Esc => {
+            FieldCommand::Delete => self.fields[i].backspace(),
+            FieldCommand::Enter | FieldCommand::Tab if ends_reading => self.end_reading(i),
+            FieldCommand::Tab | FieldCommand::Next => self.move_focus((i + 1) % n),
+            FieldCommand::Previous => self.move_focus((i + n - 1) % n),
+            FieldCommand::Enter => self.submit(),
+            FieldCommand::Quit => return self.quit(),
+            FieldCommand::Leave => {
                 self.leave_field(i);
                 self.focus = None;
             }
-            _ => {}
         }
         Effects::none()
     }

@@ -1,11 +1,18 @@
 //! The driven-cables prompt (`d`): the cables the operator drives, 1-based (`2,6`); every
 //! other cable is held at zero and only these are fitted (docs/model.md, "Which cables pull"). An
-//! empty text goes back to the automatic slack search. The prompt owns its text and keys; the
-//! estimator checks the cables against the robot when they are applied.
+//! empty text goes back to the automatic slack search: the prompt's text, its keys and its
+//! drawing (the estimator checks the cables against the robot when they are applied).
 
-use super::super::keys::KeyHint;
+use super::super::keys::{BACKSPACE, ENTER, ESC, Key, KeyRow, KeyTable};
+use super::widgets::title;
+use super::window::{centered, typed_prompt};
 use crate::estimate::SlackChoice;
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent};
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Style, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrivenPrompt {
@@ -36,35 +43,69 @@ impl DrivenPrompt {
         DrivenPrompt { text, error: None }
     }
 
-    /// The prompt's answer to `key`.
+    /// The prompt's answer to `key`: what [`KEYS`] says it does.
     pub fn key(&mut self, key: KeyEvent) -> DrivenAction {
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        match key.code {
-            KeyCode::Esc => return DrivenAction::Cancel,
-            KeyCode::Enter => match parse_driven(&self.text) {
+        let Some(command) = KEYS.command(key) else {
+            return DrivenAction::Stay;
+        };
+        match command {
+            Command::Cancel => return DrivenAction::Cancel,
+            Command::Apply => match parse_driven(&self.text) {
                 Ok(choice) => return DrivenAction::Apply(choice),
                 Err(e) => self.error = Some(e),
             },
-            KeyCode::Backspace => {
+            Command::Delete => {
                 self.text.pop();
                 self.error = None;
             }
-            KeyCode::Char('u') if ctrl => {
+            Command::Clear => {
                 self.text.clear();
                 self.error = None;
             }
-            KeyCode::Char(c) if !ctrl && (c.is_ascii_digit() || c == ',' || c == ' ') => {
-                self.text.push(c);
-                self.error = None;
-            }
-            KeyCode::Char(c) if !ctrl && !c.is_control() => {
-                self.error = Some(format!(
-                    "'{c}': type cable numbers separated by commas (2,6)"
-                ));
-            }
-            _ => {}
+            Command::Type => match key.code {
+                KeyCode::Char(c) if c.is_ascii_digit() || c == ',' || c == ' ' => {
+                    self.text.push(c);
+                    self.error = None;
+                }
+                KeyCode::Char(c) => {
+                    self.error = Some(format!(
+                        "'{c}': type cable numbers separated by commas (2,6)"
+                    ));
+                }
+                _ => {}
+            },
         }
         DrivenAction::Stay
+    }
+
+    /// `d`: the driven cables, marked red with the reason when Enter refused them.
+    pub fn draw(&self, frame: &mut Frame, area: Rect) {
+        let prompt = self;
+        let rect = centered(area, 64, 9);
+        frame.render_widget(Clear, rect);
+        let block = Block::bordered()
+            .title(title("Driven cables"))
+            .title_bottom(Line::from(" Enter apply  Esc cancel ").right_aligned());
+        let inner = block.inner(rect);
+        let room = usize::from(inner.width).saturating_sub(8);
+        let chars: Vec<char> = prompt.text.chars().collect();
+        let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+        let field = if prompt.error.is_some() {
+            Span::styled(
+                visible.clone(),
+                Style::new().fg(Color::White).bg(Color::Red),
+            )
+        } else {
+            Span::raw(visible.clone()).underlined()
+        };
+        let lines = vec![
+            Line::from("Only these pull, the others held at zero; empty: automatic.")
+                .fg(Color::Gray),
+            Line::from(""),
+            Line::from(vec![Span::raw("cable "), field]),
+        ];
+        let error = prompt.error.as_ref().map(|e| format!("! {e}"));
+        typed_prompt(frame, rect, block, lines, error, &visible);
     }
 }
 
@@ -83,15 +124,37 @@ pub fn parse_driven(text: &str) -> Result<SlackChoice, String> {
         .map(SlackChoice::Driven)
 }
 
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("type", "driven cables 2,6 (empty: automatic)"),
-    KeyHint::new("Enter", "apply"),
-    KeyHint::new("Esc", "cancel"),
-];
+/// What a key of the prompt does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    /// A cable number, a comma or a space; anything else is refused with the reason.
+    Type,
+    Delete,
+    Clear,
+    Apply,
+    Cancel,
+}
+
+pub const KEYS: KeyTable<Command> = KeyTable {
+    shown: &[
+        KeyRow::new(
+            "type",
+            "driven cables 2,6 (empty: automatic)",
+            &[(Key::Text, Command::Type)],
+        ),
+        KeyRow::new("Enter", "apply", &[(ENTER, Command::Apply)]),
+        KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
+    ],
+    unlisted: &[
+        (BACKSPACE, Command::Delete),
+        (Key::Ctrl('u'), Command::Clear),
+    ],
+};
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crossterm::event::KeyModifiers;
 
     #[test]
     fn cable_numbers_are_one_based_and_empty_is_automatic() {

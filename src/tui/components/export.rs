@@ -1,7 +1,16 @@
-//! The export prompt: the CSV path the operator types and which rows to take.
+//! The export prompt (`e`): the CSV path the operator types and which rows to take, its keys
+//! and its drawing.
 
-use super::super::keys::KeyHint;
+use super::super::keys::{BACK_TAB, BACKSPACE, ENTER, ESC, Key, KeyRow, KeyTable, TAB, plain};
+use super::widgets::title;
+use super::window::{centered, typed_prompt};
 use crate::session::ExportFilter;
+use crossterm::event::{KeyCode, KeyEvent};
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportPrompt {
@@ -28,10 +37,98 @@ impl ExportPrompt {
     }
 }
 
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("type", "path"),
-    KeyHint::new("Tab", "all / with a note"),
-    KeyHint::new("^U", "clear"),
-    KeyHint::new("Enter", "write"),
-    KeyHint::new("Esc", "cancel"),
-];
+/// What a key did to the prompt.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExportAction {
+    Stay,
+    Cancel,
+    /// Write the export the prompt describes (a refusal comes back as its `error`).
+    Write,
+    /// Closed by Esc typed fast with the next key: the prompt is closed, then the key.
+    CloseThen(KeyEvent),
+}
+
+/// What a key of the prompt does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Type,
+    Delete,
+    Clear,
+    /// All rows, or those with a note.
+    Toggle,
+    Write,
+    Cancel,
+    /// Esc and a key typed fast (Alt+key): close, then the key.
+    CloseThen,
+}
+
+pub const KEYS: KeyTable<Command> = KeyTable {
+    shown: &[
+        KeyRow::new("type", "path", &[(Key::Text, Command::Type)]),
+        KeyRow::new("Tab", "all / with a note", &[(TAB, Command::Toggle)]),
+        KeyRow::new("^U", "clear", &[(Key::Ctrl('u'), Command::Clear)]),
+        KeyRow::new("Enter", "write", &[(ENTER, Command::Write)]),
+        KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
+    ],
+    unlisted: &[
+        (Key::Alt, Command::CloseThen),
+        (BACK_TAB, Command::Toggle),
+        (BACKSPACE, Command::Delete),
+    ],
+};
+
+impl ExportPrompt {
+    /// The prompt's answer to `key`: what [`KEYS`] says it does.
+    pub fn key(&mut self, key: KeyEvent) -> ExportAction {
+        match KEYS.command(key) {
+            None => {}
+            Some(Command::CloseThen) => return ExportAction::CloseThen(plain(key)),
+            Some(Command::Cancel) => return ExportAction::Cancel,
+            Some(Command::Write) => return ExportAction::Write,
+            Some(Command::Toggle) => self.toggle_filter(),
+            Some(Command::Delete) => {
+                self.path.pop();
+            }
+            Some(Command::Clear) => self.path.clear(),
+            Some(Command::Type) => {
+                if let KeyCode::Char(c) = key.code {
+                    self.path.push(c);
+                }
+            }
+        }
+        ExportAction::Stay
+    }
+
+    /// `e`: the path, which rows, and why the last Enter wrote nothing.
+    pub fn draw(&self, frame: &mut Frame, area: Rect) {
+        let prompt = self;
+        let rect = centered(area, 76, 9);
+        frame.render_widget(Clear, rect);
+        let block = Block::bordered()
+            .title(title("Export the session to CSV"))
+            .title_bottom(Line::from(" Tab rows  Enter write  Esc cancel ").right_aligned());
+        let inner = block.inner(rect);
+        let choice = |f: ExportFilter| {
+            let mark = if prompt.filter == f { "(*)" } else { "( )" };
+            format!("{mark} {}", f.label())
+        };
+        let room = usize::from(inner.width).saturating_sub(8);
+        let chars: Vec<char> = prompt.path.chars().collect();
+        let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+        let lines = vec![
+            Line::from("The file must not exist yet; the session log itself is untouched.")
+                .fg(Color::Gray),
+            Line::from(""),
+            Line::from(vec![
+                Span::raw("path  "),
+                Span::raw(visible.clone()).underlined(),
+            ]),
+            Line::from(format!(
+                "rows  {}   {}",
+                choice(ExportFilter::All),
+                choice(ExportFilter::WithNote)
+            )),
+        ];
+        typed_prompt(frame, rect, block, lines, prompt.error.clone(), &visible);
+    }
+}

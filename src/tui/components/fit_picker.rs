@@ -1,10 +1,17 @@
 //! The calibration's setup (`k`): which parameters to fit to the session's rows with known
-//! tensions, checked off one by one (none: the model error alone). The picker owns its state
-//! and its keys; the overlay draws it.
+//! tensions, checked off one by one (none: the model error alone): the picker's state, its
+//! keys and its drawing.
 
-use super::super::keys::KeyHint;
+use super::super::keys::{DOWN, ENTER, ESC, KeyRow, KeyTable, TAB, UP, char};
+use super::widgets::title;
+use super::window::centered;
 use crate::estimate::calibrate::FitItem;
-use crossterm::event::{KeyCode, KeyEvent};
+use crossterm::event::KeyEvent;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Stylize};
+use ratatui::text::Line;
+use ratatui::widgets::{Block, Clear, Paragraph};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitPicker {
@@ -56,16 +63,16 @@ impl FitPicker {
             .sort_by_key(|c| FitItem::ALL.iter().position(|a| a == c));
     }
 
-    /// The picker's answer to `key`.
+    /// The picker's answer to `key`: what [`KEYS`] says it does.
     pub fn key(&mut self, key: KeyEvent) -> FitPickerAction {
         let n = FitItem::ALL.len();
-        match key.code {
-            KeyCode::Esc => return FitPickerAction::Cancel,
-            KeyCode::Enter => return FitPickerAction::Start(self.chosen.clone()),
-            KeyCode::Up => self.selected = (self.selected + n - 1) % n,
-            KeyCode::Down | KeyCode::Tab => self.selected = (self.selected + 1) % n,
-            KeyCode::Char(' ' | 'x') => self.toggle(FitItem::ALL[self.selected]),
-            _ => {}
+        match KEYS.command(key) {
+            None => {}
+            Some(Command::Cancel) => return FitPickerAction::Cancel,
+            Some(Command::Start) => return FitPickerAction::Start(self.chosen.clone()),
+            Some(Command::Up) => self.selected = (self.selected + n - 1) % n,
+            Some(Command::Down) => self.selected = (self.selected + 1) % n,
+            Some(Command::Toggle) => self.toggle(FitItem::ALL[self.selected]),
         }
         FitPickerAction::Stay
     }
@@ -94,17 +101,70 @@ fn describe(item: FitItem) -> &'static str {
     }
 }
 
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("↑/↓", "choose"),
-    KeyHint::new("space", "fit or not"),
-    KeyHint::new("Enter", "calibrate"),
-    KeyHint::new("Esc", "cancel"),
-];
+/// What a key of the picker does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Up,
+    Down,
+    /// Fit the highlighted parameter, or not.
+    Toggle,
+    Start,
+    Cancel,
+}
+
+pub const KEYS: KeyTable<Command> = KeyTable {
+    shown: &[
+        KeyRow::new("↑/↓", "choose", &[(UP, Command::Up), (DOWN, Command::Down)]),
+        KeyRow::new("space", "fit or not", &[(char(' '), Command::Toggle)]),
+        KeyRow::new("Enter", "calibrate", &[(ENTER, Command::Start)]),
+        KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
+    ],
+    unlisted: &[(TAB, Command::Down), (char('x'), Command::Toggle)],
+};
+
+impl FitPicker {
+    /// `k` first: which parameters to fit, checked off.
+    pub fn draw(&self, frame: &mut Frame, area: Rect) {
+        let picker = self;
+        let rect = centered(area, 68, 14);
+        frame.render_widget(Clear, rect);
+        let block = Block::bordered()
+            .title(title(&format!(
+                "Calibrate from {} rows ({} readings)",
+                picker.rows, picker.readings
+            )))
+            .title_bottom(Line::from(" space fit  Enter calibrate  Esc cancel ").right_aligned());
+        let mut lines: Vec<Line> = picker
+            .lines()
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| {
+                if i == picker.selected {
+                    Line::from(format!("> {l}"))
+                        .fg(Color::Black)
+                        .bg(Color::Yellow)
+                } else {
+                    Line::from(format!("  {l}"))
+                }
+            })
+            .collect();
+        lines.push(Line::from(""));
+        lines.push(
+            Line::from(if picker.chosen.is_empty() {
+                "nothing checked: the model error alone"
+            } else {
+                "and the model error the parameters leave"
+            })
+            .fg(Color::Gray),
+        );
+        frame.render_widget(Paragraph::new(lines).block(block), rect);
+    }
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crossterm::event::KeyModifiers;
+    use crossterm::event::{KeyCode, KeyModifiers};
 
     fn key(code: KeyCode) -> KeyEvent {
         KeyEvent::new(code, KeyModifiers::NONE)

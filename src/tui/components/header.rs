@@ -6,7 +6,7 @@
 use super::super::app::App;
 use super::super::live::{Link, Live};
 use super::super::profiles::ProfileSource;
-use super::picker::slack_label;
+use super::slack::slack_label;
 use super::widgets::labelled;
 use crate::estimate::uncertainty::FIT_TEST_ALPHA;
 use crate::estimate::{Estimate, Quality, SlackChoice};

@@ -4,6 +4,8 @@
 //! tension, sd), newest first, so a terminal without colour or braille can read them.
 
 use super::super::app::App;
+use super::super::app::commands::Command;
+use super::super::keys::{KeyRow, char};
 use super::super::view::Glyphs;
 use super::cables::{cable_color, fit_number};
 use super::widgets::title;
@@ -14,6 +16,10 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Wrap};
+
+/// `c`: the cable whose band and values the history shows (among the command keys).
+pub const CABLE_KEY: KeyRow<Command> =
+    KeyRow::new("c", "history cable", &[(char('c'), Command::HistoryCable)]);
 
 /// The value table's columns: time [s], tension [N], sd [N], one space apart.
 const TABLE_COLUMNS: [usize; 3] = [7, 6, 5];

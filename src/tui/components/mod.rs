@@ -1,19 +1,34 @@
-//! The app's components, one file each: the overlays (their state, what each key does to
-//! it, their keys for the help and their drawing) and the panes of the main screen (their
-//! drawing and the keys that act on them). A component knows nothing of the terminal; the
-//! app ([`super::App`]) carries out what a component's key asks for.
+//! The app's components, one file each. An overlay's file holds its state, what each key
+//! does to it (`key()`, looked up in its key table), the table (the help shows it) and its
+//! drawing; a pane's file its drawing and the rows of the keys that act on it (among the
+//! command keys, `app::commands`). A component knows nothing of the terminal or the session:
+//! what a key asks for beyond the component's own state comes back as an action, which the
+//! app ([`super::App`], `app/overlays.rs`) carries out.
 
-pub mod cables;
-pub mod disks;
+// The overlays.
+pub mod bad_lines;
+pub mod calibration;
 pub mod driven;
 pub mod export;
 pub mod fit_picker;
-pub mod header;
-pub mod history;
+pub mod help;
+pub mod messages;
 pub mod noise;
-pub mod overlay;
 pub mod picker;
 pub mod ports;
+pub mod quit;
+pub mod results;
+pub mod slack;
+
+// The panes.
+pub mod cables;
+pub mod disks;
+pub mod header;
+pub mod history;
 pub mod shape;
 pub mod status;
+pub mod tabs;
+
+// What they are drawn with.
 pub mod widgets;
+pub mod window;

@@ -1,11 +1,19 @@
 //! The readings prompt (`n`): the instrument noise and the model error of every sensing
 //! reading [mm] the fit weighs with (docs/model.md, "Measurement noise": `sigma^2 = noise^2 +
-//! model_error^2`), each empty for the profile's own. The prompt owns its fields and its keys;
-//! the overlay draws it.
+//! model_error^2`), each empty for the profile's own: the prompt's fields, its keys and its
+//! drawing.
 
-use super::super::keys::KeyHint;
+use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
+use super::super::keys::{Key, KeyRow, KeyTable, plain};
+use super::widgets::title;
+use super::window::centered;
 use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent};
+use ratatui::Frame;
+use ratatui::layout::{Position, Rect};
+use ratatui::style::{Color, Style, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear, Paragraph};
 
 /// The two fields of the prompt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,6 +47,8 @@ pub enum NoiseAction {
         noise_mm: Option<f64>,
         model_error_mm: Option<f64>,
     },
+    /// Closed by Esc typed fast with the next key: the prompt is closed, then the key.
+    CloseThen(KeyEvent),
 }
 
 impl NoisePrompt {
@@ -67,12 +77,15 @@ impl NoisePrompt {
         }
     }
 
-    /// The prompt's answer to `key`.
+    /// The prompt's answer to `key`: what [`KEYS`] says it does.
     pub fn key(&mut self, key: KeyEvent) -> NoiseAction {
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        match key.code {
-            KeyCode::Esc => return NoiseAction::Cancel,
-            KeyCode::Enter => {
+        let Some(command) = KEYS.command(key) else {
+            return NoiseAction::Stay;
+        };
+        match command {
+            Command::CloseThen => return NoiseAction::CloseThen(plain(key)),
+            Command::Cancel => return NoiseAction::Cancel,
+            Command::Apply => {
                 let parsed = parse_noise(&self.text).and_then(|noise_mm| {
                     parse_model_error(&self.model_error).map(|m| (noise_mm, m))
                 });
@@ -86,25 +99,26 @@ impl NoisePrompt {
                     Err(e) => self.error = Some(e),
                 }
             }
-            KeyCode::Tab | KeyCode::BackTab | KeyCode::Up | KeyCode::Down => {
+            Command::Switch => {
                 self.focus = match self.focus {
                     Field::Noise => Field::ModelError,
                     Field::ModelError => Field::Noise,
                 };
             }
-            KeyCode::Backspace => {
+            Command::Delete => {
                 self.focused().pop();
                 self.error = None;
             }
-            KeyCode::Char('u') if ctrl => {
+            Command::Clear => {
                 self.focused().clear();
                 self.error = None;
             }
-            KeyCode::Char(c) if !ctrl && !c.is_control() => {
-                self.focused().push(c);
+            Command::Type => {
+                if let KeyCode::Char(c) = key.code {
+                    self.focused().push(c);
+                }
                 self.error = None;
             }
-            _ => {}
         }
         NoiseAction::Stay
     }
@@ -139,16 +153,115 @@ pub fn parse_model_error(text: &str) -> Result<Option<f64>, String> {
     parse_mm(text, "model error", MODEL_ERROR_MM_RANGE)
 }
 
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("type", "mm (empty: profile's)"),
-    KeyHint::new("Tab", "noise/model error"),
-    KeyHint::new("Enter", "apply"),
-    KeyHint::new("Esc", "cancel"),
-];
+/// What a key of the prompt does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Type,
+    Delete,
+    Clear,
+    /// To the other field.
+    Switch,
+    Apply,
+    Cancel,
+    /// Esc and a key typed fast (Alt+key): close, then the key.
+    CloseThen,
+}
+
+pub const KEYS: KeyTable<Command> = KeyTable {
+    shown: &[
+        KeyRow::new(
+            "type",
+            "mm (empty: profile's)",
+            &[(Key::Text, Command::Type)],
+        ),
+        KeyRow::new("Tab", "noise/model error", &[(TAB, Command::Switch)]),
+        KeyRow::new("Enter", "apply", &[(ENTER, Command::Apply)]),
+        KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
+    ],
+    unlisted: &[
+        (Key::Alt, Command::CloseThen),
+        (BACK_TAB, Command::Switch),
+        (UP, Command::Switch),
+        (DOWN, Command::Switch),
+        (BACKSPACE, Command::Delete),
+        (Key::Ctrl('u'), Command::Clear),
+    ],
+};
+
+impl NoisePrompt {
+    /// `n`: the noise and the model error of the readings, each with the value in use; the
+    /// field with the keys underlined, marked red with the reason when Enter refused it.
+    pub fn draw(&self, frame: &mut Frame, area: Rect) {
+        let prompt = self;
+        let rect = centered(area, 64, 10);
+        frame.render_widget(Clear, rect);
+        let block = Block::bordered()
+            .title(title("Readings: noise and model error (mm)"))
+            .title_bottom(Line::from(" Tab field  Enter apply  Esc cancel ").right_aligned());
+        let inner = block.inner(rect);
+        // "model error " is the longer label: both fields start after it.
+        let label_width = 12;
+        let room = usize::from(inner.width).saturating_sub(label_width + 2);
+        let shown = |text: &str| -> String {
+            let chars: Vec<char> = text.chars().collect();
+            chars[chars.len().saturating_sub(room)..].iter().collect()
+        };
+        let field = |text: &str, focused: bool| {
+            let visible = shown(text);
+            let padded = format!("{visible:<10}");
+            match (focused, prompt.error.is_some()) {
+                (true, true) => Span::styled(padded, Style::new().fg(Color::White).bg(Color::Red)),
+                (true, false) => Span::raw(padded).underlined(),
+                (false, _) => Span::raw(padded).fg(Color::Gray),
+            }
+        };
+        let row = |label: &str, text: &str, focused: bool, in_use: &str| {
+            Line::from(vec![
+                Span::raw(format!("{label:<label_width$}")),
+                field(text, focused),
+                Span::raw(" in use ").fg(Color::DarkGray),
+                Span::raw(in_use.to_string()).fg(Color::DarkGray),
+            ])
+        };
+        let on_noise = prompt.focus == Field::Noise;
+        let mut lines = vec![
+            Line::from("sigma^2 = noise^2 + model error^2; empty: the profile's.").fg(Color::Gray),
+            Line::from(""),
+            row("noise", &prompt.text, on_noise, &prompt.noise_in_use),
+            row(
+                "model error",
+                &prompt.model_error,
+                !on_noise,
+                &prompt.model_error_in_use,
+            ),
+        ];
+        if let Some(e) = &prompt.error {
+            lines.push(Line::from(""));
+            lines.push(Line::from(format!("! {e}")).fg(Color::Red).bold());
+        }
+        frame.render_widget(
+            Paragraph::new(lines)
+                .wrap(ratatui::widgets::Wrap { trim: false })
+                .block(block),
+            rect,
+        );
+        let (text, line) = if on_noise {
+            (&prompt.text, 2)
+        } else {
+            (&prompt.model_error, 3)
+        };
+        let x = inner.x + u16::try_from(label_width + shown(text).chars().count()).unwrap_or(0);
+        let pos = Position::new(x, inner.y + line);
+        if inner.contains(pos) {
+            frame.set_cursor_position(pos);
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crossterm::event::KeyModifiers;
 
     #[test]
     fn only_noise_and_model_errors_in_their_ranges_are_taken() {

@@ -1,8 +1,15 @@
-//! A list to choose one item from (profiles, slack cables), and the slack-cable choices.
+//! A list to choose one item from (the profiles of `p`, the slack cables of `a`): its items
+//! and the highlighted one, its keys and its drawing.
 
-use super::super::keys::KeyHint;
-use crate::estimate::SlackChoice;
-use crate::model::Robot;
+use super::super::keys::{BACK_TAB, DOWN, ENTER, ESC, KeyRow, KeyTable, TAB, UP, char};
+use super::widgets::title;
+use super::window::centered;
+use crossterm::event::KeyEvent;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Style};
+use ratatui::text::Line;
+use ratatui::widgets::{Block, Clear, List, ListItem, ListState};
 
 /// The items with their labels, and the highlighted one.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,62 +51,70 @@ impl<T> Picker<T> {
     }
 }
 
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("↑/↓", "choose"),
-    KeyHint::new("Enter", "select"),
-    KeyHint::new("Esc", "cancel"),
-];
-
-/// The picker of `a`: automatic, or one slack cable per segment of `robot` (every
-/// combination), with `current` highlighted.
-pub fn slack_picker(robot: &Robot, current: &SlackChoice) -> Picker<SlackChoice> {
-    let mut combos: Vec<Vec<usize>> = vec![Vec::new()];
-    for segment in &robot.segments {
-        combos = combos
-            .iter()
-            .flat_map(|c| {
-                segment.iter().map(move |&j| {
-                    let mut next = c.clone();
-                    next.push(j);
-                    next
-                })
-            })
-            .collect();
-    }
-    let items: Vec<(String, SlackChoice)> = std::iter::once(SlackChoice::Auto)
-        .chain(combos.into_iter().map(SlackChoice::Fixed))
-        .map(|c| (slack_label(&c), c))
-        .collect();
-    Picker::new("Slack cables", items, current)
+/// What a key did to the picker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PickerAction {
+    Stay,
+    Cancel,
+    /// The highlighted item is chosen.
+    Select,
 }
 
-/// `automatic`, or the 1-based cable numbers: `cable 2`, `cables 2 and 5`, `driven 2 and 6`.
-pub fn slack_label(choice: &SlackChoice) -> String {
-    let cables = |v: &[usize]| {
-        let numbers: Vec<String> = v.iter().map(|j| (j + 1).to_string()).collect();
-        match numbers.as_slice() {
-            [one] => format!("cable {one}"),
-            _ => format!("cables {}", numbers.join(" and ")),
+/// What a key of the picker does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Up,
+    Down,
+    Select,
+    Cancel,
+}
+
+pub const KEYS: KeyTable<Command> = KeyTable {
+    shown: &[
+        KeyRow::new("↑/↓", "choose", &[(UP, Command::Up), (DOWN, Command::Down)]),
+        KeyRow::new("Enter", "select", &[(ENTER, Command::Select)]),
+        KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
+    ],
+    unlisted: &[
+        (char('k'), Command::Up),
+        (BACK_TAB, Command::Up),
+        (char('j'), Command::Down),
+        (TAB, Command::Down),
+    ],
+};
+
+impl<T> Picker<T> {
+    /// The picker's answer to `key`: what [`KEYS`] says it does.
+    pub fn key(&mut self, key: KeyEvent) -> PickerAction {
+        match KEYS.command(key) {
+            None => {}
+            Some(Command::Up) => self.up(),
+            Some(Command::Down) => self.down(),
+            Some(Command::Select) => return PickerAction::Select,
+            Some(Command::Cancel) => return PickerAction::Cancel,
         }
-    };
-    match choice {
-        SlackChoice::Auto => "automatic".to_string(),
-        SlackChoice::Fixed(v) => cables(v),
-        SlackChoice::Driven(v) => format!("driven: {}", cables(v)),
+        PickerAction::Stay
     }
-}
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn slack_labels_are_one_based() {
-        assert_eq!(slack_label(&SlackChoice::Auto), "automatic");
-        assert_eq!(slack_label(&SlackChoice::Fixed(vec![1])), "cable 2");
-        assert_eq!(
-            slack_label(&SlackChoice::Fixed(vec![1, 4])),
-            "cables 2 and 5"
-        );
+    pub fn draw(&self, frame: &mut Frame, area: Rect) {
+        let picker = self;
+        let height = u16::try_from(picker.items.len())
+            .unwrap_or(u16::MAX)
+            .saturating_add(2);
+        let rect = centered(area, 64, height.min(area.height.saturating_sub(4)));
+        frame.render_widget(Clear, rect);
+        let items: Vec<ListItem> = picker
+            .labels()
+            .map(|l| ListItem::new(l.to_string()))
+            .collect();
+        let block = Block::bordered()
+            .title(title(&picker.title))
+            .title_bottom(Line::from(" ↑/↓ choose  Enter select  Esc cancel ").right_aligned());
+        let widget = List::new(items)
+            .block(block)
+            .highlight_symbol("> ")
+            .highlight_style(Style::new().fg(Color::Black).bg(Color::Yellow));
+        let mut state = ListState::default().with_selected(Some(picker.selected));
+        frame.render_stateful_widget(widget, rect, &mut state);
     }
 }

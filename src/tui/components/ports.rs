@@ -1,10 +1,19 @@
 //! The serial-port prompt (`s`): the ports the system lists and the `/dev/serial/by-id/`
 //! links, a path that can be typed (a pty from `cablescope fake-device`, a link; one that does
-//! not exist is taken only on a second Enter), and the baud rate.
+//! not exist is taken only on a second Enter), and the baud rate: the prompt's state, its keys
+//! and its drawing.
 
-use super::super::keys::KeyHint;
+use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
+use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::super::live::LiveSpec;
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use super::widgets::title;
+use super::window::centered;
+use crossterm::event::{KeyCode, KeyEvent};
+use ratatui::Frame;
+use ratatui::layout::{Position, Rect};
+use ratatui::style::{Color, Style, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear, Paragraph};
 
 /// Which line of the prompt takes the typing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +47,8 @@ pub enum PortAction {
     Stay,
     Cancel,
     Connect(LiveSpec),
+    /// Closed by Esc typed fast with the next key: the prompt is closed, then the key.
+    CloseThen(KeyEvent),
 }
 
 impl PortPrompt {
@@ -93,22 +104,26 @@ impl PortPrompt {
         }
     }
 
+    /// The prompt's answer to `key`: what [`KEYS`] says it does. The first character typed
+    /// replaces the path filled in; any other key of the prompt but Enter and Esc keeps it.
     pub fn key(&mut self, key: KeyEvent) -> PortAction {
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        let typing = matches!(key.code, KeyCode::Char(c) if !ctrl && !c.is_control());
-        if self.fresh && self.field == PortField::Path && typing {
+        let Some(command) = KEYS.command(key) else {
+            return PortAction::Stay;
+        };
+        if self.fresh && self.field == PortField::Path && command == Command::Type {
             self.path.clear();
         }
-        if !matches!(key.code, KeyCode::Enter | KeyCode::Esc) {
+        if !matches!(command, Command::Connect | Command::Cancel) {
             self.fresh = false;
         }
         let text = match self.field {
             PortField::Path => &mut self.path,
             PortField::Baud => &mut self.baud,
         };
-        match key.code {
-            KeyCode::Esc => return PortAction::Cancel,
-            KeyCode::Enter => match self.spec() {
+        match command {
+            Command::CloseThen => return PortAction::CloseThen(plain(key)),
+            Command::Cancel => return PortAction::Cancel,
+            Command::Connect => match self.spec() {
                 Ok(spec) => return PortAction::Connect(spec),
                 Err(e) => {
                     if e.ends_with("to wait for it to appear") {
@@ -117,32 +132,31 @@ impl PortPrompt {
                     self.error = Some(e);
                 }
             },
-            KeyCode::Char('r') if ctrl => {
-                self.rescan();
-                return PortAction::Stay;
-            }
-            KeyCode::Tab | KeyCode::BackTab => {
+            Command::Rescan => self.rescan(),
+            Command::Switch => {
                 self.field = match self.field {
                     PortField::Path => PortField::Baud,
                     PortField::Baud => PortField::Path,
                 }
             }
-            KeyCode::Up => self.select(self.selected.map_or(0, |k| k.saturating_sub(1))),
-            KeyCode::Down => self.select(self.selected.map_or(0, |k| k + 1)),
-            KeyCode::Backspace => {
+            Command::Up => self.select(self.selected.map_or(0, |k| k.saturating_sub(1))),
+            Command::Down => self.select(self.selected.map_or(0, |k| k + 1)),
+            Command::Delete => {
                 text.pop();
                 if self.field == PortField::Path {
                     self.selected = None;
                 }
             }
-            KeyCode::Char('u') if ctrl => text.clear(),
-            KeyCode::Char(c) if !ctrl && !c.is_control() => {
-                text.push(c);
+            Command::Clear => text.clear(),
+            Command::Type => {
+                if let KeyCode::Char(c) = key.code {
+                    text.push(c);
+                }
                 if self.field == PortField::Path {
                     self.selected = None;
                 }
             }
-            _ => {}
+            Command::Keep => {}
         }
         PortAction::Stay
     }
@@ -188,11 +202,121 @@ fn system_ports() -> (Vec<String>, Option<String>) {
     (ports, error)
 }
 
-pub const KEYS: &[KeyHint] = &[
-    KeyHint::new("^R", "rescan"),
-    KeyHint::new("↑/↓", "ports"),
-    KeyHint::new("type", "path"),
-    KeyHint::new("Tab", "path/baud"),
-    KeyHint::new("Enter", "connect"),
-    KeyHint::new("Esc", "cancel"),
-];
+/// What a key of the prompt does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    Rescan,
+    Up,
+    Down,
+    Type,
+    Delete,
+    Clear,
+    /// Between the path and the baud rate.
+    Switch,
+    Connect,
+    Cancel,
+    /// A key that only keeps the path filled in (the next character typed goes after it).
+    Keep,
+    /// Esc and a key typed fast (Alt+key): close, then the key.
+    CloseThen,
+}
+
+pub const KEYS: KeyTable<Command> = KeyTable {
+    shown: &[
+        KeyRow::new("^R", "rescan", &[(Key::Ctrl('r'), Command::Rescan)]),
+        KeyRow::new("↑/↓", "ports", &[(UP, Command::Up), (DOWN, Command::Down)]),
+        KeyRow::new("type", "path", &[(Key::Text, Command::Type)]),
+        KeyRow::new("Tab", "path/baud", &[(TAB, Command::Switch)]),
+        KeyRow::new("Enter", "connect", &[(ENTER, Command::Connect)]),
+        KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
+    ],
+    unlisted: &[
+        (Key::Alt, Command::CloseThen),
+        (BACK_TAB, Command::Switch),
+        (BACKSPACE, Command::Delete),
+        (Key::Ctrl('u'), Command::Clear),
+        (Key::Code(KeyCode::Left), Command::Keep),
+        (Key::Code(KeyCode::Right), Command::Keep),
+        (Key::Code(KeyCode::Home), Command::Keep),
+        (Key::Code(KeyCode::End), Command::Keep),
+    ],
+};
+
+impl PortPrompt {
+    /// `s`: the listed ports, the path and the baud rate.
+    pub fn draw(&self, frame: &mut Frame, area: Rect) {
+        let prompt = self;
+        let listed = u16::try_from(prompt.ports.len().clamp(1, 8)).unwrap_or(8);
+        let rect = centered(area, 64, listed + 8);
+        frame.render_widget(Clear, rect);
+        let block = Block::bordered().title(title("Serial port")).title_bottom(
+            Line::from(" ↑/↓ port  Tab path/baud  Enter connect  Esc cancel ").right_aligned(),
+        );
+        let inner = block.inner(rect);
+        let mut lines: Vec<Line> = Vec::new();
+        if prompt.ports.is_empty() {
+            let why = prompt
+                .list_error
+                .as_deref()
+                .map_or_else(String::new, |e| format!(" ({e})"));
+            lines.push(
+                Line::from(format!("no serial ports found{why}: type a path")).fg(Color::Gray),
+            );
+        }
+        let first = prompt
+            .selected
+            .unwrap_or(0)
+            .saturating_sub(usize::from(listed) - 1);
+        for (k, port) in prompt
+            .ports
+            .iter()
+            .enumerate()
+            .skip(first)
+            .take(usize::from(listed))
+        {
+            lines.push(if prompt.selected == Some(k) {
+                Line::from(format!("> {port}"))
+                    .fg(Color::Black)
+                    .bg(Color::Yellow)
+            } else {
+                Line::from(format!("  {port}"))
+            });
+        }
+        lines.push(Line::from(""));
+        let field = |label: &'static str, text: &str, on: bool| {
+            let style = if on {
+                Style::new().underlined().bold()
+            } else {
+                Style::new()
+            };
+            Line::from(vec![
+                Span::raw(label),
+                Span::styled(text.to_string(), style),
+            ])
+        };
+        lines.push(field(
+            "path  ",
+            &prompt.path,
+            prompt.field == PortField::Path,
+        ));
+        lines.push(field(
+            "baud  ",
+            &prompt.baud,
+            prompt.field == PortField::Baud,
+        ));
+        if let Some(e) = &prompt.error {
+            lines.push(Line::from(e.clone()).fg(Color::Red));
+        }
+        let cursor_row = lines.len() - if prompt.error.is_some() { 3 } else { 2 };
+        let (text, row) = match prompt.field {
+            PortField::Path => (&prompt.path, cursor_row),
+            PortField::Baud => (&prompt.baud, cursor_row + 1),
+        };
+        frame.render_widget(Paragraph::new(lines).block(block), rect);
+        let x = inner.x + 6 + u16::try_from(text.chars().count()).unwrap_or(0);
+        let pos = Position::new(x, inner.y + u16::try_from(row).unwrap_or(0));
+        if inner.contains(pos) {
+            frame.set_cursor_position(pos);
+        }
+    }
+}

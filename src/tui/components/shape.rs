@@ -5,6 +5,8 @@
 //! and where cable 1 is; legible in braille and in plain ASCII, with or without colour.
 
 use super::super::app::App;
+use super::super::app::commands::Command;
+use super::super::keys::{KeyRow, char};
 use super::super::scale::round_down;
 use super::super::view::{Glyphs, Projection};
 use super::widgets::title;
@@ -18,6 +20,14 @@ use ratatui::symbols::Marker;
 use ratatui::text::Line;
 use ratatui::widgets::Block;
 use ratatui::widgets::canvas::{Canvas, Circle, Context, Line as Segment};
+
+/// `v`: the plane of the side view (among the command keys).
+pub const VIEW_KEY: KeyRow<Command> =
+    KeyRow::new("v", "view auto/x-z/y-z/top", &[(char('v'), Command::View)]);
+
+/// `b`: braille or plain ASCII for the drawings (among the command keys).
+pub const GLYPHS_KEY: KeyRow<Command> =
+    KeyRow::new("b", "braille/ASCII", &[(char('b'), Command::Glyphs)]);
 
 /// A point of the view: (horizontal, vertical), mm.
 type P2 = (f64, f64);

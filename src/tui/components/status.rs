@@ -2,13 +2,18 @@
 //! focused component.
 
 use super::super::app::App;
+use super::super::app::commands::Command;
 use super::super::keys::KeyHint;
+use super::super::keys::{ESC, Key};
 use super::super::message::Level;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
+
+/// Esc outside the fields clears the message line (a command key the help does not name).
+pub const CLEAR_KEY: (Key, Command) = (ESC, Command::ClearMessage);
 
 pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
     let lines: Vec<Line> = app

@@ -1,0 +1,59 @@
+//! The question before quitting (`q` with rows of the session that reached no file): quit
+//! anyway, export them first, or stay.
+
+use super::super::app::App;
+use super::super::keys::{ESC, KeyRow, KeyTable, char};
+use super::widgets::title;
+use super::window::centered;
+use crossterm::event::KeyEvent;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Stylize};
+use ratatui::text::Line;
+use ratatui::widgets::{Block, Clear, Paragraph};
+
+/// What a key answers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QuitAction {
+    /// No answer: the question stays.
+    Open,
+    Quit,
+    Export,
+    Stay,
+}
+
+pub const KEYS: KeyTable<QuitAction> = KeyTable {
+    shown: &[
+        KeyRow::new("y", "quit, losing them", &[(char('y'), QuitAction::Quit)]),
+        KeyRow::new("e", "export first", &[(char('e'), QuitAction::Export)]),
+        KeyRow::new("Esc", "stay", &[(ESC, QuitAction::Stay)]),
+    ],
+    unlisted: &[(char('q'), QuitAction::Quit), (char('n'), QuitAction::Stay)],
+};
+
+/// The answer `key` gives.
+pub fn key(key: KeyEvent) -> QuitAction {
+    KEYS.command(key).unwrap_or(QuitAction::Open)
+}
+
+/// `q` with rows that reached no file.
+pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
+    let rect = centered(area, 64, 7);
+    frame.render_widget(Clear, rect);
+    let block = Block::bordered().title(title("Quit?"));
+    let lines = vec![
+        Line::from(format!(
+            "{} rows of this session are in memory only: the log was not written.",
+            app.rows().len()
+        ))
+        .fg(Color::Yellow),
+        Line::from(""),
+        Line::from("y quits and loses them · e exports them first · Esc stays"),
+    ];
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: true })
+            .block(block),
+        rect,
+    );
+}
