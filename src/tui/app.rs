@@ -6,6 +6,8 @@
 mod calibration;
 pub mod commands;
 pub mod entry;
+#[cfg(test)]
+mod key_tables;
 mod live_source;
 mod overlays;
 mod replay;

@@ -47,7 +47,7 @@ pub struct Running {
     pub step: Option<(usize, f64)>,
     /// Fits done of all (the full fit, then one per cross-validation fold).
     pub fits: Option<(usize, usize)>,
-    cancel: Arc<AtomicBool>,
+    pub(super) cancel: Arc<AtomicBool>,
 }
 
 impl App {
