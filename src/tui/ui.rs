@@ -3,8 +3,8 @@
 //! can be drawn into a test backend.
 
 use super::components::{
-    bad_lines, cables, calibration, disks, header, help, history, messages, quit, results, shape,
-    status, tabs,
+    actuating, bad_lines, cables, calibration, disks, header, help, history, messages, quit,
+    results, sensing, shape, status, tabs,
 };
 use super::mode::Mode;
 
@@ -39,8 +39,8 @@ pub fn draw(frame: &mut Frame, app: &App) {
     let [header_area, body, message_area, help_area] = layout::chrome(area, &contents);
     header::draw(frame, header_area, app);
     let plan = layout::plan(body, &contents);
-    cables::draw_sensing(frame, plan.sensing, app);
-    cables::draw_actuating(frame, plan.actuating, app);
+    sensing::draw(frame, plan.sensing, app);
+    actuating::draw(frame, plan.actuating, app);
     cables::draw_note(frame, plan.note, app);
     for &(pane, rect) in &plan.panes {
         match pane {

@@ -21,10 +21,12 @@ pub mod results;
 pub mod slack;
 
 // The panes.
+pub mod actuating;
 pub mod cables;
 pub mod disks;
 pub mod header;
 pub mod history;
+pub mod sensing;
 pub mod shape;
 pub mod status;
 pub mod tabs;

@@ -1,0 +1,200 @@
+//! The actuating cables' table: per cable the estimated tension with its sd and a bar at the
+//! session's full scale (or the slack or pinned mark), the applied tension typed (or
+//! streamed), and the error.
+
+use super::super::app::App;
+use super::super::fields::FieldKind;
+use super::super::view::Glyphs;
+use super::cables::{
+    cable_color, fit_number, header_line, is_focused, pad_left, pad_right, place_cursor,
+    push_field_or_streamed, result_style, row_start, streamed_value,
+};
+use super::widgets::title;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier, Style, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph};
+
+/// Widths of the result columns.
+const TENSION_W: usize = 6;
+const APPLIED_W: usize = 9;
+const ERROR_W: usize = 6;
+/// The widest sd of a tension (as many of 3 decimals as fit).
+const SD_W: usize = 5;
+/// The narrowest bar drawn beside an sd.
+const MIN_BAR_W: usize = 4;
+
+pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
+    let scale = app.tension_scale_n();
+    let block = Block::bordered()
+        .title(title("Actuating cables (N)"))
+        .title_top(
+            Line::from(format!(" bar 0-{scale} N "))
+                .right_aligned()
+                .fg(Color::DarkGray),
+        );
+    let inner = block.inner(area);
+    let n = app.profile().actuating.len();
+    let label_w = format!("T{n}").len();
+    let width = usize::from(inner.width);
+    let bar_w = width.saturating_sub(1 + label_w + 1 + TENSION_W + 1 + 1 + APPLIED_W + 1 + ERROR_W);
+    let dim = result_style(app);
+    let shown = app.last().map(|s| &s.estimate);
+
+    let mut lines = vec![header_line(
+        label_w,
+        &[
+            pad_right("estimate", TENSION_W + 1 + bar_w),
+            pad_right("applied", APPLIED_W),
+            pad_left("error", ERROR_W),
+        ],
+    )];
+    let mut cursor = None;
+    for (i, field) in app.fields().iter().enumerate() {
+        let FieldKind::Applied(j) = field.kind else {
+            continue;
+        };
+        let focused = is_focused(app, i);
+        let mut spans = row_start(field, focused, &format!("T{}", j + 1), label_w);
+        let tension = shown.and_then(|e| e.tensions_n.get(j).copied());
+        let sd = shown.and_then(|e| e.tensions_sd_n.get(j).copied().flatten());
+        let slack = shown.is_some_and(|e| e.converged && e.slack.contains(&j));
+        // Held at zero besides the slack cable: by the bound, by parsimony, or not driven.
+        let pinned = shown.is_some_and(|e| e.converged && e.pinned.contains(&j));
+        let doubtful = matches!((tension, sd), (Some(t), Some(s)) if t.is_finite() && s > t / 3.0);
+        let tension_text = if doubtful {
+            format!("{}?", fit_number(tension, TENSION_W - 1, false))
+        } else {
+            fit_number(tension, TENSION_W, false)
+        };
+        let tension_style = if doubtful {
+            dim.fg(Color::DarkGray).add_modifier(Modifier::DIM)
+        } else {
+            dim
+        };
+        spans.push(Span::styled(
+            pad_left(&tension_text, TENSION_W),
+            tension_style,
+        ));
+        spans.push(Span::raw(" "));
+        let (sd_text, bar_left) = sd_and_bar(sd.filter(|_| !slack && !pinned), bar_w);
+        if !sd_text.is_empty() {
+            spans.push(Span::styled(sd_text, tension_style));
+        }
+        spans.push(match (tension, slack) {
+            (_, true) => Span::styled(pad_right("slack", bar_left), Style::new().fg(Color::Cyan)),
+            _ if pinned => Span::styled(
+                pad_right("pinned", bar_left),
+                Style::new().fg(Color::DarkGray),
+            ),
+            (Some(t), false) if t.is_finite() => Span::styled(
+                bar(t / scale, bar_left, app.glyphs),
+                Style::new().fg(cable_color(j)),
+            ),
+            _ => Span::raw(" ".repeat(bar_left)),
+        });
+        spans.push(Span::raw(" "));
+        let streamed = streamed_value(app, field, focused, |s| {
+            s.applied_n.get(j).and_then(Option::as_ref)
+        });
+        push_field_or_streamed(
+            &mut spans,
+            (field, streamed),
+            APPLIED_W,
+            focused,
+            lines.len(),
+            &mut cursor,
+        );
+        let applied = streamed.or_else(|| {
+            super::super::fields::parse_number(&field.text, field.kind)
+                .ok()
+                .flatten()
+        });
+        let error = match (tension, applied) {
+            (Some(t), Some(a)) if t.is_finite() => fit_number(Some(t - a), ERROR_W, true),
+            _ => String::new(),
+        };
+        spans.push(Span::raw(" "));
+        spans.push(Span::styled(pad_left(&error, ERROR_W), dim));
+        lines.push(Line::from(spans));
+    }
+    frame.render_widget(Paragraph::new(lines).block(block), area);
+    place_cursor(frame, inner, cursor);
+}
+
+/// The `+- sd` text of a tension in the `width` columns of its bar, and the columns left for
+/// the bar: the sd with a space and a bar of at least [`MIN_BAR_W`] when they fit, else the
+/// sd alone, else no sd: it is dropped, never cut.
+fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
+    let Some(sd) = sd.filter(|s| s.is_finite()) else {
+        return (String::new(), width);
+    };
+    let number = fit_number(Some(sd), SD_W, false);
+    let full = format!("+- {number}");
+    let n = full.chars().count();
+    if width >= n + 1 + MIN_BAR_W {
+        (format!("{full} "), width - n - 1)
+    } else if width >= n {
+        (pad_right(&full, width), 0)
+    } else {
+        (String::new(), width)
+    }
+}
+
+/// A horizontal bar for `fraction` (0..1) of `width` cells; past 1 (a tension above the
+/// session's full scale) a full bar whose last cell is the overflow mark `▶` (`>`).
+fn bar(fraction: f64, width: usize, glyphs: Glyphs) -> String {
+    if fraction.is_finite() && fraction > 1.0 && width > 0 {
+        let (full, mark) = match glyphs {
+            Glyphs::Ascii => ("#", ">"),
+            Glyphs::Braille => ("█", "▶"),
+        };
+        return full.repeat(width - 1) + mark;
+    }
+    let fraction = if fraction.is_finite() {
+        fraction.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut s = match glyphs {
+        Glyphs::Ascii => "#".repeat((fraction * width as f64).round() as usize),
+        Glyphs::Braille => {
+            let eighths = (fraction * width as f64 * 8.0).round() as usize;
+            let mut s = "█".repeat(eighths / 8);
+            const PARTIAL: [&str; 8] = ["", "▏", "▎", "▍", "▌", "▋", "▊", "▉"];
+            s.push_str(PARTIAL[eighths % 8]);
+            s
+        }
+    };
+    let used = s.chars().count();
+    s.push_str(&" ".repeat(width.saturating_sub(used)));
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tui::view::Glyphs;
+
+    #[test]
+    fn the_sd_takes_the_bar_s_room_and_is_dropped_before_it_is_cut() {
+        assert_eq!(sd_and_bar(Some(0.0312), 20), ("+- 0.031 ".to_string(), 11));
+        assert_eq!(sd_and_bar(Some(0.0312), 9), ("+- 0.031 ".to_string(), 0));
+        assert_eq!(sd_and_bar(Some(0.0312), 8), ("+- 0.031".to_string(), 0));
+        assert_eq!(sd_and_bar(Some(0.0312), 7), (String::new(), 7));
+        assert_eq!(sd_and_bar(None, 12), (String::new(), 12));
+        assert_eq!(sd_and_bar(Some(123.456), 20), ("+- 123.5 ".to_string(), 11));
+    }
+
+    #[test]
+    fn bars_fill_their_width() {
+        assert_eq!(bar(0.5, 4, Glyphs::Ascii), "##  ");
+        assert_eq!(bar(1.0, 3, Glyphs::Braille), "███");
+        // Above full scale: full, with the overflow mark, never rescaled.
+        assert_eq!(bar(1.5, 3, Glyphs::Braille), "██▶");
+        assert_eq!(bar(1.01, 4, Glyphs::Ascii), "###>");
+        assert_eq!(bar(0.0625, 2, Glyphs::Braille), "▏ ");
+        assert_eq!(bar(f64::NAN, 2, Glyphs::Ascii), "  ");
+    }
+}
