@@ -1,7 +1,10 @@
 //! The app's state and what each key does to it; no terminal in here, so it is tested as is.
-//! The concerns live in the files below `app/`: the entry form, the command keys, the live
-//! source, the overlays' prompts and pickers, the results list, and the session's actions
-//! (log, export, profiles).
+//! A key goes to the fields (`app/entry.rs`: their key table and what each does), the command
+//! keys (`app/commands.rs`: the same) or the open overlay, which answers it from its own
+//! table (`tui::components`) with an action `app/overlays.rs` carries out. What needs the
+//! main loop comes back as [`Effects`]. The other files below `app/` hold the session's
+//! concerns: the live source, the replay, the calibration, the results list and the
+//! session's actions (log, export, profiles).
 
 mod calibration;
 pub mod commands;

@@ -2,10 +2,13 @@
 //! displacements, sees tensions and shape, and every estimate goes to the session log.
 //! It may use every layer below (model, estimate, session, stream); nothing below uses it.
 //!
-//! [`App`] holds the state and handles keys without a terminal (`app/`, with its small state
-//! types beside it); [`draw`] renders it (`ui/`, reading only); [`layout`] places the panes
-//! for both. The loop in [`run_loop`] is generic over the ratatui backend and fed by one
-//! channel of [`Event`]s. This module is the only part of cablescope that touches the terminal.
+//! [`App`] holds the state and handles keys without a terminal (`app/`); each overlay and
+//! pane is a component of its own file (`components/`: its state, its key table and what
+//! each key does, its drawing); [`draw`] renders the app (`ui.rs`, reading only); [`layout`]
+//! places the panes for both. [`App::handle`] returns the [`Effects`] the loop in
+//! [`run_loop`] carries out (a source's thread, a calibration's, quitting); the loop is
+//! generic over the ratatui backend and fed by one channel of [`Event`]s. This module is the
+//! only part of cablescope that touches the terminal.
 
 pub mod app;
 pub mod calibration_job;
