@@ -1,26 +1,35 @@
 //! The app's state and what each key does to it; no terminal in here, so it is tested as is.
-//! The concerns live in the files below `app/`: the entry form, the command keys, the live
-//! source, the overlays' prompts and pickers, the results list, and the session's actions
-//! (log, export, profiles).
+//! A key goes to the fields (`app/entry.rs`: their key table and what each does), the command
+//! keys (`app/commands.rs`: the same) or the open overlay, which answers it from its own
+//! table (`tui::components`) with an action `app/overlays.rs` carries out. What needs the
+//! main loop comes back as [`Effects`]. The other files below `app/` hold the session's
+//! concerns: the live source, the replay, the calibration, the results list and the
+//! session's actions (log, export, profiles).
 
 mod calibration;
-mod commands;
-mod entry;
+pub mod commands;
+pub mod entry;
+#[cfg(test)]
+mod key_tables;
 mod live_source;
-mod prompts;
+mod overlays;
 mod replay;
 mod results;
 mod session_actions;
 
 use super::clock::Clock;
-use super::commands::{COMMAND_KEYS, HELP_KEYS, MESSAGE_KEYS};
+use super::components::{
+    bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
+    noise, picker, ports, quit, results as results_list,
+};
+use super::effect::{Effect, Effects};
 use super::event::Event;
 use super::fields::{Field, fields_for};
-use super::keys::KeyHint;
+use super::keys::{Key, KeyHint, KeyRow, KeyTable};
 use super::layout::{self, Contents, Pane};
-use super::live::{Live, LiveSpec};
+use super::live::Live;
 use super::message::{Level, Message, MessageLog};
-use super::mode::{Mode, QUIT_KEYS, RESULT_KEYS};
+use super::mode::Mode;
 use super::profiles::ProfileSource;
 use super::view::{Glyphs, Projection};
 use crate::estimate::{Estimate, EstimateError, Estimator, EstimatorOptions, SlackChoice};
@@ -112,10 +121,6 @@ pub struct App {
     quit: bool,
     /// The live stream shown, if one runs.
     live: Option<Live>,
-    /// A source for the main loop to (re)start.
-    source_request: Option<LiveSpec>,
-    /// `x`: the main loop is to stop the source (then calls [`App::stop_source`]).
-    stop_request: bool,
     /// `space`: the panes keep the estimate they show while rows go on being logged.
     paused: bool,
     /// The newest streamed estimate while paused, shown on resuming.
@@ -135,8 +140,6 @@ pub struct App {
     calibration_fit: Vec<crate::estimate::calibrate::FitItem>,
     /// `k`: the calibration running on the main loop's thread.
     calibrating: Option<calibration::Running>,
-    /// A calibration for the main loop to start (taken once).
-    calibration_request: Option<super::calibration_job::CalibrationRequest>,
     /// Calibrations asked for so far (each run's id).
     calibration_runs: u64,
     /// `c`: the actuating cable whose band and values the history shows (0-based).
@@ -180,8 +183,6 @@ impl App {
             session_start,
             quit: false,
             live: None,
-            source_request: None,
-            stop_request: false,
             paused: false,
             held: None,
             pending_note: None,
@@ -191,7 +192,6 @@ impl App {
             calibrated: None,
             calibration_fit: crate::estimate::calibrate::CalibrateOptions::default().fit,
             calibrating: None,
-            calibration_request: None,
             calibration_runs: 0,
             history_cable: 0,
             after_cr: false,
@@ -278,57 +278,50 @@ impl App {
         self.screen
     }
 
+    /// Whether the operator quit (the main loop ends on the [`Effect::Quit`] that said so).
     pub fn should_quit(&self) -> bool {
         self.quit
     }
 
-    /// The keys that work now, for the help bar.
+    /// Quits: the app is done, and the loop is told to end.
+    fn quit(&mut self) -> Effects {
+        self.quit = true;
+        Effects::one(Effect::Quit)
+    }
+
+    /// The keys that work now, for the help bar: the hints of the table the next key is
+    /// looked up in (outside the fields only the commands that do something now, a replay's
+    /// first).
     pub fn active_keys(&self) -> Vec<KeyHint> {
-        let keys = match (&self.mode, self.focus) {
-            (Mode::Normal, Some(_)) => super::fields::KEYS,
-            (Mode::Normal, None) => COMMAND_KEYS,
-            (Mode::Help, _) => HELP_KEYS,
-            (Mode::Profiles(_) | Mode::Slack(_), _) => super::picker::KEYS,
-            (Mode::Export(_), _) => super::export::KEYS,
-            (Mode::Ports(_), _) => super::ports::KEYS,
-            (Mode::BadLines, _) => HELP_KEYS,
-            (Mode::Messages(_), _) => MESSAGE_KEYS,
-            (Mode::ConfirmQuit, _) => QUIT_KEYS,
-            (Mode::Results(_), _) => RESULT_KEYS,
-            (Mode::Noise(_), _) => super::noise::KEYS,
-            (Mode::Driven(_), _) => super::driven::KEYS,
-            (Mode::CalibrateSetup(_), _) => super::fit_picker::KEYS,
-            (Mode::Calibration, _) if self.calibrating.is_some() => super::mode::CALIBRATING_KEYS,
-            (Mode::Calibration, _) if self.calibrated.as_ref().is_some_and(|c| c.confirm) => {
-                super::mode::CALIBRATION_CONFIRM_KEYS
+        fn hints<C: Copy>(table: &KeyTable<C>) -> Vec<KeyHint> {
+            table.hints().collect()
+        }
+        match (&self.mode, self.focus) {
+            (Mode::Normal, Some(_)) => hints(&entry::KEYS),
+            (Mode::Normal, None) => {
+                let replay = if self.replaying() {
+                    commands::REPLAY_KEYS
+                } else {
+                    &[]
+                };
+                let available = commands::COMMAND_KEYS
+                    .iter()
+                    .filter(|row| row.keys.iter().all(|(_, c)| self.command_available(*c)));
+                replay.iter().chain(available).map(KeyRow::hint).collect()
             }
-            (Mode::Calibration, _) => super::mode::CALIBRATION_KEYS,
-        };
-        // Only the keys that do something now: `t` with tabs, the stream's keys with a stream.
-        let (w, h) = self.screen;
-        let tabs = !layout::tabs(&self.layout_contents(), w, h).is_empty();
-        let streaming = self.live.is_some();
-        let replaying = self.replaying();
-        let replay_keys = match (&self.mode, self.focus) {
-            (Mode::Normal, None) if replaying => super::commands::REPLAY_KEYS,
-            _ => &[],
-        };
-        replay_keys
-            .iter()
-            .chain(keys.iter().filter(|k| {
-                match k.key {
-                    "t" => tabs,
-                    "space" => streaming && replay_keys.is_empty(),
-                    "x" | "z/Z" | "w" => streaming,
-                    "T" => self
-                        .live
-                        .as_ref()
-                        .is_some_and(|l| l.pipeline.tare().is_some()),
-                    _ => true,
-                }
-            }))
-            .copied()
-            .collect()
+            (Mode::Help, _) => hints(&help::KEYS),
+            (Mode::Profiles(_) | Mode::Slack(_), _) => hints(&picker::KEYS),
+            (Mode::Export(_), _) => hints(&export::KEYS),
+            (Mode::Ports(_), _) => hints(&ports::KEYS),
+            (Mode::BadLines, _) => hints(&bad_lines::KEYS),
+            (Mode::Messages(_), _) => hints(&messages::KEYS),
+            (Mode::ConfirmQuit, _) => hints(&quit::KEYS),
+            (Mode::Results(_), _) => hints(&results_list::KEYS),
+            (Mode::Noise(_), _) => hints(&noise::KEYS),
+            (Mode::Driven(_), _) => hints(&driven::KEYS),
+            (Mode::CalibrateSetup(_), _) => hints(&fit_picker::KEYS),
+            (Mode::Calibration, _) => hints(calibration_overlay::keys(self)),
+        }
     }
 
     /// What the layout of the panes depends on.
@@ -424,10 +417,10 @@ impl App {
         self.pending_note.as_deref()
     }
 
-    /// Reacts to one event.
-    pub fn handle(&mut self, event: Event) {
+    /// Reacts to one event; returns what the main loop is to do about it.
+    pub fn handle(&mut self, event: Event) -> Effects {
         match event {
-            Event::Key(key) => self.on_key(key),
+            Event::Key(key) => return self.on_key(key),
             Event::Resize(w, h) => self.screen = (w, h),
             Event::SourceFailed(why) => self.say(Level::Error, why),
             Event::Source(e) => {
@@ -437,12 +430,13 @@ impl App {
             }
             _ => {}
         }
+        Effects::none()
     }
 
-    /// Reacts to one key.
-    pub fn on_key(&mut self, key: KeyEvent) {
+    /// Reacts to one key; returns what the main loop is to do about it.
+    pub fn on_key(&mut self, key: KeyEvent) -> Effects {
         if key.kind == KeyEventKind::Release {
-            return;
+            return Effects::none();
         }
         // A caliper or indicator in keyboard mode ends a reading with CR, Tab, LF or CR LF. In
         // raw mode the terminal passes CR as Enter and LF as Ctrl-J: an LF right after a CR is
@@ -452,24 +446,31 @@ impl App {
                 && matches!(key.code, KeyCode::Char('j' | 'J')));
         let after_cr = std::mem::replace(&mut self.after_cr, key.code == KeyCode::Enter);
         let key = match (line_feed, after_cr) {
-            (true, true) => return,
+            (true, true) => return Effects::none(),
             (true, false) => KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE),
             (false, _) => key,
         };
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        if ctrl && matches!(key.code, KeyCode::Char('c' | 'C')) {
-            self.quit = true;
-            return;
+        // The fields take Ctrl-C as one of their keys; everywhere else it quits unsaid.
+        let in_fields = self.mode == Mode::Normal && self.focus.is_some();
+        if !in_fields && ANYWHERE_KEYS.command(key).is_some() {
+            return self.quit();
         }
         match std::mem::replace(&mut self.mode, Mode::Normal) {
             Mode::Normal => match self.focus {
                 Some(i) => self.field_key(i, key),
                 None => self.command_key(key),
             },
-            mode => self.prompt_key(mode, key),
+            mode => self.overlay_key(mode, key),
         }
     }
 }
+
+/// Ctrl-C, which quits from every overlay and from the commands as it does from the fields
+/// (the fields' keys list it; the help bar of the others has no room for it).
+pub const ANYWHERE_KEYS: KeyTable<()> = KeyTable {
+    shown: &[],
+    unlisted: &[(Key::Ctrl('c'), ()), (Key::Ctrl('C'), ())],
+};
 
 fn new_estimator(
     profile: &Profile,
