@@ -130,11 +130,15 @@ fn two_6_has_weakly_seen_tension_directions() {
 
 #[test]
 fn with_no_degree_of_freedom_no_test_is_possible_and_it_says_so() {
-    // Two sensing cables for two free tensions: any reading fits exactly.
+    // Two sensing cables for two free tensions: any reading fits exactly. A profile file
+    // like that is refused (a robot needs more readings than free tensions), so single-3
+    // loses its last sensing cable after loading.
     let text = include_str!("../profiles/single-3.toml");
     let last = text.rfind("[[sensing]]").unwrap();
-    let two_sensing = &text[..last];
-    let p = Profile::from_toml_str(two_sensing, "two-sensing.toml").unwrap();
+    let err = Profile::from_toml_str(&text[..last], "two-sensing.toml").unwrap_err();
+    assert!(err.to_string().contains("sensing"), "{err}");
+    let mut p = Profile::from_toml_str(text, "single-3.toml").unwrap();
+    p.sensing.pop();
     assert_eq!(p.sensing.len(), 2);
     let robot = Robot::from_profile(&p);
     let est = Estimator::new(
