@@ -18,9 +18,9 @@ pub struct Fit {
     pub tensions: Vec<f64>,
     /// The equilibrium at those tensions.
     pub equilibrium: Equilibrium,
-    /// Model sensing displacements [mm].
+    /// The model's value of every reading [mm; N for a load cell].
     pub model_mm: Vec<f64>,
-    /// Root mean square of measured minus model [mm].
+    /// Root mean square of measured minus model over the sensing cables [mm].
     pub rms_mm: f64,
     /// Gauss-Newton iterations over all active-set rounds.
     pub iterations: usize,
@@ -216,7 +216,11 @@ pub fn fit_tensions(
             }
             None => {
                 let model_mm = eq.eval.readings.as_slice().to_vec();
-                let rms_mm = rms(model_mm.iter().zip(ctx.measured_mm).map(|(a, b)| b - a));
+                let rms_mm = rms(model_mm
+                    .iter()
+                    .zip(ctx.measured_mm)
+                    .take(robot.sensing.len())
+                    .map(|(a, b)| b - a));
                 return Ok(Fit {
                     tensions,
                     equilibrium: eq,

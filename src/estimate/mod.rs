@@ -209,11 +209,13 @@ pub struct Estimate {
     /// those pinned by parsimony and those not driven (a cable pinned by the bound is fitted
     /// again).
     pub held: Vec<usize>,
-    /// Model sensing displacements at the estimate [mm].
+    /// The model's value of every reading at the estimate, in the robot's channel order and
+    /// the readings' units [mm; N for a load cell].
     pub model_mm: Vec<f64>,
-    /// Measured minus model [mm].
+    /// Measured minus model, every reading [mm; N for a load cell].
     pub residual_mm: Vec<f64>,
-    /// RMS of `residual_mm`.
+    /// RMS of the sensing cables' residuals [mm] (the other sensors' are in
+    /// `residual_mm`, weighed into `chi2`).
     pub rms_mm: f64,
     /// The standard deviation of each reading the fit weighed it with [mm]:
     /// `sqrt(noise^2 + model_error^2)`.
@@ -889,7 +891,13 @@ impl Estimator {
             Ok(iterations) => {
                 let eq = work.eq.clone();
                 let model_mm = eq.eval.readings.as_slice().to_vec();
-                let rms_mm = fit::rms(model_mm.iter().zip(measured_mm).map(|(a, b)| b - a));
+                let rms_mm = fit::rms(
+                    model_mm
+                        .iter()
+                        .zip(measured_mm)
+                        .take(self.robot.sensing.len())
+                        .map(|(a, b)| b - a),
+                );
                 let pinned = (0..self.robot.actuating.len())
                     .filter(|j| !held.contains(j) && !work.free.contains(j))
                     .collect();
@@ -1092,7 +1100,7 @@ impl Estimator {
         e.residual_mm.clear();
         e.residual_mm
             .extend(measured_mm.iter().zip(&e.model_mm).map(|(m, d)| m - d));
-        e.rms_mm = fit::rms(e.residual_mm.iter().copied());
+        e.rms_mm = fit::rms(e.residual_mm.iter().take(self.robot.sensing.len()).copied());
         e.sigma_mm.clear();
         e.sigma_mm.extend_from_slice(&self.sigma_mm);
         let chi2 = analysis.chi2();

@@ -328,6 +328,7 @@ impl App {
     pub fn layout_contents(&self) -> Contents {
         Contents {
             sensing: self.profile.sensing.len(),
+            others: self.robot().reading_count() - self.profile.sensing.len(),
             actuating: self.profile.actuating.len(),
             disks: self.profile.disks.count,
             history_points: self.history_points(),

@@ -1,13 +1,18 @@
-//! The entry fields: one per sensing cable (mm), one per actuating cable for applied tensions
-//! (N, optional), and a note; their editing and parsing (their keys: `app/entry.rs`).
+//! The entry fields: one per sensing cable (mm), one per other reading the profile declares
+//! (an encoder's mm, a load cell's N, the tracker's x, y, z), one per actuating cable for
+//! applied tensions (N, optional), and a note; their editing and parsing (their keys:
+//! `app/entry.rs`).
 
-use crate::model::Profile;
+use crate::model::{ChannelKind, Profile};
 
 /// What a field holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FieldKind {
     /// The displacement of sensing cable `i` (0-based) [mm]; required.
     Displacement(usize),
+    /// Reading `i` (0-based, in the profile's channel order) of another sensor than a
+    /// sensing cable: an encoder, a load cell, the tracker; required.
+    Sensor(usize, ChannelKind),
     /// The applied tension of actuating cable `j` (0-based) [N]; optional.
     Applied(usize),
     /// Free text written to the log.
@@ -19,6 +24,7 @@ impl FieldKind {
     pub fn name(self) -> String {
         match self {
             FieldKind::Displacement(i) => format!("d{}", i + 1),
+            FieldKind::Sensor(_, k) => k.name(),
             FieldKind::Applied(j) => format!("applied T{}", j + 1),
             FieldKind::Note => "note".to_string(),
         }
@@ -28,9 +34,17 @@ impl FieldKind {
         !matches!(self, FieldKind::Note)
     }
 
-    /// A sensing-cable reading (what a caliper types).
+    /// A reading (what a caliper types): a sensing cable's or another sensor's.
     pub fn is_reading(self) -> bool {
-        matches!(self, FieldKind::Displacement(_))
+        matches!(self, FieldKind::Displacement(_) | FieldKind::Sensor(..))
+    }
+
+    /// The reading's place in a sample (the profile's channel order), if it is one.
+    pub fn reading_index(self) -> Option<usize> {
+        match self {
+            FieldKind::Displacement(i) | FieldKind::Sensor(i, _) => Some(i),
+            _ => None,
+        }
     }
 }
 
@@ -113,7 +127,7 @@ pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, String> 
     let name = kind.name();
     if t.is_empty() {
         return match kind {
-            FieldKind::Displacement(_) => Err(format!("{name} is empty")),
+            FieldKind::Displacement(_) | FieldKind::Sensor(..) => Err(format!("{name} is empty")),
             _ => Ok(None),
         };
     }
@@ -131,10 +145,16 @@ pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, String> 
     Ok(Some(v))
 }
 
-/// d1..dN, applied T1..Tr, note.
+/// d1..dN, the other readings (a1, f1, px, ...), applied T1..Tr, note.
 pub fn fields_for(profile: &Profile) -> Vec<Field> {
-    (0..profile.sensing.len())
-        .map(FieldKind::Displacement)
+    profile
+        .channels()
+        .into_iter()
+        .enumerate()
+        .map(|(i, k)| match k {
+            ChannelKind::Sensing(j) => FieldKind::Displacement(j),
+            other => FieldKind::Sensor(i, other),
+        })
         .chain((0..profile.actuating.len()).map(FieldKind::Applied))
         .chain(std::iter::once(FieldKind::Note))
         .map(Field::new)

@@ -55,6 +55,9 @@ impl Pane {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Contents {
     pub sensing: usize,
+    /// The other readings of a sample (encoders, load cells, a tracker's three): a table of
+    /// their own below the sensing cables', none when 0.
+    pub others: usize,
     pub actuating: usize,
     pub disks: usize,
     /// Estimates there are to chart.
@@ -70,6 +73,8 @@ pub struct Contents {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     pub sensing: Rect,
+    /// The other readings' table (no rows when the profile has none).
+    pub others: Rect,
     pub actuating: Rect,
     pub note: Rect,
     pub panes: Vec<(Pane, Rect)>,
@@ -82,9 +87,18 @@ pub fn min_size(c: &Contents) -> (u16, u16) {
     (MIN_WIDTH, MIN_HEIGHT.max(CHROME_ROWS + entry_rows(c)))
 }
 
-/// Rows of the left column's entry part: two tables and the note line.
+/// Rows of the left column's entry part: the tables and the note line.
 fn entry_rows(c: &Contents) -> u16 {
-    table_rows(c.sensing) + table_rows(c.actuating) + 1
+    table_rows(c.sensing) + others_rows(c) + table_rows(c.actuating) + 1
+}
+
+/// Rows of the other readings' table: none without other readings.
+fn others_rows(c: &Contents) -> u16 {
+    if c.others == 0 {
+        0
+    } else {
+        table_rows(c.others)
+    }
 }
 
 /// A bordered table with a header row and `n` rows.
@@ -142,8 +156,9 @@ pub fn plan(body: Rect, c: &Contents) -> Plan {
     let left_w = left_width(body.width);
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_w), Constraint::Fill(1)]).areas(body);
-    let [sensing, actuating, note, mut spare] = Layout::vertical([
+    let [sensing, others, actuating, note, mut spare] = Layout::vertical([
         Constraint::Length(table_rows(c.sensing)),
+        Constraint::Length(others_rows(c)),
         Constraint::Length(table_rows(c.actuating)),
         Constraint::Length(1),
         Constraint::Fill(1),
@@ -201,6 +216,7 @@ pub fn plan(body: Rect, c: &Contents) -> Plan {
     }
     Plan {
         sensing,
+        others,
         actuating,
         note,
         panes,
@@ -226,6 +242,7 @@ mod tests {
     fn contents(sensing: usize, actuating: usize, disks: usize) -> Contents {
         Contents {
             sensing,
+            others: 0,
             actuating,
             disks,
             history_points: 10,

@@ -40,6 +40,7 @@ pub fn draw(frame: &mut Frame, app: &App) {
     header::draw(frame, header_area, app);
     let plan = layout::plan(body, &contents);
     sensing::draw(frame, plan.sensing, app);
+    sensing::draw_others(frame, plan.others, app);
     actuating::draw(frame, plan.actuating, app);
     cables::draw_note(frame, plan.note, app);
     for &(pane, rect) in &plan.panes {

@@ -90,9 +90,10 @@ impl App {
         let units = Units::for_profile(&self.profile);
         self.fields
             .iter()
-            .filter_map(|f| match f.kind {
-                FieldKind::Displacement(i) => Some((i, parse_number(&f.text, f.kind))),
-                _ => None,
+            .filter_map(|f| {
+                f.kind
+                    .reading_index()
+                    .map(|i| (i, parse_number(&f.text, f.kind)))
             })
             .any(|(i, v)| match v {
                 Ok(Some(v)) => {
@@ -224,7 +225,7 @@ impl App {
             return;
         }
         let n_act = self.profile.actuating.len();
-        let mut measured = vec![f64::NAN; self.profile.sensing.len()];
+        let mut measured = vec![f64::NAN; self.profile.channels().len()];
         let mut applied = vec![None; n_act];
         let mut note = String::new();
         let mut errors = Vec::new();
@@ -241,7 +242,9 @@ impl App {
                     f.invalid = true;
                     errors.push(e);
                 }
-                (FieldKind::Displacement(i), Ok(v)) => measured[i] = v.unwrap_or(f64::NAN),
+                (FieldKind::Displacement(i) | FieldKind::Sensor(i, _), Ok(v)) => {
+                    measured[i] = v.unwrap_or(f64::NAN);
+                }
                 (FieldKind::Applied(j), Ok(v)) => applied[j] = v,
                 (FieldKind::Note, _) => {}
             }
@@ -266,17 +269,18 @@ impl App {
         let estimate = match result {
             Ok(e) => e,
             Err(e) => {
-                if let EstimateError::OutOfRange { cable, .. }
-                | EstimateError::NotFinite { cable, .. } = &e
-                {
-                    let cable = *cable;
-                    if let Some(f) = self
-                        .fields
+                let name = match &e {
+                    EstimateError::OutOfRange { cable, .. }
+                    | EstimateError::NotFinite { cable, .. } => Some(format!("d{cable}")),
+                    EstimateError::Reading { name, .. } => Some(name.clone()),
+                    _ => None,
+                };
+                if let Some(f) = name.and_then(|name| {
+                    self.fields
                         .iter_mut()
-                        .find(|f| f.kind == FieldKind::Displacement(cable - 1))
-                    {
-                        f.invalid = true;
-                    }
+                        .find(|f| f.kind.is_reading() && f.kind.name() == name)
+                }) {
+                    f.invalid = true;
                 }
                 self.say(Level::Error, format!("{e}; nothing estimated"));
                 self.focus_invalid_reading();
@@ -335,7 +339,7 @@ impl App {
         for f in &mut self.fields {
             match f.kind {
                 FieldKind::Note => f.clear(),
-                FieldKind::Displacement(_) => f.carried = true,
+                FieldKind::Displacement(_) | FieldKind::Sensor(..) => f.carried = true,
                 FieldKind::Applied(_) => {}
             }
         }

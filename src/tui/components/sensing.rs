@@ -1,5 +1,6 @@
-//! The sensing cables' table: per cable the reading typed (or streamed), the model's value
-//! and their difference.
+//! The readings' tables: the sensing cables' and, when the profile has them, the other
+//! sensors' (encoders, load cells, the tracker): per reading the value typed (or streamed),
+//! the model's value and their difference, in the reading's unit.
 
 use super::super::app::App;
 use super::super::fields::FieldKind;
@@ -17,11 +18,46 @@ use ratatui::widgets::{Block, Paragraph};
 const MODEL_W: usize = 8;
 const DIFF_W: usize = 7;
 
+/// The sensing cables' table.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
-    let block = Block::bordered().title(title("Sensing cables (mm)"));
-    let inner = block.inner(area);
     let n = app.profile().sensing.len();
-    let label_w = format!("d{n}").len();
+    draw_table(
+        frame,
+        area,
+        app,
+        "Sensing cables (mm)",
+        format!("d{n}").len(),
+        |kind| match kind {
+            FieldKind::Displacement(k) => Some((k, format!("d{}", k + 1))),
+            _ => None,
+        },
+    );
+}
+
+/// The other sensors' table (nothing when the profile has none): encoders [mm], load cells
+/// [N], the tracker's x, y, z [mm] in its own frame, each row labelled with its stream name
+/// and unit (`a1 mm`, `f1 N`).
+pub fn draw_others(frame: &mut Frame, area: Rect, app: &App) {
+    if area.height == 0 {
+        return;
+    }
+    draw_table(frame, area, app, "Other sensors", 5, |kind| match kind {
+        FieldKind::Sensor(i, k) => Some((i, format!("{} {}", k.name(), k.unit()))),
+        _ => None,
+    });
+}
+
+/// A table of the fields `row` picks: each gives its reading's index in a sample and label.
+fn draw_table(
+    frame: &mut Frame,
+    area: Rect,
+    app: &App,
+    heading: &str,
+    label_w: usize,
+    row: impl Fn(FieldKind) -> Option<(usize, String)>,
+) {
+    let block = Block::bordered().title(title(heading));
+    let inner = block.inner(area);
     let width = usize::from(inner.width);
     let field_w = width
         .saturating_sub(1 + label_w + 1 + 1 + MODEL_W + 1 + DIFF_W)
@@ -43,11 +79,11 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     )];
     let mut cursor = None;
     for (i, field) in app.fields().iter().enumerate() {
-        let FieldKind::Displacement(k) = field.kind else {
+        let Some((k, label)) = row(field.kind) else {
             continue;
         };
         let focused = is_focused(app, i);
-        let mut spans = row_start(field, focused, &format!("d{}", k + 1), label_w);
+        let mut spans = row_start(field, focused, &label, label_w);
         let streamed = streamed_value(app, field, focused, |s| s.estimate.measured_mm.get(k));
         push_field_or_streamed(
             &mut spans,

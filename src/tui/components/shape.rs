@@ -150,6 +150,9 @@ struct Scene {
     /// The tip's 1-sigma along the view's horizontal and vertical [mm] (axes taken as
     /// independent), when the estimate on screen has one.
     tip_sd: Option<P2>,
+    /// Where the tip tracker saw the tip (its reading taken back to the base frame), when
+    /// the profile has a tracker and the estimate on screen was fitted to it.
+    tracked: Option<P2>,
 }
 
 enum Gravity {
@@ -228,8 +231,24 @@ fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
                 |u: &Vector3<f64>| (0..3).map(|k| (u[k] * sd[k]).powi(2)).sum::<f64>().sqrt();
             (to_nm(along(&plane.h)), to_nm(along(&plane.v)))
         });
+    // The tracker reads `R p + t` in its frame: the base frame's point is `R^T (m - t)`.
+    let tracked = robot
+        .tracker
+        .as_ref()
+        .zip(app.last().filter(|_| current.is_some()))
+        .and_then(|(t, shown)| {
+            let m = &shown.estimate.measured_mm;
+            let k = m.len().checked_sub(3)?;
+            let read = Vector3::new(m[k], m[k + 1], m[k + 2]);
+            let base_mm = t.rotation.transpose() * (read - t.translation_mm);
+            base_mm
+                .iter()
+                .all(|v| v.is_finite())
+                .then(|| plane.project(&(base_mm * 1e-3)))
+        });
     let scene = Scene {
         tip_sd,
+        tracked,
         backbone: frames.p.iter().map(|p| plane.project(p)).collect(),
         disks,
         segment_ends,
@@ -394,7 +413,12 @@ impl Ink {
         if self.ascii { '@' } else { '●' }
     }
 
-    fn legend(&self, segments: bool) -> String {
+    /// The tip tracker's point.
+    fn tracked(&self) -> char {
+        if self.ascii { 'x' } else { '×' }
+    }
+
+    fn legend(&self, segments: bool, tracked: bool) -> String {
         let (shape, rest, disk) = if self.ascii {
             ("#", ".", "|")
         } else {
@@ -405,7 +429,12 @@ impl Ink {
         } else {
             String::new()
         };
-        format!("{shape} now {rest} rest {disk} disk{end}")
+        let tracked = if tracked {
+            format!(" {} tracked", self.tracked())
+        } else {
+            String::new()
+        };
+        format!("{shape} now {rest} rest {disk} disk{end}{tracked}")
     }
 }
 
@@ -728,7 +757,7 @@ fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
     let dim = Style::new().fg(Color::DarkGray);
     let v_label = format!("{}{up_arrow}", s.plane.v_axis);
     write(buf, 0, rows - 1, &v_label, dim);
-    let legend = ink.legend(s.segment_ends.len() > 1);
+    let legend = ink.legend(s.segment_ends.len() > 1, s.tracked.is_some());
     let legend_at = (cols - legend.chars().count() as i32).max(v_label.chars().count() as i32 + 1);
     if legend_at + legend.chars().count() as i32 <= cols {
         write(
@@ -823,6 +852,11 @@ fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
     }
     if let Some(&tip) = s.backbone.last().filter(|_| s.backbone.len() > 1) {
         near(buf, cell(tip), "tip", Style::new().fg(Color::Yellow).bold());
+    }
+    // The tracker's point over everything: beside the estimated tip, how far the two agree.
+    if let Some(p) = s.tracked {
+        let style = Style::new().fg(Color::Magenta).bold();
+        put(buf, at(view.cell_of(p)), ink.tracked(), style);
     }
 }
 
