@@ -31,8 +31,11 @@ fn streaming(dir: &std::path::Path) -> App {
         Box::new(clock),
     )
     .unwrap();
-    app.start_source(LiveSpec::Demo { rate_hz: 500.0 });
-    assert!(app.take_source_request().is_some());
+    assert!(
+        app.start_source(LiveSpec::Demo { rate_hz: 500.0 })
+            .source()
+            .is_some()
+    );
     app.handle(Event::Source(SourceEvent::Connected("demo".into())));
     app
 }

@@ -8,3 +8,4 @@ mod integrity_crash;
 mod stream_pty;
 mod tui_tmux;
 mod tui_tmux_replay;
+mod tui_tmux_sensors;

@@ -3,18 +3,12 @@
 //! binary) does not grow with the number of rows, and a file that grows while it is processed
 //! is processed as it was when the batch started.
 
-use crate::support::alloc::tracked;
+use crate::support::alloc::peak_of;
 use crate::support::estimator;
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
 use std::io::{Cursor, Read, Seek, SeekFrom};
-
-/// The peak heap bytes above the start that the test thread reaches while `f` runs.
-fn peak_of<T>(f: impl FnOnce() -> T) -> (T, i64) {
-    let (out, _, peak) = tracked(f);
-    (out, peak)
-}
 
 /// A recorded single-3 session of `rows` rows, each with a 200-character note: the readings
 /// of a slow tension ramp, cycled.

@@ -49,6 +49,7 @@ fn bad(line_no: u64) -> Event {
         error: LineError::FieldCount {
             expected: 3,
             got: 2,
+            names: "d1..d3".into(),
         },
     })
 }
@@ -192,7 +193,7 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
             .lines()
             .next()
             .unwrap()
-            .ends_with("line 2: expected 3 values, got 2: \"1.5,2.5\""),
+            .ends_with("line 2: expected 3 values (d1..d3), got 2: \"1.5,2.5\""),
         "{errors}"
     );
 
@@ -201,7 +202,10 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
     press(&mut app, KeyCode::Char('w'));
     assert_eq!(app.mode(), &Mode::BadLines);
     let s = screen(&app, 120, 40);
-    assert!(s.contains("line 14: expected 3 values, got 2"), "{s}");
+    assert!(
+        s.contains("line 14: expected 3 values (d1..d3), got 2"),
+        "{s}"
+    );
     assert!(s.contains("7 bad lines; every one is in"), "{s}");
     assert!(s.contains(".errors.log"), "{s}");
     press(&mut app, KeyCode::Esc);
@@ -327,11 +331,11 @@ fn the_port_prompt_takes_a_typed_path_and_baud() {
         panic!("a missing path keeps the prompt open");
     };
     assert!(prompt.error.as_deref().unwrap().contains("does not exist"));
-    press(&mut app, KeyCode::Enter);
+    let effects = app.on_key(key(KeyCode::Enter));
     assert_eq!(app.mode(), &Mode::Normal);
     assert_eq!(
-        app.take_source_request(),
-        Some(LiveSpec::Serial {
+        effects.source(),
+        Some(&LiveSpec::Serial {
             path: "/tmp/cablescope-pty".into(),
             baud: 9600
         })

@@ -6,22 +6,14 @@
 //! the history's sd band and ASCII value table, and clearing a tare.
 
 use crate::support;
-use crate::support::{TempDir, app, fill, press};
+use crate::support::{TempDir, app, colours, demo_streamed, fill, press, render, stream_sample};
 use cablescope::model::{Profile, Robot};
 use cablescope::stream::demo::{DemoGenerator, SWEEP_PERIOD_S};
+use cablescope::tui::App;
 use cablescope::tui::layout::{self, Pane};
-use cablescope::tui::{App, draw};
 use crossterm::event::KeyCode;
-use ratatui::Terminal;
-use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
-
-fn render(app: &App, w: u16, h: u16) -> Buffer {
-    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| draw(f, app)).unwrap();
-    t.backend().buffer().clone()
-}
 
 /// The screen's text, one line a row (colour stripped).
 fn plain(buf: &Buffer) -> Vec<String> {
@@ -264,37 +256,6 @@ fn no_number_is_cut_at_any_width_from_80_to_240() {
     }
 }
 
-/// The colours of a screen, one letter a cell (`.` the terminal's own): what a snapshot of
-/// the text alone cannot show.
-fn colours(buf: &Buffer) -> String {
-    use ratatui::style::{Color, Modifier};
-    let a = buf.area;
-    let mut out = String::new();
-    for y in 0..a.height {
-        for x in 0..a.width {
-            let cell = &buf[(x, y)];
-            let c = match cell.fg {
-                Color::Reset => '.',
-                Color::Black => 'k',
-                Color::Red | Color::LightRed => 'r',
-                Color::Green | Color::LightGreen => 'g',
-                Color::Yellow | Color::LightYellow => 'y',
-                Color::Blue | Color::LightBlue => 'b',
-                Color::Magenta | Color::LightMagenta => 'm',
-                Color::Cyan | Color::LightCyan => 'c',
-                Color::Gray => 'a',
-                Color::DarkGray => 'd',
-                Color::White => 'w',
-                _ => '?',
-            };
-            let bold = cell.modifier.contains(Modifier::BOLD);
-            out.push(if bold { c.to_ascii_uppercase() } else { c });
-        }
-        out.push('\n');
-    }
-    out
-}
-
 const SIZES: [(u16, u16); 8] = [
     (80, 24),
     (93, 30),
@@ -326,7 +287,10 @@ fn snapshots_of_the_readme_reading_and_the_two_6_demo_at_every_size() {
                     format!("tui_views__{name}_{w}x{h}"),
                     plain(&buf).join("\n")
                 );
-                insta::assert_snapshot!(format!("tui_views__{name}_{w}x{h}_colour"), colours(&buf));
+                insta::assert_snapshot!(
+                    format!("tui_views__{name}_{w}x{h}_colour"),
+                    colours(&buf, 'k')
+                );
             });
         }
     }
@@ -339,38 +303,8 @@ fn demo_session(dir: &TempDir) -> App {
 
 /// `profile` streaming the demo: `samples` of it 2.5 s apart.
 fn streamed_session(profile: &str, dir: &TempDir, samples: u64) -> App {
-    use cablescope::tui::LiveSpec;
-    let mut app = app(profile, dir.path());
-    app.start_source(LiveSpec::Demo { rate_hz: 50.0 });
-    assert!(app.take_source_request().is_some());
-    app.handle(cablescope::tui::Event::Source(
-        cablescope::stream::source::SourceEvent::Connected("demo".into()),
-    ));
     let p = Profile::builtin(profile).unwrap();
-    let mut demo = DemoGenerator::new(Robot::from_profile(&p), 3);
-    for k in 0..samples {
-        let r = demo.reading(2.5 * k as f64);
-        stream_sample(&mut app, k, &r.measured_mm, Some(&r.tensions_n));
-    }
-    app.process_source(None);
-    app
-}
-
-/// Sample `k` of a stream (received 2.5 s after the one before), handled by the app.
-fn stream_sample(app: &mut App, k: u64, values: &[f64], applied: Option<&[f64]>) {
-    use cablescope::stream::protocol::Sample;
-    use cablescope::stream::source::SourceEvent;
-    let received = time::OffsetDateTime::from_unix_timestamp(support::START_UNIX_S).unwrap()
-        + time::Duration::milliseconds(2500 * k as i64);
-    app.handle(cablescope::tui::Event::Source(SourceEvent::Sample {
-        received,
-        line_no: k + 1,
-        sample: Sample {
-            device_time: None,
-            values: values.to_vec(),
-        },
-        applied_n: applied.map(<[f64]>::to_vec),
-    }));
+    demo_streamed(app(profile, dir.path()), &p, samples)
 }
 
 #[test]

@@ -67,3 +67,10 @@ pub fn tracked<T>(f: impl FnOnce() -> T) -> (T, usize, i64) {
     TRACKED.with(|t| t.set(false));
     (out, ALLOCATIONS.with(Cell::get), PEAK.with(Cell::get))
 }
+
+/// What `f` returns and the peak heap bytes above the start that this thread reaches while it
+/// runs.
+pub fn peak_of<T>(f: impl FnOnce() -> T) -> (T, i64) {
+    let (out, _, peak) = tracked(f);
+    (out, peak)
+}

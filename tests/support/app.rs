@@ -7,6 +7,8 @@ use cablescope::stream::demo::DemoGenerator;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::{App, AppOptions, Event, LiveSpec, ProfileSource, SteppingClock};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::buffer::Buffer;
+use ratatui::style::{Color, Modifier};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 use time::OffsetDateTime;
@@ -17,37 +19,90 @@ pub const START_UNIX_S: i64 = 1_740_837_909;
 /// The app on a built-in profile with a clock that starts at [`START_UNIX_S`] and advances
 /// 1.5 ms per reading, logging into `log_dir`.
 pub fn app(profile: &str, log_dir: &Path) -> App {
-    let options = AppOptions {
-        log_dir: log_dir.to_path_buf(),
-        profiles_dir: log_dir.join("no-profiles-here"),
-        ..AppOptions::default()
-    };
-    app_with(profile, options)
+    app_with(profile, options_in(log_dir))
 }
 
 /// The app on a built-in profile with the test clock and `options`.
 pub fn app_with(profile: &str, options: AppOptions) -> App {
-    let clock = SteppingClock::new(
-        OffsetDateTime::from_unix_timestamp(START_UNIX_S).unwrap(),
-        Duration::from_micros(1500),
-    );
     App::new(
         Profile::builtin(profile).unwrap(),
         ProfileSource::BuiltIn(profile.to_string()),
         options,
-        Box::new(clock),
+        test_clock(),
     )
     .unwrap()
+}
+
+/// The app on the profile file at `path` with the test clock, logging into `log_dir`.
+pub fn app_from_file(path: &Path, log_dir: &Path) -> App {
+    let name = path.file_name().unwrap().to_str().unwrap();
+    let profile = Profile::from_toml_str(&std::fs::read_to_string(path).unwrap(), name).unwrap();
+    App::new(
+        profile,
+        ProfileSource::File(path.to_path_buf()),
+        options_in(log_dir),
+        test_clock(),
+    )
+    .unwrap()
+}
+
+/// Logging into `log_dir`, and no profiles folder to pick from.
+fn options_in(log_dir: &Path) -> AppOptions {
+    AppOptions {
+        log_dir: log_dir.to_path_buf(),
+        profiles_dir: log_dir.join("no-profiles-here"),
+        ..AppOptions::default()
+    }
+}
+
+/// A clock that starts at [`START_UNIX_S`] and advances 1.5 ms per reading.
+fn test_clock() -> Box<SteppingClock> {
+    Box::new(SteppingClock::new(
+        OffsetDateTime::from_unix_timestamp(START_UNIX_S).unwrap(),
+        Duration::from_micros(1500),
+    ))
 }
 
 /// The single-3 app streaming `spec` (the loop's start request taken, so no thread runs:
 /// the test hands the samples over).
 pub fn streaming(dir: &Path, spec: LiveSpec) -> App {
     let mut app = app("single-3", dir);
-    app.start_source(spec);
-    assert!(app.take_source_request().is_some());
-    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
+    start_streaming(&mut app, spec);
     app
+}
+
+/// `app` streaming `spec`, connected (the loop's start request taken: no thread runs).
+pub fn start_streaming(app: &mut App, spec: LiveSpec) {
+    assert!(app.start_source(spec).source().is_some());
+    app.handle(Event::Source(SourceEvent::Connected("demo".into())));
+}
+
+/// `app` streaming the demo of `profile` (seed 3): `samples` of it 2.5 s apart, with the
+/// tensions the demo applied, estimated.
+pub fn demo_streamed(mut app: App, profile: &Profile, samples: u64) -> App {
+    start_streaming(&mut app, LiveSpec::Demo { rate_hz: 50.0 });
+    let mut demo = DemoGenerator::new(Robot::from_profile(profile), 3);
+    for k in 0..samples {
+        let r = demo.reading(2.5 * k as f64);
+        stream_sample(&mut app, k, &r.measured_mm, Some(&r.tensions_n));
+    }
+    app.process_source(None);
+    app
+}
+
+/// Sample `k` of a stream (received 2.5 s after the one before), handled by the app.
+pub fn stream_sample(app: &mut App, k: u64, values: &[f64], applied: Option<&[f64]>) {
+    let received = OffsetDateTime::from_unix_timestamp(START_UNIX_S).unwrap()
+        + time::Duration::milliseconds(2500 * k as i64);
+    app.handle(Event::Source(SourceEvent::Sample {
+        received,
+        line_no: k + 1,
+        sample: Sample {
+            device_time: None,
+            values: values.to_vec(),
+        },
+        applied_n: applied.map(<[f64]>::to_vec),
+    }));
 }
 
 pub fn key(code: KeyCode) -> KeyEvent {
@@ -73,14 +128,50 @@ pub fn fill(app: &mut App, values: &[&str]) {
     }
 }
 
-/// The app drawn on a `w` x `h` test terminal, one text line per row.
-pub fn screen(app: &App, w: u16, h: u16) -> String {
+/// The app drawn on a `w` x `h` test terminal.
+pub fn render(app: &App, w: u16, h: u16) -> Buffer {
     let mut t = ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
     t.draw(|f| cablescope::tui::draw(f, app)).unwrap();
-    let buf = t.backend().buffer().clone();
+    t.backend().buffer().clone()
+}
+
+/// The app drawn on a `w` x `h` test terminal, one text line per row.
+pub fn screen(app: &App, w: u16, h: u16) -> String {
+    let buf = render(app, w, h);
     (0..h)
         .map(|y| (0..w).map(|x| buf[(x, y)].symbol()).collect::<String>() + "\n")
         .collect()
+}
+
+/// The colours of a screen, one letter a cell (`.` the terminal's own, upper case bold): what
+/// a snapshot of the text alone cannot show. Black is `black` (the sensors' snapshots were
+/// taken with black unnamed, `?`; the views' with `k`).
+pub fn colours(buf: &Buffer, black: char) -> String {
+    let a = buf.area;
+    let mut out = String::new();
+    for y in 0..a.height {
+        for x in 0..a.width {
+            let cell = &buf[(x, y)];
+            let c = match cell.fg {
+                Color::Reset => '.',
+                Color::Black => black,
+                Color::Red | Color::LightRed => 'r',
+                Color::Green | Color::LightGreen => 'g',
+                Color::Yellow | Color::LightYellow => 'y',
+                Color::Blue | Color::LightBlue => 'b',
+                Color::Magenta | Color::LightMagenta => 'm',
+                Color::Cyan | Color::LightCyan => 'c',
+                Color::Gray => 'a',
+                Color::DarkGray => 'd',
+                Color::White => 'w',
+                _ => '?',
+            };
+            let bold = cell.modifier.contains(Modifier::BOLD);
+            out.push(if bold { c.to_ascii_uppercase() } else { c });
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// A value as a log cell writes it (6 decimals).

@@ -42,6 +42,12 @@ pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// profiles/single-3-sensors.toml of this checkout: single-3 with encoders on every cable, a
+/// load cell on cable 1 and a tip tracker.
+pub fn sensors_profile() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/single-3-sensors.toml")
+}
+
 /// The session log files in `dir`, sorted.
 pub fn logs_in(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)

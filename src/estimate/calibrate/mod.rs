@@ -20,7 +20,7 @@ pub use params::{FitItem, Param, ParamSet};
 pub use validate::{CableErrors, CrossValidation, TensionErrors};
 
 use crate::model::profile::combined_sigma_mm;
-use crate::model::{Equilibrium, Profile, SolverOptions};
+use crate::model::{Profile, SolverOptions};
 use lm::{LmError, LmOutcome, Problem, pseudo_inverse};
 use serde::Serialize;
 
@@ -174,8 +174,11 @@ pub struct Calibration {
     pub cross_validation: Option<CrossValidation>,
 }
 
-/// Checks the rows against the profile: counts and finite numbers.
+/// Checks the rows against the profile: counts, finite numbers, applied tensions within
+/// [`APPLIED_LIMIT_FACTOR`] times the profile's largest.
 fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> {
+    let largest = profile.max_tension_n.unwrap_or(10.0);
+    let limit = APPLIED_LIMIT_FACTOR * largest;
     for row in rows {
         if row.readings_mm.len() != profile.sensing.len() {
             return Err(CalibrateError::CableCount {
@@ -205,9 +208,25 @@ fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> 
                 message: format!("applied tension {t} must be a finite number >= 0"),
             });
         }
+        if let Some(t) = row.applied_n.iter().find(|t| **t > limit) {
+            return Err(CalibrateError::BadRow {
+                origin: row.origin.clone(),
+                message: format!(
+                    "applied tension {} N is beyond {APPLIED_LIMIT_FACTOR} times the profile's \
+                     largest ({} N, max_tension_n): a load of another unit, or another column",
+                    crate::model::profile::short_number(*t),
+                    crate::model::profile::short_number(largest)
+                ),
+            });
+        }
     }
     Ok(())
 }
+
+/// An applied tension may be at most this many times the profile's `max_tension_n` (10 N when
+/// it gives none): beyond, it is a load in another unit or another column's number (1e6 N
+/// rows calibrated a profile pulled to its bounds, issue 22).
+pub const APPLIED_LIMIT_FACTOR: f64 = 10.0;
 
 /// The fit quality of `values` on the problem's rows, `free` parameters fitted.
 fn quality(problem: &Problem, values: &[f64], chi2: f64, free: usize) -> FitQuality {
@@ -558,7 +577,7 @@ impl<'a> Fitting<'a> {
         &self,
         rows: Vec<&RunRow>,
         start: &[f64],
-        warm: Option<&[Equilibrium]>,
+        warm: Option<&[lm::RowSolution]>,
         progress: &mut dyn FnMut(Progress) -> bool,
     ) -> Result<Fitted, LmError> {
         let n = self.noise_mm.len();
@@ -610,5 +629,96 @@ impl<'a> Fitting<'a> {
             model_error: estimate,
             sigma_mm: sigma,
         })
+    }
+}
+
+/// The most rows a calibration fits: a session log of an hour at 1 kHz has 3.6 million, and
+/// the fit holds every row's solution and Jacobian. More rows are decimated evenly.
+pub const MAX_FIT_ROWS: usize = 1000;
+
+/// Rows with known tensions gathered in bounded memory: every row up to `max`, then every
+/// second, fourth, ... (the stride doubles each time the rows kept would pass `max`, so that
+/// between `max / 2` and `max` rows spread evenly over all of them are kept).
+#[derive(Debug, Clone)]
+pub struct RowSample {
+    rows: Vec<RunRow>,
+    max: usize,
+    stride: usize,
+    seen: usize,
+}
+
+impl RowSample {
+    /// A sample of at most `max` rows (at least 2).
+    pub fn new(max: usize) -> RowSample {
+        RowSample {
+            rows: Vec::new(),
+            max: max.max(2),
+            stride: 1,
+            seen: 0,
+        }
+    }
+
+    /// Offers the next row.
+    pub fn push(&mut self, row: RunRow) {
+        if self.seen.is_multiple_of(self.stride) {
+            self.rows.push(row);
+            if self.rows.len() > self.max {
+                let mut k = 0;
+                self.rows.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.stride *= 2;
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// Rows offered so far.
+    pub fn seen(&self) -> usize {
+        self.seen
+    }
+
+    /// One row kept of this many offered.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The rows kept.
+    pub fn into_rows(self) -> Vec<RunRow> {
+        self.rows
+    }
+}
+
+#[cfg(test)]
+mod sample_tests {
+    use super::*;
+
+    fn row(i: usize) -> RunRow {
+        RunRow {
+            readings_mm: vec![i as f64],
+            applied_n: vec![0.0],
+            origin: format!("row {i}"),
+        }
+    }
+
+    #[test]
+    fn a_sample_keeps_every_row_up_to_its_bound_then_an_even_spread() {
+        let mut s = RowSample::new(10);
+        for i in 0..10 {
+            s.push(row(i));
+        }
+        assert_eq!((s.seen(), s.stride()), (10, 1));
+        for i in 10..100_000 {
+            s.push(row(i));
+        }
+        let stride = s.stride();
+        let rows = s.into_rows();
+        assert!((5..=10).contains(&rows.len()), "{}", rows.len());
+        // Every stride-th row from the first on.
+        for (k, r) in rows.iter().enumerate() {
+            assert_eq!(r.readings_mm[0], (k * stride) as f64);
+        }
+        assert!(rows.len() * stride >= 100_000 / 2);
     }
 }

@@ -1,5 +1,5 @@
-//! The entry form: the keys of the fields, moving between them, and Enter (parse, estimate,
-//! log, show).
+//! The entry form: the keys of the fields (their table and what each does), moving between
+//! them, and Enter (parse, estimate, log, show).
 //!
 //! A caliper or indicator in keyboard mode types each reading followed by Enter or Tab (a
 //! CR LF pair is one Enter, see [`App::on_key`]). On a reading, either key goes on to the next
@@ -9,14 +9,73 @@
 //! (see [`Field::carried`](super::super::fields::Field::carried)): each next press replaces
 //! one, and a row is only made of readings typed for it.
 
+use super::super::effect::Effects;
 use super::super::fields::{FieldKind, parse_number};
+use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
+use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::App;
 use super::Shown;
 use crate::estimate::EstimateError;
 use crate::session::{LogRow, RowMeta, Units};
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent};
+
+/// What a key in the fields does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldCommand {
+    /// On a reading: the next reading without a value, or the estimate; elsewhere Enter
+    /// estimates.
+    Enter,
+    /// On a reading as Enter; elsewhere the next field.
+    Tab,
+    Next,
+    Previous,
+    Delete,
+    Clear,
+    /// A character into the field (`?` in a number field opens the help).
+    Type,
+    Quit,
+    /// Out of the fields, to the command keys.
+    Leave,
+    /// Esc and a key typed fast (Alt+key): out of the fields, then the key's command.
+    LeaveThen,
+}
+
+/// The keys of the fields, for the help bar and the help overlay (the bar always shows the
+/// last one).
+pub const KEYS: KeyTable<FieldCommand> = KeyTable {
+    shown: &[
+        KeyRow::new(
+            "Enter/Tab",
+            "next empty d, or estimate",
+            &[(ENTER, FieldCommand::Enter), (TAB, FieldCommand::Tab)],
+        ),
+        KeyRow::new(
+            "↓/↑",
+            "next/previous field",
+            &[(DOWN, FieldCommand::Next), (UP, FieldCommand::Previous)],
+        ),
+        KeyRow::new(
+            "S-Tab",
+            "previous field",
+            &[(BACK_TAB, FieldCommand::Previous)],
+        ),
+        KeyRow::new("Bksp", "delete", &[(BACKSPACE, FieldCommand::Delete)]),
+        KeyRow::new("^U", "clear", &[(Key::Ctrl('u'), FieldCommand::Clear)]),
+        KeyRow::new("0-9 - .", "type", &[(Key::Plain, FieldCommand::Type)]),
+        KeyRow::new(
+            "^C",
+            "quit",
+            &[
+                (Key::Ctrl('c'), FieldCommand::Quit),
+                (Key::Ctrl('C'), FieldCommand::Quit),
+            ],
+        ),
+        KeyRow::new("Esc", "commands", &[(ESC, FieldCommand::Leave)]),
+    ],
+    unlisted: &[(Key::Alt, FieldCommand::LeaveThen)],
+};
 
 impl App {
     /// Whether the displacement fields no longer hold the values of the estimate shown.
@@ -31,9 +90,10 @@ impl App {
         let units = Units::for_profile(&self.profile);
         self.fields
             .iter()
-            .filter_map(|f| match f.kind {
-                FieldKind::Displacement(i) => Some((i, parse_number(&f.text, f.kind))),
-                _ => None,
+            .filter_map(|f| {
+                f.kind
+                    .reading_index()
+                    .map(|i| (i, parse_number(&f.text, f.kind)))
             })
             .any(|(i, v)| match v {
                 Ok(Some(v)) => {
@@ -43,13 +103,20 @@ impl App {
             })
     }
 
-    pub(super) fn field_key(&mut self, i: usize, key: KeyEvent) {
-        let plain = !key
-            .modifiers
-            .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT);
+    /// A key in field `i`: the command of [`KEYS`] it stands for.
+    pub(super) fn field_key(&mut self, i: usize, key: KeyEvent) -> Effects {
         let n = self.fields.len();
-        match key.code {
-            KeyCode::Char(c) if plain => {
+        let Some(command) = KEYS.command(key) else {
+            return Effects::none();
+        };
+        // A terminator ends a typed reading (while streaming the readings are not estimated:
+        // Enter marks the next streamed row, below).
+        let ends_reading = self.fields[i].kind.is_reading() && self.live.is_none();
+        match command {
+            FieldCommand::Type => {
+                let KeyCode::Char(c) = key.code else {
+                    return Effects::none();
+                };
                 let field = &mut self.fields[i];
                 if !field.type_char(c) {
                     let name = field.kind.name();
@@ -66,32 +133,24 @@ impl App {
                     }
                 }
             }
-            KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
-                self.fields[i].clear()
-            }
-            // Esc and a key typed together arrive as Alt+key: leave the fields, then the key.
-            KeyCode::Char(c) if key.modifiers == KeyModifiers::ALT => {
+            FieldCommand::Clear => self.fields[i].clear(),
+            FieldCommand::LeaveThen => {
                 self.leave_field(i);
                 self.focus = None;
-                self.command_key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+                return self.command_key(plain(key));
             }
-            KeyCode::Backspace => self.fields[i].backspace(),
-            // A terminator ends a typed reading (while streaming the readings are not
-            // estimated: Enter marks the next streamed row, below).
-            KeyCode::Enter | KeyCode::Tab
-                if self.fields[i].kind.is_reading() && self.live.is_none() =>
-            {
-                self.end_reading(i)
-            }
-            KeyCode::Tab | KeyCode::Down => self.move_focus((i + 1) % n),
-            KeyCode::BackTab | KeyCode::Up => self.move_focus((i + n - 1) % n),
-            KeyCode::Enter => self.submit(),
-            KeyCode::Esc => {
+            FieldCommand::Delete => self.fields[i].backspace(),
+            FieldCommand::Enter | FieldCommand::Tab if ends_reading => self.end_reading(i),
+            FieldCommand::Tab | FieldCommand::Next => self.move_focus((i + 1) % n),
+            FieldCommand::Previous => self.move_focus((i + n - 1) % n),
+            FieldCommand::Enter => self.submit(),
+            FieldCommand::Quit => return self.quit(),
+            FieldCommand::Leave => {
                 self.leave_field(i);
                 self.focus = None;
             }
-            _ => {}
         }
+        Effects::none()
     }
 
     /// Enter or Tab on reading `i`: on to the next reading without a value for this row
@@ -166,7 +225,7 @@ impl App {
             return;
         }
         let n_act = self.profile.actuating.len();
-        let mut measured = vec![f64::NAN; self.profile.sensing.len()];
+        let mut measured = vec![f64::NAN; self.profile.channels().len()];
         let mut applied = vec![None; n_act];
         let mut note = String::new();
         let mut errors = Vec::new();
@@ -183,7 +242,9 @@ impl App {
                     f.invalid = true;
                     errors.push(e);
                 }
-                (FieldKind::Displacement(i), Ok(v)) => measured[i] = v.unwrap_or(f64::NAN),
+                (FieldKind::Displacement(i) | FieldKind::Sensor(i, _), Ok(v)) => {
+                    measured[i] = v.unwrap_or(f64::NAN);
+                }
                 (FieldKind::Applied(j), Ok(v)) => applied[j] = v,
                 (FieldKind::Note, _) => {}
             }
@@ -208,17 +269,18 @@ impl App {
         let estimate = match result {
             Ok(e) => e,
             Err(e) => {
-                if let EstimateError::OutOfRange { cable, .. }
-                | EstimateError::NotFinite { cable, .. } = &e
-                {
-                    let cable = *cable;
-                    if let Some(f) = self
-                        .fields
+                let name = match &e {
+                    EstimateError::OutOfRange { cable, .. }
+                    | EstimateError::NotFinite { cable, .. } => Some(format!("d{cable}")),
+                    EstimateError::Reading { name, .. } => Some(name.clone()),
+                    _ => None,
+                };
+                if let Some(f) = name.and_then(|name| {
+                    self.fields
                         .iter_mut()
-                        .find(|f| f.kind == FieldKind::Displacement(cable - 1))
-                    {
-                        f.invalid = true;
-                    }
+                        .find(|f| f.kind.is_reading() && f.kind.name() == name)
+                }) {
+                    f.invalid = true;
                 }
                 self.say(Level::Error, format!("{e}; nothing estimated"));
                 self.focus_invalid_reading();
@@ -277,7 +339,7 @@ impl App {
         for f in &mut self.fields {
             match f.kind {
                 FieldKind::Note => f.clear(),
-                FieldKind::Displacement(_) => f.carried = true,
+                FieldKind::Displacement(_) | FieldKind::Sensor(..) => f.carried = true,
                 FieldKind::Applied(_) => {}
             }
         }
