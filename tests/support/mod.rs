@@ -30,16 +30,17 @@ pub fn snapshots() -> insta::Settings {
     settings
 }
 
-/// A test whose precondition is missing here (`reason`): under CI (`CI=true`, as `.ci/run`
-/// runs there, as root) it fails; elsewhere it says so on the terminal (past the test
-/// harness's capture), and the caller returns.
+/// A test whose precondition is missing here (`reason`): under CI (`CI` set to anything but
+/// empty or `false`; CI runs `.ci/run` with `CI=true`, as root) it fails; elsewhere it says so
+/// on the terminal (past the test harness's capture), and the caller returns.
 pub fn cannot_run_here(reason: &str) {
     let test = std::thread::current()
         .name()
         .unwrap_or("a test")
         .to_string();
+    let ci = std::env::var("CI").unwrap_or_default();
     assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
+        ci.is_empty() || ci == "false",
         "{test} cannot run: {reason}; CI runs as root and must run it"
     );
     use std::io::Write;
