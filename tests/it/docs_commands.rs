@@ -2,7 +2,8 @@
 //! command in the docs runs in a test"). Blocks marked `text` or `console` are synopses or
 //! start the app, and are not run. Each block runs as a bash script in a fresh folder holding
 //! the project's `profiles/` and `tests/fixtures/`, with `cablescope` the binary under test;
-//! a line ending in `&` runs in the background and is stopped when the block ends.
+//! a line ending in `&` runs in the background and is stopped when the block ends. And the
+//! README's test command is the one `.ci/run` runs.
 
 use crate::support::{TempDir, spawn, wait_child};
 use std::path::{Path, PathBuf};
@@ -109,4 +110,20 @@ fn every_sh_block_of_the_readme_and_docs_runs() {
         }
     }
     assert!(ran >= 3, "{ran} blocks");
+}
+
+#[test]
+fn the_readme_s_test_command_is_the_one_ci_runs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let command = readme
+        .lines()
+        .find_map(|l| l.strip_suffix("# run the tests"))
+        .expect("the README's quick start names the test command")
+        .trim();
+    let ci = std::fs::read_to_string(root.join(".ci/run")).unwrap();
+    assert!(
+        ci.lines().any(|l| l.trim() == command),
+        "the README runs the tests with `{command}`, .ci/run does not:\n{ci}"
+    );
 }
