@@ -8,7 +8,7 @@
 use crate::support::{TempDir, spawn, wait_child};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The `sh` blocks of a Markdown text, with the line each starts on.
 fn sh_blocks(text: &str) -> Vec<(usize, String)> {
@@ -66,7 +66,9 @@ fn every_sh_block_of_the_readme_and_docs_runs() {
         bin_dir.display(),
         std::env::var("PATH").unwrap_or_default()
     );
-    let mut ran = 0;
+    // The blocks run side by side (most of their time is the demo's 50 samples a second),
+    // each in its own folder; each has 120 s from the start.
+    let mut running = Vec::new();
     for file in docs() {
         let text = std::fs::read_to_string(&file).unwrap();
         for (line, block) in sh_blocks(&text) {
@@ -78,7 +80,7 @@ fn every_sh_block_of_the_readme_and_docs_runs() {
             );
             // Background jobs end with the block; a hang is caught by the deadline.
             let script = format!("set -e\n{block}\nkill $(jobs -p) 2>/dev/null || true\n");
-            let mut child = spawn(
+            let child = spawn(
                 Command::new("bash")
                     .arg("-c")
                     .arg(&script)
@@ -87,27 +89,28 @@ fn every_sh_block_of_the_readme_and_docs_runs() {
                     .stdout(std::process::Stdio::piped())
                     .stderr(std::process::Stdio::piped()),
             );
-            let status = wait_child(
-                &mut child,
-                Duration::from_secs(120),
-                Duration::from_millis(20),
-            );
-            let Some(status) = status else {
-                panic!(
-                    "{}:{line}: still running after 120 s:\n{block}",
-                    file.display()
-                );
-            };
-            let out = child.wait_with_output().unwrap();
-            assert!(
-                status.success(),
-                "{}:{line}: {status}\n{block}\nstdout: {}\nstderr: {}",
-                file.display(),
-                String::from_utf8_lossy(&out.stdout),
-                String::from_utf8_lossy(&out.stderr)
-            );
-            ran += 1;
+            running.push((file.clone(), line, block, dir, child));
         }
+    }
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let ran = running.len();
+    for (file, line, block, _dir, mut child) in running {
+        let left = deadline.saturating_duration_since(Instant::now());
+        let status = wait_child(&mut child, left, Duration::from_millis(20));
+        let Some(status) = status else {
+            panic!(
+                "{}:{line}: still running after 120 s:\n{block}",
+                file.display()
+            );
+        };
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            status.success(),
+            "{}:{line}: {status}\n{block}\nstdout: {}\nstderr: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     assert!(ran >= 3, "{ran} blocks");
 }
