@@ -143,6 +143,7 @@ fn batch(c: &mut Criterion) {
                 &single,
                 &Units::mm(3),
                 &SlackChoice::Auto,
+                None,
                 std::io::Cursor::new(input.as_bytes()),
                 &mut out,
                 |_, _| {},

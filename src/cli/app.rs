@@ -51,11 +51,24 @@ pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
     if args.output.is_some() {
         return Err("--output is for replay --headless: add --headless".into());
     }
+    let fit = &args.fit;
+    for (given, flag, key) in [
+        (fit.noise_mm.is_some(), "--noise-mm", "n"),
+        (fit.model_error_mm.is_some(), "--model-error-mm", "n"),
+        (fit.driven.is_some(), "--driven", "d"),
+    ] {
+        if given {
+            return Err(format!(
+                "{flag} is for replay --headless; in the app's replay press {key}"
+            ));
+        }
+    }
     crate::tui::run_replay(
         &args.log,
         g.profile.as_deref(),
         args.speed,
         &g.log_dir_or_default(),
+        |profile| fit.apply_filter(profile),
     )
 }
 

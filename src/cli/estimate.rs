@@ -37,6 +37,11 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     let slack = args.fit.slack(args.slack)?;
     let options = args.fit.options()?;
     match (args.displacements, args.input, args.output) {
+        (Some(_), None, None) if args.fit.names_filter() => Err(
+            "--filter works over time, on a file (--input) or a stream; one reading has \
+             nothing to filter"
+                .into(),
+        ),
         (Some(d), None, None) => {
             let profile = super::profile(args.profile.unwrap_or("single-3"))?;
             let estimator = Estimator::new(Robot::from_profile(&profile), options)
@@ -61,7 +66,8 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             if args.json {
                 return Err("--json is for one estimate (--displacements), not a batch".into());
             }
-            let profile = replay_profile(input, args.profile)?;
+            let mut profile = replay_profile(input, args.profile)?;
+            args.fit.apply_filter(&mut profile)?;
             let summary =
                 batch_to_file(&profile, &slack, input, output, args.force, true, options)?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
@@ -122,6 +128,7 @@ pub fn batch_to_file(
         &estimator,
         &Units::for_profile(profile),
         slack,
+        crate::estimate::TensionFilter::settings_of(profile),
         std::io::BufReader::new(reader),
         &mut out,
         |done, total| {

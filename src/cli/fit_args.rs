@@ -1,11 +1,14 @@
 //! The options every estimating command shares (`estimate`, `stream`, `replay`): the noise
-//! and the model error of the readings, and the driven cables.
+//! and the model error of the readings, the driven cables, and the filter over time.
 
 use super::parse_slack;
 use crate::estimate::{EstimatorOptions, SlackChoice};
-use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
+use crate::model::Profile;
+use crate::model::profile::{
+    FILTER_ACCEL_RANGE, FilterKeys, MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range,
+};
 
-/// `--noise-mm`, `--model-error-mm`, `--driven`.
+/// `--noise-mm`, `--model-error-mm`, `--driven`, `--filter`, `--filter-accel`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct FitArgs {
     /// Instrument noise of every displacement reading [mm], 0.0001 to 10 (default: the
@@ -20,6 +23,15 @@ pub struct FitArgs {
     /// these are fitted.
     #[arg(long, allow_hyphen_values = true)]
     pub driven: Option<String>,
+    /// Filter the tensions of a stream or a file over time: `cv` (constant velocity, logged
+    /// as Tf1.., Tf1_sd.., filter_restart beside each row's own) or `off` (default: the
+    /// profile's `[filter]`, else off).
+    #[arg(long, value_parser = ["cv", "off"])]
+    pub filter: Option<String>,
+    /// How fast a tension's rate may change [N/s^2], 1e-6 to 1e6 (the filter's one setting;
+    /// default: the profile's `[filter] accel_n_per_s2`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub filter_accel: Option<f64>,
 }
 
 impl FitArgs {
@@ -38,6 +50,52 @@ impl FitArgs {
             (Some(d), None) => parse_driven(d),
             (None, s) => parse_slack(s),
         }
+    }
+}
+
+impl FitArgs {
+    /// Gives `profile` the filter of `--filter` and `--filter-accel` (over its own `[filter]`),
+    /// so that the log's columns, the profile copy beside it and the estimate agree. Refuses a
+    /// filter without its setting, a setting out of range, and a setting with `--filter off`.
+    pub fn apply_filter(&self, profile: &mut Profile) -> Result<(), String> {
+        if let Some(a) = self.filter_accel {
+            check_range(a, FILTER_ACCEL_RANGE, " N/s^2")
+                .map_err(|m| format!("--filter-accel {m}"))?;
+        }
+        let own = profile.filter.as_ref().map(|f| f.accel_n_per_s2);
+        profile.filter = match (self.filter.as_deref(), self.filter_accel) {
+            (Some("off"), Some(_)) => {
+                return Err(
+                    "--filter-accel is the setting of a filter that --filter off turns off".into(),
+                );
+            }
+            (Some("off"), None) => None,
+            (Some(_), accel) => match accel.or(own) {
+                Some(a) => Some(FilterKeys { accel_n_per_s2: a }),
+                None => {
+                    return Err(format!(
+                        "--filter cv needs its setting: --filter-accel A (how fast a tension's \
+                         rate may change, N/s^2), or [filter] accel_n_per_s2 in the profile {}",
+                        profile.name
+                    ));
+                }
+            },
+            (None, Some(a)) if own.is_some() => Some(FilterKeys { accel_n_per_s2: a }),
+            (None, Some(_)) => {
+                return Err(format!(
+                    "--filter-accel sets a filter that is off: add --filter cv (the profile {} \
+                     has no [filter])",
+                    profile.name
+                ));
+            }
+            (None, None) => profile.filter.clone(),
+        };
+        Ok(())
+    }
+
+    /// Whether `--filter` or `--filter-accel` was given.
+    pub fn names_filter(&self) -> bool {
+        self.filter.is_some() || self.filter_accel.is_some()
     }
 }
 

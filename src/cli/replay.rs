@@ -37,7 +37,8 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
         &["--log-dir", "--demo", "--rate", "--port", "--baud"],
         "replay --headless",
     )?;
-    let profile = replay_profile(&args.log, globals.profile.as_deref())?;
+    let mut profile = replay_profile(&args.log, globals.profile.as_deref())?;
+    args.fit.apply_filter(&mut profile)?;
     match &args.output {
         Some(output) => {
             let options = args.fit.options()?;

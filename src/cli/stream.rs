@@ -68,8 +68,10 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     if args.duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         return Err("--duration must be a positive number of seconds".into());
     }
+    let mut profile = profile(g.profile_or_default())?;
+    args.fit.apply_filter(&mut profile)?;
     let opts = StreamOptions {
-        profile: profile(g.profile_or_default())?,
+        profile,
         source,
         log_dir: g.log_dir_or_default(),
         samples: args.samples,

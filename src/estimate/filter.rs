@@ -26,7 +26,7 @@ pub struct FilterSettings {
 }
 
 /// The range of `a` a user may give (`--filter-accel`, `[filter] accel_n_per_s2`).
-pub const ACCEL_RANGE: (f64, f64) = (1e-6, 1e6);
+pub const ACCEL_RANGE: (f64, f64) = crate::model::profile::FILTER_ACCEL_RANGE;
 
 /// How many samples in a row must be off by more than 4 sd of the innovation for a restart.
 const OUTLIERS_FOR_RESTART: u8 = 3;
@@ -141,6 +141,13 @@ impl TensionFilter {
             slack: Vec::with_capacity(r),
             last_t_s: None,
         }
+    }
+
+    /// The settings of a profile's `[filter]`, when it has one.
+    pub fn settings_of(profile: &crate::model::Profile) -> Option<FilterSettings> {
+        profile.filter.as_ref().map(|f| FilterSettings {
+            accel_n_per_s2: f.accel_n_per_s2,
+        })
     }
 
     pub fn settings(&self) -> FilterSettings {

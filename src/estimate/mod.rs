@@ -30,6 +30,7 @@ use slack::{Choice, Verdict};
 use std::time::{Duration, Instant};
 use uncertainty::{Analysis, FitTest, NO_TEST_REASON, fit_test};
 
+pub use filter::{FilterSettings, Filtered, TensionFilter};
 pub use tracker::Tracker;
 
 use dense::DenseLu;

@@ -16,8 +16,10 @@
 use super::cells::{LineSplitter, LineWriter, write_line};
 use super::input::{read_line, skip_lf, too_long_message};
 use super::reading::Units;
-use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode};
-use crate::estimate::{Estimate, Estimator, Quality, SlackChoice, Tracker};
+use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode, is_filter_column};
+use crate::estimate::{
+    Estimate, Estimator, FilterSettings, Filtered, Quality, SlackChoice, TensionFilter, Tracker,
+};
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::Path;
 use std::time::Instant;
@@ -309,17 +311,22 @@ fn check_robot(
 /// for the header, the robot its rows name and their count, then from where it started, as
 /// far as the first pass read, for the rows. A read error in the second pass is an input
 /// error after some rows were written.
+///
+/// With `filter`, the rows are filtered over time in file order (docs/model.md, "Filtering a
+/// stream over time") at each row's `device_t_s`, else its `elapsed_s`; an input with neither
+/// column is refused, and a row without a time or a fit restarts the filter.
 pub fn run_batch<R: Read + Seek, W: Write>(
     estimator: &Estimator,
     units: &Units,
     slack: &SlackChoice,
+    filter: Option<FilterSettings>,
     input: R,
     output: W,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<BatchSummary, BatchError> {
     let started = Instant::now();
     let robot = estimator.robot();
-    let columns = Columns::for_robot(robot);
+    let columns = Columns::for_robot(robot).with_filter(filter.is_some());
     let mut input = input;
     let in_err = |e: std::io::Error| BatchError::Input(e.to_string());
     let start = input.stream_position().map_err(in_err)?;
@@ -347,6 +354,15 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         .collect::<Result<_, _>>()?;
     check_robot(&header, file_profile.as_deref(), &robot.name, &columns)
         .map_err(BatchError::Input)?;
+    let time_idx = [index("device_t_s"), index("elapsed_s")];
+    if filter.is_some() && time_idx.iter().all(Option::is_none) {
+        return Err(BatchError::Input(
+            "the filter needs each row's time: the file has no device_t_s or elapsed_s column"
+                .into(),
+        ));
+    }
+    let mut tension_filter = filter.map(|f| TensionFilter::new(columns.actuating, f));
+    let mut filtered = Filtered::default();
     let applied_idx: Vec<Option<usize>> = (1..=columns.actuating)
         .map(|j| index(&format!("applied_T{j}")))
         .collect();
@@ -356,7 +372,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     out_header.extend(
         header
             .iter()
-            .filter(|h| !h.is_empty() && !log_header.contains(h))
+            .filter(|h| !h.is_empty() && !log_header.contains(h) && !is_filter_column(h))
             .cloned(),
     );
     // Where each output column comes from: the input (Some(Some(index))), nowhere (an input
@@ -489,6 +505,11 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });
+        let row_time = time_idx
+            .iter()
+            .flatten()
+            .find_map(|&k| cells.get(k)?.trim().parse::<f64>().ok())
+            .filter(|t| t.is_finite());
         let row = match outcome {
             Ok((measured_mm, estimate, solve)) => {
                 match &estimate.quality {
@@ -496,13 +517,27 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                     Quality::Poor(_) => summary.poor += 1,
                     Quality::Failed(_) => summary.failed += 1,
                 }
-                let row = LogRow::from_estimate(meta(measured_mm), estimate, solve);
+                let mut row = LogRow::from_estimate(meta(measured_mm), estimate, solve);
                 if estimate.converged {
                     errs.add(estimate, &applied);
+                }
+                if let Some(f) = &mut tension_filter {
+                    match row_time.filter(|_| row.values.is_some()) {
+                        Some(t_s) => {
+                            f.update(t_s, estimate, &mut filtered);
+                            if !filtered.tensions_n.is_empty() {
+                                row.filtered = Some(filtered.clone());
+                            }
+                        }
+                        None => f.reset(),
+                    }
                 }
                 row
             }
             Err(reason) => {
+                if let Some(f) = &mut tension_filter {
+                    f.reset();
+                }
                 summary.bad_rows.push((line_no, reason.clone()));
                 LogRow::refused(
                     meta(vec![f64::NAN; columns.readings.len()]),

@@ -1,10 +1,14 @@
 //! Samples to log rows, shared by the headless stream and the app: device units to mm, the
-//! tare, the warm-started estimate with the operator's slack cables, and the row's metadata.
+//! tare, the warm-started estimate with the operator's slack cables, the filter over time
+//! (when on), and the row's metadata.
 
 use super::reading::{Sample, Tare, TareKind, Units};
 use super::recorded::RecordedRow;
 use super::row::{LogRow, RowMeta, SlackMode};
-use crate::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice, Tracker};
+use crate::estimate::{
+    Estimate, Estimator, EstimatorOptions, FilterSettings, Filtered, SlackChoice, TensionFilter,
+    Tracker,
+};
 use crate::model::{Profile, Robot};
 use std::time::Duration;
 use time::OffsetDateTime;
@@ -45,6 +49,10 @@ pub struct Pipeline {
     last_estimated: bool,
     /// The slack cables: automatic unless the operator fixed them.
     slack: SlackChoice,
+    /// The filter over time, when on (the profile's `[filter]`, or the app's key).
+    filter: Option<TensionFilter>,
+    /// The filter's output, its storage reused from sample to sample.
+    filtered: Filtered,
     pub counts: StreamCounts,
 }
 
@@ -81,8 +89,22 @@ impl Pipeline {
             tracker: Tracker::new(),
             last_estimated: false,
             slack: SlackChoice::Auto,
+            filter: TensionFilter::settings_of(profile)
+                .map(|f| TensionFilter::new(profile.actuating.len(), f)),
+            filtered: Filtered::default(),
             counts: StreamCounts::default(),
         })
+    }
+
+    /// Filters the following samples with `settings` (a filter started afresh), or not (None).
+    pub fn set_filter(&mut self, settings: Option<FilterSettings>) {
+        let r = self.estimator.robot().actuating.len();
+        self.filter = settings.map(|f| TensionFilter::new(r, f));
+    }
+
+    /// The filter's settings, when it is on.
+    pub fn filter(&self) -> Option<FilterSettings> {
+        self.filter.as_ref().map(TensionFilter::settings)
     }
 
     /// Estimates the following samples with these slack cables.
@@ -143,7 +165,9 @@ impl Pipeline {
         applied_n: Option<&[f64]>,
         skip: Option<&str>,
     ) -> LogRow {
-        self.make_row(received, sample, applied_n, skip, true)
+        let mut row = self.make_row(received, sample, applied_n, skip, true);
+        self.filter_row(&mut row);
+        row
     }
 
     /// The row of a recorded row replayed (received now, at `received`): estimated anew, with
@@ -163,7 +187,28 @@ impl Pipeline {
         };
         let mut row = self.make_row(received, &sample, None, None, counted);
         recorded.keep_in(&mut row.meta);
+        self.filter_row(&mut row);
         row
+    }
+
+    /// Gives `row` the filter's tensions at its time (the device's when it sent one, else
+    /// the elapsed time). A row without a fit restarts the filter (its gap is not filtered
+    /// over); a row not estimated in time leaves it as it was.
+    fn filter_row(&mut self, row: &mut LogRow) {
+        let Some(filter) = &mut self.filter else {
+            return;
+        };
+        match self.tracker.warm().filter(|_| self.last_estimated) {
+            Some(e) => {
+                let t_s = row.meta.device_t_s.unwrap_or(row.meta.elapsed_s);
+                filter.update(t_s, e, &mut self.filtered);
+                if !self.filtered.tensions_n.is_empty() {
+                    row.filtered = Some(self.filtered.clone());
+                }
+            }
+            None if row.solve_us.is_some() || row.status == "refused" => filter.reset(),
+            None => {}
+        }
     }
 
     fn make_row(

@@ -1,13 +1,14 @@
 //! One row of the session log: its columns, what a row records, and how its cells are
 //! written. The one column order of the session log, exports, batch and replay outputs
 //! (docs/files.md, "The session log"): `timestamp, elapsed_s, device_t_s, source, profile, note,
-//! d1..dN` and the other readings a profile has (`aJ`, `fJ`, `tracker_x_mm..`), `T1..Tr, T1_sd..Tr_sd, applied_T1..applied_Tr, slack, slack_mode, pinned, rms_mm,
+//! d1..dN` and the other readings a profile has (`aJ`, `fJ`, `tracker_x_mm..`), `T1..Tr, T1_sd..Tr_sd`,
+//! with the filter on `Tf1..Tfr, Tf1_sd..Tfr_sd, filter_restart`, then `applied_T1..applied_Tr, slack, slack_mode, pinned, rms_mm,
 //! chi2, dof, p_value, model_error_mm, status, reason, tip_x_mm, tip_y_mm, tip_z_mm, tip_x_sd_mm, tip_y_sd_mm,
 //! tip_z_sd_mm, bend_deg_1..n, plane_deg_1..n, twist_deg_1..n, solve_us`. A number that is not
 //! finite, and a value there is not (the sd of a slack cable, the p-value with 0 degrees of
 //! freedom), is written as an empty cell, never as `NaN`. Readers find columns by name.
 
-use crate::estimate::{Estimate, Quality, SlackChoice};
+use crate::estimate::{Estimate, Filtered, Quality, SlackChoice};
 use crate::model::{ChannelKind, Profile, Robot};
 use std::path::Path;
 use std::time::Duration;
@@ -41,23 +42,35 @@ pub struct Columns {
     pub readings: Vec<ChannelKind>,
     pub actuating: usize,
     pub disks: usize,
+    /// Whether the rows carry the filter's columns (`Tf1..`, `Tf1_sd..`, `filter_restart`).
+    pub filtered: bool,
 }
 
 impl Columns {
+    /// The columns of a profile's log: the filter's when the profile has a `[filter]`.
     pub fn for_profile(profile: &Profile) -> Columns {
         Columns {
             readings: profile.channels(),
             actuating: profile.actuating.len(),
             disks: profile.disks.count,
+            filtered: profile.filter.is_some(),
         }
     }
 
+    /// The columns of a robot's rows, without the filter's.
     pub fn for_robot(robot: &Robot) -> Columns {
         Columns {
             readings: robot.channels(),
             actuating: robot.actuating.len(),
             disks: robot.n,
+            filtered: false,
         }
+    }
+
+    /// These columns with the filter's (`true`) or without them.
+    pub fn with_filter(mut self, filtered: bool) -> Columns {
+        self.filtered = filtered;
+        self
     }
 
     /// `sensing` sensing cables and no other reading.
@@ -66,6 +79,7 @@ impl Columns {
             readings: (0..sensing).map(ChannelKind::Sensing).collect(),
             actuating,
             disks,
+            filtered: false,
         }
     }
 
@@ -100,6 +114,11 @@ impl Columns {
         h.extend(self.reading_names());
         h.extend(numbered("T", self.actuating));
         h.extend((1..=self.actuating).map(|i| format!("T{i}_sd")));
+        if self.filtered {
+            h.extend(numbered("Tf", self.actuating));
+            h.extend((1..=self.actuating).map(|i| format!("Tf{i}_sd")));
+            h.push(FILTER_RESTART.into());
+        }
         h.extend(numbered("applied_T", self.actuating));
         h.extend(
             [
@@ -128,6 +147,19 @@ impl Columns {
         h.push("solve_us".into());
         h
     }
+}
+
+/// The column of the cables whose filter restarted at a row (1-based, `;`-separated).
+pub const FILTER_RESTART: &str = "filter_restart";
+
+/// Whether `name` is one of the filter's columns (`Tf1`, `Tf1_sd`, `filter_restart`): results
+/// of a run, never copied from an input into a new one.
+pub fn is_filter_column(name: &str) -> bool {
+    name == FILTER_RESTART
+        || name.strip_prefix("Tf").is_some_and(|rest| {
+            let digits = rest.strip_suffix("_sd").unwrap_or(rest);
+            !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
+        })
 }
 
 /// Whether the slack cables were chosen by the estimator or fixed by the operator.
@@ -222,6 +254,8 @@ pub struct LogRow {
     pub values: Option<RowValues>,
     /// Wall time of the estimate [us] (None when not estimated).
     pub solve_us: Option<u64>,
+    /// The filter's tensions at this row (None: the filter is off, or the row has no fit).
+    pub filtered: Option<Filtered>,
 }
 
 impl LogRow {
@@ -257,6 +291,7 @@ impl LogRow {
             reason: estimate.reason().unwrap_or("").to_string(),
             values,
             solve_us: Some(u64::try_from(solve.as_micros()).unwrap_or(u64::MAX)),
+            filtered: None,
         }
     }
 
@@ -269,6 +304,7 @@ impl LogRow {
             reason: reason.to_string(),
             values: None,
             solve_us: None,
+            filtered: None,
         }
     }
 
@@ -280,6 +316,7 @@ impl LogRow {
             reason: reason.to_string(),
             values: None,
             solve_us: None,
+            filtered: None,
         }
     }
 
@@ -340,6 +377,24 @@ impl LogRow {
                 }
             }
             None => r.blanks(2 * columns.actuating),
+        }
+        if columns.filtered {
+            match self
+                .filtered
+                .as_ref()
+                .filter(|f| f.tensions_n.len() == columns.actuating)
+            {
+                Some(f) => {
+                    for &t in &f.tensions_n {
+                        r.number(t, 6);
+                    }
+                    for &sd in &f.sd_n {
+                        r.maybe(sd, 6);
+                    }
+                    r.joined_plus_one(&f.restarted, ';');
+                }
+                None => r.blanks(2 * columns.actuating + 1),
+            }
         }
         for &a in &m.applied_n {
             r.maybe(a, 6);
@@ -499,11 +554,20 @@ impl Cells {
     }
 
     fn joined(&mut self, items: &[usize], sep: char) {
+        self.joined_from(items, sep, 0);
+    }
+
+    /// 0-based cables as 1-based numbers joined by `sep` in one cell.
+    fn joined_plus_one(&mut self, items: &[usize], sep: char) {
+        self.joined_from(items, sep, 1);
+    }
+
+    fn joined_from(&mut self, items: &[usize], sep: char, first: usize) {
         for (k, x) in items.iter().enumerate() {
             if k > 0 {
                 self.text.push(sep);
             }
-            let _ = std::fmt::Write::write_fmt(&mut self.text, format_args!("{x}"));
+            let _ = std::fmt::Write::write_fmt(&mut self.text, format_args!("{}", x + first));
         }
         self.end_cell();
     }
@@ -695,6 +759,7 @@ mod tests {
             reason: "no slack choice gave a fit".into(),
             values: None,
             solve_us: Some(812),
+            filtered: None,
         };
         let cells = failed.record(&columns()).unwrap();
         assert_eq!(cells.len(), header.len());
@@ -754,6 +819,7 @@ mod tests {
                 twist_deg: vec![0.0, 0.0],
             }),
             solve_us: Some(2753),
+            filtered: None,
         };
         let cells = row.record(&columns()).unwrap();
         assert!(
@@ -791,5 +857,47 @@ mod tests {
         let t = OffsetDateTime::from_unix_timestamp_nanos(1_740_837_909_250_000_000).unwrap();
         assert_eq!(timestamp_rfc3339(t), "2025-03-01T14:05:09.250Z");
         assert_eq!(session_stem(t), "session-20250301-140509");
+    }
+
+    #[test]
+    fn the_filter_columns_follow_the_tensions_and_name_restarts_one_based() {
+        let filtered = columns().with_filter(true);
+        let header = filtered.header();
+        let at = |name: &str| header.iter().position(|h| h == name).unwrap();
+        assert_eq!(at("Tf1"), at("T3_sd") + 1);
+        assert_eq!(at("Tf1_sd"), at("Tf3") + 1);
+        assert_eq!(at("filter_restart"), at("Tf3_sd") + 1);
+        assert_eq!(at("applied_T1"), at("filter_restart") + 1);
+        assert!(!columns().header().iter().any(|h| is_filter_column(h)));
+        let mut row = LogRow::not_estimated(meta(), "behind");
+        let cells = row.record(&filtered).unwrap();
+        assert_eq!(cells.len(), header.len());
+        assert_eq!(cells[at("Tf1")], "");
+        assert_eq!(cells[at("filter_restart")], "");
+        row.filtered = Some(Filtered {
+            tensions_n: vec![2.5, 0.0, 1.25],
+            sd_n: vec![Some(0.012), None, Some(0.5)],
+            restarted: vec![0, 2],
+        });
+        let cells = row.record(&filtered).unwrap();
+        assert_eq!(cells[at("Tf1")], "2.500000");
+        assert_eq!(cells[at("Tf2_sd")], "");
+        assert_eq!(cells[at("Tf3_sd")], "0.500000");
+        assert_eq!(cells[at("filter_restart")], "1;3");
+        // Without the filter's columns the row keeps the log's own.
+        assert_eq!(
+            row.record(&columns()).unwrap().len(),
+            columns().header().len()
+        );
+    }
+
+    #[test]
+    fn filter_columns_are_known_by_name() {
+        for name in ["Tf1", "Tf12", "Tf3_sd", "filter_restart"] {
+            assert!(is_filter_column(name), "{name}");
+        }
+        for name in ["Tf", "Tf_sd", "Tfx", "T1", "T1_sd", "Tf1_sdx", "tf1"] {
+            assert!(!is_filter_column(name), "{name}");
+        }
     }
 }

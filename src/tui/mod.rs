@@ -84,11 +84,13 @@ pub fn run_replay(
     profile_spec: Option<&str>,
     speed: f64,
     log_dir: &Path,
+    adjust: impl FnOnce(&mut Profile) -> Result<(), String>,
 ) -> Result<(), String> {
     if !(speed.is_finite() && speed > 0.0) {
         return Err("--speed must be a positive number".into());
     }
-    let profile = crate::session::replay_profile(log, profile_spec)?;
+    let mut profile = crate::session::replay_profile(log, profile_spec)?;
+    adjust(&mut profile)?;
     let origin = match profile_spec {
         Some(spec) => match Profile::resolve(spec).map_err(|e| e.to_string())? {
             (_, Some(p)) => ProfileSource::File(p),
