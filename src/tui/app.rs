@@ -63,6 +63,32 @@ pub struct Shown {
     pub applied_n: Vec<Option<f64>>,
     /// An old row of the session brought back by the results list (`r`): its number.
     pub old_row: Option<usize>,
+    /// The filter's tensions at this sample, when the filter is on (`f`).
+    pub filtered: Option<crate::estimate::Filtered>,
+    /// The equilibrium at the filtered tensions, the shape shown for a filtered estimate
+    /// (solved once per frame for the estimate on screen, warm from the sample's own).
+    pub filtered_shape: Option<crate::model::Equilibrium>,
+}
+
+impl Shown {
+    /// The shape to draw: the equilibrium at the filtered tensions when the filter gave this
+    /// estimate one, else the sample's own.
+    pub fn shape(&self) -> Option<&crate::model::Equilibrium> {
+        self.filtered_shape
+            .as_ref()
+            .or(self.estimate.equilibrium.as_ref())
+    }
+
+    /// The tip of [`Shown::shape`] [mm] (the estimate's own when there is no filtered shape).
+    pub fn tip_mm(&self) -> [f64; 3] {
+        match &self.filtered_shape {
+            Some(eq) => {
+                let tip = eq.eval.frames.tip() * 1e3;
+                [tip[0], tip[1], tip[2]]
+            }
+            None => self.estimate.tip_mm,
+        }
+    }
 }
 
 /// Start-up settings.

@@ -38,6 +38,7 @@ pub enum Command {
     SerialPort,
     TareUnloaded,
     TareStraight,
+    Filter,
     ClearTare,
     BadLines,
     Pause,
@@ -88,6 +89,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
         ],
     ),
     KeyRow::new("T", "clear tare", &[(char('T'), Command::ClearTare)]),
+    KeyRow::new("f", "filter on/off", &[(char('f'), Command::Filter)]),
     KeyRow::new("w", "bad lines", &[(char('w'), Command::BadLines)]),
     KeyRow::new("space", "pause display", &[(char(' '), Command::Pause)]),
     KeyRow::new("x", "stop stream", &[(char('x'), Command::Stop)]),
@@ -152,9 +154,11 @@ impl App {
         match command {
             Command::NextTab => !layout::tabs(&self.layout_contents(), w, h).is_empty(),
             Command::Pause => self.live.is_some() && !self.replaying(),
-            Command::Stop | Command::TareUnloaded | Command::TareStraight | Command::BadLines => {
-                self.live.is_some()
-            }
+            Command::Stop
+            | Command::TareUnloaded
+            | Command::TareStraight
+            | Command::BadLines
+            | Command::Filter => self.live.is_some(),
             Command::ClearTare => self
                 .live
                 .as_ref()
@@ -171,6 +175,7 @@ impl App {
             Command::Help => self.mode = Mode::Help,
             Command::Messages => self.mode = Mode::Messages(0),
             Command::Results => self.mode = Mode::Results(0),
+            Command::Filter => self.toggle_filter(),
             Command::Pause => self.toggle_pause(),
             Command::Stop => return self.request_stop(),
             Command::Step(rows) => self.step_replay(rows),

@@ -331,6 +331,8 @@ impl App {
             streamed: false,
             applied_n,
             old_row: None,
+            filtered: None,
+            filtered_shape: None,
         });
         self.say(message.0, message.1);
         // Ready for the next row (also when the log failed: the row is kept for an export):

@@ -166,7 +166,28 @@ impl App {
         if until.is_some() {
             n += self.feed_replay(until);
         }
+        self.solve_filtered_shape();
         n
+    }
+
+    /// The shape of the filtered estimate on screen: the equilibrium at its filtered tensions,
+    /// solved from the sample's own (once per estimate shown, not per sample). Left without
+    /// one when it does not solve: the pane then draws the sample's own shape.
+    fn solve_filtered_shape(&mut self) {
+        let Some(shown) = self.last.as_mut() else {
+            return;
+        };
+        let (Some(f), None) = (&shown.filtered, &shown.filtered_shape) else {
+            return;
+        };
+        let robot = self.estimator.robot();
+        shown.filtered_shape = crate::model::solve_equilibrium(
+            robot,
+            &f.tensions_n,
+            shown.estimate.equilibrium.as_ref(),
+            &self.estimator.options().solver,
+        )
+        .ok();
     }
 
     /// Logs what is still queued as not estimated because of `reason` (quitting): nothing
@@ -174,6 +195,43 @@ impl App {
     pub fn finish_source(&mut self, reason: &str) {
         while let Some(event) = self.live.as_mut().and_then(Live::pop) {
             self.source_event(event, Some(reason));
+        }
+    }
+
+    /// `f`: the filter over time on (with the profile's `[filter]` setting) or off, for the
+    /// following samples of the stream.
+    pub(super) fn toggle_filter(&mut self) {
+        let Some(live) = &mut self.live else {
+            return self.say(
+                Level::Warning,
+                "the filter works over a stream: start cablescope with --demo or --port, or press s",
+            );
+        };
+        if live.pipeline.filter().is_some() {
+            live.pipeline.set_filter(None);
+            return self.say(
+                Level::Info,
+                "filter off: the tensions shown are each sample's own",
+            );
+        }
+        match crate::estimate::TensionFilter::settings_of(&self.profile) {
+            Some(settings) => {
+                live.pipeline.set_filter(Some(settings));
+                self.say(
+                    Level::Info,
+                    format!(
+                        "filter on (a = {} N/s^2): the tensions shown are filtered, logged as Tf1.. beside each sample's own",
+                        settings.accel_n_per_s2
+                    ),
+                );
+            }
+            None => self.say(
+                Level::Warning,
+                format!(
+                    "the profile {} has no [filter]: add accel_n_per_s2 = A under [filter] (how fast a tension's rate may change, N/s^2) and load it again",
+                    self.profile.name
+                ),
+            ),
         }
     }
 
@@ -250,6 +308,8 @@ impl App {
             streamed: true,
             applied_n: row.meta.applied_n.clone(),
             old_row: None,
+            filtered: row.filtered.clone(),
+            filtered_shape: None,
         });
     }
 

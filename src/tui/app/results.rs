@@ -47,6 +47,8 @@ impl App {
                     streamed: false,
                     applied_n,
                     old_row: Some(number),
+                    filtered: None,
+                    filtered_shape: None,
                 });
                 let resume = if self.live.is_some() {
                     "; space resumes the stream"

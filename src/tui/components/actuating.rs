@@ -1,6 +1,7 @@
 //! The actuating cables' table: per cable the estimated tension with its sd and a bar at the
 //! session's full scale (or the slack or pinned mark), the applied tension typed (or
-//! streamed), and the error.
+//! streamed), and the error. With the filter on (`f`) the tension and its sd are the
+//! filter's, and the title and the column say `filtered`.
 
 use super::super::app::App;
 use super::super::fields::FieldKind;
@@ -27,25 +28,36 @@ const MIN_BAR_W: usize = 4;
 
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let scale = app.tension_scale_n();
-    let block = Block::bordered()
-        .title(title("Actuating cables (N)"))
-        .title_top(
-            Line::from(format!(" bar 0-{scale} N "))
-                .right_aligned()
-                .fg(Color::DarkGray),
-        );
-    let inner = block.inner(area);
+    let shown = app.last().map(|s| &s.estimate);
     let n = app.profile().actuating.len();
+    // The filter's tensions, when the estimate on screen has them.
+    let filtered = app
+        .last()
+        .and_then(|s| s.filtered.as_ref())
+        .filter(|f| f.tensions_n.len() == n);
+    let bar_title = format!(" bar 0-{scale} N ");
+    let (heading, with_bar) = heading(filtered.is_some(), area.width, bar_title.chars().count());
+    let mut block = Block::bordered().title(title(heading));
+    if with_bar {
+        block = block.title_top(Line::from(bar_title).right_aligned().fg(Color::DarkGray));
+    }
+    let inner = block.inner(area);
     let label_w = format!("T{n}").len();
     let width = usize::from(inner.width);
     let bar_w = width.saturating_sub(1 + label_w + 1 + TENSION_W + 1 + 1 + APPLIED_W + 1 + ERROR_W);
     let dim = result_style(app);
-    let shown = app.last().map(|s| &s.estimate);
 
     let mut lines = vec![header_line(
         label_w,
         &[
-            pad_right("estimate", TENSION_W + 1 + bar_w),
+            pad_right(
+                if filtered.is_some() {
+                    "filtered"
+                } else {
+                    "estimate"
+                },
+                TENSION_W + 1 + bar_w,
+            ),
             pad_right("applied", APPLIED_W),
             pad_left("error", ERROR_W),
         ],
@@ -57,8 +69,16 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         };
         let focused = is_focused(app, i);
         let mut spans = row_start(field, focused, &format!("T{}", j + 1), label_w);
-        let tension = shown.and_then(|e| e.tensions_n.get(j).copied());
-        let sd = shown.and_then(|e| e.tensions_sd_n.get(j).copied().flatten());
+        let (tension, sd) = match filtered {
+            Some(f) => (
+                f.tensions_n.get(j).copied(),
+                f.sd_n.get(j).copied().flatten(),
+            ),
+            None => (
+                shown.and_then(|e| e.tensions_n.get(j).copied()),
+                shown.and_then(|e| e.tensions_sd_n.get(j).copied().flatten()),
+            ),
+        };
         let slack = shown.is_some_and(|e| e.converged && e.slack.contains(&j));
         // Held at zero besides the slack cable: by the bound, by parsimony, or not driven.
         let pinned = shown.is_some_and(|e| e.converged && e.pinned.contains(&j));
@@ -123,6 +143,30 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     place_cursor(frame, inner, cursor);
 }
 
+/// The table's title in `width` columns beside the bar's scale of `bar_w` columns, and whether
+/// the scale still fits: a filtered table says so first, shortened before it is cut, and the
+/// scale gives way to it.
+fn heading(filtered: bool, width: u16, bar_w: usize) -> (&'static str, bool) {
+    let room = usize::from(width).saturating_sub(2);
+    // A title is drawn with a space either side.
+    let fits = |text: &str, beside: usize| text.chars().count() + 2 + beside <= room;
+    if !filtered {
+        return ("Actuating cables (N)", true);
+    }
+    for text in [
+        "Actuating cables (N) · filtered",
+        "Actuating (N) · filtered",
+    ] {
+        if fits(text, bar_w) {
+            return (text, true);
+        }
+        if fits(text, 0) {
+            return (text, false);
+        }
+    }
+    ("filtered (N)", false)
+}
+
 /// The `+- sd` text of a tension in the `width` columns of its bar, and the columns left for
 /// the bar: the sd with a space and a bar of at least [`MIN_BAR_W`] when they fit, else the
 /// sd alone, else no sd: it is dropped, never cut.
@@ -185,6 +229,21 @@ mod tests {
         assert_eq!(sd_and_bar(Some(0.0312), 7), (String::new(), 7));
         assert_eq!(sd_and_bar(None, 12), (String::new(), 12));
         assert_eq!(sd_and_bar(Some(123.456), 20), ("+- 123.5 ".to_string(), 11));
+    }
+
+    #[test]
+    fn a_filtered_title_is_shortened_before_the_scale_goes_and_never_cut() {
+        assert_eq!(heading(false, 30, 12), ("Actuating cables (N)", true));
+        assert_eq!(
+            heading(true, 60, 12),
+            ("Actuating cables (N) · filtered", true)
+        );
+        assert_eq!(
+            heading(true, 40, 12),
+            ("Actuating cables (N) · filtered", false)
+        );
+        assert_eq!(heading(true, 32, 12), ("Actuating (N) · filtered", false));
+        assert_eq!(heading(true, 20, 12), ("filtered (N)", false));
     }
 
     #[test]

@@ -164,10 +164,7 @@ enum Gravity {
 
 fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
     let rest = &app.estimator().rest().eval.frames;
-    let current = app
-        .last()
-        .and_then(|s| s.estimate.equilibrium.as_ref())
-        .map(|eq| &eq.eval.frames);
+    let current = app.last().and_then(|s| s.shape()).map(|eq| &eq.eval.frames);
     let frames: &Frames = current.unwrap_or(rest);
     let robot = app.robot();
     let tip = frames.p.last().copied().unwrap_or_else(Vector3::zeros);
@@ -488,20 +485,21 @@ fn draw_in(frame: &mut Frame, area: Rect, app: &App, projection: Projection, bes
     if app.inputs_changed() && room >= heading.chars().count() + 18 {
         block = block.title(Line::from(" fields changed ").fg(Color::Yellow));
     }
-    block = match app.last().map(|s| &s.estimate).filter(|_| estimated) {
-        Some(e) => {
+    block = match app.last().filter(|_| estimated) {
+        Some(shown) => {
+            let tip_mm = shown.tip_mm();
             let one = |x: f64| format!("{:.1}", (x * 10.0).round() / 10.0 + 0.0);
             let tip = format!(
                 " tip x {} y {} z {} mm ",
-                one(e.tip_mm[0]),
-                one(e.tip_mm[1]),
-                one(e.tip_mm[2])
+                one(tip_mm[0]),
+                one(tip_mm[1]),
+                one(tip_mm[2])
             );
             let bend = total_bend_deg(app)
                 .map(|b| format!("· bend {b:.0} deg "))
                 .unwrap_or_default();
             let text = if beside {
-                top_title(e.tip_mm, room)
+                top_title(tip_mm, room)
             } else if tip.chars().count() + bend.chars().count() <= room {
                 tip + &bend
             } else {
@@ -553,7 +551,7 @@ fn top_title(tip_mm: [f64; 3], room: usize) -> String {
 
 /// The angle between the base axis and the tip disk's axis [deg].
 fn total_bend_deg(app: &App) -> Option<f64> {
-    let eq = app.last()?.estimate.equilibrium.as_ref()?;
+    let eq = app.last()?.shape()?;
     let r = eq.eval.frames.r.last()?;
     let axis = r * Vector3::z();
     Some(axis.z.clamp(-1.0, 1.0).acos().to_degrees())
