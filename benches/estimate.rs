@@ -1,14 +1,15 @@
 //! Speed of the estimator. Issue 13's targets (criterion medians, machine load stated): single-3
 //! tracking <= 25 us, single-3 cold automatic slack <= 250 us, two-6 cold automatic slack
 //! <= 1.0 ms, a 10 000-row batch >= 30 000 rows/s; also a two-6 tracking step and the cost of
-//! one estimate's uncertainty.
+//! one estimate's uncertainty; and issue 24's: tracking with a motor encoder on every
+//! actuating cable at most 1.3 times tracking without.
 
 mod common;
 
 use cablescope::estimate::uncertainty::{Analysis, p_value};
 use cablescope::estimate::{Estimator, SlackChoice, Tracker};
 use cablescope::session::{Units, run_batch};
-use common::{estimator, sensing_mm};
+use common::{estimator, estimator_with_encoders, readings, sensing_mm};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -90,6 +91,22 @@ fn estimate(c: &mut Criterion) {
     c.bench_function("estimate two-6 tracking (+0.05 N)", |b| {
         b.iter_custom(|iters| tracked_steps(&two, &prev2.measured_mm, &next2, iters))
     });
+    // The same tracking steps with a motor encoder on every actuating cable in the fit.
+    for (name, before, after) in [
+        ("single-3", vec![4.0, 1.0, 0.0], vec![4.05, 1.0, 0.0]),
+        (
+            "two-6",
+            vec![2.0, 1.0, 0.0, 0.0, 1.0, 3.0],
+            vec![2.05, 1.0, 0.0, 0.0, 1.0, 3.05],
+        ),
+    ] {
+        let est = estimator_with_encoders(name);
+        let (a, b) = (readings(&est, &before), readings(&est, &after));
+        c.bench_function(
+            &format!("estimate {name} + encoders tracking (+0.05 N)"),
+            |bench| bench.iter_custom(|iters| tracked_steps(&est, &a, &b, iters)),
+        );
+    }
 }
 
 /// The time of `iters` tracked samples alternating between readings `a` and `b`, after one

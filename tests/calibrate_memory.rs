@@ -117,7 +117,7 @@ fn calibrated_peak(csv: &[u8]) -> (usize, usize, i64) {
     let ((fitted, seen), peak) = peak_of(|| {
         let mut read = RunsRead::default();
         let mut sample = RowSample::new(MAX_FIT_ROWS);
-        read_runs("runs.csv", csv, &profile, &mut read, &mut sample).unwrap();
+        read_runs("runs.csv", csv, &profile, None, &mut read, &mut sample).unwrap();
         let seen = sample.seen();
         let rows = sample.into_rows();
         let c = calibrate(&profile, &rows, &options, &mut |_, _| {}).unwrap();

@@ -1,5 +1,6 @@
-//! `cablescope calibrate`: fit a profile to runs with known tensions (CSV files with `d1..dN`
-//! and `applied_T1..Tr`), print the before/after table (or JSON), and write the calibrated
+//! `cablescope calibrate`: fit a profile to runs with known tensions (CSV files with `d1..dN`,
+//! the profile's other readings `aJ`, `fJ`, `tracker_x_mm..`, and `applied_T1..Tr`, or the
+//! tensions of the load cells with `--applied-from-load-cells`), print the before/after table (or JSON), and write the calibrated
 //! profile: the input profile's TOML with the fitted values replaced and a comment block on
 //! top, written under a temporary name and renamed into place.
 
@@ -26,7 +27,9 @@ pub struct CalibrateArgs {
     #[arg(long, num_args = 1.., required_unless_present = "plan")]
     pub input: Vec<PathBuf>,
     /// What to fit, comma-separated: mu, mu-per-segment, stiffness, gravity-roll, offsets,
-    /// gains; or none (the model error alone).
+    /// gains (of the sensing cables), encoder-gains, encoder-offsets, stretch,
+    /// load-cell-gains, load-cell-offsets, tracker-translation; or none (the model error
+    /// alone).
     #[arg(long, default_value = "mu,stiffness,offsets")]
     pub fit: String,
     /// Folds of the cross-validation (default 5; leave-one-out under 10 rows).
@@ -48,9 +51,15 @@ pub struct CalibrateArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// The instrument noise of every channel [mm] instead of the profile's noise_mm.
+    /// The instrument noise of every sensing channel [mm] instead of the profile's noise_mm
+    /// (the other channels keep their own).
     #[arg(long, allow_hyphen_values = true)]
     pub noise_mm: Option<f64>,
+    /// Take each row's known tension of a cable with a load cell from the load cell (its fJ,
+    /// corrected by the profile's load_cell_gain and load_cell_offset_n) instead of
+    /// applied_TJ; the load cells are then no reading of the fit.
+    #[arg(long, conflicts_with = "plan")]
+    pub applied_from_load_cells: bool,
     /// Levenberg-Marquardt iterations at most, per fit.
     #[arg(long, default_value_t = 100)]
     pub max_iterations: usize,
@@ -95,13 +104,31 @@ fn numbered(header: &csv::StringRecord, prefix: &str) -> Result<Vec<usize>, usiz
     Ok(found.into_iter().map(|(_, i)| i).collect())
 }
 
+/// Where a row's applied tension comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum AppliedFrom {
+    /// The `applied_Tj` column.
+    Column(usize),
+    /// The load cell's `fj` column, corrected by its gain `a` and offset `o`: `(f - o) / a`.
+    LoadCell {
+        column: usize,
+        gain: f64,
+        offset: f64,
+    },
+}
+
 /// Reads the rows with known tensions of one CSV input into `sample` (bounded: the input is
 /// read a line at a time, a line longer than the readers' bound is left out as unreadable).
-/// `name` names the file in messages.
+/// `name` names the file in messages. The readings are every channel of `profile` (`d1..dN`,
+/// then `aJ`, `fJ`, `tracker_x_mm..`); with `from_load_cells` a cable with a load cell takes
+/// its known tension from it (its `fJ` corrected by the profile's load-cell gain and offset)
+/// instead of from `applied_TJ`, and `profile` is the one to calibrate, without its load
+/// cells ([`without_load_cells`]), as `fJ` is then not a reading of the fit.
 pub fn read_runs(
     name: &str,
     input: impl std::io::Read,
     profile: &Profile,
+    from_load_cells: Option<&Profile>,
     read: &mut RunsRead,
     sample: &mut RowSample,
 ) -> Result<(), String> {
@@ -116,14 +143,6 @@ pub fn read_runs(
         .clone();
     let (n, r) = (profile.sensing.len(), profile.actuating.len());
     let d = numbered(&header, "d").map_err(|k| format!("{name}: the header has no column d{k}"))?;
-    let t = numbered(&header, "applied_T")
-        .map_err(|k| format!("{name}: the header has no column applied_T{k}"))?;
-    if t.is_empty() {
-        return Err(format!(
-            "{name}: no applied_T1..applied_T{r} columns: calibration needs rows with known \
-             tensions"
-        ));
-    }
     if d.len() != n {
         return Err(format!(
             "{name}: {} reading columns (d1..d{}), but the profile {} has {n} sensing cables",
@@ -132,13 +151,72 @@ pub fn read_runs(
             profile.name
         ));
     }
-    if t.len() != r {
-        return Err(format!(
-            "{name}: {} applied tension columns, but the profile {} has {r} actuating cables",
-            t.len(),
-            profile.name
-        ));
+    let column = |wanted: &str| header.iter().position(|h| h == wanted);
+    // The other channels' columns, by name.
+    let mut readings = d;
+    for kind in profile.channels().into_iter().skip(n) {
+        let wanted = kind.column();
+        readings.push(column(&wanted).ok_or_else(|| {
+            format!(
+                "{name}: no column {wanted}, a reading of the profile {} ({})",
+                profile.name,
+                match kind {
+                    crate::model::ChannelKind::Encoder(j) =>
+                        format!("the encoder of cable {}", j + 1),
+                    crate::model::ChannelKind::LoadCell(j) =>
+                        format!("the load cell of cable {}", j + 1),
+                    _ => "the tip tracker".to_string(),
+                }
+            )
+        })?);
     }
+    let applied: Vec<AppliedFrom> = match from_load_cells {
+        None => {
+            let t = numbered(&header, "applied_T")
+                .map_err(|k| format!("{name}: the header has no column applied_T{k}"))?;
+            if t.is_empty() {
+                return Err(format!(
+                    "{name}: no applied_T1..applied_T{r} columns: calibration needs rows with \
+                     known tensions"
+                ));
+            }
+            if t.len() != r {
+                return Err(format!(
+                    "{name}: {} applied tension columns, but the profile {} has {r} actuating \
+                     cables",
+                    t.len(),
+                    profile.name
+                ));
+            }
+            t.into_iter().map(AppliedFrom::Column).collect()
+        }
+        Some(with_cells) => (0..r)
+            .map(|j| {
+                let cable = &with_cells.actuating[j];
+                let f = format!("f{}", j + 1);
+                match (cable.load_cell_noise_n.is_some(), column(&f)) {
+                    (true, Some(c)) => Ok(AppliedFrom::LoadCell {
+                        column: c,
+                        gain: cable.load_cell_gain,
+                        offset: cable.load_cell_offset_n,
+                    }),
+                    (true, None) => Err(format!(
+                        "{name}: no column {f}, the load cell the tension of cable {} comes from",
+                        j + 1
+                    )),
+                    (false, _) => column(&format!("applied_T{}", j + 1))
+                        .map(AppliedFrom::Column)
+                        .ok_or_else(|| {
+                            format!(
+                                "{name}: no column applied_T{0}: cable {0} has no load cell to \
+                                 take its tension from",
+                                j + 1
+                            )
+                        }),
+                }
+            })
+            .collect::<Result<_, _>>()?,
+    };
     read.files.push(name.to_string());
     let mut rows = 0;
     for (i, record) in reader.records().enumerate() {
@@ -146,15 +224,22 @@ pub fn read_runs(
             read.non_numeric += 1;
             continue;
         };
-        let cells = |idx: &[usize]| -> Vec<Option<Result<f64, ()>>> {
-            idx.iter()
-                .map(|&k| {
-                    let c = record.get(k).unwrap_or("").trim();
-                    (!c.is_empty()).then(|| c.parse::<f64>().map_err(|_| ()))
-                })
-                .collect()
+        let cell = |k: usize| -> Option<Result<f64, ()>> {
+            let c = record.get(k).unwrap_or("").trim();
+            (!c.is_empty()).then(|| c.parse::<f64>().map_err(|_| ()))
         };
-        let (dc, tc) = (cells(&d), cells(&t));
+        let dc: Vec<_> = readings.iter().map(|&k| cell(k)).collect();
+        let tc: Vec<_> = applied
+            .iter()
+            .map(|from| match *from {
+                AppliedFrom::Column(k) => cell(k),
+                AppliedFrom::LoadCell {
+                    column,
+                    gain,
+                    offset,
+                } => cell(column).map(|v| v.map(|f| (f - offset) / gain)),
+            })
+            .collect();
         if dc.iter().chain(&tc).any(|c| matches!(c, Some(Err(())))) {
             read.non_numeric += 1;
             continue;
@@ -179,7 +264,17 @@ pub fn read_runs(
     Ok(())
 }
 
-/// The profile and its TOML text (a file's, or the built-in's).
+/// `profile` without its load cells: the profile a calibration fits when the known tensions
+/// come from them (`--applied-from-load-cells`), their readings then being no test of the
+/// fit. The calibrated profile keeps them (its TOML is the input's, edited).
+pub fn without_load_cells(profile: &Profile) -> Profile {
+    let mut p = profile.clone();
+    for c in &mut p.actuating {
+        c.load_cell_noise_n = None;
+    }
+    p
+}
+
 fn profile_and_text(spec: &str) -> Result<(Profile, String, String), String> {
     let (profile, path) = Profile::resolve(spec).map_err(|e| e.to_string())?;
     match path {
@@ -295,19 +390,45 @@ fn edited_toml(text: &str, before: &Profile, after: &Profile) -> Result<String, 
     {
         let act = tables(&mut doc, "actuating")?;
         for (k, (b, a)) in before.actuating.iter().zip(&after.actuating).enumerate() {
-            if a.friction_coefficient == b.friction_coefficient {
-                continue;
-            }
             let t = act
                 .get_mut(k)
                 .ok_or("the profile's TOML lacks an [[actuating]] table")?;
-            match a.friction_coefficient {
-                Some(mu) => set_value(t, "friction_coefficient", f(mu)),
-                None => {
-                    t.remove("friction_coefficient");
+            if a.friction_coefficient != b.friction_coefficient {
+                match a.friction_coefficient {
+                    Some(mu) => set_value(t, "friction_coefficient", f(mu)),
+                    None => {
+                        t.remove("friction_coefficient");
+                    }
+                }
+            }
+            // The encoder's and the load cell's calibrated values.
+            for (key, after, before) in [
+                ("encoder_gain", a.encoder_gain, b.encoder_gain),
+                (
+                    "encoder_offset_mm",
+                    a.encoder_offset_mm,
+                    b.encoder_offset_mm,
+                ),
+                ("stretch_mm_per_n", a.stretch_mm_per_n, b.stretch_mm_per_n),
+                ("load_cell_gain", a.load_cell_gain, b.load_cell_gain),
+                (
+                    "load_cell_offset_n",
+                    a.load_cell_offset_n,
+                    b.load_cell_offset_n,
+                ),
+            ] {
+                if after != before {
+                    set_value(t, key, f(after));
                 }
             }
         }
+    }
+    if let (Some(b), Some(a)) = (&before.tracker, &after.tracker)
+        && a.translation_mm != b.translation_mm
+    {
+        let t = table(&mut doc, "tracker")?;
+        let shift: toml_edit::Array = a.translation_mm.iter().map(|&x| round7(x)).collect();
+        set_value(t, "translation_mm", toml_edit::Value::Array(shift));
     }
     {
         let sens = tables(&mut doc, "sensing")?;
@@ -517,11 +638,11 @@ pub fn report_text(c: &Calibration, read: &RunsRead) -> String {
         "chi2 / dof", c.before.chi2_per_dof, c.after.chi2_per_dof
     );
     for (j, (b, a)) in c.before.rms_mm.iter().zip(&c.after.rms_mm).enumerate() {
-        let _ = writeln!(
-            s,
-            "{:<22} {b:>12.4} {a:>12.4}",
-            format!("RMS d{} (mm)", j + 1)
-        );
+        let label = match c.channels.get(j) {
+            Some(kind) => format!("RMS {} ({})", kind.name(), kind.unit()),
+            None => format!("RMS d{} (mm)", j + 1),
+        };
+        let _ = writeln!(s, "{label:<22} {b:>12.4} {a:>12.4}");
     }
     if let Some(cv) = &c.cross_validation {
         let _ = writeln!(
@@ -602,13 +723,47 @@ pub fn run(args: &CalibrateArgs) -> Result<(), String> {
             output.display()
         ));
     }
-    let (profile, text, source) = profile_and_text(&args.profile)?;
+    let (profile_read, text, source) = profile_and_text(&args.profile)?;
+    // With the tensions from the load cells, the profile fitted is the one without them.
+    let (profile, from_load_cells) = if args.applied_from_load_cells {
+        if !profile_read
+            .actuating
+            .iter()
+            .any(|c| c.load_cell_noise_n.is_some())
+        {
+            return Err(format!(
+                "--applied-from-load-cells: the profile {} has no load cell \
+                 (load_cell_noise_n in an [[actuating]] entry)",
+                profile_read.name
+            ));
+        }
+        if let Some(item) = fit
+            .iter()
+            .find(|i| matches!(i, FitItem::LoadCellGains | FitItem::LoadCellOffsets))
+        {
+            return Err(format!(
+                "--fit {}: the load cells give the known tensions (--applied-from-load-cells), \
+                 so nothing is left to fit them to",
+                item.name()
+            ));
+        }
+        (without_load_cells(&profile_read), Some(&profile_read))
+    } else {
+        (profile_read.clone(), None)
+    };
     let mut read = RunsRead::default();
     let mut sample = RowSample::new(MAX_FIT_ROWS);
     for path in &args.input {
         let name = path.display().to_string();
         let file = crate::session::input::open_input(path)?;
-        read_runs(&name, file, &profile, &mut read, &mut sample)?;
+        read_runs(
+            &name,
+            file,
+            &profile,
+            from_load_cells,
+            &mut read,
+            &mut sample,
+        )?;
     }
     read.stride = sample.stride();
     let rows = sample.into_rows();

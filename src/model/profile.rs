@@ -1116,6 +1116,46 @@ impl Profile {
         }
         out
     }
+
+    /// How channel `kind` is read: its counts per mm (None: it sends mm, or N), its gain `a`
+    /// and its offset `o` (a reading `m` is corrected to `(m - o) / a`; the tracker has
+    /// neither: its translation is part of its model).
+    pub fn channel_scale(&self, kind: super::robot::ChannelKind) -> (Option<f64>, f64, f64) {
+        use super::robot::ChannelKind;
+        match kind {
+            ChannelKind::Sensing(j) => {
+                let c = &self.sensing[j];
+                (c.counts_per_mm, c.gain, c.offset_mm)
+            }
+            ChannelKind::Encoder(j) => {
+                let c = &self.actuating[j];
+                (c.encoder_counts_per_mm, c.encoder_gain, c.encoder_offset_mm)
+            }
+            ChannelKind::LoadCell(j) => {
+                let c = &self.actuating[j];
+                (None, c.load_cell_gain, c.load_cell_offset_n)
+            }
+            ChannelKind::Tracker(_) => (None, 1.0, 0.0),
+        }
+    }
+
+    /// Readings as received (in mm, N for a load cell; counts already converted) corrected
+    /// for each channel's gain and offset, in [`Profile::channels`] order; values past the
+    /// channels are kept as they are.
+    pub fn corrected_readings(&self, readings: &[f64]) -> Vec<f64> {
+        let kinds = self.channels();
+        readings
+            .iter()
+            .enumerate()
+            .map(|(k, &m)| match kinds.get(k) {
+                Some(&kind) => {
+                    let (_, a, o) = self.channel_scale(kind);
+                    (m - o) / a
+                }
+                None => m,
+            })
+            .collect()
+    }
 }
 
 impl Robot {

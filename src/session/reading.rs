@@ -32,21 +32,7 @@ impl Units {
         let kinds = profile.channels();
         let mut units = Units::mm(0);
         for &kind in &kinds {
-            let (counts, gain, offset) = match kind {
-                ChannelKind::Sensing(j) => {
-                    let c = &profile.sensing[j];
-                    (c.counts_per_mm, c.gain, c.offset_mm)
-                }
-                ChannelKind::Encoder(j) => {
-                    let c = &profile.actuating[j];
-                    (c.encoder_counts_per_mm, c.encoder_gain, c.encoder_offset_mm)
-                }
-                ChannelKind::LoadCell(j) => {
-                    let c = &profile.actuating[j];
-                    (None, c.load_cell_gain, c.load_cell_offset_n)
-                }
-                ChannelKind::Tracker(_) => (None, 1.0, 0.0),
-            };
+            let (counts, gain, offset) = profile.channel_scale(kind);
             units.counts_per_mm.push(counts);
             units.gain.push(gain);
             units.offset_mm.push(offset);

@@ -1,8 +1,12 @@
 //! The least-squares fit of `theta` to rows with known tensions: Levenberg-Marquardt on
 //!
 //! ```text
-//! r_ij = (m_ij - a_j delta_j(q(T_i; theta)) - o_j) / sigma_j
+//! r_ij = (m_ij - h_j(q(T_i; theta), T_i; theta)) / sigma_j
 //! ```
+//!
+//! over every channel of the profile (docs/model.md, "More sensors in the same fit"): a
+//! sensing cable `h = a delta + o`, a motor encoder `h = a (lambda + c T) + o`, a load cell
+//! `h = a T + o`, the tracker `h = R p_tip + t`.
 //!
 //! with `d delta / d theta` by the implicit function theorem: `dq/dtheta = -(dQ/dq)^-1
 //! dQ/dtheta`, `dQ/dtheta` by central differences in `theta` at the solved `q`. Every row's
@@ -10,16 +14,19 @@
 
 use super::params::{Param, ParamSet};
 use crate::model::equilibrium::evaluate;
-use crate::model::{Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
-use nalgebra::{DMatrix, DVector};
+use crate::model::{ChannelKind, Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-/// A row's equilibrium as the fit keeps it: the shape `q` and the sensing displacements [m]
-/// there (a few hundred bytes; the model's full evaluation, tens of kB, is made again where
-/// it is needed, so that a calibration's memory does not grow with its rows' evaluations).
+/// A row's equilibrium as the fit keeps it: the shape `q`, the sensing and actuating cables'
+/// displacements [m] and the tip [m] there (a few hundred bytes; the model's full evaluation,
+/// tens of kB, is made again where it is needed, so that a calibration's memory does not grow
+/// with its rows' evaluations).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowSolution {
     pub q: DVector<f64>,
     pub sensing: DVector<f64>,
+    pub actuation: DVector<f64>,
+    pub tip: Vector3<f64>,
 }
 
 impl RowSolution {
@@ -27,6 +34,8 @@ impl RowSolution {
         RowSolution {
             q: eq.q.clone(),
             sensing: eq.eval.sensing.clone(),
+            actuation: eq.eval.actuation.clone(),
+            tip: eq.eval.frames.tip(),
         }
     }
 }
@@ -37,7 +46,8 @@ const STEP: f64 = 1e-6;
 /// One row of a run with known tensions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRow {
-    /// The sensing readings as received, in mm (counts already converted, not corrected).
+    /// Every reading as received, in the profile's channel order (mm, N for a load cell;
+    /// counts already converted, not corrected).
     pub readings_mm: Vec<f64>,
     /// The tensions applied [N], one per actuating cable.
     pub applied_n: Vec<f64>,
@@ -56,7 +66,8 @@ pub enum LmError {
     Cancelled,
 }
 
-/// The problem: a base profile, the parameters, the rows and the channel sigmas [mm].
+/// The problem: a base profile, the parameters, the rows and the sigma of every channel [mm,
+/// N for a load cell].
 pub struct Problem<'a> {
     pub base: &'a Profile,
     pub set: &'a ParamSet,
@@ -124,16 +135,55 @@ impl Problem<'_> {
             .collect()
     }
 
-    /// Model readings `a_j delta_j + o_j` [mm] of every row, row-major.
+    /// The base frame to the tracker's (identity without a tracker).
+    fn tracker_rotation(&self) -> Matrix3<f64> {
+        self.base
+            .tracker
+            .as_ref()
+            .map_or_else(Matrix3::identity, |t| t.rotation())
+    }
+
+    /// Channel `kind`'s model reading at `values` for a row solved as `eq` at `applied_n`:
+    /// `(h, g)` with `g` the reading before its gain and offset (`h = a g + o`; the tracker
+    /// has `a = 1`, its translation in place of `o`).
+    fn channel_model(
+        &self,
+        kind: ChannelKind,
+        values: &[f64],
+        eq: &RowSolution,
+        applied_n: &[f64],
+        rotation: &Matrix3<f64>,
+    ) -> (f64, f64) {
+        let value =
+            |param: Param, default: f64| self.set.index_of(param).map_or(default, |k| values[k]);
+        let a = value(Param::Gain(kind), 0.0).exp();
+        let o = value(Param::Offset(kind), 0.0);
+        let g = match kind {
+            ChannelKind::Sensing(j) => eq.sensing[j] * 1e3,
+            ChannelKind::Encoder(j) => {
+                eq.actuation[j] * 1e3 + value(Param::Stretch(j), 0.0) * applied_n[j]
+            }
+            ChannelKind::LoadCell(j) => applied_n[j],
+            ChannelKind::Tracker(axis) => {
+                let p = rotation * eq.tip * 1e3;
+                return (p[axis] + value(Param::TrackerShift(axis), 0.0), p[axis]);
+            }
+        };
+        (a * g + o, g)
+    }
+
+    /// Model readings of every channel of every row, row-major.
     pub fn model_readings(&self, values: &[f64], eqs: &[RowSolution]) -> Vec<Vec<f64>> {
-        let n = self.sigma_mm.len();
+        let kinds = &self.set.channels;
+        let rotation = self.tracker_rotation();
         eqs.iter()
-            .map(|eq| {
-                (0..n)
-                    .map(|j| {
-                        let a = values[self.set.gain_index(j)].exp();
-                        let o = values[self.set.offset_index(j)];
-                        a * eq.sensing[j] * 1e3 + o
+            .zip(&self.rows)
+            .map(|(eq, row)| {
+                kinds
+                    .iter()
+                    .map(|&kind| {
+                        self.channel_model(kind, values, eq, &row.applied_n, &rotation)
+                            .0
                     })
                     .collect()
             })
@@ -170,6 +220,7 @@ impl Problem<'_> {
             .collect();
         let mut jac = DMatrix::zeros(self.rows.len() * n, p);
         let robot = self.robot(values);
+        let rotation = self.tracker_rotation();
         for (i, (row, sol)) in self.rows.iter().zip(eqs).enumerate() {
             // The row's full evaluation at its solution, for this row only.
             let eq = Equilibrium {
@@ -190,29 +241,45 @@ impl Problem<'_> {
                     let q_hi = evaluate(hi, eq.q.as_slice(), &row.applied_n).residual;
                     dq_dtheta.set_column(c, &((q_hi - q_lo) / (2.0 * STEP)));
                 }
+                // Every channel's reading moves with q as d_readings_dq says [mm per unit].
                 eq.eval
                     .jacobian
                     .clone()
                     .lu()
                     .solve(&(-dq_dtheta))
-                    .map(|dq| &eq.eval.d_sensing_dq * dq * 1e3)
+                    .map(|dq| &eq.eval.d_readings_dq * dq)
             };
-            for j in 0..n {
+            for (j, &kind) in self.set.channels.iter().enumerate() {
                 let r = i * n + j;
                 let s = self.sigma_mm[j];
-                let a = values[self.set.gain_index(j)].exp();
+                let (_, g) = self.channel_model(kind, values, sol, &row.applied_n, &rotation);
+                let gain = self.set.index_of(Param::Gain(kind));
+                let a = gain.map_or(1.0, |k| values[k].exp());
                 if let Some(d) = &ddelta {
                     for (c, &k) in physical.iter().enumerate() {
                         jac[(r, k)] = -a * d[(j, c)] / s;
                     }
                 }
-                let g = self.set.gain_index(j);
-                if self.set.fitted[g] {
-                    jac[(r, g)] = -a * eq.eval.sensing[j] * 1e3 / s;
+                let fitted =
+                    |param: Param| self.set.index_of(param).filter(|&k| self.set.fitted[k]);
+                if let Some(k) = fitted(Param::Gain(kind)) {
+                    jac[(r, k)] = -a * g / s;
                 }
-                let o = self.set.offset_index(j);
-                if self.set.fitted[o] {
-                    jac[(r, o)] = -1.0 / s;
+                if let Some(k) = fitted(Param::Offset(kind)) {
+                    jac[(r, k)] = -1.0 / s;
+                }
+                match kind {
+                    ChannelKind::Encoder(c) => {
+                        if let Some(k) = fitted(Param::Stretch(c)) {
+                            jac[(r, k)] = -a * row.applied_n[c] / s;
+                        }
+                    }
+                    ChannelKind::Tracker(axis) => {
+                        if let Some(k) = fitted(Param::TrackerShift(axis)) {
+                            jac[(r, k)] = -1.0 / s;
+                        }
+                    }
+                    _ => {}
                 }
             }
         }

@@ -24,11 +24,21 @@ use crate::model::{Profile, SolverOptions};
 use lm::{LmError, LmOutcome, Problem, pseudo_inverse};
 use serde::Serialize;
 
-/// The instrument noise of each sensing channel [mm] (docs/model.md, "Measurement noise"): the
-/// profile's `[measurement] noise_mm`, or a cable's own `noise_mm`. A calibration fits with it
-/// alone and finds the model error from what is left.
+/// The instrument noise of every channel, in the profile's channel order (docs/model.md,
+/// "Measurement noise"): a sensing cable's `[measurement] noise_mm` or its own `noise_mm`, then
+/// the encoders', load cells' [N] and tracker's own. A calibration fits with it alone and
+/// finds the model error (of the sensing cables) from what is left.
 pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
-    profile.sensing_noise_mm()
+    crate::model::Robot::from_profile(profile).reading_noise()
+}
+
+/// `noise` of every channel with the model error `model_error_mm` (one per sensing cable)
+/// on the sensing cables, which come first: `sqrt(noise^2 + m^2)` there, the noise elsewhere.
+pub(crate) fn with_sensing_model_error(noise: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
+    let n = model_error_mm.len().min(noise.len());
+    let mut sigma = combined_sigma_mm(&noise[..n], &model_error_mm[..n]);
+    sigma.extend_from_slice(&noise[n..]);
+    sigma
 }
 
 /// Settings of a calibration.
@@ -38,7 +48,8 @@ pub struct CalibrateOptions {
     pub fit: Vec<FitItem>,
     /// Folds of the cross-validation: `None` for 5, or leave-one-out under 10 rows.
     pub folds: Option<usize>,
-    /// The instrument noise of each channel [mm]; `None`: the profile's ([`channel_noise_mm`]).
+    /// The instrument noise of each sensing channel [mm] (`--noise-mm`); `None`: the
+    /// profile's. The other channels keep their own ([`channel_noise_mm`]).
     pub sigma_mm: Option<Vec<f64>>,
     /// Levenberg-Marquardt iterations at most, per fit.
     pub max_iterations: usize,
@@ -85,6 +96,9 @@ pub enum CalibrateError {
     NoConvergence { iterations: usize, chi2: f64 },
     #[error("sigma: {0}")]
     Sigma(String),
+    /// A `--fit` item the profile has nothing for.
+    #[error("{0}")]
+    Fit(String),
     #[error("the calibration was cancelled: nothing fitted")]
     Cancelled,
 }
@@ -122,7 +136,7 @@ pub struct FitQuality {
     pub chi2: f64,
     pub dof: usize,
     pub chi2_per_dof: f64,
-    /// RMS of reading minus model, per sensing channel [mm].
+    /// RMS of reading minus model, per channel [mm, N for a load cell].
     pub rms_mm: Vec<f64>,
 }
 
@@ -151,10 +165,13 @@ pub struct Calibration {
     pub profile_name: String,
     /// Rows fitted.
     pub rows: usize,
-    /// Readings fitted (rows times sensing cables): what the parameters are counted against.
+    /// Readings fitted (rows times channels): what the parameters are counted against.
     pub readings: usize,
     pub fit: Vec<FitItem>,
-    /// The instrument noise of each channel [mm].
+    /// The readings of a row, in order (the channels of `noise_mm`, `sigma_mm` and the RMS).
+    #[serde(skip)]
+    pub channels: Vec<crate::model::ChannelKind>,
+    /// The instrument noise of each channel [mm, N for a load cell].
     pub noise_mm: Vec<f64>,
     /// What the model leaves with the best parameters (docs/model.md, "The model error"), written
     /// to the calibrated profile as `model_error_mm`.
@@ -179,13 +196,14 @@ pub struct Calibration {
 fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> {
     let largest = profile.max_tension_n.unwrap_or(10.0);
     let limit = APPLIED_LIMIT_FACTOR * largest;
+    let channels = profile.channels().len();
     for row in rows {
-        if row.readings_mm.len() != profile.sensing.len() {
+        if row.readings_mm.len() != channels {
             return Err(CalibrateError::CableCount {
                 origin: row.origin.clone(),
                 what: "readings",
                 got: row.readings_mm.len(),
-                expected: profile.sensing.len(),
+                expected: channels,
             });
         }
         if row.applied_n.len() != profile.actuating.len() {
@@ -302,21 +320,22 @@ pub fn calibrate_observed(
     observer: &mut dyn Observer,
 ) -> Result<Calibration, CalibrateError> {
     check_rows(profile, rows)?;
-    let noise_mm = options
-        .sigma_mm
-        .clone()
-        .unwrap_or_else(|| channel_noise_mm(profile));
-    if noise_mm.len() != profile.sensing.len()
-        || noise_mm.iter().any(|s| !s.is_finite() || *s <= 0.0)
-    {
-        return Err(CalibrateError::Sigma(format!(
-            "need one positive sigma per sensing cable ({}), got {noise_mm:?}",
-            profile.sensing.len()
-        )));
+    FitItem::check_profile(&options.fit, profile).map_err(CalibrateError::Fit)?;
+    let mut noise_mm = channel_noise_mm(profile);
+    if let Some(sensing) = &options.sigma_mm {
+        if sensing.len() != profile.sensing.len()
+            || sensing.iter().any(|s| !s.is_finite() || *s <= 0.0)
+        {
+            return Err(CalibrateError::Sigma(format!(
+                "need one positive sigma per sensing cable ({}), got {sensing:?}",
+                profile.sensing.len()
+            )));
+        }
+        noise_mm[..sensing.len()].copy_from_slice(sensing);
     }
     let set = ParamSet::new(profile, &options.fit);
     let free = set.basis().ncols();
-    let readings = rows.len() * profile.sensing.len();
+    let readings = rows.len() * noise_mm.len();
     if readings < free + 1 {
         return Err(CalibrateError::TooFewReadings {
             readings,
@@ -329,10 +348,7 @@ pub fn calibrate_observed(
 
     // Before: the input profile exactly as it is, weighed as the estimator would with it.
     let untouched = ParamSet::new(profile, &[]);
-    let profile_sigma = match &options.sigma_mm {
-        Some(noise) => combined_sigma_mm(noise, &profile.sensing_model_error_mm()),
-        None => profile.sensing_sigma_mm(),
-    };
+    let profile_sigma = with_sensing_model_error(&noise_mm, &profile.sensing_model_error_mm());
     let before_problem = Problem {
         base: profile,
         set: &untouched,
@@ -410,7 +426,9 @@ pub fn calibrate_observed(
                 key: param.key(),
                 name: param.label(),
                 before: param.shown(match param {
-                    Param::Gain(j) => profile.sensing[j].gain.ln(),
+                    Param::Gain(crate::model::ChannelKind::Sensing(j)) => {
+                        profile.sensing[j].gain.ln()
+                    }
                     _ => set.values[k],
                 }),
                 after: param.shown(x),
@@ -484,6 +502,7 @@ pub fn calibrate_observed(
         rows: rows.len(),
         readings,
         fit: options.fit.clone(),
+        channels: profile.channels(),
         noise_mm,
         model_error,
         sigma_mm,
@@ -580,9 +599,13 @@ impl<'a> Fitting<'a> {
         warm: Option<&[lm::RowSolution]>,
         progress: &mut dyn FnMut(Progress) -> bool,
     ) -> Result<Fitted, LmError> {
+        // The model error is the sensing cables' (they come first): the other channels are
+        // weighed by their own noise, and the model error is judged on the sensing residuals.
         let n = self.noise_mm.len();
+        let ns = self.base.sensing.len().min(n);
         let free = self.set.basis().ncols();
-        let dof = (rows.len() * n).saturating_sub(free);
+        let dof = (rows.len() * ns).saturating_sub(free);
+        let sensing_noise = &self.noise_mm[..ns];
         let mut sigma = self.noise_mm.to_vec();
         let mut outcome = self.problem(&rows, &sigma).fit_observed(
             start,
@@ -596,24 +619,25 @@ impl<'a> Fitting<'a> {
                 .residuals(&o.values, &o.equilibria);
             w.iter()
                 .enumerate()
+                .filter(|(k, _)| k % n < ns)
                 .map(|(k, r)| r * sigma[k % n])
                 .collect()
         };
-        let first = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
+        let first = model_error::estimate(&residual(&sigma, &outcome), sensing_noise, dof);
         let mut estimate = first;
         for _ in 0..30 {
             let m = estimate.model_error_mm;
             if m <= 0.0 {
                 break;
             }
-            sigma = combined_sigma_mm(self.noise_mm, &vec![m; n]);
+            sigma = with_sensing_model_error(self.noise_mm, &vec![m; ns]);
             outcome = self.problem(&rows, &sigma).fit_observed(
                 &outcome.values,
                 Some(&outcome.equilibria),
                 self.max_iterations,
                 &mut |_, _| progress(Progress::Refit),
             )?;
-            estimate = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
+            estimate = model_error::estimate(&residual(&sigma, &outcome), sensing_noise, dof);
             if (estimate.model_error_mm - m).abs() <= 0.01 * m {
                 break;
             }

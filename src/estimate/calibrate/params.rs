@@ -4,9 +4,11 @@
 //!
 //! Internal coordinates: `mu` as is, the stiffness as a scale `k` of the input profile's `E` and
 //! `G`, the gravity roll in radians about the base z axis (from the input profile's gravity),
-//! each gain as `ln a_j` (so that "geometric mean 1" is a linear constraint), each offset in mm.
+//! each gain as `ln a_j` (so that "geometric mean 1" is a linear constraint), each offset in mm
+//! (N for a load cell), each encoder's cable stretch in mm/N and the tip tracker's translation
+//! in mm (docs/model.md, "More sensors in the same fit").
 
-use crate::model::Profile;
+use crate::model::{ChannelKind, Profile};
 use serde::Serialize;
 
 /// What `--fit` can name.
@@ -25,17 +27,77 @@ pub enum FitItem {
     Offsets,
     /// Every sensing channel's gain.
     Gains,
+    /// Every motor encoder's gain.
+    EncoderGains,
+    /// Every motor encoder's offset.
+    EncoderOffsets,
+    /// The stretch of every cable with an encoder.
+    Stretch,
+    /// Every load cell's gain.
+    LoadCellGains,
+    /// Every load cell's offset.
+    LoadCellOffsets,
+    /// The tip tracker's translation (x, y, z).
+    TrackerTranslation,
 }
 
 impl FitItem {
-    pub const ALL: [FitItem; 6] = [
+    pub const ALL: [FitItem; 12] = [
         FitItem::Mu,
         FitItem::MuPerSegment,
         FitItem::Stiffness,
         FitItem::GravityRoll,
         FitItem::Offsets,
         FitItem::Gains,
+        FitItem::EncoderGains,
+        FitItem::EncoderOffsets,
+        FitItem::Stretch,
+        FitItem::LoadCellGains,
+        FitItem::LoadCellOffsets,
+        FitItem::TrackerTranslation,
     ];
+
+    /// Whether `profile` has what the item fits: encoders, load cells, a tracker (the others
+    /// every profile has).
+    pub fn applies_to(self, profile: &Profile) -> bool {
+        let kinds = profile.channels();
+        let any = |f: fn(&ChannelKind) -> bool| kinds.iter().any(f);
+        match self {
+            FitItem::EncoderGains | FitItem::EncoderOffsets | FitItem::Stretch => {
+                any(|k| matches!(k, ChannelKind::Encoder(_)))
+            }
+            FitItem::LoadCellGains | FitItem::LoadCellOffsets => {
+                any(|k| matches!(k, ChannelKind::LoadCell(_)))
+            }
+            FitItem::TrackerTranslation => profile.tracker.is_some(),
+            FitItem::Offsets | FitItem::Gains => !profile.sensing.is_empty(),
+            _ => true,
+        }
+    }
+
+    /// Refuses an item the profile has nothing for (`stretch` without an encoder), naming it.
+    pub fn check_profile(items: &[FitItem], profile: &Profile) -> Result<(), String> {
+        match items.iter().find(|i| !i.applies_to(profile)) {
+            None => Ok(()),
+            Some(item) => {
+                let what = match item {
+                    FitItem::EncoderGains | FitItem::EncoderOffsets | FitItem::Stretch => {
+                        "motor encoder (encoder_noise_mm in an [[actuating]] entry)"
+                    }
+                    FitItem::LoadCellGains | FitItem::LoadCellOffsets => {
+                        "load cell (load_cell_noise_n in an [[actuating]] entry)"
+                    }
+                    FitItem::TrackerTranslation => "tip tracker ([tracker])",
+                    _ => "sensing cable",
+                };
+                Err(format!(
+                    "--fit {}: the profile {} has no {what}",
+                    item.name(),
+                    profile.name
+                ))
+            }
+        }
+    }
 
     pub fn name(self) -> &'static str {
         match self {
@@ -45,6 +107,12 @@ impl FitItem {
             FitItem::GravityRoll => "gravity-roll",
             FitItem::Offsets => "offsets",
             FitItem::Gains => "gains",
+            FitItem::EncoderGains => "encoder-gains",
+            FitItem::EncoderOffsets => "encoder-offsets",
+            FitItem::Stretch => "stretch",
+            FitItem::LoadCellGains => "load-cell-gains",
+            FitItem::LoadCellOffsets => "load-cell-offsets",
+            FitItem::TrackerTranslation => "tracker-translation",
         }
     }
 
@@ -84,10 +152,14 @@ pub enum Param {
     Mu(Option<usize>),
     Stiffness,
     GravityRoll,
-    /// `ln a_j` of sensing cable `j` (0-based).
-    Gain(usize),
-    /// `o_j` [mm] of sensing cable `j` (0-based).
-    Offset(usize),
+    /// `ln a` of a channel's gain (a sensing cable, an encoder, a load cell).
+    Gain(ChannelKind),
+    /// `o` [mm, N for a load cell] of a channel's offset.
+    Offset(ChannelKind),
+    /// `c_j` [mm/N]: the stretch of actuating cable `j` (0-based) its encoder sees.
+    Stretch(usize),
+    /// The tracker's translation along axis 0 (x), 1 (y) or 2 (z) [mm].
+    TrackerShift(usize),
 }
 
 impl Param {
@@ -97,15 +169,26 @@ impl Param {
     }
 
     /// A short key for JSON and tables: `mu`, `mu_segment_2`, `stiffness_scale`,
-    /// `gravity_roll_deg`, `gain_3`, `offset_mm_1`.
+    /// `gravity_roll_deg`, `gain_3`, `offset_mm_1`, `encoder_gain_1`, `encoder_offset_mm_2`,
+    /// `stretch_mm_per_n_1`, `load_cell_gain_1`, `load_cell_offset_n_1`, `tracker_x_mm`.
     pub fn key(self) -> String {
         match self {
             Param::Mu(None) => "mu".into(),
             Param::Mu(Some(s)) => format!("mu_segment_{}", s + 1),
             Param::Stiffness => "stiffness_scale".into(),
             Param::GravityRoll => "gravity_roll_deg".into(),
-            Param::Gain(j) => format!("gain_{}", j + 1),
-            Param::Offset(j) => format!("offset_mm_{}", j + 1),
+            Param::Gain(ChannelKind::Sensing(j)) => format!("gain_{}", j + 1),
+            Param::Offset(ChannelKind::Sensing(j)) => format!("offset_mm_{}", j + 1),
+            Param::Gain(ChannelKind::Encoder(j)) => format!("encoder_gain_{}", j + 1),
+            Param::Offset(ChannelKind::Encoder(j)) => format!("encoder_offset_mm_{}", j + 1),
+            Param::Gain(ChannelKind::LoadCell(j)) => format!("load_cell_gain_{}", j + 1),
+            Param::Offset(ChannelKind::LoadCell(j)) => format!("load_cell_offset_n_{}", j + 1),
+            Param::Stretch(j) => format!("stretch_mm_per_n_{}", j + 1),
+            Param::TrackerShift(a)
+            | Param::Gain(ChannelKind::Tracker(a))
+            | Param::Offset(ChannelKind::Tracker(a)) => {
+                format!("tracker_{}_mm", ["x", "y", "z"][a.min(2)])
+            }
         }
     }
 
@@ -116,8 +199,24 @@ impl Param {
             Param::Mu(Some(s)) => format!("the friction coefficient of segment {}", s + 1),
             Param::Stiffness => "the stiffness scale".into(),
             Param::GravityRoll => "the gravity roll".into(),
-            Param::Gain(j) => format!("the gain of sensing cable {}", j + 1),
-            Param::Offset(j) => format!("the offset of sensing cable {}", j + 1),
+            Param::Gain(ChannelKind::Sensing(j)) => format!("the gain of sensing cable {}", j + 1),
+            Param::Offset(ChannelKind::Sensing(j)) => {
+                format!("the offset of sensing cable {}", j + 1)
+            }
+            Param::Gain(ChannelKind::Encoder(j)) => format!("the gain of encoder {}", j + 1),
+            Param::Offset(ChannelKind::Encoder(j)) => format!("the offset of encoder {}", j + 1),
+            Param::Gain(ChannelKind::LoadCell(j)) => {
+                format!("the gain of the load cell on cable {}", j + 1)
+            }
+            Param::Offset(ChannelKind::LoadCell(j)) => {
+                format!("the offset of the load cell on cable {}", j + 1)
+            }
+            Param::Stretch(j) => format!("the stretch of cable {}", j + 1),
+            Param::TrackerShift(a)
+            | Param::Gain(ChannelKind::Tracker(a))
+            | Param::Offset(ChannelKind::Tracker(a)) => {
+                format!("the tracker's translation in {}", ["x", "y", "z"][a.min(2)])
+            }
         }
     }
 
@@ -152,6 +251,9 @@ impl Param {
             Param::GravityRoll => sd > 1f64.to_radians(),
             // sd of ln a is the relative sd of a.
             Param::Gain(_) => sd > 0.1,
+            // A stretch is often near 0, where 10 % means nothing: at most 1 um/N either way.
+            Param::Stretch(_) => sd > (0.1 * x.abs()).max(1e-3),
+            Param::TrackerShift(_) => sd > 0.1,
             _ => sd > 0.1 * x.abs(),
         }
     }
@@ -163,7 +265,12 @@ impl Param {
             Param::Stiffness => (0.05, 20.0),
             Param::GravityRoll => (-std::f64::consts::PI, std::f64::consts::PI),
             Param::Gain(_) => (-3.0, 3.0),
+            Param::Offset(ChannelKind::LoadCell(_)) => {
+                crate::model::profile::LOAD_CELL_OFFSET_RANGE
+            }
             Param::Offset(_) => (-1e3, 1e3),
+            Param::Stretch(_) => crate::model::profile::STRETCH_RANGE,
+            Param::TrackerShift(_) => (-1e4, 1e4),
         }
     }
 }
@@ -180,6 +287,8 @@ pub struct ParamSet {
     pub relative_gains: bool,
     /// Actuating cables (0-based) of each segment, proximal first.
     pub segments: Vec<Vec<usize>>,
+    /// Every reading of a row, in the profile's channel order.
+    pub channels: Vec<ChannelKind>,
 }
 
 impl ParamSet {
@@ -211,19 +320,65 @@ impl ParamSet {
         let gains = items.contains(&FitItem::Gains);
         let relative_gains = gains && items.contains(&FitItem::Stiffness);
         let mut log_gains: Vec<f64> = profile.sensing.iter().map(|c| c.gain.ln()).collect();
-        if relative_gains {
+        if relative_gains && !log_gains.is_empty() {
             let mean = log_gains.iter().sum::<f64>() / log_gains.len() as f64;
             log_gains.iter_mut().for_each(|g| *g -= mean);
         }
         for (j, g) in log_gains.into_iter().enumerate() {
-            params.push(Param::Gain(j));
+            params.push(Param::Gain(ChannelKind::Sensing(j)));
             values.push(g);
             fitted.push(gains);
         }
         for (j, c) in profile.sensing.iter().enumerate() {
-            params.push(Param::Offset(j));
+            params.push(Param::Offset(ChannelKind::Sensing(j)));
             values.push(c.offset_mm);
             fitted.push(items.contains(&FitItem::Offsets));
+        }
+        // The other channels' own parameters, after the sensing cables' (so that a profile
+        // of sensing cables alone has the parameters it always had, in their order).
+        let mut push = |param: Param, value: f64, item: FitItem| {
+            params.push(param);
+            values.push(value);
+            fitted.push(items.contains(&item));
+        };
+        for kind in profile.channels() {
+            match kind {
+                ChannelKind::Encoder(j) => {
+                    let c = &profile.actuating[j];
+                    push(
+                        Param::Gain(kind),
+                        c.encoder_gain.ln(),
+                        FitItem::EncoderGains,
+                    );
+                    push(
+                        Param::Offset(kind),
+                        c.encoder_offset_mm,
+                        FitItem::EncoderOffsets,
+                    );
+                    push(Param::Stretch(j), c.stretch_mm_per_n, FitItem::Stretch);
+                }
+                ChannelKind::LoadCell(j) => {
+                    let c = &profile.actuating[j];
+                    push(
+                        Param::Gain(kind),
+                        c.load_cell_gain.ln(),
+                        FitItem::LoadCellGains,
+                    );
+                    push(
+                        Param::Offset(kind),
+                        c.load_cell_offset_n,
+                        FitItem::LoadCellOffsets,
+                    );
+                }
+                ChannelKind::Tracker(a) => {
+                    let t = profile
+                        .tracker
+                        .as_ref()
+                        .map_or(0.0, |t| t.translation_mm[a]);
+                    push(Param::TrackerShift(a), t, FitItem::TrackerTranslation);
+                }
+                ChannelKind::Sensing(_) => {}
+            }
         }
         ParamSet {
             params,
@@ -231,6 +386,7 @@ impl ParamSet {
             fitted,
             relative_gains,
             segments,
+            channels: profile.channels(),
         }
     }
 
@@ -272,8 +428,19 @@ impl ParamSet {
                     let (s, c) = v.sin_cos();
                     p.environment.gravity_mps2 = [c * gx - s * gy, s * gx + c * gy, gz];
                 }
-                Param::Gain(j) => p.sensing[j].gain = v.exp(),
-                Param::Offset(j) => p.sensing[j].offset_mm = v,
+                Param::Gain(ChannelKind::Sensing(j)) => p.sensing[j].gain = v.exp(),
+                Param::Offset(ChannelKind::Sensing(j)) => p.sensing[j].offset_mm = v,
+                Param::Gain(ChannelKind::Encoder(j)) => p.actuating[j].encoder_gain = v.exp(),
+                Param::Offset(ChannelKind::Encoder(j)) => p.actuating[j].encoder_offset_mm = v,
+                Param::Gain(ChannelKind::LoadCell(j)) => p.actuating[j].load_cell_gain = v.exp(),
+                Param::Offset(ChannelKind::LoadCell(j)) => p.actuating[j].load_cell_offset_n = v,
+                Param::Stretch(j) => p.actuating[j].stretch_mm_per_n = v,
+                Param::TrackerShift(a) => {
+                    if let Some(t) = &mut p.tracker {
+                        t.translation_mm[a] = v;
+                    }
+                }
+                Param::Gain(ChannelKind::Tracker(_)) | Param::Offset(ChannelKind::Tracker(_)) => {}
             }
         }
         if let Some(friction) = self.friction(values, p.actuating.len()) {
@@ -304,20 +471,10 @@ impl ParamSet {
             .collect()
     }
 
-    /// Where gain `j` (0-based) is.
-    pub fn gain_index(&self, j: usize) -> usize {
-        self.params
-            .iter()
-            .position(|p| *p == Param::Gain(j))
-            .expect("every sensing cable has a gain")
-    }
-
-    /// Where offset `j` (0-based) is.
-    pub fn offset_index(&self, j: usize) -> usize {
-        self.params
-            .iter()
-            .position(|p| *p == Param::Offset(j))
-            .expect("every sensing cable has an offset")
+    /// Where `param` is, when the set has it (every channel but the tracker's has a gain and
+    /// an offset; every encoder's cable a stretch; the tracker a translation).
+    pub fn index_of(&self, param: Param) -> Option<usize> {
+        self.params.iter().position(|p| *p == param)
     }
 
     /// The free coordinates: `values = start + basis * z`. A fitted parameter is one column,
@@ -327,7 +484,9 @@ impl ParamSet {
         let p = self.params.len();
         let mut cols: Vec<nalgebra::DVector<f64>> = Vec::new();
         let gains: Vec<usize> = (0..p)
-            .filter(|&i| matches!(self.params[i], Param::Gain(_)) && self.fitted[i])
+            .filter(|&i| {
+                matches!(self.params[i], Param::Gain(ChannelKind::Sensing(_))) && self.fitted[i]
+            })
             .collect();
         for i in self.fitted_indices() {
             if self.relative_gains && gains.contains(&i) {

@@ -14,7 +14,6 @@
 use super::lm::{Problem, RunRow, pseudo_inverse};
 use super::params::{FitItem, Param, ParamSet};
 use super::{CalibrateError, Correlation};
-use crate::model::profile::combined_sigma_mm;
 use crate::model::{Profile, SolverOptions};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -114,12 +113,15 @@ fn limit(param: Param, x: f64) -> f64 {
         Param::GravityRoll => 1f64.to_radians(),
         // The sd of ln a is the relative sd of a.
         Param::Gain(_) => 0.05,
+        Param::Stretch(_) => (0.05 * x.abs()).max(1e-3),
+        Param::TrackerShift(_) => 0.1,
         _ => 0.05 * x.abs().max(1e-6),
     }
 }
 
 /// Plans the loads that determine the parameters `fit` of `profile` at the instrument noise
-/// `noise_mm` and the model error `model_error_mm` (one for every channel).
+/// `noise_mm` (one per sensing cable; the other channels keep their own) and the model error
+/// `model_error_mm` (one for every sensing cable).
 pub fn plan(
     profile: &Profile,
     fit: &[FitItem],
@@ -136,7 +138,12 @@ pub fn plan(
         ));
     }
     let n = profile.sensing.len();
-    let sigma = combined_sigma_mm(noise_mm, &vec![model_error_mm; n]);
+    let mut noise = super::channel_noise_mm(profile);
+    for (k, s) in noise_mm.iter().take(n).enumerate() {
+        noise[k] = *s;
+    }
+    let sigma = super::with_sensing_model_error(&noise, &vec![model_error_mm; n]);
+    let n = sigma.len();
     let loads = candidates(profile, &set.segments);
     let rows: Vec<RunRow> = loads
         .iter()

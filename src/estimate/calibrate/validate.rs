@@ -188,11 +188,7 @@ pub fn estimate_row(
     profile: &Profile,
     readings_mm: &[f64],
 ) -> Option<RowEstimate> {
-    let corrected: Vec<f64> = readings_mm
-        .iter()
-        .zip(&profile.sensing)
-        .map(|(m, c)| (m - c.offset_mm) / c.gain)
-        .collect();
+    let corrected = profile.corrected_readings(readings_mm);
     estimator
         .estimate(&corrected, &SlackChoice::Auto, None)
         .ok()
@@ -212,11 +208,13 @@ pub fn estimate_tensions(
     estimate_row(estimator, profile, readings_mm).map(|r| r.tensions_n)
 }
 
-/// The estimator a lab would run with `profile`: its channels weighed by the instrument noise
-/// `noise_mm` and the profile's model error.
+/// The estimator a lab would run with `profile`: its sensing cables weighed by the instrument
+/// noise `noise_mm` (every channel's; the other channels' noise is the profile's own) and the
+/// profile's model error.
 fn estimator_for(profile: &Profile, noise_mm: &[f64]) -> Option<Estimator> {
+    let sensing = profile.sensing.len().min(noise_mm.len());
     let opts = EstimatorOptions {
-        noise: Noise::PerChannel(noise_mm.to_vec()),
+        noise: Noise::PerChannel(noise_mm[..sensing].to_vec()),
         model_error: ModelError::Profile,
         ..EstimatorOptions::default()
     };

@@ -67,9 +67,13 @@ impl App {
             );
             return;
         }
-        let readings = rows.len() * self.profile.sensing.len();
-        self.mode =
-            Mode::CalibrateSetup(FitPicker::new(&self.calibration_fit, rows.len(), readings));
+        let readings = rows.len() * self.profile.channels().len();
+        self.mode = Mode::CalibrateSetup(FitPicker::new(
+            &self.profile,
+            &self.calibration_fit,
+            rows.len(),
+            readings,
+        ));
     }
 
     /// The session's rows with every applied tension, as runs with known tensions.

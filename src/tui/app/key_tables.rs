@@ -221,7 +221,8 @@ fn places() -> Vec<Place> {
         Place {
             name: "calibration setup",
             enter: |app, _| {
-                let p = fit_picker::FitPicker::new(&[FitItem::Mu], 3, 9);
+                let profile = crate::model::Profile::builtin("single-3").unwrap();
+                let p = fit_picker::FitPicker::new(&profile, &[FitItem::Mu], 3, 9);
                 overlay(app, Mode::CalibrateSetup(p));
             },
             takes: |_, k| anywhere(k) || fit_picker::KEYS.command(k).is_some(),

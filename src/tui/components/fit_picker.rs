@@ -15,7 +15,10 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitPicker {
-    /// The highlighted line of [`FitItem::ALL`].
+    /// What the profile can fit, in the order of [`FitItem::ALL`] (the encoders', load
+    /// cells' and tracker's parameters only when it has them).
+    pub items: Vec<FitItem>,
+    /// The highlighted line of `items`.
     pub selected: usize,
     /// What is checked.
     pub chosen: Vec<FitItem>,
@@ -34,12 +37,26 @@ pub enum FitPickerAction {
 }
 
 impl FitPicker {
-    /// The picker with `chosen` checked (the last calibration's, or the command line's
-    /// default) for `rows` rows of `readings` readings.
-    pub fn new(chosen: &[FitItem], rows: usize, readings: usize) -> FitPicker {
+    /// The picker of what `profile` can fit, with `chosen` checked (the last calibration's,
+    /// or the command line's default) for `rows` rows of `readings` readings.
+    pub fn new(
+        profile: &crate::model::Profile,
+        chosen: &[FitItem],
+        rows: usize,
+        readings: usize,
+    ) -> FitPicker {
+        let items: Vec<FitItem> = FitItem::ALL
+            .into_iter()
+            .filter(|i| i.applies_to(profile))
+            .collect();
         FitPicker {
+            chosen: chosen
+                .iter()
+                .copied()
+                .filter(|c| items.contains(c))
+                .collect(),
+            items,
             selected: 0,
-            chosen: chosen.to_vec(),
             rows,
             readings,
         }
@@ -65,21 +82,25 @@ impl FitPicker {
 
     /// The picker's answer to `key`: what [`KEYS`] says it does.
     pub fn key(&mut self, key: KeyEvent) -> FitPickerAction {
-        let n = FitItem::ALL.len();
+        let n = self.items.len().max(1);
         match KEYS.command(key) {
             None => {}
             Some(Command::Cancel) => return FitPickerAction::Cancel,
             Some(Command::Start) => return FitPickerAction::Start(self.chosen.clone()),
             Some(Command::Up) => self.selected = (self.selected + n - 1) % n,
             Some(Command::Down) => self.selected = (self.selected + 1) % n,
-            Some(Command::Toggle) => self.toggle(FitItem::ALL[self.selected]),
+            Some(Command::Toggle) => {
+                if let Some(&item) = self.items.get(self.selected) {
+                    self.toggle(item);
+                }
+            }
         }
         FitPickerAction::Stay
     }
 
     /// `[x] mu` per parameter, the highlighted one first marked by the overlay.
     pub fn lines(&self) -> Vec<String> {
-        FitItem::ALL
+        self.items
             .iter()
             .map(|item| {
                 let mark = if self.chosen.contains(item) { 'x' } else { ' ' };
@@ -96,8 +117,14 @@ fn describe(item: FitItem) -> &'static str {
         FitItem::MuPerSegment => "mu-per-segment: a friction coefficient per segment",
         FitItem::Stiffness => "stiffness: a scale of E and G",
         FitItem::GravityRoll => "gravity-roll: the robot's roll about the base axis",
-        FitItem::Offsets => "offsets: each reading's zero",
-        FitItem::Gains => "gains: each reading's scale",
+        FitItem::Offsets => "offsets: each sensing reading's zero",
+        FitItem::Gains => "gains: each sensing reading's scale",
+        FitItem::EncoderGains => "encoder-gains: each motor encoder's scale",
+        FitItem::EncoderOffsets => "encoder-offsets: each motor encoder's zero",
+        FitItem::Stretch => "stretch: each encoder cable's stretch (mm/N)",
+        FitItem::LoadCellGains => "load-cell-gains: each load cell's scale",
+        FitItem::LoadCellOffsets => "load-cell-offsets: each load cell's zero",
+        FitItem::TrackerTranslation => "tracker-translation: the tracker's origin",
     }
 }
 
@@ -126,7 +153,9 @@ impl FitPicker {
     /// `k` first: which parameters to fit, checked off.
     pub fn draw(&self, frame: &mut Frame, area: Rect) {
         let picker = self;
-        let rect = centered(area, 68, 14);
+        // Two borders, the items, a blank line and the note, with room around them.
+        let height = u16::try_from(self.items.len() + 8).unwrap_or(u16::MAX);
+        let rect = centered(area, 68, height);
         frame.render_widget(Clear, rect);
         let block = Block::bordered()
             .title(title(&format!(
@@ -172,7 +201,8 @@ mod tests {
 
     #[test]
     fn space_checks_and_mu_excludes_mu_per_segment() {
-        let mut p = FitPicker::new(&[FitItem::Mu, FitItem::Stiffness], 8, 24);
+        let profile = crate::model::Profile::builtin("single-3").unwrap();
+        let mut p = FitPicker::new(&profile, &[FitItem::Mu, FitItem::Stiffness], 8, 24);
         p.key(key(KeyCode::Down));
         p.key(key(KeyCode::Char(' ')));
         assert_eq!(p.chosen, [FitItem::MuPerSegment, FitItem::Stiffness]);
