@@ -160,7 +160,7 @@ fn batch(c: &mut Criterion) {
                 &single,
                 &Units::mm(3),
                 &SlackChoice::Auto,
-                None,
+                Default::default(),
                 std::io::Cursor::new(input.as_bytes()),
                 &mut out,
                 |_, _| {},

@@ -267,7 +267,7 @@ fn the_log_of_every_channel_is_read_again_by_a_batch_and_a_replay() {
         &estimator,
         &Units::for_profile(&p),
         &cablescope::estimate::SlackChoice::Auto,
-        None,
+        Default::default(),
         Cursor::new(input),
         &mut out,
         |_, _| {},

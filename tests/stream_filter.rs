@@ -10,7 +10,7 @@ mod estimate_common;
 use cablescope::estimate::{Estimator, EstimatorOptions, FilterSettings};
 use cablescope::model::profile::FilterKeys;
 use cablescope::model::{Profile, Robot};
-use cablescope::session::{Columns, Pipeline, Sample, Units, run_batch};
+use cablescope::session::{BatchExtras, Columns, Pipeline, Sample, Units, run_batch};
 use common::{TempDir, logs_in, read_csv, run_cli};
 use estimate_common::{Rng, forward};
 use std::io::Cursor;
@@ -185,9 +185,12 @@ fn the_batch_over_a_pipelines_log_filters_to_the_same_tensions() {
         &est,
         &Units::for_profile(&profile),
         &cablescope::estimate::SlackChoice::Auto,
-        Some(FilterSettings {
-            accel_n_per_s2: 10.0,
-        }),
+        BatchExtras {
+            filter: Some(FilterSettings {
+                accel_n_per_s2: 10.0,
+            }),
+            feed: None,
+        },
         Cursor::new(csv.into_bytes()),
         &mut out,
         |_, _| {},

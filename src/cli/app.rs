@@ -3,21 +3,38 @@
 
 use super::globals::Globals;
 use super::replay::ReplayArgs;
+use crate::session::FeedTarget;
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::tui::LiveSpec;
 
-/// `--max-tension-n` is the app's: refused before a subcommand.
-pub fn refuse_app_options(max_tension_n: Option<f64>, subcommand: bool) -> Result<(), String> {
-    if max_tension_n.is_some() && subcommand {
+/// `--max-tension-n` and `--emit` before a subcommand are the app's: refused there (`stream`
+/// and `replay` take their own `--emit` after the subcommand).
+pub fn refuse_app_options(cli: &super::args::Cli, subcommand: bool) -> Result<(), String> {
+    if cli.max_tension_n.is_some() && subcommand {
         return Err("--max-tension-n is the bench app's (no subcommand)".into());
+    }
+    if cli.emit.is_some() && subcommand {
+        return Err(
+            "--emit before a subcommand is the bench app's: give it after stream or replay \
+             (cablescope stream --emit ...)"
+                .into(),
+        );
     }
     Ok(())
 }
 
 /// The bench app with the global options' profile, log folder and source, and the bars'
 /// full scale `max_tension_n` [N] when the operator gives one.
-pub fn run(g: &Globals, max_tension_n: Option<f64>) -> Result<(), String> {
+pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Result<(), String> {
+    let emit = emit.map(FeedTarget::parse).transpose()?;
+    if emit == Some(FeedTarget::Stdout) {
+        return Err(
+            "--emit -: the app draws on the terminal; give --emit udp://HOST:PORT (stream \
+             --emit - writes JSON lines with no UI)"
+                .into(),
+        );
+    }
     if g.demo && g.port.is_some() {
         return Err("give either --demo or --port, not both".into());
     }
@@ -42,6 +59,7 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>) -> Result<(), String> {
         &g.log_dir_or_default(),
         live,
         max_tension_n,
+        emit,
     )
 }
 
@@ -93,10 +111,18 @@ mod tests {
                 "{bad}: {err}"
             );
         }
-        assert_eq!(refuse_app_options(Some(12.0), false), Ok(()));
+        let cli = Cli::try_parse_from(["cablescope", "--max-tension-n", "12"]).unwrap();
+        assert_eq!(refuse_app_options(&cli, false), Ok(()));
         assert_eq!(
-            refuse_app_options(Some(12.0), true).unwrap_err(),
+            refuse_app_options(&cli, true).unwrap_err(),
             "--max-tension-n is the bench app's (no subcommand)"
+        );
+        let cli = Cli::try_parse_from(["cablescope", "--emit", "udp://127.0.0.1:9870"]).unwrap();
+        assert_eq!(refuse_app_options(&cli, false), Ok(()));
+        assert!(
+            refuse_app_options(&cli, true)
+                .unwrap_err()
+                .starts_with("--emit before a subcommand is the bench app's")
         );
     }
 }

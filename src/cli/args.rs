@@ -25,6 +25,10 @@ pub struct Cli {
     /// 2 or 5 times a power of ten [default: the profile's max_tension_n, else 10].
     #[arg(long, value_parser = super::globals::parse_positive, allow_hyphen_values = true)]
     pub max_tension_n: Option<f64>,
+    /// The app's live feed out: every row logged also goes, as one JSON object (the keys of
+    /// estimate --json), to udp://HOST:PORT.
+    #[arg(long)]
+    pub emit: Option<String>,
 }
 
 #[derive(Subcommand)]

@@ -68,8 +68,16 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             }
             let mut profile = replay_profile(input, args.profile)?;
             args.fit.apply_filter(&mut profile)?;
-            let summary =
-                batch_to_file(&profile, &slack, input, output, args.force, true, options)?;
+            let summary = batch_to_file(BatchFile {
+                profile: &profile,
+                slack: &slack,
+                input,
+                output,
+                force: args.force,
+                progress_bar: true,
+                options,
+                feed: None,
+            })?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 note(&format!("{}: line {line}: {reason}", input.display()));
             }
@@ -82,18 +90,35 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     }
 }
 
+/// A batch over one file: what [`batch_to_file`] reads, writes and how.
+pub struct BatchFile<'a> {
+    pub profile: &'a Profile,
+    pub slack: &'a SlackChoice,
+    pub input: &'a Path,
+    pub output: &'a Path,
+    /// Replace an existing output file.
+    pub force: bool,
+    /// Show the progress bar on stderr.
+    pub progress_bar: bool,
+    pub options: EstimatorOptions,
+    /// The live feed every row goes to (`--emit`), when there is one.
+    pub feed: Option<&'a mut crate::session::Feed>,
+}
+
 /// Re-estimates the CSV file `input` into `output` (written whole, then renamed into place;
 /// never over an input; over an existing file only with `force`), with the profile copy
 /// beside it. A progress bar on stderr when `bar`.
-pub fn batch_to_file(
-    profile: &Profile,
-    slack: &SlackChoice,
-    input: &Path,
-    output: &Path,
-    force: bool,
-    bar: bool,
-    options: EstimatorOptions,
-) -> Result<BatchSummary, String> {
+pub fn batch_to_file(job: BatchFile) -> Result<BatchSummary, String> {
+    let BatchFile {
+        profile,
+        slack,
+        input,
+        output,
+        force,
+        progress_bar: bar,
+        options,
+        feed,
+    } = job;
     let estimator =
         Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
     estimator.check_slack(slack).map_err(|e| e.to_string())?;
@@ -128,7 +153,10 @@ pub fn batch_to_file(
         &estimator,
         &Units::for_profile(profile),
         slack,
-        crate::estimate::TensionFilter::settings_of(profile),
+        crate::session::BatchExtras {
+            filter: crate::estimate::TensionFilter::settings_of(profile),
+            feed,
+        },
         std::io::BufReader::new(reader),
         &mut out,
         |done, total| {

@@ -1,13 +1,13 @@
 //! `cablescope replay --headless`: a recorded session log re-estimated into a new CSV (the
 //! app's replay is in `tui`).
 
-use super::estimate::batch_to_file;
+use super::estimate::{BatchFile, batch_to_file};
 use super::globals::{Globals, parse_positive};
 use super::report::batch_summary_text;
 use crate::estimate::{EstimatorOptions, SlackChoice};
 use crate::model::Profile;
 use crate::session::console::{note, print_out};
-use crate::session::{BatchSummary, replay_profile};
+use crate::session::{BatchSummary, Feed, FeedTarget, replay_profile};
 use std::path::{Path, PathBuf};
 
 /// `cablescope replay`: feed a recorded session log back through the estimator.
@@ -27,6 +27,10 @@ pub struct ReplayArgs {
     /// Replace an existing --output file.
     #[arg(long, requires = "output")]
     pub force: bool,
+    /// Send every re-estimated row, one JSON object each (the keys of estimate --json): to
+    /// udp://HOST:PORT, or - for JSON lines on stdout (--headless only).
+    #[arg(long, requires = "headless")]
+    pub emit: Option<String>,
     #[command(flatten)]
     pub fit: super::fit_args::FitArgs,
 }
@@ -43,12 +47,39 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
         Some(output) => {
             let options = args.fit.options()?;
             let slack = args.fit.slack(None)?;
-            let summary =
-                replay_headless(&args.log, &profile, output, args.force, options, &slack)?;
+            let target = args.emit.as_deref().map(FeedTarget::parse).transpose()?;
+            let mut feed = target.as_ref().map(Feed::open).transpose()?;
+            let summary = batch_to_file(BatchFile {
+                profile: &profile,
+                slack: &slack,
+                input: &args.log,
+                output,
+                force: args.force,
+                progress_bar: false,
+                options,
+                feed: feed.as_mut(),
+            });
+            let sent = feed.map(Feed::finish);
+            let summary = summary?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 note(&format!("{}: line {line}: {reason}", args.log.display()));
             }
-            print_out(&batch_summary_text(&summary))
+            if let (Some(target), Some(c)) = (&target, sent) {
+                note(&format!(
+                    "cablescope: feed to {}: {} sent, {} dropped",
+                    target.label(),
+                    c.sent,
+                    c.dropped
+                ));
+            }
+            // With the feed on stdout, the summary goes to stderr.
+            match target {
+                Some(FeedTarget::Stdout) => {
+                    note(batch_summary_text(&summary).trim_end());
+                    Ok(())
+                }
+                _ => print_out(&batch_summary_text(&summary)),
+            }
         }
         None => Err("replay --headless needs --output OUT.csv".into()),
     }
@@ -64,5 +95,14 @@ pub fn replay_headless(
     options: EstimatorOptions,
     slack: &SlackChoice,
 ) -> Result<BatchSummary, String> {
-    batch_to_file(profile, slack, log, output, force, false, options)
+    batch_to_file(BatchFile {
+        profile,
+        slack,
+        input: log,
+        output,
+        force,
+        progress_bar: false,
+        options,
+        feed: None,
+    })
 }

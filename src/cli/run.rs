@@ -43,7 +43,7 @@ where
 /// The subcommand of a parsed command line.
 fn dispatch(cli: &Cli) -> Result<(), String> {
     let g = &cli.globals;
-    app::refuse_app_options(cli.max_tension_n, cli.command.is_some())?;
+    app::refuse_app_options(cli, cli.command.is_some())?;
     match &cli.command {
         Some(Command::Simulate { tensions, json }) => simulate::run(g, tensions, *json),
         Some(Command::Estimate {
@@ -101,7 +101,7 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             super::clean_up_on_signals()?;
             plot::run(args)
         }
-        None => app::run(g, cli.max_tension_n),
+        None => app::run(g, cli.max_tension_n, cli.emit.as_deref()),
     }
 }
 

@@ -7,7 +7,10 @@ use super::globals::Globals;
 use super::{profile, stop_on_signals};
 use crate::model::Profile;
 use crate::session::console::note;
-use crate::session::{ErrorsLog, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts, TareKind};
+use crate::session::{
+    ErrorsLog, Feed, FeedCounts, FeedTarget, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts,
+    TareKind,
+};
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::{SourceEvent, SourceSpec};
@@ -36,6 +39,11 @@ pub struct StreamArgs {
     /// Take the first reading as the robot held straight (it stands for zero).
     #[arg(long)]
     pub tare_straight: bool,
+    /// Send every row as it is made, one JSON object each (the keys of estimate --json): to
+    /// udp://HOST:PORT, or - for JSON lines on stdout. A slow or absent receiver loses feed
+    /// objects, counted at the end, never rows of the log.
+    #[arg(long)]
+    pub emit: Option<String>,
     #[command(flatten)]
     pub fit: super::fit_args::FitArgs,
 }
@@ -84,6 +92,7 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         status: true,
         estimator: args.fit.options()?,
         slack: args.fit.slack(None)?,
+        emit: args.emit.as_deref().map(FeedTarget::parse).transpose()?,
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
     note(&format!(
@@ -96,6 +105,14 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         summary.counts.bad_lines,
         summary.errors_log.display()
     ));
+    if let (Some(target), Some(feed)) = (&opts.emit, summary.feed) {
+        note(&format!(
+            "cablescope: feed to {}: {} sent, {} dropped",
+            target.label(),
+            feed.sent,
+            feed.dropped
+        ));
+    }
     Ok(())
 }
 
@@ -124,6 +141,8 @@ pub struct StreamOptions {
     pub estimator: crate::estimate::EstimatorOptions,
     /// Automatic, or the driven cables of `--driven`.
     pub slack: crate::estimate::SlackChoice,
+    /// Where `--emit` sends each row, when it was given.
+    pub emit: Option<FeedTarget>,
 }
 
 /// How a stream ended.
@@ -133,6 +152,8 @@ pub struct StreamSummary {
     pub errors_log: PathBuf,
     pub counts: StreamCounts,
     pub seconds: f64,
+    /// How the feed went, when there was one.
+    pub feed: Option<FeedCounts>,
 }
 
 /// Runs the stream until `--samples`, `--duration`, the source's end, or `stop` (set by
@@ -154,6 +175,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     let mut log =
         SessionLog::create(&opts.log_dir, started, &opts.profile).map_err(|e| e.to_string())?;
     let mut errors = ErrorsLog::create(log.path()).map_err(|e| e.to_string())?;
+    let mut feed = opts.emit.as_ref().map(Feed::open).transpose()?;
     let source = opts
         .source
         .spawn(&opts.profile)
@@ -210,7 +232,14 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 }
                 _ => None,
             };
-            ended = handle(&event, skip, &mut pipeline, &mut rows, &mut errors)?;
+            ended = handle(
+                &event,
+                skip,
+                &mut pipeline,
+                &mut rows,
+                &mut errors,
+                feed.as_mut(),
+            )?;
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
         rows.clear();
@@ -227,6 +256,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 &mut pipeline,
                 &mut rows,
                 &mut errors,
+                feed.as_mut(),
             )?;
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
@@ -237,17 +267,19 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         errors_log: errors.path().to_path_buf(),
         counts: pipeline.counts.clone(),
         seconds: clock.elapsed().as_secs_f64(),
+        feed: feed.map(Feed::finish),
     })
 }
 
-/// Turns one event into a row for `rows` (or an errors-log line); true when the source has
-/// ended.
+/// Turns one event into a row for `rows` (or an errors-log line), sent to the feed as soon as
+/// it is made; true when the source has ended.
 fn handle(
     event: &SourceEvent,
     skip: Option<&str>,
     pipeline: &mut Pipeline,
     rows: &mut Vec<LogRow>,
     errors: &mut ErrorsLog,
+    feed: Option<&mut Feed>,
 ) -> Result<bool, String> {
     match event {
         SourceEvent::Sample {
@@ -256,7 +288,14 @@ fn handle(
             applied_n,
             ..
         } => {
-            rows.push(pipeline.row(*received, sample, applied_n.as_deref(), skip));
+            let row = pipeline.row(*received, sample, applied_n.as_deref(), skip);
+            if let Some(feed) = feed {
+                let estimate = pipeline
+                    .estimate_of_last_row()
+                    .map(|e| (pipeline.estimator(), e));
+                feed.send(&row, estimate);
+            }
+            rows.push(row);
         }
         SourceEvent::BadLine {
             received,

@@ -312,19 +312,21 @@ fn check_robot(
 /// far as the first pass read, for the rows. A read error in the second pass is an input
 /// error after some rows were written.
 ///
-/// With `filter`, the rows are filtered over time in file order (docs/model.md, "Filtering a
-/// stream over time") at each row's `device_t_s`, else its `elapsed_s`; an input with neither
-/// column is refused, and a row without a time or a fit restarts the filter.
+/// With `extras.filter`, the rows are filtered over time in file order (docs/model.md,
+/// "Filtering a stream over time") at each row's `device_t_s`, else its `elapsed_s`; an input
+/// with neither column is refused, and a row without a time or a fit restarts the filter.
+/// With `extras.feed`, every row goes to the live feed as it is made.
 pub fn run_batch<R: Read + Seek, W: Write>(
     estimator: &Estimator,
     units: &Units,
     slack: &SlackChoice,
-    filter: Option<FilterSettings>,
+    extras: BatchExtras,
     input: R,
     output: W,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<BatchSummary, BatchError> {
     let started = Instant::now();
+    let BatchExtras { filter, mut feed } = extras;
     let robot = estimator.robot();
     let columns = Columns::for_robot(robot).with_filter(filter.is_some());
     let mut input = input;
@@ -505,11 +507,8 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });
-        let row_time = time_idx
-            .iter()
-            .flatten()
-            .find_map(|&k| cells.get(k)?.trim().parse::<f64>().ok())
-            .filter(|t| t.is_finite());
+        let row_time =
+            row_time_of(&cells, time_idx[0]).or_else(|| row_time_of(&cells, time_idx[1]));
         let row = match outcome {
             Ok((measured_mm, estimate, solve)) => {
                 match &estimate.quality {
@@ -547,6 +546,17 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         };
         row.record_into(&columns, &mut produced)
             .map_err(|e| BatchError::Output(e.to_string()))?;
+        if let Some(feed) = feed.as_deref_mut() {
+            // The row as written: its times are the input's (the new row keeps them).
+            let mut sent = row.clone();
+            sent.meta.elapsed_s = row_time_of(&cells, time_idx[1]).unwrap_or(0.0);
+            sent.meta.device_t_s = row_time_of(&cells, time_idx[0]);
+            let estimate = tracker
+                .warm()
+                .filter(|_| sent.values.is_some())
+                .map(|e| (estimator, e));
+            feed.send(&sent, estimate);
+        }
         let out = source.iter().enumerate().map(|(k, from)| match from {
             Some(Some(i)) => cells.get(*i).map_or("", String::as_str),
             Some(None) => "",
@@ -560,6 +570,19 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     summary.applied = errs.finish();
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// What a batch may do besides estimating: filter over time, send each row to a live feed.
+#[derive(Default)]
+pub struct BatchExtras<'a> {
+    pub filter: Option<FilterSettings>,
+    pub feed: Option<&'a mut super::feed::Feed>,
+}
+
+/// The number in cell `k` of a row, when there is one.
+fn row_time_of(cells: &[String], k: Option<usize>) -> Option<f64> {
+    k.and_then(|k| cells.get(k)?.trim().parse::<f64>().ok())
+        .filter(|t| t.is_finite())
 }
 
 /// Running sums of the tension errors against the applied tensions.

@@ -172,6 +172,8 @@ pub struct App {
     history_cable: usize,
     /// The last key was Enter (a CR): an LF right after it is part of the same CR LF.
     after_cr: bool,
+    /// The live feed out (`--emit`), when there is one: every row logged goes to it too.
+    feed: Option<crate::session::Feed>,
 }
 
 impl App {
@@ -221,6 +223,7 @@ impl App {
             calibration_runs: 0,
             history_cable: 0,
             after_cr: false,
+            feed: None,
         })
     }
 

@@ -68,13 +68,14 @@ pub fn run(
     log_dir: &Path,
     live: Option<LiveSpec>,
     max_tension_n: Option<f64>,
+    emit: Option<crate::session::FeedTarget>,
 ) -> Result<(), String> {
     let (profile, path) = Profile::resolve(profile_spec).map_err(|e| e.to_string())?;
     let origin = match path {
         Some(p) => ProfileSource::File(p),
         None => ProfileSource::BuiltIn(profile.name.clone()),
     };
-    run_with(profile, origin, log_dir, live, max_tension_n)
+    run_with(profile, origin, log_dir, live, max_tension_n, emit)
 }
 
 /// `cablescope replay LOG` in the app: the log's rows fed back at `speed` times their pace,
@@ -109,7 +110,7 @@ pub fn run_replay(
         log: log.to_path_buf(),
         speed,
     };
-    run_with(profile, origin, log_dir, Some(spec), None)
+    run_with(profile, origin, log_dir, Some(spec), None, None)
 }
 
 fn run_with(
@@ -118,6 +119,7 @@ fn run_with(
     log_dir: &Path,
     live: Option<LiveSpec>,
     max_tension_n: Option<f64>,
+    emit: Option<crate::session::FeedTarget>,
 ) -> Result<(), String> {
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
@@ -128,6 +130,9 @@ fn run_with(
         .map_err(|e| e.to_string())?;
     if !stdout().is_terminal() {
         return Err("the bench app needs a terminal (use a subcommand for batch work)".into());
+    }
+    if let Some(target) = &emit {
+        app.set_feed(crate::session::Feed::open(target)?);
     }
     let effects = match live {
         Some(spec) => app.start_source(spec),

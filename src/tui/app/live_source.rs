@@ -273,6 +273,7 @@ impl App {
             .map(|t| t.note())
             .filter(|n| marked.is_none() && row.meta.note.ends_with(n.as_str()));
         let logged = self.write_row(&row, received);
+        self.emit(&row, estimate.as_ref());
         if let Err(e) = &logged {
             self.say(Level::Error, format!("NOT LOGGED: {e}"));
         } else if let Some(note) = &marked {

@@ -53,6 +53,27 @@ impl App {
         result.map_err(|e| e.to_string())
     }
 
+    /// Sends `row` (with its `estimate`) to the live feed, when there is one.
+    pub(super) fn emit(&mut self, row: &LogRow, estimate: Option<&crate::estimate::Estimate>) {
+        if let Some(feed) = &mut self.feed {
+            let estimator = match &self.live {
+                Some(live) => live.pipeline.estimator(),
+                None => &self.estimator,
+            };
+            feed.send(row, estimate.map(|e| (estimator, e)));
+        }
+    }
+
+    /// Every row logged from now on goes to `feed` too (`--emit`).
+    pub fn set_feed(&mut self, feed: crate::session::Feed) {
+        self.feed = Some(feed);
+    }
+
+    /// The live feed, when there is one.
+    pub fn feed(&self) -> Option<&crate::session::Feed> {
+        self.feed.as_ref()
+    }
+
     /// The open log, created (named after `at`) when none is open.
     pub(super) fn open_log(&mut self, at: OffsetDateTime) -> Result<&mut SessionLog, LogError> {
         let log = match self.log.take() {
