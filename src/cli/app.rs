@@ -25,7 +25,7 @@ pub fn refuse_app_options(cli: &super::args::Cli, subcommand: bool) -> Result<()
 }
 
 /// The bench app with the global options' profile, log folder and source, and the bars'
-/// full scale `max_tension_n` [N] when the operator gives one.
+/// full scale `max_tension_n` (N) when the operator gives one.
 pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Result<(), String> {
     let emit = emit.map(FeedTarget::parse).transpose()?;
     if emit == Some(FeedTarget::Stdout) {

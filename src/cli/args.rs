@@ -21,7 +21,7 @@ pub struct Cli {
     pub command: Option<Command>,
     #[command(flatten)]
     pub globals: Globals,
-    /// The app's full scale of the tension bars [N] for the whole session, rounded up to 1,
+    /// The app's full scale of the tension bars (N) for the whole session, rounded up to 1,
     /// 2 or 5 times a power of ten [default: the profile's max_tension_n, else 10].
     #[arg(long, value_parser = super::globals::parse_positive, allow_hyphen_values = true)]
     pub max_tension_n: Option<f64>,

@@ -42,7 +42,7 @@ pub struct CalibrateArgs {
     /// the sd each will have at the declared noise and model error; nothing is read or written.
     #[arg(long, conflicts_with_all = ["input", "output", "folds", "force"])]
     pub plan: bool,
-    /// The model error a --plan assumes [mm] (default: the profile's model_error_mm).
+    /// The model error a --plan assumes (mm) (default: the profile's model_error_mm).
     #[arg(long, requires = "plan", allow_hyphen_values = true)]
     pub model_error_mm: Option<f64>,
     /// Overwrite the output file if it exists.
@@ -51,7 +51,7 @@ pub struct CalibrateArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// The instrument noise of every sensing channel [mm] instead of the profile's noise_mm
+    /// The instrument noise of every sensing channel (mm) instead of the profile's noise_mm
     /// (the other channels keep their own).
     #[arg(long, allow_hyphen_values = true)]
     pub noise_mm: Option<f64>,

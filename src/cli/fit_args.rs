@@ -11,11 +11,11 @@ use crate::model::profile::{
 /// `--noise-mm`, `--model-error-mm`, `--driven`, `--filter`, `--filter-accel`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct FitArgs {
-    /// Instrument noise of every displacement reading [mm], 0.0001 to 10 (default: the
+    /// Instrument noise of every displacement reading (mm), 0.0001 to 10 (default: the
     /// profile's `noise_mm`, 0.02 mm when it gives none).
     #[arg(long, allow_hyphen_values = true)]
     pub noise_mm: Option<f64>,
-    /// How far the model is from this robot [mm], 0 to 10: each reading's sigma is
+    /// How far the model is from this robot (mm), 0 to 10: each reading's sigma is
     /// sqrt(noise^2 + model_error^2) (default: the profile's `model_error_mm`, else 0).
     #[arg(long, allow_hyphen_values = true)]
     pub model_error_mm: Option<f64>,

@@ -19,7 +19,7 @@ pub struct Globals {
     /// sectors, 0.02 mm noise): in the app, or with `stream`.
     #[arg(long, global = true)]
     pub demo: bool,
-    /// Rate of the demo or of `fake-device` [Hz] (0.01 to 10000) [default: 50].
+    /// Rate of the demo or of `fake-device` (Hz) (0.01 to 10000) [default: 50].
     #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_rate)]
     pub rate: Option<f64>,
     /// Stream from this serial port (a device path, or a link to one): in the app, or with

@@ -27,10 +27,10 @@ pub struct PlotArgs {
     /// Vector SVG (default) or PNG at 150 pixels per inch.
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
-    /// Only rows from this time on [s] (row number for a log without elapsed_s).
+    /// Only rows from this time on (s) (row number for a log without elapsed_s).
     #[arg(long, allow_hyphen_values = true)]
     pub from: Option<f64>,
-    /// Only rows up to this time [s].
+    /// Only rows up to this time (s).
     #[arg(long, allow_hyphen_values = true)]
     pub to: Option<f64>,
     /// Actuating cables to draw, 1-based and comma-separated (default: all).

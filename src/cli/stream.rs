@@ -131,7 +131,7 @@ pub struct StreamOptions {
     pub log_dir: PathBuf,
     /// Stop after this many rows.
     pub samples: Option<u64>,
-    /// Stop after this long [s].
+    /// Stop after this long (s).
     pub duration_s: Option<f64>,
     /// Tare on the first sample.
     pub tare: Option<TareKind>,

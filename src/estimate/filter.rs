@@ -112,9 +112,9 @@ impl CableFilter {
 /// What the filter gives for a sample.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Filtered {
-    /// The filtered tensions [N], never below 0 (0 for a cable never free).
+    /// The filtered tensions \[N\], never below 0 (0 for a cable never free).
     pub tensions_n: Vec<f64>,
-    /// Their 1-sigma `sqrt(P_11)` [N] (None for a cable never free).
+    /// Their 1-sigma `sqrt(P_11)` \[N\] (None for a cable never free).
     pub sd_n: Vec<Option<f64>>,
     /// The cables (0-based) whose filter started again at this sample: a step, a new slack
     /// choice, a gap in time.
@@ -163,7 +163,7 @@ impl TensionFilter {
         self.last_t_s = None;
     }
 
-    /// Filters the sample estimated as `e` at time `t_s` [s] into `out` (its storage reused).
+    /// Filters the sample estimated as `e` at time `t_s` \[s\] into `out` (its storage reused).
     /// A failed estimate leaves the filter as it was and `out` without values (the next
     /// sample restarts it: its gap is not filtered over).
     pub fn update(&mut self, t_s: f64, e: &Estimate, out: &mut Filtered) {

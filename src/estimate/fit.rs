@@ -14,13 +14,13 @@ use std::cell::{Cell, RefCell};
 /// A converged fit for one set of free cables.
 #[derive(Debug, Clone)]
 pub struct Fit {
-    /// All actuating tensions [N]; zero outside the free set.
+    /// All actuating tensions \[N\]; zero outside the free set.
     pub tensions: Vec<f64>,
     /// The equilibrium at those tensions.
     pub equilibrium: Equilibrium,
     /// The model's value of every reading [mm; N for a load cell].
     pub model_mm: Vec<f64>,
-    /// Root mean square of measured minus model over the sensing cables [mm].
+    /// Root mean square of measured minus model over the sensing cables \[mm\].
     pub rms_mm: f64,
     /// Gauss-Newton iterations over all active-set rounds.
     pub iterations: usize,
@@ -139,7 +139,7 @@ impl Jacobian for TensionProblem<'_> {
 pub struct FitOptions {
     /// Gauss-Newton iterations at most per active-set round.
     pub max_iterations: u64,
-    /// Stop when the residual norm changes by less than this [mm] (the fit runs on residuals
+    /// Stop when the residual norm changes by less than this \[mm\] (the fit runs on residuals
     /// in units of sigma: the tolerance is divided by the mean sigma).
     pub tolerance_mm: f64,
 }
@@ -158,7 +158,7 @@ impl Default for FitOptions {
 pub struct FitContext<'a> {
     pub robot: &'a Robot,
     pub measured_mm: &'a [f64],
-    /// The standard deviation of each reading [mm]: the fit minimises
+    /// The standard deviation of each reading \[mm\]: the fit minimises
     /// `sum ((measured - model) / sigma)^2`.
     pub sigma_mm: &'a [f64],
     pub solver: &'a SolverOptions,

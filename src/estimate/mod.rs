@@ -81,7 +81,7 @@ impl Quality {
     }
 }
 
-/// A value for every sensing channel [mm]: the instrument noise or the model error of each
+/// A value for every sensing channel \[mm\]: the instrument noise or the model error of each
 /// reading (docs/model.md, "Measurement noise"). `W = diag(1 / sigma_j^2)` with `sigma_j^2 =
 /// noise_j^2 + model_error_j^2` weighs the fit, and the fit test and every uncertainty are in
 /// units of it.
@@ -90,9 +90,9 @@ pub enum ChannelValues {
     /// The profile's: each cable's own value, else the `[measurement]` one.
     #[default]
     Profile,
-    /// One value for every channel (`--noise-mm`, `--model-error-mm`) [mm].
+    /// One value for every channel (`--noise-mm`, `--model-error-mm`) \[mm\].
     Uniform(f64),
-    /// One value per sensing channel, in cable order [mm].
+    /// One value per sensing channel, in cable order \[mm\].
     PerChannel(Vec<f64>),
 }
 
@@ -196,9 +196,9 @@ pub enum EstimateError {
 /// One estimate.
 #[derive(Debug, Clone)]
 pub struct Estimate {
-    /// The displacements it was fitted to [mm].
+    /// The displacements it was fitted to \[mm\].
     pub measured_mm: Vec<f64>,
-    /// Actuating tensions [N], all >= 0 (NaN when failed).
+    /// Actuating tensions \[N\], all >= 0 (NaN when failed).
     pub tensions_n: Vec<f64>,
     /// The slack cable of each segment (0-based), proximal segment first.
     pub slack: Vec<usize>,
@@ -215,18 +215,18 @@ pub struct Estimate {
     pub model_mm: Vec<f64>,
     /// Measured minus model, every reading [mm; N for a load cell].
     pub residual_mm: Vec<f64>,
-    /// RMS of the sensing cables' residuals [mm] (the other sensors' are in
+    /// RMS of the sensing cables' residuals \[mm\] (the other sensors' are in
     /// `residual_mm`, weighed into `chi2`).
     pub rms_mm: f64,
-    /// The standard deviation of each reading the fit weighed it with [mm]:
+    /// The standard deviation of each reading the fit weighed it with \[mm\]:
     /// `sqrt(noise^2 + model_error^2)`.
     pub sigma_mm: Vec<f64>,
-    /// The 1-sigma of each actuating tension [N]: None for a slack cable, a cable pinned at
+    /// The 1-sigma of each actuating tension \[N\]: None for a slack cable, a cable pinned at
     /// zero, and every cable of a failed estimate.
     pub tensions_sd_n: Vec<Option<f64>>,
-    /// The 1-sigma of the tip position x, y, z [mm] (NaN when failed).
+    /// The 1-sigma of the tip position x, y, z \[mm\] (NaN when failed).
     pub tip_sd_mm: [f64; 3],
-    /// The 1-sigma of each disk's bend angle [deg] (empty when failed).
+    /// The 1-sigma of each disk's bend angle \[deg\] (empty when failed).
     pub bend_sd_deg: Vec<f64>,
     /// `chi2 = r^T W r`, the residuals weighed by their noise (NaN when failed).
     pub chi2: f64,
@@ -259,7 +259,7 @@ pub struct Estimate {
     pub unexplained_chi2: Option<f64>,
     /// The equilibrium shape (None when failed).
     pub equilibrium: Option<Equilibrium>,
-    /// Tip position [mm] (NaN when failed).
+    /// Tip position \[mm\] (NaN when failed).
     pub tip_mm: [f64; 3],
     /// Per-disk angles and origins (empty when failed).
     pub disks: Vec<DiskReport>,
@@ -417,17 +417,17 @@ impl Estimator {
     }
 
     /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel's
-    /// reading that the fit uses [mm].
+    /// reading that the fit uses \[mm\].
     pub fn sigma_mm(&self) -> &[f64] {
         &self.sigma_mm
     }
 
-    /// The instrument noise of each sensing channel [mm].
+    /// The instrument noise of each sensing channel \[mm\].
     pub fn noise_mm(&self) -> &[f64] {
         &self.noise_mm
     }
 
-    /// The model error of each sensing channel [mm].
+    /// The model error of each sensing channel \[mm\].
     pub fn model_error_mm(&self) -> &[f64] {
         &self.model_error_mm
     }

@@ -1,6 +1,6 @@
 //! Tracking a stream (docs/model.md, "Tracking a stream") without allocation: a [`Tracker`] owns the
 //! last converged estimate, the factorization of its equilibrium Jacobian and the working
-//! storage of the joint fit ([`super::joint`]), and updates the estimate in place.
+//! storage of the joint fit (`estimate::joint`), and updates the estimate in place.
 //!
 //! Each sample is first fitted with the previous slack choice (and the cables it held at zero)
 //! by the joint Gauss-Newton from the previous state; the tracking rules

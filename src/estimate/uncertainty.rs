@@ -354,7 +354,7 @@ impl Analysis {
         self.singular_values.last().copied().unwrap_or(0.0)
     }
 
-    /// The 1-sigma of every actuating tension [N]: None for cables not free.
+    /// The 1-sigma of every actuating tension \[N\]: None for cables not free.
     pub fn tensions_sd(&self, r: usize) -> Vec<Option<f64>> {
         let mut out = Vec::with_capacity(r);
         self.tensions_sd_into(r, &mut out);
@@ -419,7 +419,7 @@ impl Analysis {
             .collect()
     }
 
-    /// The 1-sigma of the tip position x, y, z [mm].
+    /// The 1-sigma of the tip position x, y, z \[mm\].
     pub fn tip_sd_mm(&mut self, robot: &Robot, eq: &Equilibrium) -> [f64; 3] {
         let mut jac = std::mem::take(&mut self.tip_jac);
         tip_jacobian_into(robot, eq, &mut jac);
@@ -429,7 +429,7 @@ impl Analysis {
         sd
     }
 
-    /// The 1-sigma of each disk's bend angle `theta_i = L0 sqrt(beta_i^2 + gamma_i^2)` [deg].
+    /// The 1-sigma of each disk's bend angle `theta_i = L0 sqrt(beta_i^2 + gamma_i^2)` \[deg\].
     /// At a disk exactly straight (where `theta` has no derivative) the sd of `L0 |(beta,
     /// gamma)|` is taken along both curvatures together.
     pub fn bend_sd_deg(&mut self, robot: &Robot, eq: &Equilibrium) -> Vec<f64> {

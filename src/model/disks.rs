@@ -1,5 +1,5 @@
-//! Each disk's pose in operator units: bend, bending plane and twist angles [deg] (from
-//! [`disk_angles`]) and its origin [mm].
+//! Each disk's pose in operator units: bend, bending plane and twist angles \[deg\] (from
+//! [`disk_angles`]) and its origin \[mm\].
 
 use super::kinematics::{Frames, disk_angles};
 use super::robot::Robot;

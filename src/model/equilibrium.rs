@@ -42,7 +42,7 @@ impl SolveError {
 /// Everything the model gives at one configuration `q` under tensions `T`.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
-    /// The tensions `T` that `residual` and `jacobian` are for [N].
+    /// The tensions `T` that `residual` and `jacobian` are for \[N\].
     pub tensions: Vec<f64>,
     /// The tension-free part of `Q` (core and gravity).
     pub residual_base: DVector<f64>,
@@ -61,11 +61,11 @@ pub struct Evaluation {
     pub jacobian: DMatrix<f64>,
     /// `dQ/dT`, `3n x r`.
     pub d_residual_d_tension: DMatrix<f64>,
-    /// Sensing cable displacements `delta` [m].
+    /// Sensing cable displacements `delta` \[m\].
     pub sensing: DVector<f64>,
     /// `d delta_sensing / dq`, `eta x 3n`.
     pub d_sensing_dq: DMatrix<f64>,
-    /// Actuating cable displacements [m].
+    /// Actuating cable displacements \[m\].
     pub actuation: DVector<f64>,
     /// `d lambda / dq`, `r x 3n`: how the actuating cables' displacements move.
     pub d_actuation_dq: DMatrix<f64>,
@@ -670,7 +670,7 @@ impl Default for SolverOptions {
 /// A solved equilibrium.
 #[derive(Debug, Clone)]
 pub struct Equilibrium {
-    /// Tensions it was solved for [N].
+    /// Tensions it was solved for \[N\].
     pub tensions: Vec<f64>,
     /// `q = (beta_1, gamma_1, eps_1, ...)`.
     pub q: DVector<f64>,

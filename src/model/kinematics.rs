@@ -211,7 +211,7 @@ impl BendJet {
         }
     }
 
-    /// The same formula as [`bend_frame`], on [`J2`] below `x = t^2 = 1` (the series) and on
+    /// The same formula as [`bend_frame`], on `J2` below `x = t^2 = 1` (the series) and on
     /// general dual numbers above (the closed forms, for bends over a radian per subsegment).
     pub fn new(beta: f64, gamma: f64, l0: f64) -> BendJet {
         let wx = J2 {
@@ -339,7 +339,7 @@ pub enum PieceNeeds {
 /// One cable piece inside a subsegment, in the frame of the subsegment's proximal disk.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PieceJet {
-    /// Length `l` [m].
+    /// Length `l` \[m\].
     pub len: f64,
     /// `dl/dq` over the local coordinates.
     pub grad: Vector3<f64>,
@@ -560,14 +560,14 @@ pub fn displacement(frames: &Frames, h: &Vector3<f64>, tau: usize, l0: f64) -> f
     tau as f64 * l0 - path
 }
 
-/// Per-disk angles shown to the operator: bend `theta`, bending plane `phi`, twist `eps` [rad].
+/// Per-disk angles shown to the operator: bend `theta`, bending plane `phi`, twist `eps` \[rad\].
 pub fn disk_angles(q: &[f64], l0: f64) -> Vec<[f64; 3]> {
     q.chunks_exact(3)
         .map(|c| disk_angle(c[0], c[1], c[2], l0))
         .collect()
 }
 
-/// Bend `theta`, bending plane `phi` and twist `eps` [rad] of one subsegment.
+/// Bend `theta`, bending plane `phi` and twist `eps` \[rad\] of one subsegment.
 pub fn disk_angle(beta: f64, gamma: f64, eps: f64, l0: f64) -> [f64; 3] {
     [beta.hypot(gamma) * l0, gamma.atan2(beta), eps]
 }

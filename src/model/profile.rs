@@ -18,7 +18,7 @@ pub struct Profile {
     /// One line about the robot.
     #[serde(default)]
     pub description: String,
-    /// The largest tension the bench applies [N]: the full scale of the app's tension bars
+    /// The largest tension the bench applies \[N\]: the full scale of the app's tension bars
     /// (rounded up to 1, 2 or 5 times a power of ten). Optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_tension_n: Option<f64>,
@@ -97,15 +97,15 @@ fn three_components<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], 
     })
 }
 
-/// The default standard deviation of a displacement reading [mm], when a profile gives none.
+/// The default standard deviation of a displacement reading \[mm\], when a profile gives none.
 pub const DEFAULT_NOISE_MM: f64 = 0.02;
 
-/// The range of a reading's instrument noise [mm] (profile keys and `--noise-mm`): below
+/// The range of a reading's instrument noise \[mm\] (profile keys and `--noise-mm`): below
 /// 1e-4 mm no caliper or encoder is meant, and the weights `1 / sigma^2` overflow long before
 /// the smallest floating-point numbers.
 pub const NOISE_MM_RANGE: (f64, f64) = (1e-4, 10.0);
 
-/// The range of a model error [mm] (profile keys and `--model-error-mm`): 0 (the model is
+/// The range of a model error \[mm\] (profile keys and `--model-error-mm`): 0 (the model is
 /// exact) up to 10 mm, a third of a disk spacing.
 pub const MODEL_ERROR_MM_RANGE: (f64, f64) = (0.0, 10.0);
 
@@ -115,15 +115,15 @@ pub const PULL_THRESHOLD_RANGE: (f64, f64) = (0.0, 100.0);
 
 /// The range of an encoder's or a load cell's gain.
 pub const GAIN_RANGE: (f64, f64) = (0.01, 100.0);
-/// The range of an encoder's offset [mm].
+/// The range of an encoder's offset \[mm\].
 pub const OFFSET_MM_RANGE: (f64, f64) = (-1000.0, 1000.0);
 /// The range of a cable's stretch [mm/N].
 pub const STRETCH_RANGE: (f64, f64) = (0.0, 100.0);
-/// The range of a load cell's noise [N].
+/// The range of a load cell's noise \[N\].
 pub const LOAD_CELL_NOISE_RANGE: (f64, f64) = (1e-6, 1e3);
-/// The range of a load cell's offset [N].
+/// The range of a load cell's offset \[N\].
 pub const LOAD_CELL_OFFSET_RANGE: (f64, f64) = (-1e4, 1e4);
-/// The range of a tip tracker's noise [mm].
+/// The range of a tip tracker's noise \[mm\].
 pub const TRACKER_NOISE_RANGE: (f64, f64) = (1e-4, 100.0);
 /// The range of the filter's `accel_n_per_s2` [N/s^2].
 pub const FILTER_ACCEL_RANGE: (f64, f64) = (1e-6, 1e6);
@@ -136,11 +136,11 @@ pub const DEFAULT_PULL_THRESHOLD_CHI2: f64 = 6.63;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Measurement {
-    /// Standard deviation of the instrument's reading [mm] on every sensing channel, unless
+    /// Standard deviation of the instrument's reading \[mm\] on every sensing channel, unless
     /// the cable's own `noise_mm` says otherwise.
     #[serde(default = "default_noise_mm")]
     pub noise_mm: f64,
-    /// How far the model is from this robot [mm] (docs/model.md, "Measurement noise"): each
+    /// How far the model is from this robot \[mm\] (docs/model.md, "Measurement noise"): each
     /// reading's sigma is `sqrt(noise^2 + model_error^2)`. What a calibration leaves; 0 when
     /// absent.
     #[serde(default, skip_serializing_if = "is_zero")]
@@ -161,16 +161,16 @@ impl Default for Measurement {
 }
 
 /// A tip tracker (an EM or optical tracker on the last disk): it reads the tip `R p + t` in
-/// its own frame [mm].
+/// its own frame \[mm\].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tracker {
-    /// The noise of each axis [mm].
+    /// The noise of each axis \[mm\].
     pub noise_mm: f64,
-    /// The base origin in the tracker's frame [mm].
+    /// The base origin in the tracker's frame \[mm\].
     #[serde(default)]
     pub translation_mm: [f64; 3],
-    /// From the base frame to the tracker's: rotations about x, then y, then z [deg]
+    /// From the base frame to the tracker's: rotations about x, then y, then z \[deg\]
     /// (`R = Rz Ry Rx`).
     #[serde(default)]
     pub rotation_deg: [f64; 3],
@@ -234,14 +234,14 @@ pub struct Cable {
     /// (a calibration with `mu-per-segment` writes one per cable of each segment).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction_coefficient: Option<f64>,
-    /// The noise of a motor encoder on this cable [mm]: present, the cable's displacement
+    /// The noise of a motor encoder on this cable \[mm\]: present, the cable's displacement
     /// `a1..ar` is a reading (docs/model.md, "More sensors in the same fit").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoder_noise_mm: Option<f64>,
     /// The encoder's gain `a` (a reading `m` is corrected to `(m - o) / a`). Default 1.
     #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
     pub encoder_gain: f64,
-    /// The encoder's offset `o` [mm]. Default 0.
+    /// The encoder's offset `o` \[mm\]. Default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub encoder_offset_mm: f64,
     /// Encoder counts per mm, when the encoder's readings arrive in counts.
@@ -250,13 +250,13 @@ pub struct Cable {
     /// How much the cable stretches under tension [mm/N], as its encoder sees it. Default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub stretch_mm_per_n: f64,
-    /// The noise of a load cell on this cable [N]: present, its tension `f1..fr` is a reading.
+    /// The noise of a load cell on this cable \[N\]: present, its tension `f1..fr` is a reading.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load_cell_noise_n: Option<f64>,
     /// The load cell's gain. Default 1.
     #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
     pub load_cell_gain: f64,
-    /// The load cell's offset [N]. Default 0.
+    /// The load cell's offset \[N\]. Default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub load_cell_offset_n: f64,
 }
@@ -284,13 +284,13 @@ pub struct SensingCable {
     /// `(m - offset_mm) / gain` before any tare. Default 1.
     #[serde(default = "unit_gain", skip_serializing_if = "is_unit_gain")]
     pub gain: f64,
-    /// Offset `o` of the reading [mm]. Default 0.
+    /// Offset `o` of the reading \[mm\]. Default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub offset_mm: f64,
-    /// Standard deviation of this channel's reading [mm]; `[measurement] noise_mm` when absent.
+    /// Standard deviation of this channel's reading \[mm\]; `[measurement] noise_mm` when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_mm: Option<f64>,
-    /// This channel's model error [mm]; `[measurement] model_error_mm` when absent.
+    /// This channel's model error \[mm\]; `[measurement] model_error_mm` when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_error_mm: Option<f64>,
 }
@@ -381,13 +381,13 @@ pub const SHORT_ROBOT_DISKS: usize = 12;
 /// disks, 1.0-1.3 s at 24 and 32, 4-7 s at 64.
 pub const MAX_DISKS_WITH_FOUR_CABLES: usize = 16;
 
-/// The longest `name` [characters] (it is in every log row and the app's header).
+/// The longest `name` \[characters\] (it is in every log row and the app's header).
 pub const MAX_NAME_CHARS: usize = 64;
 
-/// The longest `description` [characters].
+/// The longest `description` \[characters\].
 pub const MAX_DESCRIPTION_CHARS: usize = 1000;
 
-/// The largest profile file read [bytes]: the built-ins are 2 kB.
+/// The largest profile file read \[bytes\]: the built-ins are 2 kB.
 pub const MAX_PROFILE_BYTES: u64 = 1 << 20;
 
 /// Bounds of the numbers a profile may hold (outside them no bench robot is meant, and the
@@ -536,7 +536,7 @@ impl Profile {
             .ok_or_else(|| ProfileError::UnknownName(spec.to_string()))
     }
 
-    /// The instrument noise of each sensing channel's reading [mm], in cable order: the
+    /// The instrument noise of each sensing channel's reading \[mm\], in cable order: the
     /// cable's own `noise_mm`, else `[measurement] noise_mm` (0.02 mm when absent).
     pub fn sensing_noise_mm(&self) -> Vec<f64> {
         self.sensing
@@ -545,7 +545,7 @@ impl Profile {
             .collect()
     }
 
-    /// The model error of each sensing channel [mm], in cable order: the cable's own
+    /// The model error of each sensing channel \[mm\], in cable order: the cable's own
     /// `model_error_mm`, else `[measurement] model_error_mm` (0 when absent).
     pub fn sensing_model_error_mm(&self) -> Vec<f64> {
         self.sensing
@@ -555,7 +555,7 @@ impl Profile {
     }
 
     /// The standard deviation `sigma_j = sqrt(noise_j^2 + model_error_j^2)` of each sensing
-    /// channel's reading [mm], in cable order (docs/model.md, "Measurement noise").
+    /// channel's reading \[mm\], in cable order (docs/model.md, "Measurement noise").
     pub fn sensing_sigma_mm(&self) -> Vec<f64> {
         combined_sigma_mm(&self.sensing_noise_mm(), &self.sensing_model_error_mm())
     }

@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 /// One cable's geometry: its hole vector `h` in every disk frame and its end disk `tau`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CableGeometry {
-    /// `h_j = r_j (cos kappa_j, sin kappa_j, 0)` [m].
+    /// `h_j = r_j (cos kappa_j, sin kappa_j, 0)` \[m\].
     pub h: Vector3<f64>,
     /// The disk the cable is tied off at (1-based).
     pub tau: usize,
@@ -28,13 +28,13 @@ pub struct Robot {
     pub name: String,
     /// Number of disks `n`; the coordinates are `3 n`.
     pub n: usize,
-    /// Disk spacing `L0` [m].
+    /// Disk spacing `L0` \[m\].
     pub l0: f64,
     /// Bending stiffness term `E I_xx L0` [N m^3]: `dU/dbeta = k_bend beta`.
     pub k_bend: f64,
     /// Torsion stiffness term `G J_zz / L0` [N m]: `dU/deps = k_twist eps`.
     pub k_twist: f64,
-    /// Mass of each disk [kg].
+    /// Mass of each disk \[kg\].
     pub mass: f64,
     /// Gravity in the base frame [m/s^2].
     pub gravity: Vector3<f64>,
@@ -45,10 +45,10 @@ pub struct Robot {
     pub friction: Vec<f64>,
     pub actuating: Vec<CableGeometry>,
     pub sensing: Vec<CableGeometry>,
-    /// The instrument noise of each sensing channel's reading [mm]
+    /// The instrument noise of each sensing channel's reading \[mm\]
     /// ([`crate::model::Profile::sensing_noise_mm`]).
     pub sensing_noise_mm: Vec<f64>,
-    /// The model error of each sensing channel [mm]
+    /// The model error of each sensing channel \[mm\]
     /// ([`crate::model::Profile::sensing_model_error_mm`]).
     pub sensing_model_error_mm: Vec<f64>,
     /// The chi2 a cable must save to count as pulling (`[estimation] pull_threshold_chi2`).
@@ -64,48 +64,48 @@ pub struct Robot {
 }
 
 /// A motor encoder on an actuating cable: it reads the cable's displacement `lambda` and the
-/// cable's stretch, `lambda + c T` [mm] (its gain and offset are corrected before the fit).
+/// cable's stretch, `lambda + c T` \[mm\] (its gain and offset are corrected before the fit).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EncoderChannel {
     /// The actuating cable (0-based).
     pub cable: usize,
     /// The stretch `c` [mm/N].
     pub stretch_mm_per_n: f64,
-    /// The encoder's noise [mm].
+    /// The encoder's noise \[mm\].
     pub noise_mm: f64,
 }
 
-/// A load cell on an actuating cable: it reads the tension at the base [N] (its gain and
+/// A load cell on an actuating cable: it reads the tension at the base \[N\] (its gain and
 /// offset are corrected before the fit).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadCellChannel {
     /// The actuating cable (0-based).
     pub cable: usize,
-    /// The load cell's noise [N].
+    /// The load cell's noise \[N\].
     pub noise_n: f64,
 }
 
-/// A tip tracker: it reads the tip `R p_tip + t` in its own frame [mm], x, y and z.
+/// A tip tracker: it reads the tip `R p_tip + t` in its own frame \[mm\], x, y and z.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackerChannel {
     /// From the base frame to the tracker's.
     pub rotation: Matrix3<f64>,
-    /// The base origin in the tracker's frame [mm].
+    /// The base origin in the tracker's frame \[mm\].
     pub translation_mm: Vector3<f64>,
-    /// The noise of each axis [mm].
+    /// The noise of each axis \[mm\].
     pub noise_mm: f64,
 }
 
 /// What kind of quantity a reading is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ChannelKind {
-    /// Sensing cable `j` (0-based): its displacement [mm].
+    /// Sensing cable `j` (0-based): its displacement \[mm\].
     Sensing(usize),
-    /// The encoder of actuating cable `j`: its displacement and stretch [mm].
+    /// The encoder of actuating cable `j`: its displacement and stretch \[mm\].
     Encoder(usize),
-    /// The load cell of actuating cable `j` [N].
+    /// The load cell of actuating cable `j` \[N\].
     LoadCell(usize),
-    /// The tracker's tip coordinate (0: x, 1: y, 2: z) [mm].
+    /// The tracker's tip coordinate (0: x, 1: y, 2: z) \[mm\].
     Tracker(usize),
 }
 
@@ -154,7 +154,7 @@ impl ChannelKind {
 
 impl Robot {
     /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel's
-    /// reading [mm], from the profile.
+    /// reading \[mm\], from the profile.
     pub fn sensing_sigma_mm(&self) -> Vec<f64> {
         combined_sigma_mm(&self.sensing_noise_mm, &self.sensing_model_error_mm)
     }
@@ -201,7 +201,7 @@ impl Robot {
     }
 }
 
-/// `sqrt(noise_j^2 + model_error_j^2)` of each channel [mm].
+/// `sqrt(noise_j^2 + model_error_j^2)` of each channel \[mm\].
 pub fn combined_sigma_mm(noise_mm: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
     noise_mm
         .iter()

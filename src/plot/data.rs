@@ -72,19 +72,19 @@ pub struct SessionData {
     pub t: Vec<f64>,
     /// (row index, text) of the rows with a note.
     pub notes: Vec<(usize, String)>,
-    /// Sensing displacements [mm], `d[j][row]`.
+    /// Sensing displacements \[mm\], `d[j][row]`.
     pub d: Vec<Vec<f64>>,
-    /// Estimated tensions [N], `tension[j][row]`.
+    /// Estimated tensions \[N\], `tension[j][row]`.
     pub tension: Vec<Vec<f64>>,
-    /// 1-sigma of the tensions [N] when the log has `T*_sd`.
+    /// 1-sigma of the tensions \[N\] when the log has `T*_sd`.
     pub tension_sd: Option<Vec<Vec<f64>>>,
-    /// Applied tensions [N] when the log has `applied_T*` (NaN where not given).
+    /// Applied tensions \[N\] when the log has `applied_T*` (NaN where not given).
     pub applied: Option<Vec<Vec<f64>>>,
     pub rms_mm: Vec<f64>,
     /// chi2 / dof when the log has both columns.
     pub chi2_dof: Option<Vec<f64>>,
     pub status: Vec<Status>,
-    /// Tip position [mm] when the log has `tip_x_mm`, `tip_y_mm`, `tip_z_mm`.
+    /// Tip position \[mm\] when the log has `tip_x_mm`, `tip_y_mm`, `tip_z_mm`.
     pub tip: Option<[Vec<f64>; 3]>,
     /// The last line was cut short (a session still being written, or killed) and was left out.
     pub dropped_partial_last_line: bool,

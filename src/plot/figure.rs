@@ -12,9 +12,9 @@ pub struct Figure<'a> {
     pub profile: &'a Profile,
     /// The actuating cables to draw (0-based).
     pub cables: Vec<usize>,
-    /// The declared measurement noise [mm].
+    /// The declared measurement noise \[mm\].
     pub noise_mm: f64,
-    /// The tip of the rest shape (zero tensions) [mm], when the model finds it.
+    /// The tip of the rest shape (zero tensions) \[mm\], when the model finds it.
     pub rest_tip_mm: Option<[f64; 3]>,
     /// The log's file name, for titles.
     pub log_name: String,
@@ -65,7 +65,7 @@ impl Figure<'_> {
     }
 }
 
-/// The tip of `profile`'s rest shape (the robot under gravity alone) [mm].
+/// The tip of `profile`'s rest shape (the robot under gravity alone) \[mm\].
 pub fn rest_tip_mm(profile: &Profile) -> Option<[f64; 3]> {
     let robot = Robot::from_profile(profile);
     let eq = rest_equilibrium(&robot, &SolverOptions::default()).ok()?;

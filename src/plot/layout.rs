@@ -54,10 +54,10 @@ impl Panel {
     }
 }
 
-/// A panel page's size [units] (178 x 102 mm at 300 per inch).
+/// A panel page's size \[units\] (178 x 102 mm at 300 per inch).
 pub const PANEL_SIZE: (u32, u32) = (2100, 1200);
 
-/// The summary's size [units]: A4 portrait at 300 per inch.
+/// The summary's size \[units\]: A4 portrait at 300 per inch.
 pub const A4_SIZE: (u32, u32) = (2480, 3508);
 
 /// A canvas of `size` units shown `mm` wide and high (the units' own size when None).

@@ -11,7 +11,7 @@ pub use crate::model::profile::DEFAULT_NOISE_MM;
 /// A profile and the noise its fit-quality reference line shows.
 pub struct LogProfile {
     pub profile: Profile,
-    /// The declared measurement noise, `[measurement] noise_mm` [mm] (0.02 when absent).
+    /// The declared measurement noise, `[measurement] noise_mm` \[mm\] (0.02 when absent).
     pub noise_mm: f64,
 }
 

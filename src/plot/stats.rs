@@ -52,7 +52,7 @@ pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)>
         })
 }
 
-/// Errors of one cable's estimates against its applied tension [N].
+/// Errors of one cable's estimates against its applied tension \[N\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CableErrors {
     /// Rows with a fit and an applied tension for this cable.

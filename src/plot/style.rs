@@ -47,16 +47,16 @@ pub fn font(pt: f64) -> FontDesc<'static> {
         .into_font()
 }
 
-/// Tick labels [pt].
+/// Tick labels \[pt\].
 pub const TICK_PT: f64 = 8.0;
-/// Axis titles and legend text [pt].
+/// Axis titles and legend text \[pt\].
 pub const LABEL_PT: f64 = 8.5;
-/// Panel captions [pt].
+/// Panel captions \[pt\].
 pub const CAPTION_PT: f64 = 10.0;
-/// The summary's title [pt].
+/// The summary's title \[pt\].
 pub const TITLE_PT: f64 = 13.0;
 
-/// Line widths [units] (300 per inch: 3 units = 0.25 mm).
+/// Line widths \[units\] (300 per inch: 3 units = 0.25 mm).
 pub const LINE: u32 = 4;
 pub const THIN: u32 = 2;
 

@@ -34,7 +34,7 @@ pub enum BatchError {
     Output(String),
 }
 
-/// Errors of the estimates against the applied tensions, per actuating cable [N].
+/// Errors of the estimates against the applied tensions, per actuating cable \[N\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct AppliedErrors {
     /// Rows with every applied tension given and a fit.

@@ -221,7 +221,7 @@ impl Feed {
     }
 
     /// Ends the feed: what is queued goes out while the receiver takes it, for at most
-    /// [`DRAIN`] (a receiver that stopped reading is not waited for); what is left counts
+    /// 2 s (a receiver that stopped reading is not waited for); what is left counts
     /// as dropped.
     pub fn finish(mut self) -> FeedCounts {
         self.queue = None;

@@ -9,7 +9,7 @@ use std::io::{BufRead, ErrorKind, Read};
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
 use std::path::Path;
 
-/// The longest line a reader holds [bytes]: a session log's row of the largest profile is a
+/// The longest line a reader holds \[bytes\]: a session log's row of the largest profile is a
 /// few kB.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
 

@@ -6,10 +6,10 @@ use crate::model::{ChannelKind, Profile};
 /// One reading, in the device's units (mm, or counts when the profile says so).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
-    /// The device's own time stamp [s], when the line had `t=`.
+    /// The device's own time stamp \[s\], when the line had `t=`.
     pub device_time: Option<f64>,
     /// One value per channel, in the profile's channel order ([`Profile::channels`]): the
-    /// sensing cables, the encoders, the load cells [N], the tracker's x, y, z.
+    /// sensing cables, the encoders, the load cells \[N\], the tracker's x, y, z.
     pub values: Vec<f64>,
 }
 
@@ -132,7 +132,7 @@ impl Units {
         self.correct(&self.to_mm(values))
     }
 
-    /// Displacements [mm] to device units (what a device with this gain and offset would
+    /// Displacements \[mm\] to device units (what a device with this gain and offset would
     /// send), counts rounded to whole numbers.
     pub fn from_mm(&self, mm: &[f64]) -> Vec<f64> {
         self.uncorrect(mm)

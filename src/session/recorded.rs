@@ -27,7 +27,7 @@ pub struct RecordedRow {
     /// Every reading as recorded (`d1..dN`, then any `aJ`, `fJ`, `tracker_*_mm`) [mm; N for
     /// a load cell].
     pub readings_mm: Vec<f64>,
-    /// `applied_T1..Tr` as recorded [N] (None: not given).
+    /// `applied_T1..Tr` as recorded \[N\] (None: not given).
     pub applied_n: Vec<Option<f64>>,
 }
 

@@ -11,7 +11,7 @@ pub struct EstimateReport {
     pub profile: String,
     pub measured_mm: Vec<f64>,
     pub tensions_n: Vec<f64>,
-    /// The 1-sigma of each tension [N]; null for slack and pinned cables.
+    /// The 1-sigma of each tension \[N\]; null for slack and pinned cables.
     pub tensions_sd_n: Vec<Option<f64>>,
     /// Slack cables, 1-based.
     pub slack: Vec<usize>,
@@ -22,12 +22,12 @@ pub struct EstimateReport {
     /// Measured minus model.
     pub residual_mm: Vec<f64>,
     pub rms_mm: f64,
-    /// The instrument noise of each reading [mm].
+    /// The instrument noise of each reading \[mm\].
     pub noise_mm: Vec<f64>,
-    /// The model error of each reading [mm].
+    /// The model error of each reading \[mm\].
     pub model_error_mm: Vec<f64>,
     /// The standard deviation of each reading the fit assumed, `sqrt(noise^2 +
-    /// model_error^2)` [mm].
+    /// model_error^2)` \[mm\].
     pub sigma_mm: Vec<f64>,
     /// The fit test: `chi2 = r^T W r`, `dof = N - |F|`, `p_value = P(chi2_dof > chi2)` (null
     /// when `dof = 0`).
@@ -43,10 +43,10 @@ pub struct EstimateReport {
     pub reason: Option<String>,
     pub iterations: usize,
     pub tip_mm: [f64; 3],
-    /// The 1-sigma of the tip x, y, z [mm].
+    /// The 1-sigma of the tip x, y, z \[mm\].
     pub tip_sd_mm: [f64; 3],
     pub disks: Vec<DiskReport>,
-    /// The 1-sigma of each disk's bend angle [deg].
+    /// The 1-sigma of each disk's bend angle \[deg\].
     pub bend_sd_deg: Vec<f64>,
     pub solve_us: u128,
 }

@@ -198,7 +198,7 @@ pub struct RowMeta {
     pub timestamp: OffsetDateTime,
     /// Seconds since the session started.
     pub elapsed_s: f64,
-    /// The device's own time of the reading (the protocol's `t`) [s], when it sent one.
+    /// The device's own time of the reading (the protocol's `t`) \[s\], when it sent one.
     pub device_t_s: Option<f64>,
     /// How the slack cables of this row's estimate were chosen.
     pub slack_mode: SlackMode,
@@ -208,12 +208,12 @@ pub struct RowMeta {
     pub profile: String,
     pub note: String,
     /// The readings as received, one per channel of the profile ([`Profile::channels`]):
-    /// the sensing cables' displacements [mm], then any encoders' [mm], load cells' [N] and
-    /// tracker's x, y, z [mm].
+    /// the sensing cables' displacements \[mm\], then any encoders' \[mm\], load cells' \[N\] and
+    /// tracker's x, y, z \[mm\].
     pub measured_mm: Vec<f64>,
-    /// The tensions applied in a validation run [N], one per actuating cable (None: not given).
+    /// The tensions applied in a validation run \[N\], one per actuating cable (None: not given).
     pub applied_n: Vec<Option<f64>>,
-    /// The model error the readings were weighed with [mm], one per sensing cable (empty:
+    /// The model error the readings were weighed with \[mm\], one per sensing cable (empty:
     /// unknown, the cell stays empty).
     pub model_error_mm: Vec<f64>,
 }
@@ -227,14 +227,14 @@ pub struct RowValues {
     /// The other cables at zero (pinned by the bound, by parsimony, or not driven), 1-based.
     pub pinned: Vec<usize>,
     pub rms_mm: f64,
-    /// The 1-sigma of each tension [N] (None: slack or pinned at zero).
+    /// The 1-sigma of each tension \[N\] (None: slack or pinned at zero).
     pub tensions_sd_n: Vec<Option<f64>>,
     /// The fit test: `chi2`, its degrees of freedom and p-value (None when `dof = 0`).
     pub chi2: f64,
     pub dof: usize,
     pub p_value: Option<f64>,
     pub tip_mm: [f64; 3],
-    /// The 1-sigma of the tip x, y, z [mm].
+    /// The 1-sigma of the tip x, y, z \[mm\].
     pub tip_sd_mm: [f64; 3],
     pub bend_deg: Vec<f64>,
     pub plane_deg: Vec<f64>,
@@ -252,7 +252,7 @@ pub struct LogRow {
     pub reason: String,
     /// None when nothing was fitted: the numeric result cells stay empty.
     pub values: Option<RowValues>,
-    /// Wall time of the estimate [us] (None when not estimated).
+    /// Wall time of the estimate \[us\] (None when not estimated).
     pub solve_us: Option<u64>,
     /// The filter's tensions at this row (None: the filter is off, or the row has no fit).
     pub filtered: Option<Filtered>,

@@ -9,17 +9,17 @@ use crate::session::Sample;
 use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
-/// The rates a demo or a fake device may run at [Hz]: below, a reading would take hours;
+/// The rates a demo or a fake device may run at \[Hz\]: below, a reading would take hours;
 /// above, more than the estimator and the log keep up with (docs/streams.md).
 pub const RATE_RANGE_HZ: (f64, f64) = (0.01, 10_000.0);
 
-/// Default `--rate` [Hz].
+/// Default `--rate` \[Hz\].
 pub const DEFAULT_RATE: f64 = 50.0;
-/// Standard deviation of the noise added to every displacement [mm].
+/// Standard deviation of the noise added to every displacement \[mm\].
 pub const NOISE_MM: f64 = 0.02;
-/// Largest tension of the sweep [N].
+/// Largest tension of the sweep \[N\].
 pub const SWEEP_TENSION_N: f64 = 3.0;
-/// Time of one turn of the bending direction [s].
+/// Time of one turn of the bending direction \[s\].
 pub const SWEEP_PERIOD_S: f64 = 60.0;
 
 /// A small seeded generator (SplitMix64) with Box-Muller Gaussian samples.
@@ -93,7 +93,7 @@ pub struct DemoReading {
     /// Noisy readings of every channel, in the robot's channel order [mm; N for a load
     /// cell].
     pub measured_mm: Vec<f64>,
-    /// The tensions that produced them [N].
+    /// The tensions that produced them \[N\].
     pub tensions_n: Vec<f64>,
 }
 
@@ -112,7 +112,7 @@ impl DemoGenerator {
         &self.robot
     }
 
-    /// The reading at time `t` [s]. When the model cannot be solved (it always can for the
+    /// The reading at time `t` \[s\]. When the model cannot be solved (it always can for the
     /// sweep's tensions) the previous shape is kept.
     pub fn reading(&mut self, t: f64) -> DemoReading {
         let tensions_n = sweep_tensions(&self.robot, t);
@@ -172,7 +172,7 @@ impl Pacer {
         }
     }
 
-    /// Waits for the next tick; returns its time since the start [s], or None when a stop
+    /// Waits for the next tick; returns its time since the start \[s\], or None when a stop
     /// of `outlet` came while waiting.
     pub fn tick(&mut self, outlet: Option<&Outlet>) -> Option<f64> {
         let due = Duration::try_from_secs_f64(self.ticks as f64 / self.rate)

@@ -5,15 +5,15 @@
 //! or spaces (runs of them count as one). A sample is either one plain number per channel in
 //! the profile's channel order (`9.17,-4.48,-4.34`: the sensing cables, then the encoders, the
 //! load cells and the tracker's x, y, z) or `key=value` pairs, one per channel (`d1..dN` for
-//! the sensing cables, `aJ` for the encoder of actuating cable J, `fJ` for its load cell [N],
+//! the sensing cables, `aJ` for the encoder of actuating cable J, `fJ` for its load cell \[N\],
 //! `px py pz` for the tracker's point), in any order, with an optional device time
-//! `t=12.345` [s]. Empty lines, lines starting with `#` and a header line of names
+//! `t=12.345` \[s\]. Empty lines, lines starting with `#` and a header line of names
 //! (`d1,d2,d3`) are ignored. Anything else that is not a sample is a [`LineError`].
 
 use crate::model::{ChannelKind, Profile};
 pub use crate::session::Sample;
 
-/// The longest line accepted, without its end of line [bytes].
+/// The longest line accepted, without its end of line \[bytes\].
 pub const MAX_LINE: usize = 4096;
 
 /// How many bytes of a bad line are kept for the errors log.
@@ -23,7 +23,7 @@ pub const KEPT_BYTES: usize = 200;
 /// 9e15, and a log cell of it is at most 23 characters.
 pub const MAX_VALUE: f64 = 1e15;
 
-/// The largest device time `t` [s]: 1e10 s is 317 years (a Unix time in seconds is 1.7e9).
+/// The largest device time `t` \[s\]: 1e10 s is 317 years (a Unix time in seconds is 1.7e9).
 pub const MAX_DEVICE_TIME_S: f64 = 1e10;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -23,7 +23,7 @@ pub enum SourceEvent {
         received: OffsetDateTime,
         line_no: u64,
         sample: Sample,
-        /// The tensions that produced it, when the source knows them (the demo) [N].
+        /// The tensions that produced it, when the source knows them (the demo) \[N\].
         applied_n: Option<Vec<f64>>,
     },
     /// A line that is not a sample; `bytes` holds at most the first

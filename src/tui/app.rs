@@ -40,7 +40,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 use time::OffsetDateTime;
 
-/// The full scale of the tension bars for a profile without `max_tension_n` [N]: the
+/// The full scale of the tension bars for a profile without `max_tension_n` \[N\]: the
 /// largest tension of the paper's simulations.
 pub const DEFAULT_BAR_SCALE_N: f64 = 10.0;
 
@@ -59,7 +59,7 @@ pub struct Shown {
     pub logged: bool,
     /// Whether it came from the live stream (not from the fields).
     pub streamed: bool,
-    /// The tensions applied, when known (typed, or sent by the demo) [N].
+    /// The tensions applied, when known (typed, or sent by the demo) \[N\].
     pub applied_n: Vec<Option<f64>>,
     /// An old row of the session brought back by the results list (`r`): its number.
     pub old_row: Option<usize>,
@@ -79,7 +79,7 @@ impl Shown {
             .or(self.estimate.equilibrium.as_ref())
     }
 
-    /// The tip of [`Shown::shape`] [mm] (the estimate's own when there is no filtered shape).
+    /// The tip of [`Shown::shape`] \[mm\] (the estimate's own when there is no filtered shape).
     pub fn tip_mm(&self) -> [f64; 3] {
         match &self.filtered_shape {
             Some(eq) => {
@@ -100,7 +100,7 @@ pub struct AppOptions {
     pub profiles_dir: PathBuf,
     /// The `source` column: where readings come from.
     pub source: String,
-    /// `--max-tension-n`: the operator's full scale of the tension bars [N], over the
+    /// `--max-tension-n`: the operator's full scale of the tension bars \[N\], over the
     /// profile's `max_tension_n`.
     pub max_tension_n: Option<f64>,
 }
@@ -235,12 +235,12 @@ impl App {
         &self.origin
     }
 
-    /// The noise set with `n` [mm] (None: the profile's).
+    /// The noise set with `n` \[mm\] (None: the profile's).
     pub fn noise_mm(&self) -> Option<f64> {
         self.noise_mm
     }
 
-    /// The model error set with `n` [mm] (None: the profile's).
+    /// The model error set with `n` \[mm\] (None: the profile's).
     pub fn model_error_mm(&self) -> Option<f64> {
         self.model_error_mm
     }

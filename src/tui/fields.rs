@@ -8,12 +8,12 @@ use crate::model::{ChannelKind, Profile};
 /// What a field holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FieldKind {
-    /// The displacement of sensing cable `i` (0-based) [mm]; required.
+    /// The displacement of sensing cable `i` (0-based) \[mm\]; required.
     Displacement(usize),
     /// Reading `i` (0-based, in the profile's channel order) of another sensor than a
     /// sensing cable: an encoder, a load cell, the tracker; required.
     Sensor(usize, ChannelKind),
-    /// The applied tension of actuating cable `j` (0-based) [N]; optional.
+    /// The applied tension of actuating cable `j` (0-based) \[N\]; optional.
     Applied(usize),
     /// Free text written to the log.
     Note,

@@ -61,7 +61,7 @@ const SOURCE_POLL: Duration = Duration::from_millis(10);
 
 /// Starts the app on the profile `profile_spec` (a file or a built-in name), logging to
 /// `log_dir`, streaming from `live` when given, the tension bars at full scale `max_tension_n`
-/// [N] when given (else the profile's). Returns when the operator quits; the
+/// \[N\] when given (else the profile's). Returns when the operator quits; the
 /// terminal is restored on every exit, including a panic.
 pub fn run(
     profile_spec: &str,

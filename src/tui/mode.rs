@@ -26,7 +26,7 @@ pub enum Mode {
     Messages(usize),
     /// `q` with rows that reached no file: quit anyway, export first, or stay.
     ConfirmQuit,
-    /// `n`: the noise of the readings [mm].
+    /// `n`: the noise of the readings \[mm\].
     Noise(NoisePrompt),
     /// `d`: the driven cables.
     Driven(DrivenPrompt),

@@ -18,7 +18,7 @@ use crate::model::{ChannelKind, Equilibrium, Profile, Robot, SolverOptions, solv
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// A row's equilibrium as the fit keeps it: the shape `q`, the sensing and actuating cables'
-/// displacements [m] and the tip [m] there (a few hundred bytes; the model's full evaluation,
+/// displacements \[m\] and the tip \[m\] there (a few hundred bytes; the model's full evaluation,
 /// tens of kB, is made again where it is needed, so that a calibration's memory does not grow
 /// with its rows' evaluations).
 #[derive(Debug, Clone, PartialEq)]
@@ -49,7 +49,7 @@ pub struct RunRow {
     /// Every reading as received, in the profile's channel order (mm, N for a load cell;
     /// counts already converted, not corrected).
     pub readings_mm: Vec<f64>,
-    /// The tensions applied [N], one per actuating cable.
+    /// The tensions applied \[N\], one per actuating cable.
     pub applied_n: Vec<f64>,
     /// Where the row came from, for messages: `runs.csv row 12`.
     pub origin: String,

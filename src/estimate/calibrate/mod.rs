@@ -26,7 +26,7 @@ use serde::Serialize;
 
 /// The instrument noise of every channel, in the profile's channel order (docs/model.md,
 /// "Measurement noise"): a sensing cable's `[measurement] noise_mm` or its own `noise_mm`, then
-/// the encoders', load cells' [N] and tracker's own. A calibration fits with it alone and
+/// the encoders', load cells' \[N\] and tracker's own. A calibration fits with it alone and
 /// finds the model error (of the sensing cables) from what is left.
 pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
     crate::model::Robot::from_profile(profile).reading_noise()
@@ -48,7 +48,7 @@ pub struct CalibrateOptions {
     pub fit: Vec<FitItem>,
     /// Folds of the cross-validation: `None` for 5, or leave-one-out under 10 rows.
     pub folds: Option<usize>,
-    /// The instrument noise of each sensing channel [mm] (`--noise-mm`); `None`: the
+    /// The instrument noise of each sensing channel \[mm\] (`--noise-mm`); `None`: the
     /// profile's. The other channels keep their own ([`channel_noise_mm`]).
     pub sigma_mm: Option<Vec<f64>>,
     /// Levenberg-Marquardt iterations at most, per fit.
@@ -177,7 +177,7 @@ pub struct Calibration {
     /// to the calibrated profile as `model_error_mm`.
     pub model_error: ModelErrorEstimate,
     /// The sigma of each channel the final fit weighed it with, `sqrt(noise^2 +
-    /// model_error^2)` [mm].
+    /// model_error^2)` \[mm\].
     pub sigma_mm: Vec<f64>,
     pub parameters: Vec<ParameterReport>,
     pub correlations: Vec<Correlation>,
@@ -569,7 +569,7 @@ pub enum Progress {
 pub struct Fitted {
     pub outcome: LmOutcome,
     pub model_error: ModelErrorEstimate,
-    /// `sqrt(noise^2 + model_error^2)` per channel, the weights of `outcome` [mm].
+    /// `sqrt(noise^2 + model_error^2)` per channel, the weights of `outcome` \[mm\].
     pub sigma_mm: Vec<f64>,
 }
 

@@ -11,9 +11,9 @@ use statrs::distribution::{ChiSquared, ContinuousCDF};
 /// The model error of a calibration, with its 95 % interval.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModelErrorEstimate {
-    /// The model error [mm]: 0 when the instrument noise explains the residuals.
+    /// The model error \[mm\]: 0 when the instrument noise explains the residuals.
     pub model_error_mm: f64,
-    /// Its 95 % interval [mm] (the lower end 0 where even no model error fits the quantile).
+    /// Its 95 % interval \[mm\] (the lower end 0 where even no model error fits the quantile).
     pub low_mm: f64,
     pub high_mm: f64,
     /// Readings minus fitted parameters.

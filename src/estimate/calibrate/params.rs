@@ -158,7 +158,7 @@ pub enum Param {
     Offset(ChannelKind),
     /// `c_j` [mm/N]: the stretch of actuating cable `j` (0-based) its encoder sees.
     Stretch(usize),
-    /// The tracker's translation along axis 0 (x), 1 (y) or 2 (z) [mm].
+    /// The tracker's translation along axis 0 (x), 1 (y) or 2 (z) \[mm\].
     TrackerShift(usize),
 }
 

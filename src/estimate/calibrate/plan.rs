@@ -26,7 +26,7 @@ pub const MAX_PLAN_ROWS: usize = 5000;
 pub struct PlannedLoad {
     /// `cable 1 alone at 4 N`, `cables 1 and 2 at 6 N each`.
     pub label: String,
-    /// The tensions to apply [N], one per actuating cable.
+    /// The tensions to apply \[N\], one per actuating cable.
     pub tensions_n: Vec<f64>,
     /// Rows to record at this load.
     pub rows: usize,
@@ -51,7 +51,7 @@ pub struct PlannedParameter {
 pub struct Plan {
     pub profile_name: String,
     pub fit: Vec<FitItem>,
-    /// The instrument noise and the model error the plan assumes [mm].
+    /// The instrument noise and the model error the plan assumes \[mm\].
     pub noise_mm: Vec<f64>,
     pub model_error_mm: f64,
     /// The loads in the order first chosen, with their row counts.

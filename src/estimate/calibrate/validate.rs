@@ -20,7 +20,7 @@ pub fn fold_count(rows: usize, folds: Option<usize>) -> Option<usize> {
     (k >= 2).then_some(k)
 }
 
-/// Tension errors of one cable [N].
+/// Tension errors of one cable \[N\].
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CableErrors {
     pub mean_n: f64,
@@ -34,7 +34,7 @@ pub struct TensionErrors {
     /// Rows estimated (a row the estimator could not fit is counted in `failed`).
     pub rows: usize,
     pub failed: usize,
-    /// Over every cable of every row: mean, 95th percentile and largest of |error| [N].
+    /// Over every cable of every row: mean, 95th percentile and largest of |error| \[N\].
     pub mean_n: f64,
     pub p95_n: f64,
     pub max_n: f64,

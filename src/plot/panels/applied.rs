@@ -11,7 +11,7 @@ use crate::plot::stats::{cable_errors, finite_range};
 use crate::plot::style::{self, GREY, cable_color};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 460;
 
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {

@@ -1,4 +1,4 @@
-//! Panel 5, the sensing displacements over time [mm], raw as logged (every row, fitted or not).
+//! Panel 5, the sensing displacements over time \[mm\], raw as logged (every row, fitted or not).
 
 use super::{Area, Axes, Entry, Swatch, chart, columns, drawing, legend, no_data, open_plot};
 use crate::plot::PlotError;
@@ -9,7 +9,7 @@ use crate::plot::stats::finite_range;
 use crate::plot::style::{self, sensing_color};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
 
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {

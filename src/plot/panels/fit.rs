@@ -1,4 +1,4 @@
-//! Panel 3, fit quality over time: the RMS residual [mm] against the declared measurement
+//! Panel 3, fit quality over time: the RMS residual \[mm\] against the declared measurement
 //! noise and, where the log has `chi2` and `dof`, chi2 per degree of freedom against 1 in a
 //! second plot below on the same time axis.
 
@@ -11,7 +11,7 @@ use crate::plot::stats::finite_range;
 use crate::plot::style::{self, NOISE};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 340;
 
 const RMS: RGBColor = RGBColor(0x1f, 0x3a, 0x93);

@@ -67,9 +67,9 @@ pub struct Axes<'s> {
     pub y: (f64, f64),
     pub x_desc: &'s str,
     pub y_desc: &'s str,
-    /// Space under the plot for ticks and the x title [units].
+    /// Space under the plot for ticks and the x title \[units\].
     pub x_label_area: u32,
-    /// Space left of the plot for ticks and the y title [units].
+    /// Space left of the plot for ticks and the y title \[units\].
     pub y_label_area: u32,
     pub caption: &'s str,
 }
@@ -88,7 +88,7 @@ impl Axes<'_> {
     }
 }
 
-/// The margins around every chart: top, right, bottom, left [units].
+/// The margins around every chart: top, right, bottom, left \[units\].
 pub const MARGIN: (u32, u32, u32, u32) = (20, 30, 10, 10);
 
 /// Builds the chart of `axes` on `area` and draws its frame, ticks and axis titles (inside a

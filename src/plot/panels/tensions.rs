@@ -14,7 +14,7 @@ use plotters::prelude::*;
 use plotters::style::FontTransform;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
 
 /// The applied tensions of one cable as the corners of steps: each change is a vertical jump

@@ -1,4 +1,4 @@
-//! Panel 4, the tip path: the x-z, y-z and x-y projections [mm] with equal axes (a millimetre
+//! Panel 4, the tip path: the x-z, y-z and x-y projections \[mm\] with equal axes (a millimetre
 //! is as long across as up), coloured by time, with the rest shape's tip marked.
 
 use super::{Area, Axes, Entry, Swatch, chart, cross, drawing, legend, no_data, open_plot};
@@ -10,7 +10,7 @@ use crate::plot::stats::finite_range;
 use crate::plot::style::{self, time_color};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
 
 /// Colour steps along the path (each a polyline of its own).

@@ -1,5 +1,5 @@
 //! The readings prompt (`n`): the instrument noise and the model error of every sensing
-//! reading [mm] the fit weighs with (docs/model.md, "Measurement noise": `sigma^2 = noise^2 +
+//! reading \[mm\] the fit weighs with (docs/model.md, "Measurement noise": `sigma^2 = noise^2 +
 //! model_error^2`), each empty for the profile's own: the prompt's fields, its keys and its
 //! drawing.
 

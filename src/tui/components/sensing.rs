@@ -34,8 +34,8 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     );
 }
 
-/// The other sensors' table (nothing when the profile has none): encoders [mm], load cells
-/// [N], the tracker's x, y, z [mm] in its own frame, each row labelled with its stream name
+/// The other sensors' table (nothing when the profile has none): encoders \[mm\], load cells
+/// \[N\], the tracker's x, y, z \[mm\] in its own frame, each row labelled with its stream name
 /// and unit (`a1 mm`, `f1 N`).
 pub fn draw_others(frame: &mut Frame, area: Rect, app: &App) {
     if area.height == 0 {

@@ -123,7 +123,7 @@ fn to_nm(mm: f64) -> f64 {
 const STRAIGHT_M: f64 = 2e-3;
 
 /// The angle of the plane through the base axis and `tip` about the base axis, from x toward
-/// y [deg] (0 for a tip on the axis).
+/// y \[deg\] (0 for a tip on the axis).
 pub fn bend_plane_deg(tip: &Vector3<f64>) -> f64 {
     if tip.x.hypot(tip.y) < 1e-4 {
         0.0
