@@ -35,16 +35,30 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
                 .into(),
         );
     }
-    if g.demo && g.port.is_some() {
+    if g.port.len() > 1 || g.port.iter().any(|p| p.contains('=')) {
+        return Err(
+            "a gauge per channel (--port CH=PATH) is read by cablescope stream; the app reads \
+             one port"
+                .into(),
+        );
+    }
+    if g.device_format()? != crate::stream::formats::DeviceFormat::Csv || g.max_skew_ms.is_some() {
+        return Err(
+            "--format and --max-skew-ms are for cablescope stream; the app reads the line \
+             protocol (csv)"
+                .into(),
+        );
+    }
+    if g.demo && !g.port.is_empty() {
         return Err("give either --demo or --port, not both".into());
     }
     if g.rate.is_some() && !g.demo {
         return Err("--rate is the rate of --demo: add --demo".into());
     }
-    if g.baud.is_some() && g.port.is_none() {
+    if g.baud.is_some() && g.port.is_empty() {
         return Err("--baud is the baud rate of --port: add --port".into());
     }
-    let live = match (g.demo, &g.port) {
+    let live = match (g.demo, g.port.first()) {
         (true, _) => Some(LiveSpec::Demo {
             rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
         }),

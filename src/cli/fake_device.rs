@@ -24,15 +24,46 @@ pub struct FakeDeviceArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
+    /// Send only this reading (d2, a1, f1, px...), as one gauge of several would.
+    #[arg(long)]
+    pub channel: Option<String>,
 }
 
 /// `cablescope fake-device`.
 pub fn run(g: &Globals, args: &FakeDeviceArgs) -> Result<(), String> {
-    g.refuse(&["--log-dir", "--demo", "--port", "--baud"], "fake-device")?;
+    g.refuse(&["--log-dir", "--demo", "--baud"], "fake-device")?;
+    if !g.port.is_empty() || g.max_skew_ms.is_some() {
+        return Err("--port and --max-skew-ms have no meaning for fake-device".into());
+    }
     let rate_hz = g.rate.unwrap_or(DEFAULT_RATE);
     crate::stream::spec::check_rate(rate_hz)?;
+    let profile = profile(g.profile_or_default())?;
+    let format = g.device_format()?;
+    let names: Vec<String> = profile.channels().iter().map(|k| k.name()).collect();
+    let channel = match &args.channel {
+        Some(c) => Some(
+            names
+                .iter()
+                .position(|n| n.eq_ignore_ascii_case(c.trim()))
+                .ok_or_else(|| {
+                    format!(
+                        "--channel {c}: not a reading of the profile {} ({})",
+                        profile.name,
+                        names.join(", ")
+                    )
+                })?,
+        ),
+        None => None,
+    };
+    if format.one_reading() && channel.is_none() && names.len() > 1 {
+        return Err(format!(
+            "--format {} sends one reading a line: add --channel (d1, d2, ...)",
+            format.name()
+        ));
+    }
     let opts = FakeDeviceOptions {
-        profile: profile(g.profile_or_default())?,
+        speaks: crate::stream::fake_device::Speaks { format, channel },
+        profile,
         rate_hz,
         garbage_every: args.garbage_every,
         link: args.link.clone(),

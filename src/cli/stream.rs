@@ -12,6 +12,7 @@ use crate::session::{
     TareKind,
 };
 use crate::stream::demo::DEFAULT_RATE;
+use crate::stream::gauges::gauge_ports;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::{SourceEvent, SourceSpec};
 use std::collections::VecDeque;
@@ -50,21 +51,42 @@ pub struct StreamArgs {
 
 /// `cablescope stream`.
 pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
-    let source = match (&g.port, g.demo) {
+    let mut profile = profile(g.profile_or_default())?;
+    let format = g.device_format()?;
+    let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
+    let source = match (g.port.first(), g.demo) {
         (Some(_), true) => return Err("give either --port or --demo, not both".into()),
         (None, false) => return Err("give the source: --port PATH or --demo".into()),
+        (Some(_), false) if g.rate.is_some() => {
+            return Err("--rate is the rate of --demo; a port streams at its own rate".into());
+        }
+        (Some(_), false) if gauges => SourceSpec::Gauges {
+            ports: gauge_ports(&g.port, &profile, format, g.baud)?,
+            max_skew: g.max_skew()?,
+        },
         (Some(path), false) => {
-            if g.rate.is_some() {
-                return Err("--rate is the rate of --demo; a port streams at its own rate".into());
+            if g.max_skew_ms.is_some() {
+                return Err("--max-skew-ms is for a gauge per channel (--port CH=PATH ...)".into());
+            }
+            if format.one_reading() && profile.channels().len() > 1 {
+                return Err(format!(
+                    "--format {} sends one reading a line: give a port per channel (--port \
+                     d1=PATH --port d2=PATH ...)",
+                    format.name()
+                ));
             }
             SourceSpec::Serial {
                 path: path.clone(),
                 baud: g.baud.unwrap_or(DEFAULT_BAUD),
+                format,
             }
         }
         (None, true) => {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
+            }
+            if g.format.is_some() || g.max_skew_ms.is_some() {
+                return Err("--format and --max-skew-ms are of --port, not of --demo".into());
             }
             SourceSpec::Demo {
                 rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
@@ -76,7 +98,6 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     if args.duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         return Err("--duration must be a positive number of seconds".into());
     }
-    let mut profile = profile(g.profile_or_default())?;
     args.fit.apply_filter(&mut profile)?;
     let opts = StreamOptions {
         profile,

@@ -2,6 +2,7 @@
 //! serial port would, so the serial path can be tried and tested without hardware.
 
 use super::demo::{DemoGenerator, Pacer};
+use super::formats::DeviceFormat;
 use crate::model::{ChannelKind, Profile, Robot};
 use crate::session::Units;
 use serialport::SerialPort;
@@ -22,6 +23,39 @@ pub struct FakeDeviceOptions {
     /// Stop after this many good lines (None: until killed).
     pub lines: Option<u64>,
     pub seed: u64,
+    /// How the lines are written, and which channel alone a gauge sends.
+    pub speaks: Speaks,
+}
+
+/// What a fake device sends: a format, and for a gauge the one channel it reads (an index
+/// into the profile's channels).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Speaks {
+    pub format: DeviceFormat,
+    pub channel: Option<usize>,
+}
+
+impl Speaks {
+    /// The line of reading `values` (every channel of `kinds`, in device units) at `t` [s].
+    pub fn line(&self, t: f64, values: &[f64], kinds: &[ChannelKind], counts: &[bool]) -> String {
+        let (values, kinds, counts) = match self.channel {
+            Some(k) => (&values[k..=k], &kinds[k..=k], &counts[k..=k]),
+            None => (values, kinds, counts),
+        };
+        match self.format {
+            DeviceFormat::Csv => format_line_of(t, values, kinds, counts),
+            DeviceFormat::Mitutoyo => format!("01A{:+09.3}\r", values[0]),
+            DeviceFormat::Sylvac => format!("{:+.3}\r", values[0]),
+            DeviceFormat::Plotter => {
+                let pairs: Vec<String> = values
+                    .iter()
+                    .zip(kinds)
+                    .map(|(v, k)| format!("{}:{v:.6}", k.name()))
+                    .collect();
+                format!("{}\r\n", pairs.join(" "))
+            }
+        }
+    }
 }
 
 /// The bad lines a garbage line cycles through (for `channels` values per line).
@@ -78,18 +112,18 @@ pub struct Written {
     pub bad: u64,
 }
 
-/// Writes the demo stream to `out` at `rate_hz` until `lines` good lines (or `stop`), in the
-/// device units of `units` (mm, or counts). Waits
+/// Writes the demo stream to `out` at `opts.rate_hz` until `opts.lines` good lines (or
+/// `stop`), in the device units of `units` (mm, or counts) and the format `opts.speaks`. Waits
 /// while `out` is full (a write timing out is retried), as a device with flow control does.
 pub fn write_stream(
     out: &mut impl Write,
     generator: &mut DemoGenerator,
     units: &Units,
-    rate_hz: f64,
-    garbage_every: Option<u64>,
-    lines: Option<u64>,
+    opts: &FakeDeviceOptions,
     stop: &AtomicBool,
 ) -> std::io::Result<Written> {
+    let (rate_hz, garbage_every, lines, speaks) =
+        (opts.rate_hz, opts.garbage_every, opts.lines, opts.speaks);
     let profile_units = generator.robot().reading_count();
     let counts: Vec<bool> = (0..units.channels()).map(|j| units.in_counts(j)).collect();
     let mut written = Written::default();
@@ -100,7 +134,7 @@ pub fn write_stream(
         let values = units.from_mm(&reading.measured_mm);
         write_fully(
             out,
-            format_line_of(t, &values, units.kinds(), &counts).as_bytes(),
+            speaks.line(t, &values, units.kinds(), &counts).as_bytes(),
             stop,
         )?;
         written.good += 1;
@@ -209,9 +243,7 @@ pub fn run_fake_device(opts: &FakeDeviceOptions, stop: &AtomicBool) -> Result<Wr
         &mut master,
         &mut generator,
         &Units::for_profile(&opts.profile),
-        opts.rate_hz,
-        opts.garbage_every,
-        opts.lines,
+        opts,
         stop,
     );
     if opts.lines.is_some() && !stop.load(Ordering::Relaxed) {

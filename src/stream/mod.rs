@@ -4,6 +4,8 @@
 
 pub mod demo;
 pub mod fake_device;
+pub mod formats;
+pub mod gauges;
 pub mod protocol;
 pub mod replay;
 pub mod serial;

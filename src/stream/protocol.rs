@@ -59,6 +59,19 @@ pub enum LineError {
     DuplicateKey(String),
     #[error("mixes key=value pairs and plain numbers")]
     Mixed,
+    /// The device said it has no reading (Sylvac's `ERRn`, a Mitutoyo status other than A).
+    #[error("device error: {0}")]
+    Device(String),
+    /// The readings of a sample assembled from several gauges were received too far apart.
+    #[error(
+        "readings {spread_ms:.0} ms apart ({first} to {last}), more than --max-skew-ms {max_ms:.0}: not mixed into one sample"
+    )]
+    Skew {
+        spread_ms: f64,
+        max_ms: f64,
+        first: String,
+        last: String,
+    },
 }
 
 /// What one line is.
@@ -82,7 +95,7 @@ fn is_name(token: &str) -> bool {
 }
 
 /// Parses a finite number of at most [`MAX_VALUE`]; `field` is 1-based, for the message.
-fn number(text: &str, field: usize) -> Result<f64, LineError> {
+pub(crate) fn number(text: &str, field: usize) -> Result<f64, LineError> {
     let quoted = || text.chars().take(40).collect();
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v.abs() <= MAX_VALUE => Ok(v),

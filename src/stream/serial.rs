@@ -1,6 +1,7 @@
 //! The serial-port source: a reader thread per port that frames lines, reports a disconnect
 //! and reopens the port every second until the device is back.
 
+use super::formats::DeviceFormat;
 use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
 use std::io::{ErrorKind, Read};
@@ -14,14 +15,38 @@ pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
 /// How often a missing device is looked for again.
 pub const RETRY: Duration = Duration::from_secs(1);
 
-/// Starts reading `path` at `baud`, expecting lines of `layout`'s channels.
+/// Starts reading `path` at `baud`, expecting lines of `layout`'s channels in the line
+/// protocol.
 pub fn spawn_serial(path: &str, baud: u32, layout: LineLayout) -> std::io::Result<SourceHandle> {
-    let owned = path.to_string();
-    SourceHandle::spawn(path, move |outlet| read_port(&owned, baud, layout, &outlet))
+    spawn_serial_as(path, baud, layout, DeviceFormat::Csv, Buffered::Keep)
 }
 
-fn read_port(path: &str, baud: u32, layout: LineLayout, outlet: &Outlet) {
-    let mut reader = LineReader::new(layout);
+/// What a port does with the bytes the device sent before it was opened.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Buffered {
+    /// Read them: every line the device sent is a sample (one device of every channel).
+    Keep,
+    /// Drop them: a gauge's reading of unknown age must never join a sample of fresh ones.
+    Discard,
+}
+
+/// [`spawn_serial`] for a device that sends lines of `format`, with what was `buffered`
+/// before each open kept or dropped.
+pub fn spawn_serial_as(
+    path: &str,
+    baud: u32,
+    layout: LineLayout,
+    format: DeviceFormat,
+    buffered: Buffered,
+) -> std::io::Result<SourceHandle> {
+    let owned = path.to_string();
+    SourceHandle::spawn(path, move |outlet| {
+        let reader = LineReader::with_format(layout, format);
+        read_port(&owned, baud, reader, buffered, &outlet)
+    })
+}
+
+fn read_port(path: &str, baud: u32, mut reader: LineReader, buffered: Buffered, outlet: &Outlet) {
     let mut reported_missing = false;
     while !outlet.stopped() {
         let port = serialport::new(path, baud)
@@ -43,6 +68,11 @@ fn read_port(path: &str, baud: u32, layout: LineLayout, outlet: &Outlet) {
                 continue;
             }
         };
+        if buffered == Buffered::Discard {
+            use serialport::SerialPort;
+            // Best effort: a port that cannot be cleared is read as it is.
+            let _ = port.clear(serialport::ClearBuffer::Input);
+        }
         if !outlet.send(SourceEvent::Connected(path.to_string())) {
             return;
         }

@@ -2,7 +2,8 @@
 //! is paced by its consumer, `super::replay`) over a bounded channel, and the byte-stream reader
 //! they share.
 
-use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed, parse_line_of};
+use super::formats::DeviceFormat;
+use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed};
 use crate::session::Sample;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -153,15 +154,22 @@ impl Drop for SourceHandle {
 pub struct LineReader {
     framer: LineFramer,
     layout: LineLayout,
+    format: DeviceFormat,
     line_no: u64,
 }
 
 impl LineReader {
-    /// A reader of lines of `layout`'s channels.
+    /// A reader of lines of `layout`'s channels in the line protocol.
     pub fn new(layout: LineLayout) -> LineReader {
+        LineReader::with_format(layout, DeviceFormat::Csv)
+    }
+
+    /// A reader of lines of `layout`'s channels as a device of `format` sends them.
+    pub fn with_format(layout: LineLayout, format: DeviceFormat) -> LineReader {
         LineReader {
             framer: LineFramer::new(),
             layout,
+            format,
             line_no: 0,
         }
     }
@@ -172,11 +180,12 @@ impl LineReader {
         let mut events = Vec::new();
         let received = OffsetDateTime::now_utc();
         let layout = &self.layout;
+        let format = self.format;
         let line_no = &mut self.line_no;
         self.framer.feed(data, |frame| {
             *line_no += 1;
             let event = match frame {
-                Frame::Line(bytes) => match parse_line_of(&bytes, layout) {
+                Frame::Line(bytes) => match format.parse_line(&bytes, layout) {
                     Ok(Parsed::Sample(sample)) => Some(SourceEvent::Sample {
                         received,
                         line_no: *line_no,

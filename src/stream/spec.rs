@@ -1,8 +1,10 @@
 //! Which live source to start, and starting it: a serial port or the demo generator.
 
 use super::demo::{DemoGenerator, spawn_demo};
+use super::formats::DeviceFormat;
+use super::gauges::{GaugePort, spawn_gauges};
 use super::protocol::LineLayout;
-use super::serial::spawn_serial;
+use super::serial::{Buffered, spawn_serial_as};
 use super::source::SourceHandle;
 use crate::model::{Profile, Robot};
 use crate::session::Units;
@@ -35,8 +37,21 @@ pub fn check_baud(baud: u32) -> Result<(), String> {
 /// Where the samples come from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SourceSpec {
-    Serial { path: String, baud: u32 },
-    Demo { rate_hz: f64, seed: u64 },
+    /// One port sending every channel of a sample, in `format`.
+    Serial {
+        path: String,
+        baud: u32,
+        format: DeviceFormat,
+    },
+    /// A gauge per channel, assembled into samples (readings at most `max_skew` apart).
+    Gauges {
+        ports: Vec<GaugePort>,
+        max_skew: std::time::Duration,
+    },
+    Demo {
+        rate_hz: f64,
+        seed: u64,
+    },
 }
 
 impl SourceSpec {
@@ -44,6 +59,11 @@ impl SourceSpec {
     pub fn label(&self) -> String {
         match self {
             SourceSpec::Serial { path, .. } => path.clone(),
+            SourceSpec::Gauges { ports, .. } => ports
+                .iter()
+                .map(GaugePort::label)
+                .collect::<Vec<_>>()
+                .join(" "),
             SourceSpec::Demo { .. } => "demo".into(),
         }
     }
@@ -52,6 +72,7 @@ impl SourceSpec {
     pub fn check(&self) -> Result<(), String> {
         match self {
             SourceSpec::Serial { baud, .. } => check_baud(*baud),
+            SourceSpec::Gauges { ports, .. } => ports.iter().try_for_each(|p| check_baud(p.baud)),
             SourceSpec::Demo { rate_hz, .. } => check_rate(*rate_hz),
         }
     }
@@ -60,9 +81,11 @@ impl SourceSpec {
     pub fn spawn(&self, profile: &Profile) -> std::io::Result<SourceHandle> {
         self.check().map_err(std::io::Error::other)?;
         match self {
-            SourceSpec::Serial { path, baud } => {
-                spawn_serial(path, *baud, LineLayout::for_profile(profile))
+            SourceSpec::Serial { path, baud, format } => {
+                let layout = LineLayout::for_profile(profile);
+                spawn_serial_as(path, *baud, layout, *format, Buffered::Keep)
             }
+            SourceSpec::Gauges { ports, max_skew } => spawn_gauges(ports.clone(), *max_skew),
             SourceSpec::Demo { rate_hz, seed } => {
                 let units = Units::for_profile(profile);
                 let generator = DemoGenerator::new(Robot::from_profile(profile), *seed);

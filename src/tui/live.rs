@@ -48,6 +48,7 @@ impl LiveSpec {
                 seed: 1,
             }),
             LiveSpec::Serial { path, baud } => Some(SourceSpec::Serial {
+                format: crate::stream::formats::DeviceFormat::Csv,
                 path: path.clone(),
                 baud: *baud,
             }),

@@ -1,0 +1,211 @@
+//! What devices send (docs/streams.md, "Device formats"): the project's own line protocol
+//! (`csv`), a Mitutoyo gauge's `01A+0000.123`, a Sylvac gauge's `+12.345` (and its `ERRn`), and
+//! the Serial Plotter's `label:value` pairs that Arduino and Teensy encoder sketches print. A
+//! gauge's format gives one reading a line: such a port reads one channel (`--port d2=PATH`).
+
+use super::protocol::{LineError, LineLayout, Parsed, number, parse_line_of};
+use crate::session::Sample;
+
+/// A device's line format (`--format`, or `format=` in a `--port CH=PATH,...`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DeviceFormat {
+    /// The line protocol: plain numbers in channel order, or `key=value` pairs.
+    #[default]
+    Csv,
+    /// `01A+0000.123`: a two-digit channel, a status letter (A: a reading), the value in mm.
+    Mitutoyo,
+    /// `+12.345` in mm (a trailing `mm`, or `in` for inches, allowed); `ERRn` is a device error.
+    Sylvac,
+    /// `label:value` pairs separated by spaces, tabs or commas, the labels the channels'
+    /// names (`d1:9.17 d2:-4.48 d3:-4.34`).
+    Plotter,
+}
+
+impl DeviceFormat {
+    /// Every format, in the order `--format` lists them.
+    pub const ALL: [DeviceFormat; 4] = [
+        DeviceFormat::Csv,
+        DeviceFormat::Mitutoyo,
+        DeviceFormat::Sylvac,
+        DeviceFormat::Plotter,
+    ];
+
+    /// `csv`, `mitutoyo`, `sylvac` or `plotter`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DeviceFormat::Csv => "csv",
+            DeviceFormat::Mitutoyo => "mitutoyo",
+            DeviceFormat::Sylvac => "sylvac",
+            DeviceFormat::Plotter => "plotter",
+        }
+    }
+
+    /// The format named `text`, refused naming the known ones.
+    pub fn parse(text: &str) -> Result<DeviceFormat, String> {
+        let t = text.trim().to_ascii_lowercase();
+        DeviceFormat::ALL
+            .into_iter()
+            .find(|f| f.name() == t)
+            .ok_or_else(|| {
+                format!("--format {text}: unknown format (known: csv, mitutoyo, sylvac, plotter)")
+            })
+    }
+
+    /// Whether a line holds one reading (a gauge's format), so a port of it reads one channel.
+    pub fn one_reading(self) -> bool {
+        matches!(self, DeviceFormat::Mitutoyo | DeviceFormat::Sylvac)
+    }
+
+    /// Parses one line (without its end) of the channels of `layout` (one channel for a
+    /// gauge's format).
+    pub fn parse_line(self, line: &[u8], layout: &LineLayout) -> Result<Parsed, LineError> {
+        match self {
+            DeviceFormat::Csv => parse_line_of(line, layout),
+            DeviceFormat::Plotter => {
+                // `label:value` is the protocol's `key=value` with another separator.
+                let keyed: Vec<u8> = line
+                    .iter()
+                    .map(|&b| if b == b':' { b'=' } else { b })
+                    .collect();
+                parse_line_of(&keyed, layout)
+            }
+            DeviceFormat::Mitutoyo | DeviceFormat::Sylvac => {
+                let text = std::str::from_utf8(line).map_err(|_| LineError::NotUtf8)?;
+                let text = text.trim();
+                if text.is_empty() {
+                    return Ok(Parsed::Ignored);
+                }
+                let value = if self == DeviceFormat::Mitutoyo {
+                    mitutoyo(text)?
+                } else {
+                    sylvac(text)?
+                };
+                if layout.len() != 1 {
+                    return Err(LineError::FieldCount {
+                        expected: layout.len(),
+                        got: 1,
+                        names: layout.names().to_string(),
+                    });
+                }
+                Ok(Parsed::Sample(Sample {
+                    device_time: None,
+                    values: vec![value],
+                }))
+            }
+        }
+    }
+}
+
+/// `01A+0000.123` (the value in mm; the unit is implied by the decimals).
+fn mitutoyo(text: &str) -> Result<f64, LineError> {
+    let short = || text.chars().take(40).collect::<String>();
+    let bytes = text.as_bytes();
+    if bytes.len() < 5 || !bytes[0].is_ascii_digit() || !bytes[1].is_ascii_digit() {
+        return Err(LineError::NotANumber {
+            field: 1,
+            text: short(),
+        });
+    }
+    match bytes[2] {
+        b'A' => number(&text[3..], 1),
+        status if status.is_ascii_alphabetic() => Err(LineError::Device(format!(
+            "Mitutoyo status {} in {}",
+            status as char,
+            short()
+        ))),
+        _ => Err(LineError::NotANumber {
+            field: 1,
+            text: short(),
+        }),
+    }
+}
+
+/// `+12.345`, `-0.005 mm`, `+0.4860 in`; `ERR3` is a device error.
+fn sylvac(text: &str) -> Result<f64, LineError> {
+    if text.len() >= 3 && text[..3].eq_ignore_ascii_case("ERR") {
+        return Err(LineError::Device(format!(
+            "Sylvac {}",
+            text.chars().take(40).collect::<String>()
+        )));
+    }
+    let lower = text.to_ascii_lowercase();
+    let (number_text, scale) = match lower.strip_suffix("in") {
+        Some(rest) => (rest.trim(), 25.4),
+        None => (lower.strip_suffix("mm").unwrap_or(&lower).trim(), 1.0),
+    };
+    number(number_text, 1).map(|v| v * scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one(format: DeviceFormat, line: &str) -> Result<Parsed, LineError> {
+        format.parse_line(line.as_bytes(), &LineLayout::sensing(1))
+    }
+
+    fn value(p: Result<Parsed, LineError>) -> f64 {
+        match p {
+            Ok(Parsed::Sample(s)) => s.values[0],
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn gauges_lines_give_their_reading_or_say_what_the_device_said() {
+        assert_eq!(value(one(DeviceFormat::Mitutoyo, "01A+0000.123\r")), 0.123);
+        assert_eq!(value(one(DeviceFormat::Mitutoyo, "02A-0012.500")), -12.5);
+        let e = one(DeviceFormat::Mitutoyo, "01B+0000.000").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "device error: Mitutoyo status B in 01B+0000.000"
+        );
+        assert!(matches!(
+            one(DeviceFormat::Mitutoyo, "+0000.1"),
+            Err(LineError::NotANumber { .. })
+        ));
+        assert!(matches!(
+            one(DeviceFormat::Mitutoyo, "01Anan"),
+            Err(LineError::NotFinite { .. }) | Err(LineError::NotANumber { .. })
+        ));
+        assert_eq!(value(one(DeviceFormat::Sylvac, "+12.345")), 12.345);
+        assert_eq!(value(one(DeviceFormat::Sylvac, "-0.005 mm")), -0.005);
+        assert!((value(one(DeviceFormat::Sylvac, "+0.5000 in")) - 12.7).abs() < 1e-12);
+        assert_eq!(
+            one(DeviceFormat::Sylvac, "ERR3").unwrap_err(),
+            LineError::Device("Sylvac ERR3".into())
+        );
+        assert_eq!(one(DeviceFormat::Sylvac, "  ").unwrap(), Parsed::Ignored);
+    }
+
+    #[test]
+    fn plotter_pairs_are_the_channels_by_name() {
+        let layout = LineLayout::sensing(3);
+        let p = DeviceFormat::Plotter
+            .parse_line(b"d1:9.17\td2:-4.48,d3:-4.34", &layout)
+            .unwrap();
+        let Parsed::Sample(s) = p else { panic!() };
+        assert_eq!(s.values, [9.17, -4.48, -4.34]);
+        let e = DeviceFormat::Plotter
+            .parse_line(b"enc1:9.17 d2:1 d3:2", &layout)
+            .unwrap_err();
+        assert!(matches!(e, LineError::UnknownKey(..)), "{e}");
+    }
+
+    #[test]
+    fn a_gauge_format_on_a_port_of_several_channels_is_a_count_error() {
+        let e = DeviceFormat::Sylvac
+            .parse_line(b"+1.0", &LineLayout::sensing(3))
+            .unwrap_err();
+        assert!(e.to_string().starts_with("expected 3 values"), "{e}");
+        assert_eq!(
+            DeviceFormat::parse("Mitutoyo").unwrap(),
+            DeviceFormat::Mitutoyo
+        );
+        assert!(
+            DeviceFormat::parse("rs232")
+                .unwrap_err()
+                .contains("known: csv")
+        );
+    }
+}

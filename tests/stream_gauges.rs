@@ -1,0 +1,276 @@
+//! Issue 25, items 2, 3 and 6: a gauge per cable and the devices' own formats, against real
+//! pseudo-terminals (`fake-device --format F --channel CH`): three Mitutoyo gauges, one per
+//! cable, make samples that estimate as the same readings typed in; readings received too far
+//! apart are refused with that reason, never mixed; a plotter-format device on one port; and
+//! every wrong combination of the options refused in one line.
+
+mod common;
+
+use common::{TempDir, logs_in, read_csv, run_cli};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A fake device that is killed when the test ends.
+struct Device(Child);
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Starts `fake-device` with `args`, keeping its link at `link`, and waits for the link.
+fn device(link: &Path, args: &[&str]) -> Device {
+    let child = Command::new(env!("CARGO_BIN_EXE_cablescope"))
+        .arg("fake-device")
+        .args(args)
+        .arg("--link")
+        .arg(link)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while std::fs::symlink_metadata(link).is_err() {
+        assert!(Instant::now() < deadline, "no link {}", link.display());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    Device(child)
+}
+
+fn links(dir: &TempDir) -> Vec<PathBuf> {
+    (1..=3)
+        .map(|j| dir.path().join(format!("gauge{j}")))
+        .collect()
+}
+
+/// `stream` over the three gauges at `links`, with `extra` options: (exit, stderr, rows).
+fn stream_gauges(
+    dir: &TempDir,
+    links: &[PathBuf],
+    extra: &[&str],
+) -> (i32, String, Vec<std::collections::HashMap<String, String>>) {
+    let logs = dir.path().join("logs");
+    let ports: Vec<String> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| format!("d{}={}", j + 1, l.display()))
+        .collect();
+    let mut args = vec!["stream".to_string()];
+    for p in &ports {
+        args.push("--port".into());
+        args.push(p.clone());
+    }
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(["--log-dir".to_string(), logs.display().to_string()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, _, err) = run_cli(&refs);
+    let rows = logs_in(&logs)
+        .last()
+        .map(|l| read_csv(l))
+        .unwrap_or_default();
+    (code, err, rows)
+}
+
+#[test]
+fn three_mitutoyo_gauges_make_samples_that_estimate_as_typed_readings() {
+    let dir = TempDir::new("gauges-mitutoyo");
+    let links = links(&dir);
+    let _devices: Vec<Device> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let channel = format!("d{}", j + 1);
+            device(
+                l,
+                &[
+                    "--format",
+                    "mitutoyo",
+                    "--channel",
+                    &channel,
+                    "--rate",
+                    "50",
+                ],
+            )
+        })
+        .collect();
+    let (code, err, rows) =
+        stream_gauges(&dir, &links, &["--format", "mitutoyo", "--samples", "40"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(rows.len(), 40, "{err}");
+    assert!(err.contains("d1 ") && err.contains("connected"), "{err}");
+    for row in &rows {
+        assert_eq!(row["status"], "converged", "{row:?}");
+        assert_eq!(row["source"].split(' ').count(), 3, "{row:?}");
+    }
+    // The tensions of a few rows are those of the same readings given by hand.
+    for row in rows.iter().step_by(13) {
+        let d = format!("{},{},{}", row["d1"], row["d2"], row["d3"]);
+        let (code, out, err) = run_cli(&["estimate", "--displacements", &d, "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let typed: serde_json::Value = serde_json::from_str(&out).unwrap();
+        for j in 0..3 {
+            let streamed: f64 = row[&format!("T{}", j + 1)].parse().unwrap();
+            let t = typed["tensions_n"][j].as_f64().unwrap();
+            assert!((streamed - t).abs() < 1e-4, "T{}: {streamed} vs {t}", j + 1);
+        }
+    }
+    // A Mitutoyo reading has three decimals: the log keeps them as received.
+    assert!(
+        rows.iter().all(|r| r["d1"].ends_with("000")),
+        "{:?}",
+        rows[0]
+    );
+}
+
+#[test]
+fn readings_received_too_far_apart_are_refused_never_mixed() {
+    let dir = TempDir::new("gauges-skew");
+    let links = links(&dir);
+    // Gauges read twice a second, the third 300 ms after the first two.
+    let slow = ["--format", "sylvac", "--rate", "2"];
+    let mut devices = vec![
+        device(&links[0], &[&slow[..], &["--channel", "d1"]].concat()),
+        device(&links[1], &[&slow[..], &["--channel", "d2"]].concat()),
+    ];
+    std::thread::sleep(Duration::from_millis(300));
+    devices.push(device(
+        &links[2],
+        &[&slow[..], &["--channel", "d3"]].concat(),
+    ));
+    let (code, err, rows) =
+        stream_gauges(&dir, &links, &["--format", "sylvac", "--duration", "3.5"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(rows.is_empty(), "no mixed sample: {rows:?}");
+    let logs = dir.path().join("logs");
+    let errors_log = logs_in(&logs)[0].with_extension("errors.log");
+    let errors = std::fs::read_to_string(errors_log).unwrap();
+    let refused: Vec<&str> = errors.lines().filter(|l| l.contains("ms apart")).collect();
+    assert!(refused.len() >= 3, "{errors}");
+    assert!(
+        refused
+            .iter()
+            .all(|l| l.contains("more than --max-skew-ms 100: not mixed")),
+        "{errors}"
+    );
+    // The same gauges with room for their spread make samples.
+    let (code, err, rows) = stream_gauges(
+        &dir,
+        &links,
+        &[
+            "--format",
+            "sylvac",
+            "--max-skew-ms",
+            "450",
+            "--samples",
+            "3",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(rows.len(), 3, "{err}");
+    drop(devices);
+
+    // Gauges at 50 Hz are never more than 20 ms apart: accepted at the default 100 ms.
+    let fast: Vec<Device> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let channel = format!("d{}", j + 1);
+            device(
+                l,
+                &["--format", "sylvac", "--channel", &channel, "--rate", "50"],
+            )
+        })
+        .collect();
+    let (code, err, rows) = stream_gauges(&dir, &links, &["--format", "sylvac", "--samples", "20"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(rows.len(), 20, "{err}");
+    drop(fast);
+}
+
+#[test]
+fn a_plotter_device_sends_every_channel_on_one_port() {
+    let dir = TempDir::new("gauges-plotter");
+    let link = dir.path().join("arduino");
+    let _d = device(&link, &["--format", "plotter", "--rate", "100"]);
+    let logs = dir.path().join("logs");
+    let (code, _, err) = run_cli(&[
+        "stream",
+        "--port",
+        link.to_str().unwrap(),
+        "--format",
+        "plotter",
+        "--samples",
+        "25",
+        "--log-dir",
+        logs.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows = read_csv(&logs_in(&logs)[0]);
+    assert_eq!(rows.len(), 25);
+    assert!(rows.iter().all(|r| r["status"] == "converged"), "{rows:?}");
+}
+
+#[test]
+fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
+    for (args, says) in [
+        (
+            vec!["stream", "--port", "/dev/null", "--format", "mitutoyo"],
+            "--format mitutoyo sends one reading a line: give a port per channel",
+        ),
+        (
+            vec!["stream", "--port", "d1=/dev/a", "--port", "d2=/dev/b"],
+            "no port for d3",
+        ),
+        (
+            vec!["stream", "--port", "/dev/a", "--port", "/dev/b"],
+            "give each its channel",
+        ),
+        (
+            vec!["stream", "--port", "/dev/a", "--format", "rs232"],
+            "unknown format",
+        ),
+        (
+            vec!["stream", "--port", "/dev/a", "--max-skew-ms", "50"],
+            "--max-skew-ms is for a gauge per channel",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c",
+                "--max-skew-ms",
+                "0",
+            ],
+            "--max-skew-ms must be from",
+        ),
+        (
+            vec!["stream", "--demo", "--format", "sylvac"],
+            "of --port, not of --demo",
+        ),
+        (
+            vec!["--port", "d1=/a", "--port", "d2=/b", "--port", "d3=/c"],
+            "is read by cablescope stream; the app reads one port",
+        ),
+        (vec!["fake-device", "--format", "sylvac"], "add --channel"),
+        (
+            vec!["fake-device", "--channel", "d9"],
+            "--channel d9: not a reading",
+        ),
+        (
+            vec!["estimate", "--displacements", "1,2,3", "--format", "csv"],
+            "--format has no meaning for estimate",
+        ),
+    ] {
+        let (code, out, err) = run_cli(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
