@@ -54,14 +54,20 @@ pub enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
-        /// A CSV file with columns d1..dN (mm) to estimate row by row (its robot: --profile,
-        /// or the profile copy beside it).
-        #[arg(long)]
-        input: Option<PathBuf>,
+        /// CSV files with columns d1..dN (mm) to estimate row by row (each file's robot:
+        /// --profile, or the profile copy beside it); several with --output-dir.
+        #[arg(long, num_args = 1..)]
+        input: Vec<PathBuf>,
         /// Where the batch writes its results (CSV, with the profile copy beside it).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "output_dir")]
         output: Option<PathBuf>,
-        /// Replace an existing --output file.
+        /// Where several --input files are written, each named as its input.
+        #[arg(long)]
+        output_dir: Option<PathBuf>,
+        /// Files re-estimated at once with --output-dir (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Replace an existing output file.
         #[arg(long)]
         force: bool,
         #[command(flatten)]

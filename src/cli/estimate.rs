@@ -20,8 +20,13 @@ pub struct EstimateArgs<'a> {
     pub displacements: Option<&'a str>,
     pub slack: Option<&'a str>,
     pub json: bool,
-    pub input: Option<&'a Path>,
+    /// `--input`: no file, one, or several (with `output_dir`).
+    pub input: &'a [std::path::PathBuf],
     pub output: Option<&'a Path>,
+    /// `--output-dir`: where several inputs are written.
+    pub output_dir: Option<&'a Path>,
+    /// `--jobs`: files re-estimated at once.
+    pub jobs: Option<usize>,
     /// Replace an existing output file.
     pub force: bool,
     /// `--noise-mm`, `--model-error-mm`, `--driven`.
@@ -36,7 +41,38 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     )?;
     let slack = args.fit.slack(args.slack)?;
     let options = args.fit.options()?;
-    match (args.displacements, args.input, args.output) {
+    if let Some(dir) = args.output_dir {
+        if args.displacements.is_some() || args.input.is_empty() {
+            return Err("--output-dir is for --input files".into());
+        }
+        if args.json {
+            return Err("--json is for one estimate (--displacements), not a batch".into());
+        }
+        return super::batch_many::run(&super::batch_many::Many {
+            inputs: args.input,
+            output_dir: dir,
+            jobs: args.jobs,
+            force: args.force,
+            profile: args.profile,
+            fit: args.fit,
+            slack: &slack,
+            options,
+        });
+    }
+    if args.jobs.is_some() {
+        return Err("--jobs is for several --input files with --output-dir".into());
+    }
+    if args.input.len() > 1 {
+        return Err(format!(
+            "{} --input files: give --output-dir D (each output named as its input inside D)",
+            args.input.len()
+        ));
+    }
+    match (
+        args.displacements,
+        args.input.first().map(|p| p.as_path()),
+        args.output,
+    ) {
         (Some(_), None, None) if args.fit.names_filter() => Err(
             "--filter works over time, on a file (--input) or a stream; one reading has \
              nothing to filter"
@@ -74,7 +110,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
                 input,
                 output,
                 force: args.force,
-                progress_bar: true,
+                progress: Progress::Bar,
                 options,
                 feed: None,
             })?;
@@ -90,6 +126,26 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     }
 }
 
+/// How a batch shows its progress.
+#[derive(Clone, Copy)]
+pub enum Progress<'a> {
+    /// Its own bar on stderr.
+    Bar,
+    /// Nothing.
+    Hidden,
+    /// `(rows done, rows in the file)` after every row, to a caller's bar.
+    Rows(&'a (dyn Fn(usize, usize) + Sync)),
+}
+
+impl PartialEq for Progress<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        matches!(
+            (self, other),
+            (Progress::Bar, Progress::Bar) | (Progress::Hidden, Progress::Hidden)
+        )
+    }
+}
+
 /// A batch over one file: what [`batch_to_file`] reads, writes and how.
 pub struct BatchFile<'a> {
     pub profile: &'a Profile,
@@ -98,8 +154,8 @@ pub struct BatchFile<'a> {
     pub output: &'a Path,
     /// Replace an existing output file.
     pub force: bool,
-    /// Show the progress bar on stderr.
-    pub progress_bar: bool,
+    /// How the rows done are shown.
+    pub progress: Progress<'a>,
     pub options: EstimatorOptions,
     /// The live feed every row goes to (`--emit`), when there is one.
     pub feed: Option<&'a mut crate::session::Feed>,
@@ -115,7 +171,7 @@ pub fn batch_to_file(job: BatchFile) -> Result<BatchSummary, String> {
         input,
         output,
         force,
-        progress_bar: bar,
+        progress: shown,
         options,
         feed,
     } = job;
@@ -139,7 +195,7 @@ pub fn batch_to_file(job: BatchFile) -> Result<BatchSummary, String> {
     let mut out = AtomicOutput::create(output, &inputs, force).map_err(|e| e.to_string())?;
     let progress = indicatif::ProgressBar::with_draw_target(
         None,
-        if bar {
+        if shown == Progress::Bar {
             indicatif::ProgressDrawTarget::stderr_with_hz(10)
         } else {
             indicatif::ProgressDrawTarget::hidden()
@@ -162,6 +218,9 @@ pub fn batch_to_file(job: BatchFile) -> Result<BatchSummary, String> {
         |done, total| {
             progress.set_length(total as u64);
             progress.set_position(done as u64);
+            if let Progress::Rows(report) = shown {
+                report(done, total);
+            }
         },
     )
     .map_err(|e| match e {

@@ -4,6 +4,7 @@
 
 pub mod app;
 pub mod args;
+pub mod batch_many;
 pub mod calibrate;
 pub mod estimate;
 pub mod fake_device;

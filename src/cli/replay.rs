@@ -1,7 +1,7 @@
 //! `cablescope replay --headless`: a recorded session log re-estimated into a new CSV (the
 //! app's replay is in `tui`).
 
-use super::estimate::{BatchFile, batch_to_file};
+use super::estimate::{BatchFile, Progress, batch_to_file};
 use super::globals::{Globals, parse_positive};
 use super::report::batch_summary_text;
 use crate::estimate::{EstimatorOptions, SlackChoice};
@@ -55,7 +55,7 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
                 input: &args.log,
                 output,
                 force: args.force,
-                progress_bar: false,
+                progress: Progress::Hidden,
                 options,
                 feed: feed.as_mut(),
             });
@@ -101,7 +101,7 @@ pub fn replay_headless(
         input: log,
         output,
         force,
-        progress_bar: false,
+        progress: Progress::Hidden,
         options,
         feed: None,
     })

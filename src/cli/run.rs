@@ -52,10 +52,12 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             json,
             input,
             output,
+            output_dir,
+            jobs,
             force,
             fit,
         }) => {
-            if input.is_some() {
+            if !input.is_empty() {
                 super::clean_up_on_signals()?;
             }
             estimate::run(&estimate::EstimateArgs {
@@ -64,9 +66,11 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
                 displacements: displacements.as_deref(),
                 slack: slack.as_deref(),
                 json: *json,
-                input: input.as_deref(),
+                input,
                 fit,
                 output: output.as_deref(),
+                output_dir: output_dir.as_deref(),
+                jobs: *jobs,
                 force: *force,
             })
         }
