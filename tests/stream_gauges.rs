@@ -265,7 +265,11 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
         ),
         (
             vec!["estimate", "--displacements", "1,2,3", "--format", "csv"],
-            "--format has no meaning for estimate",
+            "unexpected argument '--format'",
+        ),
+        (
+            vec!["--demo", "--format", "sylvac"],
+            "unexpected argument '--format'",
         ),
     ] {
         let (code, out, err) = run_cli(&args);

@@ -42,13 +42,6 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
                 .into(),
         );
     }
-    if g.device_format()? != crate::stream::formats::DeviceFormat::Csv || g.max_skew_ms.is_some() {
-        return Err(
-            "--format and --max-skew-ms are for cablescope stream; the app reads the line \
-             protocol (csv)"
-                .into(),
-        );
-    }
     if g.demo && !g.port.is_empty() {
         return Err("give either --demo or --port, not both".into());
     }

@@ -27,18 +27,25 @@ pub struct FakeDeviceArgs {
     /// Send only this reading (d2, a1, f1, px...), as one gauge of several would.
     #[arg(long)]
     pub channel: Option<String>,
+    /// Send lines as this device would: csv (the line protocol, default), mitutoyo, sylvac,
+    /// plotter.
+    #[arg(long)]
+    pub format: Option<String>,
 }
 
 /// `cablescope fake-device`.
 pub fn run(g: &Globals, args: &FakeDeviceArgs) -> Result<(), String> {
     g.refuse(&["--log-dir", "--demo", "--baud"], "fake-device")?;
-    if !g.port.is_empty() || g.max_skew_ms.is_some() {
-        return Err("--port and --max-skew-ms have no meaning for fake-device".into());
+    if !g.port.is_empty() {
+        return Err("--port has no meaning for fake-device".into());
     }
     let rate_hz = g.rate.unwrap_or(DEFAULT_RATE);
     crate::stream::spec::check_rate(rate_hz)?;
     let profile = profile(g.profile_or_default())?;
-    let format = g.device_format()?;
+    let format = args.format.as_deref().map_or(
+        Ok(Default::default()),
+        crate::stream::formats::DeviceFormat::parse,
+    )?;
     let names: Vec<String> = profile.channels().iter().map(|k| k.name()).collect();
     let channel = match &args.channel {
         Some(c) => Some(

@@ -27,42 +27,13 @@ pub struct Globals {
     /// gauge per channel (stream only).
     #[arg(long, global = true)]
     pub port: Vec<String>,
-    /// What the port's device sends: csv (the line protocol, default), mitutoyo
-    /// (01A+0000.123), sylvac (+12.345), plotter (label:value pairs).
-    #[arg(long, global = true)]
-    pub format: Option<String>,
-    /// With a gauge per channel: the largest spread (ms) of the readings of one sample; a
-    /// sample spread wider is refused, never mixed [default: 100].
-    #[arg(long, global = true, allow_hyphen_values = true)]
-    pub max_skew_ms: Option<f64>,
+
     /// Baud rate of `--port` (50 to 4000000) [default: 115200].
     #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_baud)]
     pub baud: Option<u32>,
 }
 
 impl Globals {
-    /// `--format` (csv when not given), refused naming the known ones.
-    pub fn device_format(&self) -> Result<crate::stream::formats::DeviceFormat, String> {
-        self.format.as_deref().map_or(
-            Ok(Default::default()),
-            crate::stream::formats::DeviceFormat::parse,
-        )
-    }
-
-    /// `--max-skew-ms` (100 when not given), refused outside its range.
-    pub fn max_skew(&self) -> Result<std::time::Duration, String> {
-        use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, MAX_SKEW_RANGE_MS};
-        let ms = self.max_skew_ms.unwrap_or(DEFAULT_MAX_SKEW_MS);
-        let (lo, hi) = MAX_SKEW_RANGE_MS;
-        if ms.is_finite() && (lo..=hi).contains(&ms) {
-            Ok(std::time::Duration::from_secs_f64(ms / 1e3))
-        } else {
-            Err(format!(
-                "--max-skew-ms must be from {lo} to {hi} ms (got {ms})"
-            ))
-        }
-    }
-
     /// The profile to use: `--profile`, or the default built-in.
     pub fn profile_or_default(&self) -> &str {
         self.profile.as_deref().unwrap_or("single-3")
@@ -77,21 +48,14 @@ impl Globals {
 
     /// Refuses the global options `names` (e.g. `["--log-dir"]`) when given: they have no
     /// meaning for `what`.
-    /// `--port` stands for its companions `--format` and `--max-skew-ms` too.
     pub fn refuse(&self, names: &[&str], what: &str) -> Result<(), String> {
-        let expanded = names.iter().flat_map(|n| match *n {
-            "--port" => vec!["--port", "--format", "--max-skew-ms"],
-            other => vec![other],
-        });
-        for name in expanded {
+        for &name in names {
             let given = match name {
                 "--profile" => self.profile.is_some(),
                 "--log-dir" => self.log_dir.is_some(),
                 "--demo" => self.demo,
                 "--rate" => self.rate.is_some(),
                 "--port" => !self.port.is_empty(),
-                "--format" => self.format.is_some(),
-                "--max-skew-ms" => self.max_skew_ms.is_some(),
                 "--baud" => self.baud.is_some(),
                 other => {
                     debug_assert!(false, "refuse: no global option {other}");

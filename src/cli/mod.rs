@@ -6,6 +6,7 @@ pub mod app;
 pub mod args;
 pub mod batch_many;
 pub mod calibrate;
+pub mod device_args;
 pub mod estimate;
 pub mod fake_device;
 pub mod fit_args;

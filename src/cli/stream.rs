@@ -46,13 +46,15 @@ pub struct StreamArgs {
     #[arg(long)]
     pub emit: Option<String>,
     #[command(flatten)]
+    pub device: super::device_args::DeviceArgs,
+    #[command(flatten)]
     pub fit: super::fit_args::FitArgs,
 }
 
 /// `cablescope stream`.
 pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     let mut profile = profile(g.profile_or_default())?;
-    let format = g.device_format()?;
+    let format = args.device.device_format()?;
     let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
     let source = match (g.port.first(), g.demo) {
         (Some(_), true) => return Err("give either --port or --demo, not both".into()),
@@ -62,10 +64,10 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         }
         (Some(_), false) if gauges => SourceSpec::Gauges {
             ports: gauge_ports(&g.port, &profile, format, g.baud)?,
-            max_skew: g.max_skew()?,
+            max_skew: args.device.max_skew()?,
         },
         (Some(path), false) => {
-            if g.max_skew_ms.is_some() {
+            if args.device.max_skew_ms.is_some() {
                 return Err("--max-skew-ms is for a gauge per channel (--port CH=PATH ...)".into());
             }
             if format.one_reading() && profile.channels().len() > 1 {
@@ -85,7 +87,7 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
             }
-            if g.format.is_some() || g.max_skew_ms.is_some() {
+            if args.device.format.is_some() || args.device.max_skew_ms.is_some() {
                 return Err("--format and --max-skew-ms are of --port, not of --demo".into());
             }
             SourceSpec::Demo {
