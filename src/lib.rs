@@ -4,6 +4,8 @@
 //! Layers, each using only those before it: `model` <- `estimate` <- `session` <- `stream`,
 //! with `cli` and `tui` on top.
 
+#![warn(missing_docs)]
+
 pub mod cli;
 pub mod estimate;
 pub mod model;

@@ -8,9 +8,13 @@ use serde::Serialize;
 /// One disk as shown to the operator.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct DiskReport {
+    /// Bend `theta` of the disk's subsegment \[deg\].
     pub bend_deg: f64,
+    /// Bending plane `atan2(gamma, beta)` \[deg\].
     pub plane_deg: f64,
+    /// Twist `eps` of the disk's subsegment \[deg\].
     pub twist_deg: f64,
+    /// The disk's origin in the base frame, x, y and z \[mm\].
     pub origin_mm: [f64; 3],
 }
 

@@ -19,14 +19,33 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// Why an equilibrium could not be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
+    /// The tensions do not match the robot's actuating cables in number.
     #[error("expected {expected} tensions, got {got}")]
-    TensionCount { expected: usize, got: usize },
+    TensionCount {
+        /// The number of actuating cables.
+        expected: usize,
+        /// The number of tensions given.
+        got: usize,
+    },
+    /// A tension is not finite, or negative where it must not be.
     #[error("tension T{index} is {value}: tensions must be finite and >= 0")]
-    BadTension { index: usize, value: f64 },
+    BadTension {
+        /// The cable, 1-based (as in `T1`).
+        index: usize,
+        /// The tension given \[N\].
+        value: f64,
+    },
+    /// The start configuration is not finite or is not `3 n` long.
     #[error("the start configuration is not finite or has the wrong length")]
     BadStart,
+    /// Newton's method stopped without reaching the tolerance.
     #[error("equilibrium did not converge after {iterations} iterations (residual {residual:.3e})")]
-    NoConvergence { iterations: usize, residual: f64 },
+    NoConvergence {
+        /// Newton iterations taken, all continuation stages.
+        iterations: usize,
+        /// The smallest `max |Q_k|` reached.
+        residual: f64,
+    },
 }
 
 impl SolveError {

@@ -188,11 +188,17 @@ impl J2 {
 /// `dp[a]`, `dr[a]`, and the second ones `ddp[i]`, `ddr[i]` for `i` in `(00, 01, 11)`.
 #[derive(Debug, Clone, Copy)]
 pub struct BendJet {
+    /// `p_lcl`: the disk's position in the previous disk's frame \[m\].
     pub p: Vector3<f64>,
+    /// `R_bend`: the bend's rotation, without the twist.
     pub r: Matrix3<f64>,
+    /// `dp/dbeta`, `dp/dgamma`.
     pub dp: [Vector3<f64>; 2],
+    /// `dR/dbeta`, `dR/dgamma`.
     pub dr: [Matrix3<f64>; 2],
+    /// Second derivatives of `p` over `(beta, beta)`, `(beta, gamma)`, `(gamma, gamma)`.
     pub ddp: [Vector3<f64>; 3],
+    /// Second derivatives of `R` over `(beta, beta)`, `(beta, gamma)`, `(gamma, gamma)`.
     pub ddr: [Matrix3<f64>; 3],
 }
 
@@ -317,6 +323,7 @@ pub fn local_frame(beta: f64, gamma: f64, eps: f64, l0: f64) -> (Vector3<f64>, M
 /// A value with its gradient with respect to the subsegment's `(beta, gamma, eps)`.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct VecJet {
+    /// The value.
     pub value: Vector3<f64>,
     /// Column `a` is the derivative with respect to local coordinate `a`.
     pub grad: Matrix3<f64>,
@@ -355,14 +362,18 @@ pub struct PieceJet {
 /// the cable pieces it holds.
 #[derive(Debug, Clone)]
 pub struct SubsegmentJet {
+    /// `p_lcl`: the distal disk's position in the proximal disk's frame \[m\].
     pub p: Vector3<f64>,
+    /// `R_lcl = R_bend Rz(eps)`: the distal disk's rotation in the proximal disk's frame.
     pub r: Matrix3<f64>,
     /// Twist of local coordinate `a` in the proximal frame: a point `x` of the distal part
     /// moves by `omega[a] x x + v[a]`.
     pub omega: [Vector3<f64>; 3],
+    /// Translation part of the twist of local coordinate `a` (see `omega`).
     pub v: [Vector3<f64>; 3],
     /// `d omega[a] / dq_b`, `d v[a] / dq_b`, indexed `[a][b]`.
     pub domega: [[Vector3<f64>; 3]; 3],
+    /// Second derivatives of the translation twists, indexed `[a][b]` as `domega`.
     pub dv: [[Vector3<f64>; 3]; 3],
 }
 
@@ -519,7 +530,9 @@ impl SubsegmentJet {
 /// World frames of the disks: `frames[0]` is the base.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frames {
+    /// Origin of every disk in the world frame, `p[0]` the base's \[m\].
     pub p: Vec<Vector3<f64>>,
+    /// Orientation `R_i` of every disk in the world frame, `r[0]` the identity.
     pub r: Vec<Matrix3<f64>>,
 }
 

@@ -22,8 +22,11 @@ pub struct Profile {
     /// (rounded up to 1, 2 or 5 times a power of ten). Optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_tension_n: Option<f64>,
+    /// The disks threaded on the core.
     pub disks: Disks,
+    /// The elastic core.
     pub core: Core,
+    /// Gravity and friction.
     pub environment: Environment,
     /// How precise the displacement readings are (docs/model.md, "Measurement noise"). Absent: the
     /// default noise of 0.02 mm on every channel and no model error.
@@ -273,8 +276,11 @@ impl Cable {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensingCable {
+    /// Distance of the cable's holes from the disk centre, `r` \[mm\].
     pub radius_mm: f64,
+    /// Angle of the holes in the disk plane from the disk's x axis, `kappa` \[deg\].
     pub angle_deg: f64,
+    /// The disk the cable is tied off at, `tau` (1..=count).
     pub end_disk: usize,
     /// Encoder counts per mm of displacement, when the reading arrives in counts. A negative
     /// value flips the sign (an encoder mounted the other way round).
@@ -310,16 +316,33 @@ fn is_zero(o: &f64) -> bool {
 /// Why a profile could not be loaded. Every message names the file; checks name the key.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ProfileError {
+    /// The file could not be read.
     #[error("{path}: cannot read the profile: {reason}")]
-    Read { path: String, reason: String },
-    #[error("{path}: {message}")]
-    Parse { path: String, message: String },
-    #[error("{path}: {key}: {message}")]
-    Invalid {
+    Read {
+        /// The file.
         path: String,
-        key: String,
+        /// Why it could not be read.
+        reason: String,
+    },
+    /// The text is not TOML, or not a profile's keys and types.
+    #[error("{path}: {message}")]
+    Parse {
+        /// Where the text came from: the file, or `built-in NAME`.
+        path: String,
+        /// The parser's message, with the line it is about.
         message: String,
     },
+    /// A key has a value the model cannot use.
+    #[error("{path}: {key}: {message}")]
+    Invalid {
+        /// Where the text came from: the file, or `built-in NAME`.
+        path: String,
+        /// The key, dotted and 1-based as in the file (`disks.count`, `sensing[1].noise_mm`).
+        key: String,
+        /// What is wrong with the value.
+        message: String,
+    },
+    /// Neither a file nor a built-in profile has this name.
     #[error(
         "no profile file or built-in profile named '{0}' (built-ins: single-3, single-4, two-6)"
     )]

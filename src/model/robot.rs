@@ -25,6 +25,7 @@ impl CableGeometry {
 /// The numerical model of one robot (docs/model.md, "Geometry").
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
+    /// The profile's name.
     pub name: String,
     /// Number of disks `n`; the coordinates are `3 n`.
     pub n: usize,
@@ -43,7 +44,9 @@ pub struct Robot {
     /// Friction coefficient at the holes of each actuating cable (the environment's `mu`
     /// unless the cable has its own).
     pub friction: Vec<f64>,
+    /// The actuating cables, in profile order.
     pub actuating: Vec<CableGeometry>,
+    /// The sensing cables, in profile order.
     pub sensing: Vec<CableGeometry>,
     /// The instrument noise of each sensing channel's reading \[mm\]
     /// ([`crate::model::Profile::sensing_noise_mm`]).
