@@ -150,6 +150,7 @@ impl TensionFilter {
         })
     }
 
+    /// The settings the filter runs with.
     pub fn settings(&self) -> FilterSettings {
         self.settings
     }

@@ -33,8 +33,10 @@ pub struct Fit {
 /// Why a fit failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FitError {
+    /// The equilibrium at some tensions of the fit did not solve.
     #[error("equilibrium: {0}")]
     Equilibrium(#[from] SolveError),
+    /// Gauss-Newton failed; argmin's message says why.
     #[error("least squares: {0}")]
     LeastSquares(String),
     /// Stopped early: far worse than another slack choice already is.
@@ -156,12 +158,16 @@ impl Default for FitOptions {
 /// What every fit of one estimate shares.
 #[derive(Clone, Copy)]
 pub struct FitContext<'a> {
+    /// The robot.
     pub robot: &'a Robot,
+    /// Every reading of the sample, in [`Robot::channels`] order [mm; N for a load cell].
     pub measured_mm: &'a [f64],
     /// The standard deviation of each reading \[mm\]: the fit minimises
     /// `sum ((measured - model) / sigma)^2`.
     pub sigma_mm: &'a [f64],
+    /// Settings of the equilibrium solver.
     pub solver: &'a SolverOptions,
+    /// Settings of the fit.
     pub opts: &'a FitOptions,
     /// The best score any slack choice of this estimate has reached so far: a fit still far
     /// worse ([`SearchBound::far_worse`]) after its first Gauss-Newton step is abandoned as

@@ -120,7 +120,9 @@ impl ChannelValues {
 /// Settings of the estimator.
 #[derive(Debug, Clone, Default)]
 pub struct EstimatorOptions {
+    /// Settings of the equilibrium solver.
     pub solver: SolverOptions,
+    /// Settings of the tension fit for one slack choice.
     pub fit: FitOptions,
     /// The instrument noise of the readings.
     pub noise: Noise,
@@ -156,39 +158,63 @@ pub const TRACKING_GAIN_LIMIT: f64 = 10.828;
 /// Input the estimator refuses outright (no fit is attempted).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EstimateError {
+    /// The number of readings is not the robot's.
     #[error("expected {expected} readings ({names}), got {got}")]
     Count {
+        /// The robot's number of readings.
         expected: usize,
+        /// The number of readings given.
         got: usize,
         /// The readings' names in order: `d1..d3`, `d1..d3, a1, a2`.
         names: String,
     },
+    /// A reading of an encoder, a load cell or the tracker is not finite or out of reason.
     #[error("reading {name} is {value}: {must}")]
     Reading {
+        /// The reading's name: `a1`, `f2`, `px`.
         name: String,
+        /// The reading given [mm; N for a load cell].
         value: f64,
+        /// What the reading must be, for the message.
         must: String,
     },
+    /// A sensing cable's displacement is not finite.
     #[error("displacement d{cable} is {value}: displacements must be finite numbers")]
-    NotFinite { cable: usize, value: f64 },
+    NotFinite {
+        /// The sensing cable, 1-based (as in `d1`).
+        cable: usize,
+        /// The displacement given \[mm\].
+        value: f64,
+    },
+    /// A sensing cable's displacement is more than its length in the robot allows:
+    /// `|d| > tau L0`.
     #[error(
         "displacement d{cable} = {value_mm} mm is impossible for this robot (|d| <= {limit_mm} mm)"
     )]
     OutOfRange {
+        /// The sensing cable, 1-based (as in `d1`).
         cable: usize,
+        /// The displacement given \[mm\].
         value_mm: f64,
+        /// The geometric limit `tau L0` of this cable \[mm\].
         limit_mm: f64,
     },
+    /// The operator's slack cables do not fit the robot (`--slack`); the message says why.
     #[error("slack cables: {0}")]
     Slack(String),
+    /// The operator's driven cables do not fit the robot (`--driven`); the message says why.
     #[error("driven cables: {0}")]
     Driven(String),
+    /// The zero-tension equilibrium does not solve.
     #[error("the zero-tension equilibrium cannot be solved: {0}")]
     Rest(SolveError),
+    /// A noise is out of range or given for the wrong number of channels.
     #[error("noise: {0}")]
     Noise(String),
+    /// A model error is out of range or given for the wrong number of channels.
     #[error("model error: {0}")]
     ModelError(String),
+    /// The pull threshold `tau` is out of range.
     #[error("pull threshold: {0}")]
     PullThreshold(String),
 }
@@ -248,6 +274,7 @@ pub struct Estimate {
     pub iterations: usize,
     /// Whether a fit was found (a poor fit counts as converged).
     pub converged: bool,
+    /// Good, poor fit or failed, with the reason.
     pub quality: Quality,
     /// Wall time of the estimate.
     pub elapsed: Duration,
@@ -437,10 +464,12 @@ impl Estimator {
         self.pull_threshold_chi2
     }
 
+    /// The robot the estimator was built for.
     pub fn robot(&self) -> &Robot {
         &self.robot
     }
 
+    /// The settings the estimator was built with.
     pub fn options(&self) -> &EstimatorOptions {
         &self.opts
     }

@@ -29,7 +29,10 @@ use crate::model::Robot;
 /// `--driven` every cable not driven).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Choice {
+    /// The slack cable of each segment (0-based), proximal segment first.
     pub slack: Vec<usize>,
+    /// Every cable held at zero (0-based): the `base` ones the choice holds first, then those
+    /// pinned by parsimony.
     pub held: Vec<usize>,
     /// How many of `held` the choice itself holds (the slack cables, or every cable not
     /// driven); the rest were pinned by the rule of parsimony.
@@ -182,7 +185,11 @@ pub fn driven_into(
 pub enum Verdict {
     /// Keep it; `unexplained_chi2` carries on the `chi2` of the search that found no choice
     /// explaining the stream (None when the fit test passes).
-    Keep { unexplained_chi2: Option<f64> },
+    Keep {
+        /// The `chi2` of the search that found no choice explaining the stream, carried on;
+        /// None when the fit test passes.
+        unexplained_chi2: Option<f64>,
+    },
     /// Pin this pulling cable at zero (parsimony) and fit the choice again.
     Pin(usize),
     /// Fit every choice again.

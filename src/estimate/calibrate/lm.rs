@@ -23,9 +23,13 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// with its rows' evaluations).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowSolution {
+    /// The shape `q` at the row's tensions.
     pub q: DVector<f64>,
+    /// Every sensing cable's displacement `delta` \[m\].
     pub sensing: DVector<f64>,
+    /// Every actuating cable's displacement `lambda` \[m\].
     pub actuation: DVector<f64>,
+    /// The tip's position in the base frame \[m\].
     pub tip: Vector3<f64>,
 }
 
@@ -59,9 +63,19 @@ pub struct RunRow {
 #[derive(Debug, Clone, PartialEq)]
 pub enum LmError {
     /// A row's equilibrium cannot be solved at the start values.
-    Row { origin: String, reason: String },
+    Row {
+        /// Where the row came from: `runs.csv row 12`.
+        origin: String,
+        /// The solver's message.
+        reason: String,
+    },
     /// No convergence within the iteration limit.
-    NoConvergence { iterations: usize, chi2: f64 },
+    NoConvergence {
+        /// Levenberg-Marquardt iterations taken.
+        iterations: usize,
+        /// `sum r^2` where the fit stopped.
+        chi2: f64,
+    },
     /// The caller asked the fit to stop.
     Cancelled,
 }
@@ -69,10 +83,15 @@ pub enum LmError {
 /// The problem: a base profile, the parameters, the rows and the sigma of every channel [mm,
 /// N for a load cell].
 pub struct Problem<'a> {
+    /// The profile the parameters change.
     pub base: &'a Profile,
+    /// The parameters, their start values and which are fitted.
     pub set: &'a ParamSet,
+    /// The rows with known tensions.
     pub rows: Vec<&'a RunRow>,
+    /// The sigma of every channel, in the profile's channel order [mm, N for a load cell].
     pub sigma_mm: &'a [f64],
+    /// Settings of the equilibrium solver of every row.
     pub solver: SolverOptions,
 }
 
@@ -85,9 +104,11 @@ pub struct LmOutcome {
     pub equilibria: Vec<RowSolution>,
     /// `sum r^2` at `values`.
     pub chi2: f64,
+    /// Levenberg-Marquardt iterations taken.
     pub iterations: usize,
     /// `Jz^T Jz` at `values`, in the free coordinates of `basis`.
     pub normal: DMatrix<f64>,
+    /// The free coordinates: `values = start + basis * z` ([`ParamSet::basis`]).
     pub basis: DMatrix<f64>,
 }
 

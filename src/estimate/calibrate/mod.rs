@@ -53,6 +53,7 @@ pub struct CalibrateOptions {
     pub sigma_mm: Option<Vec<f64>>,
     /// Levenberg-Marquardt iterations at most, per fit.
     pub max_iterations: usize,
+    /// Settings of the equilibrium solver of every row.
     pub solver: SolverOptions,
 }
 
@@ -71,34 +72,65 @@ impl Default for CalibrateOptions {
 /// Why there is no calibration. Each message is one line for the user.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CalibrateError {
+    /// Fewer readings than fitted parameters plus the model error.
     #[error(
         "{readings} readings ({rows} rows with known tensions) cannot determine {params} parameters and the model error: record more rows (a calibration needs more readings than parameters; 30 rows or more is better), or fit fewer parameters"
     )]
     TooFewReadings {
+        /// Readings in all (rows times channels).
         readings: usize,
+        /// Rows with known tensions.
         rows: usize,
+        /// Parameters fitted (free coordinates).
         params: usize,
     },
+    /// A row has the wrong number of readings or of applied tensions.
     #[error("{origin}: {got} {what}, but the profile has {expected}")]
     CableCount {
+        /// Where the row came from: `runs.csv row 12`.
         origin: String,
+        /// What is miscounted: `readings` or `applied tensions`.
         what: &'static str,
+        /// How many the row has.
         got: usize,
+        /// How many the profile needs.
         expected: usize,
     },
+    /// A row has a reading that is not finite, or an applied tension that is negative, not
+    /// finite or beyond [`APPLIED_LIMIT_FACTOR`] times the profile's largest.
     #[error("{origin}: {message}")]
-    BadRow { origin: String, message: String },
+    BadRow {
+        /// Where the row came from: `runs.csv row 12`.
+        origin: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A row's equilibrium cannot be solved at the applied tensions.
     #[error("{origin}: the model cannot be solved at the applied tensions: {reason}")]
-    Row { origin: String, reason: String },
+    Row {
+        /// Where the row came from: `runs.csv row 12`.
+        origin: String,
+        /// The solver's message.
+        reason: String,
+    },
+    /// Levenberg-Marquardt did not converge within the iteration limit.
     #[error(
         "the fit did not converge after {iterations} iterations (chi2 {chi2:.4e}): nothing written; check that the applied tensions belong to the readings, or fit fewer parameters"
     )]
-    NoConvergence { iterations: usize, chi2: f64 },
+    NoConvergence {
+        /// Levenberg-Marquardt iterations taken.
+        iterations: usize,
+        /// `chi2` where the fit stopped.
+        chi2: f64,
+    },
+    /// The `--noise-mm` values are not one positive number per sensing cable, or a plan has
+    /// no parameter to determine.
     #[error("sigma: {0}")]
     Sigma(String),
     /// A `--fit` item the profile has nothing for.
     #[error("{0}")]
     Fit(String),
+    /// The observer stopped the calibration.
     #[error("the calibration was cancelled: nothing fitted")]
     Cancelled,
 }
@@ -120,8 +152,11 @@ impl From<LmError> for CalibrateError {
 pub struct ParameterReport {
     /// `mu`, `mu_segment_1`, `stiffness_scale`, `gravity_roll_deg`, `gain_2`, `offset_mm_3`.
     pub key: String,
+    /// What a person calls it: `the friction coefficient of segment 2`.
     pub name: String,
+    /// The value in the input profile, in the unit people read.
     pub before: f64,
+    /// The fitted value, in the same unit.
     pub after: f64,
     /// 1-sigma of `after` ((J^T W J)^-1); very large when the data does not determine it.
     pub sd: f64,
@@ -133,8 +168,11 @@ pub struct ParameterReport {
 /// How well a model explains the rows.
 #[derive(Debug, Clone, Serialize)]
 pub struct FitQuality {
+    /// `chi2` of the rows, every reading weighed by its sigma.
     pub chi2: f64,
+    /// Readings minus fitted parameters.
     pub dof: usize,
+    /// `chi2 / dof` (NaN when `dof = 0`).
     pub chi2_per_dof: f64,
     /// RMS of reading minus model, per channel [mm, N for a load cell].
     pub rms_mm: Vec<f64>,
@@ -143,8 +181,11 @@ pub struct FitQuality {
 /// A pair of fitted parameters correlated above 0.9.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Correlation {
+    /// The key of one parameter.
     pub a: String,
+    /// The key of the other.
     pub b: String,
+    /// Their correlation coefficient.
     pub r: f64,
 }
 
@@ -153,6 +194,7 @@ pub struct Correlation {
 pub struct Warning {
     /// The keys of the parameters concerned.
     pub parameters: Vec<String>,
+    /// The warning, one line for the user (often what run would determine the parameters).
     pub message: String,
 }
 
@@ -162,11 +204,13 @@ pub struct Calibration {
     /// The input profile with the fitted values and the model error found.
     #[serde(skip)]
     pub profile: Profile,
+    /// The profile's name.
     pub profile_name: String,
     /// Rows fitted.
     pub rows: usize,
     /// Readings fitted (rows times channels): what the parameters are counted against.
     pub readings: usize,
+    /// What was fitted (`--fit`).
     pub fit: Vec<FitItem>,
     /// The readings of a row, in order (the channels of `noise_mm`, `sigma_mm` and the RMS).
     #[serde(skip)]
@@ -179,13 +223,20 @@ pub struct Calibration {
     /// The sigma of each channel the final fit weighed it with, `sqrt(noise^2 +
     /// model_error^2)` \[mm\].
     pub sigma_mm: Vec<f64>,
+    /// The fitted parameters, before and after.
     pub parameters: Vec<ParameterReport>,
+    /// Pairs of fitted parameters correlated above 0.9.
     pub correlations: Vec<Correlation>,
+    /// What the user should hear of: parameters the rows do not determine (and what would),
+    /// parameters on a bound, a model error too large.
     pub warnings: Vec<Warning>,
     /// Remarks that are not warnings (why the gains are relative).
     pub notes: Vec<String>,
+    /// How well the input profile explains the rows.
     pub before: FitQuality,
+    /// How well the calibrated profile explains the rows.
     pub after: FitQuality,
+    /// Levenberg-Marquardt iterations of the full fit.
     pub iterations: usize,
     /// None when the rows are too few to leave any out.
     pub cross_validation: Option<CrossValidation>,
@@ -549,10 +600,15 @@ fn round3(x: f64) -> f64 {
 /// How a calibration fits one set of rows: the parameters of `set` with the instrument noise
 /// `noise_mm`, then with the model error the residuals need (docs/model.md, "The model error").
 pub struct Fitting<'a> {
+    /// The profile the parameters change.
     pub base: &'a Profile,
+    /// The parameters, their start values and which are fitted.
     pub set: &'a ParamSet,
+    /// The instrument noise of every channel [mm, N for a load cell].
     pub noise_mm: &'a [f64],
+    /// Settings of the equilibrium solver of every row.
     pub solver: SolverOptions,
+    /// Levenberg-Marquardt iterations at most, per fit.
     pub max_iterations: usize,
 }
 
@@ -560,14 +616,21 @@ pub struct Fitting<'a> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Progress {
     /// The first fit's start (iteration 0) or an accepted Levenberg-Marquardt step.
-    Step { iteration: usize, chi2: f64 },
+    Step {
+        /// The iteration: 0 at the start.
+        iteration: usize,
+        /// `chi2` after it.
+        chi2: f64,
+    },
     /// A step of a fit again with the model error found (its chi2 is weighed otherwise).
     Refit,
 }
 
 /// A fit with its model error.
 pub struct Fitted {
+    /// The fit, weighed with `sigma_mm`.
     pub outcome: LmOutcome,
+    /// The model error the residuals need.
     pub model_error: ModelErrorEstimate,
     /// `sqrt(noise^2 + model_error^2)` per channel, the weights of `outcome` \[mm\].
     pub sigma_mm: Vec<f64>,

@@ -15,6 +15,7 @@ pub struct ModelErrorEstimate {
     pub model_error_mm: f64,
     /// Its 95 % interval \[mm\] (the lower end 0 where even no model error fits the quantile).
     pub low_mm: f64,
+    /// The upper end of that interval \[mm\].
     pub high_mm: f64,
     /// Readings minus fitted parameters.
     pub dof: usize,

@@ -42,6 +42,7 @@ pub enum FitItem {
 }
 
 impl FitItem {
+    /// Every item, in the order `--fit`'s messages list them.
     pub const ALL: [FitItem; 12] = [
         FitItem::Mu,
         FitItem::MuPerSegment,
@@ -99,6 +100,7 @@ impl FitItem {
         }
     }
 
+    /// The item as `--fit` names it: `mu-per-segment`.
     pub fn name(self) -> &'static str {
         match self {
             FitItem::Mu => "mu",
@@ -150,7 +152,9 @@ impl FitItem {
 pub enum Param {
     /// The friction coefficient of every cable (`None`) or of segment `s` (0-based).
     Mu(Option<usize>),
+    /// The stiffness scale `k` of the input profile's `E` and `G`.
     Stiffness,
+    /// The roll of gravity about the base z axis \[rad\].
     GravityRoll,
     /// `ln a` of a channel's gain (a sensing cable, an encoder, a load cell).
     Gain(ChannelKind),
@@ -278,6 +282,7 @@ impl Param {
 /// The parameters of a model, their values in internal coordinates and which are fitted.
 #[derive(Debug, Clone)]
 pub struct ParamSet {
+    /// Every parameter of the profile, in a fixed order (`values` and `fitted` follow it).
     pub params: Vec<Param>,
     /// Internal values, one per parameter.
     pub values: Vec<f64>,

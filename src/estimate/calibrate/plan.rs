@@ -35,7 +35,9 @@ pub struct PlannedLoad {
 /// What a parameter's sd will be after the planned rows.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlannedParameter {
+    /// A short key for JSON and tables ([`Param::key`]).
     pub key: String,
+    /// What a person calls it ([`Param::label`]).
     pub name: String,
     /// Its value now (the profile's), in the unit people read.
     pub value: f64,
@@ -43,26 +45,32 @@ pub struct PlannedParameter {
     pub sd: f64,
     /// The sd it must stay under to count as determined.
     pub limit: f64,
+    /// Whether `sd < limit` after the planned rows.
     pub determined: bool,
 }
 
 /// The plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
+    /// The profile's name.
     pub profile_name: String,
+    /// The parameters to determine (`--fit`).
     pub fit: Vec<FitItem>,
     /// The instrument noise and the model error the plan assumes \[mm\].
     pub noise_mm: Vec<f64>,
+    /// The model error the plan assumes \[mm\].
     pub model_error_mm: f64,
     /// The loads in the order first chosen, with their row counts.
     pub loads: Vec<PlannedLoad>,
     /// Rows in all.
     pub rows: usize,
+    /// The parameters to fit, with their predicted sd.
     pub parameters: Vec<PlannedParameter>,
     /// Pairs of parameters correlated above 0.9 after the planned rows.
     pub correlations: Vec<Correlation>,
     /// Whether every parameter is determined within [`MAX_PLAN_ROWS`].
     pub determined: bool,
+    /// Remarks: what the model error costs, and why a plan does not determine every parameter.
     pub notes: Vec<String>,
 }
 

@@ -23,8 +23,11 @@ pub fn fold_count(rows: usize, folds: Option<usize>) -> Option<usize> {
 /// Tension errors of one cable \[N\].
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CableErrors {
+    /// Mean of |error| \[N\].
     pub mean_n: f64,
+    /// 95th percentile (nearest rank) of |error| \[N\].
     pub p95_n: f64,
+    /// Largest |error| \[N\].
     pub max_n: f64,
 }
 
@@ -33,21 +36,27 @@ pub struct CableErrors {
 pub struct TensionErrors {
     /// Rows estimated (a row the estimator could not fit is counted in `failed`).
     pub rows: usize,
+    /// Rows the estimator could not fit.
     pub failed: usize,
     /// Over every cable of every row: mean, 95th percentile and largest of |error| \[N\].
     pub mean_n: f64,
+    /// 95th percentile (nearest rank) of |error| \[N\].
     pub p95_n: f64,
+    /// Largest |error| \[N\].
     pub max_n: f64,
+    /// The same errors per actuating cable, in cable order.
     pub per_cable: Vec<CableErrors>,
     /// The paper's measure (its Tables II and III): over the cables applied or estimated above
     /// 1 mN, |error| relative to the applied tension (to the row's largest applied tension for
     /// a cable not applied); mean and largest [%].
     pub relative_mean_pct: f64,
+    /// Largest relative |error| [%].
     pub relative_max_pct: f64,
     /// The applied tensions of driven cables (above 0) estimated with an sd, and how many of
     /// them lie inside the estimate's 95 % interval (`|T - applied| <= 1.96 sd`; a driven
     /// cable held at zero counts as outside).
     pub driven: usize,
+    /// How many of `driven` lie inside the estimate's 95 % interval.
     pub covered: usize,
     /// `covered / driven` [%] (NaN with no driven cable).
     pub coverage_pct: f64,
@@ -56,7 +65,9 @@ pub struct TensionErrors {
 /// What the estimator gave for one row: tensions and their sd (None: slack or pinned).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct RowEstimate {
+    /// Tensions \[N\], one per actuating cable.
     pub tensions_n: Vec<f64>,
+    /// The 1-sigma of each tension \[N\]: None for a slack or pinned cable.
     pub sd_n: Vec<Option<f64>>,
 }
 
@@ -161,8 +172,11 @@ impl TensionErrors {
 /// One row left out of its fold's fit.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct HeldOutRow {
+    /// Where the row came from: `runs.csv row 12`.
     pub origin: String,
+    /// The fold it was left out of, 1-based.
     pub fold: usize,
+    /// The tensions applied \[N\], one per actuating cable.
     pub applied_n: Vec<f64>,
     /// The estimator's tensions with the input profile (None: no fit).
     pub uncalibrated: Option<RowEstimate>,
@@ -173,11 +187,15 @@ pub struct HeldOutRow {
 /// The cross-validation result.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CrossValidation {
+    /// Folds in all.
     pub folds: usize,
     /// Folds whose fit did not converge (their rows are not in `calibrated`).
     pub failed_folds: usize,
+    /// The estimator's errors with the input profile on every held-out row.
     pub uncalibrated: TensionErrors,
+    /// The estimator's errors with each fold's calibrated profile on its held-out rows.
     pub calibrated: TensionErrors,
+    /// Every held-out row with both estimates.
     pub rows: Vec<HeldOutRow>,
 }
 
