@@ -28,8 +28,10 @@ use time::OffsetDateTime;
 /// Why a batch could not run at all.
 #[derive(Debug, thiserror::Error)]
 pub enum BatchError {
+    /// The input cannot be read, or is refused as a whole (another robot, no `d` columns).
     #[error("input: {0}")]
     Input(String),
+    /// The output cannot be written.
     #[error("output: {0}")]
     Output(String),
 }
@@ -39,8 +41,11 @@ pub enum BatchError {
 pub struct AppliedErrors {
     /// Rows with every applied tension given and a fit.
     pub rows: usize,
+    /// Mean |estimate - applied| per cable \[N\].
     pub mean_abs_n: Vec<f64>,
+    /// Largest |estimate - applied| per cable \[N\].
     pub max_abs_n: Vec<f64>,
+    /// RMS of estimate - applied per cable \[N\].
     pub rms_n: Vec<f64>,
     /// Rows where a cable with applied tension > 0 was taken as slack.
     pub driven_as_slack: usize,
@@ -49,8 +54,11 @@ pub struct AppliedErrors {
 /// What a batch did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchSummary {
+    /// Rows read (blank lines not counted), bad ones included.
     pub rows: usize,
+    /// Rows whose estimate fits within the noise.
     pub converged: usize,
+    /// Rows with a poor fit.
     pub poor: usize,
     /// Rows the estimator could not fit.
     pub failed: usize,
@@ -58,7 +66,9 @@ pub struct BatchSummary {
     pub bad_rows: Vec<(usize, String)>,
     /// Rows that were estimated but had a cell to report (not UTF-8 text): (line, what).
     pub notes: Vec<(usize, String)>,
+    /// Errors against the applied tensions, when rows gave them.
     pub applied: Option<AppliedErrors>,
+    /// Wall time of the batch \[s\].
     pub seconds: f64,
 }
 
@@ -575,7 +585,9 @@ pub fn run_batch<R: Read + Seek, W: Write>(
 /// What a batch may do besides estimating: filter over time, send each row to a live feed.
 #[derive(Default)]
 pub struct BatchExtras<'a> {
+    /// The filter over time, when it is to run.
     pub filter: Option<FilterSettings>,
+    /// The live feed every row goes to, when there is one.
     pub feed: Option<&'a mut super::feed::Feed>,
 }
 

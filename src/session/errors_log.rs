@@ -68,6 +68,7 @@ impl ErrorsLog {
         Ok(())
     }
 
+    /// The errors log's path.
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -11,6 +11,7 @@ use std::path::Path;
 /// Which rows an export takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ExportFilter {
+    /// Every row.
     #[default]
     All,
     /// Only the rows with a note.
@@ -18,6 +19,7 @@ pub enum ExportFilter {
 }
 
 impl ExportFilter {
+    /// `all rows` or `rows with a note`, for messages.
     pub fn label(self) -> &'static str {
         match self {
             ExportFilter::All => "all rows",
@@ -25,6 +27,7 @@ impl ExportFilter {
         }
     }
 
+    /// Whether the export takes `row`.
     pub fn takes(self, row: &LogRow) -> bool {
         match self {
             ExportFilter::All => true,

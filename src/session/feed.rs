@@ -170,6 +170,7 @@ impl Feed {
         })
     }
 
+    /// Where the feed goes.
     pub fn target(&self) -> &FeedTarget {
         &self.target
     }

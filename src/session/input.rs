@@ -152,6 +152,7 @@ pub struct BoundedLines<R> {
 }
 
 impl<R: BufRead> BoundedLines<R> {
+    /// Passes on the lines of `inner`, none cut yet.
     pub fn new(inner: R) -> Self {
         BoundedLines {
             inner,

@@ -226,6 +226,7 @@ impl SessionLog {
         Ok(())
     }
 
+    /// The session CSV's path.
     pub fn path(&self) -> &Path {
         &self.csv.path
     }
@@ -237,10 +238,12 @@ impl SessionLog {
         self.csv.check_present()
     }
 
+    /// The path of the profile copy beside the log (`X.profile.toml`).
     pub fn profile_path(&self) -> &Path {
         &self.profile_path
     }
 
+    /// The shape of the log's rows.
     pub fn columns(&self) -> &Columns {
         &self.columns
     }

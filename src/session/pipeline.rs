@@ -26,7 +26,9 @@ pub struct StreamCounts {
     /// Rows of readings the estimator refused (a reading the robot cannot make, counted apart
     /// from those not estimated in time).
     pub refused: u64,
+    /// Input lines that could not be read as a sample (each one in the errors log).
     pub bad_lines: u64,
+    /// Times the source was lost.
     pub disconnects: u64,
 }
 
@@ -53,10 +55,12 @@ pub struct Pipeline {
     filter: Option<TensionFilter>,
     /// The filter's output, its storage reused from sample to sample.
     filtered: Filtered,
+    /// Running counts of the stream.
     pub counts: StreamCounts,
 }
 
 impl Pipeline {
+    /// The pipeline with the default estimator settings.
     pub fn new(
         profile: &Profile,
         source: &str,
@@ -132,6 +136,7 @@ impl Pipeline {
         was
     }
 
+    /// The tare in force, if one is.
     pub fn tare(&self) -> Option<&Tare> {
         self.tare.as_ref()
     }
@@ -152,6 +157,7 @@ impl Pipeline {
         self.estimator = estimator;
     }
 
+    /// The estimator of the samples.
     pub fn estimator(&self) -> &Estimator {
         &self.estimator
     }

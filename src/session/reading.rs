@@ -28,6 +28,7 @@ pub struct Units {
 }
 
 impl Units {
+    /// The conversion and correction of every channel of `profile`, in its channel order.
     pub fn for_profile(profile: &Profile) -> Units {
         let kinds = profile.channels();
         let mut units = Units::mm(0);
@@ -64,6 +65,7 @@ impl Units {
         }
     }
 
+    /// Channels in all.
     pub fn channels(&self) -> usize {
         self.counts_per_mm.len()
     }
@@ -154,6 +156,7 @@ pub enum TareKind {
 }
 
 impl TareKind {
+    /// `tare unloaded` or `tare straight`, for notes and messages.
     pub fn label(self) -> &'static str {
         match self {
             TareKind::Unloaded => "tare unloaded",
@@ -166,6 +169,7 @@ impl TareKind {
 /// read.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tare {
+    /// Unloaded or straight.
     pub kind: TareKind,
     /// The reading taken as the zero [mm; N for a load cell] (0 on a channel not tared).
     pub tared_mm: Vec<f64>,
@@ -222,6 +226,7 @@ impl Tare {
         tare
     }
 
+    /// The readings `reading_mm` with the tare applied: `reading - tared + base` per channel.
     pub fn apply(&self, reading_mm: &[f64]) -> Vec<f64> {
         reading_mm
             .iter()

@@ -18,11 +18,15 @@ use time::format_description::well_known::Rfc3339;
 pub struct RecordedRow {
     /// Its line in the recorded file (1 is the header).
     pub line_no: usize,
+    /// When the reading was received, when the row has a `timestamp`.
     pub timestamp: Option<OffsetDateTime>,
+    /// Seconds since the recorded session started, when the row has `elapsed_s`.
     pub elapsed_s: Option<f64>,
+    /// The device's own time \[s\], when the row has `device_t_s`.
     pub device_t_s: Option<f64>,
     /// The recorded `source` (`demo`, a port path, `keyboard`), when the file has one.
     pub source: Option<String>,
+    /// The recorded note (empty when none).
     pub note: String,
     /// Every reading as recorded (`d1..dN`, then any `aJ`, `fJ`, `tracker_*_mm`) [mm; N for
     /// a load cell].
@@ -201,6 +205,7 @@ impl FileRows {
 #[derive(Debug)]
 pub struct Recording {
     file: FileRows,
+    /// The lines that could not be replayed: (line number, why).
     pub unreadable: Vec<(usize, String)>,
 }
 
@@ -210,6 +215,7 @@ impl Recording {
         self.file.places.len()
     }
 
+    /// Whether no row can be replayed.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -18,10 +18,19 @@ use time::{OffsetDateTime, UtcOffset};
 /// Why a log or an export could not be written. Every message names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
+    /// A file or folder could not be created, written or read.
     #[error("{path}: {message}")]
-    File { path: String, message: String },
+    File {
+        /// The file or folder.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A row's values do not match the log's columns (or a profile copy would not read back
+    /// as the same profile).
     #[error("the row does not fit the log's columns: {0}")]
     Columns(String),
+    /// An export found no row to write.
     #[error("nothing to export: {0}")]
     Nothing(String),
 }
@@ -40,7 +49,9 @@ impl LogError {
 pub struct Columns {
     /// Every reading of a row, in the profile's channel order (the sensing cables first).
     pub readings: Vec<ChannelKind>,
+    /// Actuating cables `r`: the `T1..Tr` columns.
     pub actuating: usize,
+    /// Disks `n`: the `bend_deg_1..n` columns.
     pub disks: usize,
     /// Whether the rows carry the filter's columns (`Tf1..`, `Tf1_sd..`, `filter_restart`).
     pub filtered: bool,
@@ -165,14 +176,17 @@ pub fn is_filter_column(name: &str) -> bool {
 /// Whether the slack cables were chosen by the estimator or fixed by the operator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SlackMode {
+    /// The estimator chose the slack cables.
     #[default]
     Auto,
+    /// The operator fixed the slack cables (`--slack`).
     Fixed,
     /// The operator named the driven cables (`--driven`).
     Driven,
 }
 
 impl SlackMode {
+    /// The mode of an estimator's slack choice.
     pub fn of(choice: &SlackChoice) -> SlackMode {
         match choice {
             SlackChoice::Auto => SlackMode::Auto,
@@ -206,6 +220,7 @@ pub struct RowMeta {
     pub source: String,
     /// The profile's name.
     pub profile: String,
+    /// The row's note: the operator's, and what the session adds (a tare taken or cleared).
     pub note: String,
     /// The readings as received, one per channel of the profile ([`Profile::channels`]):
     /// the sensing cables' displacements \[mm\], then any encoders' \[mm\], load cells' \[N\] and
@@ -221,29 +236,38 @@ pub struct RowMeta {
 /// The results of an estimate that found a fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowValues {
+    /// The actuating tensions \[N\].
     pub tensions_n: Vec<f64>,
     /// The slack cables, 1-based.
     pub slack: Vec<usize>,
     /// The other cables at zero (pinned by the bound, by parsimony, or not driven), 1-based.
     pub pinned: Vec<usize>,
+    /// RMS of the sensing cables' residuals \[mm\].
     pub rms_mm: f64,
     /// The 1-sigma of each tension \[N\] (None: slack or pinned at zero).
     pub tensions_sd_n: Vec<Option<f64>>,
     /// The fit test: `chi2`, its degrees of freedom and p-value (None when `dof = 0`).
     pub chi2: f64,
+    /// Degrees of freedom of the fit test: readings minus free tensions.
     pub dof: usize,
+    /// `P(chi2_dof > chi2)`.
     pub p_value: Option<f64>,
+    /// The tip position in the base frame, x, y, z \[mm\].
     pub tip_mm: [f64; 3],
     /// The 1-sigma of the tip x, y, z \[mm\].
     pub tip_sd_mm: [f64; 3],
+    /// Each disk's bend `theta` \[deg\].
     pub bend_deg: Vec<f64>,
+    /// Each disk's bending plane \[deg\].
     pub plane_deg: Vec<f64>,
+    /// Each disk's twist \[deg\].
     pub twist_deg: Vec<f64>,
 }
 
 /// One row of a session log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogRow {
+    /// What the row carries whether or not it was estimated.
     pub meta: RowMeta,
     /// `converged`, `poor fit`, `failed`, `refused` (the reading cannot be estimated) or
     /// `not estimated` (the estimator was behind, or the logger stopped).
@@ -320,6 +344,7 @@ impl LogRow {
         }
     }
 
+    /// Whether the row has a note (not only spaces).
     pub fn has_note(&self) -> bool {
         !self.meta.note.trim().is_empty()
     }
@@ -453,19 +478,23 @@ pub struct Cells {
 }
 
 impl Cells {
+    /// No cells.
     pub fn new() -> Cells {
         Cells::default()
     }
 
+    /// Removes every cell, keeping the buffer.
     pub fn clear(&mut self) {
         self.text.clear();
         self.ends.clear();
     }
 
+    /// Cells in all.
     pub fn len(&self) -> usize {
         self.ends.len()
     }
 
+    /// Whether there is no cell.
     pub fn is_empty(&self) -> bool {
         self.ends.is_empty()
     }
@@ -477,6 +506,7 @@ impl Cells {
         Some(&self.text[start..end])
     }
 
+    /// The cells in order.
     pub fn iter(&self) -> impl Iterator<Item = &str> {
         (0..self.len()).filter_map(|k| self.get(k))
     }
