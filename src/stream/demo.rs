@@ -30,6 +30,7 @@ pub struct Noise {
 }
 
 impl Noise {
+    /// A generator started from `seed` (the same seed, the same samples).
     pub fn new(seed: u64) -> Noise {
         Noise {
             state: seed,
@@ -89,6 +90,7 @@ pub struct DemoGenerator {
 /// One demo reading.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoReading {
+    /// The time of the reading \[s\].
     pub t: f64,
     /// Noisy readings of every channel, in the robot's channel order [mm; N for a load
     /// cell].
@@ -98,6 +100,7 @@ pub struct DemoReading {
 }
 
 impl DemoGenerator {
+    /// The demo of `robot`, its noise started from `seed`.
     pub fn new(robot: Robot, seed: u64) -> DemoGenerator {
         DemoGenerator {
             noise_of: robot.reading_noise(),
@@ -108,6 +111,7 @@ impl DemoGenerator {
         }
     }
 
+    /// The robot the readings are of.
     pub fn robot(&self) -> &Robot {
         &self.robot
     }

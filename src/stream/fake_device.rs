@@ -13,7 +13,9 @@ use std::time::Duration;
 /// What `fake-device` was asked to do.
 #[derive(Debug, Clone)]
 pub struct FakeDeviceOptions {
+    /// The robot whose readings are streamed.
     pub profile: Profile,
+    /// Good lines per second.
     pub rate_hz: f64,
     /// After every N good lines, one bad line.
     pub garbage_every: Option<u64>,
@@ -21,6 +23,7 @@ pub struct FakeDeviceOptions {
     pub link: Option<PathBuf>,
     /// Stop after this many good lines (None: until killed).
     pub lines: Option<u64>,
+    /// The seed of the demo's noise.
     pub seed: u64,
 }
 
@@ -74,7 +77,9 @@ pub fn format_line_of(t: f64, values: &[f64], kinds: &[ChannelKind], counts: &[b
 /// Counts of what [`write_stream`] wrote.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Written {
+    /// Good lines (samples) written.
     pub good: u64,
+    /// Bad lines written.
     pub bad: u64,
 }
 

@@ -26,37 +26,71 @@ pub const MAX_VALUE: f64 = 1e15;
 /// The largest device time `t` \[s\]: 1e10 s is 317 years (a Unix time in seconds is 1.7e9).
 pub const MAX_DEVICE_TIME_S: f64 = 1e10;
 
+/// Why a line is not a sample. A field is 1-based, counted from the line's start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LineError {
+    /// The line is not UTF-8 text.
     #[error("not UTF-8")]
     NotUtf8,
+    /// The line passed [`MAX_LINE`] bytes; the bytes seen of it.
     #[error(
         "over {MAX_LINE} bytes without an end of line ({0} bytes seen, the rest up to the next LF discarded)"
     )]
     TooLong(usize),
+    /// The line has a plain number per channel, but not the right count.
     #[error("expected {expected} values ({names}), got {got}")]
     FieldCount {
+        /// The number of channels.
         expected: usize,
+        /// The number of values on the line.
         got: usize,
         /// The channels in order: `d1..d3`, `d1..d3, a1, a2, px, py, pz`.
         names: String,
     },
+    /// A `key=value` line lacks channels: the keys missing, and every channel's.
     #[error("no {0}: a sample has every channel ({1})")]
     Missing(String, String),
+    /// A field is not a number.
     #[error("field {field}: '{text}' is not a number")]
-    NotANumber { field: usize, text: String },
+    NotANumber {
+        /// The field, 1-based.
+        field: usize,
+        /// Its text (at most 40 characters).
+        text: String,
+    },
+    /// A field is NaN or infinite.
     #[error("field {field}: {text} is not a finite number")]
-    NotFinite { field: usize, text: String },
+    NotFinite {
+        /// The field, 1-based.
+        field: usize,
+        /// Its text (at most 40 characters).
+        text: String,
+    },
+    /// A field's value is beyond [`MAX_VALUE`].
     #[error("field {field}: {text} is out of range (|value| up to {MAX_VALUE:e})")]
-    OutOfRange { field: usize, text: String },
+    OutOfRange {
+        /// The field, 1-based.
+        field: usize,
+        /// Its text (at most 40 characters).
+        text: String,
+    },
+    /// The device time `t` is beyond [`MAX_DEVICE_TIME_S`].
     #[error(
         "field {field}: device time t={text} is out of range (|t| up to {MAX_DEVICE_TIME_S:e} s)"
     )]
-    DeviceTime { field: usize, text: String },
+    DeviceTime {
+        /// The field, 1-based.
+        field: usize,
+        /// Its value's text (at most 40 characters).
+        text: String,
+    },
+    /// A key that is no channel of the profile: the key, and the channels there are.
     #[error("unknown key '{0}' (expected t or {1})")]
     UnknownKey(String, String),
+    /// A key given twice on one line.
     #[error("key '{0}' appears twice")]
     DuplicateKey(String),
+    /// A line with both `key=value` pairs and plain numbers.
     #[error("mixes key=value pairs and plain numbers")]
     Mixed,
 }
@@ -64,6 +98,7 @@ pub enum LineError {
 /// What one line is.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Parsed {
+    /// A sample of every channel.
     Sample(Sample),
     /// A comment, a header of names or an empty line.
     Ignored,
@@ -144,6 +179,7 @@ impl LineLayout {
         self.keys.len()
     }
 
+    /// Whether a sample has no value (a profile without channels).
     pub fn is_empty(&self) -> bool {
         self.keys.is_empty()
     }
@@ -254,7 +290,12 @@ pub enum Frame {
     Line(Vec<u8>),
     /// A line longer than [`MAX_LINE`]: its first [`KEPT_BYTES`] bytes and the bytes seen of it
     /// when it passed the cap (the rest, up to the next LF, is discarded unseen).
-    TooLong { start: Vec<u8>, length: usize },
+    TooLong {
+        /// Its first [`KEPT_BYTES`] bytes.
+        start: Vec<u8>,
+        /// The bytes seen of it when it passed the cap.
+        length: usize,
+    },
 }
 
 /// Splits a byte stream into lines ending in LF, CR LF or a CR alone (a device that ends
@@ -271,6 +312,7 @@ pub struct LineFramer {
 }
 
 impl LineFramer {
+    /// A framer with no bytes held.
     pub fn new() -> LineFramer {
         LineFramer::default()
     }

@@ -32,6 +32,7 @@ pub struct Replay {
 /// A row to feed: its index and whether it goes to the new log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Fed {
+    /// The row's index in the recording, 0-based.
     pub index: usize,
     /// False when the row is in the new log already (shown again after seeking back).
     pub log: bool,
@@ -71,6 +72,7 @@ impl Replay {
         self.rows.len()
     }
 
+    /// Whether the recording has no row.
     pub fn is_empty(&self) -> bool {
         self.rows.is_empty()
     }
@@ -96,6 +98,7 @@ impl Replay {
         self.skipped
     }
 
+    /// Whether the replay is paused (`space`).
     pub fn paused(&self) -> bool {
         self.paused
     }

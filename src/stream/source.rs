@@ -20,8 +20,11 @@ pub enum SourceEvent {
     /// A well-formed line (or a demo reading). `line_no` counts every line since the source
     /// started, good or bad, 1-based.
     Sample {
+        /// When the line arrived.
         received: OffsetDateTime,
+        /// The line's number since the source started, 1-based.
         line_no: u64,
+        /// The sample.
         sample: Sample,
         /// The tensions that produced it, when the source knows them (the demo) \[N\].
         applied_n: Option<Vec<f64>>,
@@ -29,9 +32,13 @@ pub enum SourceEvent {
     /// A line that is not a sample; `bytes` holds at most the first
     /// [`super::protocol::KEPT_BYTES`] of an over-long line.
     BadLine {
+        /// When the line arrived.
         received: OffsetDateTime,
+        /// The line's number since the source started, 1-based.
         line_no: u64,
+        /// The line's bytes (at most [`super::protocol::KEPT_BYTES`] of an over-long line).
         bytes: Vec<u8>,
+        /// Why it is not a sample.
         error: LineError,
     },
     /// The source is delivering (the port path, `demo`, or the replayed file).
@@ -68,6 +75,7 @@ impl Outlet {
         }
     }
 
+    /// Whether a stop was asked for.
     pub fn stopped(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
     }
@@ -121,10 +129,12 @@ impl SourceHandle {
         })
     }
 
+    /// The events the source sends, in order.
     pub fn events(&self) -> &Receiver<SourceEvent> {
         &self.events
     }
 
+    /// The source's name in logs (the port path, `demo`).
     pub fn label(&self) -> &str {
         &self.label
     }

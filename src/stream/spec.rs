@@ -35,8 +35,20 @@ pub fn check_baud(baud: u32) -> Result<(), String> {
 /// Where the samples come from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SourceSpec {
-    Serial { path: String, baud: u32 },
-    Demo { rate_hz: f64, seed: u64 },
+    /// A serial port.
+    Serial {
+        /// The port's path (`/dev/ttyUSB0`).
+        path: String,
+        /// Its baud rate.
+        baud: u32,
+    },
+    /// The built-in demo: the model's readings of a sweep, with noise.
+    Demo {
+        /// Samples per second.
+        rate_hz: f64,
+        /// The seed of the noise.
+        seed: u64,
+    },
 }
 
 impl SourceSpec {
