@@ -11,9 +11,13 @@ use std::path::Path;
 /// What a row's `status` says.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
+    /// `converged`, or an empty status on a row with tensions.
     Converged,
+    /// `poor fit`.
     Poor,
+    /// `failed`, `refused` or any other status.
     Failed,
+    /// `not estimated`, or an empty status without tensions.
     NotEstimated,
 }
 
@@ -44,11 +48,14 @@ impl Status {
 /// The x axis: the log's `elapsed_s`, or the row number when it has none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimeAxis {
+    /// Seconds since the session started (`elapsed_s`).
     Seconds,
+    /// The row number, 1-based (a log without times).
     Row,
 }
 
 impl TimeAxis {
+    /// The axis title: `elapsed time [s]` or `row`.
     pub fn label(self) -> &'static str {
         match self {
             TimeAxis::Seconds => "elapsed time [s]",
@@ -56,6 +63,7 @@ impl TimeAxis {
         }
     }
 
+    /// The unit after a value on the axis: ` s`, or nothing for rows.
     pub fn unit(self) -> &'static str {
         match self {
             TimeAxis::Seconds => " s",
@@ -67,6 +75,7 @@ impl TimeAxis {
 /// A log's rows, one vector per quantity (NaN where a cell is empty).
 #[derive(Debug, Clone, Default)]
 pub struct SessionData {
+    /// The x axis the rows are on (None before a log is read; read as seconds).
     pub time_axis: Option<TimeAxis>,
     /// Seconds (or row numbers), one per row.
     pub t: Vec<f64>,
@@ -80,9 +89,11 @@ pub struct SessionData {
     pub tension_sd: Option<Vec<Vec<f64>>>,
     /// Applied tensions \[N\] when the log has `applied_T*` (NaN where not given).
     pub applied: Option<Vec<Vec<f64>>>,
+    /// RMS residual of each row \[mm\].
     pub rms_mm: Vec<f64>,
     /// chi2 / dof when the log has both columns.
     pub chi2_dof: Option<Vec<f64>>,
+    /// Each row's status.
     pub status: Vec<Status>,
     /// Tip position \[mm\] when the log has `tip_x_mm`, `tip_y_mm`, `tip_z_mm`.
     pub tip: Option<[Vec<f64>; 3]>,
@@ -93,10 +104,12 @@ pub struct SessionData {
 }
 
 impl SessionData {
+    /// Rows in all.
     pub fn rows(&self) -> usize {
         self.t.len()
     }
 
+    /// The x axis the rows are on.
     pub fn time_axis(&self) -> TimeAxis {
         self.time_axis.unwrap_or(TimeAxis::Seconds)
     }

@@ -9,6 +9,7 @@ use crate::model::{Profile, Robot, SolverOptions, rest_equilibrium};
 pub struct Figure<'a> {
     /// The rows in range.
     pub data: &'a SessionData,
+    /// The profile the log is plotted with.
     pub profile: &'a Profile,
     /// The actuating cables to draw (0-based).
     pub cables: Vec<usize>,
@@ -42,10 +43,12 @@ impl Figure<'_> {
         }
     }
 
+    /// The x axis title: `elapsed time [s]` or `row`.
     pub fn time_label(&self) -> &'static str {
         self.data.time_axis().label()
     }
 
+    /// How many rows in range had each status.
     pub fn counts(&self) -> StatusCounts {
         StatusCounts::of(self.data)
     }

@@ -12,14 +12,20 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 /// One of the five panels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Panel {
+    /// Tensions over time.
     Tensions,
+    /// Estimated against applied tensions.
     Applied,
+    /// Fit quality over time: RMS residual and chi2 per degree of freedom.
     Fit,
+    /// The tip path in three projections.
     Tip,
+    /// The sensing displacements over time.
     Displacements,
 }
 
 impl Panel {
+    /// The five panels in the summary's order.
     pub const ALL: [Panel; 5] = [
         Panel::Tensions,
         Panel::Applied,

@@ -31,6 +31,7 @@ use std::path::{Path, PathBuf};
 pub struct PlotError(String);
 
 impl PlotError {
+    /// An error with this message.
     pub fn new(message: impl Into<String>) -> PlotError {
         PlotError(message.into())
     }
@@ -39,12 +40,15 @@ impl PlotError {
 /// SVG (vector, the default) or PNG (150 pixels per inch).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Format {
+    /// Vector graphics.
     #[default]
     Svg,
+    /// Raster, 150 pixels per inch.
     Png,
 }
 
 impl Format {
+    /// `svg` or `png`, the figure files' extension.
     pub fn extension(self) -> &'static str {
         match self {
             Format::Svg => "svg",
@@ -56,9 +60,11 @@ impl Format {
 /// What to plot of a log.
 #[derive(Debug, Clone, Default)]
 pub struct PlotOptions {
+    /// SVG or PNG.
     pub format: Format,
     /// Only rows with `from <= t <= to` (seconds, or row numbers for a log without times).
     pub from: Option<f64>,
+    /// See `from`.
     pub to: Option<f64>,
     /// Actuating cables to draw, 1-based (all when None).
     pub cables: Option<Vec<usize>>,
@@ -81,15 +87,30 @@ pub enum Target {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Progress {
     /// Bytes read of the file's size, rows so far.
-    Reading { bytes: u64, total: u64, rows: usize },
+    Reading {
+        /// Bytes read so far.
+        bytes: u64,
+        /// The file's size \[bytes\] (0 when unknown).
+        total: u64,
+        /// Rows read so far.
+        rows: usize,
+    },
     /// Figures written of all.
-    Drawing { done: usize, total: usize },
+    Drawing {
+        /// Figures written so far.
+        done: usize,
+        /// Figures in all.
+        total: usize,
+    },
 }
 
 /// A log read and checked, ready to draw.
 pub struct LoadedLog {
+    /// The log's path.
     pub path: PathBuf,
+    /// The profile it is plotted with.
     pub profile: LogProfile,
+    /// Its rows.
     pub data: SessionData,
 }
 

@@ -10,12 +10,14 @@ pub use crate::model::profile::DEFAULT_NOISE_MM;
 
 /// A profile and the noise its fit-quality reference line shows.
 pub struct LogProfile {
+    /// The profile.
     pub profile: Profile,
     /// The declared measurement noise, `[measurement] noise_mm` \[mm\] (0.02 when absent).
     pub noise_mm: f64,
 }
 
 impl LogProfile {
+    /// `profile` with the noise of its `[measurement] noise_mm`.
     pub fn new(profile: Profile) -> LogProfile {
         LogProfile {
             noise_mm: profile.measurement.noise_mm,

@@ -7,13 +7,18 @@ use super::data::{SessionData, Status};
 /// How many rows had each status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StatusCounts {
+    /// Rows with a fit within the noise.
     pub converged: usize,
+    /// Rows with a poor fit.
     pub poor: usize,
+    /// Rows that failed.
     pub failed: usize,
+    /// Rows not estimated.
     pub not_estimated: usize,
 }
 
 impl StatusCounts {
+    /// The counts over the rows of `data`.
     pub fn of(data: &SessionData) -> StatusCounts {
         let mut c = StatusCounts::default();
         for s in &data.status {

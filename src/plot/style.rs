@@ -58,16 +58,22 @@ pub const TITLE_PT: f64 = 13.0;
 
 /// Line widths \[units\] (300 per inch: 3 units = 0.25 mm).
 pub const LINE: u32 = 4;
+/// Thin line width \[units\]: grid lines, reference lines, note markers.
 pub const THIN: u32 = 2;
 
+/// Text and axes.
 pub const INK: RGBColor = RGBColor(0x22, 0x22, 0x22);
+/// Secondary lines (the identity line) and "no estimates" notes.
 pub const GREY: RGBColor = RGBColor(0x88, 0x88, 0x88);
+/// The grid.
 pub const LIGHT_GREY: RGBColor = RGBColor(0xdd, 0xdd, 0xdd);
+/// Note markers and their labels.
 pub const NOTE: RGBColor = RGBColor(0x55, 0x55, 0x55);
 /// Poor-fit rows (the app's yellow, darkened for paper).
 pub const POOR: RGBColor = RGBColor(0xe0, 0x8a, 0x00);
 /// Failed rows (the app's red).
 pub const FAILED: RGBColor = RGBColor(0xc6, 0x28, 0x28);
+/// The noise reference lines of the fit panel.
 pub const NOISE: RGBColor = RGBColor(0x55, 0x55, 0x55);
 
 /// The app's cable colours (`tui::ui::cables::cable_color`: green, magenta, cyan, yellow,

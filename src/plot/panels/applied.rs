@@ -14,6 +14,7 @@ use plotters::prelude::*;
 /// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 460;
 
+/// Draws panel 2, estimated against applied tensions, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

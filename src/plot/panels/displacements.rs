@@ -12,6 +12,7 @@ use plotters::prelude::*;
 /// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
 
+/// Draws panel 5, the sensing displacements over time, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

@@ -17,6 +17,7 @@ pub const LEGEND_W: u32 = 340;
 const RMS: RGBColor = RGBColor(0x1f, 0x3a, 0x93);
 const CHI2: RGBColor = RGBColor(0xa0, 0x40, 0x00);
 
+/// Draws panel 3, fit quality over time, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

@@ -15,7 +15,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+/// A drawing area on the SVG canvas.
 pub type Area = DrawingArea<SvgCanvas, Shift>;
+/// A chart with `f64` axes on the SVG canvas.
 pub type Chart<'a> = ChartContext<'a, SvgCanvas, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// A drawing error as the user's message (the SVG canvas itself cannot fail).
@@ -63,18 +65,24 @@ pub fn padded(range: Option<(f64, f64)>, pad: f64) -> (f64, f64) {
 
 /// How a panel's axes look.
 pub struct Axes<'s> {
+    /// The x axis's extent.
     pub x: (f64, f64),
+    /// The y axis's extent.
     pub y: (f64, f64),
+    /// The x axis's title, with its unit.
     pub x_desc: &'s str,
+    /// The y axis's title, with its unit.
     pub y_desc: &'s str,
     /// Space under the plot for ticks and the x title \[units\].
     pub x_label_area: u32,
     /// Space left of the plot for ticks and the y title \[units\].
     pub y_label_area: u32,
+    /// The panel's caption.
     pub caption: &'s str,
 }
 
 impl Axes<'_> {
+    /// Axes over `(0, 1)` both ways with the default label areas.
     pub fn new<'s>(caption: &'s str, x_desc: &'s str, y_desc: &'s str) -> Axes<'s> {
         Axes {
             x: (0.0, 1.0),
@@ -174,25 +182,34 @@ pub fn no_data(chart: &Chart, doc: &SvgDoc, message: &str) -> Result<(), PlotErr
 /// What a legend entry shows before its text.
 #[derive(Debug, Clone, Copy)]
 pub enum Swatch {
+    /// A solid line.
     Line(RGBColor),
+    /// A dashed line.
     Dashed(RGBColor),
+    /// A filled band (a 1-sigma band).
     Band(RGBColor),
+    /// A dot (a scatter's point).
     Dot(RGBColor),
+    /// A short tick (rows marked along the bottom).
     Tick(RGBColor),
     /// A colour ramp from start to end of the session.
     Ramp,
     /// The rest shape's tip marker.
     Cross,
+    /// Nothing: the text alone.
     None,
 }
 
 /// One legend entry: a swatch and one or more lines of text.
 pub struct Entry {
+    /// What shows before the text.
     pub swatch: Swatch,
+    /// The text, one line each.
     pub lines: Vec<String>,
 }
 
 impl Entry {
+    /// An entry of one line of text.
     pub fn new(swatch: Swatch, text: impl Into<String>) -> Entry {
         Entry {
             swatch,

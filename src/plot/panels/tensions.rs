@@ -35,6 +35,7 @@ pub fn steps(t: &[f64], applied: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (xs, ys)
 }
 
+/// Draws panel 1, tensions over time, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

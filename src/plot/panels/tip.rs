@@ -27,6 +27,7 @@ pub fn equal_ranges(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> ((f64, f64)
     (around(a, w), around(b, h))
 }
 
+/// Draws panel 4, the tip path, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let area = area
