@@ -10,6 +10,7 @@ pub use super::globals::Globals;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+/// The command line: a subcommand (none starts the app) and the global options.
 #[derive(Parser)]
 #[command(
     name = "cablescope",
@@ -17,8 +18,10 @@ use std::path::PathBuf;
     about = "Shape and tension estimation for cable-driven continuum robots"
 )]
 pub struct Cli {
+    /// The subcommand; None starts the app.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The global options.
     #[command(flatten)]
     pub globals: Globals,
     /// The app's full scale of the tension bars (N) for the whole session, rounded up to 1,
@@ -31,6 +34,7 @@ pub struct Cli {
     pub emit: Option<String>,
 }
 
+/// The subcommands.
 #[derive(Subcommand)]
 pub enum Command {
     /// Solve the static model for given tensions: displacements, tip and disk angles.
@@ -64,6 +68,7 @@ pub enum Command {
         /// Replace an existing --output file.
         #[arg(long)]
         force: bool,
+        /// The noise, model error and driven cables of the fit.
         #[command(flatten)]
         fit: super::fit_args::FitArgs,
     },

@@ -68,6 +68,7 @@ pub struct CalibrateArgs {
 /// What was read from the input files.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
 pub struct RunsRead {
+    /// The input files, as named.
     pub files: Vec<String>,
     /// Rows with every reading and every applied tension.
     pub rows: usize,
@@ -79,6 +80,7 @@ pub struct RunsRead {
     pub non_numeric: usize,
     /// Rows fitted: all of them, or every `stride`-th of more than [`MAX_FIT_ROWS`].
     pub fitted: usize,
+    /// 1, or the step between the rows fitted of more than [`MAX_FIT_ROWS`].
     pub stride: usize,
 }
 

@@ -16,11 +16,17 @@ use std::path::Path;
 pub struct EstimateArgs<'a> {
     /// `--profile`, when given.
     pub profile: Option<&'a str>,
+    /// The global options.
     pub globals: &'a Globals,
+    /// `--displacements`: one reading, comma-separated \[mm\].
     pub displacements: Option<&'a str>,
+    /// `--slack`: the slack cables, 1-based, comma-separated.
     pub slack: Option<&'a str>,
+    /// `--json`: one JSON object instead of a table.
     pub json: bool,
+    /// `--input`: the CSV file of a batch.
     pub input: Option<&'a Path>,
+    /// `--output`: where the batch writes its results.
     pub output: Option<&'a Path>,
     /// Replace an existing output file.
     pub force: bool,
@@ -92,14 +98,19 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
 
 /// A batch over one file: what [`batch_to_file`] reads, writes and how.
 pub struct BatchFile<'a> {
+    /// The robot of the file's rows.
     pub profile: &'a Profile,
+    /// The slack cables: automatic, fixed or driven.
     pub slack: &'a SlackChoice,
+    /// The CSV file to re-estimate.
     pub input: &'a Path,
+    /// Where the results go.
     pub output: &'a Path,
     /// Replace an existing output file.
     pub force: bool,
     /// Show the progress bar on stderr.
     pub progress_bar: bool,
+    /// The estimator's settings (`--noise-mm`, `--model-error-mm`).
     pub options: EstimatorOptions,
     /// The live feed every row goes to (`--emit`), when there is one.
     pub feed: Option<&'a mut crate::session::Feed>,

@@ -8,9 +8,12 @@ use std::path::{Path, PathBuf};
 /// Logs with more rows than this get a progress bar.
 const PROGRESS_ROWS: usize = 100_000;
 
+/// `--format`: what the figures are written as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FormatArg {
+    /// Vector graphics (the default).
     Svg,
+    /// Raster, 150 pixels per inch.
     Png,
 }
 

@@ -31,6 +31,7 @@ pub struct ReplayArgs {
     /// udp://HOST:PORT, or - for JSON lines on stdout (--headless only).
     #[arg(long, requires = "headless")]
     pub emit: Option<String>,
+    /// The noise, model error and driven cables of the fit.
     #[command(flatten)]
     pub fit: super::fit_args::FitArgs,
 }

@@ -16,18 +16,28 @@ pub fn q_triples(q: &[f64]) -> Vec<[f64; 3]> {
 /// The result of `cablescope simulate`.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulationReport {
+    /// The profile's name.
     pub profile: String,
+    /// The tensions solved for \[N\].
     pub tensions_n: Vec<f64>,
+    /// Each sensing cable's displacement \[mm\].
     pub sensing_mm: Vec<f64>,
+    /// Each actuating cable's displacement \[mm\].
     pub actuation_mm: Vec<f64>,
+    /// The tip position in the base frame, x, y, z \[mm\].
     pub tip_mm: [f64; 3],
+    /// Each disk's bend, bending plane, twist and origin.
     pub disks: Vec<DiskReport>,
+    /// `[beta, gamma, eps]` of each subsegment (1/m, 1/m, rad).
     pub q: Vec<[f64; 3]>,
+    /// Newton iterations taken.
     pub iterations: usize,
+    /// `max |Q_k|` at the solution.
     pub residual: f64,
 }
 
 impl SimulationReport {
+    /// The report of equilibrium `eq` of `robot`.
     pub fn new(robot: &Robot, eq: &Equilibrium) -> Self {
         let tip = eq.eval.frames.tip() * 1e3;
         SimulationReport {

@@ -6,6 +6,7 @@ use super::report::SimulationReport;
 use crate::model::{Profile, Robot, SolverOptions, solve_equilibrium};
 use crate::session::console::print_out;
 
+/// The robot of a `--profile` value: a profile file or a built-in name.
 pub fn load_robot(spec: &str) -> Result<Robot, String> {
     let (profile, _) = Profile::resolve(spec).map_err(|e| e.to_string())?;
     Ok(Robot::from_profile(&profile))

@@ -44,6 +44,7 @@ pub struct StreamArgs {
     /// objects, counted at the end, never rows of the log.
     #[arg(long)]
     pub emit: Option<String>,
+    /// The noise, model error and driven cables of the fit.
     #[command(flatten)]
     pub fit: super::fit_args::FitArgs,
 }
@@ -126,8 +127,11 @@ const LOOKAHEAD: usize = 4096;
 /// What `cablescope stream` was asked to do.
 #[derive(Debug, Clone)]
 pub struct StreamOptions {
+    /// The robot.
     pub profile: Profile,
+    /// Where the samples come from.
     pub source: SourceSpec,
+    /// The folder the session log and errors log are written to.
     pub log_dir: PathBuf,
     /// Stop after this many rows.
     pub samples: Option<u64>,
@@ -148,9 +152,13 @@ pub struct StreamOptions {
 /// How a stream ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StreamSummary {
+    /// The session log written.
     pub csv: PathBuf,
+    /// Its errors log.
     pub errors_log: PathBuf,
+    /// What the stream counted.
     pub counts: StreamCounts,
+    /// How long it ran \[s\].
     pub seconds: f64,
     /// How the feed went, when there was one.
     pub feed: Option<FeedCounts>,
