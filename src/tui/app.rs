@@ -50,6 +50,7 @@ pub const ROWS_KEPT: usize = 20_000;
 /// The estimate on screen, with what the operator saw of it.
 #[derive(Debug, Clone)]
 pub struct Shown {
+    /// The estimate as the estimator gave it (the filter's tensions are in `filtered`).
     pub estimate: Estimate,
     /// Wall time of the estimate, as the operator waited for it.
     pub solve: Duration,
@@ -126,7 +127,9 @@ pub struct App {
     last_focus: usize,
     mode: Mode,
     slack: SlackChoice,
+    /// The plane of the side view (`v`).
     pub projection: Projection,
+    /// Braille or ASCII drawings (`b`).
     pub glyphs: Glyphs,
     /// The tab shown when panes share the right column.
     pub view_tab: Pane,
@@ -227,10 +230,12 @@ impl App {
         })
     }
 
+    /// The profile in use.
     pub fn profile(&self) -> &Profile {
         &self.profile
     }
 
+    /// Where the profile in use came from.
     pub fn profile_source(&self) -> &ProfileSource {
         &self.origin
     }
@@ -245,14 +250,17 @@ impl App {
         self.model_error_mm
     }
 
+    /// The estimator of the profile in use, with the noise and model error set.
     pub fn estimator(&self) -> &Estimator {
         &self.estimator
     }
 
+    /// The robot of the profile in use.
     pub fn robot(&self) -> &Robot {
         self.estimator.robot()
     }
 
+    /// The entry fields, in screen order.
     pub fn fields(&self) -> &[Field] {
         &self.fields
     }
@@ -262,14 +270,17 @@ impl App {
         self.focus
     }
 
+    /// What the keys go to now.
     pub fn mode(&self) -> &Mode {
         &self.mode
     }
 
+    /// The slack cables: automatic, fixed or driven.
     pub fn slack(&self) -> &SlackChoice {
         &self.slack
     }
 
+    /// The `source` column of rows typed in the fields (`keyboard`).
     pub fn source(&self) -> &str {
         &self.options.source
     }
@@ -294,10 +305,12 @@ impl App {
         &self.rows
     }
 
+    /// The estimate on screen, if there is one.
     pub fn last(&self) -> Option<&Shown> {
         self.last.as_ref()
     }
 
+    /// The message line, if there is one.
     pub fn message(&self) -> Option<&Message> {
         self.message.as_ref()
     }

@@ -17,9 +17,13 @@ use std::thread::JoinHandle;
 pub struct CalibrationRequest {
     /// Tells this run's reports from those of a run cancelled before it.
     pub id: u64,
+    /// The profile to calibrate.
     pub profile: Profile,
+    /// The session's rows with every applied tension.
     pub rows: Vec<RunRow>,
+    /// What to fit, and how.
     pub options: CalibrateOptions,
+    /// Set to stop the calibration.
     pub cancel: Arc<AtomicBool>,
 }
 
@@ -27,9 +31,19 @@ pub struct CalibrationRequest {
 #[derive(Debug)]
 pub enum CalibrationReport {
     /// The full fit's chi2 at its start (iteration 0) or after accepted step `iteration`.
-    Step { iteration: usize, chi2: f64 },
+    Step {
+        /// The iteration: 0 at the start.
+        iteration: usize,
+        /// The full fit's `chi2` there.
+        chi2: f64,
+    },
     /// A fit done (the full fit, then one per cross-validation fold).
-    Fit { done: usize, total: usize },
+    Fit {
+        /// Fits done.
+        done: usize,
+        /// Fits in all.
+        total: usize,
+    },
     /// The end: the calibration, or why there is none.
     Done(Box<Result<Calibration, CalibrateError>>),
 }
@@ -41,6 +55,7 @@ pub struct CalibrationJob {
 }
 
 impl CalibrationJob {
+    /// The reports, each with the id of the request it is for.
     pub fn reports(&self) -> &Receiver<(u64, CalibrationReport)> {
         &self.reports
     }

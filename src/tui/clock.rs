@@ -19,6 +19,7 @@ pub struct SystemClock {
 }
 
 impl SystemClock {
+    /// The clock, its monotonic time from now.
     pub fn new() -> SystemClock {
         SystemClock {
             origin: Instant::now(),
@@ -52,6 +53,7 @@ pub struct SteppingClock {
 }
 
 impl SteppingClock {
+    /// A clock at `start` that advances by `step` at every monotonic reading.
     pub fn new(start: OffsetDateTime, step: Duration) -> SteppingClock {
         SteppingClock {
             start,

@@ -31,10 +31,12 @@ impl Effects {
         Effects(Vec::new())
     }
 
+    /// One effect.
     pub fn one(effect: Effect) -> Effects {
         Effects(vec![effect])
     }
 
+    /// Adds `effect` after the others.
     pub fn push(&mut self, effect: Effect) {
         self.0.push(effect);
     }
@@ -45,14 +47,17 @@ impl Effects {
         self
     }
 
+    /// Whether there is no effect.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
 
+    /// Effects in all.
     pub fn len(&self) -> usize {
         self.0.len()
     }
 
+    /// The effects in the order they were asked for.
     pub fn iter(&self) -> impl Iterator<Item = &Effect> {
         self.0.iter()
     }

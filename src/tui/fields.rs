@@ -30,6 +30,7 @@ impl FieldKind {
         }
     }
 
+    /// Whether the field takes a number (every field but the note).
     pub fn is_numeric(self) -> bool {
         !matches!(self, FieldKind::Note)
     }
@@ -51,7 +52,9 @@ impl FieldKind {
 /// One field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Field {
+    /// What the field holds.
     pub kind: FieldKind,
+    /// The text typed.
     pub text: String,
     /// Marked by the last Enter as not a valid value (cleared by editing).
     pub invalid: bool,
@@ -65,9 +68,11 @@ pub struct Field {
 
 /// The longest text a field takes.
 pub const MAX_NUMBER_LEN: usize = 16;
+/// The longest note a field takes.
 pub const MAX_NOTE_LEN: usize = 200;
 
 impl Field {
+    /// An empty field of `kind`.
     pub fn new(kind: FieldKind) -> Field {
         Field {
             kind,
@@ -106,6 +111,7 @@ impl Field {
         true
     }
 
+    /// Deletes the last character.
     pub fn backspace(&mut self) {
         self.text.pop();
         self.fresh = false;
@@ -113,6 +119,7 @@ impl Field {
         self.invalid = false;
     }
 
+    /// Clears the text.
     pub fn clear(&mut self) {
         self.text.clear();
         self.fresh = false;

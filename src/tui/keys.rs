@@ -9,11 +9,14 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 /// One key and what it does, as the help bar and the help overlay show it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct KeyHint {
+    /// The key as the help names it: `z/Z`, `Enter`.
     pub key: &'static str,
+    /// What it does: `estimate`.
     pub action: &'static str,
 }
 
 impl KeyHint {
+    /// The hint `key`: `action`.
     pub const fn new(key: &'static str, action: &'static str) -> KeyHint {
         KeyHint { key, action }
     }
@@ -35,6 +38,7 @@ pub enum Key {
 }
 
 impl Key {
+    /// Whether this entry takes the key press `key`.
     pub fn matches(self, key: KeyEvent) -> bool {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
         let alt = key.modifiers.contains(KeyModifiers::ALT);
@@ -64,14 +68,23 @@ pub const fn char(c: char) -> Key {
     Key::Code(KeyCode::Char(c))
 }
 
+/// Enter.
 pub const ENTER: Key = Key::Code(KeyCode::Enter);
+/// Esc.
 pub const ESC: Key = Key::Code(KeyCode::Esc);
+/// Tab.
 pub const TAB: Key = Key::Code(KeyCode::Tab);
+/// Shift+Tab.
 pub const BACK_TAB: Key = Key::Code(KeyCode::BackTab);
+/// Backspace.
 pub const BACKSPACE: Key = Key::Code(KeyCode::Backspace);
+/// The up arrow.
 pub const UP: Key = Key::Code(KeyCode::Up);
+/// The down arrow.
 pub const DOWN: Key = Key::Code(KeyCode::Down);
+/// Page Up.
 pub const PAGE_UP: Key = Key::Code(KeyCode::PageUp);
+/// Page Down.
 pub const PAGE_DOWN: Key = Key::Code(KeyCode::PageDown);
 
 /// `key` without its modifiers: the key of an Alt+key that was Esc and the key typed fast.
@@ -83,16 +96,21 @@ pub fn plain(key: KeyEvent) -> KeyEvent {
 /// press it stands for with the command of each.
 #[derive(Debug)]
 pub struct KeyRow<C: 'static> {
+    /// The keys as the help names them: `z/Z`.
     pub key: &'static str,
+    /// What they do.
     pub action: &'static str,
+    /// Every key press the entry takes, with its command.
     pub keys: &'static [(Key, C)],
 }
 
 impl<C> KeyRow<C> {
+    /// The entry `key`: `action`, taking `keys`.
     pub const fn new(key: &'static str, action: &'static str, keys: &'static [(Key, C)]) -> Self {
         KeyRow { key, action, keys }
     }
 
+    /// What the help shows of the entry.
     pub fn hint(&self) -> KeyHint {
         KeyHint::new(self.key, self.action)
     }
@@ -102,7 +120,9 @@ impl<C> KeyRow<C> {
 /// the help does not name (aliases such as `k`/`j` for the arrows, Alt+key), looked up first.
 #[derive(Debug)]
 pub struct KeyTable<C: 'static> {
+    /// The entries the help shows, in its order.
     pub shown: &'static [KeyRow<C>],
+    /// The keys the help does not name, looked up first.
     pub unlisted: &'static [(Key, C)],
 }
 

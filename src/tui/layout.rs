@@ -12,6 +12,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 
 /// The smallest terminal the app draws in; below it, it asks for a larger window.
 pub const MIN_WIDTH: u16 = 80;
+/// See [`MIN_WIDTH`].
 pub const MIN_HEIGHT: u16 = 24;
 
 /// Rows above and below the body: the two header lines, the message and the help bar.
@@ -32,15 +33,19 @@ pub const SIDE_BY_SIDE_WIDTH: u16 = 140;
 /// them all.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Pane {
+    /// The side view.
     #[default]
     Shape,
     /// The top (x-y) view beside the side view, on wide terminals.
     Top,
+    /// The disks' bends, planes and twists.
     Disks,
+    /// The history of one cable's tension.
     History,
 }
 
 impl Pane {
+    /// The pane's title: `Side view`, `Top view`, `Disks`, `History`.
     pub fn label(self) -> &'static str {
         match self {
             Pane::Shape => "Side view",
@@ -54,11 +59,14 @@ impl Pane {
 /// What the layout depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Contents {
+    /// Sensing cables.
     pub sensing: usize,
     /// The other readings of a sample (encoders, load cells, a tracker's three): a table of
     /// their own below the sensing cables', none when 0.
     pub others: usize,
+    /// Actuating cables.
     pub actuating: usize,
+    /// Disks.
     pub disks: usize,
     /// Estimates there are to chart.
     pub history_points: usize,
@@ -72,11 +80,15 @@ pub struct Contents {
 /// Where each pane goes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    /// The sensing cables' table.
     pub sensing: Rect,
     /// The other readings' table (no rows when the profile has none).
     pub others: Rect,
+    /// The actuating cables' table.
     pub actuating: Rect,
+    /// The note line.
     pub note: Rect,
+    /// Every pane on screen, with its area.
     pub panes: Vec<(Pane, Rect)>,
     /// The tab bar, and the panes that share the area below it (`t` switches).
     pub tabs: Option<(Rect, Vec<Pane>)>,
@@ -152,6 +164,7 @@ pub fn left_width(width: u16) -> u16 {
     two_fifths.max(LEFT_MIN_WIDTH).min(width)
 }
 
+/// Where each pane goes in `body` (the rows between the header and the message lines).
 pub fn plan(body: Rect, c: &Contents) -> Plan {
     let left_w = left_width(body.width);
     let [left, right] =

@@ -27,9 +27,25 @@ pub const LOOKAHEAD: usize = 4096;
 /// What the app streams from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LiveSpec {
-    Demo { rate_hz: f64 },
-    Serial { path: String, baud: u32 },
-    Replay { log: PathBuf, speed: f64 },
+    /// The built-in demo.
+    Demo {
+        /// Samples per second.
+        rate_hz: f64,
+    },
+    /// A serial port.
+    Serial {
+        /// The port's path.
+        path: String,
+        /// Its baud rate.
+        baud: u32,
+    },
+    /// A recorded session log, fed back by the app.
+    Replay {
+        /// The recorded log.
+        log: PathBuf,
+        /// Times the recorded pace.
+        speed: f64,
+    },
 }
 
 impl LiveSpec {
@@ -79,6 +95,7 @@ impl LiveSpec {
 pub enum Link {
     /// Started, nothing heard yet.
     Starting,
+    /// Samples are arriving.
     Connected,
     /// The device went away (the serial source retries every second); why.
     Disconnected(String),
@@ -89,7 +106,9 @@ pub enum Link {
 /// A bad line as the screen lists it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BadLine {
+    /// The line's number since the source started, 1-based.
     pub line_no: u64,
+    /// Why it is not a sample.
     pub error: String,
 }
 
@@ -154,18 +173,22 @@ impl Live {
         self.replay.as_ref()
     }
 
+    /// What the stream is from.
     pub fn spec(&self) -> &LiveSpec {
         &self.spec
     }
 
+    /// The `source` column: `demo`, the port path or the replayed file.
     pub fn label(&self) -> String {
         self.spec.label()
     }
 
+    /// The link to the source.
     pub fn link(&self) -> &Link {
         &self.link
     }
 
+    /// The link as it is now; a new disconnection is counted.
     pub fn set_link(&mut self, link: Link) {
         if matches!(link, Link::Disconnected(_)) && !matches!(self.link, Link::Disconnected(_)) {
             self.pipeline.counts.disconnects += 1;
@@ -183,6 +206,7 @@ impl Live {
         self.pipeline.counts.not_estimated
     }
 
+    /// Lines that were not samples, all of them.
     pub fn bad_lines(&self) -> u64 {
         self.pipeline.counts.bad_lines
     }
@@ -197,6 +221,7 @@ impl Live {
         self.errors_error.as_deref()
     }
 
+    /// The errors log, once the first bad line opened it.
     pub fn errors_log_path(&self) -> Option<&Path> {
         self.errors.as_ref().map(|e| e.path())
     }
@@ -211,10 +236,12 @@ impl Live {
         self.queue.len() < LOOKAHEAD
     }
 
+    /// Queues an event from the source.
     pub fn push(&mut self, event: SourceEvent) {
         self.queue.push_back(event);
     }
 
+    /// The oldest event waiting.
     pub fn pop(&mut self) -> Option<SourceEvent> {
         self.queue.pop_front()
     }

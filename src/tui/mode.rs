@@ -13,10 +13,15 @@ use crate::estimate::SlackChoice;
 /// What the keys currently go to.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Mode {
+    /// The fields or the command keys.
     Normal,
+    /// `?`: the help overlay.
     Help,
+    /// `p`: the profiles to pick from.
     Profiles(Picker<ProfileSource>),
+    /// `a`: the slack choices to pick from.
     Slack(Picker<SlackChoice>),
+    /// `e`: where to export, and which rows.
     Export(ExportPrompt),
     /// `s`: choose a serial port and baud rate.
     Ports(PortPrompt),

@@ -9,11 +9,14 @@ use std::path::{Path, PathBuf};
 /// Where the profile in use came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ProfileSource {
+    /// A profile file.
     File(PathBuf),
+    /// A built-in profile, by name.
     BuiltIn(String),
 }
 
 impl ProfileSource {
+    /// The path, or `built-in NAME`.
     pub fn label(&self) -> String {
         match self {
             ProfileSource::File(p) => p.display().to_string(),
@@ -21,6 +24,7 @@ impl ProfileSource {
         }
     }
 
+    /// Reads the profile again.
     pub fn load(&self) -> Result<Profile, ProfileError> {
         match self {
             ProfileSource::File(p) => Profile::from_file(p),

@@ -6,13 +6,16 @@ pub enum Projection {
     /// The plane of the tip's bend: through the base axis and the tip.
     #[default]
     Auto,
+    /// The x-z plane.
     XZ,
+    /// The y-z plane.
     YZ,
     /// Looking down the base axis at the base (x-y).
     Top,
 }
 
 impl Projection {
+    /// The view's short name: `auto`, `x-z`, `y-z` or `top`.
     pub fn label(self) -> &'static str {
         match self {
             Projection::Auto => "auto",
@@ -37,8 +40,10 @@ impl Projection {
 /// without braille.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Glyphs {
+    /// Braille dots (2 x 4 per character).
     #[default]
     Braille,
+    /// Plain ASCII.
     Ascii,
 }
 

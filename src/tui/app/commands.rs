@@ -21,36 +21,64 @@ use crossterm::event::KeyEvent;
 /// What a command key does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// `Enter`: estimate the readings typed in the fields.
     Estimate,
+    /// `Tab`, `i`: into the fields, at the one last in focus.
     Fields,
+    /// `p`: pick another profile.
     Profile,
+    /// `a`: pick the slack cables.
     Slack,
+    /// `d`: name the driven cables.
     Driven,
+    /// `n`: set the noise and the model error of the readings.
     Readings,
+    /// `v`: the side view's next plane.
     View,
+    /// `b`: braille or plain ASCII drawings.
     Glyphs,
+    /// `c`: the history's next cable.
     HistoryCable,
+    /// `t`: the next tab, when panes share the right column.
     NextTab,
+    /// `l`: a new session: the next estimate starts a new log.
     NewLog,
+    /// `e`: export the session's rows.
     Export,
+    /// `P`: the session's one-page summary figure.
     Summary,
+    /// `k`: calibrate the profile to the session's rows with applied tensions.
     Calibrate,
+    /// `s`: stream from a serial port.
     SerialPort,
+    /// `z`: the next reading is the robot hanging unloaded (tare).
     TareUnloaded,
+    /// `Z`: the next reading is the robot held straight (tare).
     TareStraight,
+    /// `f`: the profile's filter over time on or off.
     Filter,
+    /// `T`: clear the tare in force.
     ClearTare,
+    /// `w`: the stream's last bad lines.
     BadLines,
+    /// `space`: pause the display on the estimate shown (a replay itself while one runs), or
+    /// resume.
     Pause,
+    /// `x`: stop the stream.
     Stop,
+    /// `m`: the message log.
     Messages,
+    /// `r`: the session's rows, to bring one back.
     Results,
+    /// `q`: quit (asking first when rows reached no file).
     Quit,
+    /// `?`: the help overlay.
     Help,
     /// A replay's rows: one on (1) or back (-1).
     Step(i64),
     /// A replay's tenths: on (1) or back (-1).
     Seek(i64),
+    /// `Esc`: clear the message line.
     ClearMessage,
 }
 
@@ -128,6 +156,7 @@ pub const REPLAY_KEYS: &[KeyRow<Command>] = &[
     ),
 ];
 
+/// The keys of a replay ([`REPLAY_KEYS`]); none it does not show.
 pub const REPLAY: KeyTable<Command> = KeyTable {
     shown: REPLAY_KEYS,
     unlisted: &[],

@@ -29,12 +29,17 @@ pub enum FieldCommand {
     Enter,
     /// On a reading as Enter; elsewhere the next field.
     Tab,
+    /// `Down`: the next field.
     Next,
+    /// `Up`, `Shift+Tab`: the previous field.
     Previous,
+    /// `Backspace`: delete the last character.
     Delete,
+    /// `Ctrl+U`: clear the field.
     Clear,
     /// A character into the field (`?` in a number field opens the help).
     Type,
+    /// `Ctrl+C`: quit at once.
     Quit,
     /// Out of the fields, to the command keys.
     Leave,

@@ -26,6 +26,7 @@ const SD_W: usize = 5;
 /// The narrowest bar drawn beside an sd.
 const MIN_BAR_W: usize = 4;
 
+/// Draws the actuating cables' table into `area`.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let scale = app.tension_scale_n();
     let shown = app.last().map(|s| &s.estimate);

@@ -18,6 +18,7 @@ pub(super) struct Cursor {
     column: u16,
 }
 
+/// Draws the note line into `area`, with its cursor when it has the focus.
 pub fn draw_note(frame: &mut Frame, area: Rect, app: &App) {
     let Some((i, field)) = app
         .fields()

@@ -16,6 +16,7 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 /// What a key of the overlay does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CalibrationAction {
+    /// Nothing: the overlay stays as it is.
     Stay,
     /// Stop the running calibration (its result is discarded).
     Cancel,

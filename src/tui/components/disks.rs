@@ -67,6 +67,7 @@ fn tip_title(tip: [f64; 3], room: usize) -> String {
         .unwrap_or_default()
 }
 
+/// Draws the disk table into `area`.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let mut block = Block::bordered().title(title("Disks (deg, mm)"));
     let estimate = app

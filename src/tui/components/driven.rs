@@ -14,8 +14,10 @@ use ratatui::style::{Color, Style, Stylize};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear};
 
+/// The driven-cables prompt (`d`): the text typed and why Enter refused it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrivenPrompt {
+    /// The cable numbers typed, 1-based (`2,6`).
     pub text: String,
     /// Why the last Enter changed nothing.
     pub error: Option<String>,
@@ -24,7 +26,9 @@ pub struct DrivenPrompt {
 /// What a key did to the prompt.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DrivenAction {
+    /// Nothing more: the prompt stays open.
     Stay,
+    /// Close the prompt, nothing changed.
     Cancel,
     /// Estimate with this choice from now on.
     Apply(SlackChoice),
@@ -129,12 +133,17 @@ pub fn parse_driven(text: &str) -> Result<SlackChoice, String> {
 pub enum Command {
     /// A cable number, a comma or a space; anything else is refused with the reason.
     Type,
+    /// `Backspace`: delete the last character.
     Delete,
+    /// `Ctrl+U`: clear the text.
     Clear,
+    /// `Enter`: apply the cables typed.
     Apply,
+    /// `Esc`: close, nothing changed.
     Cancel,
 }
 
+/// The prompt's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new(

@@ -12,15 +12,19 @@ use ratatui::style::{Color, Stylize};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear};
 
+/// The export prompt (`e`): the path typed, which rows, and why Enter wrote nothing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportPrompt {
+    /// The CSV path typed.
     pub path: String,
+    /// All rows, or those with a note.
     pub filter: ExportFilter,
     /// Why the last Enter wrote nothing, shown inside the dialog.
     pub error: Option<String>,
 }
 
 impl ExportPrompt {
+    /// The prompt at `path` taking the rows of `filter`.
     pub fn new(path: String, filter: ExportFilter) -> ExportPrompt {
         ExportPrompt {
             path,
@@ -29,6 +33,7 @@ impl ExportPrompt {
         }
     }
 
+    /// All rows, or those with a note: the other one.
     pub fn toggle_filter(&mut self) {
         self.filter = match self.filter {
             ExportFilter::All => ExportFilter::WithNote,
@@ -40,7 +45,9 @@ impl ExportPrompt {
 /// What a key did to the prompt.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ExportAction {
+    /// Nothing more: the prompt stays open.
     Stay,
+    /// Close the prompt, nothing written.
     Cancel,
     /// Write the export the prompt describes (a refusal comes back as its `error`).
     Write,
@@ -51,17 +58,23 @@ pub enum ExportAction {
 /// What a key of the prompt does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// A character into the path.
     Type,
+    /// `Backspace`: delete the last character.
     Delete,
+    /// `Ctrl+U`: clear the path.
     Clear,
     /// All rows, or those with a note.
     Toggle,
+    /// `Enter`: write the export.
     Write,
+    /// `Esc`: close, nothing written.
     Cancel,
     /// Esc and a key typed fast (Alt+key): close, then the key.
     CloseThen,
 }
 
+/// The prompt's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new("type", "path", &[(Key::Text, Command::Type)]),

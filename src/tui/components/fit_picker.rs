@@ -13,6 +13,7 @@ use ratatui::style::{Color, Stylize};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Clear, Paragraph};
 
+/// The picker of `k` before a calibration: the parameters the profile can fit, checked off.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitPicker {
     /// What the profile can fit, in the order of [`FitItem::ALL`] (the encoders', load
@@ -24,13 +25,16 @@ pub struct FitPicker {
     pub chosen: Vec<FitItem>,
     /// Rows with every applied tension and their readings, for the header.
     pub rows: usize,
+    /// The readings of those rows (rows times channels).
     pub readings: usize,
 }
 
 /// What a key did to the picker.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FitPickerAction {
+    /// Nothing more: the picker stays open.
     Stay,
+    /// Close the picker, nothing calibrated.
     Cancel,
     /// Calibrate with these parameters.
     Start(Vec<FitItem>),
@@ -131,14 +135,19 @@ fn describe(item: FitItem) -> &'static str {
 /// What a key of the picker does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// The line above.
     Up,
+    /// The line below.
     Down,
     /// Fit the highlighted parameter, or not.
     Toggle,
+    /// `Enter`: calibrate with the checked parameters.
     Start,
+    /// `Esc`: close, nothing calibrated.
     Cancel,
 }
 
+/// The picker's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new("↑/↓", "choose", &[(UP, Command::Up), (DOWN, Command::Down)]),

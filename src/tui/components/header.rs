@@ -21,6 +21,7 @@ use time::macros::format_description;
 
 const SEP: &str = " │ ";
 
+/// Draws the two header lines into `area`.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let width = usize::from(area.width);
     let lines = vec![fit(width, first_line(app)), fit(width, second_line(app))];

@@ -19,11 +19,15 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 /// What a key does to the help.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HelpAction {
+    /// Nothing: the help stays open.
     Stay,
+    /// Close the help.
     Close,
+    /// Quit the app.
     Quit,
 }
 
+/// The help's own keys.
 pub const KEYS: KeyTable<HelpAction> = KeyTable {
     shown: &[
         KeyRow::new("q", "quit", &[(char('q'), HelpAction::Quit)]),

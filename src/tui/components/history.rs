@@ -33,6 +33,7 @@ type Point = (f64, f64, Option<f64>);
 /// A line of the chart: (elapsed s, N) points.
 type Series = Vec<(f64, f64)>;
 
+/// Draws the history of the tensions into `area`.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let block = Block::bordered().title(title("Tensions over the session (N)"));
     if app.history_points() < 2 {

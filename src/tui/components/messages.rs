@@ -14,11 +14,15 @@ use ratatui::widgets::Paragraph;
 /// What a key of the log does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// Scroll up to older messages.
     Older,
+    /// Scroll down to newer messages.
     Newer,
+    /// Close the log.
     Close,
 }
 
+/// The log's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new(

@@ -18,10 +18,13 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 /// The two fields of the prompt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Field {
+    /// The instrument noise.
     Noise,
+    /// The model error.
     ModelError,
 }
 
+/// The readings prompt (`n`): the noise and the model error typed, and those in use.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoisePrompt {
     /// The instrument noise typed (empty: the profile's).
@@ -32,6 +35,7 @@ pub struct NoisePrompt {
     pub focus: Field,
     /// The values in use when the prompt opened, for the operator to see: `0.02 (profile's)`.
     pub noise_in_use: String,
+    /// The model error in use when the prompt opened: `0 mm (profile's)`.
     pub model_error_in_use: String,
     /// Why the last Enter changed nothing, shown inside the dialog.
     pub error: Option<String>,
@@ -40,11 +44,15 @@ pub struct NoisePrompt {
 /// What a key did to the prompt.
 #[derive(Debug, Clone, PartialEq)]
 pub enum NoiseAction {
+    /// Nothing more: the prompt stays open.
     Stay,
+    /// Close the prompt, nothing changed.
     Cancel,
     /// Use these for the next estimates (None: the profile's).
     Apply {
+        /// The instrument noise of every sensing channel \[mm\].
         noise_mm: Option<f64>,
+        /// The model error of every sensing channel \[mm\].
         model_error_mm: Option<f64>,
     },
     /// Closed by Esc typed fast with the next key: the prompt is closed, then the key.
@@ -156,17 +164,23 @@ pub fn parse_model_error(text: &str) -> Result<Option<f64>, String> {
 /// What a key of the prompt does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// A character into the field in focus.
     Type,
+    /// `Backspace`: delete the last character.
     Delete,
+    /// `Ctrl+U`: clear the field.
     Clear,
     /// To the other field.
     Switch,
+    /// `Enter`: apply both values.
     Apply,
+    /// `Esc`: close, nothing changed.
     Cancel,
     /// Esc and a key typed fast (Alt+key): close, then the key.
     CloseThen,
 }
 
+/// The prompt's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new(

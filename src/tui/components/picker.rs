@@ -14,8 +14,11 @@ use ratatui::widgets::{Block, Clear, List, ListItem, ListState};
 /// The items with their labels, and the highlighted one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Picker<T> {
+    /// The title of the list.
     pub title: String,
+    /// The items, each with its label.
     pub items: Vec<(String, T)>,
+    /// The highlighted item.
     pub selected: usize,
 }
 
@@ -32,20 +35,24 @@ impl<T: PartialEq> Picker<T> {
 }
 
 impl<T> Picker<T> {
+    /// Highlights the item above (stays at the first).
     pub fn up(&mut self) {
         self.selected = self.selected.saturating_sub(1);
     }
 
+    /// Highlights the item below (stays at the last).
     pub fn down(&mut self) {
         if self.selected + 1 < self.items.len() {
             self.selected += 1;
         }
     }
 
+    /// The highlighted item (None when there is none).
     pub fn current(&self) -> Option<&T> {
         self.items.get(self.selected).map(|(_, t)| t)
     }
 
+    /// The items' labels, in order.
     pub fn labels(&self) -> impl Iterator<Item = &str> {
         self.items.iter().map(|(l, _)| l.as_str())
     }
@@ -54,7 +61,9 @@ impl<T> Picker<T> {
 /// What a key did to the picker.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PickerAction {
+    /// Nothing more: the picker stays open.
     Stay,
+    /// Close the picker, nothing chosen.
     Cancel,
     /// The highlighted item is chosen.
     Select,
@@ -63,12 +72,17 @@ pub enum PickerAction {
 /// What a key of the picker does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// The item above.
     Up,
+    /// The item below.
     Down,
+    /// `Enter`: choose the highlighted item.
     Select,
+    /// `Esc`: close, nothing chosen.
     Cancel,
 }
 
+/// The picker's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new("↑/↓", "choose", &[(UP, Command::Up), (DOWN, Command::Down)]),
@@ -96,6 +110,7 @@ impl<T> Picker<T> {
         PickerAction::Stay
     }
 
+    /// Draws the list in a window centered in `area`, the highlighted item marked.
     pub fn draw(&self, frame: &mut Frame, area: Rect) {
         let picker = self;
         let height = u16::try_from(picker.items.len())

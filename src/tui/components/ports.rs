@@ -18,10 +18,13 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 /// Which line of the prompt takes the typing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PortField {
+    /// The port's path.
     Path,
+    /// The baud rate.
     Baud,
 }
 
+/// The serial-port prompt (`s`): the ports found, the path and baud rate typed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PortPrompt {
     /// The ports `serialport::available_ports()` found.
@@ -30,8 +33,11 @@ pub struct PortPrompt {
     pub list_error: Option<String>,
     /// The highlighted port (None: a typed path).
     pub selected: Option<usize>,
+    /// The port's path typed (or the highlighted port's).
     pub path: String,
+    /// The baud rate typed.
     pub baud: String,
+    /// The line that takes the typing.
     pub field: PortField,
     /// Why the last Enter was refused.
     pub error: Option<String>,
@@ -44,8 +50,11 @@ pub struct PortPrompt {
 /// What a key did to the prompt.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PortAction {
+    /// Nothing more: the prompt stays open.
     Stay,
+    /// Close the prompt, nothing changed.
     Cancel,
+    /// Stream from this port.
     Connect(LiveSpec),
     /// Closed by Esc typed fast with the next key: the prompt is closed, then the key.
     CloseThen(KeyEvent),
@@ -67,6 +76,8 @@ impl PortPrompt {
         self.list_error = list_error;
     }
 
+    /// The prompt with the ports `ports` (and why they could not be listed), starting at
+    /// `path` or the first port.
     pub fn with_ports(
         ports: Vec<String>,
         list_error: Option<String>,
@@ -205,15 +216,23 @@ fn system_ports() -> (Vec<String>, Option<String>) {
 /// What a key of the prompt does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// `Ctrl+R`: list the system's ports again.
     Rescan,
+    /// The port above.
     Up,
+    /// The port below.
     Down,
+    /// A character into the line in focus.
     Type,
+    /// `Backspace`: delete the last character.
     Delete,
+    /// `Ctrl+U`: clear the line.
     Clear,
     /// Between the path and the baud rate.
     Switch,
+    /// `Enter`: connect.
     Connect,
+    /// `Esc`: close, nothing changed.
     Cancel,
     /// A key that only keeps the path filled in (the next character typed goes after it).
     Keep,
@@ -221,6 +240,7 @@ pub enum Command {
     CloseThen,
 }
 
+/// The prompt's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new("^R", "rescan", &[(Key::Ctrl('r'), Command::Rescan)]),

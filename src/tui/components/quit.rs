@@ -17,11 +17,15 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 pub enum QuitAction {
     /// No answer: the question stays.
     Open,
+    /// Quit, losing the rows no file has.
     Quit,
+    /// Export the rows first.
     Export,
+    /// Do not quit.
     Stay,
 }
 
+/// The question's keys.
 pub const KEYS: KeyTable<QuitAction> = KeyTable {
     shown: &[
         KeyRow::new("y", "quit, losing them", &[(char('y'), QuitAction::Quit)]),

@@ -14,11 +14,17 @@ use ratatui::widgets::{List, ListItem, ListState, Paragraph};
 /// What a key of the list does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// The row above (newer).
     Up,
+    /// The row below (older).
     Down,
+    /// Ten rows up (newer).
     PageUp,
+    /// Ten rows down (older).
     PageDown,
+    /// `Enter`: show the highlighted row in the panes.
     Show,
+    /// Close the list.
     Close,
 }
 
@@ -29,9 +35,11 @@ pub enum ResultsAction {
     Highlight(usize),
     /// Show this row in the panes.
     Show(usize),
+    /// Close the list.
     Close,
 }
 
+/// The list's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
         KeyRow::new(

@@ -15,6 +15,7 @@ use ratatui::widgets::{Paragraph, Wrap};
 /// Esc outside the fields clears the message line (a command key the help does not name).
 pub const CLEAR_KEY: (Key, Command) = (ESC, Command::ClearMessage);
 
+/// Draws the message lines into `area`: the fit's reason and the last message, wrapped.
 pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
     let lines: Vec<Line> = app
         .message_lines()
