@@ -64,7 +64,7 @@ pub struct PlotOptions {
     pub format: Format,
     /// Only rows with `from <= t <= to` (seconds, or row numbers for a log without times).
     pub from: Option<f64>,
-    /// See `from`.
+    /// The end of that range (see `from`).
     pub to: Option<f64>,
     /// Actuating cables to draw, 1-based (all when None).
     pub cables: Option<Vec<usize>>,

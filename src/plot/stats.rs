@@ -7,7 +7,7 @@ use super::data::{SessionData, Status};
 /// How many rows had each status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StatusCounts {
-    /// Rows with a fit within the noise.
+    /// Rows `converged`: the fit passed the fit test, or could not be tested.
     pub converged: usize,
     /// Rows with a poor fit.
     pub poor: usize,

@@ -56,7 +56,7 @@ pub struct AppliedErrors {
 pub struct BatchSummary {
     /// Rows read (blank lines not counted), bad ones included.
     pub rows: usize,
-    /// Rows whose estimate fits within the noise.
+    /// Rows `converged`: the fit passed the fit test, or could not be tested (`dof = 0`).
     pub converged: usize,
     /// Rows with a poor fit.
     pub poor: usize,

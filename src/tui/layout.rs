@@ -12,7 +12,8 @@ use ratatui::layout::{Constraint, Layout, Rect};
 
 /// The smallest terminal the app draws in; below it, it asks for a larger window.
 pub const MIN_WIDTH: u16 = 80;
-/// See [`MIN_WIDTH`].
+/// The smallest terminal's height (see [`MIN_WIDTH`]); robots with many cables need more
+/// ([`min_size`]).
 pub const MIN_HEIGHT: u16 = 24;
 
 /// Rows above and below the body: the two header lines, the message and the help bar.
