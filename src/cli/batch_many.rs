@@ -15,15 +15,21 @@ use std::sync::Mutex;
 
 /// What a batch over several files was asked to do.
 pub struct Many<'a> {
+    /// The files to re-estimate.
     pub inputs: &'a [PathBuf],
+    /// Where each output goes, named as its input.
     pub output_dir: &'a Path,
     /// `--jobs` (None: one per core).
     pub jobs: Option<usize>,
+    /// Replace an existing output file.
     pub force: bool,
     /// `--profile` (None: each input's profile copy).
     pub profile: Option<&'a str>,
+    /// `--filter`, `--filter-accel` and the other fit options.
     pub fit: &'a FitArgs,
+    /// Automatic, fixed (`--slack`) or the driven cables (`--driven`).
     pub slack: &'a SlackChoice,
+    /// The estimator's settings (`--noise-mm`, `--model-error-mm`).
     pub options: EstimatorOptions,
 }
 

@@ -23,8 +23,8 @@ pub struct Globals {
     #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_rate)]
     pub rate: Option<f64>,
     /// Stream from this serial port (a device path, or a link to one): in the app, or with
-    /// `stream`. Given once per channel as CH=PATH[,format=F][,baud=N] (d1=/dev/ttyUSB0), a
-    /// gauge per channel (stream only).
+    /// `stream`. Given once per channel as `CH=PATH[,format=F][,baud=N]` (d1=/dev/ttyUSB0),
+    /// a gauge per channel (stream only).
     #[arg(long, global = true)]
     pub port: Vec<String>,
 

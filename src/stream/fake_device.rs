@@ -14,7 +14,9 @@ use std::time::Duration;
 /// What `fake-device` was asked to do.
 #[derive(Debug, Clone)]
 pub struct FakeDeviceOptions {
+    /// The robot whose readings are streamed.
     pub profile: Profile,
+    /// Good lines per second.
     pub rate_hz: f64,
     /// After every N good lines, one bad line.
     pub garbage_every: Option<u64>,
@@ -22,6 +24,7 @@ pub struct FakeDeviceOptions {
     pub link: Option<PathBuf>,
     /// Stop after this many good lines (None: until killed).
     pub lines: Option<u64>,
+    /// The seed of the demo's noise.
     pub seed: u64,
     /// How the lines are written, and which channel alone a gauge sends.
     pub speaks: Speaks,
@@ -31,12 +34,15 @@ pub struct FakeDeviceOptions {
 /// into the profile's channels).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Speaks {
+    /// The line format the device writes.
     pub format: DeviceFormat,
+    /// The channel a gauge sends alone (an index into the profile's channels); None: every
+    /// channel.
     pub channel: Option<usize>,
 }
 
 impl Speaks {
-    /// The line of reading `values` (every channel of `kinds`, in device units) at `t` [s].
+    /// The line of reading `values` (every channel of `kinds`, in device units) at `t` \[s\].
     pub fn line(&self, t: f64, values: &[f64], kinds: &[ChannelKind], counts: &[bool]) -> String {
         let (values, kinds, counts) = match self.channel {
             Some(k) => (&values[k..=k], &kinds[k..=k], &counts[k..=k]),
@@ -108,7 +114,9 @@ pub fn format_line_of(t: f64, values: &[f64], kinds: &[ChannelKind], counts: &[b
 /// Counts of what [`write_stream`] wrote.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Written {
+    /// Good lines (samples) written.
     pub good: u64,
+    /// Bad lines written.
     pub bad: u64,
 }
 

@@ -23,9 +23,13 @@ pub const MAX_SKEW_RANGE_MS: (f64, f64) = (0.1, 60_000.0);
 /// One gauge: the channel it reads, its port and how it talks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GaugePort {
+    /// The channel the gauge reads.
     pub channel: ChannelKind,
+    /// The port's path.
     pub path: String,
+    /// Its baud rate.
     pub baud: u32,
+    /// The gauge's line format.
     pub format: DeviceFormat,
 }
 

@@ -39,17 +39,25 @@ pub fn check_baud(baud: u32) -> Result<(), String> {
 pub enum SourceSpec {
     /// One port sending every channel of a sample, in `format`.
     Serial {
+        /// The port's path (`/dev/ttyUSB0`).
         path: String,
+        /// Its baud rate.
         baud: u32,
+        /// The device's line format.
         format: DeviceFormat,
     },
     /// A gauge per channel, assembled into samples (readings at most `max_skew` apart).
     Gauges {
+        /// The gauges, one per channel.
         ports: Vec<GaugePort>,
+        /// The widest spread of a sample's readings in time; a wider one is refused.
         max_skew: std::time::Duration,
     },
+    /// The built-in demo: the model's readings of a sweep, with noise.
     Demo {
+        /// Samples per second.
         rate_hz: f64,
+        /// The seed of the noise.
         seed: u64,
     },
 }
