@@ -3,31 +3,55 @@
 
 use super::globals::Globals;
 use super::replay::ReplayArgs;
+use crate::session::FeedTarget;
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::tui::LiveSpec;
 
-/// `--max-tension-n` is the app's: refused before a subcommand.
-pub fn refuse_app_options(max_tension_n: Option<f64>, subcommand: bool) -> Result<(), String> {
-    if max_tension_n.is_some() && subcommand {
+/// `--max-tension-n` and `--emit` before a subcommand are the app's: refused there (`stream`
+/// and `replay` take their own `--emit` after the subcommand).
+pub fn refuse_app_options(cli: &super::args::Cli, subcommand: bool) -> Result<(), String> {
+    if cli.max_tension_n.is_some() && subcommand {
         return Err("--max-tension-n is the bench app's (no subcommand)".into());
+    }
+    if cli.emit.is_some() && subcommand {
+        return Err(
+            "--emit before a subcommand is the bench app's: give it after stream or replay \
+             (cablescope stream --emit ...)"
+                .into(),
+        );
     }
     Ok(())
 }
 
 /// The bench app with the global options' profile, log folder and source, and the bars'
-/// full scale `max_tension_n` [N] when the operator gives one.
-pub fn run(g: &Globals, max_tension_n: Option<f64>) -> Result<(), String> {
-    if g.demo && g.port.is_some() {
+/// full scale `max_tension_n` (N) when the operator gives one.
+pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Result<(), String> {
+    let emit = emit.map(FeedTarget::parse).transpose()?;
+    if emit == Some(FeedTarget::Stdout) {
+        return Err(
+            "--emit -: the app draws on the terminal; give --emit udp://HOST:PORT (stream \
+             --emit - writes JSON lines with no UI)"
+                .into(),
+        );
+    }
+    if g.port.len() > 1 || g.port.iter().any(|p| p.contains('=')) {
+        return Err(
+            "a gauge per channel (--port CH=PATH) is read by cablescope stream; the app reads \
+             one port"
+                .into(),
+        );
+    }
+    if g.demo && !g.port.is_empty() {
         return Err("give either --demo or --port, not both".into());
     }
     if g.rate.is_some() && !g.demo {
         return Err("--rate is the rate of --demo: add --demo".into());
     }
-    if g.baud.is_some() && g.port.is_none() {
+    if g.baud.is_some() && g.port.is_empty() {
         return Err("--baud is the baud rate of --port: add --port".into());
     }
-    let live = match (g.demo, &g.port) {
+    let live = match (g.demo, g.port.first()) {
         (true, _) => Some(LiveSpec::Demo {
             rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
         }),
@@ -42,6 +66,7 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>) -> Result<(), String> {
         &g.log_dir_or_default(),
         live,
         max_tension_n,
+        emit,
     )
 }
 
@@ -51,11 +76,24 @@ pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
     if args.output.is_some() {
         return Err("--output is for replay --headless: add --headless".into());
     }
+    let fit = &args.fit;
+    for (given, flag, key) in [
+        (fit.noise_mm.is_some(), "--noise-mm", "n"),
+        (fit.model_error_mm.is_some(), "--model-error-mm", "n"),
+        (fit.driven.is_some(), "--driven", "d"),
+    ] {
+        if given {
+            return Err(format!(
+                "{flag} is for replay --headless; in the app's replay press {key}"
+            ));
+        }
+    }
     crate::tui::run_replay(
         &args.log,
         g.profile.as_deref(),
         args.speed,
         &g.log_dir_or_default(),
+        |profile| fit.apply_filter(profile),
     )
 }
 
@@ -80,10 +118,18 @@ mod tests {
                 "{bad}: {err}"
             );
         }
-        assert_eq!(refuse_app_options(Some(12.0), false), Ok(()));
+        let cli = Cli::try_parse_from(["cablescope", "--max-tension-n", "12"]).unwrap();
+        assert_eq!(refuse_app_options(&cli, false), Ok(()));
         assert_eq!(
-            refuse_app_options(Some(12.0), true).unwrap_err(),
+            refuse_app_options(&cli, true).unwrap_err(),
             "--max-tension-n is the bench app's (no subcommand)"
+        );
+        let cli = Cli::try_parse_from(["cablescope", "--emit", "udp://127.0.0.1:9870"]).unwrap();
+        assert_eq!(refuse_app_options(&cli, false), Ok(()));
+        assert!(
+            refuse_app_options(&cli, true)
+                .unwrap_err()
+                .starts_with("--emit before a subcommand is the bench app's")
         );
     }
 }

@@ -10,6 +10,7 @@ pub use super::globals::Globals;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+/// The command line: a subcommand (none starts the app) and the global options.
 #[derive(Parser)]
 #[command(
     name = "cablescope",
@@ -17,16 +18,23 @@ use std::path::PathBuf;
     about = "Shape and tension estimation for cable-driven continuum robots"
 )]
 pub struct Cli {
+    /// The subcommand; None starts the app.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The global options.
     #[command(flatten)]
     pub globals: Globals,
-    /// The app's full scale of the tension bars [N] for the whole session, rounded up to 1,
+    /// The app's full scale of the tension bars (N) for the whole session, rounded up to 1,
     /// 2 or 5 times a power of ten [default: the profile's max_tension_n, else 10].
     #[arg(long, value_parser = super::globals::parse_positive, allow_hyphen_values = true)]
     pub max_tension_n: Option<f64>,
+    /// The app's live feed out: every row logged also goes, as one JSON object (the keys of
+    /// estimate --json), to udp://HOST:PORT.
+    #[arg(long)]
+    pub emit: Option<String>,
 }
 
+/// The subcommands.
 #[derive(Subcommand)]
 pub enum Command {
     /// Solve the static model for given tensions: displacements, tip and disk angles.
@@ -50,16 +58,23 @@ pub enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
-        /// A CSV file with columns d1..dN (mm) to estimate row by row (its robot: --profile,
-        /// or the profile copy beside it).
-        #[arg(long)]
-        input: Option<PathBuf>,
+        /// CSV files with columns d1..dN (mm) to estimate row by row (each file's robot:
+        /// --profile, or the profile copy beside it); several with --output-dir.
+        #[arg(long, num_args = 1..)]
+        input: Vec<PathBuf>,
         /// Where the batch writes its results (CSV, with the profile copy beside it).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "output_dir")]
         output: Option<PathBuf>,
-        /// Replace an existing --output file.
+        /// Where several --input files are written, each named as its input.
+        #[arg(long)]
+        output_dir: Option<PathBuf>,
+        /// Files re-estimated at once with --output-dir (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Replace an existing output file.
         #[arg(long)]
         force: bool,
+        /// The noise, model error and driven cables of the fit.
         #[command(flatten)]
         fit: super::fit_args::FitArgs,
     },

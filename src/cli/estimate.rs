@@ -16,12 +16,22 @@ use std::path::Path;
 pub struct EstimateArgs<'a> {
     /// `--profile`, when given.
     pub profile: Option<&'a str>,
+    /// The global options.
     pub globals: &'a Globals,
+    /// `--displacements`: one reading, comma-separated \[mm\].
     pub displacements: Option<&'a str>,
+    /// `--slack`: the slack cables, 1-based, comma-separated.
     pub slack: Option<&'a str>,
+    /// `--json`: one JSON object instead of a table.
     pub json: bool,
-    pub input: Option<&'a Path>,
+    /// `--input`: no file, one, or several (with `output_dir`).
+    pub input: &'a [std::path::PathBuf],
+    /// `--output`: where the batch of one file writes its results.
     pub output: Option<&'a Path>,
+    /// `--output-dir`: where several inputs are written.
+    pub output_dir: Option<&'a Path>,
+    /// `--jobs`: files re-estimated at once.
+    pub jobs: Option<usize>,
     /// Replace an existing output file.
     pub force: bool,
     /// `--noise-mm`, `--model-error-mm`, `--driven`.
@@ -36,7 +46,43 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     )?;
     let slack = args.fit.slack(args.slack)?;
     let options = args.fit.options()?;
-    match (args.displacements, args.input, args.output) {
+    if let Some(dir) = args.output_dir {
+        if args.displacements.is_some() || args.input.is_empty() {
+            return Err("--output-dir is for --input files".into());
+        }
+        if args.json {
+            return Err("--json is for one estimate (--displacements), not a batch".into());
+        }
+        return super::batch_many::run(&super::batch_many::Many {
+            inputs: args.input,
+            output_dir: dir,
+            jobs: args.jobs,
+            force: args.force,
+            profile: args.profile,
+            fit: args.fit,
+            slack: &slack,
+            options,
+        });
+    }
+    if args.jobs.is_some() {
+        return Err("--jobs is for several --input files with --output-dir".into());
+    }
+    if args.input.len() > 1 {
+        return Err(format!(
+            "{} --input files: give --output-dir D (each output named as its input inside D)",
+            args.input.len()
+        ));
+    }
+    match (
+        args.displacements,
+        args.input.first().map(|p| p.as_path()),
+        args.output,
+    ) {
+        (Some(_), None, None) if args.fit.names_filter() => Err(
+            "--filter works over time, on a file (--input) or a stream; one reading has \
+             nothing to filter"
+                .into(),
+        ),
         (Some(d), None, None) => {
             let profile = super::profile(args.profile.unwrap_or("single-3"))?;
             let estimator = Estimator::new(Robot::from_profile(&profile), options)
@@ -61,9 +107,18 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             if args.json {
                 return Err("--json is for one estimate (--displacements), not a batch".into());
             }
-            let profile = replay_profile(input, args.profile)?;
-            let summary =
-                batch_to_file(&profile, &slack, input, output, args.force, true, options)?;
+            let mut profile = replay_profile(input, args.profile)?;
+            args.fit.apply_filter(&mut profile)?;
+            let summary = batch_to_file(BatchFile {
+                profile: &profile,
+                slack: &slack,
+                input,
+                output,
+                force: args.force,
+                progress: Progress::Bar,
+                options,
+                feed: None,
+            })?;
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 note(&format!("{}: line {line}: {reason}", input.display()));
             }
@@ -76,18 +131,60 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     }
 }
 
+/// How a batch shows its progress.
+#[derive(Clone, Copy)]
+pub enum Progress<'a> {
+    /// Its own bar on stderr.
+    Bar,
+    /// Nothing.
+    Hidden,
+    /// `(rows done, rows in the file)` after every row, to a caller's bar.
+    Rows(&'a (dyn Fn(usize, usize) + Sync)),
+}
+
+impl PartialEq for Progress<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        matches!(
+            (self, other),
+            (Progress::Bar, Progress::Bar) | (Progress::Hidden, Progress::Hidden)
+        )
+    }
+}
+
+/// A batch over one file: what [`batch_to_file`] reads, writes and how.
+pub struct BatchFile<'a> {
+    /// The robot of the file's rows.
+    pub profile: &'a Profile,
+    /// The slack cables: automatic, fixed or driven.
+    pub slack: &'a SlackChoice,
+    /// The CSV file to re-estimate.
+    pub input: &'a Path,
+    /// Where the results go.
+    pub output: &'a Path,
+    /// Replace an existing output file.
+    pub force: bool,
+    /// How the rows done are shown.
+    pub progress: Progress<'a>,
+    /// The estimator's settings (`--noise-mm`, `--model-error-mm`).
+    pub options: EstimatorOptions,
+    /// The live feed every row goes to (`--emit`), when there is one.
+    pub feed: Option<&'a mut crate::session::Feed>,
+}
+
 /// Re-estimates the CSV file `input` into `output` (written whole, then renamed into place;
 /// never over an input; over an existing file only with `force`), with the profile copy
 /// beside it. A progress bar on stderr when `bar`.
-pub fn batch_to_file(
-    profile: &Profile,
-    slack: &SlackChoice,
-    input: &Path,
-    output: &Path,
-    force: bool,
-    bar: bool,
-    options: EstimatorOptions,
-) -> Result<BatchSummary, String> {
+pub fn batch_to_file(job: BatchFile) -> Result<BatchSummary, String> {
+    let BatchFile {
+        profile,
+        slack,
+        input,
+        output,
+        force,
+        progress: shown,
+        options,
+        feed,
+    } = job;
     let estimator =
         Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
     estimator.check_slack(slack).map_err(|e| e.to_string())?;
@@ -108,7 +205,7 @@ pub fn batch_to_file(
     let mut out = AtomicOutput::create(output, &inputs, force).map_err(|e| e.to_string())?;
     let progress = indicatif::ProgressBar::with_draw_target(
         None,
-        if bar {
+        if shown == Progress::Bar {
             indicatif::ProgressDrawTarget::stderr_with_hz(10)
         } else {
             indicatif::ProgressDrawTarget::hidden()
@@ -122,11 +219,18 @@ pub fn batch_to_file(
         &estimator,
         &Units::for_profile(profile),
         slack,
+        crate::session::BatchExtras {
+            filter: crate::estimate::TensionFilter::settings_of(profile),
+            feed,
+        },
         std::io::BufReader::new(reader),
         &mut out,
         |done, total| {
             progress.set_length(total as u64);
             progress.set_position(done as u64);
+            if let Progress::Rows(report) = shown {
+                report(done, total);
+            }
         },
     )
     .map_err(|e| match e {

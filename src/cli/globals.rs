@@ -19,13 +19,15 @@ pub struct Globals {
     /// sectors, 0.02 mm noise): in the app, or with `stream`.
     #[arg(long, global = true)]
     pub demo: bool,
-    /// Rate of the demo or of `fake-device` [Hz] (0.01 to 10000) [default: 50].
+    /// Rate of the demo or of `fake-device` (Hz) (0.01 to 10000) [default: 50].
     #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_rate)]
     pub rate: Option<f64>,
     /// Stream from this serial port (a device path, or a link to one): in the app, or with
-    /// `stream`.
+    /// `stream`. Given once per channel as `CH=PATH[,format=F][,baud=N]` (d1=/dev/ttyUSB0),
+    /// a gauge per channel (stream only).
     #[arg(long, global = true)]
-    pub port: Option<String>,
+    pub port: Vec<String>,
+
     /// Baud rate of `--port` (50 to 4000000) [default: 115200].
     #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_baud)]
     pub baud: Option<u32>,
@@ -47,15 +49,18 @@ impl Globals {
     /// Refuses the global options `names` (e.g. `["--log-dir"]`) when given: they have no
     /// meaning for `what`.
     pub fn refuse(&self, names: &[&str], what: &str) -> Result<(), String> {
-        for name in names {
-            let given = match *name {
+        for &name in names {
+            let given = match name {
                 "--profile" => self.profile.is_some(),
                 "--log-dir" => self.log_dir.is_some(),
                 "--demo" => self.demo,
                 "--rate" => self.rate.is_some(),
-                "--port" => self.port.is_some(),
+                "--port" => !self.port.is_empty(),
                 "--baud" => self.baud.is_some(),
-                _ => false,
+                other => {
+                    debug_assert!(false, "refuse: no global option {other}");
+                    false
+                }
             };
             if given {
                 return Err(format!("{name} has no meaning for {what}"));

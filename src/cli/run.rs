@@ -43,7 +43,7 @@ where
 /// The subcommand of a parsed command line.
 fn dispatch(cli: &Cli) -> Result<(), String> {
     let g = &cli.globals;
-    app::refuse_app_options(cli.max_tension_n, cli.command.is_some())?;
+    app::refuse_app_options(cli, cli.command.is_some())?;
     match &cli.command {
         Some(Command::Simulate { tensions, json }) => simulate::run(g, tensions, *json),
         Some(Command::Estimate {
@@ -52,10 +52,12 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             json,
             input,
             output,
+            output_dir,
+            jobs,
             force,
             fit,
         }) => {
-            if input.is_some() {
+            if !input.is_empty() {
                 super::clean_up_on_signals()?;
             }
             estimate::run(&estimate::EstimateArgs {
@@ -64,9 +66,11 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
                 displacements: displacements.as_deref(),
                 slack: slack.as_deref(),
                 json: *json,
-                input: input.as_deref(),
+                input,
                 fit,
                 output: output.as_deref(),
+                output_dir: output_dir.as_deref(),
+                jobs: *jobs,
                 force: *force,
             })
         }
@@ -101,7 +105,7 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             super::clean_up_on_signals()?;
             plot::run(args)
         }
-        None => app::run(g, cli.max_tension_n),
+        None => app::run(g, cli.max_tension_n, cli.emit.as_deref()),
     }
 }
 

@@ -7,8 +7,12 @@ use super::globals::Globals;
 use super::{profile, stop_on_signals};
 use crate::model::Profile;
 use crate::session::console::note;
-use crate::session::{ErrorsLog, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts, TareKind};
+use crate::session::{
+    ErrorsLog, Feed, FeedCounts, FeedTarget, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts,
+    TareKind,
+};
 use crate::stream::demo::DEFAULT_RATE;
+use crate::stream::gauges::gauge_ports;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::{SourceEvent, SourceSpec};
 use std::collections::VecDeque;
@@ -36,27 +40,57 @@ pub struct StreamArgs {
     /// Take the first reading as the robot held straight (it stands for zero).
     #[arg(long)]
     pub tare_straight: bool,
+    /// Send every row as it is made, one JSON object each (the keys of estimate --json): to
+    /// udp://HOST:PORT, or - for JSON lines on stdout. A slow or absent receiver loses feed
+    /// objects, counted at the end, never rows of the log.
+    #[arg(long)]
+    pub emit: Option<String>,
+    /// The port's device: its format and, with a gauge per channel, the largest skew.
+    #[command(flatten)]
+    pub device: super::device_args::DeviceArgs,
+    /// The noise, model error and driven cables of the fit.
     #[command(flatten)]
     pub fit: super::fit_args::FitArgs,
 }
 
 /// `cablescope stream`.
 pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
-    let source = match (&g.port, g.demo) {
+    let mut profile = profile(g.profile_or_default())?;
+    let format = args.device.device_format()?;
+    let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
+    let source = match (g.port.first(), g.demo) {
         (Some(_), true) => return Err("give either --port or --demo, not both".into()),
         (None, false) => return Err("give the source: --port PATH or --demo".into()),
+        (Some(_), false) if g.rate.is_some() => {
+            return Err("--rate is the rate of --demo; a port streams at its own rate".into());
+        }
+        (Some(_), false) if gauges => SourceSpec::Gauges {
+            ports: gauge_ports(&g.port, &profile, format, g.baud)?,
+            max_skew: args.device.max_skew()?,
+        },
         (Some(path), false) => {
-            if g.rate.is_some() {
-                return Err("--rate is the rate of --demo; a port streams at its own rate".into());
+            if args.device.max_skew_ms.is_some() {
+                return Err("--max-skew-ms is for a gauge per channel (--port CH=PATH ...)".into());
+            }
+            if format.one_reading() && profile.channels().len() > 1 {
+                return Err(format!(
+                    "--format {} sends one reading a line: give a port per channel (--port \
+                     d1=PATH --port d2=PATH ...)",
+                    format.name()
+                ));
             }
             SourceSpec::Serial {
                 path: path.clone(),
                 baud: g.baud.unwrap_or(DEFAULT_BAUD),
+                format,
             }
         }
         (None, true) => {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
+            }
+            if args.device.format.is_some() || args.device.max_skew_ms.is_some() {
+                return Err("--format and --max-skew-ms are of --port, not of --demo".into());
             }
             SourceSpec::Demo {
                 rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
@@ -68,8 +102,9 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     if args.duration.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         return Err("--duration must be a positive number of seconds".into());
     }
+    args.fit.apply_filter(&mut profile)?;
     let opts = StreamOptions {
-        profile: profile(g.profile_or_default())?,
+        profile,
         source,
         log_dir: g.log_dir_or_default(),
         samples: args.samples,
@@ -82,6 +117,7 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         status: true,
         estimator: args.fit.options()?,
         slack: args.fit.slack(None)?,
+        emit: args.emit.as_deref().map(FeedTarget::parse).transpose()?,
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
     note(&format!(
@@ -94,6 +130,14 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         summary.counts.bad_lines,
         summary.errors_log.display()
     ));
+    if let (Some(target), Some(feed)) = (&opts.emit, summary.feed) {
+        note(&format!(
+            "cablescope: feed to {}: {} sent, {} dropped",
+            target.label(),
+            feed.sent,
+            feed.dropped
+        ));
+    }
     Ok(())
 }
 
@@ -107,12 +151,15 @@ const LOOKAHEAD: usize = 4096;
 /// What `cablescope stream` was asked to do.
 #[derive(Debug, Clone)]
 pub struct StreamOptions {
+    /// The robot.
     pub profile: Profile,
+    /// Where the samples come from.
     pub source: SourceSpec,
+    /// The folder the session log and errors log are written to.
     pub log_dir: PathBuf,
     /// Stop after this many rows.
     pub samples: Option<u64>,
-    /// Stop after this long [s].
+    /// Stop after this long (s).
     pub duration_s: Option<f64>,
     /// Tare on the first sample.
     pub tare: Option<TareKind>,
@@ -122,15 +169,23 @@ pub struct StreamOptions {
     pub estimator: crate::estimate::EstimatorOptions,
     /// Automatic, or the driven cables of `--driven`.
     pub slack: crate::estimate::SlackChoice,
+    /// Where `--emit` sends each row, when it was given.
+    pub emit: Option<FeedTarget>,
 }
 
 /// How a stream ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StreamSummary {
+    /// The session log written.
     pub csv: PathBuf,
+    /// Its errors log.
     pub errors_log: PathBuf,
+    /// What the stream counted.
     pub counts: StreamCounts,
+    /// How long it ran \[s\].
     pub seconds: f64,
+    /// How the feed went, when there was one.
+    pub feed: Option<FeedCounts>,
 }
 
 /// Runs the stream until `--samples`, `--duration`, the source's end, or `stop` (set by
@@ -152,6 +207,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     let mut log =
         SessionLog::create(&opts.log_dir, started, &opts.profile).map_err(|e| e.to_string())?;
     let mut errors = ErrorsLog::create(log.path()).map_err(|e| e.to_string())?;
+    let mut feed = opts.emit.as_ref().map(Feed::open).transpose()?;
     let source = opts
         .source
         .spawn(&opts.profile)
@@ -208,7 +264,14 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 }
                 _ => None,
             };
-            ended = handle(&event, skip, &mut pipeline, &mut rows, &mut errors)?;
+            ended = handle(
+                &event,
+                skip,
+                &mut pipeline,
+                &mut rows,
+                &mut errors,
+                feed.as_mut(),
+            )?;
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
         rows.clear();
@@ -225,6 +288,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
                 &mut pipeline,
                 &mut rows,
                 &mut errors,
+                feed.as_mut(),
             )?;
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
@@ -235,17 +299,19 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         errors_log: errors.path().to_path_buf(),
         counts: pipeline.counts.clone(),
         seconds: clock.elapsed().as_secs_f64(),
+        feed: feed.map(Feed::finish),
     })
 }
 
-/// Turns one event into a row for `rows` (or an errors-log line); true when the source has
-/// ended.
+/// Turns one event into a row for `rows` (or an errors-log line), sent to the feed as soon as
+/// it is made; true when the source has ended.
 fn handle(
     event: &SourceEvent,
     skip: Option<&str>,
     pipeline: &mut Pipeline,
     rows: &mut Vec<LogRow>,
     errors: &mut ErrorsLog,
+    feed: Option<&mut Feed>,
 ) -> Result<bool, String> {
     match event {
         SourceEvent::Sample {
@@ -254,7 +320,14 @@ fn handle(
             applied_n,
             ..
         } => {
-            rows.push(pipeline.row(*received, sample, applied_n.as_deref(), skip));
+            let row = pipeline.row(*received, sample, applied_n.as_deref(), skip);
+            if let Some(feed) = feed {
+                let estimate = pipeline
+                    .estimate_of_last_row()
+                    .map(|e| (pipeline.estimator(), e));
+                feed.send(&row, estimate);
+            }
+            rows.push(row);
         }
         SourceEvent::BadLine {
             received,

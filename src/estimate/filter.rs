@@ -26,7 +26,7 @@ pub struct FilterSettings {
 }
 
 /// The range of `a` a user may give (`--filter-accel`, `[filter] accel_n_per_s2`).
-pub const ACCEL_RANGE: (f64, f64) = (1e-6, 1e6);
+pub const ACCEL_RANGE: (f64, f64) = crate::model::profile::FILTER_ACCEL_RANGE;
 
 /// How many samples in a row must be off by more than 4 sd of the innovation for a restart.
 const OUTLIERS_FOR_RESTART: u8 = 3;
@@ -112,9 +112,9 @@ impl CableFilter {
 /// What the filter gives for a sample.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Filtered {
-    /// The filtered tensions [N], never below 0 (0 for a cable never free).
+    /// The filtered tensions \[N\], never below 0 (0 for a cable never free).
     pub tensions_n: Vec<f64>,
-    /// Their 1-sigma `sqrt(P_11)` [N] (None for a cable never free).
+    /// Their 1-sigma `sqrt(P_11)` \[N\] (None for a cable never free).
     pub sd_n: Vec<Option<f64>>,
     /// The cables (0-based) whose filter started again at this sample: a step, a new slack
     /// choice, a gap in time.
@@ -143,6 +143,14 @@ impl TensionFilter {
         }
     }
 
+    /// The settings of a profile's `[filter]`, when it has one.
+    pub fn settings_of(profile: &crate::model::Profile) -> Option<FilterSettings> {
+        profile.filter.as_ref().map(|f| FilterSettings {
+            accel_n_per_s2: f.accel_n_per_s2,
+        })
+    }
+
+    /// The settings the filter runs with.
     pub fn settings(&self) -> FilterSettings {
         self.settings
     }
@@ -156,7 +164,7 @@ impl TensionFilter {
         self.last_t_s = None;
     }
 
-    /// Filters the sample estimated as `e` at time `t_s` [s] into `out` (its storage reused).
+    /// Filters the sample estimated as `e` at time `t_s` \[s\] into `out` (its storage reused).
     /// A failed estimate leaves the filter as it was and `out` without values (the next
     /// sample restarts it: its gap is not filtered over).
     pub fn update(&mut self, t_s: f64, e: &Estimate, out: &mut Filtered) {

@@ -14,13 +14,13 @@ use std::cell::{Cell, RefCell};
 /// A converged fit for one set of free cables.
 #[derive(Debug, Clone)]
 pub struct Fit {
-    /// All actuating tensions [N]; zero outside the free set.
+    /// All actuating tensions \[N\]; zero outside the free set.
     pub tensions: Vec<f64>,
     /// The equilibrium at those tensions.
     pub equilibrium: Equilibrium,
     /// The model's value of every reading [mm; N for a load cell].
     pub model_mm: Vec<f64>,
-    /// Root mean square of measured minus model over the sensing cables [mm].
+    /// Root mean square of measured minus model over the sensing cables \[mm\].
     pub rms_mm: f64,
     /// Gauss-Newton iterations over all active-set rounds.
     pub iterations: usize,
@@ -33,8 +33,10 @@ pub struct Fit {
 /// Why a fit failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FitError {
+    /// The equilibrium at some tensions of the fit did not solve.
     #[error("equilibrium: {0}")]
     Equilibrium(#[from] SolveError),
+    /// Gauss-Newton failed; argmin's message says why.
     #[error("least squares: {0}")]
     LeastSquares(String),
     /// Stopped early: far worse than another slack choice already is.
@@ -139,7 +141,7 @@ impl Jacobian for TensionProblem<'_> {
 pub struct FitOptions {
     /// Gauss-Newton iterations at most per active-set round.
     pub max_iterations: u64,
-    /// Stop when the residual norm changes by less than this [mm] (the fit runs on residuals
+    /// Stop when the residual norm changes by less than this \[mm\] (the fit runs on residuals
     /// in units of sigma: the tolerance is divided by the mean sigma).
     pub tolerance_mm: f64,
 }
@@ -156,12 +158,16 @@ impl Default for FitOptions {
 /// What every fit of one estimate shares.
 #[derive(Clone, Copy)]
 pub struct FitContext<'a> {
+    /// The robot.
     pub robot: &'a Robot,
+    /// Every reading of the sample, in [`Robot::channels`] order [mm; N for a load cell].
     pub measured_mm: &'a [f64],
-    /// The standard deviation of each reading [mm]: the fit minimises
+    /// The standard deviation of each reading \[mm\]: the fit minimises
     /// `sum ((measured - model) / sigma)^2`.
     pub sigma_mm: &'a [f64],
+    /// Settings of the equilibrium solver.
     pub solver: &'a SolverOptions,
+    /// Settings of the fit.
     pub opts: &'a FitOptions,
     /// The best score any slack choice of this estimate has reached so far: a fit still far
     /// worse ([`SearchBound::far_worse`]) after its first Gauss-Newton step is abandoned as

@@ -30,6 +30,7 @@ use slack::{Choice, Verdict};
 use std::time::{Duration, Instant};
 use uncertainty::{Analysis, FitTest, NO_TEST_REASON, fit_test};
 
+pub use filter::{FilterSettings, Filtered, TensionFilter};
 pub use tracker::Tracker;
 
 use dense::DenseLu;
@@ -80,7 +81,7 @@ impl Quality {
     }
 }
 
-/// A value for every sensing channel [mm]: the instrument noise or the model error of each
+/// A value for every sensing channel \[mm\]: the instrument noise or the model error of each
 /// reading (docs/model.md, "Measurement noise"). `W = diag(1 / sigma_j^2)` with `sigma_j^2 =
 /// noise_j^2 + model_error_j^2` weighs the fit, and the fit test and every uncertainty are in
 /// units of it.
@@ -89,9 +90,9 @@ pub enum ChannelValues {
     /// The profile's: each cable's own value, else the `[measurement]` one.
     #[default]
     Profile,
-    /// One value for every channel (`--noise-mm`, `--model-error-mm`) [mm].
+    /// One value for every channel (`--noise-mm`, `--model-error-mm`) \[mm\].
     Uniform(f64),
-    /// One value per sensing channel, in cable order [mm].
+    /// One value per sensing channel, in cable order \[mm\].
     PerChannel(Vec<f64>),
 }
 
@@ -119,7 +120,9 @@ impl ChannelValues {
 /// Settings of the estimator.
 #[derive(Debug, Clone, Default)]
 pub struct EstimatorOptions {
+    /// Settings of the equilibrium solver.
     pub solver: SolverOptions,
+    /// Settings of the tension fit for one slack choice.
     pub fit: FitOptions,
     /// The instrument noise of the readings.
     pub noise: Noise,
@@ -155,39 +158,63 @@ pub const TRACKING_GAIN_LIMIT: f64 = 10.828;
 /// Input the estimator refuses outright (no fit is attempted).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EstimateError {
+    /// The number of readings is not the robot's.
     #[error("expected {expected} readings ({names}), got {got}")]
     Count {
+        /// The robot's number of readings.
         expected: usize,
+        /// The number of readings given.
         got: usize,
         /// The readings' names in order: `d1..d3`, `d1..d3, a1, a2`.
         names: String,
     },
+    /// A reading of an encoder, a load cell or the tracker is not finite or out of reason.
     #[error("reading {name} is {value}: {must}")]
     Reading {
+        /// The reading's name: `a1`, `f2`, `px`.
         name: String,
+        /// The reading given [mm; N for a load cell].
         value: f64,
+        /// What the reading must be, for the message.
         must: String,
     },
+    /// A sensing cable's displacement is not finite.
     #[error("displacement d{cable} is {value}: displacements must be finite numbers")]
-    NotFinite { cable: usize, value: f64 },
+    NotFinite {
+        /// The sensing cable, 1-based (as in `d1`).
+        cable: usize,
+        /// The displacement given \[mm\].
+        value: f64,
+    },
+    /// A sensing cable's displacement is more than its length in the robot allows:
+    /// `|d| > tau L0`.
     #[error(
         "displacement d{cable} = {value_mm} mm is impossible for this robot (|d| <= {limit_mm} mm)"
     )]
     OutOfRange {
+        /// The sensing cable, 1-based (as in `d1`).
         cable: usize,
+        /// The displacement given \[mm\].
         value_mm: f64,
+        /// The geometric limit `tau L0` of this cable \[mm\].
         limit_mm: f64,
     },
+    /// The operator's slack cables do not fit the robot (`--slack`); the message says why.
     #[error("slack cables: {0}")]
     Slack(String),
+    /// The operator's driven cables do not fit the robot (`--driven`); the message says why.
     #[error("driven cables: {0}")]
     Driven(String),
+    /// The zero-tension equilibrium does not solve.
     #[error("the zero-tension equilibrium cannot be solved: {0}")]
     Rest(SolveError),
+    /// A noise is out of range or given for the wrong number of channels.
     #[error("noise: {0}")]
     Noise(String),
+    /// A model error is out of range or given for the wrong number of channels.
     #[error("model error: {0}")]
     ModelError(String),
+    /// The pull threshold `tau` is out of range.
     #[error("pull threshold: {0}")]
     PullThreshold(String),
 }
@@ -195,9 +222,9 @@ pub enum EstimateError {
 /// One estimate.
 #[derive(Debug, Clone)]
 pub struct Estimate {
-    /// The displacements it was fitted to [mm].
+    /// The displacements it was fitted to \[mm\].
     pub measured_mm: Vec<f64>,
-    /// Actuating tensions [N], all >= 0 (NaN when failed).
+    /// Actuating tensions \[N\], all >= 0 (NaN when failed).
     pub tensions_n: Vec<f64>,
     /// The slack cable of each segment (0-based), proximal segment first.
     pub slack: Vec<usize>,
@@ -214,18 +241,18 @@ pub struct Estimate {
     pub model_mm: Vec<f64>,
     /// Measured minus model, every reading [mm; N for a load cell].
     pub residual_mm: Vec<f64>,
-    /// RMS of the sensing cables' residuals [mm] (the other sensors' are in
+    /// RMS of the sensing cables' residuals \[mm\] (the other sensors' are in
     /// `residual_mm`, weighed into `chi2`).
     pub rms_mm: f64,
-    /// The standard deviation of each reading the fit weighed it with [mm]:
+    /// The standard deviation of each reading the fit weighed it with \[mm\]:
     /// `sqrt(noise^2 + model_error^2)`.
     pub sigma_mm: Vec<f64>,
-    /// The 1-sigma of each actuating tension [N]: None for a slack cable, a cable pinned at
+    /// The 1-sigma of each actuating tension \[N\]: None for a slack cable, a cable pinned at
     /// zero, and every cable of a failed estimate.
     pub tensions_sd_n: Vec<Option<f64>>,
-    /// The 1-sigma of the tip position x, y, z [mm] (NaN when failed).
+    /// The 1-sigma of the tip position x, y, z \[mm\] (NaN when failed).
     pub tip_sd_mm: [f64; 3],
-    /// The 1-sigma of each disk's bend angle [deg] (empty when failed).
+    /// The 1-sigma of each disk's bend angle \[deg\] (empty when failed).
     pub bend_sd_deg: Vec<f64>,
     /// `chi2 = r^T W r`, the residuals weighed by their noise (NaN when failed).
     pub chi2: f64,
@@ -247,6 +274,7 @@ pub struct Estimate {
     pub iterations: usize,
     /// Whether a fit was found (a poor fit counts as converged).
     pub converged: bool,
+    /// Good, poor fit or failed, with the reason.
     pub quality: Quality,
     /// Wall time of the estimate.
     pub elapsed: Duration,
@@ -258,7 +286,7 @@ pub struct Estimate {
     pub unexplained_chi2: Option<f64>,
     /// The equilibrium shape (None when failed).
     pub equilibrium: Option<Equilibrium>,
-    /// Tip position [mm] (NaN when failed).
+    /// Tip position \[mm\] (NaN when failed).
     pub tip_mm: [f64; 3],
     /// Per-disk angles and origins (empty when failed).
     pub disks: Vec<DiskReport>,
@@ -416,17 +444,17 @@ impl Estimator {
     }
 
     /// The standard deviation `sqrt(noise^2 + model_error^2)` of each sensing channel's
-    /// reading that the fit uses [mm].
+    /// reading that the fit uses \[mm\].
     pub fn sigma_mm(&self) -> &[f64] {
         &self.sigma_mm
     }
 
-    /// The instrument noise of each sensing channel [mm].
+    /// The instrument noise of each sensing channel \[mm\].
     pub fn noise_mm(&self) -> &[f64] {
         &self.noise_mm
     }
 
-    /// The model error of each sensing channel [mm].
+    /// The model error of each sensing channel \[mm\].
     pub fn model_error_mm(&self) -> &[f64] {
         &self.model_error_mm
     }
@@ -436,10 +464,12 @@ impl Estimator {
         self.pull_threshold_chi2
     }
 
+    /// The robot the estimator was built for.
     pub fn robot(&self) -> &Robot {
         &self.robot
     }
 
+    /// The settings the estimator was built with.
     pub fn options(&self) -> &EstimatorOptions {
         &self.opts
     }

@@ -19,14 +19,33 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// Why an equilibrium could not be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
+    /// The tensions do not match the robot's actuating cables in number.
     #[error("expected {expected} tensions, got {got}")]
-    TensionCount { expected: usize, got: usize },
+    TensionCount {
+        /// The number of actuating cables.
+        expected: usize,
+        /// The number of tensions given.
+        got: usize,
+    },
+    /// A tension is not finite, or negative where it must not be.
     #[error("tension T{index} is {value}: tensions must be finite and >= 0")]
-    BadTension { index: usize, value: f64 },
+    BadTension {
+        /// The cable, 1-based (as in `T1`).
+        index: usize,
+        /// The tension given \[N\].
+        value: f64,
+    },
+    /// The start configuration is not finite or is not `3 n` long.
     #[error("the start configuration is not finite or has the wrong length")]
     BadStart,
+    /// Newton's method stopped without reaching the tolerance.
     #[error("equilibrium did not converge after {iterations} iterations (residual {residual:.3e})")]
-    NoConvergence { iterations: usize, residual: f64 },
+    NoConvergence {
+        /// Newton iterations taken, all continuation stages.
+        iterations: usize,
+        /// The smallest `max |Q_k|` reached.
+        residual: f64,
+    },
 }
 
 impl SolveError {
@@ -42,7 +61,7 @@ impl SolveError {
 /// Everything the model gives at one configuration `q` under tensions `T`.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
-    /// The tensions `T` that `residual` and `jacobian` are for [N].
+    /// The tensions `T` that `residual` and `jacobian` are for \[N\].
     pub tensions: Vec<f64>,
     /// The tension-free part of `Q` (core and gravity).
     pub residual_base: DVector<f64>,
@@ -61,11 +80,11 @@ pub struct Evaluation {
     pub jacobian: DMatrix<f64>,
     /// `dQ/dT`, `3n x r`.
     pub d_residual_d_tension: DMatrix<f64>,
-    /// Sensing cable displacements `delta` [m].
+    /// Sensing cable displacements `delta` \[m\].
     pub sensing: DVector<f64>,
     /// `d delta_sensing / dq`, `eta x 3n`.
     pub d_sensing_dq: DMatrix<f64>,
-    /// Actuating cable displacements [m].
+    /// Actuating cable displacements \[m\].
     pub actuation: DVector<f64>,
     /// `d lambda / dq`, `r x 3n`: how the actuating cables' displacements move.
     pub d_actuation_dq: DMatrix<f64>,
@@ -670,7 +689,7 @@ impl Default for SolverOptions {
 /// A solved equilibrium.
 #[derive(Debug, Clone)]
 pub struct Equilibrium {
-    /// Tensions it was solved for [N].
+    /// Tensions it was solved for \[N\].
     pub tensions: Vec<f64>,
     /// `q = (beta_1, gamma_1, eps_1, ...)`.
     pub q: DVector<f64>,

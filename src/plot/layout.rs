@@ -12,14 +12,20 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 /// One of the five panels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Panel {
+    /// Tensions over time.
     Tensions,
+    /// Estimated against applied tensions.
     Applied,
+    /// Fit quality over time: RMS residual and chi2 per degree of freedom.
     Fit,
+    /// The tip path in three projections.
     Tip,
+    /// The sensing displacements over time.
     Displacements,
 }
 
 impl Panel {
+    /// The five panels in the summary's order.
     pub const ALL: [Panel; 5] = [
         Panel::Tensions,
         Panel::Applied,
@@ -54,10 +60,10 @@ impl Panel {
     }
 }
 
-/// A panel page's size [units] (178 x 102 mm at 300 per inch).
+/// A panel page's size \[units\] (178 x 102 mm at 300 per inch).
 pub const PANEL_SIZE: (u32, u32) = (2100, 1200);
 
-/// The summary's size [units]: A4 portrait at 300 per inch.
+/// The summary's size \[units\]: A4 portrait at 300 per inch.
 pub const A4_SIZE: (u32, u32) = (2480, 3508);
 
 /// A canvas of `size` units shown `mm` wide and high (the units' own size when None).

@@ -7,13 +7,18 @@ use super::data::{SessionData, Status};
 /// How many rows had each status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StatusCounts {
+    /// Rows `converged`: the fit passed the fit test, or could not be tested.
     pub converged: usize,
+    /// Rows with a poor fit.
     pub poor: usize,
+    /// Rows that failed.
     pub failed: usize,
+    /// Rows not estimated.
     pub not_estimated: usize,
 }
 
 impl StatusCounts {
+    /// The counts over the rows of `data`.
     pub fn of(data: &SessionData) -> StatusCounts {
         let mut c = StatusCounts::default();
         for s in &data.status {
@@ -52,7 +57,7 @@ pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)>
         })
 }
 
-/// Errors of one cable's estimates against its applied tension [N].
+/// Errors of one cable's estimates against its applied tension \[N\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CableErrors {
     /// Rows with a fit and an applied tension for this cable.

@@ -16,8 +16,10 @@
 use super::cells::{LineSplitter, LineWriter, write_line};
 use super::input::{read_line, skip_lf, too_long_message};
 use super::reading::Units;
-use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode};
-use crate::estimate::{Estimate, Estimator, Quality, SlackChoice, Tracker};
+use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode, is_filter_column};
+use crate::estimate::{
+    Estimate, Estimator, FilterSettings, Filtered, Quality, SlackChoice, TensionFilter, Tracker,
+};
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::Path;
 use std::time::Instant;
@@ -26,19 +28,24 @@ use time::OffsetDateTime;
 /// Why a batch could not run at all.
 #[derive(Debug, thiserror::Error)]
 pub enum BatchError {
+    /// The input cannot be read, or is refused as a whole (another robot, no `d` columns).
     #[error("input: {0}")]
     Input(String),
+    /// The output cannot be written.
     #[error("output: {0}")]
     Output(String),
 }
 
-/// Errors of the estimates against the applied tensions, per actuating cable [N].
+/// Errors of the estimates against the applied tensions, per actuating cable \[N\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct AppliedErrors {
     /// Rows with every applied tension given and a fit.
     pub rows: usize,
+    /// Mean |estimate - applied| per cable \[N\].
     pub mean_abs_n: Vec<f64>,
+    /// Largest |estimate - applied| per cable \[N\].
     pub max_abs_n: Vec<f64>,
+    /// RMS of estimate - applied per cable \[N\].
     pub rms_n: Vec<f64>,
     /// Rows where a cable with applied tension > 0 was taken as slack.
     pub driven_as_slack: usize,
@@ -47,8 +54,11 @@ pub struct AppliedErrors {
 /// What a batch did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchSummary {
+    /// Rows read (blank lines not counted), bad ones included.
     pub rows: usize,
+    /// Rows `converged`: the fit passed the fit test, or could not be tested (`dof = 0`).
     pub converged: usize,
+    /// Rows with a poor fit.
     pub poor: usize,
     /// Rows the estimator could not fit.
     pub failed: usize,
@@ -56,7 +66,9 @@ pub struct BatchSummary {
     pub bad_rows: Vec<(usize, String)>,
     /// Rows that were estimated but had a cell to report (not UTF-8 text): (line, what).
     pub notes: Vec<(usize, String)>,
+    /// Errors against the applied tensions, when rows gave them.
     pub applied: Option<AppliedErrors>,
+    /// Wall time of the batch \[s\].
     pub seconds: f64,
 }
 
@@ -309,17 +321,24 @@ fn check_robot(
 /// for the header, the robot its rows name and their count, then from where it started, as
 /// far as the first pass read, for the rows. A read error in the second pass is an input
 /// error after some rows were written.
+///
+/// With `extras.filter`, the rows are filtered over time in file order (docs/model.md,
+/// "Filtering a stream over time") at each row's `device_t_s`, else its `elapsed_s`; an input
+/// with neither column is refused, and a row without a time or a fit restarts the filter.
+/// With `extras.feed`, every row goes to the live feed as it is made.
 pub fn run_batch<R: Read + Seek, W: Write>(
     estimator: &Estimator,
     units: &Units,
     slack: &SlackChoice,
+    extras: BatchExtras,
     input: R,
     output: W,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<BatchSummary, BatchError> {
     let started = Instant::now();
+    let BatchExtras { filter, mut feed } = extras;
     let robot = estimator.robot();
-    let columns = Columns::for_robot(robot);
+    let columns = Columns::for_robot(robot).with_filter(filter.is_some());
     let mut input = input;
     let in_err = |e: std::io::Error| BatchError::Input(e.to_string());
     let start = input.stream_position().map_err(in_err)?;
@@ -347,6 +366,15 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         .collect::<Result<_, _>>()?;
     check_robot(&header, file_profile.as_deref(), &robot.name, &columns)
         .map_err(BatchError::Input)?;
+    let time_idx = [index("device_t_s"), index("elapsed_s")];
+    if filter.is_some() && time_idx.iter().all(Option::is_none) {
+        return Err(BatchError::Input(
+            "the filter needs each row's time: the file has no device_t_s or elapsed_s column"
+                .into(),
+        ));
+    }
+    let mut tension_filter = filter.map(|f| TensionFilter::new(columns.actuating, f));
+    let mut filtered = Filtered::default();
     let applied_idx: Vec<Option<usize>> = (1..=columns.actuating)
         .map(|j| index(&format!("applied_T{j}")))
         .collect();
@@ -356,7 +384,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     out_header.extend(
         header
             .iter()
-            .filter(|h| !h.is_empty() && !log_header.contains(h))
+            .filter(|h| !h.is_empty() && !log_header.contains(h) && !is_filter_column(h))
             .cloned(),
     );
     // Where each output column comes from: the input (Some(Some(index))), nowhere (an input
@@ -489,6 +517,8 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 .map(|e| (m, e, t0.elapsed()))
                 .map_err(|e| e.to_string())
         });
+        let row_time =
+            row_time_of(&cells, time_idx[0]).or_else(|| row_time_of(&cells, time_idx[1]));
         let row = match outcome {
             Ok((measured_mm, estimate, solve)) => {
                 match &estimate.quality {
@@ -496,13 +526,27 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                     Quality::Poor(_) => summary.poor += 1,
                     Quality::Failed(_) => summary.failed += 1,
                 }
-                let row = LogRow::from_estimate(meta(measured_mm), estimate, solve);
+                let mut row = LogRow::from_estimate(meta(measured_mm), estimate, solve);
                 if estimate.converged {
                     errs.add(estimate, &applied);
+                }
+                if let Some(f) = &mut tension_filter {
+                    match row_time.filter(|_| row.values.is_some()) {
+                        Some(t_s) => {
+                            f.update(t_s, estimate, &mut filtered);
+                            if !filtered.tensions_n.is_empty() {
+                                row.filtered = Some(filtered.clone());
+                            }
+                        }
+                        None => f.reset(),
+                    }
                 }
                 row
             }
             Err(reason) => {
+                if let Some(f) = &mut tension_filter {
+                    f.reset();
+                }
                 summary.bad_rows.push((line_no, reason.clone()));
                 LogRow::refused(
                     meta(vec![f64::NAN; columns.readings.len()]),
@@ -512,6 +556,17 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         };
         row.record_into(&columns, &mut produced)
             .map_err(|e| BatchError::Output(e.to_string()))?;
+        if let Some(feed) = feed.as_deref_mut() {
+            // The row as written: its times are the input's (the new row keeps them).
+            let mut sent = row.clone();
+            sent.meta.elapsed_s = row_time_of(&cells, time_idx[1]).unwrap_or(0.0);
+            sent.meta.device_t_s = row_time_of(&cells, time_idx[0]);
+            let estimate = tracker
+                .warm()
+                .filter(|_| sent.values.is_some())
+                .map(|e| (estimator, e));
+            feed.send(&sent, estimate);
+        }
         let out = source.iter().enumerate().map(|(k, from)| match from {
             Some(Some(i)) => cells.get(*i).map_or("", String::as_str),
             Some(None) => "",
@@ -525,6 +580,21 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     summary.applied = errs.finish();
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// What a batch may do besides estimating: filter over time, send each row to a live feed.
+#[derive(Default)]
+pub struct BatchExtras<'a> {
+    /// The filter over time, when it is to run.
+    pub filter: Option<FilterSettings>,
+    /// The live feed every row goes to, when there is one.
+    pub feed: Option<&'a mut super::feed::Feed>,
+}
+
+/// The number in cell `k` of a row, when there is one.
+fn row_time_of(cells: &[String], k: Option<usize>) -> Option<f64> {
+    k.and_then(|k| cells.get(k)?.trim().parse::<f64>().ok())
+        .filter(|t| t.is_finite())
 }
 
 /// Running sums of the tension errors against the applied tensions.

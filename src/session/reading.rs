@@ -6,10 +6,10 @@ use crate::model::{ChannelKind, Profile};
 /// One reading, in the device's units (mm, or counts when the profile says so).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
-    /// The device's own time stamp [s], when the line had `t=`.
+    /// The device's own time stamp \[s\], when the line had `t=`.
     pub device_time: Option<f64>,
     /// One value per channel, in the profile's channel order ([`Profile::channels`]): the
-    /// sensing cables, the encoders, the load cells [N], the tracker's x, y, z.
+    /// sensing cables, the encoders, the load cells \[N\], the tracker's x, y, z.
     pub values: Vec<f64>,
 }
 
@@ -28,25 +28,12 @@ pub struct Units {
 }
 
 impl Units {
+    /// The conversion and correction of every channel of `profile`, in its channel order.
     pub fn for_profile(profile: &Profile) -> Units {
         let kinds = profile.channels();
         let mut units = Units::mm(0);
         for &kind in &kinds {
-            let (counts, gain, offset) = match kind {
-                ChannelKind::Sensing(j) => {
-                    let c = &profile.sensing[j];
-                    (c.counts_per_mm, c.gain, c.offset_mm)
-                }
-                ChannelKind::Encoder(j) => {
-                    let c = &profile.actuating[j];
-                    (c.encoder_counts_per_mm, c.encoder_gain, c.encoder_offset_mm)
-                }
-                ChannelKind::LoadCell(j) => {
-                    let c = &profile.actuating[j];
-                    (None, c.load_cell_gain, c.load_cell_offset_n)
-                }
-                ChannelKind::Tracker(_) => (None, 1.0, 0.0),
-            };
+            let (counts, gain, offset) = profile.channel_scale(kind);
             units.counts_per_mm.push(counts);
             units.gain.push(gain);
             units.offset_mm.push(offset);
@@ -78,6 +65,7 @@ impl Units {
         }
     }
 
+    /// Channels in all.
     pub fn channels(&self) -> usize {
         self.counts_per_mm.len()
     }
@@ -146,7 +134,7 @@ impl Units {
         self.correct(&self.to_mm(values))
     }
 
-    /// Displacements [mm] to device units (what a device with this gain and offset would
+    /// Displacements \[mm\] to device units (what a device with this gain and offset would
     /// send), counts rounded to whole numbers.
     pub fn from_mm(&self, mm: &[f64]) -> Vec<f64> {
         self.uncorrect(mm)
@@ -168,6 +156,7 @@ pub enum TareKind {
 }
 
 impl TareKind {
+    /// `tare unloaded` or `tare straight`, for notes and messages.
     pub fn label(self) -> &'static str {
         match self {
             TareKind::Unloaded => "tare unloaded",
@@ -180,6 +169,7 @@ impl TareKind {
 /// read.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tare {
+    /// Unloaded or straight.
     pub kind: TareKind,
     /// The reading taken as the zero [mm; N for a load cell] (0 on a channel not tared).
     pub tared_mm: Vec<f64>,
@@ -236,6 +226,7 @@ impl Tare {
         tare
     }
 
+    /// The readings `reading_mm` with the tare applied: `reading - tared + base` per channel.
     pub fn apply(&self, reading_mm: &[f64]) -> Vec<f64> {
         reading_mm
             .iter()

@@ -2,7 +2,8 @@
 //! is paced by its consumer, `super::replay`) over a bounded channel, and the byte-stream reader
 //! they share.
 
-use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed, parse_line_of};
+use super::formats::DeviceFormat;
+use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed};
 use crate::session::Sample;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -20,18 +21,25 @@ pub enum SourceEvent {
     /// A well-formed line (or a demo reading). `line_no` counts every line since the source
     /// started, good or bad, 1-based.
     Sample {
+        /// When the line arrived.
         received: OffsetDateTime,
+        /// The line's number since the source started, 1-based.
         line_no: u64,
+        /// The sample.
         sample: Sample,
-        /// The tensions that produced it, when the source knows them (the demo) [N].
+        /// The tensions that produced it, when the source knows them (the demo) \[N\].
         applied_n: Option<Vec<f64>>,
     },
     /// A line that is not a sample; `bytes` holds at most the first
     /// [`super::protocol::KEPT_BYTES`] of an over-long line.
     BadLine {
+        /// When the line arrived.
         received: OffsetDateTime,
+        /// The line's number since the source started, 1-based.
         line_no: u64,
+        /// The line's bytes (at most [`super::protocol::KEPT_BYTES`] of an over-long line).
         bytes: Vec<u8>,
+        /// Why it is not a sample.
         error: LineError,
     },
     /// The source is delivering (the port path, `demo`, or the replayed file).
@@ -68,6 +76,7 @@ impl Outlet {
         }
     }
 
+    /// Whether a stop was asked for.
     pub fn stopped(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
     }
@@ -121,10 +130,12 @@ impl SourceHandle {
         })
     }
 
+    /// The events the source sends, in order.
     pub fn events(&self) -> &Receiver<SourceEvent> {
         &self.events
     }
 
+    /// The source's name in logs (the port path, `demo`).
     pub fn label(&self) -> &str {
         &self.label
     }
@@ -153,15 +164,22 @@ impl Drop for SourceHandle {
 pub struct LineReader {
     framer: LineFramer,
     layout: LineLayout,
+    format: DeviceFormat,
     line_no: u64,
 }
 
 impl LineReader {
-    /// A reader of lines of `layout`'s channels.
+    /// A reader of lines of `layout`'s channels in the line protocol.
     pub fn new(layout: LineLayout) -> LineReader {
+        LineReader::with_format(layout, DeviceFormat::Csv)
+    }
+
+    /// A reader of lines of `layout`'s channels as a device of `format` sends them.
+    pub fn with_format(layout: LineLayout, format: DeviceFormat) -> LineReader {
         LineReader {
             framer: LineFramer::new(),
             layout,
+            format,
             line_no: 0,
         }
     }
@@ -172,11 +190,12 @@ impl LineReader {
         let mut events = Vec::new();
         let received = OffsetDateTime::now_utc();
         let layout = &self.layout;
+        let format = self.format;
         let line_no = &mut self.line_no;
         self.framer.feed(data, |frame| {
             *line_no += 1;
             let event = match frame {
-                Frame::Line(bytes) => match parse_line_of(&bytes, layout) {
+                Frame::Line(bytes) => match format.parse_line(&bytes, layout) {
                     Ok(Parsed::Sample(sample)) => Some(SourceEvent::Sample {
                         received,
                         line_no: *line_no,

@@ -40,7 +40,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 use time::OffsetDateTime;
 
-/// The full scale of the tension bars for a profile without `max_tension_n` [N]: the
+/// The full scale of the tension bars for a profile without `max_tension_n` \[N\]: the
 /// largest tension of the paper's simulations.
 pub const DEFAULT_BAR_SCALE_N: f64 = 10.0;
 
@@ -50,6 +50,7 @@ pub const ROWS_KEPT: usize = 20_000;
 /// The estimate on screen, with what the operator saw of it.
 #[derive(Debug, Clone)]
 pub struct Shown {
+    /// The estimate as the estimator gave it (the filter's tensions are in `filtered`).
     pub estimate: Estimate,
     /// Wall time of the estimate, as the operator waited for it.
     pub solve: Duration,
@@ -59,10 +60,36 @@ pub struct Shown {
     pub logged: bool,
     /// Whether it came from the live stream (not from the fields).
     pub streamed: bool,
-    /// The tensions applied, when known (typed, or sent by the demo) [N].
+    /// The tensions applied, when known (typed, or sent by the demo) \[N\].
     pub applied_n: Vec<Option<f64>>,
     /// An old row of the session brought back by the results list (`r`): its number.
     pub old_row: Option<usize>,
+    /// The filter's tensions at this sample, when the filter is on (`f`).
+    pub filtered: Option<crate::estimate::Filtered>,
+    /// The equilibrium at the filtered tensions, the shape shown for a filtered estimate
+    /// (solved once per frame for the estimate on screen, warm from the sample's own).
+    pub filtered_shape: Option<crate::model::Equilibrium>,
+}
+
+impl Shown {
+    /// The shape to draw: the equilibrium at the filtered tensions when the filter gave this
+    /// estimate one, else the sample's own.
+    pub fn shape(&self) -> Option<&crate::model::Equilibrium> {
+        self.filtered_shape
+            .as_ref()
+            .or(self.estimate.equilibrium.as_ref())
+    }
+
+    /// The tip of [`Shown::shape`] \[mm\] (the estimate's own when there is no filtered shape).
+    pub fn tip_mm(&self) -> [f64; 3] {
+        match &self.filtered_shape {
+            Some(eq) => {
+                let tip = eq.eval.frames.tip() * 1e3;
+                [tip[0], tip[1], tip[2]]
+            }
+            None => self.estimate.tip_mm,
+        }
+    }
 }
 
 /// Start-up settings.
@@ -74,7 +101,7 @@ pub struct AppOptions {
     pub profiles_dir: PathBuf,
     /// The `source` column: where readings come from.
     pub source: String,
-    /// `--max-tension-n`: the operator's full scale of the tension bars [N], over the
+    /// `--max-tension-n`: the operator's full scale of the tension bars \[N\], over the
     /// profile's `max_tension_n`.
     pub max_tension_n: Option<f64>,
 }
@@ -100,7 +127,9 @@ pub struct App {
     last_focus: usize,
     mode: Mode,
     slack: SlackChoice,
+    /// The plane of the side view (`v`).
     pub projection: Projection,
+    /// Braille or ASCII drawings (`b`).
     pub glyphs: Glyphs,
     /// The tab shown when panes share the right column.
     pub view_tab: Pane,
@@ -146,6 +175,8 @@ pub struct App {
     history_cable: usize,
     /// The last key was Enter (a CR): an LF right after it is part of the same CR LF.
     after_cr: bool,
+    /// The live feed out (`--emit`), when there is one: every row logged goes to it too.
+    feed: Option<crate::session::Feed>,
 }
 
 impl App {
@@ -195,35 +226,41 @@ impl App {
             calibration_runs: 0,
             history_cable: 0,
             after_cr: false,
+            feed: None,
         })
     }
 
+    /// The profile in use.
     pub fn profile(&self) -> &Profile {
         &self.profile
     }
 
+    /// Where the profile in use came from.
     pub fn profile_source(&self) -> &ProfileSource {
         &self.origin
     }
 
-    /// The noise set with `n` [mm] (None: the profile's).
+    /// The noise set with `n` \[mm\] (None: the profile's).
     pub fn noise_mm(&self) -> Option<f64> {
         self.noise_mm
     }
 
-    /// The model error set with `n` [mm] (None: the profile's).
+    /// The model error set with `n` \[mm\] (None: the profile's).
     pub fn model_error_mm(&self) -> Option<f64> {
         self.model_error_mm
     }
 
+    /// The estimator of the profile in use, with the noise and model error set.
     pub fn estimator(&self) -> &Estimator {
         &self.estimator
     }
 
+    /// The robot of the profile in use.
     pub fn robot(&self) -> &Robot {
         self.estimator.robot()
     }
 
+    /// The entry fields, in screen order.
     pub fn fields(&self) -> &[Field] {
         &self.fields
     }
@@ -233,14 +270,17 @@ impl App {
         self.focus
     }
 
+    /// What the keys go to now.
     pub fn mode(&self) -> &Mode {
         &self.mode
     }
 
+    /// The slack cables: automatic, fixed or driven.
     pub fn slack(&self) -> &SlackChoice {
         &self.slack
     }
 
+    /// The `source` column of rows typed in the fields (`keyboard`).
     pub fn source(&self) -> &str {
         &self.options.source
     }
@@ -265,10 +305,12 @@ impl App {
         &self.rows
     }
 
+    /// The estimate on screen, if there is one.
     pub fn last(&self) -> Option<&Shown> {
         self.last.as_ref()
     }
 
+    /// The message line, if there is one.
     pub fn message(&self) -> Option<&Message> {
         self.message.as_ref()
     }

@@ -61,20 +61,21 @@ const SOURCE_POLL: Duration = Duration::from_millis(10);
 
 /// Starts the app on the profile `profile_spec` (a file or a built-in name), logging to
 /// `log_dir`, streaming from `live` when given, the tension bars at full scale `max_tension_n`
-/// [N] when given (else the profile's). Returns when the operator quits; the
+/// \[N\] when given (else the profile's). Returns when the operator quits; the
 /// terminal is restored on every exit, including a panic.
 pub fn run(
     profile_spec: &str,
     log_dir: &Path,
     live: Option<LiveSpec>,
     max_tension_n: Option<f64>,
+    emit: Option<crate::session::FeedTarget>,
 ) -> Result<(), String> {
     let (profile, path) = Profile::resolve(profile_spec).map_err(|e| e.to_string())?;
     let origin = match path {
         Some(p) => ProfileSource::File(p),
         None => ProfileSource::BuiltIn(profile.name.clone()),
     };
-    run_with(profile, origin, log_dir, live, max_tension_n)
+    run_with(profile, origin, log_dir, live, max_tension_n, emit)
 }
 
 /// `cablescope replay LOG` in the app: the log's rows fed back at `speed` times their pace,
@@ -84,11 +85,13 @@ pub fn run_replay(
     profile_spec: Option<&str>,
     speed: f64,
     log_dir: &Path,
+    adjust: impl FnOnce(&mut Profile) -> Result<(), String>,
 ) -> Result<(), String> {
     if !(speed.is_finite() && speed > 0.0) {
         return Err("--speed must be a positive number".into());
     }
-    let profile = crate::session::replay_profile(log, profile_spec)?;
+    let mut profile = crate::session::replay_profile(log, profile_spec)?;
+    adjust(&mut profile)?;
     let origin = match profile_spec {
         Some(spec) => match Profile::resolve(spec).map_err(|e| e.to_string())? {
             (_, Some(p)) => ProfileSource::File(p),
@@ -107,7 +110,7 @@ pub fn run_replay(
         log: log.to_path_buf(),
         speed,
     };
-    run_with(profile, origin, log_dir, Some(spec), None)
+    run_with(profile, origin, log_dir, Some(spec), None, None)
 }
 
 fn run_with(
@@ -116,6 +119,7 @@ fn run_with(
     log_dir: &Path,
     live: Option<LiveSpec>,
     max_tension_n: Option<f64>,
+    emit: Option<crate::session::FeedTarget>,
 ) -> Result<(), String> {
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
@@ -126,6 +130,9 @@ fn run_with(
         .map_err(|e| e.to_string())?;
     if !stdout().is_terminal() {
         return Err("the bench app needs a terminal (use a subcommand for batch work)".into());
+    }
+    if let Some(target) = &emit {
+        app.set_feed(crate::session::Feed::open(target)?);
     }
     let effects = match live {
         Some(spec) => app.start_source(spec),

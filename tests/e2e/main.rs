@@ -5,7 +5,9 @@
 mod support;
 
 mod integrity_crash;
+mod stream_gauges;
 mod stream_pty;
 mod tui_tmux;
+mod tui_tmux_filter;
 mod tui_tmux_replay;
 mod tui_tmux_sensors;

@@ -22,6 +22,11 @@ pub fn app(profile: &str, log_dir: &Path) -> App {
     app_with(profile, options_in(log_dir))
 }
 
+/// The app on `profile` (from `source`) with the test clock, logging into `log_dir`.
+pub fn app_of(profile: Profile, source: ProfileSource, log_dir: &Path) -> App {
+    App::new(profile, source, options_in(log_dir), test_clock()).unwrap()
+}
+
 /// The app on a built-in profile with the test clock and `options`.
 pub fn app_with(profile: &str, options: AppOptions) -> App {
     App::new(
@@ -37,13 +42,7 @@ pub fn app_with(profile: &str, options: AppOptions) -> App {
 pub fn app_from_file(path: &Path, log_dir: &Path) -> App {
     let name = path.file_name().unwrap().to_str().unwrap();
     let profile = Profile::from_toml_str(&std::fs::read_to_string(path).unwrap(), name).unwrap();
-    App::new(
-        profile,
-        ProfileSource::File(path.to_path_buf()),
-        options_in(log_dir),
-        test_clock(),
-    )
-    .unwrap()
+    app_of(profile, ProfileSource::File(path.to_path_buf()), log_dir)
 }
 
 /// Logging into `log_dir`, and no profiles folder to pick from.

@@ -42,12 +42,26 @@ pub fn readings(truth: &Profile, tensions: &[f64], rng: &mut Rng, noise_mm: f64)
 
 /// `count` rows of random tensions up to `max_n` read through `truth`.
 pub fn rows(truth: &Profile, count: usize, seed: u64, max_n: f64, noise_mm: f64) -> Vec<RunRow> {
+    rows_read_by(truth, count, seed, max_n, |t, rng| {
+        readings(truth, t, rng, noise_mm)
+    })
+}
+
+/// `count` rows of random tensions up to `max_n` for the robot of `profile` (the generator
+/// seeded with `seed`), each read by `read` from its tensions.
+pub fn rows_read_by(
+    profile: &Profile,
+    count: usize,
+    seed: u64,
+    max_n: f64,
+    mut read: impl FnMut(&[f64], &mut Rng) -> Vec<f64>,
+) -> Vec<RunRow> {
     let mut rng = Rng::new(seed);
     (0..count)
         .map(|i| {
-            let t = random_tensions(truth, &mut rng, max_n);
+            let t = random_tensions(profile, &mut rng, max_n);
             RunRow {
-                readings_mm: readings(truth, &t, &mut rng, noise_mm),
+                readings_mm: read(&t, &mut rng),
                 applied_n: t,
                 origin: format!("row {}", i + 1),
             }

@@ -76,6 +76,16 @@ pub fn demo_log(dir: &Path, profile: &str, samples: u32) -> PathBuf {
     csv.pop().unwrap()
 }
 
+/// A child process, killed and reaped when dropped (when its test ends, also by a panic).
+pub struct Reaped(pub Child);
+
+impl Drop for Reaped {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 /// Polls `done` every `poll` until it holds (true) or `limit` has passed (false).
 pub fn wait_until(limit: Duration, poll: Duration, mut done: impl FnMut() -> bool) -> bool {
     let until = Instant::now() + limit;

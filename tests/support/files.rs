@@ -48,6 +48,15 @@ pub fn sensors_profile() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/single-3-sensors.toml")
 }
 
+/// single-3 with the filter over time on (`[filter]`, 10 N/s^2).
+pub fn filtered_profile() -> cablescope::model::Profile {
+    let mut p = cablescope::model::Profile::builtin("single-3").unwrap();
+    p.filter = Some(cablescope::model::profile::FilterKeys {
+        accel_n_per_s2: 10.0,
+    });
+    p
+}
+
 /// The session log files in `dir`, sorted.
 pub fn logs_in(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)

@@ -24,11 +24,21 @@ use crate::model::{Profile, SolverOptions};
 use lm::{LmError, LmOutcome, Problem, pseudo_inverse};
 use serde::Serialize;
 
-/// The instrument noise of each sensing channel [mm] (docs/model.md, "Measurement noise"): the
-/// profile's `[measurement] noise_mm`, or a cable's own `noise_mm`. A calibration fits with it
-/// alone and finds the model error from what is left.
+/// The instrument noise of every channel, in the profile's channel order (docs/model.md,
+/// "Measurement noise"): a sensing cable's `[measurement] noise_mm` or its own `noise_mm`, then
+/// the encoders', load cells' \[N\] and tracker's own. A calibration fits with it alone and
+/// finds the model error (of the sensing cables) from what is left.
 pub fn channel_noise_mm(profile: &Profile) -> Vec<f64> {
-    profile.sensing_noise_mm()
+    crate::model::Robot::from_profile(profile).reading_noise()
+}
+
+/// `noise` of every channel with the model error `model_error_mm` (one per sensing cable)
+/// on the sensing cables, which come first: `sqrt(noise^2 + m^2)` there, the noise elsewhere.
+pub(crate) fn with_sensing_model_error(noise: &[f64], model_error_mm: &[f64]) -> Vec<f64> {
+    let n = model_error_mm.len().min(noise.len());
+    let mut sigma = combined_sigma_mm(&noise[..n], &model_error_mm[..n]);
+    sigma.extend_from_slice(&noise[n..]);
+    sigma
 }
 
 /// Settings of a calibration.
@@ -38,10 +48,12 @@ pub struct CalibrateOptions {
     pub fit: Vec<FitItem>,
     /// Folds of the cross-validation: `None` for 5, or leave-one-out under 10 rows.
     pub folds: Option<usize>,
-    /// The instrument noise of each channel [mm]; `None`: the profile's ([`channel_noise_mm`]).
+    /// The instrument noise of each sensing channel \[mm\] (`--noise-mm`); `None`: the
+    /// profile's. The other channels keep their own ([`channel_noise_mm`]).
     pub sigma_mm: Option<Vec<f64>>,
     /// Levenberg-Marquardt iterations at most, per fit.
     pub max_iterations: usize,
+    /// Settings of the equilibrium solver of every row.
     pub solver: SolverOptions,
 }
 
@@ -60,31 +72,65 @@ impl Default for CalibrateOptions {
 /// Why there is no calibration. Each message is one line for the user.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CalibrateError {
+    /// Fewer readings than fitted parameters plus the model error.
     #[error(
         "{readings} readings ({rows} rows with known tensions) cannot determine {params} parameters and the model error: record more rows (a calibration needs more readings than parameters; 30 rows or more is better), or fit fewer parameters"
     )]
     TooFewReadings {
+        /// Readings in all (rows times channels).
         readings: usize,
+        /// Rows with known tensions.
         rows: usize,
+        /// Parameters fitted (free coordinates).
         params: usize,
     },
+    /// A row has the wrong number of readings or of applied tensions.
     #[error("{origin}: {got} {what}, but the profile has {expected}")]
     CableCount {
+        /// Where the row came from: `runs.csv row 12`.
         origin: String,
+        /// What is miscounted: `readings` or `applied tensions`.
         what: &'static str,
+        /// How many the row has.
         got: usize,
+        /// How many the profile needs.
         expected: usize,
     },
+    /// A row has a reading that is not finite, or an applied tension that is negative, not
+    /// finite or beyond [`APPLIED_LIMIT_FACTOR`] times the profile's largest.
     #[error("{origin}: {message}")]
-    BadRow { origin: String, message: String },
+    BadRow {
+        /// Where the row came from: `runs.csv row 12`.
+        origin: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A row's equilibrium cannot be solved at the applied tensions.
     #[error("{origin}: the model cannot be solved at the applied tensions: {reason}")]
-    Row { origin: String, reason: String },
+    Row {
+        /// Where the row came from: `runs.csv row 12`.
+        origin: String,
+        /// The solver's message.
+        reason: String,
+    },
+    /// Levenberg-Marquardt did not converge within the iteration limit.
     #[error(
         "the fit did not converge after {iterations} iterations (chi2 {chi2:.4e}): nothing written; check that the applied tensions belong to the readings, or fit fewer parameters"
     )]
-    NoConvergence { iterations: usize, chi2: f64 },
+    NoConvergence {
+        /// Levenberg-Marquardt iterations taken.
+        iterations: usize,
+        /// `chi2` where the fit stopped.
+        chi2: f64,
+    },
+    /// The `--noise-mm` values are not one positive number per sensing cable, or a plan has
+    /// no parameter to determine.
     #[error("sigma: {0}")]
     Sigma(String),
+    /// A `--fit` item the profile has nothing for.
+    #[error("{0}")]
+    Fit(String),
+    /// The observer stopped the calibration.
     #[error("the calibration was cancelled: nothing fitted")]
     Cancelled,
 }
@@ -106,8 +152,11 @@ impl From<LmError> for CalibrateError {
 pub struct ParameterReport {
     /// `mu`, `mu_segment_1`, `stiffness_scale`, `gravity_roll_deg`, `gain_2`, `offset_mm_3`.
     pub key: String,
+    /// What a person calls it: `the friction coefficient of segment 2`.
     pub name: String,
+    /// The value in the input profile, in the unit people read.
     pub before: f64,
+    /// The fitted value, in the same unit.
     pub after: f64,
     /// 1-sigma of `after` ((J^T W J)^-1); very large when the data does not determine it.
     pub sd: f64,
@@ -119,18 +168,24 @@ pub struct ParameterReport {
 /// How well a model explains the rows.
 #[derive(Debug, Clone, Serialize)]
 pub struct FitQuality {
+    /// `chi2` of the rows, every reading weighed by its sigma.
     pub chi2: f64,
+    /// Readings minus fitted parameters.
     pub dof: usize,
+    /// `chi2 / dof` (NaN when `dof = 0`).
     pub chi2_per_dof: f64,
-    /// RMS of reading minus model, per sensing channel [mm].
+    /// RMS of reading minus model, per channel [mm, N for a load cell].
     pub rms_mm: Vec<f64>,
 }
 
 /// A pair of fitted parameters correlated above 0.9.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Correlation {
+    /// The key of one parameter.
     pub a: String,
+    /// The key of the other.
     pub b: String,
+    /// Their correlation coefficient.
     pub r: f64,
 }
 
@@ -139,6 +194,7 @@ pub struct Correlation {
 pub struct Warning {
     /// The keys of the parameters concerned.
     pub parameters: Vec<String>,
+    /// The warning, one line for the user (often what run would determine the parameters).
     pub message: String,
 }
 
@@ -148,27 +204,39 @@ pub struct Calibration {
     /// The input profile with the fitted values and the model error found.
     #[serde(skip)]
     pub profile: Profile,
+    /// The profile's name.
     pub profile_name: String,
     /// Rows fitted.
     pub rows: usize,
-    /// Readings fitted (rows times sensing cables): what the parameters are counted against.
+    /// Readings fitted (rows times channels): what the parameters are counted against.
     pub readings: usize,
+    /// What was fitted (`--fit`).
     pub fit: Vec<FitItem>,
-    /// The instrument noise of each channel [mm].
+    /// The readings of a row, in order (the channels of `noise_mm`, `sigma_mm` and the RMS).
+    #[serde(skip)]
+    pub channels: Vec<crate::model::ChannelKind>,
+    /// The instrument noise of each channel [mm, N for a load cell].
     pub noise_mm: Vec<f64>,
     /// What the model leaves with the best parameters (docs/model.md, "The model error"), written
     /// to the calibrated profile as `model_error_mm`.
     pub model_error: ModelErrorEstimate,
     /// The sigma of each channel the final fit weighed it with, `sqrt(noise^2 +
-    /// model_error^2)` [mm].
+    /// model_error^2)` \[mm\].
     pub sigma_mm: Vec<f64>,
+    /// The fitted parameters, before and after.
     pub parameters: Vec<ParameterReport>,
+    /// Pairs of fitted parameters correlated above 0.9.
     pub correlations: Vec<Correlation>,
+    /// What the user should hear of: parameters the rows do not determine (and what would),
+    /// parameters on a bound, a model error too large.
     pub warnings: Vec<Warning>,
     /// Remarks that are not warnings (why the gains are relative).
     pub notes: Vec<String>,
+    /// How well the input profile explains the rows.
     pub before: FitQuality,
+    /// How well the calibrated profile explains the rows.
     pub after: FitQuality,
+    /// Levenberg-Marquardt iterations of the full fit.
     pub iterations: usize,
     /// None when the rows are too few to leave any out.
     pub cross_validation: Option<CrossValidation>,
@@ -179,13 +247,14 @@ pub struct Calibration {
 fn check_rows(profile: &Profile, rows: &[RunRow]) -> Result<(), CalibrateError> {
     let largest = profile.max_tension_n.unwrap_or(10.0);
     let limit = APPLIED_LIMIT_FACTOR * largest;
+    let channels = profile.channels().len();
     for row in rows {
-        if row.readings_mm.len() != profile.sensing.len() {
+        if row.readings_mm.len() != channels {
             return Err(CalibrateError::CableCount {
                 origin: row.origin.clone(),
                 what: "readings",
                 got: row.readings_mm.len(),
-                expected: profile.sensing.len(),
+                expected: channels,
             });
         }
         if row.applied_n.len() != profile.actuating.len() {
@@ -302,21 +371,22 @@ pub fn calibrate_observed(
     observer: &mut dyn Observer,
 ) -> Result<Calibration, CalibrateError> {
     check_rows(profile, rows)?;
-    let noise_mm = options
-        .sigma_mm
-        .clone()
-        .unwrap_or_else(|| channel_noise_mm(profile));
-    if noise_mm.len() != profile.sensing.len()
-        || noise_mm.iter().any(|s| !s.is_finite() || *s <= 0.0)
-    {
-        return Err(CalibrateError::Sigma(format!(
-            "need one positive sigma per sensing cable ({}), got {noise_mm:?}",
-            profile.sensing.len()
-        )));
+    FitItem::check_profile(&options.fit, profile).map_err(CalibrateError::Fit)?;
+    let mut noise_mm = channel_noise_mm(profile);
+    if let Some(sensing) = &options.sigma_mm {
+        if sensing.len() != profile.sensing.len()
+            || sensing.iter().any(|s| !s.is_finite() || *s <= 0.0)
+        {
+            return Err(CalibrateError::Sigma(format!(
+                "need one positive sigma per sensing cable ({}), got {sensing:?}",
+                profile.sensing.len()
+            )));
+        }
+        noise_mm[..sensing.len()].copy_from_slice(sensing);
     }
     let set = ParamSet::new(profile, &options.fit);
     let free = set.basis().ncols();
-    let readings = rows.len() * profile.sensing.len();
+    let readings = rows.len() * noise_mm.len();
     if readings < free + 1 {
         return Err(CalibrateError::TooFewReadings {
             readings,
@@ -329,10 +399,7 @@ pub fn calibrate_observed(
 
     // Before: the input profile exactly as it is, weighed as the estimator would with it.
     let untouched = ParamSet::new(profile, &[]);
-    let profile_sigma = match &options.sigma_mm {
-        Some(noise) => combined_sigma_mm(noise, &profile.sensing_model_error_mm()),
-        None => profile.sensing_sigma_mm(),
-    };
+    let profile_sigma = with_sensing_model_error(&noise_mm, &profile.sensing_model_error_mm());
     let before_problem = Problem {
         base: profile,
         set: &untouched,
@@ -410,7 +477,9 @@ pub fn calibrate_observed(
                 key: param.key(),
                 name: param.label(),
                 before: param.shown(match param {
-                    Param::Gain(j) => profile.sensing[j].gain.ln(),
+                    Param::Gain(crate::model::ChannelKind::Sensing(j)) => {
+                        profile.sensing[j].gain.ln()
+                    }
                     _ => set.values[k],
                 }),
                 after: param.shown(x),
@@ -484,6 +553,7 @@ pub fn calibrate_observed(
         rows: rows.len(),
         readings,
         fit: options.fit.clone(),
+        channels: profile.channels(),
         noise_mm,
         model_error,
         sigma_mm,
@@ -530,10 +600,15 @@ fn round3(x: f64) -> f64 {
 /// How a calibration fits one set of rows: the parameters of `set` with the instrument noise
 /// `noise_mm`, then with the model error the residuals need (docs/model.md, "The model error").
 pub struct Fitting<'a> {
+    /// The profile the parameters change.
     pub base: &'a Profile,
+    /// The parameters, their start values and which are fitted.
     pub set: &'a ParamSet,
+    /// The instrument noise of every channel [mm, N for a load cell].
     pub noise_mm: &'a [f64],
+    /// Settings of the equilibrium solver of every row.
     pub solver: SolverOptions,
+    /// Levenberg-Marquardt iterations at most, per fit.
     pub max_iterations: usize,
 }
 
@@ -541,16 +616,23 @@ pub struct Fitting<'a> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Progress {
     /// The first fit's start (iteration 0) or an accepted Levenberg-Marquardt step.
-    Step { iteration: usize, chi2: f64 },
+    Step {
+        /// The iteration: 0 at the start.
+        iteration: usize,
+        /// `chi2` after it.
+        chi2: f64,
+    },
     /// A step of a fit again with the model error found (its chi2 is weighed otherwise).
     Refit,
 }
 
 /// A fit with its model error.
 pub struct Fitted {
+    /// The fit, weighed with `sigma_mm`.
     pub outcome: LmOutcome,
+    /// The model error the residuals need.
     pub model_error: ModelErrorEstimate,
-    /// `sqrt(noise^2 + model_error^2)` per channel, the weights of `outcome` [mm].
+    /// `sqrt(noise^2 + model_error^2)` per channel, the weights of `outcome` \[mm\].
     pub sigma_mm: Vec<f64>,
 }
 
@@ -580,9 +662,13 @@ impl<'a> Fitting<'a> {
         warm: Option<&[lm::RowSolution]>,
         progress: &mut dyn FnMut(Progress) -> bool,
     ) -> Result<Fitted, LmError> {
+        // The model error is the sensing cables' (they come first): the other channels are
+        // weighed by their own noise, and the model error is judged on the sensing residuals.
         let n = self.noise_mm.len();
+        let ns = self.base.sensing.len().min(n);
         let free = self.set.basis().ncols();
-        let dof = (rows.len() * n).saturating_sub(free);
+        let dof = (rows.len() * ns).saturating_sub(free);
+        let sensing_noise = &self.noise_mm[..ns];
         let mut sigma = self.noise_mm.to_vec();
         let mut outcome = self.problem(&rows, &sigma).fit_observed(
             start,
@@ -596,24 +682,25 @@ impl<'a> Fitting<'a> {
                 .residuals(&o.values, &o.equilibria);
             w.iter()
                 .enumerate()
+                .filter(|(k, _)| k % n < ns)
                 .map(|(k, r)| r * sigma[k % n])
                 .collect()
         };
-        let first = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
+        let first = model_error::estimate(&residual(&sigma, &outcome), sensing_noise, dof);
         let mut estimate = first;
         for _ in 0..30 {
             let m = estimate.model_error_mm;
             if m <= 0.0 {
                 break;
             }
-            sigma = combined_sigma_mm(self.noise_mm, &vec![m; n]);
+            sigma = with_sensing_model_error(self.noise_mm, &vec![m; ns]);
             outcome = self.problem(&rows, &sigma).fit_observed(
                 &outcome.values,
                 Some(&outcome.equilibria),
                 self.max_iterations,
                 &mut |_, _| progress(Progress::Refit),
             )?;
-            estimate = model_error::estimate(&residual(&sigma, &outcome), self.noise_mm, dof);
+            estimate = model_error::estimate(&residual(&sigma, &outcome), sensing_noise, dof);
             if (estimate.model_error_mm - m).abs() <= 0.01 * m {
                 break;
             }

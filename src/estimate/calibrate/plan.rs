@@ -14,7 +14,6 @@
 use super::lm::{Problem, RunRow, pseudo_inverse};
 use super::params::{FitItem, Param, ParamSet};
 use super::{CalibrateError, Correlation};
-use crate::model::profile::combined_sigma_mm;
 use crate::model::{Profile, SolverOptions};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -27,7 +26,7 @@ pub const MAX_PLAN_ROWS: usize = 5000;
 pub struct PlannedLoad {
     /// `cable 1 alone at 4 N`, `cables 1 and 2 at 6 N each`.
     pub label: String,
-    /// The tensions to apply [N], one per actuating cable.
+    /// The tensions to apply \[N\], one per actuating cable.
     pub tensions_n: Vec<f64>,
     /// Rows to record at this load.
     pub rows: usize,
@@ -36,7 +35,9 @@ pub struct PlannedLoad {
 /// What a parameter's sd will be after the planned rows.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlannedParameter {
+    /// A short key for JSON and tables ([`Param::key`]).
     pub key: String,
+    /// What a person calls it ([`Param::label`]).
     pub name: String,
     /// Its value now (the profile's), in the unit people read.
     pub value: f64,
@@ -44,26 +45,32 @@ pub struct PlannedParameter {
     pub sd: f64,
     /// The sd it must stay under to count as determined.
     pub limit: f64,
+    /// Whether `sd < limit` after the planned rows.
     pub determined: bool,
 }
 
 /// The plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
+    /// The profile's name.
     pub profile_name: String,
+    /// The parameters to determine (`--fit`).
     pub fit: Vec<FitItem>,
-    /// The instrument noise and the model error the plan assumes [mm].
+    /// The instrument noise and the model error the plan assumes \[mm\].
     pub noise_mm: Vec<f64>,
+    /// The model error the plan assumes \[mm\].
     pub model_error_mm: f64,
     /// The loads in the order first chosen, with their row counts.
     pub loads: Vec<PlannedLoad>,
     /// Rows in all.
     pub rows: usize,
+    /// The parameters to fit, with their predicted sd.
     pub parameters: Vec<PlannedParameter>,
     /// Pairs of parameters correlated above 0.9 after the planned rows.
     pub correlations: Vec<Correlation>,
     /// Whether every parameter is determined within [`MAX_PLAN_ROWS`].
     pub determined: bool,
+    /// Remarks: what the model error costs, and why a plan does not determine every parameter.
     pub notes: Vec<String>,
 }
 
@@ -114,12 +121,15 @@ fn limit(param: Param, x: f64) -> f64 {
         Param::GravityRoll => 1f64.to_radians(),
         // The sd of ln a is the relative sd of a.
         Param::Gain(_) => 0.05,
+        Param::Stretch(_) => (0.05 * x.abs()).max(1e-3),
+        Param::TrackerShift(_) => 0.1,
         _ => 0.05 * x.abs().max(1e-6),
     }
 }
 
 /// Plans the loads that determine the parameters `fit` of `profile` at the instrument noise
-/// `noise_mm` and the model error `model_error_mm` (one for every channel).
+/// `noise_mm` (one per sensing cable; the other channels keep their own) and the model error
+/// `model_error_mm` (one for every sensing cable).
 pub fn plan(
     profile: &Profile,
     fit: &[FitItem],
@@ -136,7 +146,12 @@ pub fn plan(
         ));
     }
     let n = profile.sensing.len();
-    let sigma = combined_sigma_mm(noise_mm, &vec![model_error_mm; n]);
+    let mut noise = super::channel_noise_mm(profile);
+    for (k, s) in noise_mm.iter().take(n).enumerate() {
+        noise[k] = *s;
+    }
+    let sigma = super::with_sensing_model_error(&noise, &vec![model_error_mm; n]);
+    let n = sigma.len();
     let loads = candidates(profile, &set.segments);
     let rows: Vec<RunRow> = loads
         .iter()

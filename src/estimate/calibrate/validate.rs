@@ -20,11 +20,14 @@ pub fn fold_count(rows: usize, folds: Option<usize>) -> Option<usize> {
     (k >= 2).then_some(k)
 }
 
-/// Tension errors of one cable [N].
+/// Tension errors of one cable \[N\].
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CableErrors {
+    /// Mean of |error| \[N\].
     pub mean_n: f64,
+    /// 95th percentile (nearest rank) of |error| \[N\].
     pub p95_n: f64,
+    /// Largest |error| \[N\].
     pub max_n: f64,
 }
 
@@ -33,21 +36,27 @@ pub struct CableErrors {
 pub struct TensionErrors {
     /// Rows estimated (a row the estimator could not fit is counted in `failed`).
     pub rows: usize,
+    /// Rows the estimator could not fit.
     pub failed: usize,
-    /// Over every cable of every row: mean, 95th percentile and largest of |error| [N].
+    /// Over every cable of every row: mean, 95th percentile and largest of |error| \[N\].
     pub mean_n: f64,
+    /// 95th percentile (nearest rank) of |error| \[N\].
     pub p95_n: f64,
+    /// Largest |error| \[N\].
     pub max_n: f64,
+    /// The same errors per actuating cable, in cable order.
     pub per_cable: Vec<CableErrors>,
     /// The paper's measure (its Tables II and III): over the cables applied or estimated above
     /// 1 mN, |error| relative to the applied tension (to the row's largest applied tension for
     /// a cable not applied); mean and largest [%].
     pub relative_mean_pct: f64,
+    /// Largest relative |error| [%].
     pub relative_max_pct: f64,
     /// The applied tensions of driven cables (above 0) estimated with an sd, and how many of
     /// them lie inside the estimate's 95 % interval (`|T - applied| <= 1.96 sd`; a driven
     /// cable held at zero counts as outside).
     pub driven: usize,
+    /// How many of `driven` lie inside the estimate's 95 % interval.
     pub covered: usize,
     /// `covered / driven` [%] (NaN with no driven cable).
     pub coverage_pct: f64,
@@ -56,7 +65,9 @@ pub struct TensionErrors {
 /// What the estimator gave for one row: tensions and their sd (None: slack or pinned).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct RowEstimate {
+    /// Tensions \[N\], one per actuating cable.
     pub tensions_n: Vec<f64>,
+    /// The 1-sigma of each tension \[N\]: None for a slack or pinned cable.
     pub sd_n: Vec<Option<f64>>,
 }
 
@@ -161,8 +172,11 @@ impl TensionErrors {
 /// One row left out of its fold's fit.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct HeldOutRow {
+    /// Where the row came from: `runs.csv row 12`.
     pub origin: String,
+    /// The fold it was left out of, 1-based.
     pub fold: usize,
+    /// The tensions applied \[N\], one per actuating cable.
     pub applied_n: Vec<f64>,
     /// The estimator's tensions with the input profile (None: no fit).
     pub uncalibrated: Option<RowEstimate>,
@@ -173,11 +187,15 @@ pub struct HeldOutRow {
 /// The cross-validation result.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CrossValidation {
+    /// Folds in all.
     pub folds: usize,
     /// Folds whose fit did not converge (their rows are not in `calibrated`).
     pub failed_folds: usize,
+    /// The estimator's errors with the input profile on every held-out row.
     pub uncalibrated: TensionErrors,
+    /// The estimator's errors with each fold's calibrated profile on its held-out rows.
     pub calibrated: TensionErrors,
+    /// Every held-out row with both estimates.
     pub rows: Vec<HeldOutRow>,
 }
 
@@ -188,11 +206,7 @@ pub fn estimate_row(
     profile: &Profile,
     readings_mm: &[f64],
 ) -> Option<RowEstimate> {
-    let corrected: Vec<f64> = readings_mm
-        .iter()
-        .zip(&profile.sensing)
-        .map(|(m, c)| (m - c.offset_mm) / c.gain)
-        .collect();
+    let corrected = profile.corrected_readings(readings_mm);
     estimator
         .estimate(&corrected, &SlackChoice::Auto, None)
         .ok()
@@ -212,11 +226,13 @@ pub fn estimate_tensions(
     estimate_row(estimator, profile, readings_mm).map(|r| r.tensions_n)
 }
 
-/// The estimator a lab would run with `profile`: its channels weighed by the instrument noise
-/// `noise_mm` and the profile's model error.
+/// The estimator a lab would run with `profile`: its sensing cables weighed by the instrument
+/// noise `noise_mm` (every channel's; the other channels' noise is the profile's own) and the
+/// profile's model error.
 fn estimator_for(profile: &Profile, noise_mm: &[f64]) -> Option<Estimator> {
+    let sensing = profile.sensing.len().min(noise_mm.len());
     let opts = EstimatorOptions {
-        noise: Noise::PerChannel(noise_mm.to_vec()),
+        noise: Noise::PerChannel(noise_mm[..sensing].to_vec()),
         model_error: ModelError::Profile,
         ..EstimatorOptions::default()
     };

@@ -11,9 +11,10 @@ use crate::plot::stats::{cable_errors, finite_range};
 use crate::plot::style::{self, GREY, cable_color};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 460;
 
+/// Draws panel 2, estimated against applied tensions, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

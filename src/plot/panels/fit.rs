@@ -1,4 +1,4 @@
-//! Panel 3, fit quality over time: the RMS residual [mm] against the declared measurement
+//! Panel 3, fit quality over time: the RMS residual \[mm\] against the declared measurement
 //! noise and, where the log has `chi2` and `dof`, chi2 per degree of freedom against 1 in a
 //! second plot below on the same time axis.
 
@@ -11,12 +11,13 @@ use crate::plot::stats::finite_range;
 use crate::plot::style::{self, NOISE};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 340;
 
 const RMS: RGBColor = RGBColor(0x1f, 0x3a, 0x93);
 const CHI2: RGBColor = RGBColor(0xa0, 0x40, 0x00);
 
+/// Draws panel 3, fit quality over time, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 use plotters::style::FontTransform;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
 
 /// The applied tensions of one cable as the corners of steps: each change is a vertical jump
@@ -35,6 +35,7 @@ pub fn steps(t: &[f64], applied: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (xs, ys)
 }
 
+/// Draws panel 1, tensions over time, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);

@@ -1,4 +1,4 @@
-//! Panel 4, the tip path: the x-z, y-z and x-y projections [mm] with equal axes (a millimetre
+//! Panel 4, the tip path: the x-z, y-z and x-y projections \[mm\] with equal axes (a millimetre
 //! is as long across as up), coloured by time, with the rest shape's tip marked.
 
 use super::{Area, Axes, Entry, Swatch, chart, cross, drawing, legend, no_data, open_plot};
@@ -10,7 +10,7 @@ use crate::plot::stats::finite_range;
 use crate::plot::style::{self, time_color};
 use plotters::prelude::*;
 
-/// Width of the legend column [units].
+/// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
 
 /// Colour steps along the path (each a polyline of its own).
@@ -27,6 +27,7 @@ pub fn equal_ranges(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> ((f64, f64)
     (around(a, w), around(b, h))
 }
 
+/// Draws panel 4, the tip path, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
     let area = area

@@ -21,35 +21,64 @@ use crossterm::event::KeyEvent;
 /// What a command key does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
+    /// `Enter`: estimate the readings typed in the fields.
     Estimate,
+    /// `Tab`, `i`: into the fields, at the one last in focus.
     Fields,
+    /// `p`: pick another profile.
     Profile,
+    /// `a`: pick the slack cables.
     Slack,
+    /// `d`: name the driven cables.
     Driven,
+    /// `n`: set the noise and the model error of the readings.
     Readings,
+    /// `v`: the side view's next plane.
     View,
+    /// `b`: braille or plain ASCII drawings.
     Glyphs,
+    /// `c`: the history's next cable.
     HistoryCable,
+    /// `t`: the next tab, when panes share the right column.
     NextTab,
+    /// `l`: a new session: the next estimate starts a new log.
     NewLog,
+    /// `e`: export the session's rows.
     Export,
+    /// `P`: the session's one-page summary figure.
     Summary,
+    /// `k`: calibrate the profile to the session's rows with applied tensions.
     Calibrate,
+    /// `s`: stream from a serial port.
     SerialPort,
+    /// `z`: the next reading is the robot hanging unloaded (tare).
     TareUnloaded,
+    /// `Z`: the next reading is the robot held straight (tare).
     TareStraight,
+    /// `f`: the profile's filter over time on or off.
+    Filter,
+    /// `T`: clear the tare in force.
     ClearTare,
+    /// `w`: the stream's last bad lines.
     BadLines,
+    /// `space`: pause the display on the estimate shown (a replay itself while one runs), or
+    /// resume.
     Pause,
+    /// `x`: stop the stream.
     Stop,
+    /// `m`: the message log.
     Messages,
+    /// `r`: the session's rows, to bring one back.
     Results,
+    /// `q`: quit (asking first when rows reached no file).
     Quit,
+    /// `?`: the help overlay.
     Help,
     /// A replay's rows: one on (1) or back (-1).
     Step(i64),
     /// A replay's tenths: on (1) or back (-1).
     Seek(i64),
+    /// `Esc`: clear the message line.
     ClearMessage,
 }
 
@@ -88,6 +117,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
         ],
     ),
     KeyRow::new("T", "clear tare", &[(char('T'), Command::ClearTare)]),
+    KeyRow::new("f", "filter on/off", &[(char('f'), Command::Filter)]),
     KeyRow::new("w", "bad lines", &[(char('w'), Command::BadLines)]),
     KeyRow::new("space", "pause display", &[(char(' '), Command::Pause)]),
     KeyRow::new("x", "stop stream", &[(char('x'), Command::Stop)]),
@@ -126,6 +156,7 @@ pub const REPLAY_KEYS: &[KeyRow<Command>] = &[
     ),
 ];
 
+/// The keys of a replay ([`REPLAY_KEYS`]); none it does not show.
 pub const REPLAY: KeyTable<Command> = KeyTable {
     shown: REPLAY_KEYS,
     unlisted: &[],
@@ -152,9 +183,11 @@ impl App {
         match command {
             Command::NextTab => !layout::tabs(&self.layout_contents(), w, h).is_empty(),
             Command::Pause => self.live.is_some() && !self.replaying(),
-            Command::Stop | Command::TareUnloaded | Command::TareStraight | Command::BadLines => {
-                self.live.is_some()
-            }
+            Command::Stop
+            | Command::TareUnloaded
+            | Command::TareStraight
+            | Command::BadLines
+            | Command::Filter => self.live.is_some(),
             Command::ClearTare => self
                 .live
                 .as_ref()
@@ -171,6 +204,7 @@ impl App {
             Command::Help => self.mode = Mode::Help,
             Command::Messages => self.mode = Mode::Messages(0),
             Command::Results => self.mode = Mode::Results(0),
+            Command::Filter => self.toggle_filter(),
             Command::Pause => self.toggle_pause(),
             Command::Stop => return self.request_stop(),
             Command::Step(rows) => self.step_replay(rows),

@@ -29,12 +29,17 @@ pub enum FieldCommand {
     Enter,
     /// On a reading as Enter; elsewhere the next field.
     Tab,
+    /// `Down`: the next field.
     Next,
+    /// `Up`, `Shift+Tab`: the previous field.
     Previous,
+    /// `Backspace`: delete the last character.
     Delete,
+    /// `Ctrl+U`: clear the field.
     Clear,
     /// A character into the field (`?` in a number field opens the help).
     Type,
+    /// `Ctrl+C`: quit at once.
     Quit,
     /// Out of the fields, to the command keys.
     Leave,
@@ -302,6 +307,7 @@ impl App {
         };
         let row = LogRow::from_estimate(meta, &estimate, solve);
         let logged = self.write_row(&row, at);
+        self.emit(&row, estimate.converged.then_some(&estimate));
         let message = match (&logged, estimate.quality.reason()) {
             (Err(e), _) => (Level::Error, format!("NOT LOGGED: {e}")),
             (Ok(()), Some(reason)) => {
@@ -331,6 +337,8 @@ impl App {
             streamed: false,
             applied_n,
             old_row: None,
+            filtered: None,
+            filtered_shape: None,
         });
         self.say(message.0, message.1);
         // Ready for the next row (also when the log failed: the row is kept for an export):
