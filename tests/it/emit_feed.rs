@@ -2,6 +2,9 @@
 //! `replay --headless` and the app, on loopback only: every row of a 1 kHz, 60 s stream
 //! reaches a UDP receiver in order with the log's values; a receiver that never reads loses
 //! feed objects, counted, never rows of the log; bad targets are refused in one line.
+//! (Named for `--emit` rather than `stream_`: the test harness starts tests in the order of
+//! their names, and the 60 s stream, most of it waiting, is best started early, beside the
+//! tests that keep the cores busy.)
 
 use crate::support::{self, TempDir, logs_in, read_csv, run_cli};
 use serde_json::Value;
