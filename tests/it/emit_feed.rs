@@ -20,6 +20,7 @@ fn receiver() -> (
     std::thread::JoinHandle<Vec<Value>>,
 ) {
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    roomy(&socket);
     socket
         .set_read_timeout(Some(Duration::from_millis(200)))
         .unwrap();
@@ -38,6 +39,31 @@ fn receiver() -> (
         got
     });
     (address, stop, handle)
+}
+
+/// An 8 MB receive buffer for `socket` (SO_RCVBUFFORCE as root, else as much as
+/// net.core.rmem_max allows): the feed is under test, not this receiver, and at the
+/// default 208 kB the kernel dropped datagrams whenever the receiving thread waited a tenth of
+/// a second for a core (34 of 59 992 once, beside the suite's other tests and a compile).
+fn roomy(socket: &UdpSocket) {
+    use std::os::fd::AsRawFd;
+    let size: libc::c_int = 8 << 20;
+    for option in [libc::SO_RCVBUFFORCE, libc::SO_RCVBUF] {
+        // SAFETY: setsockopt on a socket this test owns, with a pointer to a c_int and its
+        // size.
+        let done = unsafe {
+            libc::setsockopt(
+                socket.as_raw_fd(),
+                libc::SOL_SOCKET,
+                option,
+                (&size as *const libc::c_int).cast(),
+                std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+            )
+        };
+        if done == 0 {
+            return;
+        }
+    }
 }
 
 #[test]
