@@ -5,7 +5,7 @@
 //! new value within 10 samples.
 
 use crate::support::noise_only;
-use crate::support::{Rng, forward};
+use crate::support::{Rng, noisy_sensing};
 use cablescope::estimate::filter::{FilterSettings, Filtered, TensionFilter};
 use cablescope::estimate::{Estimator, SlackChoice, Tracker};
 
@@ -31,14 +31,7 @@ fn run(
     (0..samples)
         .map(|i| {
             let t = [t1(i), 1.0, 0.0];
-            let eq = forward(est, &t, warm.as_ref());
-            let d: Vec<f64> = eq
-                .eval
-                .sensing_mm()
-                .iter()
-                .map(|d| d + 0.02 * rng.normal())
-                .collect();
-            warm = Some(eq);
+            let d = noisy_sensing(est, &t, &mut warm, 0.02, &mut rng);
             let e = tracker.estimate(est, &d, &SlackChoice::Auto).unwrap();
             filter.update(i as f64 * DT, e, &mut out);
             (t[0], e.tensions_n[0], out.tensions_n[0])

@@ -4,7 +4,7 @@
 //! setting, the same filtered values from the live pipeline and from a batch over its log, and
 //! every wrong combination of the options refused in one line.
 
-use crate::support::{Rng, TempDir, forward, logs_in, read_csv, run_cli};
+use crate::support::{Rng, TempDir, logs_in, noisy_sensing, read_csv, run_cli};
 use cablescope::estimate::{Estimator, EstimatorOptions, FilterSettings};
 use cablescope::model::profile::FilterKeys;
 use cablescope::model::{Profile, Robot};
@@ -148,14 +148,7 @@ fn the_batch_over_a_pipelines_log_filters_to_the_same_tensions() {
     for k in 0..300u32 {
         // A 1 N step on cable 1 at sample 150.
         let t = [if k < 150 { 2.0 } else { 3.0 }, 1.0, 0.0];
-        let eq = forward(&est, &t, warm.as_ref());
-        let d: Vec<f64> = eq
-            .eval
-            .sensing_mm()
-            .iter()
-            .map(|d| d + 0.02 * rng.normal())
-            .collect();
-        warm = Some(eq);
+        let d = noisy_sensing(&est, &t, &mut warm, 0.02, &mut rng);
         let sample = Sample {
             device_time: Some(f64::from(k) / 1000.0),
             values: d,

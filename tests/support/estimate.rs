@@ -52,6 +52,27 @@ pub fn forward(est: &Estimator, t: &[f64], warm: Option<&Equilibrium>) -> Equili
     .unwrap()
 }
 
+/// The model's sensing displacements [mm] at tensions `t`, each with Gaussian noise of
+/// `noise_mm` drawn from `rng`; the solution is warm-started from `warm` and left there for
+/// the next reading.
+pub fn noisy_sensing(
+    est: &Estimator,
+    t: &[f64],
+    warm: &mut Option<Equilibrium>,
+    noise_mm: f64,
+    rng: &mut Rng,
+) -> Vec<f64> {
+    let eq = forward(est, t, warm.as_ref());
+    let d = eq
+        .eval
+        .sensing_mm()
+        .iter()
+        .map(|d| d + noise_mm * rng.normal())
+        .collect();
+    *warm = Some(eq);
+    d
+}
+
 /// `rows` readings of one turn of the bending direction at amplitude `a`, with Gaussian noise
 /// of `noise_mm`: (true tensions, readings [mm]).
 pub fn sweep(
@@ -66,14 +87,7 @@ pub fn sweep(
         .map(|i| {
             let phi = std::f64::consts::TAU * i as f64 / rows as f64;
             let t = sweep_tensions(est.robot(), a, phi);
-            let eq = forward(est, &t, warm.as_ref());
-            let d: Vec<f64> = eq
-                .eval
-                .sensing_mm()
-                .iter()
-                .map(|d| d + noise_mm * rng.normal())
-                .collect();
-            warm = Some(eq);
+            let d = noisy_sensing(est, &t, &mut warm, noise_mm, rng);
             (t, d)
         })
         .collect()
