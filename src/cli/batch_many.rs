@@ -3,7 +3,7 @@
 //! their rows; each output named as its input inside `D` and written safely as one file is;
 //! a file that fails is reported and the others are finished.
 
-use super::estimate::{BatchFile, Progress, batch_to_file};
+use super::batch_file::{BatchFile, Progress, batch_to_file};
 use super::fit_args::FitArgs;
 use super::report::batch_summary_text;
 use crate::estimate::{EstimatorOptions, SlackChoice};

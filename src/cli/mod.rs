@@ -4,6 +4,7 @@
 
 pub mod app;
 pub mod args;
+pub mod batch_file;
 pub mod batch_many;
 pub mod calibrate;
 pub mod device_args;

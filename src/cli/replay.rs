@@ -1,7 +1,7 @@
 //! `cablescope replay --headless`: a recorded session log re-estimated into a new CSV (the
 //! app's replay is in `tui`).
 
-use super::estimate::{BatchFile, Progress, batch_to_file};
+use super::batch_file::{BatchFile, Progress, batch_to_file};
 use super::globals::{Globals, parse_positive};
 use super::report::batch_summary_text;
 use crate::estimate::{EstimatorOptions, SlackChoice};

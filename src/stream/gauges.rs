@@ -85,7 +85,7 @@ pub fn gauge_ports(
                         .trim()
                         .parse()
                         .map_err(|_| format!("--port {spec}: baud={b} is not a whole number"))?;
-                    super::spec::check_baud(port.baud)
+                    super::serial::check_baud(port.baud)
                         .map_err(|e| format!("--port {spec}: {e}"))?;
                 }
                 _ => {

@@ -12,6 +12,16 @@ pub const DEFAULT_BAUD: u32 = 115_200;
 /// The baud rates a serial port may be opened with.
 pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
 
+/// An error naming `--baud` unless `baud` is within [`BAUD_RANGE`].
+pub fn check_baud(baud: u32) -> Result<(), String> {
+    let (lo, hi) = BAUD_RANGE;
+    if (lo..=hi).contains(&baud) {
+        Ok(())
+    } else {
+        Err(format!("--baud must be from {lo} to {hi} (got {baud})"))
+    }
+}
+
 /// How often a missing device is looked for again.
 pub const RETRY: Duration = Duration::from_secs(1);
 

@@ -10,7 +10,7 @@ use crate::model::{Profile, Robot};
 use crate::session::Units;
 
 pub use super::demo::RATE_RANGE_HZ;
-pub use super::serial::BAUD_RANGE;
+pub use super::serial::{BAUD_RANGE, check_baud};
 
 /// An error naming `--rate` unless `rate_hz` is within [`RATE_RANGE_HZ`].
 pub fn check_rate(rate_hz: f64) -> Result<(), String> {
@@ -21,16 +21,6 @@ pub fn check_rate(rate_hz: f64) -> Result<(), String> {
         Err(format!(
             "--rate must be a number of Hz from {lo} to {hi} (got {rate_hz})"
         ))
-    }
-}
-
-/// An error naming `--baud` unless `baud` is within [`BAUD_RANGE`].
-pub fn check_baud(baud: u32) -> Result<(), String> {
-    let (lo, hi) = BAUD_RANGE;
-    if (lo..=hi).contains(&baud) {
-        Ok(())
-    } else {
-        Err(format!("--baud must be from {lo} to {hi} (got {baud})"))
     }
 }
 
