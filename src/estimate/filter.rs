@@ -164,6 +164,13 @@ impl TensionFilter {
         self.last_t_s = None;
     }
 
+    /// [`TensionFilter::update`], returning the row's own copy of what it gave (None when the
+    /// estimate failed and the filter restarted).
+    pub fn update_row(&mut self, t_s: f64, e: &Estimate, out: &mut Filtered) -> Option<Filtered> {
+        self.update(t_s, e, out);
+        (!out.tensions_n.is_empty()).then(|| out.clone())
+    }
+
     /// Filters the sample estimated as `e` at time `t_s` \[s\] into `out` (its storage reused).
     /// A failed estimate leaves the filter as it was and `out` without values (the next
     /// sample restarts it: its gap is not filtered over).

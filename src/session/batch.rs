@@ -532,12 +532,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 }
                 if let Some(f) = &mut tension_filter {
                     match row_time.filter(|_| row.values.is_some()) {
-                        Some(t_s) => {
-                            f.update(t_s, estimate, &mut filtered);
-                            if !filtered.tensions_n.is_empty() {
-                                row.filtered = Some(filtered.clone());
-                            }
-                        }
+                        Some(t_s) => row.filtered = f.update_row(t_s, estimate, &mut filtered),
                         None => f.reset(),
                     }
                 }

@@ -86,7 +86,6 @@ struct Counters {
 
 /// The feed of one run.
 pub struct Feed {
-    target: FeedTarget,
     queue: Option<SyncSender<Vec<u8>>>,
     counters: Arc<Counters>,
     /// A buffer of the object being made, reused.
@@ -162,7 +161,6 @@ impl Feed {
             .spawn(move || send_all(rx, sink, &c))
             .map_err(|e| format!("--emit {}: {e}", target.label()))?;
         Ok(Feed {
-            target: target.clone(),
             queue: Some(tx),
             counters,
             line: Vec::new(),
@@ -171,10 +169,6 @@ impl Feed {
     }
 
     /// Where the feed goes.
-    pub fn target(&self) -> &FeedTarget {
-        &self.target
-    }
-
     /// Queues the next row (numbered from 1 in the order given; its estimate by `estimator`,
     /// when it has one); a full queue drops it, counted.
     pub fn send(&mut self, row: &LogRow, estimate: Option<(&Estimator, &Estimate)>) {

@@ -207,10 +207,7 @@ impl Pipeline {
         match self.tracker.warm().filter(|_| self.last_estimated) {
             Some(e) => {
                 let t_s = row.meta.device_t_s.unwrap_or(row.meta.elapsed_s);
-                filter.update(t_s, e, &mut self.filtered);
-                if !self.filtered.tensions_n.is_empty() {
-                    row.filtered = Some(self.filtered.clone());
-                }
+                row.filtered = filter.update_row(t_s, e, &mut self.filtered);
             }
             None if row.solve_us.is_some() || row.status == "refused" => filter.reset(),
             None => {}
