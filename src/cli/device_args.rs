@@ -24,6 +24,7 @@ impl DeviceArgs {
         self.format
             .as_deref()
             .map_or(Ok(DeviceFormat::default()), DeviceFormat::parse)
+            .map_err(String::from)
     }
 
     /// `--max-skew-ms` (100 when not given), refused outside its range.

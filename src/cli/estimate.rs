@@ -121,7 +121,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             for (line, reason) in summary.bad_rows.iter().chain(&summary.notes) {
                 note(&format!("{}: line {line}: {reason}", input.display()));
             }
-            print_out(&batch_summary_text(&summary))
+            Ok(print_out(&batch_summary_text(&summary))?)
         }
         (None, Some(_), None) => Err("--input needs --output".into()),
         (None, None, Some(_)) => Err("--output needs --input".into()),

@@ -8,6 +8,7 @@ pub mod batch_file;
 pub mod batch_many;
 pub mod calibrate;
 pub mod device_args;
+pub mod errors;
 pub mod estimate;
 pub mod fake_device;
 pub mod fit_args;

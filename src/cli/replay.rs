@@ -79,7 +79,7 @@ pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
                     note(batch_summary_text(&summary).trim_end());
                     Ok(())
                 }
-                _ => print_out(&batch_summary_text(&summary)),
+                _ => Ok(print_out(&batch_summary_text(&summary))?),
             }
         }
         None => Err("replay --headless needs --output OUT.csv".into()),

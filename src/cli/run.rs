@@ -120,7 +120,7 @@ fn clap_result(e: &clap::Error) -> Result<(), String> {
     if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
         return e
             .print()
-            .map_err(|e| crate::session::console::stdout_error(&e));
+            .map_err(|e| crate::session::console::stdout_error(e).to_string());
     }
     let rendered = e.render().to_string();
     // The first paragraph is the error; the tips and usage after it are left out.

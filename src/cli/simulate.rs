@@ -24,8 +24,10 @@ pub fn run(globals: &Globals, tensions: &str, json: bool) -> Result<(), String> 
         .map_err(|e| e.to_string())?;
     let report = SimulationReport::new(&robot, &eq);
     if json {
-        print_out(&(serde_json::to_string(&report).map_err(|e| e.to_string())? + "\n"))
+        Ok(print_out(
+            &(serde_json::to_string(&report).map_err(|e| e.to_string())? + "\n"),
+        )?)
     } else {
-        print_out(&report.to_text())
+        Ok(print_out(&report.to_text())?)
     }
 }

@@ -20,7 +20,7 @@ pub mod uncertainty;
 use crate::model::DiskReport;
 use crate::model::kinematics::disk_angle;
 use crate::model::profile::{
-    MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, PULL_THRESHOLD_RANGE, check_range, combined_sigma_mm,
+    MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, OutOfRange, PULL_THRESHOLD_RANGE, check_range, combined_sigma_mm,
 };
 use crate::model::robot::ChannelKind;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
@@ -104,17 +104,48 @@ pub type ModelError = ChannelValues;
 impl ChannelValues {
     /// One value per channel: `profile`'s when [`ChannelValues::Profile`]. `what` names the
     /// values in the message of a wrong count.
-    fn resolve(&self, profile: &[f64], what: &str) -> Result<Vec<f64>, String> {
+    fn resolve(
+        &self,
+        profile: &[f64],
+        what: &'static str,
+    ) -> Result<Vec<f64>, ChannelValuesError> {
         let n = profile.len();
         match self {
             ChannelValues::Profile => Ok(profile.to_vec()),
             ChannelValues::Uniform(s) => Ok(vec![*s; n]),
             ChannelValues::PerChannel(v) if v.len() == n => Ok(v.clone()),
-            ChannelValues::PerChannel(v) => {
-                Err(format!("{} {what} values for {n} sensing cables", v.len()))
-            }
+            ChannelValues::PerChannel(v) => Err(ChannelValuesError::Count {
+                what,
+                given: v.len(),
+                channels: n,
+            }),
         }
     }
+}
+
+/// A noise or a model error the estimator cannot use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChannelValuesError {
+    /// Values given for another number of channels than the robot's.
+    #[error("{given} {what} values for {channels} sensing cables")]
+    Count {
+        /// `noise` or `model error`.
+        what: &'static str,
+        /// The number of values given.
+        given: usize,
+        /// The robot's sensing cables.
+        channels: usize,
+    },
+    /// One channel's value is outside its range.
+    #[error("the {what} of sensing cable {cable} {range}")]
+    Range {
+        /// `noise` or `model error`.
+        what: &'static str,
+        /// The sensing cable, 1-based.
+        cable: usize,
+        /// The value and the range it must be in.
+        range: OutOfRange,
+    },
 }
 
 /// Settings of the estimator.
@@ -210,13 +241,27 @@ pub enum EstimateError {
     Rest(SolveError),
     /// A noise is out of range or given for the wrong number of channels.
     #[error("noise: {0}")]
-    Noise(String),
+    Noise(ChannelValuesError),
     /// A model error is out of range or given for the wrong number of channels.
     #[error("model error: {0}")]
-    ModelError(String),
+    ModelError(ChannelValuesError),
     /// The pull threshold `tau` is out of range.
     #[error("pull threshold: {0}")]
-    PullThreshold(String),
+    PullThreshold(OutOfRange),
+}
+
+/// Why an estimate has no fit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+enum Failure {
+    /// The slack or driven cables given do not fit the robot.
+    #[error("{0}")]
+    Refused(EstimateError),
+    /// Every slack choice failed or was abandoned; the last failure, if any, says why.
+    #[error("no slack choice gave a fit ({})", .0.as_ref().map_or("nothing tried".to_string(), |e| e.to_string()))]
+    NoChoice(Option<fit::FitError>),
+    /// The fit's equilibrium has a singular Jacobian: no sensitivities.
+    #[error("the equilibrium Jacobian at the fit is singular")]
+    SingularJacobian,
 }
 
 /// One estimate.
@@ -384,12 +429,19 @@ pub struct Estimator {
     pull_threshold_chi2: f64,
 }
 
-/// The first value of `values` outside `range`, as `(channel, message)`.
-fn out_of_range(values: &[f64], range: (f64, f64)) -> Option<(usize, String)> {
-    values
-        .iter()
-        .enumerate()
-        .find_map(|(j, &v)| check_range(v, range, " mm").err().map(|m| (j, m)))
+/// Refuses the first value of `values` outside `range`, naming its channel.
+fn check_channels(
+    values: &[f64],
+    range: (f64, f64),
+    what: &'static str,
+) -> Result<(), ChannelValuesError> {
+    values.iter().enumerate().try_for_each(|(j, &v)| {
+        check_range(v, range, " mm").map_err(|range| ChannelValuesError::Range {
+            what,
+            cable: j + 1,
+            range,
+        })
+    })
 }
 
 impl Estimator {
@@ -405,18 +457,9 @@ impl Estimator {
             .model_error
             .resolve(&robot.sensing_model_error_mm, "model error")
             .map_err(EstimateError::ModelError)?;
-        if let Some((j, m)) = out_of_range(&noise_mm, NOISE_MM_RANGE) {
-            return Err(EstimateError::Noise(format!(
-                "the noise of sensing cable {} {m}",
-                j + 1
-            )));
-        }
-        if let Some((j, m)) = out_of_range(&model_error_mm, MODEL_ERROR_MM_RANGE) {
-            return Err(EstimateError::ModelError(format!(
-                "the model error of sensing cable {} {m}",
-                j + 1
-            )));
-        }
+        check_channels(&noise_mm, NOISE_MM_RANGE, "noise").map_err(EstimateError::Noise)?;
+        check_channels(&model_error_mm, MODEL_ERROR_MM_RANGE, "model error")
+            .map_err(EstimateError::ModelError)?;
         let pull_threshold_chi2 = opts
             .pull_threshold_chi2
             .unwrap_or(robot.pull_threshold_chi2);
@@ -743,7 +786,7 @@ impl Estimator {
             Ok(Some(c)) => vec![c],
             Ok(None) => slack::choices(&self.robot),
             Err(e) => {
-                return self.finish(measured_mm, Err(e.to_string()), 0, started, false, None);
+                return self.finish(measured_mm, Err(Failure::Refused(e)), 0, started, false, None);
             }
         };
         let lin = self.start(warm);
@@ -804,15 +847,12 @@ impl Estimator {
                     }
                 }
                 Err(fit::FitError::Abandoned) => {}
-                Err(e) => last_error = Some(e.to_string()),
+                Err(e) => last_error = Some(e),
             }
         }
-        let outcome = best.map(|c| (c.choice, c.fit)).ok_or_else(|| {
-            format!(
-                "no slack choice gave a fit ({})",
-                last_error.unwrap_or_else(|| "nothing tried".into())
-            )
-        });
+        let outcome = best
+            .map(|c| (c.choice, c.fit))
+            .ok_or(Failure::NoChoice(last_error));
         let searched = matches!(slack, SlackChoice::Auto);
         let mut e = self.finish(measured_mm, outcome, iterations, started, searched, None);
         // A reading no choice explains is tracked from here, not searched again on every
@@ -977,7 +1017,7 @@ impl Estimator {
     fn finish(
         &self,
         measured_mm: &[f64],
-        outcome: Result<(Choice, Fit), String>,
+        outcome: Result<(Choice, Fit), Failure>,
         iterations: usize,
         started: Instant,
         searched: bool,
@@ -988,7 +1028,7 @@ impl Estimator {
             analysis
                 .or_else(|| Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm))
                 .map(|a| (choice, fit, a))
-                .ok_or_else(|| "the equilibrium Jacobian at the fit is singular".to_string())
+                .ok_or(Failure::SingularJacobian)
         });
         match fitted {
             Ok((choice, fit, mut analysis)) => {
@@ -1005,12 +1045,12 @@ impl Estimator {
                 );
                 e
             }
-            Err(reason) => Estimate {
+            Err(failure) => Estimate {
                 measured_mm: measured_mm.to_vec(),
                 sigma_mm: self.sigma_mm.clone(),
-                reason: Some(reason.clone()),
+                reason: Some(failure.to_string()),
                 iterations,
-                quality: Quality::Failed(reason),
+                quality: Quality::Failed(failure.to_string()),
                 elapsed: started.elapsed(),
                 searched,
                 ..Estimate::blank(measured_mm.len(), n_act)

@@ -509,9 +509,9 @@ impl Profile {
     /// Reads and checks a profile file.
     pub fn from_file(path: &Path) -> Result<Profile, ProfileError> {
         let origin = path.display().to_string();
-        let text = read_profile_file(path).map_err(|reason| ProfileError::Read {
+        let text = read_profile_file(path).map_err(|e| ProfileError::Read {
             path: origin.clone(),
-            reason,
+            reason: e.to_string(),
         })?;
         Profile::from_toml_str(&text, &origin)
     }
@@ -841,7 +841,7 @@ impl Profile {
         within("measurement.noise_mm", self.measurement.noise_mm)?;
         let ranged = |key: String, v: f64, range: (f64, f64)| match check_range(v, range, "") {
             Ok(()) => Ok(()),
-            Err(message) => bad(key, message),
+            Err(message) => bad(key, message.to_string()),
         };
         ranged(
             "measurement.model_error_mm".into(),
@@ -994,7 +994,7 @@ impl Profile {
                 if let Some(v) = value
                     && let Err(m) = check_range(v, range, unit)
                 {
-                    return bad(key(field), m);
+                    return bad(key(field), m.to_string());
                 }
             }
             if let Some(k) = c.encoder_counts_per_mm
@@ -1011,23 +1011,23 @@ impl Profile {
         }
         if let Some(t) = &self.tracker {
             if let Err(m) = check_range(t.noise_mm, TRACKER_NOISE_RANGE, " mm") {
-                return bad("tracker.noise_mm".into(), m);
+                return bad("tracker.noise_mm".into(), m.to_string());
             }
             for v in t.translation_mm {
                 if let Err(m) = check_range(v, (-1e4, 1e4), " mm") {
-                    return bad("tracker.translation_mm".into(), m);
+                    return bad("tracker.translation_mm".into(), m.to_string());
                 }
             }
             for v in t.rotation_deg {
                 if let Err(m) = check_range(v, (-360.0, 360.0), " deg") {
-                    return bad("tracker.rotation_deg".into(), m);
+                    return bad("tracker.rotation_deg".into(), m.to_string());
                 }
             }
         }
         if let Some(f) = &self.filter
             && let Err(m) = check_range(f.accel_n_per_s2, FILTER_ACCEL_RANGE, " N/s^2")
         {
-            return bad("filter.accel_n_per_s2".into(), m);
+            return bad("filter.accel_n_per_s2".into(), m.to_string());
         }
         // Every segment holds one cable at zero; the others are fitted. The readings of a
         // sample must outnumber them, or every reading fits and nothing is tested (docs/model.md,
@@ -1067,27 +1067,30 @@ impl Profile {
 }
 
 /// A profile file's text: a regular file (opened without blocking, so a FIFO is refused,
-/// not waited on) of at most [`MAX_PROFILE_BYTES`].
-fn read_profile_file(path: &Path) -> Result<String, String> {
-    use std::io::Read;
+/// not waited on) of at most [`MAX_PROFILE_BYTES`]. The error's message is the reason alone
+/// (the caller names the file).
+fn read_profile_file(path: &Path) -> std::io::Result<String> {
+    use std::io::{Error, ErrorKind, Read};
     use std::os::unix::fs::OpenOptionsExt;
     let file = std::fs::OpenOptions::new()
         .read(true)
         .custom_flags(libc::O_NONBLOCK)
-        .open(path)
-        .map_err(|e| e.to_string())?;
-    let meta = file.metadata().map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err("not a regular file (a folder, a FIFO or a device)".into());
+        .open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a folder, a FIFO or a device)",
+        ));
     }
     let mut bytes = Vec::new();
-    file.take(MAX_PROFILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
+    file.take(MAX_PROFILE_BYTES + 1).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > MAX_PROFILE_BYTES {
-        return Err(format!("over {MAX_PROFILE_BYTES} bytes: not a profile"));
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            format!("over {MAX_PROFILE_BYTES} bytes: not a profile"),
+        ));
     }
-    String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
+    String::from_utf8(bytes).map_err(|_| Error::new(ErrorKind::InvalidData, "not UTF-8 text"))
 }
 
 /// A number for a message: as written when short, else in exponent form (`1e-320`, not 320
@@ -1101,21 +1104,42 @@ pub fn short_number(v: f64) -> String {
     }
 }
 
-/// Checks a number a user gives against `range` (inclusive) in `unit` (` mm`, or empty): the
-/// message says what it must be (`must be from 0.0001 to 10 mm (got 1e-320)`), for the caller
-/// to prefix with the key or flag.
-pub fn check_range(value: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), String> {
-    let value_text = short_number(value);
-    if !value.is_finite() {
-        Err(format!("must be a finite number (got {value_text})"))
-    } else if (lo..=hi).contains(&value) {
+/// A number a user gave outside the range it must be in: the message says what it must be
+/// (`must be from 0.0001 to 10 mm (got 1e-320)`), for the caller to prefix with the key or
+/// flag.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.describe())]
+pub struct OutOfRange {
+    /// The value given.
+    pub value: f64,
+    /// The range it must be in (inclusive).
+    pub range: (f64, f64),
+    /// The unit of the range (` mm`, or empty).
+    pub unit: &'static str,
+}
+
+impl OutOfRange {
+    fn describe(&self) -> String {
+        let value_text = short_number(self.value);
+        if !self.value.is_finite() {
+            format!("must be a finite number (got {value_text})")
+        } else {
+            format!(
+                "must be from {} to {}{} (got {value_text})",
+                short_number(self.range.0),
+                short_number(self.range.1),
+                self.unit
+            )
+        }
+    }
+}
+
+/// Checks a number a user gives against `range` (inclusive) in `unit` (` mm`, or empty).
+pub fn check_range(value: f64, range: (f64, f64), unit: &'static str) -> Result<(), OutOfRange> {
+    if value.is_finite() && (range.0..=range.1).contains(&value) {
         Ok(())
     } else {
-        Err(format!(
-            "must be from {} to {}{unit} (got {value_text})",
-            short_number(lo),
-            short_number(hi)
-        ))
+        Err(OutOfRange { value, range, unit })
     }
 }
 

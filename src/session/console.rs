@@ -61,22 +61,32 @@ pub(crate) fn escape_cell(cell: &[u8]) -> Cow<'_, [u8]> {
     Cow::Owned(out)
 }
 
-/// Writes `text` to stdout (control characters but line ends escaped) and flushes: Err with
-/// [`STDOUT_CLOSED`] when the reader has gone, else with the error, `stdout: ...`.
-pub fn print_out(text: &str) -> Result<(), String> {
+/// A write to stdout that failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StdoutError {
+    /// The reader has gone (a closed pipe): not a failure of the command.
+    #[error("{STDOUT_CLOSED}")]
+    Closed,
+    /// Any other failure.
+    #[error("stdout: {0}")]
+    Failed(std::io::Error),
+}
+
+/// Writes `text` to stdout (control characters but line ends escaped) and flushes.
+pub fn print_out(text: &str) -> Result<(), StdoutError> {
     let text = escape_controls_but(text, &['\n']);
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())
-        .map_err(|e| stdout_error(&e))
+        .map_err(stdout_error)
 }
 
-/// The command's error for a failed write to stdout.
-pub fn stdout_error(e: &std::io::Error) -> String {
+/// The typed error of a failed write to stdout.
+pub fn stdout_error(e: std::io::Error) -> StdoutError {
     if e.kind() == ErrorKind::BrokenPipe {
-        STDOUT_CLOSED.to_string()
+        StdoutError::Closed
     } else {
-        format!("stdout: {e}")
+        StdoutError::Failed(e)
     }
 }
 

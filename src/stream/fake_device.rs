@@ -228,23 +228,57 @@ fn remove_own_link(link: &Path, target: &Path) {
     }
 }
 
+/// Why the fake device stopped before its lines were written.
+#[derive(Debug, thiserror::Error)]
+pub enum FakeDeviceError {
+    /// No pseudo-terminal could be made, or set up.
+    #[error("cannot create a pseudo-terminal: {0}")]
+    Pty(serialport::Error),
+    /// The pseudo-terminal has no path to give the reader.
+    #[error("the pseudo-terminal has no path")]
+    NoPath,
+    /// `--link` could not be made.
+    #[error("{}: cannot make the link: {source}", link.display())]
+    Link {
+        /// The link asked for.
+        link: std::path::PathBuf,
+        /// Why it could not be made.
+        source: std::io::Error,
+    },
+    /// The pty's path could not be printed.
+    #[error("{0}")]
+    Stdout(#[from] crate::session::console::StdoutError),
+    /// Writing to the pseudo-terminal failed.
+    #[error("{path}: {source}")]
+    Write {
+        /// The pty's path.
+        path: String,
+        /// The failure.
+        source: std::io::Error,
+    },
+}
+
 /// Runs the fake device until `lines` or `stop`; prints the pty's path on stdout first.
-pub fn run_fake_device(opts: &FakeDeviceOptions, stop: &AtomicBool) -> Result<Written, String> {
-    let (mut master, slave) =
-        serialport::TTYPort::pair().map_err(|e| format!("cannot create a pseudo-terminal: {e}"))?;
+pub fn run_fake_device(
+    opts: &FakeDeviceOptions,
+    stop: &AtomicBool,
+) -> Result<Written, FakeDeviceError> {
+    let (mut master, slave) = serialport::TTYPort::pair().map_err(FakeDeviceError::Pty)?;
     master
         .set_timeout(Duration::from_millis(100))
-        .map_err(|e| e.to_string())?;
-    let path = slave.name().ok_or("the pseudo-terminal has no path")?;
+        .map_err(FakeDeviceError::Pty)?;
+    let path = slave.name().ok_or(FakeDeviceError::NoPath)?;
     if let Some(link) = &opts.link {
-        replace_link(link, Path::new(&path))
-            .map_err(|e| format!("{}: cannot make the link: {e}", link.display()))?;
+        replace_link(link, Path::new(&path)).map_err(|source| FakeDeviceError::Link {
+            link: link.clone(),
+            source,
+        })?;
     }
     if let Err(e) = crate::session::console::print_out(&format!("{path}\n")) {
         if let Some(link) = &opts.link {
             remove_own_link(link, Path::new(&path));
         }
-        return Err(e);
+        return Err(e.into());
     }
     let mut generator = DemoGenerator::new(Robot::from_profile(&opts.profile), opts.seed);
     let result = write_stream(
@@ -267,7 +301,7 @@ pub fn run_fake_device(opts: &FakeDeviceOptions, stop: &AtomicBool) -> Result<Wr
         if stop.load(Ordering::Relaxed) {
             Ok(Written::default())
         } else {
-            Err(format!("{path}: {e}"))
+            Err(FakeDeviceError::Write { path, source: e })
         }
     })
 }

@@ -3,6 +3,7 @@
 //! the Serial Plotter's `label:value` pairs that Arduino and Teensy encoder sketches print. A
 //! gauge's format gives one reading a line: such a port reads one channel (`--port d2=PATH`).
 
+use super::source_error::SourceError;
 use super::protocol::{LineError, LineLayout, Parsed, number, parse_line_of};
 use crate::session::Sample;
 
@@ -41,14 +42,12 @@ impl DeviceFormat {
     }
 
     /// The format named `text`, refused naming the known ones.
-    pub fn parse(text: &str) -> Result<DeviceFormat, String> {
+    pub fn parse(text: &str) -> Result<DeviceFormat, SourceError> {
         let t = text.trim().to_ascii_lowercase();
         DeviceFormat::ALL
             .into_iter()
             .find(|f| f.name() == t)
-            .ok_or_else(|| {
-                format!("--format {text}: unknown format (known: csv, mitutoyo, sylvac, plotter)")
-            })
+            .ok_or_else(|| SourceError::Format(text.to_string()))
     }
 
     /// Whether a line holds one reading (a gauge's format), so a port of it reads one channel.

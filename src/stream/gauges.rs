@@ -5,6 +5,7 @@
 //! further apart than the largest skew is refused with that reason (a bad line in the errors
 //! log), never mixed into one sample.
 
+use super::source_error::{PortProblem, SourceError};
 use super::formats::DeviceFormat;
 use super::protocol::{LineError, LineLayout};
 use super::serial::{Buffered, DEFAULT_BAUD, spawn_serial_as};
@@ -47,26 +48,30 @@ pub fn gauge_ports(
     profile: &Profile,
     format: DeviceFormat,
     baud: Option<u32>,
-) -> Result<Vec<GaugePort>, String> {
+) -> Result<Vec<GaugePort>, SourceError> {
     let kinds = profile.channels();
     let names: Vec<String> = kinds.iter().map(|k| k.name()).collect();
     let mut ports: Vec<GaugePort> = Vec::new();
     for spec in specs {
-        let (channel, rest) = spec.split_once('=').ok_or_else(|| {
-            format!("--port {spec}: with several ports give each its channel, --port d1=PATH")
-        })?;
+        let refuse = |problem| SourceError::Port {
+            spec: spec.clone(),
+            problem,
+        };
+        let (channel, rest) = spec
+            .split_once('=')
+            .ok_or_else(|| refuse(PortProblem::NoChannel))?;
         let channel = channel.trim().to_ascii_lowercase();
         let Some(k) = names.iter().position(|n| *n == channel) else {
-            return Err(format!(
-                "--port {spec}: {channel} is not a reading of the profile {} ({})",
-                profile.name,
-                names.join(", ")
-            ));
+            return Err(refuse(PortProblem::UnknownChannel {
+                channel,
+                profile: profile.name.clone(),
+                names: names.join(", "),
+            }));
         };
         let mut parts = rest.split(',');
         let path = parts.next().unwrap_or("").trim().to_string();
         if path.is_empty() {
-            return Err(format!("--port {spec}: no port path after {channel}="));
+            return Err(refuse(PortProblem::NoPath(channel)));
         }
         let mut port = GaugePort {
             channel: kinds[k],
@@ -77,36 +82,31 @@ pub fn gauge_ports(
         for option in parts {
             match option.trim().split_once('=') {
                 Some(("format", f)) => {
-                    port.format =
-                        DeviceFormat::parse(f).map_err(|e| format!("--port {spec}: {e}"))?
+                    port.format = DeviceFormat::parse(f)
+                        .map_err(|e| refuse(PortProblem::Format(Box::new(e))))?
                 }
                 Some(("baud", b)) => {
                     port.baud = b
                         .trim()
                         .parse()
-                        .map_err(|_| format!("--port {spec}: baud={b} is not a whole number"))?;
+                        .map_err(|_| refuse(PortProblem::BaudNotANumber(b.to_string())))?;
                     super::serial::check_baud(port.baud)
-                        .map_err(|e| format!("--port {spec}: {e}"))?;
+                        .map_err(|e| refuse(PortProblem::Baud(Box::new(e))))?;
                 }
-                _ => {
-                    return Err(format!(
-                        "--port {spec}: '{option}' is not format=F or baud=N"
-                    ));
-                }
+                _ => return Err(refuse(PortProblem::Option(option.to_string()))),
             }
         }
         if let Some(other) = ports.iter().find(|p| p.channel == port.channel) {
-            return Err(format!(
-                "--port {spec}: {channel} has a port already ({})",
-                other.path
-            ));
+            return Err(refuse(PortProblem::ChannelTwice {
+                channel,
+                path: other.path.clone(),
+            }));
         }
         if let Some(other) = ports.iter().find(|p| p.path == port.path) {
-            return Err(format!(
-                "--port {spec}: {} is the port of {} already (one program, one channel, one port)",
-                port.path,
-                other.channel.name()
-            ));
+            return Err(refuse(PortProblem::PathTwice {
+                path: port.path.clone(),
+                channel: other.channel.name(),
+            }));
         }
         ports.push(port);
     }
@@ -116,13 +116,11 @@ pub fn gauge_ports(
         .map(String::as_str)
         .collect();
     if !missing.is_empty() {
-        return Err(format!(
-            "no port for {}: a sample needs every reading of the profile {} ({}), give --port \
-             CH=PATH for each",
-            missing.join(", "),
-            profile.name,
-            names.join(", ")
-        ));
+        return Err(SourceError::MissingPorts {
+            missing: missing.join(", "),
+            profile: profile.name.clone(),
+            names: names.join(", "),
+        });
     }
     // In the profile's channel order, so that a sample's values are.
     ports.sort_by_key(|p| kinds.iter().position(|k| *k == p.channel));

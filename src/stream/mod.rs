@@ -10,7 +10,9 @@ pub mod protocol;
 pub mod replay;
 pub mod serial;
 pub mod source;
+pub mod source_error;
 pub mod spec;
 
 pub use source::{SourceEvent, SourceHandle};
+pub use source_error::SourceError;
 pub use spec::SourceSpec;

@@ -1,6 +1,7 @@
 //! The serial-port source: a reader thread per port that frames lines, reports a disconnect
 //! and reopens the port every second until the device is back.
 
+use super::source_error::SourceError;
 use super::formats::DeviceFormat;
 use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
@@ -13,12 +14,11 @@ pub const DEFAULT_BAUD: u32 = 115_200;
 pub const BAUD_RANGE: (u32, u32) = (50, 4_000_000);
 
 /// An error naming `--baud` unless `baud` is within [`BAUD_RANGE`].
-pub fn check_baud(baud: u32) -> Result<(), String> {
-    let (lo, hi) = BAUD_RANGE;
-    if (lo..=hi).contains(&baud) {
+pub fn check_baud(baud: u32) -> Result<(), SourceError> {
+    if (BAUD_RANGE.0..=BAUD_RANGE.1).contains(&baud) {
         Ok(())
     } else {
-        Err(format!("--baud must be from {lo} to {hi} (got {baud})"))
+        Err(SourceError::Baud(baud))
     }
 }
 

@@ -6,6 +6,7 @@ use super::gauges::{GaugePort, spawn_gauges};
 use super::protocol::LineLayout;
 use super::serial::{Buffered, spawn_serial_as};
 use super::source::SourceHandle;
+use super::source_error::SourceError;
 use crate::model::{Profile, Robot};
 use crate::session::Units;
 
@@ -13,14 +14,12 @@ pub use super::demo::RATE_RANGE_HZ;
 pub use super::serial::{BAUD_RANGE, check_baud};
 
 /// An error naming `--rate` unless `rate_hz` is within [`RATE_RANGE_HZ`].
-pub fn check_rate(rate_hz: f64) -> Result<(), String> {
+pub fn check_rate(rate_hz: f64) -> Result<(), SourceError> {
     let (lo, hi) = RATE_RANGE_HZ;
     if rate_hz.is_finite() && (lo..=hi).contains(&rate_hz) {
         Ok(())
     } else {
-        Err(format!(
-            "--rate must be a number of Hz from {lo} to {hi} (got {rate_hz})"
-        ))
+        Err(SourceError::Rate(rate_hz))
     }
 }
 
@@ -67,7 +66,7 @@ impl SourceSpec {
     }
 
     /// Refuses a rate or baud outside the sane bounds.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), SourceError> {
         match self {
             SourceSpec::Serial { baud, .. } => check_baud(*baud),
             SourceSpec::Gauges { ports, .. } => ports.iter().try_for_each(|p| check_baud(p.baud)),

@@ -223,7 +223,7 @@ fn the_estimator_option_sets_sigma_per_channel_and_refuses_bad_ones() {
             ..EstimatorOptions::default()
         };
         match Estimator::new(robot.clone(), opts) {
-            Err(EstimateError::Noise(msg)) => assert!(!msg.is_empty()),
+            Err(EstimateError::Noise(msg)) => assert!(!msg.to_string().is_empty()),
             other => panic!(
                 "{bad:?} accepted: {:?}",
                 other.map(|e| e.sigma_mm().to_vec())

@@ -16,7 +16,7 @@ pub mod validate;
 
 pub use lm::RunRow;
 pub use model_error::ModelErrorEstimate;
-pub use params::{FitItem, Param, ParamSet};
+pub use params::{FitItem, FitListError, Param, ParamSet};
 pub use validate::{CableErrors, CrossValidation, TensionErrors};
 
 use crate::model::profile::combined_sigma_mm;
@@ -129,7 +129,7 @@ pub enum CalibrateError {
     Sigma(String),
     /// A `--fit` item the profile has nothing for.
     #[error("{0}")]
-    Fit(String),
+    Fit(#[from] FitListError),
     /// The observer stopped the calibration.
     #[error("the calibration was cancelled: nothing fitted")]
     Cancelled,

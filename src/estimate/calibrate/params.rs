@@ -77,7 +77,7 @@ impl FitItem {
     }
 
     /// Refuses an item the profile has nothing for (`stretch` without an encoder), naming it.
-    pub fn check_profile(items: &[FitItem], profile: &Profile) -> Result<(), String> {
+    pub fn check_profile(items: &[FitItem], profile: &Profile) -> Result<(), FitListError> {
         match items.iter().find(|i| !i.applies_to(profile)) {
             None => Ok(()),
             Some(item) => {
@@ -91,11 +91,11 @@ impl FitItem {
                     FitItem::TrackerTranslation => "tip tracker ([tracker])",
                     _ => "sensing cable",
                 };
-                Err(format!(
-                    "--fit {}: the profile {} has no {what}",
-                    item.name(),
-                    profile.name
-                ))
+                Err(FitListError::NotInProfile {
+                    item: *item,
+                    profile: profile.name.clone(),
+                    what,
+                })
             }
         }
     }
@@ -120,7 +120,7 @@ impl FitItem {
 
     /// Parses `mu,stiffness,offsets`, naming a word it does not know; `none` is no parameter
     /// at all (the calibration then finds the model error alone).
-    pub fn parse_list(text: &str) -> Result<Vec<FitItem>, String> {
+    pub fn parse_list(text: &str) -> Result<Vec<FitItem>, FitListError> {
         if text.trim().eq_ignore_ascii_case("none") {
             return Ok(Vec::new());
         }
@@ -129,22 +129,43 @@ impl FitItem {
             let item = FitItem::ALL
                 .into_iter()
                 .find(|i| i.name() == word)
-                .ok_or_else(|| {
-                    let known: Vec<&str> = FitItem::ALL.iter().map(|i| i.name()).collect();
-                    format!(
-                        "--fit: unknown parameter '{word}' (known: {}; or none)",
-                        known.join(", ")
-                    )
-                })?;
+                .ok_or_else(|| FitListError::Unknown(word.to_string()))?;
             if !items.contains(&item) {
                 items.push(item);
             }
         }
         if items.contains(&FitItem::Mu) && items.contains(&FitItem::MuPerSegment) {
-            return Err("--fit: give mu or mu-per-segment, not both".into());
+            return Err(FitListError::BothMu);
         }
         Ok(items)
     }
+}
+
+/// A `--fit` list the calibration cannot use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitListError {
+    /// A word that names no parameter.
+    #[error("--fit: unknown parameter '{0}' (known: {known}; or none)", known = known_items())]
+    Unknown(String),
+    /// `mu` and `mu-per-segment` together.
+    #[error("--fit: give mu or mu-per-segment, not both")]
+    BothMu,
+    /// An item the profile has nothing for.
+    #[error("--fit {}: the profile {profile} has no {what}", item.name())]
+    NotInProfile {
+        /// The item.
+        item: FitItem,
+        /// The profile's name.
+        profile: String,
+        /// What the item needs, for the message.
+        what: &'static str,
+    },
+}
+
+/// Every item's `--fit` name, comma-separated.
+fn known_items() -> String {
+    let known: Vec<&str> = FitItem::ALL.iter().map(|i| i.name()).collect();
+    known.join(", ")
 }
 
 /// One scalar parameter of the model.

@@ -1,0 +1,92 @@
+//! Why a live source cannot be set up: a rate, a baud, a format or a `--port` the stream
+//! refuses before anything is opened. Each message is one line naming the option.
+
+use super::demo::RATE_RANGE_HZ;
+use super::serial::BAUD_RANGE;
+
+/// A source setting refused before anything is opened.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SourceError {
+    /// A baud rate outside [`BAUD_RANGE`].
+    #[error("--baud must be from {lo} to {hi} (got {0})", lo = BAUD_RANGE.0, hi = BAUD_RANGE.1)]
+    Baud(u32),
+    /// A rate outside [`RATE_RANGE_HZ`] (or not finite) \[Hz\].
+    #[error(
+        "--rate must be a number of Hz from {lo} to {hi} (got {0})",
+        lo = RATE_RANGE_HZ.0,
+        hi = RATE_RANGE_HZ.1
+    )]
+    Rate(f64),
+    /// A device format no parser knows.
+    #[error("--format {0}: unknown format (known: csv, mitutoyo, sylvac, plotter)")]
+    Format(String),
+    /// One `--port CH=PATH[,format=F][,baud=N]` that cannot be used.
+    #[error("--port {spec}: {problem}")]
+    Port {
+        /// The option's value as given.
+        spec: String,
+        /// What is wrong with it.
+        problem: PortProblem,
+    },
+    /// Channels of the profile no `--port` reads.
+    #[error(
+        "no port for {missing}: a sample needs every reading of the profile {profile} ({names}), give --port CH=PATH for each"
+    )]
+    MissingPorts {
+        /// The channels without a port, comma-separated.
+        missing: String,
+        /// The profile's name.
+        profile: String,
+        /// Every channel of the profile, comma-separated.
+        names: String,
+    },
+}
+
+/// What is wrong with one `--port` of several.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PortProblem {
+    /// No `CH=` before the path.
+    #[error("with several ports give each its channel, --port d1=PATH")]
+    NoChannel,
+    /// A channel the profile does not have.
+    #[error("{channel} is not a reading of the profile {profile} ({names})")]
+    UnknownChannel {
+        /// The channel given.
+        channel: String,
+        /// The profile's name.
+        profile: String,
+        /// Every channel of the profile, comma-separated.
+        names: String,
+    },
+    /// Nothing after `CH=`.
+    #[error("no port path after {0}=")]
+    NoPath(String),
+    /// `format=` names no format.
+    #[error("{0}")]
+    Format(Box<SourceError>),
+    /// `baud=` is not a whole number.
+    #[error("baud={0} is not a whole number")]
+    BaudNotANumber(String),
+    /// `baud=` is outside [`BAUD_RANGE`].
+    #[error("{0}")]
+    Baud(Box<SourceError>),
+    /// An option other than `format=` or `baud=`.
+    #[error("'{0}' is not format=F or baud=N")]
+    Option(String),
+    /// A second port for one channel.
+    #[error("{channel} has a port already ({path})")]
+    ChannelTwice {
+        /// The channel.
+        channel: String,
+        /// The port it has.
+        path: String,
+    },
+    /// One port given for two channels.
+    #[error("{path} is the port of {channel} already (one program, one channel, one port)")]
+    PathTwice {
+        /// The port.
+        path: String,
+        /// The channel it reads already.
+        channel: String,
+    },
+}
