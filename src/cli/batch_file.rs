@@ -111,6 +111,7 @@ pub fn batch_to_file(job: BatchFile) -> Result<BatchSummary, String> {
     )
     .map_err(|e| match e {
         crate::session::batch::BatchError::Output(m) => format!("{}: {m}", output.display()),
+        crate::session::batch::BatchError::Record(m) => format!("{}: {m}", output.display()),
         crate::session::batch::BatchError::Input(m) => format!("{}: {m}", input.display()),
     })?;
     progress.finish_and_clear();

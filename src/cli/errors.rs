@@ -18,4 +18,9 @@ message_of!(
     crate::estimate::calibrate::FitListError,
     crate::session::console::StdoutError,
     crate::stream::fake_device::FakeDeviceError,
+    crate::session::input::InputError,
+    crate::session::input::FileError,
+    crate::session::feed::FeedError,
+    crate::estimate::EstimateError,
+    crate::model::ProfileError,
 );

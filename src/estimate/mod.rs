@@ -20,7 +20,8 @@ pub mod uncertainty;
 use crate::model::DiskReport;
 use crate::model::kinematics::disk_angle;
 use crate::model::profile::{
-    MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, OutOfRange, PULL_THRESHOLD_RANGE, check_range, combined_sigma_mm,
+    MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, OutOfRange, PULL_THRESHOLD_RANGE, check_range,
+    combined_sigma_mm,
 };
 use crate::model::robot::ChannelKind;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions, rest_equilibrium};
@@ -104,11 +105,7 @@ pub type ModelError = ChannelValues;
 impl ChannelValues {
     /// One value per channel: `profile`'s when [`ChannelValues::Profile`]. `what` names the
     /// values in the message of a wrong count.
-    fn resolve(
-        &self,
-        profile: &[f64],
-        what: &'static str,
-    ) -> Result<Vec<f64>, ChannelValuesError> {
+    fn resolve(&self, profile: &[f64], what: &'static str) -> Result<Vec<f64>, ChannelValuesError> {
         let n = profile.len();
         match self {
             ChannelValues::Profile => Ok(profile.to_vec()),
@@ -786,7 +783,14 @@ impl Estimator {
             Ok(Some(c)) => vec![c],
             Ok(None) => slack::choices(&self.robot),
             Err(e) => {
-                return self.finish(measured_mm, Err(Failure::Refused(e)), 0, started, false, None);
+                return self.finish(
+                    measured_mm,
+                    Err(Failure::Refused(e)),
+                    0,
+                    started,
+                    false,
+                    None,
+                );
             }
         };
         let lin = self.start(warm);

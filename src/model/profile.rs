@@ -347,6 +347,16 @@ pub enum ProfileError {
         "no profile file or built-in profile named '{0}' (built-ins: single-3, single-4, two-6)"
     )]
     UnknownName(String),
+    /// A log with no profile copy beside it and no `--profile`: which robot is unknown.
+    #[error("{log}: which robot is unknown: no profile copy {beside} beside it; add {hint}")]
+    Unknown {
+        /// The log.
+        log: String,
+        /// The profile copy it would have beside it.
+        beside: String,
+        /// The `--profile` to add.
+        hint: String,
+    },
 }
 
 impl ProfileError {

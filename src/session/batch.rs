@@ -14,7 +14,7 @@
 //! that is not text makes its row refused). Every message names the file line.
 
 use super::cells::{LineSplitter, LineWriter, write_line};
-use super::input::{read_line, skip_lf, too_long_message};
+use super::input::{CsvError, read_line, skip_lf, too_long_message};
 use super::reading::Units;
 use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode, is_filter_column};
 use crate::estimate::{
@@ -30,10 +30,49 @@ use time::OffsetDateTime;
 pub enum BatchError {
     /// The input cannot be read, or is refused as a whole (another robot, no `d` columns).
     #[error("input: {0}")]
-    Input(String),
+    Input(#[from] CsvError),
     /// The output cannot be written.
     #[error("output: {0}")]
-    Output(String),
+    Output(std::io::Error),
+    /// A row cannot be recorded (a cell the log cannot hold).
+    #[error("output: {0}")]
+    Record(#[from] super::row::LogError),
+}
+
+/// Why a batch row has no estimate: the reason its output row and the summary give.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+enum RowProblem {
+    /// A reading's cell is not UTF-8.
+    #[error("{0} is not UTF-8 text")]
+    NotText(String),
+    /// A reading's cell is empty.
+    #[error("{0} is empty")]
+    Empty(String),
+    /// A reading's cell is not a finite number.
+    #[error("{name} = '{text}' is not a number")]
+    NotANumber {
+        /// The reading's column.
+        name: String,
+        /// Its text.
+        text: String,
+    },
+    /// The line is longer than a row may be \[bytes\].
+    #[error("{}", too_long_message(*.0))]
+    TooLong(u64),
+    /// A quote opened and never closed.
+    #[error("unbalanced quote: the row is skipped and the next line read as the next row")]
+    UnbalancedQuote,
+    /// The row names another robot.
+    #[error("a row of profile {row}, not {profile}")]
+    OtherProfile {
+        /// The row's profile.
+        row: String,
+        /// The batch's.
+        profile: String,
+    },
+    /// The estimator refused the readings.
+    #[error("{0}")]
+    Refused(crate::estimate::EstimateError),
 }
 
 /// Errors of the estimates against the applied tensions, per actuating cable \[N\].
@@ -134,9 +173,8 @@ impl<R: BufRead> Lines<R> {
     }
 
     /// Reads the next line into `line` and returns its number; None at the end of the input.
-    pub(super) fn next_into(&mut self, line: &mut Vec<u8>) -> Result<Option<usize>, String> {
-        let err = |e: std::io::Error| e.to_string();
-        let Some(read) = read_line(&mut self.reader, line).map_err(err)? else {
+    pub(super) fn next_into(&mut self, line: &mut Vec<u8>) -> std::io::Result<Option<usize>> {
+        let Some(read) = read_line(&mut self.reader, line)? else {
             line.clear();
             self.too_long = None;
             return Ok(None);
@@ -144,7 +182,7 @@ impl<R: BufRead> Lines<R> {
         self.bytes += read.consumed;
         if read.ended_by_cr {
             // A file: looking at the next byte never waits.
-            self.bytes += skip_lf(&mut self.reader).map_err(err)?;
+            self.bytes += skip_lf(&mut self.reader)?;
         }
         self.number += 1;
         self.too_long = read.too_long;
@@ -187,14 +225,17 @@ struct Survey {
 }
 
 /// Reads the whole input once, holding one line at a time.
-fn survey(input: impl Read) -> Result<Survey, String> {
+fn survey(input: impl Read) -> Result<Survey, CsvError> {
     let mut lines = Lines::new(BufReader::new(input));
     let mut line = Vec::new();
     if lines.next_into(&mut line)?.is_none() {
-        return Err("the file is empty (no header)".into());
+        return Err(CsvError::Content("the file is empty (no header)".into()));
     }
     if let Some(length) = lines.too_long() {
-        return Err(format!("line 1 (the header): {}", too_long_message(length)));
+        return Err(CsvError::Content(format!(
+            "line 1 (the header): {}",
+            too_long_message(length)
+        )));
     }
     let header = header_of(&line)?;
     let profile_col = header.iter().position(|h| h == "profile");
@@ -227,16 +268,22 @@ fn survey(input: impl Read) -> Result<Survey, String> {
 }
 
 /// The header of a CSV input: its names (errors name line 1).
-pub(super) fn header_of(line: &[u8]) -> Result<Vec<String>, String> {
+pub(super) fn header_of(line: &[u8]) -> Result<Vec<String>, CsvError> {
     if !quotes_balanced(line) {
-        return Err("line 1 (the header): unbalanced quote".into());
+        return Err(CsvError::Content(
+            "line 1 (the header): unbalanced quote".into(),
+        ));
     }
     split_line(line)
         .into_iter()
         .enumerate()
         .map(|(i, cell)| {
-            String::from_utf8(cell)
-                .map_err(|_| format!("line 1 (the header): column {} is not UTF-8 text", i + 1))
+            String::from_utf8(cell).map_err(|_| {
+                CsvError::Content(format!(
+                    "line 1 (the header): column {} is not UTF-8 text",
+                    i + 1
+                ))
+            })
         })
         .collect()
 }
@@ -293,7 +340,7 @@ fn check_robot(
     file_profile: Option<&str>,
     profile: &str,
     columns: &Columns,
-) -> Result<(), String> {
+) -> Result<(), CsvError> {
     let (d, t) = (count_numbered(header, "d"), count_numbered(header, "T"));
     let counts_differ = d != columns.sensing() || (t != 0 && t != columns.actuating);
     let name_differs = file_profile.is_some_and(|p| p != profile);
@@ -304,12 +351,12 @@ fn check_robot(
         Some(p) => format!("profile {p}, "),
         None => String::new(),
     };
-    Err(format!(
+    Err(CsvError::Content(format!(
         "the file is of another robot ({robot}{d} d columns, {t} T columns) than the profile \
          {profile} ({} sensing, {} actuating cables): give the file's profile with --profile",
         columns.sensing(),
         columns.actuating
-    ))
+    )))
 }
 
 /// Runs the batch. The `d1..dN` cells are readings in mm as recorded; `units` corrects them
@@ -340,19 +387,19 @@ pub fn run_batch<R: Read + Seek, W: Write>(
     let robot = estimator.robot();
     let columns = Columns::for_robot(robot).with_filter(filter.is_some());
     let mut input = input;
-    let in_err = |e: std::io::Error| BatchError::Input(e.to_string());
+    let in_err = |e: std::io::Error| BatchError::Input(CsvError::Read(e));
     let start = input.stream_position().map_err(in_err)?;
     let Survey {
         header,
         file_profile,
         rows: total,
         bytes,
-    } = survey(&mut input).map_err(BatchError::Input)?;
+    } = survey(&mut input)?;
     input.seek(SeekFrom::Start(start)).map_err(in_err)?;
     let mut lines = Lines::new(BufReader::new(input.take(bytes)));
     let mut line = Vec::new();
     // The header again.
-    lines.next_into(&mut line).map_err(BatchError::Input)?;
+    lines.next_into(&mut line).map_err(in_err)?;
     let index = |name: &str| header.iter().position(|h| h == name);
     let profile_col = index("profile");
     let d_names = columns.reading_names();
@@ -360,18 +407,21 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         .iter()
         .map(|name| {
             index(name).ok_or_else(|| {
-                BatchError::Input(missing_reading(name, &robot.name, columns.sensing()))
+                BatchError::Input(CsvError::Content(missing_reading(
+                    name,
+                    &robot.name,
+                    columns.sensing(),
+                )))
             })
         })
         .collect::<Result<_, _>>()?;
-    check_robot(&header, file_profile.as_deref(), &robot.name, &columns)
-        .map_err(BatchError::Input)?;
+    check_robot(&header, file_profile.as_deref(), &robot.name, &columns)?;
     let time_idx = [index("device_t_s"), index("elapsed_s")];
     if filter.is_some() && time_idx.iter().all(Option::is_none) {
-        return Err(BatchError::Input(
+        return Err(BatchError::Input(CsvError::Content(
             "the filter needs each row's time: the file has no device_t_s or elapsed_s column"
                 .into(),
-        ));
+        )));
     }
     let mut tension_filter = filter.map(|f| TensionFilter::new(columns.actuating, f));
     let mut filtered = Filtered::default();
@@ -401,7 +451,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         })
         .collect();
     let mut writer = output;
-    let out_err = |e: std::io::Error| BatchError::Output(e.to_string());
+    let out_err = BatchError::Output;
     let mut line_writer = LineWriter::new();
     write_line(&mut line_writer, &mut writer, &out_header).map_err(out_err)?;
 
@@ -424,7 +474,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         .map(|j| format!("applied_T{j}"))
         .collect();
     let mut done = 0;
-    while let Some(line_no) = lines.next_into(&mut line).map_err(BatchError::Input)? {
+    while let Some(line_no) = lines.next_into(&mut line).map_err(in_err)? {
         if blank(&line) {
             continue;
         }
@@ -452,32 +502,35 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 .get(i)
                 .map_or_else(|| format!("column {}", i + 1), Clone::clone)
         };
-        let number = |i: usize, name: &str| -> Result<f64, String> {
+        let number = |i: usize, name: &str| -> Result<f64, RowProblem> {
             if not_text.contains(&i) {
-                return Err(format!("{name} is not UTF-8 text"));
+                return Err(RowProblem::NotText(name.to_string()));
             }
             let text = cells.get(i).map_or("", |c| c.trim());
             if text.is_empty() {
-                return Err(format!("{name} is empty"));
+                return Err(RowProblem::Empty(name.to_string()));
             }
             text.parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("{name} = '{text}' is not a number"))
+                .ok_or_else(|| RowProblem::NotANumber {
+                    name: name.to_string(),
+                    text: text.to_string(),
+                })
         };
         let row_profile = profile_col
             .and_then(|c| cells.get(c))
             .map(|p| p.trim())
             .filter(|p| !p.is_empty());
-        let measured: Result<Vec<f64>, String> = if let Some(length) = too_long {
-            Err(too_long_message(length))
+        let measured: Result<Vec<f64>, RowProblem> = if let Some(length) = too_long {
+            Err(RowProblem::TooLong(length))
         } else if !balanced {
-            Err(
-                "unbalanced quote: the row is skipped and the next line read as the next row"
-                    .to_string(),
-            )
+            Err(RowProblem::UnbalancedQuote)
         } else if let Some(p) = row_profile.filter(|p| *p != robot.name) {
-            Err(format!("a row of profile {p}, not {}", robot.name))
+            Err(RowProblem::OtherProfile {
+                row: p.to_string(),
+                profile: robot.name.clone(),
+            })
         } else {
             d_idx
                 .iter()
@@ -515,7 +568,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
             tracker
                 .estimate(estimator, &units.correct(&m), slack)
                 .map(|e| (m, e, t0.elapsed()))
-                .map_err(|e| e.to_string())
+                .map_err(RowProblem::Refused)
         });
         let row_time =
             row_time_of(&cells, time_idx[0]).or_else(|| row_time_of(&cells, time_idx[1]));
@@ -542,6 +595,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 if let Some(f) = &mut tension_filter {
                     f.reset();
                 }
+                let reason = reason.to_string();
                 summary.bad_rows.push((line_no, reason.clone()));
                 LogRow::refused(
                     meta(vec![f64::NAN; columns.readings.len()]),
@@ -549,8 +603,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                 )
             }
         };
-        row.record_into(&columns, &mut produced)
-            .map_err(|e| BatchError::Output(e.to_string()))?;
+        row.record_into(&columns, &mut produced)?;
         if let Some(feed) = feed.as_deref_mut() {
             // The row as written: its times are the input's (the new row keeps them).
             let mut sent = row.clone();

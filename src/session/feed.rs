@@ -36,24 +36,25 @@ pub enum FeedTarget {
 
 impl FeedTarget {
     /// `udp://HOST:PORT` or `-`, refused in one line naming what is wrong.
-    pub fn parse(text: &str) -> Result<FeedTarget, String> {
+    pub fn parse(text: &str) -> Result<FeedTarget, FeedError> {
         let text = text.trim();
         if text == "-" {
             return Ok(FeedTarget::Stdout);
         }
+        let refuse = |problem| FeedError::Target {
+            target: text.to_string(),
+            problem,
+        };
         let Some(address) = text.strip_prefix("udp://") else {
-            return Err(format!(
-                "--emit {text}: give udp://HOST:PORT (for example udp://127.0.0.1:9870) or - \
-                 (JSON lines on stdout)"
-            ));
+            return Err(refuse(TargetProblem::NotUdp));
         };
         let mut found = address
             .to_socket_addrs()
-            .map_err(|e| format!("--emit {text}: {e}"))?;
+            .map_err(|e| refuse(TargetProblem::Resolve(e.to_string())))?;
         match found.next() {
             Some(a) if a.port() != 0 => Ok(FeedTarget::Udp(a)),
-            Some(_) => Err(format!("--emit {text}: the port must not be 0")),
-            None => Err(format!("--emit {text}: the host has no address")),
+            Some(_) => Err(refuse(TargetProblem::PortZero)),
+            None => Err(refuse(TargetProblem::NoAddress)),
         }
     }
 
@@ -64,6 +65,44 @@ impl FeedTarget {
             FeedTarget::Stdout => "stdout".into(),
         }
     }
+}
+
+/// Why the live feed cannot start.
+#[derive(Debug, thiserror::Error)]
+pub enum FeedError {
+    /// `--emit` names no target the feed can send to.
+    #[error("--emit {target}: {problem}")]
+    Target {
+        /// The option's value as given.
+        target: String,
+        /// What is wrong with it.
+        problem: TargetProblem,
+    },
+    /// The socket or the sending thread could not be made.
+    #[error("--emit {target}: {source}")]
+    Open {
+        /// The target, as [`FeedTarget::label`] gives it.
+        target: String,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// What is wrong with an `--emit` target.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TargetProblem {
+    /// Neither `udp://HOST:PORT` nor `-`.
+    #[error("give udp://HOST:PORT (for example udp://127.0.0.1:9870) or - (JSON lines on stdout)")]
+    NotUdp,
+    /// The host does not resolve; the resolver's message.
+    #[error("{0}")]
+    Resolve(String),
+    /// Port 0.
+    #[error("the port must not be 0")]
+    PortZero,
+    /// The host resolves to no address.
+    #[error("the host has no address")]
+    NoAddress,
 }
 
 /// How the feed went.
@@ -127,7 +166,11 @@ struct FilteredObject<'a> {
 
 impl Feed {
     /// Opens the feed to `target` (a UDP socket of its own; stdout as it is).
-    pub fn open(target: &FeedTarget) -> Result<Feed, String> {
+    pub fn open(target: &FeedTarget) -> Result<Feed, FeedError> {
+        let fail = |source| FeedError::Open {
+            target: target.label(),
+            source,
+        };
         let (tx, rx) = sync_channel::<Vec<u8>>(QUEUE);
         let counters = Arc::new(Counters::default());
         let sink: Sink = match target {
@@ -137,13 +180,10 @@ impl Feed {
                 } else {
                     (std::net::Ipv6Addr::UNSPECIFIED, 0).into()
                 };
-                let socket = UdpSocket::bind(local)
-                    .map_err(|e| format!("--emit {}: {e}", target.label()))?;
+                let socket = UdpSocket::bind(local).map_err(fail)?;
                 let to = *to;
                 // A datagram the socket cannot take at once is lost, never waited for.
-                socket
-                    .set_nonblocking(true)
-                    .map_err(|e| format!("--emit {}: {e}", target.label()))?;
+                socket.set_nonblocking(true).map_err(fail)?;
                 Box::new(move |bytes: &[u8]| socket.send_to(bytes, to).is_ok())
             }
             FeedTarget::Stdout => {
@@ -159,7 +199,7 @@ impl Feed {
         std::thread::Builder::new()
             .name("feed".into())
             .spawn(move || send_all(rx, sink, &c))
-            .map_err(|e| format!("--emit {}: {e}", target.label()))?;
+            .map_err(fail)?;
         Ok(Feed {
             queue: Some(tx),
             counters,
@@ -262,7 +302,7 @@ mod tests {
             "udp://127.0.0.1",
             "udp://127.0.0.1:0",
         ] {
-            let e = FeedTarget::parse(bad).unwrap_err();
+            let e = FeedTarget::parse(bad).unwrap_err().to_string();
             assert!(e.starts_with("--emit "), "{e}");
         }
     }

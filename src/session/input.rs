@@ -31,18 +31,74 @@ pub fn special_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
     }
 }
 
-/// Opens `path` for reading, refusing anything but a regular file (the message names the
-/// path). Opened without blocking, so a FIFO is refused rather than waited on.
-pub fn open_input(path: &Path) -> Result<File, String> {
-    let fail = |m: &dyn std::fmt::Display| format!("{}: {m}", path.display());
+/// An input file that cannot be read; the message names the path.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    /// Opening it, or reading its metadata, failed.
+    #[error("{}: {source}", path.display())]
+    Open {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Not a regular file (a folder, a FIFO, a device).
+    #[error("{}: is {kind}: give a regular file", path.display())]
+    NotAFile {
+        /// The path.
+        path: std::path::PathBuf,
+        /// What it is instead.
+        kind: &'static str,
+    },
+}
+
+/// A CSV input, once open, that cannot be used: its bytes could not be read, or what they say
+/// is not what the command needs (no header, another robot, a missing column).
+#[derive(Debug, thiserror::Error)]
+pub enum CsvError {
+    /// Reading failed.
+    #[error("{0}")]
+    Read(#[from] std::io::Error),
+    /// The content cannot be used; the message says why, naming the line or column.
+    #[error("{0}")]
+    Content(String),
+}
+
+/// A CSV file that cannot be used: it cannot be opened, or its content is refused; the
+/// message names the path.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// It cannot be opened (or is not a regular file).
+    #[error("{0}")]
+    Open(#[from] InputError),
+    /// It was opened, but reading or using it failed.
+    #[error("{}: {problem}", path.display())]
+    Csv {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        problem: CsvError,
+    },
+}
+
+/// Opens `path` for reading, refusing anything but a regular file. Opened without blocking,
+/// so a FIFO is refused rather than waited on.
+pub fn open_input(path: &Path) -> Result<File, InputError> {
+    let fail = |source| InputError::Open {
+        path: path.to_path_buf(),
+        source,
+    };
     let file = OpenOptions::new()
         .read(true)
         .custom_flags(libc::O_NONBLOCK)
         .open(path)
-        .map_err(|e| fail(&e))?;
-    let meta = file.metadata().map_err(|e| fail(&e))?;
+        .map_err(fail)?;
+    let meta = file.metadata().map_err(fail)?;
     if let Some(kind) = special_kind(&meta) {
-        return Err(fail(&format_args!("is {kind}: give a regular file")));
+        return Err(InputError::NotAFile {
+            path: path.to_path_buf(),
+            kind,
+        });
     }
     // Back to blocking reads (no effect on a regular file, but exact).
     use std::os::fd::AsRawFd;
@@ -251,9 +307,14 @@ mod tests {
 
     #[test]
     fn only_regular_files_are_opened() {
-        let err = open_input(Path::new("/dev/zero")).unwrap_err();
+        let err = open_input(Path::new("/dev/zero")).unwrap_err().to_string();
         assert!(err.starts_with("/dev/zero: is a device"), "{err}");
-        assert!(open_input(Path::new("/")).unwrap_err().contains("folder"));
+        assert!(
+            open_input(Path::new("/"))
+                .unwrap_err()
+                .to_string()
+                .contains("folder")
+        );
         assert!(open_input(Path::new("Cargo.toml")).is_ok());
     }
 }

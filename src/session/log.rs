@@ -2,7 +2,7 @@
 //! profile it was made with.
 
 use super::row::{Columns, LogError, LogRow, csv_line, session_stem};
-use crate::model::Profile;
+use crate::model::{Profile, ProfileError};
 use std::fs::{File, OpenOptions};
 use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
@@ -298,15 +298,13 @@ pub fn profile_beside(log: &Path) -> PathBuf {
 
 /// The profile to re-process `log` with: `spec` when given, else the copy beside the log.
 /// With neither, refused, saying which `--profile` to add (the log's `profile` column).
-pub fn replay_profile(log: &Path, spec: Option<&str>) -> Result<Profile, String> {
+pub fn replay_profile(log: &Path, spec: Option<&str>) -> Result<Profile, ProfileError> {
     match spec {
-        Some(spec) => Profile::resolve(spec)
-            .map(|(p, _)| p)
-            .map_err(|e| e.to_string()),
+        Some(spec) => Profile::resolve(spec).map(|(p, _)| p),
         None => {
             let beside = profile_beside(log);
             if beside.is_file() {
-                return Profile::from_file(&beside).map_err(|e| e.to_string());
+                return Profile::from_file(&beside);
             }
             let named = super::batch::profile_named_in(log);
             let hint = match named.as_deref() {
@@ -314,11 +312,11 @@ pub fn replay_profile(log: &Path, spec: Option<&str>) -> Result<Profile, String>
                 Some(name) => format!("--profile FILE.toml (the profile file of '{name}')"),
                 None => "--profile NAME or --profile FILE.toml".to_string(),
             };
-            Err(format!(
-                "{}: which robot is unknown: no profile copy {} beside it; add {hint}",
-                log.display(),
-                beside.display()
-            ))
+            Err(ProfileError::Unknown {
+                log: log.display().to_string(),
+                beside: beside.display().to_string(),
+                hint,
+            })
         }
     }
 }

@@ -5,6 +5,7 @@
 use super::reading::{Sample, Tare, TareKind, Units};
 use super::recorded::RecordedRow;
 use super::row::{LogRow, RowMeta, SlackMode};
+use crate::estimate::EstimateError;
 use crate::estimate::{
     Estimate, Estimator, EstimatorOptions, FilterSettings, Filtered, SlackChoice, TensionFilter,
     Tracker,
@@ -65,7 +66,7 @@ impl Pipeline {
         profile: &Profile,
         source: &str,
         started: OffsetDateTime,
-    ) -> Result<Pipeline, String> {
+    ) -> Result<Pipeline, EstimateError> {
         Pipeline::with_options(profile, source, started, EstimatorOptions::default())
     }
 
@@ -75,9 +76,8 @@ impl Pipeline {
         source: &str,
         started: OffsetDateTime,
         options: EstimatorOptions,
-    ) -> Result<Pipeline, String> {
-        let estimator =
-            Estimator::new(Robot::from_profile(profile), options).map_err(|e| e.to_string())?;
+    ) -> Result<Pipeline, EstimateError> {
+        let estimator = Estimator::new(Robot::from_profile(profile), options)?;
         // The model's zero-tension reading of every channel, for an unloaded tare.
         let rest_mm = estimator.rest().eval.readings.as_slice().to_vec();
         Ok(Pipeline {

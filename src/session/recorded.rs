@@ -6,6 +6,7 @@
 
 use super::batch::{Lines, blank, copied_from_input, header_of, quotes_balanced, trim_line_end};
 use super::cells::LineSplitter;
+use super::input::{CsvError, FileError};
 use super::row::{Columns, RowMeta};
 use std::fs::File;
 use std::io::{BufReader, Seek, SeekFrom};
@@ -87,9 +88,9 @@ impl RowParser {
         splitter: &mut LineSplitter,
         line_no: usize,
         line: &[u8],
-    ) -> Result<RecordedRow, String> {
+    ) -> Result<RecordedRow, UnreadableRow> {
         if !quotes_balanced(line) {
-            return Err("unbalanced quote".to_string());
+            return Err(UnreadableRow::UnbalancedQuote);
         }
         let count = splitter.split(line);
         let cells: Vec<String> = (0..count)
@@ -104,9 +105,9 @@ impl RowParser {
             .map(|(j, &i)| {
                 number(Some(i))
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| format!("{} is not a number", self.names[j]))
+                    .ok_or_else(|| UnreadableRow::NotANumber(self.names[j].clone()))
             })
-            .collect::<Result<Vec<f64>, String>>()?;
+            .collect::<Result<Vec<f64>, UnreadableRow>>()?;
         Ok(RecordedRow {
             line_no,
             timestamp: text(self.t_idx).and_then(|t| OffsetDateTime::parse(t, &Rfc3339).ok()),
@@ -162,19 +163,25 @@ struct FileRows {
 impl FileRows {
     /// Row `index` read again (None past the end); an error when the file cannot be read or
     /// no longer has that row as it was.
-    fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
+    fn row(&mut self, index: usize) -> Option<Result<RecordedRow, FileError>> {
         let place = *self.places.get(index)?;
+        let fail = |path: &Path, problem| FileError::Csv {
+            path: path.to_path_buf(),
+            problem,
+        };
         let changed = |path: &Path| {
-            format!(
-                "{}: line {} changed since the replay read it",
-                path.display(),
-                place.line_no
+            fail(
+                path,
+                CsvError::Content(format!(
+                    "line {} changed since the replay read it",
+                    place.line_no
+                )),
             )
         };
         if let Err(e) = self.read_line_at(place.offset) {
             // Where the reader is is unknown now: seek next time.
             self.at = u64::MAX;
-            return Some(Err(format!("{}: {e}", self.path.display())));
+            return Some(Err(fail(&self.path, CsvError::Read(e))));
         }
         if checksum(&self.line) != place.check {
             return Some(Err(changed(&self.path)));
@@ -197,6 +204,17 @@ impl FileRows {
         trim_line_end(&mut self.line);
         Ok(())
     }
+}
+
+/// Why a recorded row cannot be replayed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UnreadableRow {
+    /// A quote opened and never closed.
+    #[error("unbalanced quote")]
+    UnbalancedQuote,
+    /// A reading's cell is empty or not a finite number.
+    #[error("{0} is not a number")]
+    NotANumber(String),
 }
 
 /// The rows of a recorded log, and the lines that could not be replayed (line, why). It
@@ -227,7 +245,7 @@ impl Recording {
 
     /// Row `index` (None past the end), read again from the file; an error when the file
     /// cannot be read or no longer has that row as it was.
-    pub fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
+    pub fn row(&mut self, index: usize) -> Option<Result<RecordedRow, FileError>> {
         self.file.row(index)
     }
 }
@@ -235,22 +253,29 @@ impl Recording {
 /// Reads `path` for a robot of `columns`: every row with all of its readings (`d1..dN` and
 /// any other channel's) as numbers; the others are listed in `unreadable` with the reason.
 /// The rows stay in the file (see [`Recording`]).
-pub fn read_recording(path: &Path, columns: &Columns) -> Result<Recording, String> {
+pub fn read_recording(path: &Path, columns: &Columns) -> Result<Recording, FileError> {
     let actuating = columns.actuating;
     let open = || super::input::open_input(path);
-    let in_err = |e: String| format!("{}: {e}", path.display());
+    let in_err = |problem: CsvError| FileError::Csv {
+        path: path.to_path_buf(),
+        problem,
+    };
+    let content = |message: String| in_err(CsvError::Content(message));
     // One line at a time: where each row is, is kept, not the file's text.
     let mut lines = Lines::new(BufReader::new(open()?));
     let mut line = Vec::new();
-    if lines.next_into(&mut line).map_err(in_err)?.is_none() {
-        return Err(format!("{}: the file is empty (no header)", path.display()));
+    if lines
+        .next_into(&mut line)
+        .map_err(|e| in_err(e.into()))?
+        .is_none()
+    {
+        return Err(content("the file is empty (no header)".into()));
     }
     if let Some(length) = lines.too_long() {
-        return Err(format!(
-            "{}: line 1 (the header): {}",
-            path.display(),
+        return Err(content(format!(
+            "line 1 (the header): {}",
             super::input::too_long_message(length)
-        ));
+        )));
     }
     let header = header_of(&line).map_err(in_err)?;
     let kept = |name: &str| {
@@ -263,13 +288,8 @@ pub fn read_recording(path: &Path, columns: &Columns) -> Result<Recording, Strin
     let d_idx: Vec<usize> = names
         .iter()
         .map(|name| {
-            kept(name).ok_or_else(|| {
-                format!(
-                    "{}: {}",
-                    path.display(),
-                    super::batch::missing_reading(name, "", columns.sensing())
-                )
-            })
+            kept(name)
+                .ok_or_else(|| content(super::batch::missing_reading(name, "", columns.sensing())))
         })
         .collect::<Result<_, _>>()?;
     let parser = RowParser {
@@ -288,7 +308,7 @@ pub fn read_recording(path: &Path, columns: &Columns) -> Result<Recording, Strin
     let mut unreadable = Vec::new();
     let mut splitter = LineSplitter::new();
     let mut offset = lines.bytes();
-    while let Some(line_no) = lines.next_into(&mut line).map_err(in_err)? {
+    while let Some(line_no) = lines.next_into(&mut line).map_err(|e| in_err(e.into()))? {
         let place_offset = offset;
         offset = lines.bytes();
         if blank(&line) {
@@ -305,7 +325,7 @@ pub fn read_recording(path: &Path, columns: &Columns) -> Result<Recording, Strin
                 elapsed: row.elapsed(),
                 check: checksum(&line),
             }),
-            Err(why) => unreadable.push((line_no, why)),
+            Err(why) => unreadable.push((line_no, why.to_string())),
         }
     }
     places.shrink_to_fit();
@@ -385,14 +405,14 @@ mod tests {
         assert!(rec.row(0).unwrap().is_ok());
         // The same length, another reading.
         std::fs::write(&path, LOG.replace("1.25,-0.25", "1.75,-0.25")).unwrap();
-        let err = rec.row(1).unwrap().unwrap_err();
+        let err = rec.row(1).unwrap().unwrap_err().to_string();
         assert!(
             err.ends_with("line 5 changed since the replay read it"),
             "{err}"
         );
         assert!(rec.row(0).unwrap().is_ok());
         std::fs::write(&path, &LOG[..30]).unwrap();
-        let err = rec.row(2).unwrap().unwrap_err();
+        let err = rec.row(2).unwrap().unwrap_err().to_string();
         assert!(err.contains("line 6 changed"), "{err}");
         std::fs::remove_file(&path).unwrap();
     }

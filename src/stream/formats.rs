@@ -3,8 +3,8 @@
 //! the Serial Plotter's `label:value` pairs that Arduino and Teensy encoder sketches print. A
 //! gauge's format gives one reading a line: such a port reads one channel (`--port d2=PATH`).
 
-use super::source_error::SourceError;
 use super::protocol::{LineError, LineLayout, Parsed, number, parse_line_of};
+use super::source_error::SourceError;
 use crate::session::Sample;
 
 /// A device's line format (`--format`, or `format=` in a `--port CH=PATH,...`).
@@ -204,6 +204,7 @@ mod tests {
         assert!(
             DeviceFormat::parse("rs232")
                 .unwrap_err()
+                .to_string()
                 .contains("known: csv")
         );
     }

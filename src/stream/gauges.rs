@@ -5,11 +5,11 @@
 //! further apart than the largest skew is refused with that reason (a bad line in the errors
 //! log), never mixed into one sample.
 
-use super::source_error::{PortProblem, SourceError};
 use super::formats::DeviceFormat;
 use super::protocol::{LineError, LineLayout};
 use super::serial::{Buffered, DEFAULT_BAUD, spawn_serial_as};
 use super::source::{Outlet, SourceEvent, SourceHandle};
+use super::source_error::{PortProblem, SourceError};
 use crate::model::{ChannelKind, Profile};
 use crate::session::Sample;
 use std::time::Duration;
@@ -325,7 +325,11 @@ mod tests {
                 ("d3=/dev/c".to_string(), 9600, DeviceFormat::Mitutoyo),
             ]
         );
-        let err = |v: &[&str]| gauge_ports(&specs(v), &p, DeviceFormat::Csv, None).unwrap_err();
+        let err = |v: &[&str]| {
+            gauge_ports(&specs(v), &p, DeviceFormat::Csv, None)
+                .unwrap_err()
+                .to_string()
+        };
         assert!(err(&["d1=/dev/a", "d2=/dev/b"]).starts_with("no port for d3"));
         assert!(err(&["d1=/dev/a", "d1=/dev/b", "d3=/dev/c"]).contains("has a port already"));
         assert!(err(&["d1=/dev/a", "d2=/dev/a", "d3=/dev/c"]).contains("is the port of d1"));

@@ -84,7 +84,10 @@ impl Replay {
 
     /// Row `index` as recorded (None past the end; an error when the file cannot give it
     /// again, see [`Recording::row`]).
-    pub fn row(&mut self, index: usize) -> Option<Result<RecordedRow, String>> {
+    pub fn row(
+        &mut self,
+        index: usize,
+    ) -> Option<Result<RecordedRow, crate::session::input::FileError>> {
         self.rows.row(index)
     }
 

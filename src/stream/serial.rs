@@ -1,10 +1,10 @@
 //! The serial-port source: a reader thread per port that frames lines, reports a disconnect
 //! and reopens the port every second until the device is back.
 
-use super::source_error::SourceError;
 use super::formats::DeviceFormat;
 use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
+use super::source_error::SourceError;
 use std::io::{ErrorKind, Read};
 use std::time::Duration;
 
@@ -18,7 +18,10 @@ pub fn check_baud(baud: u32) -> Result<(), SourceError> {
     if (BAUD_RANGE.0..=BAUD_RANGE.1).contains(&baud) {
         Ok(())
     } else {
-        Err(SourceError::Baud(baud))
+        Err(SourceError::Baud {
+            baud,
+            range: BAUD_RANGE,
+        })
     }
 }
 

@@ -1,22 +1,25 @@
 //! Why a live source cannot be set up: a rate, a baud, a format or a `--port` the stream
 //! refuses before anything is opened. Each message is one line naming the option.
 
-use super::demo::RATE_RANGE_HZ;
-use super::serial::BAUD_RANGE;
-
 /// A source setting refused before anything is opened.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SourceError {
-    /// A baud rate outside [`BAUD_RANGE`].
-    #[error("--baud must be from {lo} to {hi} (got {0})", lo = BAUD_RANGE.0, hi = BAUD_RANGE.1)]
-    Baud(u32),
-    /// A rate outside [`RATE_RANGE_HZ`] (or not finite) \[Hz\].
-    #[error(
-        "--rate must be a number of Hz from {lo} to {hi} (got {0})",
-        lo = RATE_RANGE_HZ.0,
-        hi = RATE_RANGE_HZ.1
-    )]
-    Rate(f64),
+    /// A baud rate outside the range a port may be opened with.
+    #[error("--baud must be from {} to {} (got {baud})", range.0, range.1)]
+    Baud {
+        /// The baud rate given.
+        baud: u32,
+        /// The range it must be in (`serial::BAUD_RANGE`).
+        range: (u32, u32),
+    },
+    /// A rate outside its range, or not finite \[Hz\].
+    #[error("--rate must be a number of Hz from {} to {} (got {rate_hz})", range.0, range.1)]
+    Rate {
+        /// The rate given \[Hz\].
+        rate_hz: f64,
+        /// The range it must be in (`demo::RATE_RANGE_HZ`) \[Hz\].
+        range: (f64, f64),
+    },
     /// A device format no parser knows.
     #[error("--format {0}: unknown format (known: csv, mitutoyo, sylvac, plotter)")]
     Format(String),

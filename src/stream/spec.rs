@@ -19,7 +19,10 @@ pub fn check_rate(rate_hz: f64) -> Result<(), SourceError> {
     if rate_hz.is_finite() && (lo..=hi).contains(&rate_hz) {
         Ok(())
     } else {
-        Err(SourceError::Rate(rate_hz))
+        Err(SourceError::Rate {
+            rate_hz,
+            range: RATE_RANGE_HZ,
+        })
     }
 }
 

@@ -146,7 +146,8 @@ impl Live {
         let (mut replay, mut unreadable) = (None, Vec::new());
         if let LiveSpec::Replay { log, speed } = &spec {
             pipeline.readings_in_mm();
-            let recording = read_recording(log, &crate::session::Columns::for_profile(profile))?;
+            let recording = read_recording(log, &crate::session::Columns::for_profile(profile))
+                .map_err(|e| e.to_string())?;
             if recording.is_empty() {
                 return Err(format!("{}: no row to replay", log.display()));
             }

@@ -311,7 +311,7 @@ fn the_log_of_every_channel_is_read_again_by_a_batch_and_a_replay() {
     drop(old_log);
     let e = match read_recording(&old_path, &Columns::for_profile(&p)) {
         Ok(_) => panic!("a sensing-only log read with a tracker"),
-        Err(e) => e,
+        Err(e) => e.to_string(),
     };
     assert!(e.contains("no column a1"), "{e}");
     // ... and reads as it always did with its own profile.
