@@ -24,7 +24,7 @@ pub fn refuse_app_options(cli: &super::args::Cli, subcommand: bool) -> Result<()
     Ok(())
 }
 
-/// The bench app with the global options' profile, log folder and source, and the bars'
+/// The bench app with its options' profile, log folder and source, and the bars'
 /// full scale `max_tension_n` (N) when the operator gives one.
 pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Result<(), String> {
     let emit = emit.map(FeedTarget::parse).transpose()?;
@@ -72,7 +72,6 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
 
 /// A recorded session log replayed into the app at its `--speed`.
 pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
-    g.refuse(&["--demo", "--rate", "--port", "--baud"], "replay")?;
     if args.output.is_some() {
         return Err("--output is for replay --headless: add --headless".into());
     }

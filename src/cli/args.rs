@@ -1,16 +1,16 @@
-//! The command line's grammar: global options and the subcommands (clap derive).
+//! The command line's grammar: the app's options and the subcommands (clap derive).
 //!
-//! The global options (`--profile`, `--log-dir`, `--demo`, `--rate`, `--port`, `--baud`) may
-//! stand before or after the subcommand; a subcommand for which one has no meaning refuses
-//! it (`Globals::refuse`, in `globals.rs`), it is never ignored. Numbers are checked when
-//! parsed (rates and bauds within the stream layer's bounds) and may be negative where that
-//! is meaningful.
+//! Each subcommand has its own options; the app's (`--profile`, `--log-dir`, `--demo`,
+//! `--rate`, `--port`, `--baud`) given before a subcommand are its own when it takes them, and
+//! refused when it does not (`Globals::for_subcommand`, in `globals.rs`), never ignored.
+//! Numbers are checked when parsed (rates and bauds within the stream layer's bounds) and
+//! may be negative where that is meaningful.
 
 pub use super::globals::Globals;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
-/// The command line: a subcommand (none starts the app) and the global options.
+/// The command line: a subcommand (none starts the app) and the app's options.
 #[derive(Parser)]
 #[command(
     name = "cablescope",
@@ -21,7 +21,7 @@ pub struct Cli {
     /// The subcommand; None starts the app.
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// The global options.
+    /// The app's options (a subcommand's own when it takes them).
     #[command(flatten)]
     pub globals: Globals,
     /// The app's full scale of the tension bars (N) for the whole session, rounded up to 1,
@@ -42,6 +42,9 @@ pub enum Command {
         /// Actuating cable tensions in N, comma-separated (one per actuating cable).
         #[arg(long, allow_hyphen_values = true)]
         tensions: String,
+        /// The robot.
+        #[command(flatten)]
+        profile: super::globals::ProfileOpt,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -52,6 +55,9 @@ pub enum Command {
         /// Measured sensing displacements in mm, comma-separated (one per sensing cable).
         #[arg(long, allow_hyphen_values = true)]
         displacements: Option<String>,
+        /// The robot.
+        #[command(flatten)]
+        profile: super::globals::ProfileOpt,
         /// Slack cables, 1-based, one per segment (e.g. 2, or 3,4); automatic when omitted.
         #[arg(long)]
         slack: Option<String>,

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, clap::Args)]
 pub struct CalibrateArgs {
     /// The profile to calibrate: a file or a built-in name (single-3, single-4, two-6);
-    /// required (before or after the subcommand, as the global `--profile`).
+    /// required (before or after the subcommand).
     #[arg(long, default_value = "", hide_default_value = true)]
     pub profile: String,
     /// CSV files with d1..dN (mm, as received) and applied_T1..Tr (N): session logs, exports,

@@ -2,7 +2,6 @@
 
 use super::batch_file::{BatchFile, Progress, batch_to_file};
 use super::fit_args::FitArgs;
-use super::globals::Globals;
 use super::parse_list;
 use super::report::{EstimateReport, batch_summary_text};
 use crate::estimate::Estimator;
@@ -15,8 +14,6 @@ use std::path::Path;
 pub struct EstimateArgs<'a> {
     /// `--profile`, when given.
     pub profile: Option<&'a str>,
-    /// The global options.
-    pub globals: &'a Globals,
     /// `--displacements`: one reading, comma-separated \[mm\].
     pub displacements: Option<&'a str>,
     /// `--slack`: the slack cables, 1-based, comma-separated.
@@ -39,10 +36,6 @@ pub struct EstimateArgs<'a> {
 
 /// `cablescope estimate`: one estimate, or a batch over a CSV file.
 pub fn run(args: &EstimateArgs) -> Result<(), String> {
-    args.globals.refuse(
-        &["--log-dir", "--demo", "--rate", "--port", "--baud"],
-        "estimate",
-    )?;
     let slack = args.fit.slack(args.slack)?;
     let options = args.fit.options()?;
     if let Some(dir) = args.output_dir {

@@ -8,9 +8,15 @@ use crate::stream::fake_device::{FakeDeviceOptions, run_fake_device};
 use std::path::PathBuf;
 
 /// `cablescope fake-device`: a pseudo-terminal streaming the demo as a device would (its
-/// `--profile` and `--rate`, lines a second, are global options).
+/// `--profile` and `--rate`, lines a second, are its own options).
 #[derive(Debug, Clone, clap::Args)]
 pub struct FakeDeviceArgs {
+    /// The robot whose readings are sent (default: single-3).
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Lines per second (Hz) (0.01 to 10000) [default: 50].
+    #[arg(long, allow_hyphen_values = true, value_parser = super::globals::parse_rate)]
+    pub rate: Option<f64>,
     /// After every N good lines, write one bad line.
     #[arg(long, allow_negative_numbers = true)]
     pub garbage_every: Option<u64>,
@@ -35,10 +41,6 @@ pub struct FakeDeviceArgs {
 
 /// `cablescope fake-device`.
 pub fn run(g: &Globals, args: &FakeDeviceArgs) -> Result<(), String> {
-    g.refuse(&["--log-dir", "--demo", "--baud"], "fake-device")?;
-    if !g.port.is_empty() {
-        return Err("--port has no meaning for fake-device".into());
-    }
     let rate_hz = g.rate.unwrap_or(DEFAULT_RATE);
     crate::stream::spec::check_rate(rate_hz)?;
     let profile = profile(g.profile_or_default())?;

@@ -1,35 +1,39 @@
-//! The global options of the command line (accepted before or after the subcommand) and the
-//! checked parsers of numbers the subcommands share.
+//! The app's options (`--profile`, `--log-dir` and the live source), the part of them each
+//! subcommand takes as its own, and the checked parsers of numbers the subcommands share.
+//!
+//! Each subcommand declares only the options it uses, so its `--help` lists those and clap
+//! refuses any other after it. Given before the subcommand (`cablescope --profile two-6
+//! simulate ...`), an option is the subcommand's when it takes it, and refused otherwise.
 
 use crate::stream::spec::{BAUD_RANGE, RATE_RANGE_HZ};
 use clap::Args;
 use std::path::PathBuf;
 
-/// Options of the app and of several subcommands, accepted before or after the subcommand.
+/// The app's options; `stream` takes them all after the subcommand too.
 #[derive(Debug, Clone, Default, Args)]
 pub struct Globals {
     /// A profile file, or a built-in name (single-3, single-4, two-6). Default: single-3, or
     /// for a file given to re-process, the profile copy beside it.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub profile: Option<String>,
     /// Where session logs are written (the app, `stream`) [default: logs].
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub log_dir: Option<PathBuf>,
     /// Stream the built-in demo (model displacements of a slow tension sweep around all
     /// sectors, 0.02 mm noise): in the app, or with `stream`.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub demo: bool,
     /// Rate of the demo or of `fake-device` (Hz) (0.01 to 10000) [default: 50].
-    #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_rate)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_rate)]
     pub rate: Option<f64>,
     /// Stream from this serial port (a device path, or a link to one): in the app, or with
     /// `stream`. Given once per channel as `CH=PATH[,format=F][,baud=N]` (d1=/dev/ttyUSB0),
     /// a gauge per channel (stream only).
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub port: Vec<String>,
 
     /// Baud rate of `--port` (50 to 4000000) [default: 115200].
-    #[arg(long, global = true, allow_hyphen_values = true, value_parser = parse_baud)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_baud)]
     pub baud: Option<u32>,
 }
 
@@ -46,27 +50,61 @@ impl Globals {
             .unwrap_or_else(|| PathBuf::from("logs"))
     }
 
-    /// Refuses the global options `names` (e.g. `["--log-dir"]`) when given: they have no
-    /// meaning for `what`.
-    pub fn refuse(&self, names: &[&str], what: &str) -> Result<(), String> {
-        for &name in names {
-            let given = match name {
-                "--profile" => self.profile.is_some(),
-                "--log-dir" => self.log_dir.is_some(),
-                "--demo" => self.demo,
-                "--rate" => self.rate.is_some(),
-                "--port" => !self.port.is_empty(),
-                "--baud" => self.baud.is_some(),
-                other => {
-                    debug_assert!(false, "refuse: no global option {other}");
-                    false
-                }
-            };
-            if given {
-                return Err(format!("{name} has no meaning for {what}"));
-            }
+    /// The options of a subcommand that takes `takes` (e.g. `["--profile"]`): its `own`,
+    /// each completed by the same option given before the subcommand (`self`). An option
+    /// given before the subcommand that it does not take is refused: it has no meaning for
+    /// `what`, and is never ignored.
+    pub fn for_subcommand(
+        &self,
+        own: Globals,
+        takes: &[&str],
+        what: &str,
+    ) -> Result<Globals, String> {
+        let given = [
+            ("--profile", self.profile.is_some()),
+            ("--log-dir", self.log_dir.is_some()),
+            ("--demo", self.demo),
+            ("--rate", self.rate.is_some()),
+            ("--port", !self.port.is_empty()),
+            ("--baud", self.baud.is_some()),
+        ];
+        if let Some((name, _)) = given
+            .iter()
+            .find(|(name, given)| *given && !takes.contains(name))
+        {
+            return Err(format!("{name} has no meaning for {what}"));
         }
-        Ok(())
+        Ok(Globals {
+            profile: own.profile.or_else(|| self.profile.clone()),
+            log_dir: own.log_dir.or_else(|| self.log_dir.clone()),
+            demo: own.demo || self.demo,
+            rate: own.rate.or(self.rate),
+            port: if own.port.is_empty() {
+                self.port.clone()
+            } else {
+                own.port
+            },
+            baud: own.baud.or(self.baud),
+        })
+    }
+}
+
+/// `--profile`, the one option of the app a subcommand like `simulate` takes.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ProfileOpt {
+    /// A profile file, or a built-in name (single-3, single-4, two-6). Default: single-3, or
+    /// for a file given to re-process, the profile copy beside it.
+    #[arg(long)]
+    pub profile: Option<String>,
+}
+
+impl ProfileOpt {
+    /// As the app's options, the others not given.
+    pub fn globals(&self) -> Globals {
+        Globals {
+            profile: self.profile.clone(),
+            ..Globals::default()
+        }
     }
 }
 

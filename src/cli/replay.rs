@@ -13,6 +13,12 @@ use std::path::{Path, PathBuf};
 /// `cablescope replay`: feed a recorded session log back through the estimator.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReplayArgs {
+    /// The profile, for a log without its profile copy beside it (a file or a built-in name).
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Where the app's replay writes its new session log [default: logs].
+    #[arg(long)]
+    pub log_dir: Option<PathBuf>,
     /// The session log (CSV).
     pub log: PathBuf,
     /// Replay speed in the app (2 = twice as fast as recorded).
@@ -38,10 +44,6 @@ pub struct ReplayArgs {
 
 /// `cablescope replay --headless`.
 pub fn run(globals: &Globals, args: &ReplayArgs) -> Result<(), String> {
-    globals.refuse(
-        &["--log-dir", "--demo", "--rate", "--port", "--baud"],
-        "replay --headless",
-    )?;
     let mut profile = replay_profile(&args.log, globals.profile.as_deref())?;
     args.fit.apply_filter(&mut profile)?;
     match &args.output {

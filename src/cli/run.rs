@@ -3,6 +3,9 @@
 //! call [`run_args`] in-process.
 
 use super::args::{Cli, Command};
+use super::calibrate::CalibrateArgs;
+use super::globals::Globals;
+use super::plot::PlotArgs;
 use super::{app, calibrate, estimate, fake_device, plot, replay, simulate, stream};
 use crate::session::console::{STDOUT_CLOSED, note, stderr_failed};
 use clap::Parser;
@@ -42,12 +45,20 @@ where
 
 /// The subcommand of a parsed command line.
 fn dispatch(cli: &Cli) -> Result<(), String> {
-    let g = &cli.globals;
+    let top = &cli.globals;
     app::refuse_app_options(cli, cli.command.is_some())?;
+    let profile_only = |own: &super::globals::ProfileOpt, what: &str| {
+        top.for_subcommand(own.globals(), &["--profile"], what)
+    };
     match &cli.command {
-        Some(Command::Simulate { tensions, json }) => simulate::run(g, tensions, *json),
+        Some(Command::Simulate {
+            tensions,
+            json,
+            profile,
+        }) => simulate::run(&profile_only(profile, "simulate")?, tensions, *json),
         Some(Command::Estimate {
             displacements,
+            profile,
             slack,
             json,
             input,
@@ -57,12 +68,12 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             force,
             fit,
         }) => {
+            let g = profile_only(profile, "estimate")?;
             if !input.is_empty() {
                 super::clean_up_on_signals()?;
             }
             estimate::run(&estimate::EstimateArgs {
                 profile: g.profile.as_deref(),
-                globals: g,
                 displacements: displacements.as_deref(),
                 slack: slack.as_deref(),
                 json: *json,
@@ -74,18 +85,56 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
                 force: *force,
             })
         }
-        Some(Command::Stream(args)) => stream::run(g, args),
-        Some(Command::FakeDevice(args)) => fake_device::run(g, args),
-        Some(Command::Replay(args)) if !args.headless => app::replay(g, args),
+        Some(Command::Stream(args)) => {
+            let every = [
+                "--profile",
+                "--log-dir",
+                "--demo",
+                "--rate",
+                "--port",
+                "--baud",
+            ];
+            stream::run(
+                &top.for_subcommand(args.app.clone(), &every, "stream")?,
+                args,
+            )
+        }
+        Some(Command::FakeDevice(args)) => {
+            let own = Globals {
+                profile: args.profile.clone(),
+                rate: args.rate,
+                ..Globals::default()
+            };
+            let g = top.for_subcommand(own, &["--profile", "--rate"], "fake-device")?;
+            fake_device::run(&g, args)
+        }
         Some(Command::Replay(args)) => {
-            super::clean_up_on_signals()?;
-            replay::run(g, args)
+            let own = Globals {
+                profile: args.profile.clone(),
+                log_dir: args.log_dir.clone(),
+                ..Globals::default()
+            };
+            if args.headless {
+                let g = top.for_subcommand(own, &["--profile"], "replay --headless")?;
+                super::clean_up_on_signals()?;
+                replay::run(&g, args)
+            } else {
+                app::replay(
+                    &top.for_subcommand(own, &["--profile", "--log-dir"], "replay")?,
+                    args,
+                )
+            }
         }
         Some(Command::Calibrate(args)) => {
-            g.refuse(
-                &["--log-dir", "--demo", "--rate", "--port", "--baud"],
-                "calibrate",
-            )?;
+            let own = Globals {
+                profile: Some(args.profile.clone()).filter(|p| !p.trim().is_empty()),
+                ..Globals::default()
+            };
+            let g = top.for_subcommand(own, &["--profile"], "calibrate")?;
+            let args = &CalibrateArgs {
+                profile: g.profile.unwrap_or_default(),
+                ..args.clone()
+            };
             if args.profile.trim().is_empty() {
                 return Err("calibrate needs --profile (the profile to calibrate)".to_string());
             }
@@ -98,14 +147,19 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             calibrate::run(args)
         }
         Some(Command::Plot(args)) => {
-            g.refuse(
-                &["--log-dir", "--demo", "--rate", "--port", "--baud"],
-                "plot",
-            )?;
+            let own = Globals {
+                profile: args.profile.clone(),
+                ..Globals::default()
+            };
+            let g = top.for_subcommand(own, &["--profile"], "plot")?;
+            let args = &PlotArgs {
+                profile: g.profile,
+                ..args.clone()
+            };
             super::clean_up_on_signals()?;
             plot::run(args)
         }
-        None => app::run(g, cli.max_tension_n, cli.emit.as_deref()),
+        None => app::run(top, cli.max_tension_n, cli.emit.as_deref()),
     }
 }
 

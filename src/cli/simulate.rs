@@ -14,10 +14,6 @@ pub fn load_robot(spec: &str) -> Result<Robot, String> {
 
 /// `cablescope simulate`.
 pub fn run(globals: &Globals, tensions: &str, json: bool) -> Result<(), String> {
-    globals.refuse(
-        &["--log-dir", "--demo", "--rate", "--port", "--baud"],
-        "simulate",
-    )?;
     let robot = load_robot(globals.profile_or_default())?;
     let tensions = parse_list(tensions, "tension")?;
     let eq = solve_equilibrium(&robot, &tensions, None, &SolverOptions::default())

@@ -24,9 +24,13 @@ use std::time::{Duration, Instant};
 use time::OffsetDateTime;
 
 /// `cablescope stream`: estimate and log a live stream with no UI. The source (`--port` or
-/// `--demo`, with `--baud` or `--rate`), `--profile` and `--log-dir` are global options.
+/// `--demo`, with `--baud` or `--rate`), `--profile` and `--log-dir` are the app's options,
+/// taken here too.
 #[derive(Debug, Clone, clap::Args)]
 pub struct StreamArgs {
+    /// The robot, the log folder and the source.
+    #[command(flatten)]
+    pub app: Globals,
     /// Stop after this many samples.
     #[arg(long, conflicts_with = "duration", allow_negative_numbers = true)]
     pub samples: Option<u64>,

@@ -131,6 +131,65 @@ fn global_options_work_before_or_after_the_subcommand() {
 
 // ---- the property test over command lines ----
 
+#[test]
+fn each_subcommand_lists_and_takes_only_its_own_options() {
+    let app = [
+        "--profile",
+        "--log-dir",
+        "--demo",
+        "--rate",
+        "--port",
+        "--baud",
+    ];
+    for (subcommand, takes) in [
+        ("simulate", &["--profile"][..]),
+        ("estimate", &["--profile"][..]),
+        ("calibrate", &["--profile"][..]),
+        ("plot", &["--profile"][..]),
+        ("fake-device", &["--profile", "--rate"][..]),
+        ("replay", &["--profile", "--log-dir"][..]),
+        ("stream", &app[..]),
+    ] {
+        let (code, help, err) = run_cli(&[subcommand, "--help"]);
+        assert_eq!(code, 0, "{subcommand}: {err}");
+        for option in app {
+            let listed = help.lines().any(|l| {
+                l.trim_start()
+                    .strip_prefix(option)
+                    .is_some_and(|rest| rest.is_empty() || rest.starts_with(' '))
+            });
+            assert_eq!(
+                listed,
+                takes.contains(&option),
+                "{subcommand} --help and {option}:\n{help}"
+            );
+        }
+    }
+    // Before the subcommand: the subcommand's own when it takes it, else refused by name.
+    let (code, out, err) = run_cli(&[
+        "--profile",
+        "two-6",
+        "simulate",
+        "--tensions",
+        "0,1,0,0,0,0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("profile two-6"), "{out}");
+    let (code, _, err) = run_cli(&["--log-dir", "X", "simulate", "--tensions", "1,0,0"]);
+    assert_eq!(code, 2);
+    assert_eq!(
+        one_line(&err),
+        "cablescope: --log-dir has no meaning for simulate"
+    );
+    // After it, an option it does not take is clap's unknown argument.
+    let (code, _, err) = run_cli(&["simulate", "--tensions", "1,0,0", "--demo"]);
+    assert_eq!(code, 2);
+    assert!(
+        one_line(&err).contains("unexpected argument '--demo'"),
+        "{err}"
+    );
+}
+
 /// Values an option may get: sane, hostile and malformed.
 fn value() -> impl Strategy<Value = String> {
     prop_oneof![
