@@ -61,7 +61,7 @@ impl JointWork {
         JointWork {
             eq: Equilibrium {
                 tensions: vec![0.0; robot.actuating.len()],
-                q: nalgebra::DVector::zeros(robot.dof()),
+                q: nalgebra::DVector::zeros(robot.coordinate_count()),
                 eval,
                 iterations: 0,
                 residual: f64::INFINITY,
@@ -70,16 +70,16 @@ impl JointWork {
             analysis: Analysis::default(),
             free: Vec::with_capacity(robot.actuating.len()),
             analysis_at_warm: false,
-            step_q: Vec::with_capacity(robot.dof()),
+            step_q: Vec::with_capacity(robot.coordinate_count()),
             rhs: Vec::with_capacity(robot.sensing.len()),
             dt: Vec::with_capacity(robot.actuating.len()),
-            tmp: Vec::with_capacity(robot.dof()),
+            tmp: Vec::with_capacity(robot.coordinate_count()),
         }
     }
 
     /// Whether this storage has `robot`'s shape.
     pub fn fits(&self, robot: &Robot) -> bool {
-        self.eq.eval.fits(robot) && self.eq.q.len() == robot.dof()
+        self.eq.eval.fits(robot) && self.eq.q.len() == robot.coordinate_count()
     }
 }
 
@@ -240,7 +240,7 @@ fn fit_inner(
     let reuse = std::mem::replace(analysis_at_warm, false);
     free.clear();
     free.extend((0..r).filter(|j| !slack.contains(j)));
-    if !warm_lu.is_ok() || warm.tensions.len() != r || warm.q.len() != robot.dof() {
+    if !warm_lu.is_ok() || warm.tensions.len() != r || warm.q.len() != robot.coordinate_count() {
         return None;
     }
     // The first step from the warm state itself, unless its slack cables pull (another

@@ -557,7 +557,7 @@ mod tests {
         .unwrap();
         let jac = tip_jacobian(&robot, &eq);
         let h = 1e-6;
-        for k in 0..robot.dof() {
+        for k in 0..robot.coordinate_count() {
             let mut plus = eq.q.as_slice().to_vec();
             let mut minus = plus.clone();
             plus[k] += h;

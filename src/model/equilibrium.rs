@@ -161,50 +161,50 @@ impl Clone for EvalScratch {
 impl Evaluation {
     /// Storage for the evaluations of `robot` (all zero: call [`evaluate_into`] before use).
     pub fn zeros(robot: &Robot) -> Evaluation {
-        let dof = robot.dof();
+        let n_q = robot.coordinate_count();
         let n_act = robot.actuating.len();
         let n_sens = robot.sensing.len();
         Evaluation {
             tensions: vec![0.0; n_act],
-            residual_base: DVector::zeros(dof),
-            jacobian_base: DMatrix::zeros(dof, dof),
-            jacobian_per_tension: vec![DMatrix::zeros(dof, dof); n_act],
+            residual_base: DVector::zeros(n_q),
+            jacobian_base: DMatrix::zeros(n_q, n_q),
+            jacobian_per_tension: vec![DMatrix::zeros(n_q, n_q); n_act],
             per_tension_known: vec![true; n_act],
-            residual: DVector::zeros(dof),
-            jacobian: DMatrix::zeros(dof, dof),
-            d_residual_d_tension: DMatrix::zeros(dof, n_act),
+            residual: DVector::zeros(n_q),
+            jacobian: DMatrix::zeros(n_q, n_q),
+            d_residual_d_tension: DMatrix::zeros(n_q, n_act),
             sensing: DVector::zeros(n_sens),
-            d_sensing_dq: DMatrix::zeros(n_sens, dof),
+            d_sensing_dq: DMatrix::zeros(n_sens, n_q),
             actuation: DVector::zeros(n_act),
-            d_actuation_dq: DMatrix::zeros(n_act, dof),
+            d_actuation_dq: DMatrix::zeros(n_act, n_q),
             readings: DVector::zeros(robot.reading_count()),
-            d_readings_dq: DMatrix::zeros(robot.reading_count(), dof),
+            d_readings_dq: DMatrix::zeros(robot.reading_count(), n_q),
             d_readings_dt: readings_dt(robot),
             frames: Frames {
                 p: vec![Vector3::zeros(); robot.n + 1],
                 r: vec![Matrix3::identity(); robot.n + 1],
             },
-            twist_omega: vec![Vector3::zeros(); dof],
-            twist_v: vec![Vector3::zeros(); dof],
+            twist_omega: vec![Vector3::zeros(); n_q],
+            twist_v: vec![Vector3::zeros(); n_q],
             scratch: EvalScratch::default(),
         }
     }
 
     /// Whether this storage has the shape of `robot`'s evaluations.
     pub fn fits(&self, robot: &Robot) -> bool {
-        let dof = robot.dof();
-        self.residual.len() == dof
-            && self.jacobian.shape() == (dof, dof)
+        let n_q = robot.coordinate_count();
+        self.residual.len() == n_q
+            && self.jacobian.shape() == (n_q, n_q)
             && self.jacobian_per_tension.len() == robot.actuating.len()
             && self.per_tension_known.len() == robot.actuating.len()
-            && self.d_residual_d_tension.shape() == (dof, robot.actuating.len())
+            && self.d_residual_d_tension.shape() == (n_q, robot.actuating.len())
             && self.sensing.len() == robot.sensing.len()
             && self.readings.len() == robot.reading_count()
             && self.d_readings_dt.shape() == (robot.reading_count(), robot.actuating.len())
             && self.tensions.len() == robot.actuating.len()
             && self.frames.p.len() == robot.n + 1
-            && self.twist_omega.len() == dof
-            && self.twist_v.len() == dof
+            && self.twist_omega.len() == n_q
+            && self.twist_v.len() == n_q
     }
 }
 
@@ -248,7 +248,7 @@ fn readings_dt(robot: &Robot) -> DMatrix<f64> {
 /// and twists computed), with the tension terms of `eval.tensions`: the tensions the
 /// evaluation held before, which [`Evaluation::set_tensions`] then moves to the new ones.
 fn fill_readings(robot: &Robot, eval: &mut Evaluation) {
-    let dof = eval.residual.len();
+    let n_q = eval.residual.len();
     let n_sens = robot.sensing.len();
     let Evaluation {
         readings,
@@ -267,7 +267,7 @@ fn fill_readings(robot: &Robot, eval: &mut Evaluation) {
     for j in 0..n_sens {
         readings[j] = sensing[j] * 1e3;
     }
-    for l in 0..dof {
+    for l in 0..n_q {
         for j in 0..n_sens {
             d_readings_dq[(j, l)] = d_sensing_dq[(j, l)] * 1e3;
         }
@@ -275,14 +275,14 @@ fn fill_readings(robot: &Robot, eval: &mut Evaluation) {
     let mut row = n_sens;
     for e in &robot.encoders {
         readings[row] = actuation[e.cable] * 1e3;
-        for l in 0..dof {
+        for l in 0..n_q {
             d_readings_dq[(row, l)] = d_actuation_dq[(e.cable, l)] * 1e3;
         }
         row += 1;
     }
     for _ in &robot.load_cells {
         readings[row] = 0.0;
-        for l in 0..dof {
+        for l in 0..n_q {
             d_readings_dq[(row, l)] = 0.0;
         }
         row += 1;
@@ -293,7 +293,7 @@ fn fill_readings(robot: &Robot, eval: &mut Evaluation) {
         for a in 0..3 {
             readings[row + a] = p[a];
         }
-        for l in 0..dof {
+        for l in 0..n_q {
             let d = t.rotation * (twist_omega[l].cross(&tip) + twist_v[l]) * 1e3;
             for a in 0..3 {
                 d_readings_dq[(row + a, l)] = d[a];
@@ -322,7 +322,7 @@ fn evaluate_with(
         *eval = Evaluation::zeros(robot);
     }
     let n = robot.n;
-    let dof = 3 * n;
+    let n_q = 3 * n;
     let n_act = robot.actuating.len();
     let n_sens = robot.sensing.len();
     // The storage is moved out into locals for the computation and back at the end: the
@@ -399,9 +399,9 @@ fn evaluate_with(
         r[m + 1] = r[m] * jets[m].r;
     }
     omega.clear();
-    omega.extend((0..dof).map(|k| r[k / 3] * jets[k / 3].omega[k % 3]));
+    omega.extend((0..n_q).map(|k| r[k / 3] * jets[k / 3].omega[k % 3]));
     v.clear();
-    v.extend((0..dof).map(|k| r[k / 3] * jets[k / 3].v[k % 3] - omega[k].cross(&p[k / 3])));
+    v.extend((0..n_q).map(|k| r[k / 3] * jets[k / 3].v[k % 3] - omega[k].cross(&p[k / 3])));
 
     // Suffix sums over disks m+1..n (subsegment index m, 0-based): mass and first moment.
     let g = robot.gravity;
@@ -424,13 +424,13 @@ fn evaluate_with(
     // coordinate l upstream of k, omega_l . upstream[k]; downstream, (g x omega_k) . moved[l],
     // where moved[l] is how the first moment of the disks beyond l moves.
     upstream.clear();
-    upstream.extend((0..dof).map(|k| {
+    upstream.extend((0..n_q).map(|k| {
         let (mm, cm) = (mass_beyond[k / 3], moment_beyond[k / 3]);
         omega[k].cross(&cm.cross(&g)) + cm.cross(&g.cross(&omega[k])) + v[k].cross(&g) * mm
     }));
     moved.clear();
     moved.extend(
-        (0..dof).map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3]),
+        (0..n_q).map(|l| omega[l].cross(&moment_beyond[l / 3]) + v[l] * mass_beyond[l / 3]),
     );
     g_omega_all.clear();
     // Within a subsegment the twists' derivatives are taken in its proximal frame: with
@@ -438,7 +438,7 @@ fn evaluate_with(
     // `dom . (b x g_l) + M g_l . dv_l` for `g_l = R^T g`, `b = R^T (C - M p)` (two dot products
     // per entry instead of two rotations and two cross products).
     let mut local = (Vector3::zeros(), Vector3::zeros());
-    for k in 0..dof {
+    for k in 0..n_q {
         let m = k / 3;
         let (mm, cm) = (mass_beyond[m], moment_beyond[m]);
         if k % 3 == 0 {
@@ -460,7 +460,7 @@ fn evaluate_with(
     }
     // Off the diagonal blocks, column by column (the column-major storage in order): rows k
     // of later subsegments see column l upstream, rows of earlier ones see it downstream.
-    for (l, col) in jacobian.as_mut_slice().chunks_exact_mut(dof).enumerate() {
+    for (l, col) in jacobian.as_mut_slice().chunks_exact_mut(n_q).enumerate() {
         let ml = l / 3;
         for (x, up) in col[3 * (ml + 1)..]
             .iter_mut()
@@ -480,7 +480,7 @@ fn evaluate_with(
         grad: Matrix3::zeros(),
     };
     d_angle.clear();
-    d_angle.resize(dof, 0.0);
+    d_angle.resize(n_q, 0.0);
     d_actuation_dq.as_mut_slice().fill(0.0);
     for (j, cable) in robot.actuating.iter().enumerate() {
         let mu = robot.friction[j];
@@ -541,7 +541,7 @@ fn evaluate_with(
             // storage in order); each entry gets the same single product as before.
             let scale: [f64; 3] = std::array::from_fn(|a| mu * e * piece.grad[a]);
             if scale.iter().any(|s| *s != 0.0) {
-                let cols = unit.as_mut_slice().chunks_exact_mut(dof);
+                let cols = unit.as_mut_slice().chunks_exact_mut(n_q);
                 for (col, da) in cols.zip(&d_angle[..3 * (m + 1)]) {
                     let rows: &mut [f64; 3] =
                         (&mut col[3 * m..3 * m + 3]).try_into().expect("three rows");
@@ -642,11 +642,11 @@ impl Evaluation {
         // A cable's part of dQ/dq is block lower triangular (row block m sees the coordinates of
         // subsegments 0..=m only: its own piece and the turning angles upstream), so column l
         // adds rows from its own block down only.
-        let dof = self.jacobian.nrows();
+        let n_q = self.jacobian.nrows();
         for (t, unit) in tensions.iter().zip(&self.jacobian_per_tension) {
             if *t != 0.0 {
-                let cols = self.jacobian.as_mut_slice().chunks_exact_mut(dof);
-                for (l, (col, ucol)) in cols.zip(unit.as_slice().chunks_exact(dof)).enumerate() {
+                let cols = self.jacobian.as_mut_slice().chunks_exact_mut(n_q);
+                for (l, (col, ucol)) in cols.zip(unit.as_slice().chunks_exact(n_q)).enumerate() {
                     let top = 3 * (l / 3);
                     for (a, u) in col[top..].iter_mut().zip(&ucol[top..]) {
                         *a += u * *t;
@@ -829,9 +829,9 @@ fn solve_checked(
 ) -> Result<Equilibrium, SolveError> {
     let (q0, t0, eval0) = match start {
         Some(eq) => {
-            if eq.q.len() != robot.dof()
+            if eq.q.len() != robot.coordinate_count()
                 || eq.q.iter().any(|x| !x.is_finite())
-                || eq.eval.residual.len() != robot.dof()
+                || eq.eval.residual.len() != robot.coordinate_count()
             {
                 return Err(SolveError::BadStart);
             }
@@ -839,7 +839,7 @@ fn solve_checked(
             (eq.q.clone(), eq.tensions.clone(), eq.eval.clone())
         }
         None => {
-            let q = DVector::zeros(robot.dof());
+            let q = DVector::zeros(robot.coordinate_count());
             let t = vec![0.0; tensions.len()];
             let eval = evaluate(robot, q.as_slice(), &t);
             (q, t, eval)

@@ -163,7 +163,7 @@ impl Robot {
     }
 
     /// Number of generalized coordinates, `3 n`.
-    pub fn dof(&self) -> usize {
+    pub fn coordinate_count(&self) -> usize {
         3 * self.n
     }
 

@@ -21,8 +21,8 @@ fn variant(name: &str, friction: bool, gravity: bool) -> Robot {
     Robot::from_profile(&p)
 }
 
-fn random_q(rng: &mut Rng, dof: usize) -> Vec<f64> {
-    (0..dof)
+fn random_q(rng: &mut Rng, n_q: usize) -> Vec<f64> {
+    (0..n_q)
         .map(|k| {
             if k % 3 == 2 {
                 rng.range(-0.2, 0.2)
@@ -45,9 +45,9 @@ fn jacobians_match_central_differences() {
     for name in ["single-3", "single-4", "two-6"] {
         for (friction, gravity) in [(true, true), (false, true), (true, false), (false, false)] {
             let robot = variant(name, friction, gravity);
-            let dof = robot.dof();
+            let n_q = robot.coordinate_count();
             for trial in 0..4 {
-                let mut q = random_q(&mut rng, dof);
+                let mut q = random_q(&mut rng, n_q);
                 if trial == 3 {
                     // Tight bends (theta > 1 rad per subsegment) take the closed-form branch.
                     q.iter_mut().for_each(|x| *x *= 8.0);
@@ -57,9 +57,9 @@ fn jacobians_match_central_differences() {
                     .collect();
                 let ev = evaluate(&robot, &q, &t);
                 let h = 1e-6;
-                let mut fd_q = DMatrix::zeros(dof, dof);
-                let mut fd_s = DMatrix::zeros(robot.sensing.len(), dof);
-                for l in 0..dof {
+                let mut fd_q = DMatrix::zeros(n_q, n_q);
+                let mut fd_s = DMatrix::zeros(robot.sensing.len(), n_q);
+                for l in 0..n_q {
                     let (mut qp, mut qm) = (q.clone(), q.clone());
                     qp[l] += h;
                     qm[l] -= h;
@@ -67,7 +67,7 @@ fn jacobians_match_central_differences() {
                     fd_q.set_column(l, &((&ep.residual - &em.residual) / (2.0 * h)));
                     fd_s.set_column(l, &((&ep.sensing - &em.sensing) / (2.0 * h)));
                 }
-                let mut fd_t = DMatrix::zeros(dof, t.len());
+                let mut fd_t = DMatrix::zeros(n_q, t.len());
                 for j in 0..t.len() {
                     let (mut tp, mut tm) = (t.clone(), t.clone());
                     tp[j] += 1e-4;
@@ -107,7 +107,7 @@ fn friction_makes_the_jacobian_unsymmetric_and_gravity_keeps_it_symmetric() {
 fn local_displacements_match_the_world_frame_chain() {
     let mut rng = Rng::xorshift(7);
     let robot = robot("two-6");
-    let q = random_q(&mut rng, robot.dof());
+    let q = random_q(&mut rng, robot.coordinate_count());
     let ev = evaluate(&robot, &q, &[0.0; 6]);
     let frames = Frames::new(&q, robot.l0);
     for (j, c) in robot.sensing.iter().enumerate() {
@@ -242,7 +242,7 @@ fn large_tensions_converge_or_report_the_residual() {
 fn retensioning_an_evaluation_is_exact() {
     let robot = robot("two-6");
     let mut rng = Rng::xorshift(11);
-    let q = random_q(&mut rng, robot.dof());
+    let q = random_q(&mut rng, robot.coordinate_count());
     let mut ev = evaluate(&robot, &q, &[0.0; 6]);
     let t = [1.0, 0.0, 2.5, 0.3, 0.0, 4.0];
     ev.set_tensions(&t);
@@ -258,7 +258,7 @@ fn retensioning_an_evaluation_is_exact() {
 fn an_evaluation_for_the_pulling_cables_is_exact() {
     let robot = robot("two-6");
     let mut rng = Rng::xorshift(5);
-    let q = random_q(&mut rng, robot.dof());
+    let q = random_q(&mut rng, robot.coordinate_count());
     let t = [1.0, 0.0, 2.5, 0.0, 0.0, 4.0];
     let full = evaluate(&robot, &q, &t);
     let mut pulling = evaluate(&robot, &[0.0; 36], &[1.0; 6]);
