@@ -54,7 +54,7 @@ fn estimate(c: &mut Criterion) {
     c.bench_function("single-3 uncertainty of one estimate", |b| {
         b.iter(|| {
             let mut a =
-                Analysis::new(black_box(&eq), &free, &prev.measured_mm, single.sigma_mm()).unwrap();
+                Analysis::new(black_box(&eq), &free, single.readings(&prev.measured_mm)).unwrap();
             (
                 a.tensions_sd(3),
                 a.tip_sd_mm(single.robot(), &eq),

@@ -4,6 +4,7 @@
 //! a free tension that comes out negative is fixed at zero and the fit is run again.
 
 use super::bound::SearchBound;
+use super::uncertainty::Readings;
 use crate::model::equilibrium::solve_equilibrium_signed;
 use crate::model::{Equilibrium, Robot, SolveError, SolverOptions};
 use argmin::core::{Error as ArgminError, Executor, Jacobian, Operator, State};
@@ -100,8 +101,8 @@ impl Operator for TensionProblem<'_> {
 
     /// Model minus measured sensing displacement, in units of each reading's sigma.
     fn apply(&self, p: &Self::Param) -> Result<Self::Output, ArgminError> {
-        let measured = self.ctx.measured_mm;
-        let sigma = self.ctx.sigma_mm;
+        let measured = self.ctx.readings.values;
+        let sigma = self.ctx.readings.sigma_mm;
         let r = self.at(p, |eq| {
             na::DVector::from_fn(measured.len(), |i, _| {
                 (eq.eval.readings[i] - measured[i]) / sigma[i]
@@ -129,7 +130,7 @@ impl Jacobian for TensionProblem<'_> {
         let s = self
             .at(p, sensitivities)?
             .ok_or_else(|| ArgminError::msg("singular equilibrium Jacobian"))?;
-        let sigma = self.ctx.sigma_mm;
+        let sigma = self.ctx.readings.sigma_mm;
         Ok(na::DMatrix::from_fn(s.nrows(), self.free.len(), |i, k| {
             s[(i, self.free[k])] / sigma[i]
         }))
@@ -160,11 +161,9 @@ impl Default for FitOptions {
 pub struct FitContext<'a> {
     /// The robot.
     pub robot: &'a Robot,
-    /// Every reading of the sample, in [`Robot::channels`] order [mm; N for a load cell].
-    pub measured_mm: &'a [f64],
-    /// The standard deviation of each reading \[mm\]: the fit minimises
+    /// Every reading of the sample and its sigma: the fit minimises
     /// `sum ((measured - model) / sigma)^2`.
-    pub sigma_mm: &'a [f64],
+    pub readings: Readings<'a>,
     /// Settings of the equilibrium solver.
     pub solver: &'a SolverOptions,
     /// Settings of the fit.
@@ -224,7 +223,7 @@ pub fn fit_tensions(
                 let model_mm = eq.eval.readings.as_slice().to_vec();
                 let rms_mm = rms(model_mm
                     .iter()
-                    .zip(ctx.measured_mm)
+                    .zip(ctx.readings.values)
                     .take(robot.sensing.len())
                     .map(|(a, b)| b - a));
                 return Ok(Fit {
@@ -291,7 +290,7 @@ fn gauss_newton(
     let gn = GaussNewton::new()
         .with_gamma(gamma)
         .map_err(ls_error)?
-        .with_tolerance(ctx.opts.tolerance_mm / mean_sigma(ctx.sigma_mm))
+        .with_tolerance(ctx.opts.tolerance_mm / mean_sigma(ctx.readings.sigma_mm))
         .map_err(ls_error)?;
     let init = na::DVector::from_column_slice(guess);
     let result = Executor::new(problem, gn)

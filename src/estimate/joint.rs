@@ -21,7 +21,7 @@
 use super::bound::SearchBound;
 use super::dense::{DenseLu, max_abs};
 use super::nonnegative;
-use super::uncertainty::Analysis;
+use super::uncertainty::{Analysis, Readings};
 use crate::model::equilibrium::evaluate_pulling_into;
 use crate::model::{Equilibrium, Evaluation, Robot, SolverOptions};
 
@@ -86,8 +86,7 @@ impl JointWork {
 /// What a joint fit shares with the estimator.
 pub struct JointContext<'a> {
     pub robot: &'a Robot,
-    pub measured_mm: &'a [f64],
-    pub sigma_mm: &'a [f64],
+    pub readings: Readings<'a>,
     pub solver: &'a SolverOptions,
     /// In a search, the best score any slack choice has reached so far: a fit whose `chi2`,
     /// or the `chi2` its linearization promises with every tension `>= 0`, is far worse
@@ -107,10 +106,11 @@ pub enum JointFailure {
 
 /// `chi2` of measured minus model sensing displacements, weighed by their sigma.
 fn chi2_at(ctx: &JointContext, eval: &Evaluation) -> f64 {
-    ctx.measured_mm
+    ctx.readings
+        .values
         .iter()
         .zip(eval.readings.iter())
-        .zip(ctx.sigma_mm)
+        .zip(ctx.readings.sigma_mm)
         .map(|((m, d), s)| ((m - d) / s).powi(2))
         .sum()
 }
@@ -133,24 +133,21 @@ fn linearize(
     w.step_q.extend(eval.residual.iter().map(|r| -r));
     // Reused only with the same free cables and the same noise (the app can change the
     // noise between samples).
-    if reuse
-        && analysis.free == free
-        && analysis.weigh_readings(eval, ctx.measured_mm, ctx.sigma_mm)
-    {
+    if reuse && analysis.free == free && analysis.weigh_readings(eval, ctx.readings) {
         if !lu.solve_in_place(w.step_q, w.tmp) {
             return false;
         }
-    } else if !analysis.update_solving(eval, lu, free, ctx.measured_mm, ctx.sigma_mm, w.step_q) {
+    } else if !analysis.update_solving(eval, lu, free, ctx.readings, w.step_q) {
         return false;
     }
     // Residuals the tension step is fitted to: W^(1/2) (measured - delta - Dq step_q).
-    let n = ctx.measured_mm.len();
+    let n = ctx.readings.values.len();
     w.rhs.clear();
     w.rhs.extend((0..n).map(|i| {
         let moved: f64 = (0..w.step_q.len())
             .map(|l| eval.d_readings_dq[(i, l)] * w.step_q[l])
             .sum();
-        analysis.weighted_r[i] - moved / ctx.sigma_mm[i]
+        analysis.weighted_r[i] - moved / ctx.readings.sigma_mm[i]
     }));
     w.dt.clear();
     w.dt.resize(free.len(), 0.0);
@@ -177,7 +174,7 @@ fn promised_chi2(
     tensions: &[f64],
     rhs: &[f64],
 ) -> Option<f64> {
-    let n = ctx.measured_mm.len();
+    let n = ctx.readings.values.len();
     let mut t = [0.0; nonnegative::MAX_FREE];
     if free.len() > t.len() {
         return None;
@@ -315,7 +312,7 @@ fn fit_inner(
         let judged = round_iterations == judged_at;
         if judged
             && let Some(bound) = ctx.bound
-            && bound.far_worse(chi2_at(ctx, &eq.eval), ctx.measured_mm.len())
+            && bound.far_worse(chi2_at(ctx, &eq.eval), ctx.readings.values.len())
         {
             return Some(Err(JointFailure::Abandoned));
         }
@@ -323,16 +320,15 @@ fn fit_inner(
         // iterate's dq/dT (one step under TENSION_STEP_N away, solved with `lu`) refined
         // against this Jacobian, or a new factorization when that is not exact enough.
         let converged = step_t < TENSION_STEP_N && eq.residual <= tol;
-        let near = converged
-            && lu_at_previous
-            && analysis.update_near(&eq.eval, lu, free, ctx.measured_mm, ctx.sigma_mm);
+        let near =
+            converged && lu_at_previous && analysis.update_near(&eq.eval, lu, free, ctx.readings);
         if !near {
             if !lu.factor(&eq.eval.jacobian) {
                 return None;
             }
             lu_at_previous = true;
             let linearized = if converged {
-                analysis.update(&eq.eval, lu, free, ctx.measured_mm, ctx.sigma_mm)
+                analysis.update(&eq.eval, lu, free, ctx.readings)
             } else {
                 linearize(ctx, &eq.eval, lu, free, analysis, &mut buffers, false)
             };
@@ -347,7 +343,7 @@ fn fit_inner(
             if judged
                 && let Some(bound) = ctx.bound
                 && promised_chi2(ctx, analysis, free, &eq.tensions, buffers.rhs)
-                    .is_some_and(|p| bound.far_worse(p, ctx.measured_mm.len()))
+                    .is_some_and(|p| bound.far_worse(p, ctx.readings.values.len()))
             {
                 return Some(Err(JointFailure::Abandoned));
             }

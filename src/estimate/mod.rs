@@ -29,6 +29,7 @@ use bound::SearchBound;
 use fit::{Fit, FitContext, FitOptions, fit_tensions, sensitivities};
 use slack::{Choice, Verdict};
 use std::time::{Duration, Instant};
+pub use uncertainty::Readings;
 use uncertainty::{Analysis, FitTest, NO_TEST_REASON, fit_test};
 
 pub use filter::{FilterSettings, Filtered, TensionFilter};
@@ -377,13 +378,14 @@ struct Candidate {
 }
 
 impl Candidate {
-    fn new(choice: Choice, fit: Fit, measured_mm: &[f64], sigma_mm: &[f64], tau: f64) -> Self {
-        let residual: Vec<f64> = measured_mm
+    fn new(choice: Choice, fit: Fit, readings: Readings, tau: f64) -> Self {
+        let residual: Vec<f64> = readings
+            .values
             .iter()
             .zip(&fit.model_mm)
             .map(|(m, d)| m - d)
             .collect();
-        let chi2 = uncertainty::chi2(&residual, sigma_mm);
+        let chi2 = uncertainty::chi2(&residual, readings.sigma_mm);
         let pulling = fit.free.iter().filter(|&&j| fit.tensions[j] > 0.0).count();
         Candidate {
             choice,
@@ -487,6 +489,14 @@ impl Estimator {
     /// reading that the fit uses \[mm\].
     pub fn sigma_mm(&self) -> &[f64] {
         &self.sigma_mm
+    }
+
+    /// `values` (one sample, every channel) with the sigma the fit weighs them by.
+    pub fn readings<'a>(&'a self, values: &'a [f64]) -> Readings<'a> {
+        Readings {
+            values,
+            sigma_mm: &self.sigma_mm,
+        }
     }
 
     /// The instrument noise of each sensing channel \[mm\].
@@ -696,7 +706,7 @@ impl Estimator {
                 .ok()?;
             *iterations += fit.iterations;
             let mut analysis =
-                Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm)?;
+                Analysis::new(&fit.equilibrium, &fit.free, self.readings(measured_mm))?;
             let unexplained = w.unexplained_chi2;
             match self.verdict(
                 &mut analysis,
@@ -813,7 +823,7 @@ impl Estimator {
         let mut ranked: Vec<(f64, Choice)> = choices
             .into_iter()
             .map(|c| {
-                let rank = linear_rms(lin, &self.free_cables(&c.held), measured_mm, &self.sigma_mm);
+                let rank = linear_rms(lin, &self.free_cables(&c.held), self.readings(measured_mm));
                 (rank, c)
             })
             .collect();
@@ -883,7 +893,7 @@ impl Estimator {
         let measured_mm = fits.measured_mm;
         let fit = self.fit_choice_joint(&choice.held, lin, fits, work)?;
         let mut iterations = fit.iterations;
-        let mut best = Candidate::new(choice, fit, measured_mm, &self.sigma_mm, tau);
+        let mut best = Candidate::new(choice, fit, self.readings(measured_mm), tau);
         while parsimony && best.pulling > 0 {
             // The joint fit leaves its analysis in `work`; the nested one does not.
             let own;
@@ -893,8 +903,7 @@ impl Estimator {
                 match Analysis::new(
                     &best.fit.equilibrium,
                     &best.fit.free,
-                    measured_mm,
-                    &self.sigma_mm,
+                    self.readings(measured_mm),
                 ) {
                     Some(a) => {
                         own = a;
@@ -924,7 +933,7 @@ impl Estimator {
                 held,
                 base: best.choice.base,
             };
-            let next = Candidate::new(choice, fit, measured_mm, &self.sigma_mm, tau);
+            let next = Candidate::new(choice, fit, self.readings(measured_mm), tau);
             if !next.beats(&best) {
                 break;
             }
@@ -956,8 +965,7 @@ impl Estimator {
         let measured_mm = fits.measured_mm;
         let ctx = JointContext {
             robot: &self.robot,
-            measured_mm,
-            sigma_mm: &self.sigma_mm,
+            readings: self.readings(measured_mm),
             solver: &self.opts.solver,
             bound: Some(fits.bound),
         };
@@ -1003,12 +1011,11 @@ impl Estimator {
         bound: Option<&SearchBound>,
     ) -> Result<Fit, fit::FitError> {
         let free = self.free_cables(held);
-        let guess = linear_guess(start, &free, measured_mm, &self.sigma_mm);
+        let guess = linear_guess(start, &free, self.readings(measured_mm));
         let start = start.eq;
         let ctx = FitContext {
             robot: &self.robot,
-            measured_mm,
-            sigma_mm: &self.sigma_mm,
+            readings: self.readings(measured_mm),
             solver: &self.opts.solver,
             opts: &self.opts.fit,
             bound,
@@ -1030,7 +1037,7 @@ impl Estimator {
         let n_act = self.robot.actuating.len();
         let fitted = outcome.and_then(|(choice, fit): (Choice, Fit)| {
             analysis
-                .or_else(|| Analysis::new(&fit.equilibrium, &fit.free, measured_mm, &self.sigma_mm))
+                .or_else(|| Analysis::new(&fit.equilibrium, &fit.free, self.readings(measured_mm)))
                 .map(|a| (choice, fit, a))
                 .ok_or(Failure::SingularJacobian)
         });
@@ -1296,9 +1303,12 @@ impl Estimate {
 fn linear_fit(
     start: &Start,
     free: &[usize],
-    measured_mm: &[f64],
-    sigma_mm: &[f64],
+    readings: Readings,
 ) -> Option<(nalgebra::DVector<f64>, f64)> {
+    let Readings {
+        values: measured_mm,
+        sigma_mm,
+    } = readings;
     let computed;
     let s = match start.s {
         Some(s) => s,
@@ -1341,14 +1351,14 @@ struct Start<'a> {
 }
 
 /// The weighted RMS the linearized fit predicts for a slack choice (infinite when it has none).
-fn linear_rms(start: &Start, free: &[usize], measured_mm: &[f64], sigma_mm: &[f64]) -> f64 {
-    linear_fit(start, free, measured_mm, sigma_mm).map_or(f64::INFINITY, |(_, r)| r)
+fn linear_rms(start: &Start, free: &[usize], readings: Readings) -> f64 {
+    linear_fit(start, free, readings).map_or(f64::INFINITY, |(_, r)| r)
 }
 
 /// Initial free tensions from the linearization at `start`: weighted least squares of
 /// `S_free dT = measured - delta(start)`, added to the start's tensions, clamped at zero.
-fn linear_guess(start: &Start, free: &[usize], measured_mm: &[f64], sigma_mm: &[f64]) -> Vec<f64> {
-    match linear_fit(start, free, measured_mm, sigma_mm) {
+fn linear_guess(start: &Start, free: &[usize], readings: Readings) -> Vec<f64> {
+    match linear_fit(start, free, readings) {
         Some((dt, _)) => free
             .iter()
             .enumerate()

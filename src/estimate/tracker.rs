@@ -167,8 +167,7 @@ impl Tracker {
         };
         let ctx = JointContext {
             robot,
-            measured_mm,
-            sigma_mm: est.sigma_mm(),
+            readings: est.readings(measured_mm),
             solver: &est.options().solver,
             bound: None,
         };

@@ -102,22 +102,28 @@ pub struct Analysis {
     tip_jac: DMatrix<f64>,
 }
 
+/// One sample's readings as the fit weighs them: every value, in [`Robot::channels`] order
+/// [mm; N for a load cell], and the standard deviation of each (`W = diag(1 / sigma^2)`).
+///
+/// [`Robot::channels`]: crate::model::Robot::channels
+#[derive(Debug, Clone, Copy)]
+pub struct Readings<'a> {
+    /// The readings [mm; N for a load cell].
+    pub values: &'a [f64],
+    /// The standard deviation of each [mm; N for a load cell].
+    pub sigma_mm: &'a [f64],
+}
+
 impl Analysis {
-    /// The analysis at equilibrium `eq` with free cables `free`, readings `measured_mm` and
-    /// their standard deviations `sigma_mm`. None when the equilibrium Jacobian is singular.
-    pub fn new(
-        eq: &Equilibrium,
-        free: &[usize],
-        measured_mm: &[f64],
-        sigma_mm: &[f64],
-    ) -> Option<Analysis> {
+    /// The analysis at equilibrium `eq` with free cables `free` and `readings`. None when the
+    /// equilibrium Jacobian is singular.
+    pub fn new(eq: &Equilibrium, free: &[usize], readings: Readings) -> Option<Analysis> {
         let mut lu = DenseLu::default();
         if !lu.factor(&eq.eval.jacobian) {
             return None;
         }
         let mut a = Analysis::default();
-        a.update(&eq.eval, &lu, free, measured_mm, sigma_mm)
-            .then_some(a)
+        a.update(&eq.eval, &lu, free, readings).then_some(a)
     }
 
     /// Recomputes the analysis in place at the model evaluation `eval` (an equilibrium's),
@@ -128,10 +134,9 @@ impl Analysis {
         eval: &Evaluation,
         lu: &DenseLu,
         free: &[usize],
-        measured_mm: &[f64],
-        sigma_mm: &[f64],
+        readings: Readings,
     ) -> bool {
-        self.update_solving(eval, lu, free, measured_mm, sigma_mm, &mut [])
+        self.update_solving(eval, lu, free, readings, &mut [])
     }
 
     /// [`Analysis::update`] that also solves `(dQ/dq) x = extra` in place (`extra` of length
@@ -141,11 +146,10 @@ impl Analysis {
         eval: &Evaluation,
         lu: &DenseLu,
         free: &[usize],
-        measured_mm: &[f64],
-        sigma_mm: &[f64],
+        readings: Readings,
         extra: &mut [f64],
     ) -> bool {
-        self.update_with(eval, lu, false, free, measured_mm, sigma_mm, extra)
+        self.update_with(eval, lu, false, free, readings, extra)
     }
 
     /// [`Analysis::update`] at `eval` from this analysis' own `dq/dT` at a nearby point (the
@@ -159,10 +163,9 @@ impl Analysis {
         eval: &Evaluation,
         lu_near: &DenseLu,
         free: &[usize],
-        measured_mm: &[f64],
-        sigma_mm: &[f64],
+        readings: Readings,
     ) -> bool {
-        self.update_with(eval, lu_near, true, free, measured_mm, sigma_mm, &mut [])
+        self.update_with(eval, lu_near, true, free, readings, &mut [])
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -172,14 +175,17 @@ impl Analysis {
         lu: &DenseLu,
         near: bool,
         free: &[usize],
-        measured_mm: &[f64],
-        sigma_mm: &[f64],
+        readings: Readings,
         extra: &mut [f64],
     ) -> bool {
-        let (dof, r) = eval.d_residual_d_tension.shape();
+        let (n_q, r) = eval.d_residual_d_tension.shape();
+        let Readings {
+            values: measured_mm,
+            sigma_mm,
+        } = readings;
         let n = measured_mm.len();
-        if self.dq_dt.shape() != (dof, r) {
-            self.dq_dt = DMatrix::zeros(dof, r);
+        if self.dq_dt.shape() != (n_q, r) {
+            self.dq_dt = DMatrix::zeros(n_q, r);
         }
         if self.sensitivities.shape() != (n, r) {
             self.sensitivities = DMatrix::zeros(n, r);
@@ -190,7 +196,7 @@ impl Analysis {
         }
         // The block [-dQ/dT | extra], solved at once.
         let with_extra = !extra.is_empty();
-        if with_extra && extra.len() != dof {
+        if with_extra && extra.len() != n_q {
             return false;
         }
         let qt = eval.d_residual_d_tension.as_slice();
@@ -221,13 +227,13 @@ impl Analysis {
             }
             self.dq_dt
                 .as_mut_slice()
-                .copy_from_slice(&self.block[..dof * r]);
-            extra.copy_from_slice(&self.block[dof * r..]);
+                .copy_from_slice(&self.block[..n_q * r]);
+            extra.copy_from_slice(&self.block[n_q * r..]);
         }
         // S = (dh/dq) (dq/dT) + dh/dT by hand: the matrix product's packing buffers allocate.
         for c in 0..r {
             for i in 0..n {
-                self.sensitivities[(i, c)] = (0..dof)
+                self.sensitivities[(i, c)] = (0..n_q)
                     .map(|l| eval.d_readings_dq[(i, l)] * self.dq_dt[(l, c)])
                     .sum::<f64>()
                     + eval.d_readings_dt[(i, c)];
@@ -298,20 +304,15 @@ impl Analysis {
         self.decompose()
     }
 
-    /// Weighs new readings `measured_mm` against the same evaluation: `W^(1/2) r` again, the
-    /// linearization unchanged. False (nothing changed) when `sigma_mm` is not the noise the
+    /// Weighs new `readings` against the same evaluation: `W^(1/2) r` again, the
+    /// linearization unchanged. False (nothing changed) when their sigma is not the one the
     /// sensitivities were weighed with: the whole analysis must then be updated.
-    pub fn weigh_readings(
-        &mut self,
-        eval: &Evaluation,
-        measured_mm: &[f64],
-        sigma_mm: &[f64],
-    ) -> bool {
-        if self.sigma_mm != sigma_mm || self.weighted_r.len() != measured_mm.len() {
+    pub fn weigh_readings(&mut self, eval: &Evaluation, readings: Readings) -> bool {
+        if self.sigma_mm != readings.sigma_mm || self.weighted_r.len() != readings.values.len() {
             return false;
         }
         for (i, w) in self.weighted_r.iter_mut().enumerate() {
-            *w = (measured_mm[i] - eval.readings[i]) / sigma_mm[i];
+            *w = (readings.values[i] - eval.readings[i]) / readings.sigma_mm[i];
         }
         true
     }
