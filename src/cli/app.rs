@@ -72,9 +72,17 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
 
 /// A recorded session log replayed into the app at its `--speed`.
 pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
-    if args.output.is_some() {
-        return Err("--output is for replay --headless: add --headless".into());
+    for (given, flag) in [
+        (args.output.is_some(), "--output"),
+        (args.output_dir.is_some(), "--output-dir"),
+        (args.jobs.is_some(), "--jobs"),
+        (args.force, "--force"),
+    ] {
+        if given {
+            return Err(format!("{flag} is for replay --headless: add --headless"));
+        }
     }
+    let log = args.log()?;
     let fit = &args.fit;
     for (given, flag, key) in [
         (fit.noise_mm.is_some(), "--noise-mm", "n"),
@@ -88,7 +96,7 @@ pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
         }
     }
     crate::tui::run_replay(
-        &args.log,
+        log,
         g.profile.as_deref(),
         args.speed,
         &g.log_dir_or_default(),

@@ -166,3 +166,84 @@ fn wrong_combinations_are_refused_in_one_line() {
     }
     assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none());
 }
+
+#[test]
+fn several_logs_replayed_headless_at_once_write_what_each_alone_would() {
+    let dir = TempDir::new("many-replay");
+    let logs: Vec<PathBuf> = [("r1", "800"), ("r2", "400")]
+        .iter()
+        .map(|(n, r)| session(dir.path(), n, r, "2000"))
+        .collect();
+    let (l1, l2) = (logs[0].to_str().unwrap(), logs[1].to_str().unwrap());
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let (code, stdout, err) = run_cli(&[
+        "replay",
+        l1,
+        l2,
+        "--headless",
+        "--output-dir",
+        o,
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for log in &logs {
+        let name = log.file_name().unwrap();
+        assert!(
+            stdout.contains(&format!("== {} -> ", log.display())),
+            "{stdout}"
+        );
+        let alone = dir.path().join(format!("alone-{}", name.to_string_lossy()));
+        let (code, _, err) = run_cli(&[
+            "replay",
+            log.to_str().unwrap(),
+            "--headless",
+            "--output",
+            alone.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let strip = |path: &Path| -> Vec<String> {
+            std::fs::read_to_string(path)
+                .unwrap()
+                .lines()
+                .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
+                .collect()
+        };
+        assert_eq!(strip(&out.join(name)), strip(&alone));
+    }
+    // What one log alone takes, refused with several; the app's replay takes one.
+    for (args, says) in [
+        (
+            vec!["replay", l1, l2, "--headless", "--output", o],
+            "several are replayed with --headless --output-dir",
+        ),
+        (
+            vec!["replay", l1, l2],
+            "several are replayed with --headless --output-dir",
+        ),
+        (
+            vec!["replay", l1, "--headless", "--output", o, "--jobs", "2"],
+            "--jobs is for several logs",
+        ),
+        (vec!["replay", l1, "--output-dir", o], "add --headless"),
+        (
+            vec![
+                "replay",
+                l1,
+                l2,
+                "--headless",
+                "--output-dir",
+                o,
+                "--emit",
+                "-",
+            ],
+            "--emit is for one log",
+        ),
+    ] {
+        let (code, stdout, err) = run_cli(&args);
+        assert_eq!(code, 2, "{args:?}: {stdout}{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
