@@ -16,6 +16,11 @@ pub struct DeviceArgs {
     /// sample spread wider is refused, never mixed (default: 100).
     #[arg(long, allow_hyphen_values = true)]
     pub max_skew_ms: Option<f64>,
+    /// With a gauge per channel: ask every gauge for a reading each MS milliseconds (1 to
+    /// 60000), for gauges that send only when asked (Mitutoyo in virtual-COM mode, Sylvac);
+    /// a port's own poll=MS overrides it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub poll: Option<String>,
 }
 
 impl DeviceArgs {
@@ -25,6 +30,18 @@ impl DeviceArgs {
             .as_deref()
             .map_or(Ok(DeviceFormat::default()), DeviceFormat::parse)
             .map_err(String::from)
+    }
+
+    /// `--poll` (None when not given), refused outside its range.
+    pub fn poll(&self) -> Result<Option<Duration>, String> {
+        self.poll
+            .as_deref()
+            .map(|ms| {
+                crate::stream::gauges::parse_poll_ms(ms).ok_or_else(|| {
+                    format!("--poll must be a number of ms from 1 to 60000 (got {ms})")
+                })
+            })
+            .transpose()
     }
 
     /// `--max-skew-ms` (100 when not given), refused outside its range.

@@ -37,6 +37,10 @@ pub struct FakeDeviceArgs {
     /// plotter.
     #[arg(long)]
     pub format: Option<String>,
+    /// Send a reading only when asked, as a gauge in virtual-COM mode does (mitutoyo: `1`
+    /// CR, sylvac: `?` CR); --rate is then ignored.
+    #[arg(long)]
+    pub polled: bool,
 }
 
 /// `cablescope fake-device`.
@@ -70,8 +74,15 @@ pub fn run(g: &Globals, args: &FakeDeviceArgs) -> Result<(), String> {
             format.name()
         ));
     }
+    if args.polled && format.request().is_none() {
+        return Err(format!(
+            "--polled: a {} device sends on its own; polled gauges are mitutoyo and sylvac",
+            format.name()
+        ));
+    }
     let opts = FakeDeviceOptions {
         speaks: crate::stream::fake_device::Speaks { format, channel },
+        polled: args.polled,
         profile,
         rate_hz,
         garbage_every: args.garbage_every,

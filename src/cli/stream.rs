@@ -12,7 +12,7 @@ use crate::session::{
     TareKind,
 };
 use crate::stream::demo::DEFAULT_RATE;
-use crate::stream::gauges::gauge_ports;
+use crate::stream::gauges::{PortDefaults, gauge_ports};
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::{SourceEvent, SourceSpec};
 use std::collections::VecDeque;
@@ -69,12 +69,27 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             return Err("--rate is the rate of --demo; a port streams at its own rate".into());
         }
         (Some(_), false) if gauges => SourceSpec::Gauges {
-            ports: gauge_ports(&g.port, &profile, format, g.baud)?,
+            ports: gauge_ports(
+                &g.port,
+                &profile,
+                PortDefaults {
+                    format,
+                    baud: g.baud,
+                    poll: args.device.poll()?,
+                },
+            )?,
             max_skew: args.device.max_skew()?,
         },
         (Some(path), false) => {
-            if args.device.max_skew_ms.is_some() {
-                return Err("--max-skew-ms is for a gauge per channel (--port CH=PATH ...)".into());
+            for (given, flag) in [
+                (args.device.max_skew_ms.is_some(), "--max-skew-ms"),
+                (args.device.poll.is_some(), "--poll"),
+            ] {
+                if given {
+                    return Err(format!(
+                        "{flag} is for a gauge per channel (--port CH=PATH ...)"
+                    ));
+                }
             }
             if format.one_reading() && profile.channels().len() > 1 {
                 return Err(format!(
@@ -93,8 +108,13 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
             }
-            if args.device.format.is_some() || args.device.max_skew_ms.is_some() {
-                return Err("--format and --max-skew-ms are of --port, not of --demo".into());
+            if args.device.format.is_some()
+                || args.device.max_skew_ms.is_some()
+                || args.device.poll.is_some()
+            {
+                return Err(
+                    "--format, --max-skew-ms and --poll are of --port, not of --demo".into(),
+                );
             }
             SourceSpec::Demo {
                 rate_hz: g.rate.unwrap_or(DEFAULT_RATE),

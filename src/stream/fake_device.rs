@@ -28,6 +28,8 @@ pub struct FakeDeviceOptions {
     pub seed: u64,
     /// How the lines are written, and which channel alone a gauge sends.
     pub speaks: Speaks,
+    /// Send a reading only when the format's request arrives (a polled gauge).
+    pub polled: bool,
 }
 
 /// What a fake device sends: a format, and for a gauge the one channel it reads (an index
@@ -152,6 +154,49 @@ pub fn write_stream(
         }
     }
     out.flush().or_else(ignore_timeout)?;
+    Ok(written)
+}
+
+/// A polled gauge: one reading (of the demo at the time since the start) for every request
+/// line (the format's [`DeviceFormat::request`]) read from `port`, until `opts.lines` or
+/// `stop`. Other lines are ignored, as a gauge ignores what it does not know.
+pub fn answer_requests(
+    port: &mut (impl std::io::Read + Write),
+    generator: &mut DemoGenerator,
+    units: &Units,
+    opts: &FakeDeviceOptions,
+    stop: &AtomicBool,
+) -> std::io::Result<Written> {
+    let request = opts.speaks.format.request().unwrap_or(b"\r");
+    let request = request.trim_ascii();
+    let counts: Vec<bool> = (0..units.channels()).map(|j| units.in_counts(j)).collect();
+    let started = std::time::Instant::now();
+    let mut written = Written::default();
+    let mut line = Vec::new();
+    let mut buf = [0u8; 256];
+    while opts.lines.is_none_or(|n| written.good < n) && !stop.load(Ordering::Relaxed) {
+        let n = match port.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::Interrupted) => continue,
+            Err(e) => return Err(e),
+        };
+        for &b in &buf[..n] {
+            if b != b'\r' && b != b'\n' {
+                line.push(b);
+                continue;
+            }
+            if line.trim_ascii() == request {
+                let t = started.elapsed().as_secs_f64();
+                let values = units.from_mm(&generator.reading(t).measured_mm);
+                let text = opts.speaks.line(t, &values, units.kinds(), &counts);
+                write_fully(port, text.as_bytes(), stop)?;
+                written.good += 1;
+            }
+            line.clear();
+        }
+    }
+    port.flush().or_else(ignore_timeout)?;
     Ok(written)
 }
 
@@ -281,13 +326,12 @@ pub fn run_fake_device(
         return Err(e.into());
     }
     let mut generator = DemoGenerator::new(Robot::from_profile(&opts.profile), opts.seed);
-    let result = write_stream(
-        &mut master,
-        &mut generator,
-        &Units::for_profile(&opts.profile),
-        opts,
-        stop,
-    );
+    let units = Units::for_profile(&opts.profile);
+    let result = if opts.polled {
+        answer_requests(&mut master, &mut generator, &units, opts, stop)
+    } else {
+        write_stream(&mut master, &mut generator, &units, opts, stop)
+    };
     if opts.lines.is_some() && !stop.load(Ordering::Relaxed) {
         // Let the reader take what is buffered before the pty goes away.
         let _ = master.flush();

@@ -50,6 +50,16 @@ impl DeviceFormat {
             .ok_or_else(|| SourceError::Format(text.to_string()))
     }
 
+    /// What a gauge of this format is sent to ask for one reading (Mitutoyo's virtual-COM
+    /// mode `1` CR, Sylvac's `?` CR); None for a device that streams on its own.
+    pub fn request(self) -> Option<&'static [u8]> {
+        match self {
+            DeviceFormat::Mitutoyo => Some(b"1\r"),
+            DeviceFormat::Sylvac => Some(b"?\r"),
+            DeviceFormat::Csv | DeviceFormat::Plotter => None,
+        }
+    }
+
     /// Whether a line holds one reading (a gauge's format), so a port of it reads one channel.
     pub fn one_reading(self) -> bool {
         matches!(self, DeviceFormat::Mitutoyo | DeviceFormat::Sylvac)

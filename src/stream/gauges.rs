@@ -7,7 +7,7 @@
 
 use super::formats::DeviceFormat;
 use super::protocol::{LineError, LineLayout};
-use super::serial::{Buffered, DEFAULT_BAUD, spawn_serial_as};
+use super::serial::{Buffered, DEFAULT_BAUD, Poll, spawn_serial_as};
 use super::source::{Outlet, SourceEvent, SourceHandle};
 use super::source_error::{PortProblem, SourceError};
 use crate::model::{ChannelKind, Profile};
@@ -32,6 +32,8 @@ pub struct GaugePort {
     pub baud: u32,
     /// The gauge's line format.
     pub format: DeviceFormat,
+    /// How often the gauge is asked for a reading (None: it sends on its own).
+    pub poll: Option<Duration>,
 }
 
 impl GaugePort {
@@ -41,13 +43,36 @@ impl GaugePort {
     }
 }
 
-/// The gauges of `--port CH=PATH[,format=F][,baud=N]` (one per channel of `profile`, each
-/// channel once), `format` and `baud` the defaults of a port that does not give its own.
+/// How each port talks unless it says otherwise (`--format`, `--baud`, `--poll`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PortDefaults {
+    /// The line format.
+    pub format: DeviceFormat,
+    /// The baud rate (None: [`DEFAULT_BAUD`]).
+    pub baud: Option<u32>,
+    /// How often a gauge is asked for a reading (None: it sends on its own).
+    pub poll: Option<Duration>,
+}
+
+/// The range of `--poll` and `poll=` \[ms\].
+pub const POLL_RANGE_MS: (f64, f64) = (1.0, 60_000.0);
+
+/// `--poll MS` or `poll=MS` within [`POLL_RANGE_MS`].
+pub fn parse_poll_ms(text: &str) -> Option<Duration> {
+    let (lo, hi) = POLL_RANGE_MS;
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|ms| ms.is_finite() && (lo..=hi).contains(ms))
+        .map(|ms| Duration::from_secs_f64(ms / 1e3))
+}
+
+/// The gauges of `--port CH=PATH[,format=F][,baud=N][,poll=MS]` (one per channel of
+/// `profile`, each channel once), `defaults` for a port that does not give its own.
 pub fn gauge_ports(
     specs: &[String],
     profile: &Profile,
-    format: DeviceFormat,
-    baud: Option<u32>,
+    defaults: PortDefaults,
 ) -> Result<Vec<GaugePort>, SourceError> {
     let kinds = profile.channels();
     let names: Vec<String> = kinds.iter().map(|k| k.name()).collect();
@@ -76,8 +101,9 @@ pub fn gauge_ports(
         let mut port = GaugePort {
             channel: kinds[k],
             path,
-            baud: baud.unwrap_or(DEFAULT_BAUD),
-            format,
+            baud: defaults.baud.unwrap_or(DEFAULT_BAUD),
+            format: defaults.format,
+            poll: defaults.poll,
         };
         for option in parts {
             match option.trim().split_once('=') {
@@ -93,8 +119,17 @@ pub fn gauge_ports(
                     super::serial::check_baud(port.baud)
                         .map_err(|e| refuse(PortProblem::Baud(Box::new(e))))?;
                 }
+                Some(("poll", ms)) => {
+                    port.poll = Some(
+                        parse_poll_ms(ms)
+                            .ok_or_else(|| refuse(PortProblem::Poll(ms.to_string())))?,
+                    );
+                }
                 _ => return Err(refuse(PortProblem::Option(option.to_string()))),
             }
+        }
+        if port.poll.is_some() && port.format.request().is_none() {
+            return Err(refuse(PortProblem::NotPolled(port.format.name())));
         }
         if let Some(other) = ports.iter().find(|p| p.channel == port.channel) {
             return Err(refuse(PortProblem::ChannelTwice {
@@ -143,6 +178,9 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
             LineLayout::of(&[p.channel]),
             p.format,
             Buffered::Discard,
+            p.poll
+                .zip(p.format.request())
+                .map(|(every, request)| Poll { every, request }),
         )?);
     }
     SourceHandle::spawn(&label, move |outlet| {
@@ -309,8 +347,11 @@ mod tests {
                 "d2=/dev/b",
             ]),
             &p,
-            DeviceFormat::Mitutoyo,
-            Some(9600),
+            PortDefaults {
+                format: DeviceFormat::Mitutoyo,
+                baud: Some(9600),
+                poll: None,
+            },
         )
         .unwrap();
         let got: Vec<(String, u32, DeviceFormat)> = ports
@@ -326,7 +367,7 @@ mod tests {
             ]
         );
         let err = |v: &[&str]| {
-            gauge_ports(&specs(v), &p, DeviceFormat::Csv, None)
+            gauge_ports(&specs(v), &p, PortDefaults::default())
                 .unwrap_err()
                 .to_string()
         };
@@ -335,7 +376,7 @@ mod tests {
         assert!(err(&["d1=/dev/a", "d2=/dev/a", "d3=/dev/c"]).contains("is the port of d1"));
         assert!(err(&["d4=/dev/a"]).contains("d4 is not a reading of the profile single-3"));
         assert!(err(&["/dev/a", "/dev/b"]).contains("give each its channel"));
-        assert!(err(&["d1=/dev/a,parity=even"]).contains("is not format=F or baud=N"));
+        assert!(err(&["d1=/dev/a,parity=even"]).contains("is not format=F, baud=N or poll=MS"));
         assert!(err(&["d1=/dev/a,baud=7"]).contains("--baud must be"));
     }
 

@@ -5,8 +5,8 @@ use super::formats::DeviceFormat;
 use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
 use super::source_error::SourceError;
-use std::io::{ErrorKind, Read};
-use std::time::Duration;
+use std::io::{ErrorKind, Read, Write};
+use std::time::{Duration, Instant};
 
 /// Default baud rate of `--baud`.
 pub const DEFAULT_BAUD: u32 = 115_200;
@@ -31,7 +31,7 @@ pub const RETRY: Duration = Duration::from_secs(1);
 /// Starts reading `path` at `baud`, expecting lines of `layout`'s channels in the line
 /// protocol.
 pub fn spawn_serial(path: &str, baud: u32, layout: LineLayout) -> std::io::Result<SourceHandle> {
-    spawn_serial_as(path, baud, layout, DeviceFormat::Csv, Buffered::Keep)
+    spawn_serial_as(path, baud, layout, DeviceFormat::Csv, Buffered::Keep, None)
 }
 
 /// What a port does with the bytes the device sent before it was opened.
@@ -43,28 +43,47 @@ pub enum Buffered {
     Discard,
 }
 
+/// A gauge read on demand: `request` written to it every `every`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Poll {
+    /// How often a reading is asked for.
+    pub every: Duration,
+    /// The bytes that ask (the format's [`DeviceFormat::request`]).
+    pub request: &'static [u8],
+}
+
 /// [`spawn_serial`] for a device that sends lines of `format`, with what was `buffered`
-/// before each open kept or dropped.
+/// before each open kept or dropped, and asked for each reading when it is `poll`ed.
 pub fn spawn_serial_as(
     path: &str,
     baud: u32,
     layout: LineLayout,
     format: DeviceFormat,
     buffered: Buffered,
+    poll: Option<Poll>,
 ) -> std::io::Result<SourceHandle> {
     let owned = path.to_string();
     SourceHandle::spawn(path, move |outlet| {
         let reader = LineReader::with_format(layout, format);
-        read_port(&owned, baud, reader, buffered, &outlet)
+        read_port(&owned, baud, reader, buffered, poll, &outlet)
     })
 }
 
-fn read_port(path: &str, baud: u32, mut reader: LineReader, buffered: Buffered, outlet: &Outlet) {
+fn read_port(
+    path: &str,
+    baud: u32,
+    mut reader: LineReader,
+    buffered: Buffered,
+    poll: Option<Poll>,
+    outlet: &Outlet,
+) {
     let mut reported_missing = false;
+    // A read waits at most this long, so that a poll is sent on time.
+    let wait = poll.map_or(Duration::from_millis(100), |p| {
+        (p.every / 2).clamp(Duration::from_millis(1), Duration::from_millis(100))
+    });
     while !outlet.stopped() {
-        let port = serialport::new(path, baud)
-            .timeout(Duration::from_millis(100))
-            .open_native();
+        let port = serialport::new(path, baud).timeout(wait).open_native();
         let mut port = match port {
             Ok(p) => p,
             Err(e) => {
@@ -89,7 +108,7 @@ fn read_port(path: &str, baud: u32, mut reader: LineReader, buffered: Buffered, 
         if !outlet.send(SourceEvent::Connected(path.to_string())) {
             return;
         }
-        let reason = read_until_error(&mut port, &mut reader, outlet);
+        let reason = read_until_error(&mut port, &mut reader, poll, outlet);
         reader.reset();
         drop(port);
         match reason {
@@ -106,14 +125,28 @@ fn read_port(path: &str, baud: u32, mut reader: LineReader, buffered: Buffered, 
     }
 }
 
-/// Reads until the device fails (the reason) or a stop is asked for (None).
+/// Reads until the device fails (the reason) or a stop is asked for (None), asking for a
+/// reading every `poll.every` when the device is polled.
 fn read_until_error(
-    port: &mut impl Read,
+    port: &mut (impl Read + Write),
     reader: &mut LineReader,
+    poll: Option<Poll>,
     outlet: &Outlet,
 ) -> Option<String> {
     let mut buf = [0u8; 4096];
+    let mut next_poll = Instant::now();
     while !outlet.stopped() {
+        if let Some(p) = poll
+            && Instant::now() >= next_poll
+        {
+            match port.write_all(p.request).and_then(|()| port.flush()) {
+                Ok(()) => {}
+                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::Interrupted) => {}
+                Err(e) => return Some(format!("cannot send the request ({e})")),
+            }
+            // On schedule, or from now when a request was late (never a burst of them).
+            next_poll = (next_poll + p.every).max(Instant::now());
+        }
         match port.read(&mut buf) {
             Ok(0) => return Some("the device closed the line".into()),
             Ok(n) => {

@@ -73,9 +73,17 @@ pub enum PortProblem {
     /// `baud=` is outside [`BAUD_RANGE`].
     #[error("{0}")]
     Baud(Box<SourceError>),
-    /// An option other than `format=` or `baud=`.
-    #[error("'{0}' is not format=F or baud=N")]
+    /// An option other than `format=`, `baud=` or `poll=`.
+    #[error("'{0}' is not format=F, baud=N or poll=MS")]
     Option(String),
+    /// `poll=` is not a number of ms in range.
+    #[error("poll={0} must be a number of ms from 1 to 60000")]
+    Poll(String),
+    /// A poll for a device that streams on its own.
+    #[error(
+        "a {0} device sends on its own and has no request to poll it with (poll is for mitutoyo and sylvac gauges)"
+    )]
+    NotPolled(&'static str),
     /// A second port for one channel.
     #[error("{channel} has a port already ({path})")]
     ChannelTwice {

@@ -83,7 +83,7 @@ impl SourceSpec {
         match self {
             SourceSpec::Serial { path, baud, format } => {
                 let layout = LineLayout::for_profile(profile);
-                spawn_serial_as(path, *baud, layout, *format, Buffered::Keep)
+                spawn_serial_as(path, *baud, layout, *format, Buffered::Keep, None)
             }
             SourceSpec::Gauges { ports, max_skew } => spawn_gauges(ports.clone(), *max_skew),
             SourceSpec::Demo { rate_hz, seed } => {

@@ -210,6 +210,69 @@ fn a_plotter_device_sends_every_channel_on_one_port() {
 }
 
 #[test]
+fn gauges_that_send_only_when_asked_are_polled() {
+    let dir = TempDir::new("gauges-polled");
+    let links = links(&dir);
+    let formats = ["mitutoyo", "sylvac", "mitutoyo"];
+    let _devices: Vec<Device> = links
+        .iter()
+        .zip(formats)
+        .enumerate()
+        .map(|(j, (l, f))| {
+            let channel = format!("d{}", j + 1);
+            device(l, &["--format", f, "--channel", &channel, "--polled"])
+        })
+        .collect();
+    // Not asked, they say nothing: no sample in a second.
+    let sylvac_port = format!("d2={},format=sylvac", links[1].display());
+    let silent = run_polled(&dir, &links, &sylvac_port, &["--duration", "1"], "silent");
+    assert_eq!(silent.0, 0, "{}", silent.1);
+    assert!(silent.2.is_empty(), "{:?}", silent.2);
+    // Asked every 20 ms (the sylvac port every 10 ms by its own poll=), every sample comes.
+    let own_poll = format!("{sylvac_port},poll=10");
+    let polled = run_polled(
+        &dir,
+        &links,
+        &own_poll,
+        &["--poll", "20", "--samples", "30"],
+        "polled",
+    );
+    assert_eq!(polled.0, 0, "{}", polled.1);
+    assert_eq!(polled.2.len(), 30, "{}", polled.1);
+    assert!(
+        polled.2.iter().all(|r| r["status"] == "converged"),
+        "{:?}",
+        polled.2[0]
+    );
+}
+
+/// `stream` over three gauges, the second given as `second` (with its own options), with
+/// `extra`: (exit, stderr, rows).
+fn run_polled(
+    dir: &TempDir,
+    links: &[PathBuf],
+    second: &str,
+    extra: &[&str],
+    name: &str,
+) -> (i32, String, Vec<std::collections::HashMap<String, String>>) {
+    let logs = dir.path().join(name);
+    let d1 = format!("d1={}", links[0].display());
+    let d3 = format!("d3={}", links[2].display());
+    let mut args = vec![
+        "stream", "--port", &d1, "--port", second, "--port", &d3, "--format", "mitutoyo",
+    ];
+    args.extend_from_slice(extra);
+    let log_dir = logs.display().to_string();
+    args.extend(["--log-dir", &log_dir]);
+    let (code, _, err) = run_cli(&args);
+    let rows = logs_in(&logs)
+        .last()
+        .map(|l| read_csv(l))
+        .unwrap_or_default();
+    (code, err, rows)
+}
+
+#[test]
 fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
     for (args, says) in [
         (
@@ -253,6 +316,33 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
         (
             vec!["--port", "d1=/a", "--port", "d2=/b", "--port", "d3=/c"],
             "is read by cablescope stream; the app reads one port",
+        ),
+        (
+            vec!["stream", "--port", "/dev/a", "--poll", "50"],
+            "--poll is for a gauge per channel",
+        ),
+        (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d2=/b", "--port", "d3=/c", "--format",
+                "mitutoyo", "--poll", "0",
+            ],
+            "--poll must be a number of ms from 1 to 60000",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a,poll=20",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c",
+            ],
+            "a csv device sends on its own and has no request to poll it with",
+        ),
+        (
+            vec!["fake-device", "--polled"],
+            "--polled: a csv device sends on its own",
         ),
         (vec!["fake-device", "--format", "sylvac"], "add --channel"),
         (
