@@ -394,8 +394,7 @@ mod tests {
         let ports = gauge_ports(
             &specs(&["d1=a", "d2=b", "d3=c"]),
             &p,
-            DeviceFormat::Csv,
-            None,
+            PortDefaults::default(),
         )
         .unwrap();
         let skew = Duration::from_millis(100);
