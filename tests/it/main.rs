@@ -56,6 +56,7 @@ mod tui_control;
 mod tui_filter;
 mod tui_live;
 mod tui_replay;
+mod tui_screen;
 mod tui_sensors;
 mod tui_snapshots;
 mod tui_state;

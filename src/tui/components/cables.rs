@@ -81,7 +81,9 @@ pub(super) fn push_field(
     spans.push(field_span(field, width, focused));
 }
 
-/// The value a streamed estimate has for an empty field that is not being edited.
+/// The value the estimate on screen has in place of a field that is not being edited: a
+/// streamed estimate's for an empty field, an old row's (`r`) for every field, whatever the
+/// field holds (the fields keep what was typed last, not that row's values).
 pub(super) fn streamed_value(
     app: &App,
     field: &Field,
@@ -89,7 +91,7 @@ pub(super) fn streamed_value(
     value: impl Fn(&Shown) -> Option<&f64>,
 ) -> Option<f64> {
     app.last()
-        .filter(|s| s.streamed && !focused && field.text.is_empty())
+        .filter(|s| !focused && (s.old_row.is_some() || (s.streamed && field.text.is_empty())))
         .and_then(value)
         .copied()
 }
