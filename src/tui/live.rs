@@ -118,6 +118,8 @@ pub struct Live {
     spec: LiveSpec,
     pub(crate) pipeline: Pipeline,
     link: Link,
+    /// When the link was last found disconnected (None while it is not).
+    disconnected_at: Option<OffsetDateTime>,
     queue: VecDeque<SourceEvent>,
     recent_bad: VecDeque<BadLine>,
     errors: Option<ErrorsLog>,
@@ -157,6 +159,7 @@ impl Live {
             spec,
             pipeline,
             link: Link::Starting,
+            disconnected_at: None,
             queue: VecDeque::new(),
             recent_bad: VecDeque::new(),
             errors: None,
@@ -194,7 +197,22 @@ impl Live {
         if matches!(link, Link::Disconnected(_)) && !matches!(self.link, Link::Disconnected(_)) {
             self.pipeline.counts.disconnects += 1;
         }
+        if !matches!(link, Link::Disconnected(_)) {
+            self.disconnected_at = None;
+        }
         self.link = link;
+    }
+
+    /// The link found disconnected at `at` (`why`): counted, and the time kept while it
+    /// lasts (the first time, when the source says so again while retrying).
+    pub fn disconnect(&mut self, why: String, at: OffsetDateTime) {
+        self.set_link(Link::Disconnected(why));
+        self.disconnected_at.get_or_insert(at);
+    }
+
+    /// Since when the link is disconnected, while it is.
+    pub fn disconnected_since(&self) -> Option<OffsetDateTime> {
+        self.disconnected_at
     }
 
     /// Rows logged from this stream, not estimated ones included.

@@ -53,8 +53,15 @@ fn an_old_row_shows_its_own_measured_model_and_diff() {
         assert_eq!(cells[3], format!("{:+.3}", e.residual_mm[k]), "{text}");
     }
     assert_eq!(e.measured_mm, [9.17, -4.48, -4.34]);
+    // The header's solve time is the wall time of the estimate: left out.
+    let kept: Vec<&str> = text
+        .lines()
+        .enumerate()
+        .filter(|(y, _)| *y != 1)
+        .map(|(_, l)| l)
+        .collect();
     crate::support::snapshots().bind(|| {
-        insta::assert_snapshot!("tui_screen__old_row_80x24", text);
+        insta::assert_snapshot!("tui_screen__old_row_80x24", kept.join("\n"));
     });
 }
 

@@ -19,6 +19,16 @@ impl App {
         self.live.as_ref()
     }
 
+    /// Since when the streamed estimate on screen is stale: the device went away after its
+    /// reading and has not come back (None: live, or not from the stream).
+    pub fn stale_since(&self) -> Option<OffsetDateTime> {
+        self.last
+            .as_ref()
+            .filter(|s| s.streamed)
+            .and(self.live.as_ref())
+            .and_then(Live::disconnected_since)
+    }
+
     /// Streams from `spec` from now on; what the previous source had queued is logged first.
     /// Keys then go to the commands, not the fields. A source with a thread is started by
     /// the main loop: the [`Effect::StartSource`] returned (a replay is fed by the app).
@@ -369,7 +379,7 @@ impl App {
                 }
             }
             SourceEvent::Disconnected(why) => {
-                live.set_link(Link::Disconnected(why.clone()));
+                live.disconnect(why.clone(), self.clock.now_utc());
                 self.say(Level::Warning, why);
             }
             SourceEvent::Ended => {

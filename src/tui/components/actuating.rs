@@ -8,7 +8,7 @@ use super::super::fields::FieldKind;
 use super::super::view::Glyphs;
 use super::cables::{
     cable_color, fit_number, header_line, is_focused, pad_left, pad_right, place_cursor,
-    push_field_or_streamed, result_style, row_start, streamed_value,
+    push_field_or_streamed, result_style, results_dimmed, row_start, streamed_value,
 };
 use super::widgets::title;
 use ratatui::Frame;
@@ -111,7 +111,11 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
             ),
             (Some(t), false) if t.is_finite() => Span::styled(
                 bar(t / scale, bar_left, app.glyphs),
-                Style::new().fg(cable_color(j)),
+                Style::new().fg(if results_dimmed(app) {
+                    Color::DarkGray
+                } else {
+                    cable_color(j)
+                }),
             ),
             _ => Span::raw(" ".repeat(bar_left)),
         });

@@ -121,9 +121,15 @@ pub(super) fn is_focused(app: &App, i: usize) -> bool {
     app.focus() == Some(i) && matches!(app.mode(), Mode::Normal)
 }
 
-/// Results of an estimate whose inputs were edited since are dimmed.
+/// Whether the results on screen are dimmed: the fields were edited since their estimate, or
+/// the stream's device went away after it (stale).
+pub(super) fn results_dimmed(app: &App) -> bool {
+    app.inputs_changed() || app.stale_since().is_some()
+}
+
+/// Results of an estimate whose inputs were edited since, or that is stale, are dimmed.
 pub(super) fn result_style(app: &App) -> Style {
-    if app.inputs_changed() {
+    if results_dimmed(app) {
         Style::new().fg(Color::DarkGray)
     } else {
         Style::new()

@@ -226,6 +226,23 @@ fn fit_status(app: &App) -> Part {
         e.quality.label(),
         Style::new().fg(quality_color(&e.quality)).bold(),
     );
+    // Kept on screen after the device went away: stale first, the fit dimmed.
+    if let Some(since) = app.stale_since() {
+        let dim = Style::new().fg(Color::DarkGray);
+        let stale = Span::styled(
+            format!("stale since {} UTC", clock_time(since)),
+            Style::new().fg(Color::Yellow).bold(),
+        );
+        let fit = Span::styled(format!(" · {}", e.quality.label()), dim);
+        return Part::new(
+            1,
+            vec![
+                vec![stale.clone(), fit],
+                vec![stale],
+                vec![Span::styled("stale", dim)],
+            ],
+        );
+    }
     let changed = app
         .inputs_changed()
         .then(|| Span::styled(" (fields changed since)", Style::new().fg(Color::Yellow)));
@@ -276,6 +293,13 @@ fn quality_color(q: &Quality) -> Color {
         Quality::Poor(_) => Color::Red,
         Quality::Failed(_) => Color::Red,
     }
+}
+
+/// A time of day in UTC, `14:05:09`.
+fn clock_time(at: time::OffsetDateTime) -> String {
+    at.to_offset(UtcOffset::UTC)
+        .format(format_description!("[hour]:[minute]:[second]"))
+        .unwrap_or_default()
 }
 
 /// `rows 1234 · not estimated 0 · bad lines 2`: what became of the stream's samples.
@@ -334,11 +358,7 @@ fn second_line(app: &App) -> Vec<Part> {
         return parts;
     };
     let e = &shown.estimate;
-    let at = shown
-        .at
-        .to_offset(UtcOffset::UTC)
-        .format(format_description!("[hour]:[minute]:[second]"))
-        .unwrap_or_default();
+    let at = clock_time(shown.at);
     parts.push(Part::new(
         2,
         vec![

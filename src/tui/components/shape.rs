@@ -9,6 +9,7 @@ use super::super::app::commands::Command;
 use super::super::keys::{KeyRow, char};
 use super::super::scale::round_down;
 use super::super::view::{Glyphs, Projection};
+use super::cables::results_dimmed;
 use super::widgets::title;
 use crate::model::kinematics::Frames;
 use nalgebra::Vector3;
@@ -529,7 +530,7 @@ fn draw_in(frame: &mut Frame, area: Rect, app: &App, projection: Projection, bes
         })
         .x_bounds(view.x)
         .y_bounds(view.y)
-        .paint(|ctx| paint(ctx, &scene, ink.ascii, &view, app.inputs_changed()));
+        .paint(|ctx| paint(ctx, &scene, ink.ascii, &view, results_dimmed(app)));
     frame.render_widget(canvas, area);
     if inner.width > 0 && inner.height > 0 {
         mark(frame.buffer_mut(), inner, &scene, &view, &ink);
