@@ -20,7 +20,7 @@ mod session_actions;
 use super::clock::Clock;
 use super::components::{
     bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
-    noise, picker, ports, quit, results as results_list,
+    noise, picker, ports, quit, results as results_list, tare,
 };
 use super::effect::{Effect, Effects};
 use super::event::Event;
@@ -358,6 +358,7 @@ impl App {
             (Mode::BadLines, _) => hints(&bad_lines::KEYS),
             (Mode::Messages(_), _) => hints(&messages::KEYS),
             (Mode::ConfirmQuit, _) => hints(&quit::KEYS),
+            (Mode::ConfirmTare(..), _) => hints(&tare::KEYS),
             (Mode::Results(_), _) => hints(&results_list::KEYS),
             (Mode::Noise(_), _) => hints(&noise::KEYS),
             (Mode::Driven(_), _) => hints(&driven::KEYS),

@@ -41,4 +41,6 @@ pub enum Mode {
     Calibration,
     /// `r`: the session's rows, newest first; the highlighted one (0: the newest).
     Results(usize),
+    /// `z` or `Z` far from rest: tare anyway, or keep the zero; why it is far.
+    ConfirmTare(crate::session::TareKind, String),
 }

@@ -5,7 +5,7 @@
 
 use crate::support::estimator;
 use crate::support::{
-    START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, screen, type_text,
+    START_UNIX_S, TempDir, app, key, logs_in, press, read_csv, screen, tare_anyway, type_text,
 };
 use crate::support::{six, streaming};
 use cablescope::estimate::{Estimate, EstimatorOptions, SlackChoice, Tracker};
@@ -257,11 +257,11 @@ fn tare_takes_the_current_reading_as_zero_and_is_logged() {
     let c = [3.0, -1.0, -2.0];
     app.handle(sample(1, &a, None));
     app.process_source(None);
-    press(&mut app, KeyCode::Char('z'));
+    tare_anyway(&mut app, 'z');
     app.handle(sample(2, &b, None));
     app.handle(sample(3, &c, None));
     app.process_source(None);
-    press(&mut app, KeyCode::Char('Z'));
+    tare_anyway(&mut app, 'Z');
     app.handle(sample(4, &c, None));
     app.handle(sample(5, &a, None));
     app.process_source(None);

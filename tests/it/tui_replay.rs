@@ -474,7 +474,7 @@ fn a_tare_during_a_replay_is_noted_on_its_one_row_beside_the_recorded_notes() {
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char(' '));
     press(&mut app, KeyCode::Char('.'));
-    press(&mut app, KeyCode::Char('z'));
+    crate::support::tare_anyway(&mut app, 'z');
     for _ in 0..4 {
         press(&mut app, KeyCode::Char('.'));
     }

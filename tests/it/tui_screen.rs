@@ -90,7 +90,11 @@ fn a_tare_far_from_rest_asks_first_and_says_why() {
     assert!(t1 > 1.96 * sd1, "the demo pulls T1: {t1} +- {sd1}");
 
     press(&mut app, KeyCode::Char('z'));
-    assert_ne!(app.mode(), &Mode::Normal, "a question");
+    assert!(
+        matches!(app.mode(), Mode::ConfirmTare(..)),
+        "{:?}",
+        app.mode()
+    );
     let text = screen(&app, 100, 30);
     assert!(text.contains("Tare?"), "{text}");
     let said = &app.message().unwrap().text;

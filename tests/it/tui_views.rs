@@ -539,7 +539,7 @@ fn t_clears_the_tare_and_the_next_rows_are_untared() {
     press(&mut app, KeyCode::Esc);
     let a = [1.0, -0.5, -0.5];
     let b = [3.0, -1.0, -2.0];
-    press(&mut app, KeyCode::Char('z'));
+    support::tare_anyway(&mut app, 'z');
     stream_sample(&mut app, 1, &a, None);
     app.process_source(None);
     let header = |app: &App| plain(&render(app, 120, 40))[..2].join("\n");

@@ -112,6 +112,15 @@ pub fn press(app: &mut App, code: KeyCode) {
     app.on_key(key(code));
 }
 
+/// `z` or `Z` (`key`) on a robot that may be loaded: the tare is taken, the question a tare
+/// far from rest asks answered with `y` (whether it asks is `tui_screen`'s to test).
+pub fn tare_anyway(app: &mut App, key: char) {
+    press(app, KeyCode::Char(key));
+    if matches!(app.mode(), cablescope::tui::mode::Mode::ConfirmTare(..)) {
+        press(app, KeyCode::Char('y'));
+    }
+}
+
 pub fn type_text(app: &mut App, text: &str) {
     for c in text.chars() {
         press(app, KeyCode::Char(c));

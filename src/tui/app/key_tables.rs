@@ -16,7 +16,7 @@ use crate::tui::app::ANYWHERE_KEYS;
 use crate::tui::clock::SteppingClock;
 use crate::tui::components::{
     bad_lines, calibration, driven, export, fit_picker, help, messages, noise, picker, ports, quit,
-    results, slack,
+    results, slack, tare,
 };
 use crate::tui::keys::{Key, KeyTable};
 use crate::tui::message::Level;
@@ -197,6 +197,17 @@ fn places() -> Vec<Place> {
             takes: |_, k| anywhere(k) || quit::KEYS.command(k).is_some(),
         },
         Place {
+            name: "tare question",
+            enter: |app, _| {
+                let why = "T1 is 2.61 +- 0.26 N".to_string();
+                overlay(
+                    app,
+                    Mode::ConfirmTare(crate::session::TareKind::Unloaded, why),
+                );
+            },
+            takes: |_, k| anywhere(k) || tare::KEYS.command(k).is_some(),
+        },
+        Place {
             name: "results list",
             enter: |app, _| overlay(app, Mode::Results(1)),
             takes: |_, k| anywhere(k) || results::KEYS.command(k).is_some(),
@@ -294,6 +305,7 @@ fn listed(app: &App, place: &str) -> Vec<(Key, String)> {
         "message log" => keys(&messages::KEYS, |k| messages::KEYS.command(k)),
         "quit question" => keys(&quit::KEYS, |k| quit::KEYS.command(k)),
         "results list" => keys(&results::KEYS, |k| results::KEYS.command(k)),
+        "tare question" => keys(&tare::KEYS, |k| tare::KEYS.command(k)),
         "readings prompt" => keys(&noise::KEYS, |k| noise::KEYS.command(k)),
         "driven prompt" => keys(&driven::KEYS, |k| driven::KEYS.command(k)),
         "calibration setup" => keys(&fit_picker::KEYS, |k| fit_picker::KEYS.command(k)),

@@ -1,9 +1,11 @@
 //! The live source on the app: starting one, taking its events, estimating and logging each
 //! sample (on disk before the screen shows it), link changes, bad lines and taring.
 
+use super::super::components::tare;
 use super::super::effect::{Effect, Effects};
 use super::super::live::{Link, Live, LiveSpec};
 use super::super::message::Level;
+use super::super::mode::Mode;
 use super::App;
 use super::Shown;
 use crate::estimate::{Estimate, EstimatorOptions};
@@ -245,7 +247,24 @@ impl App {
         }
     }
 
+    /// `z` or `Z`: the next reading becomes the zero, after a question when the newest
+    /// streamed estimate has a cable clearly pulling (`tare::far_from_rest`).
     pub(super) fn request_tare(&mut self, kind: TareKind) {
+        let newest = self.held.as_ref().or(self.last.as_ref());
+        let far = newest
+            .filter(|s| s.streamed && self.live.is_some())
+            .and_then(|s| tare::far_from_rest(&s.estimate));
+        match far {
+            Some(why) => {
+                self.say(Level::Warning, tare::question(kind, &why));
+                self.mode = Mode::ConfirmTare(kind, why);
+            }
+            None => self.take_tare(kind),
+        }
+    }
+
+    /// The next reading becomes the zero (a stream runs), said.
+    pub(super) fn take_tare(&mut self, kind: TareKind) {
         match &mut self.live {
             Some(live) => {
                 live.pipeline.request_tare(kind);

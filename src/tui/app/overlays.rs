@@ -14,6 +14,7 @@ use super::super::components::ports::PortAction;
 use super::super::components::quit::{self, QuitAction};
 use super::super::components::results::{self, ResultsAction};
 use super::super::components::slack::slack_label;
+use super::super::components::tare::{self, TareAnswer};
 use super::super::components::{bad_lines, messages};
 use super::super::effect::Effects;
 use super::super::message::Level;
@@ -138,6 +139,11 @@ impl App {
                     self.say(Level::Info, "calibration closed, nothing written");
                 }
                 CalibrationAction::Write | CalibrationAction::Stay => self.mode = Mode::Calibration,
+            },
+            Mode::ConfirmTare(kind, why) => match tare::key(key) {
+                TareAnswer::Open => self.mode = Mode::ConfirmTare(kind, why),
+                TareAnswer::Tare => self.take_tare(kind),
+                TareAnswer::Keep => self.say(Level::Info, "no tare: the zero in force is kept"),
             },
             Mode::ConfirmQuit => match quit::key(key) {
                 QuitAction::Open => self.mode = Mode::ConfirmQuit,

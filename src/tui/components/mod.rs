@@ -19,6 +19,7 @@ pub mod ports;
 pub mod quit;
 pub mod results;
 pub mod slack;
+pub mod tare;
 
 // The panes.
 pub mod actuating;
