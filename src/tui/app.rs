@@ -374,11 +374,7 @@ impl App {
             others: self.robot().reading_count() - self.profile.sensing.len(),
             actuating: self.profile.actuating.len(),
             disks: self.profile.disks.count,
-            history_points: self.history_points(),
             view_tab: self.view_tab,
-            message_chars: self
-                .message_lines()
-                .map(|m| m.map_or(0, |(_, t)| t.chars().count())),
         }
     }
 

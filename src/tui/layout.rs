@@ -1,12 +1,16 @@
 //! Where each pane goes for a terminal size: the sizes the app and the drawing share. It
 //! knows the counts of the profile's cables and disks, not the app, so both can use it.
 //!
-//! One rule for every size: the left column (two fifths of the width, at least 38) holds the
-//! cable tables, the note, then the disks and the history while their rows fit; the right
+//! One rule for every size: the left column (two fifths of the width, 38 to 56 columns) holds
+//! the cable tables, the note, then the disks and the history while their rows fit; the right
 //! column the side view (with the top view beside it from 140 columns) and what did not fit
 //! on the left, stacked, or as tabs when too short. Which column a pane is in depends on the
 //! height alone, so a pane never changes column or order as the window grows wider; every
-//! pane grows with its column.
+//! pane grows with its column, the left one up to 56 columns (wider, a table's numbers would
+//! sit far apart). Where each pane goes depends on the terminal's size and the profile only,
+//! never on the session's state: an estimate, a poor fit's long reason, a lost device or the
+//! history's second point move nothing (the message lines have rows of their own for the
+//! height, see [`message_rows`]).
 
 use ratatui::layout::{Constraint, Layout, Rect};
 
@@ -27,6 +31,10 @@ const HISTORY_MIN_ROWS: u16 = 8;
 const HISTORY_LEFT_MIN_ROWS: u16 = 7;
 /// The least width of the left column.
 const LEFT_MIN_WIDTH: u16 = 38;
+/// The most width of the left column: its tables' numbers stay within a few columns.
+const LEFT_MAX_WIDTH: u16 = 56;
+/// Terminal rows for each further message row (from [`MIN_HEIGHT`]).
+const ROWS_PER_MESSAGE_ROW: u16 = 8;
 /// From this width the top (x-y) view is drawn beside the side view.
 pub const SIDE_BY_SIDE_WIDTH: u16 = 140;
 
@@ -69,13 +77,8 @@ pub struct Contents {
     pub actuating: usize,
     /// Disks.
     pub disks: usize,
-    /// Estimates there are to chart.
-    pub history_points: usize,
     /// The tab shown when panes share the right column.
     pub view_tab: Pane,
-    /// The lengths of the message lines (the fit's reason, the last message), 0 for none:
-    /// they are wrapped, never cut, while the entry part keeps its rows.
-    pub message_chars: [usize; 2],
 }
 
 /// Where each pane goes.
@@ -130,22 +133,14 @@ pub fn chrome(area: Rect, c: &Contents) -> [Rect; 4] {
     .areas(area)
 }
 
-/// Rows for the messages wrapped at the area's width: at least one, at most what leaves the
-/// entry part its rows.
+/// Rows for the messages: one at 24 rows, one more every [`ROWS_PER_MESSAGE_ROW`] rows, at
+/// most [`MESSAGE_MAX_ROWS`], and never the entry part's rows. They depend on the terminal's
+/// height alone, not on the messages: a longer message is wrapped into them and ends in `…`
+/// when it is cut (the message log, `m`, has it whole), so the panes never move for one.
 pub fn message_rows(area: Rect, c: &Contents) -> u16 {
-    let width = usize::from(area.width.saturating_sub(1)).max(1);
-    let needed: usize = c
-        .message_chars
-        .iter()
-        .filter(|&&n| n > 0)
-        .map(|&n| (n + 1).div_ceil(width))
-        .sum();
+    let by_height = 1 + area.height.saturating_sub(MIN_HEIGHT) / ROWS_PER_MESSAGE_ROW;
     let spare = area.height.saturating_sub(CHROME_ROWS - 1 + entry_rows(c));
-    u16::try_from(needed)
-        .unwrap_or(u16::MAX)
-        .min(MESSAGE_MAX_ROWS)
-        .min(spare)
-        .max(1)
+    by_height.min(MESSAGE_MAX_ROWS).min(spare).max(1)
 }
 
 /// The panes that share the right column as tabs on a `width` x `height` terminal (empty when
@@ -158,11 +153,11 @@ pub fn tabs(c: &Contents, width: u16, height: u16) -> Vec<Pane> {
 /// Left: the cable tables and the note, then the disks and the history while they fit.
 /// Right: the side view with whatever did not fit on the left, stacked when there is room,
 /// else as tabs.
-/// The left column's width on a `width`-column body: two fifths, at least 38; it never
+/// The left column's width on a `width`-column body: two fifths, 38 to 56 columns; it never
 /// shrinks as the width grows, nor does the right column.
 pub fn left_width(width: u16) -> u16 {
     let two_fifths = u16::try_from(u32::from(width) * 2 / 5).unwrap_or(u16::MAX);
-    two_fifths.max(LEFT_MIN_WIDTH).min(width)
+    two_fifths.clamp(LEFT_MIN_WIDTH, LEFT_MAX_WIDTH).min(width)
 }
 
 /// Where each pane goes in `body` (the rows between the header and the message lines).
@@ -203,10 +198,6 @@ pub fn plan(body: Rect, c: &Contents) -> Plan {
     };
     let mut tabs = None;
     if right_panes.iter().map(need).sum::<u16>() <= right.height {
-        // Until there is a history to chart, the side view takes its place.
-        if c.history_points < 2 {
-            right_panes.retain(|p| *p != Pane::History);
-        }
         let constraints = right_panes.iter().map(|pane| match pane {
             Pane::Shape | Pane::Top => Constraint::Fill(1),
             Pane::Disks => Constraint::Length(hd),
@@ -259,9 +250,7 @@ mod tests {
             others: 0,
             actuating,
             disks,
-            history_points: 10,
             view_tab: Pane::Shape,
-            message_chars: [0, 0],
         }
     }
 
@@ -272,7 +261,9 @@ mod tests {
             assert!(w + 1 - left_width(w + 1) >= w - left_width(w), "{w}");
         }
         assert_eq!(left_width(80), 38);
-        assert_eq!(left_width(220), 88);
+        assert_eq!(left_width(120), 48);
+        assert_eq!(left_width(140), 56);
+        assert_eq!(left_width(220), 56);
     }
 
     #[test]

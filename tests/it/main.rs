@@ -54,6 +54,7 @@ mod stream_filter;
 mod stream_protocol;
 mod tui_control;
 mod tui_filter;
+mod tui_layout;
 mod tui_live;
 mod tui_replay;
 mod tui_screen;

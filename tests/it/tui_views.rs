@@ -431,7 +431,8 @@ fn panes_keep_their_column_and_order_and_fill_their_width_from_80_to_240() {
             }
         }
     }
-    // The history and the disk table grow with the window.
+    // The history and the disk table grow with the window up to the left column's 56
+    // columns (wider, the tables' numbers would sit far apart); the side view beyond.
     let app = &apps[0].1;
     let width_of = |w, pane| {
         panes_at(app, w, 60)
@@ -441,8 +442,11 @@ fn panes_keep_their_column_and_order_and_fill_their_width_from_80_to_240() {
             .unwrap()
     };
     for pane in [Pane::History, Pane::Disks] {
-        assert!(width_of(220, pane) >= width_of(120, pane) + 30, "{pane:?}");
+        assert_eq!(width_of(80, pane), 38, "{pane:?}");
+        assert_eq!(width_of(140, pane), 56, "{pane:?}");
+        assert_eq!(width_of(220, pane), 56, "{pane:?}");
     }
+    assert!(width_of(220, Pane::Shape) >= width_of(160, Pane::Shape) + 25);
 }
 
 #[test]

@@ -447,16 +447,8 @@ pub fn draw_top(frame: &mut Frame, area: Rect, app: &App) {
 }
 
 fn draw_in(frame: &mut Frame, area: Rect, app: &App, projection: Projection, beside: bool) {
-    // The base axis across the pane or up it, whichever draws the robot larger.
     let room = Block::bordered().inner(area);
-    let (scene, estimated) = [false, true]
-        .map(|upright| scene(app, projection, upright))
-        .into_iter()
-        .min_by(|a, b| {
-            let scale = |s: &Scene| View::fit(s, room.width, room.height).per_col;
-            scale(&a.0).total_cmp(&scale(&b.0))
-        })
-        .unwrap_or_else(|| scene(app, projection, false));
+    let (scene, estimated) = scene(app, projection, upright(room.width, room.height));
     let glyphs_label = match app.glyphs {
         Glyphs::Braille => "braille",
         Glyphs::Ascii => "ASCII",
@@ -535,6 +527,18 @@ fn draw_in(frame: &mut Frame, area: Rect, app: &App, projection: Projection, bes
     if inner.width > 0 && inner.height > 0 {
         mark(frame.buffer_mut(), inner, &scene, &view, &ink);
     }
+}
+
+/// Whether a side view in `cols` x `rows` cells draws the base axis upward rather than across:
+/// along the longer side of the part the margins leave free (a row is two columns tall), where
+/// the robot at rest, straight along its axis, is drawn the larger. It depends on the pane
+/// alone, never on the reading, so the view keeps its orientation while the robot moves and
+/// from one state of the app to the next.
+fn upright(cols: u16, rows: u16) -> bool {
+    let (ml, mr, mb, mt) = MARGIN;
+    let free_cols = f64::from(cols) - ml - mr;
+    let free_rows = f64::from(rows) - mb - mt;
+    2.0 * free_rows > free_cols
 }
 
 /// The top view's bottom line: how far the tip is off the base axis and toward which angle,

@@ -1,4 +1,5 @@
-//! The bottom lines: the fit's reason and the last message, wrapped, and the help bar of the
+//! The bottom lines: the fit's reason and the last message, wrapped into the rows the layout
+//! gives them (ending in `…` when cut: `m` shows the message whole), and the help bar of the
 //! focused component.
 
 use super::super::app::App;
@@ -10,27 +11,71 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Wrap};
+use ratatui::widgets::Paragraph;
 
 /// Esc outside the fields clears the message line (a command key the help does not name).
 pub const CLEAR_KEY: (Key, Command) = (ESC, Command::ClearMessage);
 
-/// Draws the message lines into `area`: the fit's reason and the last message, wrapped.
+/// Draws the message lines into `area`: the fit's reason and the last message, wrapped at
+/// its width into its rows; the last row ends in `…` when the text goes on.
 pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
-    let lines: Vec<Line> = app
+    let width = usize::from(area.width).saturating_sub(1).max(1);
+    let mut rows: Vec<(Style, String)> = app
         .message_lines()
         .into_iter()
         .flatten()
-        .map(|(level, text)| {
+        .flat_map(|(level, text)| {
             let style = match level {
                 Level::Info => Style::new().fg(Color::Gray),
                 Level::Warning => Style::new().fg(Color::Yellow),
                 Level::Error => Style::new().fg(Color::Red).bold(),
             };
-            Line::from(Span::styled(format!(" {text}"), style))
+            wrap(&text, width).into_iter().map(move |row| (style, row))
         })
         .collect();
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), area);
+    let room = usize::from(area.height);
+    if rows.len() > room {
+        rows.truncate(room);
+        if let Some((_, last)) = rows.last_mut() {
+            let kept: String = last.chars().take(width.saturating_sub(1)).collect();
+            *last = format!("{kept}…");
+        }
+    }
+    let lines: Vec<Line> = rows
+        .into_iter()
+        .map(|(style, row)| Line::from(Span::styled(format!(" {row}"), style)))
+        .collect();
+    frame.render_widget(Paragraph::new(lines), area);
+}
+
+/// `text` in rows of at most `width` characters, broken between words (a word longer than a
+/// row across rows).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut rows = vec![String::new()];
+    for word in text.split(' ') {
+        let mut word: Vec<char> = word.chars().collect();
+        loop {
+            let Some(row) = rows.last_mut() else {
+                break;
+            };
+            let used = row.chars().count();
+            let gap = usize::from(used > 0);
+            if used + gap + word.len() <= width {
+                if gap == 1 {
+                    row.push(' ');
+                }
+                row.extend(word.iter());
+                break;
+            }
+            if used == 0 {
+                // Longer than a row: as much as fits, the rest on the next.
+                row.extend(word.iter().take(width));
+                word.drain(..width.min(word.len()));
+            }
+            rows.push(String::new());
+        }
+    }
+    rows
 }
 
 /// As many of the component's keys as fit, in order, and always its last one.
@@ -60,4 +105,16 @@ pub fn draw_help_bar(frame: &mut Frame, area: Rect, app: &App) {
         spans.push(Span::raw(format!(" {}  ", k.action)));
     }
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+
+    #[test]
+    fn messages_are_wrapped_between_words() {
+        assert_eq!(wrap("a bc def", 4), ["a bc", "def"]);
+        assert_eq!(wrap("abcdefghij k", 4), ["abcd", "efgh", "ij k"]);
+        assert_eq!(wrap("", 4), [""]);
+    }
 }
