@@ -54,6 +54,7 @@ mod stream_filter;
 mod stream_protocol;
 mod tui_control;
 mod tui_filter;
+mod tui_history;
 mod tui_layout;
 mod tui_live;
 mod tui_replay;

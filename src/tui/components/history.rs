@@ -1,6 +1,6 @@
-//! The history of the estimated tensions over the session (Chart widget): every cable's
+//! The history of the estimated tensions over the session (`tension_plot`): every cable's
 //! tension, the selected cable's band T +- sd (`c` selects), at the session's fixed full
-//! scale; in ASCII mode the selected cable's values beside the chart as a table (time,
+//! scale, the key below the plot, never over it; in ASCII mode the selected cable's values beside the chart as a table (time,
 //! tension, sd), newest first, so a terminal without colour or braille can read them.
 
 use super::super::app::App;
@@ -8,14 +8,14 @@ use super::super::app::commands::Command;
 use super::super::keys::{KeyRow, char};
 use super::super::view::Glyphs;
 use super::cables::{cable_color, fit_number};
+use super::tension_plot::{self, Plot, Trace};
 use super::widgets::title;
 use crate::session::LogRow;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::{Color, Modifier, Style, Stylize};
-use ratatui::symbols::Marker;
-use ratatui::text::Line;
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph, Wrap};
+use ratatui::style::{Color, Style, Stylize};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph, Wrap};
 
 /// `c`: the cable whose band and values the history shows (among the command keys).
 pub const CABLE_KEY: KeyRow<Command> =
@@ -35,7 +35,15 @@ type Series = Vec<(f64, f64)>;
 
 /// Draws the history of the tensions into `area`.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
-    let block = Block::bordered().title(title("Tensions over the session (N)"));
+    let heading = |width: u16| {
+        let long = "Tensions over the session (N)";
+        if usize::from(width) >= long.len() + 4 {
+            long
+        } else {
+            "Tensions (N)"
+        }
+    };
+    let block = Block::bordered().title(title(heading(area.width)));
     if app.history_points() < 2 {
         let text = "the history appears from the second estimate";
         let text = Paragraph::new(text).wrap(Wrap { trim: true });
@@ -52,6 +60,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     } else {
         area
     };
+    let block = Block::bordered().title(title(heading(chart_area.width)));
     draw_chart(frame, chart_area, app, block, selected);
 }
 
@@ -76,56 +85,19 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
     // A tension above the full scale runs along the top: the scale is never changed.
     let series: Vec<Series> = raw
         .iter()
-        .map(|p| p.iter().map(|&(s, t, _)| (s, t.min(scale))).collect())
+        .map(|p| {
+            p.iter()
+                .map(|&(s, t, _)| (s, t.clamp(0.0, scale)))
+                .collect()
+        })
         .collect();
     let band = band(&raw[selected], scale);
     let (t0, t1) = series
         .iter()
         .flatten()
         .fold((f64::MAX, f64::MIN), |(a, b), &(t, _)| (a.min(t), b.max(t)));
-    let (t0, t1) = if t0 < t1 {
-        (t0, t1)
-    } else {
-        (t0.min(0.0), t0.max(0.0) + 1.0)
-    };
     let ascii = app.glyphs == Glyphs::Ascii;
-    let colour = cable_color(selected);
-    let band_style = Style::new().fg(colour).add_modifier(Modifier::DIM);
-    // The band first, so the tensions are drawn over it.
-    let mut datasets: Vec<Dataset> = [&band.0, &band.1]
-        .into_iter()
-        .map(|edge| {
-            Dataset::default()
-                .marker(if ascii {
-                    Marker::Custom(':')
-                } else {
-                    Marker::Braille
-                })
-                .graph_type(GraphType::Line)
-                .style(band_style)
-                .data(edge)
-        })
-        .collect();
-    datasets.extend(series.iter().enumerate().map(|(j, data)| {
-        let marker = if ascii {
-            Marker::Custom(char::from_digit(j as u32 + 1, 10).unwrap_or('+'))
-        } else {
-            Marker::Braille
-        };
-        let name = if j == selected {
-            format!("T{} +- sd", j + 1)
-        } else {
-            format!("T{}", j + 1)
-        };
-        Dataset::default()
-            .name(name)
-            .marker(marker)
-            .graph_type(GraphType::Line)
-            .style(Style::new().fg(cable_color(j)))
-            .data(data)
-    }));
-    let key = format!(" band T{} +- sd · c cable ", selected + 1);
-    let mut block = block.title_bottom(Line::from(key).fg(Color::DarkGray));
+    let mut block = block.title_bottom(key(cables, selected, ascii, area.width));
     if over {
         block = block.title_top(
             Line::from(format!(" above {scale} N: at the top "))
@@ -133,32 +105,63 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
                 .fg(Color::Red),
         );
     }
-    // The key inside the plot area (top left, where the bars start low), not in the title.
-    let mid = (t0 + t1) / 2.0;
-    let chart = Chart::new(datasets)
-        .block(block)
-        .legend_position(Some(LegendPosition::TopLeft))
-        .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(3, 4)))
-        .x_axis(
-            // The unit in the last tick: an axis title would be drawn over the data.
-            Axis::default()
-                .style(Style::new().fg(Color::DarkGray))
-                .bounds([t0, t1])
-                .labels([whole(t0), whole(mid), format!("{} s", whole(t1))]),
-        )
-        .y_axis(
-            Axis::default()
-                .style(Style::new().fg(Color::DarkGray))
-                .bounds([0.0, scale])
-                .labels([
-                    "0".to_string(),
-                    format!("{}", scale / 4.0),
-                    format!("{}", scale / 2.0),
-                    format!("{}", 3.0 * scale / 4.0),
-                    format!("{scale}"),
-                ]),
-        );
-    frame.render_widget(chart.white(), area);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let plot = Plot {
+        traces: series
+            .iter()
+            .enumerate()
+            .map(|(j, points)| Trace {
+                points,
+                colour: cable_color(j),
+                mark: char::from_digit(j as u32 + 1, 10).unwrap_or('+'),
+            })
+            .collect(),
+        band: (&band.0, &band.1, cable_color(selected)),
+        time: (t0, t1),
+        scale,
+        ascii,
+    };
+    tension_plot::draw(frame.buffer_mut(), inner, &plot);
+}
+
+/// The bottom line: the selected cable's band, the key (each cable's name in its colour, in
+/// ASCII its mark: `1=T1`) and `c`, as much of it as `width` holds whole (the band alone
+/// before the key alone: the ASCII marks are the cables' numbers).
+fn key(cables: usize, selected: usize, ascii: bool, width: u16) -> Line<'static> {
+    let grey = Style::new().fg(Color::DarkGray);
+    let names: Vec<Span> = (0..cables)
+        .flat_map(|j| {
+            let name = if ascii {
+                format!("{}=T{}", j + 1, j + 1)
+            } else {
+                format!("T{}", j + 1)
+            };
+            [
+                Span::raw(" "),
+                Span::styled(name, Style::new().fg(cable_color(j))),
+            ]
+        })
+        .collect();
+    let band = Span::styled(format!(" band T{} +- sd ", selected + 1), grey);
+    let dot = Span::styled("·", grey);
+    let forms = [
+        [
+            vec![band.clone(), dot.clone()],
+            names.clone(),
+            vec![Span::styled(" · c cable ", grey)],
+        ]
+        .concat(),
+        [vec![band.clone(), dot], names.clone(), vec![Span::raw(" ")]].concat(),
+        vec![band],
+        [names, vec![Span::raw(" ")]].concat(),
+    ];
+    let room = usize::from(width.saturating_sub(2));
+    forms
+        .into_iter()
+        .find(|f| f.iter().map(Span::width).sum::<usize>() <= room)
+        .map(Line::from)
+        .unwrap_or_default()
 }
 
 /// The band's edges T + sd and T - sd of the points that have an sd, within 0..`scale`.
@@ -192,11 +195,6 @@ fn draw_table(frame: &mut Frame, area: Rect, points: &[Point], selected: usize) 
         ))
     }));
     frame.render_widget(Paragraph::new(lines).block(block), area);
-}
-
-/// `x` rounded to a whole number, `0` rather than `-0`.
-fn whole(x: f64) -> String {
-    format!("{:.0}", x.round() + 0.0)
 }
 
 #[cfg(test)]

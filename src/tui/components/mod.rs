@@ -31,6 +31,7 @@ pub mod sensing;
 pub mod shape;
 pub mod status;
 pub mod tabs;
+pub mod tension_plot;
 
 // What they are drawn with.
 pub mod widgets;
