@@ -54,10 +54,7 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     let mut rows = vec![String::new()];
     for word in text.split(' ') {
         let mut word: Vec<char> = word.chars().collect();
-        loop {
-            let Some(row) = rows.last_mut() else {
-                break;
-            };
+        while let Some(row) = rows.last_mut() {
             let used = row.chars().count();
             let gap = usize::from(used > 0);
             if used + gap + word.len() <= width {
