@@ -136,5 +136,7 @@ const LOG_NOTES: &[&str] = &[
     "error = estimate - applied (N).",
     "A stream logs every sample it gets;",
     "a note typed while streaming marks",
-    "the next streamed row.",
+    "the next streamed row. z/Z asks",
+    "first while a cable pulls (more than",
+    "1.96 sd above 0): y tares anyway.",
 ];
