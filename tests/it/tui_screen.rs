@@ -10,7 +10,7 @@ use cablescope::model::Profile;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::mode::Mode;
 use cablescope::tui::{App, Event};
-use crossterm::event::KeyCode;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// The README reading, then another one: the fields keep the second as typed.
 const ROW_1: [&str; 3] = ["9.17", "-4.48", "-4.34"];
@@ -28,11 +28,16 @@ fn sensing_rows(text: &str) -> Vec<String> {
 fn an_old_row_shows_its_own_measured_model_and_diff() {
     let dir = TempDir::new("screen-old-row");
     let mut app = app("single-3", dir.path());
-    for reading in [ROW_1, ROW_2] {
+    // Row 1 without an applied tension, row 2 with 2.6 N on T1: the fields keep row 2's.
+    for (reading, applied) in [(ROW_1, ""), (ROW_2, "2.6")] {
         fill(&mut app, &reading);
+        app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+        fill(&mut app, &[applied]);
         press(&mut app, KeyCode::Enter);
     }
     assert_eq!(app.rows().len(), 2);
+    assert_eq!(app.rows()[0].meta.applied_n[0], None);
+    assert_eq!(app.rows()[1].meta.applied_n[0], Some(2.6));
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('r'));
     press(&mut app, KeyCode::Down);
@@ -53,6 +58,10 @@ fn an_old_row_shows_its_own_measured_model_and_diff() {
         assert_eq!(cells[3], format!("{:+.3}", e.residual_mm[k]), "{text}");
     }
     assert_eq!(e.measured_mm, [9.17, -4.48, -4.34]);
+    // The applied tension and the error are row 1's too: none.
+    let t1 = text.lines().find(|l| l.contains("│ T1")).expect(&text);
+    let error = format!("{:+.3}", e.tensions_n[0] - 2.6);
+    assert!(!t1.contains("2.6") && !t1.contains(&error), "{t1}");
     // The header's solve time is the wall time of the estimate: left out.
     let kept: Vec<&str> = text
         .lines()

@@ -131,7 +131,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
             lines.len(),
             &mut cursor,
         );
-        let applied = streamed.or_else(|| {
+        let applied = streamed.unwrap_or_else(|| {
             super::super::fields::parse_number(&field.text, field.kind)
                 .ok()
                 .flatten()

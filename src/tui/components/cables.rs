@@ -81,25 +81,29 @@ pub(super) fn push_field(
     spans.push(field_span(field, width, focused));
 }
 
-/// The value the estimate on screen has in place of a field that is not being edited: a
-/// streamed estimate's for an empty field, an old row's (`r`) for every field, whatever the
-/// field holds (the fields keep what was typed last, not that row's values).
+/// What the estimate on screen shows in place of a field that is not being edited (None:
+/// the field itself): a streamed estimate's value for an empty field, an old row's (`r`)
+/// for every field whatever it holds, blank where that row had none (the fields keep what
+/// was typed last, not that row's values).
 pub(super) fn streamed_value(
     app: &App,
     field: &Field,
     focused: bool,
     value: impl Fn(&Shown) -> Option<&f64>,
-) -> Option<f64> {
-    app.last()
-        .filter(|s| !focused && (s.old_row.is_some() || (s.streamed && field.text.is_empty())))
-        .and_then(value)
-        .copied()
+) -> Option<Option<f64>> {
+    let shown = app.last().filter(|_| !focused)?;
+    if shown.old_row.is_some() {
+        return Some(value(shown).copied());
+    }
+    value(shown)
+        .filter(|_| shown.streamed && field.text.is_empty())
+        .map(|v| Some(*v))
 }
 
 /// The field, or in its place the streamed value (no brackets: it is not typed).
 pub(super) fn push_field_or_streamed(
     spans: &mut Vec<Span<'static>>,
-    (field, streamed): (&Field, Option<f64>),
+    (field, streamed): (&Field, Option<Option<f64>>),
     width: usize,
     focused: bool,
     line: usize,
@@ -108,7 +112,7 @@ pub(super) fn push_field_or_streamed(
     match streamed {
         Some(v) => spans.push(Span::styled(
             pad_right(
-                &format!(" {}", fit_number(Some(v), width.saturating_sub(2), false)),
+                &format!(" {}", fit_number(v, width.saturating_sub(2), false)),
                 width,
             ),
             Style::new().fg(Color::Cyan),
