@@ -222,7 +222,9 @@ fn draw_times(buf: &mut Buffer, area: Rect, plot_x: u16, (t0, t1): (f64, f64), s
     } else {
         3
     };
-    let text = |t: f64| format!("{:.decimals$}", t + 0.0);
+    // Rounded first, so that a time a hair below 0 reads `0`, not `-0`.
+    let p = 10f64.powi(decimals as i32);
+    let text = |t: f64| format!("{:.decimals$}", (t * p).round() / p + 0.0);
     let y = area.bottom().saturating_sub(1);
     let first = text(t0);
     let last = format!("{} s", text(t1));
