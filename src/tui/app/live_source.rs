@@ -1,9 +1,11 @@
 //! The live source on the app: starting one, taking its events, estimating and logging each
 //! sample (on disk before the screen shows it), link changes, bad lines and taring.
 
+use super::super::components::tare;
 use super::super::effect::{Effect, Effects};
 use super::super::live::{Link, Live, LiveSpec};
 use super::super::message::Level;
+use super::super::mode::Mode;
 use super::App;
 use super::Shown;
 use crate::estimate::{Estimate, EstimatorOptions};
@@ -17,6 +19,16 @@ impl App {
     /// The live stream shown, if any.
     pub fn live(&self) -> Option<&Live> {
         self.live.as_ref()
+    }
+
+    /// Since when the streamed estimate on screen is stale: the device went away after its
+    /// reading and has not come back (None: live, or not from the stream).
+    pub fn stale_since(&self) -> Option<OffsetDateTime> {
+        self.last
+            .as_ref()
+            .filter(|s| s.streamed)
+            .and(self.live.as_ref())
+            .and_then(Live::disconnected_since)
     }
 
     /// Streams from `spec` from now on; what the previous source had queued is logged first.
@@ -235,7 +247,24 @@ impl App {
         }
     }
 
+    /// `z` or `Z`: the next reading becomes the zero, after a question when the newest
+    /// streamed estimate has a cable clearly pulling (`tare::far_from_rest`).
     pub(super) fn request_tare(&mut self, kind: TareKind) {
+        let newest = self.held.as_ref().or(self.last.as_ref());
+        let far = newest
+            .filter(|s| s.streamed && self.live.is_some())
+            .and_then(|s| tare::far_from_rest(&s.estimate));
+        match far {
+            Some(why) => {
+                self.say(Level::Warning, tare::question(kind, &why));
+                self.mode = Mode::ConfirmTare(kind, why);
+            }
+            None => self.take_tare(kind),
+        }
+    }
+
+    /// The next reading becomes the zero (a stream runs), said.
+    pub(super) fn take_tare(&mut self, kind: TareKind) {
         match &mut self.live {
             Some(live) => {
                 live.pipeline.request_tare(kind);
@@ -369,7 +398,7 @@ impl App {
                 }
             }
             SourceEvent::Disconnected(why) => {
-                live.set_link(Link::Disconnected(why.clone()));
+                live.disconnect(why.clone(), self.clock.now_utc());
                 self.say(Level::Warning, why);
             }
             SourceEvent::Ended => {

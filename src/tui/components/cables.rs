@@ -81,23 +81,29 @@ pub(super) fn push_field(
     spans.push(field_span(field, width, focused));
 }
 
-/// The value a streamed estimate has for an empty field that is not being edited.
+/// What the estimate on screen shows in place of a field that is not being edited (None:
+/// the field itself): a streamed estimate's value for an empty field, an old row's (`r`)
+/// for every field whatever it holds, blank where that row had none (the fields keep what
+/// was typed last, not that row's values).
 pub(super) fn streamed_value(
     app: &App,
     field: &Field,
     focused: bool,
     value: impl Fn(&Shown) -> Option<&f64>,
-) -> Option<f64> {
-    app.last()
-        .filter(|s| s.streamed && !focused && field.text.is_empty())
-        .and_then(value)
-        .copied()
+) -> Option<Option<f64>> {
+    let shown = app.last().filter(|_| !focused)?;
+    if shown.old_row.is_some() {
+        return Some(value(shown).copied());
+    }
+    value(shown)
+        .filter(|_| shown.streamed && field.text.is_empty())
+        .map(|v| Some(*v))
 }
 
 /// The field, or in its place the streamed value (no brackets: it is not typed).
 pub(super) fn push_field_or_streamed(
     spans: &mut Vec<Span<'static>>,
-    (field, streamed): (&Field, Option<f64>),
+    (field, streamed): (&Field, Option<Option<f64>>),
     width: usize,
     focused: bool,
     line: usize,
@@ -106,7 +112,7 @@ pub(super) fn push_field_or_streamed(
     match streamed {
         Some(v) => spans.push(Span::styled(
             pad_right(
-                &format!(" {}", fit_number(Some(v), width.saturating_sub(2), false)),
+                &format!(" {}", fit_number(v, width.saturating_sub(2), false)),
                 width,
             ),
             Style::new().fg(Color::Cyan),
@@ -119,9 +125,15 @@ pub(super) fn is_focused(app: &App, i: usize) -> bool {
     app.focus() == Some(i) && matches!(app.mode(), Mode::Normal)
 }
 
-/// Results of an estimate whose inputs were edited since are dimmed.
+/// Whether the results on screen are dimmed: the fields were edited since their estimate, or
+/// the stream's device went away after it (stale).
+pub(super) fn results_dimmed(app: &App) -> bool {
+    app.inputs_changed() || app.stale_since().is_some()
+}
+
+/// Results of an estimate whose inputs were edited since, or that is stale, are dimmed.
 pub(super) fn result_style(app: &App) -> Style {
-    if app.inputs_changed() {
+    if results_dimmed(app) {
         Style::new().fg(Color::DarkGray)
     } else {
         Style::new()

@@ -19,6 +19,7 @@ pub mod ports;
 pub mod quit;
 pub mod results;
 pub mod slack;
+pub mod tare;
 
 // The panes.
 pub mod actuating;
@@ -30,6 +31,7 @@ pub mod sensing;
 pub mod shape;
 pub mod status;
 pub mod tabs;
+pub mod tension_plot;
 
 // What they are drawn with.
 pub mod widgets;
