@@ -20,7 +20,7 @@ fn works(p: &Profile) {
     let d = eq.eval.sensing_mm();
     let estimator = Estimator::new(robot, EstimatorOptions::default()).unwrap();
     let e = estimator.estimate(&d, &SlackChoice::Auto, None).unwrap();
-    assert!(e.converged, "{}: {:?}", p.name, e.quality);
+    assert!(e.converged(), "{}: {:?}", p.name, e.quality);
 }
 
 fn limits(c: &mut Criterion) {

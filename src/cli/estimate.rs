@@ -91,7 +91,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
                 print_out(&report.to_text())?;
             }
             match e.quality.reason() {
-                Some(reason) if !e.converged => Err(format!("estimate failed: {reason}")),
+                Some(reason) if !e.converged() => Err(format!("estimate failed: {reason}")),
                 _ => Ok(()),
             }
         }

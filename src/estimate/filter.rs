@@ -179,7 +179,7 @@ impl TensionFilter {
         out.tensions_n.clear();
         out.sd_n.clear();
         out.restarted.clear();
-        if !e.converged || e.tensions_n.len() != r {
+        if !e.converged() || e.tensions_n.len() != r {
             self.reset();
             return;
         }

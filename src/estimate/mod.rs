@@ -315,8 +315,6 @@ pub struct Estimate {
     pub sensitivities: Option<nalgebra::DMatrix<f64>>,
     /// Gauss-Newton iterations, all slack choices together.
     pub iterations: usize,
-    /// Whether a fit was found (a poor fit counts as converged).
-    pub converged: bool,
     /// Good, poor fit or failed, with the reason.
     pub quality: Quality,
     /// Wall time of the estimate.
@@ -336,6 +334,12 @@ pub struct Estimate {
 }
 
 impl Estimate {
+    /// Whether a fit was found (a poor fit counts as converged): the quality is not
+    /// [`Quality::Failed`].
+    pub fn converged(&self) -> bool {
+        !matches!(self.quality, Quality::Failed(_))
+    }
+
     /// The slack cables as 1-based cable numbers, for people.
     pub fn slack_numbers(&self) -> Vec<usize> {
         self.slack.iter().map(|j| j + 1).collect()
@@ -1230,7 +1234,6 @@ impl Estimator {
             other => *other = Some(analysis.sensitivities.clone()),
         }
         e.iterations = iterations;
-        e.converged = true;
         e.searched = searched;
         e.unexplained_chi2 = None;
         let l0 = self.robot.l0;
@@ -1286,7 +1289,6 @@ impl Estimate {
             reason: None,
             sensitivities: None,
             iterations: 0,
-            converged: false,
             quality: Quality::Failed(String::new()),
             elapsed: Duration::ZERO,
             searched: false,

@@ -84,7 +84,7 @@ impl Tracker {
     /// Keeps `e` as the warm start when it converged, else as the last failure.
     fn store(&mut self, e: Estimate) {
         self.forget_analysis();
-        if e.converged {
+        if e.converged() {
             let lu_ok = e
                 .equilibrium
                 .as_ref()

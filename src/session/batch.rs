@@ -580,7 +580,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
                     Quality::Failed(_) => summary.failed += 1,
                 }
                 let mut row = LogRow::from_estimate(meta(measured_mm), estimate, solve);
-                if estimate.converged {
+                if estimate.converged() {
                     errs.add(estimate, &applied);
                 }
                 if let Some(f) = &mut tension_filter {

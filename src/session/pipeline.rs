@@ -275,7 +275,7 @@ impl Pipeline {
         {
             Ok(e) => {
                 let row = LogRow::from_estimate(meta, e, e.elapsed);
-                if e.converged {
+                if e.converged() {
                     self.last_estimated = row.values.is_some();
                 }
                 row

@@ -86,7 +86,7 @@ impl EstimateReport {
             p_value: e.p_value,
             condition: e.condition,
             min_singular_value: e.min_singular_value,
-            converged: e.converged,
+            converged: e.converged(),
             status: e.quality.label().to_string(),
             reason: e.reason().map(str::to_string),
             iterations: e.iterations,

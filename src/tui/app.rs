@@ -387,7 +387,7 @@ impl App {
                 .message
                 .as_ref()
                 .is_some_and(|m| m.text.contains(reason));
-            let level = if s.estimate.converged {
+            let level = if s.estimate.converged() {
                 Level::Warning
             } else {
                 Level::Error

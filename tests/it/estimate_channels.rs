@@ -222,7 +222,7 @@ fn a_robot_with_encoders_and_no_sensing_cable_is_estimated() {
     let est = Estimator::new(robot.clone(), EstimatorOptions::default()).unwrap();
     let eq = solve(&robot, &[4.0, 1.0, 0.0]);
     let e = estimate(&est, eq.eval.readings.as_slice());
-    assert!(e.converged);
+    assert!(e.converged());
     assert!((e.tensions_n[0] - 4.0).abs() < 1e-4 && (e.tensions_n[1] - 1.0).abs() < 1e-4);
     // Bad input: a profile declaring too few readings, a load cell noise out of range.
     let too_few = text.replace(

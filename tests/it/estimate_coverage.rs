@@ -56,7 +56,7 @@ fn check(profile: &str, t_max: f64, seed: u64) {
     let mut tip_inside = [0usize; 3];
     let mut flagged = 0;
     for (c, e) in cases.iter().zip(&estimates) {
-        assert!(e.converged, "{:?}", e.quality);
+        assert!(e.converged(), "{:?}", e.quality);
         if e.quality.label() == "poor fit" {
             flagged += 1;
         }

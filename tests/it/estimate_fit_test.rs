@@ -13,7 +13,7 @@ fn stream(est: &Estimator, readings: &[Vec<f64>]) -> Vec<Estimate> {
         .iter()
         .map(|d| {
             let e = est.estimate(d, &SlackChoice::Auto, prev.as_ref()).unwrap();
-            assert!(e.converged);
+            assert!(e.converged());
             prev = Some(e.clone());
             e
         })

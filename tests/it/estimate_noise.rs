@@ -35,7 +35,7 @@ fn tension_errors_under_0_05_mm_noise() {
             .map(|d| d * 1e3 + 0.05 * rng.normal())
             .collect();
         let e = est.estimate(&measured, &SlackChoice::Auto, None).unwrap();
-        assert!(e.converged);
+        assert!(e.converged());
         if e.quality != Quality::Good {
             poor += 1;
         }

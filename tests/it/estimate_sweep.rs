@@ -29,7 +29,7 @@ fn outcome(rows: &[(Vec<f64>, Vec<f64>)], estimates: &[Estimate]) -> Outcome {
     let mut errors = Vec::new();
     let mut driven_as_slack = 0;
     for ((t, _), e) in rows.iter().zip(estimates) {
-        assert!(e.converged, "{:?}", e.quality);
+        assert!(e.converged(), "{:?}", e.quality);
         if e.slack.iter().any(|&s| t[s] > DRIVEN_N) {
             driven_as_slack += 1;
         }

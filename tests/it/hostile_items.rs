@@ -411,7 +411,7 @@ fn item_4_profiles_too_large_to_estimate_are_refused_at_load() {
                 None,
             )
             .unwrap();
-        assert!(e.converged, "{disks} {segments:?}: {:?}", e.quality);
+        assert!(e.converged(), "{disks} {segments:?}: {:?}", e.quality);
     }
 }
 

@@ -117,7 +117,7 @@ fn works(p: &Profile, timed: bool) {
     let e = estimator
         .estimate(&d, &SlackChoice::Auto, None)
         .unwrap_or_else(|e| panic!("{}: estimate refused: {e}", p.name));
-    assert!(e.converged, "{}: {:?}", p.name, e.quality);
+    assert!(e.converged(), "{}: {:?}", p.name, e.quality);
     // A profile that loads works (in 2 s, the bound, measured by the benchmark);
     // here only a hang fails.
     assert!(

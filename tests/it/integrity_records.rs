@@ -230,7 +230,6 @@ fn a_failed_fit_prints_no_nan() {
         .unwrap();
     // What a failed estimate holds (estimate/mod.rs): NaN numbers, no shape.
     e.quality = Quality::Failed("no slack choice gave a fit".into());
-    e.converged = false;
     e.tensions_n = vec![f64::NAN; 3];
     e.model_mm = vec![f64::NAN; 3];
     e.residual_mm = vec![f64::NAN; 3];

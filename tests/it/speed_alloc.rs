@@ -63,7 +63,7 @@ fn allocations_per_tracked_row(
     let allocations = allocations_of(|| {
         for (i, d) in readings[warm_up..].iter().enumerate() {
             let e = tracker.estimate(&est, d, &SlackChoice::Auto).unwrap();
-            assert!(e.converged && !e.searched);
+            assert!(e.converged() && !e.searched);
             tip_x.push(e.tip_mm[0]);
             if let Some(f) = &mut filter {
                 f.update((warm_up + i) as f64 * 1e-3, e, &mut filtered);

@@ -51,7 +51,7 @@ fn compare(est: &Estimator, rows: &[Vec<f64>]) -> cablescope::estimate::tracker:
             .estimate(d, &SlackChoice::Auto, nested.as_ref())
             .unwrap();
         let b = tracker.estimate(est, d, &SlackChoice::Auto).unwrap();
-        assert!(a.converged && b.converged, "row {i}");
+        assert!(a.converged() && b.converged(), "row {i}");
         assert_eq!(
             a.searched, b.searched,
             "row {i}: searched again on one side only"

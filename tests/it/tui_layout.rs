@@ -16,7 +16,7 @@ fn converged(dir: &TempDir) -> App {
     let mut app = app("single-3", dir.path());
     fill(&mut app, &README);
     press(&mut app, KeyCode::Enter);
-    assert!(app.last().unwrap().estimate.converged);
+    assert!(app.last().unwrap().estimate.converged());
     app
 }
 

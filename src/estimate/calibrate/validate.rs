@@ -210,7 +210,7 @@ pub fn estimate_row(
     estimator
         .estimate(&corrected, &SlackChoice::Auto, None)
         .ok()
-        .filter(|e| e.converged)
+        .filter(|e| e.converged())
         .map(|e| RowEstimate {
             tensions_n: e.tensions_n,
             sd_n: e.tensions_sd_n,

@@ -307,11 +307,11 @@ impl App {
         };
         let row = LogRow::from_estimate(meta, &estimate, solve);
         let logged = self.write_row(&row, at);
-        self.emit(&row, estimate.converged.then_some(&estimate));
+        self.emit(&row, estimate.converged().then_some(&estimate));
         let message = match (&logged, estimate.quality.reason()) {
             (Err(e), _) => (Level::Error, format!("NOT LOGGED: {e}")),
             (Ok(()), Some(reason)) => {
-                let level = if estimate.converged {
+                let level = if estimate.converged() {
                     Level::Warning
                 } else {
                     Level::Error

@@ -80,9 +80,9 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
                 shown.and_then(|e| e.tensions_sd_n.get(j).copied().flatten()),
             ),
         };
-        let slack = shown.is_some_and(|e| e.converged && e.slack.contains(&j));
+        let slack = shown.is_some_and(|e| e.converged() && e.slack.contains(&j));
         // Held at zero besides the slack cable: by the bound, by parsimony, or not driven.
-        let pinned = shown.is_some_and(|e| e.converged && e.pinned.contains(&j));
+        let pinned = shown.is_some_and(|e| e.converged() && e.pinned.contains(&j));
         let doubtful = matches!((tension, sd), (Some(t), Some(s)) if t.is_finite() && s > t / 3.0);
         let tension_text = if doubtful {
             format!("{}?", fit_number(tension, TENSION_W - 1, false))

@@ -270,7 +270,7 @@ fn fit_status(app: &App) -> Part {
 /// ` · chi2 3.1 / 2 dof` in the colour of the fit test (green: passed, red: the readings do
 /// not fit), or ` · no test (0 dof)`; nothing for a failed estimate.
 fn fit_test_span(e: &Estimate) -> Option<Span<'static>> {
-    if !e.converged || !e.chi2.is_finite() {
+    if !e.converged() || !e.chi2.is_finite() {
         return None;
     }
     if e.dof == 0 {
