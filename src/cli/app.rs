@@ -61,13 +61,13 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
         }),
         (false, None) => None,
     };
-    crate::tui::run(
+    Ok(crate::tui::run(
         g.profile_or_default(),
         &g.log_dir_or_default(),
         live,
         max_tension_n,
         emit,
-    )
+    )?)
 }
 
 /// A recorded session log replayed into the app at its `--speed`.
@@ -95,13 +95,13 @@ pub fn replay(g: &Globals, args: &ReplayArgs) -> Result<(), String> {
             ));
         }
     }
-    crate::tui::run_replay(
+    Ok(crate::tui::run_replay(
         log,
         g.profile.as_deref(),
         args.speed,
         &g.log_dir_or_default(),
         |profile| fit.apply_filter(profile),
-    )
+    )?)
 }
 
 #[cfg(test)]

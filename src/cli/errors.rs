@@ -23,4 +23,5 @@ message_of!(
     crate::session::feed::FeedError,
     crate::estimate::EstimateError,
     crate::model::ProfileError,
+    crate::tui::error::AppError,
 );

@@ -3,6 +3,7 @@
 //! applied tensions (N, optional), and a note; their editing and parsing (their keys:
 //! `app/entry.rs`).
 
+use super::error::Refused;
 use crate::model::{ChannelKind, Profile};
 
 /// What a field holds.
@@ -129,25 +130,27 @@ impl Field {
 }
 
 /// Why a field's text is not a valid value.
-pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, String> {
+pub fn parse_number(text: &str, kind: FieldKind) -> Result<Option<f64>, Refused> {
     let t = text.trim();
     let name = kind.name();
     if t.is_empty() {
         return match kind {
-            FieldKind::Displacement(_) | FieldKind::Sensor(..) => Err(format!("{name} is empty")),
+            FieldKind::Displacement(_) | FieldKind::Sensor(..) => Err(Refused::Empty(name)),
             _ => Ok(None),
         };
     }
-    let v: f64 = t
-        .parse()
-        .map_err(|_| format!("{name}: '{t}' is not a number"))?;
+    let typed = || (name.clone(), t.to_string());
+    let v: f64 = t.parse().map_err(|_| {
+        let (name, text) = typed();
+        Refused::NotANumber { name, text }
+    })?;
     if !v.is_finite() {
-        return Err(format!("{name}: '{t}' is not a finite number"));
+        let (name, text) = typed();
+        return Err(Refused::NotFinite { name, text });
     }
     if matches!(kind, FieldKind::Applied(_)) && v < 0.0 {
-        return Err(format!(
-            "{name}: a cable tension cannot be negative ({t} N)"
-        ));
+        let (name, text) = typed();
+        return Err(Refused::NegativeTension { name, text });
     }
     Ok(Some(v))
 }
@@ -225,15 +228,16 @@ mod tests {
     #[test]
     fn parsing_names_the_field() {
         let d = FieldKind::Displacement(1);
-        assert_eq!(
-            parse_number("1.2.3", d).unwrap_err(),
-            "d2: '1.2.3' is not a number"
-        );
-        assert_eq!(parse_number("", d).unwrap_err(), "d2 is empty");
-        assert_eq!(parse_number("-", d).unwrap_err(), "d2: '-' is not a number");
+        let refused = |text: &str, kind| parse_number(text, kind).unwrap_err().to_string();
+        assert_eq!(refused("1.2.3", d), "d2: '1.2.3' is not a number");
+        assert_eq!(refused("", d), "d2 is empty");
+        assert_eq!(refused("-", d), "d2: '-' is not a number");
         assert_eq!(parse_number("-4.48", d).unwrap(), Some(-4.48));
         let a = FieldKind::Applied(0);
         assert_eq!(parse_number("", a).unwrap(), None);
-        assert!(parse_number("-1", a).unwrap_err().contains("negative"));
+        assert_eq!(
+            refused("-1", a),
+            "applied T1: a cable tension cannot be negative (-1 N)"
+        );
     }
 }

@@ -4,6 +4,7 @@
 //! the main loop starts the source and hands its events over. A replay is no thread: its
 //! rows are read here and fed by the app as they fall due (`crate::stream::replay`).
 
+use super::error::AppError;
 use crate::estimate::EstimatorOptions;
 use crate::model::Profile;
 use crate::session::read_recording;
@@ -73,15 +74,13 @@ impl LiveSpec {
     }
 
     /// Starts the source thread for `profile` (a replay has none: the app feeds its rows).
-    pub fn spawn(&self, profile: &Profile) -> Result<SourceHandle, String> {
+    pub fn spawn(&self, profile: &Profile) -> Result<SourceHandle, AppError> {
         match self.stream_spec() {
-            Some(spec) => spec
-                .spawn(profile)
-                .map_err(|e| format!("cannot start {}: {e}", self.label())),
-            None => Err(format!(
-                "{}: a replay is fed by the app, not a thread",
-                self.label()
-            )),
+            Some(spec) => spec.spawn(profile).map_err(|source| AppError::Source {
+                label: self.label(),
+                source,
+            }),
+            None => Err(AppError::NotThreaded(self.label())),
         }
     }
 
@@ -143,15 +142,14 @@ impl Live {
         profile: &Profile,
         started: OffsetDateTime,
         options: EstimatorOptions,
-    ) -> Result<Live, String> {
+    ) -> Result<Live, AppError> {
         let mut pipeline = Pipeline::with_options(profile, &spec.label(), started, options)?;
         let (mut replay, mut unreadable) = (None, Vec::new());
         if let LiveSpec::Replay { log, speed } = &spec {
             pipeline.readings_in_mm();
-            let recording = read_recording(log, &crate::session::Columns::for_profile(profile))
-                .map_err(|e| e.to_string())?;
+            let recording = read_recording(log, &crate::session::Columns::for_profile(profile))?;
             if recording.is_empty() {
-                return Err(format!("{}: no row to replay", log.display()));
+                return Err(AppError::NothingToReplay(log.clone()));
             }
             unreadable = recording.unreadable.clone();
             replay = Some(Replay::new(recording, *speed));

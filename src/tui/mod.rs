@@ -15,6 +15,7 @@ pub mod calibration_job;
 pub mod clock;
 pub mod components;
 pub mod effect;
+pub mod error;
 pub mod event;
 pub mod fields;
 pub mod keys;
@@ -42,6 +43,7 @@ use crossterm::execute;
 use crossterm::terminal::{
     EnterAlternateScreen, LeaveAlternateScreen, SetTitle, disable_raw_mode, enable_raw_mode,
 };
+use error::AppError;
 use ratatui::Terminal;
 use ratatui::backend::{Backend, CrosstermBackend};
 use std::collections::VecDeque;
@@ -69,8 +71,8 @@ pub fn run(
     live: Option<LiveSpec>,
     max_tension_n: Option<f64>,
     emit: Option<crate::session::FeedTarget>,
-) -> Result<(), String> {
-    let (profile, path) = Profile::resolve(profile_spec).map_err(|e| e.to_string())?;
+) -> Result<(), AppError> {
+    let (profile, path) = Profile::resolve(profile_spec)?;
     let origin = match path {
         Some(p) => ProfileSource::File(p),
         None => ProfileSource::BuiltIn(profile.name.clone()),
@@ -80,20 +82,20 @@ pub fn run(
 
 /// `cablescope replay LOG` in the app: the log's rows fed back at `speed` times their pace,
 /// with `profile_spec` or the profile copy beside the log.
-pub fn run_replay(
+pub fn run_replay<E: std::fmt::Display>(
     log: &Path,
     profile_spec: Option<&str>,
     speed: f64,
     log_dir: &Path,
-    adjust: impl FnOnce(&mut Profile) -> Result<(), String>,
-) -> Result<(), String> {
+    adjust: impl FnOnce(&mut Profile) -> Result<(), E>,
+) -> Result<(), AppError> {
     if !(speed.is_finite() && speed > 0.0) {
-        return Err("--speed must be a positive number".into());
+        return Err(AppError::Option("--speed must be a positive number".into()));
     }
     let mut profile = crate::session::replay_profile(log, profile_spec)?;
-    adjust(&mut profile)?;
+    adjust(&mut profile).map_err(|e| AppError::Option(e.to_string()))?;
     let origin = match profile_spec {
-        Some(spec) => match Profile::resolve(spec).map_err(|e| e.to_string())? {
+        Some(spec) => match Profile::resolve(spec)? {
             (_, Some(p)) => ProfileSource::File(p),
             (p, None) => ProfileSource::BuiltIn(p.name),
         },
@@ -120,16 +122,15 @@ fn run_with(
     live: Option<LiveSpec>,
     max_tension_n: Option<f64>,
     emit: Option<crate::session::FeedTarget>,
-) -> Result<(), String> {
+) -> Result<(), AppError> {
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
         max_tension_n,
         ..AppOptions::default()
     };
-    let mut app = App::new(profile, origin, options, Box::new(SystemClock::new()))
-        .map_err(|e| e.to_string())?;
+    let mut app = App::new(profile, origin, options, Box::new(SystemClock::new()))?;
     if !stdout().is_terminal() {
-        return Err("the bench app needs a terminal (use a subcommand for batch work)".into());
+        return Err(AppError::NoTerminal);
     }
     if let Some(target) = &emit {
         app.set_feed(crate::session::Feed::open(target)?);
@@ -139,13 +140,13 @@ fn run_with(
         None => Effects::none(),
     };
 
-    let mut terminal = TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
+    let mut terminal = TerminalGuard::enter().map_err(AppError::Terminal)?;
     let (tx, rx) = channel();
     event::spawn_terminal_reader(tx.clone());
     event::spawn_ticker(tx, TICK);
     let result = run_loop_with(&mut terminal.terminal, &mut app, &rx, effects);
     drop(terminal);
-    result.map(|_| ()).map_err(|e| format!("terminal: {e}"))
+    result.map(|_| ()).map_err(AppError::Terminal)
 }
 
 /// What a run of the loop did.
@@ -301,7 +302,7 @@ impl Work {
                     self.source = None;
                     match spec.spawn(app.profile()) {
                         Ok(handle) => self.source = Some(handle),
-                        Err(e) => queue.extend(app.handle(Event::SourceFailed(e))),
+                        Err(e) => queue.extend(app.handle(Event::SourceFailed(e.to_string()))),
                     }
                 }
                 Effect::StopSource => {

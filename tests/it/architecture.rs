@@ -274,3 +274,60 @@ fn the_checker_sees_imports() {
     let stream_cli = &g[&vec!["cli".to_string(), "stream".to_string()]];
     assert!(stream_cli.contains(&vec!["session".to_string(), "pipeline".to_string()]));
 }
+
+/// Whether `code` has a result whose error is a bare `String` (`Result<T, String>`, at any
+/// nesting of `T`).
+fn string_errors(code: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for (i, _) in code.match_indices("Result<") {
+        // The matching `>` of this `Result<`, then whether its last argument is `String`.
+        let mut depth = 0;
+        for (j, c) in code[i + 6..].char_indices() {
+            match c {
+                '<' | '(' | '[' => depth += 1,
+                '>' | ')' | ']' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        let inner = &code[i + 7..i + 6 + j];
+                        let last = inner.rsplit(',').next().unwrap_or("").trim();
+                        if inner.contains(',') && last == "String" {
+                            found.push(format!("Result<{inner}>"));
+                        }
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn errors_are_types_below_the_command_line() {
+    // The checker sees what it looks for.
+    assert_eq!(
+        string_errors("fn f() -> Result<Vec<(u8, u8)>, String> {}"),
+        ["Result<Vec<(u8, u8)>, String>"]
+    );
+    assert!(string_errors("fn f() -> Result<Vec<String>, LogError> {}").is_empty());
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut stringly = Vec::new();
+    for file in &files {
+        let module = module_of(&src, file);
+        if module.first().is_some_and(|m| m == "cli") || module.is_empty() {
+            continue;
+        }
+        let text = std::fs::read_to_string(file).unwrap();
+        for e in string_errors(&code(&text)) {
+            stringly.push(format!("{}: {e}", file.display()));
+        }
+    }
+    assert!(
+        stringly.is_empty(),
+        "Result<_, String> below the command line (give the error a type):\n{}",
+        stringly.join("\n")
+    );
+}

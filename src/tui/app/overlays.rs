@@ -75,7 +75,7 @@ impl App {
                 ExportAction::Cancel => self.say(Level::Info, "export cancelled"),
                 ExportAction::Write => {
                     if let Err(e) = self.export(&prompt) {
-                        prompt.error = Some(e);
+                        prompt.error = Some(e.to_string());
                         self.mode = Mode::Export(prompt);
                     }
                 }

@@ -12,6 +12,7 @@ use crate::estimate::SlackChoice;
 use crate::session::{
     Columns, LogError, LogRow, SessionLog, export_log_file, export_rows, session_stem,
 };
+use crate::tui::error::{ExportError, Refused};
 use std::path::{Path, PathBuf};
 use time::OffsetDateTime;
 
@@ -40,7 +41,7 @@ impl App {
     }
 
     /// Appends `row` to the log, opening one first when none is open.
-    pub(super) fn write_row(&mut self, row: &LogRow, at: OffsetDateTime) -> Result<(), String> {
+    pub(super) fn write_row(&mut self, row: &LogRow, at: OffsetDateTime) -> Result<(), LogError> {
         let streamed = self.live.is_some();
         let result = self.open_log(at).and_then(|log| {
             if streamed {
@@ -50,7 +51,7 @@ impl App {
             }
         });
         self.log_error = result.as_ref().err().map(|e| e.to_string());
-        result.map_err(|e| e.to_string())
+        result
     }
 
     /// Sends `row` (with its `estimate`) to the live feed, when there is one.
@@ -117,11 +118,11 @@ impl App {
     }
 
     /// Writes the export; why not, for the dialog to show.
-    pub(super) fn export(&mut self, prompt: &ExportPrompt) -> Result<(), String> {
+    pub(super) fn export(&mut self, prompt: &ExportPrompt) -> Result<(), ExportError> {
         self.export_filter = prompt.filter;
         let typed = prompt.path.trim();
         if typed.is_empty() {
-            return Err("type a file path for the export".into());
+            return Err(Refused::NoExportPath.into());
         }
         let path = expand_home(typed);
         let columns = Columns::for_profile(&self.profile);
@@ -147,7 +148,7 @@ impl App {
             }
             Err(e) => {
                 self.say(Level::Error, e.to_string());
-                Err(e.to_string())
+                Err(e.into())
             }
         }
     }

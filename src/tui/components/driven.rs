@@ -7,6 +7,7 @@ use super::super::keys::{BACKSPACE, ENTER, ESC, Key, KeyRow, KeyTable};
 use super::widgets::title;
 use super::window::{centered, typed_prompt};
 use crate::estimate::SlackChoice;
+use crate::tui::error::Refused;
 use crossterm::event::{KeyCode, KeyEvent};
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -56,7 +57,7 @@ impl DrivenPrompt {
             Command::Cancel => return DrivenAction::Cancel,
             Command::Apply => match parse_driven(&self.text) {
                 Ok(choice) => return DrivenAction::Apply(choice),
-                Err(e) => self.error = Some(e),
+                Err(e) => self.error = Some(e.to_string()),
             },
             Command::Delete => {
                 self.text.pop();
@@ -115,14 +116,14 @@ impl DrivenPrompt {
 
 /// `2,6` into the driven choice (0-based), empty into the automatic search; a number that is
 /// not a cable number is refused with the reason.
-pub fn parse_driven(text: &str) -> Result<SlackChoice, String> {
+pub fn parse_driven(text: &str) -> Result<SlackChoice, Refused> {
     if text.trim().is_empty() {
         return Ok(SlackChoice::Auto);
     }
     text.split(',')
         .map(|f| match f.trim().parse::<usize>() {
             Ok(n) if n >= 1 => Ok(n - 1),
-            _ => Err(format!("'{}' is not a cable number (1, 2, ...)", f.trim())),
+            _ => Err(Refused::NotACable(f.trim().to_string())),
         })
         .collect::<Result<Vec<_>, _>>()
         .map(SlackChoice::Driven)

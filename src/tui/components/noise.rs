@@ -8,6 +8,7 @@ use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::widgets::title;
 use super::window::centered;
 use crate::model::profile::{MODEL_ERROR_MM_RANGE, NOISE_MM_RANGE, check_range};
+use crate::tui::error::Refused;
 use crossterm::event::{KeyCode, KeyEvent};
 use ratatui::Frame;
 use ratatui::layout::{Position, Rect};
@@ -104,7 +105,7 @@ impl NoisePrompt {
                             model_error_mm,
                         };
                     }
-                    Err(e) => self.error = Some(e),
+                    Err(e) => self.error = Some(e.to_string()),
                 }
             }
             Command::Switch => {
@@ -134,7 +135,7 @@ impl NoisePrompt {
 
 /// A number of mm typed for `what` within `range`: None for an empty text (the profile's),
 /// anything else refused with the reason.
-fn parse_mm(text: &str, what: &str, range: (f64, f64)) -> Result<Option<f64>, String> {
+fn parse_mm(text: &str, what: &'static str, range: (f64, f64)) -> Result<Option<f64>, Refused> {
     let text = text.trim();
     if text.is_empty() {
         return Ok(None);
@@ -142,22 +143,22 @@ fn parse_mm(text: &str, what: &str, range: (f64, f64)) -> Result<Option<f64>, St
     match text.parse::<f64>() {
         Ok(v) => check_range(v, range, " mm")
             .map(|()| Some(v))
-            .map_err(|m| format!("the {what} {m}")),
-        Err(_) => Err(format!(
-            "the {what}: '{}' is not a number of mm",
-            text.chars().take(20).collect::<String>()
-        )),
+            .map_err(|range| Refused::Range { what, range }),
+        Err(_) => Err(Refused::NotMm {
+            what,
+            text: text.chars().take(20).collect(),
+        }),
     }
 }
 
 /// The noise typed: None for an empty text (the profile's), else a number of mm from 1e-4
 /// to 10; anything else is refused with the reason.
-pub fn parse_noise(text: &str) -> Result<Option<f64>, String> {
+pub fn parse_noise(text: &str) -> Result<Option<f64>, Refused> {
     parse_mm(text, "noise", NOISE_MM_RANGE)
 }
 
 /// The model error typed: None for an empty text (the profile's), else 0 to 10 mm.
-pub fn parse_model_error(text: &str) -> Result<Option<f64>, String> {
+pub fn parse_model_error(text: &str) -> Result<Option<f64>, Refused> {
     parse_mm(text, "model error", MODEL_ERROR_MM_RANGE)
 }
 

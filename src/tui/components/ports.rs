@@ -8,6 +8,7 @@ use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::super::live::LiveSpec;
 use super::widgets::title;
 use super::window::centered;
+use crate::tui::error::Refused;
 use crossterm::event::{KeyCode, KeyEvent};
 use ratatui::Frame;
 use ratatui::layout::{Position, Rect};
@@ -137,10 +138,10 @@ impl PortPrompt {
             Command::Connect => match self.spec() {
                 Ok(spec) => return PortAction::Connect(spec),
                 Err(e) => {
-                    if e.ends_with("to wait for it to appear") {
-                        self.confirmed_missing = Some(self.path.trim().to_string());
+                    if let Refused::Missing(path) = &e {
+                        self.confirmed_missing = Some(path.clone());
                     }
-                    self.error = Some(e);
+                    self.error = Some(e.to_string());
                 }
             },
             Command::Rescan => self.rescan(),
@@ -173,19 +174,17 @@ impl PortPrompt {
     }
 
     /// The serial source the prompt describes.
-    pub fn spec(&self) -> Result<LiveSpec, String> {
+    pub fn spec(&self) -> Result<LiveSpec, Refused> {
         let path = self.path.trim();
         if path.is_empty() {
-            return Err("type the device path (e.g. /dev/ttyUSB0 or a fake-device link)".into());
+            return Err(Refused::NoPath);
         }
         let baud = match self.baud.trim().parse::<u32>() {
             Ok(b) if b > 0 => b,
-            _ => return Err(format!("baud rate '{}' is not a whole number", self.baud)),
+            _ => return Err(Refused::Baud(self.baud.clone())),
         };
         if !std::path::Path::new(path).exists() && self.confirmed_missing.as_deref() != Some(path) {
-            return Err(format!(
-                "{path} does not exist; Enter again to wait for it to appear"
-            ));
+            return Err(Refused::Missing(path.to_string()));
         }
         Ok(LiveSpec::Serial {
             path: path.to_string(),
