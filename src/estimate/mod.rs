@@ -55,9 +55,11 @@ pub enum SlackChoice {
 /// How far the result can be trusted.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Quality {
-    /// Fits within the measurement noise (or, with no degree of freedom left, could not be
-    /// tested: [`Estimate::reason`] says so).
+    /// Fits within the measurement noise.
     Good,
+    /// Fits, but with no degree of freedom left (`dof = 0`) no fit test was possible: the
+    /// reason says so. Counted as converged.
+    Untested,
     /// A fit was found but it does not explain the displacements well; the reason says why.
     Poor(String),
     /// No fit: the reason says why. The numbers of a failed estimate are NaN.
@@ -68,7 +70,7 @@ impl Quality {
     /// `converged`, `poor fit` or `failed`, for the status line and the logs.
     pub fn label(&self) -> &'static str {
         match self {
-            Quality::Good => "converged",
+            Quality::Good | Quality::Untested => "converged",
             Quality::Poor(_) => "poor fit",
             Quality::Failed(_) => "failed",
         }
@@ -78,6 +80,7 @@ impl Quality {
     pub fn reason(&self) -> Option<&str> {
         match self {
             Quality::Good => None,
+            Quality::Untested => Some(NO_TEST_REASON),
             Quality::Poor(r) | Quality::Failed(r) => Some(r),
         }
     }
@@ -308,8 +311,6 @@ pub struct Estimate {
     /// Smallest singular value of `W^(1/2) S` [1/N]: how many sigma of the readings the
     /// worst-seen combination of one newton moves (NaN when failed).
     pub min_singular_value: f64,
-    /// Why a result is poor or failed, or that no fit test was possible (`dof = 0`).
-    pub reason: Option<String>,
     /// `d h / dT` of every reading at the equilibrium [reading units per N] (None when failed):
     /// the linearization the next sample of a stream starts from.
     pub sensitivities: Option<nalgebra::DMatrix<f64>>,
@@ -340,6 +341,11 @@ impl Estimate {
         !matches!(self.quality, Quality::Failed(_))
     }
 
+    /// Why the result is poor or failed, or that no fit test was possible (`dof = 0`).
+    pub fn reason(&self) -> Option<&str> {
+        self.quality.reason()
+    }
+
     /// The slack cables as 1-based cable numbers, for people.
     pub fn slack_numbers(&self) -> Vec<usize> {
         self.slack.iter().map(|j| j + 1).collect()
@@ -348,11 +354,6 @@ impl Estimate {
     /// The pinned cables as 1-based cable numbers, for people.
     pub fn pinned_numbers(&self) -> Vec<usize> {
         self.pinned.iter().map(|j| j + 1).collect()
-    }
-
-    /// Why a result is poor or failed, or that no fit test was possible.
-    pub fn reason(&self) -> Option<&str> {
-        self.reason.as_deref()
     }
 
     /// The cables that pull: neither slack nor pinned, tension above 0.
@@ -1063,7 +1064,6 @@ impl Estimator {
             Err(failure) => Estimate {
                 measured_mm: measured_mm.to_vec(),
                 sigma_mm: self.sigma_mm.clone(),
-                reason: Some(failure.to_string()),
                 iterations,
                 quality: Quality::Failed(failure.to_string()),
                 elapsed: started.elapsed(),
@@ -1191,20 +1191,10 @@ impl Estimator {
         let chi2 = analysis.chi2();
         let dof = analysis.dof();
         match p_value_test(chi2, dof) {
-            FitTest::Pass => {
-                e.quality = Quality::Good;
-                e.reason = None;
-            }
-            FitTest::NotPossible(_) => {
-                e.quality = Quality::Good;
-                if e.reason.as_deref() != Some(NO_TEST_REASON) {
-                    e.reason = Some(NO_TEST_REASON.to_string());
-                }
-            }
+            FitTest::Pass => e.quality = Quality::Good,
+            FitTest::NotPossible(_) => e.quality = Quality::Untested,
             FitTest::Fail(_) => {
-                let r = self.poor_fit_reason(e.rms_mm, chi2, dof);
-                e.quality = Quality::Poor(r.clone());
-                e.reason = Some(r);
+                e.quality = Quality::Poor(self.poor_fit_reason(e.rms_mm, chi2, dof))
             }
         }
         e.condition = analysis.condition();
@@ -1286,7 +1276,6 @@ impl Estimate {
             p_value: None,
             condition: f64::NAN,
             min_singular_value: f64::NAN,
-            reason: None,
             sensitivities: None,
             iterations: 0,
             quality: Quality::Failed(String::new()),

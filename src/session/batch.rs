@@ -575,7 +575,7 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         let row = match outcome {
             Ok((measured_mm, estimate, solve)) => {
                 match &estimate.quality {
-                    Quality::Good => summary.converged += 1,
+                    Quality::Good | Quality::Untested => summary.converged += 1,
                     Quality::Poor(_) => summary.poor += 1,
                     Quality::Failed(_) => summary.failed += 1,
                 }

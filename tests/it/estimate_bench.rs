@@ -58,7 +58,7 @@ fn paper(profile: &str, driven: bool) -> PaperScore {
                 SlackChoice::Auto
             };
             let e = est.estimate(&measured, &slack, None).unwrap();
-            assert!(e.converged(), "{profile} {applied:?}: {:?}", e.reason);
+            assert!(e.converged(), "{profile} {applied:?}: {:?}", e.reason());
             score.rows += 1;
             if matches!(e.quality, Quality::Poor(_)) {
                 score.flagged += 1;
@@ -233,7 +233,7 @@ fn score_bench(est: &Estimator, rows: &[(Vec<f64>, Vec<f64>)]) -> BenchScore {
     };
     for (t, d) in rows {
         let e = est.estimate(d, &SlackChoice::Auto, None).unwrap();
-        assert!(e.converged(), "{t:?}: {:?}", e.reason);
+        assert!(e.converged(), "{t:?}: {:?}", e.reason());
         if matches!(e.quality, Quality::Poor(_)) {
             s.flagged += 1;
         }

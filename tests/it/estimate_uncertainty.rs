@@ -152,7 +152,7 @@ fn with_no_degree_of_freedom_no_test_is_possible_and_it_says_so() {
     assert_eq!(e.tensions_sd_n.iter().flatten().count(), 2);
     assert_eq!(e.dof, 0);
     assert_eq!(e.p_value, None);
-    assert_eq!(e.quality, Quality::Good);
+    assert_eq!(e.quality, Quality::Untested);
     assert_eq!(e.quality.label(), "converged");
     let reason = e.reason().unwrap();
     assert!(

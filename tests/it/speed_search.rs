@@ -33,7 +33,7 @@ fn check_against_exhaustive(est: &Estimator, reading: &[f64], warm: Option<&Esti
         // Tracking kept the previous choice: no search to compare.
         return false;
     }
-    assert!(auto.converged(), "{:?}", auto.reason);
+    assert!(auto.converged(), "{:?}", auto.reason());
     let fixed: Vec<Estimate> = all_choices(est.robot())
         .into_iter()
         .map(|c| est.fit_slack_choice(reading, &c, warm).unwrap())

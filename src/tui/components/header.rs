@@ -289,7 +289,7 @@ fn fit_test_span(e: &Estimate) -> Option<Span<'static>> {
 
 fn quality_color(q: &Quality) -> Color {
     match q {
-        Quality::Good => Color::Green,
+        Quality::Good | Quality::Untested => Color::Green,
         Quality::Poor(_) => Color::Red,
         Quality::Failed(_) => Color::Red,
     }
