@@ -20,6 +20,15 @@ pub struct Message {
     pub text: String,
 }
 
+/// `n` and `word`, plural but for one: `1 row`, `2 rows`, `0 rows`.
+pub fn count(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
 /// Messages kept for `m`.
 pub const MESSAGES_KEPT: usize = 200;
 

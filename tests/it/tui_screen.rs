@@ -198,3 +198,20 @@ fn an_estimate_kept_after_a_disconnect_is_stale_not_live() {
     let (text, _) = header(&app, 120);
     assert!(!text.contains("stale"), "{text}");
 }
+
+#[test]
+fn one_row_is_one_row_not_1_rows() {
+    use cablescope::tui::message::count;
+    assert_eq!(count(1, "row"), "1 row");
+    assert_eq!(count(0, "row"), "0 rows");
+    assert_eq!(count(12, "reading"), "12 readings");
+    let dir = TempDir::new("screen-one-row");
+    let mut app = app("single-3", dir.path());
+    fill(&mut app, &ROW_1);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('r'));
+    let text = screen(&app, 100, 30);
+    assert!(text.contains("Results (1 row, newest first)"), "{text}");
+    assert!(!text.contains("1 rows"), "{text}");
+}

@@ -132,7 +132,7 @@ impl App {
         self.mode = Mode::Calibration;
         self.say(
             Level::Info,
-            format!("calibrating from {count} rows; Esc cancels"),
+            format!("calibrating from {}; Esc cancels", super::super::message::count(count, "row")),
         );
         Effects::one(Effect::RunCalibration(Box::new(request)))
     }

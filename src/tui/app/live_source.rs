@@ -1,6 +1,7 @@
 //! The live source on the app: starting one, taking its events, estimating and logging each
 //! sample (on disk before the screen shows it), link changes, bad lines and taring.
 
+use crate::tui::message::count;
 use super::super::components::tare;
 use super::super::effect::{Effect, Effects};
 use super::super::live::{Link, Live, LiveSpec};
@@ -51,7 +52,7 @@ impl App {
                         let n = r.len();
                         self.say(
                             Level::Info,
-                            format!("replaying {} ({n} rows)", live.label()),
+                            format!("replaying {} ({})", live.label(), count(n, "row")),
                         );
                         live.set_link(Link::Connected);
                     }
@@ -144,9 +145,9 @@ impl App {
             self.say(
                 Level::Info,
                 format!(
-                    "{} stopped after {} rows; keyboard entry",
+                    "{} stopped after {}; keyboard entry",
                     live.label(),
-                    live.rows()
+                    count(live.rows() as usize, "row")
                 ),
             );
         }

@@ -2,6 +2,7 @@
 //! tensions, checked off one by one (none: the model error alone): the picker's state, its
 //! keys and its drawing.
 
+use crate::tui::message::count;
 use super::super::keys::{DOWN, ENTER, ESC, KeyRow, KeyTable, TAB, UP, char};
 use super::widgets::title;
 use super::window::centered;
@@ -168,8 +169,9 @@ impl FitPicker {
         frame.render_widget(Clear, rect);
         let block = Block::bordered()
             .title(title(&format!(
-                "Calibrate from {} rows ({} readings)",
-                picker.rows, picker.readings
+                "Calibrate from {} ({})",
+                count(picker.rows, "row"),
+                count(picker.readings, "reading")
             )))
             .title_bottom(Line::from(" space fit  Enter calibrate  Esc cancel ").right_aligned());
         let mut lines: Vec<Line> = picker

@@ -1,6 +1,7 @@
 //! The question before quitting (`q` with rows of the session that reached no file): quit
 //! anyway, export them first, or stay.
 
+use crate::tui::message::count;
 use super::super::app::App;
 use super::super::keys::{ESC, KeyRow, KeyTable, char};
 use super::widgets::title;
@@ -47,8 +48,9 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let block = Block::bordered().title(title("Quit?"));
     let lines = vec![
         Line::from(format!(
-            "{} rows of this session are in memory only: the log was not written.",
-            app.rows().len()
+            "{} of this session {} in memory only: the log was not written.",
+            count(app.rows().len(), "row"),
+            if app.rows().len() == 1 { "is" } else { "are" }
         ))
         .fg(Color::Yellow),
         Line::from(""),

@@ -1,6 +1,7 @@
 //! The results list (`r`): the session's rows, newest first; Enter brings the highlighted
 //! one back into every pane.
 
+use crate::tui::message::count;
 use super::super::app::App;
 use super::super::keys::{DOWN, ENTER, ESC, KeyRow, KeyTable, PAGE_DOWN, PAGE_UP, UP, char};
 use super::window::large_window;
@@ -83,7 +84,7 @@ pub fn key(selected: usize, rows: usize, key: KeyEvent) -> ResultsAction {
 /// `r`: the session's rows, newest first, the highlighted one kept in view.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App, selected: usize) {
     let rows = app.rows();
-    let heading = format!("Results ({} rows, newest first)", rows.len());
+    let heading = format!("Results ({}, newest first)", count(rows.len(), "row"));
     let (rect, block) = large_window(frame, area, &heading, " Enter shows it  r or Esc closes ");
     let items: Vec<ListItem> = rows
         .iter()
