@@ -289,6 +289,13 @@ fn the_replay_keys_are_in_the_help_bar_and_overlay_only_while_a_replay_runs() {
         help.contains("Replay") && help.contains("[/] seek 10 %"),
         "{help}"
     );
+    // space is listed once, with what it does in a replay (issue 26: it was listed twice).
+    let help = screen(&app, 120, 40);
+    assert_eq!(help.matches("space").count(), 1, "{help}");
+    assert!(
+        help.contains("pause replay") && !help.contains("pause display"),
+        "{help}"
+    );
 }
 
 fn demo_sample(line_no: u64, demo: &mut DemoGenerator) -> Event {

@@ -132,7 +132,10 @@ impl App {
         self.mode = Mode::Calibration;
         self.say(
             Level::Info,
-            format!("calibrating from {}; Esc cancels", super::super::message::count(count, "row")),
+            format!(
+                "calibrating from {}; Esc cancels",
+                super::super::message::count(count, "row")
+            ),
         );
         Effects::one(Effect::RunCalibration(Box::new(request)))
     }

@@ -1,7 +1,6 @@
 //! The live source on the app: starting one, taking its events, estimating and logging each
 //! sample (on disk before the screen shows it), link changes, bad lines and taring.
 
-use crate::tui::message::count;
 use super::super::components::tare;
 use super::super::effect::{Effect, Effects};
 use super::super::live::{Link, Live, LiveSpec};
@@ -13,6 +12,7 @@ use crate::estimate::{Estimate, EstimatorOptions};
 use crate::session::{LogRow, TareKind};
 use crate::stream::SourceEvent;
 use crate::stream::protocol::LineError;
+use crate::tui::message::count;
 use std::time::Instant;
 use time::OffsetDateTime;
 

@@ -5,10 +5,10 @@
 //! back is shown, not logged again; rows a forward seek jumps over are not in the new log, and
 //! the message log says which.
 
-use crate::tui::message::count;
 use super::super::live::Link;
 use super::super::message::Level;
 use super::App;
+use crate::tui::message::count;
 use std::time::{Duration, Instant};
 
 impl App {
@@ -195,7 +195,10 @@ impl App {
         if finished {
             let (n, logged, skipped) = summary;
             let text = match skipped {
-                0 => format!("replay finished: {}, {logged} in the new log", count(n, "row")),
+                0 => format!(
+                    "replay finished: {}, {logged} in the new log",
+                    count(n, "row")
+                ),
                 s => format!(
                     "replay finished: {}, {logged} in the new log, {s} skipped by seeking",
                     count(n, "row")

@@ -2,11 +2,11 @@
 //! then the parameters before and after, the fit and where Enter writes the profile (asking
 //! first when a parameter is not determined).
 
-use crate::tui::message::count;
 use super::super::app::App;
 use super::super::keys::{ENTER, ESC, KeyRow, KeyTable, char};
 use super::widgets::title;
 use super::window::{centered, large_window};
+use crate::tui::message::count;
 use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -210,7 +210,10 @@ fn progress(frame: &mut Frame, area: Rect, app: &App) {
     let rect = centered(area, 60, 8);
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
-        .title(title(&format!("Calibrating from {}", count(run.rows, "row"))))
+        .title(title(&format!(
+            "Calibrating from {}",
+            count(run.rows, "row")
+        )))
         .title_bottom(Line::from(" Esc cancels ").right_aligned());
     let step = match run.step {
         Some((0, chi2)) => format!("fit: chi2 {chi2:.4e} at the start"),

@@ -2,11 +2,11 @@
 //! tensions, checked off one by one (none: the model error alone): the picker's state, its
 //! keys and its drawing.
 
-use crate::tui::message::count;
 use super::super::keys::{DOWN, ENTER, ESC, KeyRow, KeyTable, TAB, UP, char};
 use super::widgets::title;
 use super::window::centered;
 use crate::estimate::calibrate::FitItem;
+use crate::tui::message::count;
 use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;

@@ -80,9 +80,15 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     } else {
         Vec::new()
     };
+    // A key a replay gives another meaning (space) is listed once, with the replay's.
+    let replayed =
+        |row: &&KeyRow<_>| app.replaying() && REPLAY_KEYS.iter().any(|k| k.key == row.key);
     r.extend(key_lines(
         "Outside the fields",
-        COMMAND_KEYS.iter().map(KeyRow::hint),
+        COMMAND_KEYS
+            .iter()
+            .filter(|row| !replayed(row))
+            .map(KeyRow::hint),
     ));
     let rest = if r.len() > rows {
         let mut rest = vec![Line::from("Outside the fields (more)").bold().yellow()];

@@ -1,11 +1,11 @@
 //! The question before quitting (`q` with rows of the session that reached no file): quit
 //! anyway, export them first, or stay.
 
-use crate::tui::message::count;
 use super::super::app::App;
 use super::super::keys::{ESC, KeyRow, KeyTable, char};
 use super::widgets::title;
 use super::window::centered;
+use crate::tui::message::count;
 use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;

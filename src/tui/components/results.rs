@@ -1,10 +1,10 @@
 //! The results list (`r`): the session's rows, newest first; Enter brings the highlighted
 //! one back into every pane.
 
-use crate::tui::message::count;
 use super::super::app::App;
 use super::super::keys::{DOWN, ENTER, ESC, KeyRow, KeyTable, PAGE_DOWN, PAGE_UP, UP, char};
 use super::window::large_window;
+use crate::tui::message::count;
 use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;
