@@ -349,7 +349,12 @@ impl App {
                 let available = commands::COMMAND_KEYS
                     .iter()
                     .filter(|row| row.keys.iter().all(|(_, c)| self.command_available(*c)));
-                replay.iter().chain(available).map(KeyRow::hint).collect()
+                let streaming = self.live.is_some();
+                replay
+                    .iter()
+                    .chain(available)
+                    .map(|row| commands::hint_while(row, streaming))
+                    .collect()
             }
             (Mode::Help, _) => hints(&help::KEYS),
             (Mode::Profiles(_) | Mode::Slack(_), _) => hints(&picker::KEYS),

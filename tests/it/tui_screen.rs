@@ -215,3 +215,37 @@ fn one_row_is_one_row_not_1_rows() {
     assert!(text.contains("Results (1 row, newest first)"), "{text}");
     assert!(!text.contains("1 rows"), "{text}");
 }
+
+#[test]
+fn while_streaming_enter_is_hinted_as_what_it_does() {
+    let dir = TempDir::new("screen-stream-enter");
+    let profile = Profile::builtin("single-3").unwrap();
+    let mut app = demo_streamed(app("single-3", dir.path()), &profile, 3);
+    press(&mut app, KeyCode::Esc);
+    let keys: Vec<(&str, &str)> = app
+        .active_keys()
+        .iter()
+        .map(|k| (k.key, k.action))
+        .collect();
+    assert!(
+        keys.contains(&("Enter", "note on the next row")),
+        "{keys:?}"
+    );
+    assert!(!keys.contains(&("Enter", "estimate")), "{keys:?}");
+    press(&mut app, KeyCode::Char('?'));
+    let help = screen(&app, 120, 40);
+    assert!(help.contains("note on the next row"), "{help}");
+    // Without a stream Enter estimates, and says so.
+    let mut typed = app_in(&dir);
+    press(&mut typed, KeyCode::Esc);
+    let keys: Vec<(&str, &str)> = typed
+        .active_keys()
+        .iter()
+        .map(|k| (k.key, k.action))
+        .collect();
+    assert!(keys.contains(&("Enter", "estimate")), "{keys:?}");
+}
+
+fn app_in(dir: &TempDir) -> App {
+    app("single-3", &dir.path().join("typed"))
+}

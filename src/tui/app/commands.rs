@@ -7,7 +7,7 @@ use super::super::components::ports::PortPrompt;
 use super::super::components::slack::slack_picker;
 use super::super::components::{history, shape, status, tabs};
 use super::super::effect::Effects;
-use super::super::keys::{BACK_TAB, DOWN, ENTER, KeyRow, KeyTable, TAB, UP, char};
+use super::super::keys::{BACK_TAB, DOWN, ENTER, KeyHint, KeyRow, KeyTable, TAB, UP, char};
 use super::super::layout;
 use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
@@ -126,6 +126,20 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
     KeyRow::new("q", "quit", &[(char('q'), Command::Quit)]),
     KeyRow::new("?", "help", &[(char('?'), Command::Help)]),
 ];
+
+/// What Enter does while a stream runs: the rows come from the stream, and Enter puts the
+/// note typed on the next one.
+pub const ENTER_WHILE_STREAMING: &str = "note on the next row";
+
+/// `row`'s hint, with what Enter does while a stream runs (`streaming`).
+pub fn hint_while(row: &KeyRow<Command>, streaming: bool) -> KeyHint {
+    let hint = row.hint();
+    if streaming && row.keys.iter().any(|(_, c)| *c == Command::Estimate) {
+        KeyHint::new(hint.key, ENTER_WHILE_STREAMING)
+    } else {
+        hint
+    }
+}
 
 /// The command keys: those the help shows, and the moves into the fields and Esc (the message
 /// line's) it does not name.

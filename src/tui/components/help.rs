@@ -3,7 +3,7 @@
 //! entered; all from the key tables that dispatch the keys.
 
 use super::super::app::App;
-use super::super::app::commands::{COMMAND_KEYS, REPLAY_KEYS};
+use super::super::app::commands::{COMMAND_KEYS, REPLAY_KEYS, hint_while};
 use super::super::app::entry;
 use super::super::keys::{ESC, KeyHint, KeyRow, KeyTable, char};
 use super::widgets::title;
@@ -88,7 +88,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         COMMAND_KEYS
             .iter()
             .filter(|row| !replayed(row))
-            .map(KeyRow::hint),
+            .map(|row| hint_while(row, app.live().is_some())),
     ));
     let rest = if r.len() > rows {
         let mut rest = vec![Line::from("Outside the fields (more)").bold().yellow()];
