@@ -25,7 +25,7 @@ use super::components::{
 use super::effect::{Effect, Effects};
 use super::event::Event;
 use super::fields::{Field, fields_for};
-use super::keys::{Key, KeyHint, KeyRow, KeyTable};
+use super::keys::{Key, KeyHint, KeyTable};
 use super::layout::{self, Contents, Pane};
 use super::live::Live;
 use super::message::{Level, Message, MessageLog};
