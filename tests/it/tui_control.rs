@@ -80,9 +80,16 @@ fn x_stops_the_stream_and_returns_to_keyboard_entry() {
     assert_eq!(effects.len(), 1, "asked once");
     app.stop_source();
     assert!(app.live().is_none());
-    assert_eq!(app.focus(), Some(0), "back in the fields");
+    // The keys stay outside the fields (issue 26: they went into the fields, and a q typed
+    // next went into d1): q asks to quit, Tab goes to the readings.
+    assert_eq!(app.focus(), None, "still on the commands");
     assert!(app.message().unwrap().text.contains("stopped after 4 rows"));
+    assert!(app.message().unwrap().text.contains("Tab or i to type readings"));
+    let quit = app.on_key(key(KeyCode::Char('q')));
+    assert!(quit.quits(), "q quits (every row is in the log)");
+    assert!(app.fields().iter().all(|f| f.text.is_empty()), "nothing typed");
     // Keyboard entry goes on in the same log.
+    press(&mut app, KeyCode::Tab);
     fill(&mut app, &["9.17", "-4.48", "-4.34"]);
     press(&mut app, KeyCode::Enter);
     let rows = read_csv(&logs_in(dir.path())[0]);

@@ -122,8 +122,9 @@ impl App {
         }
     }
 
-    /// Ends the stream: what it queued is estimated and logged, then the keys go back to the
-    /// fields for keyboard entry (the session log goes on).
+    /// Ends the stream: what it queued is estimated and logged; keyboard entry goes on in the
+    /// same log. The keys stay where they were (after `x`, the commands: a `q` next quits, it
+    /// is never typed into a reading), and the message says how to type readings.
     pub fn stop_source(&mut self) {
         self.process_source(None);
         let Some(live) = self.live.take() else {
@@ -141,17 +142,17 @@ impl App {
                 ),
             );
             self.restore_note(note);
+            self.move_focus(self.last_focus);
         } else {
             self.say(
                 Level::Info,
                 format!(
-                    "{} stopped after {}; keyboard entry",
+                    "{} stopped after {}; keyboard entry (Tab or i to type readings)",
                     live.label(),
                     count(live.rows() as usize, "row")
                 ),
             );
         }
-        self.move_focus(self.last_focus);
     }
 
     /// Source events waiting to be estimated and logged (a replay's row due now counts).
