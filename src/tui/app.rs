@@ -142,6 +142,8 @@ pub struct App {
     rows: Vec<LogRow>,
     /// Rows of this session dropped from memory to keep it bounded.
     rows_dropped: usize,
+    /// The first rows of `rows` that the last export of every row wrote to a file (and where).
+    exported: (usize, Option<std::path::PathBuf>),
     last: Option<Shown>,
     message: Option<Message>,
     messages: MessageLog,
@@ -207,6 +209,7 @@ impl App {
             log_error: None,
             rows: Vec::new(),
             rows_dropped: 0,
+            exported: (0, None),
             last: None,
             message: None,
             messages: MessageLog::default(),

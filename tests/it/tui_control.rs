@@ -84,10 +84,18 @@ fn x_stops_the_stream_and_returns_to_keyboard_entry() {
     // next went into d1): q asks to quit, Tab goes to the readings.
     assert_eq!(app.focus(), None, "still on the commands");
     assert!(app.message().unwrap().text.contains("stopped after 4 rows"));
-    assert!(app.message().unwrap().text.contains("Tab or i to type readings"));
+    assert!(
+        app.message()
+            .unwrap()
+            .text
+            .contains("Tab or i to type readings")
+    );
     let quit = app.on_key(key(KeyCode::Char('q')));
     assert!(quit.quits(), "q quits (every row is in the log)");
-    assert!(app.fields().iter().all(|f| f.text.is_empty()), "nothing typed");
+    assert!(
+        app.fields().iter().all(|f| f.text.is_empty()),
+        "nothing typed"
+    );
     // Keyboard entry goes on in the same log.
     press(&mut app, KeyCode::Tab);
     fill(&mut app, &["9.17", "-4.48", "-4.34"]);
@@ -239,6 +247,64 @@ fn q_with_rows_that_reached_no_file_asks_first() {
     press(&mut app, KeyCode::Char('q'));
     press(&mut app, KeyCode::Char('y'));
     assert!(app.should_quit());
+}
+
+#[test]
+fn after_an_unwritable_log_the_export_goes_elsewhere_and_quit_knows_what_it_saved() {
+    let dir = TempDir::new("ctl-quit-export");
+    let blocked = dir.path().join("not-a-dir");
+    std::fs::write(&blocked, "x").unwrap();
+    let mut app = app("single-3", &blocked);
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    assert!(app.log_error().is_some());
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('e'));
+    // Not pre-filled inside the folder that could not take the log (issue 26).
+    let Mode::Export(prompt) = app.mode() else {
+        panic!("{:?}", app.mode())
+    };
+    assert!(
+        !prompt.path.starts_with(blocked.to_str().unwrap()),
+        "{}",
+        prompt.path
+    );
+    let out = dir.path().join("saved.csv");
+    app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    type_text(&mut app, out.to_str().unwrap());
+    press(&mut app, KeyCode::Enter);
+    assert!(out.is_file(), "{:?}", app.message());
+    // Every row is in the export: q quits at once.
+    assert_eq!(app.unsaved_rows(), 0);
+    let quit = app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::NONE));
+    assert!(quit.quits());
+    // A row after the export is in memory only, and the question says which.
+    let mut app = app_after_export(&blocked, &out);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('q'));
+    assert_eq!(app.mode(), &Mode::ConfirmQuit);
+    let s = screen(&app, 100, 30);
+    assert!(s.contains("1 row of this session is in memory only"), "{s}");
+    assert!(s.contains("(the 1 row before was exported to"), "{s}");
+}
+
+/// An app whose log cannot be written, one row exported to `out`, then one more row.
+fn app_after_export(blocked: &std::path::Path, out: &std::path::Path) -> App {
+    let mut app = app("single-3", blocked);
+    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
+    press(&mut app, KeyCode::Enter);
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('e'));
+    app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
+    let again = out.with_file_name("saved-again.csv");
+    type_text(&mut app, again.to_str().unwrap());
+    press(&mut app, KeyCode::Enter);
+    assert!(again.is_file());
+    press(&mut app, KeyCode::Tab);
+    fill(&mut app, &["4.424", "-2.159", "-2.115"]);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(app.unsaved_rows(), 1);
+    app
 }
 
 #[test]

@@ -37,6 +37,7 @@ impl App {
         }
         self.rows.clear();
         self.rows_dropped = 0;
+        self.exported = (0, None);
         self.session_start = self.clock.monotonic();
     }
 
@@ -91,15 +92,34 @@ impl App {
             .map(|n| n.to_string_lossy().into_owned())
     }
 
-    /// The export path offered: beside the log, named after the session.
+    /// The export path offered: beside the log, named after the session; in the working
+    /// folder when the log could not be written (its folder is the likely reason).
     pub(super) fn export_path(&self) -> String {
         let stem = match self.log_path().and_then(|p| p.file_stem()) {
             Some(s) => s.to_string_lossy().into_owned(),
             None => session_stem(self.clock.now_utc()),
         };
-        free_export_path(&self.options.log_dir, &stem)
-            .display()
-            .to_string()
+        let dir = if self.log_error.is_some() {
+            std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."))
+        } else {
+            self.options.log_dir.clone()
+        };
+        free_export_path(&dir, &stem).display().to_string()
+    }
+
+    /// Rows of this session in memory only: not in the log (it could not be written) and not
+    /// in the last export of every row.
+    pub fn unsaved_rows(&self) -> usize {
+        if self.log_error.is_none() {
+            0
+        } else {
+            self.rows.len().saturating_sub(self.exported.0)
+        }
+    }
+
+    /// The rows the last export of every row wrote, and where.
+    pub fn exported(&self) -> (usize, Option<&Path>) {
+        (self.exported.0, self.exported.1.as_deref())
     }
 
     /// `e`: the export prompt at a free default name, with the filter used last.
@@ -109,7 +129,7 @@ impl App {
 
     /// `q`: quits, or first asks when rows of the session reached no file.
     pub(super) fn ask_to_quit(&mut self) -> Effects {
-        if self.log_error.is_some() && !self.rows.is_empty() {
+        if self.unsaved_rows() > 0 {
             self.mode = Mode::ConfirmQuit;
             Effects::none()
         } else {
@@ -135,6 +155,9 @@ impl App {
         };
         match result {
             Ok(n) => {
+                if prompt.filter == crate::session::ExportFilter::All {
+                    self.exported = (self.rows.len(), Some(path.clone()));
+                }
                 let rows = if n == 1 { "row" } else { "rows" };
                 self.say(
                     Level::Info,

@@ -46,11 +46,21 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let rect = centered(area, 64, 7);
     frame.render_widget(Clear, rect);
     let block = Block::bordered().title(title("Quit?"));
+    let unsaved = app.unsaved_rows();
+    let since = match app.exported() {
+        (n, Some(path)) if n > 0 => format!(
+            " (the {} before {} exported to {})",
+            count(n, "row"),
+            if n == 1 { "was" } else { "were" },
+            path.display()
+        ),
+        _ => String::new(),
+    };
     let lines = vec![
         Line::from(format!(
-            "{} of this session {} in memory only: the log was not written.",
-            count(app.rows().len(), "row"),
-            if app.rows().len() == 1 { "is" } else { "are" }
+            "{} of this session {} in memory only: the log was not written{since}.",
+            count(unsaved, "row"),
+            if unsaved == 1 { "is" } else { "are" }
         ))
         .fg(Color::Yellow),
         Line::from(""),
