@@ -45,6 +45,7 @@ mod model_physics;
 mod model_reference;
 mod plot_figures;
 mod plot_input;
+mod plot_labels;
 mod profile_loading;
 mod speed_alloc;
 mod speed_search;

@@ -225,3 +225,150 @@ pub fn polyline_points(node: roxmltree::Node) -> Vec<(f64, f64)> {
         })
         .collect()
 }
+
+/// Width of a character in a wide font \[em\]: a box this wide holds the text in DejaVu Sans
+/// (what rsvg-convert falls back on) as well as in the embedded Noto Sans.
+pub const CHAR_EM: f64 = 0.6;
+
+/// Where a `<text>` is on the page \[drawing units\], estimated from its position, font size,
+/// anchor, baseline shift and rotation, `CHAR_EM` per character.
+#[derive(Debug, Clone)]
+pub struct TextBox {
+    pub text: String,
+    /// The class of the nearest group around it that has one (`legend`, `note-label`, ...).
+    pub class: String,
+    pub x0: f64,
+    pub y0: f64,
+    pub x1: f64,
+    pub y1: f64,
+}
+
+impl TextBox {
+    /// Whether the two boxes share more than a hair (0.5 units) both ways.
+    pub fn overlaps(&self, o: &TextBox) -> bool {
+        let across = self.x1.min(o.x1) - self.x0.max(o.x0);
+        let up = self.y1.min(o.y1) - self.y0.max(o.y0);
+        across > 0.5 && up > 0.5
+    }
+
+    /// Whether the point is inside the box.
+    pub fn contains(&self, (x, y): (f64, f64)) -> bool {
+        x > self.x0 && x < self.x1 && y > self.y0 && y < self.y1
+    }
+}
+
+fn number(node: roxmltree::Node, name: &str) -> f64 {
+    node.attribute(name)
+        .and_then(|v| v.trim_end_matches("em").parse().ok())
+        .unwrap_or(0.0)
+}
+
+/// The boxes of every `<text>` under `node`.
+pub fn text_boxes(node: roxmltree::Node) -> Vec<TextBox> {
+    node.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| {
+            let text = n.text().unwrap_or("").to_string();
+            let (x, y, size) = (number(n, "x"), number(n, "y"), number(n, "font-size"));
+            let w = text.chars().count() as f64 * CHAR_EM * size;
+            let left = match n.attribute("text-anchor") {
+                Some("middle") => x - w / 2.0,
+                Some("end") => x - w,
+                _ => x,
+            };
+            // Ascenders to descenders of a sans-serif face, around the baseline.
+            let baseline = y + number(n, "dy") * size;
+            let (top, bottom) = (baseline - 0.76 * size, baseline + 0.24 * size);
+            let angle = n
+                .attribute("transform")
+                .and_then(|t| t.strip_prefix("rotate("))
+                .and_then(|t| t.split_whitespace().next())
+                .and_then(|a| a.parse::<f64>().ok())
+                .unwrap_or(0.0);
+            let (s, c) = angle.to_radians().sin_cos();
+            let turn = |(px, py): (f64, f64)| {
+                let (dx, dy) = (px - x, py - y);
+                (x + dx * c - dy * s, y + dx * s + dy * c)
+            };
+            let corners = [
+                (left, top),
+                (left + w, top),
+                (left, bottom),
+                (left + w, bottom),
+            ]
+            .map(turn);
+            let class = n
+                .ancestors()
+                .find_map(|a| a.attribute("class"))
+                .unwrap_or("")
+                .to_string();
+            TextBox {
+                text,
+                class,
+                x0: corners.iter().map(|p| p.0).fold(f64::MAX, f64::min),
+                y0: corners.iter().map(|p| p.1).fold(f64::MAX, f64::min),
+                x1: corners.iter().map(|p| p.0).fold(f64::MIN, f64::max),
+                y1: corners.iter().map(|p| p.1).fold(f64::MIN, f64::max),
+            }
+        })
+        .collect()
+}
+
+/// Every pair of text boxes under `node` that overlap, as a readable line each.
+pub fn overlapping_texts(node: roxmltree::Node) -> Vec<String> {
+    let boxes = text_boxes(node);
+    let mut out = Vec::new();
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            if a.overlaps(b) {
+                out.push(format!(
+                    "{:?} ({}) at {:.0},{:.0}-{:.0},{:.0} and {:?} ({}) at {:.0},{:.0}-{:.0},{:.0}",
+                    a.text,
+                    a.class,
+                    a.x0,
+                    a.y0,
+                    a.x1,
+                    a.y1,
+                    b.text,
+                    b.class,
+                    b.x0,
+                    b.y0,
+                    b.x1,
+                    b.y1
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// The points of every polyline, polygon and circle centre under `node`.
+pub fn drawn_points(node: roxmltree::Node) -> Vec<(f64, f64)> {
+    let mut out = polyline_points(node);
+    for n in node.descendants() {
+        if n.has_tag_name("polygon") {
+            for p in n.attribute("points").unwrap_or("").split_whitespace() {
+                if let Some((x, y)) = p.split_once(',') {
+                    out.push((x.parse().unwrap(), y.parse().unwrap()));
+                }
+            }
+        } else if n.has_tag_name("circle") {
+            out.push((number(n, "cx"), number(n, "cy")));
+        }
+    }
+    out
+}
+
+/// The drawing units of a plot group's `data-px` and `data-py`: (left, right), (bottom, top).
+pub fn plot_pixels(plot: roxmltree::Node) -> ((f64, f64), (f64, f64)) {
+    let pair = |name: &str| -> (f64, f64) {
+        let v: Vec<f64> = plot
+            .attribute(name)
+            .unwrap()
+            .split(' ')
+            .map(|s| s.parse().unwrap())
+            .collect();
+        (v[0], v[1])
+    };
+    (pair("data-px"), pair("data-py"))
+}

@@ -1,0 +1,196 @@
+//! The summary figure's labels in a font other than the embedded one: no two text boxes overlap
+//! (boxes from the SVG, a wide font's character width), note labels stay off the data, every
+//! dashed applied line has a legend entry of its colour, the tip path fills its projections; the
+//! page renders with rsvg-convert and with the embedded renderer.
+
+use crate::support::plot::*;
+use crate::support::{TempDir, run_cli};
+use std::process::Command;
+
+/// A 20 s log at 20 Hz with notes, a poor fit and a failed row, all columns.
+fn busy_log(dir: &TempDir, name: &str, cols: Columns) -> std::path::PathBuf {
+    let mut rows: Vec<Row> = (0..400).map(|i| Row::at(i as f64 * 0.05)).collect();
+    rows[50].note = "load 1 N on cable 1, by hand".into();
+    rows[52].note = "touching the previous note".into();
+    rows[90].note = "a third note close by".into();
+    rows[300].note = "unload, cable 2".into();
+    rows[120].status = "poor fit: rms 0.2 mm > 3 x noise".into();
+    rows[200] = Row::failed(rows[200].t);
+    write_log(dir.path(), name, &log_text(&rows, cols))
+}
+
+/// Plots the summary of `log` to `out` (SVG or PNG by its extension).
+fn plot_to(log: &std::path::Path, out: &std::path::Path) {
+    let (code, _, err) = run_cli(&[
+        "plot",
+        log.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+}
+
+/// The SVG summary of `log`, written to `out`.
+fn summary(log: &std::path::Path, out: &std::path::Path) -> String {
+    plot_to(log, out);
+    std::fs::read_to_string(out).unwrap()
+}
+
+#[test]
+fn no_two_labels_of_the_summary_overlap_in_a_wide_font() {
+    let dir = TempDir::new("plot-labels");
+    for (name, cols) in [("all.csv", ALL), ("old.csv", OLD)] {
+        let log = busy_log(&dir, name, cols);
+        let svg = dir.path().join(format!("{name}.svg"));
+        let text = summary(&log, &svg);
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let overlaps = overlapping_texts(doc.root());
+        assert!(overlaps.is_empty(), "{name}:\n{}", overlaps.join("\n"));
+        // Every box on the page.
+        for b in text_boxes(doc.root()) {
+            assert!(
+                b.x0 >= 0.0 && b.y0 >= 0.0 && b.x1 <= 2480.0 && b.y1 <= 3508.0,
+                "{name}: {b:?} off the page"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_summary_renders_with_rsvg_convert_and_the_embedded_renderer() {
+    let dir = TempDir::new("plot-render");
+    let log = busy_log(&dir, "r.csv", ALL);
+    let svg = dir.path().join("r.svg");
+    summary(&log, &svg);
+    let png = dir.path().join("rsvg.png");
+    let out = Command::new("rsvg-convert")
+        .args(["--width", "1240", "--output"])
+        .arg(&png)
+        .arg(&svg)
+        .output()
+        .expect("this test needs rsvg-convert (apt-get install librsvg2-bin; .ci/run installs it)");
+    assert!(out.status.success(), "rsvg-convert: {out:?}");
+    let embedded = dir.path().join("embedded.png");
+    plot_to(&log, &embedded);
+    for path in [png, embedded] {
+        let bytes = std::fs::read(&path).unwrap();
+        let pixmap = resvg::tiny_skia::Pixmap::decode_png(&bytes).unwrap();
+        assert_eq!(pixmap.width(), 1240, "{}", path.display());
+        let dark = pixmap.pixels().iter().filter(|p| p.red() < 100).count();
+        assert!(dark > 10_000, "{}: {dark} dark pixels", path.display());
+    }
+}
+
+#[test]
+fn note_labels_cover_no_data() {
+    let dir = TempDir::new("plot-notes");
+    let log = busy_log(&dir, "n.csv", ALL);
+    let text = summary(&log, &dir.path().join("n.svg"));
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let tensions = panel(&doc, "tensions");
+    let labels: Vec<TextBox> = groups(tensions, "note-label")
+        .into_iter()
+        .flat_map(text_boxes)
+        .collect();
+    assert!(labels.len() >= 2, "{labels:?}");
+    let mut data = Vec::new();
+    for class in ["series", "band", "poor-fit", "failed"] {
+        for g in groups(tensions, class) {
+            data.extend(drawn_points(g));
+        }
+    }
+    assert!(data.len() > 100);
+    for label in &labels {
+        let inside = data.iter().filter(|p| label.contains(**p)).count();
+        assert_eq!(inside, 0, "{label:?} covers {inside} data points");
+    }
+}
+
+/// The stroke colours of the polylines under `node`.
+fn strokes(node: roxmltree::Node) -> Vec<String> {
+    let mut out: Vec<String> = node
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter_map(|n| n.attribute("stroke").map(String::from))
+        .collect();
+    out.dedup();
+    out
+}
+
+#[test]
+fn every_dashed_applied_line_has_a_legend_entry_of_its_colour() {
+    let dir = TempDir::new("plot-applied-legend");
+    let log = busy_log(&dir, "a.csv", ALL);
+    let text = summary(&log, &dir.path().join("a.svg"));
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let tensions = panel(&doc, "tensions");
+    let legend = groups(tensions, "legend")[0];
+    let dashed: Vec<String> = legend
+        .descendants()
+        .filter(|n| n.has_tag_name("g") && n.attribute("stroke-dasharray").is_some())
+        .flat_map(strokes)
+        .collect();
+    let lines = groups(tensions, "applied");
+    assert_eq!(lines.len(), 3);
+    for line in lines {
+        let name = line.attribute("data-name").unwrap();
+        for c in strokes(line) {
+            assert!(
+                dashed.contains(&c),
+                "{name} is drawn in {c}, the legend's dashed swatches are {dashed:?}"
+            );
+        }
+    }
+    let t = texts(legend);
+    for j in 1..=3 {
+        assert!(t.contains(&format!("T{j} applied")), "{t:?}");
+    }
+}
+
+#[test]
+fn the_tip_path_fills_each_projection_with_equal_axes() {
+    let dir = TempDir::new("plot-tip-fill");
+    let profile = cablescope::model::Profile::builtin("single-3").unwrap();
+    let rest = cablescope::plot::figure::rest_tip_mm(&profile).unwrap();
+    // A helix around the rest tip: 40 mm across in x and y, 20 mm in z.
+    let rows: Vec<Row> = (0..400)
+        .map(|i| {
+            let a = i as f64 / 400.0 * std::f64::consts::TAU;
+            Row {
+                tip: [
+                    rest[0] + 20.0 * a.cos(),
+                    rest[1] + 20.0 * a.sin(),
+                    rest[2] - 10.0 + 20.0 * i as f64 / 400.0,
+                ],
+                ..Row::at(i as f64 * 0.05)
+            }
+        })
+        .collect();
+    let log = write_log(dir.path(), "h.csv", &log_text(&rows, ALL));
+    let text = summary(&log, &dir.path().join("h.svg"));
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let tip = panel(&doc, "tip");
+    let plots = groups(tip, "plot");
+    assert_eq!(plots.len(), 3);
+    for p in plots {
+        let name = p.attribute("data-name").unwrap();
+        let ((left, right), (bottom, top)) = plot_pixels(p);
+        let pts = drawn_points(p);
+        let xs = pts.iter().map(|p| p.0);
+        let ys = pts.iter().map(|p| p.1);
+        let (x0, x1) = (
+            xs.clone().fold(f64::MAX, f64::min),
+            xs.fold(f64::MIN, f64::max),
+        );
+        let (y0, y1) = (
+            ys.clone().fold(f64::MAX, f64::min),
+            ys.fold(f64::MIN, f64::max),
+        );
+        let across = (x1 - x0) / (right - left);
+        let up = (y1 - y0) / (bottom - top);
+        assert!(
+            across > 0.75 && up > 0.75,
+            "{name}: the path fills {across:.2} of the plot across and {up:.2} up"
+        );
+    }
+}
