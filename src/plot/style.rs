@@ -47,6 +47,15 @@ pub fn font(pt: f64) -> FontDesc<'static> {
         .into_font()
 }
 
+/// A character's width for laying text out \[em\]: a wide face's (DejaVu Sans, what a viewer
+/// without Noto Sans draws the SVG in), so that text fits whichever sans-serif face draws it.
+pub const CHAR_EM: f64 = 0.6;
+
+/// The width \[units\] `text` takes at `pt` points, at [`CHAR_EM`] a character.
+pub fn text_width(text: &str, pt: f64) -> f64 {
+    text.chars().count() as f64 * CHAR_EM * pt * UNITS_PER_INCH / 72.0
+}
+
 /// Tick labels \[pt\].
 pub const TICK_PT: f64 = 8.0;
 /// Axis titles and legend text \[pt\].

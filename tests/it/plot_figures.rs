@@ -91,7 +91,7 @@ fn the_summary_has_five_panels_with_their_series_units_and_note_markers() {
         "elapsed time [s]",
         "tension [N]",
         "T1 estimated",
-        "applied",
+        "T1 applied",
         "±1σ",
     ] {
         assert!(t.iter().any(|x| x == label), "{label} in {t:?}");

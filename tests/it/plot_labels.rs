@@ -46,11 +46,11 @@ fn no_two_labels_of_the_summary_overlap_in_a_wide_font() {
         let doc = roxmltree::Document::parse(&text).unwrap();
         let overlaps = overlapping_texts(doc.root());
         assert!(overlaps.is_empty(), "{name}:\n{}", overlaps.join("\n"));
-        // Every box on the page.
+        // Every box inside the page's 12 mm (140 units) margins.
         for b in text_boxes(doc.root()) {
             assert!(
-                b.x0 >= 0.0 && b.y0 >= 0.0 && b.x1 <= 2480.0 && b.y1 <= 3508.0,
-                "{name}: {b:?} off the page"
+                b.x0 >= 140.0 && b.y0 >= 140.0 && b.x1 <= 2340.0 && b.y1 <= 3368.0,
+                "{name}: {b:?} in the margin"
             );
         }
     }

@@ -17,7 +17,6 @@ pub const LEGEND_W: u32 = 460;
 /// Draws panel 2, estimated against applied tensions, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
-    let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);
     let pairs: Vec<(usize, Vec<f64>, &Vec<f64>)> = match &data.applied {
         Some(applied) => fig
             .cables
@@ -37,6 +36,14 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             values.push(*a);
         }
     }
+    let any = data.has_applied() && values.len() > 1;
+    let entries = if any {
+        entries(fig, &pairs)
+    } else {
+        Vec::new()
+    };
+    let legend_w = super::legend_width(&entries, LEGEND_W);
+    let (plot_area, legend_area) = super::with_legend(area, legend_w);
     let range = super::padded(finite_range(values.iter().copied()), 0.05);
     let mut axes = Axes::new(
         "Estimated against applied",
@@ -47,7 +54,6 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     axes.y = range;
     let chart = chart(&plot_area, doc, &axes)?;
     open_plot(doc, &chart, "applied");
-    let mut entries = Vec::new();
     if !data.has_applied() {
         no_data(&chart, doc, "no applied tensions in this log")?;
     } else if values.len() == 1 {
@@ -79,22 +85,31 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
                     .map_err(drawing)?;
             }
             doc.close();
-            if let Some(e) = cable_errors(data, *j) {
-                entries.push(Entry {
-                    swatch: Swatch::Dot(c),
-                    lines: vec![
-                        format!("{name} mean {:.3} N", e.mean_abs),
-                        format!("p95 {:.3} max {:.3}", e.p95_abs, e.max_abs),
-                    ],
-                });
-            }
         }
-        entries.push(Entry::new(Swatch::Dashed(GREY), "identity"));
-        entries.push(Entry {
-            swatch: Swatch::None,
-            lines: vec!["errors [N] of".into(), "|estimated − applied|".into()],
-        });
     }
     doc.close();
     legend(&legend_area, doc, &entries)
+}
+
+/// The legend: each cable's errors, the identity line and what the errors are.
+fn entries(fig: &Figure, pairs: &[(usize, Vec<f64>, &Vec<f64>)]) -> Vec<Entry> {
+    let mut entries: Vec<Entry> = pairs
+        .iter()
+        .filter_map(|(j, _, _)| {
+            let e = cable_errors(fig.data, *j)?;
+            Some(Entry {
+                swatch: Swatch::Dot(cable_color(*j)),
+                lines: vec![
+                    format!("T{} mean {:.3} N", j + 1, e.mean_abs),
+                    format!("p95 {:.3} max {:.3}", e.p95_abs, e.max_abs),
+                ],
+            })
+        })
+        .collect();
+    entries.push(Entry::new(Swatch::Dashed(GREY), "identity"));
+    entries.push(Entry {
+        swatch: Swatch::None,
+        lines: vec!["errors [N]:".into(), "|est. − applied|".into()],
+    });
+    entries
 }

@@ -20,7 +20,6 @@ const CHI2: RGBColor = RGBColor(0xa0, 0x40, 0x00);
 /// Draws panel 3, fit quality over time, into `area`.
 pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let data = fig.data;
-    let (plot_area, legend_area) = super::with_legend(area, LEGEND_W);
     let fitted = |v: &[f64]| -> Vec<f64> {
         v.iter()
             .zip(&data.status)
@@ -30,6 +29,20 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let rms = fitted(&data.rms_mm);
     let chi2 = data.chi2_dof.as_deref().map(fitted);
     let chi2 = chi2.filter(|c| c.iter().any(|v| v.is_finite()));
+    let mut entries = Vec::new();
+    if data.has_estimates() {
+        entries.push(Entry::new(Swatch::Line(RMS), "RMS"));
+    }
+    entries.push(Entry::new(
+        Swatch::Dashed(NOISE),
+        format!("noise {} mm", fig.noise_mm),
+    ));
+    if chi2.is_some() {
+        entries.push(Entry::new(Swatch::Line(CHI2), "χ²/dof"));
+        entries.push(Entry::new(Swatch::Dashed(NOISE), "χ²/dof = 1"));
+    }
+    let legend_w = super::legend_width(&entries, LEGEND_W);
+    let (plot_area, legend_area) = super::with_legend(area, legend_w);
     let (rms_area, chi2_area) = match &chi2 {
         Some(_) => {
             let (_, h) = plot_area.dim_in_pixel();
@@ -38,7 +51,6 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
         }
         None => (plot_area, None),
     };
-    let mut entries = Vec::new();
 
     let upper = finite_range(rms.iter().copied().chain([fig.noise_mm])).map_or(1.0, |r| r.1);
     // With chi2/dof below, the time axis is titled once, under it.
@@ -53,12 +65,7 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     }
     if data.has_estimates() {
         series(&rms_chart, doc, "rms_mm", &data.t, &rms, axes.x, RMS)?;
-        entries.push(Entry::new(Swatch::Line(RMS), "RMS"));
     }
-    entries.push(Entry::new(
-        Swatch::Dashed(NOISE),
-        format!("noise {} mm", fig.noise_mm),
-    ));
     doc.open(&[
         ("class", "reference noise"),
         ("data-value", &fig.noise_mm.to_string()),
@@ -91,8 +98,6 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             .map_err(drawing)?;
         doc.close();
         doc.close();
-        entries.push(Entry::new(Swatch::Line(CHI2), "χ²/dof"));
-        entries.push(Entry::new(Swatch::Dashed(NOISE), "χ²/dof = 1"));
     }
     legend(&legend_area, doc, &entries)
 }

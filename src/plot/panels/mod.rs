@@ -121,7 +121,7 @@ pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>,
     // As many ticks as leave room between their labels: across, the widest label and a gap;
     // up, two lines' height.
     let (px, py) = chart.plotting_area().get_pixel_range();
-    let char_w = style::TICK_PT * style::UNITS_PER_INCH / 72.0 * 0.55;
+    let char_w = style::text_width("0", style::TICK_PT);
     let label_w = label_chars(axes.x) as f64 * char_w + 14.0;
     let x_ticks = (((px.end - px.start) as f64 / label_w) as usize).clamp(2, 10);
     let y_ticks = (((py.end - py.start) / 110).clamp(3, 8)) as usize;
@@ -218,11 +218,28 @@ impl Entry {
     }
 }
 
+/// A legend swatch's width \[units\].
+const SWATCH_W: i32 = 70;
+/// From a swatch to its text \[units\].
+const SWATCH_GAP: i32 = 20;
+
+/// The width \[units\] a legend of `entries` takes, in a wide font, and never less than
+/// `least` (a panel's usual legend column, so that panels stay aligned).
+pub fn legend_width(entries: &[Entry], least: u32) -> u32 {
+    let text = entries
+        .iter()
+        .flat_map(|e| &e.lines)
+        .map(|l| style::text_width(l, style::LABEL_PT))
+        .fold(0.0, f64::max);
+    let needed = (SWATCH_W + SWATCH_GAP) as f64 + text + 20.0;
+    (needed.ceil() as u32).max(least)
+}
+
 /// Draws a legend as a column of entries from the top of `area` (group `class="legend"`).
 pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotError> {
     doc.open(&[("class", "legend")]);
     let line_h = (style::LABEL_PT * 300.0 / 72.0 * 1.35) as i32;
-    let swatch_w = 70;
+    let swatch_w = SWATCH_W;
     let mut y = 90;
     let text_style = style::text(style::LABEL_PT, INK).pos(Pos::new(HPos::Left, VPos::Center));
     for e in entries {
@@ -276,7 +293,7 @@ pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotEr
         for (k, line) in e.lines.iter().enumerate() {
             area.draw(&Text::new(
                 line.clone(),
-                (swatch_w + 20, cy + k as i32 * line_h),
+                (swatch_w + SWATCH_GAP, cy + k as i32 * line_h),
                 text_style.clone(),
             ))
             .map_err(drawing)?;

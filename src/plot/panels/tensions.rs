@@ -67,7 +67,6 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let cols = columns(&chart);
     let mut entries: Vec<Entry> = Vec::new();
     let mut any_sd = false;
-    let mut any_applied = false;
     // The estimates first, then the applied tensions dashed on top (they often coincide).
     if !data.has_estimates() {
         no_data(&chart, doc, "no estimates in this range")?;
@@ -101,8 +100,13 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             }
             doc.close();
         }
+        entries.push(Entry::new(Swatch::Line(c), format!("T{} estimated", j + 1)));
         if let Some(a) = applied(j).filter(|a| a.iter().any(|v| v.is_finite())) {
-            any_applied = true;
+            // Each cable's applied line in the legend, dashed in its own (darker) colour.
+            entries.push(Entry::new(
+                Swatch::Dashed(style::darker(c)),
+                format!("T{} applied", j + 1),
+            ));
             let (xs, ys) = steps(&data.t, a);
             let name = format!("applied_T{}", j + 1);
             doc.open(&[
@@ -121,10 +125,6 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             }
             doc.close();
         }
-        entries.push(Entry::new(Swatch::Line(c), format!("T{} estimated", j + 1)));
-    }
-    if any_applied {
-        entries.push(Entry::new(Swatch::Dashed(style::INK), "applied"));
     }
     if any_sd {
         entries.push(Entry::new(Swatch::Band(style::INK), "±1σ"));

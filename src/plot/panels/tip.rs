@@ -33,7 +33,9 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     let area = area
         .titled("Tip path", style::text(style::CAPTION_PT, style::INK))
         .map_err(drawing)?;
-    let (plots, legend_area) = super::with_legend(&area, LEGEND_W);
+    let (t0, t1) = fig.x_range();
+    let entries = entries(fig, (t0, t1));
+    let (plots, legend_area) = super::with_legend(&area, super::legend_width(&entries, LEGEND_W));
     let columns = plots.split_evenly((1, 3));
     let nan = vec![f64::NAN; data.rows()];
     let tip: [Vec<f64>; 3] = match &data.tip {
@@ -47,7 +49,6 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
         None => [nan.clone(), nan.clone(), nan],
     };
     let any = tip[0].iter().any(|v| v.is_finite());
-    let (t0, t1) = fig.x_range();
     let names = ["x", "y", "z"];
     for (col, (a, b)) in columns.iter().zip([(0, 2), (1, 2), (0, 1)]) {
         let range = |k: usize| {
@@ -127,6 +128,11 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
         }
         doc.close();
     }
+    legend(&legend_area, doc, &entries)
+}
+
+/// The legend: the time ramp from `t0` to `t1` and the rest shape's tip.
+fn entries(fig: &Figure, (t0, t1): (f64, f64)) -> Vec<Entry> {
     let unit = fig.data.time_axis().unit();
     let mut entries = vec![Entry {
         swatch: Swatch::Ramp,
@@ -142,7 +148,7 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     if fig.rest_tip_mm.is_some() {
         entries.push(Entry::new(Swatch::Cross, "rest shape's tip"));
     }
-    legend(&legend_area, doc, &entries)
+    entries
 }
 
 #[cfg(test)]
