@@ -1,5 +1,6 @@
 //! Panel 4, the tip path: the x-z, y-z and x-y projections \[mm\] with equal axes (a millimetre
-//! is as long across as up), coloured by time, with the rest shape's tip marked.
+//! is as long across as up), each plot shaped to the path it shows, coloured by time, with the
+//! rest shape's tip marked.
 
 use super::{Area, Axes, Entry, Swatch, chart, cross, drawing, legend, no_data, open_plot};
 use crate::plot::PlotError;
@@ -25,6 +26,27 @@ pub fn equal_ranges(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> ((f64, f64)
         (c - per_unit * len / 2.0, c + per_unit * len / 2.0)
     };
     (around(a, w), around(b, h))
+}
+
+/// The shortest side of a projection's plot \[units\]: a flat path gets a band this tall, not
+/// a line.
+pub const MIN_SIDE: f64 = 160.0;
+
+/// The plot of ranges `a` across and `b` up in a space `w` x `h` drawing units, fitted to them
+/// with one scale both ways: its size \[units\] and its ranges (the shorter widened only to keep
+/// the plot at least [`MIN_SIDE`] or to keep the scale).
+pub fn fitted_plot(
+    a: (f64, f64),
+    b: (f64, f64),
+    w: f64,
+    h: f64,
+) -> ((f64, f64), (f64, f64), (f64, f64)) {
+    let (da, db) = ((a.1 - a.0).max(1e-9), (b.1 - b.0).max(1e-9));
+    let scale = (w / da).min(h / db);
+    let pw = (da * scale).max(MIN_SIDE.min(w)).round().max(1.0);
+    let ph = (db * scale).max(MIN_SIDE.min(h)).round().max(1.0);
+    let (ra, rb) = equal_ranges(a, b, pw, ph);
+    ((pw, ph), ra, rb)
 }
 
 /// Draws panel 4, the tip path, into `area`.
@@ -67,7 +89,13 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
         let ph = ch
             .saturating_sub(m_top + m_bottom + axes.x_label_area)
             .max(1) as f64;
-        (axes.x, axes.y) = equal_ranges(range(a), range(b), pw, ph);
+        // The plot shrunk to the path's shape, centred in its column.
+        let ((pw, ph), ra, rb) = fitted_plot(range(a), range(b), pw, ph);
+        (axes.x, axes.y) = (ra, rb);
+        let spare_w = cw.saturating_sub(m_left + m_right + axes.y_label_area + pw as u32);
+        let spare_h = ch.saturating_sub(m_top + m_bottom + axes.x_label_area + ph as u32);
+        let (top, left) = (spare_h / 2, spare_w / 2);
+        let col = &col.margin(top, spare_h - top, left, spare_w - left);
         let chart = chart(col, doc, &axes)?;
         let name = format!("{}-{}", names[a], names[b]);
         open_plot(doc, &chart, &name);
@@ -163,5 +191,17 @@ mod tests {
         assert!((sa - sb).abs() < 1e-12);
         assert!(a.0 <= 0.0 && a.1 >= 10.0 && b.0 <= 100.0 && b.1 >= 101.0);
         assert!((b.0 + b.1) / 2.0 - 100.5 < 1e-12);
+    }
+
+    #[test]
+    fn a_fitted_plot_takes_the_paths_shape_with_one_scale() {
+        // 40 mm across, 20 up in a 370 x 570 space: 370 x 185, nothing widened.
+        let ((w, h), a, b) = fitted_plot((0.0, 40.0), (0.0, 20.0), 370.0, 570.0);
+        assert_eq!((w, h), (370.0, 185.0));
+        assert!((a.1 - a.0 - 40.0).abs() < 1e-9 && (b.1 - b.0 - 20.0).abs() < 1e-9);
+        // A flat path gets the least height, its range widened at the same scale.
+        let ((w, h), a, b) = fitted_plot((0.0, 40.0), (0.0, 1.0), 370.0, 570.0);
+        assert_eq!((w, h), (370.0, MIN_SIDE));
+        assert!(((a.1 - a.0) / w - (b.1 - b.0) / h).abs() < 1e-12);
     }
 }
