@@ -4,6 +4,7 @@
 pub mod applied;
 pub mod displacements;
 pub mod fit;
+pub mod notes;
 pub mod tensions;
 pub mod tip;
 
@@ -103,18 +104,7 @@ pub const MARGIN: (u32, u32, u32, u32) = (20, 30, 10, 10);
 /// group `class="axes"`).
 pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>, PlotError> {
     doc.open(&[("class", "axes")]);
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .margin_top(MARGIN.0)
-        .margin_right(MARGIN.1)
-        .margin_bottom(MARGIN.2)
-        .margin_left(MARGIN.3)
-        .x_label_area_size(axes.x_label_area)
-        .y_label_area_size(axes.y_label_area);
-    if !axes.caption.is_empty() {
-        builder.caption(axes.caption, style::text(style::CAPTION_PT, INK));
-    }
-    let mut chart = builder
+    let mut chart = builder(area, axes)
         .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
         .map_err(drawing)?;
     let formatter = |v: &f64| tick_label(*v);
@@ -143,6 +133,34 @@ pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>,
         .map_err(drawing)?;
     doc.close();
     Ok(chart)
+}
+
+/// The chart of `axes` on `area` before its ranges: margins, label areas, caption.
+fn builder<'a, 'b>(area: &'a Area, axes: &Axes) -> ChartBuilder<'a, 'b, SvgCanvas> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_top(MARGIN.0)
+        .margin_right(MARGIN.1)
+        .margin_bottom(MARGIN.2)
+        .margin_left(MARGIN.3)
+        .x_label_area_size(axes.x_label_area)
+        .y_label_area_size(axes.y_label_area);
+    if !axes.caption.is_empty() {
+        builder.caption(axes.caption, style::text(style::CAPTION_PT, INK));
+    }
+    builder
+}
+
+/// The size \[units\] of the plot `chart` would draw on `area` with `axes` (their ranges aside),
+/// measured on a scratch canvas, so that a range can be made to fit what the plot shows.
+pub fn plot_size(area: &Area, axes: &Axes) -> Result<(f64, f64), PlotError> {
+    let (scratch, _) = SvgCanvas::new(area.dim_in_pixel(), 1.0, 1.0, style::LINE_PER_EM);
+    let scratch = scratch.into_drawing_area();
+    let chart = builder(&scratch, axes)
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+        .map_err(drawing)?;
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    Ok(((px.end - px.start) as f64, (py.end - py.start) as f64))
 }
 
 /// Opens the group of a plot with its data-to-drawing mapping: `data-x="x0 x1"` are the data

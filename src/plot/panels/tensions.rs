@@ -1,8 +1,11 @@
 //! Panel 1, tensions over time: one line per cable in the app's colour, the 1-sigma band where
-//! the log has `T*_sd`, the applied tensions as dashed steps, notes as labelled vertical
-//! markers and poor-fit and failed rows as ticks along the bottom.
+//! the log has `T*_sd`, the applied tensions as dashed steps, notes as vertical markers
+//! labelled in a band above the data (`notes`) and poor-fit and failed rows as ticks along the
+//! bottom.
 
-use super::{Area, Axes, Entry, Swatch, chart, columns, drawing, legend, no_data, open_plot};
+use super::{
+    Area, Axes, Entry, Swatch, chart, columns, drawing, legend, no_data, notes, open_plot,
+};
 use crate::plot::PlotError;
 use crate::plot::canvas::SvgDoc;
 use crate::plot::data::Status;
@@ -11,8 +14,6 @@ use crate::plot::figure::Figure;
 use crate::plot::stats::finite_range;
 use crate::plot::style::{self, FAILED, NOTE, POOR, cable_color};
 use plotters::prelude::*;
-use plotters::style::FontTransform;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Width of the legend column \[units\].
 pub const LEGEND_W: u32 = 400;
@@ -61,7 +62,15 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     }
     let mut axes = Axes::new("Tensions", fig.time_label(), "tension [N]");
     axes.x = fig.x_range();
-    axes.y = super::padded(finite_range(values), 0.06);
+    let (lo, hi) = super::padded(finite_range(values), 0.06);
+    // The note labels' band above the data: the range grows upwards by its height.
+    let (width, height) = super::plot_size(&plot_area, &axes)?;
+    let markers = notes::markers(fig, axes.x, width);
+    let texts: Vec<(f64, &str)> = markers.iter().map(|m| (m.1, m.2)).collect();
+    let placed = notes::layout(&texts, width);
+    let rows = placed.iter().map(|p| p.row + 1).max().unwrap_or(0);
+    let band = (notes::band_height(rows) / height.max(1.0)).min(0.45);
+    axes.y = (lo, (hi - band * lo) / (1.0 - band));
     let chart = chart(&plot_area, doc, &axes)?;
     open_plot(doc, &chart, "tensions");
     let cols = columns(&chart);
@@ -153,76 +162,11 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
         entries.push(Entry::new(Swatch::Tick(color), label));
     }
     if !data.notes.is_empty() {
-        notes(&chart, doc, fig, axes.y)?;
+        notes::draw(&chart, doc, fig, &placed)?;
         entries.push(Entry::new(Swatch::Line(NOTE), "note"));
     }
     doc.close();
     legend(&legend_area, doc, &entries)
-}
-
-/// Notes as vertical lines across the plot, each labelled at the top unless the label would
-/// touch the one before it (the line and its tooltip stay).
-fn notes(
-    chart: &super::Chart,
-    doc: &SvgDoc,
-    fig: &Figure,
-    (y0, y1): (f64, f64),
-) -> Result<(), PlotError> {
-    let label_gap = (style::LABEL_PT * 300.0 / 72.0 * 1.3) as i32;
-    let (_, py) = chart.plotting_area().get_pixel_range();
-    let max_chars = ((py.end - py.start) as f64 * 0.6 / (style::LABEL_PT * 300.0 / 72.0 * 0.55))
-        .max(4.0) as usize;
-    let mut last_label_px: Option<i32> = None;
-    let label_style = style::text(style::LABEL_PT, NOTE)
-        .pos(Pos::new(HPos::Right, VPos::Top))
-        .transform(FontTransform::Rotate270);
-    for (row, text) in &fig.data.notes {
-        let x = fig.data.t[*row];
-        if !x.is_finite() {
-            continue;
-        }
-        doc.open(&[
-            ("class", "note"),
-            ("data-row", &(row + 1).to_string()),
-            ("data-t", &x.to_string()),
-        ]);
-        doc.title(text);
-        chart
-            .plotting_area()
-            .draw(&PathElement::new(
-                vec![(x, y0), (x, y1)],
-                NOTE.stroke_width(style::THIN),
-            ))
-            .map_err(drawing)?;
-        let px = chart.backend_coord(&(x, y1)).0;
-        if last_label_px.is_none_or(|last| (px - last).abs() >= label_gap) {
-            let label = if text.chars().count() > max_chars {
-                let cut: String = text.chars().take(max_chars.saturating_sub(1)).collect();
-                format!("{cut}…")
-            } else {
-                text.clone()
-            };
-            let y_top = y1 - (y1 - y0) * 0.015;
-            // Just right of the line, with a white halo where it crosses a series.
-            let (px_range, _) = chart.plotting_area().get_pixel_range();
-            let (x_lo, x_hi) = (chart.x_range().start, chart.x_range().end);
-            let gap = 8.0 * (x_hi - x_lo) / (px_range.end - px_range.start).max(1) as f64;
-            doc.open(&[
-                ("class", "note-label"),
-                ("paint-order", "stroke"),
-                ("stroke", "#ffffff"),
-                ("stroke-width", "8"),
-            ]);
-            chart
-                .plotting_area()
-                .draw(&Text::new(label, (x + gap, y_top), label_style.clone()))
-                .map_err(drawing)?;
-            doc.close();
-            last_label_px = Some(px);
-        }
-        doc.close();
-    }
-    Ok(())
 }
 
 #[cfg(test)]
