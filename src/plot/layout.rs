@@ -110,7 +110,8 @@ pub fn title_lines(fig: &Figure) -> (String, String) {
 }
 
 /// The one-page summary: title, then the tensions, the estimated-against-applied and fit
-/// quality side by side, the tip path and the displacements, laid out for A4 portrait.
+/// quality side by side, the tip path (as tall as its plots need) and the displacements, laid
+/// out for A4 portrait.
 pub fn summary_svg(fig: &Figure) -> Result<String, PlotError> {
     let (canvas, doc) = canvas(A4_SIZE, Some((210.0, 297.0)));
     {
@@ -136,10 +137,18 @@ pub fn summary_svg(fig: &Figure) -> Result<String, PlotError> {
             ))
             .map_err(drawing)?;
         doc.close();
-        let (_, h) = rest.dim_in_pixel();
+        // The tip path's row as tall as its plots, shaped to the path, need (at most 24 %);
+        // what it leaves goes to the other rows in thirds.
+        let (w, h) = rest.dim_in_pixel();
+        let tip_h = panels::tip::height(fig, (w, h * 24 / 100))?;
+        let spare = (h * 24 / 100).saturating_sub(tip_h) / 3;
         let rows = rest.split_by_breakpoints::<u32, u32, _, _>(
             [] as [u32; 0],
-            [h * 26 / 100, h * 52 / 100, h * 76 / 100],
+            [
+                h * 26 / 100 + spare,
+                h * 52 / 100 + 2 * spare,
+                h * 52 / 100 + 2 * spare + tip_h,
+            ],
         );
         Panel::Tensions.draw(&rows[0], &doc, fig)?;
         let (w, _) = rows[1].dim_in_pixel();

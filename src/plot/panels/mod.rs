@@ -151,11 +151,18 @@ fn builder<'a, 'b>(area: &'a Area, axes: &Axes) -> ChartBuilder<'a, 'b, SvgCanva
     builder
 }
 
+/// A drawing area of `size` units on a canvas of its own, thrown away: to measure a layout
+/// before drawing it.
+pub fn scratch(size: (u32, u32)) -> Area {
+    SvgCanvas::new(size, 1.0, 1.0, style::LINE_PER_EM)
+        .0
+        .into_drawing_area()
+}
+
 /// The size \[units\] of the plot `chart` would draw on `area` with `axes` (their ranges aside),
 /// measured on a scratch canvas, so that a range can be made to fit what the plot shows.
 pub fn plot_size(area: &Area, axes: &Axes) -> Result<(f64, f64), PlotError> {
-    let (scratch, _) = SvgCanvas::new(area.dim_in_pixel(), 1.0, 1.0, style::LINE_PER_EM);
-    let scratch = scratch.into_drawing_area();
+    let scratch = scratch(area.dim_in_pixel());
     let chart = builder(&scratch, axes)
         .build_cartesian_2d(0.0..1.0, 0.0..1.0)
         .map_err(drawing)?;

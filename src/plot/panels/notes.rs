@@ -101,18 +101,15 @@ pub fn markers<'f>(fig: &'f Figure, x: (f64, f64), width: f64) -> Vec<(usize, f6
         .collect()
 }
 
-/// Draws each note's marker across `chart` and the labels `placed` in the band at its top
-/// (groups `class="note"` with the note as tooltip, `class="note-label"` inside).
+/// Draws each note's marker across `chart` (groups `class="note"` with the note as tooltip),
+/// then the labels `placed` in the band at its top (`class="note-label"`).
 pub fn draw(chart: &Chart, doc: &SvgDoc, fig: &Figure, placed: &[Placed]) -> Result<(), PlotError> {
     let (x, y) = (chart.x_range(), chart.y_range());
     let (px, _) = chart.plotting_area().get_pixel_range();
     let width = (px.end - px.start).max(1) as f64;
     let pixels = chart.plotting_area().strip_coord_spec();
     let label_style = style::text(style::LABEL_PT, NOTE).pos(Pos::new(HPos::Left, VPos::Top));
-    for (index, (row, t, text)) in markers(fig, (x.start, x.end), width)
-        .into_iter()
-        .enumerate()
-    {
+    for (row, t, text) in markers(fig, (x.start, x.end), width) {
         doc.open(&[
             ("class", "note"),
             ("data-row", &(row + 1).to_string()),
@@ -127,20 +124,28 @@ pub fn draw(chart: &Chart, doc: &SvgDoc, fig: &Figure, placed: &[Placed]) -> Res
                 NOTE.stroke_width(style::THIN),
             ))
             .map_err(drawing)?;
-        if let Some(p) = placed.iter().find(|p| p.index == index) {
-            doc.open(&[("class", "note-label")]);
-            let top = GAP + p.row as f64 * row_height();
-            pixels
-                .draw(&Text::new(
-                    p.text.clone(),
-                    (p.left.round() as i32, top.round() as i32),
-                    label_style.clone(),
-                ))
-                .map_err(drawing)?;
-            doc.close();
-        }
         doc.close();
     }
+    // The labels over every marker, each with a white halo where another note's marker crosses.
+    doc.open(&[
+        ("class", "note-labels"),
+        ("paint-order", "stroke"),
+        ("stroke", "#ffffff"),
+        ("stroke-width", "10"),
+    ]);
+    for p in placed {
+        doc.open(&[("class", "note-label")]);
+        let top = GAP + p.row as f64 * row_height();
+        pixels
+            .draw(&Text::new(
+                p.text.clone(),
+                (p.left.round() as i32, top.round() as i32),
+                label_style.clone(),
+            ))
+            .map_err(drawing)?;
+        doc.close();
+    }
+    doc.close();
     Ok(())
 }
 

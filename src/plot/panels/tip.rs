@@ -49,18 +49,14 @@ pub fn fitted_plot(
     ((pw, ph), ra, rb)
 }
 
-/// Draws panel 4, the tip path, into `area`.
-pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+/// The projections drawn: the indices (x 0, y 1, z 2) across and up.
+const PLANES: [(usize, usize); 3] = [(0, 2), (1, 2), (0, 1)];
+const NAMES: [&str; 3] = ["x", "y", "z"];
+
+/// The tip's x, y, z \[mm\] of every row, NaN on rows without a fit.
+fn tip_mm(fig: &Figure) -> [Vec<f64>; 3] {
     let data = fig.data;
-    let area = area
-        .titled("Tip path", style::text(style::CAPTION_PT, style::INK))
-        .map_err(drawing)?;
-    let (t0, t1) = fig.x_range();
-    let entries = entries(fig, (t0, t1));
-    let (plots, legend_area) = super::with_legend(&area, super::legend_width(&entries, LEGEND_W));
-    let columns = plots.split_evenly((1, 3));
-    let nan = vec![f64::NAN; data.rows()];
-    let tip: [Vec<f64>; 3] = match &data.tip {
+    match &data.tip {
         Some(tip) => std::array::from_fn(|k| {
             tip[k]
                 .iter()
@@ -68,36 +64,84 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
                 .map(|(&v, s)| if s.has_fit() { v } else { f64::NAN })
                 .collect()
         }),
-        None => [nan.clone(), nan.clone(), nan],
+        None => std::array::from_fn(|_| vec![f64::NAN; data.rows()]),
+    }
+}
+
+/// The panel's caption on `area`, its three columns and its legend's area.
+fn split(area: &Area, fig: &Figure) -> Result<(Vec<Area>, Area), PlotError> {
+    let area = area
+        .titled("Tip path", style::text(style::CAPTION_PT, style::INK))
+        .map_err(drawing)?;
+    let entries = entries(fig, fig.x_range());
+    let (plots, legend_area) = super::with_legend(&area, super::legend_width(&entries, LEGEND_W));
+    Ok((plots.split_evenly((1, 3)), legend_area))
+}
+
+/// The axes of projection `(a, b)` in a column `(cw, ch)` units and the plot's size \[units\]
+/// shaped to the path (and the rest shape's tip).
+fn projection(
+    fig: &Figure,
+    tip: &[Vec<f64>; 3],
+    (a, b): (usize, usize),
+    (cw, ch): (u32, u32),
+) -> (Axes<'static>, (f64, f64)) {
+    let range = |k: usize| {
+        let rest = fig.rest_tip_mm.map(|r| r[k]);
+        super::padded(finite_range(tip[k].iter().copied().chain(rest)), 0.08)
     };
-    let any = tip[0].iter().any(|v| v.is_finite());
-    let names = ["x", "y", "z"];
-    for (col, (a, b)) in columns.iter().zip([(0, 2), (1, 2), (0, 1)]) {
-        let range = |k: usize| {
-            let rest = fig.rest_tip_mm.map(|r| r[k]);
-            super::padded(finite_range(tip[k].iter().copied().chain(rest)), 0.08)
-        };
+    let mut axes = Axes::new("", X_DESC[a], X_DESC[b]);
+    axes.y_label_area = 190;
+    let (m_top, m_right, m_bottom, m_left) = super::MARGIN;
+    let pw = cw
+        .saturating_sub(m_left + m_right + axes.y_label_area)
+        .max(1) as f64;
+    let ph = ch
+        .saturating_sub(m_top + m_bottom + axes.x_label_area)
+        .max(1) as f64;
+    let (size, ra, rb) = fitted_plot(range(a), range(b), pw, ph);
+    (axes.x, axes.y) = (ra, rb);
+    (axes, size)
+}
+
+/// The axis titles of x, y and z.
+const X_DESC: [&str; 3] = ["x [mm]", "y [mm]", "z [mm]"];
+
+/// The height \[units\] the panel needs of an area `size` units: no taller than its tallest
+/// plot, shaped to the path, with its labels and caption.
+pub fn height(fig: &Figure, size: (u32, u32)) -> Result<u32, PlotError> {
+    let (columns, _) = split(&super::scratch(size), fig)?;
+    let tip = tip_mm(fig);
+    let mut need = 0;
+    for (col, plane) in columns.iter().zip(PLANES) {
         let (cw, ch) = col.dim_in_pixel();
-        let x_desc = format!("{} [mm]", names[a]);
-        let y_desc = format!("{} [mm]", names[b]);
-        let mut axes = Axes::new("", &x_desc, &y_desc);
-        axes.y_label_area = 190;
+        let (axes, (_, ph)) = projection(fig, &tip, plane, (cw, ch));
+        let (m_top, _, m_bottom, _) = super::MARGIN;
+        let used = ph as u32 + m_top + m_bottom + axes.x_label_area;
+        need = need.max(size.1.saturating_sub(ch) + used);
+    }
+    Ok(need.min(size.1))
+}
+
+/// Draws panel 4, the tip path, into `area`.
+pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+    let data = fig.data;
+    let (t0, t1) = fig.x_range();
+    let entries = entries(fig, (t0, t1));
+    let (columns, legend_area) = split(area, fig)?;
+    let tip = tip_mm(fig);
+    let any = tip[0].iter().any(|v| v.is_finite());
+    for (col, (a, b)) in columns.iter().zip(PLANES) {
+        let (cw, ch) = col.dim_in_pixel();
+        let (axes, (pw, ph)) = projection(fig, &tip, (a, b), (cw, ch));
         let (m_top, m_right, m_bottom, m_left) = super::MARGIN;
-        let pw = cw
-            .saturating_sub(m_left + m_right + axes.y_label_area)
-            .max(1) as f64;
-        let ph = ch
-            .saturating_sub(m_top + m_bottom + axes.x_label_area)
-            .max(1) as f64;
         // The plot shrunk to the path's shape, centred in its column.
-        let ((pw, ph), ra, rb) = fitted_plot(range(a), range(b), pw, ph);
-        (axes.x, axes.y) = (ra, rb);
         let spare_w = cw.saturating_sub(m_left + m_right + axes.y_label_area + pw as u32);
         let spare_h = ch.saturating_sub(m_top + m_bottom + axes.x_label_area + ph as u32);
         let (top, left) = (spare_h / 2, spare_w / 2);
         let col = &col.margin(top, spare_h - top, left, spare_w - left);
         let chart = chart(col, doc, &axes)?;
-        let name = format!("{}-{}", names[a], names[b]);
+        let name = format!("{}-{}", NAMES[a], NAMES[b]);
         open_plot(doc, &chart, &name);
         if !any {
             no_data(&chart, doc, "no estimates in this range")?;
