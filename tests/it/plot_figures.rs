@@ -235,33 +235,14 @@ fn the_tip_projections_have_equal_axes() {
     let dir = TempDir::new("plot-tip");
     let log = write_log(dir.path(), "tip.csv", &log_text(&sweep(200, 0.1), ALL));
     let out = dir.path().join("figs");
-    let (code, _, err) = run_cli(&[
-        "plot",
-        log.to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    plot_to(&log, &out);
     let text = read(&out.join("tip.tip.svg"));
     let doc = roxmltree::Document::parse(&text).unwrap();
     let plots = groups(panel(&doc, "tip"), "plot");
     assert_eq!(plots.len(), 3);
     for p in plots {
-        let pair = |name: &str| -> (f64, f64) {
-            let v: Vec<f64> = p
-                .attribute(name)
-                .unwrap()
-                .split(' ')
-                .map(|s| s.parse().unwrap())
-                .collect();
-            (v[0], v[1])
-        };
-        let (x, px, y, py) = (
-            pair("data-x"),
-            pair("data-px"),
-            pair("data-y"),
-            pair("data-py"),
-        );
+        let (x, y) = (pair(p, "data-x"), pair(p, "data-y"));
+        let (px, py) = plot_pixels(p);
         let sx = (x.1 - x.0) / (px.1 - px.0);
         let sy = (y.1 - y.0) / (py.0 - py.1);
         assert!(
@@ -277,13 +258,7 @@ fn a_png_summary_is_an_a4_page_at_150_dpi_and_not_blank() {
     let dir = TempDir::new("plot-png");
     let log = write_log(dir.path(), "p.csv", &log_text(&sweep(300, 0.05), ALL));
     let png = dir.path().join("page.png");
-    let (code, out, err) = run_cli(&[
-        "plot",
-        log.to_str().unwrap(),
-        "--output",
-        png.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
+    let out = plot_to(&log, &png);
     assert_eq!(out.trim(), png.display().to_string(), "only the summary");
     let bytes = std::fs::read(&png).unwrap();
     let pixmap = resvg::tiny_skia::Pixmap::decode_png(&bytes).unwrap();

@@ -3,8 +3,8 @@
 //! dashed applied line has a legend entry of its colour, the tip path fills its projections; the
 //! page renders with rsvg-convert and with the embedded renderer.
 
+use crate::support::TempDir;
 use crate::support::plot::*;
-use crate::support::{TempDir, run_cli};
 use std::process::Command;
 
 /// A 20 s log at 20 Hz with notes, a poor fit and a failed row, all columns.
@@ -17,17 +17,6 @@ fn busy_log(dir: &TempDir, name: &str, cols: Columns) -> std::path::PathBuf {
     rows[120].status = "poor fit: rms 0.2 mm > 3 x noise".into();
     rows[200] = Row::failed(rows[200].t);
     write_log(dir.path(), name, &log_text(&rows, cols))
-}
-
-/// Plots the summary of `log` to `out` (SVG or PNG by its extension).
-fn plot_to(log: &std::path::Path, out: &std::path::Path) {
-    let (code, _, err) = run_cli(&[
-        "plot",
-        log.to_str().unwrap(),
-        "--output",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
 }
 
 /// The SVG summary of `log`, written to `out`.
@@ -81,11 +70,16 @@ fn the_summary_renders_with_rsvg_convert_and_the_embedded_renderer() {
     }
 }
 
+/// The SVG summary of a busy log, in a folder of its own.
+fn busy_summary(name: &str) -> String {
+    let dir = TempDir::new(name);
+    let log = busy_log(&dir, "busy.csv", ALL);
+    summary(&log, &dir.path().join("busy.svg"))
+}
+
 #[test]
 fn note_labels_cover_no_data() {
-    let dir = TempDir::new("plot-notes");
-    let log = busy_log(&dir, "n.csv", ALL);
-    let text = summary(&log, &dir.path().join("n.svg"));
+    let text = busy_summary("plot-notes");
     let doc = roxmltree::Document::parse(&text).unwrap();
     let tensions = panel(&doc, "tensions");
     let labels: Vec<TextBox> = groups(tensions, "note-label")
@@ -119,9 +113,7 @@ fn strokes(node: roxmltree::Node) -> Vec<String> {
 
 #[test]
 fn every_dashed_applied_line_has_a_legend_entry_of_its_colour() {
-    let dir = TempDir::new("plot-applied-legend");
-    let log = busy_log(&dir, "a.csv", ALL);
-    let text = summary(&log, &dir.path().join("a.svg"));
+    let text = busy_summary("plot-applied-legend");
     let doc = roxmltree::Document::parse(&text).unwrap();
     let tensions = panel(&doc, "tensions");
     let legend = groups(tensions, "legend")[0];

@@ -359,16 +359,31 @@ pub fn drawn_points(node: roxmltree::Node) -> Vec<(f64, f64)> {
     out
 }
 
+/// The two numbers of a plot group's attribute `name` (`data-x`, `data-px`, ...).
+pub fn pair(plot: roxmltree::Node, name: &str) -> (f64, f64) {
+    let v: Vec<f64> = plot
+        .attribute(name)
+        .unwrap()
+        .split(' ')
+        .map(|s| s.parse().unwrap())
+        .collect();
+    (v[0], v[1])
+}
+
 /// The drawing units of a plot group's `data-px` and `data-py`: (left, right), (bottom, top).
 pub fn plot_pixels(plot: roxmltree::Node) -> ((f64, f64), (f64, f64)) {
-    let pair = |name: &str| -> (f64, f64) {
-        let v: Vec<f64> = plot
-            .attribute(name)
-            .unwrap()
-            .split(' ')
-            .map(|s| s.parse().unwrap())
-            .collect();
-        (v[0], v[1])
-    };
-    (pair("data-px"), pair("data-py"))
+    (pair(plot, "data-px"), pair(plot, "data-py"))
+}
+
+/// Runs `cablescope plot LOG --output OUT` (a folder, or the summary as SVG or PNG) and checks
+/// it succeeded; returns its stdout.
+pub fn plot_to(log: &Path, out: &Path) -> String {
+    let (code, stdout, err) = crate::support::run_cli(&[
+        "plot",
+        log.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    stdout
 }
