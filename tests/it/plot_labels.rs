@@ -144,45 +144,48 @@ fn the_tip_path_fills_each_projection_with_equal_axes() {
     let dir = TempDir::new("plot-tip-fill");
     let profile = cablescope::model::Profile::builtin("single-3").unwrap();
     let rest = cablescope::plot::figure::rest_tip_mm(&profile).unwrap();
-    // A helix around the rest tip: 40 mm across in x and y, 20 mm in z.
-    let rows: Vec<Row> = (0..400)
-        .map(|i| {
-            let a = i as f64 / 400.0 * std::f64::consts::TAU;
-            Row {
-                tip: [
-                    rest[0] + 20.0 * a.cos(),
-                    rest[1] + 20.0 * a.sin(),
-                    rest[2] - 10.0 + 20.0 * i as f64 / 400.0,
-                ],
-                ..Row::at(i as f64 * 0.05)
-            }
-        })
-        .collect();
-    let log = write_log(dir.path(), "h.csv", &log_text(&rows, ALL));
-    let text = summary(&log, &dir.path().join("h.svg"));
-    let doc = roxmltree::Document::parse(&text).unwrap();
-    let tip = panel(&doc, "tip");
-    let plots = groups(tip, "plot");
-    assert_eq!(plots.len(), 3);
-    for p in plots {
-        let name = p.attribute("data-name").unwrap();
-        let ((left, right), (bottom, top)) = plot_pixels(p);
-        let pts = drawn_points(p);
-        let xs = pts.iter().map(|p| p.0);
-        let ys = pts.iter().map(|p| p.1);
-        let (x0, x1) = (
-            xs.clone().fold(f64::MAX, f64::min),
-            xs.fold(f64::MIN, f64::max),
-        );
-        let (y0, y1) = (
-            ys.clone().fold(f64::MAX, f64::min),
-            ys.fold(f64::MIN, f64::max),
-        );
-        let across = (x1 - x0) / (right - left);
-        let up = (y1 - y0) / (bottom - top);
-        assert!(
-            across > 0.75 && up > 0.75,
-            "{name}: the path fills {across:.2} of the plot across and {up:.2} up"
-        );
+    // A helix 40 mm across in x and y, 20 mm in z: around the rest tip, and 60 mm beside it.
+    for (name, off) in [("around.csv", 0.0), ("beside.csv", 60.0)] {
+        let rows: Vec<Row> = (0..400)
+            .map(|i| {
+                let a = i as f64 / 400.0 * std::f64::consts::TAU;
+                Row {
+                    tip: [
+                        rest[0] + off + 20.0 * a.cos(),
+                        rest[1] + 20.0 * a.sin(),
+                        rest[2] - 10.0 + 20.0 * i as f64 / 400.0,
+                    ],
+                    ..Row::at(i as f64 * 0.05)
+                }
+            })
+            .collect();
+        let log = write_log(dir.path(), name, &log_text(&rows, ALL));
+        let text = summary(&log, &dir.path().join(format!("{name}.svg")));
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let plots = groups(panel(&doc, "tip"), "plot");
+        assert_eq!(plots.len(), 3);
+        for p in plots {
+            let plane = p.attribute("data-name").unwrap();
+            let fill = path_fill(p);
+            assert!(
+                fill.0 > 0.75 && fill.1 > 0.75,
+                "{name} {plane}: the path fills {fill:.2?} of the plot (across, up)"
+            );
+        }
     }
+}
+
+/// How much of a tip plot's width and height its path spans.
+fn path_fill(plot: roxmltree::Node) -> (f64, f64) {
+    let ((left, right), (bottom, top)) = plot_pixels(plot);
+    let pts: Vec<(f64, f64)> = groups(plot, "path")
+        .into_iter()
+        .flat_map(drawn_points)
+        .collect();
+    let span = |v: Vec<f64>| {
+        v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
+    };
+    let across = span(pts.iter().map(|p| p.0).collect()) / (right - left);
+    let up = span(pts.iter().map(|p| p.1).collect()) / (bottom - top);
+    (across, up)
 }

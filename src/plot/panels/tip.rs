@@ -1,6 +1,7 @@
 //! Panel 4, the tip path: the x-z, y-z and x-y projections \[mm\] with equal axes (a millimetre
-//! is as long across as up), each plot shaped to the path it shows, coloured by time, with the
-//! rest shape's tip marked.
+//! is as long across as up), each plot's range and shape fitted to the path it shows, coloured
+//! by time, with the rest shape's tip marked where it falls inside (and in numbers in the
+//! legend).
 
 use super::{Area, Axes, Entry, Swatch, chart, cross, drawing, legend, no_data, open_plot};
 use crate::plot::PlotError;
@@ -79,7 +80,7 @@ fn split(area: &Area, fig: &Figure) -> Result<(Vec<Area>, Area), PlotError> {
 }
 
 /// The axes of projection `(a, b)` in a column `(cw, ch)` units and the plot's size \[units\]
-/// shaped to the path (and the rest shape's tip).
+/// shaped to the path.
 fn projection(
     fig: &Figure,
     tip: &[Vec<f64>; 3],
@@ -87,8 +88,10 @@ fn projection(
     (cw, ch): (u32, u32),
 ) -> (Axes<'static>, (f64, f64)) {
     let range = |k: usize| {
+        // The path's range; the rest shape's tip only when there is no path.
         let rest = fig.rest_tip_mm.map(|r| r[k]);
-        super::padded(finite_range(tip[k].iter().copied().chain(rest)), 0.08)
+        let found = finite_range(tip[k].iter().copied()).or_else(|| finite_range(rest));
+        super::padded(found, 0.08)
     };
     let mut axes = Axes::new("", X_DESC[a], X_DESC[b]);
     axes.y_label_area = 190;
@@ -192,10 +195,15 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             doc.close();
         }
         if let Some(rest) = fig.rest_tip_mm {
-            doc.open(&[("class", "rest-tip")]);
-            let c = chart.backend_coord(&(rest[a], rest[b]));
-            let base = col.get_base_pixel();
-            cross(col, (c.0 - base.0, c.1 - base.1), 18)?;
+            // Marked where it is inside the path's range (the legend gives it in numbers).
+            let inside = (axes.x.0..=axes.x.1).contains(&rest[a])
+                && (axes.y.0..=axes.y.1).contains(&rest[b]);
+            doc.open(&[("class", "rest-tip"), ("data-shown", &inside.to_string())]);
+            if inside {
+                let c = chart.backend_coord(&(rest[a], rest[b]));
+                let base = col.get_base_pixel();
+                cross(col, (c.0 - base.0, c.1 - base.1), 18)?;
+            }
             doc.close();
         }
         doc.close();
@@ -217,8 +225,15 @@ fn entries(fig: &Figure, (t0, t1): (f64, f64)) -> Vec<Entry> {
             ),
         ],
     }];
-    if fig.rest_tip_mm.is_some() {
-        entries.push(Entry::new(Swatch::Cross, "rest shape's tip"));
+    if let Some([x, y, z]) = fig.rest_tip_mm {
+        let mm = |v: f64| super::tick_label(v.round());
+        entries.push(Entry {
+            swatch: Swatch::Cross,
+            lines: vec![
+                "rest shape's tip".to_string(),
+                format!("({}, {}, {}) mm", mm(x), mm(y), mm(z)),
+            ],
+        });
     }
     entries
 }
