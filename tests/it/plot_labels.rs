@@ -3,8 +3,8 @@
 //! dashed applied line has a legend entry of its colour, the tip path fills its projections; the
 //! page renders with rsvg-convert and with the embedded renderer.
 
-use crate::support::TempDir;
 use crate::support::plot::*;
+use crate::support::{TempDir, run_cli};
 use std::process::Command;
 
 /// A 20 s log at 20 Hz with notes, a poor fit and a failed row, all columns.
@@ -25,16 +25,69 @@ fn summary(log: &std::path::Path, out: &std::path::Path) -> String {
     std::fs::read_to_string(out).unwrap()
 }
 
+/// A demo session of the two-6 profile (six cables): the longest legends.
+fn six_cable_log(dir: &TempDir) -> std::path::PathBuf {
+    let logs = dir.path().join("six");
+    let (code, _, err) = run_cli(&[
+        "stream",
+        "--demo",
+        "--profile",
+        "two-6",
+        "--rate",
+        "2000",
+        "--samples",
+        "150",
+        "--log-dir",
+        logs.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let log = std::fs::read_dir(&logs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "csv"))
+        .unwrap();
+    // With a note, as an operator would leave one.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let note = header.iter().position(|h| *h == "note").unwrap();
+    let mut cells: Vec<String> = lines[40].split(',').map(String::from).collect();
+    cells[note] = "moved the base".into();
+    lines[40] = cells.join(",");
+    std::fs::write(&log, lines.join("\n") + "\n").unwrap();
+    log
+}
+
 #[test]
 fn no_two_labels_of_the_summary_overlap_in_a_wide_font() {
     let dir = TempDir::new("plot-labels");
-    for (name, cols) in [("all.csv", ALL), ("old.csv", OLD)] {
-        let log = busy_log(&dir, name, cols);
+    let logs = [
+        ("all.csv", busy_log(&dir, "all.csv", ALL)),
+        ("old.csv", busy_log(&dir, "old.csv", OLD)),
+        ("two-6", six_cable_log(&dir)),
+    ];
+    for (name, log) in logs {
         let svg = dir.path().join(format!("{name}.svg"));
         let text = summary(&log, &svg);
         let doc = roxmltree::Document::parse(&text).unwrap();
         let overlaps = overlapping_texts(doc.root());
         assert!(overlaps.is_empty(), "{name}:\n{}", overlaps.join("\n"));
+        // A legend ends above its panel's lowest axis title (it does not run into the next).
+        for p in groups(doc.root(), "panel") {
+            let lowest = |class: &str| {
+                groups(p, class)
+                    .into_iter()
+                    .flat_map(text_boxes)
+                    .map(|b| b.y1)
+                    .fold(f64::MIN, f64::max)
+            };
+            let (legend, axes) = (lowest("legend"), lowest("axes"));
+            let panel = p.attribute("data-name").unwrap();
+            assert!(
+                legend <= axes + 1.0,
+                "{name}: the {panel} legend ends at {legend:.0}, its axes at {axes:.0}"
+            );
+        }
         // Every box inside the page's 12 mm (140 units) margins.
         for b in text_boxes(doc.root()) {
             assert!(

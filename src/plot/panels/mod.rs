@@ -260,12 +260,32 @@ pub fn legend_width(entries: &[Entry], least: u32) -> u32 {
     (needed.ceil() as u32).max(least)
 }
 
+/// Where a legend's first entry starts below its area's top \[units\].
+const LEGEND_TOP: i32 = 90;
+
+/// A legend's line height and the gap between its entries \[units\] in `room` units of
+/// height: a line of 1.35 em and a third of one between entries when they fit, less gap, then
+/// lines down to 1.1 em when they do not (a legend of six cables).
+fn spacing(entries: &[Entry], room: i32) -> (i32, i32) {
+    let em = style::LABEL_PT * style::UNITS_PER_INCH / 72.0;
+    let line_h = (em * 1.35) as i32;
+    let lines: i32 = entries.iter().map(|e| e.lines.len() as i32).sum();
+    let gaps = (entries.len() as i32 - 1).max(1);
+    if line_h * lines + gaps * (line_h / 3) <= room {
+        (line_h, line_h / 3)
+    } else if line_h * lines <= room {
+        (line_h, (room - line_h * lines) / gaps)
+    } else {
+        ((room / lines.max(1)).max((em * 1.1).ceil() as i32), 0)
+    }
+}
+
 /// Draws a legend as a column of entries from the top of `area` (group `class="legend"`).
 pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotError> {
     doc.open(&[("class", "legend")]);
-    let line_h = (style::LABEL_PT * 300.0 / 72.0 * 1.35) as i32;
+    let (line_h, gap) = spacing(entries, area.dim_in_pixel().1 as i32 - LEGEND_TOP - 30);
     let swatch_w = SWATCH_W;
-    let mut y = 90;
+    let mut y = LEGEND_TOP;
     let text_style = style::text(style::LABEL_PT, INK).pos(Pos::new(HPos::Left, VPos::Center));
     for e in entries {
         let cy = y + line_h / 2;
@@ -323,7 +343,7 @@ pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotEr
             ))
             .map_err(drawing)?;
         }
-        y += line_h * e.lines.len() as i32 + line_h / 3;
+        y += line_h * e.lines.len() as i32 + gap;
     }
     doc.close();
     Ok(())
@@ -370,6 +390,16 @@ mod tests {
         assert_eq!(label_chars((-25.0, 70.0)), 3);
         assert_eq!(label_chars((0.0, 0.06)), 4);
         assert_eq!(label_chars((0.0, 1000.0)), 4);
+    }
+
+    #[test]
+    fn a_tall_legend_closes_up_to_fit() {
+        let entries: Vec<Entry> = (0..13).map(|_| Entry::new(Swatch::None, "T1")).collect();
+        assert_eq!(spacing(&entries, 2000), (47, 15));
+        let (h, gap) = spacing(&entries, 13 * 47 + 24);
+        assert_eq!((h, gap), (47, 2));
+        assert_eq!(spacing(&entries, 13 * 40), (40, 0));
+        assert_eq!(spacing(&entries, 100), (39, 0), "never below 1.1 em");
     }
 
     #[test]
