@@ -102,14 +102,8 @@ fn a_range_without_rows_says_so_in_the_figure() {
 fn a_cell_that_is_not_a_number_is_refused_with_its_line_and_column() {
     let dir = TempDir::new("plot-nan");
     let rows: Vec<Row> = (0..5).map(|i| Row::at(i as f64)).collect();
-    let text = log_text(&rows, ALL);
-    let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    let header: Vec<&str> = lines[0].split(',').collect();
-    let t2 = header.iter().position(|h| *h == "T2").unwrap();
-    let mut cells: Vec<String> = lines[2].split(',').map(String::from).collect();
-    cells[t2] = "abc".into();
-    lines[2] = cells.join(",");
-    let log = write_log(dir.path(), "bad.csv", &(lines.join("\n") + "\n"));
+    let text = set_cell(&log_text(&rows, ALL), 2, "T2", "abc");
+    let log = write_log(dir.path(), "bad.csv", &text);
     let err = refused(&dir, &["plot", log.to_str().unwrap()]);
     assert!(
         err.contains("bad.csv: line 3: T2 = 'abc' is not a number"),

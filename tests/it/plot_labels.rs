@@ -4,7 +4,7 @@
 //! page renders with rsvg-convert and with the embedded renderer.
 
 use crate::support::plot::*;
-use crate::support::{TempDir, run_cli};
+use crate::support::{TempDir, demo_log};
 use std::process::Command;
 
 /// A 20 s log at 20 Hz with notes, a poor fit and a failed row, all columns.
@@ -25,36 +25,11 @@ fn summary(log: &std::path::Path, out: &std::path::Path) -> String {
     std::fs::read_to_string(out).unwrap()
 }
 
-/// A demo session of the two-6 profile (six cables): the longest legends.
+/// A demo session of the two-6 profile (six cables, the longest legends) with a note.
 fn six_cable_log(dir: &TempDir) -> std::path::PathBuf {
-    let logs = dir.path().join("six");
-    let (code, _, err) = run_cli(&[
-        "stream",
-        "--demo",
-        "--profile",
-        "two-6",
-        "--rate",
-        "2000",
-        "--samples",
-        "150",
-        "--log-dir",
-        logs.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let log = std::fs::read_dir(&logs)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.extension().is_some_and(|e| e == "csv"))
-        .unwrap();
-    // With a note, as an operator would leave one.
+    let log = demo_log(&dir.path().join("six"), "two-6", 150);
     let text = std::fs::read_to_string(&log).unwrap();
-    let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    let header: Vec<&str> = lines[0].split(',').collect();
-    let note = header.iter().position(|h| *h == "note").unwrap();
-    let mut cells: Vec<String> = lines[40].split(',').map(String::from).collect();
-    cells[note] = "moved the base".into();
-    lines[40] = cells.join(",");
-    std::fs::write(&log, lines.join("\n") + "\n").unwrap();
+    std::fs::write(&log, set_cell(&text, 40, "note", "moved the base")).unwrap();
     log
 }
 

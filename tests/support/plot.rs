@@ -161,6 +161,18 @@ pub fn log_text(rows: &[Row], cols: Columns) -> String {
     out
 }
 
+/// The CSV `text` with the cell of `column` (by its header) on line `line` (0: the header)
+/// set to `value`.
+pub fn set_cell(text: &str, line: usize, column: &str, value: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let k = header.iter().position(|h| *h == column).unwrap();
+    let mut cells: Vec<String> = lines[line].split(',').map(String::from).collect();
+    cells[k] = value.into();
+    lines[line] = cells.join(",");
+    lines.join("\n") + "\n"
+}
+
 /// Writes `text` as `dir/name` with the single-3 profile copy beside it; returns the log path.
 pub fn write_log(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
