@@ -74,6 +74,29 @@ fn no_two_labels_of_the_summary_overlap_in_a_wide_font() {
 }
 
 #[test]
+fn no_two_labels_of_a_panel_on_its_own_overlap_in_a_wide_font() {
+    let dir = TempDir::new("plot-panel-labels");
+    let logs = [busy_log(&dir, "busy.csv", ALL), six_cable_log(&dir)];
+    for log in logs {
+        let figs = dir.path().join("figs");
+        plot_to(&log, &figs);
+        for entry in std::fs::read_dir(&figs).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let doc = roxmltree::Document::parse(&text).unwrap();
+            let overlaps = overlapping_texts(doc.root());
+            assert!(
+                overlaps.is_empty(),
+                "{}:\n{}",
+                path.display(),
+                overlaps.join("\n")
+            );
+        }
+        std::fs::remove_dir_all(&figs).unwrap();
+    }
+}
+
+#[test]
 fn the_summary_renders_with_rsvg_convert_and_the_embedded_renderer() {
     let dir = TempDir::new("plot-render");
     let log = busy_log(&dir, "r.csv", ALL);
