@@ -4,6 +4,7 @@
 pub mod applied;
 pub mod displacements;
 pub mod fit;
+pub mod notes;
 pub mod tensions;
 pub mod tip;
 
@@ -103,25 +104,14 @@ pub const MARGIN: (u32, u32, u32, u32) = (20, 30, 10, 10);
 /// group `class="axes"`).
 pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>, PlotError> {
     doc.open(&[("class", "axes")]);
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .margin_top(MARGIN.0)
-        .margin_right(MARGIN.1)
-        .margin_bottom(MARGIN.2)
-        .margin_left(MARGIN.3)
-        .x_label_area_size(axes.x_label_area)
-        .y_label_area_size(axes.y_label_area);
-    if !axes.caption.is_empty() {
-        builder.caption(axes.caption, style::text(style::CAPTION_PT, INK));
-    }
-    let mut chart = builder
+    let mut chart = builder(area, axes)
         .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
         .map_err(drawing)?;
     let formatter = |v: &f64| tick_label(*v);
     // As many ticks as leave room between their labels: across, the widest label and a gap;
     // up, two lines' height.
     let (px, py) = chart.plotting_area().get_pixel_range();
-    let char_w = style::TICK_PT * style::UNITS_PER_INCH / 72.0 * 0.55;
+    let char_w = style::text_width("0", style::TICK_PT);
     let label_w = label_chars(axes.x) as f64 * char_w + 14.0;
     let x_ticks = (((px.end - px.start) as f64 / label_w) as usize).clamp(2, 10);
     let y_ticks = (((py.end - py.start) / 110).clamp(3, 8)) as usize;
@@ -143,6 +133,41 @@ pub fn chart<'a>(area: &'a Area, doc: &SvgDoc, axes: &Axes) -> Result<Chart<'a>,
         .map_err(drawing)?;
     doc.close();
     Ok(chart)
+}
+
+/// The chart of `axes` on `area` before its ranges: margins, label areas, caption.
+fn builder<'a, 'b>(area: &'a Area, axes: &Axes) -> ChartBuilder<'a, 'b, SvgCanvas> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_top(MARGIN.0)
+        .margin_right(MARGIN.1)
+        .margin_bottom(MARGIN.2)
+        .margin_left(MARGIN.3)
+        .x_label_area_size(axes.x_label_area)
+        .y_label_area_size(axes.y_label_area);
+    if !axes.caption.is_empty() {
+        builder.caption(axes.caption, style::text(style::CAPTION_PT, INK));
+    }
+    builder
+}
+
+/// A drawing area of `size` units on a canvas of its own, thrown away: to measure a layout
+/// before drawing it.
+pub fn scratch(size: (u32, u32)) -> Area {
+    SvgCanvas::new(size, 1.0, 1.0, style::LINE_PER_EM)
+        .0
+        .into_drawing_area()
+}
+
+/// The size \[units\] of the plot `chart` would draw on `area` with `axes` (their ranges aside),
+/// measured on a scratch canvas, so that a range can be made to fit what the plot shows.
+pub fn plot_size(area: &Area, axes: &Axes) -> Result<(f64, f64), PlotError> {
+    let scratch = scratch(area.dim_in_pixel());
+    let chart = builder(&scratch, axes)
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+        .map_err(drawing)?;
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    Ok(((px.end - px.start) as f64, (py.end - py.start) as f64))
 }
 
 /// Opens the group of a plot with its data-to-drawing mapping: `data-x="x0 x1"` are the data
@@ -218,12 +243,49 @@ impl Entry {
     }
 }
 
+/// A legend swatch's width \[units\].
+const SWATCH_W: i32 = 70;
+/// From a swatch to its text \[units\].
+const SWATCH_GAP: i32 = 20;
+
+/// The width \[units\] a legend of `entries` takes, in a wide font, and never less than
+/// `least` (a panel's usual legend column, so that panels stay aligned).
+pub fn legend_width(entries: &[Entry], least: u32) -> u32 {
+    let text = entries
+        .iter()
+        .flat_map(|e| &e.lines)
+        .map(|l| style::text_width(l, style::LABEL_PT))
+        .fold(0.0, f64::max);
+    let needed = (SWATCH_W + SWATCH_GAP) as f64 + text + 20.0;
+    (needed.ceil() as u32).max(least)
+}
+
+/// Where a legend's first entry starts below its area's top \[units\].
+const LEGEND_TOP: i32 = 90;
+
+/// A legend's line height and the gap between its entries \[units\] in `room` units of
+/// height: a line of 1.35 em and a third of one between entries when they fit, less gap, then
+/// lines down to 1.1 em when they do not (a legend of six cables).
+fn spacing(entries: &[Entry], room: i32) -> (i32, i32) {
+    let em = style::LABEL_PT * style::UNITS_PER_INCH / 72.0;
+    let line_h = (em * 1.35) as i32;
+    let lines: i32 = entries.iter().map(|e| e.lines.len() as i32).sum();
+    let gaps = (entries.len() as i32 - 1).max(1);
+    if line_h * lines + gaps * (line_h / 3) <= room {
+        (line_h, line_h / 3)
+    } else if line_h * lines <= room {
+        (line_h, (room - line_h * lines) / gaps)
+    } else {
+        ((room / lines.max(1)).max((em * 1.1).ceil() as i32), 0)
+    }
+}
+
 /// Draws a legend as a column of entries from the top of `area` (group `class="legend"`).
 pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotError> {
     doc.open(&[("class", "legend")]);
-    let line_h = (style::LABEL_PT * 300.0 / 72.0 * 1.35) as i32;
-    let swatch_w = 70;
-    let mut y = 90;
+    let (line_h, gap) = spacing(entries, area.dim_in_pixel().1 as i32 - LEGEND_TOP - 30);
+    let swatch_w = SWATCH_W;
+    let mut y = LEGEND_TOP;
     let text_style = style::text(style::LABEL_PT, INK).pos(Pos::new(HPos::Left, VPos::Center));
     for e in entries {
         let cy = y + line_h / 2;
@@ -276,12 +338,12 @@ pub fn legend(area: &Area, doc: &SvgDoc, entries: &[Entry]) -> Result<(), PlotEr
         for (k, line) in e.lines.iter().enumerate() {
             area.draw(&Text::new(
                 line.clone(),
-                (swatch_w + 20, cy + k as i32 * line_h),
+                (swatch_w + SWATCH_GAP, cy + k as i32 * line_h),
                 text_style.clone(),
             ))
             .map_err(drawing)?;
         }
-        y += line_h * e.lines.len() as i32 + line_h / 3;
+        y += line_h * e.lines.len() as i32 + gap;
     }
     doc.close();
     Ok(())
@@ -328,6 +390,16 @@ mod tests {
         assert_eq!(label_chars((-25.0, 70.0)), 3);
         assert_eq!(label_chars((0.0, 0.06)), 4);
         assert_eq!(label_chars((0.0, 1000.0)), 4);
+    }
+
+    #[test]
+    fn a_tall_legend_closes_up_to_fit() {
+        let entries: Vec<Entry> = (0..13).map(|_| Entry::new(Swatch::None, "T1")).collect();
+        assert_eq!(spacing(&entries, 2000), (47, 15));
+        let (h, gap) = spacing(&entries, 13 * 47 + 24);
+        assert_eq!((h, gap), (47, 2));
+        assert_eq!(spacing(&entries, 13 * 40), (40, 0));
+        assert_eq!(spacing(&entries, 100), (39, 0), "never below 1.1 em");
     }
 
     #[test]

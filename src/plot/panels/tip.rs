@@ -1,5 +1,7 @@
 //! Panel 4, the tip path: the x-z, y-z and x-y projections \[mm\] with equal axes (a millimetre
-//! is as long across as up), coloured by time, with the rest shape's tip marked.
+//! is as long across as up), each plot's range and shape fitted to the path it shows, coloured
+//! by time, with the rest shape's tip marked where it falls inside (and in numbers in the
+//! legend).
 
 use super::{Area, Axes, Entry, Swatch, chart, cross, drawing, legend, no_data, open_plot};
 use crate::plot::PlotError;
@@ -27,16 +29,35 @@ pub fn equal_ranges(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> ((f64, f64)
     (around(a, w), around(b, h))
 }
 
-/// Draws panel 4, the tip path, into `area`.
-pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+/// The shortest side of a projection's plot \[units\]: a flat path gets a band this tall, not
+/// a line.
+pub const MIN_SIDE: f64 = 160.0;
+
+/// The plot of ranges `a` across and `b` up in a space `w` x `h` drawing units, fitted to them
+/// with one scale both ways: its size \[units\] and its ranges (the shorter widened only to keep
+/// the plot at least [`MIN_SIDE`] or to keep the scale).
+pub fn fitted_plot(
+    a: (f64, f64),
+    b: (f64, f64),
+    w: f64,
+    h: f64,
+) -> ((f64, f64), (f64, f64), (f64, f64)) {
+    let (da, db) = ((a.1 - a.0).max(1e-9), (b.1 - b.0).max(1e-9));
+    let scale = (w / da).min(h / db);
+    let pw = (da * scale).max(MIN_SIDE.min(w)).round().max(1.0);
+    let ph = (db * scale).max(MIN_SIDE.min(h)).round().max(1.0);
+    let (ra, rb) = equal_ranges(a, b, pw, ph);
+    ((pw, ph), ra, rb)
+}
+
+/// The projections drawn: the indices (x 0, y 1, z 2) across and up.
+const PLANES: [(usize, usize); 3] = [(0, 2), (1, 2), (0, 1)];
+const NAMES: [&str; 3] = ["x", "y", "z"];
+
+/// The tip's x, y, z \[mm\] of every row, NaN on rows without a fit.
+fn tip_mm(fig: &Figure) -> [Vec<f64>; 3] {
     let data = fig.data;
-    let area = area
-        .titled("Tip path", style::text(style::CAPTION_PT, style::INK))
-        .map_err(drawing)?;
-    let (plots, legend_area) = super::with_legend(&area, LEGEND_W);
-    let columns = plots.split_evenly((1, 3));
-    let nan = vec![f64::NAN; data.rows()];
-    let tip: [Vec<f64>; 3] = match &data.tip {
+    match &data.tip {
         Some(tip) => std::array::from_fn(|k| {
             tip[k]
                 .iter()
@@ -44,31 +65,86 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
                 .map(|(&v, s)| if s.has_fit() { v } else { f64::NAN })
                 .collect()
         }),
-        None => [nan.clone(), nan.clone(), nan],
+        None => std::array::from_fn(|_| vec![f64::NAN; data.rows()]),
+    }
+}
+
+/// The panel's caption on `area`, its three columns and its legend's area.
+fn split(area: &Area, fig: &Figure) -> Result<(Vec<Area>, Area), PlotError> {
+    let area = area
+        .titled("Tip path", style::text(style::CAPTION_PT, style::INK))
+        .map_err(drawing)?;
+    let entries = entries(fig, fig.x_range());
+    let (plots, legend_area) = super::with_legend(&area, super::legend_width(&entries, LEGEND_W));
+    Ok((plots.split_evenly((1, 3)), legend_area))
+}
+
+/// The axes of projection `(a, b)` in a column `(cw, ch)` units and the plot's size \[units\]
+/// shaped to the path.
+fn projection(
+    fig: &Figure,
+    tip: &[Vec<f64>; 3],
+    (a, b): (usize, usize),
+    (cw, ch): (u32, u32),
+) -> (Axes<'static>, (f64, f64)) {
+    let range = |k: usize| {
+        // The path's range; the rest shape's tip only when there is no path.
+        let rest = fig.rest_tip_mm.map(|r| r[k]);
+        let found = finite_range(tip[k].iter().copied()).or_else(|| finite_range(rest));
+        super::padded(found, 0.08)
     };
-    let any = tip[0].iter().any(|v| v.is_finite());
-    let (t0, t1) = fig.x_range();
-    let names = ["x", "y", "z"];
-    for (col, (a, b)) in columns.iter().zip([(0, 2), (1, 2), (0, 1)]) {
-        let range = |k: usize| {
-            let rest = fig.rest_tip_mm.map(|r| r[k]);
-            super::padded(finite_range(tip[k].iter().copied().chain(rest)), 0.08)
-        };
+    let mut axes = Axes::new("", X_DESC[a], X_DESC[b]);
+    axes.y_label_area = 190;
+    let (m_top, m_right, m_bottom, m_left) = super::MARGIN;
+    let pw = cw
+        .saturating_sub(m_left + m_right + axes.y_label_area)
+        .max(1) as f64;
+    let ph = ch
+        .saturating_sub(m_top + m_bottom + axes.x_label_area)
+        .max(1) as f64;
+    let (size, ra, rb) = fitted_plot(range(a), range(b), pw, ph);
+    (axes.x, axes.y) = (ra, rb);
+    (axes, size)
+}
+
+/// The axis titles of x, y and z.
+const X_DESC: [&str; 3] = ["x [mm]", "y [mm]", "z [mm]"];
+
+/// The height \[units\] the panel needs of an area `size` units: no taller than its tallest
+/// plot, shaped to the path, with its labels and caption.
+pub fn height(fig: &Figure, size: (u32, u32)) -> Result<u32, PlotError> {
+    let (columns, _) = split(&super::scratch(size), fig)?;
+    let tip = tip_mm(fig);
+    let mut need = 0;
+    for (col, plane) in columns.iter().zip(PLANES) {
         let (cw, ch) = col.dim_in_pixel();
-        let x_desc = format!("{} [mm]", names[a]);
-        let y_desc = format!("{} [mm]", names[b]);
-        let mut axes = Axes::new("", &x_desc, &y_desc);
-        axes.y_label_area = 190;
+        let (axes, (_, ph)) = projection(fig, &tip, plane, (cw, ch));
+        let (m_top, _, m_bottom, _) = super::MARGIN;
+        let used = ph as u32 + m_top + m_bottom + axes.x_label_area;
+        need = need.max(size.1.saturating_sub(ch) + used);
+    }
+    Ok(need.min(size.1))
+}
+
+/// Draws panel 4, the tip path, into `area`.
+pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
+    let data = fig.data;
+    let (t0, t1) = fig.x_range();
+    let entries = entries(fig, (t0, t1));
+    let (columns, legend_area) = split(area, fig)?;
+    let tip = tip_mm(fig);
+    let any = tip[0].iter().any(|v| v.is_finite());
+    for (col, (a, b)) in columns.iter().zip(PLANES) {
+        let (cw, ch) = col.dim_in_pixel();
+        let (axes, (pw, ph)) = projection(fig, &tip, (a, b), (cw, ch));
         let (m_top, m_right, m_bottom, m_left) = super::MARGIN;
-        let pw = cw
-            .saturating_sub(m_left + m_right + axes.y_label_area)
-            .max(1) as f64;
-        let ph = ch
-            .saturating_sub(m_top + m_bottom + axes.x_label_area)
-            .max(1) as f64;
-        (axes.x, axes.y) = equal_ranges(range(a), range(b), pw, ph);
+        // The plot shrunk to the path's shape, centred in its column.
+        let spare_w = cw.saturating_sub(m_left + m_right + axes.y_label_area + pw as u32);
+        let spare_h = ch.saturating_sub(m_top + m_bottom + axes.x_label_area + ph as u32);
+        let (top, left) = (spare_h / 2, spare_w / 2);
+        let col = &col.margin(top, spare_h - top, left, spare_w - left);
         let chart = chart(col, doc, &axes)?;
-        let name = format!("{}-{}", names[a], names[b]);
+        let name = format!("{}-{}", NAMES[a], NAMES[b]);
         open_plot(doc, &chart, &name);
         if !any {
             no_data(&chart, doc, "no estimates in this range")?;
@@ -119,14 +195,24 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             doc.close();
         }
         if let Some(rest) = fig.rest_tip_mm {
-            doc.open(&[("class", "rest-tip")]);
-            let c = chart.backend_coord(&(rest[a], rest[b]));
-            let base = col.get_base_pixel();
-            cross(col, (c.0 - base.0, c.1 - base.1), 18)?;
+            // Marked where it is inside the path's range (the legend gives it in numbers).
+            let inside = (axes.x.0..=axes.x.1).contains(&rest[a])
+                && (axes.y.0..=axes.y.1).contains(&rest[b]);
+            doc.open(&[("class", "rest-tip"), ("data-shown", &inside.to_string())]);
+            if inside {
+                let c = chart.backend_coord(&(rest[a], rest[b]));
+                let base = col.get_base_pixel();
+                cross(col, (c.0 - base.0, c.1 - base.1), 18)?;
+            }
             doc.close();
         }
         doc.close();
     }
+    legend(&legend_area, doc, &entries)
+}
+
+/// The legend: the time ramp from `t0` to `t1` and the rest shape's tip.
+fn entries(fig: &Figure, (t0, t1): (f64, f64)) -> Vec<Entry> {
     let unit = fig.data.time_axis().unit();
     let mut entries = vec![Entry {
         swatch: Swatch::Ramp,
@@ -139,10 +225,17 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
             ),
         ],
     }];
-    if fig.rest_tip_mm.is_some() {
-        entries.push(Entry::new(Swatch::Cross, "rest shape's tip"));
+    if let Some([x, y, z]) = fig.rest_tip_mm {
+        let mm = |v: f64| super::tick_label(v.round());
+        entries.push(Entry {
+            swatch: Swatch::Cross,
+            lines: vec![
+                "rest shape's tip".to_string(),
+                format!("({}, {}, {}) mm", mm(x), mm(y), mm(z)),
+            ],
+        });
     }
-    legend(&legend_area, doc, &entries)
+    entries
 }
 
 #[cfg(test)]
@@ -157,5 +250,17 @@ mod tests {
         assert!((sa - sb).abs() < 1e-12);
         assert!(a.0 <= 0.0 && a.1 >= 10.0 && b.0 <= 100.0 && b.1 >= 101.0);
         assert!((b.0 + b.1) / 2.0 - 100.5 < 1e-12);
+    }
+
+    #[test]
+    fn a_fitted_plot_takes_the_paths_shape_with_one_scale() {
+        // 40 mm across, 20 up in a 370 x 570 space: 370 x 185, nothing widened.
+        let ((w, h), a, b) = fitted_plot((0.0, 40.0), (0.0, 20.0), 370.0, 570.0);
+        assert_eq!((w, h), (370.0, 185.0));
+        assert!((a.1 - a.0 - 40.0).abs() < 1e-9 && (b.1 - b.0 - 20.0).abs() < 1e-9);
+        // A flat path gets the least height, its range widened at the same scale.
+        let ((w, h), a, b) = fitted_plot((0.0, 40.0), (0.0, 1.0), 370.0, 570.0);
+        assert_eq!((w, h), (370.0, MIN_SIDE));
+        assert!(((a.1 - a.0) / w - (b.1 - b.0) / h).abs() < 1e-12);
     }
 }
