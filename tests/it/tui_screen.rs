@@ -227,14 +227,11 @@ fn while_streaming_enter_is_hinted_as_what_it_does() {
         .iter()
         .map(|k| (k.key, k.action))
         .collect();
-    assert!(
-        keys.contains(&("Enter", "note on the next row")),
-        "{keys:?}"
-    );
+    assert!(keys.contains(&("Enter", "note next row")), "{keys:?}");
     assert!(!keys.contains(&("Enter", "estimate")), "{keys:?}");
     press(&mut app, KeyCode::Char('?'));
     let help = screen(&app, 120, 40);
-    assert!(help.contains("note on the next row"), "{help}");
+    assert!(help.contains("note next row"), "{help}");
     // Without a stream Enter estimates, and says so.
     let mut typed = app_in(&dir);
     press(&mut typed, KeyCode::Esc);

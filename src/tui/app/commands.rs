@@ -129,7 +129,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
 
 /// What Enter does while a stream runs: the rows come from the stream, and Enter puts the
 /// note typed on the next one.
-pub const ENTER_WHILE_STREAMING: &str = "note on the next row";
+pub const ENTER_WHILE_STREAMING: &str = "note next row";
 
 /// `row`'s hint, with what Enter does while a stream runs (`streaming`).
 pub fn hint_while(row: &KeyRow<Command>, streaming: bool) -> KeyHint {
