@@ -9,6 +9,16 @@ use crate::stream::spec::{BAUD_RANGE, RATE_RANGE_HZ};
 use clap::Args;
 use std::path::PathBuf;
 
+/// The app's options by name, as a subcommand says which it takes.
+pub const APP_OPTIONS: [&str; 6] = [
+    "--profile",
+    "--log-dir",
+    "--demo",
+    "--rate",
+    "--port",
+    "--baud",
+];
+
 /// The app's options; `stream` takes them all after the subcommand too.
 #[derive(Debug, Clone, Default, Args)]
 pub struct Globals {

@@ -86,14 +86,7 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             })
         }
         Some(Command::Stream(args)) => {
-            let every = [
-                "--profile",
-                "--log-dir",
-                "--demo",
-                "--rate",
-                "--port",
-                "--baud",
-            ];
+            let every = super::globals::APP_OPTIONS;
             stream::run(
                 &top.for_subcommand(args.app.clone(), &every, "stream")?,
                 args,

@@ -133,14 +133,7 @@ fn global_options_work_before_or_after_the_subcommand() {
 
 #[test]
 fn each_subcommand_lists_and_takes_only_its_own_options() {
-    let app = [
-        "--profile",
-        "--log-dir",
-        "--demo",
-        "--rate",
-        "--port",
-        "--baud",
-    ];
+    let app = cablescope::cli::globals::APP_OPTIONS;
     for (subcommand, takes) in [
         ("simulate", &["--profile"][..]),
         ("estimate", &["--profile"][..]),

@@ -226,9 +226,9 @@ fn export_offers_a_free_name_and_shows_errors_inside_the_dialog() {
     assert!(error_row > dialog_row && error_row < bottom, "{s}");
 }
 
-#[test]
-fn q_with_rows_that_reached_no_file_asks_first() {
-    let dir = TempDir::new("ctl-quit");
+/// An app whose log folder is a file: its first estimate (the README reading) reaches no
+/// log. Returns the app and that folder.
+fn unwritable_app(dir: &TempDir) -> (App, std::path::PathBuf) {
     let blocked = dir.path().join("not-a-dir");
     std::fs::write(&blocked, "x").unwrap();
     let mut app = app("single-3", &blocked);
@@ -236,6 +236,13 @@ fn q_with_rows_that_reached_no_file_asks_first() {
     press(&mut app, KeyCode::Enter);
     assert!(app.log_error().is_some());
     press(&mut app, KeyCode::Esc);
+    (app, blocked)
+}
+
+#[test]
+fn q_with_rows_that_reached_no_file_asks_first() {
+    let dir = TempDir::new("ctl-quit");
+    let (mut app, _) = unwritable_app(&dir);
     press(&mut app, KeyCode::Char('q'));
     assert!(!app.should_quit());
     assert_eq!(app.mode(), &Mode::ConfirmQuit);
@@ -252,13 +259,7 @@ fn q_with_rows_that_reached_no_file_asks_first() {
 #[test]
 fn after_an_unwritable_log_the_export_goes_elsewhere_and_quit_knows_what_it_saved() {
     let dir = TempDir::new("ctl-quit-export");
-    let blocked = dir.path().join("not-a-dir");
-    std::fs::write(&blocked, "x").unwrap();
-    let mut app = app("single-3", &blocked);
-    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
-    press(&mut app, KeyCode::Enter);
-    assert!(app.log_error().is_some());
-    press(&mut app, KeyCode::Esc);
+    let (mut app, blocked) = unwritable_app(&dir);
     press(&mut app, KeyCode::Char('e'));
     // Not pre-filled inside the folder that could not take the log (issue 26).
     let Mode::Export(prompt) = app.mode() else {
@@ -279,7 +280,7 @@ fn after_an_unwritable_log_the_export_goes_elsewhere_and_quit_knows_what_it_save
     let quit = app.on_key(KeyEvent::new(KeyCode::Char('q'), KeyModifiers::NONE));
     assert!(quit.quits());
     // A row after the export is in memory only, and the question says which.
-    let mut app = app_after_export(&blocked, &out);
+    let mut app = app_after_export(&dir, &out);
     press(&mut app, KeyCode::Esc);
     press(&mut app, KeyCode::Char('q'));
     assert_eq!(app.mode(), &Mode::ConfirmQuit);
@@ -288,12 +289,9 @@ fn after_an_unwritable_log_the_export_goes_elsewhere_and_quit_knows_what_it_save
     assert!(s.contains("(the 1 row before was exported to"), "{s}");
 }
 
-/// An app whose log cannot be written, one row exported to `out`, then one more row.
-fn app_after_export(blocked: &std::path::Path, out: &std::path::Path) -> App {
-    let mut app = app("single-3", blocked);
-    fill(&mut app, &["9.17", "-4.48", "-4.34"]);
-    press(&mut app, KeyCode::Enter);
-    press(&mut app, KeyCode::Esc);
+/// An app whose log cannot be written, one row exported beside `out`, then one more row.
+fn app_after_export(dir: &TempDir, out: &std::path::Path) -> App {
+    let (mut app, _) = unwritable_app(dir);
     press(&mut app, KeyCode::Char('e'));
     app.on_key(KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL));
     let again = out.with_file_name("saved-again.csv");
