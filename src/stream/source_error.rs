@@ -70,7 +70,7 @@ pub enum PortProblem {
     /// `baud=` is not a whole number.
     #[error("baud={0} is not a whole number")]
     BaudNotANumber(String),
-    /// `baud=` is outside [`BAUD_RANGE`].
+    /// `baud=` is outside `serial::BAUD_RANGE`.
     #[error("{0}")]
     Baud(Box<SourceError>),
     /// An option other than `format=`, `baud=` or `poll=`.

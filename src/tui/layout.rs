@@ -133,8 +133,8 @@ pub fn chrome(area: Rect, c: &Contents) -> [Rect; 4] {
     .areas(area)
 }
 
-/// Rows for the messages: one at 24 rows, one more every [`ROWS_PER_MESSAGE_ROW`] rows, at
-/// most [`MESSAGE_MAX_ROWS`], and never the entry part's rows. They depend on the terminal's
+/// Rows for the messages: one at 24 rows, one more every `ROWS_PER_MESSAGE_ROW` rows, at
+/// most `MESSAGE_MAX_ROWS`, and never the entry part's rows. They depend on the terminal's
 /// height alone, not on the messages: a longer message is wrapped into them and ends in `…`
 /// when it is cut (the message log, `m`, has it whole), so the panes never move for one.
 pub fn message_rows(area: Rect, c: &Contents) -> u16 {

@@ -59,7 +59,7 @@ fn cut(text: &str) -> String {
 
 /// Places the labels of markers at `x` \[units from the plot's left\] in a plot `width` wide:
 /// right of its marker, or left of it where it would run past the plot, in the first row
-/// where it keeps [`GAP`] from every other label.
+/// where it keeps `GAP` from every other label.
 pub fn layout(markers: &[(f64, &str)], width: f64) -> Vec<Placed> {
     let mut rows: Vec<Vec<(f64, f64)>> = vec![Vec::new(); MAX_ROWS];
     let mut placed = Vec::new();
