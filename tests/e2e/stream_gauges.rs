@@ -46,14 +46,25 @@ fn stream_gauges(
     links: &[PathBuf],
     extra: &[&str],
 ) -> (i32, String, Vec<std::collections::HashMap<String, String>>) {
-    let logs = dir.path().join("logs");
     let ports: Vec<String> = links
         .iter()
         .enumerate()
         .map(|(j, l)| format!("d{}={}", j + 1, l.display()))
         .collect();
+    stream_ports(dir, &ports, extra, "logs")
+}
+
+/// `stream` with a `--port` for each of `ports` (`d1=PATH[,...]`) and `extra`, logging into
+/// `dir/name`: (exit, stderr, rows).
+fn stream_ports(
+    dir: &TempDir,
+    ports: &[String],
+    extra: &[&str],
+    name: &str,
+) -> (i32, String, Vec<std::collections::HashMap<String, String>>) {
+    let logs = dir.path().join(name);
     let mut args = vec!["stream".to_string()];
-    for p in &ports {
+    for p in ports {
         args.push("--port".into());
         args.push(p.clone());
     }
@@ -246,8 +257,8 @@ fn gauges_that_send_only_when_asked_are_polled() {
     );
 }
 
-/// `stream` over three gauges, the second given as `second` (with its own options), with
-/// `extra`: (exit, stderr, rows).
+/// `stream` over three mitutoyo gauges, the second given as `second` (with its own
+/// options), with `extra`: (exit, stderr, rows).
 fn run_polled(
     dir: &TempDir,
     links: &[PathBuf],
@@ -255,21 +266,14 @@ fn run_polled(
     extra: &[&str],
     name: &str,
 ) -> (i32, String, Vec<std::collections::HashMap<String, String>>) {
-    let logs = dir.path().join(name);
-    let d1 = format!("d1={}", links[0].display());
-    let d3 = format!("d3={}", links[2].display());
-    let mut args = vec![
-        "stream", "--port", &d1, "--port", second, "--port", &d3, "--format", "mitutoyo",
+    let ports = [
+        format!("d1={}", links[0].display()),
+        second.to_string(),
+        format!("d3={}", links[2].display()),
     ];
-    args.extend_from_slice(extra);
-    let log_dir = logs.display().to_string();
-    args.extend(["--log-dir", &log_dir]);
-    let (code, _, err) = run_cli(&args);
-    let rows = logs_in(&logs)
-        .last()
-        .map(|l| read_csv(l))
-        .unwrap_or_default();
-    (code, err, rows)
+    let mut extra = extra.to_vec();
+    extra.extend(["--format", "mitutoyo"]);
+    stream_ports(dir, &ports, &extra, name)
 }
 
 #[test]
