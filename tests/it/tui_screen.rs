@@ -246,3 +246,35 @@ fn while_streaming_enter_is_hinted_as_what_it_does() {
 fn app_in(dir: &TempDir) -> App {
     app("single-3", &dir.path().join("typed"))
 }
+
+#[test]
+fn the_bar_scale_is_named_only_where_bars_are_drawn() {
+    let dir = TempDir::new("screen-bar");
+    let profile = Profile::builtin("single-3").unwrap();
+    let app = demo_streamed(app("single-3", dir.path()), &profile, 5);
+    for (w, h, named_here) in [
+        (80, 24, false),
+        (100, 30, false),
+        (140, 40, true),
+        (200, 60, true),
+    ] {
+        let text = screen(&app, w, h);
+        let lines: Vec<&str> = text.lines().collect();
+        let top = lines
+            .iter()
+            .position(|l| l.contains("Actuating cables"))
+            .expect("the actuating table");
+        let named = lines[top].contains("bar 0-");
+        let drawn = lines[top + 1..]
+            .iter()
+            .take_while(|l| !l.contains('└'))
+            .any(|l| l.contains(['█', '▉', '▊', '▋', '▌', '▍', '▎', '▏']));
+        assert_eq!(named, named_here, "{w}x{h}:\n{text}");
+        if named {
+            assert!(
+                drawn,
+                "{w}x{h}: the title names a bar that is not drawn:\n{text}"
+            );
+        }
+    }
+}

@@ -39,13 +39,14 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     let bar_title = format!(" bar 0-{scale} N ");
     let (heading, with_bar) = heading(filtered.is_some(), area.width, bar_title.chars().count());
     let mut block = Block::bordered().title(title(heading));
-    if with_bar {
+    // The bar's scale is named only where a bar fits beside a tension's sd (at 80 and 100
+    // columns it does not: the title named a bar that was never drawn).
+    if with_bar && bar_columns(area.width.saturating_sub(2), n) >= SD_BAR_MIN {
         block = block.title_top(Line::from(bar_title).right_aligned().fg(Color::DarkGray));
     }
     let inner = block.inner(area);
     let label_w = format!("T{n}").len();
-    let width = usize::from(inner.width);
-    let bar_w = width.saturating_sub(1 + label_w + 1 + TENSION_W + 1 + 1 + APPLIED_W + 1 + ERROR_W);
+    let bar_w = bar_columns(inner.width, n);
     let dim = result_style(app);
 
     let mut lines = vec![header_line(
@@ -175,6 +176,15 @@ fn heading(filtered: bool, width: u16, bar_w: usize) -> (&'static str, bool) {
 /// The `+- sd` text of a tension in the `width` columns of its bar, and the columns left for
 /// the bar: the sd with a space and a bar of at least [`MIN_BAR_W`] when they fit, else the
 /// sd alone, else no sd: it is dropped, never cut.
+/// The columns left for a tension's sd and bar in a table `width` wide of `n` cables.
+fn bar_columns(width: u16, n: usize) -> usize {
+    let label_w = format!("T{n}").len();
+    usize::from(width).saturating_sub(1 + label_w + 1 + TENSION_W + 1 + 1 + APPLIED_W + 1 + ERROR_W)
+}
+
+/// The columns an sd (`+- 0.256 `) and the narrowest bar beside it take.
+const SD_BAR_MIN: usize = "+- ".len() + SD_W + 1 + MIN_BAR_W;
+
 fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
     let Some(sd) = sd.filter(|s| s.is_finite()) else {
         return (String::new(), width);
