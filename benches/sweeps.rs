@@ -143,11 +143,13 @@ fn lu24(a: &mut [[f64; 24]; 24]) -> f64 {
         a.swap(k, p);
         let pivot = a[k][k];
         det *= pivot;
-        for i in k + 1..24 {
-            let l = a[i][k] / pivot;
-            a[i][k] = l;
-            for j in k + 1..24 {
-                a[i][j] -= l * a[k][j];
+        let (top, below) = a.split_at_mut(k + 1);
+        let row_k = &top[k];
+        for row in below.iter_mut() {
+            let l = row[k] / pivot;
+            row[k] = l;
+            for (x, y) in row[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
+                *x -= l * y;
             }
         }
     }
@@ -219,7 +221,7 @@ fn sweeps(c: &mut Criterion) {
         ),
         ("single-3 every reading a poor fit", &poor, &poor_csv),
     ] {
-        group.bench_function(&format!("{name}, 20 000 rows"), |b| {
+        group.bench_function(format!("{name}, 20 000 rows"), |b| {
             b.iter(|| batch(est, csv))
         });
     }

@@ -764,6 +764,7 @@ impl Estimator {
                 0.0
             },
             unexplained_chi2,
+            segments: &self.robot.segments,
         };
         slack::verdict(analysis, tensions, &rules)
     }

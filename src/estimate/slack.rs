@@ -207,6 +207,8 @@ pub struct Rules<'a> {
     pub tau: f64,
     /// The previous estimate's [`super::Estimate::unexplained_chi2`].
     pub unexplained_chi2: Option<f64>,
+    /// The robot's segments: the actuating cables of each (0-based).
+    pub segments: &'a [Vec<usize>],
 }
 
 /// The tracking rules (see the module documentation) on a tracked fit with `analysis` (its
@@ -215,7 +217,11 @@ pub fn verdict(analysis: &mut Analysis, tensions: &[f64], rules: &Rules) -> Verd
     let r = tensions.len();
     if rules.may_search {
         let mut free = std::mem::take(&mut analysis.free);
-        let zero = (0..r).filter(|c| !free.contains(c) && !rules.fixed_slack.contains(c));
+        let zero = (0..r).filter(|&c| {
+            !free.contains(&c)
+                && !rules.fixed_slack.contains(&c)
+                && !segment_pulls_without(rules.segments, &free, c)
+        });
         // A NaN gain counts as too large.
         let gain = analysis.max_gain(zero);
         std::mem::swap(&mut analysis.free, &mut free);
@@ -244,6 +250,20 @@ pub fn verdict(analysis: &mut Analysis, tensions: &[f64], rules: &Rules) -> Verd
             None
         },
     }
+}
+
+/// Whether `c` is held at zero while every other cable of its segment pulls (is in `free`):
+/// then its column is what those cables produce together (an equal pull on all of a
+/// segment's cables only compresses the core), raising it alone is no choice of a search, and
+/// its gain is skipped (docs/model.md, "Tracking a stream"). The model's compression leaves
+/// `1e-9`-`1e-8` of such a column's weight outside the others' span, which at 0.02 mm of
+/// noise is a gain of tens on every reading the model cannot explain: tested by the segment,
+/// not by that share.
+fn segment_pulls_without(segments: &[Vec<usize>], free: &[usize], c: usize) -> bool {
+    segments
+        .iter()
+        .find(|seg| seg.contains(&c))
+        .is_some_and(|seg| seg.iter().all(|j| *j == c || free.contains(j)))
 }
 
 /// Whether the fit test fails (`dof >= 1` and `p < 1e-3`), without composing its message.

@@ -107,3 +107,52 @@ fn single_4_sweeps_track_like_a_full_search() {
     check_sweep("single-4", 3.0, 0x5EED_0004_0003);
     check_sweep("single-4", 1.0, 0x5EED_0004_0001);
 }
+
+#[test]
+fn a_sweep_no_choice_explains_is_tracked_not_searched_and_gives_the_full_search_tensions() {
+    // Every zero off by 0.1-0.3 mm with the caliper's 0.02 mm alone declared: every reading a
+    // poor fit. Before the slack cable of a segment whose other cables all pull was skipped by
+    // the gain test, 82 % of such a sweep's samples were full searches (the model's core
+    // compression leaves 1e-9-1e-8 of that column outside the others' span: a gain of tens).
+    let est = noise_only("single-3", None);
+    let n = 720;
+    let mut rows = sweep(&est, 3.0, n, 0.02, &mut Rng::raw(0x5EED_0027_0001));
+    for (_, d) in &mut rows {
+        for (x, o) in d.iter_mut().zip([0.3, -0.2, 0.1]) {
+            *x += o;
+        }
+    }
+    let mut tracker = cablescope::estimate::Tracker::new();
+    let mut differ = 0;
+    let mut poor = 0;
+    for (_, d) in &rows {
+        let tracked = tracker
+            .estimate(&est, d, &SlackChoice::Auto)
+            .unwrap()
+            .clone();
+        let full = est.estimate(d, &SlackChoice::Auto, None).unwrap();
+        poor += usize::from(tracked.quality.label() == "poor fit");
+        // (A slack cable and a pinned one are both at zero: the tensions are the estimate.)
+        let same = (0..3).all(|j| (tracked.tensions_n[j] - full.tensions_n[j]).abs() < 1e-3);
+        if !same {
+            differ += 1;
+            println!(
+                "tracked {:?} {:.4?} chi2 {:.1}, full {:?} {:.4?} chi2 {:.1}",
+                tracked.slack,
+                tracked.tensions_n,
+                tracked.chi2,
+                full.slack,
+                full.tensions_n,
+                full.chi2
+            );
+        }
+    }
+    let stats = tracker.stats();
+    println!("{poor} of {n} poor, {differ} differ from the full search, {stats:?}");
+    assert!(
+        poor > n * 9 / 10,
+        "{poor} of {n} rows poor: the case is not tested"
+    );
+    assert!(stats.searched < n / 10, "{stats:?}");
+    assert_eq!(differ, 0);
+}
