@@ -13,6 +13,7 @@ pub mod filter;
 pub mod fit;
 mod joint;
 mod nonnegative;
+mod screen;
 pub mod slack;
 pub mod tracker;
 pub mod uncertainty;
@@ -852,7 +853,10 @@ impl Estimator {
         };
         let mut work = JointWork::new(&self.robot);
         let parsimony = self.parsimony(slack);
-        for (_, choice) in ranked {
+        // Fitted from the back: the most promising choice last in the vector.
+        ranked.reverse();
+        let readings = self.readings(measured_mm);
+        while let Some((_, choice)) = ranked.pop() {
             let fits = Fits {
                 measured_mm,
                 start_lu,
@@ -863,6 +867,7 @@ impl Estimator {
                     iterations += candidate.fit.iterations;
                     bound.offer(candidate.score);
                     if best.as_ref().is_none_or(|b| candidate.beats(b)) {
+                        self.screen(&candidate, &mut ranked, &bound, readings);
                         best = Some(candidate);
                     }
                 }
@@ -881,6 +886,33 @@ impl Estimator {
             e.unexplained_chi2 = Some(e.chi2);
         }
         e
+    }
+
+    /// The choices of a search still to fit (`pending`, fitted from the back) judged by the
+    /// linearization at the new best fit `best` (module `screen`): those it promises far worse
+    /// than the best score are dropped, the rest ordered most promising last. Left as they are
+    /// when the linearization cannot say.
+    fn screen(
+        &self,
+        best: &Candidate,
+        pending: &mut Vec<(f64, Choice)>,
+        bound: &SearchBound,
+        readings: Readings,
+    ) {
+        if pending.is_empty() {
+            return;
+        }
+        let eq = &best.fit.equilibrium;
+        let Some(s) = sensitivities(eq) else {
+            return;
+        };
+        let n = readings.values.len();
+        for (rank, choice) in pending.iter_mut() {
+            let free = self.free_cables(&choice.held);
+            *rank = screen::promised_chi2(eq, &s, &free, readings).unwrap_or(f64::NEG_INFINITY);
+        }
+        pending.retain(|(p, _)| !bound.far_worse(*p, n));
+        pending.sort_by(|a, b| b.0.total_cmp(&a.0));
     }
 
     /// The fit of one choice of a search and, with `parsimony`, its backward elimination:

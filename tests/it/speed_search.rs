@@ -6,10 +6,10 @@
 //! choice's fit, bit for bit.
 
 use crate::support::noise_only;
-use crate::support::{Rng, forward};
+use crate::support::{Rng, forward, sweep};
 use cablescope::estimate::slack::all_choices;
-use cablescope::estimate::{Estimate, Estimator, SlackChoice};
-use cablescope::model::Robot;
+use cablescope::estimate::{Estimate, Estimator, EstimatorOptions, SlackChoice};
+use cablescope::model::{Profile, Robot};
 
 /// Random tensions: per segment one cable slack, each other cable pulling up to `t_max` or,
 /// one time in four, also at zero (so several choices explain the reading equally well).
@@ -58,40 +58,88 @@ fn check_against_exhaustive(est: &Estimator, reading: &[f64], warm: Option<&Esti
 
 fn check(profile: &str, noise_mm: f64, t_max: f64, cases: usize, seed: u64) {
     let est = noise_only(profile, Some(noise_mm));
+    check_estimator(&est, noise_mm, t_max, (cases, cases), seed);
+}
+
+/// The three-segment profile of `profiles/` weighing its readings by `noise_mm` alone.
+fn three_9(noise_mm: f64) -> Estimator {
+    let profile =
+        Profile::from_toml_str(include_str!("../../profiles/three-9.toml"), "three-9").unwrap();
+    Estimator::new(
+        Robot::from_profile(&profile),
+        EstimatorOptions::with_readings(Some(noise_mm), Some(0.0)),
+    )
+    .unwrap()
+}
+
+/// `cases.0` random rows searched cold, the first `cases.1` of them also from the previous
+/// row's estimate.
+fn check_estimator(
+    est: &Estimator,
+    noise_mm: f64,
+    t_max: f64,
+    (cases, warm_cases): (usize, usize),
+    seed: u64,
+) {
     let mut rng = Rng::raw(seed);
     let mut previous: Option<Estimate> = None;
     let mut warm_searches = 0;
-    for _ in 0..cases {
+    for row in 0..cases {
         let t = random_tensions(est.robot(), t_max, &mut rng);
-        let reading: Vec<f64> = forward(&est, &t, None)
+        let reading: Vec<f64> = forward(est, &t, None)
             .eval
             .sensing_mm()
             .iter()
             .map(|d| d + noise_mm * rng.normal())
             .collect();
-        assert!(check_against_exhaustive(&est, &reading, None));
-        if check_against_exhaustive(&est, &reading, previous.as_ref()) {
+        assert!(check_against_exhaustive(est, &reading, None));
+        if row < warm_cases && check_against_exhaustive(est, &reading, previous.as_ref()) {
             warm_searches += 1;
         }
         previous = Some(est.estimate(&reading, &SlackChoice::Auto, None).unwrap());
     }
     // Many unrelated previous estimates make tracking search again (single-3: 14 of 40).
-    assert!(warm_searches >= cases / 4, "{warm_searches} of {cases}");
+    assert!(
+        warm_searches >= warm_cases / 4,
+        "{warm_searches} of {warm_cases}"
+    );
 }
 
 #[test]
-fn single_3_search_keeps_the_best_choice() {
-    check("single-3", 0.02, 5.0, 40, 11);
+fn with_a_large_noise_the_search_keeps_the_best_choice() {
     check("single-3", 0.3, 5.0, 40, 12);
-}
-
-#[test]
-fn single_4_search_keeps_the_best_choice() {
-    check("single-4", 0.02, 5.0, 25, 13);
-}
-
-#[test]
-fn two_6_search_keeps_the_best_choice() {
-    check("two-6", 0.02, 4.0, 15, 14);
     check("two-6", 0.3, 4.0, 15, 15);
+}
+
+// Issue 27: a search screens its remaining choices by the linearization at the best fit so far
+// and does not fit those it promises far worse; on 500 random rows of every profile (cold and
+// from an unrelated previous estimate) it still keeps the exhaustive search's fit.
+#[test]
+fn the_screened_search_keeps_the_exhaustive_choice_on_500_rows_of_every_profile() {
+    check("single-3", 0.02, 5.0, 500, 0x27_03);
+    check("single-4", 0.02, 5.0, 500, 0x27_04);
+    check("two-6", 0.02, 4.0, 500, 0x27_06);
+}
+
+#[test]
+fn the_screened_three_segment_search_keeps_the_exhaustive_choice_on_500_rows() {
+    // From a previous estimate on the first 100 (each check fits all 27 choices alone).
+    check_estimator(&three_9(0.02), 0.02, 3.0, (500, 100), 0x27_09);
+}
+
+#[test]
+fn the_screened_search_keeps_the_exhaustive_choice_on_every_row_of_the_sweeps() {
+    // Issue 10's sweep (the bending direction once around, 0.02 mm noise), every row searched
+    // cold; three-9 at a third of the rows (each check fits its 27 choices alone).
+    for (est, rows) in [
+        (noise_only("single-3", None), 720),
+        (noise_only("single-4", None), 720),
+        (noise_only("two-6", None), 720),
+        (three_9(0.02), 240),
+    ] {
+        let readings = sweep(&est, 3.0, rows, 0.02, &mut Rng::raw(0x27_5EED));
+        for (_, d) in &readings {
+            assert!(check_against_exhaustive(&est, d, None));
+        }
+    }
 }
