@@ -47,6 +47,7 @@ fn sample(line_no: u64, start: OffsetDateTime) -> Event {
         sample: Sample {
             device_time: None,
             values: vec![9.17, -4.48, -4.34],
+            received_each: Vec::new(),
         },
         applied_n: None,
     })

@@ -8,13 +8,14 @@ use super::{profile, stop_on_signals};
 use crate::model::Profile;
 use crate::session::console::note;
 use crate::session::{
-    ErrorsLog, Feed, FeedCounts, FeedTarget, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts,
-    TareKind,
+    Columns, ErrorsLog, Feed, FeedCounts, FeedTarget, LogRow, MAX_LAG, Pipeline, SessionLog,
+    StreamCounts, TareKind,
 };
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::gauges::{PortDefaults, gauge_ports};
+use crate::stream::ports::describe_all;
 use crate::stream::serial::DEFAULT_BAUD;
-use crate::stream::{SourceEvent, SourceSpec};
+use crate::stream::{SourceEvent, SourceHandle, SourceSpec};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -144,10 +145,17 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         emit: args.emit.as_deref().map(FeedTarget::parse).transpose()?,
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
+    let incomplete = match summary.counts.incomplete {
+        0 => String::new(),
+        n => format!(", {n} without the reading of a gauge that was out"),
+    };
     note(&format!(
-        "cablescope: {} rows ({} not estimated in time, {} refused) in {:.1} s to {}; {} bad lines in {}",
+        "cablescope: {} rows ({} not estimated in time{incomplete}, {} refused) in {:.1} s to {}; {} bad lines in {}",
         summary.counts.rows,
-        summary.counts.not_estimated,
+        summary
+            .counts
+            .not_estimated
+            .saturating_sub(summary.counts.incomplete),
         summary.counts.refused,
         summary.seconds,
         summary.csv.display(),
@@ -228,8 +236,11 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     if let Some(kind) = opts.tare {
         pipeline.request_tare(kind);
     }
-    let mut log =
-        SessionLog::create(&opts.log_dir, started, &opts.profile).map_err(|e| e.to_string())?;
+    // A sample assembled from a gauge per channel keeps each reading's reception time.
+    let columns = Columns::for_profile(&opts.profile)
+        .with_received(matches!(opts.source, SourceSpec::Gauges { .. }));
+    let mut log = SessionLog::create_with(&opts.log_dir, started, &opts.profile, columns)
+        .map_err(|e| e.to_string())?;
     let mut errors = ErrorsLog::create(log.path()).map_err(|e| e.to_string())?;
     let mut feed = opts.emit.as_ref().map(Feed::open).transpose()?;
     let source = opts
@@ -299,7 +310,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
         rows.clear();
-        status.tick(&pipeline, clock.elapsed().as_secs_f64(), &label);
+        status.tick(&pipeline, clock.elapsed().as_secs_f64(), &label, &source);
     }
     source.stop();
     // A stop by signal: what was received is still logged, not estimated (no silent drop).
@@ -317,7 +328,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
     }
-    status.tick(&pipeline, f64::INFINITY, &label);
+    status.tick(&pipeline, f64::INFINITY, &label, &source);
     Ok(StreamSummary {
         csv: log.path().to_path_buf(),
         errors_log: errors.path().to_path_buf(),
@@ -392,8 +403,9 @@ impl StatusLine {
         }
     }
 
-    /// Prints when a second has passed (and once more at the end, `now_s` infinite).
-    fn tick(&mut self, pipeline: &Pipeline, now_s: f64, label: &str) {
+    /// Prints when a second has passed (and once more at the end, `now_s` infinite), with
+    /// what each port of a gauge per channel is doing.
+    fn tick(&mut self, pipeline: &Pipeline, now_s: f64, label: &str, source: &SourceHandle) {
         if !self.enabled || now_s < self.next_s {
             return;
         }
@@ -414,8 +426,11 @@ impl StatusLine {
                     .join(" ")
             },
         );
+        let ports = source
+            .ports()
+            .map_or_else(String::new, |p| format!("; ports {}", describe_all(&p)));
         note(&format!(
-            "{label}: {} samples{}, {} bad lines, {} not estimated, {} refused, T = {tensions} N",
+            "{label}: {} samples{}, {} bad lines, {} not estimated, {} refused, T = {tensions} N{ports}",
             c.rows,
             if final_line {
                 " (end)".to_string()

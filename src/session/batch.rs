@@ -4,7 +4,8 @@
 //! The input needs a header with `d1..dN` (mm). The output has the session log's one column
 //! order (`Columns::header`), then any other input columns in their input order. What the
 //! input said of a reading is kept (timestamp, elapsed_s, device_t_s, source, note, d*,
-//! applied_T*); the result columns are the new estimate's; `profile` is the profile used. A
+//! applied_T*, and each reading's reception time `t_d*_s` when the input has them all); the
+//! result columns are the new estimate's; `profile` is the profile used. A
 //! file of another robot is refused as a whole: its `profile` cells and its number of `d` and
 //! `T` columns must be the profile's. Rows are warm-started along the file.
 //!
@@ -16,7 +17,10 @@
 use super::cells::{LineSplitter, LineWriter, write_line};
 use super::input::{CsvError, read_line, skip_lf, too_long_message};
 use super::reading::Units;
-use super::row::{Cells, Columns, LogRow, RowMeta, SlackMode, is_filter_column};
+use super::row::{
+    Cells, Columns, LogRow, RowMeta, SlackMode, is_filter_column, is_reception_column,
+    reception_column,
+};
 use crate::estimate::{
     Estimate, Estimator, FilterSettings, Filtered, Quality, SlackChoice, TensionFilter, Tracker,
 };
@@ -121,6 +125,7 @@ pub(super) fn copied_from_input(name: &str) -> bool {
         .iter()
         .any(|prefix| numbered(name, prefix).is_some())
         || matches!(name, "tracker_x_mm" | "tracker_y_mm" | "tracker_z_mm")
+        || is_reception_column(name)
 }
 
 /// `d12` with prefix `d` -> Some(12).
@@ -396,6 +401,12 @@ pub fn run_batch<R: Read + Seek, W: Write>(
         bytes,
     } = survey(&mut input)?;
     input.seek(SeekFrom::Start(start)).map_err(in_err)?;
+    // A log of a gauge per channel keeps each reading's reception time where the log had it.
+    let received = columns
+        .readings
+        .iter()
+        .all(|&k| header.contains(&reception_column(k)));
+    let columns = columns.with_received(received);
     let mut lines = Lines::new(BufReader::new(input.take(bytes)));
     let mut line = Vec::new();
     // The header again.

@@ -136,6 +136,17 @@ impl SessionLog {
         started: OffsetDateTime,
         profile: &Profile,
     ) -> Result<SessionLog, LogError> {
+        SessionLog::create_with(dir, started, profile, Columns::for_profile(profile))
+    }
+
+    /// [`SessionLog::create`] with the columns `columns` (the profile's, with each reading's
+    /// reception time for a gauge per channel).
+    pub fn create_with(
+        dir: &Path,
+        started: OffsetDateTime,
+        profile: &Profile,
+        columns: Columns,
+    ) -> Result<SessionLog, LogError> {
         std::fs::create_dir_all(dir).map_err(|e| LogError::file(dir, e))?;
         let toml = profile_copy(profile)?;
         let stem = session_stem(started);
@@ -177,7 +188,6 @@ impl SessionLog {
                 let _ = std::fs::remove_file(&profile_path);
                 return Err(LogError::file(&profile_path, e));
             }
-            let columns = Columns::for_profile(profile);
             let mut csv = DurableCsv::new(&csv_path, file);
             if let Err(e) = csv.write(&columns.header()) {
                 drop(csv);

@@ -31,6 +31,9 @@ pub struct StreamCounts {
     pub bad_lines: u64,
     /// Times the source was lost.
     pub disconnects: u64,
+    /// Rows logged without the reading of a gauge that was out (a gauge per channel, one
+    /// unplugged): counted among `not_estimated` too.
+    pub incomplete: u64,
 }
 
 /// Samples to log rows: units, tare, warm-started estimate. Shared by the headless command
@@ -187,10 +190,7 @@ impl Pipeline {
         recorded: &RecordedRow,
         counted: bool,
     ) -> LogRow {
-        let sample = Sample {
-            device_time: recorded.device_t_s,
-            values: recorded.readings_mm.clone(),
-        };
+        let sample = Sample::of_line(recorded.device_t_s, recorded.readings_mm.clone());
         let mut row = self.make_row(received, &sample, None, None, counted);
         recorded.keep_in(&mut row.meta);
         self.filter_row(&mut row);
@@ -222,6 +222,14 @@ impl Pipeline {
         skip: Option<&str>,
         counted: bool,
     ) -> LogRow {
+        // A sample without the reading of a gauge that is out is logged, never estimated, and
+        // never taken as a tare (the tare waits for a whole one).
+        let missing = sample.missing();
+        let skip = match (skip, missing.is_empty()) {
+            (Some(reason), _) => Some(reason.to_string()),
+            (None, true) => None,
+            (None, false) => Some(self.missing_reason(&missing)),
+        };
         // As received in mm, corrected for gain and offset, then tared (docs/model.md).
         let reading_mm = self.units.to_mm(&sample.values);
         let corrected_mm = self.units.correct(&reading_mm);
@@ -229,7 +237,9 @@ impl Pipeline {
         if std::mem::take(&mut self.tare_cleared) {
             note = "tare cleared".to_string();
         }
-        if let Some(kind) = self.tare_request.take() {
+        if missing.is_empty()
+            && let Some(kind) = self.tare_request.take()
+        {
             let tare = Tare::of_channels(kind, &corrected_mm, &self.rest_mm, self.units.kinds());
             note = tare.note();
             self.tare = Some(tare);
@@ -264,26 +274,54 @@ impl Pipeline {
         };
         if counted {
             self.counts.rows += 1;
+            self.counts.incomplete += u64::from(!missing.is_empty());
         }
+        let received_s: Vec<Option<f64>> = sample
+            .received_each
+            .iter()
+            .map(|t| t.map(|t| (t - self.started).as_seconds_f64()))
+            .collect();
         if let Some(reason) = skip {
             self.counts.not_estimated += 1;
-            return LogRow::not_estimated(meta, reason);
+            let mut row = LogRow::not_estimated(meta, &reason);
+            row.received_s = received_s;
+            return row;
         }
         match self
             .tracker
             .estimate(&self.estimator, &input_mm, &self.slack)
         {
             Ok(e) => {
-                let row = LogRow::from_estimate(meta, e, e.elapsed);
+                let mut row = LogRow::from_estimate(meta, e, e.elapsed);
                 if e.converged() {
                     self.last_estimated = row.values.is_some();
                 }
+                row.received_s = received_s;
                 row
             }
             Err(err) => {
                 self.counts.refused += u64::from(counted);
-                LogRow::refused(meta, &err.to_string())
+                let mut row = LogRow::refused(meta, &err.to_string());
+                row.received_s = received_s;
+                row
             }
         }
+    }
+
+    /// Why a sample without the readings of channels `missing` (0-based) is not estimated.
+    fn missing_reason(&self, missing: &[usize]) -> String {
+        let names: Vec<String> = missing
+            .iter()
+            .map(|&j| {
+                self.units
+                    .kinds()
+                    .get(j)
+                    .map_or_else(|| format!("reading {}", j + 1), |k| k.name())
+            })
+            .collect();
+        format!(
+            "no reading of {}: its gauge is out (unplugged or not answering)",
+            names.join(", ")
+        )
     }
 }

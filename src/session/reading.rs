@@ -2,6 +2,7 @@
 //! the tare in force (docs/model.md, "Zero reference").
 
 use crate::model::{ChannelKind, Profile};
+use time::OffsetDateTime;
 
 /// One reading, in the device's units (mm, or counts when the profile says so).
 #[derive(Debug, Clone, PartialEq)]
@@ -9,8 +10,30 @@ pub struct Sample {
     /// The device's own time stamp \[s\], when the line had `t=`.
     pub device_time: Option<f64>,
     /// One value per channel, in the profile's channel order ([`Profile::channels`]): the
-    /// sensing cables, the encoders, the load cells \[N\], the tracker's x, y, z.
+    /// sensing cables, the encoders, the load cells \[N\], the tracker's x, y, z. A channel
+    /// whose gauge is out (a sample of a gauge per channel made without it) is NaN.
     pub values: Vec<f64>,
+    /// When each channel's reading was received, for a sample assembled from a gauge per
+    /// channel (None: that gauge is out); empty when the sample came as one line.
+    pub received_each: Vec<Option<OffsetDateTime>>,
+}
+
+impl Sample {
+    /// A sample that came as one line (or one demo reading): no reception time per channel.
+    pub fn of_line(device_time: Option<f64>, values: Vec<f64>) -> Sample {
+        Sample {
+            device_time,
+            values,
+            received_each: Vec::new(),
+        }
+    }
+
+    /// The channels (0-based) the sample has no reading of: their gauges are out.
+    pub fn missing(&self) -> Vec<usize> {
+        (0..self.values.len())
+            .filter(|&j| !self.values[j].is_finite())
+            .collect()
+    }
 }
 
 /// From device units to the readings the estimator sees (docs/model.md, "Calibration"): the

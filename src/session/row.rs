@@ -55,6 +55,9 @@ pub struct Columns {
     pub disks: usize,
     /// Whether the rows carry the filter's columns (`Tf1..`, `Tf1_sd..`, `filter_restart`).
     pub filtered: bool,
+    /// Whether the rows carry each reading's own reception time (`t_d1_s..`, a gauge per
+    /// channel: [`reception_column`]).
+    pub received: bool,
 }
 
 impl Columns {
@@ -65,6 +68,7 @@ impl Columns {
             actuating: profile.actuating.len(),
             disks: profile.disks.count,
             filtered: profile.filter.is_some(),
+            received: false,
         }
     }
 
@@ -75,6 +79,7 @@ impl Columns {
             actuating: robot.actuating.len(),
             disks: robot.n,
             filtered: false,
+            received: false,
         }
     }
 
@@ -84,6 +89,20 @@ impl Columns {
         self
     }
 
+    /// These columns with each reading's reception time (`true`) or without them.
+    pub fn with_received(mut self, received: bool) -> Columns {
+        self.received = received;
+        self
+    }
+
+    /// The reception-time columns, `t_d1_s..` (empty unless [`Columns::received`]).
+    pub fn reception_names(&self) -> Vec<String> {
+        if !self.received {
+            return Vec::new();
+        }
+        self.readings.iter().map(|&k| reception_column(k)).collect()
+    }
+
     /// `sensing` sensing cables and no other reading.
     pub fn sensing_only(sensing: usize, actuating: usize, disks: usize) -> Columns {
         Columns {
@@ -91,6 +110,7 @@ impl Columns {
             actuating,
             disks,
             filtered: false,
+            received: false,
         }
     }
 
@@ -123,6 +143,7 @@ impl Columns {
         .map(String::from)
         .to_vec();
         h.extend(self.reading_names());
+        h.extend(self.reception_names());
         h.extend(numbered("T", self.actuating));
         h.extend((1..=self.actuating).map(|i| format!("T{i}_sd")));
         if self.filtered {
@@ -158,6 +179,24 @@ impl Columns {
         h.push("solve_us".into());
         h
     }
+}
+
+/// The column of the time a reading of a gauge per channel was received, seconds since the
+/// session started like `elapsed_s`: `t_d1_s`, `t_a2_s`, `t_px_s`.
+pub fn reception_column(kind: ChannelKind) -> String {
+    format!("t_{}_s", kind.name())
+}
+
+/// Whether `name` is a reception-time column (`t_d1_s`, `t_f2_s`, `t_px_s`).
+pub fn is_reception_column(name: &str) -> bool {
+    name.strip_prefix("t_")
+        .and_then(|rest| rest.strip_suffix("_s"))
+        .is_some_and(|channel| {
+            matches!(channel, "px" | "py" | "pz")
+                || channel.strip_prefix(['d', 'a', 'f']).is_some_and(|digits| {
+                    !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
+                })
+        })
 }
 
 /// The column of the cables whose filter restarted at a row (1-based, `;`-separated).
@@ -280,6 +319,9 @@ pub struct LogRow {
     pub solve_us: Option<u64>,
     /// The filter's tensions at this row (None: the filter is off, or the row has no fit).
     pub filtered: Option<Filtered>,
+    /// When each reading was received, seconds since the session started \[s\] (None: that
+    /// gauge was out); empty unless the sample was assembled from a gauge per channel.
+    pub received_s: Vec<Option<f64>>,
 }
 
 impl LogRow {
@@ -316,6 +358,7 @@ impl LogRow {
             values,
             solve_us: Some(u64::try_from(solve.as_micros()).unwrap_or(u64::MAX)),
             filtered: None,
+            received_s: Vec::new(),
         }
     }
 
@@ -329,6 +372,7 @@ impl LogRow {
             values: None,
             solve_us: None,
             filtered: None,
+            received_s: Vec::new(),
         }
     }
 
@@ -341,6 +385,7 @@ impl LogRow {
             values: None,
             solve_us: None,
             filtered: None,
+            received_s: Vec::new(),
         }
     }
 
@@ -391,6 +436,18 @@ impl LogRow {
         r.one_line(&m.note);
         for &d in &m.measured_mm {
             r.number(d, 6);
+        }
+        if columns.received {
+            if !self.received_s.is_empty() {
+                check(
+                    "reception times",
+                    self.received_s.len(),
+                    columns.readings.len(),
+                )?;
+            }
+            for j in 0..columns.readings.len() {
+                r.maybe(self.received_s.get(j).copied().flatten(), 3);
+            }
         }
         match &self.values {
             Some(v) => {
@@ -790,6 +847,7 @@ mod tests {
             values: None,
             solve_us: Some(812),
             filtered: None,
+            received_s: Vec::new(),
         };
         let cells = failed.record(&columns()).unwrap();
         assert_eq!(cells.len(), header.len());
@@ -850,6 +908,7 @@ mod tests {
             }),
             solve_us: Some(2753),
             filtered: None,
+            received_s: Vec::new(),
         };
         let cells = row.record(&columns()).unwrap();
         assert!(
@@ -919,6 +978,43 @@ mod tests {
             row.record(&columns()).unwrap().len(),
             columns().header().len()
         );
+    }
+
+    #[test]
+    fn each_readings_reception_time_follows_the_readings_when_asked_for() {
+        let plain = columns().header();
+        assert!(!plain.iter().any(|h| is_reception_column(h)));
+        let received = columns().with_received(true);
+        let header = received.header();
+        let at = |name: &str| header.iter().position(|h| h == name).unwrap();
+        assert_eq!(
+            header[at("d3") + 1..at("T1")],
+            ["t_d1_s", "t_d2_s", "t_d3_s"]
+        );
+        let mut row = LogRow::not_estimated(meta(), "no reading of d2");
+        row.received_s = vec![Some(1.25), None, Some(1.2504)];
+        let cells = row.record(&received).unwrap();
+        assert_eq!(cells.len(), header.len());
+        assert_eq!(
+            [
+                &cells[at("t_d1_s")],
+                &cells[at("t_d2_s")],
+                &cells[at("t_d3_s")]
+            ],
+            ["1.250", "", "1.250"]
+        );
+        // A row of one line in such a log leaves them empty; the wrong count is refused.
+        row.received_s.clear();
+        assert_eq!(row.record(&received).unwrap()[at("t_d1_s")], "");
+        row.received_s = vec![Some(1.0)];
+        assert!(matches!(row.record(&received), Err(LogError::Columns(_))));
+        assert_eq!(row.record(&columns()).unwrap().len(), plain.len());
+        for name in ["t_d1_s", "t_a12_s", "t_f2_s", "t_px_s"] {
+            assert!(is_reception_column(name), "{name}");
+        }
+        for name in ["t_s", "t_d_s", "t_dx_s", "tip_x_mm", "t_tip_s", "t_d1"] {
+            assert!(!is_reception_column(name), "{name}");
+        }
     }
 
     #[test]

@@ -217,6 +217,7 @@ pub fn spawn_demo(
                 sample: Sample {
                     device_time: Some(t),
                     values: to_device(&r.measured_mm),
+                    received_each: Vec::new(),
                 },
                 applied_n: Some(r.tensions_n),
             };

@@ -99,6 +99,7 @@ impl DeviceFormat {
                 Ok(Parsed::Sample(Sample {
                     device_time: None,
                     values: vec![value],
+                    received_each: Vec::new(),
                 }))
             }
         }

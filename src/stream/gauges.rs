@@ -6,6 +6,7 @@
 //! log), never mixed into one sample.
 
 use super::formats::DeviceFormat;
+use super::ports::{Link, PortBoard, PortState};
 use super::protocol::{LineError, LineLayout};
 use super::serial::{Buffered, DEFAULT_BAUD, Poll, spawn_serial_as};
 use super::source::{Outlet, SourceEvent, SourceHandle};
@@ -163,7 +164,8 @@ pub fn gauge_ports(
 }
 
 /// Starts every gauge of `ports` (in the profile's channel order) and the thread that makes
-/// their readings samples, refusing one spread over more than `max_skew`.
+/// their readings samples, refusing one spread over more than `max_skew`. The handle's
+/// [`SourceHandle::ports`] says what each port is doing.
 pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Result<SourceHandle> {
     let label = ports
         .iter()
@@ -183,12 +185,25 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
                 .map(|(every, request)| Poll { every, request }),
         )?);
     }
-    SourceHandle::spawn(&label, move |outlet| {
-        assemble(&ports, &sources, max_skew, &outlet);
+    let board = PortBoard::new(
+        ports
+            .iter()
+            .map(|p| PortState {
+                channel: p.channel.name(),
+                path: p.path.clone(),
+                link: Link::Opening,
+            })
+            .collect(),
+    );
+    let shown = board.clone();
+    let handle = SourceHandle::spawn(&label, move |outlet| {
+        let mut gauges = Assembler::new(&ports, max_skew, board);
+        gauges.run(&sources, &outlet);
         for s in sources {
             s.join();
         }
-    })
+    })?;
+    Ok(handle.with_ports(shown))
 }
 
 /// The latest reading of each gauge and whether the last sample used it.
@@ -198,140 +213,193 @@ struct Latest {
     fresh: bool,
 }
 
-fn assemble(ports: &[GaugePort], sources: &[SourceHandle], max_skew: Duration, outlet: &Outlet) {
-    let mut latest: Vec<Option<Latest>> = ports.iter().map(|_| None).collect();
-    let mut ended = vec![false; ports.len()];
-    let mut samples = 0u64;
-    while !outlet.stopped() && !ended.iter().all(|e| *e) {
-        let mut idle = true;
-        for (k, source) in sources.iter().enumerate() {
-            while let Ok(event) = source.events().try_recv() {
-                idle = false;
-                let name = ports[k].channel.name();
-                let forward = match event {
-                    SourceEvent::Sample {
-                        received, sample, ..
-                    } => {
-                        if let Some(&value) = sample.values.first() {
-                            latest[k] = Some(Latest {
-                                value,
-                                received,
-                                fresh: true,
-                            });
-                        }
-                        sample_of(ports, &mut latest, max_skew, &mut samples)
-                    }
-                    SourceEvent::BadLine {
-                        received,
-                        line_no,
-                        bytes,
-                        error,
-                    } => {
-                        let mut tagged = format!("[{name} line {line_no}] ").into_bytes();
-                        tagged.extend_from_slice(&bytes);
-                        Some(SourceEvent::BadLine {
-                            received,
-                            line_no,
-                            bytes: tagged,
-                            error,
-                        })
-                    }
-                    SourceEvent::Connected(what) => {
-                        Some(SourceEvent::Connected(format!("{name} {what}")))
-                    }
-                    SourceEvent::Disconnected(why) => {
-                        // A reading from before the outage never joins one from after it.
-                        latest[k] = None;
-                        Some(SourceEvent::Disconnected(format!("{name}: {why}")))
-                    }
-                    SourceEvent::Ended => {
+/// The readings of every gauge on their way to samples: a sample is made when every gauge
+/// that is not out has a fresh reading; the readings of an out gauge are missing from it (the
+/// row is logged, not estimated), so an unplugged gauge never costs the others a row.
+struct Assembler<'a> {
+    ports: &'a [GaugePort],
+    max_skew: Duration,
+    latest: Vec<Option<Latest>>,
+    links: Vec<Link>,
+    board: PortBoard,
+    samples: u64,
+}
+
+impl<'a> Assembler<'a> {
+    fn new(ports: &'a [GaugePort], max_skew: Duration, board: PortBoard) -> Assembler<'a> {
+        Assembler {
+            ports,
+            max_skew,
+            latest: ports.iter().map(|_| None).collect(),
+            links: vec![Link::Opening; ports.len()],
+            board,
+            samples: 0,
+        }
+    }
+
+    fn set_link(&mut self, k: usize, link: Link) {
+        if self.links[k] != link {
+            self.board.set(k, link.clone());
+            self.links[k] = link;
+        }
+    }
+
+    fn run(&mut self, sources: &[SourceHandle], outlet: &Outlet) {
+        let mut ended = vec![false; sources.len()];
+        let mut out = Vec::new();
+        while !outlet.stopped() && !ended.iter().all(|e| *e) {
+            let mut idle = true;
+            for (k, source) in sources.iter().enumerate() {
+                while let Ok(event) = source.events().try_recv() {
+                    idle = false;
+                    if matches!(event, SourceEvent::Ended) {
                         ended[k] = true;
-                        None
                     }
-                };
-                if let Some(e) = forward
-                    && !outlet.send(e)
-                {
-                    return;
+                    self.take(k, event, &mut out);
+                    if !out.drain(..).all(|e| outlet.send(e)) {
+                        return;
+                    }
                 }
             }
-        }
-        if idle && !outlet.sleep(Duration::from_millis(1)) {
-            return;
+            if idle && !outlet.sleep(Duration::from_millis(1)) {
+                return;
+            }
         }
     }
-}
 
-/// The sample of the latest readings once every gauge has a fresh one: accepted when they
-/// were received within `max_skew`, else a bad line that says how far apart.
-fn sample_of(
-    ports: &[GaugePort],
-    latest: &mut [Option<Latest>],
-    max_skew: Duration,
-    samples: &mut u64,
-) -> Option<SourceEvent> {
-    if !latest.iter().all(|l| l.as_ref().is_some_and(|l| l.fresh)) {
-        return None;
+    /// Takes one event of gauge `k`; what goes on to the consumer into `out`.
+    fn take(&mut self, k: usize, event: SourceEvent, out: &mut Vec<SourceEvent>) {
+        let name = self.ports[k].channel.name();
+        let forward = match event {
+            SourceEvent::Sample {
+                received, sample, ..
+            } => {
+                let Some(&value) = sample.values.first() else {
+                    return;
+                };
+                self.latest[k] = Some(Latest {
+                    value,
+                    received,
+                    fresh: true,
+                });
+                self.set_link(k, Link::Live);
+                self.sample()
+            }
+            SourceEvent::BadLine {
+                received,
+                line_no,
+                bytes,
+                error,
+            } => {
+                let mut tagged = format!("[{name} line {line_no}] ").into_bytes();
+                tagged.extend_from_slice(&bytes);
+                Some(SourceEvent::BadLine {
+                    received,
+                    line_no,
+                    bytes: tagged,
+                    error,
+                })
+            }
+            SourceEvent::Connected(what) => {
+                if let Link::Out { since, .. } = self.links[k] {
+                    self.set_link(
+                        k,
+                        Link::Out {
+                            since,
+                            reconnected: true,
+                        },
+                    );
+                }
+                Some(SourceEvent::Connected(format!("{name} {what}")))
+            }
+            SourceEvent::Disconnected(why) => {
+                // A reading from before the outage never joins one from after it.
+                self.latest[k] = None;
+                if self.links[k].waited_for() {
+                    self.set_link(
+                        k,
+                        Link::Out {
+                            since: OffsetDateTime::now_utc(),
+                            reconnected: false,
+                        },
+                    );
+                }
+                // The outage is reported first; then, as the others may have been waiting
+                // for it, the sample of their readings without it.
+                out.push(SourceEvent::Disconnected(format!("{name}: {why}")));
+                self.sample()
+            }
+            SourceEvent::Ended => None,
+        };
+        out.extend(forward);
     }
-    let readings: Vec<&Latest> = latest.iter().flatten().collect();
-    let (first, last) = readings
-        .iter()
-        .enumerate()
-        .fold((0, 0), |(lo, hi), (k, l)| {
-            (
-                if l.received < readings[lo].received {
-                    k
-                } else {
-                    lo
+
+    /// The sample of the latest readings once every gauge not out has a fresh one (an out
+    /// gauge's reading NaN, its reception time None): accepted when they were received
+    /// within `max_skew`, else a bad line that says how far apart.
+    fn sample(&mut self) -> Option<SourceEvent> {
+        let present: Vec<usize> = (0..self.ports.len())
+            .filter(|&k| self.links[k].waited_for())
+            .collect();
+        let fresh = |k: &usize| self.latest[*k].as_ref().is_some_and(|l| l.fresh);
+        if present.is_empty() || !present.iter().all(fresh) {
+            return None;
+        }
+        let received_at = |k: usize| self.latest[k].as_ref().map(|l| l.received);
+        let first = *present.iter().min_by_key(|&&k| received_at(k))?;
+        let last = *present.iter().max_by_key(|&&k| received_at(k))?;
+        let (t_first, received) = (received_at(first)?, received_at(last)?);
+        let mut values = vec![f64::NAN; self.ports.len()];
+        let mut received_each = vec![None; self.ports.len()];
+        for &k in &present {
+            if let Some(l) = self.latest[k].as_mut() {
+                values[k] = l.value;
+                received_each[k] = Some(l.received);
+                l.fresh = false;
+            }
+        }
+        self.samples += 1;
+        let spread_ms = (received - t_first).as_seconds_f64() * 1e3;
+        let max_ms = self.max_skew.as_secs_f64() * 1e3;
+        if spread_ms > max_ms {
+            let text = self
+                .ports
+                .iter()
+                .zip(&values)
+                .map(|(p, v)| match v.is_finite() {
+                    true => format!("{}={v}", p.channel.name()),
+                    false => format!("{}=(out)", p.channel.name()),
+                })
+                .collect::<Vec<_>>()
+                .join(" ");
+            return Some(SourceEvent::BadLine {
+                received,
+                line_no: self.samples,
+                bytes: text.into_bytes(),
+                error: LineError::Skew {
+                    spread_ms,
+                    max_ms,
+                    first: self.ports[first].channel.name(),
+                    last: self.ports[last].channel.name(),
                 },
-                if l.received > readings[hi].received {
-                    k
-                } else {
-                    hi
-                },
-            )
-        });
-    let spread = readings[last].received - readings[first].received;
-    let values: Vec<f64> = readings.iter().map(|l| l.value).collect();
-    let received = readings[last].received;
-    for l in latest.iter_mut().flatten() {
-        l.fresh = false;
-    }
-    *samples += 1;
-    let spread_ms = spread.as_seconds_f64() * 1e3;
-    if spread_ms > max_skew.as_secs_f64() * 1e3 {
-        let text = ports
-            .iter()
-            .zip(&values)
-            .map(|(p, v)| format!("{}={v}", p.channel.name()))
-            .collect::<Vec<_>>()
-            .join(" ");
-        return Some(SourceEvent::BadLine {
+            });
+        }
+        Some(SourceEvent::Sample {
             received,
-            line_no: *samples,
-            bytes: text.into_bytes(),
-            error: LineError::Skew {
-                spread_ms,
-                max_ms: max_skew.as_secs_f64() * 1e3,
-                first: ports[first].channel.name(),
-                last: ports[last].channel.name(),
+            line_no: self.samples,
+            sample: Sample {
+                device_time: None,
+                values,
+                received_each,
             },
-        });
+            applied_n: None,
+        })
     }
-    Some(SourceEvent::Sample {
-        received,
-        line_no: *samples,
-        sample: Sample {
-            device_time: None,
-            values,
-        },
-        applied_n: None,
-    })
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stream::ports::describe_all;
 
     fn specs(v: &[&str]) -> Vec<String> {
         v.iter().map(|s| s.to_string()).collect()
@@ -380,44 +448,111 @@ mod tests {
         assert!(err(&["d1=/dev/a,baud=7"]).contains("--baud must be"));
     }
 
-    fn reading(ms: i64) -> Option<Latest> {
-        Some(Latest {
-            value: ms as f64,
+    /// Gauge `k`'s reading `value` received at `ms` after the epoch, through the assembler.
+    fn read(a: &mut Assembler, k: usize, ms: i64, value: f64) -> Vec<SourceEvent> {
+        let mut out = Vec::new();
+        let event = SourceEvent::Sample {
             received: OffsetDateTime::UNIX_EPOCH + time::Duration::milliseconds(ms),
-            fresh: true,
-        })
+            line_no: 1,
+            sample: Sample::of_line(None, vec![value]),
+            applied_n: None,
+        };
+        a.take(k, event, &mut out);
+        out
     }
 
-    #[test]
-    fn readings_far_apart_are_refused_and_near_ones_make_a_sample() {
+    fn values(events: &[SourceEvent]) -> Vec<String> {
+        events
+            .iter()
+            .map(|e| match e {
+                SourceEvent::Sample { sample, .. } => format!("{:?}", sample.values),
+                SourceEvent::BadLine { error, .. } => error.to_string(),
+                SourceEvent::Disconnected(why) => format!("out: {why}"),
+                other => format!("{other:?}"),
+            })
+            .collect()
+    }
+
+    fn three_gauges() -> Vec<GaugePort> {
         let p = Profile::builtin("single-3").unwrap();
-        let ports = gauge_ports(
+        gauge_ports(
             &specs(&["d1=a", "d2=b", "d3=c"]),
             &p,
             PortDefaults::default(),
         )
-        .unwrap();
-        let skew = Duration::from_millis(100);
-        let mut n = 0;
-        let mut latest = vec![reading(0), reading(20), None];
-        assert!(sample_of(&ports, &mut latest, skew, &mut n).is_none());
-        latest[2] = reading(10);
-        match sample_of(&ports, &mut latest, skew, &mut n) {
-            Some(SourceEvent::Sample { sample, .. }) => {
-                assert_eq!(sample.values, [0.0, 20.0, 10.0])
-            }
-            other => panic!("{other:?}"),
-        }
-        // Nothing new since: no second sample of the same readings.
-        assert!(sample_of(&ports, &mut latest, skew, &mut n).is_none());
-        latest = vec![reading(1000), reading(1300), reading(1100)];
-        match sample_of(&ports, &mut latest, skew, &mut n) {
-            Some(SourceEvent::BadLine { error, .. }) => assert_eq!(
-                error.to_string(),
+        .unwrap()
+    }
+
+    #[test]
+    fn readings_far_apart_are_refused_and_near_ones_make_a_sample() {
+        let ports = three_gauges();
+        let board = PortBoard::default();
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), board);
+        assert!(read(&mut a, 0, 0, 0.0).is_empty());
+        assert!(read(&mut a, 1, 20, 20.0).is_empty());
+        let made = read(&mut a, 2, 10, 10.0);
+        assert_eq!(values(&made), ["[0.0, 20.0, 10.0]"]);
+        let SourceEvent::Sample { sample, .. } = &made[0] else {
+            unreachable!()
+        };
+        let ms: Vec<i128> = sample
+            .received_each
+            .iter()
+            .map(|t| (t.unwrap() - OffsetDateTime::UNIX_EPOCH).whole_milliseconds())
+            .collect();
+        assert_eq!(ms, [0, 20, 10]);
+        // Nothing new since from d2, d3: no second sample of the same readings.
+        assert!(read(&mut a, 0, 1000, 1.0).is_empty());
+        assert!(read(&mut a, 2, 1100, 3.0).is_empty());
+        assert_eq!(
+            values(&read(&mut a, 1, 1300, 2.0)),
+            [
                 "readings 300 ms apart (d1 to d2), more than --max-skew-ms 100: not mixed into one sample"
-            ),
-            other => panic!("{other:?}"),
+            ]
+        );
+        assert_eq!(a.samples, 2);
+    }
+
+    #[test]
+    fn an_unplugged_gauge_is_missing_from_the_samples_of_the_others_until_it_reads_again() {
+        let ports = three_gauges();
+        let board = PortBoard::new(
+            ports
+                .iter()
+                .map(|p| PortState {
+                    channel: p.channel.name(),
+                    path: p.path.clone(),
+                    link: Link::Opening,
+                })
+                .collect(),
+        );
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), board.clone());
+        for k in 0..3 {
+            read(&mut a, k, 0, k as f64);
         }
-        assert_eq!(n, 2);
+        // d1 and d3 read, then d2 goes: the sample waiting for it is made without it.
+        assert!(read(&mut a, 0, 100, 1.5).is_empty());
+        assert!(read(&mut a, 2, 101, 3.5).is_empty());
+        let mut out = Vec::new();
+        a.take(1, SourceEvent::Disconnected("b: gone".into()), &mut out);
+        assert_eq!(values(&out), ["out: d2: b: gone", "[1.5, NaN, 3.5]"]);
+        assert!(describe_all(&board.states()).contains("d2 OUT since"));
+        // While it is out every pair of the others is a sample; reconnected, still out.
+        assert!(read(&mut a, 0, 120, 1.6).is_empty());
+        assert_eq!(values(&read(&mut a, 2, 121, 3.6)), ["[1.6, NaN, 3.6]"]);
+        out.clear();
+        a.take(1, SourceEvent::Connected("b".into()), &mut out);
+        assert!(board.states()[1].describe().ends_with("reconnected"));
+        assert!(read(&mut a, 0, 140, 1.7).is_empty());
+        let SourceEvent::Sample { sample, .. } = &read(&mut a, 2, 141, 3.7)[0] else {
+            panic!()
+        };
+        assert_eq!(sample.missing(), [1]);
+        assert_eq!(sample.received_each[1], None);
+        // Its first reading makes it live: the samples wait for it again.
+        assert!(read(&mut a, 1, 150, 2.8).is_empty());
+        assert_eq!(board.states()[1].link, Link::Live);
+        assert!(read(&mut a, 0, 160, 1.8).is_empty());
+        assert_eq!(values(&read(&mut a, 2, 161, 3.8)), ["[1.8, 2.8, 3.8]"]);
     }
 }

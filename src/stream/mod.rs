@@ -6,6 +6,7 @@ pub mod demo;
 pub mod fake_device;
 pub mod formats;
 pub mod gauges;
+pub mod ports;
 pub mod protocol;
 pub mod replay;
 pub mod serial;

@@ -248,6 +248,7 @@ pub fn parse_line_of(line: &[u8], layout: &LineLayout) -> Result<Parsed, LineErr
         return Ok(Parsed::Sample(Sample {
             device_time: None,
             values,
+            received_each: Vec::new(),
         }));
     }
     if keyed != tokens.len() {
@@ -297,6 +298,7 @@ pub fn parse_line_of(line: &[u8], layout: &LineLayout) -> Result<Parsed, LineErr
     Ok(Parsed::Sample(Sample {
         device_time,
         values: values.into_iter().flatten().collect(),
+        received_each: Vec::new(),
     }))
 }
 

@@ -3,6 +3,7 @@
 //! they share.
 
 use super::formats::DeviceFormat;
+use super::ports::{PortBoard, PortState};
 use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed};
 use crate::session::Sample;
 use std::sync::Arc;
@@ -101,6 +102,7 @@ pub struct SourceHandle {
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
     label: String,
+    ports: Option<PortBoard>,
 }
 
 impl SourceHandle {
@@ -127,7 +129,19 @@ impl SourceHandle {
             stop,
             thread: Some(thread),
             label: label.to_string(),
+            ports: None,
         })
+    }
+
+    /// The handle of a source of several ports whose states `board` keeps.
+    pub fn with_ports(mut self, board: PortBoard) -> SourceHandle {
+        self.ports = Some(board);
+        self
+    }
+
+    /// What each port of a gauge per channel is doing now (None: a source of one port).
+    pub fn ports(&self) -> Option<Vec<PortState>> {
+        self.ports.as_ref().map(PortBoard::states)
     }
 
     /// The events the source sends, in order.

@@ -368,3 +368,98 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// The line a Mitutoyo gauge sends for `mm`.
+fn mitutoyo_line(mm: f64) -> String {
+    format!("01A{mm:+09.3}\r")
+}
+
+#[test]
+fn one_gauge_unplugged_and_replugged_loses_no_row_of_the_other_two_and_the_status_says_which() {
+    use crate::stream_pty::{Proc, pty_at};
+    use std::io::Write;
+    let dir = TempDir::new("gauges-replug");
+    let links = links(&dir);
+    let logs = dir.path().join("logs");
+    // Three gauges the test drives: each step every live gauge sends one reading.
+    let mut ptys: Vec<Option<_>> = links.iter().map(|l| Some(pty_at(l))).collect();
+    let ports: Vec<String> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| format!("--port=d{}={}", j + 1, l.display()))
+        .collect();
+    let (steps, unplugged) = (90, 30..60);
+    let samples = steps.to_string();
+    let mut args: Vec<&str> = vec!["stream"];
+    args.extend(ports.iter().map(String::as_str));
+    args.extend(["--format", "mitutoyo", "--samples", &samples]);
+    args.extend(["--log-dir", logs.to_str().unwrap()]);
+    let mut logger = Proc::start(&args);
+    logger.wait_for(": connected", 3);
+    let reading = |j: usize, k: usize| [9.17, -4.48, -4.34][j] + [1e-3, 0.0, -1e-3][j] * k as f64;
+    for k in 0..steps {
+        if k == unplugged.start {
+            // d2 unplugged: its device (and the link to it) gone, as a USB gauge's node goes.
+            ptys[1] = None;
+            std::fs::remove_file(&links[1]).unwrap();
+            logger.wait_for("disconnected: d2", 1);
+        }
+        if k == unplugged.start + 5 {
+            logger.wait_for("d2 OUT since", 1);
+        }
+        if k == unplugged.end {
+            ptys[1] = Some(pty_at(&links[1]));
+            logger.wait_for(": connected", 4);
+        }
+        for (j, pty) in ptys.iter_mut().enumerate() {
+            if let Some((master, _)) = pty {
+                master
+                    .write_all(mitutoyo_line(reading(j, k)).as_bytes())
+                    .unwrap();
+            }
+        }
+        std::thread::sleep(Duration::from_millis(40));
+    }
+    assert!(logger.wait_exit().success(), "{:?}", logger.seen);
+    let seen = logger.seen.join("\n");
+    assert!(seen.contains("d2 live"), "{seen}");
+    assert!(
+        seen.contains("without the reading of a gauge that was out"),
+        "{seen}"
+    );
+
+    let rows = read_csv(&logs_in(&logs)[0]);
+    assert_eq!(rows.len(), steps, "{seen}");
+    // Every reading of d1 and d3 is in the log, once, in order.
+    for (k, row) in rows.iter().enumerate() {
+        for j in [0, 2] {
+            let logged: f64 = row[&format!("d{}", j + 1)].parse().unwrap();
+            assert!((logged - reading(j, k)).abs() < 5e-4, "row {k}: {row:?}");
+        }
+        let t = |name: &str| row[name].parse::<f64>().ok();
+        let (t1, t3) = (t("t_d1_s").unwrap(), t("t_d3_s").unwrap());
+        assert!((t1 - t3).abs() < 0.1 && t1 <= t("elapsed_s").unwrap() + 1e-3);
+    }
+    // While d2 was out: its cells empty, the row logged and not estimated, saying why.
+    let without: Vec<usize> = (0..steps).filter(|&k| rows[k]["d2"].is_empty()).collect();
+    assert!(
+        without.first() == Some(&unplugged.start) && without.len() >= unplugged.len(),
+        "{without:?}"
+    );
+    // At most the first step after the replug can still be without it.
+    assert!(*without.last().unwrap() <= unplugged.end, "{without:?}");
+    for &k in &without {
+        let row = &rows[k];
+        assert_eq!(row["status"], "not estimated", "{row:?}");
+        assert!(row["reason"].contains("no reading of d2"), "{row:?}");
+        assert_eq!(row["t_d2_s"], "");
+    }
+    for (k, row) in rows
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !without.contains(k))
+    {
+        assert_eq!(row["status"], "converged", "row {k}: {row:?}");
+        assert!(!row["t_d2_s"].is_empty());
+    }
+}

@@ -17,21 +17,21 @@ use std::time::{Duration, Instant};
 const BIN: &str = env!("CARGO_BIN_EXE_cablescope");
 const TIMEOUT: Duration = Duration::from_secs(30);
 
-fn close_on_exec(port: &serialport::TTYPort) {
+pub(crate) fn close_on_exec(port: &serialport::TTYPort) {
     use std::os::fd::AsRawFd;
     // SAFETY: fcntl on a descriptor the port owns.
     unsafe { libc::fcntl(port.as_raw_fd(), libc::F_SETFD, libc::FD_CLOEXEC) };
 }
 
 /// A child process killed when dropped, with its stderr lines on a channel.
-struct Proc {
+pub(crate) struct Proc {
     child: Child,
     stderr: Receiver<String>,
-    seen: Vec<String>,
+    pub(crate) seen: Vec<String>,
 }
 
 impl Proc {
-    fn start(args: &[&str]) -> Proc {
+    pub(crate) fn start(args: &[&str]) -> Proc {
         // A pty's descriptors must not leak into a child of a test running alongside (the
         // master would never close): made and started under the binary's one spawn lock.
         let _guard = support::spawn_lock();
@@ -59,7 +59,7 @@ impl Proc {
     }
 
     /// Waits for the `count`-th stderr line containing `text`.
-    fn wait_for(&mut self, text: &str, count: usize) {
+    pub(crate) fn wait_for(&mut self, text: &str, count: usize) {
         let until = Instant::now() + TIMEOUT;
         while self.seen.iter().filter(|l| l.contains(text)).count() < count {
             let left = until.saturating_duration_since(Instant::now());
@@ -70,7 +70,7 @@ impl Proc {
         }
     }
 
-    fn wait_exit(&mut self) -> ExitStatus {
+    pub(crate) fn wait_exit(&mut self) -> ExitStatus {
         let until = Instant::now() + TIMEOUT;
         loop {
             if let Some(status) = self.child.try_wait().unwrap() {
@@ -201,7 +201,7 @@ fn unread(slave: &serialport::TTYPort) -> libc::c_int {
     n
 }
 
-fn pty_at(link: &Path) -> (serialport::TTYPort, serialport::TTYPort) {
+pub(crate) fn pty_at(link: &Path) -> (serialport::TTYPort, serialport::TTYPort) {
     use serialport::SerialPort;
     // A pty's descriptors must not leak into a child of a test running alongside (the
     // master would never close): made and started under the binary's one spawn lock.

@@ -103,6 +103,7 @@ fn stream_pipeline_corrects_before_the_tare_and_logs_the_reading_as_received() {
     let sample = Sample {
         device_time: None,
         values: reading.clone(),
+        received_each: Vec::new(),
     };
     let row = pipeline.row(now, &sample, None, None);
     assert_eq!(row.meta.measured_mm, reading, "the log keeps the reading");
@@ -128,6 +129,7 @@ fn stream_pipeline_corrects_before_the_tare_and_logs_the_reading_as_received() {
         &Sample {
             device_time: None,
             values: zero,
+            received_each: Vec::new(),
         },
         None,
         None,
@@ -159,6 +161,7 @@ fn replayed_readings_in_mm_are_still_corrected() {
         &Sample {
             device_time: None,
             values: reading_mm,
+            received_each: Vec::new(),
         },
         None,
         None,

@@ -254,11 +254,13 @@ fn refused_readings_are_counted_apart_from_those_not_estimated_in_time() {
     let good = Sample {
         device_time: Some(0.25),
         values: vec![9.17, -4.48, -4.34],
+        received_each: Vec::new(),
     };
     // 500 mm: no robot of this geometry can make it (|d| <= 240 mm).
     let impossible = Sample {
         device_time: None,
         values: vec![500.0, 0.0, 0.0],
+        received_each: Vec::new(),
     };
     let a = pipeline.row(at(10), &good, None, None);
     let b = pipeline.row(at(20), &impossible, None, None);

@@ -41,6 +41,7 @@ fn sample(values: Vec<f64>) -> Sample {
     Sample {
         device_time: None,
         values,
+        received_each: Vec::new(),
     }
 }
 
@@ -353,4 +354,116 @@ fn the_demo_and_the_fake_device_send_every_channel() {
             );
         }
     }
+}
+
+#[test]
+fn a_gauge_per_channel_log_keeps_each_readings_reception_time_and_old_logs_still_load() {
+    use crate::support::{TempDir, demo_log, read_csv, run_cli, s};
+    let dir = TempDir::new("reception-times");
+    let p = Profile::builtin("single-3").unwrap();
+    let columns = Columns::for_profile(&p).with_received(true);
+    let mut log = SessionLog::create_with(dir.path(), t0(), &p, columns).unwrap();
+    let mut pipe = Pipeline::new(&p, "d1=a d2=b d3=c", t0()).unwrap();
+    let at = |ms: i64| Some(t0() + time::Duration::milliseconds(ms));
+    let gauges = |values: Vec<f64>, received_each| Sample {
+        device_time: None,
+        values,
+        received_each,
+    };
+    let samples = [
+        gauges(vec![9.17, -4.48, -4.34], vec![at(980), at(1000), at(990)]),
+        gauges(
+            vec![9.171, f64::NAN, -4.341],
+            vec![at(2010), None, at(2000)],
+        ),
+        gauges(
+            vec![9.172, -4.48, -4.342],
+            vec![at(3000), at(3004), at(3002)],
+        ),
+    ];
+    for sample in &samples {
+        let received = sample
+            .received_each
+            .iter()
+            .flatten()
+            .max()
+            .copied()
+            .unwrap();
+        log.append(&pipe.row(received, sample, None, None)).unwrap();
+    }
+    assert_eq!((pipe.counts.incomplete, pipe.counts.not_estimated), (1, 1));
+    // A tare asked for waits for a whole sample: none is taken without d2.
+    let mut tared = Pipeline::new(&p, "d1=a d2=b d3=c", t0()).unwrap();
+    tared.request_tare(TareKind::Unloaded);
+    assert_eq!(tared.row(t0(), &samples[1], None, None).meta.note, "");
+    let whole = tared.row(t0(), &samples[2], None, None);
+    assert!(
+        whole.meta.note.starts_with("tare unloaded"),
+        "{}",
+        whole.meta.note
+    );
+    let path = log.path().to_path_buf();
+    drop(log);
+    let header = |path: &std::path::Path| -> Vec<String> {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .map(String::from)
+            .collect()
+    };
+    let h = header(&path);
+    let d3 = h.iter().position(|c| c == "d3").unwrap();
+    assert_eq!(h[d3 + 1..d3 + 4], ["t_d1_s", "t_d2_s", "t_d3_s"]);
+    let rows = read_csv(&path);
+    let times = |r: &std::collections::HashMap<String, String>| {
+        ["t_d1_s", "t_d2_s", "t_d3_s"].map(|c| r[c].clone())
+    };
+    assert_eq!(times(&rows[0]), ["0.980", "1.000", "0.990"]);
+    assert_eq!(times(&rows[1]), ["2.010", "", "2.000"]);
+    assert_eq!(rows[0]["elapsed_s"], "1.000");
+    assert_eq!(rows[1]["d2"], "");
+    assert_eq!(rows[1]["status"], "not estimated");
+    assert!(
+        rows[1]["reason"].starts_with("no reading of d2"),
+        "{:?}",
+        rows[1]
+    );
+    assert_eq!(rows[2]["status"], "converged");
+
+    // Re-estimated, the times stay where they were, as the log had them.
+    for (args, out) in [
+        (vec!["estimate", "--input"], "estimated.csv"),
+        (vec!["replay", "--headless", "--input"], "replayed.csv"),
+    ] {
+        let out = dir.path().join(out);
+        let mut args = args;
+        if args[0] == "replay" {
+            args.pop();
+        }
+        args.extend([s(&path), "--output", s(&out)]);
+        let (_, _, err) = run_cli(&args);
+        assert!(out.exists(), "{args:?}: {err}");
+        assert_eq!(header(&out)[..h.len()], h[..], "{args:?}");
+        let again = read_csv(&out);
+        assert_eq!(again.len(), 3);
+        for (a, b) in again.iter().zip(&rows) {
+            assert_eq!(times(a), times(b));
+        }
+        assert_eq!(again[2]["status"], "converged");
+        assert!(again[1]["reason"].contains("d2 is empty"), "{:?}", again[1]);
+    }
+    // The app's replay reads the whole rows and names the one without d2.
+    let rec = read_recording(&path, &Columns::for_profile(&p)).unwrap();
+    assert_eq!(rec.len(), 2);
+
+    // A log of one line a sample has no such columns, and loads as it always did.
+    let old = demo_log(&dir.path().join("old"), "single-3", 5);
+    assert!(!header(&old).iter().any(|c| c.starts_with("t_")));
+    let out = dir.path().join("old-estimated.csv");
+    let (code, _, err) = run_cli(&["estimate", "--input", s(&old), "--output", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(read_csv(&out).len(), 5);
+    assert!(!header(&out).iter().any(|c| c.starts_with("t_")));
 }

@@ -152,6 +152,7 @@ fn the_batch_over_a_pipelines_log_filters_to_the_same_tensions() {
         let sample = Sample {
             device_time: Some(f64::from(k) / 1000.0),
             values: d,
+            received_each: Vec::new(),
         };
         let row = pipeline.row(started, &sample, None, None);
         live.push(row.filtered.clone().expect("a filtered row"));

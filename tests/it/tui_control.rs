@@ -40,6 +40,7 @@ fn feed(app: &mut App, demo: &mut DemoGenerator, from: u64, n: u64) {
             sample: Sample {
                 device_time: None,
                 values: r.measured_mm.clone(),
+                received_each: Vec::new(),
             },
             applied_n: Some(r.tensions_n.clone()),
         }));

@@ -36,6 +36,7 @@ fn feed(app: &mut App, demo: &mut DemoGenerator, from: u64, samples: u64) {
             sample: Sample {
                 device_time: Some(t),
                 values: r.measured_mm.clone(),
+                received_each: Vec::new(),
             },
             applied_n: Some(r.tensions_n.clone()),
         }));

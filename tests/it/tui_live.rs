@@ -36,6 +36,7 @@ fn sample(line_no: u64, values: &[f64], applied: Option<&[f64]>) -> Event {
         sample: Sample {
             device_time: None,
             values: values.to_vec(),
+            received_each: Vec::new(),
         },
         applied_n: applied.map(<[f64]>::to_vec),
     })

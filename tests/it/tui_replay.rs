@@ -307,6 +307,7 @@ fn demo_sample(line_no: u64, demo: &mut DemoGenerator) -> Event {
         sample: Sample {
             device_time: None,
             values: r.measured_mm,
+            received_each: Vec::new(),
         },
         applied_n: Some(r.tensions_n),
     })

@@ -176,6 +176,7 @@ fn the_noise_weighs_streamed_samples_too() {
             sample: Sample {
                 device_time: None,
                 values: reading.measured_mm.clone(),
+                received_each: Vec::new(),
             },
             applied_n: None,
         })

@@ -99,6 +99,7 @@ pub fn stream_sample(app: &mut App, k: u64, values: &[f64], applied: Option<&[f6
         sample: Sample {
             device_time: None,
             values: values.to_vec(),
+            received_each: Vec::new(),
         },
         applied_n: applied.map(<[f64]>::to_vec),
     }));
@@ -218,6 +219,7 @@ pub fn recorded_log(
         let sample = Sample {
             device_time: Some(r.device_t),
             values: reading.measured_mm.clone(),
+            received_each: Vec::new(),
         };
         let mut row = pipeline.row(at, &sample, Some(&reading.tensions_n), None);
         if !r.note.is_empty() {
