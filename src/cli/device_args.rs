@@ -2,7 +2,8 @@
 //! per channel, how far apart one sample's readings may be.
 
 use crate::stream::formats::DeviceFormat;
-use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, MAX_SKEW_RANGE_MS};
+use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, MAX_SKEW_RANGE_MS, PortDefaults};
+use crate::stream::serial::{Parity, parse_data_bits, parse_stop_bits};
 use std::time::Duration;
 
 /// `--format`, `--max-skew-ms`.
@@ -21,6 +22,18 @@ pub struct DeviceArgs {
     /// a port's own poll=MS overrides it.
     #[arg(long, allow_hyphen_values = true)]
     pub poll: Option<String>,
+    /// With a gauge per channel: data bits of every port, 5 to 8 (default: the format's,
+    /// a sylvac gauge 7, any other 8); a port's own bits=N overrides it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub data_bits: Option<String>,
+    /// With a gauge per channel: parity of every port, none, even or odd (default: the
+    /// format's, a sylvac gauge even, any other none); a port's own parity=P overrides it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub parity: Option<String>,
+    /// With a gauge per channel: stop bits of every port, 1 or 2 (default: the format's, a
+    /// sylvac gauge 2, any other 1); a port's own stop=N overrides it.
+    #[arg(long, allow_hyphen_values = true)]
+    pub stop_bits: Option<String>,
 }
 
 impl DeviceArgs {
@@ -42,6 +55,57 @@ impl DeviceArgs {
                 })
             })
             .transpose()
+    }
+
+    /// The options given that only a gauge per channel takes, by name.
+    pub fn gauge_options_given(&self) -> Vec<&'static str> {
+        [
+            (self.max_skew_ms.is_some(), "--max-skew-ms"),
+            (self.poll.is_some(), "--poll"),
+            (self.data_bits.is_some(), "--data-bits"),
+            (self.parity.is_some(), "--parity"),
+            (self.stop_bits.is_some(), "--stop-bits"),
+        ]
+        .into_iter()
+        .filter_map(|(given, name)| given.then_some(name))
+        .collect()
+    }
+
+    /// Every gauge's settings unless its port gives its own: `format`, `baud` and
+    /// `--poll`, `--data-bits`, `--parity`, `--stop-bits` (None where not given), each
+    /// refused in one line naming it.
+    pub fn port_defaults(
+        &self,
+        format: DeviceFormat,
+        baud: Option<u32>,
+    ) -> Result<PortDefaults, String> {
+        let data_bits = self
+            .data_bits
+            .as_deref()
+            .map(|b| {
+                parse_data_bits(b).ok_or(format!("--data-bits must be 5, 6, 7 or 8 (got {b})"))
+            })
+            .transpose()?;
+        let parity = self
+            .parity
+            .as_deref()
+            .map(|p| {
+                Parity::parse(p).ok_or(format!("--parity must be none, even or odd (got {p})"))
+            })
+            .transpose()?;
+        let stop_bits = self
+            .stop_bits
+            .as_deref()
+            .map(|b| parse_stop_bits(b).ok_or(format!("--stop-bits must be 1 or 2 (got {b})")))
+            .transpose()?;
+        Ok(PortDefaults {
+            format,
+            baud,
+            poll: self.poll()?,
+            data_bits,
+            parity,
+            stop_bits,
+        })
     }
 
     /// `--max-skew-ms` (100 when not given), refused outside its range.

@@ -37,12 +37,14 @@ pub struct Globals {
     #[arg(long, allow_hyphen_values = true, value_parser = parse_rate)]
     pub rate: Option<f64>,
     /// Stream from this serial port (a device path, or a link to one): in the app, or with
-    /// `stream`. Given once per channel as `CH=PATH[,format=F][,baud=N]` (d1=/dev/ttyUSB0),
-    /// a gauge per channel (stream only).
+    /// `stream`. Given once per channel as `CH=PATH[,format=F][,baud=N][,bits=B]
+    /// [,parity=P][,stop=S][,poll=MS][,request=dtr]` (d1=/dev/ttyUSB0), a gauge per channel
+    /// (stream only).
     #[arg(long)]
     pub port: Vec<String>,
 
-    /// Baud rate of `--port` (50 to 4000000) [default: 115200].
+    /// Baud rate of `--port` (50 to 4000000) [default: 115200; a gauge per channel: its
+    /// format's, mitutoyo 9600, sylvac 4800].
     #[arg(long, allow_hyphen_values = true, value_parser = parse_baud)]
     pub baud: Option<u32>,
 }

@@ -12,7 +12,7 @@ use crate::session::{
     StreamCounts, TareKind,
 };
 use crate::stream::demo::DEFAULT_RATE;
-use crate::stream::gauges::{PortDefaults, gauge_ports};
+use crate::stream::gauges::gauge_ports;
 use crate::stream::ports::describe_all;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::{SourceEvent, SourceHandle, SourceSpec};
@@ -62,6 +62,8 @@ pub struct StreamArgs {
 pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     let mut profile = profile(g.profile_or_default())?;
     let format = args.device.device_format()?;
+    // Checked whatever the source, so that a bad value is named before anything else.
+    let defaults = args.device.port_defaults(format, g.baud)?;
     let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
     let source = match (g.port.first(), g.demo) {
         (Some(_), true) => return Err("give either --port or --demo, not both".into()),
@@ -70,27 +72,15 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             return Err("--rate is the rate of --demo; a port streams at its own rate".into());
         }
         (Some(_), false) if gauges => SourceSpec::Gauges {
-            ports: gauge_ports(
-                &g.port,
-                &profile,
-                PortDefaults {
-                    format,
-                    baud: g.baud,
-                    poll: args.device.poll()?,
-                },
-            )?,
+            ports: gauge_ports(&g.port, &profile, defaults)?,
             max_skew: args.device.max_skew()?,
         },
         (Some(path), false) => {
-            for (given, flag) in [
-                (args.device.max_skew_ms.is_some(), "--max-skew-ms"),
-                (args.device.poll.is_some(), "--poll"),
-            ] {
-                if given {
-                    return Err(format!(
-                        "{flag} is for a gauge per channel (--port CH=PATH ...)"
-                    ));
-                }
+            if let Some(flag) = args.device.gauge_options_given().first() {
+                return Err(format!(
+                    "{flag} is for a gauge per channel (--port CH=PATH ...); a port of every \
+                     channel opens 8N1"
+                ));
             }
             if format.one_reading() && profile.channels().len() > 1 {
                 return Err(format!(
@@ -109,13 +99,13 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
             }
-            if args.device.format.is_some()
-                || args.device.max_skew_ms.is_some()
-                || args.device.poll.is_some()
+            if let Some(flag) = args.device.format.as_ref().map(|_| "--format").or(args
+                .device
+                .gauge_options_given()
+                .first()
+                .copied())
             {
-                return Err(
-                    "--format, --max-skew-ms and --poll are of --port, not of --demo".into(),
-                );
+                return Err(format!("{flag} is of --port, not of --demo"));
             }
             SourceSpec::Demo {
                 rate_hz: g.rate.unwrap_or(DEFAULT_RATE),

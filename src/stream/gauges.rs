@@ -8,7 +8,10 @@
 use super::formats::DeviceFormat;
 use super::ports::{Link, PortBoard, PortState};
 use super::protocol::{LineError, LineLayout};
-use super::serial::{Buffered, DEFAULT_BAUD, Poll, spawn_serial_as};
+use super::serial::{
+    Buffered, Framing, Parity, Poll, Request, parse_data_bits, parse_stop_bits, serial_defaults,
+    spawn_serial_as,
+};
 use super::source::{Outlet, SourceEvent, SourceHandle};
 use super::source_error::{PortProblem, SourceError};
 use crate::model::{ChannelKind, Profile};
@@ -35,6 +38,11 @@ pub struct GaugePort {
     pub format: DeviceFormat,
     /// How often the gauge is asked for a reading (None: it sends on its own).
     pub poll: Option<Duration>,
+    /// Data bits, parity and stop bits.
+    pub framing: Framing,
+    /// Whether a poll drops DTR (`request=dtr`, a Sylvac's other request) instead of
+    /// writing the format's request line.
+    pub by_dtr: bool,
 }
 
 impl GaugePort {
@@ -42,17 +50,43 @@ impl GaugePort {
     pub fn label(&self) -> String {
         format!("{}={}", self.channel.name(), self.path)
     }
+
+    /// How its port is opened and read: what the gauge sent before each open is dropped
+    /// (its age is unknown), and a polled gauge is asked by its format's line or by DTR.
+    pub fn link(&self) -> super::serial::Link {
+        let request = match (self.by_dtr, self.format.request()) {
+            (true, _) => Some(Request::DtrPulse),
+            (false, line) => line.map(Request::Line),
+        };
+        super::serial::Link {
+            baud: self.baud,
+            framing: self.framing,
+            buffered: Buffered::Discard,
+            poll: self
+                .poll
+                .zip(request)
+                .map(|(every, request)| Poll { every, request }),
+        }
+    }
 }
 
-/// How each port talks unless it says otherwise (`--format`, `--baud`, `--poll`).
+/// How each port talks unless it says otherwise (`--format`, `--baud`, `--poll`,
+/// `--data-bits`, `--parity`, `--stop-bits`); what none says is the format's own
+/// ([`serial_defaults`]: a Mitutoyo gauge 9600 8N1, a Sylvac 4800 7E2).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PortDefaults {
     /// The line format.
     pub format: DeviceFormat,
-    /// The baud rate (None: [`DEFAULT_BAUD`]).
+    /// The baud rate (None: the format's).
     pub baud: Option<u32>,
     /// How often a gauge is asked for a reading (None: it sends on its own).
     pub poll: Option<Duration>,
+    /// Data bits (None: the format's).
+    pub data_bits: Option<u8>,
+    /// Parity (None: the format's).
+    pub parity: Option<Parity>,
+    /// Stop bits (None: the format's).
+    pub stop_bits: Option<u8>,
 }
 
 /// The range of `--poll` and `poll=` \[ms\].
@@ -68,8 +102,9 @@ pub fn parse_poll_ms(text: &str) -> Option<Duration> {
         .map(|ms| Duration::from_secs_f64(ms / 1e3))
 }
 
-/// The gauges of `--port CH=PATH[,format=F][,baud=N][,poll=MS]` (one per channel of
-/// `profile`, each channel once), `defaults` for a port that does not give its own.
+/// The gauges of `--port CH=PATH[,format=F][,baud=N][,bits=B][,parity=P][,stop=S]
+/// [,poll=MS][,request=dtr]` (one per channel of `profile`, each channel once), `defaults` for
+/// a port that does not give its own.
 pub fn gauge_ports(
     specs: &[String],
     profile: &Profile,
@@ -99,29 +134,49 @@ pub fn gauge_ports(
         if path.is_empty() {
             return Err(refuse(PortProblem::NoPath(channel)));
         }
-        let mut port = GaugePort {
-            channel: kinds[k],
-            path,
-            baud: defaults.baud.unwrap_or(DEFAULT_BAUD),
-            format: defaults.format,
-            poll: defaults.poll,
-        };
+        let mut format = defaults.format;
+        let mut baud = defaults.baud;
+        let (mut data_bits, mut parity, mut stop_bits) =
+            (defaults.data_bits, defaults.parity, defaults.stop_bits);
+        let mut poll = defaults.poll;
+        let mut by_dtr = false;
         for option in parts {
+            let bad = |key: &'static str, text: &str| {
+                refuse(PortProblem::Setting {
+                    key,
+                    text: text.to_string(),
+                })
+            };
             match option.trim().split_once('=') {
                 Some(("format", f)) => {
-                    port.format = DeviceFormat::parse(f)
+                    format = DeviceFormat::parse(f)
                         .map_err(|e| refuse(PortProblem::Format(Box::new(e))))?
                 }
                 Some(("baud", b)) => {
-                    port.baud = b
+                    let given = b
                         .trim()
                         .parse()
                         .map_err(|_| refuse(PortProblem::BaudNotANumber(b.to_string())))?;
-                    super::serial::check_baud(port.baud)
+                    super::serial::check_baud(given)
                         .map_err(|e| refuse(PortProblem::Baud(Box::new(e))))?;
+                    baud = Some(given);
                 }
+                Some(("bits", b)) => {
+                    data_bits = Some(parse_data_bits(b).ok_or_else(|| bad("bits", b))?);
+                }
+                Some(("parity", p)) => {
+                    parity = Some(Parity::parse(p).ok_or_else(|| bad("parity", p))?)
+                }
+                Some(("stop", b)) => {
+                    stop_bits = Some(parse_stop_bits(b).ok_or_else(|| bad("stop", b))?);
+                }
+                Some(("request", r)) => match r.trim().to_ascii_lowercase().as_str() {
+                    "dtr" => by_dtr = true,
+                    "line" => by_dtr = false,
+                    _ => return Err(bad("request", r)),
+                },
                 Some(("poll", ms)) => {
-                    port.poll = Some(
+                    poll = Some(
                         parse_poll_ms(ms)
                             .ok_or_else(|| refuse(PortProblem::Poll(ms.to_string())))?,
                     );
@@ -129,9 +184,26 @@ pub fn gauge_ports(
                 _ => return Err(refuse(PortProblem::Option(option.to_string()))),
             }
         }
-        if port.poll.is_some() && port.format.request().is_none() {
-            return Err(refuse(PortProblem::NotPolled(port.format.name())));
+        if poll.is_some() && format.request().is_none() {
+            return Err(refuse(PortProblem::NotPolled(format.name())));
         }
+        if by_dtr && (format != DeviceFormat::Sylvac || poll.is_none()) {
+            return Err(refuse(PortProblem::DtrRequest));
+        }
+        let (format_baud, format_framing) = serial_defaults(format);
+        let port = GaugePort {
+            channel: kinds[k],
+            path,
+            baud: baud.unwrap_or(format_baud),
+            format,
+            poll,
+            framing: Framing {
+                data_bits: data_bits.unwrap_or(format_framing.data_bits),
+                parity: parity.unwrap_or(format_framing.parity),
+                stop_bits: stop_bits.unwrap_or(format_framing.stop_bits),
+            },
+            by_dtr,
+        };
         if let Some(other) = ports.iter().find(|p| p.channel == port.channel) {
             return Err(refuse(PortProblem::ChannelTwice {
                 channel,
@@ -176,13 +248,9 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
     for p in &ports {
         sources.push(spawn_serial_as(
             &p.path,
-            p.baud,
+            p.link(),
             LineLayout::of(&[p.channel]),
             p.format,
-            Buffered::Discard,
-            p.poll
-                .zip(p.format.request())
-                .map(|(every, request)| Poll { every, request }),
         )?);
     }
     let board = PortBoard::new(
@@ -418,7 +486,7 @@ mod tests {
             PortDefaults {
                 format: DeviceFormat::Mitutoyo,
                 baud: Some(9600),
-                poll: None,
+                ..PortDefaults::default()
             },
         )
         .unwrap();
@@ -444,8 +512,81 @@ mod tests {
         assert!(err(&["d1=/dev/a", "d2=/dev/a", "d3=/dev/c"]).contains("is the port of d1"));
         assert!(err(&["d4=/dev/a"]).contains("d4 is not a reading of the profile single-3"));
         assert!(err(&["/dev/a", "/dev/b"]).contains("give each its channel"));
-        assert!(err(&["d1=/dev/a,parity=even"]).contains("is not format=F, baud=N or poll=MS"));
+        assert!(err(&["d1=/dev/a,flow=rts"]).contains("'flow=rts' is not format=F, baud=N, bits="));
         assert!(err(&["d1=/dev/a,baud=7"]).contains("--baud must be"));
+    }
+
+    #[test]
+    fn each_port_has_its_framing_from_its_own_keys_the_defaults_or_its_format() {
+        let p = Profile::builtin("single-3").unwrap();
+        let ports = gauge_ports(
+            &specs(&[
+                "d1=/dev/a,format=sylvac",
+                "d2=/dev/b,format=mitutoyo",
+                "d3=/dev/c,format=sylvac,baud=9600,bits=8,parity=none,stop=1,poll=100,request=dtr",
+            ]),
+            &p,
+            PortDefaults::default(),
+        )
+        .unwrap();
+        let got: Vec<(u32, String, bool)> = ports
+            .iter()
+            .map(|p| (p.baud, p.framing.label(), p.by_dtr))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (4800, "7E2".to_string(), false),
+                (9600, "8N1".to_string(), false),
+                (9600, "8N1".to_string(), true),
+            ]
+        );
+        // What reaches the port-opening code: the framing, and DTR as the request.
+        let link = ports[2].link();
+        assert_eq!(link.framing, ports[2].framing);
+        assert_eq!(
+            link.poll.map(|p| p.request),
+            Some(super::super::serial::Request::DtrPulse)
+        );
+        assert_eq!(ports[0].link().buffered, Buffered::Discard);
+        // The command line's defaults come before the format's, a port's own before both.
+        let defaults = PortDefaults {
+            format: DeviceFormat::Sylvac,
+            data_bits: Some(8),
+            parity: Some(Parity::Odd),
+            ..PortDefaults::default()
+        };
+        let ports = gauge_ports(
+            &specs(&["d1=/dev/a", "d2=/dev/b,parity=E", "d3=/dev/c,stop=1"]),
+            &p,
+            defaults,
+        )
+        .unwrap();
+        let labels: Vec<String> = ports.iter().map(|p| p.framing.label()).collect();
+        assert_eq!(labels, ["8O2", "8E2", "8O1"]);
+        let err = |v: &str| {
+            gauge_ports(&specs(&[v, "d2=/b", "d3=/c"]), &p, PortDefaults::default())
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            err("d1=/a,bits=9"),
+            "--port d1=/a,bits=9: bits=9: data bits must be 5, 6, 7 or 8"
+        );
+        assert!(
+            err("d1=/a,parity=mark").ends_with("parity=mark: parity must be none, even or odd")
+        );
+        assert!(err("d1=/a,stop=1.5").ends_with("stop=1.5: stop bits must be 1 or 2"));
+        assert!(err("d1=/a,request=rts").ends_with("request=rts: request must be dtr or line"));
+        for no_dtr in [
+            "d1=/a,format=sylvac,request=dtr",
+            "d1=/a,format=mitutoyo,poll=50,request=dtr",
+        ] {
+            assert!(
+                err(no_dtr).contains("give it with format=sylvac and poll=MS"),
+                "{no_dtr}"
+            );
+        }
     }
 
     /// Gauge `k`'s reading `value` received at `ms` after the epoch, through the assembler.

@@ -5,7 +5,7 @@ use super::formats::DeviceFormat;
 use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
 use super::source_error::SourceError;
-use std::io::{ErrorKind, Read, Write};
+use std::io::ErrorKind;
 use std::time::{Duration, Instant};
 
 /// Default baud rate of `--baud`.
@@ -25,13 +25,162 @@ pub fn check_baud(baud: u32) -> Result<(), SourceError> {
     }
 }
 
+/// Parity of a serial port's characters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Parity {
+    /// No parity bit.
+    #[default]
+    None,
+    /// Odd parity.
+    Odd,
+    /// Even parity.
+    Even,
+}
+
+impl Parity {
+    /// `none`, `odd`, `even` (also `n`, `o`, `e`), any case.
+    pub fn parse(text: &str) -> Option<Parity> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "none" | "n" => Some(Parity::None),
+            "odd" | "o" => Some(Parity::Odd),
+            "even" | "e" => Some(Parity::Even),
+            _ => None,
+        }
+    }
+
+    /// `N`, `O` or `E`, as in `7E2`.
+    pub fn letter(self) -> char {
+        match self {
+            Parity::None => 'N',
+            Parity::Odd => 'O',
+            Parity::Even => 'E',
+        }
+    }
+}
+
+/// How a port's characters are framed: data bits, parity, stop bits (`8N1`, `7E2`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Framing {
+    /// Data bits, 5 to 8.
+    pub data_bits: u8,
+    /// The parity bit.
+    pub parity: Parity,
+    /// Stop bits, 1 or 2.
+    pub stop_bits: u8,
+}
+
+impl Default for Framing {
+    fn default() -> Framing {
+        Framing::EIGHT_N_ONE
+    }
+}
+
+impl Framing {
+    /// 8 data bits, no parity, 1 stop bit: most devices.
+    pub const EIGHT_N_ONE: Framing = Framing {
+        data_bits: 8,
+        parity: Parity::None,
+        stop_bits: 1,
+    };
+
+    /// `8N1`, `7E2`.
+    pub fn label(self) -> String {
+        format!(
+            "{}{}{}",
+            self.data_bits,
+            self.parity.letter(),
+            self.stop_bits
+        )
+    }
+}
+
+/// `5`..`8` data bits.
+pub fn parse_data_bits(text: &str) -> Option<u8> {
+    text.trim().parse().ok().filter(|b| (5..=8).contains(b))
+}
+
+/// `1` or `2` stop bits.
+pub fn parse_stop_bits(text: &str) -> Option<u8> {
+    text.trim().parse().ok().filter(|b| matches!(b, 1 | 2))
+}
+
+/// The baud rate and framing a device of `format` talks at unless told otherwise: a Mitutoyo
+/// gauge 9600 8N1, a Sylvac gauge 4800 7E2 (their makers' defaults), any other
+/// [`DEFAULT_BAUD`] 8N1.
+pub fn serial_defaults(format: DeviceFormat) -> (u32, Framing) {
+    match format {
+        DeviceFormat::Mitutoyo => (9600, Framing::EIGHT_N_ONE),
+        DeviceFormat::Sylvac => (
+            4800,
+            Framing {
+                data_bits: 7,
+                parity: Parity::Even,
+                stop_bits: 2,
+            },
+        ),
+        DeviceFormat::Csv | DeviceFormat::Plotter => (DEFAULT_BAUD, Framing::EIGHT_N_ONE),
+    }
+}
+
+/// The port of `path` as it is opened: its baud, framing and read timeout.
+fn port_builder(
+    path: &str,
+    baud: u32,
+    framing: Framing,
+    timeout: Duration,
+) -> serialport::SerialPortBuilder {
+    let data_bits = match framing.data_bits {
+        5 => serialport::DataBits::Five,
+        6 => serialport::DataBits::Six,
+        7 => serialport::DataBits::Seven,
+        _ => serialport::DataBits::Eight,
+    };
+    let parity = match framing.parity {
+        Parity::None => serialport::Parity::None,
+        Parity::Odd => serialport::Parity::Odd,
+        Parity::Even => serialport::Parity::Even,
+    };
+    let stop_bits = match framing.stop_bits {
+        2 => serialport::StopBits::Two,
+        _ => serialport::StopBits::One,
+    };
+    serialport::new(path, baud)
+        .data_bits(data_bits)
+        .parity(parity)
+        .stop_bits(stop_bits)
+        .timeout(timeout)
+}
+
+/// How long DTR is held low to ask a gauge for a reading (a Sylvac gauge sends on the edge).
+pub const DTR_PULSE: Duration = Duration::from_millis(20);
+
 /// How often a missing device is looked for again.
 pub const RETRY: Duration = Duration::from_secs(1);
 
 /// Starts reading `path` at `baud`, expecting lines of `layout`'s channels in the line
 /// protocol.
 pub fn spawn_serial(path: &str, baud: u32, layout: LineLayout) -> std::io::Result<SourceHandle> {
-    spawn_serial_as(path, baud, layout, DeviceFormat::Csv, Buffered::Keep, None)
+    let link = Link {
+        baud,
+        framing: Framing::EIGHT_N_ONE,
+        buffered: Buffered::Keep,
+        poll: None,
+    };
+    spawn_serial_as(path, link, layout, DeviceFormat::Csv)
+}
+
+/// How a port is opened and read: its baud and framing, what it does with what the device
+/// sent before, and whether it is asked for each reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Link {
+    /// The baud rate.
+    pub baud: u32,
+    /// Data bits, parity, stop bits.
+    pub framing: Framing,
+    /// What was sent before each open: kept or dropped.
+    pub buffered: Buffered,
+    /// How the device is asked for a reading, when it sends only when asked.
+    pub poll: Option<Poll>,
 }
 
 /// What a port does with the bytes the device sent before it was opened.
@@ -43,47 +192,57 @@ pub enum Buffered {
     Discard,
 }
 
-/// A gauge read on demand: `request` written to it every `every`.
+/// A gauge read on demand: asked with `request` every `every`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Poll {
     /// How often a reading is asked for.
     pub every: Duration,
-    /// The bytes that ask (the format's [`DeviceFormat::request`]).
-    pub request: &'static [u8],
+    /// How it is asked.
+    pub request: Request,
 }
 
-/// [`spawn_serial`] for a device that sends lines of `format`, with what was `buffered`
-/// before each open kept or dropped, and asked for each reading when it is `poll`ed.
+/// How a gauge is asked for a reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Request {
+    /// These bytes written to it (the format's [`DeviceFormat::request`]).
+    Line(&'static [u8]),
+    /// DTR dropped for [`DTR_PULSE`] and raised again (Sylvac's other request).
+    DtrPulse,
+}
+
+/// [`spawn_serial`] for a device that sends lines of `format`, opened and read as `link`
+/// says.
 pub fn spawn_serial_as(
     path: &str,
-    baud: u32,
+    link: Link,
     layout: LineLayout,
     format: DeviceFormat,
-    buffered: Buffered,
-    poll: Option<Poll>,
 ) -> std::io::Result<SourceHandle> {
     let owned = path.to_string();
     SourceHandle::spawn(path, move |outlet| {
         let reader = LineReader::with_format(layout, format);
-        read_port(&owned, baud, reader, buffered, poll, &outlet)
+        read_port(&owned, link, reader, &outlet)
     })
 }
 
-fn read_port(
-    path: &str,
-    baud: u32,
-    mut reader: LineReader,
-    buffered: Buffered,
-    poll: Option<Poll>,
-    outlet: &Outlet,
-) {
+fn read_port(path: &str, link: Link, mut reader: LineReader, outlet: &Outlet) {
+    let Link {
+        baud,
+        framing,
+        buffered,
+        poll,
+    } = link;
     let mut reported_missing = false;
-    // A read waits at most this long, so that a poll is sent on time.
+    // A read waits at most this long, so that a poll is sent (and DTR raised) on time.
     let wait = poll.map_or(Duration::from_millis(100), |p| {
-        (p.every / 2).clamp(Duration::from_millis(1), Duration::from_millis(100))
+        let most = match p.request {
+            Request::Line(_) => Duration::from_millis(100),
+            Request::DtrPulse => DTR_PULSE / 2,
+        };
+        (p.every / 2).clamp(Duration::from_millis(1), most)
     });
     while !outlet.stopped() {
-        let port = serialport::new(path, baud).timeout(wait).open_native();
+        let port = port_builder(path, baud, framing, wait).open_native();
         let mut port = match port {
             Ok(p) => p,
             Err(e) => {
@@ -128,21 +287,38 @@ fn read_port(
 /// Reads until the device fails (the reason) or a stop is asked for (None), asking for a
 /// reading every `poll.every` when the device is polled.
 fn read_until_error(
-    port: &mut (impl Read + Write),
+    port: &mut impl serialport::SerialPort,
     reader: &mut LineReader,
     poll: Option<Poll>,
     outlet: &Outlet,
 ) -> Option<String> {
     let mut buf = [0u8; 4096];
     let mut next_poll = Instant::now();
+    // When DTR, dropped to ask for a reading, is to be raised again.
+    let mut raise_dtr: Option<Instant> = None;
     while !outlet.stopped() {
+        if raise_dtr.is_some_and(|at| Instant::now() >= at) {
+            raise_dtr = None;
+            if let Err(e) = port.write_data_terminal_ready(true) {
+                return Some(format!("cannot raise DTR ({e})"));
+            }
+        }
         if let Some(p) = poll
             && Instant::now() >= next_poll
         {
-            match port.write_all(p.request).and_then(|()| port.flush()) {
-                Ok(()) => {}
-                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::Interrupted) => {}
-                Err(e) => return Some(format!("cannot send the request ({e})")),
+            match p.request {
+                Request::Line(bytes) => match port.write_all(bytes).and_then(|()| port.flush()) {
+                    Ok(()) => {}
+                    Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::Interrupted) => {}
+                    Err(e) => return Some(format!("cannot send the request ({e})")),
+                },
+                Request::DtrPulse if raise_dtr.is_none() => {
+                    if let Err(e) = port.write_data_terminal_ready(false) {
+                        return Some(format!("cannot drop DTR to ask for a reading ({e})"));
+                    }
+                    raise_dtr = Some(Instant::now() + DTR_PULSE);
+                }
+                Request::DtrPulse => {}
             }
             // On schedule, or from now when a request was late (never a burst of them).
             next_poll = (next_poll + p.every).max(Instant::now());

@@ -45,6 +45,16 @@ pub enum SourceError {
     },
 }
 
+/// What a port's setting `key` takes.
+fn setting_range(key: &str) -> &'static str {
+    match key {
+        "bits" => "data bits must be 5, 6, 7 or 8",
+        "parity" => "parity must be none, even or odd",
+        "stop" => "stop bits must be 1 or 2",
+        _ => "request must be dtr or line",
+    }
+}
+
 /// What is wrong with one `--port` of several.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PortProblem {
@@ -73,9 +83,24 @@ pub enum PortProblem {
     /// `baud=` is outside `serial::BAUD_RANGE`.
     #[error("{0}")]
     Baud(Box<SourceError>),
-    /// An option other than `format=`, `baud=` or `poll=`.
-    #[error("'{0}' is not format=F, baud=N or poll=MS")]
+    /// An option other than those a port takes.
+    #[error(
+        "'{0}' is not format=F, baud=N, bits=5..8, parity=none|even|odd, stop=1|2, poll=MS or request=dtr"
+    )]
     Option(String),
+    /// `bits=`, `parity=`, `stop=` or `request=` with a value it does not take.
+    #[error("{key}={text}: {}", setting_range(key))]
+    Setting {
+        /// The key.
+        key: &'static str,
+        /// Its value as given.
+        text: String,
+    },
+    /// `request=dtr` for a gauge that is not a polled Sylvac.
+    #[error(
+        "request=dtr drops DTR to ask a Sylvac gauge for a reading: give it with format=sylvac and poll=MS"
+    )]
+    DtrRequest,
     /// `poll=` is not a number of ms in range.
     #[error("poll={0} must be a number of ms from 1 to 60000")]
     Poll(String),

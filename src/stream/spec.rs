@@ -4,7 +4,7 @@ use super::demo::{DemoGenerator, spawn_demo};
 use super::formats::DeviceFormat;
 use super::gauges::{GaugePort, spawn_gauges};
 use super::protocol::LineLayout;
-use super::serial::{Buffered, spawn_serial_as};
+use super::serial::{Buffered, Framing, Link, spawn_serial_as};
 use super::source::SourceHandle;
 use super::source_error::SourceError;
 use crate::model::{Profile, Robot};
@@ -83,7 +83,13 @@ impl SourceSpec {
         match self {
             SourceSpec::Serial { path, baud, format } => {
                 let layout = LineLayout::for_profile(profile);
-                spawn_serial_as(path, *baud, layout, *format, Buffered::Keep, None)
+                let link = Link {
+                    baud: *baud,
+                    framing: Framing::EIGHT_N_ONE,
+                    buffered: Buffered::Keep,
+                    poll: None,
+                };
+                spawn_serial_as(path, link, layout, *format)
             }
             SourceSpec::Gauges { ports, max_skew } => spawn_gauges(ports.clone(), *max_skew),
             SourceSpec::Demo { rate_hz, seed } => {

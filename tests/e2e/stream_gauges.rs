@@ -345,6 +345,92 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
             "a csv device sends on its own and has no request to poll it with",
         ),
         (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d1=/b", "--port", "d3=/c",
+            ],
+            "--port d1=/b: d1 has a port already (/a)",
+        ),
+        (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d2=/a", "--port", "d3=/c",
+            ],
+            "--port d2=/a: /a is the port of d1 already",
+        ),
+        (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d2=/b", "--port", "d7=/c",
+            ],
+            "--port d7=/c: d7 is not a reading of the profile single-3 (d1, d2, d3)",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a,bits=9",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c",
+            ],
+            "--port d1=/a,bits=9: bits=9: data bits must be 5, 6, 7 or 8",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a",
+                "--port",
+                "d2=/b,parity=mark",
+                "--port",
+                "d3=/c",
+            ],
+            "parity=mark: parity must be none, even or odd",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c,stop=0",
+            ],
+            "stop=0: stop bits must be 1 or 2",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a,format=sylvac,request=dtr",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c",
+            ],
+            "request=dtr drops DTR to ask a Sylvac gauge for a reading",
+        ),
+        (
+            vec!["stream", "--port", "d1=/a", "--data-bits", "4"],
+            "--data-bits must be 5, 6, 7 or 8 (got 4)",
+        ),
+        (
+            vec!["stream", "--port", "d1=/a", "--parity", "space"],
+            "--parity must be none, even or odd (got space)",
+        ),
+        (
+            vec!["stream", "--port", "d1=/a", "--stop-bits", "3"],
+            "--stop-bits must be 1 or 2 (got 3)",
+        ),
+        (
+            vec!["stream", "--port", "/dev/a", "--parity", "even"],
+            "--parity is for a gauge per channel",
+        ),
+        (
+            vec!["stream", "--demo", "--stop-bits", "2"],
+            "--stop-bits is of --port, not of --demo",
+        ),
+        (
             vec!["fake-device", "--polled"],
             "--polled: a csv device sends on its own",
         ),
@@ -462,4 +548,43 @@ fn one_gauge_unplugged_and_replugged_loses_no_row_of_the_other_two_and_the_statu
         assert_eq!(row["status"], "converged", "row {k}: {row:?}");
         assert!(!row["t_d2_s"].is_empty());
     }
+}
+
+#[test]
+fn each_ports_serial_settings_reach_it_and_a_dtr_request_is_tried() {
+    use crate::stream_pty::{Proc, pty_at};
+    use std::os::fd::AsRawFd;
+    let dir = TempDir::new("gauges-framing");
+    let links = links(&dir);
+    let ptys: Vec<_> = links.iter().map(|l| pty_at(l)).collect();
+    let port = |j: usize, own: &str| format!("--port=d{}={}{own}", j + 1, links[j].display());
+    let ports = [
+        port(0, ""),
+        port(1, ",stop=1"),
+        port(2, ",poll=50,request=dtr"),
+    ];
+    let logs = dir.path().join("logs");
+    let mut args = vec!["stream", "--format", "sylvac", "--duration", "2"];
+    args.extend(ports.iter().map(String::as_str));
+    args.extend(["--log-dir", logs.to_str().unwrap()]);
+    let mut logger = Proc::start(&args);
+    logger.wait_for(": connected", 2);
+    // A pseudo-terminal keeps 8 data bits and no parity whatever it is told; its stop bits
+    // are the port's as opened: a Sylvac's 2 by default, 1 where the port says so.
+    let stop_bits = |j: usize| {
+        let (_, slave) = &ptys[j];
+        // SAFETY: tcgetattr on a descriptor the port owns, into a termios of its own.
+        let mut t: libc::termios = unsafe { std::mem::zeroed() };
+        assert_eq!(unsafe { libc::tcgetattr(slave.as_raw_fd(), &mut t) }, 0);
+        if t.c_cflag & libc::CSTOPB != 0 { 2 } else { 1 }
+    };
+    let opened =
+        crate::support::wait_until(Duration::from_secs(10), Duration::from_millis(10), || {
+            stop_bits(0) == 2
+        });
+    assert!(opened, "d1 was not opened with 2 stop bits");
+    assert_eq!(stop_bits(1), 1);
+    // The DTR request is made: a pseudo-terminal has no modem lines, and says so.
+    logger.wait_for("cannot drop DTR to ask for a reading", 1);
+    assert!(logger.wait_exit().success(), "{:?}", logger.seen);
 }
