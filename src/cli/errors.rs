@@ -15,6 +15,7 @@ macro_rules! message_of {
 
 message_of!(
     crate::stream::SourceError,
+    crate::stream::settings::SettingsError,
     crate::estimate::calibrate::FitListError,
     crate::session::console::StdoutError,
     crate::stream::fake_device::FakeDeviceError,

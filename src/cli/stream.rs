@@ -15,6 +15,7 @@ use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::gauges::gauge_ports;
 use crate::stream::ports::describe_all;
 use crate::stream::serial::DEFAULT_BAUD;
+use crate::stream::settings::{Settings, settings_path};
 use crate::stream::{SourceEvent, SourceHandle, SourceSpec};
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -133,6 +134,7 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         estimator: args.fit.options()?,
         slack: args.fit.slack(None)?,
         emit: args.emit.as_deref().map(FeedTarget::parse).transpose()?,
+        remember: settings_path(),
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
     let incomplete = match summary.counts.incomplete {
@@ -193,6 +195,9 @@ pub struct StreamOptions {
     pub slack: crate::estimate::SlackChoice,
     /// Where `--emit` sends each row, when it was given.
     pub emit: Option<FeedTarget>,
+    /// The settings file the ports are remembered in once they give a whole sample (None:
+    /// not remembered).
+    pub remember: Option<PathBuf>,
 }
 
 /// How a stream ended.
@@ -247,6 +252,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             .is_some_and(|s| clock.elapsed().as_secs_f64() >= s)
     };
     let mut ended = false;
+    let mut remembered = false;
     let mut rows: Vec<LogRow> = Vec::with_capacity(BATCH);
     while !ended
         && !stop.load(Ordering::Relaxed)
@@ -276,6 +282,12 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             let Some(event) = pending.pop_front() else {
                 break;
             };
+            if let (false, SourceEvent::Sample { sample, .. }) = (remembered, &event)
+                && sample.missing().is_empty()
+            {
+                remembered = true;
+                remember_ports(opts);
+            }
             let behind = |received: OffsetDateTime| {
                 let lag = OffsetDateTime::now_utc() - received;
                 lag > MAX_LAG
@@ -326,6 +338,18 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         seconds: clock.elapsed().as_secs_f64(),
         feed: feed.map(Feed::finish),
     })
+}
+
+/// Remembers the ports of `opts.source` in the settings file: they gave a whole sample. A
+/// file that cannot be written, or is not settings (kept as it is), is one line on stderr;
+/// the stream goes on.
+fn remember_ports(opts: &StreamOptions) {
+    let (Some(path), Some(settings)) = (&opts.remember, Settings::of_source(&opts.source)) else {
+        return;
+    };
+    if let Err(e) = crate::stream::settings::save(path, &settings) {
+        note(&format!("cablescope: {e}"));
+    }
 }
 
 /// Turns one event into a row for `rows` (or an errors-log line), sent to the feed as soon as

@@ -10,6 +10,7 @@ pub mod ports;
 pub mod protocol;
 pub mod replay;
 pub mod serial;
+pub mod settings;
 pub mod source;
 pub mod source_error;
 pub mod spec;

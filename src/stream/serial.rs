@@ -48,6 +48,15 @@ impl Parity {
         }
     }
 
+    /// `none`, `odd` or `even`, as `parity=` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Parity::None => "none",
+            Parity::Odd => "odd",
+            Parity::Even => "even",
+        }
+    }
+
     /// `N`, `O` or `E`, as in `7E2`.
     pub fn letter(self) -> char {
         match self {

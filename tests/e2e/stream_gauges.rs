@@ -588,3 +588,75 @@ fn each_ports_serial_settings_reach_it_and_a_dtr_request_is_tried() {
     logger.wait_for("cannot drop DTR to ask for a reading", 1);
     assert!(logger.wait_exit().success(), "{:?}", logger.seen);
 }
+
+#[test]
+fn the_ports_that_gave_a_sample_are_remembered_and_a_broken_settings_file_is_kept() {
+    use crate::support::output;
+    let dir = TempDir::new("gauges-remember");
+    let links = links(&dir);
+    let _devices: Vec<Device> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let channel = format!("d{}", j + 1);
+            device(
+                l,
+                &["--format", "sylvac", "--channel", &channel, "--rate", "50"],
+            )
+        })
+        .collect();
+    let config = dir.path().join("config");
+    let settings = config.join("cablescope/settings.toml");
+    let run = |ports: &[String], name: &str| {
+        let mut c = Command::new(BIN);
+        c.env("XDG_CONFIG_HOME", &config)
+            .args(["stream", "--format", "sylvac", "--samples", "5"])
+            .args(ports.iter().map(|p| format!("--port={p}")))
+            .arg("--log-dir")
+            .arg(dir.path().join(name));
+        let out = output(&mut c);
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let ports: Vec<String> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| format!("d{}={}", j + 1, l.display()))
+        .collect();
+    // Refused (d1 twice): nothing opened, nothing remembered.
+    let twice = [&ports[..], &ports[..1]].concat();
+    assert_eq!(run(&twice, "refused").0, Some(2));
+    assert!(!settings.exists());
+    let (code, err) = run(&ports, "first");
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&settings).unwrap();
+    for l in &links {
+        assert!(
+            text.contains(&format!("path = \"{}\"", l.display())),
+            "{text}"
+        );
+    }
+    assert!(
+        text.contains("format = \"sylvac\"") && text.contains("baud = 4800"),
+        "{text}"
+    );
+    assert!(
+        text.contains("parity = \"even\"") && text.contains("stop_bits = 2"),
+        "{text}"
+    );
+
+    // An edit that broke it: said in one line, the stream goes on, the file stays as it is.
+    let broken = text.replace("baud = 4800", "baud = fast");
+    std::fs::write(&settings, &broken).unwrap();
+    let (code, err) = run(&ports, "second");
+    assert_eq!(code, Some(0), "{err}");
+    let said: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("settings.toml"))
+        .collect();
+    assert_eq!(said.len(), 1, "{err}");
+    assert!(said[0].contains("not overwritten"), "{err}");
+    assert_eq!(std::fs::read_to_string(&settings).unwrap(), broken);
+}

@@ -35,7 +35,7 @@ impl Proc {
         // A pty's descriptors must not leak into a child of a test running alongside (the
         // master would never close): made and started under the binary's one spawn lock.
         let _guard = support::spawn_lock();
-        let mut child = Command::new(BIN)
+        let mut child = support::isolated(&mut Command::new(BIN))
             .args(args)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())

@@ -17,17 +17,34 @@ pub fn spawn_lock() -> MutexGuard<'static, ()> {
     SPAWN.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The settings folder of every program the tests start (`XDG_CONFIG_HOME`), one per test
+/// process: what `stream` remembers never reaches the tester's own `~/.config`.
+pub fn test_config_home() -> PathBuf {
+    std::env::temp_dir().join(format!("cablescope-test-config-{}", std::process::id()))
+}
+
+/// `command` with [`test_config_home`] as its settings folder, unless it sets its own.
+pub fn isolated(command: &mut Command) -> &mut Command {
+    if !command
+        .get_envs()
+        .any(|(k, _)| k == std::ffi::OsStr::new("XDG_CONFIG_HOME"))
+    {
+        command.env("XDG_CONFIG_HOME", test_config_home());
+    }
+    command
+}
+
 /// Starts `command` under [`spawn_lock`].
 pub fn spawn(command: &mut Command) -> Child {
     let _guard = spawn_lock();
-    command.spawn().expect("the command starts")
+    isolated(command).spawn().expect("the command starts")
 }
 
 /// Runs `command` to its end (started under [`spawn_lock`]).
 pub fn output(command: &mut Command) -> Output {
     let child = {
         let _guard = spawn_lock();
-        command
+        isolated(command)
             .stdin(std::process::Stdio::null())
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
