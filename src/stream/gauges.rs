@@ -253,16 +253,7 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
             p.format,
         )?);
     }
-    let board = PortBoard::new(
-        ports
-            .iter()
-            .map(|p| PortState {
-                channel: p.channel.name(),
-                path: p.path.clone(),
-                link: Link::Opening,
-            })
-            .collect(),
-    );
+    let board = board_of(&ports);
     let shown = board.clone();
     let handle = SourceHandle::spawn(&label, move |outlet| {
         let mut gauges = Assembler::new(&ports, max_skew, board);
@@ -272,6 +263,20 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
         }
     })?;
     Ok(handle.with_ports(shown))
+}
+
+/// The states of `ports`, every one opening.
+fn board_of(ports: &[GaugePort]) -> PortBoard {
+    PortBoard::new(
+        ports
+            .iter()
+            .map(|p| PortState {
+                channel: p.channel.name(),
+                path: p.path.clone(),
+                link: Link::Opening,
+            })
+            .collect(),
+    )
 }
 
 /// The latest reading of each gauge and whether the last sample used it.
@@ -657,16 +662,7 @@ mod tests {
     #[test]
     fn an_unplugged_gauge_is_missing_from_the_samples_of_the_others_until_it_reads_again() {
         let ports = three_gauges();
-        let board = PortBoard::new(
-            ports
-                .iter()
-                .map(|p| PortState {
-                    channel: p.channel.name(),
-                    path: p.path.clone(),
-                    link: Link::Opening,
-                })
-                .collect(),
-        );
+        let board = board_of(&ports);
         let mut a = Assembler::new(&ports, Duration::from_millis(100), board.clone());
         for k in 0..3 {
             read(&mut a, k, 0, k as f64);
