@@ -8,13 +8,15 @@ use super::{profile, stop_on_signals};
 use crate::model::Profile;
 use crate::session::console::note;
 use crate::session::{
-    ErrorsLog, Feed, FeedCounts, FeedTarget, LogRow, MAX_LAG, Pipeline, SessionLog, StreamCounts,
-    TareKind,
+    Columns, ErrorsLog, Feed, FeedCounts, FeedTarget, LogRow, MAX_LAG, Pipeline, SessionLog,
+    StreamCounts, TareKind,
 };
 use crate::stream::demo::DEFAULT_RATE;
-use crate::stream::gauges::{PortDefaults, gauge_ports};
+use crate::stream::gauges::gauge_ports;
+use crate::stream::ports::describe_all;
 use crate::stream::serial::DEFAULT_BAUD;
-use crate::stream::{SourceEvent, SourceSpec};
+use crate::stream::settings::{Settings, settings_path};
+use crate::stream::{SourceEvent, SourceHandle, SourceSpec};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -61,6 +63,8 @@ pub struct StreamArgs {
 pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     let mut profile = profile(g.profile_or_default())?;
     let format = args.device.device_format()?;
+    // Checked whatever the source, so that a bad value is named before anything else.
+    let defaults = args.device.port_defaults(format, g.baud)?;
     let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
     let source = match (g.port.first(), g.demo) {
         (Some(_), true) => return Err("give either --port or --demo, not both".into()),
@@ -69,27 +73,15 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             return Err("--rate is the rate of --demo; a port streams at its own rate".into());
         }
         (Some(_), false) if gauges => SourceSpec::Gauges {
-            ports: gauge_ports(
-                &g.port,
-                &profile,
-                PortDefaults {
-                    format,
-                    baud: g.baud,
-                    poll: args.device.poll()?,
-                },
-            )?,
+            ports: gauge_ports(&g.port, &profile, defaults)?,
             max_skew: args.device.max_skew()?,
         },
         (Some(path), false) => {
-            for (given, flag) in [
-                (args.device.max_skew_ms.is_some(), "--max-skew-ms"),
-                (args.device.poll.is_some(), "--poll"),
-            ] {
-                if given {
-                    return Err(format!(
-                        "{flag} is for a gauge per channel (--port CH=PATH ...)"
-                    ));
-                }
+            if let Some(flag) = args.device.gauge_options_given().first() {
+                return Err(format!(
+                    "{flag} is for a gauge per channel (--port CH=PATH ...); a port of every \
+                     channel opens 8N1"
+                ));
             }
             if format.one_reading() && profile.channels().len() > 1 {
                 return Err(format!(
@@ -108,13 +100,13 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
             }
-            if args.device.format.is_some()
-                || args.device.max_skew_ms.is_some()
-                || args.device.poll.is_some()
+            if let Some(flag) = args.device.format.as_ref().map(|_| "--format").or(args
+                .device
+                .gauge_options_given()
+                .first()
+                .copied())
             {
-                return Err(
-                    "--format, --max-skew-ms and --poll are of --port, not of --demo".into(),
-                );
+                return Err(format!("{flag} is of --port, not of --demo"));
             }
             SourceSpec::Demo {
                 rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
@@ -142,12 +134,20 @@ pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
         estimator: args.fit.options()?,
         slack: args.fit.slack(None)?,
         emit: args.emit.as_deref().map(FeedTarget::parse).transpose()?,
+        remember: settings_path(),
     };
     let summary = run_stream(&opts, &stop_on_signals()?)?;
+    let incomplete = match summary.counts.incomplete {
+        0 => String::new(),
+        n => format!(", {n} without the reading of a gauge that was out"),
+    };
     note(&format!(
-        "cablescope: {} rows ({} not estimated in time, {} refused) in {:.1} s to {}; {} bad lines in {}",
+        "cablescope: {} rows ({} not estimated in time{incomplete}, {} refused) in {:.1} s to {}; {} bad lines in {}",
         summary.counts.rows,
-        summary.counts.not_estimated,
+        summary
+            .counts
+            .not_estimated
+            .saturating_sub(summary.counts.incomplete),
         summary.counts.refused,
         summary.seconds,
         summary.csv.display(),
@@ -195,6 +195,9 @@ pub struct StreamOptions {
     pub slack: crate::estimate::SlackChoice,
     /// Where `--emit` sends each row, when it was given.
     pub emit: Option<FeedTarget>,
+    /// The settings file the ports are remembered in once they give a whole sample (None:
+    /// not remembered).
+    pub remember: Option<PathBuf>,
 }
 
 /// How a stream ended.
@@ -228,8 +231,11 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
     if let Some(kind) = opts.tare {
         pipeline.request_tare(kind);
     }
-    let mut log =
-        SessionLog::create(&opts.log_dir, started, &opts.profile).map_err(|e| e.to_string())?;
+    // A sample assembled from a gauge per channel keeps each reading's reception time.
+    let columns = Columns::for_profile(&opts.profile)
+        .with_received(matches!(opts.source, SourceSpec::Gauges { .. }));
+    let mut log = SessionLog::create_with(&opts.log_dir, started, &opts.profile, columns)
+        .map_err(|e| e.to_string())?;
     let mut errors = ErrorsLog::create(log.path()).map_err(|e| e.to_string())?;
     let mut feed = opts.emit.as_ref().map(Feed::open).transpose()?;
     let source = opts
@@ -246,6 +252,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             .is_some_and(|s| clock.elapsed().as_secs_f64() >= s)
     };
     let mut ended = false;
+    let mut remembered = false;
     let mut rows: Vec<LogRow> = Vec::with_capacity(BATCH);
     while !ended
         && !stop.load(Ordering::Relaxed)
@@ -275,6 +282,12 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             let Some(event) = pending.pop_front() else {
                 break;
             };
+            if let (false, SourceEvent::Sample { sample, .. }) = (remembered, &event)
+                && sample.missing().is_empty()
+            {
+                remembered = true;
+                remember_ports(opts);
+            }
             let behind = |received: OffsetDateTime| {
                 let lag = OffsetDateTime::now_utc() - received;
                 lag > MAX_LAG
@@ -299,7 +312,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
         rows.clear();
-        status.tick(&pipeline, clock.elapsed().as_secs_f64(), &label);
+        status.tick(&pipeline, clock.elapsed().as_secs_f64(), &label, &source);
     }
     source.stop();
     // A stop by signal: what was received is still logged, not estimated (no silent drop).
@@ -317,7 +330,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         }
         log.append_all(&rows).map_err(|e| e.to_string())?;
     }
-    status.tick(&pipeline, f64::INFINITY, &label);
+    status.tick(&pipeline, f64::INFINITY, &label, &source);
     Ok(StreamSummary {
         csv: log.path().to_path_buf(),
         errors_log: errors.path().to_path_buf(),
@@ -325,6 +338,18 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         seconds: clock.elapsed().as_secs_f64(),
         feed: feed.map(Feed::finish),
     })
+}
+
+/// Remembers the ports of `opts.source` in the settings file: they gave a whole sample. A
+/// file that cannot be written, or is not settings (kept as it is), is one line on stderr;
+/// the stream goes on.
+fn remember_ports(opts: &StreamOptions) {
+    let (Some(path), Some(settings)) = (&opts.remember, Settings::of_source(&opts.source)) else {
+        return;
+    };
+    if let Err(e) = crate::stream::settings::save(path, &settings) {
+        note(&format!("cablescope: {e}"));
+    }
 }
 
 /// Turns one event into a row for `rows` (or an errors-log line), sent to the feed as soon as
@@ -392,8 +417,9 @@ impl StatusLine {
         }
     }
 
-    /// Prints when a second has passed (and once more at the end, `now_s` infinite).
-    fn tick(&mut self, pipeline: &Pipeline, now_s: f64, label: &str) {
+    /// Prints when a second has passed (and once more at the end, `now_s` infinite), with
+    /// what each port of a gauge per channel is doing.
+    fn tick(&mut self, pipeline: &Pipeline, now_s: f64, label: &str, source: &SourceHandle) {
         if !self.enabled || now_s < self.next_s {
             return;
         }
@@ -414,8 +440,11 @@ impl StatusLine {
                     .join(" ")
             },
         );
+        let ports = source
+            .ports()
+            .map_or_else(String::new, |p| format!("; ports {}", describe_all(&p)));
         note(&format!(
-            "{label}: {} samples{}, {} bad lines, {} not estimated, {} refused, T = {tensions} N",
+            "{label}: {} samples{}, {} bad lines, {} not estimated, {} refused, T = {tensions} N{ports}",
             c.rows,
             if final_line {
                 " (end)".to_string()

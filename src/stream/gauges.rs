@@ -6,8 +6,12 @@
 //! log), never mixed into one sample.
 
 use super::formats::DeviceFormat;
+use super::ports::{Link, PortBoard, PortState};
 use super::protocol::{LineError, LineLayout};
-use super::serial::{Buffered, DEFAULT_BAUD, Poll, spawn_serial_as};
+use super::serial::{
+    Buffered, Framing, Parity, Poll, Request, parse_data_bits, parse_stop_bits, serial_defaults,
+    spawn_serial_as,
+};
 use super::source::{Outlet, SourceEvent, SourceHandle};
 use super::source_error::{PortProblem, SourceError};
 use crate::model::{ChannelKind, Profile};
@@ -34,6 +38,11 @@ pub struct GaugePort {
     pub format: DeviceFormat,
     /// How often the gauge is asked for a reading (None: it sends on its own).
     pub poll: Option<Duration>,
+    /// Data bits, parity and stop bits.
+    pub framing: Framing,
+    /// Whether a poll drops DTR (`request=dtr`, a Sylvac's other request) instead of
+    /// writing the format's request line.
+    pub by_dtr: bool,
 }
 
 impl GaugePort {
@@ -41,17 +50,43 @@ impl GaugePort {
     pub fn label(&self) -> String {
         format!("{}={}", self.channel.name(), self.path)
     }
+
+    /// How its port is opened and read: what the gauge sent before each open is dropped
+    /// (its age is unknown), and a polled gauge is asked by its format's line or by DTR.
+    pub fn link(&self) -> super::serial::Link {
+        let request = match (self.by_dtr, self.format.request()) {
+            (true, _) => Some(Request::DtrPulse),
+            (false, line) => line.map(Request::Line),
+        };
+        super::serial::Link {
+            baud: self.baud,
+            framing: self.framing,
+            buffered: Buffered::Discard,
+            poll: self
+                .poll
+                .zip(request)
+                .map(|(every, request)| Poll { every, request }),
+        }
+    }
 }
 
-/// How each port talks unless it says otherwise (`--format`, `--baud`, `--poll`).
+/// How each port talks unless it says otherwise (`--format`, `--baud`, `--poll`,
+/// `--data-bits`, `--parity`, `--stop-bits`); what none says is the format's own
+/// ([`serial_defaults`]: a Mitutoyo gauge 9600 8N1, a Sylvac 4800 7E2).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PortDefaults {
     /// The line format.
     pub format: DeviceFormat,
-    /// The baud rate (None: [`DEFAULT_BAUD`]).
+    /// The baud rate (None: the format's).
     pub baud: Option<u32>,
     /// How often a gauge is asked for a reading (None: it sends on its own).
     pub poll: Option<Duration>,
+    /// Data bits (None: the format's).
+    pub data_bits: Option<u8>,
+    /// Parity (None: the format's).
+    pub parity: Option<Parity>,
+    /// Stop bits (None: the format's).
+    pub stop_bits: Option<u8>,
 }
 
 /// The range of `--poll` and `poll=` \[ms\].
@@ -67,8 +102,9 @@ pub fn parse_poll_ms(text: &str) -> Option<Duration> {
         .map(|ms| Duration::from_secs_f64(ms / 1e3))
 }
 
-/// The gauges of `--port CH=PATH[,format=F][,baud=N][,poll=MS]` (one per channel of
-/// `profile`, each channel once), `defaults` for a port that does not give its own.
+/// The gauges of `--port CH=PATH[,format=F][,baud=N][,bits=B][,parity=P][,stop=S]
+/// [,poll=MS][,request=dtr]` (one per channel of `profile`, each channel once), `defaults` for
+/// a port that does not give its own.
 pub fn gauge_ports(
     specs: &[String],
     profile: &Profile,
@@ -98,29 +134,49 @@ pub fn gauge_ports(
         if path.is_empty() {
             return Err(refuse(PortProblem::NoPath(channel)));
         }
-        let mut port = GaugePort {
-            channel: kinds[k],
-            path,
-            baud: defaults.baud.unwrap_or(DEFAULT_BAUD),
-            format: defaults.format,
-            poll: defaults.poll,
-        };
+        let mut format = defaults.format;
+        let mut baud = defaults.baud;
+        let (mut data_bits, mut parity, mut stop_bits) =
+            (defaults.data_bits, defaults.parity, defaults.stop_bits);
+        let mut poll = defaults.poll;
+        let mut by_dtr = false;
         for option in parts {
+            let bad = |key: &'static str, text: &str| {
+                refuse(PortProblem::Setting {
+                    key,
+                    text: text.to_string(),
+                })
+            };
             match option.trim().split_once('=') {
                 Some(("format", f)) => {
-                    port.format = DeviceFormat::parse(f)
+                    format = DeviceFormat::parse(f)
                         .map_err(|e| refuse(PortProblem::Format(Box::new(e))))?
                 }
                 Some(("baud", b)) => {
-                    port.baud = b
+                    let given = b
                         .trim()
                         .parse()
                         .map_err(|_| refuse(PortProblem::BaudNotANumber(b.to_string())))?;
-                    super::serial::check_baud(port.baud)
+                    super::serial::check_baud(given)
                         .map_err(|e| refuse(PortProblem::Baud(Box::new(e))))?;
+                    baud = Some(given);
                 }
+                Some(("bits", b)) => {
+                    data_bits = Some(parse_data_bits(b).ok_or_else(|| bad("bits", b))?);
+                }
+                Some(("parity", p)) => {
+                    parity = Some(Parity::parse(p).ok_or_else(|| bad("parity", p))?)
+                }
+                Some(("stop", b)) => {
+                    stop_bits = Some(parse_stop_bits(b).ok_or_else(|| bad("stop", b))?);
+                }
+                Some(("request", r)) => match r.trim().to_ascii_lowercase().as_str() {
+                    "dtr" => by_dtr = true,
+                    "line" => by_dtr = false,
+                    _ => return Err(bad("request", r)),
+                },
                 Some(("poll", ms)) => {
-                    port.poll = Some(
+                    poll = Some(
                         parse_poll_ms(ms)
                             .ok_or_else(|| refuse(PortProblem::Poll(ms.to_string())))?,
                     );
@@ -128,9 +184,26 @@ pub fn gauge_ports(
                 _ => return Err(refuse(PortProblem::Option(option.to_string()))),
             }
         }
-        if port.poll.is_some() && port.format.request().is_none() {
-            return Err(refuse(PortProblem::NotPolled(port.format.name())));
+        if poll.is_some() && format.request().is_none() {
+            return Err(refuse(PortProblem::NotPolled(format.name())));
         }
+        if by_dtr && (format != DeviceFormat::Sylvac || poll.is_none()) {
+            return Err(refuse(PortProblem::DtrRequest));
+        }
+        let (format_baud, format_framing) = serial_defaults(format);
+        let port = GaugePort {
+            channel: kinds[k],
+            path,
+            baud: baud.unwrap_or(format_baud),
+            format,
+            poll,
+            framing: Framing {
+                data_bits: data_bits.unwrap_or(format_framing.data_bits),
+                parity: parity.unwrap_or(format_framing.parity),
+                stop_bits: stop_bits.unwrap_or(format_framing.stop_bits),
+            },
+            by_dtr,
+        };
         if let Some(other) = ports.iter().find(|p| p.channel == port.channel) {
             return Err(refuse(PortProblem::ChannelTwice {
                 channel,
@@ -163,7 +236,8 @@ pub fn gauge_ports(
 }
 
 /// Starts every gauge of `ports` (in the profile's channel order) and the thread that makes
-/// their readings samples, refusing one spread over more than `max_skew`.
+/// their readings samples, refusing one spread over more than `max_skew`. The handle's
+/// [`SourceHandle::ports`] says what each port is doing.
 pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Result<SourceHandle> {
     let label = ports
         .iter()
@@ -174,21 +248,35 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
     for p in &ports {
         sources.push(spawn_serial_as(
             &p.path,
-            p.baud,
+            p.link(),
             LineLayout::of(&[p.channel]),
             p.format,
-            Buffered::Discard,
-            p.poll
-                .zip(p.format.request())
-                .map(|(every, request)| Poll { every, request }),
         )?);
     }
-    SourceHandle::spawn(&label, move |outlet| {
-        assemble(&ports, &sources, max_skew, &outlet);
+    let board = board_of(&ports);
+    let shown = board.clone();
+    let handle = SourceHandle::spawn(&label, move |outlet| {
+        let mut gauges = Assembler::new(&ports, max_skew, board);
+        gauges.run(&sources, &outlet);
         for s in sources {
             s.join();
         }
-    })
+    })?;
+    Ok(handle.with_ports(shown))
+}
+
+/// The states of `ports`, every one opening.
+fn board_of(ports: &[GaugePort]) -> PortBoard {
+    PortBoard::new(
+        ports
+            .iter()
+            .map(|p| PortState {
+                channel: p.channel.name(),
+                path: p.path.clone(),
+                link: Link::Opening,
+            })
+            .collect(),
+    )
 }
 
 /// The latest reading of each gauge and whether the last sample used it.
@@ -198,140 +286,193 @@ struct Latest {
     fresh: bool,
 }
 
-fn assemble(ports: &[GaugePort], sources: &[SourceHandle], max_skew: Duration, outlet: &Outlet) {
-    let mut latest: Vec<Option<Latest>> = ports.iter().map(|_| None).collect();
-    let mut ended = vec![false; ports.len()];
-    let mut samples = 0u64;
-    while !outlet.stopped() && !ended.iter().all(|e| *e) {
-        let mut idle = true;
-        for (k, source) in sources.iter().enumerate() {
-            while let Ok(event) = source.events().try_recv() {
-                idle = false;
-                let name = ports[k].channel.name();
-                let forward = match event {
-                    SourceEvent::Sample {
-                        received, sample, ..
-                    } => {
-                        if let Some(&value) = sample.values.first() {
-                            latest[k] = Some(Latest {
-                                value,
-                                received,
-                                fresh: true,
-                            });
-                        }
-                        sample_of(ports, &mut latest, max_skew, &mut samples)
-                    }
-                    SourceEvent::BadLine {
-                        received,
-                        line_no,
-                        bytes,
-                        error,
-                    } => {
-                        let mut tagged = format!("[{name} line {line_no}] ").into_bytes();
-                        tagged.extend_from_slice(&bytes);
-                        Some(SourceEvent::BadLine {
-                            received,
-                            line_no,
-                            bytes: tagged,
-                            error,
-                        })
-                    }
-                    SourceEvent::Connected(what) => {
-                        Some(SourceEvent::Connected(format!("{name} {what}")))
-                    }
-                    SourceEvent::Disconnected(why) => {
-                        // A reading from before the outage never joins one from after it.
-                        latest[k] = None;
-                        Some(SourceEvent::Disconnected(format!("{name}: {why}")))
-                    }
-                    SourceEvent::Ended => {
+/// The readings of every gauge on their way to samples: a sample is made when every gauge
+/// that is not out has a fresh reading; the readings of an out gauge are missing from it (the
+/// row is logged, not estimated), so an unplugged gauge never costs the others a row.
+struct Assembler<'a> {
+    ports: &'a [GaugePort],
+    max_skew: Duration,
+    latest: Vec<Option<Latest>>,
+    links: Vec<Link>,
+    board: PortBoard,
+    samples: u64,
+}
+
+impl<'a> Assembler<'a> {
+    fn new(ports: &'a [GaugePort], max_skew: Duration, board: PortBoard) -> Assembler<'a> {
+        Assembler {
+            ports,
+            max_skew,
+            latest: ports.iter().map(|_| None).collect(),
+            links: vec![Link::Opening; ports.len()],
+            board,
+            samples: 0,
+        }
+    }
+
+    fn set_link(&mut self, k: usize, link: Link) {
+        if self.links[k] != link {
+            self.board.set(k, link.clone());
+            self.links[k] = link;
+        }
+    }
+
+    fn run(&mut self, sources: &[SourceHandle], outlet: &Outlet) {
+        let mut ended = vec![false; sources.len()];
+        let mut out = Vec::new();
+        while !outlet.stopped() && !ended.iter().all(|e| *e) {
+            let mut idle = true;
+            for (k, source) in sources.iter().enumerate() {
+                while let Ok(event) = source.events().try_recv() {
+                    idle = false;
+                    if matches!(event, SourceEvent::Ended) {
                         ended[k] = true;
-                        None
                     }
-                };
-                if let Some(e) = forward
-                    && !outlet.send(e)
-                {
-                    return;
+                    self.take(k, event, &mut out);
+                    if !out.drain(..).all(|e| outlet.send(e)) {
+                        return;
+                    }
                 }
             }
-        }
-        if idle && !outlet.sleep(Duration::from_millis(1)) {
-            return;
+            if idle && !outlet.sleep(Duration::from_millis(1)) {
+                return;
+            }
         }
     }
-}
 
-/// The sample of the latest readings once every gauge has a fresh one: accepted when they
-/// were received within `max_skew`, else a bad line that says how far apart.
-fn sample_of(
-    ports: &[GaugePort],
-    latest: &mut [Option<Latest>],
-    max_skew: Duration,
-    samples: &mut u64,
-) -> Option<SourceEvent> {
-    if !latest.iter().all(|l| l.as_ref().is_some_and(|l| l.fresh)) {
-        return None;
+    /// Takes one event of gauge `k`; what goes on to the consumer into `out`.
+    fn take(&mut self, k: usize, event: SourceEvent, out: &mut Vec<SourceEvent>) {
+        let name = self.ports[k].channel.name();
+        let forward = match event {
+            SourceEvent::Sample {
+                received, sample, ..
+            } => {
+                let Some(&value) = sample.values.first() else {
+                    return;
+                };
+                self.latest[k] = Some(Latest {
+                    value,
+                    received,
+                    fresh: true,
+                });
+                self.set_link(k, Link::Live);
+                self.sample()
+            }
+            SourceEvent::BadLine {
+                received,
+                line_no,
+                bytes,
+                error,
+            } => {
+                let mut tagged = format!("[{name} line {line_no}] ").into_bytes();
+                tagged.extend_from_slice(&bytes);
+                Some(SourceEvent::BadLine {
+                    received,
+                    line_no,
+                    bytes: tagged,
+                    error,
+                })
+            }
+            SourceEvent::Connected(what) => {
+                if let Link::Out { since, .. } = self.links[k] {
+                    self.set_link(
+                        k,
+                        Link::Out {
+                            since,
+                            reconnected: true,
+                        },
+                    );
+                }
+                Some(SourceEvent::Connected(format!("{name} {what}")))
+            }
+            SourceEvent::Disconnected(why) => {
+                // A reading from before the outage never joins one from after it.
+                self.latest[k] = None;
+                if self.links[k].waited_for() {
+                    self.set_link(
+                        k,
+                        Link::Out {
+                            since: OffsetDateTime::now_utc(),
+                            reconnected: false,
+                        },
+                    );
+                }
+                // The outage is reported first; then, as the others may have been waiting
+                // for it, the sample of their readings without it.
+                out.push(SourceEvent::Disconnected(format!("{name}: {why}")));
+                self.sample()
+            }
+            SourceEvent::Ended => None,
+        };
+        out.extend(forward);
     }
-    let readings: Vec<&Latest> = latest.iter().flatten().collect();
-    let (first, last) = readings
-        .iter()
-        .enumerate()
-        .fold((0, 0), |(lo, hi), (k, l)| {
-            (
-                if l.received < readings[lo].received {
-                    k
-                } else {
-                    lo
+
+    /// The sample of the latest readings once every gauge not out has a fresh one (an out
+    /// gauge's reading NaN, its reception time None): accepted when they were received
+    /// within `max_skew`, else a bad line that says how far apart.
+    fn sample(&mut self) -> Option<SourceEvent> {
+        let present: Vec<usize> = (0..self.ports.len())
+            .filter(|&k| self.links[k].waited_for())
+            .collect();
+        let fresh = |k: &usize| self.latest[*k].as_ref().is_some_and(|l| l.fresh);
+        if present.is_empty() || !present.iter().all(fresh) {
+            return None;
+        }
+        let received_at = |k: usize| self.latest[k].as_ref().map(|l| l.received);
+        let first = *present.iter().min_by_key(|&&k| received_at(k))?;
+        let last = *present.iter().max_by_key(|&&k| received_at(k))?;
+        let (t_first, received) = (received_at(first)?, received_at(last)?);
+        let mut values = vec![f64::NAN; self.ports.len()];
+        let mut received_each = vec![None; self.ports.len()];
+        for &k in &present {
+            if let Some(l) = self.latest[k].as_mut() {
+                values[k] = l.value;
+                received_each[k] = Some(l.received);
+                l.fresh = false;
+            }
+        }
+        self.samples += 1;
+        let spread_ms = (received - t_first).as_seconds_f64() * 1e3;
+        let max_ms = self.max_skew.as_secs_f64() * 1e3;
+        if spread_ms > max_ms {
+            let text = self
+                .ports
+                .iter()
+                .zip(&values)
+                .map(|(p, v)| match v.is_finite() {
+                    true => format!("{}={v}", p.channel.name()),
+                    false => format!("{}=(out)", p.channel.name()),
+                })
+                .collect::<Vec<_>>()
+                .join(" ");
+            return Some(SourceEvent::BadLine {
+                received,
+                line_no: self.samples,
+                bytes: text.into_bytes(),
+                error: LineError::Skew {
+                    spread_ms,
+                    max_ms,
+                    first: self.ports[first].channel.name(),
+                    last: self.ports[last].channel.name(),
                 },
-                if l.received > readings[hi].received {
-                    k
-                } else {
-                    hi
-                },
-            )
-        });
-    let spread = readings[last].received - readings[first].received;
-    let values: Vec<f64> = readings.iter().map(|l| l.value).collect();
-    let received = readings[last].received;
-    for l in latest.iter_mut().flatten() {
-        l.fresh = false;
-    }
-    *samples += 1;
-    let spread_ms = spread.as_seconds_f64() * 1e3;
-    if spread_ms > max_skew.as_secs_f64() * 1e3 {
-        let text = ports
-            .iter()
-            .zip(&values)
-            .map(|(p, v)| format!("{}={v}", p.channel.name()))
-            .collect::<Vec<_>>()
-            .join(" ");
-        return Some(SourceEvent::BadLine {
+            });
+        }
+        Some(SourceEvent::Sample {
             received,
-            line_no: *samples,
-            bytes: text.into_bytes(),
-            error: LineError::Skew {
-                spread_ms,
-                max_ms: max_skew.as_secs_f64() * 1e3,
-                first: ports[first].channel.name(),
-                last: ports[last].channel.name(),
+            line_no: self.samples,
+            sample: Sample {
+                device_time: None,
+                values,
+                received_each,
             },
-        });
+            applied_n: None,
+        })
     }
-    Some(SourceEvent::Sample {
-        received,
-        line_no: *samples,
-        sample: Sample {
-            device_time: None,
-            values,
-        },
-        applied_n: None,
-    })
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stream::ports::describe_all;
 
     fn specs(v: &[&str]) -> Vec<String> {
         v.iter().map(|s| s.to_string()).collect()
@@ -350,7 +491,7 @@ mod tests {
             PortDefaults {
                 format: DeviceFormat::Mitutoyo,
                 baud: Some(9600),
-                poll: None,
+                ..PortDefaults::default()
             },
         )
         .unwrap();
@@ -376,48 +517,179 @@ mod tests {
         assert!(err(&["d1=/dev/a", "d2=/dev/a", "d3=/dev/c"]).contains("is the port of d1"));
         assert!(err(&["d4=/dev/a"]).contains("d4 is not a reading of the profile single-3"));
         assert!(err(&["/dev/a", "/dev/b"]).contains("give each its channel"));
-        assert!(err(&["d1=/dev/a,parity=even"]).contains("is not format=F, baud=N or poll=MS"));
+        assert!(err(&["d1=/dev/a,flow=rts"]).contains("'flow=rts' is not format=F, baud=N, bits="));
         assert!(err(&["d1=/dev/a,baud=7"]).contains("--baud must be"));
     }
 
-    fn reading(ms: i64) -> Option<Latest> {
-        Some(Latest {
-            value: ms as f64,
-            received: OffsetDateTime::UNIX_EPOCH + time::Duration::milliseconds(ms),
-            fresh: true,
-        })
-    }
-
     #[test]
-    fn readings_far_apart_are_refused_and_near_ones_make_a_sample() {
+    fn each_port_has_its_framing_from_its_own_keys_the_defaults_or_its_format() {
         let p = Profile::builtin("single-3").unwrap();
         let ports = gauge_ports(
-            &specs(&["d1=a", "d2=b", "d3=c"]),
+            &specs(&[
+                "d1=/dev/a,format=sylvac",
+                "d2=/dev/b,format=mitutoyo",
+                "d3=/dev/c,format=sylvac,baud=9600,bits=8,parity=none,stop=1,poll=100,request=dtr",
+            ]),
             &p,
             PortDefaults::default(),
         )
         .unwrap();
-        let skew = Duration::from_millis(100);
-        let mut n = 0;
-        let mut latest = vec![reading(0), reading(20), None];
-        assert!(sample_of(&ports, &mut latest, skew, &mut n).is_none());
-        latest[2] = reading(10);
-        match sample_of(&ports, &mut latest, skew, &mut n) {
-            Some(SourceEvent::Sample { sample, .. }) => {
-                assert_eq!(sample.values, [0.0, 20.0, 10.0])
-            }
-            other => panic!("{other:?}"),
+        let got: Vec<(u32, String, bool)> = ports
+            .iter()
+            .map(|p| (p.baud, p.framing.label(), p.by_dtr))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (4800, "7E2".to_string(), false),
+                (9600, "8N1".to_string(), false),
+                (9600, "8N1".to_string(), true),
+            ]
+        );
+        // What reaches the port-opening code: the framing, and DTR as the request.
+        let link = ports[2].link();
+        assert_eq!(link.framing, ports[2].framing);
+        assert_eq!(
+            link.poll.map(|p| p.request),
+            Some(super::super::serial::Request::DtrPulse)
+        );
+        assert_eq!(ports[0].link().buffered, Buffered::Discard);
+        // The command line's defaults come before the format's, a port's own before both.
+        let defaults = PortDefaults {
+            format: DeviceFormat::Sylvac,
+            data_bits: Some(8),
+            parity: Some(Parity::Odd),
+            ..PortDefaults::default()
+        };
+        let ports = gauge_ports(
+            &specs(&["d1=/dev/a", "d2=/dev/b,parity=E", "d3=/dev/c,stop=1"]),
+            &p,
+            defaults,
+        )
+        .unwrap();
+        let labels: Vec<String> = ports.iter().map(|p| p.framing.label()).collect();
+        assert_eq!(labels, ["8O2", "8E2", "8O1"]);
+        let err = |v: &str| {
+            gauge_ports(&specs(&[v, "d2=/b", "d3=/c"]), &p, PortDefaults::default())
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            err("d1=/a,bits=9"),
+            "--port d1=/a,bits=9: bits=9: data bits must be 5, 6, 7 or 8"
+        );
+        assert!(
+            err("d1=/a,parity=mark").ends_with("parity=mark: parity must be none, even or odd")
+        );
+        assert!(err("d1=/a,stop=1.5").ends_with("stop=1.5: stop bits must be 1 or 2"));
+        assert!(err("d1=/a,request=rts").ends_with("request=rts: request must be dtr or line"));
+        for no_dtr in [
+            "d1=/a,format=sylvac,request=dtr",
+            "d1=/a,format=mitutoyo,poll=50,request=dtr",
+        ] {
+            assert!(
+                err(no_dtr).contains("give it with format=sylvac and poll=MS"),
+                "{no_dtr}"
+            );
         }
-        // Nothing new since: no second sample of the same readings.
-        assert!(sample_of(&ports, &mut latest, skew, &mut n).is_none());
-        latest = vec![reading(1000), reading(1300), reading(1100)];
-        match sample_of(&ports, &mut latest, skew, &mut n) {
-            Some(SourceEvent::BadLine { error, .. }) => assert_eq!(
-                error.to_string(),
+    }
+
+    /// Gauge `k`'s reading `value` received at `ms` after the epoch, through the assembler.
+    fn read(a: &mut Assembler, k: usize, ms: i64, value: f64) -> Vec<SourceEvent> {
+        let mut out = Vec::new();
+        let event = SourceEvent::Sample {
+            received: OffsetDateTime::UNIX_EPOCH + time::Duration::milliseconds(ms),
+            line_no: 1,
+            sample: Sample::of_line(None, vec![value]),
+            applied_n: None,
+        };
+        a.take(k, event, &mut out);
+        out
+    }
+
+    fn values(events: &[SourceEvent]) -> Vec<String> {
+        events
+            .iter()
+            .map(|e| match e {
+                SourceEvent::Sample { sample, .. } => format!("{:?}", sample.values),
+                SourceEvent::BadLine { error, .. } => error.to_string(),
+                SourceEvent::Disconnected(why) => format!("out: {why}"),
+                other => format!("{other:?}"),
+            })
+            .collect()
+    }
+
+    fn three_gauges() -> Vec<GaugePort> {
+        let p = Profile::builtin("single-3").unwrap();
+        gauge_ports(
+            &specs(&["d1=a", "d2=b", "d3=c"]),
+            &p,
+            PortDefaults::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn readings_far_apart_are_refused_and_near_ones_make_a_sample() {
+        let ports = three_gauges();
+        let board = PortBoard::default();
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), board);
+        assert!(read(&mut a, 0, 0, 0.0).is_empty());
+        assert!(read(&mut a, 1, 20, 20.0).is_empty());
+        let made = read(&mut a, 2, 10, 10.0);
+        assert_eq!(values(&made), ["[0.0, 20.0, 10.0]"]);
+        let SourceEvent::Sample { sample, .. } = &made[0] else {
+            unreachable!()
+        };
+        let ms: Vec<i128> = sample
+            .received_each
+            .iter()
+            .map(|t| (t.unwrap() - OffsetDateTime::UNIX_EPOCH).whole_milliseconds())
+            .collect();
+        assert_eq!(ms, [0, 20, 10]);
+        // Nothing new since from d2, d3: no second sample of the same readings.
+        assert!(read(&mut a, 0, 1000, 1.0).is_empty());
+        assert!(read(&mut a, 2, 1100, 3.0).is_empty());
+        assert_eq!(
+            values(&read(&mut a, 1, 1300, 2.0)),
+            [
                 "readings 300 ms apart (d1 to d2), more than --max-skew-ms 100: not mixed into one sample"
-            ),
-            other => panic!("{other:?}"),
+            ]
+        );
+        assert_eq!(a.samples, 2);
+    }
+
+    #[test]
+    fn an_unplugged_gauge_is_missing_from_the_samples_of_the_others_until_it_reads_again() {
+        let ports = three_gauges();
+        let board = board_of(&ports);
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), board.clone());
+        for k in 0..3 {
+            read(&mut a, k, 0, k as f64);
         }
-        assert_eq!(n, 2);
+        // d1 and d3 read, then d2 goes: the sample waiting for it is made without it.
+        assert!(read(&mut a, 0, 100, 1.5).is_empty());
+        assert!(read(&mut a, 2, 101, 3.5).is_empty());
+        let mut out = Vec::new();
+        a.take(1, SourceEvent::Disconnected("b: gone".into()), &mut out);
+        assert_eq!(values(&out), ["out: d2: b: gone", "[1.5, NaN, 3.5]"]);
+        assert!(describe_all(&board.states()).contains("d2 OUT since"));
+        // While it is out every pair of the others is a sample; reconnected, still out.
+        assert!(read(&mut a, 0, 120, 1.6).is_empty());
+        assert_eq!(values(&read(&mut a, 2, 121, 3.6)), ["[1.6, NaN, 3.6]"]);
+        out.clear();
+        a.take(1, SourceEvent::Connected("b".into()), &mut out);
+        assert!(board.states()[1].describe().ends_with("reconnected"));
+        assert!(read(&mut a, 0, 140, 1.7).is_empty());
+        let SourceEvent::Sample { sample, .. } = &read(&mut a, 2, 141, 3.7)[0] else {
+            panic!()
+        };
+        assert_eq!(sample.missing(), [1]);
+        assert_eq!(sample.received_each[1], None);
+        // Its first reading makes it live: the samples wait for it again.
+        assert!(read(&mut a, 1, 150, 2.8).is_empty());
+        assert_eq!(board.states()[1].link, Link::Live);
+        assert!(read(&mut a, 0, 160, 1.8).is_empty());
+        assert_eq!(values(&read(&mut a, 2, 161, 3.8)), ["[1.8, 2.8, 3.8]"]);
     }
 }

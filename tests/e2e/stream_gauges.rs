@@ -345,6 +345,92 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
             "a csv device sends on its own and has no request to poll it with",
         ),
         (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d1=/b", "--port", "d3=/c",
+            ],
+            "--port d1=/b: d1 has a port already (/a)",
+        ),
+        (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d2=/a", "--port", "d3=/c",
+            ],
+            "--port d2=/a: /a is the port of d1 already",
+        ),
+        (
+            vec![
+                "stream", "--port", "d1=/a", "--port", "d2=/b", "--port", "d7=/c",
+            ],
+            "--port d7=/c: d7 is not a reading of the profile single-3 (d1, d2, d3)",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a,bits=9",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c",
+            ],
+            "--port d1=/a,bits=9: bits=9: data bits must be 5, 6, 7 or 8",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a",
+                "--port",
+                "d2=/b,parity=mark",
+                "--port",
+                "d3=/c",
+            ],
+            "parity=mark: parity must be none, even or odd",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c,stop=0",
+            ],
+            "stop=0: stop bits must be 1 or 2",
+        ),
+        (
+            vec![
+                "stream",
+                "--port",
+                "d1=/a,format=sylvac,request=dtr",
+                "--port",
+                "d2=/b",
+                "--port",
+                "d3=/c",
+            ],
+            "request=dtr drops DTR to ask a Sylvac gauge for a reading",
+        ),
+        (
+            vec!["stream", "--port", "d1=/a", "--data-bits", "4"],
+            "--data-bits must be 5, 6, 7 or 8 (got 4)",
+        ),
+        (
+            vec!["stream", "--port", "d1=/a", "--parity", "space"],
+            "--parity must be none, even or odd (got space)",
+        ),
+        (
+            vec!["stream", "--port", "d1=/a", "--stop-bits", "3"],
+            "--stop-bits must be 1 or 2 (got 3)",
+        ),
+        (
+            vec!["stream", "--port", "/dev/a", "--parity", "even"],
+            "--parity is for a gauge per channel",
+        ),
+        (
+            vec!["stream", "--demo", "--stop-bits", "2"],
+            "--stop-bits is of --port, not of --demo",
+        ),
+        (
             vec!["fake-device", "--polled"],
             "--polled: a csv device sends on its own",
         ),
@@ -367,4 +453,210 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
         assert_eq!(err.lines().count(), 1, "{err}");
         assert!(err.contains(says), "{args:?}: {err}");
     }
+}
+
+/// The line a Mitutoyo gauge sends for `mm`.
+fn mitutoyo_line(mm: f64) -> String {
+    format!("01A{mm:+09.3}\r")
+}
+
+#[test]
+fn one_gauge_unplugged_and_replugged_loses_no_row_of_the_other_two_and_the_status_says_which() {
+    use crate::stream_pty::{Proc, pty_at};
+    use std::io::Write;
+    let dir = TempDir::new("gauges-replug");
+    let links = links(&dir);
+    let logs = dir.path().join("logs");
+    // Three gauges the test drives: each step every live gauge sends one reading.
+    let mut ptys: Vec<Option<_>> = links.iter().map(|l| Some(pty_at(l))).collect();
+    let ports: Vec<String> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| format!("--port=d{}={}", j + 1, l.display()))
+        .collect();
+    let (steps, unplugged) = (90, 30..60);
+    let samples = steps.to_string();
+    let mut args: Vec<&str> = vec!["stream"];
+    args.extend(ports.iter().map(String::as_str));
+    args.extend(["--format", "mitutoyo", "--samples", &samples]);
+    args.extend(["--log-dir", logs.to_str().unwrap()]);
+    let mut logger = Proc::start(&args);
+    logger.wait_for(": connected", 3);
+    let reading = |j: usize, k: usize| [9.17, -4.48, -4.34][j] + [1e-3, 0.0, -1e-3][j] * k as f64;
+    for k in 0..steps {
+        if k == unplugged.start {
+            // d2 unplugged: its device (and the link to it) gone, as a USB gauge's node goes.
+            ptys[1] = None;
+            std::fs::remove_file(&links[1]).unwrap();
+            logger.wait_for("disconnected: d2", 1);
+        }
+        if k == unplugged.start + 5 {
+            logger.wait_for("d2 OUT since", 1);
+        }
+        if k == unplugged.end {
+            ptys[1] = Some(pty_at(&links[1]));
+            logger.wait_for(": connected", 4);
+        }
+        for (j, pty) in ptys.iter_mut().enumerate() {
+            if let Some((master, _)) = pty {
+                master
+                    .write_all(mitutoyo_line(reading(j, k)).as_bytes())
+                    .unwrap();
+            }
+        }
+        std::thread::sleep(Duration::from_millis(40));
+    }
+    assert!(logger.wait_exit().success(), "{:?}", logger.seen);
+    let seen = logger.seen.join("\n");
+    assert!(seen.contains("d2 live"), "{seen}");
+    assert!(
+        seen.contains("without the reading of a gauge that was out"),
+        "{seen}"
+    );
+
+    let rows = read_csv(&logs_in(&logs)[0]);
+    assert_eq!(rows.len(), steps, "{seen}");
+    // Every reading of d1 and d3 is in the log, once, in order.
+    for (k, row) in rows.iter().enumerate() {
+        for j in [0, 2] {
+            let logged: f64 = row[&format!("d{}", j + 1)].parse().unwrap();
+            assert!((logged - reading(j, k)).abs() < 5e-4, "row {k}: {row:?}");
+        }
+        let t = |name: &str| row[name].parse::<f64>().ok();
+        let (t1, t3) = (t("t_d1_s").unwrap(), t("t_d3_s").unwrap());
+        assert!((t1 - t3).abs() < 0.1 && t1 <= t("elapsed_s").unwrap() + 1e-3);
+    }
+    // While d2 was out: its cells empty, the row logged and not estimated, saying why.
+    let without: Vec<usize> = (0..steps).filter(|&k| rows[k]["d2"].is_empty()).collect();
+    assert!(
+        without.first() == Some(&unplugged.start) && without.len() >= unplugged.len(),
+        "{without:?}"
+    );
+    // At most the first step after the replug can still be without it.
+    assert!(*without.last().unwrap() <= unplugged.end, "{without:?}");
+    for &k in &without {
+        let row = &rows[k];
+        assert_eq!(row["status"], "not estimated", "{row:?}");
+        assert!(row["reason"].contains("no reading of d2"), "{row:?}");
+        assert_eq!(row["t_d2_s"], "");
+    }
+    for (k, row) in rows
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !without.contains(k))
+    {
+        assert_eq!(row["status"], "converged", "row {k}: {row:?}");
+        assert!(!row["t_d2_s"].is_empty());
+    }
+}
+
+#[test]
+fn each_ports_serial_settings_reach_it_and_a_dtr_request_is_tried() {
+    use crate::stream_pty::{Proc, pty_at};
+    use std::os::fd::AsRawFd;
+    let dir = TempDir::new("gauges-framing");
+    let links = links(&dir);
+    let ptys: Vec<_> = links.iter().map(|l| pty_at(l)).collect();
+    let port = |j: usize, own: &str| format!("--port=d{}={}{own}", j + 1, links[j].display());
+    let ports = [
+        port(0, ""),
+        port(1, ",stop=1"),
+        port(2, ",poll=50,request=dtr"),
+    ];
+    let logs = dir.path().join("logs");
+    let mut args = vec!["stream", "--format", "sylvac", "--duration", "2"];
+    args.extend(ports.iter().map(String::as_str));
+    args.extend(["--log-dir", logs.to_str().unwrap()]);
+    let mut logger = Proc::start(&args);
+    logger.wait_for(": connected", 2);
+    // A pseudo-terminal keeps 8 data bits and no parity whatever it is told; its stop bits
+    // are the port's as opened: a Sylvac's 2 by default, 1 where the port says so.
+    let stop_bits = |j: usize| {
+        let (_, slave) = &ptys[j];
+        // SAFETY: tcgetattr on a descriptor the port owns, into a termios of its own.
+        let mut t: libc::termios = unsafe { std::mem::zeroed() };
+        assert_eq!(unsafe { libc::tcgetattr(slave.as_raw_fd(), &mut t) }, 0);
+        if t.c_cflag & libc::CSTOPB != 0 { 2 } else { 1 }
+    };
+    let opened =
+        crate::support::wait_until(Duration::from_secs(10), Duration::from_millis(10), || {
+            stop_bits(0) == 2
+        });
+    assert!(opened, "d1 was not opened with 2 stop bits");
+    assert_eq!(stop_bits(1), 1);
+    // The DTR request is made: a pseudo-terminal has no modem lines, and says so.
+    logger.wait_for("cannot drop DTR to ask for a reading", 1);
+    assert!(logger.wait_exit().success(), "{:?}", logger.seen);
+}
+
+#[test]
+fn the_ports_that_gave_a_sample_are_remembered_and_a_broken_settings_file_is_kept() {
+    use crate::support::output;
+    let dir = TempDir::new("gauges-remember");
+    let links = links(&dir);
+    let _devices: Vec<Device> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let channel = format!("d{}", j + 1);
+            device(
+                l,
+                &["--format", "sylvac", "--channel", &channel, "--rate", "50"],
+            )
+        })
+        .collect();
+    let config = dir.path().join("config");
+    let settings = config.join("cablescope/settings.toml");
+    let run = |ports: &[String], name: &str| {
+        let mut c = Command::new(BIN);
+        c.env("XDG_CONFIG_HOME", &config)
+            .args(["stream", "--format", "sylvac", "--samples", "5"])
+            .args(ports.iter().map(|p| format!("--port={p}")))
+            .arg("--log-dir")
+            .arg(dir.path().join(name));
+        let out = output(&mut c);
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let ports: Vec<String> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| format!("d{}={}", j + 1, l.display()))
+        .collect();
+    // Refused (d1 twice): nothing opened, nothing remembered.
+    let twice = [&ports[..], &ports[..1]].concat();
+    assert_eq!(run(&twice, "refused").0, Some(2));
+    assert!(!settings.exists());
+    let (code, err) = run(&ports, "first");
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&settings).unwrap();
+    for l in &links {
+        assert!(
+            text.contains(&format!("path = \"{}\"", l.display())),
+            "{text}"
+        );
+    }
+    assert!(
+        text.contains("format = \"sylvac\"") && text.contains("baud = 4800"),
+        "{text}"
+    );
+    assert!(
+        text.contains("parity = \"even\"") && text.contains("stop_bits = 2"),
+        "{text}"
+    );
+
+    // An edit that broke it: said in one line, the stream goes on, the file stays as it is.
+    let broken = text.replace("baud = 4800", "baud = fast");
+    std::fs::write(&settings, &broken).unwrap();
+    let (code, err) = run(&ports, "second");
+    assert_eq!(code, Some(0), "{err}");
+    let said: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("settings.toml"))
+        .collect();
+    assert_eq!(said.len(), 1, "{err}");
+    assert!(said[0].contains("not overwritten"), "{err}");
+    assert_eq!(std::fs::read_to_string(&settings).unwrap(), broken);
 }
