@@ -137,8 +137,11 @@ impl DenseLu {
             7 => self.substitute::<7>(tmp),
             8 => self.substitute::<8>(tmp),
             _ => {
-                // Wider blocks in chunks of 8 columns would need a gather; solve one at a time.
-                return (0..k).all(|c| self.solve_in_place(&mut b[c * n..(c + 1) * n], tmp));
+                // Wider: in blocks of at most 8 columns, each contiguous in `b` (three-9's nine
+                // cables were solved one column at a time, a quarter of a tracked row).
+                return b
+                    .chunks_mut(8 * n)
+                    .all(|block| self.solve_block_in_place(block, block.len() / n, tmp));
             }
         }
         for (c, col) in b.chunks_exact_mut(n).enumerate() {
