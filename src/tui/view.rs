@@ -34,6 +34,24 @@ impl Projection {
             Projection::Top => Projection::Auto,
         }
     }
+
+    /// The next one of `v` when the top view is drawn beside the side view: top is skipped,
+    /// the side view would repeat the pane beside it.
+    pub fn next_beside_top(self) -> Projection {
+        match self.next() {
+            Projection::Top => Projection::Auto,
+            p => p,
+        }
+    }
+
+    /// The plane the side view draws when the top view is beside it: a top projection (chosen
+    /// on a narrower window) is drawn as the auto plane.
+    pub fn beside_top(self) -> Projection {
+        match self {
+            Projection::Top => Projection::Auto,
+            p => p,
+        }
+    }
 }
 
 /// Characters for the drawings: braille dots, or plain ASCII for terminals and captures

@@ -61,6 +61,7 @@ mod tui_live;
 mod tui_replay;
 mod tui_screen;
 mod tui_sensors;
+mod tui_side_view;
 mod tui_snapshots;
 mod tui_state;
 mod tui_trust;

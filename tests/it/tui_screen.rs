@@ -278,3 +278,63 @@ fn the_bar_scale_is_named_only_where_bars_are_drawn() {
         }
     }
 }
+
+/// The rows of the actuating table on a `w` x `h` screen, by cable (`T1 ...`).
+fn tension_rows(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|l| {
+            let cell = l.split('│').nth(1)?;
+            let t = cell.trim_start_matches(['>', ' ']);
+            t.starts_with('T').then(|| t.to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn a_pinned_cable_says_pinned_at_every_size() {
+    let dir = TempDir::new("screen-pinned");
+    let mut poor = app("single-3", dir.path());
+    fill(&mut poor, &["5", "5", "5"]);
+    press(&mut poor, KeyCode::Enter);
+    let two_6 = Profile::builtin("two-6").unwrap();
+    let demo = demo_streamed(app("two-6", dir.path()), &two_6, 12);
+    for app in [&poor, &demo] {
+        let e = &app.last().unwrap().estimate;
+        assert!(!e.pinned.is_empty(), "{:?}", e.quality.label());
+        for (w, h) in [(80, 30), (100, 30), (140, 40), (200, 60)] {
+            let text = screen(app, w, h);
+            let rows = tension_rows(&text);
+            assert_eq!(rows.len(), e.tensions_n.len(), "{text}");
+            for (j, row) in rows.iter().enumerate() {
+                let said = if e.pinned.contains(&j) {
+                    "pinned"
+                } else if e.slack.contains(&j) {
+                    "slack"
+                } else {
+                    "+-"
+                };
+                assert!(row.contains(said), "{w}x{h} T{}: {row}\n{text}", j + 1);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_disks_pane_says_its_sentence_whole() {
+    let dir = TempDir::new("screen-disks-wait");
+    let app = app("single-3", dir.path());
+    for (w, h) in [(100, 30), (120, 30), (140, 40)] {
+        let text = screen(&app, w, h);
+        let rows = crate::tui_side_view::pane(&crate::support::render(&app, w, h), "Disks")
+            .expect("the disks pane");
+        let words = crate::tui_side_view::text_of(&rows)
+            .iter()
+            .map(|l| l.trim())
+            .collect::<Vec<_>>()
+            .join(" ");
+        assert!(
+            words.contains("the shape appears after the first estimate"),
+            "{w}x{h}:\n{text}"
+        );
+    }
+}

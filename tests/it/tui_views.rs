@@ -99,7 +99,14 @@ fn the_two_6_demo_in_the_automatic_view_shows_the_bend() {
         let lines = plain(&render(&app, w, h));
         let text = lines.join("\n");
         let (top, bottom, left, right) = side_view(&lines);
-        let plane = tip[1].atan2(tip[0]).to_degrees();
+        // The plane through the tip, named by its axis that points away from gravity (-x):
+        // the tip's angle, or the same plane's other half for a tip bent toward -x.
+        let at_tip = tip[1].atan2(tip[0]).to_degrees();
+        let plane = if at_tip.to_radians().cos() <= -0.3 {
+            at_tip - 180.0 * at_tip.signum()
+        } else {
+            at_tip
+        };
         assert!(
             text.contains(&format!("bend plane {plane:.0} deg")),
             "{text}"

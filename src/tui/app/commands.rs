@@ -247,7 +247,13 @@ impl App {
                 );
                 self.mode = Mode::Noise(prompt);
             }
-            Command::View => self.projection = self.projection.next(),
+            Command::View => {
+                self.projection = if self.screen.0 >= layout::SIDE_BY_SIDE_WIDTH {
+                    self.projection.next_beside_top()
+                } else {
+                    self.projection.next()
+                }
+            }
             Command::Glyphs => self.glyphs = self.glyphs.toggled(),
             Command::HistoryCable => self.next_history_cable(),
             Command::NextTab => {

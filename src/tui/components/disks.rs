@@ -8,7 +8,7 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
 use ratatui::style::{Color, Style, Stylize};
 use ratatui::text::Line;
-use ratatui::widgets::{Block, Paragraph, Row, Table};
+use ratatui::widgets::{Block, Paragraph, Row, Table, Wrap};
 
 /// The columns after the disk number: header, width, decimals; and the order in which they
 /// are left out when the pane is too narrow for all (a column is dropped whole, never cut).
@@ -79,7 +79,9 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
             Some(_) => "no shape: the estimate failed",
             None => "the shape appears after the first estimate",
         };
-        frame.render_widget(Paragraph::new(text).fg(Color::DarkGray).block(block), area);
+        // Wrapped: at 100 columns the sentence is wider than the pane.
+        let paragraph = Paragraph::new(text).wrap(Wrap { trim: true });
+        frame.render_widget(paragraph.fg(Color::DarkGray).block(block), area);
         return;
     };
     let inner_w = usize::from(area.width.saturating_sub(2));

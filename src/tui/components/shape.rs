@@ -7,6 +7,7 @@
 use super::super::app::App;
 use super::super::app::commands::Command;
 use super::super::keys::{KeyRow, char};
+use super::super::layout::SIDE_BY_SIDE_WIDTH;
 use super::super::scale::round_down;
 use super::super::view::{Glyphs, Projection};
 use super::cables::results_dimmed;
@@ -48,8 +49,11 @@ struct Plane {
 }
 
 impl Plane {
-    /// The plane `projection` picks for a robot whose tip is at `tip` [m].
-    fn new(projection: Projection, tip: &Vector3<f64>) -> Plane {
+    /// The plane `projection` picks for a robot whose tip is at `tip` [m] under `gravity`.
+    /// The auto plane's axis across the base axis is turned half a turn where gravity's arrow
+    /// would point up along it, so gravity is drawn down (or to the left, upright), never up:
+    /// a tip bent toward gravity is drawn below the base axis.
+    fn new(projection: Projection, tip: &Vector3<f64>, gravity: &Vector3<f64>) -> Plane {
         let side = |v: Vector3<f64>, name: String, v_axis| Plane {
             h: Vector3::z(),
             toward: Vector3::z().cross(&v),
@@ -64,7 +68,13 @@ impl Plane {
                 side(Vector3::x(), "straight: x-z".into(), "x")
             }
             Projection::Auto => {
-                let deg = bend_plane_deg(tip).round() + 0.0;
+                let mut deg = bend_plane_deg(tip).round() + 0.0;
+                let (s, c) = deg.to_radians().sin_cos();
+                let across = c * gravity.x + s * gravity.y;
+                let in_view = across.hypot(gravity.z);
+                if in_view >= GRAVITY_IN_VIEW * gravity.norm() && across >= gravity.z.abs() {
+                    deg = if deg > 0.0 { deg - 180.0 } else { deg + 180.0 };
+                }
                 let (s, c) = deg.to_radians().sin_cos();
                 side(
                     Vector3::new(c, s, 0.0),
@@ -120,6 +130,10 @@ fn to_nm(mm: f64) -> f64 {
     (mm * 1e6).round() / 1e6 + 0.0
 }
 
+/// Gravity is drawn as an arrow when this share of it lies in the view's plane (else it is
+/// said to point toward or away from the viewer).
+const GRAVITY_IN_VIEW: f64 = 0.3;
+
 /// A tip closer to the base axis than this [m] has no bend plane to speak of.
 const STRAIGHT_M: f64 = 2e-3;
 
@@ -142,6 +156,9 @@ struct Scene {
     /// The disks (1-based) where a segment ends, the tip's last.
     segment_ends: Vec<usize>,
     rest: Vec<P2>,
+    /// No estimate has a shape: the backbone is the rest shape, drawn thin as the legend
+    /// says the rest shape is.
+    resting: bool,
     /// The base plate's ends (a side view) or its radius (the top view) [mm].
     base_half_mm: f64,
     radius_mm: f64,
@@ -169,7 +186,7 @@ fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
     let frames: &Frames = current.unwrap_or(rest);
     let robot = app.robot();
     let tip = frames.p.last().copied().unwrap_or_else(Vector3::zeros);
-    let plane = Plane::new(projection, &tip);
+    let plane = Plane::new(projection, &tip, &robot.gravity);
     let plane = if upright { plane.upright() } else { plane };
     let radius_mm = robot
         .actuating
@@ -206,7 +223,7 @@ fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
     } else {
         let (h, v) = plane.project(&g);
         let in_view = (h * h + v * v).sqrt() * 1e-3;
-        if in_view >= 0.3 * g.norm() {
+        if in_view >= GRAVITY_IN_VIEW * g.norm() {
             Gravity::InView((h / in_view * 1e-3, v / in_view * 1e-3))
         } else if g.dot(&plane.toward) > 0.0 {
             Gravity::TowardViewer
@@ -255,6 +272,7 @@ fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
         } else {
             Vec::new()
         },
+        resting: current.is_none(),
         base_half_mm: 1.6 * radius_mm,
         radius_mm,
         gravity,
@@ -348,7 +366,9 @@ impl View {
             mr = MARGIN_RIGHT_NO_ARROW;
         }
         let free_cols = (cols - ml - mr).max(1.0);
-        let free_rows = (rows - mb - mt).max(1.0);
+        // Half a row more at the top: a point on the free part's top edge, or a heavy stroke's
+        // outer dot, would be drawn in the row of `cable 1 ...` and touch its words.
+        let free_rows = (rows - mb - mt - 0.5).max(1.0);
         let per_col = ((h1 - h0) / free_cols)
             .max((v1 - v0) / (2.0 * free_rows))
             .max(1e-3);
@@ -416,7 +436,9 @@ impl Ink {
         if self.ascii { 'x' } else { '×' }
     }
 
-    fn legend(&self, segments: bool, tracked: bool) -> String {
+    /// The legend: the shape now (left out while only the rest shape is drawn), the rest
+    /// shape, a disk, a segment's end and the tracked tip when there are some.
+    fn legend(&self, now: bool, segments: bool, tracked: bool) -> String {
         let (shape, rest, disk) = if self.ascii {
             ("#", ".", "|")
         } else {
@@ -432,13 +454,24 @@ impl Ink {
         } else {
             String::new()
         };
-        format!("{shape} now {rest} rest {disk} disk{end}{tracked}")
+        let now = if now {
+            format!("{shape} now ")
+        } else {
+            String::new()
+        };
+        format!("{now}{rest} rest {disk} disk{end}{tracked}")
     }
 }
 
 /// The side view, in the projection `v` chose.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
-    draw_in(frame, area, app, app.projection, false);
+    // From 140 columns the top view is beside it: the side view never repeats it.
+    let projection = if frame.area().width >= SIDE_BY_SIDE_WIDTH {
+        app.projection.beside_top()
+    } else {
+        app.projection
+    };
+    draw_in(frame, area, app, projection, false);
 }
 
 /// The top (x-y) view beside the side view: always looking down the base axis.
@@ -608,16 +641,21 @@ fn paint(ctx: &mut Context, s: &Scene, ascii: bool, view: &View, stale: bool) {
         line(ctx, along(-b, 0.0), along(b, 0.0), Color::White);
     }
     ctx.layer();
-    // The backbone: in braille, five strokes a dot apart make it three dots thick.
-    pick(ctx, '#');
+    // The backbone: in braille, five strokes a dot apart make it three dots thick; the rest
+    // shape alone (no estimate yet) thin, as the legend has it.
+    pick(ctx, if s.resting { '.' } else { '#' });
     let dot = view.per_col / 2.0;
-    let offsets: &[P2] = if ascii {
+    let offsets: &[P2] = if ascii || s.resting {
         &[(0.0, 0.0)]
     } else {
         &[(0.0, 0.0), (dot, 0.0), (-dot, 0.0), (0.0, dot), (0.0, -dot)]
     };
     // Dimmed, like the tables, once the fields no longer hold the estimate's values.
-    let shape_color = if stale { Color::DarkGray } else { Color::White };
+    let shape_color = if stale || s.resting {
+        Color::DarkGray
+    } else {
+        Color::White
+    };
     for &(dh, dv) in offsets {
         for pair in s.backbone.windows(2) {
             let a = (pair[0].0 + dh, pair[0].1 + dv);
@@ -760,7 +798,7 @@ fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
     let dim = Style::new().fg(Color::DarkGray);
     let v_label = format!("{}{up_arrow}", s.plane.v_axis);
     write(buf, 0, rows - 1, &v_label, dim);
-    let legend = ink.legend(s.segment_ends.len() > 1, s.tracked.is_some());
+    let legend = ink.legend(!s.resting, s.segment_ends.len() > 1, s.tracked.is_some());
     let legend_at = (cols - legend.chars().count() as i32).max(v_label.chars().count() as i32 + 1);
     if legend_at + legend.chars().count() as i32 <= cols {
         write(
@@ -910,14 +948,35 @@ mod tests {
         assert!((bend_plane_deg(&Vector3::new(0.0, -0.08, 0.1)) + 90.0).abs() < 1e-9);
         // The auto plane holds the tip, to the whole degree it is rounded to.
         let tip = Vector3::new(0.114, -0.0011, 0.198);
-        let plane = Plane::new(Projection::Auto, &tip);
+        let plane = Plane::new(Projection::Auto, &tip, &Vector3::zeros());
         let lateral = tip.x.hypot(tip.y);
         assert!(tip.dot(&plane.toward).abs() < lateral * 0.5f64.to_radians().sin());
         assert!(plane.project(&tip).1 > 113.9);
         assert_eq!(plane.name, "bend plane -1 deg");
         // A tip on the axis has no bend plane: x-z, said so.
-        let straight = Plane::new(Projection::Auto, &Vector3::new(0.001, 0.0, 0.2));
+        let straight = Plane::new(
+            Projection::Auto,
+            &Vector3::new(0.001, 0.0, 0.2),
+            &Vector3::zeros(),
+        );
         assert_eq!(straight.name, "straight: x-z");
+    }
+
+    #[test]
+    fn gravity_in_the_auto_plane_is_drawn_down_never_up() {
+        let g = Vector3::new(-9.81, 0.0, 0.0);
+        // A tip bent toward gravity (166 deg): the same plane, its axis turned to -14 deg.
+        let tip = Vector3::new(-0.097, 0.024, 0.21);
+        let plane = Plane::new(Projection::Auto, &tip, &g);
+        assert_eq!(plane.name, "bend plane -14 deg");
+        assert!(plane.project(&g).1 < 0.0);
+        assert!(plane.project(&tip).1 < 0.0);
+        // Bent away from gravity: as it was.
+        let plane = Plane::new(Projection::Auto, &Vector3::new(0.1, 0.0, 0.2), &g);
+        assert_eq!(plane.name, "bend plane 0 deg");
+        assert!(plane.project(&g).1 < 0.0);
+        let plane = Plane::new(Projection::Auto, &Vector3::new(-0.1, 0.0, 0.2), &g);
+        assert_eq!(plane.name, "bend plane 0 deg");
     }
 
     #[test]
