@@ -179,6 +179,8 @@ pub struct App {
     after_cr: bool,
     /// The live feed out (`--emit`), when there is one: every row logged goes to it too.
     feed: Option<crate::session::Feed>,
+    /// Tensions above the profile's limit, poor fits, a falling rate (the banner).
+    alerts: super::alerts::Alerts,
 }
 
 impl App {
@@ -230,6 +232,7 @@ impl App {
             history_cable: 0,
             after_cr: false,
             feed: None,
+            alerts: super::alerts::Alerts::default(),
         })
     }
 
@@ -443,6 +446,25 @@ impl App {
         };
         self.messages.push(self.clock.now_utc(), message.clone());
         self.message = Some(message);
+    }
+
+    /// The alerts active now and what raised them (the banner above the help bar).
+    pub fn alerts(&self) -> &super::alerts::Alerts {
+        &self.alerts
+    }
+
+    /// Logs alerts raised (as errors) and over (as information) in the message log; the
+    /// banner shows the active ones, so the message line keeps the last action's message.
+    fn log_alerts(&mut self, changes: Vec<super::alerts::Change>) {
+        for change in changes {
+            let level = match change {
+                super::alerts::Change::Raised(_) => Level::Error,
+                super::alerts::Change::Over(_) => Level::Info,
+            };
+            let text = change.text();
+            self.messages
+                .push(self.clock.now_utc(), Message { level, text });
+        }
     }
 
     /// The last messages with their times (`m`).

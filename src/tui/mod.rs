@@ -10,6 +10,7 @@
 //! generic over the ratatui backend and fed by one channel of [`Event`]s. This module is the
 //! only part of cablescope that touches the terminal.
 
+pub mod alerts;
 pub mod app;
 pub mod calibration_job;
 pub mod clock;

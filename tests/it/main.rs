@@ -53,6 +53,7 @@ mod speed_tracking;
 mod stream_channels;
 mod stream_filter;
 mod stream_protocol;
+mod tui_alerts;
 mod tui_control;
 mod tui_filter;
 mod tui_history;

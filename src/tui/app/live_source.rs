@@ -65,6 +65,7 @@ impl App {
                     );
                 }
                 self.live = Some(live);
+                self.alerts.reset_rate();
                 if let Some(i) = self.focus.take() {
                     self.leave_field(i);
                 }
@@ -360,11 +361,14 @@ impl App {
                 ..
             } => {
                 live.count_sample(received);
+                let rate = live.rate_hz();
                 let behind = live.behind(received, self.clock.now_utc());
                 let skip = skip.or(behind.then_some("the estimator was behind the stream"));
                 let row = live
                     .pipeline
                     .row(received, &sample, applied_n.as_deref(), skip);
+                let changes = self.alerts.on_rate(rate);
+                self.log_alerts(changes);
                 self.take_streamed_row(row, received);
             }
             SourceEvent::BadLine {

@@ -25,6 +25,11 @@ impl App {
             self.rows.drain(..drop);
             self.rows_dropped += drop;
         }
+        let tensions = row.values.as_ref().map(|v| v.tensions_n.as_slice());
+        let changes = self
+            .alerts
+            .on_row(&row.status, tensions, self.profile.max_tension_n);
+        self.log_alerts(changes);
         self.rows.push(row);
     }
 
@@ -37,6 +42,7 @@ impl App {
         }
         self.rows.clear();
         self.rows_dropped = 0;
+        self.alerts.reset();
         self.exported = (0, None);
         self.session_start = self.clock.monotonic();
     }

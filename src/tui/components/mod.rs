@@ -23,6 +23,7 @@ pub mod tare;
 
 // The panes.
 pub mod actuating;
+pub mod alert_banner;
 pub mod cables;
 pub mod disks;
 pub mod header;

@@ -7,6 +7,7 @@ use super::super::app::commands::Command;
 use super::super::keys::KeyHint;
 use super::super::keys::{ESC, Key};
 use super::super::message::Level;
+use super::alert_banner;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
@@ -16,16 +17,20 @@ use ratatui::widgets::Paragraph;
 /// Esc outside the fields clears the message line (a command key the help does not name).
 pub const CLEAR_KEY: (Key, Command) = (ESC, Command::ClearMessage);
 
-/// Draws the message lines into `area`: the fit's reason and the last message, wrapped at
-/// its width into its rows; the last row ends in `…` when the text goes on.
+/// Draws the message lines into `area`: the alert banner first (`alert_banner`), then the
+/// fit's reason and the last message, wrapped at its width into its rows; the last row ends
+/// in `…` when the text goes on.
 pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
     let width = usize::from(area.width).saturating_sub(1).max(1);
-    let mut rows: Vec<(Style, String)> = app
-        .message_lines()
+    let banner = alert_banner::text(app).map(|t| (Level::Error, t));
+    let has_banner = banner.is_some();
+    let mut rows: Vec<(Style, String)> = banner
         .into_iter()
-        .flatten()
-        .flat_map(|(level, text)| {
+        .chain(app.message_lines().into_iter().flatten())
+        .enumerate()
+        .flat_map(|(k, (level, text))| {
             let style = match level {
+                _ if k == 0 && has_banner => alert_banner::style(),
                 Level::Info => Style::new().fg(Color::Gray),
                 Level::Warning => Style::new().fg(Color::Yellow),
                 Level::Error => Style::new().fg(Color::Red).bold(),
