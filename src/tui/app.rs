@@ -181,6 +181,8 @@ pub struct App {
     feed: Option<crate::session::Feed>,
     /// Tensions above the profile's limit, poor fits, a falling rate (the banner).
     alerts: super::alerts::Alerts,
+    /// The history's cursor and zoom (while paused, or without a stream).
+    history_inspect: super::components::history_inspect::Inspect,
 }
 
 impl App {
@@ -233,6 +235,7 @@ impl App {
             after_cr: false,
             feed: None,
             alerts: super::alerts::Alerts::default(),
+            history_inspect: Default::default(),
         })
     }
 
@@ -412,6 +415,17 @@ impl App {
     /// The actuating cable (0-based) whose sd band and values the history shows (`c`).
     pub fn history_cable(&self) -> usize {
         self.history_cable
+    }
+
+    /// The history's cursor and zoom; they take effect while [`App::history_inspectable`].
+    pub fn history_inspect(&self) -> &super::components::history_inspect::Inspect {
+        &self.history_inspect
+    }
+
+    /// Whether the history can be inspected (cursor, zoom): the display or a replay paused,
+    /// or no stream running, and two estimates to chart.
+    pub fn history_inspectable(&self) -> bool {
+        (self.paused() || self.live.is_none()) && self.history_points() >= 2
     }
 
     /// `c`: the next actuating cable in the history.

@@ -82,6 +82,10 @@ pub const BACKSPACE: Key = Key::Code(KeyCode::Backspace);
 pub const UP: Key = Key::Code(KeyCode::Up);
 /// The down arrow.
 pub const DOWN: Key = Key::Code(KeyCode::Down);
+/// The left arrow.
+pub const LEFT: Key = Key::Code(KeyCode::Left);
+/// The right arrow.
+pub const RIGHT: Key = Key::Code(KeyCode::Right);
 /// Page Up.
 pub const PAGE_UP: Key = Key::Code(KeyCode::PageUp);
 /// Page Down.

@@ -57,6 +57,7 @@ mod tui_alerts;
 mod tui_control;
 mod tui_filter;
 mod tui_history;
+mod tui_inspect;
 mod tui_layout;
 mod tui_live;
 mod tui_replay;

@@ -5,7 +5,7 @@ use super::super::components::driven::DrivenPrompt;
 use super::super::components::noise::NoisePrompt;
 use super::super::components::ports::PortPrompt;
 use super::super::components::slack::slack_picker;
-use super::super::components::{history, shape, status, tabs};
+use super::super::components::{history, history_inspect, shape, status, tabs};
 use super::super::effect::Effects;
 use super::super::keys::{BACK_TAB, DOWN, ENTER, KeyHint, KeyRow, KeyTable, TAB, UP, char};
 use super::super::layout;
@@ -39,6 +39,10 @@ pub enum Command {
     Glyphs,
     /// `c`: the history's next cable.
     HistoryCable,
+    /// `←`/`→` while paused: the history's cursor one estimate back (-1) or on (1).
+    HistoryCursor(i64),
+    /// `+`/`-` while paused: the history's time window halved (1) or doubled (-1).
+    HistoryZoom(i32),
     /// `t`: the next tab, when panes share the right column.
     NextTab,
     /// `l`: a new session: the next estimate starts a new log.
@@ -102,6 +106,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
     shape::VIEW_KEY,
     shape::GLYPHS_KEY,
     history::CABLE_KEY,
+    history_inspect::INSPECT_KEY,
     tabs::TAB_KEY,
     KeyRow::new("l", "new log", &[(char('l'), Command::NewLog)]),
     KeyRow::new("e", "export", &[(char('e'), Command::Export)]),
@@ -197,6 +202,7 @@ impl App {
         match command {
             Command::NextTab => !layout::tabs(&self.layout_contents(), w, h).is_empty(),
             Command::Pause => self.live.is_some() && !self.replaying(),
+            Command::HistoryCursor(_) | Command::HistoryZoom(_) => self.history_inspectable(),
             Command::Stop
             | Command::TareUnloaded
             | Command::TareStraight
@@ -256,6 +262,16 @@ impl App {
             }
             Command::Glyphs => self.glyphs = self.glyphs.toggled(),
             Command::HistoryCable => self.next_history_cable(),
+            Command::HistoryCursor(by) if self.history_inspectable() => {
+                self.history_inspect.step(&self.rows, by)
+            }
+            Command::HistoryZoom(by) if self.history_inspectable() => {
+                self.history_inspect.zoom(&self.rows, by)
+            }
+            Command::HistoryCursor(_) | Command::HistoryZoom(_) => self.say(
+                Level::Info,
+                "the history is inspected while paused (space) or without a stream",
+            ),
             Command::NextTab => {
                 let tabs = layout::tabs(&self.layout_contents(), self.screen.0, self.screen.1);
                 match tabs::next(&tabs, self.view_tab) {

@@ -108,6 +108,7 @@ impl App {
             if let Some(shown) = self.held.take() {
                 self.last = Some(shown);
             }
+            self.history_inspect = Default::default();
             self.say(Level::Info, format!("resumed: showing {label}"));
         }
     }

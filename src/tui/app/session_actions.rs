@@ -43,6 +43,7 @@ impl App {
         self.rows.clear();
         self.rows_dropped = 0;
         self.alerts.reset();
+        self.history_inspect = Default::default();
         self.exported = (0, None);
         self.session_start = self.clock.monotonic();
     }

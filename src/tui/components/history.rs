@@ -8,6 +8,7 @@ use super::super::app::commands::Command;
 use super::super::keys::{KeyRow, char};
 use super::super::view::Glyphs;
 use super::cables::{cable_color, fit_number};
+use super::history_inspect;
 use super::tension_plot::{self, Plot, Trace};
 use super::widgets::title;
 use crate::session::LogRow;
@@ -80,7 +81,33 @@ fn points(rows: &[LogRow], j: usize) -> Vec<Point> {
 fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: usize) {
     let cables = app.profile().actuating.len();
     let scale = app.tension_scale_n();
-    let raw: Vec<Vec<Point>> = (0..cables).map(|j| points(app.rows(), j)).collect();
+    let all: Vec<Vec<Point>> = (0..cables).map(|j| points(app.rows(), j)).collect();
+    let session = all
+        .iter()
+        .flatten()
+        .fold((f64::MAX, f64::MIN), |(a, b), &(t, _, _)| {
+            (a.min(t), b.max(t))
+        });
+    // While inspecting, the window the zoom keeps about the cursor.
+    let inspect = app.history_inspect();
+    let inspecting = app.history_inspectable();
+    let (w0, w1) = if inspecting {
+        inspect.window(app.rows(), session)
+    } else {
+        session
+    };
+    let within = |t: f64| t >= w0 - 1e-9 && t <= w1 + 1e-9;
+    let raw: Vec<Vec<Point>> = all
+        .iter()
+        .map(|p| p.iter().copied().filter(|&(t, _, _)| within(t)).collect())
+        .collect();
+    let cursor_row = inspect.row(app.rows()).filter(|_| inspecting);
+    let notes: Vec<f64> = app
+        .rows()
+        .iter()
+        .filter(|r| !r.meta.note.is_empty() && within(r.meta.elapsed_s))
+        .map(|r| r.meta.elapsed_s)
+        .collect();
     let over = raw.iter().flatten().any(|&(_, t, _)| t > scale);
     // A tension above the full scale runs along the top: the scale is never changed.
     let series: Vec<Series> = raw
@@ -92,10 +119,7 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
         })
         .collect();
     let band = band(&raw[selected], scale);
-    let (t0, t1) = series
-        .iter()
-        .flatten()
-        .fold((f64::MAX, f64::MIN), |(a, b), &(t, _)| (a.min(t), b.max(t)));
+    let (t0, t1) = if inspecting { (w0, w1) } else { session };
     let ascii = app.glyphs == Glyphs::Ascii;
     let mut block = block.title_bottom(key(cables, selected, ascii, area.width));
     if over {
@@ -105,8 +129,26 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
                 .fg(Color::Red),
         );
     }
-    let inner = block.inner(area);
+    let mut inner = block.inner(area);
     frame.render_widget(block, area);
+    // The readout of the row under the cursor, in the chart's last rows (at most 3, and the
+    // chart keeps 3 of its own).
+    if let Some(row) = cursor_row {
+        let width = usize::from(inner.width).max(1);
+        let lines = wrap_words(&history_inspect::readout(row), width);
+        let n = (lines.len() as u16)
+            .min(3)
+            .min(inner.height.saturating_sub(3));
+        let [chart, below] =
+            Layout::vertical([Constraint::Fill(1), Constraint::Length(n)]).areas(inner);
+        let text: Vec<Line> = lines
+            .into_iter()
+            .take(usize::from(n))
+            .map(|l| Line::from(l).fg(Color::Yellow))
+            .collect();
+        frame.render_widget(Paragraph::new(text), below);
+        inner = chart;
+    }
     let plot = Plot {
         traces: series
             .iter()
@@ -121,6 +163,8 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
         time: (t0, t1),
         scale,
         ascii,
+        cursor: cursor_row.map(|r| r.meta.elapsed_s),
+        notes: &notes,
     };
     tension_plot::draw(frame.buffer_mut(), inner, &plot);
 }
@@ -162,6 +206,21 @@ fn key(cables: usize, selected: usize, ascii: bool, width: u16) -> Line<'static>
         .find(|f| f.iter().map(Span::width).sum::<usize>() <= room)
         .map(Line::from)
         .unwrap_or_default()
+}
+
+/// `text` in lines of at most `width` characters, broken between words.
+fn wrap_words(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.chars().take(width).collect()),
+        }
+    }
+    lines
 }
 
 /// The band's edges T + sd and T - sd of the points that have an sd, within 0..`scale`.

@@ -28,6 +28,7 @@ pub mod cables;
 pub mod disks;
 pub mod header;
 pub mod history;
+pub mod history_inspect;
 pub mod sensing;
 pub mod shape;
 pub mod status;

@@ -34,6 +34,10 @@ pub struct Plot<'a> {
     pub scale: f64,
     /// Plain ASCII instead of braille.
     pub ascii: bool,
+    /// The inspection cursor's time \[s\]: a line down the plot where no cable is drawn.
+    pub cursor: Option<f64>,
+    /// The times of the rows with a note \[s\]: a mark on the plot's top row each.
+    pub notes: &'a [f64],
 }
 
 /// The tension a plot of `rows` rows labels, with the row each is on (from the bottom): 0 and
@@ -176,6 +180,29 @@ pub fn draw(buf: &mut Buffer, area: Rect, plot: &Plot) {
         buf[at(cell)]
             .set_char(symbol)
             .set_style(Style::new().fg(trace.colour));
+    }
+    // The notes on the top row, the cursor down every row, in the cells no cable has.
+    let column = |t: f64| time_dot(t, plot.time, w) / per_col;
+    let blank = |buf: &Buffer, cell: (usize, usize)| {
+        let s = buf[at(cell)].symbol();
+        s == " " || s == "\u{2800}"
+    };
+    let note_mark = if plot.ascii { 'v' } else { '▾' };
+    for &t in plot.notes {
+        let cell = (column(t), rows - 1);
+        if blank(buf, cell) {
+            let style = Style::new().fg(Color::Magenta);
+            buf[at(cell)].set_char(note_mark).set_style(style);
+        }
+    }
+    if let Some(t) = plot.cursor {
+        let c = column(t);
+        for r in 0..rows {
+            if blank(buf, (c, r)) {
+                let style = Style::new().fg(Color::Yellow);
+                buf[at((c, r))].set_char('│').set_style(style);
+            }
+        }
     }
 }
 
