@@ -20,7 +20,7 @@ mod session_actions;
 use super::clock::Clock;
 use super::components::{
     bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
-    noise, picker, ports, quit, results as results_list, tare,
+    noise, picker, ports, profile_path, quit, results as results_list, tare,
 };
 use super::effect::{Effect, Effects};
 use super::event::Event;
@@ -368,6 +368,7 @@ impl App {
             (Mode::Help, _) => hints(&help::KEYS),
             (Mode::Profiles(_) | Mode::Slack(_), _) => hints(&picker::KEYS),
             (Mode::Export(_), _) => hints(&export::KEYS),
+            (Mode::ProfilePath(_), _) => hints(&profile_path::KEYS),
             (Mode::Ports(_), _) => hints(&ports::KEYS),
             (Mode::BadLines, _) => hints(&bad_lines::KEYS),
             (Mode::Messages(_), _) => hints(&messages::KEYS),

@@ -7,7 +7,8 @@ use super::components::fit_picker::FitPicker;
 use super::components::noise::NoisePrompt;
 use super::components::picker::Picker;
 use super::components::ports::PortPrompt;
-use super::profiles::ProfileSource;
+use super::components::profile_path::ProfilePathPrompt;
+use super::profiles::ProfileChoice;
 use crate::estimate::SlackChoice;
 
 /// What the keys currently go to.
@@ -18,7 +19,9 @@ pub enum Mode {
     /// `?`: the help overlay.
     Help,
     /// `p`: the profiles to pick from.
-    Profiles(Picker<ProfileSource>),
+    Profiles(Picker<ProfileChoice>),
+    /// `p`, then the last item: the path of a profile file to load.
+    ProfilePath(ProfilePathPrompt),
     /// `a`: the slack choices to pick from.
     Slack(Picker<SlackChoice>),
     /// `e`: where to export, and which rows.

@@ -1,5 +1,5 @@
 //! Where the profile in use came from, and the profiles `p` offers: the TOML files of the
-//! profiles folder, then the built-in ones.
+//! profiles folder, then the built-in ones, then a path to type (`components/profile_path`).
 
 use super::components::picker::Picker;
 use crate::model::profile::BUILTIN_PROFILES;
@@ -35,9 +35,21 @@ impl ProfileSource {
     }
 }
 
-/// The picker of `p`: the `.toml` files in `dir` (sorted), then the built-in profiles, with
-/// `current` highlighted.
-pub fn profile_picker(dir: &Path, current: &ProfileSource) -> Picker<ProfileSource> {
+/// An item of `p`: a profile to load, or the prompt for a path.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ProfileChoice {
+    /// Load this profile.
+    Load(ProfileSource),
+    /// Type the path of a profile file.
+    TypePath,
+}
+
+/// The last item of `p`.
+pub const TYPE_PATH_LABEL: &str = "another file: type its path...";
+
+/// The picker of `p`: the `.toml` files in `dir` (sorted), the built-in profiles, then a path
+/// to type, with `current` highlighted.
+pub fn profile_picker(dir: &Path, current: &ProfileSource) -> Picker<ProfileChoice> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map(|dir| {
             dir.filter_map(|e| e.ok().map(|e| e.path()))
@@ -46,7 +58,7 @@ pub fn profile_picker(dir: &Path, current: &ProfileSource) -> Picker<ProfileSour
         })
         .unwrap_or_default();
     files.sort();
-    let items: Vec<(String, ProfileSource)> = files
+    let items: Vec<(String, ProfileChoice)> = files
         .into_iter()
         .map(ProfileSource::File)
         .chain(
@@ -54,7 +66,8 @@ pub fn profile_picker(dir: &Path, current: &ProfileSource) -> Picker<ProfileSour
                 .iter()
                 .map(|(name, _)| ProfileSource::BuiltIn(name.to_string())),
         )
-        .map(|s| (s.label(), s))
+        .map(|s| (s.label(), ProfileChoice::Load(s)))
+        .chain([(TYPE_PATH_LABEL.to_string(), ProfileChoice::TypePath)])
         .collect();
-    Picker::new("Profile", items, current)
+    Picker::new("Profile", items, &ProfileChoice::Load(current.clone()))
 }

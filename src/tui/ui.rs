@@ -73,6 +73,7 @@ fn overlay(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Profiles(p) => p.draw(frame, area),
         Mode::Slack(p) => p.draw(frame, area),
         Mode::Export(prompt) => prompt.draw(frame, area),
+        Mode::ProfilePath(prompt) => prompt.draw(frame, area),
         Mode::Ports(prompt) => prompt.draw(frame, area),
         Mode::BadLines => bad_lines::draw(frame, area, app),
         Mode::Messages(up) => messages::draw(frame, area, app, *up),

@@ -60,6 +60,7 @@ mod tui_history;
 mod tui_inspect;
 mod tui_layout;
 mod tui_live;
+mod tui_profiles;
 mod tui_replay;
 mod tui_screen;
 mod tui_sensors;

@@ -459,11 +459,16 @@ fn a_broken_profile_shows_its_error_and_the_current_one_stays() {
         panic!("{:?}", app.mode());
     };
     let labels: Vec<&str> = picker.labels().collect();
-    assert_eq!(labels.len(), 5, "{labels:?}");
+    assert_eq!(labels.len(), 6, "{labels:?}");
     assert!(labels[0].ends_with("a-broken.toml"));
     assert_eq!(
         &labels[2..],
-        ["built-in single-3", "built-in single-4", "built-in two-6"]
+        [
+            "built-in single-3",
+            "built-in single-4",
+            "built-in two-6",
+            "another file: type its path..."
+        ]
     );
     assert_eq!(picker.selected, 2, "the current profile is highlighted");
     press(&mut app, KeyCode::Up);

@@ -15,8 +15,8 @@ use crate::stream::demo::DemoGenerator;
 use crate::tui::app::ANYWHERE_KEYS;
 use crate::tui::clock::SteppingClock;
 use crate::tui::components::{
-    bad_lines, calibration, driven, export, fit_picker, help, messages, noise, picker, ports, quit,
-    results, slack, tare,
+    bad_lines, calibration, driven, export, fit_picker, help, messages, noise, picker, ports,
+    profile_path, quit, results, slack, tare,
 };
 use crate::tui::keys::{Key, KeyTable};
 use crate::tui::message::Level;
@@ -173,6 +173,17 @@ fn places() -> Vec<Place> {
             takes: |_, k| anywhere(k) || export::KEYS.command(k).is_some(),
         },
         Place {
+            name: "profile path prompt",
+            enter: |app, _| {
+                let p = profile_path::ProfilePathPrompt {
+                    path: "profiles/mine.toml".into(),
+                    error: None,
+                };
+                overlay(app, Mode::ProfilePath(p));
+            },
+            takes: |_, k| anywhere(k) || profile_path::KEYS.command(k).is_some(),
+        },
+        Place {
             name: "port prompt",
             enter: |app, _| {
                 let listed = vec!["/dev/a".into(), "/dev/b".into(), "/dev/c".into()];
@@ -301,6 +312,7 @@ fn listed(app: &App, place: &str) -> Vec<(Key, String)> {
         "profile picker" | "slack picker" => keys(&picker::KEYS, |k| picker::KEYS.command(k)),
         "export prompt" => keys(&export::KEYS, |k| export::KEYS.command(k)),
         "port prompt" => keys(&ports::KEYS, |k| ports::KEYS.command(k)),
+        "profile path prompt" => keys(&profile_path::KEYS, |k| profile_path::KEYS.command(k)),
         "bad lines" => keys(&bad_lines::KEYS, |k| bad_lines::KEYS.command(k)),
         "message log" => keys(&messages::KEYS, |k| messages::KEYS.command(k)),
         "quit question" => keys(&quit::KEYS, |k| quit::KEYS.command(k)),
@@ -324,6 +336,7 @@ fn state(app: &App) -> String {
             (&app.mode, app.focus, app.last_focus, &app.fields),
             (&app.message, app.messages.len(), app.quit),
             (app.projection, app.glyphs, app.view_tab, app.history_cable),
+            app.history_inspect,
             (&app.slack, app.paused, app.noise_mm, app.model_error_mm),
             (app.rows.len(), app.log_rows(), app.profile.name.as_str()),
             app.last.as_ref().map(|s| (s.old_row, s.at)),
@@ -453,6 +466,7 @@ fn the_keys_the_help_does_not_name_are_these() {
         ("pickers", unlisted(&picker::KEYS)),
         ("export", unlisted(&export::KEYS)),
         ("ports", unlisted(&ports::KEYS)),
+        ("profile path", unlisted(&profile_path::KEYS)),
         ("bad lines", unlisted(&bad_lines::KEYS)),
         ("messages", unlisted(&messages::KEYS)),
         ("quit", unlisted(&quit::KEYS)),
@@ -476,6 +490,7 @@ pickers: Code(Char('k')) Up, Code(BackTab) Up, Code(Char('j')) Down, Code(Tab) D
 export: Alt CloseThen, Code(BackTab) Toggle, Code(Backspace) Delete
 ports: Alt CloseThen, Code(BackTab) Switch, Code(Backspace) Delete, Ctrl('u') Clear, \
 Code(Left) Keep, Code(Right) Keep, Code(Home) Keep, Code(End) Keep
+profile path: Alt CloseThen, Code(Backspace) Delete
 bad lines: Code(Char('w')) Close
 messages: Code(Char('k')) Older, Code(Char('j')) Newer, Code(Char('q')) Close
 quit: Code(Char('q')) Quit, Code(Char('n')) Stay

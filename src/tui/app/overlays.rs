@@ -11,6 +11,7 @@ use super::super::components::help::{self, HelpAction};
 use super::super::components::noise::NoiseAction;
 use super::super::components::picker::PickerAction;
 use super::super::components::ports::PortAction;
+use super::super::components::profile_path::{ProfilePathAction, ProfilePathPrompt};
 use super::super::components::quit::{self, QuitAction};
 use super::super::components::results::{self, ResultsAction};
 use super::super::components::slack::slack_label;
@@ -19,6 +20,7 @@ use super::super::components::{bad_lines, messages};
 use super::super::effect::Effects;
 use super::super::message::Level;
 use super::super::mode::Mode;
+use super::super::profiles::ProfileChoice;
 use super::App;
 use crossterm::event::KeyEvent;
 
@@ -54,11 +56,25 @@ impl App {
             Mode::Profiles(mut picker) => match picker.key(key) {
                 PickerAction::Stay => self.mode = Mode::Profiles(picker),
                 PickerAction::Cancel => {}
-                PickerAction::Select => {
-                    if let Some(source) = picker.current().cloned() {
-                        return self.switch_profile(source);
+                PickerAction::Select => match picker.current().cloned() {
+                    Some(ProfileChoice::Load(source)) => return self.switch_profile(source),
+                    Some(ProfileChoice::TypePath) => {
+                        self.mode = Mode::ProfilePath(ProfilePathPrompt::default())
                     }
-                }
+                    None => {}
+                },
+            },
+            Mode::ProfilePath(mut prompt) => match prompt.key(key) {
+                ProfilePathAction::Stay => self.mode = Mode::ProfilePath(prompt),
+                ProfilePathAction::Cancel => self.say(Level::Info, "profile unchanged"),
+                ProfilePathAction::Load => match self.profile_at(&prompt.path) {
+                    Ok(source) => return self.switch_profile(source),
+                    Err(why) => {
+                        prompt.error = Some(why);
+                        self.mode = Mode::ProfilePath(prompt);
+                    }
+                },
+                ProfilePathAction::CloseThen(key) => return self.closed_then(key),
             },
             Mode::Slack(mut picker) => match picker.key(key) {
                 PickerAction::Stay => self.mode = Mode::Slack(picker),

@@ -185,6 +185,28 @@ impl App {
 
     /// Loads another profile; a broken one leaves the current one in use. A stream goes on
     /// on the new profile (its source started again).
+    /// The profile file at `typed` (`~/` for the home folder), when it is one that can be
+    /// used; else why not, in one line.
+    pub(super) fn profile_at(&self, typed: &str) -> Result<ProfileSource, String> {
+        let typed = typed.trim();
+        if typed.is_empty() {
+            return Err("type the path of a profile file".into());
+        }
+        let path = expand_home(typed);
+        if !path.is_file() {
+            return Err(format!("{}: no such file", path.display()));
+        }
+        let source = ProfileSource::File(path);
+        source
+            .load()
+            .map_err(|e| one_line(&e.to_string()))
+            .and_then(|p| {
+                new_estimator(&p, self.noise_mm, self.model_error_mm)
+                    .map_err(|e| one_line(&e.to_string()))
+            })?;
+        Ok(source)
+    }
+
     pub(super) fn switch_profile(&mut self, source: ProfileSource) -> Effects {
         let loaded = source.load().map_err(|e| e.to_string()).and_then(|p| {
             new_estimator(&p, self.noise_mm, self.model_error_mm)
@@ -219,11 +241,21 @@ impl App {
             }
             Err(e) => self.say(
                 Level::Error,
-                format!("{e} (still using {})", self.profile.name),
+                format!("{} (still using {})", one_line(&e), self.profile.name),
             ),
         }
         Effects::none()
     }
+}
+
+/// A message on one line: its lines joined by `; `.
+fn one_line(text: &str) -> String {
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    lines.join("; ")
 }
 
 /// `~/x` as `$HOME/x`.

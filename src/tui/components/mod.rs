@@ -16,6 +16,7 @@ pub mod messages;
 pub mod noise;
 pub mod picker;
 pub mod ports;
+pub mod profile_path;
 pub mod quit;
 pub mod results;
 pub mod slack;

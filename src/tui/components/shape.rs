@@ -72,7 +72,8 @@ impl Plane {
                 let (s, c) = deg.to_radians().sin_cos();
                 let across = c * gravity.x + s * gravity.y;
                 let in_view = across.hypot(gravity.z);
-                if in_view >= GRAVITY_IN_VIEW * gravity.norm() && across >= gravity.z.abs() {
+                let drawn = gravity.norm() > 0.0 && in_view >= GRAVITY_IN_VIEW * gravity.norm();
+                if drawn && across >= gravity.z.abs() {
                     deg = if deg > 0.0 { deg - 180.0 } else { deg + 180.0 };
                 }
                 let (s, c) = deg.to_radians().sin_cos();
