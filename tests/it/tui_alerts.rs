@@ -96,6 +96,15 @@ fn a_tension_above_the_profile_s_max_alerts() {
         "{first}"
     );
     banner_says(&app, &format!("T1 {t1:.2} N above max_tension_n 2 N"));
+    // At 80x24 one row holds the messages: the banner shares it with the last message.
+    let text = crate::support::screen(&app, 80, 24);
+    let row = text.lines().nth(22).unwrap();
+    let message = &app.message().unwrap().text;
+    assert!(row.contains("ALERT T1"), "{text}");
+    assert!(
+        row.contains(&message[..12]),
+        "'{message}' not on the row: {row}"
+    );
 }
 
 /// Types a reading and estimates it.

@@ -196,3 +196,27 @@ fn a_row_s_note_is_marked_on_the_chart_and_read_out() {
     let said = readout(&app, 100, 30);
     assert!(said.contains("note 'weights on'"), "{said}");
 }
+
+#[test]
+fn the_help_tells_of_inspection_alerts_and_profile_files_where_it_has_room() {
+    let dir = TempDir::new("inspect-help");
+    let mut app = paused(&dir);
+    press(&mut app, KeyCode::Char('?'));
+    // The keys at every size (the cursor and zoom are keys of the commands while paused).
+    for (w, h) in SIZES {
+        let text = crate::support::screen(&app, w, h);
+        assert!(
+            text.contains("←→ +- history cursor, zoom"),
+            "{w}x{h}:\n{text}"
+        );
+    }
+    // The notes on a tall terminal.
+    let text = crate::support::screen(&app, 200, 60);
+    for line in [
+        "←/→ put a cursor on the history: its",
+        "A red ALERT line: a T above the",
+        "p lists profiles/*.toml, the built-",
+    ] {
+        assert!(text.contains(line), "{line}\n{text}");
+    }
+}

@@ -59,8 +59,9 @@ fn key_lines(heading: &'static str, keys: impl Iterator<Item = KeyHint>) -> Vec<
 /// The keys of the commands (a replay's first), of the fields, the pickers and the export
 /// prompt, and the notes on entering readings where they fit.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
-    // The notes below the keys show where they fit whole (not at 80x24).
-    let rect = centered(area, 78, area.height.saturating_sub(2).min(29));
+    // The notes below the keys show where they fit whole (not at 80x24; the last ones on
+    // taller terminals).
+    let rect = centered(area, 78, area.height.saturating_sub(2).min(46));
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
         .title(title("Help"))
@@ -109,7 +110,13 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     }
     // The notes go below the keys, each whole in the first column with room for it (none at
     // 80x24): how the readings are entered first.
-    for notes in [ENTRY_NOTES, LOG_NOTES] {
+    for notes in [
+        ENTRY_NOTES,
+        LOG_NOTES,
+        INSPECT_NOTES,
+        ALERT_NOTES,
+        PROFILE_NOTES,
+    ] {
         let column = if l.len() + 1 + notes.len() <= rows {
             &mut l
         } else if r.len() + 1 + notes.len() <= rows {
@@ -133,6 +140,32 @@ const ENTRY_NOTES: &[&str] = &[
     "last. The row's readings then stay,",
     "selected: each new one replaces one,",
     "so no old reading joins a new row.",
+];
+
+/// Inspecting the history.
+const INSPECT_NOTES: &[&str] = &[
+    "Paused (space), or with no stream,",
+    "←/→ put a cursor on the history: its",
+    "time, every T with sd, the note, read",
+    "out below the chart; +/- zoom in time",
+    "about it. ▾ marks a row with a note.",
+];
+
+/// The alert banner.
+const ALERT_NOTES: &[&str] = &[
+    "A red ALERT line: a T above the",
+    "profile's max_tension_n, over 1/4 of",
+    "the last 20 fits poor, or the rate",
+    "under half the device's best. m has",
+    "when each began and ended.",
+];
+
+/// Profiles from files.
+const PROFILE_NOTES: &[&str] = &[
+    "p lists profiles/*.toml, the built-",
+    "ins and a path to type; a file that",
+    "is no usable profile is refused in",
+    "one line, the profile in use stays.",
 ];
 
 /// What Enter writes, and the stream's rows.

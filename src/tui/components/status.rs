@@ -39,6 +39,18 @@ pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
         })
         .collect();
     let room = usize::from(area.height);
+    // One row for the banner and a message: both on it, the banner in at most half of it.
+    if room == 1 && has_banner && rows.len() > 1 {
+        let banner = cut(&rows[0].1, width / 2);
+        let rest = width.saturating_sub(banner.chars().count() + 1);
+        let message = rows.iter().skip(1).find(|(style, _)| *style != rows[0].0);
+        let mut spans = vec![Span::styled(format!(" {banner}"), alert_banner::style())];
+        if let Some((style, text)) = message {
+            spans.push(Span::styled(format!(" {}", cut(text, rest)), *style));
+        }
+        frame.render_widget(Paragraph::new(Line::from(spans)), area);
+        return;
+    }
     if rows.len() > room {
         rows.truncate(room);
         if let Some((_, last)) = rows.last_mut() {
@@ -51,6 +63,15 @@ pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
         .map(|(style, row)| Line::from(Span::styled(format!(" {row}"), style)))
         .collect();
     frame.render_widget(Paragraph::new(lines), area);
+}
+
+/// `text` in at most `width` characters, ending in `…` when cut.
+fn cut(text: &str, width: usize) -> String {
+    if text.chars().count() <= width {
+        return text.to_string();
+    }
+    let kept: String = text.chars().take(width.saturating_sub(1)).collect();
+    format!("{kept}…")
 }
 
 /// `text` in rows of at most `width` characters, broken between words (a word longer than a
