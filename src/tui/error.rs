@@ -119,4 +119,13 @@ pub enum Refused {
     /// No file path for the export.
     #[error("type a file path for the export")]
     NoExportPath,
+    /// No profile path typed.
+    #[error("type the path of a profile file")]
+    NoProfilePath,
+    /// A profile path that is no file.
+    #[error("{0}: no such file")]
+    NoProfileFile(String),
+    /// A profile file that is no usable profile: why, on one line.
+    #[error("{0}")]
+    Profile(String),
 }

@@ -70,7 +70,7 @@ impl App {
                 ProfilePathAction::Load => match self.profile_at(&prompt.path) {
                     Ok(source) => return self.switch_profile(source),
                     Err(why) => {
-                        prompt.error = Some(why);
+                        prompt.error = Some(why.to_string());
                         self.mode = Mode::ProfilePath(prompt);
                     }
                 },

@@ -187,23 +187,19 @@ impl App {
     /// on the new profile (its source started again).
     /// The profile file at `typed` (`~/` for the home folder), when it is one that can be
     /// used; else why not, in one line.
-    pub(super) fn profile_at(&self, typed: &str) -> Result<ProfileSource, String> {
+    pub(super) fn profile_at(&self, typed: &str) -> Result<ProfileSource, Refused> {
         let typed = typed.trim();
         if typed.is_empty() {
-            return Err("type the path of a profile file".into());
+            return Err(Refused::NoProfilePath);
         }
         let path = expand_home(typed);
         if !path.is_file() {
-            return Err(format!("{}: no such file", path.display()));
+            return Err(Refused::NoProfileFile(path.display().to_string()));
         }
         let source = ProfileSource::File(path);
-        source
-            .load()
-            .map_err(|e| one_line(&e.to_string()))
-            .and_then(|p| {
-                new_estimator(&p, self.noise_mm, self.model_error_mm)
-                    .map_err(|e| one_line(&e.to_string()))
-            })?;
+        let refused = |e: &dyn std::fmt::Display| Refused::Profile(one_line(&e.to_string()));
+        let profile = source.load().map_err(|e| refused(&e))?;
+        new_estimator(&profile, self.noise_mm, self.model_error_mm).map_err(|e| refused(&e))?;
         Ok(source)
     }
 
