@@ -487,10 +487,10 @@ anywhere: Ctrl('c') (), Ctrl('C') ()
 fields: Alt LeaveThen
 commands: Code(BackTab) Fields, Code(Down) Fields, Code(Up) Fields, Code(Esc) ClearMessage
 pickers: Code(Char('k')) Up, Code(BackTab) Up, Code(Char('j')) Down, Code(Tab) Down
-export: Alt CloseThen, Code(BackTab) Toggle, Code(Backspace) Delete
+export: Alt CloseThen, Code(BackTab) Toggle, Code(Backspace) Edit(Delete)
 ports: Alt CloseThen, Code(BackTab) Switch, Code(Backspace) Delete, Ctrl('u') Clear, \
 Code(Left) Keep, Code(Right) Keep, Code(Home) Keep, Code(End) Keep
-profile path: Alt CloseThen, Code(Backspace) Delete
+profile path: Alt CloseThen, Code(Backspace) Edit(Delete)
 bad lines: Code(Char('w')) Close
 messages: Code(Char('k')) Older, Code(Char('j')) Newer, Code(Char('q')) Close
 quit: Code(Char('q')) Quit, Code(Char('n')) Stay

@@ -3,9 +3,9 @@
 
 use super::super::keys::{BACK_TAB, BACKSPACE, ENTER, ESC, Key, KeyRow, KeyTable, TAB, plain};
 use super::widgets::title;
-use super::window::{centered, typed_prompt};
+use super::window::{PathEdit, centered, edit_path, path_tail, typed_prompt};
 use crate::session::ExportFilter;
-use crossterm::event::{KeyCode, KeyEvent};
+use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Stylize};
@@ -58,12 +58,8 @@ pub enum ExportAction {
 /// What a key of the prompt does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
-    /// A character into the path.
-    Type,
-    /// `Backspace`: delete the last character.
-    Delete,
-    /// `Ctrl+U`: clear the path.
-    Clear,
+    /// A character typed, `Backspace` or `Ctrl+U`: the path edited.
+    Edit(PathEdit),
     /// All rows, or those with a note.
     Toggle,
     /// `Enter`: write the export.
@@ -77,16 +73,24 @@ pub enum Command {
 /// The prompt's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
-        KeyRow::new("type", "path", &[(Key::Text, Command::Type)]),
+        KeyRow::new(
+            "type",
+            "path",
+            &[(Key::Text, Command::Edit(PathEdit::Type))],
+        ),
         KeyRow::new("Tab", "all / with a note", &[(TAB, Command::Toggle)]),
-        KeyRow::new("^U", "clear", &[(Key::Ctrl('u'), Command::Clear)]),
+        KeyRow::new(
+            "^U",
+            "clear",
+            &[(Key::Ctrl('u'), Command::Edit(PathEdit::Clear))],
+        ),
         KeyRow::new("Enter", "write", &[(ENTER, Command::Write)]),
         KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
     ],
     unlisted: &[
         (Key::Alt, Command::CloseThen),
         (BACK_TAB, Command::Toggle),
-        (BACKSPACE, Command::Delete),
+        (BACKSPACE, Command::Edit(PathEdit::Delete)),
     ],
 };
 
@@ -99,15 +103,7 @@ impl ExportPrompt {
             Some(Command::Cancel) => return ExportAction::Cancel,
             Some(Command::Write) => return ExportAction::Write,
             Some(Command::Toggle) => self.toggle_filter(),
-            Some(Command::Delete) => {
-                self.path.pop();
-            }
-            Some(Command::Clear) => self.path.clear(),
-            Some(Command::Type) => {
-                if let KeyCode::Char(c) = key.code {
-                    self.path.push(c);
-                }
-            }
+            Some(Command::Edit(edit)) => edit_path(&mut self.path, edit, key),
         }
         ExportAction::Stay
     }
@@ -125,9 +121,7 @@ impl ExportPrompt {
             let mark = if prompt.filter == f { "(*)" } else { "( )" };
             format!("{mark} {}", f.label())
         };
-        let room = usize::from(inner.width).saturating_sub(8);
-        let chars: Vec<char> = prompt.path.chars().collect();
-        let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+        let visible = path_tail(&prompt.path, inner.width);
         let lines = vec![
             Line::from("The file must not exist yet; the session log itself is untouched.")
                 .fg(Color::Gray),

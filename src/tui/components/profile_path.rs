@@ -4,8 +4,8 @@
 
 use super::super::keys::{BACKSPACE, ENTER, ESC, Key, KeyRow, KeyTable, plain};
 use super::widgets::title;
-use super::window::{centered, typed_prompt};
-use crossterm::event::{KeyCode, KeyEvent};
+use super::window::{PathEdit, centered, edit_path, path_tail, typed_prompt};
+use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Stylize};
@@ -37,12 +37,8 @@ pub enum ProfilePathAction {
 /// What a key of the prompt does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Command {
-    /// A character into the path.
-    Type,
-    /// `Backspace`: delete the last character.
-    Delete,
-    /// `Ctrl+U`: clear the path.
-    Clear,
+    /// A character typed, `Backspace` or `Ctrl+U`: the path edited.
+    Edit(PathEdit),
     /// `Enter`: load the profile.
     Load,
     /// `Esc`: close, nothing loaded.
@@ -54,12 +50,23 @@ pub enum Command {
 /// The prompt's keys.
 pub const KEYS: KeyTable<Command> = KeyTable {
     shown: &[
-        KeyRow::new("type", "path", &[(Key::Text, Command::Type)]),
-        KeyRow::new("^U", "clear", &[(Key::Ctrl('u'), Command::Clear)]),
+        KeyRow::new(
+            "type",
+            "path",
+            &[(Key::Text, Command::Edit(PathEdit::Type))],
+        ),
+        KeyRow::new(
+            "^U",
+            "clear",
+            &[(Key::Ctrl('u'), Command::Edit(PathEdit::Clear))],
+        ),
         KeyRow::new("Enter", "load", &[(ENTER, Command::Load)]),
         KeyRow::new("Esc", "cancel", &[(ESC, Command::Cancel)]),
     ],
-    unlisted: &[(Key::Alt, Command::CloseThen), (BACKSPACE, Command::Delete)],
+    unlisted: &[
+        (Key::Alt, Command::CloseThen),
+        (BACKSPACE, Command::Edit(PathEdit::Delete)),
+    ],
 };
 
 impl ProfilePathPrompt {
@@ -70,15 +77,7 @@ impl ProfilePathPrompt {
             Some(Command::CloseThen) => return ProfilePathAction::CloseThen(plain(key)),
             Some(Command::Cancel) => return ProfilePathAction::Cancel,
             Some(Command::Load) => return ProfilePathAction::Load,
-            Some(Command::Delete) => {
-                self.path.pop();
-            }
-            Some(Command::Clear) => self.path.clear(),
-            Some(Command::Type) => {
-                if let KeyCode::Char(c) = key.code {
-                    self.path.push(c);
-                }
-            }
+            Some(Command::Edit(edit)) => edit_path(&mut self.path, edit, key),
         }
         ProfilePathAction::Stay
     }
@@ -91,9 +90,7 @@ impl ProfilePathPrompt {
             .title(title("Load a profile file"))
             .title_bottom(Line::from(" Enter load  Esc cancel ").right_aligned());
         let inner = block.inner(rect);
-        let room = usize::from(inner.width).saturating_sub(8);
-        let chars: Vec<char> = self.path.chars().collect();
-        let visible: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+        let visible = path_tail(&self.path, inner.width);
         let lines = vec![
             Line::from("A profile TOML file (docs/files.md); ~/ is the home folder.")
                 .fg(Color::Gray),

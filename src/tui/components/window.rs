@@ -2,6 +2,7 @@
 //! with its heading and closing keys, and the body of a prompt with one typed field.
 
 use super::widgets::title;
+use crossterm::event::{KeyCode, KeyEvent};
 use ratatui::Frame;
 use ratatui::layout::{Position, Rect};
 use ratatui::style::{Color, Stylize};
@@ -22,6 +23,40 @@ pub fn large_window(
         .title(title(heading))
         .title_bottom(Line::from(keys).right_aligned());
     (rect, block)
+}
+
+/// What a key does to a path typed in a prompt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PathEdit {
+    /// A character into the path.
+    Type,
+    /// `Backspace`: delete the last character.
+    Delete,
+    /// `Ctrl+U`: clear the path.
+    Clear,
+}
+
+/// Applies `edit`, made by `key`, to `path`.
+pub fn edit_path(path: &mut String, edit: PathEdit, key: KeyEvent) {
+    match edit {
+        PathEdit::Delete => {
+            path.pop();
+        }
+        PathEdit::Clear => path.clear(),
+        PathEdit::Type => {
+            if let KeyCode::Char(c) = key.code {
+                path.push(c);
+            }
+        }
+    }
+}
+
+/// The end of `path` that fits in a prompt whose inside is `inner_width` wide (after
+/// `path  `).
+pub fn path_tail(path: &str, inner_width: u16) -> String {
+    let room = usize::from(inner_width).saturating_sub(8);
+    let chars: Vec<char> = path.chars().collect();
+    chars[chars.len().saturating_sub(room)..].iter().collect()
 }
 
 /// A `width` x `height` rectangle in the middle of `area`, never larger than it.
