@@ -20,7 +20,7 @@ mod session_actions;
 use super::clock::Clock;
 use super::components::{
     bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
-    noise, picker, ports, quit, results as results_list, tare,
+    noise, picker, ports, profile_path, quit, results as results_list, tare,
 };
 use super::effect::{Effect, Effects};
 use super::event::Event;
@@ -179,6 +179,10 @@ pub struct App {
     after_cr: bool,
     /// The live feed out (`--emit`), when there is one: every row logged goes to it too.
     feed: Option<crate::session::Feed>,
+    /// Tensions above the profile's limit, poor fits, a falling rate (the banner).
+    alerts: super::alerts::Alerts,
+    /// The history's cursor and zoom (while paused, or without a stream).
+    history_inspect: super::components::history_inspect::Inspect,
 }
 
 impl App {
@@ -230,6 +234,8 @@ impl App {
             history_cable: 0,
             after_cr: false,
             feed: None,
+            alerts: super::alerts::Alerts::default(),
+            history_inspect: Default::default(),
         })
     }
 
@@ -362,6 +368,7 @@ impl App {
             (Mode::Help, _) => hints(&help::KEYS),
             (Mode::Profiles(_) | Mode::Slack(_), _) => hints(&picker::KEYS),
             (Mode::Export(_), _) => hints(&export::KEYS),
+            (Mode::ProfilePath(_), _) => hints(&profile_path::KEYS),
             (Mode::Ports(_), _) => hints(&ports::KEYS),
             (Mode::BadLines, _) => hints(&bad_lines::KEYS),
             (Mode::Messages(_), _) => hints(&messages::KEYS),
@@ -411,6 +418,17 @@ impl App {
         self.history_cable
     }
 
+    /// The history's cursor and zoom; they take effect while [`App::history_inspectable`].
+    pub fn history_inspect(&self) -> &super::components::history_inspect::Inspect {
+        &self.history_inspect
+    }
+
+    /// Whether the history can be inspected (cursor, zoom): the display or a replay paused,
+    /// or no stream running, and two estimates to chart.
+    pub fn history_inspectable(&self) -> bool {
+        (self.paused() || self.live.is_none()) && self.history_points() >= 2
+    }
+
     /// `c`: the next actuating cable in the history.
     pub(super) fn next_history_cable(&mut self) {
         let n = self.profile.actuating.len().max(1);
@@ -443,6 +461,25 @@ impl App {
         };
         self.messages.push(self.clock.now_utc(), message.clone());
         self.message = Some(message);
+    }
+
+    /// The alerts active now and what raised them (the banner above the help bar).
+    pub fn alerts(&self) -> &super::alerts::Alerts {
+        &self.alerts
+    }
+
+    /// Logs alerts raised (as errors) and over (as information) in the message log; the
+    /// banner shows the active ones, so the message line keeps the last action's message.
+    fn log_alerts(&mut self, changes: Vec<super::alerts::Change>) {
+        for change in changes {
+            let level = match change {
+                super::alerts::Change::Raised(_) => Level::Error,
+                super::alerts::Change::Over(_) => Level::Info,
+            };
+            let text = change.text();
+            self.messages
+                .push(self.clock.now_utc(), Message { level, text });
+        }
     }
 
     /// The last messages with their times (`m`).

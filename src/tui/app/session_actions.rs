@@ -25,6 +25,11 @@ impl App {
             self.rows.drain(..drop);
             self.rows_dropped += drop;
         }
+        let tensions = row.values.as_ref().map(|v| v.tensions_n.as_slice());
+        let changes = self
+            .alerts
+            .on_row(&row.status, tensions, self.profile.max_tension_n);
+        self.log_alerts(changes);
         self.rows.push(row);
     }
 
@@ -37,6 +42,8 @@ impl App {
         }
         self.rows.clear();
         self.rows_dropped = 0;
+        self.alerts.reset();
+        self.history_inspect = Default::default();
         self.exported = (0, None);
         self.session_start = self.clock.monotonic();
     }
@@ -178,6 +185,24 @@ impl App {
 
     /// Loads another profile; a broken one leaves the current one in use. A stream goes on
     /// on the new profile (its source started again).
+    /// The profile file at `typed` (`~/` for the home folder), when it is one that can be
+    /// used; else why not, in one line.
+    pub(super) fn profile_at(&self, typed: &str) -> Result<ProfileSource, Refused> {
+        let typed = typed.trim();
+        if typed.is_empty() {
+            return Err(Refused::NoProfilePath);
+        }
+        let path = expand_home(typed);
+        if !path.is_file() {
+            return Err(Refused::NoProfileFile(path.display().to_string()));
+        }
+        let source = ProfileSource::File(path);
+        let refused = |e: &dyn std::fmt::Display| Refused::Profile(one_line(&e.to_string()));
+        let profile = source.load().map_err(|e| refused(&e))?;
+        new_estimator(&profile, self.noise_mm, self.model_error_mm).map_err(|e| refused(&e))?;
+        Ok(source)
+    }
+
     pub(super) fn switch_profile(&mut self, source: ProfileSource) -> Effects {
         let loaded = source.load().map_err(|e| e.to_string()).and_then(|p| {
             new_estimator(&p, self.noise_mm, self.model_error_mm)
@@ -212,11 +237,21 @@ impl App {
             }
             Err(e) => self.say(
                 Level::Error,
-                format!("{e} (still using {})", self.profile.name),
+                format!("{} (still using {})", one_line(&e), self.profile.name),
             ),
         }
         Effects::none()
     }
+}
+
+/// A message on one line: its lines joined by `; `.
+fn one_line(text: &str) -> String {
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    lines.join("; ")
 }
 
 /// `~/x` as `$HOME/x`.

@@ -16,6 +16,7 @@ pub mod messages;
 pub mod noise;
 pub mod picker;
 pub mod ports;
+pub mod profile_path;
 pub mod quit;
 pub mod results;
 pub mod slack;
@@ -23,10 +24,12 @@ pub mod tare;
 
 // The panes.
 pub mod actuating;
+pub mod alert_banner;
 pub mod cables;
 pub mod disks;
 pub mod header;
 pub mod history;
+pub mod history_inspect;
 pub mod sensing;
 pub mod shape;
 pub mod status;

@@ -7,6 +7,7 @@ use super::super::app::commands::Command;
 use super::super::keys::KeyHint;
 use super::super::keys::{ESC, Key};
 use super::super::message::Level;
+use super::alert_banner;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style};
@@ -16,16 +17,20 @@ use ratatui::widgets::Paragraph;
 /// Esc outside the fields clears the message line (a command key the help does not name).
 pub const CLEAR_KEY: (Key, Command) = (ESC, Command::ClearMessage);
 
-/// Draws the message lines into `area`: the fit's reason and the last message, wrapped at
-/// its width into its rows; the last row ends in `…` when the text goes on.
+/// Draws the message lines into `area`: the alert banner first (`alert_banner`), then the
+/// fit's reason and the last message, wrapped at its width into its rows; the last row ends
+/// in `…` when the text goes on.
 pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
     let width = usize::from(area.width).saturating_sub(1).max(1);
-    let mut rows: Vec<(Style, String)> = app
-        .message_lines()
+    let banner = alert_banner::text(app).map(|t| (Level::Error, t));
+    let has_banner = banner.is_some();
+    let mut rows: Vec<(Style, String)> = banner
         .into_iter()
-        .flatten()
-        .flat_map(|(level, text)| {
+        .chain(app.message_lines().into_iter().flatten())
+        .enumerate()
+        .flat_map(|(k, (level, text))| {
             let style = match level {
+                _ if k == 0 && has_banner => alert_banner::style(),
                 Level::Info => Style::new().fg(Color::Gray),
                 Level::Warning => Style::new().fg(Color::Yellow),
                 Level::Error => Style::new().fg(Color::Red).bold(),
@@ -34,6 +39,18 @@ pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
         })
         .collect();
     let room = usize::from(area.height);
+    // One row for the banner and a message: both on it, the banner in at most half of it.
+    if room == 1 && has_banner && rows.len() > 1 {
+        let banner = cut(&rows[0].1, width / 2);
+        let rest = width.saturating_sub(banner.chars().count() + 1);
+        let message = rows.iter().skip(1).find(|(style, _)| *style != rows[0].0);
+        let mut spans = vec![Span::styled(format!(" {banner}"), alert_banner::style())];
+        if let Some((style, text)) = message {
+            spans.push(Span::styled(format!(" {}", cut(text, rest)), *style));
+        }
+        frame.render_widget(Paragraph::new(Line::from(spans)), area);
+        return;
+    }
     if rows.len() > room {
         rows.truncate(room);
         if let Some((_, last)) = rows.last_mut() {
@@ -46,6 +63,15 @@ pub fn draw_message(frame: &mut Frame, area: Rect, app: &App) {
         .map(|(style, row)| Line::from(Span::styled(format!(" {row}"), style)))
         .collect();
     frame.render_widget(Paragraph::new(lines), area);
+}
+
+/// `text` in at most `width` characters, ending in `…` when cut.
+fn cut(text: &str, width: usize) -> String {
+    if text.chars().count() <= width {
+        return text.to_string();
+    }
+    let kept: String = text.chars().take(width.saturating_sub(1)).collect();
+    format!("{kept}…")
 }
 
 /// `text` in rows of at most `width` characters, broken between words (a word longer than a
