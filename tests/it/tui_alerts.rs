@@ -150,6 +150,7 @@ fn sample_at(app: &mut App, k: u64, at_ms: i64) {
         sample: Sample {
             device_time: None,
             values: vec![9.17, -4.48, -4.34],
+            received_each: Vec::new(),
         },
         applied_n: None,
     }));
