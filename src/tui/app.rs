@@ -175,6 +175,8 @@ pub struct App {
     calibration_runs: u64,
     /// `c`: the actuating cable whose band and values the history shows (0-based).
     history_cable: usize,
+    /// `h`: what the history charts.
+    history_chart: super::components::history::HistoryChart,
     /// The last key was Enter (a CR): an LF right after it is part of the same CR LF.
     after_cr: bool,
     /// The live feed out (`--emit`), when there is one: every row logged goes to it too.
@@ -232,6 +234,7 @@ impl App {
             calibrating: None,
             calibration_runs: 0,
             history_cable: 0,
+            history_chart: Default::default(),
             after_cr: false,
             feed: None,
             alerts: super::alerts::Alerts::default(),
@@ -418,6 +421,11 @@ impl App {
         self.history_cable
     }
 
+    /// What the history charts (`h`).
+    pub fn history_chart(&self) -> super::components::history::HistoryChart {
+        self.history_chart
+    }
+
     /// The history's cursor and zoom; they take effect while [`App::history_inspectable`].
     pub fn history_inspect(&self) -> &super::components::history_inspect::Inspect {
         &self.history_inspect
@@ -427,6 +435,11 @@ impl App {
     /// or no stream running, and two estimates to chart.
     pub fn history_inspectable(&self) -> bool {
         (self.paused() || self.live.is_none()) && self.history_points() >= 2
+    }
+
+    /// `h`: the next quantity the history charts.
+    pub(super) fn next_history_chart(&mut self) {
+        self.history_chart = self.history_chart.next();
     }
 
     /// `c`: the next actuating cable in the history.

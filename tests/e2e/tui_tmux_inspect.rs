@@ -1,6 +1,7 @@
 //! End to end, issue 26: the real binary in tmux (100x30) streaming the demo under a profile
 //! file whose `max_tension_n` the demo's tensions pass: the ALERT banner; `space` pauses, `→`
-//! and `←` read the history out at the cursor, `+` zooms; `p` and a typed path that is no
+//! and `←` read the history out at the cursor, `+` zooms; `h` turns the history to the
+//! displacements, the residual and back; `p` and a typed path that is no
 //! profile refuse it in one line; q quits. Every wait is bounded.
 
 use crate::support::TempDir;
@@ -44,6 +45,20 @@ fn the_real_app_alerts_inspects_the_history_and_refuses_a_broken_profile_in_tmux
     tmux.keys(&["Left", "+"]);
     tmux.keys(&["Space"]);
     tmux.wait_for("resumed", Duration::from_secs(10));
+    // `h`: the displacements, then the residual, then the tensions again.
+    tmux.keys(&["h"]);
+    let chart = tmux.wait_for(
+        "Displacements over the session (mm)",
+        Duration::from_secs(10),
+    );
+    assert!(chart.contains("d1 d2 d3 · h chart"), "{chart}");
+    tmux.keys(&["h"]);
+    tmux.wait_for(
+        "RMS residual over the session (mm)",
+        Duration::from_secs(10),
+    );
+    tmux.keys(&["h"]);
+    tmux.wait_for("Tensions over the session (N)", Duration::from_secs(10));
 
     tmux.keys(&["p"]);
     tmux.wait_for("another file: type its path...", Duration::from_secs(10));

@@ -46,10 +46,15 @@ fn symbol(buf: &Buffer, x: u16, y: u16) -> &str {
 /// Finds the history's box, then the tension axis inside it: the first column whose cell
 /// below the top border is an axis line; the rows with the axis line are the plot's.
 fn find_plot(buf: &Buffer) -> Option<Plot> {
+    find_chart(buf, "Tensions")
+}
+
+/// [`find_plot`] for the chart whose heading starts with `heading`.
+fn find_chart(buf: &Buffer, heading: &str) -> Option<Plot> {
     let a = buf.area;
     let (bx, by) = (0..a.height).find_map(|y| {
         let line: String = (0..a.width).map(|x| symbol(buf, x, y)).collect();
-        let at = line.find("┌ Tensions")?;
+        let at = line.find(&format!("┌ {heading}"))?;
         Some((line[..at].chars().count() as u16, y))
     })?;
     let right = (bx + 1..a.width).find(|&x| symbol(buf, x, by) == "┐")?;
@@ -205,4 +210,75 @@ fn the_two_6_history_shows_every_cable() {
             check(&app, w, h, "two-6 demo");
         }
     }
+}
+
+/// Every sensing cable's readings on the history, oldest first.
+fn displacements(app: &App) -> Vec<Vec<f64>> {
+    let n = app.profile().sensing.len();
+    (0..n)
+        .map(|j| app.rows().iter().map(|r| r.meta.measured_mm[j]).collect())
+        .collect()
+}
+
+#[test]
+fn h_charts_the_displacements_about_0_then_the_residual_then_the_tensions_again() {
+    // Issue 26: the live sensing displacements (and residuals) as a second chart, in the
+    // history's own place: `h` goes tensions -> displacements -> RMS residual -> tensions.
+    let dir = TempDir::new("history-chart");
+    let mut app = demo("single-3", &dir, 24);
+    app.view_tab = Pane::History;
+    press(&mut app, KeyCode::Char('h'));
+    let d = displacements(&app);
+    let largest = d.iter().flatten().fold(0.0, |m: f64, v| m.max(v.abs()));
+    let colour = |j: usize| cablescope::tui::components::cables::cable_color(j);
+    for (w, h) in [(80, 24), (100, 30), (140, 40), (220, 60)] {
+        let buf = render(&app, w, h);
+        let screen: String = (0..h)
+            .map(|y| (0..w).map(|x| symbol(&buf, x, y)).collect::<String>() + "\n")
+            .collect();
+        let plot = find_chart(&buf, "Displacements")
+            .unwrap_or_else(|| panic!("{w}x{h}: no displacement chart\n{screen}"));
+        // The axis from -S to +S, S the round number above the largest reading.
+        let low = plot.labels.iter().map(|l| l.1).fold(f64::MAX, f64::min);
+        let high = plot.labels.iter().map(|l| l.1).fold(f64::MIN, f64::max);
+        assert!(
+            low == -high && high >= largest && high <= 5.0 * largest,
+            "{w}x{h}: labels {:?} for readings up to {largest} mm\n{screen}",
+            plot.labels
+        );
+        for (j, v) in d.iter().enumerate() {
+            let own = plot
+                .rows
+                .iter()
+                .flat_map(|&y| plot.cols.clone().map(move |x| (x, y)))
+                .filter(|&(x, y)| !blank(buf[(x, y)].symbol()) && buf[(x, y)].fg == colour(j))
+                .count();
+            assert!(
+                own > 0,
+                "{w}x{h}: d{} has no cell of its colour\n{screen}",
+                j + 1
+            );
+            // The newest reading in the last column, on the row its labels say.
+            let want = row_of(&plot.labels, *v.last().unwrap());
+            let x = plot.cols.end - 1;
+            assert!(
+                plot.rows
+                    .iter()
+                    .any(|&y| (f64::from(y) - want).abs() <= 1.0 && !blank(symbol(&buf, x, y))),
+                "{w}x{h}: d{} = {:.2} mm not near row {want:.1}\n{screen}",
+                j + 1,
+                v.last().unwrap()
+            );
+        }
+        assert!(
+            screen.contains("h chart") || w < 100,
+            "{w}x{h}: the key\n{screen}"
+        );
+    }
+    press(&mut app, KeyCode::Char('h'));
+    let buf = render(&app, 100, 30);
+    let plot = find_chart(&buf, "RMS residual").expect("the residual chart");
+    assert!(plot.labels.iter().any(|l| l.1 == 0.0), "{:?}", plot.labels);
+    press(&mut app, KeyCode::Char('h'));
+    check(&app, 100, 30, "tensions again");
 }

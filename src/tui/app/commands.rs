@@ -39,6 +39,8 @@ pub enum Command {
     Glyphs,
     /// `c`: the history's next cable.
     HistoryCable,
+    /// `h`: the history's next chart (tensions, displacements, residual).
+    HistoryChart,
     /// `←`/`→` while paused: the history's cursor one estimate back (-1) or on (1).
     HistoryCursor(i64),
     /// `+`/`-` while paused: the history's time window halved (1) or doubled (-1).
@@ -106,6 +108,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
     shape::VIEW_KEY,
     shape::GLYPHS_KEY,
     history::CABLE_KEY,
+    history::CHART_KEY,
     history_inspect::INSPECT_KEY,
     tabs::TAB_KEY,
     KeyRow::new("l", "new log", &[(char('l'), Command::NewLog)]),
@@ -262,6 +265,7 @@ impl App {
             }
             Command::Glyphs => self.glyphs = self.glyphs.toggled(),
             Command::HistoryCable => self.next_history_cable(),
+            Command::HistoryChart => self.next_history_chart(),
             Command::HistoryCursor(by) if self.history_inspectable() => {
                 self.history_inspect.step(&self.rows, by)
             }

@@ -6,6 +6,7 @@
 use super::super::app::App;
 use super::super::app::commands::Command;
 use super::super::keys::{KeyRow, char};
+use super::super::scale;
 use super::super::view::Glyphs;
 use super::cables::{cable_color, fit_number};
 use super::history_inspect;
@@ -22,6 +23,44 @@ use ratatui::widgets::{Block, Paragraph, Wrap};
 pub const CABLE_KEY: KeyRow<Command> =
     KeyRow::new("c", "history cable", &[(char('c'), Command::HistoryCable)]);
 
+/// `h`: the next quantity the history charts.
+pub const CHART_KEY: KeyRow<Command> =
+    KeyRow::new("h", "history chart", &[(char('h'), Command::HistoryChart)]);
+
+/// What the history charts: `h` goes from one to the next.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum HistoryChart {
+    /// Every actuating cable's estimated tension, the selected one's band.
+    #[default]
+    Tensions,
+    /// Every sensing cable's measured displacement, as read (signed, about 0).
+    Displacements,
+    /// The fit's RMS residual over the sensing cables, against the declared sigma.
+    Residual,
+}
+
+impl HistoryChart {
+    /// The chart after this one (`h`).
+    pub fn next(self) -> HistoryChart {
+        match self {
+            HistoryChart::Tensions => HistoryChart::Displacements,
+            HistoryChart::Displacements => HistoryChart::Residual,
+            HistoryChart::Residual => HistoryChart::Tensions,
+        }
+    }
+
+    /// The box's heading, long and short.
+    fn headings(self) -> [&'static str; 2] {
+        match self {
+            HistoryChart::Tensions => ["Tensions over the session (N)", "Tensions (N)"],
+            HistoryChart::Displacements => {
+                ["Displacements over the session (mm)", "Displacements (mm)"]
+            }
+            HistoryChart::Residual => ["RMS residual over the session (mm)", "Residual (mm)"],
+        }
+    }
+}
+
 /// The value table's columns: time [s], tension [N], sd [N], one space apart.
 const TABLE_COLUMNS: [usize; 3] = [7, 6, 5];
 /// The table's width with its border.
@@ -36,12 +75,13 @@ type Series = Vec<(f64, f64)>;
 
 /// Draws the history of the tensions into `area`.
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
+    let chart = app.history_chart();
     let heading = |width: u16| {
-        let long = "Tensions over the session (N)";
+        let [long, short] = chart.headings();
         if usize::from(width) >= long.len() + 4 {
             long
         } else {
-            "Tensions (N)"
+            short
         }
     };
     let block = Block::bordered().title(title(heading(area.width)));
@@ -49,6 +89,10 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         let text = "the history appears from the second estimate";
         let text = Paragraph::new(text).wrap(Wrap { trim: true });
         frame.render_widget(text.fg(Color::DarkGray).block(block), area);
+        return;
+    }
+    if chart != HistoryChart::Tensions {
+        draw_readings(frame, area, app, block, chart);
         return;
     }
     let cables = app.profile().actuating.len();
@@ -80,9 +124,99 @@ fn points(rows: &[LogRow], j: usize) -> Vec<Point> {
 
 fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: usize) {
     let cables = app.profile().actuating.len();
-    let scale = app.tension_scale_n();
-    let all: Vec<Vec<Point>> = (0..cables).map(|j| points(app.rows(), j)).collect();
-    let session = all
+    let lines = Lines {
+        all: (0..cables).map(|j| points(app.rows(), j)).collect(),
+        colours: (0..cables).map(cable_color).collect(),
+        range: (0.0, app.tension_scale_n()),
+        band_of: Some(selected),
+        key: key(cables, selected, app.glyphs == Glyphs::Ascii, area.width),
+        unit: "N",
+    };
+    draw_lines(frame, area, app, block, lines);
+}
+
+/// The sensing cables' displacements, or the fit's RMS residual, over the session: at a
+/// scale that only grows (1, 2 or 5 times a power of ten above the largest so far), the
+/// displacements about 0.
+fn draw_readings(frame: &mut Frame, area: Rect, app: &App, block: Block, chart: HistoryChart) {
+    let rows = app.rows();
+    let sensing = app.profile().sensing.len();
+    let ascii = app.glyphs == Glyphs::Ascii;
+    let (all, names): (Vec<Vec<Point>>, Vec<String>) = match chart {
+        HistoryChart::Residual => {
+            let rms = rows
+                .iter()
+                .filter_map(|r| Some((r.meta.elapsed_s, r.values.as_ref()?.rms_mm, None)))
+                .filter(|p| p.1.is_finite())
+                .collect();
+            (vec![rms], vec!["rms".into()])
+        }
+        _ => (0..sensing)
+            .map(|j| {
+                let p = rows
+                    .iter()
+                    .filter_map(|r| Some((r.meta.elapsed_s, *r.meta.measured_mm.get(j)?, None)))
+                    .filter(|p: &Point| p.1.is_finite())
+                    .collect();
+                (p, format!("d{}", j + 1))
+            })
+            .unzip(),
+    };
+    let largest = all.iter().flatten().fold(0.0, |m: f64, p| m.max(p.1.abs()));
+    let range = match chart {
+        HistoryChart::Residual => (0.0, scale::round_up(largest.max(0.01))),
+        _ => {
+            let s = scale::round_up(largest.max(0.1));
+            (-s, s)
+        }
+    };
+    let colours: Vec<Color> = (0..all.len()).map(cable_color).collect();
+    let grey = Style::new().fg(Color::DarkGray);
+    let mut spans: Vec<Span> = Vec::new();
+    for (j, name) in names.iter().enumerate() {
+        let name = if ascii {
+            format!("{}={name}", j + 1)
+        } else {
+            name.clone()
+        };
+        spans.push(Span::raw(" "));
+        spans.push(Span::styled(name, Style::new().fg(colours[j])));
+    }
+    spans.push(Span::styled(" · h chart ", grey));
+    let room = usize::from(area.width.saturating_sub(2));
+    let key = if spans.iter().map(Span::width).sum::<usize>() <= room {
+        Line::from(spans)
+    } else {
+        Line::default()
+    };
+    let lines = Lines {
+        all,
+        colours,
+        range,
+        band_of: None,
+        key,
+        unit: "mm",
+    };
+    draw_lines(frame, area, app, block, lines);
+}
+
+/// What one chart of the history draws: a line of points per cable, their colours, the
+/// value range, whose band (T +- sd) is drawn, the bottom line and the values' unit.
+struct Lines {
+    all: Vec<Vec<Point>>,
+    colours: Vec<Color>,
+    range: (f64, f64),
+    band_of: Option<usize>,
+    key: Line<'static>,
+    unit: &'static str,
+}
+
+/// Draws `lines` in `block` over the session, or while inspecting over the zoomed window
+/// about the cursor (its readout in the last rows), the notes marked on the top row.
+fn draw_lines(frame: &mut Frame, area: Rect, app: &App, block: Block, lines: Lines) {
+    let (floor, scale) = lines.range;
+    let session = lines
+        .all
         .iter()
         .flatten()
         .fold((f64::MAX, f64::MIN), |(a, b), &(t, _, _)| {
@@ -97,7 +231,8 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
         session
     };
     let within = |t: f64| t >= w0 - 1e-9 && t <= w1 + 1e-9;
-    let raw: Vec<Vec<Point>> = all
+    let raw: Vec<Vec<Point>> = lines
+        .all
         .iter()
         .map(|p| p.iter().copied().filter(|&(t, _, _)| within(t)).collect())
         .collect();
@@ -108,23 +243,27 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
         .filter(|r| !r.meta.note.is_empty() && within(r.meta.elapsed_s))
         .map(|r| r.meta.elapsed_s)
         .collect();
-    let over = raw.iter().flatten().any(|&(_, t, _)| t > scale);
-    // A tension above the full scale runs along the top: the scale is never changed.
+    let over = raw.iter().flatten().any(|&(_, v, _)| v > scale);
+    // A value above the full scale runs along the top: the scale is never changed.
     let series: Vec<Series> = raw
         .iter()
         .map(|p| {
             p.iter()
-                .map(|&(s, t, _)| (s, t.clamp(0.0, scale)))
+                .map(|&(s, v, _)| (s, v.clamp(floor, scale)))
                 .collect()
         })
         .collect();
-    let band = band(&raw[selected], scale);
+    let band = lines
+        .band_of
+        .map(|j| band(&raw[j], scale))
+        .unwrap_or_default();
+    let band_colour = cable_color(lines.band_of.unwrap_or(0));
     let (t0, t1) = if inspecting { (w0, w1) } else { session };
     let ascii = app.glyphs == Glyphs::Ascii;
-    let mut block = block.title_bottom(key(cables, selected, ascii, area.width));
+    let mut block = block.title_bottom(lines.key);
     if over {
         block = block.title_top(
-            Line::from(format!(" above {scale} N: at the top "))
+            Line::from(format!(" above {scale} {}: at the top ", lines.unit))
                 .right_aligned()
                 .fg(Color::Red),
         );
@@ -135,13 +274,13 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
     // chart keeps 3 of its own).
     if let Some(row) = cursor_row {
         let width = usize::from(inner.width).max(1);
-        let lines = wrap_words(&history_inspect::readout(row), width);
-        let n = (lines.len() as u16)
+        let text = wrap_words(&history_inspect::readout(row), width);
+        let n = (text.len() as u16)
             .min(3)
             .min(inner.height.saturating_sub(3));
         let [chart, below] =
             Layout::vertical([Constraint::Fill(1), Constraint::Length(n)]).areas(inner);
-        let text: Vec<Line> = lines
+        let text: Vec<Line> = text
             .into_iter()
             .take(usize::from(n))
             .map(|l| Line::from(l).fg(Color::Yellow))
@@ -155,12 +294,13 @@ fn draw_chart(frame: &mut Frame, area: Rect, app: &App, block: Block, selected: 
             .enumerate()
             .map(|(j, points)| Trace {
                 points,
-                colour: cable_color(j),
+                colour: lines.colours[j],
                 mark: char::from_digit(j as u32 + 1, 10).unwrap_or('+'),
             })
             .collect(),
-        band: (&band.0, &band.1, cable_color(selected)),
+        band: (&band.0, &band.1, band_colour),
         time: (t0, t1),
+        floor,
         scale,
         ascii,
         cursor: cursor_row.map(|r| r.meta.elapsed_s),

@@ -22,7 +22,7 @@ pub struct Trace<'a> {
 }
 
 /// What the plot shows: the lines, the selected cable's band edges (drawn dim where no line
-/// is), the time span \[s\] and the full scale \[N\].
+/// is), the time span \[s\] and the value range (tensions: 0 to the full scale \[N\]).
 pub struct Plot<'a> {
     /// One line per cable.
     pub traces: Vec<Trace<'a>>,
@@ -30,7 +30,9 @@ pub struct Plot<'a> {
     pub band: (&'a Series, &'a Series, Color),
     /// The first and last times \[s\].
     pub time: (f64, f64),
-    /// The full scale \[N\].
+    /// The value at the bottom (0 for tensions; a displacement's negative full scale).
+    pub floor: f64,
+    /// The full scale, the value at the top \[N, or mm\].
     pub scale: f64,
     /// Plain ASCII instead of braille.
     pub ascii: bool,
@@ -40,19 +42,21 @@ pub struct Plot<'a> {
     pub notes: &'a [f64],
 }
 
-/// The tension a plot of `rows` rows labels, with the row each is on (from the bottom): 0 and
-/// the full scale always, the half and then the quarters while each has a row of its own.
-fn ticks(scale: f64, rows: usize, per_row: usize) -> Vec<(f64, usize)> {
-    let row = |v: f64| value_dot(v, scale, rows * per_row) / per_row;
-    let mut ticks = vec![(0.0, row(0.0)), (scale, row(scale))];
+/// The values a plot of `rows` rows labels, with the row each is on (from the bottom): the
+/// floor and the full scale always, the middle and then the quarters while each has a row of
+/// its own.
+fn ticks((floor, scale): (f64, f64), rows: usize, per_row: usize) -> Vec<(f64, usize)> {
+    let row = |v: f64| value_dot(v, (floor, scale), rows * per_row) / per_row;
+    let mut ticks = vec![(floor, row(floor)), (scale, row(scale))];
+    let part = |f: f64| floor + f * (scale - floor);
     let free = |ticks: &[(f64, usize)], vs: &[f64]| {
         let rows: Vec<usize> = vs.iter().map(|&v| row(v)).collect();
         let distinct = rows.windows(2).all(|w| w[0] != w[1]);
         distinct && rows.iter().all(|r| ticks.iter().all(|t| t.1 != *r))
     };
-    if free(&ticks, &[scale / 2.0]) {
-        ticks.push((scale / 2.0, row(scale / 2.0)));
-        let quarters = [scale / 4.0, 3.0 * scale / 4.0];
+    if free(&ticks, &[part(0.5)]) {
+        ticks.push((part(0.5), row(part(0.5))));
+        let quarters = [part(0.25), part(0.75)];
         if free(&ticks, &quarters) {
             ticks.extend(quarters.iter().map(|&v| (v, row(v))));
         }
@@ -61,10 +65,10 @@ fn ticks(scale: f64, rows: usize, per_row: usize) -> Vec<(f64, usize)> {
     ticks
 }
 
-/// The dot (from the bottom, of `dots`) a tension is drawn on.
-fn value_dot(v: f64, scale: f64, dots: usize) -> usize {
+/// The dot (from the bottom, of `dots`) a value within `floor..scale` is drawn on.
+fn value_dot(v: f64, (floor, scale): (f64, f64), dots: usize) -> usize {
     let top = dots.saturating_sub(1) as f64;
-    ((v / scale).clamp(0.0, 1.0) * top).round() as usize
+    (((v - floor) / (scale - floor)).clamp(0.0, 1.0) * top).round() as usize
 }
 
 /// The dot column (of `dots`) a time is drawn in; the newest at the right.
@@ -86,7 +90,7 @@ fn raster(points: &Series, plot: &Plot, w: usize, h: usize) -> Vec<(usize, usize
         .map(|&(t, v)| {
             (
                 time_dot(t, plot.time, w) as i64,
-                value_dot(v, plot.scale, h) as i64,
+                value_dot(v, (plot.floor, plot.scale), h) as i64,
             )
         })
         .collect();
@@ -117,7 +121,7 @@ fn braille_bit(dx: usize, dy: usize) -> u8 {
 pub fn draw(buf: &mut Buffer, area: Rect, plot: &Plot) {
     let (per_col, per_row) = if plot.ascii { (1, 1) } else { (2, 4) };
     let rows = usize::from(area.height.saturating_sub(1));
-    let ticks = ticks(plot.scale, rows, per_row);
+    let ticks = ticks((plot.floor, plot.scale), rows, per_row);
     let labels: Vec<(String, usize)> = ticks.iter().map(|&(v, r)| (format!("{v}"), r)).collect();
     let label_w = labels.iter().map(|(l, _)| l.len()).max().unwrap_or(1) as u16;
     let axis_x = area.x + label_w;
@@ -277,14 +281,19 @@ mod tests {
 
     #[test]
     fn the_axis_is_labelled_at_0_and_full_scale_and_more_where_rows_allow() {
-        let values = |rows| -> Vec<f64> { ticks(10.0, rows, 4).iter().map(|t| t.0).collect() };
+        let values =
+            |rows| -> Vec<f64> { ticks((0.0, 10.0), rows, 4).iter().map(|t| t.0).collect() };
         assert_eq!(values(2), [0.0, 10.0]);
         assert_eq!(values(4), [0.0, 5.0, 10.0]);
         assert_eq!(values(8), [0.0, 2.5, 5.0, 7.5, 10.0]);
         // Each label on the row its value is drawn on.
-        for (v, r) in ticks(10.0, 8, 4) {
-            assert_eq!(r, value_dot(v, 10.0, 32) / 4);
+        for (v, r) in ticks((0.0, 10.0), 8, 4) {
+            assert_eq!(r, value_dot(v, (0.0, 10.0), 32) / 4);
         }
+        // A signed range: the floor, the top and 0 between them.
+        let signed: Vec<f64> = ticks((-20.0, 20.0), 4, 4).iter().map(|t| t.0).collect();
+        assert_eq!(signed, [-20.0, 0.0, 20.0]);
+        assert_eq!(value_dot(0.0, (-20.0, 20.0), 17), 8);
     }
 
     #[test]
