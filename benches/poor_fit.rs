@@ -7,11 +7,12 @@
 //! The profile is single-3 with its model error line dropped (the caliper's 0.02 mm alone), so
 //! that this file builds and measures the same on a checkout from before the model error.
 
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
+mod common;
+
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{BUILTIN_PROFILES, Profile, Robot, SolverOptions, solve_equilibrium};
+use common::tracked;
 use criterion::{Criterion, criterion_group, criterion_main};
-use std::hint::black_box;
-use std::time::{Duration, Instant};
 
 fn noise_only_single_3() -> Estimator {
     let text: String = BUILTIN_PROFILES[0]
@@ -33,23 +34,6 @@ fn reading(est: &Estimator, t: &[f64], offset_mm: &[f64]) -> Vec<f64> {
         .zip(offset_mm)
         .map(|(d, o)| d + o)
         .collect()
-}
-
-/// `iters` tracked samples alternating between `a` and `b` after a warm-up round.
-fn tracked(est: &Estimator, a: &[f64], b: &[f64], iters: u64) -> Duration {
-    let mut tracker = Tracker::new();
-    for d in [a, b, a] {
-        tracker.estimate(est, d, &SlackChoice::Auto).unwrap();
-    }
-    let started = Instant::now();
-    for i in 0..iters {
-        let d = if i % 2 == 0 { b } else { a };
-        let e = tracker
-            .estimate(est, black_box(d), &SlackChoice::Auto)
-            .unwrap();
-        black_box(e.tensions_n[0]);
-    }
-    started.elapsed()
 }
 
 fn poor_fit(c: &mut Criterion) {

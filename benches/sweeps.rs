@@ -11,12 +11,15 @@
 //! `cargo bench --bench sweeps`; the ratios are printed after the medians. The readings and
 //! their noise come from this file's own seed, so every checkout measures the same rows.
 
-use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
+mod common;
+
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
+use common::tracked;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Rows of a sweep.
 const ROWS: usize = 20_000;
@@ -154,23 +157,6 @@ fn lu24(a: &mut [[f64; 24]; 24]) -> f64 {
         }
     }
     det
-}
-
-/// `iters` tracked samples alternating between `a` and `b`, after a warm-up round.
-fn tracked(est: &Estimator, a: &[f64], b: &[f64], iters: u64) -> Duration {
-    let mut tracker = Tracker::new();
-    for d in [a, b, a] {
-        tracker.estimate(est, d, &SlackChoice::Auto).unwrap();
-    }
-    let started = Instant::now();
-    for i in 0..iters {
-        let d = if i % 2 == 0 { b } else { a };
-        let e = tracker
-            .estimate(est, black_box(d), &SlackChoice::Auto)
-            .unwrap();
-        black_box(e.tensions_n[0]);
-    }
-    started.elapsed()
 }
 
 fn sensing(est: &Estimator, t: &[f64]) -> Vec<f64> {

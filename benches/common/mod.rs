@@ -1,9 +1,11 @@
 //! Setup shared by the estimator benchmarks: a built-in profile's estimator and the model's
-//! sensing displacements at given tensions.
+//! sensing displacements at given tensions, and the time of a tracked stream.
 #![allow(dead_code)]
 
-use cablescope::estimate::{Estimator, EstimatorOptions};
+use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice, Tracker};
 use cablescope::model::{Profile, Robot, SolverOptions, solve_equilibrium};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 /// The estimator of built-in profile `name` with default options.
 pub fn estimator(name: &str) -> Estimator {
@@ -40,4 +42,21 @@ pub fn readings(est: &Estimator, t: &[f64]) -> Vec<f64> {
     let eq =
         solve_equilibrium(est.robot(), t, Some(est.rest()), &SolverOptions::default()).unwrap();
     eq.eval.readings.as_slice().to_vec()
+}
+
+/// `iters` tracked samples alternating between `a` and `b`, after a warm-up round.
+pub fn tracked(est: &Estimator, a: &[f64], b: &[f64], iters: u64) -> Duration {
+    let mut tracker = Tracker::new();
+    for d in [a, b, a] {
+        tracker.estimate(est, d, &SlackChoice::Auto).unwrap();
+    }
+    let started = Instant::now();
+    for i in 0..iters {
+        let d = if i % 2 == 0 { b } else { a };
+        let e = tracker
+            .estimate(est, black_box(d), &SlackChoice::Auto)
+            .unwrap();
+        black_box(e.tensions_n[0]);
+    }
+    started.elapsed()
 }
