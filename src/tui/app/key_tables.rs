@@ -336,7 +336,7 @@ fn state(app: &App) -> String {
             (&app.mode, app.focus, app.last_focus, &app.fields),
             (&app.message, app.messages.len(), app.quit),
             (app.projection, app.glyphs, app.view_tab, app.history_cable),
-            app.history_inspect,
+            (app.history_inspect, app.history_chart),
             (&app.slack, app.paused, app.noise_mm, app.model_error_mm),
             (app.rows.len(), app.log_rows(), app.profile.name.as_str()),
             app.last.as_ref().map(|s| (s.old_row, s.at)),
