@@ -5,7 +5,9 @@ use super::globals::Globals;
 use super::replay::ReplayArgs;
 use crate::session::FeedTarget;
 use crate::stream::demo::DEFAULT_RATE;
+use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, PortDefaults, gauge_ports};
 use crate::stream::serial::DEFAULT_BAUD;
+use std::time::Duration;
 use crate::tui::LiveSpec;
 
 /// `--max-tension-n` and `--emit` before a subcommand are the app's: refused there (`stream`
@@ -35,13 +37,6 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
                 .into(),
         );
     }
-    if g.port.len() > 1 || g.port.iter().any(|p| p.contains('=')) {
-        return Err(
-            "a gauge per channel (--port CH=PATH) is read by cablescope stream; the app reads \
-             one port"
-                .into(),
-        );
-    }
     if g.demo && !g.port.is_empty() {
         return Err("give either --demo or --port, not both".into());
     }
@@ -51,10 +46,22 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
     if g.baud.is_some() && g.port.is_empty() {
         return Err("--baud is the baud rate of --port: add --port".into());
     }
+    let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
     let live = match (g.demo, g.port.first()) {
         (true, _) => Some(LiveSpec::Demo {
             rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
         }),
+        (false, Some(_)) if gauges => {
+            let profile = super::profile(g.profile_or_default())?;
+            let defaults = PortDefaults {
+                baud: g.baud,
+                ..PortDefaults::default()
+            };
+            Some(LiveSpec::Gauges {
+                ports: gauge_ports(&g.port, &profile, defaults)?,
+                max_skew: Duration::from_secs_f64(DEFAULT_MAX_SKEW_MS / 1e3),
+            })
+        }
         (false, Some(path)) => Some(LiveSpec::Serial {
             path: path.clone(),
             baud: g.baud.unwrap_or(DEFAULT_BAUD),

@@ -113,9 +113,12 @@ pub enum Refused {
     /// A baud rate that is not a whole number.
     #[error("baud rate '{0}' is not a whole number")]
     Baud(String),
-    /// A device path that does not exist (yet).
+    /// A device path that does not exist (yet), of the ports typed (the second).
     #[error("{0} does not exist; Enter again to wait for it to appear")]
-    Missing(String),
+    Missing(String, String),
+    /// Gauges per channel the prompt cannot open, and why.
+    #[error("{0}")]
+    Ports(String),
     /// No file path for the export.
     #[error("type a file path for the export")]
     NoExportPath,

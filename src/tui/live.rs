@@ -10,6 +10,8 @@ use crate::model::Profile;
 use crate::session::read_recording;
 use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
 use crate::stream::SourceSpec;
+use crate::stream::gauges::GaugePort;
+use crate::stream::ports::PortState;
 use crate::stream::replay::Replay;
 use crate::stream::{SourceEvent, SourceHandle};
 use std::collections::VecDeque;
@@ -40,6 +42,14 @@ pub enum LiveSpec {
         /// Its baud rate.
         baud: u32,
     },
+    /// A gauge per channel (`--port d1=PATH --port d2=PATH`), their readings assembled
+    /// into samples at most `max_skew` apart.
+    Gauges {
+        /// The gauges, in the profile's channel order.
+        ports: Vec<GaugePort>,
+        /// The widest spread of a sample's readings in time; a wider one is refused.
+        max_skew: std::time::Duration,
+    },
     /// A recorded session log, fed back by the app.
     Replay {
         /// The recorded log.
@@ -69,8 +79,17 @@ impl LiveSpec {
                 path: path.clone(),
                 baud: *baud,
             }),
+            LiveSpec::Gauges { ports, max_skew } => Some(SourceSpec::Gauges {
+                ports: ports.clone(),
+                max_skew: *max_skew,
+            }),
             LiveSpec::Replay { .. } => None,
         }
+    }
+
+    /// The source as `stream` would open it (None: a replay).
+    pub fn source_spec(&self) -> Option<SourceSpec> {
+        self.stream_spec()
     }
 
     /// Starts the source thread for `profile` (a replay has none: the app feeds its rows).
@@ -133,6 +152,8 @@ pub struct Live {
     pub(crate) replay: Option<Replay>,
     /// A replay's lines that could not be replayed (line, why), said once at the start.
     pub(crate) unreadable: Vec<(usize, String)>,
+    /// What each gauge's port is doing, with a gauge per channel (empty otherwise).
+    ports: Vec<PortState>,
 }
 
 impl Live {
@@ -168,6 +189,7 @@ impl Live {
             last_wrong: None,
             replay,
             unreadable,
+            ports: Vec::new(),
         })
     }
 
@@ -209,9 +231,45 @@ impl Live {
         self.disconnected_at.get_or_insert(at);
     }
 
-    /// Since when the link is disconnected, while it is.
+    /// Since when the link is disconnected, or a gauge out (the first of them), while it is:
+    /// no estimate is made meanwhile.
     pub fn disconnected_since(&self) -> Option<OffsetDateTime> {
-        self.disconnected_at
+        let out = self
+            .ports
+            .iter()
+            .filter_map(|p| match p.link {
+                crate::stream::ports::Link::Out { since, .. } => Some(since),
+                _ => None,
+            })
+            .min();
+        match (self.disconnected_at, out) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// What each gauge's port is doing, in the profile's channel order (empty but with a
+    /// gauge per channel).
+    pub fn ports(&self) -> &[PortState] {
+        &self.ports
+    }
+
+    /// The ports' states as the source says they are now; the ports whose state changed,
+    /// each with whether it was out before.
+    pub fn set_ports(&mut self, states: Vec<PortState>) -> Vec<(bool, PortState)> {
+        let changed = states
+            .iter()
+            .filter(|s| !self.ports.contains(s))
+            .map(|s| {
+                let was_out = self
+                    .ports
+                    .iter()
+                    .any(|old| old.channel == s.channel && !old.link.waited_for());
+                (was_out, s.clone())
+            })
+            .collect();
+        self.ports = states;
+        changed
     }
 
     /// Rows logged from this stream, not estimated ones included.

@@ -239,6 +239,12 @@ pub fn run_loop_with<B: Backend>(
             }
         }
         if let Some(handle) = &work.source {
+            if let Some(states) = handle.ports()
+                && app.live().is_some_and(|l| l.ports() != states.as_slice())
+            {
+                app.set_ports(states);
+                dirty = true;
+            }
             while app.source_wants_more() {
                 match handle.events().try_recv() {
                     Ok(e) => {

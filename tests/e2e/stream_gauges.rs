@@ -318,8 +318,9 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
             "of --port, not of --demo",
         ),
         (
-            vec!["--port", "d1=/a", "--port", "d2=/b", "--port", "d3=/c"],
-            "is read by cablescope stream; the app reads one port",
+            // The app takes a gauge per channel too, refusing as stream does.
+            vec!["--port", "d1=/a", "--port", "d2=/b"],
+            "no port for d3: a sample needs every reading",
         ),
         (
             vec!["stream", "--port", "/dev/a", "--poll", "50"],

@@ -56,6 +56,7 @@ mod stream_protocol;
 mod tui_alerts;
 mod tui_control;
 mod tui_filter;
+mod tui_gauges;
 mod tui_history;
 mod tui_inspect;
 mod tui_layout;

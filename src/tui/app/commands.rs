@@ -3,19 +3,19 @@
 
 use super::super::components::driven::DrivenPrompt;
 use super::super::components::noise::NoisePrompt;
-use super::super::components::ports::PortPrompt;
+use super::super::components::ports::{self, PortPrompt};
 use super::super::components::slack::slack_picker;
 use super::super::components::{history, history_inspect, shape, status, tabs};
 use super::super::effect::Effects;
 use super::super::keys::{BACK_TAB, DOWN, ENTER, KeyHint, KeyRow, KeyTable, TAB, UP, char};
 use super::super::layout;
-use super::super::live::{Live, LiveSpec};
 use super::super::message::Level;
 use super::super::mode::Mode;
 use super::super::profiles::profile_picker;
 use super::App;
 use crate::session::TareKind;
 use crate::stream::serial::DEFAULT_BAUD;
+use crate::stream::settings::Settings;
 use crossterm::event::KeyEvent;
 
 /// What a command key does.
@@ -290,11 +290,16 @@ impl App {
             Command::Summary => self.write_summary(),
             Command::Calibrate => self.calibrate_session(),
             Command::SerialPort => {
-                let (path, baud) = match self.live.as_ref().map(Live::spec) {
-                    Some(LiveSpec::Serial { path, baud }) => (Some(path.as_str()), *baud),
-                    _ => (None, DEFAULT_BAUD),
+                let in_use = self
+                    .live
+                    .as_ref()
+                    .and_then(|l| l.spec().source_spec())
+                    .and_then(|spec| Settings::of_source(&spec));
+                let (path, baud) = match in_use {
+                    Some(ports) => ports::prompt_text(&ports),
+                    None => (None, DEFAULT_BAUD),
                 };
-                self.mode = Mode::Ports(PortPrompt::new(path, baud));
+                self.mode = Mode::Ports(PortPrompt::new(path.as_deref(), baud));
             }
             Command::TareUnloaded => self.request_tare(TareKind::Unloaded),
             Command::TareStraight => self.request_tare(TareKind::Straight),

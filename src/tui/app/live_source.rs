@@ -11,6 +11,7 @@ use super::Shown;
 use crate::estimate::{Estimate, EstimatorOptions};
 use crate::session::{LogRow, TareKind};
 use crate::stream::SourceEvent;
+use crate::stream::ports::{Link as PortLink, PortState};
 use crate::stream::protocol::LineError;
 use crate::tui::message::count;
 use std::time::Instant;
@@ -154,6 +155,32 @@ impl App {
                     count(live.rows() as usize, "row")
                 ),
             );
+        }
+    }
+
+    /// What each gauge's port is doing now (the source's [`crate::stream::SourceHandle::ports`]):
+    /// a port going out, and one coming back, is a message (the rows made without it are
+    /// logged not estimated, with the reason).
+    pub fn set_ports(&mut self, states: Vec<PortState>) {
+        let Some(live) = &mut self.live else {
+            return;
+        };
+        for (was_out, state) in live.set_ports(states) {
+            match &state.link {
+                PortLink::Out { reconnected: false, .. } => self.say(
+                    Level::Warning,
+                    format!(
+                        "{} ({}): its rows are logged not estimated until it reads again",
+                        state.describe(),
+                        state.path
+                    ),
+                ),
+                PortLink::Live if was_out => self.say(
+                    Level::Info,
+                    format!("{} ({}) reads again", state.describe(), state.path),
+                ),
+                _ => {}
+            }
         }
     }
 

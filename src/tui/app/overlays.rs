@@ -106,7 +106,7 @@ impl App {
                 } => self.set_noise(noise_mm, model_error_mm),
                 NoiseAction::CloseThen(key) => return self.closed_then(key),
             },
-            Mode::Ports(mut prompt) => match prompt.key(key) {
+            Mode::Ports(mut prompt) => match prompt.key(key, &self.profile) {
                 PortAction::Stay => self.mode = Mode::Ports(prompt),
                 PortAction::Cancel => self.say(Level::Info, "port unchanged"),
                 PortAction::Connect(spec) => return self.start_source(spec),

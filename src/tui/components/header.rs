@@ -9,6 +9,7 @@ use super::super::profiles::ProfileSource;
 use super::slack::slack_label;
 use super::widgets::labelled;
 use crate::estimate::uncertainty::FIT_TEST_ALPHA;
+use crate::stream::ports::{Link as PortLink, PortState, describe_all};
 use crate::estimate::{Estimate, Quality, SlackChoice};
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -200,11 +201,54 @@ fn live_source(live: &Live, paused: bool) -> Part {
         ),
         None => state,
     };
+    if !live.ports().is_empty() {
+        return gauges_source(live.ports(), state);
+    }
     let forms = name_forms(&live.label())
         .into_iter()
         .map(|label| {
             let [l, v] = labelled("source ", Span::raw(label).bold());
             vec![l, v, state.clone()]
+        })
+        .collect();
+    Part::new(0, forms)
+}
+
+/// A gauge per channel: `source 3 gauges · 10/s · d1 live, d2 OUT since 14:05:09 UTC, d3
+/// live`, red while one is out; shorter, `d2 OUT 14:05:09`.
+fn gauges_source(ports: &[PortState], state: Span<'static>) -> Part {
+    let out = ports.iter().any(|p| !p.link.waited_for());
+    let style = if out {
+        Style::new().fg(Color::Red).bold()
+    } else {
+        Style::new().fg(Color::Green)
+    };
+    let short: Vec<String> = ports
+        .iter()
+        .map(|p| match &p.link {
+            PortLink::Out { since, .. } => {
+                let t = since.to_offset(UtcOffset::UTC);
+                format!(
+                    "{} OUT {:02}:{:02}:{:02}",
+                    p.channel,
+                    t.hour(),
+                    t.minute(),
+                    t.second()
+                )
+            }
+            _ => p.describe(),
+        })
+        .collect();
+    let gauges = format!("{} gauges", ports.len());
+    let forms = [describe_all(ports), short.join(", ")]
+        .into_iter()
+        .flat_map(|states| {
+            let states = Span::styled(format!(" · {states}"), style);
+            let [l, v] = labelled("source ", Span::raw(gauges.clone()).bold());
+            [
+                vec![l, v, state.clone(), states.clone()],
+                vec![Span::raw(gauges.clone()).bold(), states],
+            ]
         })
         .collect();
     Part::new(0, forms)

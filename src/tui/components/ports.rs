@@ -1,13 +1,18 @@
 //! The serial-port prompt (`s`): the ports the system lists and the `/dev/serial/by-id/`
 //! links, a path that can be typed (a pty from `cablescope fake-device`, a link; one that does
 //! not exist is taken only on a second Enter), and the baud rate: the prompt's state, its keys
-//! and its drawing.
+//! and its drawing. A gauge per channel is typed on the path line as `stream --port` takes
+//! it, the ports separated by spaces: `d1=/dev/ttyUSB0,format=mitutoyo d2=/dev/ttyUSB1`.
 
 use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
 use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::super::live::LiveSpec;
 use super::widgets::title;
-use super::window::centered;
+use super::window::{centered, path_tail};
+use crate::model::Profile;
+use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, PortDefaults, gauge_ports};
+use crate::stream::serial::DEFAULT_BAUD;
+use crate::stream::settings::{RememberedPort, Settings};
 use crate::tui::error::Refused;
 use crossterm::event::{KeyCode, KeyEvent};
 use ratatui::Frame;
@@ -46,6 +51,9 @@ pub struct PortPrompt {
     pub fresh: bool,
     /// A path that does not exist yet, confirmed by a second Enter (a link that will appear).
     pub confirmed_missing: Option<String>,
+    /// Whether the baud rate was typed: with a gauge per channel, a port without its own
+    /// `baud=` then takes it (else its format's own).
+    pub baud_typed: bool,
 }
 
 /// What a key did to the prompt.
@@ -92,6 +100,7 @@ impl PortPrompt {
         PortPrompt {
             fresh: false,
             confirmed_missing: None,
+            baud_typed: false,
             selected: ports.iter().position(|p| *p == path),
             ports,
             list_error,
@@ -116,9 +125,10 @@ impl PortPrompt {
         }
     }
 
-    /// The prompt's answer to `key`: what [`KEYS`] says it does. The first character typed
-    /// replaces the path filled in; any other key of the prompt but Enter and Esc keeps it.
-    pub fn key(&mut self, key: KeyEvent) -> PortAction {
+    /// The prompt's answer to `key`: what [`KEYS`] says it does (a gauge per channel is of
+    /// `profile`'s channels). The first character typed replaces the path filled in; any other
+    /// key of the prompt but Enter and Esc keeps it.
+    pub fn key(&mut self, key: KeyEvent, profile: &Profile) -> PortAction {
         let Some(command) = KEYS.command(key) else {
             return PortAction::Stay;
         };
@@ -128,6 +138,11 @@ impl PortPrompt {
         if !matches!(command, Command::Connect | Command::Cancel) {
             self.fresh = false;
         }
+        if self.field == PortField::Baud
+            && matches!(command, Command::Type | Command::Delete | Command::Clear)
+        {
+            self.baud_typed = true;
+        }
         let text = match self.field {
             PortField::Path => &mut self.path,
             PortField::Baud => &mut self.baud,
@@ -135,11 +150,11 @@ impl PortPrompt {
         match command {
             Command::CloseThen => return PortAction::CloseThen(plain(key)),
             Command::Cancel => return PortAction::Cancel,
-            Command::Connect => match self.spec() {
+            Command::Connect => match self.spec(profile) {
                 Ok(spec) => return PortAction::Connect(spec),
                 Err(e) => {
-                    if let Refused::Missing(path) = &e {
-                        self.confirmed_missing = Some(path.clone());
+                    if let Refused::Missing(_, text) = &e {
+                        self.confirmed_missing = Some(text.clone());
                     }
                     self.error = Some(e.to_string());
                 }
@@ -173,24 +188,72 @@ impl PortPrompt {
         PortAction::Stay
     }
 
-    /// The serial source the prompt describes.
-    pub fn spec(&self) -> Result<LiveSpec, Refused> {
-        let path = self.path.trim();
-        if path.is_empty() {
+    /// The serial source the prompt describes: one port of every channel, or a gauge per
+    /// channel of `profile` (`d1=PATH[,format=F][,baud=N]... d2=PATH ...`, as `stream --port`
+    /// takes them).
+    pub fn spec(&self, profile: &Profile) -> Result<LiveSpec, Refused> {
+        let words: Vec<&str> = self.path.split_whitespace().collect();
+        if words.is_empty() {
             return Err(Refused::NoPath);
         }
-        let baud = match self.baud.trim().parse::<u32>() {
-            Ok(b) if b > 0 => b,
+        let baud = self.baud.trim();
+        let baud = match baud.parse::<u32>() {
+            Ok(b) if b > 0 => Some(b),
+            _ if baud.is_empty() && self.gauges() => None,
             _ => return Err(Refused::Baud(self.baud.clone())),
         };
-        if !std::path::Path::new(path).exists() && self.confirmed_missing.as_deref() != Some(path) {
-            return Err(Refused::Missing(path.to_string()));
+        let (ports, paths) = if self.gauges() {
+            let specs: Vec<String> = words.iter().map(|w| w.to_string()).collect();
+            let defaults = PortDefaults {
+                baud: baud.filter(|_| self.baud_typed),
+                ..PortDefaults::default()
+            };
+            let ports =
+                gauge_ports(&specs, profile, defaults).map_err(|e| Refused::Ports(e.to_string()))?;
+            let paths = ports.iter().map(|p| p.path.clone()).collect();
+            (Some(ports), paths)
+        } else {
+            (None, vec![words[0].to_string()])
+        };
+        let text = words.join(" ");
+        if let Some(missing) = paths.iter().find(|p| !std::path::Path::new(p).exists())
+            && self.confirmed_missing.as_deref() != Some(text.as_str())
+        {
+            return Err(Refused::Missing(missing.clone(), text));
         }
-        Ok(LiveSpec::Serial {
-            path: path.to_string(),
-            baud,
+        Ok(match ports {
+            Some(ports) => LiveSpec::Gauges {
+                ports,
+                max_skew: std::time::Duration::from_secs_f64(DEFAULT_MAX_SKEW_MS / 1e3),
+            },
+            None => LiveSpec::Serial {
+                path: text,
+                baud: baud.unwrap_or(DEFAULT_BAUD),
+            },
         })
     }
+
+    /// Whether the path line holds a gauge per channel (`d1=PATH`, or several words).
+    fn gauges(&self) -> bool {
+        self.path.contains('=') || self.path.split_whitespace().nth(1).is_some()
+    }
+}
+
+/// The path line and baud rate of the prompt for `settings`' ports: a port of every
+/// channel's path and baud, or every gauge as `--port` takes it (`d1=PATH,format=...`), the
+/// gauges separated by spaces (None: no port).
+pub fn prompt_text(settings: &Settings) -> (Option<String>, u32) {
+    let text = settings
+        .ports
+        .iter()
+        .map(RememberedPort::port_spec)
+        .collect::<Vec<_>>()
+        .join(" ");
+    let baud = match settings.ports.as_slice() {
+        [one] if one.channel.is_none() => one.baud,
+        _ => DEFAULT_BAUD,
+    };
+    ((!text.is_empty()).then_some(text), baud)
 }
 
 /// The ports `serialport` lists, then the `/dev/serial/by-id/` links (the names that stay
@@ -313,22 +376,23 @@ impl PortPrompt {
                 Span::styled(text.to_string(), style),
             ])
         };
-        lines.push(field(
-            "path  ",
-            &prompt.path,
-            prompt.field == PortField::Path,
-        ));
+        let path = path_tail(&prompt.path, inner.width);
+        lines.push(field("path  ", &path, prompt.field == PortField::Path));
         lines.push(field(
             "baud  ",
             &prompt.baud,
             prompt.field == PortField::Baud,
         ));
-        if let Some(e) = &prompt.error {
-            lines.push(Line::from(e.clone()).fg(Color::Red));
+        let cursor_row = lines.len() - 2;
+        match &prompt.error {
+            Some(e) => lines.push(Line::from(e.clone()).fg(Color::Red)),
+            None => lines.push(
+                Line::from("a gauge per channel: d1=PATH d2=PATH ... (,format=F,baud=N)")
+                    .fg(Color::DarkGray),
+            ),
         }
-        let cursor_row = lines.len() - if prompt.error.is_some() { 3 } else { 2 };
         let (text, row) = match prompt.field {
-            PortField::Path => (&prompt.path, cursor_row),
+            PortField::Path => (&path, cursor_row),
             PortField::Baud => (&prompt.baud, cursor_row + 1),
         };
         frame.render_widget(Paragraph::new(lines).block(block), rect);

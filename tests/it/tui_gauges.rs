@@ -1,0 +1,240 @@
+//! A gauge per channel in the bench app, without a terminal: the port prompt takes several
+//! ports on its path line, the header shows every port's state, and the rows made while a
+//! gauge is out are logged not estimated with the reason while the others go on.
+
+use crate::support::{TempDir, app, key, logs_in, press, read_csv, screen, type_text};
+use cablescope::session::Sample;
+use cablescope::stream::ports::{Link, PortState};
+use cablescope::stream::source::SourceEvent;
+use cablescope::tui::mode::Mode;
+use cablescope::tui::{App, Event, LiveSpec};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use std::path::Path;
+use time::OffsetDateTime;
+
+const SIZES: [(u16, u16); 4] = [(80, 24), (100, 30), (140, 40), (200, 60)];
+
+fn messages(app: &App) -> Vec<String> {
+    app.messages().iter().map(|(_, m)| m.text.clone()).collect()
+}
+
+/// Three files standing for the gauges' ports (the prompt checks they exist; no thread
+/// opens them in these tests).
+fn three_ports(dir: &Path) -> Vec<String> {
+    (1..=3)
+        .map(|k| {
+            let p = dir.join(format!("gauge{k}"));
+            std::fs::write(&p, "").unwrap();
+            p.display().to_string()
+        })
+        .collect()
+}
+
+/// `s` from the commands (Esc leaves the reading fields), the path line cleared.
+fn open_prompt(app: &mut App) {
+    press(app, KeyCode::Esc);
+    press(app, KeyCode::Char('s'));
+    assert!(matches!(app.mode(), Mode::Ports(_)), "{:?}", app.mode());
+    app.handle(Event::Key(KeyEvent::new(
+        KeyCode::Char('u'),
+        KeyModifiers::CONTROL,
+    )));
+}
+
+#[test]
+fn the_port_prompt_takes_a_gauge_per_channel_separated_by_spaces() {
+    let dir = TempDir::new("gauges-prompt");
+    let ports = three_ports(dir.path());
+    let mut app = app("single-3", dir.path());
+    open_prompt(&mut app);
+    type_text(
+        &mut app,
+        &format!(
+            "d2={},format=mitutoyo d1={} d3={},baud=9600",
+            ports[1], ports[0], ports[2]
+        ),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    let Some(LiveSpec::Gauges { ports: gauges, .. }) = app.live().map(|l| l.spec().clone()) else {
+        panic!("not a gauge per channel: {:?}", app.live().map(|l| l.spec()));
+    };
+    let got: Vec<(String, String, u32)> = gauges
+        .iter()
+        .map(|g| (g.channel.name(), g.format.name().to_string(), g.baud))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("d1".into(), "csv".into(), 115_200),
+            ("d2".into(), "mitutoyo".into(), 9600),
+            ("d3".into(), "csv".into(), 9600),
+        ],
+        "in the profile's channel order; the baud line not typed leaves each its format's"
+    );
+    assert!(
+        messages(&app)
+            .iter()
+            .any(|m| m.starts_with("streaming from d1=")),
+        "{:?}",
+        messages(&app)
+    );
+
+    // Opened again, the prompt offers the gauges in use, as --port takes them.
+    press(&mut app, KeyCode::Char('s'));
+    let Mode::Ports(prompt) = app.mode() else {
+        panic!("no prompt: {:?}", app.mode());
+    };
+    assert!(
+        prompt.path.starts_with(&format!("d1={},format=csv,baud=115200", ports[0])),
+        "{}",
+        prompt.path
+    );
+    assert_eq!(prompt.path.split(' ').count(), 3, "{}", prompt.path);
+}
+
+#[test]
+fn the_port_prompt_refuses_a_channel_twice_and_a_missing_one_in_one_line() {
+    let dir = TempDir::new("gauges-refused");
+    let ports = three_ports(dir.path());
+    let mut app = app("single-3", dir.path());
+    for (typed, says) in [
+        (
+            format!("d1={} d1={}", ports[0], ports[1]),
+            "d1".to_string(),
+        ),
+        (format!("d1={} d2={}", ports[0], ports[1]), "d3".to_string()),
+        (format!("d1={} d9={}", ports[0], ports[1]), "d9".to_string()),
+        (
+            format!("d1={},baud=fast d2={} d3={}", ports[0], ports[1], ports[2]),
+            "fast".to_string(),
+        ),
+    ] {
+        open_prompt(&mut app);
+        type_text(&mut app, &typed);
+        app.handle(Event::Key(key(KeyCode::Enter)));
+        let Mode::Ports(prompt) = app.mode() else {
+            panic!("{typed}: the prompt closed: {:?}", app.mode());
+        };
+        let error = prompt.error.clone().unwrap_or_default();
+        assert!(error.contains(&says), "{typed}: {error}");
+        assert!(!error.contains('\n'), "{typed}: {error}");
+        for (w, h) in SIZES {
+            let s = screen(&app, w, h);
+            assert!(s.contains("Serial port"), "{typed} at {w}x{h}:\n{s}");
+        }
+        press(&mut app, KeyCode::Esc);
+        assert!(app.live().is_none());
+    }
+}
+
+fn state(channel: &str, link: Link) -> PortState {
+    PortState {
+        channel: channel.into(),
+        path: format!("/dev/gauge-{channel}"),
+        link,
+    }
+}
+
+fn gauge_sample(app: &mut App, k: i64, values: [f64; 3]) {
+    let received = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap()
+        + time::Duration::milliseconds(400 * k);
+    let received_each = values
+        .iter()
+        .map(|v| v.is_finite().then_some(received))
+        .collect();
+    app.handle(Event::Source(SourceEvent::Sample {
+        received,
+        line_no: k as u64 + 1,
+        sample: Sample {
+            device_time: None,
+            values: values.to_vec(),
+            received_each,
+        },
+        applied_n: None,
+    }));
+    app.process_source(None);
+}
+
+#[test]
+fn an_unplugged_gauge_is_named_in_the_header_and_its_rows_are_not_estimated() {
+    let dir = TempDir::new("gauges-out");
+    let ports = three_ports(dir.path());
+    let mut app = app("single-3", dir.path());
+    let spec = format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]);
+    open_prompt(&mut app);
+    type_text(&mut app, &spec);
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Live),
+        state("d3", Link::Live),
+    ]);
+    let reading = [9.17, -4.48, -4.34];
+    gauge_sample(&mut app, 0, reading);
+    for (w, h) in SIZES {
+        let s = screen(&app, w, h);
+        assert!(s.contains("d1 live, d2 live, d3 live"), "{w}x{h}:\n{s}");
+    }
+
+    let since = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap()
+        + time::Duration::seconds(3725);
+    let out = Link::Out {
+        since,
+        reconnected: false,
+    };
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", out),
+        state("d3", Link::Live),
+    ]);
+    gauge_sample(&mut app, 1, [9.17, f64::NAN, -4.34]);
+    gauge_sample(&mut app, 2, [9.18, f64::NAN, -4.33]);
+    let hms = {
+        let t = since.to_offset(time::UtcOffset::UTC);
+        format!("{:02}:{:02}:{:02}", t.hour(), t.minute(), t.second())
+    };
+    for (w, h) in SIZES {
+        let s = screen(&app, w, h);
+        let header: String = s.lines().take(2).collect::<Vec<_>>().join("\n");
+        assert!(
+            header.contains(&format!("d2 OUT {hms}"))
+                || header.contains(&format!("d2 OUT since {hms} UTC")),
+            "{w}x{h}:\n{s}"
+        );
+        assert!(header.contains("d1 live"), "{w}x{h}:\n{header}");
+        assert!(
+            header.contains(&format!("stale since {hms} UTC")) || header.contains("stale"),
+            "the estimate before d2 went out is not shown as live, at {w}x{h}:\n{header}"
+        );
+    }
+    assert!(
+        messages(&app).iter().any(|m| m.starts_with(&format!(
+            "d2 OUT since {hms} UTC (/dev/gauge-d2): its rows are logged not estimated"
+        ))),
+        "{:?}",
+        messages(&app)
+    );
+
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Live),
+        state("d3", Link::Live),
+    ]);
+    gauge_sample(&mut app, 3, reading);
+    assert!(!screen(&app, 100, 30).contains("stale"));
+    assert!(
+        messages(&app)
+            .iter()
+            .any(|m| m == "d2 live (/dev/gauge-d2) reads again"),
+        "{:?}",
+        messages(&app)
+    );
+    let rows = read_csv(&logs_in(dir.path())[0]);
+    assert_eq!(rows.len(), 4, "no row lost while d2 was out");
+    let reasons: Vec<&str> = rows.iter().map(|r| r["reason"].as_str()).collect();
+    assert!(reasons[1].contains("no reading of d2"), "{reasons:?}");
+    assert!(reasons[2].contains("no reading of d2"), "{reasons:?}");
+    assert!(!reasons[3].contains("no reading"), "{reasons:?}");
+    assert_ne!(rows[3]["T1"], "", "the row after d2 came back is estimated");
+}
