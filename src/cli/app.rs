@@ -7,8 +7,8 @@ use crate::session::FeedTarget;
 use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, PortDefaults, gauge_ports};
 use crate::stream::serial::DEFAULT_BAUD;
-use std::time::Duration;
 use crate::tui::LiveSpec;
+use std::time::Duration;
 
 /// `--max-tension-n` and `--emit` before a subcommand are the app's: refused there (`stream`
 /// and `replay` take their own `--emit` after the subcommand).

@@ -15,7 +15,7 @@ use crate::stream::demo::DEFAULT_RATE;
 use crate::stream::gauges::gauge_ports;
 use crate::stream::ports::describe_all;
 use crate::stream::serial::DEFAULT_BAUD;
-use crate::stream::settings::{Settings, settings_path};
+use crate::stream::settings::{Remember, settings_path};
 use crate::stream::{SourceEvent, SourceHandle, SourceSpec};
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -252,7 +252,7 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             .is_some_and(|s| clock.elapsed().as_secs_f64() >= s)
     };
     let mut ended = false;
-    let mut remembered = false;
+    let mut remember = Remember::to(opts.remember.clone());
     let mut rows: Vec<LogRow> = Vec::with_capacity(BATCH);
     while !ended
         && !stop.load(Ordering::Relaxed)
@@ -282,11 +282,11 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
             let Some(event) = pending.pop_front() else {
                 break;
             };
-            if let (false, SourceEvent::Sample { sample, .. }) = (remembered, &event)
-                && sample.missing().is_empty()
+            if let SourceEvent::Sample { sample, .. } = &event
+                && remember.waiting()
+                && let Err(e) = remember.sample(sample, || Some(opts.source.clone()))
             {
-                remembered = true;
-                remember_ports(opts);
+                note(&format!("cablescope: {e}"));
             }
             let behind = |received: OffsetDateTime| {
                 let lag = OffsetDateTime::now_utc() - received;
@@ -338,18 +338,6 @@ pub fn run_stream(opts: &StreamOptions, stop: &Arc<AtomicBool>) -> Result<Stream
         seconds: clock.elapsed().as_secs_f64(),
         feed: feed.map(Feed::finish),
     })
-}
-
-/// Remembers the ports of `opts.source` in the settings file: they gave a whole sample. A
-/// file that cannot be written, or is not settings (kept as it is), is one line on stderr;
-/// the stream goes on.
-fn remember_ports(opts: &StreamOptions) {
-    let (Some(path), Some(settings)) = (&opts.remember, Settings::of_source(&opts.source)) else {
-        return;
-    };
-    if let Err(e) = crate::stream::settings::save(path, &settings) {
-        note(&format!("cablescope: {e}"));
-    }
 }
 
 /// Turns one event into a row for `rows` (or an errors-log line), sent to the feed as soon as

@@ -7,6 +7,7 @@
 use super::formats::DeviceFormat;
 use super::serial::{BAUD_RANGE, Framing, Parity, parse_data_bits, parse_stop_bits};
 use super::spec::SourceSpec;
+use crate::session::Sample;
 use serde::{Deserialize, Serialize};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -145,6 +146,45 @@ impl Settings {
             SourceSpec::Demo { .. } => return None,
         };
         Some(Settings { ports })
+    }
+}
+
+/// Remembering a source's ports once they gave a whole sample (the first with every
+/// reading), as `stream` and the app both do: saved once per source.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Remember {
+    /// The settings file (None: nothing is remembered).
+    path: Option<PathBuf>,
+    /// Whether the ports were saved (or tried) already.
+    done: bool,
+}
+
+impl Remember {
+    /// Remembers into the settings file at `path` (None: not at all).
+    pub fn to(path: Option<PathBuf>) -> Remember {
+        Remember { path, done: false }
+    }
+
+    /// Whether a sample may still be the one that saves the ports.
+    pub fn waiting(&self) -> bool {
+        !self.done && self.path.is_some()
+    }
+
+    /// Saves the ports of `source` (asked for only then) the first time `sample` has every
+    /// reading; the saved settings, or why they could not be saved (once).
+    pub fn sample(
+        &mut self,
+        sample: &Sample,
+        source: impl FnOnce() -> Option<SourceSpec>,
+    ) -> Result<Option<Settings>, SettingsError> {
+        if !self.waiting() || !sample.missing().is_empty() {
+            return Ok(None);
+        }
+        self.done = true;
+        match (&self.path, source().as_ref().and_then(Settings::of_source)) {
+            (Some(path), Some(settings)) => save(path, &settings).map(|()| Some(settings)),
+            _ => Ok(None),
+        }
     }
 }
 

@@ -104,6 +104,9 @@ pub struct AppOptions {
     /// `--max-tension-n`: the operator's full scale of the tension bars \[N\], over the
     /// profile's `max_tension_n`.
     pub max_tension_n: Option<f64>,
+    /// The settings file the ports are remembered in and offered from (None: none, as in
+    /// tests; the app's own is `crate::stream::settings::settings_path`).
+    pub settings: Option<PathBuf>,
 }
 
 impl Default for AppOptions {
@@ -113,6 +116,7 @@ impl Default for AppOptions {
             profiles_dir: PathBuf::from("profiles"),
             source: "keyboard".to_string(),
             max_tension_n: None,
+            settings: None,
         }
     }
 }
@@ -147,6 +151,9 @@ pub struct App {
     last: Option<Shown>,
     message: Option<Message>,
     messages: MessageLog,
+    /// The ports the settings file remembers, offered by the port prompt; None when there
+    /// are none or the file is broken (then nothing is saved either).
+    remembered: Option<crate::stream::settings::Settings>,
     clock: Box<dyn Clock>,
     session_start: Duration,
     quit: bool,
@@ -195,7 +202,7 @@ impl App {
     ) -> Result<App, EstimateError> {
         let estimator = new_estimator(&profile, None, None)?;
         let session_start = clock.monotonic();
-        Ok(App {
+        let mut app = App {
             fields: fields_for(&profile),
             profile,
             origin,
@@ -236,7 +243,10 @@ impl App {
             feed: None,
             alerts: super::alerts::Alerts::default(),
             history_inspect: Default::default(),
-        })
+            remembered: None,
+        };
+        app.load_settings();
+        Ok(app)
     }
 
     /// The profile in use.

@@ -13,6 +13,7 @@ use crate::stream::SourceSpec;
 use crate::stream::gauges::GaugePort;
 use crate::stream::ports::PortState;
 use crate::stream::replay::Replay;
+use crate::stream::settings::Remember;
 use crate::stream::{SourceEvent, SourceHandle};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -154,6 +155,8 @@ pub struct Live {
     pub(crate) unreadable: Vec<(usize, String)>,
     /// What each gauge's port is doing, with a gauge per channel (empty otherwise).
     ports: Vec<PortState>,
+    /// The ports remembered in the settings file once they gave a whole sample.
+    pub(crate) remember: Remember,
 }
 
 impl Live {
@@ -190,6 +193,7 @@ impl Live {
             replay,
             unreadable,
             ports: Vec::new(),
+            remember: Remember::default(),
         })
     }
 

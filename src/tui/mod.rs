@@ -127,6 +127,7 @@ fn run_with(
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
         max_tension_n,
+        settings: crate::stream::settings::settings_path(),
         ..AppOptions::default()
     };
     let mut app = App::new(profile, origin, options, Box::new(SystemClock::new()))?;

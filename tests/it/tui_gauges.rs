@@ -2,7 +2,9 @@
 //! ports on its path line, the header shows every port's state, and the rows made while a
 //! gauge is out are logged not estimated with the reason while the others go on.
 
-use crate::support::{TempDir, app, key, logs_in, press, read_csv, screen, type_text};
+use crate::support::{
+    TempDir, app, app_remembering, key, logs_in, press, read_csv, screen, type_text,
+};
 use cablescope::session::Sample;
 use cablescope::stream::ports::{Link, PortState};
 use cablescope::stream::source::SourceEvent;
@@ -30,11 +32,16 @@ fn three_ports(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// `s` from the commands (Esc leaves the reading fields), the path line cleared.
-fn open_prompt(app: &mut App) {
+/// `s` from the commands (Esc leaves the reading fields), the path line as filled in.
+fn open_prompt_filled(app: &mut App) {
     press(app, KeyCode::Esc);
     press(app, KeyCode::Char('s'));
     assert!(matches!(app.mode(), Mode::Ports(_)), "{:?}", app.mode());
+}
+
+/// `s` from the commands, the path line cleared.
+fn open_prompt(app: &mut App) {
+    open_prompt_filled(app);
     app.handle(Event::Key(KeyEvent::new(
         KeyCode::Char('u'),
         KeyModifiers::CONTROL,
@@ -56,7 +63,10 @@ fn the_port_prompt_takes_a_gauge_per_channel_separated_by_spaces() {
     );
     app.handle(Event::Key(key(KeyCode::Enter)));
     let Some(LiveSpec::Gauges { ports: gauges, .. }) = app.live().map(|l| l.spec().clone()) else {
-        panic!("not a gauge per channel: {:?}", app.live().map(|l| l.spec()));
+        panic!(
+            "not a gauge per channel: {:?}",
+            app.live().map(|l| l.spec())
+        );
     };
     let got: Vec<(String, String, u32)> = gauges
         .iter()
@@ -85,7 +95,9 @@ fn the_port_prompt_takes_a_gauge_per_channel_separated_by_spaces() {
         panic!("no prompt: {:?}", app.mode());
     };
     assert!(
-        prompt.path.starts_with(&format!("d1={},format=csv,baud=115200", ports[0])),
+        prompt
+            .path
+            .starts_with(&format!("d1={},format=csv,baud=115200", ports[0])),
         "{}",
         prompt.path
     );
@@ -98,10 +110,7 @@ fn the_port_prompt_refuses_a_channel_twice_and_a_missing_one_in_one_line() {
     let ports = three_ports(dir.path());
     let mut app = app("single-3", dir.path());
     for (typed, says) in [
-        (
-            format!("d1={} d1={}", ports[0], ports[1]),
-            "d1".to_string(),
-        ),
+        (format!("d1={} d1={}", ports[0], ports[1]), "d1".to_string()),
         (format!("d1={} d2={}", ports[0], ports[1]), "d3".to_string()),
         (format!("d1={} d9={}", ports[0], ports[1]), "d9".to_string()),
         (
@@ -237,4 +246,131 @@ fn an_unplugged_gauge_is_named_in_the_header_and_its_rows_are_not_estimated() {
     assert!(reasons[2].contains("no reading of d2"), "{reasons:?}");
     assert!(!reasons[3].contains("no reading"), "{reasons:?}");
     assert_ne!(rows[3]["T1"], "", "the row after d2 came back is estimated");
+}
+
+#[test]
+fn the_ports_of_a_complete_sample_are_remembered_and_offered_next_time() {
+    let dir = TempDir::new("gauges-remember");
+    let ports = three_ports(dir.path());
+    let settings = dir.path().join("config/cablescope/settings.toml");
+    let mut app = app_remembering(dir.path(), &settings);
+    open_prompt_filled(&mut app);
+    let Mode::Ports(prompt) = app.mode() else {
+        panic!("{:?}", app.mode());
+    };
+    assert!(
+        !prompt.path.contains('='),
+        "nothing remembered yet: {}",
+        prompt.path
+    );
+    press(&mut app, KeyCode::Esc);
+    open_prompt(&mut app);
+    type_text(
+        &mut app,
+        &format!(
+            "d1={} d2={},format=mitutoyo d3={}",
+            ports[0], ports[1], ports[2]
+        ),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    // A sample without d2's reading does not show that the ports work together.
+    gauge_sample(&mut app, 0, [9.17, f64::NAN, -4.34]);
+    assert!(!settings.exists());
+    gauge_sample(&mut app, 1, [9.17, -4.48, -4.34]);
+    let text = std::fs::read_to_string(&settings).unwrap();
+    assert_eq!(text.matches("[[port]]").count(), 3, "{text}");
+    assert!(text.contains("format = \"mitutoyo\""), "{text}");
+
+    // The next app offers them on the prompt's path line, as --port takes them.
+    let mut next = app_remembering(dir.path(), &settings);
+    open_prompt_filled(&mut next);
+    let Mode::Ports(prompt) = next.mode() else {
+        panic!("{:?}", next.mode());
+    };
+    assert_eq!(
+        prompt.path,
+        format!(
+            "d1={},format=csv,baud=115200,bits=8,parity=none,stop=1 \
+             d2={},format=mitutoyo,baud=9600,bits=8,parity=none,stop=1 \
+             d3={},format=csv,baud=115200,bits=8,parity=none,stop=1",
+            ports[0], ports[1], ports[2]
+        )
+    );
+    for (w, h) in SIZES {
+        let s = screen(&next, w, h);
+        assert!(s.contains("path  "), "{w}x{h}:\n{s}");
+    }
+    // Enter takes them as they are.
+    next.handle(Event::Key(key(KeyCode::Enter)));
+    assert!(
+        matches!(next.live().map(|l| l.spec()), Some(LiveSpec::Gauges { ports, .. }) if ports.len() == 3)
+    );
+}
+
+#[test]
+fn a_single_port_is_remembered_with_its_baud() {
+    let dir = TempDir::new("gauges-remember-one");
+    let ports = three_ports(dir.path());
+    let settings = dir.path().join("settings.toml");
+    let mut app = app_remembering(dir.path(), &settings);
+    open_prompt(&mut app);
+    type_text(&mut app, &ports[0]);
+    press(&mut app, KeyCode::Tab);
+    app.handle(Event::Key(KeyEvent::new(
+        KeyCode::Char('u'),
+        KeyModifiers::CONTROL,
+    )));
+    type_text(&mut app, "9600");
+    press(&mut app, KeyCode::Enter);
+    assert!(app.live().is_some(), "{:?}", app.mode());
+    crate::support::stream_sample(&mut app, 0, &[9.17, -4.48, -4.34], None);
+    app.process_source(None);
+    let mut next = app_remembering(dir.path(), &settings);
+    open_prompt_filled(&mut next);
+    let Mode::Ports(prompt) = next.mode() else {
+        panic!("{:?}", next.mode());
+    };
+    assert_eq!(
+        (prompt.path.as_str(), prompt.baud.as_str()),
+        (ports[0].as_str(), "9600")
+    );
+}
+
+#[test]
+fn a_broken_settings_file_is_one_line_in_the_message_log_and_is_never_overwritten() {
+    let dir = TempDir::new("gauges-broken");
+    let ports = three_ports(dir.path());
+    let settings = dir.path().join("settings.toml");
+    let broken = "[[port]]\npath = \"/dev/ttyUSB0\"\nbaud = \"fast\"\n";
+    std::fs::write(&settings, broken).unwrap();
+    let mut app = app_remembering(dir.path(), &settings);
+    let said: Vec<String> = messages(&app)
+        .into_iter()
+        .filter(|m| m.contains("settings.toml"))
+        .collect();
+    assert_eq!(said.len(), 1, "{said:?}");
+    assert!(said[0].contains("the settings are not used"), "{said:?}");
+    assert!(!said[0].contains('\n'));
+
+    // The app works: the prompt takes ports, a whole sample is estimated and logged.
+    open_prompt(&mut app);
+    type_text(
+        &mut app,
+        &format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    gauge_sample(&mut app, 0, [9.17, -4.48, -4.34]);
+    gauge_sample(&mut app, 1, [9.17, -4.48, -4.34]);
+    assert_eq!(read_csv(&logs_in(dir.path())[0]).len(), 2);
+    assert_eq!(std::fs::read_to_string(&settings).unwrap(), broken);
+    let said = messages(&app)
+        .iter()
+        .filter(|m| m.contains("settings.toml"))
+        .count();
+    assert_eq!(said, 1, "{:?}", messages(&app));
+    for (w, h) in SIZES {
+        assert!(screen(&app, w, h).contains("d1=") || w < 100);
+    }
 }

@@ -45,6 +45,18 @@ pub fn app_from_file(path: &Path, log_dir: &Path) -> App {
     app_of(profile, ProfileSource::File(path.to_path_buf()), log_dir)
 }
 
+/// The single-3 app logging into `log_dir` that remembers its ports in (and offers them
+/// from) the settings file `settings`.
+pub fn app_remembering(log_dir: &Path, settings: &Path) -> App {
+    app_with(
+        "single-3",
+        AppOptions {
+            settings: Some(settings.to_path_buf()),
+            ..options_in(log_dir)
+        },
+    )
+}
+
 /// Logging into `log_dir`, and no profiles folder to pick from.
 fn options_in(log_dir: &Path) -> AppOptions {
     AppOptions {

@@ -294,7 +294,8 @@ impl App {
                     .live
                     .as_ref()
                     .and_then(|l| l.spec().source_spec())
-                    .and_then(|spec| Settings::of_source(&spec));
+                    .and_then(|spec| Settings::of_source(&spec))
+                    .or_else(|| self.remembered.clone());
                 let (path, baud) = match in_use {
                     Some(ports) => ports::prompt_text(&ports),
                     None => (None, DEFAULT_BAUD),

@@ -13,6 +13,7 @@ use crate::session::{LogRow, TareKind};
 use crate::stream::SourceEvent;
 use crate::stream::ports::{Link as PortLink, PortState};
 use crate::stream::protocol::LineError;
+use crate::stream::settings::{Remember, load};
 use crate::tui::message::count;
 use std::time::Instant;
 use time::OffsetDateTime;
@@ -46,6 +47,7 @@ impl App {
         ) {
             Ok(mut live) => {
                 live.pipeline.set_slack(self.slack.clone());
+                live.remember = Remember::to(self.options.settings.clone());
                 let unreadable = std::mem::take(&mut live.unreadable);
                 let threaded = spec.threaded();
                 match live.replay() {
@@ -158,6 +160,21 @@ impl App {
         }
     }
 
+    /// Reads the settings file (its ports offered by `s`): a broken one is one line in the
+    /// message log, and is then neither used nor written.
+    pub(super) fn load_settings(&mut self) {
+        let Some(path) = &self.options.settings else {
+            return;
+        };
+        match load(path) {
+            Ok(settings) => self.remembered = settings,
+            Err(e) => {
+                self.options.settings = None;
+                self.say(Level::Warning, e.to_string());
+            }
+        }
+    }
+
     /// What each gauge's port is doing now (the source's [`crate::stream::SourceHandle::ports`]):
     /// a port going out, and one coming back, is a message (the rows made without it are
     /// logged not estimated, with the reason).
@@ -167,7 +184,9 @@ impl App {
         };
         for (was_out, state) in live.set_ports(states) {
             match &state.link {
-                PortLink::Out { reconnected: false, .. } => self.say(
+                PortLink::Out {
+                    reconnected: false, ..
+                } => self.say(
                     Level::Warning,
                     format!(
                         "{} ({}): its rows are logged not estimated until it reads again",
@@ -388,6 +407,12 @@ impl App {
                 applied_n,
                 ..
             } => {
+                let remembered = if live.remember.waiting() {
+                    let spec = live.spec().clone();
+                    live.remember.sample(&sample, || spec.source_spec())
+                } else {
+                    Ok(None)
+                };
                 live.count_sample(received);
                 let rate = live.rate_hz();
                 let behind = live.behind(received, self.clock.now_utc());
@@ -398,6 +423,11 @@ impl App {
                 let changes = self.alerts.on_rate(rate);
                 self.log_alerts(changes);
                 self.take_streamed_row(row, received);
+                match remembered {
+                    Ok(Some(settings)) => self.remembered = Some(settings),
+                    Ok(None) => {}
+                    Err(e) => self.say(Level::Warning, e.to_string()),
+                }
             }
             SourceEvent::BadLine {
                 received,

@@ -208,8 +208,8 @@ impl PortPrompt {
                 baud: baud.filter(|_| self.baud_typed),
                 ..PortDefaults::default()
             };
-            let ports =
-                gauge_ports(&specs, profile, defaults).map_err(|e| Refused::Ports(e.to_string()))?;
+            let ports = gauge_ports(&specs, profile, defaults)
+                .map_err(|e| Refused::Ports(e.to_string()))?;
             let paths = ports.iter().map(|p| p.path.clone()).collect();
             (Some(ports), paths)
         } else {
