@@ -9,6 +9,7 @@ mod stream_gauges;
 mod stream_pty;
 mod tui_tmux;
 mod tui_tmux_filter;
+mod tui_tmux_gauges;
 mod tui_tmux_inspect;
 mod tui_tmux_replay;
 mod tui_tmux_sensors;

@@ -374,3 +374,18 @@ fn a_broken_settings_file_is_one_line_in_the_message_log_and_is_never_overwritte
         assert!(screen(&app, w, h).contains("d1=") || w < 100);
     }
 }
+
+#[test]
+fn the_help_says_how_to_type_several_ports() {
+    let dir = TempDir::new("gauges-help");
+    let mut app = app("single-3", dir.path());
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('?'));
+    // The notes where the help has room for them; the key everywhere.
+    let s = screen(&app, 200, 60);
+    assert!(s.contains("d1=PATH d2=PATH ..."), "{s}");
+    for (w, h) in SIZES {
+        let s = screen(&app, w, h);
+        assert!(s.contains("s serial port(s)"), "{w}x{h}:\n{s}");
+    }
+}

@@ -112,7 +112,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
     KeyRow::new("e", "export", &[(char('e'), Command::Export)]),
     KeyRow::new("P", "summary figure", &[(char('P'), Command::Summary)]),
     KeyRow::new("k", "calibrate", &[(char('k'), Command::Calibrate)]),
-    KeyRow::new("s", "serial port", &[(char('s'), Command::SerialPort)]),
+    KeyRow::new("s", "serial port(s)", &[(char('s'), Command::SerialPort)]),
     KeyRow::new(
         "z/Z",
         "tare unloaded/straight",

@@ -116,6 +116,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         INSPECT_NOTES,
         ALERT_NOTES,
         PROFILE_NOTES,
+        PORT_NOTES,
     ] {
         let column = if l.len() + 1 + notes.len() <= rows {
             &mut l
@@ -158,6 +159,14 @@ const ALERT_NOTES: &[&str] = &[
     "the last 20 fits poor, or the rate",
     "under half the device's best. m has",
     "when each began and ended.",
+];
+
+/// Several ports and the remembered ones.
+const PORT_NOTES: &[&str] = &[
+    "s: a gauge per channel is typed as",
+    "d1=PATH d2=PATH ... (,format=mitutoyo",
+    ",baud=N). The header says which is",
+    "OUT; the last ports are remembered.",
 ];
 
 /// Profiles from files.
