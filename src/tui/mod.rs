@@ -127,6 +127,7 @@ fn run_with(
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
         max_tension_n,
+        settings: crate::stream::settings::settings_path(),
         ..AppOptions::default()
     };
     let mut app = App::new(profile, origin, options, Box::new(SystemClock::new()))?;
@@ -239,6 +240,12 @@ pub fn run_loop_with<B: Backend>(
             }
         }
         if let Some(handle) = &work.source {
+            if let Some(states) = handle.ports()
+                && app.live().is_some_and(|l| l.ports() != states.as_slice())
+            {
+                app.set_ports(states);
+                dirty = true;
+            }
             while app.source_wants_more() {
                 match handle.events().try_recv() {
                     Ok(e) => {
