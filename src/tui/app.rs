@@ -20,7 +20,7 @@ mod session_actions;
 use super::clock::Clock;
 use super::components::{
     bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
-    noise, picker, ports, profile_path, quit, results as results_list, tare,
+    monitor, noise, picker, ports, profile_path, quit, results as results_list, tare,
 };
 use super::effect::{Effect, Effects};
 use super::event::Event;
@@ -382,6 +382,7 @@ impl App {
             (Mode::Ports(_), _) => hints(&ports::KEYS),
             (Mode::BadLines, _) => hints(&bad_lines::KEYS),
             (Mode::Messages(_), _) => hints(&messages::KEYS),
+            (Mode::Monitor(_), _) => hints(&monitor::KEYS),
             (Mode::ConfirmQuit, _) => hints(&quit::KEYS),
             (Mode::ConfirmTare(..), _) => hints(&tare::KEYS),
             (Mode::Results(_), _) => hints(&results_list::KEYS),

@@ -7,6 +7,7 @@
 use super::error::AppError;
 use crate::estimate::EstimatorOptions;
 use crate::model::Profile;
+use crate::session::Sample;
 use crate::session::read_recording;
 use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
 use crate::stream::SourceSpec;
@@ -21,6 +22,36 @@ use time::OffsetDateTime;
 
 /// Bad lines kept for the screen (every one goes to the errors log).
 pub const RECENT_BAD_LINES: usize = 5;
+
+/// Lines the line monitor (`L`) keeps, the newest.
+pub const MONITOR_LINES: usize = 500;
+
+/// How a received line was read, as the line monitor lists it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LineRead {
+    /// A reading: its values as the source gave them (device units).
+    Value(String),
+    /// The device said it has no reading (`ERR3`, a Mitutoyo status).
+    DeviceError(String),
+    /// Not a reading: why, and the line's text.
+    Bad {
+        /// Why it is not a reading.
+        error: String,
+        /// The line as received (not UTF-8 shown replaced).
+        text: String,
+    },
+}
+
+/// A received line in the line monitor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonitorLine {
+    /// When it arrived.
+    pub received: OffsetDateTime,
+    /// Where from: the port, or a gauge's channel and port (`d2 /dev/ttyUSB1`).
+    pub from: String,
+    /// How it was read.
+    pub read: LineRead,
+}
 
 /// The lines the header judges the stream by: when most of the last ones are bad, it says why.
 pub const JUDGED_LINES: usize = 50;
@@ -157,6 +188,10 @@ pub struct Live {
     ports: Vec<PortState>,
     /// The ports remembered in the settings file once they gave a whole sample.
     pub(crate) remember: Remember,
+    /// The last [`MONITOR_LINES`] lines received, oldest first.
+    monitor: VecDeque<MonitorLine>,
+    /// The profile's channels' names, in its order (`d1`).
+    names: Vec<String>,
 }
 
 impl Live {
@@ -194,6 +229,8 @@ impl Live {
             unreadable,
             ports: Vec::new(),
             remember: Remember::default(),
+            monitor: VecDeque::new(),
+            names: profile.channels().iter().map(|k| k.name()).collect(),
         })
     }
 
@@ -274,6 +311,101 @@ impl Live {
             .collect();
         self.ports = states;
         changed
+    }
+
+    /// The last lines received, oldest first (at most [`MONITOR_LINES`]).
+    pub fn monitor(&self) -> &VecDeque<MonitorLine> {
+        &self.monitor
+    }
+
+    /// Lists a received line in the monitor, the oldest dropped past [`MONITOR_LINES`].
+    fn monitored(&mut self, line: MonitorLine) {
+        if self.monitor.len() == MONITOR_LINES {
+            self.monitor.pop_front();
+        }
+        self.monitor.push_back(line);
+    }
+
+    /// Lists a sample's lines: one of a port of every channel, or each gauge's reading in
+    /// it (at its own reception time) with a gauge per channel.
+    pub fn monitor_sample(&mut self, received: OffsetDateTime, sample: &Sample) {
+        let value = |v: f64| format!("{v}");
+        if sample.received_each.is_empty() {
+            let text = sample
+                .values
+                .iter()
+                .zip(&self.names)
+                .map(|(v, n)| format!("{n}={}", value(*v)))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let from = self.label();
+            self.monitored(MonitorLine {
+                received,
+                from,
+                read: LineRead::Value(text),
+            });
+            return;
+        }
+        let mut readings: Vec<(OffsetDateTime, usize)> = sample
+            .received_each
+            .iter()
+            .enumerate()
+            .filter_map(|(j, t)| t.map(|t| (t, j)))
+            .collect();
+        readings.sort();
+        for (at, j) in readings {
+            let name = self.names.get(j).cloned().unwrap_or_default();
+            let from = match self.ports.iter().find(|p| p.channel == name) {
+                Some(p) => format!("{name} {}", p.path),
+                None => name,
+            };
+            self.monitored(MonitorLine {
+                received: at,
+                from,
+                read: LineRead::Value(value(sample.values[j])),
+            });
+        }
+    }
+
+    /// Lists a line that is not a reading (`device` when the device said so).
+    pub fn monitor_bad(
+        &mut self,
+        received: OffsetDateTime,
+        error: &str,
+        bytes: &[u8],
+        device: bool,
+    ) {
+        let text = String::from_utf8_lossy(bytes).into_owned();
+        // A gauge's bad line comes tagged `[d2 line 5] ` by the source that assembles them.
+        let (from, text) = match text
+            .strip_prefix('[')
+            .and_then(|t| t.split_once("] "))
+            .and_then(|(tag, rest)| {
+                tag.split_once(" line ")
+                    .map(|(ch, _)| (ch.to_string(), rest))
+            }) {
+            Some((channel, rest)) => {
+                let from = match self.ports.iter().find(|p| p.channel == channel) {
+                    Some(p) => format!("{channel} {}", p.path),
+                    None => channel,
+                };
+                (from, rest.to_string())
+            }
+            None => (self.label(), text),
+        };
+        let read = if device {
+            LineRead::DeviceError(error.to_string())
+        } else {
+            LineRead::Bad {
+                error: error.to_string(),
+                text,
+            }
+        };
+        self.monitored(MonitorLine {
+            received,
+            from,
+            read,
+        });
     }
 
     /// Rows logged from this stream, not estimated ones included.

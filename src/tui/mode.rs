@@ -32,6 +32,8 @@ pub enum Mode {
     BadLines,
     /// `m`: the message log, scrolled up by this many messages.
     Messages(usize),
+    /// `L`: the line monitor, scrolled up by this many lines.
+    Monitor(usize),
     /// `q` with rows that reached no file: quit anyway, export first, or stay.
     ConfirmQuit,
     /// `n`: the noise of the readings \[mm\].

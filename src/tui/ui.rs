@@ -3,8 +3,8 @@
 //! can be drawn into a test backend.
 
 use super::components::{
-    actuating, bad_lines, cables, calibration, disks, header, help, history, messages, quit,
-    results, sensing, shape, status, tabs, tare,
+    actuating, bad_lines, cables, calibration, disks, header, help, history, messages, monitor,
+    quit, results, sensing, shape, status, tabs, tare,
 };
 use super::mode::Mode;
 
@@ -77,6 +77,7 @@ fn overlay(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Ports(prompt) => prompt.draw(frame, area),
         Mode::BadLines => bad_lines::draw(frame, area, app),
         Mode::Messages(up) => messages::draw(frame, area, app, *up),
+        Mode::Monitor(up) => monitor::draw(frame, area, app, *up),
         Mode::ConfirmQuit => quit::draw(frame, area, app),
         Mode::ConfirmTare(kind, why) => tare::draw(frame, area, *kind, why),
         Mode::Results(k) => results::draw(frame, area, app, *k),

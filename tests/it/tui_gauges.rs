@@ -7,6 +7,7 @@ use crate::support::{
 };
 use cablescope::session::Sample;
 use cablescope::stream::ports::{Link, PortState};
+use cablescope::stream::protocol::LineError;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::mode::Mode;
 use cablescope::tui::{App, Event, LiveSpec};
@@ -388,4 +389,115 @@ fn the_help_says_how_to_type_several_ports() {
         let s = screen(&app, w, h);
         assert!(s.contains("s serial port(s)"), "{w}x{h}:\n{s}");
     }
+}
+
+fn bad_line(app: &mut App, k: i64, bytes: &[u8], error: LineError) {
+    let received = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap()
+        + time::Duration::milliseconds(400 * k);
+    app.handle(Event::Source(SourceEvent::BadLine {
+        received,
+        line_no: k as u64 + 1,
+        bytes: bytes.to_vec(),
+        error,
+    }));
+    app.process_source(None);
+}
+
+#[test]
+fn the_line_monitor_lists_every_line_with_its_time_port_and_how_it_was_read() {
+    let dir = TempDir::new("gauges-monitor");
+    let ports = three_ports(dir.path());
+    let mut app = app("single-3", dir.path());
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('L'));
+    assert_eq!(app.mode(), &Mode::Monitor(0));
+    assert!(screen(&app, 100, 30).contains("no stream: start with --demo"));
+    press(&mut app, KeyCode::Esc);
+
+    open_prompt(&mut app);
+    type_text(
+        &mut app,
+        &format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Live),
+        state("d3", Link::Live),
+    ]);
+    gauge_sample(&mut app, 0, [9.17, -4.48, -4.34]);
+    bad_line(
+        &mut app,
+        1,
+        b"[d2 line 7] 01B+0000.000",
+        LineError::Device("Mitutoyo status B".into()),
+    );
+    bad_line(
+        &mut app,
+        2,
+        b"[d3 line 8] 01A+00x0.000",
+        LineError::NotANumber {
+            field: 1,
+            text: "01A+00x0.000".into(),
+        },
+    );
+    press(&mut app, KeyCode::Char('L'));
+    for (w, h) in SIZES {
+        let s = screen(&app, w, h);
+        assert!(
+            s.contains("Line monitor (5 of the last 500)"),
+            "{w}x{h}:\n{s}"
+        );
+        assert!(
+            s.contains("14:05:09.000  d1 /dev/gauge-d1  value 9.17"),
+            "{w}x{h}:\n{s}"
+        );
+        assert!(s.contains("d3 /dev/gauge-d3  value -4.34"), "{w}x{h}:\n{s}");
+        assert!(
+            s.contains("d2 /dev/gauge-d2  device error"),
+            "{w}x{h}:\n{s}"
+        );
+        assert!(
+            s.contains("d3 /dev/gauge-d3  bad line \"01A+00x0.000\""),
+            "{w}x{h}:\n{s}"
+        );
+    }
+    // Up scrolls to older lines: the newest leaves the bottom.
+    press(&mut app, KeyCode::Up);
+    assert_eq!(app.mode(), &Mode::Monitor(1));
+    assert!(!screen(&app, 100, 30).contains("bad line"));
+    press(&mut app, KeyCode::Esc);
+    assert_eq!(app.mode(), &Mode::Normal);
+
+    // Bounded: the last 500 lines (a sample of three gauges is three lines).
+    for k in 3..300 {
+        gauge_sample(&mut app, k, [9.17, -4.48, -4.34]);
+    }
+    let live = app.live().unwrap();
+    assert_eq!(live.monitor().len(), 500);
+    assert_eq!(app.live().unwrap().rows(), 298);
+    press(&mut app, KeyCode::Char('L'));
+    let s = screen(&app, 100, 30);
+    assert!(s.contains("Line monitor (500 of the last 500)"), "{s}");
+}
+
+#[test]
+fn the_line_monitor_shows_a_port_of_every_channel_one_line_a_sample() {
+    let dir = TempDir::new("monitor-one");
+    let mut app = crate::support::streaming(
+        dir.path(),
+        LiveSpec::Serial {
+            path: "/tmp/fake-port".into(),
+            baud: 115_200,
+        },
+    );
+    crate::support::stream_sample(&mut app, 0, &[9.17, -4.48, -4.34], None);
+    app.process_source(None);
+    press(&mut app, KeyCode::Char('L'));
+    let s = screen(&app, 80, 24);
+    assert!(
+        s.contains("/tmp/fake-port  value d1=9.17 d2=-4.48 d3=-4.34"),
+        "{s}"
+    );
 }

@@ -72,6 +72,8 @@ pub enum Command {
     Stop,
     /// `m`: the message log.
     Messages,
+    /// `L`: the line monitor, every line received.
+    Monitor,
     /// `r`: the session's rows, to bring one back.
     Results,
     /// `q`: quit (asking first when rows reached no file).
@@ -124,6 +126,7 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
     KeyRow::new("T", "clear tare", &[(char('T'), Command::ClearTare)]),
     KeyRow::new("f", "filter on/off", &[(char('f'), Command::Filter)]),
     KeyRow::new("w", "bad lines", &[(char('w'), Command::BadLines)]),
+    KeyRow::new("L", "line monitor", &[(char('L'), Command::Monitor)]),
     KeyRow::new("space", "pause display", &[(char(' '), Command::Pause)]),
     KeyRow::new("x", "stop stream", &[(char('x'), Command::Stop)]),
     KeyRow::new("m", "messages", &[(char('m'), Command::Messages)]),
@@ -223,6 +226,7 @@ impl App {
             Command::Quit => return self.ask_to_quit(),
             Command::Help => self.mode = Mode::Help,
             Command::Messages => self.mode = Mode::Messages(0),
+            Command::Monitor => self.mode = Mode::Monitor(0),
             Command::Results => self.mode = Mode::Results(0),
             Command::Filter => self.toggle_filter(),
             Command::Pause => self.toggle_pause(),

@@ -15,8 +15,8 @@ use crate::stream::demo::DemoGenerator;
 use crate::tui::app::ANYWHERE_KEYS;
 use crate::tui::clock::SteppingClock;
 use crate::tui::components::{
-    bad_lines, calibration, driven, export, fit_picker, help, messages, noise, picker, ports,
-    profile_path, quit, results, slack, tare,
+    bad_lines, calibration, driven, export, fit_picker, help, messages, monitor, noise, picker,
+    ports, profile_path, quit, results, slack, tare,
 };
 use crate::tui::keys::{Key, KeyTable};
 use crate::tui::message::Level;
@@ -198,6 +198,11 @@ fn places() -> Vec<Place> {
             takes: |_, k| anywhere(k) || bad_lines::KEYS.command(k).is_some(),
         },
         Place {
+            name: "line monitor",
+            enter: |app, _| overlay(app, Mode::Monitor(1)),
+            takes: |_, k| anywhere(k) || monitor::KEYS.command(k).is_some(),
+        },
+        Place {
             name: "message log",
             enter: |app, _| overlay(app, Mode::Messages(1)),
             takes: |_, k| anywhere(k) || messages::KEYS.command(k).is_some(),
@@ -315,6 +320,7 @@ fn listed(app: &App, place: &str) -> Vec<(Key, String)> {
         "profile path prompt" => keys(&profile_path::KEYS, |k| profile_path::KEYS.command(k)),
         "bad lines" => keys(&bad_lines::KEYS, |k| bad_lines::KEYS.command(k)),
         "message log" => keys(&messages::KEYS, |k| messages::KEYS.command(k)),
+        "line monitor" => keys(&monitor::KEYS, |k| monitor::KEYS.command(k)),
         "quit question" => keys(&quit::KEYS, |k| quit::KEYS.command(k)),
         "results list" => keys(&results::KEYS, |k| results::KEYS.command(k)),
         "tare question" => keys(&tare::KEYS, |k| tare::KEYS.command(k)),
@@ -469,6 +475,7 @@ fn the_keys_the_help_does_not_name_are_these() {
         ("profile path", unlisted(&profile_path::KEYS)),
         ("bad lines", unlisted(&bad_lines::KEYS)),
         ("messages", unlisted(&messages::KEYS)),
+        ("monitor", unlisted(&monitor::KEYS)),
         ("quit", unlisted(&quit::KEYS)),
         ("results", unlisted(&results::KEYS)),
         ("readings", unlisted(&noise::KEYS)),
@@ -493,6 +500,7 @@ Code(Left) Keep, Code(Right) Keep, Code(Home) Keep, Code(End) Keep
 profile path: Alt CloseThen, Code(Backspace) Edit(Delete)
 bad lines: Code(Char('w')) Close
 messages: Code(Char('k')) Older, Code(Char('j')) Newer, Code(Char('q')) Close
+monitor: Code(Char('k')) Older, Code(Char('j')) Newer, Code(Char('q')) Close
 quit: Code(Char('q')) Quit, Code(Char('n')) Stay
 results: Code(Char('k')) Up, Code(Char('j')) Down, Code(Char('q')) Close
 readings: Alt CloseThen, Code(BackTab) Switch, Code(Up) Switch, Code(Down) Switch, \

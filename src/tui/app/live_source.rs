@@ -413,6 +413,7 @@ impl App {
                 } else {
                     Ok(None)
                 };
+                live.monitor_sample(received, &sample);
                 live.count_sample(received);
                 let rate = live.rate_hz();
                 let behind = live.behind(received, self.clock.now_utc());
@@ -444,6 +445,8 @@ impl App {
                     other => format!("bad lines: {other}"),
                 };
                 if let Some(live) = &mut self.live {
+                    let device = matches!(error, LineError::Device(_));
+                    live.monitor_bad(received, &error.to_string(), &bytes, device);
                     live.judge_bad(wrong);
                     live.bad_line(
                         csv.as_deref(),

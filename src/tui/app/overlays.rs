@@ -16,7 +16,7 @@ use super::super::components::quit::{self, QuitAction};
 use super::super::components::results::{self, ResultsAction};
 use super::super::components::slack::slack_label;
 use super::super::components::tare::{self, TareAnswer};
-use super::super::components::{bad_lines, messages};
+use super::super::components::{bad_lines, messages, monitor};
 use super::super::effect::Effects;
 use super::super::message::Level;
 use super::super::mode::Mode;
@@ -115,6 +115,12 @@ impl App {
             Mode::Messages(up) => {
                 if let Some(up) = messages::key(up, self.messages.len(), key) {
                     self.mode = Mode::Messages(up);
+                }
+            }
+            Mode::Monitor(up) => {
+                let count = self.live.as_ref().map_or(0, |l| l.monitor().len());
+                if let Some(up) = monitor::key(up, count, key) {
+                    self.mode = Mode::Monitor(up);
                 }
             }
             Mode::Results(k) => match results::key(k, self.rows.len(), key) {

@@ -45,7 +45,13 @@ pub const KEYS: KeyTable<Command> = KeyTable {
 
 /// The log scrolled up by `up` of `count` messages after `key` (None: closed).
 pub fn key(up: usize, count: usize, key: KeyEvent) -> Option<usize> {
-    match KEYS.command(key) {
+    scroll(up, count, KEYS.command(key))
+}
+
+/// A log scrolled up by `up` of `count` entries after `command` (None: closed; no command:
+/// as it was): what the message log and the line monitor share.
+pub fn scroll(up: usize, count: usize, command: Option<Command>) -> Option<usize> {
+    match command {
         None => Some(up),
         Some(Command::Older) => Some((up + 1).min(count.saturating_sub(1))),
         Some(Command::Newer) => Some(up.saturating_sub(1)),
@@ -57,40 +63,75 @@ pub fn key(up: usize, count: usize, key: KeyEvent) -> Option<usize> {
 pub fn draw(frame: &mut Frame, area: Rect, app: &App, up: usize) {
     let log = app.messages();
     let heading = format!("Messages ({} of the last {MESSAGES_KEPT})", log.len());
-    let (rect, block) = large_window(frame, area, &heading, " ↑/↓ scroll  m or Esc closes ");
-    let inner = block.inner(rect);
-    let width = usize::from(inner.width).max(1);
-    // The newest `up` messages are scrolled off the bottom; the others fill from the bottom.
-    let mut lines: Vec<Line> = Vec::new();
-    for (at, m) in log.iter().rev().skip(up) {
-        let time = at
-            .to_offset(time::UtcOffset::UTC)
-            .format(time::macros::format_description!(
-                "[hour]:[minute]:[second]"
-            ))
-            .unwrap_or_default();
+    let entries = log.iter().rev().map(|(at, m)| {
         let style = match m.level {
             Level::Info => Style::new(),
             Level::Warning => Style::new().fg(Color::Yellow),
             Level::Error => Style::new().fg(Color::Red).bold(),
         };
-        let text = format!("{time}  {}", m.text);
-        let mut rows: Vec<Line> = wrap(&text, width)
-            .into_iter()
-            .map(|r| Line::from(Span::styled(r, style)))
-            .collect();
-        rows.reverse();
-        lines.extend(rows);
-        if lines.len() >= usize::from(inner.height) {
-            break;
+        (format!("{}  {}", clock(*at), m.text), style)
+    });
+    let window = LogWindow {
+        heading: &heading,
+        hint: " ↑/↓ scroll  m or Esc closes ",
+        empty: "no messages yet",
+    };
+    window.draw(frame, area, entries, up);
+}
+
+/// `14:05:09`, UTC.
+fn clock(at: time::OffsetDateTime) -> String {
+    at.to_offset(time::UtcOffset::UTC)
+        .format(time::macros::format_description!(
+            "[hour]:[minute]:[second]"
+        ))
+        .unwrap_or_default()
+}
+
+/// A large window of log entries, the newest at the bottom, wrapped, scrolled up by a number
+/// of entries: the message log's and the line monitor's.
+pub struct LogWindow<'a> {
+    /// The title.
+    pub heading: &'a str,
+    /// The keys, at the bottom right.
+    pub hint: &'static str,
+    /// What it says with no entry.
+    pub empty: &'a str,
+}
+
+impl LogWindow<'_> {
+    /// Draws `entries` (text and style, the newest first) with the newest `up` scrolled off
+    /// the bottom.
+    pub fn draw(
+        &self,
+        frame: &mut Frame,
+        area: Rect,
+        entries: impl Iterator<Item = (String, Style)>,
+        up: usize,
+    ) {
+        let (rect, block) = large_window(frame, area, self.heading, self.hint);
+        let inner = block.inner(rect);
+        let width = usize::from(inner.width).max(1);
+        // The newest `up` entries are scrolled off the bottom; the others fill from the bottom.
+        let mut lines: Vec<Line> = Vec::new();
+        for (text, style) in entries.skip(up) {
+            let mut rows: Vec<Line> = wrap(&text, width)
+                .into_iter()
+                .map(|r| Line::from(Span::styled(r, style)))
+                .collect();
+            rows.reverse();
+            lines.extend(rows);
+            if lines.len() >= usize::from(inner.height) {
+                break;
+            }
         }
+        lines.truncate(usize::from(inner.height));
+        lines.reverse();
+        if lines.is_empty() {
+            lines.push(Line::from(self.empty.to_string()).fg(Color::DarkGray));
+        }
+        frame.render_widget(Paragraph::new(lines).block(block), rect);
     }
-    lines.truncate(usize::from(inner.height));
-    lines.reverse();
-    if lines.is_empty() {
-        lines.push(Line::from("no messages yet").fg(Color::DarkGray));
-    }
-    frame.render_widget(Paragraph::new(lines).block(block), rect);
 }
 
 /// `text` in lines of at most `width` characters, broken at spaces where one is near.

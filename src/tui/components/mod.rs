@@ -13,6 +13,7 @@ pub mod export;
 pub mod fit_picker;
 pub mod help;
 pub mod messages;
+pub mod monitor;
 pub mod noise;
 pub mod picker;
 pub mod ports;
