@@ -49,6 +49,17 @@ fn open_prompt(app: &mut App) {
     )));
 }
 
+/// The app's port prompt given `d1=PATH d2=PATH d3=PATH` of `ports` and Enter, connected.
+fn connect_three(app: &mut App, ports: &[String]) {
+    open_prompt(app);
+    type_text(
+        app,
+        &format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+}
+
 #[test]
 fn the_port_prompt_takes_a_gauge_per_channel_separated_by_spaces() {
     let dir = TempDir::new("gauges-prompt");
@@ -170,11 +181,7 @@ fn an_unplugged_gauge_is_named_in_the_header_and_its_rows_are_not_estimated() {
     let dir = TempDir::new("gauges-out");
     let ports = three_ports(dir.path());
     let mut app = app("single-3", dir.path());
-    let spec = format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]);
-    open_prompt(&mut app);
-    type_text(&mut app, &spec);
-    app.handle(Event::Key(key(KeyCode::Enter)));
-    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    connect_three(&mut app, &ports);
     app.set_ports(vec![
         state("d1", Link::Live),
         state("d2", Link::Live),
@@ -355,13 +362,7 @@ fn a_broken_settings_file_is_one_line_in_the_message_log_and_is_never_overwritte
     assert!(!said[0].contains('\n'));
 
     // The app works: the prompt takes ports, a whole sample is estimated and logged.
-    open_prompt(&mut app);
-    type_text(
-        &mut app,
-        &format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]),
-    );
-    app.handle(Event::Key(key(KeyCode::Enter)));
-    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    connect_three(&mut app, &ports);
     gauge_sample(&mut app, 0, [9.17, -4.48, -4.34]);
     gauge_sample(&mut app, 1, [9.17, -4.48, -4.34]);
     assert_eq!(read_csv(&logs_in(dir.path())[0]).len(), 2);
@@ -414,13 +415,7 @@ fn the_line_monitor_lists_every_line_with_its_time_port_and_how_it_was_read() {
     assert!(screen(&app, 100, 30).contains("no stream: start with --demo"));
     press(&mut app, KeyCode::Esc);
 
-    open_prompt(&mut app);
-    type_text(
-        &mut app,
-        &format!("d1={} d2={} d3={}", ports[0], ports[1], ports[2]),
-    );
-    app.handle(Event::Key(key(KeyCode::Enter)));
-    app.handle(Event::Source(SourceEvent::Connected("gauges".into())));
+    connect_three(&mut app, &ports);
     app.set_ports(vec![
         state("d1", Link::Live),
         state("d2", Link::Live),

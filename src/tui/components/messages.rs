@@ -1,7 +1,7 @@
 //! The message log (`m`): the last messages with their times, scrolled up from the newest.
 
 use super::super::app::App;
-use super::super::keys::{DOWN, ESC, KeyRow, KeyTable, UP, char};
+use super::super::keys::KeyTable;
 use super::super::message::{Level, MESSAGES_KEPT};
 use super::window::large_window;
 use crossterm::event::KeyEvent;
@@ -22,26 +22,40 @@ pub enum Command {
     Close,
 }
 
+/// The keys of a scrolled log closed by `close` (shown as `shown`, with Esc) or q.
+macro_rules! log_keys {
+    ($close:literal, $shown:literal) => {
+        KeyTable {
+            shown: &[
+                $crate::tui::keys::KeyRow::new(
+                    "↑/↓",
+                    "scroll",
+                    &[
+                        ($crate::tui::keys::UP, Command::Older),
+                        ($crate::tui::keys::DOWN, Command::Newer),
+                    ],
+                ),
+                $crate::tui::keys::KeyRow::new(
+                    $shown,
+                    "close",
+                    &[
+                        ($crate::tui::keys::char($close), Command::Close),
+                        ($crate::tui::keys::ESC, Command::Close),
+                    ],
+                ),
+            ],
+            unlisted: &[
+                ($crate::tui::keys::char('k'), Command::Older),
+                ($crate::tui::keys::char('j'), Command::Newer),
+                ($crate::tui::keys::char('q'), Command::Close),
+            ],
+        }
+    };
+}
+pub(crate) use log_keys;
+
 /// The log's keys.
-pub const KEYS: KeyTable<Command> = KeyTable {
-    shown: &[
-        KeyRow::new(
-            "↑/↓",
-            "scroll",
-            &[(UP, Command::Older), (DOWN, Command::Newer)],
-        ),
-        KeyRow::new(
-            "m/Esc",
-            "close",
-            &[(char('m'), Command::Close), (ESC, Command::Close)],
-        ),
-    ],
-    unlisted: &[
-        (char('k'), Command::Older),
-        (char('j'), Command::Newer),
-        (char('q'), Command::Close),
-    ],
-};
+pub const KEYS: KeyTable<Command> = log_keys!('m', "m/Esc");
 
 /// The log scrolled up by `up` of `count` messages after `key` (None: closed).
 pub fn key(up: usize, count: usize, key: KeyEvent) -> Option<usize> {

@@ -1,11 +1,11 @@
 //! The line monitor (`L`): every line the stream received, the last
-//! [`MONITOR_LINES`](crate::tui::live::MONITOR_LINES), each with its reception time, its port
+//! [`crate::tui::live::MONITOR_LINES`], each with its reception time, its port
 //! (a gauge's channel and port) and how it was read; scrolled as the message log is.
 
 use super::super::app::App;
-use super::super::keys::{DOWN, ESC, KeyRow, KeyTable, UP, char};
+use super::super::keys::KeyTable;
 use super::super::live::{LineRead, MONITOR_LINES};
-use super::messages::{Command, LogWindow, scroll};
+use super::messages::{Command, LogWindow, log_keys, scroll};
 use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -13,25 +13,7 @@ use ratatui::style::{Color, Style};
 use time::macros::format_description;
 
 /// The monitor's keys.
-pub const KEYS: KeyTable<Command> = KeyTable {
-    shown: &[
-        KeyRow::new(
-            "↑/↓",
-            "scroll",
-            &[(UP, Command::Older), (DOWN, Command::Newer)],
-        ),
-        KeyRow::new(
-            "L/Esc",
-            "close",
-            &[(char('L'), Command::Close), (ESC, Command::Close)],
-        ),
-    ],
-    unlisted: &[
-        (char('k'), Command::Older),
-        (char('j'), Command::Newer),
-        (char('q'), Command::Close),
-    ],
-};
+pub const KEYS: KeyTable<Command> = log_keys!('L', "L/Esc");
 
 /// The monitor scrolled up by `up` of `count` lines after `key` (None: closed).
 pub fn key(up: usize, count: usize, key: KeyEvent) -> Option<usize> {
