@@ -61,7 +61,7 @@ fn key_lines(heading: &'static str, keys: impl Iterator<Item = KeyHint>) -> Vec<
 pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
     // The notes below the keys show where they fit whole (not at 80x24; the last ones on
     // taller terminals).
-    let rect = centered(area, 78, area.height.saturating_sub(2).min(46));
+    let rect = centered(area, 78, area.height.saturating_sub(2).min(52));
     frame.render_widget(Clear, rect);
     let block = Block::bordered()
         .title(title("Help"))
