@@ -1,10 +1,9 @@
 //! Issue 25, item 4: the live feed out (`--emit udp://HOST:PORT`, `--emit -`) on `stream`,
-//! `replay --headless` and the app, on loopback only: every row of a 1 kHz, 60 s stream
-//! reaches a UDP receiver in order with the log's values; a receiver that never reads loses
-//! feed objects, counted, never rows of the log; bad targets are refused in one line.
-//! (Named for `--emit` rather than `stream_`: the test harness starts tests in the order of
-//! their names, and the 60 s stream, most of it waiting, is best started early, beside the
-//! tests that keep the cores busy.)
+//! `replay --headless` and the app, on loopback only: every row of the 60 000 a 1 kHz, 60 s
+//! stream makes reaches a UDP receiver in order with the log's values (sent here by the demo at
+//! 10 kHz: the same rows ten times as fast, a harder test of the feed, and no minute of waiting
+//! in CI; the 1 kHz run itself is measured in docs/streams.md); a receiver that never reads
+//! loses feed objects, counted, never rows of the log; bad targets are refused in one line.
 
 use crate::support::{self, TempDir, logs_in, read_csv, run_cli};
 use serde_json::Value;
@@ -67,7 +66,7 @@ fn roomy(socket: &UdpSocket) {
 }
 
 #[test]
-fn a_receiver_gets_every_row_of_a_1_khz_60_s_stream_in_order() {
+fn a_receiver_gets_every_row_of_60_000_in_order_sent_at_10_khz() {
     let dir = TempDir::new("feed-udp");
     let logs = dir.path().join("logs");
     let (address, stop, handle) = receiver();
@@ -75,9 +74,9 @@ fn a_receiver_gets_every_row_of_a_1_khz_60_s_stream_in_order() {
         "stream",
         "--demo",
         "--rate",
-        "1000",
-        "--duration",
-        "60",
+        "10000",
+        "--samples",
+        "60000",
         "--emit",
         &address,
         "--log-dir",
@@ -87,7 +86,7 @@ fn a_receiver_gets_every_row_of_a_1_khz_60_s_stream_in_order() {
     stop.send(()).unwrap();
     let got = handle.join().unwrap();
     let rows = read_csv(&logs_in(&logs)[0]);
-    assert!(rows.len() >= 55_000, "{} rows in 60 s at 1 kHz", rows.len());
+    assert_eq!(rows.len(), 60_000, "every sample at 10 kHz logged");
     assert_eq!(got.len(), rows.len(), "{err}");
     assert!(
         err.contains(&format!("{} sent, 0 dropped", rows.len())),

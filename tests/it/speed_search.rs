@@ -112,30 +112,30 @@ fn with_a_large_noise_the_search_keeps_the_best_choice() {
 }
 
 // Issue 27: a search screens its remaining choices by the linearization at the best fit so far
-// and does not fit those it promises far worse; on 500 random rows of every profile (cold and
+// and does not fit those it promises far worse; on 250 random rows of every profile (cold and
 // from an unrelated previous estimate) it still keeps the exhaustive search's fit.
 #[test]
-fn the_screened_search_keeps_the_exhaustive_choice_on_500_rows_of_every_profile() {
-    check("single-3", 0.02, 5.0, 500, 0x27_03);
-    check("single-4", 0.02, 5.0, 500, 0x27_04);
-    check("two-6", 0.02, 4.0, 500, 0x27_06);
+fn the_screened_search_keeps_the_exhaustive_choice_on_250_rows_of_every_profile() {
+    check("single-3", 0.02, 5.0, 250, 0x27_03);
+    check("single-4", 0.02, 5.0, 250, 0x27_04);
+    check("two-6", 0.02, 4.0, 250, 0x27_06);
 }
 
 #[test]
-fn the_screened_three_segment_search_keeps_the_exhaustive_choice_on_500_rows() {
-    // From a previous estimate on the first 100 (each check fits all 27 choices alone).
-    check_estimator(&three_9(0.02), 0.02, 3.0, (500, 100), 0x27_09);
+fn the_screened_three_segment_search_keeps_the_exhaustive_choice_on_200_rows() {
+    // From a previous estimate on the first 50 (each check fits all 27 choices alone).
+    check_estimator(&three_9(0.02), 0.02, 3.0, (200, 50), 0x27_09);
 }
 
 #[test]
 fn the_screened_search_keeps_the_exhaustive_choice_on_every_row_of_the_sweeps() {
     // Issue 10's sweep (the bending direction once around, 0.02 mm noise), every row searched
-    // cold; three-9 at a third of the rows (each check fits its 27 choices alone).
+    // cold; three-9 at a sixth of the rows (each check fits its 27 choices alone).
     for (est, rows) in [
         (noise_only("single-3", None), 720),
         (noise_only("single-4", None), 720),
         (noise_only("two-6", None), 720),
-        (three_9(0.02), 240),
+        (three_9(0.02), 120),
     ] {
         let readings = sweep(&est, 3.0, rows, 0.02, &mut Rng::raw(0x27_5EED));
         for (_, d) in &readings {

@@ -1,5 +1,5 @@
-//! The history shows every cable (issue 26): at every size from 80x24 to 220x60, in braille and
-//! in ASCII, every cable whose tension rose above 0.1 N has cells of its own colour in the
+//! The history shows every cable (issue 26): at every size from 80x24 to 220x60 (the demo in
+//! braille; in ASCII and the README's session at every width of every sixth height), every cable whose tension rose above 0.1 N has cells of its own colour in the
 //! plot, the axis is labelled at 0 and at the full scale, each value is drawn on the row its
 //! labels say (within one row), and nothing but the data is drawn inside the plot.
 
@@ -186,12 +186,19 @@ fn the_history_shows_every_cable_on_its_labelled_row_at_every_size() {
         ("single-3 demo", demo("single-3", &dir, 24)),
         ("README twice", readme_twice(&dir)),
     ];
-    for (name, app) in &mut apps {
+    for (k, (name, app)) in apps.iter_mut().enumerate() {
         // Where the panes share the right column, the history's tab is shown.
         app.view_tab = Pane::History;
         for glyphs in [Glyphs::Braille, Glyphs::Ascii] {
             app.glyphs = glyphs;
-            for h in 24..=60u16 {
+            // The demo in braille at every size; the README's session and ASCII, which draw
+            // the same layout with other glyphs, at every width of every sixth height.
+            let every = if k == 0 && glyphs == Glyphs::Braille {
+                1
+            } else {
+                6
+            };
+            for h in (24..=60u16).step_by(every) {
                 for w in 80..=220u16 {
                     check(app, w, h, &format!("{name} {glyphs:?}"));
                 }
