@@ -101,7 +101,7 @@ fn disk_counts_beyond_the_solver_are_refused_and_the_limit_solves() {
 
 /// The zero-tension solve and one estimate of the model's own displacements succeed (when
 /// `timed`, before a deadline that only a hang meets: the bound of 2 s on a profile
-/// that loads is `cargo bench --bench profile_limits`'s measure).
+/// that loads is `CABLESCOPE_BENCH=profile_limits cargo bench --bench speed`'s measure).
 fn works(p: &Profile, timed: bool) {
     let started = Instant::now();
     let robot = Robot::from_profile(p);

@@ -373,7 +373,8 @@ fn a_burst_of_500_samples_is_drained_with_far_fewer_redraws_and_q_answers_at_onc
     let sent_q = feeder.join().unwrap();
     let answered = stats.stopped.unwrap().saturating_duration_since(sent_q);
     // q ends the loop. How soon (at most half a frame of estimating stands between a key and
-    // its handling) is `cargo bench --bench app_keys`'s measure: here only a hang fails.
+    // its handling) is `CABLESCOPE_BENCH=app_keys cargo bench --bench speed`'s measure: here
+    // only a hang fails.
     assert!(answered < HANG, "q took {answered:?}");
     assert!(app.should_quit());
     let live = app.live().unwrap();

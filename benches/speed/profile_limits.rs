@@ -2,11 +2,11 @@
 //! estimate of the model's own displacements, as `tests/it/integrity_profiles.rs`'s `works`
 //! does) within 2 s. The tests only catch a hang; this measures the largest profiles that
 //! load: three-9 (27 slack choices) and single-3 with the most disks (MAX_DISKS, 5 mm apart).
-//! `cargo bench --bench profile_limits`.
+//! `CABLESCOPE_BENCH=profile_limits cargo bench --bench speed`.
 
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{MAX_DISKS, Profile, Robot, SolverOptions, solve_equilibrium};
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
 
 /// The test's `works`: one cable of every segment at 1 N, its displacements estimated cold.
@@ -25,13 +25,13 @@ fn works(p: &Profile) {
 
 fn limits(c: &mut Criterion) {
     let three_9 =
-        Profile::from_toml_str(include_str!("../profiles/three-9.toml"), "three-9").unwrap();
+        Profile::from_toml_str(include_str!("../../profiles/three-9.toml"), "three-9").unwrap();
     c.bench_function(
         "three-9 (27 slack choices) works: solve and cold estimate (2 s)",
         |b| b.iter(|| works(black_box(&three_9))),
     );
     let many_disks = Profile::from_toml_str(
-        &include_str!("../profiles/single-3.toml")
+        &include_str!("../../profiles/single-3.toml")
             .replace("count = 8", &format!("count = {MAX_DISKS}"))
             .replace("spacing_mm = 30.0", "spacing_mm = 5.0")
             .replace("end_disk = 8", &format!("end_disk = {MAX_DISKS}")),
@@ -49,4 +49,3 @@ criterion_group! {
     config = Criterion::default().sample_size(10);
     targets = limits
 }
-criterion_main!(benches);

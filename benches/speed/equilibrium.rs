@@ -4,7 +4,7 @@
 use cablescope::estimate::dense::DenseLu;
 use cablescope::model::equilibrium::{Evaluation, evaluate_into};
 use cablescope::model::{Profile, Robot, SolverOptions, rest_equilibrium, solve_equilibrium};
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
 
 fn robot(name: &str) -> Robot {
@@ -53,4 +53,3 @@ criterion_group! {
     config = Criterion::default().without_plots();
     targets = equilibrium
 }
-criterion_main!(benches);

@@ -2,13 +2,13 @@
 //! (it estimates for at most half a frame, 16 ms, before it looks at the keys again): the time
 //! from the loop's start, with 500 single-3 samples queued and q behind them, to the loop
 //! stopping on q. `tests/it/tui_live.rs` streams such a burst and only catches a hang; its old
-//! bound was 200 ms. `cargo bench --bench app_keys`.
+//! bound was 200 ms. `CABLESCOPE_BENCH=app_keys cargo bench --bench speed`.
 
 use cablescope::model::Profile;
 use cablescope::stream::protocol::Sample;
 use cablescope::stream::source::SourceEvent;
 use cablescope::tui::{App, AppOptions, Event, LiveSpec, ProfileSource, SteppingClock, run_loop};
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -90,4 +90,3 @@ criterion_group! {
     config = Criterion::default().sample_size(10);
     targets = keys
 }
-criterion_main!(benches);

@@ -2,10 +2,10 @@
 //! four demo logs, one at a time (`--jobs 1`) and at once on two cores (`--jobs 2`); the
 //! target is `--jobs 2` at >= 1.8 times the rate of `--jobs 1`. The logs here have
 //! `CABLESCOPE_BENCH_ROWS` rows each (default 20 000, to keep a sample short).
-//!   cargo bench --bench many_logs
+//!   CABLESCOPE_BENCH=many_logs cargo bench --bench speed
 
 use cablescope::cli::run_args;
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 use std::path::{Path, PathBuf};
 
 /// Four demo logs of `rows` rows in `dir`, each with its profile copy, named apart.
@@ -77,4 +77,3 @@ criterion_group! {
     config = Criterion::default().without_plots();
     targets = many_logs
 }
-criterion_main!(benches);

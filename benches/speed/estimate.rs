@@ -4,13 +4,11 @@
 //! one estimate's uncertainty; and issue 24's: tracking with a motor encoder on every
 //! actuating cable at most 1.3 times tracking without.
 
-mod common;
-
+use crate::common::{estimator, estimator_with_encoders, readings, sensing_mm};
 use cablescope::estimate::uncertainty::{Analysis, p_value};
 use cablescope::estimate::{Estimator, SlackChoice, Tracker};
 use cablescope::session::{Units, run_batch};
-use common::{estimator, estimator_with_encoders, readings, sensing_mm};
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -178,4 +176,3 @@ criterion_group! {
     config = Criterion::default().without_plots();
     targets = estimate, batch
 }
-criterion_main!(benches);

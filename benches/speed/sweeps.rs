@@ -8,16 +8,15 @@
 //!   noise alone declared): per row, and its ratio to the explained sweep;
 //! - two-6 and three-9 cold automatic estimates, a three-9 tracked row.
 //!
-//! `cargo bench --bench sweeps`; the ratios are printed after the medians. The readings and
-//! their noise come from this file's own seed, so every checkout measures the same rows.
+//! `CABLESCOPE_BENCH=sweeps cargo bench --bench speed`; the ratios are printed after the
+//! medians. The readings and their noise come from this file's own seed, so every checkout
+//! measures the same rows.
 
-mod common;
-
+use crate::common::tracked;
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
-use common::tracked;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -44,7 +43,7 @@ impl Rng {
 
 fn profile(name: &str) -> Profile {
     let text = match name {
-        "three-9" => include_str!("../profiles/three-9.toml"),
+        "three-9" => include_str!("../../profiles/three-9.toml"),
         _ => return Profile::builtin(name).unwrap(),
     };
     Profile::from_toml_str(text, name).unwrap()
@@ -272,4 +271,3 @@ criterion_group! {
     config = Criterion::default().without_plots();
     targets = sweeps
 }
-criterion_main!(benches);

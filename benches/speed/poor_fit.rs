@@ -7,12 +7,10 @@
 //! The profile is single-3 with its model error line dropped (the caliper's 0.02 mm alone), so
 //! that this file builds and measures the same on a checkout from before the model error.
 
-mod common;
-
+use crate::common::tracked;
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{BUILTIN_PROFILES, Profile, Robot, SolverOptions, solve_equilibrium};
-use common::tracked;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 
 fn noise_only_single_3() -> Estimator {
     let text: String = BUILTIN_PROFILES[0]
@@ -58,4 +56,3 @@ criterion_group! {
     config = Criterion::default().without_plots();
     targets = poor_fit
 }
-criterion_main!(benches);
