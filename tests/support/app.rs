@@ -149,11 +149,14 @@ pub fn fill(app: &mut App, values: &[&str]) {
     }
 }
 
-/// The app drawn on a `w` x `h` test terminal.
+/// The app drawn on a `w` x `h` test terminal: the frame's buffer as the app left it (what
+/// `Terminal::draw` would send to the terminal, without the diff against the previous frame
+/// and its copy into the test backend, which were most of the time of a test that draws
+/// thousands of sizes).
 pub fn render(app: &App, w: u16, h: u16) -> Buffer {
     let mut t = ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
-    t.draw(|f| cablescope::tui::draw(f, app)).unwrap();
-    t.backend().buffer().clone()
+    cablescope::tui::draw(&mut t.get_frame(), app);
+    std::mem::take(t.current_buffer_mut())
 }
 
 /// The app drawn on a `w` x `h` test terminal, one text line per row.
