@@ -10,10 +10,10 @@
 //! and descriptors 1 and 2, and counts the process's CPU time, so it runs alone in a child
 //! process of the test binary (`support::in_own_process`).
 
+use crate::ensure;
 use crate::support;
 use crate::support::TempDir;
-use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use crate::support::rng::Rng;
 use std::os::fd::AsRawFd;
 use std::path::Path;
 use std::time::Duration;
@@ -130,93 +130,151 @@ const FITS: &[&str] = &[
 const FORMATS: &[&str] = &["svg", "png", "pdf", ""];
 const CABLES: &[&str] = &["1", "1,4", "0", "9", "", "x", "2,3"];
 
-fn pick(pool: &'static [&'static str]) -> BoxedStrategy<String> {
-    prop::sample::select(pool.to_vec())
-        .prop_map(String::from)
-        .boxed()
-}
+/// Makes a part of a command line from the tests' seeded generator.
+type Part = Box<dyn Fn(&mut Rng) -> Vec<String>>;
 
 /// `--flag VALUE` or (more often) nothing, so that many lines get past the options.
-fn opt(flag: &'static str, pool: &'static [&'static str]) -> BoxedStrategy<Vec<String>> {
-    prop::option::weighted(0.3, pick(pool))
-        .prop_map(move |v| v.map_or_else(Vec::new, |v| vec![flag.to_string(), v]))
-        .boxed()
+fn opt(flag: &'static str, pool: &'static [&'static str]) -> Part {
+    Box::new(move |r| {
+        if r.chance(0.3) {
+            vec![flag.to_string(), r.pick(pool).to_string()]
+        } else {
+            Vec::new()
+        }
+    })
 }
 
 /// `--flag` or nothing.
-fn switch(flag: &'static str) -> BoxedStrategy<Vec<String>> {
-    any::<bool>()
-        .prop_map(move |b| {
-            if b {
-                vec![flag.to_string()]
-            } else {
-                Vec::new()
-            }
-        })
-        .boxed()
+fn switch(flag: &'static str) -> Part {
+    Box::new(move |r| {
+        if r.chance(0.5) {
+            vec![flag.to_string()]
+        } else {
+            Vec::new()
+        }
+    })
 }
 
 /// `--flag VALUE`, always.
-fn given(flag: &'static str, pool: &'static [&'static str]) -> BoxedStrategy<Vec<String>> {
-    pick(pool)
-        .prop_map(move |v| vec![flag.to_string(), v])
-        .boxed()
+fn given(flag: &'static str, pool: &'static [&'static str]) -> Part {
+    Box::new(move |r| vec![flag.to_string(), r.pick(pool).to_string()])
 }
 
 /// A positional value.
-fn positional(pool: &'static [&'static str]) -> BoxedStrategy<Vec<String>> {
-    pick(pool).prop_map(|v| vec![v]).boxed()
+fn positional(pool: &'static [&'static str]) -> Part {
+    Box::new(move |r| vec![r.pick(pool).to_string()])
 }
 
 /// Now and then a stray option or word.
-fn stray() -> BoxedStrategy<Vec<String>> {
-    prop_oneof![
-        8 => Just(Vec::new()),
-        1 => (pick(&["--bogus", "--json", "--force", "--demo", "--log-dir", "--slack"]),
-            pick(NUMBERS)).prop_map(|(o, v)| vec![o, v]),
-        1 => positional(INPUTS),
+fn stray() -> Part {
+    const OPTIONS: &[&str] = &[
+        "--bogus",
+        "--json",
+        "--force",
+        "--demo",
+        "--log-dir",
+        "--slack",
+    ];
+    Box::new(|r| match r.weighted(&[8, 1, 1]) {
+        0 => Vec::new(),
+        1 => vec![r.pick(OPTIONS).to_string(), r.pick(NUMBERS).to_string()],
+        _ => vec![r.pick(INPUTS).to_string()],
+    })
+}
+
+/// The subcommands that run in-process, each with its weight and the parts of its lines.
+fn subcommands() -> Vec<(u32, &'static str, Vec<Part>)> {
+    vec![
+        (
+            2,
+            "simulate",
+            vec![
+                given("--tensions", LISTS),
+                opt("--profile", PROFILES),
+                switch("--json"),
+                stray(),
+            ],
+        ),
+        (
+            3,
+            "estimate",
+            vec![
+                given("--displacements", LISTS),
+                opt("--profile", PROFILES),
+                opt("--slack", SLACKS),
+                opt("--noise-mm", NUMBERS),
+                opt("--model-error-mm", NUMBERS),
+                switch("--json"),
+                stray(),
+            ],
+        ),
+        (
+            3,
+            "estimate",
+            vec![
+                given("--input", INPUTS),
+                given("--output", OUTPUTS),
+                opt("--profile", PROFILES),
+                switch("--force"),
+                opt("--slack", SLACKS),
+                opt("--noise-mm", NUMBERS),
+                stray(),
+            ],
+        ),
+        (
+            2,
+            "replay",
+            vec![
+                positional(INPUTS),
+                given("--output", OUTPUTS),
+                opt("--profile", PROFILES),
+                switch("--force"),
+                opt("--noise-mm", NUMBERS),
+                stray(),
+            ],
+        ),
+        (
+            3,
+            "plot",
+            vec![
+                positional(INPUTS),
+                opt("--output", OUTPUTS),
+                opt("--from", NUMBERS),
+                opt("--to", NUMBERS),
+                opt("--cables", CABLES),
+                opt("--format", FORMATS),
+                opt("--profile", PROFILES),
+                switch("--force"),
+                stray(),
+            ],
+        ),
+        (
+            1,
+            "calibrate",
+            vec![
+                given("--profile", PROFILES),
+                given("--input", INPUTS),
+                given("--output", OUTPUTS),
+                opt("--fit", FITS),
+                opt("--folds", NUMBERS),
+                opt("--noise-mm", NUMBERS),
+                switch("--force"),
+                opt("--max-iterations", NUMBERS),
+                stray(),
+            ],
+        ),
     ]
-    .boxed()
 }
 
 /// A command line (without the program name) of a subcommand that runs in-process.
-fn command_line() -> BoxedStrategy<Vec<String>> {
-    let sub = |name: &'static str, list: Vec<BoxedStrategy<Vec<String>>>| {
-        list.prop_map(move |p| {
-            let mut v = vec![name.to_string()];
-            v.extend(p.into_iter().flatten());
-            v
-        })
-    };
-    prop_oneof![
-        2 => sub("simulate", vec![
-            given("--tensions", LISTS), opt("--profile", PROFILES), switch("--json"), stray(),
-        ]),
-        3 => sub("estimate", vec![
-            given("--displacements", LISTS), opt("--profile", PROFILES), opt("--slack", SLACKS),
-            opt("--noise-mm", NUMBERS), opt("--model-error-mm", NUMBERS), switch("--json"),
-            stray(),
-        ]),
-        3 => sub("estimate", vec![
-            given("--input", INPUTS), given("--output", OUTPUTS), opt("--profile", PROFILES),
-            switch("--force"), opt("--slack", SLACKS), opt("--noise-mm", NUMBERS), stray(),
-        ]),
-        2 => sub("replay", vec![
-            positional(INPUTS), given("--output", OUTPUTS), opt("--profile", PROFILES),
-            switch("--force"), opt("--noise-mm", NUMBERS), stray(),
-        ]),
-        3 => sub("plot", vec![
-            positional(INPUTS), opt("--output", OUTPUTS), opt("--from", NUMBERS),
-            opt("--to", NUMBERS), opt("--cables", CABLES), opt("--format", FORMATS),
-            opt("--profile", PROFILES), switch("--force"), stray(),
-        ]),
-        1 => sub("calibrate", vec![
-            given("--profile", PROFILES), given("--input", INPUTS), given("--output", OUTPUTS),
-            opt("--fit", FITS), opt("--folds", NUMBERS), opt("--noise-mm", NUMBERS),
-            switch("--force"), opt("--max-iterations", NUMBERS), stray(),
-        ]),
-    ]
-    .boxed()
+fn command_line(subs: &[(u32, &'static str, Vec<Part>)], r: &mut Rng) -> Vec<String> {
+    let weights: Vec<u32> = subs.iter().map(|s| s.0).collect();
+    let (_, name, parts) = &subs[r.weighted(&weights)];
+    let mut line = vec![name.to_string()];
+    for part in parts {
+        line.extend(part(r));
+    }
+    line
 }
 
 /// The files the values name, made afresh in `dir` for every case.
@@ -351,13 +409,9 @@ fn over_a_thousand_hostile_command_lines_end_ok_or_with_one_line() {
     let log_profile = std::fs::read(cablescope::session::profile_beside(&log_path)).unwrap();
     std::env::set_current_dir(&work).unwrap();
 
-    let case = command_line();
-    let mut runner = TestRunner::new(Config {
-        cases: 1200,
-        failure_persistence: None,
-        ..Config::default()
-    });
-    let result = runner.run(&case, |words| {
+    let subs = subcommands();
+    let mut rng = Rng::raw(0x22_C11);
+    let case = |words: Vec<String>| -> Result<(), String> {
         fixtures(&work, &log, &log_profile);
         let mut args: Vec<String> = vec!["cablescope".into()];
         args.extend(words);
@@ -376,18 +430,18 @@ fn over_a_thousand_hostile_command_lines_end_ok_or_with_one_line() {
         let got = rx.recv_timeout(Duration::from_secs(120));
         drop(quiet);
         let spent = cpu() - before;
-        let outcome = got.map_err(|_| TestCaseError::fail(format!("{args:?}: a hang")))?;
-        let outcome = outcome.map_err(|_| TestCaseError::fail(format!("{args:?}: a panic")))?;
-        prop_assert!(spent < Duration::from_secs(5), "{args:?}: {spent:?} of CPU");
+        let outcome = got.map_err(|_| format!("{args:?}: a hang"))?;
+        let outcome = outcome.map_err(|_| format!("{args:?}: a panic"))?;
+        ensure!(spent < Duration::from_secs(5), "{args:?}: {spent:?} of CPU");
         if let Err(message) = &outcome {
             let line = cablescope::cli::run::one_line(message);
-            prop_assert!(!line.is_empty(), "{args:?}: an empty refusal");
-            prop_assert!(
+            ensure!(!line.is_empty(), "{args:?}: an empty refusal");
+            ensure!(
                 !line.contains("Usage:") && !line.contains("panicked"),
                 "{args:?}: {line}"
             );
             // Short enough to read: no number of hundreds of digits, no file quoted whole.
-            prop_assert!(line.len() < 600, "{args:?}: {line}");
+            ensure!(line.len() < 600, "{args:?}: {line}");
         }
         let left: Vec<String> = std::fs::read_dir(&work)
             .unwrap()
@@ -395,9 +449,10 @@ fn over_a_thousand_hostile_command_lines_end_ok_or_with_one_line() {
             .map(|e| e.file_name().to_string_lossy().into_owned())
             .filter(|n| n.ends_with(".cablescope-tmp"))
             .collect();
-        prop_assert!(left.is_empty(), "{args:?}: left {left:?}");
+        ensure!(left.is_empty(), "{args:?}: left {left:?}");
         Ok(())
-    });
+    };
+    let result = (0..1200).try_for_each(|_| case(command_line(&subs, &mut rng)));
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).unwrap();
     if let Err(e) = result {
         panic!("{e}");

@@ -3,9 +3,10 @@
 //! over command lines of every subcommand, spawned (the app and the live commands included;
 //! `hostile_cli.rs` runs over 1000 more in-process).
 
+use crate::ensure;
 use crate::support;
+use crate::support::rng::Rng;
 use crate::support::{TempDir, one_line, run_cli, wait_child};
-use proptest::prelude::*;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
@@ -184,38 +185,42 @@ fn each_subcommand_lists_and_takes_only_its_own_options() {
 }
 
 /// Values an option may get: sane, hostile and malformed.
-fn value() -> impl Strategy<Value = String> {
-    prop_oneof![
-        Just("1".to_string()),
-        Just("0".to_string()),
-        Just("-1".to_string()),
-        Just("1e-30".to_string()),
-        Just("nan".to_string()),
-        Just("inf".to_string()),
-        Just("".to_string()),
-        Just("5,0,0".to_string()),
-        Just("9.17,-4.48,-4.34".to_string()),
-        Just("two-6".to_string()),
-        Just("single-3".to_string()),
-        Just("/dev/null".to_string()),
-        Just("/nonexistent/x.csv".to_string()),
-        Just("auto".to_string()),
-        Just("in.csv".to_string()),
-        Just("out.csv".to_string()),
-        Just("2".to_string()),
-        Just("9999999999999999999999".to_string()),
-        Just("\u{e9}\u{1f980}".to_string()),
+fn value(r: &mut Rng) -> String {
+    const VALUES: &[&str] = &[
+        "1",
+        "0",
+        "-1",
+        "1e-30",
+        "nan",
+        "inf",
+        "",
+        "5,0,0",
+        "9.17,-4.48,-4.34",
+        "two-6",
+        "single-3",
+        "/dev/null",
+        "/nonexistent/x.csv",
+        "auto",
+        "in.csv",
+        "out.csv",
+        "2",
+        "9999999999999999999999",
+        "\u{e9}\u{1f980}",
         // Issue 22's: tiny noises, infinities, special files, a FIFO, a name with escapes.
-        Just("1e-320".to_string()),
-        Just("1e309".to_string()),
-        Just("-inf".to_string()),
-        Just("/dev/zero".to_string()),
-        Just("/dev/full".to_string()),
-        Just("fifo".to_string()),
-        Just("esc\u{1b}[2J".to_string()),
-        Just("9.17,-4.48,-4.34,77,nan".to_string()),
-        "[a-z0-9,.=-]{0,8}",
-    ]
+        "1e-320",
+        "1e309",
+        "-inf",
+        "/dev/zero",
+        "/dev/full",
+        "fifo",
+        "esc\u{1b}[2J",
+        "9.17,-4.48,-4.34,77,nan",
+    ];
+    // Now and then (as often as each fixed value) a short random word.
+    match r.below(VALUES.len() + 1) {
+        k if k < VALUES.len() => VALUES[k].to_string(),
+        _ => r.text("abcdefghijklmnopqrstuvwxyz0123456789,.=-", 8),
+    }
 }
 
 const OPTIONS: [&str; 31] = [
@@ -253,13 +258,12 @@ const OPTIONS: [&str; 31] = [
 ];
 
 /// One option with or without a value, or a stray word.
-fn word() -> impl Strategy<Value = Vec<String>> {
-    prop_oneof![
-        4 => (prop::sample::select(OPTIONS.to_vec()), value())
-            .prop_map(|(o, v)| vec![o.to_string(), v]),
-        2 => prop::sample::select(OPTIONS.to_vec()).prop_map(|o| vec![o.to_string()]),
-        1 => value().prop_map(|v| vec![v]),
-    ]
+fn word(r: &mut Rng) -> Vec<String> {
+    match r.weighted(&[4, 2, 1]) {
+        0 => vec![r.pick(&OPTIONS).to_string(), value(r)],
+        1 => vec![r.pick(&OPTIONS).to_string()],
+        _ => vec![value(r)],
+    }
 }
 
 /// Runs the binary (in `dir`, stdin closed) and waits at most 20 s.
@@ -284,46 +288,67 @@ fn run_bounded(dir: &std::path::Path, args: &[String]) -> (Option<i32>, String) 
     (status.code(), err)
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
-
-    #[test]
-    fn every_command_line_exits_0_or_2_with_one_line_on_error(
-        sub in prop::sample::select(vec![
-            "simulate", "simulate", "estimate", "estimate", "estimate", "stream", "fake-device",
-            "replay", "replay", "plot", "calibrate", "", "help",
-        ]),
-        words in prop::collection::vec(word(), 0..5),
-    ) {
-        let dir = TempDir::new("int-argv");
-        std::fs::write(dir.path().join("in.csv"), "d1,d2,d3\n9.17,-4.48,-4.34\n").unwrap();
-        let fifo = std::ffi::CString::new(dir.path().join("fifo").to_str().unwrap()).unwrap();
-        // SAFETY: a valid NUL-terminated path.
-        prop_assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
-        let mut args: Vec<String> = Vec::new();
-        if !sub.is_empty() {
-            args.push(sub.to_string());
-        }
-        args.extend(words.into_iter().flatten());
-        // Live commands end by themselves: a bound on what they stream.
-        match sub {
-            "stream" => args.extend(["--duration".into(), "0.3".into()]),
-            "fake-device" => args.extend(["--lines".into(), "1".into()]),
-            _ => {}
-        }
-        let (code, err) = run_bounded(dir.path(), &args);
-        prop_assert!(code == Some(0) || code == Some(2), "{args:?}: {code:?} {err}");
-        prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
-        if code == Some(2) {
-            // The refusal is the last line; clap's usage text never shows.
-            let last = err.lines().last().unwrap_or("");
-            prop_assert!(last.starts_with("cablescope: "), "{:?}: {}", args, err);
-            prop_assert!(
-                !err.contains("Usage:") && !err.contains("error:"),
-                "{:?}: {}",
-                args,
-                err
-            );
+#[test]
+fn every_command_line_exits_0_or_2_with_one_line_on_error() {
+    const SUBCOMMANDS: &[&str] = &[
+        "simulate",
+        "simulate",
+        "estimate",
+        "estimate",
+        "estimate",
+        "stream",
+        "fake-device",
+        "replay",
+        "replay",
+        "plot",
+        "calibrate",
+        "",
+        "help",
+    ];
+    let mut rng = Rng::raw(0x22_A46);
+    for _ in 0..256 {
+        let sub = rng.pick(SUBCOMMANDS);
+        let words: Vec<Vec<String>> = (0..rng.below(5)).map(|_| word(&mut rng)).collect();
+        if let Err(e) = command_line_case(sub, words) {
+            panic!("{e}");
         }
     }
+}
+
+/// One case of [`every_command_line_exits_0_or_2_with_one_line_on_error`].
+fn command_line_case(sub: &str, words: Vec<Vec<String>>) -> Result<(), String> {
+    let dir = TempDir::new("int-argv");
+    std::fs::write(dir.path().join("in.csv"), "d1,d2,d3\n9.17,-4.48,-4.34\n").unwrap();
+    let fifo = std::ffi::CString::new(dir.path().join("fifo").to_str().unwrap()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
+    let mut args: Vec<String> = Vec::new();
+    if !sub.is_empty() {
+        args.push(sub.to_string());
+    }
+    args.extend(words.into_iter().flatten());
+    // Live commands end by themselves: a bound on what they stream.
+    match sub {
+        "stream" => args.extend(["--duration".into(), "0.3".into()]),
+        "fake-device" => args.extend(["--lines".into(), "1".into()]),
+        _ => {}
+    }
+    let (code, err) = run_bounded(dir.path(), &args);
+    ensure!(
+        code == Some(0) || code == Some(2),
+        "{args:?}: {code:?} {err}"
+    );
+    ensure!(!err.contains("panicked"), "{args:?}: {err}");
+    if code == Some(2) {
+        // The refusal is the last line; clap's usage text never shows.
+        let last = err.lines().last().unwrap_or("");
+        ensure!(last.starts_with("cablescope: "), "{:?}: {}", args, err);
+        ensure!(
+            !err.contains("Usage:") && !err.contains("error:"),
+            "{:?}: {}",
+            args,
+            err
+        );
+    }
+    Ok(())
 }

@@ -2,10 +2,11 @@
 //! outside sane bounds are refused; never a panic. A property test mutates the built-ins
 //! (1200 mutants a run; issue 22 added cables, optional keys, names and gravity lengths).
 
+use crate::ensure;
+use crate::support::rng::Rng;
 use crate::support::{TempDir, one_line, run_cli};
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{BUILTIN_PROFILES, Profile, Robot, SolverOptions, solve_equilibrium};
-use proptest::prelude::*;
 use std::time::{Duration, Instant};
 
 const SINGLE3: &str = include_str!("../../profiles/single-3.toml");
@@ -208,47 +209,60 @@ const OPTIONAL: [(&str, &str); 6] = [
     ("actuating", "friction_coefficient"),
 ];
 
-fn extreme() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        Just(0.0),
-        Just(-1.0),
-        Just(-0.0),
-        Just(1e-300),
-        Just(1e300),
-        Just(f64::NAN),
-        Just(f64::INFINITY),
-        Just(f64::NEG_INFINITY),
-        Just(1e-9),
-        Just(1e9),
-        Just(9.007_199_254_740_993e15),
-        Just(3.0),
-        Just(65.0),
-        Just(100.0),
-        -1e4..1e4f64,
-    ]
+/// A number a profile should never take quietly: zeros, signs, the tiniest and largest, NaN,
+/// the infinities, 2^53 + 1, or (as often as each of those) any in -1e4..1e4.
+fn extreme(r: &mut Rng) -> f64 {
+    const FIXED: [f64; 14] = [
+        0.0,
+        -1.0,
+        -0.0,
+        1e-300,
+        1e300,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e-9,
+        1e9,
+        9.007_199_254_740_993e15,
+        3.0,
+        65.0,
+        100.0,
+    ];
+    match r.below(FIXED.len() + 1) {
+        k if k < FIXED.len() => FIXED[k],
+        _ => r.range(-1e4, 1e4),
+    }
 }
 
-fn mutation() -> impl Strategy<Value = Mutation> {
-    prop_oneof![
-        (0..64usize).prop_map(Mutation::Delete),
-        (0..64usize, 0..4u8).prop_map(|(k, t)| Mutation::WrongType(k, t)),
-        (0..64usize, extreme()).prop_map(|(k, x)| Mutation::Extreme(k, x)),
-        (any::<bool>(), 0..6usize).prop_map(|(a, k)| Mutation::Duplicate(a, k)),
-        (
-            any::<bool>(),
-            prop_oneof![1..4usize, 4..70usize, Just(1000usize)],
-            1..9i64
-        )
-            .prop_map(|(a, n, e)| Mutation::AddCables(a, n, e)),
-        (
-            prop::sample::select(OPTIONAL.iter().map(|o| o.1).collect::<Vec<_>>()),
-            0..6usize,
-            prop_oneof![extreme(), Just(1e-300), Just(-1e300), Just(0.5), Just(1.01)],
-        )
-            .prop_map(|(key, k, x)| Mutation::SetOptional(key, k, x)),
-        (
-            prop::sample::select(vec!["name", "description"]),
-            prop::sample::select(vec![
+fn mutation(r: &mut Rng) -> Mutation {
+    match r.below(8) {
+        0 => Mutation::Delete(r.below(64)),
+        1 => Mutation::WrongType(r.below(64), r.below(4) as u8),
+        2 => Mutation::Extreme(r.below(64), extreme(r)),
+        3 => Mutation::Duplicate(r.chance(0.5), r.below(6)),
+        4 => {
+            let count = match r.below(3) {
+                0 => r.within(1, 4),
+                1 => r.within(4, 70),
+                _ => 1000,
+            };
+            Mutation::AddCables(r.chance(0.5), count, r.within(1, 9) as i64)
+        }
+        5 => {
+            let key = r.pick(&OPTIONAL).1;
+            let k = r.below(6);
+            let x = match r.below(5) {
+                0 => extreme(r),
+                1 => 1e-300,
+                2 => -1e300,
+                3 => 0.5,
+                _ => 1.01,
+            };
+            Mutation::SetOptional(key, k, x)
+        }
+        6 => Mutation::Text(
+            r.pick(&["name", "description"]),
+            r.pick(&[
                 "two\nlines",
                 "esc\u{1b}[2J",
                 "bell\u{7}",
@@ -258,10 +272,9 @@ fn mutation() -> impl Strategy<Value = Mutation> {
                 "fine name",
                 "\u{e9}l\u{e8}ve",
             ]),
-        )
-            .prop_map(|(key, v)| Mutation::Text(key, v)),
-        (0..7usize).prop_map(Mutation::Gravity),
-    ]
+        ),
+        _ => Mutation::Gravity(r.below(7)),
+    }
 }
 
 /// Visits every leaf (a value that is not a table or an array of tables), with a closure
@@ -437,38 +450,62 @@ const KEYS: [&str; 28] = [
     "noise_mm",
 ];
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 1200, failure_persistence: None, ..ProptestConfig::default() })]
-
-    #[test]
-    fn mutated_builtins_are_refused_naming_a_key_or_work(
-        which in 0..3usize,
-        mutations in prop::collection::vec(mutation(), 1..3),
-    ) {
-        let mut table: toml::Table = toml::from_str(BUILTIN_PROFILES[which].1).unwrap();
-        for m in &mutations {
-            apply(&mut table, m);
-        }
-        let text = toml::to_string(&table).unwrap();
-        let loaded = std::panic::catch_unwind(|| Profile::from_toml_str(&text, "mutated.toml"));
-        let loaded = loaded.map_err(|_| TestCaseError::fail(format!("panic loading {text}")))?;
-        match loaded {
-            Err(e) => {
-                let msg = e.to_string();
-                prop_assert!(
-                    e.key().is_some() || KEYS.iter().any(|k| msg.contains(k)),
-                    "no key named: {msg}"
-                );
-                prop_assert!(!msg.contains('\n'), "one line: {msg}");
-            }
-            Ok(p) => {
-                // What loads is text for one line and small enough to estimate (issue 22).
-                prop_assert!(!p.name.chars().chain(p.description.chars()).any(char::is_control));
-                prop_assert!(p.sensing.len() <= cablescope::model::profile::MAX_SENSING);
-                prop_assert!(p.actuating.len() <= 9, "{} actuating cables", p.actuating.len());
-                let run = std::panic::catch_unwind(|| works(&p, true));
-                prop_assert!(run.is_ok(), "{mutations:?} loads but does not work:\n{text}");
-            }
+#[test]
+fn mutated_builtins_are_refused_naming_a_key_or_work() {
+    let mut rng = Rng::raw(0x22_9F0);
+    for _ in 0..1200 {
+        let which = rng.below(3);
+        let mutations: Vec<Mutation> = (0..rng.within(1, 3)).map(|_| mutation(&mut rng)).collect();
+        if let Err(e) = mutated_case(which, &mutations) {
+            panic!("{e}");
         }
     }
+}
+
+/// One case of [`mutated_builtins_are_refused_naming_a_key_or_work`]: built-in profile `which`
+/// with `mutations` applied.
+fn mutated_case(which: usize, mutations: &[Mutation]) -> Result<(), String> {
+    let mut table: toml::Table = toml::from_str(BUILTIN_PROFILES[which].1).unwrap();
+    for m in mutations {
+        apply(&mut table, m);
+    }
+    let text = toml::to_string(&table).unwrap();
+    let loaded = std::panic::catch_unwind(|| Profile::from_toml_str(&text, "mutated.toml"));
+    let loaded = loaded.map_err(|_| format!("panic loading {text}"))?;
+    match loaded {
+        Err(e) => {
+            let msg = e.to_string();
+            ensure!(
+                e.key().is_some() || KEYS.iter().any(|k| msg.contains(k)),
+                "no key named: {msg}"
+            );
+            ensure!(!msg.contains('\n'), "one line: {msg}");
+        }
+        Ok(p) => {
+            // What loads is text for one line and small enough to estimate (issue 22).
+            ensure!(
+                !p.name
+                    .chars()
+                    .chain(p.description.chars())
+                    .any(char::is_control),
+                "{mutations:?}: a control character in the name or description"
+            );
+            ensure!(
+                p.sensing.len() <= cablescope::model::profile::MAX_SENSING,
+                "{} sensing cables",
+                p.sensing.len()
+            );
+            ensure!(
+                p.actuating.len() <= 9,
+                "{} actuating cables",
+                p.actuating.len()
+            );
+            let run = std::panic::catch_unwind(|| works(&p, true));
+            ensure!(
+                run.is_ok(),
+                "{mutations:?} loads but does not work:\n{text}"
+            );
+        }
+    }
+    Ok(())
 }

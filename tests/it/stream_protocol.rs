@@ -1,13 +1,13 @@
 //! The live-stream line protocol: parsing of both line formats, what is ignored and what is an
 //! error, framing with the 4 KiB cap, counts to mm, taring; never a panic on arbitrary bytes.
 
+use crate::support::rng::Rng;
 use cablescope::estimate::{Estimator, EstimatorOptions};
 use cablescope::model::{Profile, Robot};
 use cablescope::session::{Tare, TareKind, Units};
 use cablescope::stream::protocol::{
     Frame, LineError, LineFramer, MAX_LINE, Parsed, Sample, parse_line,
 };
-use proptest::prelude::*;
 
 fn sample(line: &str, channels: usize) -> Sample {
     match parse_line(line.as_bytes(), channels) {
@@ -172,12 +172,17 @@ fn tare_unloaded_adds_back_the_models_zero_tension_displacement() {
     );
 }
 
-proptest! {
-    #[test]
-    fn arbitrary_bytes_never_panic_and_memory_stays_bounded(
-        chunks in proptest::collection::vec(proptest::collection::vec(any::<u8>(), 0..3000), 0..12),
-        channels in 1usize..8,
-    ) {
+#[test]
+fn arbitrary_bytes_never_panic_and_memory_stays_bounded() {
+    let mut rng = Rng::raw(0x13_B17E);
+    for _ in 0..256 {
+        let chunks: Vec<Vec<u8>> = (0..rng.below(12))
+            .map(|_| {
+                let n = rng.below(3000);
+                rng.bytes(n)
+            })
+            .collect();
+        let channels = rng.within(1, 8);
         let mut framer = LineFramer::new();
         for chunk in &chunks {
             framer.feed(chunk, |frame| {
@@ -186,16 +191,26 @@ proptest! {
                     let _ = parse_line(&bytes, channels);
                 }
             });
-            prop_assert!(framer.pending() <= MAX_LINE);
+            assert!(framer.pending() <= MAX_LINE, "{chunks:?}");
         }
     }
+}
 
-    #[test]
-    fn well_formed_lines_parse_back_exactly(values in proptest::collection::vec(-50.0f64..50.0, 1..8)) {
+#[test]
+fn well_formed_lines_parse_back_exactly() {
+    let mut rng = Rng::raw(0x13_F00D);
+    for _ in 0..256 {
+        let values: Vec<f64> = (0..rng.within(1, 8))
+            .map(|_| rng.range(-50.0, 50.0))
+            .collect();
         let text: Vec<String> = values.iter().map(|v| v.to_string()).collect();
         let plain = sample(&text.join(","), values.len());
-        prop_assert_eq!(&plain.values, &values);
-        let keyed: Vec<String> = text.iter().enumerate().map(|(j, v)| format!("d{}={v}", j + 1)).collect();
-        prop_assert_eq!(&sample(&keyed.join(" "), values.len()).values, &values);
+        assert_eq!(&plain.values, &values);
+        let keyed: Vec<String> = text
+            .iter()
+            .enumerate()
+            .map(|(j, v)| format!("d{}={v}", j + 1))
+            .collect();
+        assert_eq!(&sample(&keyed.join(" "), values.len()).values, &values);
     }
 }

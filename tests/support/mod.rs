@@ -14,6 +14,17 @@ pub mod plot;
 pub mod rng;
 pub mod tmux;
 
+/// The check of a random case (`Rng`'s cases, in the hostile-input tests): unless `cond`
+/// holds, the enclosing function returns `Err` with the message, which names the input.
+#[macro_export]
+macro_rules! ensure {
+    ($cond:expr, $($message:tt)+) => {
+        if !$cond {
+            return Err(format!($($message)+));
+        }
+    };
+}
+
 pub use app::*;
 pub use calibrate::*;
 pub use cli::*;

@@ -57,4 +57,49 @@ impl Rng {
         let (u1, u2) = (self.uniform().max(1e-300), self.uniform());
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
+
+    /// Uniform in 0..n (n > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        ((self.uniform() * n as f64) as usize).min(n - 1)
+    }
+
+    /// Uniform in lo..hi (hi > lo).
+    pub fn within(&mut self, lo: usize, hi: usize) -> usize {
+        lo + self.below(hi - lo)
+    }
+
+    /// True with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.uniform() < p
+    }
+
+    /// One of `items`, each as likely.
+    pub fn pick<T: Clone>(&mut self, items: &[T]) -> T {
+        items[self.below(items.len())].clone()
+    }
+
+    /// An index into `weights`, each as likely as its weight says.
+    pub fn weighted(&mut self, weights: &[u32]) -> usize {
+        let total: u32 = weights.iter().sum();
+        let mut left = self.below(total as usize) as u32;
+        for (k, w) in weights.iter().enumerate() {
+            if left < *w {
+                return k;
+            }
+            left -= w;
+        }
+        unreachable!("a draw below the total falls in a weight")
+    }
+
+    /// A string of 0 to `longest` characters, each one of `alphabet`.
+    pub fn text(&mut self, alphabet: &str, longest: usize) -> String {
+        let chars: Vec<char> = alphabet.chars().collect();
+        let n = self.below(longest + 1);
+        (0..n).map(|_| self.pick(&chars)).collect()
+    }
+
+    /// `n` bytes, each uniform.
+    pub fn bytes(&mut self, n: usize) -> Vec<u8> {
+        (0..n).map(|_| self.below(256) as u8).collect()
+    }
 }
