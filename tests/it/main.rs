@@ -41,6 +41,7 @@ mod integrity_cli;
 mod integrity_files;
 mod integrity_profiles;
 mod integrity_records;
+mod model_kinematics;
 mod model_physics;
 mod model_reference;
 mod plot_figures;

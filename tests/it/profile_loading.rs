@@ -553,3 +553,60 @@ fn resolve_a_missing_toml_path_names_it() {
     assert!(matches!(err, ProfileError::Read { .. }), "{err:?}");
     assert!(err.to_string().starts_with(&format!("{spec}: ")), "{err}");
 }
+
+/// `src/model/profile.rs`, unit by unit.
+mod profile {
+    use cablescope::model::profile::*;
+
+    #[test]
+    fn builtins_load_and_match_model_md() {
+        for (name, _) in BUILTIN_PROFILES {
+            let p = Profile::builtin(name).unwrap();
+            assert_eq!(p.name, name);
+            assert_eq!(p.disks.count, 8);
+            assert_eq!(p.disks.spacing_mm, 30.0);
+            assert_eq!(p.environment.gravity_mps2, [-9.81, 0.0, 0.0]);
+            assert_eq!(p.environment.friction_coefficient, 0.15);
+            assert!(p.actuating.iter().all(|c| c.radius_mm == 12.5));
+            assert!(p.sensing.iter().all(|c| c.radius_mm == 8.5));
+        }
+        let two = Profile::builtin("two-6").unwrap();
+        let ends: Vec<usize> = two.actuating.iter().map(|c| c.end_disk).collect();
+        assert_eq!(ends, [4, 4, 4, 8, 8, 8]);
+        assert_eq!(Profile::builtin("single-4").unwrap().sensing.len(), 4);
+    }
+
+    #[test]
+    fn the_bar_full_scale_is_checked_with_its_key_named() {
+        for (name, _) in BUILTIN_PROFILES {
+            assert_eq!(Profile::builtin(name).unwrap().max_tension_n, Some(10.0));
+        }
+        let text = BUILTIN_PROFILES[0].1;
+        let with =
+            |value: &str| text.replace("max_tension_n = 10.0", &format!("max_tension_n = {value}"));
+        let err = Profile::from_toml_str(&with("-2.0"), "mine.toml").unwrap_err();
+        assert_eq!(err.key(), Some("max_tension_n"));
+        assert_eq!(
+            err.to_string(),
+            "mine.toml: max_tension_n: must be greater than 0 (got -2)"
+        );
+        let err = Profile::from_toml_str(&with("1e9"), "mine.toml").unwrap_err();
+        assert_eq!(err.key(), Some("max_tension_n"));
+        let err = Profile::from_toml_str(&with("\"ten\""), "mine.toml").unwrap_err();
+        assert!(err.to_string().contains("max_tension_n"), "{err}");
+        let without = text.replace("max_tension_n = 10.0", "");
+        assert_eq!(
+            Profile::from_toml_str(&without, "mine.toml")
+                .unwrap()
+                .max_tension_n,
+            None
+        );
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let p = Profile::default_builtin();
+        let again = Profile::from_toml_str(&p.to_toml_string(), "copy").unwrap();
+        assert_eq!(p, again);
+    }
+}
