@@ -33,11 +33,11 @@ const OUTLIERS_FOR_RESTART: u8 = 3;
 
 /// One cable's filter.
 #[derive(Debug, Clone, Copy, Default)]
-struct CableFilter {
-    /// `(T, dT/dt)` [N, N/s].
-    x: [f64; 2],
+pub struct CableFilter {
+    /// `(T, dT/dt)` \[N, N/s\].
+    pub x: [f64; 2],
     /// The covariance of `x`, row-major.
-    p: [f64; 4],
+    pub p: [f64; 4],
     /// Whether `x` holds a state (false: the next reading starts the filter).
     running: bool,
     /// The velocity's variance still to be set from the first `dt` after a start.
@@ -51,7 +51,7 @@ struct CableFilter {
 impl CableFilter {
     /// Starts at reading `z` with variance `r`; the velocity's variance comes with the next
     /// `dt` (`(10 a dt)^2`).
-    fn start(&mut self, z: f64, r: f64) {
+    pub fn start(&mut self, z: f64, r: f64) {
         self.x = [z, 0.0];
         self.p = [r, 0.0, 0.0, 0.0];
         self.running = true;
@@ -59,7 +59,8 @@ impl CableFilter {
         self.outliers = 0;
     }
 
-    fn predict(&mut self, dt: f64, a: f64) {
+    /// Moves the state `dt` \[s\] on, with `a` \[N/s^2\] the rate change allowed.
+    pub fn predict(&mut self, dt: f64, a: f64) {
         if self.fresh {
             self.p[3] = (10.0 * a * dt).powi(2);
             self.fresh = false;
@@ -80,7 +81,7 @@ impl CableFilter {
     }
 
     /// The update with reading `z` of variance `r`; true when the cable restarted.
-    fn update(&mut self, z: f64, r: f64) -> bool {
+    pub fn update(&mut self, z: f64, r: f64) -> bool {
         let nu = z - self.x[0];
         let s = self.p[0] + r;
         if !(s > 0.0 && s.is_finite()) {
@@ -220,43 +221,5 @@ impl TensionFilter {
                 out.sd_n.push(None);
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_constant_reading_settles_and_its_variance_falls() {
-        let mut c = CableFilter::default();
-        c.start(2.0, 0.01);
-        for _ in 0..2000 {
-            c.predict(1e-3, 10.0);
-            assert!(!c.update(2.0, 0.01));
-        }
-        assert!((c.x[0] - 2.0).abs() < 1e-9);
-        // At 1 kHz, a = 10 N/s^2 and sd 0.1 N the filtered sd is about a fifth.
-        let ratio = c.p[0].sqrt() / 0.1;
-        assert!(ratio < 0.3, "{ratio}");
-        // P stays symmetric and positive.
-        assert!((c.p[1] - c.p[2]).abs() < 1e-15 && c.p[0] > 0.0 && c.p[3] > 0.0);
-    }
-
-    #[test]
-    fn three_outliers_in_a_row_restart_the_cable() {
-        let mut c = CableFilter::default();
-        c.start(1.0, 1e-4);
-        for _ in 0..100 {
-            c.predict(1e-3, 10.0);
-            c.update(1.0, 1e-4);
-        }
-        c.predict(1e-3, 10.0);
-        assert!(!c.update(2.0, 1e-4));
-        c.predict(1e-3, 10.0);
-        assert!(!c.update(2.0, 1e-4));
-        c.predict(1e-3, 10.0);
-        assert!(c.update(2.0, 1e-4));
-        assert_eq!(c.x, [2.0, 0.0]);
     }
 }

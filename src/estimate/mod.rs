@@ -12,7 +12,7 @@ pub mod dense;
 pub mod filter;
 pub mod fit;
 mod joint;
-mod nonnegative;
+pub mod nonnegative;
 mod screen;
 pub mod slack;
 pub mod tracker;

@@ -211,3 +211,34 @@ fn the_plan_and_the_model_error_on_the_command_line() {
         .model_error_mm;
     assert!((written / 0.2 - 1.0).abs() < 0.25, "{written}");
 }
+
+/// `src/estimate/calibrate/model_error.rs`, unit by unit.
+mod model_error {
+    use cablescope::estimate::calibrate::model_error::*;
+
+    #[test]
+    fn the_model_error_makes_chi2_equal_the_degrees_of_freedom() {
+        // 0.3 mm residuals on 0.02 mm noise, 8 dof of 10 readings.
+        let r = [0.3, -0.3, 0.3, -0.3, 0.3, -0.3, 0.3, -0.3, 0.3, -0.3];
+        let e = estimate(&r, &[0.02, 0.02], 8);
+        let s2 = 0.02f64.powi(2) + e.model_error_mm.powi(2);
+        assert!((10.0 * 0.09 / s2 - 8.0).abs() < 1e-6, "{e:?}");
+        assert!(e.low_mm < e.model_error_mm && e.model_error_mm < e.high_mm);
+        assert!((e.chi2_noise_only - 10.0 * 0.09 / 0.0004).abs() < 1e-6);
+    }
+
+    #[test]
+    fn residuals_the_noise_explains_leave_no_model_error() {
+        let r = [0.02, -0.01, 0.015, -0.02];
+        let e = estimate(&r, &[0.02], 3);
+        assert_eq!(e.model_error_mm, 0.0);
+        assert_eq!(e.low_mm, 0.0);
+        assert!(e.high_mm > 0.0 && e.high_mm.is_finite());
+    }
+
+    #[test]
+    fn quantiles_are_chi_square() {
+        assert!((chi2_quantile(0.999, 1) - 10.828).abs() < 1e-3);
+        assert!((chi2_quantile(0.5, 2) - 2.0 * 2f64.ln()).abs() < 1e-9);
+    }
+}

@@ -86,3 +86,41 @@ fn a_step_is_taken_within_ten_samples() {
     // And it stays settled.
     assert!(rows[1520..].iter().all(|r| (r.2 - 3.0).abs() <= 3.0 * own));
 }
+
+/// `src/estimate/filter.rs`, unit by unit.
+mod filter {
+    use cablescope::estimate::filter::*;
+
+    #[test]
+    fn a_constant_reading_settles_and_its_variance_falls() {
+        let mut c = CableFilter::default();
+        c.start(2.0, 0.01);
+        for _ in 0..2000 {
+            c.predict(1e-3, 10.0);
+            assert!(!c.update(2.0, 0.01));
+        }
+        assert!((c.x[0] - 2.0).abs() < 1e-9);
+        // At 1 kHz, a = 10 N/s^2 and sd 0.1 N the filtered sd is about a fifth.
+        let ratio = c.p[0].sqrt() / 0.1;
+        assert!(ratio < 0.3, "{ratio}");
+        // P stays symmetric and positive.
+        assert!((c.p[1] - c.p[2]).abs() < 1e-15 && c.p[0] > 0.0 && c.p[3] > 0.0);
+    }
+
+    #[test]
+    fn three_outliers_in_a_row_restart_the_cable() {
+        let mut c = CableFilter::default();
+        c.start(1.0, 1e-4);
+        for _ in 0..100 {
+            c.predict(1e-3, 10.0);
+            c.update(1.0, 1e-4);
+        }
+        c.predict(1e-3, 10.0);
+        assert!(!c.update(2.0, 1e-4));
+        c.predict(1e-3, 10.0);
+        assert!(!c.update(2.0, 1e-4));
+        c.predict(1e-3, 10.0);
+        assert!(c.update(2.0, 1e-4));
+        assert_eq!(c.x, [2.0, 0.0]);
+    }
+}

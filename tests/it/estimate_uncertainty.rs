@@ -264,3 +264,59 @@ fn json_text_and_batch_carry_the_uncertainty() {
     );
     assert!(rows[1][col("chi2")].parse::<f64>().unwrap() > 1e3);
 }
+
+/// `src/estimate/uncertainty.rs`, unit by unit.
+mod uncertainty {
+    use cablescope::estimate::uncertainty::*;
+    use cablescope::model::Robot;
+    use cablescope::model::kinematics::Frames;
+    use cablescope::model::{Profile, SolverOptions, solve_equilibrium};
+
+    #[test]
+    fn p_values_are_the_chi_square_tail() {
+        // Quantiles of chi-square: 0.999 with 1 dof is 10.828, 0.5 with 2 dof is 2 ln 2.
+        assert!((p_value(10.828, 1).unwrap() - 1e-3).abs() < 1e-6);
+        assert!((p_value(2.0 * 2f64.ln(), 2).unwrap() - 0.5).abs() < 1e-12);
+        assert_eq!(p_value(3.0, 0), None);
+        assert_eq!(fit_test(10.0, 1), FitTest::Pass);
+        let FitTest::Fail(reason) = fit_test(41.23, 2) else {
+            panic!("chi2 41.2 on 2 dof must fail");
+        };
+        assert_eq!(
+            reason,
+            "chi2 = 41.2 for 2 degrees of freedom: the readings do not fit this robot; check \
+             the profile, the zero and the cable order"
+        );
+        assert!(matches!(fit_test(1e6, 0), FitTest::NotPossible(r) if r.contains("no fit test")));
+    }
+
+    #[test]
+    fn tip_jacobian_matches_central_differences() {
+        let robot = Robot::from_profile(&Profile::builtin("two-6").unwrap());
+        let eq = solve_equilibrium(
+            &robot,
+            &[2.0, 0.5, 0.0, 0.0, 1.0, 3.0],
+            None,
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        let jac = tip_jacobian(&robot, &eq);
+        let h = 1e-6;
+        for k in 0..robot.coordinate_count() {
+            let mut plus = eq.q.as_slice().to_vec();
+            let mut minus = plus.clone();
+            plus[k] += h;
+            minus[k] -= h;
+            let fd = (Frames::new(&plus, robot.l0).tip() - Frames::new(&minus, robot.l0).tip())
+                / (2.0 * h);
+            for i in 0..3 {
+                assert!(
+                    (fd[i] - jac[(i, k)]).abs() < 1e-8,
+                    "coordinate {k}, axis {i}: {} vs {}",
+                    jac[(i, k)],
+                    fd[i]
+                );
+            }
+        }
+    }
+}

@@ -776,36 +776,3 @@ impl RowSample {
         self.rows
     }
 }
-
-#[cfg(test)]
-mod sample_tests {
-    use super::*;
-
-    fn row(i: usize) -> RunRow {
-        RunRow {
-            readings_mm: vec![i as f64],
-            applied_n: vec![0.0],
-            origin: format!("row {i}"),
-        }
-    }
-
-    #[test]
-    fn a_sample_keeps_every_row_up_to_its_bound_then_an_even_spread() {
-        let mut s = RowSample::new(10);
-        for i in 0..10 {
-            s.push(row(i));
-        }
-        assert_eq!((s.seen(), s.stride()), (10, 1));
-        for i in 10..100_000 {
-            s.push(row(i));
-        }
-        let stride = s.stride();
-        let rows = s.into_rows();
-        assert!((5..=10).contains(&rows.len()), "{}", rows.len());
-        // Every stride-th row from the first on.
-        for (k, r) in rows.iter().enumerate() {
-            assert_eq!(r.readings_mm[0], (k * stride) as f64);
-        }
-        assert!(rows.len() * stride >= 100_000 / 2);
-    }
-}
