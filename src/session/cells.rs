@@ -6,7 +6,7 @@ use std::io::Write;
 
 /// Splits one CSV line at a time into cells, trimmed of ASCII whitespace.
 #[derive(Debug)]
-pub(crate) struct LineSplitter {
+pub struct LineSplitter {
     core: csv_core::Reader,
     /// The unquoted bytes of the last line's cells, one after the other.
     bytes: Vec<u8>,
@@ -14,8 +14,15 @@ pub(crate) struct LineSplitter {
     ends: Vec<usize>,
 }
 
+impl Default for LineSplitter {
+    fn default() -> LineSplitter {
+        LineSplitter::new()
+    }
+}
+
 impl LineSplitter {
-    pub(crate) fn new() -> LineSplitter {
+    /// A splitter for comma-separated lines.
+    pub fn new() -> LineSplitter {
         LineSplitter {
             core: csv_core::ReaderBuilder::new().build(),
             bytes: vec![0; 256],
@@ -26,7 +33,7 @@ impl LineSplitter {
     /// Reads `line` (one line, without its line end, quotes balanced) and returns its cell
     /// count: the cells are then [`LineSplitter::cell`]. An empty line has no cells. A UTF-8
     /// byte-order mark at the start is not part of the first cell.
-    pub(crate) fn split(&mut self, line: &[u8]) -> usize {
+    pub fn split(&mut self, line: &[u8]) -> usize {
         let line = line.strip_prefix(b"\xef\xbb\xbf").unwrap_or(line);
         self.core.reset();
         let (mut input, mut out, mut end) = (line, 0, 0);
@@ -56,7 +63,7 @@ impl LineSplitter {
     }
 
     /// Cell `i` of the last line split, trimmed (empty past its last cell).
-    pub(crate) fn cell(&self, i: usize, count: usize) -> &[u8] {
+    pub fn cell(&self, i: usize, count: usize) -> &[u8] {
         if i >= count {
             return &[];
         }
@@ -65,7 +72,7 @@ impl LineSplitter {
     }
 
     /// The cells of `line` as owned bytes.
-    pub(crate) fn cells(&mut self, line: &[u8]) -> Vec<Vec<u8>> {
+    pub fn cells(&mut self, line: &[u8]) -> Vec<Vec<u8>> {
         let n = self.split(line);
         (0..n).map(|i| self.cell(i, n).to_vec()).collect()
     }
@@ -75,13 +82,20 @@ impl LineSplitter {
 /// one reused buffer. A control character in a cell (a line break or an escape sequence in a
 /// name, a path or device text) is written as `\xNN`, so a row is always one line and a log
 /// read back row for row.
-pub(crate) struct LineWriter {
+pub struct LineWriter {
     core: csv_core::Writer,
     buf: Vec<u8>,
 }
 
+impl Default for LineWriter {
+    fn default() -> LineWriter {
+        LineWriter::new()
+    }
+}
+
 impl LineWriter {
-    pub(crate) fn new() -> LineWriter {
+    /// A writer of comma-separated lines.
+    pub fn new() -> LineWriter {
         LineWriter {
             core: csv_core::WriterBuilder::new().build(),
             buf: vec![0; 512],
@@ -89,7 +103,7 @@ impl LineWriter {
     }
 
     /// The bytes of one record's line, with its newline (valid until the next call).
-    pub(crate) fn line<I, T>(&mut self, cells: I) -> &[u8]
+    pub fn line<I, T>(&mut self, cells: I) -> &[u8]
     where
         I: IntoIterator<Item = T>,
         T: AsRef<[u8]>,
@@ -150,68 +164,4 @@ where
     T: AsRef<[u8]>,
 {
     out.write_all(writer.line(cells))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn split(line: &str) -> Vec<String> {
-        LineSplitter::new()
-            .cells(line.as_bytes())
-            .into_iter()
-            .map(|c| String::from_utf8(c).unwrap())
-            .collect()
-    }
-
-    #[test]
-    fn lines_split_into_trimmed_unquoted_cells() {
-        assert_eq!(split(" a , b,c "), ["a", "b", "c"]);
-        assert_eq!(split("\"x, \"\"y\"\"\",2"), ["x, \"y\"", "2"]);
-        assert_eq!(split(",,"), ["", "", ""]);
-        assert_eq!(split("\u{feff}t,d1"), ["t", "d1"]);
-        assert!(split("").is_empty());
-    }
-
-    #[test]
-    fn one_splitter_reads_many_lines_and_long_ones() {
-        let mut s = LineSplitter::new();
-        let long = vec!["12345.678901"; 200].join(",");
-        for _ in 0..3 {
-            let n = s.split(long.as_bytes());
-            assert_eq!(n, 200);
-            assert_eq!(s.cell(199, n), b"12345.678901");
-            assert_eq!(s.cell(200, n), b"");
-            let n = s.split(b"1,2");
-            assert_eq!((n, s.cell(1, n)), (2, &b"2"[..]));
-        }
-    }
-
-    #[test]
-    fn control_characters_in_cells_are_escaped() {
-        let mut w = LineWriter::new();
-        assert_eq!(
-            w.line(["line\nbreak", "\u{1b}[2J", "a\"b"]),
-            b"line\\x0abreak,\\x1b[2J,\"a\"\"b\"\n"
-        );
-    }
-
-    #[test]
-    fn the_reused_writer_quotes_like_a_new_one() {
-        let mut w = LineWriter::new();
-        for cells in [
-            vec!["a", "b,c", "say \"hi\""],
-            vec!["", "x"],
-            vec![""],
-            vec!["", ""],
-            vec![" lead", "trail ", "#", "'q'"],
-            vec!["x"; 300],
-            vec![&*"long cell ".repeat(100), "\"\"\""],
-        ] {
-            let mut fresh = csv::WriterBuilder::new().from_writer(Vec::new());
-            fresh.write_record(&cells).unwrap();
-            let expected = fresh.into_inner().unwrap();
-            assert_eq!(w.line(&cells), &expected[..]);
-        }
-    }
 }

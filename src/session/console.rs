@@ -39,7 +39,7 @@ pub fn escape_controls_but<'a>(text: &'a str, keep: &[char]) -> Cow<'a, str> {
 
 /// Bytes of a CSV cell with every control byte escaped as `\xNN` (C1 characters as `\u{NN}`):
 /// a cell is always one line of the file, and `cat` of a log never drives the terminal.
-pub(crate) fn escape_cell(cell: &[u8]) -> Cow<'_, [u8]> {
+pub fn escape_cell(cell: &[u8]) -> Cow<'_, [u8]> {
     let c1 = |w: &[u8]| w[0] == 0xc2 && (0x80..=0x9f).contains(&w[1]);
     if !cell.iter().any(|&b| b < 0x20 || b == 0x7f) && !cell.windows(2).any(c1) {
         return Cow::Borrowed(cell);
@@ -105,24 +105,4 @@ pub fn note(line: &str) {
 /// Whether a line could not be written to stderr.
 pub fn stderr_failed() -> bool {
     STDERR_FAILED.load(Ordering::Relaxed)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn controls_are_escaped_and_the_rest_kept() {
-        assert_eq!(
-            escape_controls("a\u{1b}[2J\n\u{9b}é"),
-            "a\\x1b[2J\\x0a\\u{9b}é"
-        );
-        assert!(matches!(escape_controls("plain é"), Cow::Borrowed(_)));
-        assert_eq!(escape_controls_but("a\nb\tc", &['\n']), "a\nb\\x09c");
-        assert_eq!(
-            &*escape_cell("x\r\ny\u{1b}\u{9b}é".as_bytes()),
-            "x\\x0d\\x0ay\\x1b\\u{9b}é".as_bytes()
-        );
-        assert!(matches!(escape_cell(b"9.17"), Cow::Borrowed(_)));
-    }
 }

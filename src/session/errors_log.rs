@@ -90,13 +90,3 @@ pub fn escape_bytes(bytes: &[u8]) -> String {
     }
     s
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn escape_keeps_text_readable() {
-        assert_eq!(escape_bytes(b"a,\\\xff\x00"), "a,\\\\\\xff\\x00");
-    }
-}

@@ -284,26 +284,3 @@ fn send_all(rx: Receiver<Vec<u8>>, mut sink: Sink, c: &Counters) {
     }
     c.done.store(true, Ordering::Release);
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn targets_are_a_udp_address_or_stdout() {
-        assert_eq!(FeedTarget::parse("-").unwrap(), FeedTarget::Stdout);
-        assert_eq!(
-            FeedTarget::parse("udp://127.0.0.1:9870").unwrap(),
-            FeedTarget::Udp("127.0.0.1:9870".parse().unwrap())
-        );
-        for bad in [
-            "tcp://127.0.0.1:9870",
-            "127.0.0.1:9870",
-            "udp://127.0.0.1",
-            "udp://127.0.0.1:0",
-        ] {
-            let e = FeedTarget::parse(bad).unwrap_err().to_string();
-            assert!(e.starts_with("--emit "), "{e}");
-        }
-    }
-}

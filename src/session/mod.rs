@@ -3,7 +3,7 @@
 //! Uses `model` and `estimate`; knows nothing of live sources, the terminal or the command line.
 
 pub mod batch;
-mod cells;
+pub mod cells;
 pub mod console;
 pub mod errors_log;
 pub mod export;

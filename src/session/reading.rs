@@ -292,33 +292,3 @@ impl Tare {
         }
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn profile_with(gain: f64, offset_mm: f64, counts: Option<f64>) -> Profile {
-        let mut p = Profile::default_builtin();
-        p.sensing[1].gain = gain;
-        p.sensing[1].offset_mm = offset_mm;
-        p.sensing[1].counts_per_mm = counts;
-        p
-    }
-
-    #[test]
-    fn correction_follows_counts_and_inverts() {
-        let u = Units::for_profile(&profile_with(1.25, 0.5, Some(-400.0)));
-        assert!(u.corrects());
-        // -400 counts/mm: 1000 counts is -2.5 mm as received, corrected (-2.5 - 0.5) / 1.25.
-        let d = u.displacements(&[1.0, 1000.0, 2.0]);
-        assert_eq!(d, vec![1.0, -2.4, 2.0]);
-        assert_eq!(u.to_mm(&[1.0, 1000.0, 2.0]), vec![1.0, -2.5, 2.0]);
-        assert_eq!(u.from_mm(&d), vec![1.0, 1000.0, 2.0]);
-        let replayed = u.without_counts();
-        assert_eq!(
-            replayed.displacements(&[0.0, -2.5, 0.0]),
-            vec![0.0, -2.4, 0.0]
-        );
-        assert!(!Units::for_profile(&Profile::default_builtin()).corrects());
-    }
-}

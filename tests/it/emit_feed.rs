@@ -280,3 +280,26 @@ fn the_app_feeds_every_row_it_logs_typed_or_streamed() {
         }
     );
 }
+
+/// `src/session/feed.rs`, unit by unit.
+mod feed {
+    use cablescope::session::feed::*;
+
+    #[test]
+    fn targets_are_a_udp_address_or_stdout() {
+        assert_eq!(FeedTarget::parse("-").unwrap(), FeedTarget::Stdout);
+        assert_eq!(
+            FeedTarget::parse("udp://127.0.0.1:9870").unwrap(),
+            FeedTarget::Udp("127.0.0.1:9870".parse().unwrap())
+        );
+        for bad in [
+            "tcp://127.0.0.1:9870",
+            "127.0.0.1:9870",
+            "udp://127.0.0.1",
+            "udp://127.0.0.1:0",
+        ] {
+            let e = FeedTarget::parse(bad).unwrap_err().to_string();
+            assert!(e.starts_with("--emit "), "{e}");
+        }
+    }
+}
