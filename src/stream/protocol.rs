@@ -390,30 +390,3 @@ impl LineFramer {
         self.buf.len()
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn lines(framer: &mut LineFramer, data: &[u8]) -> Vec<Frame> {
-        let mut v = Vec::new();
-        framer.feed(data, |f| v.push(f));
-        v
-    }
-
-    #[test]
-    fn framer_joins_chunks_and_caps_long_lines() {
-        let mut f = LineFramer::new();
-        assert!(lines(&mut f, b"1,2").is_empty());
-        assert_eq!(
-            lines(&mut f, b",3\r\n4"),
-            vec![Frame::Line(b"1,2,3".to_vec())]
-        );
-        let long = vec![b'x'; MAX_LINE + 10];
-        let got = lines(&mut f, &long);
-        assert!(matches!(&got[..], [Frame::TooLong { length, .. }] if *length > MAX_LINE));
-        assert!(f.pending() == 0);
-        assert!(lines(&mut f, &long).is_empty(), "reported once");
-        assert_eq!(lines(&mut f, b"xx\n5\n"), vec![Frame::Line(b"5".to_vec())]);
-    }
-}

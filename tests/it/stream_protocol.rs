@@ -199,3 +199,106 @@ proptest! {
         prop_assert_eq!(&sample(&keyed.join(" "), values.len()).values, &values);
     }
 }
+
+/// `src/stream/formats.rs`, unit by unit.
+mod formats {
+    use cablescope::stream::formats::*;
+    use cablescope::stream::protocol::{LineError, LineLayout, Parsed};
+
+    fn one(format: DeviceFormat, line: &str) -> Result<Parsed, LineError> {
+        format.parse_line(line.as_bytes(), &LineLayout::sensing(1))
+    }
+
+    fn value(p: Result<Parsed, LineError>) -> f64 {
+        match p {
+            Ok(Parsed::Sample(s)) => s.values[0],
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn gauges_lines_give_their_reading_or_say_what_the_device_said() {
+        assert_eq!(value(one(DeviceFormat::Mitutoyo, "01A+0000.123\r")), 0.123);
+        assert_eq!(value(one(DeviceFormat::Mitutoyo, "02A-0012.500")), -12.5);
+        let e = one(DeviceFormat::Mitutoyo, "01B+0000.000").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "device error: Mitutoyo status B in 01B+0000.000"
+        );
+        assert!(matches!(
+            one(DeviceFormat::Mitutoyo, "+0000.1"),
+            Err(LineError::NotANumber { .. })
+        ));
+        assert!(matches!(
+            one(DeviceFormat::Mitutoyo, "01Anan"),
+            Err(LineError::NotFinite { .. }) | Err(LineError::NotANumber { .. })
+        ));
+        assert_eq!(value(one(DeviceFormat::Sylvac, "+12.345")), 12.345);
+        assert_eq!(value(one(DeviceFormat::Sylvac, "-0.005 mm")), -0.005);
+        assert!((value(one(DeviceFormat::Sylvac, "+0.5000 in")) - 12.7).abs() < 1e-12);
+        assert_eq!(
+            one(DeviceFormat::Sylvac, "ERR3").unwrap_err(),
+            LineError::Device("Sylvac ERR3".into())
+        );
+        assert_eq!(one(DeviceFormat::Sylvac, "  ").unwrap(), Parsed::Ignored);
+    }
+
+    #[test]
+    fn plotter_pairs_are_the_channels_by_name() {
+        let layout = LineLayout::sensing(3);
+        let p = DeviceFormat::Plotter
+            .parse_line(b"d1:9.17\td2:-4.48,d3:-4.34", &layout)
+            .unwrap();
+        let Parsed::Sample(s) = p else { panic!() };
+        assert_eq!(s.values, [9.17, -4.48, -4.34]);
+        let e = DeviceFormat::Plotter
+            .parse_line(b"enc1:9.17 d2:1 d3:2", &layout)
+            .unwrap_err();
+        assert!(matches!(e, LineError::UnknownKey(..)), "{e}");
+    }
+
+    #[test]
+    fn a_gauge_format_on_a_port_of_several_channels_is_a_count_error() {
+        let e = DeviceFormat::Sylvac
+            .parse_line(b"+1.0", &LineLayout::sensing(3))
+            .unwrap_err();
+        assert!(e.to_string().starts_with("expected 3 values"), "{e}");
+        assert_eq!(
+            DeviceFormat::parse("Mitutoyo").unwrap(),
+            DeviceFormat::Mitutoyo
+        );
+        assert!(
+            DeviceFormat::parse("rs232")
+                .unwrap_err()
+                .to_string()
+                .contains("known: csv")
+        );
+    }
+}
+
+/// `src/stream/protocol.rs`, unit by unit.
+mod protocol {
+    use cablescope::stream::protocol::*;
+
+    fn lines(framer: &mut LineFramer, data: &[u8]) -> Vec<Frame> {
+        let mut v = Vec::new();
+        framer.feed(data, |f| v.push(f));
+        v
+    }
+
+    #[test]
+    fn framer_joins_chunks_and_caps_long_lines() {
+        let mut f = LineFramer::new();
+        assert!(lines(&mut f, b"1,2").is_empty());
+        assert_eq!(
+            lines(&mut f, b",3\r\n4"),
+            vec![Frame::Line(b"1,2,3".to_vec())]
+        );
+        let long = vec![b'x'; MAX_LINE + 10];
+        let got = lines(&mut f, &long);
+        assert!(matches!(&got[..], [Frame::TooLong { length, .. }] if *length > MAX_LINE));
+        assert!(f.pending() == 0);
+        assert!(lines(&mut f, &long).is_empty(), "reported once");
+        assert_eq!(lines(&mut f, b"xx\n5\n"), vec![Frame::Line(b"5".to_vec())]);
+    }
+}

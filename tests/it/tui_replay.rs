@@ -505,3 +505,88 @@ fn a_tare_during_a_replay_is_noted_on_its_one_row_beside_the_recorded_notes() {
         .count();
     assert_eq!(said, 1, "the tare is said once, on its row");
 }
+
+/// `src/stream/replay.rs`, unit by unit.
+mod replay {
+    use cablescope::session::Recording;
+    use cablescope::stream::replay::*;
+    use std::time::Duration;
+
+    /// A recorded log of `n` rows 0.1 s apart, read back (`tag` names its file).
+    fn recording(tag: &str, n: usize) -> Recording {
+        let path = std::env::temp_dir().join(format!(
+            "cablescope-replay-{tag}-{}.csv",
+            std::process::id()
+        ));
+        let rows: String = (0..n)
+            .map(|i| format!("{},0,0,0\n", i as f64 * 0.1))
+            .collect();
+        std::fs::write(&path, format!("elapsed_s,d1,d2,d3\n{rows}")).unwrap();
+        let recording = cablescope::session::read_recording(
+            &path,
+            &cablescope::session::Columns::sensing_only(3, 3, 12),
+        )
+        .unwrap();
+        // The recording keeps the file open; these tests read no row.
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(recording.len(), n);
+        recording
+    }
+
+    #[test]
+    fn rows_are_due_at_the_recorded_pace_times_the_speed() {
+        let mut r = Replay::new(recording("pace", 3), 2.0);
+        let t0 = Duration::from_secs(10);
+        assert_eq!(r.due(t0), Some(0));
+        r.advance();
+        // Row 2 was recorded 0.1 s after row 1: due 50 ms later at speed 2.
+        assert_eq!(r.due(t0 + Duration::from_millis(49)), None);
+        assert_eq!(r.due(t0 + Duration::from_millis(50)), Some(1));
+    }
+
+    #[test]
+    fn a_paused_replay_feeds_nothing_and_resumes_at_once() {
+        let mut r = Replay::new(recording("pause", 3), 1.0);
+        let t0 = Duration::from_secs(1);
+        r.due(t0);
+        r.advance();
+        assert!(r.toggle_pause(t0));
+        assert_eq!(r.due(t0 + Duration::from_secs(60)), None);
+        assert!(!r.toggle_pause(t0 + Duration::from_secs(60)));
+        assert_eq!(r.due(t0 + Duration::from_secs(60)), Some(1));
+    }
+
+    #[test]
+    fn seeking_forward_skips_rows_and_back_does_not_log_again() {
+        let mut r = Replay::new(recording("seek", 40), 1.0);
+        let now = Duration::ZERO;
+        for _ in 0..5 {
+            assert!(r.advance().unwrap().log);
+        }
+        // Row 5 shown; 10 % of 40 rows is 4: row 9 next, rows 6..8 skipped.
+        let jump = r.jump_to(r.seek_target(1), now);
+        assert_eq!(jump.to, 9);
+        assert_eq!(jump.skipped, Some(6..=8));
+        assert_eq!(
+            r.advance(),
+            Some(Fed {
+                index: 8,
+                log: true
+            })
+        );
+        assert_eq!(r.position(), 9);
+        let back = r.jump_to(r.seek_target(-1), now);
+        assert_eq!((back.to, back.skipped), (5, None));
+        let again: Vec<bool> = (0..5).map(|_| r.advance().unwrap().log).collect();
+        // Rows 5..8 are logged or skipped already; row 9 was logged: none of them again.
+        assert_eq!(again, [false, false, false, false, false]);
+        assert_eq!(
+            r.advance(),
+            Some(Fed {
+                index: 9,
+                log: true
+            })
+        );
+        assert_eq!((r.logged(), r.skipped()), (7, 3));
+    }
+}
