@@ -45,7 +45,7 @@ pub struct SvgDoc {
 }
 
 /// A number as SVG wants it: integers plain, others with at most two decimals.
-fn num(x: f64) -> String {
+pub fn num(x: f64) -> String {
     if x.fract() == 0.0 && x.abs() < 1e9 {
         format!("{}", x as i64)
     } else {
@@ -54,7 +54,9 @@ fn num(x: f64) -> String {
     }
 }
 
-fn escape(text: &str) -> String {
+/// `text` for SVG text and attributes: `<`, `>`, `&`, `"` and `'` escaped, control characters
+/// (but tabs) as spaces.
+pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -345,19 +347,5 @@ impl DrawingBackend for SvgCanvas {
         }
         self.doc.push(&format!("{attrs}>{}</text>", escape(text)));
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn numbers_are_short_and_text_is_escaped() {
-        assert_eq!(num(3.0), "3");
-        assert_eq!(num(0.5), "0.5");
-        assert_eq!(num(1.0 / 3.0), "0.33");
-        assert_eq!(escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
-        assert_eq!(escape("line\nbreak"), "line break");
     }
 }

@@ -156,16 +156,3 @@ pub fn darker(c: RGBColor) -> RGBColor {
 pub fn hex(c: RGBColor) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_time_ramp_runs_from_purple_to_yellow() {
-        assert_eq!(hex(time_color(0.0)), "#440154");
-        assert_eq!(hex(time_color(1.0)), "#fde725");
-        assert_eq!(hex(time_color(f64::NAN)), "#440154");
-        assert_eq!(cable_color(6), cable_color(0));
-    }
-}

@@ -51,6 +51,7 @@ mod model_reference;
 mod plot_figures;
 mod plot_input;
 mod plot_labels;
+mod plot_panels;
 mod profile_loading;
 mod session_cells;
 mod session_files;

@@ -37,7 +37,7 @@ pub fn tick_label(v: f64) -> String {
 }
 
 /// The characters of the longest tick label likely on an axis over `range`.
-fn label_chars((lo, hi): (f64, f64)) -> usize {
+pub fn label_chars((lo, hi): (f64, f64)) -> usize {
     let span = hi - lo;
     if span <= 0.0 || !span.is_finite() {
         return 4;
@@ -266,7 +266,7 @@ const LEGEND_TOP: i32 = 90;
 /// A legend's line height and the gap between its entries \[units\] in `room` units of
 /// height: a line of 1.35 em and a third of one between entries when they fit, less gap, then
 /// lines down to 1.1 em when they do not (a legend of six cables).
-fn spacing(entries: &[Entry], room: i32) -> (i32, i32) {
+pub fn spacing(entries: &[Entry], room: i32) -> (i32, i32) {
     let em = style::LABEL_PT * style::UNITS_PER_INCH / 72.0;
     let line_h = (em * 1.35) as i32;
     let lines: i32 = entries.iter().map(|e| e.lines.len() as i32).sum();
@@ -370,43 +370,4 @@ pub fn with_legend(area: &Area, legend_w: u32) -> (Area, Area) {
 pub fn columns(chart: &Chart) -> usize {
     let (xr, _) = chart.plotting_area().get_pixel_range();
     ((xr.end - xr.start).max(1) as usize).min(4000)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tick_labels_have_no_float_noise() {
-        assert_eq!(tick_label(0.30000000000000004), "0.3");
-        assert_eq!(tick_label(2.0), "2");
-        assert_eq!(tick_label(-0.0), "0");
-        assert_eq!(tick_label(-1e-12), "0");
-        assert_eq!(tick_label(226.5), "226.5");
-    }
-
-    #[test]
-    fn tick_labels_are_measured_at_the_axis_resolution() {
-        assert_eq!(label_chars((-25.0, 70.0)), 3);
-        assert_eq!(label_chars((0.0, 0.06)), 4);
-        assert_eq!(label_chars((0.0, 1000.0)), 4);
-    }
-
-    #[test]
-    fn a_tall_legend_closes_up_to_fit() {
-        let entries: Vec<Entry> = (0..13).map(|_| Entry::new(Swatch::None, "T1")).collect();
-        assert_eq!(spacing(&entries, 2000), (47, 15));
-        let (h, gap) = spacing(&entries, 13 * 47 + 24);
-        assert_eq!((h, gap), (47, 2));
-        assert_eq!(spacing(&entries, 13 * 40), (40, 0));
-        assert_eq!(spacing(&entries, 100), (39, 0), "never below 1.1 em");
-    }
-
-    #[test]
-    fn padding_gives_a_single_value_a_span() {
-        assert_eq!(padded(Some((0.0, 10.0)), 0.05), (-0.5, 10.5));
-        assert_eq!(padded(Some((2.0, 2.0)), 0.05), (1.8, 2.2));
-        assert_eq!(padded(Some((0.0, 0.0)), 0.05), (-1.0, 1.0));
-        assert_eq!(padded(None, 0.0), (0.0, 1.0));
-    }
 }

@@ -48,7 +48,7 @@ pub struct Placed {
 }
 
 /// `text` cut to [`MAX_CHARS`] characters, the last one `…` when cut.
-fn cut(text: &str) -> String {
+pub fn cut(text: &str) -> String {
     if text.chars().count() > MAX_CHARS {
         let head: String = text.chars().take(MAX_CHARS - 1).collect();
         format!("{head}…")
@@ -147,22 +147,4 @@ pub fn draw(chart: &Chart, doc: &SvgDoc, fig: &Figure, placed: &[Placed]) -> Res
     }
     doc.close();
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn labels_that_would_touch_go_to_the_next_row_and_the_fourth_is_left_out() {
-        let m = [(100.0, "load"), (110.0, "b"), (120.0, "c"), (130.0, "d")];
-        let placed = layout(&m, 2000.0);
-        let rows: Vec<usize> = placed.iter().map(|p| p.row).collect();
-        assert_eq!(rows, [0, 1, 2]);
-        // Far apart they share the top row; at the right edge a label is left of its marker.
-        let placed = layout(&[(100.0, "a"), (900.0, "b"), (1990.0, "edge")], 2000.0);
-        assert!(placed.iter().all(|p| p.row == 0));
-        assert!(placed[2].left + style::text_width("edge", style::LABEL_PT) <= 1990.0);
-        assert_eq!(cut(&"x".repeat(40)).chars().count(), MAX_CHARS);
-    }
 }

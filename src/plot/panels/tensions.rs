@@ -168,18 +168,3 @@ pub fn draw(area: &Area, doc: &SvgDoc, fig: &Figure) -> Result<(), PlotError> {
     doc.close();
     legend(&legend_area, doc, &entries)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn applied_tensions_become_steps_at_the_row_that_changes() {
-        let t = [0.0, 1.0, 2.0, 3.0];
-        let a = [1.0, 1.0, 3.0, f64::NAN];
-        let (xs, ys) = steps(&t, &a);
-        assert_eq!(xs, vec![0.0, 1.0, 2.0, 2.0, 3.0]);
-        assert_eq!(&ys[..4], &[1.0, 1.0, 1.0, 3.0]);
-        assert!(ys[4].is_nan());
-    }
-}

@@ -237,30 +237,3 @@ fn entries(fig: &Figure, (t0, t1): (f64, f64)) -> Vec<Entry> {
     }
     entries
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn equal_ranges_give_both_axes_one_scale() {
-        let (a, b) = equal_ranges((0.0, 10.0), (100.0, 101.0), 500.0, 400.0);
-        let sa = (a.1 - a.0) / 500.0;
-        let sb = (b.1 - b.0) / 400.0;
-        assert!((sa - sb).abs() < 1e-12);
-        assert!(a.0 <= 0.0 && a.1 >= 10.0 && b.0 <= 100.0 && b.1 >= 101.0);
-        assert!((b.0 + b.1) / 2.0 - 100.5 < 1e-12);
-    }
-
-    #[test]
-    fn a_fitted_plot_takes_the_paths_shape_with_one_scale() {
-        // 40 mm across, 20 up in a 370 x 570 space: 370 x 185, nothing widened.
-        let ((w, h), a, b) = fitted_plot((0.0, 40.0), (0.0, 20.0), 370.0, 570.0);
-        assert_eq!((w, h), (370.0, 185.0));
-        assert!((a.1 - a.0 - 40.0).abs() < 1e-9 && (b.1 - b.0 - 20.0).abs() < 1e-9);
-        // A flat path gets the least height, its range widened at the same scale.
-        let ((w, h), a, b) = fitted_plot((0.0, 40.0), (0.0, 1.0), 370.0, 570.0);
-        assert_eq!((w, h), (370.0, MIN_SIDE));
-        assert!(((a.1 - a.0) / w - (b.1 - b.0) / h).abs() < 1e-12);
-    }
-}
