@@ -6,11 +6,9 @@
 //! concerns: the live source, the replay, the calibration, the results list and the
 //! session's actions (log, export, profiles).
 
-mod calibration;
+pub mod calibration;
 pub mod commands;
 pub mod entry;
-#[cfg(test)]
-mod key_tables;
 mod live_source;
 mod overlays;
 mod replay;
@@ -123,14 +121,21 @@ impl Default for AppOptions {
 
 /// The whole state of the bench app.
 pub struct App {
-    profile: Profile,
-    origin: ProfileSource,
+    /// The robot estimated.
+    pub profile: Profile,
+    /// Where the profile came from (built in, a file).
+    pub origin: ProfileSource,
     estimator: Estimator,
-    fields: Vec<Field>,
-    focus: Option<usize>,
-    last_focus: usize,
-    mode: Mode,
-    slack: SlackChoice,
+    /// The entry fields: a reading per sensing cable, the applied tensions, the note.
+    pub fields: Vec<Field>,
+    /// The field being typed in (None: the command keys or an overlay have the keys).
+    pub focus: Option<usize>,
+    /// The field last typed in, where the focus goes back to from the command keys.
+    pub last_focus: usize,
+    /// The overlay open (`Normal`: none, the fields or the command keys have the keys).
+    pub mode: Mode,
+    /// The slack choice the estimator is given (`a`, `d`).
+    pub slack: SlackChoice,
     /// The plane of the side view (`v`).
     pub projection: Projection,
     /// Braille or ASCII drawings (`b`).
@@ -139,51 +144,56 @@ pub struct App {
     pub view_tab: Pane,
     /// The terminal's size (columns, rows), for the layout-dependent keys.
     screen: (u16, u16),
-    options: AppOptions,
+    /// The options the app was started with.
+    pub options: AppOptions,
     log: Option<SessionLog>,
     log_error: Option<String>,
     /// The session's most recent rows, at most [`ROWS_KEPT`] (the log file has them all).
-    rows: Vec<LogRow>,
+    pub rows: Vec<LogRow>,
     /// Rows of this session dropped from memory to keep it bounded.
     rows_dropped: usize,
     /// The first rows of `rows` that the last export of every row wrote to a file (and where).
     exported: (usize, Option<std::path::PathBuf>),
-    last: Option<Shown>,
-    message: Option<Message>,
-    messages: MessageLog,
+    /// The estimate on screen.
+    pub last: Option<Shown>,
+    /// The message line.
+    pub message: Option<Message>,
+    /// Every message said this session (`L` shows them).
+    pub messages: MessageLog,
     /// The ports the settings file remembers, offered by the port prompt; None when there
     /// are none or the file is broken (then nothing is saved either).
     remembered: Option<crate::stream::settings::Settings>,
     clock: Box<dyn Clock>,
     session_start: Duration,
-    quit: bool,
+    /// The app is to end (the main loop stops).
+    pub quit: bool,
     /// The live stream shown, if one runs.
-    live: Option<Live>,
+    pub live: Option<Live>,
     /// `space`: the panes keep the estimate they show while rows go on being logged.
-    paused: bool,
+    pub paused: bool,
     /// The newest streamed estimate while paused, shown on resuming.
     held: Option<Shown>,
     /// A note typed while streaming, for the next streamed row.
     pending_note: Option<String>,
     /// The rows the last export took (the next prompt starts with them).
     export_filter: ExportFilter,
-    /// `n`: the noise of every reading [mm] for the estimator and streams (None: the
+    /// `n`: the noise of every reading \[mm\] for the estimator and streams (None: the
     /// profile's).
-    noise_mm: Option<f64>,
-    /// `n`: the model error of every reading [mm] (None: the profile's).
-    model_error_mm: Option<f64>,
+    pub noise_mm: Option<f64>,
+    /// `n`: the model error of every reading \[mm\] (None: the profile's).
+    pub model_error_mm: Option<f64>,
     /// `k`: the calibration on screen.
-    calibrated: Option<calibration::Calibrated>,
+    pub calibrated: Option<calibration::Calibrated>,
     /// The parameters the last calibration fitted (`k` offers them again).
     calibration_fit: Vec<crate::estimate::calibrate::FitItem>,
     /// `k`: the calibration running on the main loop's thread.
-    calibrating: Option<calibration::Running>,
+    pub calibrating: Option<calibration::Running>,
     /// Calibrations asked for so far (each run's id).
     calibration_runs: u64,
     /// `c`: the actuating cable whose band and values the history shows (0-based).
-    history_cable: usize,
+    pub history_cable: usize,
     /// `h`: what the history charts.
-    history_chart: super::components::history::HistoryChart,
+    pub history_chart: super::components::history::HistoryChart,
     /// The last key was Enter (a CR): an LF right after it is part of the same CR LF.
     after_cr: bool,
     /// The live feed out (`--emit`), when there is one: every row logged goes to it too.
@@ -191,7 +201,7 @@ pub struct App {
     /// Tensions above the profile's limit, poor fits, a falling rate (the banner).
     alerts: super::alerts::Alerts,
     /// The history's cursor and zoom (while paused, or without a stream).
-    history_inspect: super::components::history_inspect::Inspect,
+    pub history_inspect: super::components::history_inspect::Inspect,
 }
 
 impl App {
@@ -478,7 +488,8 @@ impl App {
         super::scale::round_up(max)
     }
 
-    fn say(&mut self, level: Level, text: impl Into<String>) {
+    /// Puts `text` on the message line and in the message log.
+    pub fn say(&mut self, level: Level, text: impl Into<String>) {
         let message = Message {
             level,
             text: text.into(),

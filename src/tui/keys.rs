@@ -2,7 +2,8 @@
 //! and how the help shows them. A component's `key()` looks the key up in its table and does
 //! what the command says; a key its table does not have does nothing. The help bar and the
 //! help overlay are drawn from the same tables, so what they show is what the keys do (the
-//! test in `app/key_tables.rs` walks every table and every key).
+//! test in `tests/it/tui_key_tables.rs` walks every table and every key:
+//! `cargo test --test it -- tui_key_tables`).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 

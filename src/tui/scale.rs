@@ -32,35 +32,3 @@ pub fn round_down(x: f64) -> f64 {
         .find(|v| *v <= x * (1.0 + 1e-12))
         .unwrap_or(p)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rounding_up_and_down() {
-        let up = [
-            (0.3, 0.5),
-            (1.0, 1.0),
-            (4.2, 5.0),
-            (5.0, 5.0),
-            (7.5, 10.0),
-            (12.0, 20.0),
-        ];
-        for (x, want) in up {
-            assert_eq!(round_up(x), want, "{x}");
-        }
-        let down = [
-            (100.0, 100.0),
-            (75.0, 50.0),
-            (22.5, 20.0),
-            (0.75, 0.5),
-            (1.5, 1.0),
-        ];
-        for (x, want) in down {
-            assert_eq!(round_down(x), want, "{x}");
-        }
-        assert_eq!(round_up(f64::NAN), 1.0);
-        assert_eq!(round_down(0.0), 1.0);
-    }
-}

@@ -197,3 +197,68 @@ fn the_stream_s_rate_falling_to_under_half_alerts() {
     );
     assert!(logged(&app).contains(&"alert over: the stream's rate is back".to_string()));
 }
+
+/// `src/tui/alerts.rs`, unit by unit.
+mod alerts {
+    use cablescope::tui::alerts::*;
+
+    #[test]
+    fn a_tension_above_the_limit_alerts_once_and_ends() {
+        let mut a = Alerts::default();
+        assert!(
+            a.on_row("converged", Some(&[2.0, 9.0]), Some(10.0))
+                .is_empty()
+        );
+        let raised = a.on_row("converged", Some(&[2.0, 12.4]), Some(10.0));
+        assert_eq!(raised.len(), 1);
+        assert_eq!(
+            raised[0].text(),
+            "ALERT T2 12.40 N above max_tension_n 10 N"
+        );
+        assert!(
+            a.on_row("converged", Some(&[11.0, 12.0]), Some(10.0))
+                .is_empty()
+        );
+        assert_eq!(a.active().len(), 1);
+        let over = a.on_row("converged", Some(&[1.0, 1.0]), Some(10.0));
+        assert_eq!(over, [Change::Over(AlertKind::Tension)]);
+        // Without the profile's key, never.
+        assert!(a.on_row("converged", Some(&[100.0]), None).is_empty());
+    }
+
+    #[test]
+    fn poor_fits_alert_past_a_quarter_of_the_last_twenty() {
+        let mut a = Alerts::default();
+        // Nine poor fits: too few judged yet.
+        for _ in 0..9 {
+            assert!(a.on_row("poor fit", None, None).is_empty());
+        }
+        let raised = a.on_row("failed", None, None);
+        assert_eq!(raised[0].text(), "ALERT 10 of the last 10 fits poor");
+        // Rows not estimated are not fits.
+        for _ in 0..30 {
+            a.on_row("not estimated", None, None);
+        }
+        assert_eq!(a.active().len(), 1);
+        // 5 of 20 is a quarter: not above it.
+        let mut over = Vec::new();
+        for _ in 0..15 {
+            over.extend(a.on_row("converged", None, None));
+        }
+        assert_eq!(over, [Change::Over(AlertKind::PoorFits)]);
+        assert!(a.active().is_empty());
+    }
+
+    #[test]
+    fn a_rate_below_half_the_stream_s_best_alerts() {
+        let mut a = Alerts::default();
+        for hz in [1, 2, 3, 2, 1] {
+            assert!(a.on_rate(hz).is_empty(), "a slow stream is not judged");
+        }
+        for hz in [10, 50, 49, 26, 25] {
+            assert!(a.on_rate(hz).is_empty(), "{hz}");
+        }
+        assert_eq!(a.on_rate(24)[0].text(), "ALERT rate 24/s, was 50/s");
+        assert_eq!(a.on_rate(40), [Change::Over(AlertKind::Rate)]);
+    }
+}

@@ -138,3 +138,77 @@ fn no_pane_moves_between_states_and_the_side_view_keeps_its_orientation() {
         }
     }
 }
+
+/// `src/tui/scale.rs`, unit by unit.
+mod scale {
+    use cablescope::tui::scale::*;
+
+    #[test]
+    fn rounding_up_and_down() {
+        let up = [
+            (0.3, 0.5),
+            (1.0, 1.0),
+            (4.2, 5.0),
+            (5.0, 5.0),
+            (7.5, 10.0),
+            (12.0, 20.0),
+        ];
+        for (x, want) in up {
+            assert_eq!(round_up(x), want, "{x}");
+        }
+        let down = [
+            (100.0, 100.0),
+            (75.0, 50.0),
+            (22.5, 20.0),
+            (0.75, 0.5),
+            (1.5, 1.0),
+        ];
+        for (x, want) in down {
+            assert_eq!(round_down(x), want, "{x}");
+        }
+        assert_eq!(round_up(f64::NAN), 1.0);
+        assert_eq!(round_down(0.0), 1.0);
+    }
+}
+
+/// `src/tui/layout.rs`, unit by unit.
+mod layout {
+    use cablescope::tui::layout::*;
+    use ratatui::layout::Rect;
+
+    fn contents(sensing: usize, actuating: usize, disks: usize) -> Contents {
+        Contents {
+            sensing,
+            others: 0,
+            actuating,
+            disks,
+            view_tab: Pane::Shape,
+        }
+    }
+
+    #[test]
+    fn the_columns_never_shrink_as_the_window_grows() {
+        for w in 80..400u16 {
+            assert!(left_width(w + 1) >= left_width(w), "{w}");
+            assert!(w + 1 - left_width(w + 1) >= w - left_width(w), "{w}");
+        }
+        assert_eq!(left_width(80), 38);
+        assert_eq!(left_width(120), 48);
+        assert_eq!(left_width(140), 56);
+        assert_eq!(left_width(220), 56);
+    }
+
+    #[test]
+    fn the_top_view_is_beside_the_side_view_from_140_columns() {
+        let c = contents(3, 3, 8);
+        let panes = |w| plan(Rect::new(0, 0, w, 50), &c).panes;
+        assert!(panes(139).iter().all(|(p, _)| *p != Pane::Top));
+        let wide = panes(140);
+        let side = wide.iter().find(|(p, _)| *p == Pane::Shape).unwrap().1;
+        let top = wide.iter().find(|(p, _)| *p == Pane::Top).unwrap().1;
+        assert_eq!((side.y, side.height), (top.y, top.height));
+        assert_eq!(side.right(), top.x);
+        assert_eq!(top.right(), 140);
+        assert!(side.width.abs_diff(top.width) <= 1);
+    }
+}

@@ -18,7 +18,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// A calibration on screen and where its profile would be written.
 #[derive(Debug, Clone)]
 pub struct Calibrated {
+    /// The calibration's result.
     pub calibration: Calibration,
+    /// Where Enter writes the calibrated profile.
     pub path: PathBuf,
     /// Enter asked whether to use it although a parameter is not determined: the next Enter
     /// (or y) writes it.
@@ -40,6 +42,7 @@ impl Calibrated {
 /// A calibration running on the main loop's thread, as its overlay shows it.
 #[derive(Debug, Clone)]
 pub struct Running {
+    /// The run's number in this session: a report is taken only by the run it names.
     pub id: u64,
     /// Rows with every applied tension it fits.
     pub rows: usize,
@@ -47,7 +50,8 @@ pub struct Running {
     pub step: Option<(usize, f64)>,
     /// Fits done of all (the full fit, then one per cross-validation fold).
     pub fits: Option<(usize, usize)>,
-    pub(super) cancel: Arc<AtomicBool>,
+    /// Set by Esc: the run stops at its next step.
+    pub cancel: Arc<AtomicBool>,
 }
 
 impl App {

@@ -152,7 +152,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
 /// The table's title in `width` columns beside the bar's scale of `bar_w` columns, and whether
 /// the scale still fits: a filtered table says so first, shortened before it is cut, and the
 /// scale gives way to it.
-fn heading(filtered: bool, width: u16, bar_w: usize) -> (&'static str, bool) {
+pub fn heading(filtered: bool, width: u16, bar_w: usize) -> (&'static str, bool) {
     let room = usize::from(width).saturating_sub(2);
     // A title is drawn with a space either side.
     let fits = |text: &str, beside: usize| text.chars().count() + 2 + beside <= room;
@@ -185,7 +185,9 @@ fn bar_columns(width: u16, n: usize) -> usize {
 /// The columns an sd (`+- 0.256 `) and the narrowest bar beside it take.
 const SD_BAR_MIN: usize = "+- ".len() + SD_W + 1 + MIN_BAR_W;
 
-fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
+/// The sd's text and the bar's width in `width` columns: both while the narrowest bar fits
+/// beside the sd, else the sd alone while it fits, else the bar alone.
+pub fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
     let Some(sd) = sd.filter(|s| s.is_finite()) else {
         return (String::new(), width);
     };
@@ -203,7 +205,7 @@ fn sd_and_bar(sd: Option<f64>, width: usize) -> (String, usize) {
 
 /// A horizontal bar for `fraction` (0..1) of `width` cells; past 1 (a tension above the
 /// session's full scale) a full bar whose last cell is the overflow mark `▶` (`>`).
-fn bar(fraction: f64, width: usize, glyphs: Glyphs) -> String {
+pub fn bar(fraction: f64, width: usize, glyphs: Glyphs) -> String {
     if fraction.is_finite() && fraction > 1.0 && width > 0 {
         let (full, mark) = match glyphs {
             Glyphs::Ascii => ("#", ">"),
@@ -229,46 +231,4 @@ fn bar(fraction: f64, width: usize, glyphs: Glyphs) -> String {
     let used = s.chars().count();
     s.push_str(&" ".repeat(width.saturating_sub(used)));
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::tui::view::Glyphs;
-
-    #[test]
-    fn the_sd_takes_the_bar_s_room_and_is_dropped_before_it_is_cut() {
-        assert_eq!(sd_and_bar(Some(0.0312), 20), ("+- 0.031 ".to_string(), 11));
-        assert_eq!(sd_and_bar(Some(0.0312), 9), ("+- 0.031 ".to_string(), 0));
-        assert_eq!(sd_and_bar(Some(0.0312), 8), ("+- 0.031".to_string(), 0));
-        assert_eq!(sd_and_bar(Some(0.0312), 7), (String::new(), 7));
-        assert_eq!(sd_and_bar(None, 12), (String::new(), 12));
-        assert_eq!(sd_and_bar(Some(123.456), 20), ("+- 123.5 ".to_string(), 11));
-    }
-
-    #[test]
-    fn a_filtered_title_is_shortened_before_the_scale_goes_and_never_cut() {
-        assert_eq!(heading(false, 30, 12), ("Actuating cables (N)", true));
-        assert_eq!(
-            heading(true, 60, 12),
-            ("Actuating cables (N) · filtered", true)
-        );
-        assert_eq!(
-            heading(true, 40, 12),
-            ("Actuating cables (N) · filtered", false)
-        );
-        assert_eq!(heading(true, 32, 12), ("Actuating (N) · filtered", false));
-        assert_eq!(heading(true, 20, 12), ("filtered (N)", false));
-    }
-
-    #[test]
-    fn bars_fill_their_width() {
-        assert_eq!(bar(0.5, 4, Glyphs::Ascii), "##  ");
-        assert_eq!(bar(1.0, 3, Glyphs::Braille), "███");
-        // Above full scale: full, with the overflow mark, never rescaled.
-        assert_eq!(bar(1.5, 3, Glyphs::Braille), "██▶");
-        assert_eq!(bar(1.01, 4, Glyphs::Ascii), "###>");
-        assert_eq!(bar(0.0625, 2, Glyphs::Braille), "▏ ");
-        assert_eq!(bar(f64::NAN, 2, Glyphs::Ascii), "  ");
-    }
 }

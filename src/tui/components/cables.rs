@@ -234,21 +234,3 @@ pub(super) fn pad_left(s: &str, width: usize) -> String {
 pub(super) fn spans_width(spans: &[Span]) -> usize {
     spans.iter().map(|s| s.width()).sum()
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn numbers_fit_their_columns() {
-        assert_eq!(fit_number(Some(5.01234), 6, false), "5.012");
-        assert_eq!(fit_number(Some(123.456), 6, false), "123.46");
-        assert_eq!(fit_number(Some(0.0123), 6, true), "+0.012");
-        assert_eq!(fit_number(Some(-12.3456), 6, true), "-12.35");
-        assert_eq!(fit_number(Some(f64::NAN), 6, false), "-");
-        assert_eq!(fit_number(None, 6, false), "");
-        assert_eq!(fit_number(Some(1e9), 6, false), "######");
-        assert_eq!(fit_number(Some(-0.0004), 6, true), "0.000");
-        assert_eq!(fixed(-0.004, 2, false), "0.00");
-    }
-}

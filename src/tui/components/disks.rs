@@ -12,7 +12,7 @@ use ratatui::widgets::{Block, Paragraph, Row, Table, Wrap};
 
 /// The columns after the disk number: header, width, decimals; and the order in which they
 /// are left out when the pane is too narrow for all (a column is dropped whole, never cut).
-const COLUMNS: [(&str, usize, usize); 6] = [
+pub const COLUMNS: [(&str, usize, usize); 6] = [
     ("bend", 5, 1),
     ("plane", 6, 1),
     ("twist", 5, 2),
@@ -23,7 +23,7 @@ const COLUMNS: [(&str, usize, usize); 6] = [
 const DROP_ORDER: [&str; 5] = ["twist", "y", "x", "z", "plane"];
 
 /// The columns that fit `width` cells beside a disk number `number_w` wide.
-fn columns(width: usize, number_w: usize) -> Vec<usize> {
+pub fn columns(width: usize, number_w: usize) -> Vec<usize> {
     let mut shown: Vec<usize> = (0..COLUMNS.len()).collect();
     let need = |shown: &[usize]| number_w + shown.iter().map(|&k| 1 + COLUMNS[k].1).sum::<usize>();
     for name in DROP_ORDER {
@@ -38,7 +38,7 @@ fn columns(width: usize, number_w: usize) -> Vec<usize> {
 /// The widths of the disk number and the `shown` columns in `width` cells: each column its
 /// own width, and what is left shared among them (right-aligned, so a wide pane has no empty
 /// strip on its right).
-fn grown_widths(shown: &[usize], width: usize, number_w: usize) -> Vec<u16> {
+pub fn grown_widths(shown: &[usize], width: usize, number_w: usize) -> Vec<u16> {
     let need = number_w + shown.iter().map(|&k| 1 + COLUMNS[k].1).sum::<usize>();
     let extra = width.saturating_sub(need);
     let n = shown.len().max(1);
@@ -51,7 +51,7 @@ fn grown_widths(shown: &[usize], width: usize, number_w: usize) -> Vec<u16> {
 }
 
 /// ` tip x 113.967 y -1.093 z 198.138 mm `, with fewer decimals when `room` is short.
-fn tip_title(tip: [f64; 3], room: usize) -> String {
+pub fn tip_title(tip: [f64; 3], room: usize) -> String {
     let text = |d: usize| {
         format!(
             " tip x {} y {} z {} mm ",
@@ -124,36 +124,4 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         .column_spacing(1)
         .block(block);
     frame.render_widget(table, area);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn columns_are_dropped_whole_in_order() {
-        assert_eq!(columns(41, 1).len(), 6);
-        let names = |w| -> Vec<&str> { columns(w, 1).iter().map(|&k| COLUMNS[k].0).collect() };
-        assert_eq!(names(35), ["bend", "plane", "x", "y", "z"]);
-        assert_eq!(names(30), ["bend", "plane", "x", "z"]);
-        assert_eq!(names(10), ["bend"]);
-    }
-
-    #[test]
-    fn wide_panes_share_their_room_among_the_columns() {
-        let all: Vec<usize> = (0..COLUMNS.len()).collect();
-        assert_eq!(grown_widths(&all, 41, 1), [1, 5, 6, 5, 6, 6, 6]);
-        // 14 more: two each, the last two columns one more.
-        assert_eq!(grown_widths(&all, 55, 1), [1, 7, 8, 7, 8, 9, 9]);
-        let used = |w: &[u16]| w.iter().map(|&x| usize::from(x)).sum::<usize>() + w.len() - 1;
-        assert_eq!(used(&grown_widths(&all, 94, 1)), 94);
-    }
-
-    #[test]
-    fn the_tip_title_loses_decimals_before_it_is_cut() {
-        let tip = [113.967, -1.093, 198.138];
-        assert_eq!(tip_title(tip, 60), " tip x 113.967 y -1.093 z 198.138 mm ");
-        assert_eq!(tip_title(tip, 35), " tip x 113.97 y -1.09 z 198.14 mm ");
-        assert_eq!(tip_title(tip, 33), " tip x 114.0 y -1.1 z 198.1 mm ");
-    }
 }

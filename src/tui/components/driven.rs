@@ -160,22 +160,3 @@ pub const KEYS: KeyTable<Command> = KeyTable {
         (Key::Ctrl('u'), Command::Clear),
     ],
 };
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crossterm::event::KeyModifiers;
-
-    #[test]
-    fn cable_numbers_are_one_based_and_empty_is_automatic() {
-        assert_eq!(parse_driven("2, 6"), Ok(SlackChoice::Driven(vec![1, 5])));
-        assert_eq!(parse_driven(" "), Ok(SlackChoice::Auto));
-        assert!(parse_driven("0").is_err());
-        assert!(parse_driven("2,,6").is_err());
-        let mut p = DrivenPrompt::new(&SlackChoice::Driven(vec![1]));
-        assert_eq!(p.text, "2");
-        p.key(KeyEvent::new(KeyCode::Char('a'), KeyModifiers::NONE));
-        assert!(p.error.is_some());
-        assert_eq!(p.text, "2");
-    }
-}

@@ -200,30 +200,3 @@ impl FitPicker {
         frame.render_widget(Paragraph::new(lines).block(block), rect);
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crossterm::event::{KeyCode, KeyModifiers};
-
-    fn key(code: KeyCode) -> KeyEvent {
-        KeyEvent::new(code, KeyModifiers::NONE)
-    }
-
-    #[test]
-    fn space_checks_and_mu_excludes_mu_per_segment() {
-        let profile = crate::model::Profile::builtin("single-3").unwrap();
-        let mut p = FitPicker::new(&profile, &[FitItem::Mu, FitItem::Stiffness], 8, 24);
-        p.key(key(KeyCode::Down));
-        p.key(key(KeyCode::Char(' ')));
-        assert_eq!(p.chosen, [FitItem::MuPerSegment, FitItem::Stiffness]);
-        p.key(key(KeyCode::Down));
-        p.key(key(KeyCode::Char(' ')));
-        assert_eq!(
-            p.key(key(KeyCode::Enter)),
-            FitPickerAction::Start(vec![FitItem::MuPerSegment])
-        );
-        assert!(p.lines()[1].starts_with("[x] mu-per-segment"));
-        assert_eq!(p.key(key(KeyCode::Esc)), FitPickerAction::Cancel);
-    }
-}

@@ -31,13 +31,14 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
 
 /// A part of a header line: its texts from the fullest to the shortest, and how much it
 /// matters (0 first): what does not fit is shortened, then left out, least important first.
-struct Part {
+pub struct Part {
     priority: u8,
     forms: Vec<Vec<Span<'static>>>,
 }
 
 impl Part {
-    fn new(priority: u8, forms: Vec<Vec<Span<'static>>>) -> Part {
+    /// A part of priority `priority` with its `forms`, the fullest first.
+    pub fn new(priority: u8, forms: Vec<Vec<Span<'static>>>) -> Part {
         Part { priority, forms }
     }
 }
@@ -47,7 +48,7 @@ fn spans_width(spans: &[Span]) -> usize {
 }
 
 /// The parts in their order, each in the fullest form the width allows; a part is never cut.
-fn fit(width: usize, parts: Vec<Part>) -> Line<'static> {
+pub fn fit(width: usize, parts: Vec<Part>) -> Line<'static> {
     let mut chosen: Vec<Option<usize>> = parts.iter().map(|_| Some(0)).collect();
     let total = |chosen: &[Option<usize>]| {
         let shown: Vec<usize> = chosen
@@ -444,55 +445,5 @@ pub fn duration_text(d: Duration) -> String {
         format!("{:.1} ms", us / 1e3)
     } else {
         format!("{:.2} s", us / 1e6)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn long_paths_are_shortened_from_the_left() {
-        let port = "/dev/serial/by-id/usb-FTDI_FT232R_USB_UART_A50285BI-if00-port0";
-        assert_eq!(shorten_left(port, 22), "...A50285BI-if00-port0");
-        assert_eq!(shorten_left("demo", 24), "demo");
-    }
-
-    #[test]
-    fn parts_are_shortened_then_left_out_least_important_first() {
-        let part = |p, forms: &[&str]| {
-            Part::new(
-                p,
-                forms
-                    .iter()
-                    .map(|f| vec![Span::raw(f.to_string())])
-                    .collect(),
-            )
-        };
-        let text = |w| {
-            let line = fit(
-                w,
-                vec![
-                    part(0, &["aaaa"]),
-                    part(2, &["cccccc", "cc"]),
-                    part(1, &["bbbb"]),
-                ],
-            );
-            line.spans
-                .iter()
-                .map(|s| s.content.to_string())
-                .collect::<String>()
-        };
-        assert_eq!(text(40), " aaaa │ cccccc │ bbbb");
-        assert_eq!(text(18), " aaaa │ cc │ bbbb");
-        assert_eq!(text(12), " aaaa │ bbbb");
-        assert_eq!(text(6), " aaaa");
-    }
-
-    #[test]
-    fn durations_read_naturally() {
-        assert_eq!(duration_text(Duration::from_micros(850)), "850 us");
-        assert_eq!(duration_text(Duration::from_micros(12_340)), "12.3 ms");
-        assert_eq!(duration_text(Duration::from_millis(1250)), "1.25 s");
     }
 }

@@ -364,7 +364,7 @@ fn wrap_words(text: &str, width: usize) -> Vec<String> {
 }
 
 /// The band's edges T + sd and T - sd of the points that have an sd, within 0..`scale`.
-fn band(points: &[Point], scale: f64) -> (Series, Series) {
+pub fn band(points: &[Point], scale: f64) -> (Series, Series) {
     points
         .iter()
         .filter_map(|&(s, t, sd)| {
@@ -394,22 +394,4 @@ fn draw_table(frame: &mut Frame, area: Rect, points: &[Point], selected: usize) 
         ))
     }));
     frame.render_widget(Paragraph::new(lines).block(block), area);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_band_is_t_plus_and_minus_sd_within_the_scale() {
-        let points = [
-            (0.0, 2.0, Some(0.5)),
-            (1.0, 4.875, Some(0.25)),
-            (2.0, 0.125, None),
-            (3.0, 0.125, Some(0.25)),
-        ];
-        let (upper, lower) = band(&points, 5.0);
-        assert_eq!(upper, [(0.0, 2.5), (1.0, 5.0), (3.0, 0.375)]);
-        assert_eq!(lower, [(0.0, 1.5), (1.0, 4.625), (3.0, 0.0)]);
-    }
 }

@@ -36,12 +36,13 @@ type P2 = (f64, f64);
 
 /// The plane drawn: unit vectors of the base frame along the view's horizontal and vertical,
 /// and toward the viewer (horizontal x vertical).
-struct Plane {
+pub struct Plane {
     h: Vector3<f64>,
     v: Vector3<f64>,
-    toward: Vector3<f64>,
+    /// Toward the viewer: horizontal x vertical.
+    pub toward: Vector3<f64>,
     /// The title's name of the view: `bend plane 12 deg`, `x-z`, `top (x-y)`.
-    name: String,
+    pub name: String,
     h_axis: &'static str,
     v_axis: &'static str,
     /// The base axis drawn upward (a side view in a tall pane) instead of to the right.
@@ -49,11 +50,11 @@ struct Plane {
 }
 
 impl Plane {
-    /// The plane `projection` picks for a robot whose tip is at `tip` [m] under `gravity`.
+    /// The plane `projection` picks for a robot whose tip is at `tip` \[m\] under `gravity`.
     /// The auto plane's axis across the base axis is turned half a turn where gravity's arrow
     /// would point up along it, so gravity is drawn down (or to the left, upright), never up:
     /// a tip bent toward gravity is drawn below the base axis.
-    fn new(projection: Projection, tip: &Vector3<f64>, gravity: &Vector3<f64>) -> Plane {
+    pub fn new(projection: Projection, tip: &Vector3<f64>, gravity: &Vector3<f64>) -> Plane {
         let side = |v: Vector3<f64>, name: String, v_axis| Plane {
             h: Vector3::z(),
             toward: Vector3::z().cross(&v),
@@ -114,8 +115,8 @@ impl Plane {
         }
     }
 
-    /// The view coordinates of a base-frame point [m] in mm, to the nearest nanometre.
-    fn project(&self, p: &Vector3<f64>) -> P2 {
+    /// The view coordinates of a base-frame point \[m\] in mm, to the nearest nanometre.
+    pub fn project(&self, p: &Vector3<f64>) -> P2 {
         (to_nm(p.dot(&self.h) * 1e3), to_nm(p.dot(&self.v) * 1e3))
     }
 
@@ -285,7 +286,7 @@ fn scene(app: &App, projection: Projection, upright: bool) -> (Scene, bool) {
 
 /// Where a unit direction with components `h` (right), `v` (up) and `n` (toward the viewer)
 /// points, in words: `up`, `down-left`, `toward you`, `up, away from you`.
-fn side_words(h: f64, v: f64, n: f64) -> String {
+pub fn side_words(h: f64, v: f64, n: f64) -> String {
     const SOME: f64 = 0.38;
     let vertical = [(v > SOME, "up"), (v < -SOME, "down")];
     let horizontal = [(h > SOME, "right"), (h < -SOME, "left")];
@@ -404,12 +405,15 @@ impl View {
 }
 
 /// The characters of a style of drawing.
-struct Ink {
-    ascii: bool,
+pub struct Ink {
+    /// ASCII characters only (`b`), not Unicode.
+    pub ascii: bool,
 }
 
 impl Ink {
-    fn disk(&self, half: Option<P2>) -> char {
+    /// The tick drawn for a disk whose half-width across the backbone is `half` (view
+    /// coordinates), `o` when it has none.
+    pub fn disk(&self, half: Option<P2>) -> char {
         let Some((dh, dv)) = half else {
             return 'o';
         };
@@ -577,7 +581,7 @@ fn upright(cols: u16, rows: u16) -> bool {
 
 /// The top view's bottom line: how far the tip is off the base axis and toward which angle,
 /// ` tip 114.0 mm off the axis at -1 deg ` (the angle left out when `room` is short).
-fn top_title(tip_mm: [f64; 3], room: usize) -> String {
+pub fn top_title(tip_mm: [f64; 3], room: usize) -> String {
     let off = (tip_mm[0].hypot(tip_mm[1]) * 10.0).round() / 10.0 + 0.0;
     let deg = bend_plane_deg(&Vector3::new(tip_mm[0], tip_mm[1], tip_mm[2])).round() + 0.0;
     let long = format!(" tip {off:.1} mm off the axis at {deg:.0} deg ");
@@ -903,12 +907,12 @@ fn mark(buf: &mut Buffer, inner: Rect, s: &Scene, view: &View, ink: &Ink) {
 }
 
 /// A round length for the scale bar: at most a quarter of the view's width.
-fn scale_length(width_mm: f64) -> f64 {
+pub fn scale_length(width_mm: f64) -> f64 {
     round_down(width_mm / 4.0)
 }
 
 /// The arrow character closest to the direction (`dh`, `dv`).
-fn arrow(dh: f64, dv: f64, ascii: bool) -> &'static str {
+pub fn arrow(dh: f64, dv: f64, ascii: bool) -> &'static str {
     let [down, up, left, right] = if ascii {
         ["v", "^", "<", ">"]
     } else {
@@ -919,89 +923,5 @@ fn arrow(dh: f64, dv: f64, ascii: bool) -> &'static str {
         (true, false, _) => up,
         (false, _, true) => left,
         (false, _, false) => right,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn arrows_point_the_way() {
-        assert_eq!(arrow(0.0, -1.0, false), "↓");
-        assert_eq!(arrow(0.2, 0.9, true), "^");
-        assert_eq!(arrow(-1.0, 0.1, true), "<");
-        assert_eq!(arrow(1.0, -0.5, false), "→");
-    }
-
-    #[test]
-    fn scale_bars_are_round() {
-        assert_eq!(scale_length(400.0), 100.0);
-        assert_eq!(scale_length(300.0), 50.0);
-        assert_eq!(scale_length(90.0), 20.0);
-        assert_eq!(scale_length(3.0), 0.5);
-    }
-
-    #[test]
-    fn the_bend_plane_goes_through_the_tip() {
-        assert_eq!(bend_plane_deg(&Vector3::new(0.0, 0.0, 0.2)), 0.0);
-        assert!((bend_plane_deg(&Vector3::new(0.05, 0.05, 0.2)) - 45.0).abs() < 1e-9);
-        assert!((bend_plane_deg(&Vector3::new(0.0, -0.08, 0.1)) + 90.0).abs() < 1e-9);
-        // The auto plane holds the tip, to the whole degree it is rounded to.
-        let tip = Vector3::new(0.114, -0.0011, 0.198);
-        let plane = Plane::new(Projection::Auto, &tip, &Vector3::zeros());
-        let lateral = tip.x.hypot(tip.y);
-        assert!(tip.dot(&plane.toward).abs() < lateral * 0.5f64.to_radians().sin());
-        assert!(plane.project(&tip).1 > 113.9);
-        assert_eq!(plane.name, "bend plane -1 deg");
-        // A tip on the axis has no bend plane: x-z, said so.
-        let straight = Plane::new(
-            Projection::Auto,
-            &Vector3::new(0.001, 0.0, 0.2),
-            &Vector3::zeros(),
-        );
-        assert_eq!(straight.name, "straight: x-z");
-    }
-
-    #[test]
-    fn gravity_in_the_auto_plane_is_drawn_down_never_up() {
-        let g = Vector3::new(-9.81, 0.0, 0.0);
-        // A tip bent toward gravity (166 deg): the same plane, its axis turned to -14 deg.
-        let tip = Vector3::new(-0.097, 0.024, 0.21);
-        let plane = Plane::new(Projection::Auto, &tip, &g);
-        assert_eq!(plane.name, "bend plane -14 deg");
-        assert!(plane.project(&g).1 < 0.0);
-        assert!(plane.project(&tip).1 < 0.0);
-        // Bent away from gravity: as it was.
-        let plane = Plane::new(Projection::Auto, &Vector3::new(0.1, 0.0, 0.2), &g);
-        assert_eq!(plane.name, "bend plane 0 deg");
-        assert!(plane.project(&g).1 < 0.0);
-        let plane = Plane::new(Projection::Auto, &Vector3::new(-0.1, 0.0, 0.2), &g);
-        assert_eq!(plane.name, "bend plane 0 deg");
-    }
-
-    #[test]
-    fn the_top_view_says_how_far_the_tip_is_off_the_axis() {
-        let tip = [113.967, -1.093, 198.138];
-        assert_eq!(top_title(tip, 40), " tip 114.0 mm off the axis at -1 deg ");
-        assert_eq!(top_title(tip, 30), " tip 114.0 mm off the axis ");
-    }
-
-    #[test]
-    fn directions_are_told_in_words() {
-        assert_eq!(side_words(0.0, 1.0, 0.0), "up");
-        assert_eq!(side_words(0.0, 0.0, -1.0), "away from you");
-        assert_eq!(side_words(-0.7, 0.7, 0.0), "up-left");
-        assert_eq!(side_words(0.0, -0.7, 0.7), "down, toward you");
-    }
-
-    #[test]
-    fn disk_ticks_follow_the_disk() {
-        let ink = Ink { ascii: true };
-        assert_eq!(ink.disk(Some((0.0, 5.0))), '|');
-        assert_eq!(ink.disk(Some((5.0, 0.1))), '-');
-        assert_eq!(ink.disk(Some((3.0, 3.0))), '/');
-        assert_eq!(ink.disk(Some((-3.0, 3.0))), '\\');
-        assert_eq!(ink.disk(None), 'o');
     }
 }

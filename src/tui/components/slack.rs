@@ -43,18 +43,3 @@ pub fn slack_label(choice: &SlackChoice) -> String {
         SlackChoice::Driven(v) => format!("driven: {}", cables(v)),
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn slack_labels_are_one_based() {
-        assert_eq!(slack_label(&SlackChoice::Auto), "automatic");
-        assert_eq!(slack_label(&SlackChoice::Fixed(vec![1])), "cable 2");
-        assert_eq!(
-            slack_label(&SlackChoice::Fixed(vec![1, 4])),
-            "cables 2 and 5"
-        );
-    }
-}

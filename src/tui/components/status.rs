@@ -76,7 +76,7 @@ fn cut(text: &str, width: usize) -> String {
 
 /// `text` in rows of at most `width` characters, broken between words (a word longer than a
 /// row across rows).
-fn wrap(text: &str, width: usize) -> Vec<String> {
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
     let mut rows = vec![String::new()];
     for word in text.split(' ') {
         let mut word: Vec<char> = word.chars().collect();
@@ -128,16 +128,4 @@ pub fn draw_help_bar(frame: &mut Frame, area: Rect, app: &App) {
         spans.push(Span::raw(format!(" {}  ", k.action)));
     }
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::wrap;
-
-    #[test]
-    fn messages_are_wrapped_between_words() {
-        assert_eq!(wrap("a bc def", 4), ["a bc", "def"]);
-        assert_eq!(wrap("abcdefghij k", 4), ["abcd", "efgh", "ij k"]);
-        assert_eq!(wrap("", 4), [""]);
-    }
 }

@@ -45,7 +45,7 @@ pub struct Plot<'a> {
 /// The values a plot of `rows` rows labels, with the row each is on (from the bottom): the
 /// floor and the full scale always, the middle and then the quarters while each has a row of
 /// its own.
-fn ticks((floor, scale): (f64, f64), rows: usize, per_row: usize) -> Vec<(f64, usize)> {
+pub fn ticks((floor, scale): (f64, f64), rows: usize, per_row: usize) -> Vec<(f64, usize)> {
     let row = |v: f64| value_dot(v, (floor, scale), rows * per_row) / per_row;
     let mut ticks = vec![(floor, row(floor)), (scale, row(scale))];
     let part = |f: f64| floor + f * (scale - floor);
@@ -66,7 +66,7 @@ fn ticks((floor, scale): (f64, f64), rows: usize, per_row: usize) -> Vec<(f64, u
 }
 
 /// The dot (from the bottom, of `dots`) a value within `floor..scale` is drawn on.
-fn value_dot(v: f64, (floor, scale): (f64, f64), dots: usize) -> usize {
+pub fn value_dot(v: f64, (floor, scale): (f64, f64), dots: usize) -> usize {
     let top = dots.saturating_sub(1) as f64;
     (((v - floor) / (scale - floor)).clamp(0.0, 1.0) * top).round() as usize
 }
@@ -213,7 +213,7 @@ pub fn draw(buf: &mut Buffer, area: Rect, plot: &Plot) {
 /// Who draws each cell, and the dots of every cable in it: a cable alone in a cell has it;
 /// a cell several cross goes, column by column, to the one of them with the fewest cells so
 /// far (the lower number on a tie).
-fn owners(
+pub fn owners(
     cells: &std::collections::BTreeMap<(usize, usize), Vec<(usize, u8)>>,
     traces: usize,
 ) -> Vec<((usize, usize), usize, u8)> {
@@ -272,38 +272,5 @@ fn draw_times(buf: &mut Buffer, area: Rect, plot_x: u16, (t0, t1): (f64, f64), s
     let apart = mid != first && format!("{mid} s") != last;
     if apart && mid_x > plot_x + first.len() as u16 + 1 && mid_x + mid.len() as u16 + 1 < last_x {
         buf.set_string(mid_x, y, &mid, style);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_axis_is_labelled_at_0_and_full_scale_and_more_where_rows_allow() {
-        let values =
-            |rows| -> Vec<f64> { ticks((0.0, 10.0), rows, 4).iter().map(|t| t.0).collect() };
-        assert_eq!(values(2), [0.0, 10.0]);
-        assert_eq!(values(4), [0.0, 5.0, 10.0]);
-        assert_eq!(values(8), [0.0, 2.5, 5.0, 7.5, 10.0]);
-        // Each label on the row its value is drawn on.
-        for (v, r) in ticks((0.0, 10.0), 8, 4) {
-            assert_eq!(r, value_dot(v, (0.0, 10.0), 32) / 4);
-        }
-        // A signed range: the floor, the top and 0 between them.
-        let signed: Vec<f64> = ticks((-20.0, 20.0), 4, 4).iter().map(|t| t.0).collect();
-        assert_eq!(signed, [-20.0, 0.0, 20.0]);
-        assert_eq!(value_dot(0.0, (-20.0, 20.0), 17), 8);
-    }
-
-    #[test]
-    fn a_shared_cell_goes_to_the_cable_with_fewer_cells() {
-        let mut cells = std::collections::BTreeMap::new();
-        cells.insert((0, 0), vec![(0, 1), (1, 2)]);
-        cells.insert((1, 0), vec![(0, 1), (1, 2)]);
-        cells.insert((2, 0), vec![(0, 1)]);
-        let owners: Vec<usize> = owners(&cells, 2).iter().map(|o| o.1).collect();
-        assert_eq!(owners, [1, 0, 0]);
-        assert_eq!(super::owners(&cells, 2)[0].2, 3, "both cables' dots");
     }
 }

@@ -5,50 +5,30 @@
 //! without Shift, Ctrl, Alt) changes nothing. The keys the help does not name are listed
 //! here, so that one more is a decision.
 
-use super::calibration::{Calibrated, Running};
-use super::{App, AppOptions, commands, entry};
-use crate::estimate::SlackChoice;
-use crate::estimate::calibrate::{CalibrateOptions, FitItem, RunRow, calibrate};
-use crate::model::{Profile, Robot};
-use crate::session::ExportFilter;
-use crate::stream::demo::DemoGenerator;
-use crate::tui::app::ANYWHERE_KEYS;
-use crate::tui::clock::SteppingClock;
-use crate::tui::components::{
+use crate::support::TempDir;
+use cablescope::estimate::SlackChoice;
+use cablescope::estimate::calibrate::{CalibrateOptions, FitItem, RunRow, calibrate};
+use cablescope::model::{Profile, Robot};
+use cablescope::session::ExportFilter;
+use cablescope::stream::demo::DemoGenerator;
+use cablescope::tui::app::ANYWHERE_KEYS;
+use cablescope::tui::app::calibration::{Calibrated, Running};
+use cablescope::tui::app::{App, AppOptions, commands, entry};
+use cablescope::tui::clock::SteppingClock;
+use cablescope::tui::components::{
     bad_lines, calibration, driven, export, fit_picker, help, messages, monitor, noise, picker,
     ports, profile_path, quit, results, slack, tare,
 };
-use crate::tui::keys::{Key, KeyTable};
-use crate::tui::message::Level;
-use crate::tui::mode::Mode;
-use crate::tui::profiles::{ProfileSource, profile_picker};
+use cablescope::tui::keys::{Key, KeyTable};
+use cablescope::tui::message::Level;
+use cablescope::tui::mode::Mode;
+use cablescope::tui::profiles::{ProfileSource, profile_picker};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::fmt::Debug;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
-
-/// A folder of this test's own, removed at the end.
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(name: &str) -> Dir {
-        let dir = std::env::temp_dir().join(format!(
-            "cablescope-key-tables-{name}-{}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Dir(dir)
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 fn new_app(dir: &Path) -> App {
     let options = AppOptions {
@@ -128,6 +108,13 @@ fn places() -> Vec<Place> {
     fn overlay(app: &mut App, mode: Mode) {
         app.focus = None;
         app.mode = mode;
+    }
+    fn show_calibration(app: &mut App, calibrated: Calibrated) {
+        app.calibrated = Some(calibrated);
+        overlay(app, Mode::Calibration);
+    }
+    fn calibration_takes(app: &App, k: KeyEvent) -> bool {
+        anywhere(k) || calibration::keys(app).command(k).is_some()
     }
     vec![
         Place {
@@ -218,7 +205,7 @@ fn places() -> Vec<Place> {
                 let why = "T1 is 2.61 +- 0.26 N".to_string();
                 overlay(
                     app,
-                    Mode::ConfirmTare(crate::session::TareKind::Unloaded, why),
+                    Mode::ConfirmTare(cablescope::session::TareKind::Unloaded, why),
                 );
             },
             takes: |_, k| anywhere(k) || tare::KEYS.command(k).is_some(),
@@ -248,7 +235,7 @@ fn places() -> Vec<Place> {
         Place {
             name: "calibration setup",
             enter: |app, _| {
-                let profile = crate::model::Profile::builtin("single-3").unwrap();
+                let profile = cablescope::model::Profile::builtin("single-3").unwrap();
                 let p = fit_picker::FitPicker::new(&profile, &[FitItem::Mu], 3, 9);
                 overlay(app, Mode::CalibrateSetup(p));
             },
@@ -266,23 +253,17 @@ fn places() -> Vec<Place> {
                 });
                 overlay(app, Mode::Calibration);
             },
-            takes: |app, k| anywhere(k) || calibration::keys(app).command(k).is_some(),
+            takes: calibration_takes,
         },
         Place {
             name: "calibration result",
-            enter: |app, dir| {
-                app.calibrated = Some(calibration_result(app, dir, false));
-                overlay(app, Mode::Calibration);
-            },
-            takes: |app, k| anywhere(k) || calibration::keys(app).command(k).is_some(),
+            enter: |app, dir| show_calibration(app, calibration_result(app, dir, false)),
+            takes: calibration_takes,
         },
         Place {
             name: "calibration question",
-            enter: |app, dir| {
-                app.calibrated = Some(calibration_result(app, dir, true));
-                overlay(app, Mode::Calibration);
-            },
-            takes: |app, k| anywhere(k) || calibration::keys(app).command(k).is_some(),
+            enter: |app, dir| show_calibration(app, calibration_result(app, dir, true)),
+            takes: calibration_takes,
         },
     ]
 }
@@ -409,15 +390,15 @@ fn as_read(key: KeyEvent) -> KeyEvent {
 
 #[test]
 fn every_key_a_table_takes_does_something_there() {
-    let dir = Dir::new("listed");
+    let dir = TempDir::new("key-tables-listed");
     for place in places() {
-        let mut probe = new_app(&dir.0);
+        let mut probe = new_app(dir.path());
         with_rows(&mut probe);
-        (place.enter)(&mut probe, &dir.0);
+        (place.enter)(&mut probe, dir.path());
         for (key, command) in listed(&probe, place.name) {
-            let mut app = new_app(&dir.0);
+            let mut app = new_app(dir.path());
             with_rows(&mut app);
-            (place.enter)(&mut app, &dir.0);
+            (place.enter)(&mut app, dir.path());
             let before = state(&app);
             let effects = app.on_key(key.example());
             assert!(
@@ -431,12 +412,12 @@ fn every_key_a_table_takes_does_something_there() {
 
 #[test]
 fn no_key_outside_the_tables_does_anything() {
-    let dir = Dir::new("unlisted");
+    let dir = TempDir::new("key-tables-unlisted");
     let keys = every_key();
     for place in places() {
-        let mut app = new_app(&dir.0);
+        let mut app = new_app(dir.path());
         with_rows(&mut app);
-        (place.enter)(&mut app, &dir.0);
+        (place.enter)(&mut app, dir.path());
         let before = state(&app);
         let mut walked = 0;
         for &key in &keys {
