@@ -34,7 +34,7 @@ pub struct Many<'a> {
 }
 
 /// How many files run at once: `jobs`, else the cores, never more than the files.
-fn threads(jobs: Option<usize>, files: usize) -> Result<usize, String> {
+pub fn threads(jobs: Option<usize>, files: usize) -> Result<usize, String> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     match jobs {
         Some(0) => Err("--jobs must be at least 1".into()),
@@ -45,7 +45,7 @@ fn threads(jobs: Option<usize>, files: usize) -> Result<usize, String> {
 
 /// Each input's output inside `dir`, named as the input; two inputs of one name, or one
 /// file given twice, refused.
-fn outputs(inputs: &[PathBuf], dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn outputs(inputs: &[PathBuf], dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut seen: Vec<(&PathBuf, std::ffi::OsString)> = Vec::new();
     let mut out = Vec::new();
     for input in inputs {
@@ -178,30 +178,4 @@ fn one(
         options: m.options.clone(),
         feed: None,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn outputs_are_named_as_their_inputs_and_clashes_refused() {
-        let dir = Path::new("/out");
-        let ins = [PathBuf::from("/a/x.csv"), PathBuf::from("/b/y.csv")];
-        assert_eq!(
-            outputs(&ins, dir).unwrap(),
-            [PathBuf::from("/out/x.csv"), PathBuf::from("/out/y.csv")]
-        );
-        let clash = [PathBuf::from("/a/x.csv"), PathBuf::from("/b/x.csv")];
-        assert!(
-            outputs(&clash, dir)
-                .unwrap_err()
-                .contains("both would be written as x.csv")
-        );
-        let twice = [PathBuf::from("/a/x.csv"), PathBuf::from("/a/x.csv")];
-        assert!(outputs(&twice, dir).unwrap_err().contains("given twice"));
-        assert_eq!(threads(Some(8), 3).unwrap(), 3);
-        assert!(threads(Some(0), 3).is_err());
-        assert!(threads(None, 1).unwrap() == 1);
-    }
 }

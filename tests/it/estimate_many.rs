@@ -247,3 +247,30 @@ fn several_logs_replayed_headless_at_once_write_what_each_alone_would() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `src/cli/batch_many.rs`, unit by unit.
+mod batch_many {
+    use cablescope::cli::batch_many::*;
+    use std::path::{Path, PathBuf};
+
+    #[test]
+    fn outputs_are_named_as_their_inputs_and_clashes_refused() {
+        let dir = Path::new("/out");
+        let ins = [PathBuf::from("/a/x.csv"), PathBuf::from("/b/y.csv")];
+        assert_eq!(
+            outputs(&ins, dir).unwrap(),
+            [PathBuf::from("/out/x.csv"), PathBuf::from("/out/y.csv")]
+        );
+        let clash = [PathBuf::from("/a/x.csv"), PathBuf::from("/b/x.csv")];
+        assert!(
+            outputs(&clash, dir)
+                .unwrap_err()
+                .contains("both would be written as x.csv")
+        );
+        let twice = [PathBuf::from("/a/x.csv"), PathBuf::from("/a/x.csv")];
+        assert!(outputs(&twice, dir).unwrap_err().contains("given twice"));
+        assert_eq!(threads(Some(8), 3).unwrap(), 3);
+        assert!(threads(Some(0), 3).is_err());
+        assert!(threads(None, 1).unwrap() == 1);
+    }
+}

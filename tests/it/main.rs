@@ -19,6 +19,7 @@ mod calibrate_paper;
 mod calibrate_reading;
 mod calibrate_recovery;
 mod calibrate_undetermined;
+mod cli_app;
 mod cli_simulate;
 mod docs_commands;
 mod emit_feed;
