@@ -382,6 +382,8 @@ fn handle(
             pipeline.counts.disconnects += 1;
             note(&format!("cablescope: disconnected: {why}"));
         }
+        // Nothing sends commands to the ports of a stream with no UI.
+        SourceEvent::Command { .. } => {}
         SourceEvent::Ended => return Ok(true),
     }
     Ok(false)

@@ -253,6 +253,12 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
             p.format,
         )?);
     }
+    // Each gauge's port takes commands through its own reader; the handle lists them in the
+    // profile's channel order, as the ports are.
+    let controls = sources
+        .iter()
+        .flat_map(|s| s.controls().iter().cloned())
+        .collect();
     let board = board_of(&ports);
     let shown = board.clone();
     let handle = SourceHandle::spawn(&label, move |outlet| {
@@ -262,7 +268,7 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
             s.join();
         }
     })?;
-    Ok(handle.with_ports(shown))
+    Ok(handle.with_ports(shown).with_controls(controls))
 }
 
 /// The states of `ports`, every one opening.
@@ -402,6 +408,17 @@ impl<'a> Assembler<'a> {
                 out.push(SourceEvent::Disconnected(format!("{name}: {why}")));
                 self.sample()
             }
+            SourceEvent::Command {
+                at,
+                command,
+                outcome,
+                ..
+            } => Some(SourceEvent::Command {
+                at,
+                port: k,
+                command,
+                outcome,
+            }),
             SourceEvent::Ended => None,
         };
         out.extend(forward);

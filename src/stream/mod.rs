@@ -2,6 +2,7 @@
 //! sources themselves (serial port, demo generator, fake device, the pacing of a replayed log).
 //! Uses `model` and `session` (a sample is a `session::Sample`); knows nothing of the terminal.
 
+pub mod control;
 pub mod demo;
 pub mod fake_device;
 pub mod formats;

@@ -1,11 +1,13 @@
 //! The serial-port source: a reader thread per port that frames lines, reports a disconnect
 //! and reopens the port every second until the device is back.
 
+use super::control::{CommandError, ModemLine, PortCommand, PortControl, pending};
 use super::formats::DeviceFormat;
 use super::protocol::LineLayout;
 use super::source::{LineReader, Outlet, SourceEvent, SourceHandle};
 use super::source_error::SourceError;
 use std::io::ErrorKind;
+use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 /// Default baud rate of `--baud`.
@@ -220,7 +222,7 @@ pub enum Request {
 }
 
 /// [`spawn_serial`] for a device that sends lines of `format`, opened and read as `link`
-/// says.
+/// says. The port takes commands ([`SourceHandle::command`], port 0) while it streams.
 pub fn spawn_serial_as(
     path: &str,
     link: Link,
@@ -228,13 +230,143 @@ pub fn spawn_serial_as(
     format: DeviceFormat,
 ) -> std::io::Result<SourceHandle> {
     let owned = path.to_string();
-    SourceHandle::spawn(path, move |outlet| {
+    let (control, commands) = PortControl::new(path);
+    let handle = SourceHandle::spawn(path, move |outlet| {
         let reader = LineReader::with_format(layout, format);
-        read_port(&owned, link, reader, &outlet)
-    })
+        let mut owner = Owner {
+            path: owned,
+            commands,
+            lines: Lines::default(),
+        };
+        read_port(&mut owner, link, reader, &outlet)
+    })?;
+    Ok(handle.with_controls(vec![control]))
 }
 
-fn read_port(path: &str, link: Link, mut reader: LineReader, outlet: &Outlet) {
+/// The levels the operator set a port's modem lines to (None: as the port opened them), set
+/// again each time the port is opened.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lines {
+    dtr: Option<bool>,
+    rts: Option<bool>,
+}
+
+/// What the thread that owns a port keeps besides the port: its path, the commands it is
+/// sent and the modem lines as they were set.
+struct Owner {
+    path: String,
+    commands: Receiver<PortCommand>,
+    lines: Lines,
+}
+
+impl Owner {
+    /// Carries out the commands waiting on the open `port`, each reported; false when the
+    /// outlet refuses (stop).
+    fn serve(&mut self, port: &mut impl serialport::SerialPort, outlet: &Outlet) -> bool {
+        pending(&self.commands).into_iter().all(|command| {
+            let outcome = self.carry_out(port, &command);
+            outlet.send(SourceEvent::Command {
+                at: time::OffsetDateTime::now_utc(),
+                port: 0,
+                command,
+                outcome,
+            })
+        })
+    }
+
+    fn carry_out(
+        &mut self,
+        port: &mut impl serialport::SerialPort,
+        command: &PortCommand,
+    ) -> Result<(), CommandError> {
+        match command {
+            PortCommand::Send(bytes) => {
+                port.write_all(bytes)
+                    .and_then(|()| port.flush())
+                    .map_err(|e| CommandError::Write {
+                        path: self.path.clone(),
+                        message: e.to_string(),
+                    })
+            }
+            PortCommand::Set(line, on) => {
+                set_line(port, *line, *on).map_err(|e| CommandError::Modem {
+                    path: self.path.clone(),
+                    line: *line,
+                    on: *on,
+                    message: e.to_string(),
+                })?;
+                match line {
+                    ModemLine::Dtr => self.lines.dtr = Some(*on),
+                    ModemLine::Rts => self.lines.rts = Some(*on),
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The lines set before, set again on the port just opened (best effort: a port that
+    /// took them before takes them again).
+    fn restore_lines(&self, port: &mut impl serialport::SerialPort) {
+        for (line, on) in [
+            (ModemLine::Dtr, self.lines.dtr),
+            (ModemLine::Rts, self.lines.rts),
+        ] {
+            if let Some(on) = on {
+                let _ = set_line(port, line, on);
+            }
+        }
+    }
+
+    /// Refuses the commands waiting while the port is not open, each reported; false when
+    /// the outlet refuses (stop).
+    fn refuse(&self, outlet: &Outlet) -> bool {
+        pending(&self.commands).into_iter().all(|command| {
+            let outcome = Err(CommandError::NotOpen {
+                path: self.path.clone(),
+                what: command.describe(),
+            });
+            outlet.send(SourceEvent::Command {
+                at: time::OffsetDateTime::now_utc(),
+                port: 0,
+                command,
+                outcome,
+            })
+        })
+    }
+
+    /// Waits `d` before the port is looked for again, refusing the commands sent meanwhile;
+    /// false when a stop came.
+    fn wait(&self, d: Duration, outlet: &Outlet) -> bool {
+        let until = Instant::now() + d;
+        loop {
+            if !self.refuse(outlet) {
+                return false;
+            }
+            let left = until.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return true;
+            }
+            if !outlet.sleep(left.min(Duration::from_millis(50))) {
+                return false;
+            }
+        }
+    }
+}
+
+fn set_line(
+    port: &mut impl serialport::SerialPort,
+    line: ModemLine,
+    on: bool,
+) -> serialport::Result<()> {
+    match line {
+        ModemLine::Dtr => port.write_data_terminal_ready(on),
+        ModemLine::Rts => port.write_request_to_send(on),
+    }
+}
+
+fn read_port(owner: &mut Owner, link: Link, mut reader: LineReader, outlet: &Outlet) {
+    let path = owner.path.clone();
+    let path = path.as_str();
     let Link {
         baud,
         framing,
@@ -262,7 +394,7 @@ fn read_port(path: &str, link: Link, mut reader: LineReader, outlet: &Outlet) {
                         return;
                     }
                 }
-                if !outlet.sleep(RETRY) {
+                if !owner.wait(RETRY, outlet) {
                     return;
                 }
                 continue;
@@ -273,16 +405,17 @@ fn read_port(path: &str, link: Link, mut reader: LineReader, outlet: &Outlet) {
             // Best effort: a port that cannot be cleared is read as it is.
             let _ = port.clear(serialport::ClearBuffer::Input);
         }
+        owner.restore_lines(&mut port);
         if !outlet.send(SourceEvent::Connected(path.to_string())) {
             return;
         }
-        let reason = read_until_error(&mut port, &mut reader, poll, outlet);
+        let reason = read_until_error(&mut port, &mut reader, poll, owner, outlet);
         reader.reset();
         drop(port);
         match reason {
             Some(reason) => {
                 let msg = format!("{path}: {reason}; retrying every second");
-                if !outlet.send(SourceEvent::Disconnected(msg)) || !outlet.sleep(RETRY) {
+                if !outlet.send(SourceEvent::Disconnected(msg)) || !owner.wait(RETRY, outlet) {
                     return;
                 }
                 // The next failed open is the same outage: do not report it twice.
@@ -294,11 +427,13 @@ fn read_port(path: &str, link: Link, mut reader: LineReader, outlet: &Outlet) {
 }
 
 /// Reads until the device fails (the reason) or a stop is asked for (None), asking for a
-/// reading every `poll.every` when the device is polled.
+/// reading every `poll.every` when the device is polled, and carrying out the commands
+/// `owner` is sent between two reads.
 fn read_until_error(
     port: &mut impl serialport::SerialPort,
     reader: &mut LineReader,
     poll: Option<Poll>,
+    owner: &mut Owner,
     outlet: &Outlet,
 ) -> Option<String> {
     let mut buf = [0u8; 4096];
@@ -306,6 +441,9 @@ fn read_until_error(
     // When DTR, dropped to ask for a reading, is to be raised again.
     let mut raise_dtr: Option<Instant> = None;
     while !outlet.stopped() {
+        if !owner.serve(port, outlet) {
+            return None;
+        }
         if raise_dtr.is_some_and(|at| Instant::now() >= at) {
             raise_dtr = None;
             if let Err(e) = port.write_data_terminal_ready(true) {

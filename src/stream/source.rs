@@ -2,6 +2,7 @@
 //! is paced by its consumer, `super::replay`) over a bounded channel, and the byte-stream reader
 //! they share.
 
+use super::control::{CommandError, PortCommand, PortControl};
 use super::formats::DeviceFormat;
 use super::ports::{PortBoard, PortState};
 use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed};
@@ -47,6 +48,18 @@ pub enum SourceEvent {
     Connected(String),
     /// The device went away or cannot be opened; a serial source retries every second.
     Disconnected(String),
+    /// A command to a port ([`super::control::PortCommand`]) carried out or refused by the
+    /// thread that owns the port.
+    Command {
+        /// When it was carried out (or refused).
+        at: OffsetDateTime,
+        /// The port's number among the source's ([`SourceHandle::controls`]; 0 for one port).
+        port: usize,
+        /// What was asked.
+        command: PortCommand,
+        /// How it went.
+        outcome: Result<(), CommandError>,
+    },
     /// The source has nothing more (a replay at its end, or after a stop).
     Ended,
 }
@@ -103,6 +116,7 @@ pub struct SourceHandle {
     thread: Option<JoinHandle<()>>,
     label: String,
     ports: Option<PortBoard>,
+    controls: Vec<PortControl>,
 }
 
 impl SourceHandle {
@@ -130,6 +144,7 @@ impl SourceHandle {
             thread: Some(thread),
             label: label.to_string(),
             ports: None,
+            controls: Vec::new(),
         })
     }
 
@@ -137,6 +152,26 @@ impl SourceHandle {
     pub fn with_ports(mut self, board: PortBoard) -> SourceHandle {
         self.ports = Some(board);
         self
+    }
+
+    /// The handle whose ports take commands through `controls` (in the source's order).
+    pub fn with_controls(mut self, controls: Vec<PortControl>) -> SourceHandle {
+        self.controls = controls;
+        self
+    }
+
+    /// The ports that take commands, in the source's order (none: the demo, a replay).
+    pub fn controls(&self) -> &[PortControl] {
+        &self.controls
+    }
+
+    /// Hands `command` to port `port`'s reader thread; its outcome comes as a
+    /// [`SourceEvent::Command`]. An error when there is no such port or its thread ended.
+    pub fn command(&self, port: usize, command: PortCommand) -> Result<(), CommandError> {
+        self.controls
+            .get(port)
+            .ok_or(CommandError::NoPort(port))?
+            .send(command)
     }
 
     /// What each port of a gauge per channel is doing now (None: a source of one port).

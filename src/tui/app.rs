@@ -20,7 +20,7 @@ mod session_actions;
 use super::clock::Clock;
 use super::components::{
     bad_lines, calibration as calibration_overlay, driven, export, fit_picker, help, messages,
-    monitor, noise, picker, ports, profile_path, quit, results as results_list, tare,
+    monitor, noise, picker, ports, profile_path, quit, results as results_list, send, tare,
 };
 use super::effect::{Effect, Effects};
 use super::event::Event;
@@ -192,6 +192,8 @@ pub struct App {
     alerts: super::alerts::Alerts,
     /// The history's cursor and zoom (while paused, or without a stream).
     history_inspect: super::components::history_inspect::Inspect,
+    /// `S`: the port last sent to (or toggled) and the text last sent, offered again.
+    send_to: (usize, String),
 }
 
 impl App {
@@ -247,6 +249,7 @@ impl App {
             alerts: super::alerts::Alerts::default(),
             history_inspect: Default::default(),
             remembered: None,
+            send_to: (0, String::new()),
         };
         app.load_settings();
         Ok(app)
@@ -383,6 +386,7 @@ impl App {
             (Mode::Export(_), _) => hints(&export::KEYS),
             (Mode::ProfilePath(_), _) => hints(&profile_path::KEYS),
             (Mode::Ports(_), _) => hints(&ports::KEYS),
+            (Mode::Send(_), _) => hints(&send::KEYS),
             (Mode::BadLines, _) => hints(&bad_lines::KEYS),
             (Mode::Messages(_), _) => hints(&messages::KEYS),
             (Mode::Monitor(_), _) => hints(&monitor::KEYS),
@@ -532,6 +536,7 @@ impl App {
             Event::Key(key) => return self.on_key(key),
             Event::Resize(w, h) => self.screen = (w, h),
             Event::SourceFailed(why) => self.say(Level::Error, why),
+            Event::CommandRefused(why) => self.say(Level::Warning, why),
             Event::Source(e) => {
                 if let Some(live) = &mut self.live {
                     live.push(e);

@@ -15,6 +15,14 @@ pub enum Effect {
     StartSource(LiveSpec),
     /// Stop the source: hand the app what it still had, then [`App::stop_source`](super::App).
     StopSource,
+    /// Hand `command` to port `port` of the running source (its outcome comes back as a
+    /// source event; a refusal as [`Event::CommandRefused`](super::Event)).
+    PortCommand {
+        /// The port's number among the source's.
+        port: usize,
+        /// What it is to do.
+        command: crate::stream::control::PortCommand,
+    },
     /// Run this calibration on a thread; its reports go to `App::calibration_report`.
     RunCalibration(Box<CalibrationRequest>),
     /// End the loop (what is still queued is logged first).

@@ -19,6 +19,8 @@ pub enum Event {
     Tick,
     /// A source failed and stopped; the text says why.
     SourceFailed(String),
+    /// A command for a port could not be handed to it (no source runs, its reader ended).
+    CommandRefused(String),
     /// What the live source reported (a sample, a bad line, a link change).
     Source(SourceEvent),
 }

@@ -11,6 +11,7 @@ use crate::session::Sample;
 use crate::session::read_recording;
 use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
 use crate::stream::SourceSpec;
+use crate::stream::control::{ModemLine, PortCommand, escaped};
 use crate::stream::gauges::GaugePort;
 use crate::stream::ports::PortState;
 use crate::stream::replay::Replay;
@@ -33,6 +34,8 @@ pub enum LineRead {
     Value(String),
     /// The device said it has no reading (`ERR3`, a Mitutoyo status).
     DeviceError(String),
+    /// Sent to the device (`S`), as typed back (`1\r`).
+    Sent(String),
     /// Not a reading: why, and the line's text.
     Bad {
         /// Why it is not a reading.
@@ -192,6 +195,23 @@ pub struct Live {
     monitor: VecDeque<MonitorLine>,
     /// The profile's channels' names, in its order (`d1`).
     names: Vec<String>,
+    /// Each port's DTR and RTS: as set (confirmed by its reader), and as last asked for.
+    modem: Vec<Modem>,
+}
+
+/// A port's DTR and RTS (in that order) as the operator set them (None: as the port opened
+/// them) and as last asked for (None: no toggle on its way).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Modem {
+    set: [Option<bool>; 2],
+    asked: [Option<bool>; 2],
+}
+
+fn line_index(line: ModemLine) -> usize {
+    match line {
+        ModemLine::Dtr => 0,
+        ModemLine::Rts => 1,
+    }
 }
 
 impl Live {
@@ -231,6 +251,7 @@ impl Live {
             remember: Remember::default(),
             monitor: VecDeque::new(),
             names: profile.channels().iter().map(|k| k.name()).collect(),
+            modem: Vec::new(),
         })
     }
 
@@ -406,6 +427,75 @@ impl Live {
             from,
             read,
         });
+    }
+
+    /// The ports that take commands (`S`), as the monitor names them: the port of every
+    /// channel, or each gauge's channel and port (`d2 /dev/ttyUSB1`); none for the demo and
+    /// a replay.
+    pub fn command_ports(&self) -> Vec<String> {
+        match &self.spec {
+            LiveSpec::Serial { path, .. } => vec![path.clone()],
+            LiveSpec::Gauges { ports, .. } => ports
+                .iter()
+                .map(|p| format!("{} {}", p.channel.name(), p.path))
+                .collect(),
+            LiveSpec::Demo { .. } | LiveSpec::Replay { .. } => Vec::new(),
+        }
+    }
+
+    /// Port `port`'s DTR and RTS as set (None: as the port opened them).
+    pub fn modem_lines(&self, port: usize) -> [Option<bool>; 2] {
+        self.modem.get(port).map_or([None, None], |m| m.set)
+    }
+
+    fn modem_mut(&mut self, port: usize) -> &mut Modem {
+        if self.modem.len() <= port {
+            self.modem.resize(port + 1, Modem::default());
+        }
+        &mut self.modem[port]
+    }
+
+    /// The level a toggle of port `port`'s `line` asks for: the other one than the last
+    /// asked or set (a port opens with both raised, on most systems), noted as asked.
+    pub fn toggle_line(&mut self, port: usize, line: ModemLine) -> bool {
+        let m = self.modem_mut(port);
+        let j = line_index(line);
+        let on = !m.asked[j].or(m.set[j]).unwrap_or(true);
+        m.asked[j] = Some(on);
+        on
+    }
+
+    /// Port `port`'s reader carried out `command` at `at` (`done`) or refused it: a line
+    /// set is noted, bytes sent are listed in the monitor. The port's name, for the message.
+    pub fn command_outcome(
+        &mut self,
+        at: OffsetDateTime,
+        port: usize,
+        command: &PortCommand,
+        done: bool,
+    ) -> String {
+        let from = self
+            .command_ports()
+            .get(port)
+            .cloned()
+            .unwrap_or_else(|| self.label());
+        match command {
+            PortCommand::Set(line, on) => {
+                let m = self.modem_mut(port);
+                let j = line_index(*line);
+                m.asked[j] = None;
+                if done {
+                    m.set[j] = Some(*on);
+                }
+            }
+            PortCommand::Send(bytes) if done => self.monitored(MonitorLine {
+                received: at,
+                from: from.clone(),
+                read: LineRead::Sent(escaped(bytes)),
+            }),
+            PortCommand::Send(_) => {}
+        }
+        from
     }
 
     /// Rows logged from this stream, not estimated ones included.

@@ -320,6 +320,15 @@ impl Work {
                     }
                     app.stop_source();
                 }
+                Effect::PortCommand { port, command } => {
+                    let refused = match &self.source {
+                        Some(handle) => handle.command(port, command).err().map(|e| e.to_string()),
+                        None => Some("no stream runs: nothing sent to a port".to_string()),
+                    };
+                    if let Some(why) = refused {
+                        queue.extend(app.handle(Event::CommandRefused(why)));
+                    }
+                }
                 Effect::RunCalibration(request) => match request.spawn() {
                     Ok(job) => self.calibration = Some(job),
                     Err(e) => app.calibration_failed(&e.to_string()),

@@ -8,6 +8,7 @@ use super::components::noise::NoisePrompt;
 use super::components::picker::Picker;
 use super::components::ports::PortPrompt;
 use super::components::profile_path::ProfilePathPrompt;
+use super::components::send::SendPrompt;
 use super::profiles::ProfileChoice;
 use crate::estimate::SlackChoice;
 
@@ -28,6 +29,8 @@ pub enum Mode {
     Export(ExportPrompt),
     /// `s`: choose a serial port and baud rate.
     Ports(PortPrompt),
+    /// `S`: text to send to a port of the stream, and its DTR and RTS.
+    Send(SendPrompt),
     /// `w`: the last bad lines of the stream.
     BadLines,
     /// `m`: the message log, scrolled up by this many messages.

@@ -75,6 +75,12 @@ fn overlay(frame: &mut Frame, area: Rect, app: &App) {
         Mode::Export(prompt) => prompt.draw(frame, area),
         Mode::ProfilePath(prompt) => prompt.draw(frame, area),
         Mode::Ports(prompt) => prompt.draw(frame, area),
+        Mode::Send(prompt) => {
+            let live = app.live();
+            prompt.draw(frame, area, |k| {
+                live.map_or([None, None], |l| l.modem_lines(k))
+            })
+        }
         Mode::BadLines => bad_lines::draw(frame, area, app),
         Mode::Messages(up) => messages::draw(frame, area, app, *up),
         Mode::Monitor(up) => monitor::draw(frame, area, app, *up),

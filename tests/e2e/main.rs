@@ -5,6 +5,7 @@
 mod support;
 
 mod integrity_crash;
+mod port_commands;
 mod stream_gauges;
 mod stream_pty;
 mod tui_tmux;
@@ -12,4 +13,5 @@ mod tui_tmux_filter;
 mod tui_tmux_gauges;
 mod tui_tmux_inspect;
 mod tui_tmux_replay;
+mod tui_tmux_send;
 mod tui_tmux_sensors;

@@ -64,6 +64,7 @@ mod tui_live;
 mod tui_profiles;
 mod tui_replay;
 mod tui_screen;
+mod tui_send;
 mod tui_sensors;
 mod tui_side_view;
 mod tui_snapshots;

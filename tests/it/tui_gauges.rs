@@ -388,7 +388,7 @@ fn the_help_says_how_to_type_several_ports() {
     assert!(s.contains("d1=PATH d2=PATH ..."), "{s}");
     for (w, h) in SIZES {
         let s = screen(&app, w, h);
-        assert!(s.contains("s serial port(s)"), "{w}x{h}:\n{s}");
+        assert!(s.contains("s/S serial port(s)/send"), "{w}x{h}:\n{s}");
     }
 }
 

@@ -57,6 +57,8 @@ pub enum Command {
     Calibrate,
     /// `s`: stream from a serial port.
     SerialPort,
+    /// `S`: send a command to a port of the stream, toggle its DTR and RTS.
+    Send,
     /// `z`: the next reading is the robot hanging unloaded (tare).
     TareUnloaded,
     /// `Z`: the next reading is the robot held straight (tare).
@@ -117,7 +119,11 @@ pub const COMMAND_KEYS: &[KeyRow<Command>] = &[
     KeyRow::new("e", "export", &[(char('e'), Command::Export)]),
     KeyRow::new("P", "summary figure", &[(char('P'), Command::Summary)]),
     KeyRow::new("k", "calibrate", &[(char('k'), Command::Calibrate)]),
-    KeyRow::new("s", "serial port(s)", &[(char('s'), Command::SerialPort)]),
+    KeyRow::new(
+        "s/S",
+        "serial port(s)/send",
+        &[(char('s'), Command::SerialPort), (char('S'), Command::Send)],
+    ),
     KeyRow::new(
         "z/Z",
         "tare unloaded/straight",
@@ -310,6 +316,7 @@ impl App {
                 };
                 self.mode = Mode::Ports(PortPrompt::new(path.as_deref(), baud));
             }
+            Command::Send => self.open_send(),
             Command::TareUnloaded => self.request_tare(TareKind::Unloaded),
             Command::TareStraight => self.request_tare(TareKind::Straight),
             Command::ClearTare => self.clear_tare(),

@@ -16,7 +16,7 @@ use crate::tui::app::ANYWHERE_KEYS;
 use crate::tui::clock::SteppingClock;
 use crate::tui::components::{
     bad_lines, calibration, driven, export, fit_picker, help, messages, monitor, noise, picker,
-    ports, profile_path, quit, results, slack, tare,
+    ports, profile_path, quit, results, send, slack, tare,
 };
 use crate::tui::keys::{Key, KeyTable};
 use crate::tui::message::Level;
@@ -193,6 +193,14 @@ fn places() -> Vec<Place> {
             takes: |_, k| anywhere(k) || ports::KEYS.command(k).is_some(),
         },
         Place {
+            name: "send prompt",
+            enter: |app, _| {
+                let listed = vec!["d1 /dev/a".into(), "d2 /dev/b".into()];
+                overlay(app, Mode::Send(send::SendPrompt::new(listed, 0, "1\\r")));
+            },
+            takes: |_, k| anywhere(k) || send::KEYS.command(k).is_some(),
+        },
+        Place {
             name: "bad lines",
             enter: |app, _| overlay(app, Mode::BadLines),
             takes: |_, k| anywhere(k) || bad_lines::KEYS.command(k).is_some(),
@@ -317,6 +325,7 @@ fn listed(app: &App, place: &str) -> Vec<(Key, String)> {
         "profile picker" | "slack picker" => keys(&picker::KEYS, |k| picker::KEYS.command(k)),
         "export prompt" => keys(&export::KEYS, |k| export::KEYS.command(k)),
         "port prompt" => keys(&ports::KEYS, |k| ports::KEYS.command(k)),
+        "send prompt" => keys(&send::KEYS, |k| send::KEYS.command(k)),
         "profile path prompt" => keys(&profile_path::KEYS, |k| profile_path::KEYS.command(k)),
         "bad lines" => keys(&bad_lines::KEYS, |k| bad_lines::KEYS.command(k)),
         "message log" => keys(&messages::KEYS, |k| messages::KEYS.command(k)),
@@ -472,6 +481,7 @@ fn the_keys_the_help_does_not_name_are_these() {
         ("pickers", unlisted(&picker::KEYS)),
         ("export", unlisted(&export::KEYS)),
         ("ports", unlisted(&ports::KEYS)),
+        ("send", unlisted(&send::KEYS)),
         ("profile path", unlisted(&profile_path::KEYS)),
         ("bad lines", unlisted(&bad_lines::KEYS)),
         ("messages", unlisted(&messages::KEYS)),
@@ -497,6 +507,8 @@ pickers: Code(Char('k')) Up, Code(BackTab) Up, Code(Char('j')) Down, Code(Tab) D
 export: Alt CloseThen, Code(BackTab) Toggle, Code(Backspace) Edit(Delete)
 ports: Alt CloseThen, Code(BackTab) Switch, Code(Backspace) Delete, Ctrl('u') Clear, \
 Code(Left) Keep, Code(Right) Keep, Code(Home) Keep, Code(End) Keep
+send: Alt CloseThen, Code(BackTab) Previous, Code(Up) Previous, Code(Down) Next, \
+Code(Backspace) Delete, Ctrl('u') Clear
 profile path: Alt CloseThen, Code(Backspace) Edit(Delete)
 bad lines: Code(Char('w')) Close
 messages: Code(Char('k')) Older, Code(Char('j')) Newer, Code(Char('q')) Close

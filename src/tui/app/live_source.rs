@@ -1,6 +1,7 @@
 //! The live source on the app: starting one, taking its events, estimating and logging each
 //! sample (on disk before the screen shows it), link changes, bad lines and taring.
 
+use super::super::components::send::{SendAction, SendPrompt};
 use super::super::components::tare;
 use super::super::effect::{Effect, Effects};
 use super::super::live::{Link, Live, LiveSpec};
@@ -11,6 +12,7 @@ use super::Shown;
 use crate::estimate::{Estimate, EstimatorOptions};
 use crate::session::{LogRow, TareKind};
 use crate::stream::SourceEvent;
+use crate::stream::control::PortCommand;
 use crate::stream::ports::{Link as PortLink, PortState};
 use crate::stream::protocol::LineError;
 use crate::stream::settings::{Remember, load};
@@ -158,6 +160,60 @@ impl App {
                 ),
             );
         }
+    }
+
+    /// `S`: the send prompt for the stream's ports, at the port and text last sent (the demo
+    /// and a replay have none: said in one line).
+    pub(super) fn open_send(&mut self) {
+        let ports = self
+            .live
+            .as_ref()
+            .map(Live::command_ports)
+            .unwrap_or_default();
+        if ports.is_empty() {
+            let why = match &self.live {
+                None => "no port to send to: stream from one first (s, or --port)",
+                Some(_) => "this stream has no port to send to (only a serial port takes commands)",
+            };
+            return self.say(Level::Info, why);
+        }
+        let (port, text) = &self.send_to;
+        self.mode = Mode::Send(SendPrompt::new(ports, *port, text));
+    }
+
+    /// What a key of the send prompt asks for: bytes for a port, or one of its lines
+    /// toggled, handed to the main loop ([`Effect::PortCommand`]).
+    pub(super) fn send_key(
+        &mut self,
+        mut prompt: SendPrompt,
+        key: crossterm::event::KeyEvent,
+    ) -> Effects {
+        let (port, command) = match prompt.key(key) {
+            SendAction::Stay => {
+                self.mode = Mode::Send(prompt);
+                return Effects::none();
+            }
+            SendAction::Cancel => {
+                self.say(Level::Info, "nothing sent");
+                return Effects::none();
+            }
+            SendAction::CloseThen(key) => return self.closed_then(key),
+            SendAction::Send { port, bytes } => {
+                self.send_to = (port, prompt.text.clone());
+                (port, PortCommand::Send(bytes))
+            }
+            SendAction::Toggle { port, line } => {
+                self.send_to.0 = port;
+                let Some(live) = &mut self.live else {
+                    self.say(Level::Warning, "no stream runs: no port to set");
+                    return Effects::none();
+                };
+                let on = live.toggle_line(port, line);
+                self.mode = Mode::Send(prompt);
+                (port, PortCommand::Set(line, on))
+            }
+        };
+        Effects::one(Effect::PortCommand { port, command })
     }
 
     /// Reads the settings file (its ports offered by `s`): a broken one is one line in the
@@ -467,6 +523,18 @@ impl App {
             SourceEvent::Disconnected(why) => {
                 live.disconnect(why.clone(), self.clock.now_utc());
                 self.say(Level::Warning, why);
+            }
+            SourceEvent::Command {
+                at,
+                port,
+                command,
+                outcome,
+            } => {
+                let from = live.command_outcome(at, port, &command, outcome.is_ok());
+                match outcome {
+                    Ok(()) => self.say(Level::Info, format!("{from}: {}", command.describe())),
+                    Err(e) => self.say(Level::Warning, e.to_string()),
+                }
             }
             SourceEvent::Ended => {
                 live.set_link(Link::Ended);

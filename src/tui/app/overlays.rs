@@ -34,7 +34,7 @@ impl App {
     }
 
     /// Esc and a key typed fast closed a prompt: said, then the key as if the prompt was not.
-    fn closed_then(&mut self, key: KeyEvent) -> Effects {
+    pub(super) fn closed_then(&mut self, key: KeyEvent) -> Effects {
         self.say(Level::Info, "closed");
         self.on_key(key)
     }
@@ -112,6 +112,7 @@ impl App {
                 PortAction::Connect(spec) => return self.start_source(spec),
                 PortAction::CloseThen(key) => return self.closed_then(key),
             },
+            Mode::Send(prompt) => return self.send_key(prompt, key),
             Mode::Messages(up) => {
                 if let Some(up) = messages::key(up, self.messages.len(), key) {
                     self.mode = Mode::Messages(up);

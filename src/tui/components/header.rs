@@ -4,12 +4,13 @@
 //! least important first: nothing is cut. The fit's reason is in the message lines.
 
 use super::super::app::App;
-use super::super::live::{Link, Live};
+use super::super::live::{Link, Live, LiveSpec};
 use super::super::profiles::ProfileSource;
 use super::slack::slack_label;
 use super::widgets::labelled;
 use crate::estimate::uncertainty::FIT_TEST_ALPHA;
 use crate::estimate::{Estimate, Quality, SlackChoice};
+use crate::stream::control::on_off;
 use crate::stream::ports::{Link as PortLink, PortState, describe_all};
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -104,6 +105,37 @@ fn name_forms(text: &str) -> Vec<String> {
         }
     }
     forms
+}
+
+/// The DTR and RTS the operator set (`S`, then ^D or ^R): `DTR off RTS on`, with a gauge per
+/// channel each port's with its channel, `d2 DTR off` (None: none set).
+fn modem_lines(live: &Live) -> Option<String> {
+    let gauges = matches!(live.spec(), LiveSpec::Gauges { .. });
+    let texts: Vec<String> = live
+        .command_ports()
+        .iter()
+        .enumerate()
+        .filter_map(|(k, name)| {
+            let set: Vec<String> = ["DTR", "RTS"]
+                .iter()
+                .zip(live.modem_lines(k))
+                .filter_map(|(line, on)| on.map(|on| format!("{line} {}", on_off(on))))
+                .collect();
+            if set.is_empty() {
+                return None;
+            }
+            let channel = name.split(' ').next().filter(|_| gauges);
+            Some(
+                channel
+                    .into_iter()
+                    .map(str::to_string)
+                    .chain(set)
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            )
+        })
+        .collect();
+    (!texts.is_empty()).then(|| texts.join(", "))
 }
 
 /// Link state and rate, the fit, the log file, the profile.
@@ -374,6 +406,12 @@ fn second_line(app: &App) -> Vec<Part> {
     let mut parts = Vec::new();
     if let Some(live) = app.live() {
         parts.push(live_counts(live));
+        if let Some(lines) = modem_lines(live) {
+            parts.push(Part::new(
+                1,
+                vec![vec![Span::styled(lines, Style::new().fg(Color::Cyan))]],
+            ));
+        }
         if live.pipeline.tare().is_some() {
             parts.push(Part::new(
                 1,

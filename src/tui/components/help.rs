@@ -117,6 +117,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App) {
         ALERT_NOTES,
         PROFILE_NOTES,
         PORT_NOTES,
+        SEND_NOTES,
     ] {
         let column = if l.len() + 1 + notes.len() <= rows {
             &mut l
@@ -167,6 +168,13 @@ const PORT_NOTES: &[&str] = &[
     "d1=PATH d2=PATH ... (,format=mitutoyo",
     ",baud=N). The header says which is",
     "OUT; the last ports are remembered.",
+];
+
+/// Sending to a port.
+const SEND_NOTES: &[&str] = &[
+    "S sends text to a port (\\r is CR,",
+    "\\n LF, \\xHH a byte); ^D/^R there",
+    "toggle its DTR/RTS; L lists it sent.",
 ];
 
 /// Profiles from files.

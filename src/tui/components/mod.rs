@@ -20,6 +20,7 @@ pub mod ports;
 pub mod profile_path;
 pub mod quit;
 pub mod results;
+pub mod send;
 pub mod slack;
 pub mod tare;
 

@@ -39,6 +39,7 @@ pub fn draw(frame: &mut Frame, area: Rect, app: &App, up: usize) {
         let (how, style) = match &line.read {
             LineRead::Value(v) => (format!("value {v}"), Style::new()),
             LineRead::DeviceError(e) => (e.clone(), Style::new().fg(Color::Yellow)),
+            LineRead::Sent(text) => (format!("sent \"{text}\""), Style::new().fg(Color::Cyan)),
             LineRead::Bad { error, text } => (
                 format!("bad line {text:?}: {error}"),
                 Style::new().fg(Color::Red),
