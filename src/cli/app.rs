@@ -1,14 +1,12 @@
 //! `cablescope` with no subcommand, and `replay` without `--headless`: the bench app, started
 //! on a live source when one is asked for.
 
+use super::device_args::DeviceArgs;
 use super::globals::Globals;
 use super::replay::ReplayArgs;
 use crate::session::FeedTarget;
 use crate::stream::demo::DEFAULT_RATE;
-use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, PortDefaults, gauge_ports};
-use crate::stream::serial::DEFAULT_BAUD;
 use crate::tui::LiveSpec;
-use std::time::Duration;
 
 /// `--max-tension-n` and `--emit` before a subcommand are the app's: refused there (`stream`
 /// and `replay` take their own `--emit` after the subcommand).
@@ -23,12 +21,26 @@ pub fn refuse_app_options(cli: &super::args::Cli, subcommand: bool) -> Result<()
                 .into(),
         );
     }
+    if let Some(flag) = cli.device.port_options_given().first()
+        && subcommand
+    {
+        return Err(format!(
+            "{flag} before a subcommand is the bench app's: give it after stream \
+             (cablescope stream {flag} ...)"
+        ));
+    }
     Ok(())
 }
 
-/// The bench app with its options' profile, log folder and source, and the bars'
-/// full scale `max_tension_n` (N) when the operator gives one.
-pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Result<(), String> {
+/// The bench app with its options' profile, log folder and source (its ports opened as
+/// `device` says, as `stream` does; the port prompt's defaults too), and the bars' full scale
+/// `max_tension_n` (N) when the operator gives one.
+pub fn run(
+    g: &Globals,
+    max_tension_n: Option<f64>,
+    emit: Option<&str>,
+    device: &DeviceArgs,
+) -> Result<(), String> {
     let emit = emit.map(FeedTarget::parse).transpose()?;
     if emit == Some(FeedTarget::Stdout) {
         return Err(
@@ -46,34 +58,33 @@ pub fn run(g: &Globals, max_tension_n: Option<f64>, emit: Option<&str>) -> Resul
     if g.baud.is_some() && g.port.is_empty() {
         return Err("--baud is the baud rate of --port: add --port".into());
     }
-    let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
-    let live = match (g.demo, g.port.first()) {
+    if let Some(flag) = device.port_options_given().first()
+        && g.demo
+    {
+        return Err(format!("{flag} is of --port, not of --demo"));
+    }
+    // Checked whatever the source, so that a bad value is named before anything else.
+    let ports = device.port_options(g.baud)?;
+    let live = match (g.demo, g.port.is_empty()) {
         (true, _) => Some(LiveSpec::Demo {
             rate_hz: g.rate.unwrap_or(DEFAULT_RATE),
         }),
-        (false, Some(_)) if gauges => {
+        (false, false) => {
             let profile = super::profile(g.profile_or_default())?;
-            let defaults = PortDefaults {
-                baud: g.baud,
-                ..PortDefaults::default()
-            };
-            Some(LiveSpec::Gauges {
-                ports: gauge_ports(&g.port, &profile, defaults)?,
-                max_skew: Duration::from_secs_f64(DEFAULT_MAX_SKEW_MS / 1e3),
-            })
+            let source = device.port_source(&ports, &g.port, &profile)?;
+            Some(LiveSpec::of_source(source))
         }
-        (false, Some(path)) => Some(LiveSpec::Serial {
-            path: path.clone(),
-            baud: g.baud.unwrap_or(DEFAULT_BAUD),
-        }),
-        (false, None) => None,
+        (false, true) => None,
     };
     Ok(crate::tui::run(
         g.profile_or_default(),
         &g.log_dir_or_default(),
         live,
-        max_tension_n,
-        emit,
+        crate::tui::StartOptions {
+            max_tension_n,
+            emit,
+            ports,
+        },
     )?)
 }
 

@@ -32,6 +32,10 @@ pub struct Cli {
     /// estimate --json), to udp://HOST:PORT.
     #[arg(long)]
     pub emit: Option<String>,
+    /// The app's ports' device (as `stream` takes it): its format, framing, poll and, with a
+    /// gauge per channel, the largest skew; also the defaults of the port prompt (`s`).
+    #[command(flatten)]
+    pub device: super::device_args::DeviceArgs,
 }
 
 /// The subcommands.

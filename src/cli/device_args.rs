@@ -1,9 +1,13 @@
-//! The options of a port's device that only `stream` reads: its line format and, with a gauge
-//! per channel, how far apart one sample's readings may be.
+//! The options of a port's device that `stream` and the app both take (one definition,
+//! flattened in both): its line format, framing and poll and, with a gauge per channel, how
+//! far apart one sample's readings may be.
 
+use crate::model::Profile;
+use crate::stream::SourceSpec;
 use crate::stream::formats::DeviceFormat;
 use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, MAX_SKEW_RANGE_MS, PortDefaults};
 use crate::stream::serial::{Parity, parse_data_bits, parse_stop_bits};
+use crate::stream::spec::PortOptions;
 use std::time::Duration;
 
 /// `--format`, `--max-skew-ms`.
@@ -22,16 +26,16 @@ pub struct DeviceArgs {
     /// a port's own poll=MS overrides it.
     #[arg(long, allow_hyphen_values = true)]
     pub poll: Option<String>,
-    /// With a gauge per channel: data bits of every port, 5 to 8 (default: the format's,
-    /// a sylvac gauge 7, any other 8); a port's own bits=N overrides it.
+    /// Data bits of the port, or of every gauge's, 5 to 8 (default: the format's, a sylvac
+    /// gauge 7, any other 8); a gauge's own bits=N overrides it.
     #[arg(long, allow_hyphen_values = true)]
     pub data_bits: Option<String>,
-    /// With a gauge per channel: parity of every port, none, even or odd (default: the
-    /// format's, a sylvac gauge even, any other none); a port's own parity=P overrides it.
+    /// Parity of the port, or of every gauge's, none, even or odd (default: the format's, a
+    /// sylvac gauge even, any other none); a gauge's own parity=P overrides it.
     #[arg(long, allow_hyphen_values = true)]
     pub parity: Option<String>,
-    /// With a gauge per channel: stop bits of every port, 1 or 2 (default: the format's, a
-    /// sylvac gauge 2, any other 1); a port's own stop=N overrides it.
+    /// Stop bits of the port, or of every gauge's, 1 or 2 (default: the format's, a sylvac
+    /// gauge 2, any other 1); a gauge's own stop=N overrides it.
     #[arg(long, allow_hyphen_values = true)]
     pub stop_bits: Option<String>,
 }
@@ -62,13 +66,25 @@ impl DeviceArgs {
         [
             (self.max_skew_ms.is_some(), "--max-skew-ms"),
             (self.poll.is_some(), "--poll"),
-            (self.data_bits.is_some(), "--data-bits"),
-            (self.parity.is_some(), "--parity"),
-            (self.stop_bits.is_some(), "--stop-bits"),
         ]
         .into_iter()
         .filter_map(|(given, name)| given.then_some(name))
         .collect()
+    }
+
+    /// The options given that only a port takes (none of them the demo), by name.
+    pub fn port_options_given(&self) -> Vec<&'static str> {
+        let framing = [
+            (self.data_bits.is_some(), "--data-bits"),
+            (self.parity.is_some(), "--parity"),
+            (self.stop_bits.is_some(), "--stop-bits"),
+        ];
+        [(self.format.is_some(), "--format")]
+            .into_iter()
+            .chain(framing)
+            .filter_map(|(given, name)| given.then_some(name))
+            .chain(self.gauge_options_given())
+            .collect()
     }
 
     /// Every gauge's settings unless its port gives its own: `format`, `baud` and
@@ -106,6 +122,34 @@ impl DeviceArgs {
             parity,
             stop_bits,
         })
+    }
+
+    /// How `--port` is opened: every port's settings ([`DeviceArgs::port_defaults`] of
+    /// `--format` and `baud`) and `--max-skew-ms`, each refused in one line naming it.
+    pub fn port_options(&self, baud: Option<u32>) -> Result<PortOptions, String> {
+        Ok(PortOptions {
+            defaults: self.port_defaults(self.device_format()?, baud)?,
+            max_skew: self.max_skew()?,
+        })
+    }
+
+    /// The serial source of `ports` (`--port` as given, at least one) for `profile`, opened
+    /// as `options` say; the options of a gauge per channel given for one port of every
+    /// channel are refused.
+    pub fn port_source(
+        &self,
+        options: &PortOptions,
+        ports: &[String],
+        profile: &Profile,
+    ) -> Result<SourceSpec, String> {
+        let gauges = ports.len() > 1 || ports.iter().any(|p| p.contains('='));
+        if !gauges && let Some(flag) = self.gauge_options_given().first() {
+            return Err(format!(
+                "{flag} is for a gauge per channel (--port CH=PATH ...), not a port of every \
+                 channel"
+            ));
+        }
+        Ok(options.source(ports, profile)?)
     }
 
     /// `--max-skew-ms` (100 when not given), refused outside its range.

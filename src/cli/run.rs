@@ -152,7 +152,7 @@ fn dispatch(cli: &Cli) -> Result<(), String> {
             super::clean_up_on_signals()?;
             plot::run(args)
         }
-        None => app::run(top, cli.max_tension_n, cli.emit.as_deref()),
+        None => app::run(top, cli.max_tension_n, cli.emit.as_deref(), &cli.device),
     }
 }
 

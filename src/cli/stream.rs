@@ -12,9 +12,7 @@ use crate::session::{
     StreamCounts, TareKind,
 };
 use crate::stream::demo::DEFAULT_RATE;
-use crate::stream::gauges::gauge_ports;
 use crate::stream::ports::describe_all;
-use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::settings::{Remember, settings_path};
 use crate::stream::{SourceEvent, SourceHandle, SourceSpec};
 use std::collections::VecDeque;
@@ -62,50 +60,20 @@ pub struct StreamArgs {
 /// `cablescope stream`.
 pub fn run(g: &Globals, args: &StreamArgs) -> Result<(), String> {
     let mut profile = profile(g.profile_or_default())?;
-    let format = args.device.device_format()?;
     // Checked whatever the source, so that a bad value is named before anything else.
-    let defaults = args.device.port_defaults(format, g.baud)?;
-    let gauges = g.port.len() > 1 || g.port.iter().any(|p| p.contains('='));
+    let options = args.device.port_options(g.baud)?;
     let source = match (g.port.first(), g.demo) {
         (Some(_), true) => return Err("give either --port or --demo, not both".into()),
         (None, false) => return Err("give the source: --port PATH or --demo".into()),
         (Some(_), false) if g.rate.is_some() => {
             return Err("--rate is the rate of --demo; a port streams at its own rate".into());
         }
-        (Some(_), false) if gauges => SourceSpec::Gauges {
-            ports: gauge_ports(&g.port, &profile, defaults)?,
-            max_skew: args.device.max_skew()?,
-        },
-        (Some(path), false) => {
-            if let Some(flag) = args.device.gauge_options_given().first() {
-                return Err(format!(
-                    "{flag} is for a gauge per channel (--port CH=PATH ...); a port of every \
-                     channel opens 8N1"
-                ));
-            }
-            if format.one_reading() && profile.channels().len() > 1 {
-                return Err(format!(
-                    "--format {} sends one reading a line: give a port per channel (--port \
-                     d1=PATH --port d2=PATH ...)",
-                    format.name()
-                ));
-            }
-            SourceSpec::Serial {
-                path: path.clone(),
-                baud: g.baud.unwrap_or(DEFAULT_BAUD),
-                format,
-            }
-        }
+        (Some(_), false) => args.device.port_source(&options, &g.port, &profile)?,
         (None, true) => {
             if g.baud.is_some() {
                 return Err("--baud is the baud rate of --port, not of --demo".into());
             }
-            if let Some(flag) = args.device.format.as_ref().map(|_| "--format").or(args
-                .device
-                .gauge_options_given()
-                .first()
-                .copied())
-            {
+            if let Some(flag) = args.device.port_options_given().first() {
                 return Err(format!("{flag} is of --port, not of --demo"));
             }
             SourceSpec::Demo {

@@ -89,6 +89,22 @@ pub struct PortDefaults {
     pub stop_bits: Option<u8>,
 }
 
+impl PortDefaults {
+    /// The baud rate and framing these settings give, what they leave unsaid their format's
+    /// own ([`serial_defaults`]).
+    pub fn serial(&self) -> (u32, Framing) {
+        let (baud, framing) = serial_defaults(self.format);
+        (
+            self.baud.unwrap_or(baud),
+            Framing {
+                data_bits: self.data_bits.unwrap_or(framing.data_bits),
+                parity: self.parity.unwrap_or(framing.parity),
+                stop_bits: self.stop_bits.unwrap_or(framing.stop_bits),
+            },
+        )
+    }
+}
+
 /// The range of `--poll` and `poll=` \[ms\].
 pub const POLL_RANGE_MS: (f64, f64) = (1.0, 60_000.0);
 
@@ -134,11 +150,8 @@ pub fn gauge_ports(
         if path.is_empty() {
             return Err(refuse(PortProblem::NoPath(channel)));
         }
-        let mut format = defaults.format;
-        let mut baud = defaults.baud;
-        let (mut data_bits, mut parity, mut stop_bits) =
-            (defaults.data_bits, defaults.parity, defaults.stop_bits);
-        let mut poll = defaults.poll;
+        // The command line's settings, each overridden by the port's own.
+        let mut own = defaults;
         let mut by_dtr = false;
         for option in parts {
             let bad = |key: &'static str, text: &str| {
@@ -149,7 +162,7 @@ pub fn gauge_ports(
             };
             match option.trim().split_once('=') {
                 Some(("format", f)) => {
-                    format = DeviceFormat::parse(f)
+                    own.format = DeviceFormat::parse(f)
                         .map_err(|e| refuse(PortProblem::Format(Box::new(e))))?
                 }
                 Some(("baud", b)) => {
@@ -159,16 +172,16 @@ pub fn gauge_ports(
                         .map_err(|_| refuse(PortProblem::BaudNotANumber(b.to_string())))?;
                     super::serial::check_baud(given)
                         .map_err(|e| refuse(PortProblem::Baud(Box::new(e))))?;
-                    baud = Some(given);
+                    own.baud = Some(given);
                 }
                 Some(("bits", b)) => {
-                    data_bits = Some(parse_data_bits(b).ok_or_else(|| bad("bits", b))?);
+                    own.data_bits = Some(parse_data_bits(b).ok_or_else(|| bad("bits", b))?);
                 }
                 Some(("parity", p)) => {
-                    parity = Some(Parity::parse(p).ok_or_else(|| bad("parity", p))?)
+                    own.parity = Some(Parity::parse(p).ok_or_else(|| bad("parity", p))?)
                 }
                 Some(("stop", b)) => {
-                    stop_bits = Some(parse_stop_bits(b).ok_or_else(|| bad("stop", b))?);
+                    own.stop_bits = Some(parse_stop_bits(b).ok_or_else(|| bad("stop", b))?);
                 }
                 Some(("request", r)) => match r.trim().to_ascii_lowercase().as_str() {
                     "dtr" => by_dtr = true,
@@ -176,7 +189,7 @@ pub fn gauge_ports(
                     _ => return Err(bad("request", r)),
                 },
                 Some(("poll", ms)) => {
-                    poll = Some(
+                    own.poll = Some(
                         parse_poll_ms(ms)
                             .ok_or_else(|| refuse(PortProblem::Poll(ms.to_string())))?,
                     );
@@ -184,24 +197,20 @@ pub fn gauge_ports(
                 _ => return Err(refuse(PortProblem::Option(option.to_string()))),
             }
         }
-        if poll.is_some() && format.request().is_none() {
-            return Err(refuse(PortProblem::NotPolled(format.name())));
+        if own.poll.is_some() && own.format.request().is_none() {
+            return Err(refuse(PortProblem::NotPolled(own.format.name())));
         }
-        if by_dtr && (format != DeviceFormat::Sylvac || poll.is_none()) {
+        if by_dtr && (own.format != DeviceFormat::Sylvac || own.poll.is_none()) {
             return Err(refuse(PortProblem::DtrRequest));
         }
-        let (format_baud, format_framing) = serial_defaults(format);
+        let (baud, framing) = own.serial();
         let port = GaugePort {
             channel: kinds[k],
             path,
-            baud: baud.unwrap_or(format_baud),
-            format,
-            poll,
-            framing: Framing {
-                data_bits: data_bits.unwrap_or(format_framing.data_bits),
-                parity: parity.unwrap_or(format_framing.parity),
-                stop_bits: stop_bits.unwrap_or(format_framing.stop_bits),
-            },
+            baud,
+            format: own.format,
+            poll: own.poll,
+            framing,
             by_dtr,
         };
         if let Some(other) = ports.iter().find(|p| p.channel == port.channel) {

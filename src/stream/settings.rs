@@ -126,12 +126,17 @@ impl Settings {
     /// The ports of `source` (none for the demo).
     pub fn of_source(source: &SourceSpec) -> Option<Settings> {
         let ports = match source {
-            SourceSpec::Serial { path, baud, format } => vec![RememberedPort {
+            SourceSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => vec![RememberedPort {
                 channel: None,
                 path: path.clone(),
                 format: *format,
                 baud: *baud,
-                framing: Framing::EIGHT_N_ONE,
+                framing: *framing,
             }],
             SourceSpec::Gauges { ports, .. } => ports
                 .iter()
@@ -387,6 +392,35 @@ mod tests {
             std::env::temp_dir().join(format!("cablescope-settings-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
+    }
+
+    #[test]
+    fn a_single_port_is_remembered_with_the_framing_it_was_opened_with() {
+        let profile = crate::model::Profile::builtin("single-3").unwrap();
+        let options = crate::stream::spec::PortOptions {
+            defaults: crate::stream::gauges::PortDefaults {
+                baud: Some(9600),
+                data_bits: Some(7),
+                parity: Some(Parity::Odd),
+                stop_bits: Some(2),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let source = options.source(&["/dev/ttyACM0".into()], &profile).unwrap();
+        let settings = Settings::of_source(&source).unwrap();
+        let port = &settings.ports[0];
+        assert_eq!((port.baud, port.framing.label()), (9600, "7O2".to_string()));
+        assert_eq!(port.channel, None);
+        // What a port of every channel says nothing of is its format's: csv 115200 8N1.
+        let plain = crate::stream::spec::PortOptions::default()
+            .source(&["/dev/ttyACM0".into()], &profile)
+            .unwrap();
+        let port = &Settings::of_source(&plain).unwrap().ports[0];
+        assert_eq!(
+            (port.baud, port.framing.label()),
+            (115_200, "8N1".to_string())
+        );
     }
 
     fn two_gauges() -> Settings {

@@ -31,6 +31,14 @@ pub enum SourceError {
         /// What is wrong with it.
         problem: PortProblem,
     },
+    /// A format of one reading a line for a single port of a profile of several channels.
+    #[error(
+        "--format {0} sends one reading a line: give a port per channel (--port d1=PATH --port d2=PATH ...)"
+    )]
+    OneReading(&'static str),
+    /// No port given.
+    #[error("give the port: --port PATH, or --port CH=PATH per channel")]
+    NoPort,
     /// Channels of the profile no `--port` reads.
     #[error(
         "no port for {missing}: a sample needs every reading of the profile {profile} ({names}), give --port CH=PATH for each"

@@ -2,7 +2,7 @@
 
 use super::demo::{DemoGenerator, spawn_demo};
 use super::formats::DeviceFormat;
-use super::gauges::{GaugePort, spawn_gauges};
+use super::gauges::{DEFAULT_MAX_SKEW_MS, GaugePort, PortDefaults, gauge_ports, spawn_gauges};
 use super::protocol::LineLayout;
 use super::serial::{Buffered, Framing, Link, spawn_serial_as};
 use super::source::SourceHandle;
@@ -26,6 +26,56 @@ pub fn check_rate(rate_hz: f64) -> Result<(), SourceError> {
     }
 }
 
+/// How the ports of `--port` are opened, as the command line (or the app's port prompt)
+/// says: each port's settings unless it gives its own, and the largest skew of a gauge per
+/// channel's sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PortOptions {
+    /// Every port's format, baud, framing and poll unless it gives its own.
+    pub defaults: PortDefaults,
+    /// The widest spread of a sample's readings in time; a wider one is refused.
+    pub max_skew: std::time::Duration,
+}
+
+impl Default for PortOptions {
+    fn default() -> PortOptions {
+        PortOptions {
+            defaults: PortDefaults::default(),
+            max_skew: std::time::Duration::from_secs_f64(DEFAULT_MAX_SKEW_MS / 1e3),
+        }
+    }
+}
+
+impl PortOptions {
+    /// The serial source of `specs` (`--port` as given, at least one) for `profile`: a
+    /// gauge per channel (`d1=PATH`, or several), else one port of every channel at the
+    /// defaults' baud and framing (their format's where they say none).
+    pub fn source(&self, specs: &[String], profile: &Profile) -> Result<SourceSpec, SourceError> {
+        let gauges = specs.len() > 1 || specs.iter().any(|p| p.contains('='));
+        let path = match specs {
+            _ if gauges => {
+                return Ok(SourceSpec::Gauges {
+                    ports: gauge_ports(specs, profile, self.defaults)?,
+                    max_skew: self.max_skew,
+                });
+            }
+            [path] => path.trim().to_string(),
+            _ => return Err(SourceError::NoPort),
+        };
+        let format = self.defaults.format;
+        if format.one_reading() && profile.channels().len() > 1 {
+            return Err(SourceError::OneReading(format.name()));
+        }
+        let (baud, framing) = self.defaults.serial();
+        Ok(SourceSpec::Serial {
+            path,
+            baud,
+            format,
+            framing,
+        })
+    }
+}
+
 /// Where the samples come from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SourceSpec {
@@ -37,6 +87,8 @@ pub enum SourceSpec {
         baud: u32,
         /// The device's line format.
         format: DeviceFormat,
+        /// Data bits, parity and stop bits.
+        framing: Framing,
     },
     /// A gauge per channel, assembled into samples (readings at most `max_skew` apart).
     Gauges {
@@ -81,11 +133,16 @@ impl SourceSpec {
     pub fn spawn(&self, profile: &Profile) -> std::io::Result<SourceHandle> {
         self.check().map_err(std::io::Error::other)?;
         match self {
-            SourceSpec::Serial { path, baud, format } => {
+            SourceSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => {
                 let layout = LineLayout::for_profile(profile);
                 let link = Link {
                     baud: *baud,
-                    framing: Framing::EIGHT_N_ONE,
+                    framing: *framing,
                     buffered: Buffered::Keep,
                     poll: None,
                 };

@@ -107,6 +107,9 @@ pub struct AppOptions {
     /// The settings file the ports are remembered in and offered from (None: none, as in
     /// tests; the app's own is `crate::stream::settings::settings_path`).
     pub settings: Option<PathBuf>,
+    /// How the port prompt (`s`) opens ports unless its path line says otherwise (the
+    /// command line's `--format`, `--baud`, framing, `--poll`, `--max-skew-ms`).
+    pub ports: crate::stream::spec::PortOptions,
 }
 
 impl Default for AppOptions {
@@ -117,6 +120,7 @@ impl Default for AppOptions {
             source: "keyboard".to_string(),
             max_tension_n: None,
             settings: None,
+            ports: Default::default(),
         }
     }
 }

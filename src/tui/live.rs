@@ -70,12 +70,16 @@ pub enum LiveSpec {
         /// Samples per second.
         rate_hz: f64,
     },
-    /// A serial port.
+    /// A serial port of every channel.
     Serial {
         /// The port's path.
         path: String,
         /// Its baud rate.
         baud: u32,
+        /// The device's line format.
+        format: crate::stream::formats::DeviceFormat,
+        /// Data bits, parity and stop bits.
+        framing: crate::stream::serial::Framing,
     },
     /// A gauge per channel (`--port d1=PATH --port d2=PATH`), their readings assembled
     /// into samples at most `max_skew` apart.
@@ -95,6 +99,25 @@ pub enum LiveSpec {
 }
 
 impl LiveSpec {
+    /// The app's stream of the serial source `spec` (the demo at its rate).
+    pub fn of_source(spec: SourceSpec) -> LiveSpec {
+        match spec {
+            SourceSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => LiveSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            },
+            SourceSpec::Gauges { ports, max_skew } => LiveSpec::Gauges { ports, max_skew },
+            SourceSpec::Demo { rate_hz, .. } => LiveSpec::Demo { rate_hz },
+        }
+    }
+
     /// The `source` column: `demo`, the port path or the replayed file.
     pub fn label(&self) -> String {
         match self {
@@ -109,10 +132,16 @@ impl LiveSpec {
                 rate_hz: *rate_hz,
                 seed: 1,
             }),
-            LiveSpec::Serial { path, baud } => Some(SourceSpec::Serial {
-                format: crate::stream::formats::DeviceFormat::Csv,
+            LiveSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => Some(SourceSpec::Serial {
                 path: path.clone(),
                 baud: *baud,
+                format: *format,
+                framing: *framing,
             }),
             LiveSpec::Gauges { ports, max_skew } => Some(SourceSpec::Gauges {
                 ports: ports.clone(),

@@ -62,23 +62,34 @@ pub const FRAME: Duration = Duration::from_millis(33);
 /// How often a running source's channel is looked at when nothing else happens.
 const SOURCE_POLL: Duration = Duration::from_millis(10);
 
+/// What the app starts with besides its profile, log folder and source.
+#[derive(Debug, Clone, Default)]
+pub struct StartOptions {
+    /// The tension bars' full scale \[N\] (None: the profile's).
+    pub max_tension_n: Option<f64>,
+    /// The live feed out (`--emit`).
+    pub emit: Option<crate::session::FeedTarget>,
+    /// How the port prompt (`s`) opens ports unless told otherwise (`--format`, `--baud`,
+    /// `--data-bits`, `--parity`, `--stop-bits`, `--poll`, `--max-skew-ms`).
+    pub ports: crate::stream::spec::PortOptions,
+}
+
 /// Starts the app on the profile `profile_spec` (a file or a built-in name), logging to
-/// `log_dir`, streaming from `live` when given, the tension bars at full scale `max_tension_n`
-/// \[N\] when given (else the profile's). Returns when the operator quits; the
-/// terminal is restored on every exit, including a panic.
+/// `log_dir`, streaming from `live` when given, with `start`'s full scale of the tension bars,
+/// feed and port settings. Returns when the operator quits; the terminal is restored on every
+/// exit, including a panic.
 pub fn run(
     profile_spec: &str,
     log_dir: &Path,
     live: Option<LiveSpec>,
-    max_tension_n: Option<f64>,
-    emit: Option<crate::session::FeedTarget>,
+    start: StartOptions,
 ) -> Result<(), AppError> {
     let (profile, path) = Profile::resolve(profile_spec)?;
     let origin = match path {
         Some(p) => ProfileSource::File(p),
         None => ProfileSource::BuiltIn(profile.name.clone()),
     };
-    run_with(profile, origin, log_dir, live, max_tension_n, emit)
+    run_with(profile, origin, log_dir, live, start)
 }
 
 /// `cablescope replay LOG` in the app: the log's rows fed back at `speed` times their pace,
@@ -113,7 +124,13 @@ pub fn run_replay<E: std::fmt::Display>(
         log: log.to_path_buf(),
         speed,
     };
-    run_with(profile, origin, log_dir, Some(spec), None, None)
+    run_with(
+        profile,
+        origin,
+        log_dir,
+        Some(spec),
+        StartOptions::default(),
+    )
 }
 
 fn run_with(
@@ -121,13 +138,18 @@ fn run_with(
     origin: ProfileSource,
     log_dir: &Path,
     live: Option<LiveSpec>,
-    max_tension_n: Option<f64>,
-    emit: Option<crate::session::FeedTarget>,
+    start: StartOptions,
 ) -> Result<(), AppError> {
+    let StartOptions {
+        max_tension_n,
+        emit,
+        ports,
+    } = start;
     let options = AppOptions {
         log_dir: log_dir.to_path_buf(),
         max_tension_n,
         settings: crate::stream::settings::settings_path(),
+        ports,
         ..AppOptions::default()
     };
     let mut app = App::new(profile, origin, options, Box::new(SystemClock::new()))?;

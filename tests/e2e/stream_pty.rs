@@ -214,6 +214,27 @@ pub(crate) fn pty_at(link: &Path) -> (serialport::TTYPort, serialport::TTYPort) 
 }
 
 #[test]
+fn a_single_ports_framing_options_reach_the_port() {
+    use std::os::fd::AsRawFd;
+    let dir = TempDir::new("pty-framing");
+    let link = dir.path().join("device");
+    let (mut master, slave) = pty_at(&link);
+    let logs = dir.path().join("logs");
+    let extra = ["--samples", "20", "--data-bits", "7", "--parity", "even"];
+    let mut logger = logger(&link, &logs, &[&extra[..], &["--stop-bits", "2"]].concat());
+    logger.wait_for("connected", 1);
+    // A pseudo-terminal keeps 8 data bits and no parity whatever it is told; its stop bits
+    // are the port's as opened.
+    // SAFETY: tcgetattr on a descriptor the port owns, into a termios of its own.
+    let mut t: libc::termios = unsafe { std::mem::zeroed() };
+    assert_eq!(unsafe { libc::tcgetattr(slave.as_raw_fd(), &mut t) }, 0);
+    assert_ne!(t.c_cflag & libc::CSTOPB, 0, "opened with 2 stop bits");
+    write_lines(&mut master, &demo_lines(20, 3), 250.0);
+    assert!(logger.wait_exit().success(), "{:?}", logger.seen);
+    assert_eq!(session_rows(&logs).len(), 20);
+}
+
+#[test]
 fn a_well_formed_stream_logs_one_row_per_line_with_the_estimators_tensions() {
     let dir = TempDir::new("pty-good");
     let link = dir.path().join("device");

@@ -485,6 +485,8 @@ fn the_line_monitor_shows_a_port_of_every_channel_one_line_a_sample() {
         LiveSpec::Serial {
             path: "/tmp/fake-port".into(),
             baud: 115_200,
+            format: cablescope::stream::formats::DeviceFormat::Csv,
+            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
         },
     );
     crate::support::stream_sample(&mut app, 0, &[9.17, -4.48, -4.34], None);
@@ -495,4 +497,152 @@ fn the_line_monitor_shows_a_port_of_every_channel_one_line_a_sample() {
         s.contains("/tmp/fake-port  value d1=9.17 d2=-4.48 d3=-4.34"),
         "{s}"
     );
+}
+
+#[test]
+fn the_apps_command_line_takes_the_device_options_of_stream_with_their_meaning() {
+    use crate::support::run_cli;
+    let gauges = ["--port", "d1=/a", "--port", "d2=/b", "--port", "d3=/c"];
+    let with = |more: &[&'static str]| -> Vec<&'static str> { [&gauges[..], more].concat() };
+    for (args, says) in [
+        (
+            with(&["--max-skew-ms", "0"]),
+            "--max-skew-ms must be from 0.1 to 60000 ms (got 0)",
+        ),
+        (
+            with(&["--format", "morse"]),
+            "--format morse: unknown format",
+        ),
+        (
+            with(&["--poll", "100"]),
+            "a csv device sends on its own and has no request to poll it with",
+        ),
+        (
+            with(&["--data-bits", "9"]),
+            "--data-bits must be 5, 6, 7 or 8 (got 9)",
+        ),
+        (
+            vec!["--port", "/a", "--poll", "100"],
+            "--poll is for a gauge per channel (--port CH=PATH ...), not a port of every channel",
+        ),
+        (
+            vec!["--port", "/a", "--format", "mitutoyo"],
+            "--format mitutoyo sends one reading a line: give a port per channel",
+        ),
+        (
+            vec!["--demo", "--format", "csv"],
+            "--format is of --port, not of --demo",
+        ),
+        (
+            vec!["--parity", "even", "stream", "--demo"],
+            "--parity before a subcommand is the bench app's: give it after stream",
+        ),
+    ] {
+        let (code, out, err) = run_cli(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    // Taken: the app goes as far as asking for a terminal.
+    for args in [
+        with(&[
+            "--format",
+            "mitutoyo",
+            "--poll",
+            "100",
+            "--max-skew-ms",
+            "50",
+        ]),
+        vec![
+            "--port",
+            "/a",
+            "--data-bits",
+            "7",
+            "--parity",
+            "even",
+            "--stop-bits",
+            "2",
+        ],
+        vec!["--format", "sylvac", "--poll", "20"],
+    ] {
+        let (code, out, err) = run_cli(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains("needs a terminal"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn the_port_prompt_opens_ports_as_the_command_line_says_unless_its_line_says_otherwise() {
+    use cablescope::stream::formats::DeviceFormat;
+    use cablescope::stream::gauges::PortDefaults;
+    use cablescope::stream::serial::Parity;
+    use cablescope::stream::spec::PortOptions;
+    use std::time::Duration;
+    let dir = TempDir::new("gauges-options");
+    let ports = three_ports(dir.path());
+    let options = |format| PortOptions {
+        defaults: PortDefaults {
+            format,
+            poll: Some(Duration::from_millis(100)),
+            parity: Some(Parity::Odd),
+            ..PortDefaults::default()
+        },
+        max_skew: Duration::from_millis(50),
+    };
+    let mut app = crate::support::app_with(
+        "single-3",
+        cablescope::tui::AppOptions {
+            log_dir: dir.path().to_path_buf(),
+            profiles_dir: dir.path().join("no-profiles-here"),
+            ports: options(DeviceFormat::Mitutoyo),
+            ..Default::default()
+        },
+    );
+    open_prompt(&mut app);
+    type_text(
+        &mut app,
+        &format!(
+            "d1={} d2={},format=sylvac,poll=20 d3={}",
+            ports[0], ports[1], ports[2]
+        ),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    let Some(LiveSpec::Gauges {
+        ports: gauges,
+        max_skew,
+    }) = app.live().map(|l| l.spec().clone())
+    else {
+        panic!("{:?}", app.live().map(|l| l.spec()));
+    };
+    assert_eq!(max_skew, Duration::from_millis(50));
+    let got: Vec<(&str, u32, String, Option<Duration>)> = gauges
+        .iter()
+        .map(|g| (g.format.name(), g.baud, g.framing.label(), g.poll))
+        .collect();
+    let ms = |n| Some(Duration::from_millis(n));
+    assert_eq!(
+        got,
+        [
+            ("mitutoyo", 9600, "8O1".to_string(), ms(100)),
+            ("sylvac", 4800, "7O2".to_string(), ms(20)),
+            ("mitutoyo", 9600, "8O1".to_string(), ms(100)),
+        ]
+    );
+
+    // One port of every channel takes the command line's framing (its poll is a gauge's).
+    let mut app = crate::support::app_with(
+        "single-3",
+        cablescope::tui::AppOptions {
+            log_dir: dir.path().to_path_buf(),
+            ports: options(DeviceFormat::Csv),
+            ..Default::default()
+        },
+    );
+    open_prompt(&mut app);
+    type_text(&mut app, &ports[0]);
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    let Some(LiveSpec::Serial { framing, baud, .. }) = app.live().map(|l| l.spec().clone()) else {
+        panic!("{:?}", app.live().map(|l| l.spec()));
+    };
+    assert_eq!((baud, framing.label()), (115_200, "8O1".to_string()));
 }

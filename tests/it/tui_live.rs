@@ -164,6 +164,8 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
         LiveSpec::Serial {
             path: "/tmp/no-such-port".into(),
             baud: 115_200,
+            format: cablescope::stream::formats::DeviceFormat::Csv,
+            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
         },
     );
     let reading = [9.17, -4.48, -4.34];
@@ -221,6 +223,8 @@ fn a_disconnect_and_the_reconnect_show_in_the_header() {
         LiveSpec::Serial {
             path: "/tmp/fake-port".into(),
             baud: 115_200,
+            format: cablescope::stream::formats::DeviceFormat::Csv,
+            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
         },
     );
     app.handle(sample(1, &[9.17, -4.48, -4.34], None));
@@ -338,7 +342,9 @@ fn the_port_prompt_takes_a_typed_path_and_baud() {
         effects.source(),
         Some(&LiveSpec::Serial {
             path: "/tmp/cablescope-pty".into(),
-            baud: 9600
+            baud: 9600,
+            format: cablescope::stream::formats::DeviceFormat::Csv,
+            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
         })
     );
     assert_eq!(app.live().unwrap().label(), "/tmp/cablescope-pty");

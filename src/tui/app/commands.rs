@@ -314,7 +314,9 @@ impl App {
                     Some(ports) => ports::prompt_text(&ports),
                     None => (None, DEFAULT_BAUD),
                 };
-                self.mode = Mode::Ports(PortPrompt::new(path.as_deref(), baud));
+                let prompt =
+                    PortPrompt::new(path.as_deref(), baud).with_options(self.options.ports);
+                self.mode = Mode::Ports(prompt);
             }
             Command::Send => self.open_send(),
             Command::TareUnloaded => self.request_tare(TareKind::Unloaded),

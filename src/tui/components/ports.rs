@@ -10,9 +10,10 @@ use super::super::live::LiveSpec;
 use super::widgets::title;
 use super::window::{centered, path_tail};
 use crate::model::Profile;
-use crate::stream::gauges::{DEFAULT_MAX_SKEW_MS, PortDefaults, gauge_ports};
+use crate::stream::SourceSpec;
 use crate::stream::serial::DEFAULT_BAUD;
 use crate::stream::settings::{RememberedPort, Settings};
+use crate::stream::spec::PortOptions;
 use crate::tui::error::Refused;
 use crossterm::event::{KeyCode, KeyEvent};
 use ratatui::Frame;
@@ -52,8 +53,11 @@ pub struct PortPrompt {
     /// A path that does not exist yet, confirmed by a second Enter (a link that will appear).
     pub confirmed_missing: Option<String>,
     /// Whether the baud rate was typed: with a gauge per channel, a port without its own
-    /// `baud=` then takes it (else its format's own).
+    /// `baud=` then takes it (else the app's `--baud`, else its format's own).
     pub baud_typed: bool,
+    /// How the ports are opened unless the path line says otherwise: the app's `--format`,
+    /// `--baud`, `--data-bits`, `--parity`, `--stop-bits`, `--poll`, `--max-skew-ms`.
+    pub options: PortOptions,
 }
 
 /// What a key did to the prompt.
@@ -98,6 +102,7 @@ impl PortPrompt {
             .or_else(|| ports.first().cloned())
             .unwrap_or_default();
         PortPrompt {
+            options: PortOptions::default(),
             fresh: false,
             confirmed_missing: None,
             baud_typed: false,
@@ -110,6 +115,12 @@ impl PortPrompt {
             error: None,
         }
         .with_fresh_path()
+    }
+
+    /// The prompt opening the ports as `options` say, unless the path line says otherwise.
+    pub fn with_options(mut self, options: PortOptions) -> PortPrompt {
+        self.options = options;
+        self
     }
 
     fn with_fresh_path(mut self) -> PortPrompt {
@@ -202,18 +213,24 @@ impl PortPrompt {
             _ if baud.is_empty() && self.gauges() => None,
             _ => return Err(Refused::Baud(self.baud.clone())),
         };
-        let (ports, paths) = if self.gauges() {
-            let specs: Vec<String> = words.iter().map(|w| w.to_string()).collect();
-            let defaults = PortDefaults {
-                baud: baud.filter(|_| self.baud_typed),
-                ..PortDefaults::default()
-            };
-            let ports = gauge_ports(&specs, profile, defaults)
-                .map_err(|e| Refused::Ports(e.to_string()))?;
-            let paths = ports.iter().map(|p| p.path.clone()).collect();
-            (Some(ports), paths)
-        } else {
-            (None, vec![words[0].to_string()])
+        // A gauge per channel takes the baud line only when it was typed (a port's own
+        // `baud=` before it); one port of every channel always.
+        let baud = match self.gauges() {
+            true => baud.filter(|_| self.baud_typed),
+            false => baud.or(Some(DEFAULT_BAUD)),
+        };
+        let mut options = self.options;
+        options.defaults.baud = baud.or(options.defaults.baud);
+        let specs: Vec<String> = match self.gauges() {
+            true => words.iter().map(|w| w.to_string()).collect(),
+            false => vec![words[0].to_string()],
+        };
+        let source = options
+            .source(&specs, profile)
+            .map_err(|e| Refused::Ports(e.to_string()))?;
+        let paths: Vec<String> = match &source {
+            SourceSpec::Gauges { ports, .. } => ports.iter().map(|p| p.path.clone()).collect(),
+            other => vec![other.label()],
         };
         let text = words.join(" ");
         if let Some(missing) = paths.iter().find(|p| !std::path::Path::new(p).exists())
@@ -221,16 +238,7 @@ impl PortPrompt {
         {
             return Err(Refused::Missing(missing.clone(), text));
         }
-        Ok(match ports {
-            Some(ports) => LiveSpec::Gauges {
-                ports,
-                max_skew: std::time::Duration::from_secs_f64(DEFAULT_MAX_SKEW_MS / 1e3),
-            },
-            None => LiveSpec::Serial {
-                path: text,
-                baud: baud.unwrap_or(DEFAULT_BAUD),
-            },
-        })
+        Ok(LiveSpec::of_source(source))
     }
 
     /// Whether the path line holds a gauge per channel (`d1=PATH`, or several words).
