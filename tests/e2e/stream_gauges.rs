@@ -13,7 +13,7 @@ use std::time::Duration;
 type Device = Reaped;
 
 /// Starts `fake-device` with `args`, keeping its link at `link`, and waits for the link.
-fn device(link: &Path, args: &[&str]) -> Device {
+pub(crate) fn device(link: &Path, args: &[&str]) -> Reaped {
     let child = spawn(
         Command::new(BIN)
             .arg("fake-device")

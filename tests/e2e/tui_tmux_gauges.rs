@@ -133,3 +133,51 @@ fn three_gauges_in_the_app_one_unplugged_and_replugged_and_the_ports_remembered(
     let screen = tmux.wait_for("Serial port", Duration::from_secs(10));
     assert!(screen.contains("format=mitutoyo"), "{screen}");
 }
+
+#[test]
+fn the_app_takes_streams_format_and_poll_options_for_polled_gauges() {
+    let dir = TempDir::new("tmux-polled");
+    let links: Vec<PathBuf> = (1..=3)
+        .map(|j| dir.path().join(format!("polled{j}")))
+        .collect();
+    // Mitutoyo gauges in virtual-COM mode: silent until asked with `1` CR.
+    let _devices: Vec<_> = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| {
+            let channel = format!("d{}", j + 1);
+            crate::stream_gauges::device(
+                l,
+                &["--format", "mitutoyo", "--channel", &channel, "--polled"],
+            )
+        })
+        .collect();
+    let ports: String = links
+        .iter()
+        .enumerate()
+        .map(|(j, l)| format!(" --port 'd{}={}'", j + 1, l.display()))
+        .collect();
+    let command = format!(
+        "XDG_CONFIG_HOME='{}' '{}'{ports} --format mitutoyo --poll 50 --max-skew-ms 100 \
+         --log-dir '{}'; echo \"EXIT=$?\"; sleep 120",
+        dir.path().join("config").display(),
+        env!("CARGO_BIN_EXE_cablescope"),
+        dir.path().join("logs").display()
+    );
+    let tmux = Tmux::start("polled", dir.path(), 100, 30, &command);
+    tmux.wait_until(
+        "three polled gauges live and estimated",
+        Duration::from_secs(30),
+        |s| s.contains("d1 live, d2 live, d3 live") && s.contains("converged"),
+    );
+    tmux.keys(&["q"]);
+    let after = tmux.wait_for("EXIT=", Duration::from_secs(10));
+    assert!(after.contains("EXIT=0"), "{after}");
+    let rows = read_csv(&logs_in(&dir.path().join("logs"))[0]);
+    assert!(!rows.is_empty());
+    assert!(
+        rows.iter().all(|r| r["source"].contains("d1=")),
+        "{:?}",
+        rows[0]
+    );
+}
