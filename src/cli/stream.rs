@@ -339,10 +339,18 @@ fn handle(
             line_no,
             bytes,
             error,
+            channel,
         } => {
             pipeline.counts.bad_lines += 1;
+            let from = channel.map(|c| c.name());
             errors
-                .write(*received, *line_no, &error.to_string(), bytes)
+                .write_from(
+                    *received,
+                    from.as_deref(),
+                    *line_no,
+                    &error.to_string(),
+                    bytes,
+                )
                 .map_err(|e| format!("{}: {e}", errors.path().display()))?;
         }
         SourceEvent::Connected(what) => note(&format!("cablescope: {what}: connected")),

@@ -50,10 +50,24 @@ impl ErrorsLog {
         error: &str,
         bytes: &[u8],
     ) -> std::io::Result<()> {
+        self.write_from(received, None, line_no, error, bytes)
+    }
+
+    /// [`ErrorsLog::write`] of a line of the gauge of channel `from` (when it is one of
+    /// several): `... d2 line 7: <error>: "<escaped bytes>"`.
+    pub fn write_from(
+        &mut self,
+        received: OffsetDateTime,
+        from: Option<&str>,
+        line_no: u64,
+        error: &str,
+        bytes: &[u8],
+    ) -> std::io::Result<()> {
         // The message quotes the line too: escaped like the bytes, so `cat` of the log
         // never drives the terminal.
+        let from = from.map_or_else(String::new, |f| format!("{} ", escape_bytes(f.as_bytes())));
         let line = format!(
-            "{} line {line_no}: {}: \"{}\"\n",
+            "{} {from}line {line_no}: {}: \"{}\"\n",
             timestamp_rfc3339(received),
             escape_bytes(error.as_bytes()),
             escape_bytes(bytes)
@@ -94,6 +108,31 @@ pub fn escape_bytes(bytes: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_gauges_line_is_named_by_its_channel_before_its_number() {
+        let dir =
+            std::env::temp_dir().join(format!("cablescope-errors-from-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut log = ErrorsLog::create(&dir.join("session-x.csv")).unwrap();
+        let at = OffsetDateTime::UNIX_EPOCH;
+        log.write_from(
+            at,
+            Some("d2"),
+            7,
+            "device error: Mitutoyo status B",
+            b"01B+0000.000",
+        )
+        .unwrap();
+        log.write(at, 8, "not UTF-8", b"\xff").unwrap();
+        let text = std::fs::read_to_string(log.path()).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(
+            text,
+            "1970-01-01T00:00:00.000Z d2 line 7: device error: Mitutoyo status B: \"01B+0000.000\"\n\
+             1970-01-01T00:00:00.000Z line 8: not UTF-8: \"\\xff\"\n"
+        );
+    }
 
     #[test]
     fn escape_keeps_text_readable() {

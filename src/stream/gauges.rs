@@ -378,16 +378,14 @@ impl<'a> Assembler<'a> {
                 line_no,
                 bytes,
                 error,
-            } => {
-                let mut tagged = format!("[{name} line {line_no}] ").into_bytes();
-                tagged.extend_from_slice(&bytes);
-                Some(SourceEvent::BadLine {
-                    received,
-                    line_no,
-                    bytes: tagged,
-                    error,
-                })
-            }
+                ..
+            } => Some(SourceEvent::BadLine {
+                received,
+                line_no,
+                bytes,
+                error,
+                channel: Some(self.ports[k].channel),
+            }),
             SourceEvent::Connected(what) => {
                 if let Link::Out { since, .. } = self.links[k] {
                     self.set_link(
@@ -481,6 +479,7 @@ impl<'a> Assembler<'a> {
                     first: self.ports[first].channel.name(),
                     last: self.ports[last].channel.name(),
                 },
+                channel: None,
             });
         }
         Some(SourceEvent::Sample {
@@ -683,6 +682,34 @@ mod tests {
             ]
         );
         assert_eq!(a.samples, 2);
+    }
+
+    #[test]
+    fn a_gauges_bad_line_says_its_channel_in_a_field_of_its_own_its_bytes_as_sent() {
+        let ports = three_gauges();
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), PortBoard::default());
+        let mut out = Vec::new();
+        let bad = SourceEvent::BadLine {
+            received: OffsetDateTime::UNIX_EPOCH,
+            line_no: 7,
+            bytes: b"01B+0000.000".to_vec(),
+            error: LineError::Device("Mitutoyo status B".into()),
+            channel: None,
+        };
+        a.take(1, bad, &mut out);
+        let [
+            SourceEvent::BadLine {
+                line_no,
+                bytes,
+                channel,
+                ..
+            },
+        ] = out.as_slice()
+        else {
+            panic!("{out:?}")
+        };
+        assert_eq!((*line_no, bytes.as_slice()), (7, &b"01B+0000.000"[..]));
+        assert_eq!(*channel, Some(ChannelKind::Sensing(1)));
     }
 
     #[test]

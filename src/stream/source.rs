@@ -6,6 +6,7 @@ use super::control::{CommandError, PortCommand, PortControl};
 use super::formats::DeviceFormat;
 use super::ports::{PortBoard, PortState};
 use super::protocol::{Frame, LineError, LineFramer, LineLayout, Parsed};
+use crate::model::ChannelKind;
 use crate::session::Sample;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -43,6 +44,9 @@ pub enum SourceEvent {
         bytes: Vec<u8>,
         /// Why it is not a sample.
         error: LineError,
+        /// The channel of the gauge that sent it, with a gauge per channel (None: the line of
+        /// a port of every channel, or a refusal of several gauges' readings).
+        channel: Option<ChannelKind>,
     },
     /// The source is delivering (the port path, `demo`, or the replayed file).
     Connected(String),
@@ -257,6 +261,7 @@ impl LineReader {
                         line_no: *line_no,
                         bytes,
                         error,
+                        channel: None,
                     }),
                 },
                 Frame::TooLong { start, length } => Some(SourceEvent::BadLine {
@@ -264,6 +269,7 @@ impl LineReader {
                     line_no: *line_no,
                     bytes: start,
                     error: LineError::TooLong(length),
+                    channel: None,
                 }),
             };
             events.extend(event);

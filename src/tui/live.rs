@@ -405,10 +405,7 @@ impl Live {
         readings.sort();
         for (at, j) in readings {
             let name = self.names.get(j).cloned().unwrap_or_default();
-            let from = match self.ports.iter().find(|p| p.channel == name) {
-                Some(p) => format!("{name} {}", p.path),
-                None => name,
-            };
+            let from = self.gauge_from(&name);
             self.monitored(MonitorLine {
                 received: at,
                 from,
@@ -417,31 +414,32 @@ impl Live {
         }
     }
 
-    /// Lists a line that is not a reading (`device` when the device said so).
+    /// Where a gauge's line came from, as the monitor lists it: `d2 /dev/ttyUSB1`.
+    fn gauge_from(&self, name: &str) -> String {
+        if let Some(p) = self.ports.iter().find(|p| p.channel == name) {
+            return format!("{name} {}", p.path);
+        }
+        let listed = self.command_ports().into_iter().find(|p| {
+            p.split_once(' ')
+                .is_some_and(|(channel, _)| channel == name)
+        });
+        listed.unwrap_or_else(|| name.to_string())
+    }
+
+    /// Lists a line that is not a reading (`device` when the device said so), of the gauge
+    /// of channel `channel` when it is one of several.
     pub fn monitor_bad(
         &mut self,
         received: OffsetDateTime,
+        channel: Option<&str>,
         error: &str,
         bytes: &[u8],
         device: bool,
     ) {
         let text = String::from_utf8_lossy(bytes).into_owned();
-        // A gauge's bad line comes tagged `[d2 line 5] ` by the source that assembles them.
-        let (from, text) = match text
-            .strip_prefix('[')
-            .and_then(|t| t.split_once("] "))
-            .and_then(|(tag, rest)| {
-                tag.split_once(" line ")
-                    .map(|(ch, _)| (ch.to_string(), rest))
-            }) {
-            Some((channel, rest)) => {
-                let from = match self.ports.iter().find(|p| p.channel == channel) {
-                    Some(p) => format!("{channel} {}", p.path),
-                    None => channel,
-                };
-                (from, rest.to_string())
-            }
-            None => (self.label(), text),
+        let from = match channel {
+            Some(name) => self.gauge_from(name),
+            None => self.label(),
         };
         let read = if device {
             LineRead::DeviceError(error.to_string())
@@ -628,15 +626,18 @@ impl Live {
         self.recent.len()
     }
 
-    /// Records a bad line: counted, listed, and written to the errors log beside `csv`.
+    /// Records a bad line (`line`: the channel of the gauge that sent it when it is one of
+    /// several, and its number): counted, listed, and written to the errors log beside
+    /// `csv`.
     pub fn bad_line(
         &mut self,
         csv: Option<&Path>,
         received: OffsetDateTime,
-        line_no: u64,
+        line: (Option<&str>, u64),
         error: &str,
         bytes: &[u8],
     ) {
+        let (from, line_no) = line;
         self.pipeline.counts.bad_lines += 1;
         self.recent_bad.push_back(BadLine {
             line_no,
@@ -655,7 +656,7 @@ impl Live {
         }
         if let Some(log) = &mut self.errors {
             self.errors_error = log
-                .write(received, line_no, error, bytes)
+                .write_from(received, from, line_no, error, bytes)
                 .err()
                 .map(|e| format!("{}: {e}", log.path().display()));
         }

@@ -424,8 +424,9 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
             "--stop-bits must be 1 or 2 (got 3)",
         ),
         (
-            vec!["stream", "--port", "/dev/a", "--parity", "even"],
-            "--parity is for a gauge per channel",
+            // A single port takes the framing options (stream_pty), not a gauge's poll.
+            vec!["stream", "--port", "/dev/a", "--poll", "100"],
+            "--poll is for a gauge per channel",
         ),
         (
             vec!["stream", "--demo", "--stop-bits", "2"],
@@ -445,8 +446,9 @@ fn wrong_combinations_of_ports_and_formats_are_refused_in_one_line() {
             "unexpected argument '--format'",
         ),
         (
+            // The app takes stream's device options (tui_gauges), not for the demo.
             vec!["--demo", "--format", "sylvac"],
-            "unexpected argument '--format'",
+            "--format is of --port, not of --demo",
         ),
     ] {
         let (code, out, err) = run_cli(&args);

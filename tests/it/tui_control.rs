@@ -421,6 +421,7 @@ fn a_device_for_the_wrong_profile_turns_the_header_red_and_says_why() {
                 got: 3,
                 names: "d1..d6".into(),
             },
+            channel: None,
         }));
     }
     app.process_source(None);

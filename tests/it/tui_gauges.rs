@@ -392,7 +392,8 @@ fn the_help_says_how_to_type_several_ports() {
     }
 }
 
-fn bad_line(app: &mut App, k: i64, bytes: &[u8], error: LineError) {
+/// A bad line of the gauge of channel `channel` (sensing, 0-based), as the source gives it.
+fn bad_line(app: &mut App, k: i64, channel: usize, bytes: &[u8], error: LineError) {
     let received = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap()
         + time::Duration::milliseconds(400 * k);
     app.handle(Event::Source(SourceEvent::BadLine {
@@ -400,6 +401,7 @@ fn bad_line(app: &mut App, k: i64, bytes: &[u8], error: LineError) {
         line_no: k as u64 + 1,
         bytes: bytes.to_vec(),
         error,
+        channel: Some(cablescope::model::ChannelKind::Sensing(channel)),
     }));
     app.process_source(None);
 }
@@ -425,13 +427,15 @@ fn the_line_monitor_lists_every_line_with_its_time_port_and_how_it_was_read() {
     bad_line(
         &mut app,
         1,
-        b"[d2 line 7] 01B+0000.000",
+        1,
+        b"01B+0000.000",
         LineError::Device("Mitutoyo status B".into()),
     );
     bad_line(
         &mut app,
         2,
-        b"[d3 line 8] 01A+00x0.000",
+        2,
+        b"01A+00x0.000",
         LineError::NotANumber {
             field: 1,
             text: "01A+00x0.000".into(),

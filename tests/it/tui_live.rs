@@ -52,6 +52,7 @@ fn bad(line_no: u64) -> Event {
             got: 2,
             names: "d1..d3".into(),
         },
+        channel: None,
     })
 }
 

@@ -491,6 +491,7 @@ impl App {
                 line_no,
                 bytes,
                 error,
+                channel,
             } => {
                 let csv = self.open_log(received).ok().map(|l| l.path().to_path_buf());
                 let wrong = match &error {
@@ -502,15 +503,17 @@ impl App {
                 };
                 if let Some(live) = &mut self.live {
                     let device = matches!(error, LineError::Device(_));
-                    live.monitor_bad(received, &error.to_string(), &bytes, device);
-                    live.judge_bad(wrong);
-                    live.bad_line(
-                        csv.as_deref(),
+                    let from = channel.map(|c| c.name());
+                    live.monitor_bad(
                         received,
-                        line_no,
+                        from.as_deref(),
                         &error.to_string(),
                         &bytes,
+                        device,
                     );
+                    live.judge_bad(wrong);
+                    let line = (from.as_deref(), line_no);
+                    live.bad_line(csv.as_deref(), received, line, &error.to_string(), &bytes);
                 }
             }
             SourceEvent::Connected(what) => {
