@@ -8,7 +8,7 @@ use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
 use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::super::live::LiveSpec;
 use super::widgets::title;
-use super::window::{centered, path_tail};
+use super::window::{centered, list_line, path_tail};
 use crate::model::Profile;
 use crate::stream::SourceSpec;
 use crate::stream::serial::DEFAULT_BAUD;
@@ -364,13 +364,7 @@ impl PortPrompt {
             .skip(first)
             .take(usize::from(listed))
         {
-            lines.push(if prompt.selected == Some(k) {
-                Line::from(format!("> {port}"))
-                    .fg(Color::Black)
-                    .bg(Color::Yellow)
-            } else {
-                Line::from(format!("  {port}"))
-            });
+            lines.push(list_line(port, prompt.selected == Some(k)));
         }
         lines.push(Line::from(""));
         let field = |label: &'static str, text: &str, on: bool| {

@@ -6,9 +6,9 @@
 use super::super::keys::{BACK_TAB, BACKSPACE, DOWN, ENTER, ESC, TAB, UP};
 use super::super::keys::{Key, KeyRow, KeyTable, plain};
 use super::widgets::title;
-use super::window::centered;
+use super::window::{PathEdit, centered, edit_path, list_line, path_tail};
 use crate::stream::control::{ModemLine, on_off, unescape};
-use crossterm::event::{KeyCode, KeyEvent};
+use crossterm::event::KeyEvent;
 use ratatui::Frame;
 use ratatui::layout::{Position, Rect};
 use ratatui::style::{Color, Style, Stylize};
@@ -90,18 +90,13 @@ impl SendPrompt {
             }
             Command::Next => self.port = (self.port + 1) % n,
             Command::Previous => self.port = (self.port + n - 1) % n,
-            Command::Delete => {
-                self.text.pop();
-                self.error = None;
-            }
-            Command::Clear => {
-                self.text.clear();
-                self.error = None;
-            }
-            Command::Type => {
-                if let KeyCode::Char(c) = key.code {
-                    self.text.push(c);
-                }
+            Command::Delete | Command::Clear | Command::Type => {
+                let edit = match command {
+                    Command::Delete => PathEdit::Delete,
+                    Command::Clear => PathEdit::Clear,
+                    _ => PathEdit::Type,
+                };
+                edit_path(&mut self.text, edit, key);
                 self.error = None;
             }
         }
@@ -187,18 +182,10 @@ impl SendPrompt {
         for (k, port) in self.ports.iter().enumerate().skip(first).take(listed) {
             let [dtr, rts] = lines_of(k);
             let text = format!("{port}  DTR {}  RTS {}", level(dtr), level(rts));
-            lines.push(if k == self.port {
-                Line::from(format!("> {text}"))
-                    .fg(Color::Black)
-                    .bg(Color::Yellow)
-            } else {
-                Line::from(format!("  {text}"))
-            });
+            lines.push(list_line(&text, k == self.port));
         }
         lines.push(Line::from(""));
-        let room = usize::from(inner.width).saturating_sub(7);
-        let chars: Vec<char> = self.text.chars().collect();
-        let shown: String = chars[chars.len().saturating_sub(room)..].iter().collect();
+        let shown = path_tail(&self.text, inner.width);
         let text_row = lines.len();
         lines.push(Line::from(vec![
             Span::raw("text  "),
@@ -223,7 +210,7 @@ impl SendPrompt {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crossterm::event::KeyModifiers;
+    use crossterm::event::{KeyCode, KeyModifiers};
 
     fn press(p: &mut SendPrompt, code: KeyCode, modifiers: KeyModifiers) -> SendAction {
         p.key(KeyEvent::new(code, modifiers))

@@ -59,6 +59,17 @@ pub fn path_tail(path: &str, inner_width: u16) -> String {
     chars[chars.len().saturating_sub(room)..].iter().collect()
 }
 
+/// One item of a list in a prompt: `> item` highlighted when `selected`, else `  item`.
+pub fn list_line(item: &str, selected: bool) -> Line<'static> {
+    if selected {
+        Line::from(format!("> {item}"))
+            .fg(Color::Black)
+            .bg(Color::Yellow)
+    } else {
+        Line::from(format!("  {item}"))
+    }
+}
+
 /// A `width` x `height` rectangle in the middle of `area`, never larger than it.
 pub fn centered(area: Rect, width: u16, height: u16) -> Rect {
     let w = width.min(area.width);
