@@ -22,6 +22,12 @@ use time::OffsetDateTime;
 /// The default `--max-skew-ms`.
 pub const DEFAULT_MAX_SKEW_MS: f64 = 100.0;
 
+/// How long an open gauge that is not polled may send nothing before it is shown silent:
+/// ten times the largest skew (one second at the default 100 ms), at least 1 s.
+pub fn silence_after(max_skew: Duration) -> Duration {
+    (max_skew * 10).max(Duration::from_secs(1))
+}
+
 /// The range of `--max-skew-ms`.
 pub const MAX_SKEW_RANGE_MS: (f64, f64) = (0.1, 60_000.0);
 
@@ -311,6 +317,9 @@ struct Assembler<'a> {
     links: Vec<Link>,
     board: PortBoard,
     samples: u64,
+    /// When each gauge was last heard from (a reading, a bad line, its port opening), and at
+    /// what wall time; None while its port is not open.
+    heard: Vec<Option<(std::time::Instant, OffsetDateTime)>>,
 }
 
 impl<'a> Assembler<'a> {
@@ -322,6 +331,29 @@ impl<'a> Assembler<'a> {
             links: vec![Link::Opening; ports.len()],
             board,
             samples: 0,
+            heard: vec![None; ports.len()],
+        }
+    }
+
+    /// Shows silent each open gauge that is not polled and has sent nothing for longer than
+    /// [`silence_after`] by `now` (a polled one is reported by its requests going unanswered).
+    fn watch(&mut self, now: std::time::Instant) {
+        let after = silence_after(self.max_skew);
+        for k in 0..self.ports.len() {
+            let Some((at, wall)) = self.heard[k] else {
+                continue;
+            };
+            let quiet = self.ports[k].poll.is_none() && now.saturating_duration_since(at) > after;
+            if quiet && matches!(self.links[k], Link::Live | Link::Opening) {
+                self.set_link(k, Link::Silent { since: wall });
+            }
+        }
+    }
+
+    fn hear(&mut self, k: usize) {
+        self.heard[k] = Some((std::time::Instant::now(), OffsetDateTime::now_utc()));
+        if matches!(self.links[k], Link::Silent { .. }) {
+            self.set_link(k, Link::Live);
         }
     }
 
@@ -349,6 +381,7 @@ impl<'a> Assembler<'a> {
                     }
                 }
             }
+            self.watch(std::time::Instant::now());
             if idle && !outlet.sleep(Duration::from_millis(1)) {
                 return;
             }
@@ -365,6 +398,7 @@ impl<'a> Assembler<'a> {
                 let Some(&value) = sample.values.first() else {
                     return;
                 };
+                self.hear(k);
                 self.latest[k] = Some(Latest {
                     value,
                     received,
@@ -379,14 +413,18 @@ impl<'a> Assembler<'a> {
                 bytes,
                 error,
                 ..
-            } => Some(SourceEvent::BadLine {
-                received,
-                line_no,
-                bytes,
-                error,
-                channel: Some(self.ports[k].channel),
-            }),
+            } => {
+                self.hear(k);
+                Some(SourceEvent::BadLine {
+                    received,
+                    line_no,
+                    bytes,
+                    error,
+                    channel: Some(self.ports[k].channel),
+                })
+            }
             SourceEvent::Connected(what) => {
+                self.hear(k);
                 if let Link::Out { since, .. } = self.links[k] {
                     self.set_link(
                         k,
@@ -401,6 +439,7 @@ impl<'a> Assembler<'a> {
             SourceEvent::Disconnected(why) => {
                 // A reading from before the outage never joins one from after it.
                 self.latest[k] = None;
+                self.heard[k] = None;
                 if self.links[k].waited_for() {
                     self.set_link(
                         k,
@@ -682,6 +721,49 @@ mod tests {
             ]
         );
         assert_eq!(a.samples, 2);
+    }
+
+    #[test]
+    fn a_gauge_heard_from_for_longer_than_the_timeout_is_silent_until_it_reads_again() {
+        let ports = three_gauges();
+        let board = board_of(&ports);
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), board.clone());
+        assert_eq!(
+            silence_after(Duration::from_millis(100)),
+            Duration::from_secs(1)
+        );
+        assert_eq!(
+            silence_after(Duration::from_millis(500)),
+            Duration::from_secs(5)
+        );
+        let mut out = Vec::new();
+        for k in 0..3 {
+            a.take(k, SourceEvent::Connected(format!("g{k}")), &mut out);
+        }
+        let start = std::time::Instant::now();
+        a.watch(start + Duration::from_millis(900));
+        assert!(board.states().iter().all(|s| s.link == Link::Opening));
+        read(&mut a, 0, 0, 1.0);
+        read(&mut a, 2, 0, 3.0);
+        // d2 last heard from 2 s ago (its port opening), the others just now.
+        let long_ago = std::time::Instant::now().checked_sub(Duration::from_secs(2));
+        a.heard[1] = long_ago.map(|t| (t, OffsetDateTime::UNIX_EPOCH));
+        a.watch(std::time::Instant::now());
+        let states = board.states();
+        assert_eq!(states[0].link, Link::Live);
+        assert!(
+            states[1].describe() == "d2 silent since 00:00:00 UTC",
+            "{}",
+            describe_all(&states)
+        );
+        assert!(states[1].link.waited_for(), "samples still wait for it");
+        assert!(read(&mut a, 0, 10, 1.1).is_empty(), "nothing mixed");
+        assert_eq!(values(&read(&mut a, 1, 20, 2.0)), ["[1.1, 2.0, 3.0]"]);
+        assert_eq!(board.states()[1].link, Link::Live);
+        // An out gauge is out, not silent.
+        a.take(2, SourceEvent::Disconnected("c: gone".into()), &mut out);
+        a.watch(std::time::Instant::now() + Duration::from_secs(60));
+        assert!(matches!(board.states()[2].link, Link::Out { .. }));
     }
 
     #[test]

@@ -12,6 +12,13 @@ pub enum Link {
     Opening,
     /// Delivering readings: every sample has one of them.
     Live,
+    /// Open, not polled, and nothing heard from it for longer than the silence timeout
+    /// (`gauges::silence_after`): samples still wait for its next reading (none of its old
+    /// ones is mixed with newer ones of the others).
+    Silent {
+        /// When it was last heard from.
+        since: OffsetDateTime,
+    },
     /// Unplugged, not openable, or reconnected without a reading yet: samples are made
     /// without it (and not estimated) until its next reading.
     Out {
@@ -25,7 +32,7 @@ pub enum Link {
 impl Link {
     /// Whether a sample waits for this port's reading (it is not out).
     pub fn waited_for(&self) -> bool {
-        matches!(self, Link::Opening | Link::Live)
+        matches!(self, Link::Opening | Link::Live | Link::Silent { .. })
     }
 }
 
@@ -41,25 +48,27 @@ pub struct PortState {
 }
 
 impl PortState {
-    /// `d2 live`, `d2 opening`, `d2 OUT since 14:05:09 UTC` (`, reconnected` once the port
-    /// is open again before its first reading).
+    /// `d2 live`, `d2 opening`, `d2 silent since 14:05:09 UTC`, `d2 OUT since 14:05:09 UTC`
+    /// (`, reconnected` once the port is open again before its first reading).
     pub fn describe(&self) -> String {
         match &self.link {
             Link::Opening => format!("{} opening", self.channel),
             Link::Live => format!("{} live", self.channel),
-            Link::Out { since, reconnected } => {
-                let t = since.to_offset(time::UtcOffset::UTC);
-                format!(
-                    "{} OUT since {:02}:{:02}:{:02} UTC{}",
-                    self.channel,
-                    t.hour(),
-                    t.minute(),
-                    t.second(),
-                    if *reconnected { ", reconnected" } else { "" }
-                )
-            }
+            Link::Silent { since } => format!("{} silent since {} UTC", self.channel, hms(*since)),
+            Link::Out { since, reconnected } => format!(
+                "{} OUT since {} UTC{}",
+                self.channel,
+                hms(*since),
+                if *reconnected { ", reconnected" } else { "" }
+            ),
         }
     }
+}
+
+/// `14:05:09` of `t` in UTC.
+pub fn hms(t: OffsetDateTime) -> String {
+    let t = t.to_offset(time::UtcOffset::UTC);
+    format!("{:02}:{:02}:{:02}", t.hour(), t.minute(), t.second())
 }
 
 /// Every port's state, in the order of the profile's channels: `d1 live, d2 OUT since ...`.

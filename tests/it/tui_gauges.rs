@@ -148,6 +148,16 @@ fn the_port_prompt_refuses_a_channel_twice_and_a_missing_one_in_one_line() {
     }
 }
 
+/// [`connect_three`], the three ports live.
+fn connect_three_live(app: &mut App, ports: &[String]) {
+    connect_three(app, ports);
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Live),
+        state("d3", Link::Live),
+    ]);
+}
+
 fn state(channel: &str, link: Link) -> PortState {
     PortState {
         channel: channel.into(),
@@ -181,12 +191,7 @@ fn an_unplugged_gauge_is_named_in_the_header_and_its_rows_are_not_estimated() {
     let dir = TempDir::new("gauges-out");
     let ports = three_ports(dir.path());
     let mut app = app("single-3", dir.path());
-    connect_three(&mut app, &ports);
-    app.set_ports(vec![
-        state("d1", Link::Live),
-        state("d2", Link::Live),
-        state("d3", Link::Live),
-    ]);
+    connect_three_live(&mut app, &ports);
     let reading = [9.17, -4.48, -4.34];
     gauge_sample(&mut app, 0, reading);
     for (w, h) in SIZES {
@@ -417,12 +422,7 @@ fn the_line_monitor_lists_every_line_with_its_time_port_and_how_it_was_read() {
     assert!(screen(&app, 100, 30).contains("no stream: start with --demo"));
     press(&mut app, KeyCode::Esc);
 
-    connect_three(&mut app, &ports);
-    app.set_ports(vec![
-        state("d1", Link::Live),
-        state("d2", Link::Live),
-        state("d3", Link::Live),
-    ]);
+    connect_three_live(&mut app, &ports);
     gauge_sample(&mut app, 0, [9.17, -4.48, -4.34]);
     bad_line(
         &mut app,
@@ -649,4 +649,33 @@ fn the_port_prompt_opens_ports_as_the_command_line_says_unless_its_line_says_oth
         panic!("{:?}", app.live().map(|l| l.spec()));
     };
     assert_eq!((baud, framing.label()), (115_200, "8O1".to_string()));
+}
+
+#[test]
+fn a_silent_gauge_is_named_in_the_header_and_the_message_log() {
+    let dir = TempDir::new("gauges-silent");
+    let ports = three_ports(dir.path());
+    let mut app = app("single-3", dir.path());
+    connect_three_live(&mut app, &ports);
+    let since = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap();
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Silent { since }),
+        state("d3", Link::Live),
+    ]);
+    for (w, h) in SIZES[1..].iter().copied() {
+        let s = screen(&app, w, h);
+        assert!(
+            s.contains("d2 silent since 14:05:09 UTC") || s.contains("d2 silent 14:05:09"),
+            "{w}x{h}:\n{s}"
+        );
+    }
+    assert!(
+        messages(&app).iter().any(|m| m
+            == "d2 silent since 14:05:09 UTC (/dev/gauge-d2): nothing received; the samples \
+                wait for its next reading"),
+        "{:?}",
+        messages(&app)
+    );
+    assert!(app.stale_since().is_none(), "a silent gauge is not out");
 }

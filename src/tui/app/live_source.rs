@@ -250,6 +250,14 @@ impl App {
                         state.path
                     ),
                 ),
+                PortLink::Silent { .. } => self.say(
+                    Level::Warning,
+                    format!(
+                        "{} ({}): nothing received; the samples wait for its next reading",
+                        state.describe(),
+                        state.path
+                    ),
+                ),
                 PortLink::Live if was_out => self.say(
                     Level::Info,
                     format!("{} ({}) reads again", state.describe(), state.path),

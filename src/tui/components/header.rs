@@ -11,7 +11,7 @@ use super::widgets::labelled;
 use crate::estimate::uncertainty::FIT_TEST_ALPHA;
 use crate::estimate::{Estimate, Quality, SlackChoice};
 use crate::stream::control::on_off;
-use crate::stream::ports::{Link as PortLink, PortState, describe_all};
+use crate::stream::ports::{Link as PortLink, PortState, describe_all, hms};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Style, Stylize};
@@ -250,24 +250,19 @@ fn live_source(live: &Live, paused: bool) -> Part {
 /// live`, red while one is out; shorter, `d2 OUT 14:05:09`.
 fn gauges_source(ports: &[PortState], state: Span<'static>) -> Part {
     let out = ports.iter().any(|p| !p.link.waited_for());
-    let style = if out {
-        Style::new().fg(Color::Red).bold()
-    } else {
-        Style::new().fg(Color::Green)
+    let silent = ports
+        .iter()
+        .any(|p| matches!(p.link, PortLink::Silent { .. }));
+    let style = match (out, silent) {
+        (true, _) => Style::new().fg(Color::Red).bold(),
+        (false, true) => Style::new().fg(Color::Yellow).bold(),
+        (false, false) => Style::new().fg(Color::Green),
     };
     let short: Vec<String> = ports
         .iter()
         .map(|p| match &p.link {
-            PortLink::Out { since, .. } => {
-                let t = since.to_offset(UtcOffset::UTC);
-                format!(
-                    "{} OUT {:02}:{:02}:{:02}",
-                    p.channel,
-                    t.hour(),
-                    t.minute(),
-                    t.second()
-                )
-            }
+            PortLink::Out { since, .. } => format!("{} OUT {}", p.channel, hms(*since)),
+            PortLink::Silent { since } => format!("{} silent {}", p.channel, hms(*since)),
             _ => p.describe(),
         })
         .collect();
