@@ -50,10 +50,24 @@ impl ErrorsLog {
         error: &str,
         bytes: &[u8],
     ) -> std::io::Result<()> {
+        self.write_from(received, None, line_no, error, bytes)
+    }
+
+    /// [`ErrorsLog::write`] of a line of the gauge of channel `from` (when it is one of
+    /// several): `... d2 line 7: <error>: "<escaped bytes>"`.
+    pub fn write_from(
+        &mut self,
+        received: OffsetDateTime,
+        from: Option<&str>,
+        line_no: u64,
+        error: &str,
+        bytes: &[u8],
+    ) -> std::io::Result<()> {
         // The message quotes the line too: escaped like the bytes, so `cat` of the log
         // never drives the terminal.
+        let from = from.map_or_else(String::new, |f| format!("{} ", escape_bytes(f.as_bytes())));
         let line = format!(
-            "{} line {line_no}: {}: \"{}\"\n",
+            "{} {from}line {line_no}: {}: \"{}\"\n",
             timestamp_rfc3339(received),
             escape_bytes(error.as_bytes()),
             escape_bytes(bytes)

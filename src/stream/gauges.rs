@@ -22,6 +22,12 @@ use time::OffsetDateTime;
 /// The default `--max-skew-ms`.
 pub const DEFAULT_MAX_SKEW_MS: f64 = 100.0;
 
+/// How long an open gauge that is not polled may send nothing before it is shown silent:
+/// ten times the largest skew (one second at the default 100 ms), at least 1 s.
+pub fn silence_after(max_skew: Duration) -> Duration {
+    (max_skew * 10).max(Duration::from_secs(1))
+}
+
 /// The range of `--max-skew-ms`.
 pub const MAX_SKEW_RANGE_MS: (f64, f64) = (0.1, 60_000.0);
 
@@ -89,6 +95,22 @@ pub struct PortDefaults {
     pub stop_bits: Option<u8>,
 }
 
+impl PortDefaults {
+    /// The baud rate and framing these settings give, what they leave unsaid their format's
+    /// own ([`serial_defaults`]).
+    pub fn serial(&self) -> (u32, Framing) {
+        let (baud, framing) = serial_defaults(self.format);
+        (
+            self.baud.unwrap_or(baud),
+            Framing {
+                data_bits: self.data_bits.unwrap_or(framing.data_bits),
+                parity: self.parity.unwrap_or(framing.parity),
+                stop_bits: self.stop_bits.unwrap_or(framing.stop_bits),
+            },
+        )
+    }
+}
+
 /// The range of `--poll` and `poll=` \[ms\].
 pub const POLL_RANGE_MS: (f64, f64) = (1.0, 60_000.0);
 
@@ -134,11 +156,8 @@ pub fn gauge_ports(
         if path.is_empty() {
             return Err(refuse(PortProblem::NoPath(channel)));
         }
-        let mut format = defaults.format;
-        let mut baud = defaults.baud;
-        let (mut data_bits, mut parity, mut stop_bits) =
-            (defaults.data_bits, defaults.parity, defaults.stop_bits);
-        let mut poll = defaults.poll;
+        // The command line's settings, each overridden by the port's own.
+        let mut own = defaults;
         let mut by_dtr = false;
         for option in parts {
             let bad = |key: &'static str, text: &str| {
@@ -149,7 +168,7 @@ pub fn gauge_ports(
             };
             match option.trim().split_once('=') {
                 Some(("format", f)) => {
-                    format = DeviceFormat::parse(f)
+                    own.format = DeviceFormat::parse(f)
                         .map_err(|e| refuse(PortProblem::Format(Box::new(e))))?
                 }
                 Some(("baud", b)) => {
@@ -159,16 +178,16 @@ pub fn gauge_ports(
                         .map_err(|_| refuse(PortProblem::BaudNotANumber(b.to_string())))?;
                     super::serial::check_baud(given)
                         .map_err(|e| refuse(PortProblem::Baud(Box::new(e))))?;
-                    baud = Some(given);
+                    own.baud = Some(given);
                 }
                 Some(("bits", b)) => {
-                    data_bits = Some(parse_data_bits(b).ok_or_else(|| bad("bits", b))?);
+                    own.data_bits = Some(parse_data_bits(b).ok_or_else(|| bad("bits", b))?);
                 }
                 Some(("parity", p)) => {
-                    parity = Some(Parity::parse(p).ok_or_else(|| bad("parity", p))?)
+                    own.parity = Some(Parity::parse(p).ok_or_else(|| bad("parity", p))?)
                 }
                 Some(("stop", b)) => {
-                    stop_bits = Some(parse_stop_bits(b).ok_or_else(|| bad("stop", b))?);
+                    own.stop_bits = Some(parse_stop_bits(b).ok_or_else(|| bad("stop", b))?);
                 }
                 Some(("request", r)) => match r.trim().to_ascii_lowercase().as_str() {
                     "dtr" => by_dtr = true,
@@ -176,7 +195,7 @@ pub fn gauge_ports(
                     _ => return Err(bad("request", r)),
                 },
                 Some(("poll", ms)) => {
-                    poll = Some(
+                    own.poll = Some(
                         parse_poll_ms(ms)
                             .ok_or_else(|| refuse(PortProblem::Poll(ms.to_string())))?,
                     );
@@ -184,24 +203,20 @@ pub fn gauge_ports(
                 _ => return Err(refuse(PortProblem::Option(option.to_string()))),
             }
         }
-        if poll.is_some() && format.request().is_none() {
-            return Err(refuse(PortProblem::NotPolled(format.name())));
+        if own.poll.is_some() && own.format.request().is_none() {
+            return Err(refuse(PortProblem::NotPolled(own.format.name())));
         }
-        if by_dtr && (format != DeviceFormat::Sylvac || poll.is_none()) {
+        if by_dtr && (own.format != DeviceFormat::Sylvac || own.poll.is_none()) {
             return Err(refuse(PortProblem::DtrRequest));
         }
-        let (format_baud, format_framing) = serial_defaults(format);
+        let (baud, framing) = own.serial();
         let port = GaugePort {
             channel: kinds[k],
             path,
-            baud: baud.unwrap_or(format_baud),
-            format,
-            poll,
-            framing: Framing {
-                data_bits: data_bits.unwrap_or(format_framing.data_bits),
-                parity: parity.unwrap_or(format_framing.parity),
-                stop_bits: stop_bits.unwrap_or(format_framing.stop_bits),
-            },
+            baud,
+            format: own.format,
+            poll: own.poll,
+            framing,
             by_dtr,
         };
         if let Some(other) = ports.iter().find(|p| p.channel == port.channel) {
@@ -253,6 +268,12 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
             p.format,
         )?);
     }
+    // Each gauge's port takes commands through its own reader; the handle lists them in the
+    // profile's channel order, as the ports are.
+    let controls = sources
+        .iter()
+        .flat_map(|s| s.controls().iter().cloned())
+        .collect();
     let board = board_of(&ports);
     let shown = board.clone();
     let handle = SourceHandle::spawn(&label, move |outlet| {
@@ -262,7 +283,7 @@ pub fn spawn_gauges(ports: Vec<GaugePort>, max_skew: Duration) -> std::io::Resul
             s.join();
         }
     })?;
-    Ok(handle.with_ports(shown))
+    Ok(handle.with_ports(shown).with_controls(controls))
 }
 
 /// The states of `ports`, every one opening.
@@ -297,6 +318,9 @@ pub struct Assembler<'a> {
     board: PortBoard,
     /// Samples made so far.
     pub samples: u64,
+    /// When each gauge was last heard from (a reading, a bad line, its port opening), and at
+    /// what wall time; None while its port is not open.
+    pub heard: Vec<Option<(std::time::Instant, OffsetDateTime)>>,
 }
 
 impl<'a> Assembler<'a> {
@@ -310,6 +334,29 @@ impl<'a> Assembler<'a> {
             links: vec![Link::Opening; ports.len()],
             board,
             samples: 0,
+            heard: vec![None; ports.len()],
+        }
+    }
+
+    /// Shows silent each open gauge that is not polled and has sent nothing for longer than
+    /// [`silence_after`] by `now` (a polled one is reported by its requests going unanswered).
+    pub fn watch(&mut self, now: std::time::Instant) {
+        let after = silence_after(self.max_skew);
+        for k in 0..self.ports.len() {
+            let Some((at, wall)) = self.heard[k] else {
+                continue;
+            };
+            let quiet = self.ports[k].poll.is_none() && now.saturating_duration_since(at) > after;
+            if quiet && matches!(self.links[k], Link::Live | Link::Opening) {
+                self.set_link(k, Link::Silent { since: wall });
+            }
+        }
+    }
+
+    fn hear(&mut self, k: usize) {
+        self.heard[k] = Some((std::time::Instant::now(), OffsetDateTime::now_utc()));
+        if matches!(self.links[k], Link::Silent { .. }) {
+            self.set_link(k, Link::Live);
         }
     }
 
@@ -337,6 +384,7 @@ impl<'a> Assembler<'a> {
                     }
                 }
             }
+            self.watch(std::time::Instant::now());
             if idle && !outlet.sleep(Duration::from_millis(1)) {
                 return;
             }
@@ -353,6 +401,7 @@ impl<'a> Assembler<'a> {
                 let Some(&value) = sample.values.first() else {
                     return;
                 };
+                self.hear(k);
                 self.latest[k] = Some(Latest {
                     value,
                     received,
@@ -366,17 +415,19 @@ impl<'a> Assembler<'a> {
                 line_no,
                 bytes,
                 error,
+                ..
             } => {
-                let mut tagged = format!("[{name} line {line_no}] ").into_bytes();
-                tagged.extend_from_slice(&bytes);
+                self.hear(k);
                 Some(SourceEvent::BadLine {
                     received,
                     line_no,
-                    bytes: tagged,
+                    bytes,
                     error,
+                    channel: Some(self.ports[k].channel),
                 })
             }
             SourceEvent::Connected(what) => {
+                self.hear(k);
                 if let Link::Out { since, .. } = self.links[k] {
                     self.set_link(
                         k,
@@ -391,6 +442,7 @@ impl<'a> Assembler<'a> {
             SourceEvent::Disconnected(why) => {
                 // A reading from before the outage never joins one from after it.
                 self.latest[k] = None;
+                self.heard[k] = None;
                 if self.links[k].waited_for() {
                     self.set_link(
                         k,
@@ -405,6 +457,17 @@ impl<'a> Assembler<'a> {
                 out.push(SourceEvent::Disconnected(format!("{name}: {why}")));
                 self.sample()
             }
+            SourceEvent::Command {
+                at,
+                command,
+                outcome,
+                ..
+            } => Some(SourceEvent::Command {
+                at,
+                port: k,
+                command,
+                outcome,
+            }),
             SourceEvent::Ended => None,
         };
         out.extend(forward);
@@ -458,6 +521,7 @@ impl<'a> Assembler<'a> {
                     first: self.ports[first].channel.name(),
                     last: self.ports[last].channel.name(),
                 },
+                channel: None,
             });
         }
         Some(SourceEvent::Sample {

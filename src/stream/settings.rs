@@ -126,12 +126,17 @@ impl Settings {
     /// The ports of `source` (none for the demo).
     pub fn of_source(source: &SourceSpec) -> Option<Settings> {
         let ports = match source {
-            SourceSpec::Serial { path, baud, format } => vec![RememberedPort {
+            SourceSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => vec![RememberedPort {
                 channel: None,
                 path: path.clone(),
                 format: *format,
                 baud: *baud,
-                framing: Framing::EIGHT_N_ONE,
+                framing: *framing,
             }],
             SourceSpec::Gauges { ports, .. } => ports
                 .iter()

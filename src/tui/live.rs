@@ -11,6 +11,7 @@ use crate::session::Sample;
 use crate::session::read_recording;
 use crate::session::{ErrorsLog, MAX_LAG, Pipeline};
 use crate::stream::SourceSpec;
+use crate::stream::control::{ModemLine, PortCommand, escaped};
 use crate::stream::gauges::GaugePort;
 use crate::stream::ports::PortState;
 use crate::stream::replay::Replay;
@@ -33,6 +34,8 @@ pub enum LineRead {
     Value(String),
     /// The device said it has no reading (`ERR3`, a Mitutoyo status).
     DeviceError(String),
+    /// Sent to the device (`S`), as typed back (`1\r`).
+    Sent(String),
     /// Not a reading: why, and the line's text.
     Bad {
         /// Why it is not a reading.
@@ -67,12 +70,16 @@ pub enum LiveSpec {
         /// Samples per second.
         rate_hz: f64,
     },
-    /// A serial port.
+    /// A serial port of every channel.
     Serial {
         /// The port's path.
         path: String,
         /// Its baud rate.
         baud: u32,
+        /// The device's line format.
+        format: crate::stream::formats::DeviceFormat,
+        /// Data bits, parity and stop bits.
+        framing: crate::stream::serial::Framing,
     },
     /// A gauge per channel (`--port d1=PATH --port d2=PATH`), their readings assembled
     /// into samples at most `max_skew` apart.
@@ -92,6 +99,25 @@ pub enum LiveSpec {
 }
 
 impl LiveSpec {
+    /// The app's stream of the serial source `spec` (the demo at its rate).
+    pub fn of_source(spec: SourceSpec) -> LiveSpec {
+        match spec {
+            SourceSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => LiveSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            },
+            SourceSpec::Gauges { ports, max_skew } => LiveSpec::Gauges { ports, max_skew },
+            SourceSpec::Demo { rate_hz, .. } => LiveSpec::Demo { rate_hz },
+        }
+    }
+
     /// The `source` column: `demo`, the port path or the replayed file.
     pub fn label(&self) -> String {
         match self {
@@ -106,10 +132,16 @@ impl LiveSpec {
                 rate_hz: *rate_hz,
                 seed: 1,
             }),
-            LiveSpec::Serial { path, baud } => Some(SourceSpec::Serial {
-                format: crate::stream::formats::DeviceFormat::Csv,
+            LiveSpec::Serial {
+                path,
+                baud,
+                format,
+                framing,
+            } => Some(SourceSpec::Serial {
                 path: path.clone(),
                 baud: *baud,
+                format: *format,
+                framing: *framing,
             }),
             LiveSpec::Gauges { ports, max_skew } => Some(SourceSpec::Gauges {
                 ports: ports.clone(),
@@ -192,6 +224,23 @@ pub struct Live {
     monitor: VecDeque<MonitorLine>,
     /// The profile's channels' names, in its order (`d1`).
     names: Vec<String>,
+    /// Each port's DTR and RTS: as set (confirmed by its reader), and as last asked for.
+    modem: Vec<Modem>,
+}
+
+/// A port's DTR and RTS (in that order) as the operator set them (None: as the port opened
+/// them) and as last asked for (None: no toggle on its way).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Modem {
+    set: [Option<bool>; 2],
+    asked: [Option<bool>; 2],
+}
+
+fn line_index(line: ModemLine) -> usize {
+    match line {
+        ModemLine::Dtr => 0,
+        ModemLine::Rts => 1,
+    }
 }
 
 impl Live {
@@ -231,6 +280,7 @@ impl Live {
             remember: Remember::default(),
             monitor: VecDeque::new(),
             names: profile.channels().iter().map(|k| k.name()).collect(),
+            modem: Vec::new(),
         })
     }
 
@@ -355,10 +405,7 @@ impl Live {
         readings.sort();
         for (at, j) in readings {
             let name = self.names.get(j).cloned().unwrap_or_default();
-            let from = match self.ports.iter().find(|p| p.channel == name) {
-                Some(p) => format!("{name} {}", p.path),
-                None => name,
-            };
+            let from = self.gauge_from(&name);
             self.monitored(MonitorLine {
                 received: at,
                 from,
@@ -367,31 +414,32 @@ impl Live {
         }
     }
 
-    /// Lists a line that is not a reading (`device` when the device said so).
+    /// Where a gauge's line came from, as the monitor lists it: `d2 /dev/ttyUSB1`.
+    fn gauge_from(&self, name: &str) -> String {
+        if let Some(p) = self.ports.iter().find(|p| p.channel == name) {
+            return format!("{name} {}", p.path);
+        }
+        let listed = self.command_ports().into_iter().find(|p| {
+            p.split_once(' ')
+                .is_some_and(|(channel, _)| channel == name)
+        });
+        listed.unwrap_or_else(|| name.to_string())
+    }
+
+    /// Lists a line that is not a reading (`device` when the device said so), of the gauge
+    /// of channel `channel` when it is one of several.
     pub fn monitor_bad(
         &mut self,
         received: OffsetDateTime,
+        channel: Option<&str>,
         error: &str,
         bytes: &[u8],
         device: bool,
     ) {
         let text = String::from_utf8_lossy(bytes).into_owned();
-        // A gauge's bad line comes tagged `[d2 line 5] ` by the source that assembles them.
-        let (from, text) = match text
-            .strip_prefix('[')
-            .and_then(|t| t.split_once("] "))
-            .and_then(|(tag, rest)| {
-                tag.split_once(" line ")
-                    .map(|(ch, _)| (ch.to_string(), rest))
-            }) {
-            Some((channel, rest)) => {
-                let from = match self.ports.iter().find(|p| p.channel == channel) {
-                    Some(p) => format!("{channel} {}", p.path),
-                    None => channel,
-                };
-                (from, rest.to_string())
-            }
-            None => (self.label(), text),
+        let from = match channel {
+            Some(name) => self.gauge_from(name),
+            None => self.label(),
         };
         let read = if device {
             LineRead::DeviceError(error.to_string())
@@ -406,6 +454,75 @@ impl Live {
             from,
             read,
         });
+    }
+
+    /// The ports that take commands (`S`), as the monitor names them: the port of every
+    /// channel, or each gauge's channel and port (`d2 /dev/ttyUSB1`); none for the demo and
+    /// a replay.
+    pub fn command_ports(&self) -> Vec<String> {
+        match &self.spec {
+            LiveSpec::Serial { path, .. } => vec![path.clone()],
+            LiveSpec::Gauges { ports, .. } => ports
+                .iter()
+                .map(|p| format!("{} {}", p.channel.name(), p.path))
+                .collect(),
+            LiveSpec::Demo { .. } | LiveSpec::Replay { .. } => Vec::new(),
+        }
+    }
+
+    /// Port `port`'s DTR and RTS as set (None: as the port opened them).
+    pub fn modem_lines(&self, port: usize) -> [Option<bool>; 2] {
+        self.modem.get(port).map_or([None, None], |m| m.set)
+    }
+
+    fn modem_mut(&mut self, port: usize) -> &mut Modem {
+        if self.modem.len() <= port {
+            self.modem.resize(port + 1, Modem::default());
+        }
+        &mut self.modem[port]
+    }
+
+    /// The level a toggle of port `port`'s `line` asks for: the other one than the last
+    /// asked or set (a port opens with both raised, on most systems), noted as asked.
+    pub fn toggle_line(&mut self, port: usize, line: ModemLine) -> bool {
+        let m = self.modem_mut(port);
+        let j = line_index(line);
+        let on = !m.asked[j].or(m.set[j]).unwrap_or(true);
+        m.asked[j] = Some(on);
+        on
+    }
+
+    /// Port `port`'s reader carried out `command` at `at` (`done`) or refused it: a line
+    /// set is noted, bytes sent are listed in the monitor. The port's name, for the message.
+    pub fn command_outcome(
+        &mut self,
+        at: OffsetDateTime,
+        port: usize,
+        command: &PortCommand,
+        done: bool,
+    ) -> String {
+        let from = self
+            .command_ports()
+            .get(port)
+            .cloned()
+            .unwrap_or_else(|| self.label());
+        match command {
+            PortCommand::Set(line, on) => {
+                let m = self.modem_mut(port);
+                let j = line_index(*line);
+                m.asked[j] = None;
+                if done {
+                    m.set[j] = Some(*on);
+                }
+            }
+            PortCommand::Send(bytes) if done => self.monitored(MonitorLine {
+                received: at,
+                from: from.clone(),
+                read: LineRead::Sent(escaped(bytes)),
+            }),
+            PortCommand::Send(_) => {}
+        }
+        from
     }
 
     /// Rows logged from this stream, not estimated ones included.
@@ -509,15 +626,18 @@ impl Live {
         self.recent.len()
     }
 
-    /// Records a bad line: counted, listed, and written to the errors log beside `csv`.
+    /// Records a bad line (`line`: the channel of the gauge that sent it when it is one of
+    /// several, and its number): counted, listed, and written to the errors log beside
+    /// `csv`.
     pub fn bad_line(
         &mut self,
         csv: Option<&Path>,
         received: OffsetDateTime,
-        line_no: u64,
+        line: (Option<&str>, u64),
         error: &str,
         bytes: &[u8],
     ) {
+        let (from, line_no) = line;
         self.pipeline.counts.bad_lines += 1;
         self.recent_bad.push_back(BadLine {
             line_no,
@@ -536,7 +656,7 @@ impl Live {
         }
         if let Some(log) = &mut self.errors {
             self.errors_error = log
-                .write(received, line_no, error, bytes)
+                .write_from(received, from, line_no, error, bytes)
                 .err()
                 .map(|e| format!("{}: {e}", log.path().display()));
         }

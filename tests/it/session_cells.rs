@@ -89,9 +89,32 @@ mod console {
 /// `src/session/errors_log.rs`, unit by unit.
 mod errors_log {
     use cablescope::session::errors_log::*;
+    use time::OffsetDateTime;
 
     #[test]
     fn escape_keeps_text_readable() {
         assert_eq!(escape_bytes(b"a,\\\xff\x00"), "a,\\\\\\xff\\x00");
+    }
+
+    #[test]
+    fn a_gauges_line_is_named_by_its_channel_before_its_number() {
+        let dir = crate::support::TempDir::new("errors-from");
+        let mut log = ErrorsLog::create(&dir.path().join("session-x.csv")).unwrap();
+        let at = OffsetDateTime::UNIX_EPOCH;
+        log.write_from(
+            at,
+            Some("d2"),
+            7,
+            "device error: Mitutoyo status B",
+            b"01B+0000.000",
+        )
+        .unwrap();
+        log.write(at, 8, "not UTF-8", b"\xff").unwrap();
+        let text = std::fs::read_to_string(log.path()).unwrap();
+        assert_eq!(
+            text,
+            "1970-01-01T00:00:00.000Z d2 line 7: device error: Mitutoyo status B: \"01B+0000.000\"\n\
+             1970-01-01T00:00:00.000Z line 8: not UTF-8: \"\\xff\"\n"
+        );
     }
 }

@@ -4,12 +4,13 @@
 
 /// `src/stream/gauges.rs`, unit by unit.
 mod gauges {
-    use cablescope::model::Profile;
+    use cablescope::model::{ChannelKind, Profile};
     use cablescope::session::Sample;
     use cablescope::stream::formats::DeviceFormat;
     use cablescope::stream::gauges::*;
     use cablescope::stream::ports::describe_all;
     use cablescope::stream::ports::{Link, PortBoard};
+    use cablescope::stream::protocol::LineError;
     use cablescope::stream::serial::{Buffered, Parity};
     use cablescope::stream::source::SourceEvent;
     use std::time::Duration;
@@ -232,6 +233,77 @@ mod gauges {
         assert_eq!(board.states()[1].link, Link::Live);
         assert!(read(&mut a, 0, 160, 1.8).is_empty());
         assert_eq!(values(&read(&mut a, 2, 161, 3.8)), ["[1.8, 2.8, 3.8]"]);
+    }
+
+    #[test]
+    fn a_gauge_heard_from_for_longer_than_the_timeout_is_silent_until_it_reads_again() {
+        let ports = three_gauges();
+        let board = board_of(&ports);
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), board.clone());
+        assert_eq!(
+            silence_after(Duration::from_millis(100)),
+            Duration::from_secs(1)
+        );
+        assert_eq!(
+            silence_after(Duration::from_millis(500)),
+            Duration::from_secs(5)
+        );
+        let mut out = Vec::new();
+        for k in 0..3 {
+            a.take(k, SourceEvent::Connected(format!("g{k}")), &mut out);
+        }
+        let start = std::time::Instant::now();
+        a.watch(start + Duration::from_millis(900));
+        assert!(board.states().iter().all(|s| s.link == Link::Opening));
+        read(&mut a, 0, 0, 1.0);
+        read(&mut a, 2, 0, 3.0);
+        // d2 last heard from 2 s ago (its port opening), the others just now.
+        let long_ago = std::time::Instant::now().checked_sub(Duration::from_secs(2));
+        a.heard[1] = long_ago.map(|t| (t, OffsetDateTime::UNIX_EPOCH));
+        a.watch(std::time::Instant::now());
+        let states = board.states();
+        assert_eq!(states[0].link, Link::Live);
+        assert!(
+            states[1].describe() == "d2 silent since 00:00:00 UTC",
+            "{}",
+            describe_all(&states)
+        );
+        assert!(states[1].link.waited_for(), "samples still wait for it");
+        assert!(read(&mut a, 0, 10, 1.1).is_empty(), "nothing mixed");
+        assert_eq!(values(&read(&mut a, 1, 20, 2.0)), ["[1.1, 2.0, 3.0]"]);
+        assert_eq!(board.states()[1].link, Link::Live);
+        // An out gauge is out, not silent.
+        a.take(2, SourceEvent::Disconnected("c: gone".into()), &mut out);
+        a.watch(std::time::Instant::now() + Duration::from_secs(60));
+        assert!(matches!(board.states()[2].link, Link::Out { .. }));
+    }
+
+    #[test]
+    fn a_gauges_bad_line_says_its_channel_in_a_field_of_its_own_its_bytes_as_sent() {
+        let ports = three_gauges();
+        let mut a = Assembler::new(&ports, Duration::from_millis(100), PortBoard::default());
+        let mut out = Vec::new();
+        let bad = SourceEvent::BadLine {
+            received: OffsetDateTime::UNIX_EPOCH,
+            line_no: 7,
+            bytes: b"01B+0000.000".to_vec(),
+            error: LineError::Device("Mitutoyo status B".into()),
+            channel: None,
+        };
+        a.take(1, bad, &mut out);
+        let [
+            SourceEvent::BadLine {
+                line_no,
+                bytes,
+                channel,
+                ..
+            },
+        ] = out.as_slice()
+        else {
+            panic!("{out:?}")
+        };
+        assert_eq!((*line_no, bytes.as_slice()), (7, &b"01B+0000.000"[..]));
+        assert_eq!(*channel, Some(ChannelKind::Sensing(1)));
     }
 }
 

@@ -125,3 +125,32 @@ fn a_broken_file_is_one_line_and_never_overwritten() {
             .contains("not UTF-8 text")
     );
 }
+
+#[test]
+fn a_single_port_is_remembered_with_the_framing_it_was_opened_with() {
+    let profile = cablescope::model::Profile::builtin("single-3").unwrap();
+    let options = cablescope::stream::spec::PortOptions {
+        defaults: cablescope::stream::gauges::PortDefaults {
+            baud: Some(9600),
+            data_bits: Some(7),
+            parity: Some(Parity::Odd),
+            stop_bits: Some(2),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let source = options.source(&["/dev/ttyACM0".into()], &profile).unwrap();
+    let settings = Settings::of_source(&source).unwrap();
+    let port = &settings.ports[0];
+    assert_eq!((port.baud, port.framing.label()), (9600, "7O2".to_string()));
+    assert_eq!(port.channel, None);
+    // What a port of every channel says nothing of is its format's: csv 115200 8N1.
+    let plain = cablescope::stream::spec::PortOptions::default()
+        .source(&["/dev/ttyACM0".into()], &profile)
+        .unwrap();
+    let port = &Settings::of_source(&plain).unwrap().ports[0];
+    assert_eq!(
+        (port.baud, port.framing.label()),
+        (115_200, "8N1".to_string())
+    );
+}

@@ -148,6 +148,16 @@ fn the_port_prompt_refuses_a_channel_twice_and_a_missing_one_in_one_line() {
     }
 }
 
+/// [`connect_three`], the three ports live.
+fn connect_three_live(app: &mut App, ports: &[String]) {
+    connect_three(app, ports);
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Live),
+        state("d3", Link::Live),
+    ]);
+}
+
 fn state(channel: &str, link: Link) -> PortState {
     PortState {
         channel: channel.into(),
@@ -181,12 +191,7 @@ fn an_unplugged_gauge_is_named_in_the_header_and_its_rows_are_not_estimated() {
     let dir = TempDir::new("gauges-out");
     let ports = three_ports(dir.path());
     let mut app = app("single-3", dir.path());
-    connect_three(&mut app, &ports);
-    app.set_ports(vec![
-        state("d1", Link::Live),
-        state("d2", Link::Live),
-        state("d3", Link::Live),
-    ]);
+    connect_three_live(&mut app, &ports);
     let reading = [9.17, -4.48, -4.34];
     gauge_sample(&mut app, 0, reading);
     for (w, h) in SIZES {
@@ -388,11 +393,12 @@ fn the_help_says_how_to_type_several_ports() {
     assert!(s.contains("d1=PATH d2=PATH ..."), "{s}");
     for (w, h) in SIZES {
         let s = screen(&app, w, h);
-        assert!(s.contains("s serial port(s)"), "{w}x{h}:\n{s}");
+        assert!(s.contains("s/S serial port(s)/send"), "{w}x{h}:\n{s}");
     }
 }
 
-fn bad_line(app: &mut App, k: i64, bytes: &[u8], error: LineError) {
+/// A bad line of the gauge of channel `channel` (sensing, 0-based), as the source gives it.
+fn bad_line(app: &mut App, k: i64, channel: usize, bytes: &[u8], error: LineError) {
     let received = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap()
         + time::Duration::milliseconds(400 * k);
     app.handle(Event::Source(SourceEvent::BadLine {
@@ -400,6 +406,7 @@ fn bad_line(app: &mut App, k: i64, bytes: &[u8], error: LineError) {
         line_no: k as u64 + 1,
         bytes: bytes.to_vec(),
         error,
+        channel: Some(cablescope::model::ChannelKind::Sensing(channel)),
     }));
     app.process_source(None);
 }
@@ -415,23 +422,20 @@ fn the_line_monitor_lists_every_line_with_its_time_port_and_how_it_was_read() {
     assert!(screen(&app, 100, 30).contains("no stream: start with --demo"));
     press(&mut app, KeyCode::Esc);
 
-    connect_three(&mut app, &ports);
-    app.set_ports(vec![
-        state("d1", Link::Live),
-        state("d2", Link::Live),
-        state("d3", Link::Live),
-    ]);
+    connect_three_live(&mut app, &ports);
     gauge_sample(&mut app, 0, [9.17, -4.48, -4.34]);
     bad_line(
         &mut app,
         1,
-        b"[d2 line 7] 01B+0000.000",
+        1,
+        b"01B+0000.000",
         LineError::Device("Mitutoyo status B".into()),
     );
     bad_line(
         &mut app,
         2,
-        b"[d3 line 8] 01A+00x0.000",
+        2,
+        b"01A+00x0.000",
         LineError::NotANumber {
             field: 1,
             text: "01A+00x0.000".into(),
@@ -485,6 +489,8 @@ fn the_line_monitor_shows_a_port_of_every_channel_one_line_a_sample() {
         LiveSpec::Serial {
             path: "/tmp/fake-port".into(),
             baud: 115_200,
+            format: cablescope::stream::formats::DeviceFormat::Csv,
+            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
         },
     );
     crate::support::stream_sample(&mut app, 0, &[9.17, -4.48, -4.34], None);
@@ -495,4 +501,181 @@ fn the_line_monitor_shows_a_port_of_every_channel_one_line_a_sample() {
         s.contains("/tmp/fake-port  value d1=9.17 d2=-4.48 d3=-4.34"),
         "{s}"
     );
+}
+
+#[test]
+fn the_apps_command_line_takes_the_device_options_of_stream_with_their_meaning() {
+    use crate::support::run_cli;
+    let gauges = ["--port", "d1=/a", "--port", "d2=/b", "--port", "d3=/c"];
+    let with = |more: &[&'static str]| -> Vec<&'static str> { [&gauges[..], more].concat() };
+    for (args, says) in [
+        (
+            with(&["--max-skew-ms", "0"]),
+            "--max-skew-ms must be from 0.1 to 60000 ms (got 0)",
+        ),
+        (
+            with(&["--format", "morse"]),
+            "--format morse: unknown format",
+        ),
+        (
+            with(&["--poll", "100"]),
+            "a csv device sends on its own and has no request to poll it with",
+        ),
+        (
+            with(&["--data-bits", "9"]),
+            "--data-bits must be 5, 6, 7 or 8 (got 9)",
+        ),
+        (
+            vec!["--port", "/a", "--poll", "100"],
+            "--poll is for a gauge per channel (--port CH=PATH ...), not a port of every channel",
+        ),
+        (
+            vec!["--port", "/a", "--format", "mitutoyo"],
+            "--format mitutoyo sends one reading a line: give a port per channel",
+        ),
+        (
+            vec!["--demo", "--format", "csv"],
+            "--format is of --port, not of --demo",
+        ),
+        (
+            vec!["--parity", "even", "stream", "--demo"],
+            "--parity before a subcommand is the bench app's: give it after stream",
+        ),
+    ] {
+        let (code, out, err) = run_cli(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    // Taken: the app goes as far as asking for a terminal.
+    for args in [
+        with(&[
+            "--format",
+            "mitutoyo",
+            "--poll",
+            "100",
+            "--max-skew-ms",
+            "50",
+        ]),
+        vec![
+            "--port",
+            "/a",
+            "--data-bits",
+            "7",
+            "--parity",
+            "even",
+            "--stop-bits",
+            "2",
+        ],
+        vec!["--format", "sylvac", "--poll", "20"],
+    ] {
+        let (code, out, err) = run_cli(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains("needs a terminal"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn the_port_prompt_opens_ports_as_the_command_line_says_unless_its_line_says_otherwise() {
+    use cablescope::stream::formats::DeviceFormat;
+    use cablescope::stream::gauges::PortDefaults;
+    use cablescope::stream::serial::Parity;
+    use cablescope::stream::spec::PortOptions;
+    use std::time::Duration;
+    let dir = TempDir::new("gauges-options");
+    let ports = three_ports(dir.path());
+    let options = |format| PortOptions {
+        defaults: PortDefaults {
+            format,
+            poll: Some(Duration::from_millis(100)),
+            parity: Some(Parity::Odd),
+            ..PortDefaults::default()
+        },
+        max_skew: Duration::from_millis(50),
+    };
+    let mut app = crate::support::app_with(
+        "single-3",
+        cablescope::tui::AppOptions {
+            log_dir: dir.path().to_path_buf(),
+            profiles_dir: dir.path().join("no-profiles-here"),
+            ports: options(DeviceFormat::Mitutoyo),
+            ..Default::default()
+        },
+    );
+    open_prompt(&mut app);
+    type_text(
+        &mut app,
+        &format!(
+            "d1={} d2={},format=sylvac,poll=20 d3={}",
+            ports[0], ports[1], ports[2]
+        ),
+    );
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    let Some(LiveSpec::Gauges {
+        ports: gauges,
+        max_skew,
+    }) = app.live().map(|l| l.spec().clone())
+    else {
+        panic!("{:?}", app.live().map(|l| l.spec()));
+    };
+    assert_eq!(max_skew, Duration::from_millis(50));
+    let got: Vec<(&str, u32, String, Option<Duration>)> = gauges
+        .iter()
+        .map(|g| (g.format.name(), g.baud, g.framing.label(), g.poll))
+        .collect();
+    let ms = |n| Some(Duration::from_millis(n));
+    assert_eq!(
+        got,
+        [
+            ("mitutoyo", 9600, "8O1".to_string(), ms(100)),
+            ("sylvac", 4800, "7O2".to_string(), ms(20)),
+            ("mitutoyo", 9600, "8O1".to_string(), ms(100)),
+        ]
+    );
+
+    // One port of every channel takes the command line's framing (its poll is a gauge's).
+    let mut app = crate::support::app_with(
+        "single-3",
+        cablescope::tui::AppOptions {
+            log_dir: dir.path().to_path_buf(),
+            ports: options(DeviceFormat::Csv),
+            ..Default::default()
+        },
+    );
+    open_prompt(&mut app);
+    type_text(&mut app, &ports[0]);
+    app.handle(Event::Key(key(KeyCode::Enter)));
+    let Some(LiveSpec::Serial { framing, baud, .. }) = app.live().map(|l| l.spec().clone()) else {
+        panic!("{:?}", app.live().map(|l| l.spec()));
+    };
+    assert_eq!((baud, framing.label()), (115_200, "8O1".to_string()));
+}
+
+#[test]
+fn a_silent_gauge_is_named_in_the_header_and_the_message_log() {
+    let dir = TempDir::new("gauges-silent");
+    let ports = three_ports(dir.path());
+    let mut app = app("single-3", dir.path());
+    connect_three_live(&mut app, &ports);
+    let since = OffsetDateTime::from_unix_timestamp(crate::support::START_UNIX_S).unwrap();
+    app.set_ports(vec![
+        state("d1", Link::Live),
+        state("d2", Link::Silent { since }),
+        state("d3", Link::Live),
+    ]);
+    for (w, h) in SIZES[1..].iter().copied() {
+        let s = screen(&app, w, h);
+        assert!(
+            s.contains("d2 silent since 14:05:09 UTC") || s.contains("d2 silent 14:05:09"),
+            "{w}x{h}:\n{s}"
+        );
+    }
+    assert!(
+        messages(&app).iter().any(|m| m
+            == "d2 silent since 14:05:09 UTC (/dev/gauge-d2): nothing received; the samples \
+                wait for its next reading"),
+        "{:?}",
+        messages(&app)
+    );
+    assert!(app.stale_since().is_none(), "a silent gauge is not out");
 }
