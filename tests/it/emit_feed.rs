@@ -1,9 +1,10 @@
 //! Issue 25, item 4: the live feed out (`--emit udp://HOST:PORT`, `--emit -`) on `stream`,
 //! `replay --headless` and the app, on loopback only: every row of the 60 000 a 1 kHz, 60 s
-//! stream makes reaches a UDP receiver in order with the log's values (sent here by the demo at
-//! 10 kHz: the same rows ten times as fast, a harder test of the feed, and no minute of waiting
-//! in CI; the 1 kHz run itself is measured in docs/streams.md); a receiver that never reads
-//! loses feed objects, counted, never rows of the log; bad targets are refused in one line.
+//! stream makes reaches a UDP receiver in order with the log's values (sent here by the demo
+//! at 10 kHz: the same rows ten times as fast, a harder test of the feed, and no minute of
+//! waiting in CI; the suite ran the 1 kHz minute itself until 2026-12-22); a receiver that
+//! never reads loses feed objects, counted, never rows of the log; bad targets are refused in
+//! one line.
 
 use crate::support::{self, TempDir, logs_in, read_csv, run_cli};
 use serde_json::Value;
