@@ -486,12 +486,7 @@ fn the_line_monitor_shows_a_port_of_every_channel_one_line_a_sample() {
     let dir = TempDir::new("monitor-one");
     let mut app = crate::support::streaming(
         dir.path(),
-        LiveSpec::Serial {
-            path: "/tmp/fake-port".into(),
-            baud: 115_200,
-            format: cablescope::stream::formats::DeviceFormat::Csv,
-            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
-        },
+        crate::support::csv_port("/tmp/fake-port", 115_200),
     );
     crate::support::stream_sample(&mut app, 0, &[9.17, -4.48, -4.34], None);
     app.process_source(None);

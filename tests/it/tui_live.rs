@@ -162,12 +162,7 @@ fn bad_lines_are_counted_listed_and_written_to_the_errors_log() {
     let dir = TempDir::new("live-bad");
     let mut app = streaming(
         dir.path(),
-        LiveSpec::Serial {
-            path: "/tmp/no-such-port".into(),
-            baud: 115_200,
-            format: cablescope::stream::formats::DeviceFormat::Csv,
-            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
-        },
+        crate::support::csv_port("/tmp/no-such-port", 115_200),
     );
     let reading = [9.17, -4.48, -4.34];
     let mut line = 0;
@@ -221,12 +216,7 @@ fn a_disconnect_and_the_reconnect_show_in_the_header() {
     let dir = TempDir::new("live-link");
     let mut app = streaming(
         dir.path(),
-        LiveSpec::Serial {
-            path: "/tmp/fake-port".into(),
-            baud: 115_200,
-            format: cablescope::stream::formats::DeviceFormat::Csv,
-            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
-        },
+        crate::support::csv_port("/tmp/fake-port", 115_200),
     );
     app.handle(sample(1, &[9.17, -4.48, -4.34], None));
     app.process_source(None);
@@ -341,12 +331,7 @@ fn the_port_prompt_takes_a_typed_path_and_baud() {
     assert_eq!(app.mode(), &Mode::Normal);
     assert_eq!(
         effects.source(),
-        Some(&LiveSpec::Serial {
-            path: "/tmp/cablescope-pty".into(),
-            baud: 9600,
-            format: cablescope::stream::formats::DeviceFormat::Csv,
-            framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
-        })
+        Some(&crate::support::csv_port("/tmp/cablescope-pty", 9600))
     );
     assert_eq!(app.live().unwrap().label(), "/tmp/cablescope-pty");
 }

@@ -82,6 +82,16 @@ pub fn streaming(dir: &Path, spec: LiveSpec) -> App {
     app
 }
 
+/// A port sending the line protocol (CSV) at `baud`, 8N1: the app's live source in the tests.
+pub fn csv_port(path: &str, baud: u32) -> LiveSpec {
+    LiveSpec::Serial {
+        path: path.into(),
+        baud,
+        format: cablescope::stream::formats::DeviceFormat::Csv,
+        framing: cablescope::stream::serial::Framing::EIGHT_N_ONE,
+    }
+}
+
 /// `app` streaming `spec`, connected (the loop's start request taken: no thread runs).
 pub fn start_streaming(app: &mut App, spec: LiveSpec) {
     assert!(app.start_source(spec).source().is_some());
