@@ -6,6 +6,13 @@
 
 #[path = "../common/mod.rs"]
 mod common;
+// The tests' seeded generator and bending sweep, so that the sweeps measure the tests' rows.
+#[path = "../../tests/support/rng.rs"]
+mod rng;
+#[allow(dead_code)]
+#[path = "../../tests/support/estimate.rs"]
+mod sweep_model;
+use rng::Rng;
 
 mod app_keys;
 mod equilibrium;

@@ -13,6 +13,8 @@
 //! measures the same rows.
 
 use crate::common::tracked;
+use crate::rng::Rng;
+use crate::sweep_model::sweep_tensions;
 use cablescope::estimate::{Estimator, EstimatorOptions, SlackChoice};
 use cablescope::model::{Equilibrium, Profile, Robot, SolverOptions, solve_equilibrium};
 use cablescope::session::{Units, run_batch};
@@ -22,24 +24,6 @@ use std::time::Instant;
 
 /// Rows of a sweep.
 const ROWS: usize = 20_000;
-
-/// A small seeded generator (xorshift64*) with normal draws (Box-Muller).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn normal(&mut self) -> f64 {
-        let u = self.uniform().max(1e-300);
-        let v = self.uniform();
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
 
 fn profile(name: &str) -> Profile {
     let text = match name {
@@ -61,28 +45,12 @@ fn noise_only(name: &str) -> Estimator {
     Estimator::new(robot, EstimatorOptions::with_readings(None, Some(0.0))).unwrap()
 }
 
-/// The sweep's tensions at bending direction `phi`: cable `i` of the first segment pulls
-/// `3 max(0, cos(phi - kappa_i))` N, a cable of a later segment two thirds of that.
-fn sweep_tensions(robot: &Robot, phi: f64) -> Vec<f64> {
-    robot
-        .actuating
-        .iter()
-        .enumerate()
-        .map(|(j, c)| {
-            let kappa = c.h[1].atan2(c.h[0]);
-            let first = robot.segments[0].contains(&j);
-            let scale = if first { 3.0 } else { 2.0 };
-            scale * (phi - kappa).cos().max(0.0)
-        })
-        .collect()
-}
-
 /// One turn of the bending direction in `ROWS` readings with 0.02 mm of noise, each channel
 /// shifted by `offset_mm`, as the CSV `estimate --input` reads.
 fn sweep_csv(est: &Estimator, offset_mm: &[f64], seed: u64) -> String {
     let robot = est.robot();
     let n = robot.sensing.len();
-    let mut rng = Rng(seed);
+    let mut rng = Rng::raw(seed);
     let mut warm: Option<Equilibrium> = None;
     let mut s = String::from("t");
     for j in 1..=n {
@@ -91,7 +59,7 @@ fn sweep_csv(est: &Estimator, offset_mm: &[f64], seed: u64) -> String {
     s.push('\n');
     for i in 0..ROWS {
         let phi = std::f64::consts::TAU * i as f64 / ROWS as f64;
-        let t = sweep_tensions(robot, phi);
+        let t = sweep_tensions(robot, 3.0, phi);
         let start = warm.as_ref().unwrap_or(est.rest());
         let eq = solve_equilibrium(robot, &t, Some(start), &SolverOptions::default()).unwrap();
         s.push_str(&i.to_string());
@@ -124,7 +92,7 @@ fn batch(est: &Estimator, csv: &str) {
 
 /// A 24 x 24 matrix, diagonally dominant, from the seed.
 fn matrix24(seed: u64) -> [[f64; 24]; 24] {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::raw(seed);
     let mut a = [[0.0; 24]; 24];
     for (i, row) in a.iter_mut().enumerate() {
         for x in row.iter_mut() {
